@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.20)
+project(strata VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(STRATA_ASAN  "Build with AddressSanitizer" OFF)
+option(STRATA_UBSAN "Build with UndefinedBehaviorSanitizer" OFF)
+option(STRATA_TESTS "Build the test suite" ON)
+
+# The CPU trace methods mirror the shaders operation by operation; a fused
+# multiply-add would make CPU and GPU round differently for no gain.
+add_compile_options(-Wall -Wextra -ffp-contract=off)
+if(STRATA_ASAN)
+  add_compile_options(-fsanitize=address -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address)
+endif()
+if(STRATA_UBSAN)
+  add_compile_options(-fsanitize=undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EXR REQUIRED IMPORTED_TARGET OpenEXR)
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+find_library(STB_LIBRARY stb REQUIRED)
+find_library(M_LIBRARY m)
+
+add_library(strata_core STATIC
+  core/result.c
+  core/map.c
+  core/intervals.c
+  core/pyramid.c
+  core/trace.c
+  core/normals.c
+  core/scenes.c
+  core/afile.c
+  core/io_exr.c
+  core/io_image.c
+  core/io.c
+)
+target_include_directories(strata_core PUBLIC core)
+target_include_directories(strata_core PRIVATE ${STB_INCLUDE_DIR} ${EXR_INCLUDE_DIRS})
+# Only OpenEXRCore is used; the C++ libraries pkg-config lists are not linked.
+find_library(EXRCORE_LIBRARY NAMES OpenEXRCore OpenEXRCore-3_1 REQUIRED)
+target_link_libraries(strata_core PUBLIC ${EXRCORE_LIBRARY} PkgConfig::PNG ${STB_LIBRARY} ${M_LIBRARY})
+
+add_executable(strata
+  editor/main.c
+  editor/args.c
+  editor/cmd_new.c
+  editor/cmd_info.c
+  editor/cmd_pyramid.c
+  editor/cmd_trace.c
+  editor/cmd_export.c
+)
+target_include_directories(strata PRIVATE editor)
+target_link_libraries(strata PRIVATE strata_core)
+
+if(STRATA_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,147 @@
+#define _POSIX_C_SOURCE 200809L
+#include "afile.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <libgen.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "result.h"
+
+static char *dup_dirname(const char *path)
+{
+    char *copy = strdup(path);
+    if (!copy)
+        return NULL;
+    char *dir = strdup(dirname(copy));
+    free(copy);
+    return dir;
+}
+
+static void release(st_afile *f)
+{
+    free(f->path);
+    free(f->tmp);
+    f->path = f->tmp = NULL;
+    f->fd = -1;
+}
+
+int st_afile_open(st_afile *f, const char *path)
+{
+    memset(f, 0, sizeof *f);
+    f->fd = -1;
+    size_t n = strlen(path);
+    f->path = strdup(path);
+    f->tmp = malloc(n + 16);
+    if (!f->path || !f->tmp) {
+        release(f);
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    }
+    snprintf(f->tmp, n + 16, "%s.tmp-XXXXXX", path);
+    f->fd = mkstemp(f->tmp);
+    if (f->fd < 0) {
+        int e = errno;
+        release(f);
+        return st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(e));
+    }
+    /* mkstemp makes 0600 files; documents should be as readable as any other
+     * file the user saves */
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(f->fd, 0666 & ~mask);
+    return ST_OK;
+}
+
+int st_afile_pwrite(st_afile *f, const void *buf, size_t n, uint64_t offset)
+{
+    const char *p = buf;
+    while (n > 0 && !f->failed) {
+        ssize_t w = pwrite(f->fd, p, n, (off_t)offset);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0) {
+            f->failed = errno ? errno : EIO;
+            break;
+        }
+        p += w;
+        n -= (size_t)w;
+        offset += (uint64_t)w;
+    }
+    if (f->failed)
+        return st_fail(ST_ERR_IO, "cannot write '%s': %s", f->path, strerror(f->failed));
+    return ST_OK;
+}
+
+int st_afile_write(st_afile *f, const void *buf, size_t n)
+{
+    off_t at = lseek(f->fd, 0, SEEK_CUR);
+    if (at < 0)
+        return st_fail(ST_ERR_IO, "cannot write '%s': %s", f->path, strerror(errno));
+    int rc = st_afile_pwrite(f, buf, n, (uint64_t)at);
+    if (rc == ST_OK)
+        lseek(f->fd, at + (off_t)n, SEEK_SET);
+    return rc;
+}
+
+void st_afile_abort(st_afile *f)
+{
+    if (f->fd >= 0)
+        close(f->fd);
+    if (f->tmp)
+        unlink(f->tmp);
+    release(f);
+}
+
+int st_afile_commit(st_afile *f)
+{
+    if (f->failed) {
+        int e = f->failed;
+        char *path = strdup(f->path ? f->path : "");
+        st_afile_abort(f);
+        int rc = st_fail(ST_ERR_IO, "cannot write '%s': %s", path ? path : "", strerror(e));
+        free(path);
+        return rc;
+    }
+    int e = 0;
+    if (fsync(f->fd) != 0)
+        e = errno;
+    if (close(f->fd) != 0 && !e)
+        e = errno;
+    f->fd = -1;
+    if (!e && rename(f->tmp, f->path) != 0)
+        e = errno;
+    if (e) {
+        int rc = st_fail(ST_ERR_IO, "cannot write '%s': %s", f->path, strerror(e));
+        st_afile_abort(f);
+        return rc;
+    }
+    char *dir = dup_dirname(f->path);
+    if (dir) {
+        int dfd = open(dir, O_RDONLY | O_DIRECTORY);
+        if (dfd >= 0) {
+            fsync(dfd);
+            close(dfd);
+        }
+        free(dir);
+    }
+    release(f);
+    return ST_OK;
+}
+
+int st_write_file_atomic(const char *path, const void *buf, size_t n)
+{
+    st_afile f;
+    int rc = st_afile_open(&f, path);
+    if (rc)
+        return rc;
+    rc = st_afile_write(&f, buf, n);
+    if (rc) {
+        st_afile_abort(&f);
+        return rc;
+    }
+    return st_afile_commit(&f);
+}

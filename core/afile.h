@@ -1,0 +1,46 @@
+/* afile.h: atomic file replacement.
+ *
+ * Every file strata writes goes through here: the bytes go to a temporary
+ * file in the target's directory, which is flushed to disk (fsync) and then
+ * renamed over the target, and the directory is flushed. A failure at any step
+ * removes the temporary file and leaves the old target untouched, so a crash
+ * or a full disk never leaves a half-written file under the real name.
+ *
+ * One st_afile per file being written; not shared between threads.
+ */
+#ifndef ST_AFILE_H
+#define ST_AFILE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct st_afile {
+    int fd;
+    int failed; /* a write failed: commit will refuse */
+    char *path;
+    char *tmp;
+} st_afile;
+
+/* Creates the temporary file next to `path`. Errors: ST_ERR_IO (the detail
+ * names the directory and the reason), ST_ERR_NOMEM. On error nothing is left
+ * on disk and `f` needs no cleanup. */
+int st_afile_open(st_afile *f, const char *path);
+
+/* Appends bytes. Errors: ST_ERR_IO (e.g. a full disk). */
+int st_afile_write(st_afile *f, const void *buf, size_t n);
+
+/* Writes at an absolute offset (for writers that seek). Errors: ST_ERR_IO. */
+int st_afile_pwrite(st_afile *f, const void *buf, size_t n, uint64_t offset);
+
+/* Flushes, closes and renames over the target. On any failure the temporary
+ * file is removed and the target is unchanged. Always releases `f`. */
+int st_afile_commit(st_afile *f);
+
+/* Abandons the write: closes and removes the temporary file. Safe to call on a
+ * released or zeroed st_afile. */
+void st_afile_abort(st_afile *f);
+
+/* Writes a whole buffer to `path` atomically. */
+int st_write_file_atomic(const char *path, const void *buf, size_t n);
+
+#endif

@@ -1,0 +1,63 @@
+/* intervals.h: the interval algebra of one texel column.
+ *
+ * A texel is four float32 heights (R, G, B, A) that describe at most two solid
+ * blocks, block 1 = [G, R] above block 2 = [A, B] (DESIGN section 1). This
+ * module turns any set of closed intervals into that canonical form. The gap
+ * reduction of the pyramid, the procedural scenes and the volume brushes all
+ * use the same cover rule, so there is one implementation of it.
+ *
+ * Pure functions on caller-owned arrays; thread-safe.
+ */
+#ifndef ST_INTERVALS_H
+#define ST_INTERVALS_H
+
+#include <stdbool.h>
+
+enum { ST_R = 0, ST_G = 1, ST_B = 2, ST_A = 3 };
+
+/* The largest interval set a cover accepts at once: 4 children x 2 blocks, or
+ * a texel's two blocks plus a few brush shapes. */
+#define ST_MAX_INTERVALS 16
+
+typedef struct st_interval {
+    float lo, hi;
+} st_interval;
+
+/* A block is non-empty when its top is strictly above its bottom. */
+static inline bool st_block1(const float t[4]) { return t[ST_R] > t[ST_G]; }
+static inline bool st_block2(const float t[4]) { return t[ST_B] > t[ST_A]; }
+
+/* Layers of a canonical texel: 0, 2 or 4. */
+static inline int st_texel_layers(const float t[4])
+{
+    return st_block1(t) ? (st_block2(t) ? 4 : 2) : 0;
+}
+
+/* Writes the tightest cover of `n` intervals by at most two, canonically:
+ * intervals with hi <= lo are ignored; those that overlap or touch are merged;
+ * if more than two remain, only the largest gap stays open (on a tie, the upper
+ * gap) and the rest is merged. Returns the number of gaps that had to be
+ * closed (0 when the intervals fit in two blocks). n <= ST_MAX_INTERVALS. */
+int st_cover_intervals(const st_interval *iv, int n, float out[4]);
+
+/* Reads the non-empty blocks of a canonical texel, top block first.
+ * Returns how many (0, 1 or 2). */
+int st_texel_blocks(const float t[4], st_interval out[2]);
+
+/* True when the texel satisfies every rule of DESIGN section 1 (finite values
+ * in [0,1], order, empty blocks stored as (0,0) with +0, real gap). */
+bool st_texel_is_canonical(const float t[4]);
+
+/* Canonicalizes any four finite floats: values are clamped to [0,1], [G,R] and
+ * [A,B] are read as intervals (empty when top <= bottom) and covered as above.
+ * Returns true when the bits of the texel changed. */
+bool st_texel_canonicalize(float t[4]);
+
+/* Is height h inside the solid of a canonical texel (closed intervals)? */
+static inline bool st_texel_inside(const float t[4], float h)
+{
+    return (st_block1(t) && h <= t[ST_R] && h >= t[ST_G]) ||
+           (st_block2(t) && h <= t[ST_B] && h >= t[ST_A]);
+}
+
+#endif

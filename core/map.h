@@ -1,0 +1,79 @@
+/* map.h: the multi-layer height map (DESIGN section 1, pinned).
+ *
+ * A map is W x H texels, 1 <= W, H <= ST_MAX_DIM, each four float32 heights
+ * RGBA in canonical form (see intervals.h). The map owns its texel array; the
+ * CPU map is the master copy that pyramids, tracing, saving and exporting
+ * read. Not thread-safe: one writer at a time.
+ */
+#ifndef ST_MAP_H
+#define ST_MAP_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "intervals.h"
+
+#define ST_MAX_DIM 16384
+
+/* A half-open rectangle of texels [x0,x1) x [y0,y1). */
+typedef struct st_rect {
+    int x0, y0, x1, y1;
+} st_rect;
+
+static inline bool st_rect_empty(st_rect r) { return r.x1 <= r.x0 || r.y1 <= r.y0; }
+
+typedef struct st_map {
+    int w, h;
+    float *px;     /* w * h * 4 floats, row-major, RGBA per texel */
+    float depth;   /* relief depth: texels per height unit, for normals and views */
+    int tile_size; /* edit tile size stored with the document */
+} st_map;
+
+typedef struct st_map_stats {
+    size_t layers0, layers2, layers4; /* texels with 0, 2 and 4 layers */
+    int blocks;        /* the most blocks any texel uses: 0, 1 or 2 */
+    bool heightfield;  /* every block is [0,h]: a classic height field */
+} st_map_stats;
+
+/* Computes w*h*4*sizeof(float) into *bytes; ST_ERR_LIMIT when w or h is out of
+ * [1, ST_MAX_DIM] (checked before any allocation is attempted). */
+int st_map_bytes(int w, int h, size_t *bytes);
+
+/* Creates a map of empty texels. Errors: ST_ERR_LIMIT, ST_ERR_NOMEM.
+ * The caller owns *out and frees it with st_map_destroy. */
+int st_map_create(int w, int h, st_map **out);
+
+/* Frees the map and sets *m to NULL; accepts NULL and *m == NULL. */
+void st_map_destroy(st_map **m);
+
+/* A deep copy. Errors: ST_ERR_NOMEM. */
+int st_map_clone(const st_map *m, st_map **out);
+
+static inline float *st_map_texel(st_map *m, int x, int y)
+{
+    return m->px + ((size_t)y * (size_t)m->w + (size_t)x) * 4;
+}
+static inline const float *st_map_texel_c(const st_map *m, int x, int y)
+{
+    return m->px + ((size_t)y * (size_t)m->w + (size_t)x) * 4;
+}
+
+/* ST_ERR_VALUE for the first NaN or infinite height (the detail names the
+ * texel), ST_ERR_NONCANONICAL for the first non-canonical texel, else ST_OK. */
+int st_map_validate(const st_map *m);
+
+/* Canonicalizes every texel in place. Every height must be finite (call
+ * st_map_validate's NaN check first, via st_map_check_finite). Returns how
+ * many texels changed. */
+size_t st_map_canonicalize(st_map *m);
+
+/* ST_ERR_VALUE (detail names the texel) when any height is NaN or infinite. */
+int st_map_check_finite(const st_map *m);
+
+void st_map_stats_compute(const st_map *m, st_map_stats *out);
+
+/* The default relief depth for a map of this size: max(w,h) / 8 texels. */
+float st_map_default_depth(int w, int h);
+
+#endif

@@ -1,0 +1,139 @@
+#include "pyramid.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "result.h"
+
+int st_pyramid_level_count(int w, int h)
+{
+    int n = 1;
+    while (w > 1 || h > 1) {
+        w = (w + 1) / 2;
+        h = (h + 1) / 2;
+        n++;
+    }
+    return n;
+}
+
+void st_reduce_texel(st_reduce reduce, const float *const child[4], int n, float out[4])
+{
+    if (reduce == ST_REDUCE_PAPER) {
+        float r = child[0][ST_R], g = child[0][ST_G], b = child[0][ST_B], a = child[0][ST_A];
+        for (int i = 1; i < n; i++) {
+            const float *c = child[i];
+            r = c[ST_R] > r ? c[ST_R] : r;
+            g = c[ST_G] < g ? c[ST_G] : g;
+            b = c[ST_B] > b ? c[ST_B] : b;
+            a = c[ST_A] < a ? c[ST_A] : a;
+        }
+        out[ST_R] = r;
+        out[ST_G] = g;
+        out[ST_B] = b;
+        out[ST_A] = a;
+        return;
+    }
+    st_interval iv[8];
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        m += st_texel_blocks(child[i], iv + m);
+    st_cover_intervals(iv, m, out);
+}
+
+static void reduce_rect(st_reduce reduce, const st_level *src, st_level *dst, st_rect r)
+{
+    for (int y = r.y0; y < r.y1; y++) {
+        for (int x = r.x0; x < r.x1; x++) {
+            const float *child[4];
+            int n = 0;
+            for (int j = 0; j < 2; j++)
+                for (int i = 0; i < 2; i++) {
+                    int cx = 2 * x + i, cy = 2 * y + j;
+                    if (cx < src->w && cy < src->h)
+                        child[n++] = st_level_texel(src, cx, cy);
+                }
+            st_reduce_texel(reduce, child, n, dst->px + ((size_t)y * dst->w + x) * 4);
+        }
+    }
+}
+
+int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out)
+{
+    *out = NULL;
+    st_pyramid *p = calloc(1, sizeof *p);
+    if (!p)
+        return st_fail(ST_ERR_NOMEM, "out of memory for a pyramid");
+    p->reduce = reduce;
+    p->levels = st_pyramid_level_count(m->w, m->h);
+    p->lv[0] = (st_level){m->w, m->h, m->px};
+    for (int k = 1; k < p->levels; k++) {
+        int w = (p->lv[k - 1].w + 1) / 2, h = (p->lv[k - 1].h + 1) / 2;
+        p->lv[k] = (st_level){w, h, malloc((size_t)w * (size_t)h * 4 * sizeof(float))};
+        if (!p->lv[k].px) {
+            st_pyramid_destroy(&p);
+            return st_fail(ST_ERR_NOMEM, "out of memory for pyramid level %d (%dx%d)", k, w, h);
+        }
+        reduce_rect(reduce, &p->lv[k - 1], &p->lv[k], (st_rect){0, 0, w, h});
+    }
+    *out = p;
+    return ST_OK;
+}
+
+void st_pyramid_destroy(st_pyramid **p)
+{
+    if (!p || !*p)
+        return;
+    for (int k = 1; k < ST_MAX_LEVELS; k++)
+        free((*p)->lv[k].px);
+    free(*p);
+    *p = NULL;
+}
+
+st_rect st_rect_parent(st_rect r)
+{
+    return (st_rect){r.x0 / 2, r.y0 / 2, (r.x1 + 1) / 2, (r.y1 + 1) / 2};
+}
+
+size_t st_pyramid_update(st_pyramid *p, st_rect dirty, st_rect rects[ST_MAX_LEVELS])
+{
+    st_rect r = dirty;
+    if (r.x0 < 0) r.x0 = 0;
+    if (r.y0 < 0) r.y0 = 0;
+    if (r.x1 > p->lv[0].w) r.x1 = p->lv[0].w;
+    if (r.y1 > p->lv[0].h) r.y1 = p->lv[0].h;
+    size_t texels = 0;
+    if (rects)
+        rects[0] = r;
+    for (int k = 1; k < p->levels; k++) {
+        if (!st_rect_empty(r)) {
+            r = st_rect_parent(r);
+            reduce_rect(p->reduce, &p->lv[k - 1], &p->lv[k], r);
+            texels += (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0);
+        }
+        if (rects)
+            rects[k] = r;
+    }
+    return texels;
+}
+
+size_t st_pyramid_inversions(const st_pyramid *p, int k)
+{
+    const st_level *l = &p->lv[k];
+    size_t n = 0, count = (size_t)l->w * (size_t)l->h;
+    for (size_t i = 0; i < count; i++)
+        n += l->px[i * 4 + ST_B] > l->px[i * 4 + ST_G];
+    return n;
+}
+
+const char *st_reduce_name(st_reduce r) { return r == ST_REDUCE_PAPER ? "paper" : "gap"; }
+
+int st_reduce_parse(const char *name, st_reduce *out)
+{
+    if (!strcmp(name, "gap"))
+        *out = ST_REDUCE_GAP;
+    else if (!strcmp(name, "paper"))
+        *out = ST_REDUCE_PAPER;
+    else
+        return st_fail(ST_ERR_ARG, "unknown reduction '%s' (expected gap or paper)", name);
+    return ST_OK;
+}

@@ -1,0 +1,70 @@
+/* pyramid.h: the Max-Min pyramid on the CPU (DESIGN section 2, pinned).
+ *
+ * Level 0 is the map; level k+1 is ceil(w/2) x ceil(h/2) and reduces the
+ * children (2x+i, 2y+j) that exist in level k, down to 1 x 1. Two reductions:
+ *   ST_REDUCE_GAP   the tightest canonical cover of the children's blocks by at
+ *                   most two intervals (never inverted; the default);
+ *   ST_REDUCE_PAPER R = max, G = min, B = max, A = min over the children, the
+ *                   (0,0) of empty blocks included, as in the paper; may come
+ *                   out inverted (B > G) where 4- and 2-layer texels meet.
+ * Both are exact in float32: this is the reference the GPU must match bit for
+ * bit.
+ *
+ * Ownership: level 0 is borrowed from the map the pyramid was built on (no
+ * copy): the map must outlive the pyramid and keep its size. Levels >= 1 are
+ * owned by the pyramid. Not thread-safe.
+ */
+#ifndef ST_PYRAMID_H
+#define ST_PYRAMID_H
+
+#include "map.h"
+
+#define ST_MAX_LEVELS 16 /* ceil(log2(16384)) + 1 = 15 */
+
+typedef enum st_reduce { ST_REDUCE_GAP = 0, ST_REDUCE_PAPER = 1 } st_reduce;
+
+typedef struct st_level {
+    int w, h;
+    float *px; /* w * h * 4 floats */
+} st_level;
+
+typedef struct st_pyramid {
+    st_reduce reduce;
+    int levels;                  /* level 0 .. levels-1; the last is 1 x 1 */
+    st_level lv[ST_MAX_LEVELS];
+} st_pyramid;
+
+/* Number of levels for a w x h map (1 for 1 x 1). */
+int st_pyramid_level_count(int w, int h);
+
+/* Builds the full pyramid of `m`. Errors: ST_ERR_NOMEM. The caller owns *out. */
+int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out);
+
+/* Frees the owned levels and sets *p to NULL; accepts NULL. */
+void st_pyramid_destroy(st_pyramid **p);
+
+/* Reduces one texel of level k+1 from up to four children. */
+void st_reduce_texel(st_reduce reduce, const float *const child[4], int n, float out[4]);
+
+/* The rectangle of level k+1 whose texels have a child in rect r of level k. */
+st_rect st_rect_parent(st_rect r);
+
+/* Recomputes the ancestors of the level-0 rectangle `dirty` (already edited
+ * in the map) at every level. Writes the rectangle it recomputed at each level
+ * into rects[k] when rects is not NULL, and returns the number of texels
+ * reduced. Work follows the dirty area, not the map size. */
+size_t st_pyramid_update(st_pyramid *p, st_rect dirty, st_rect rects[ST_MAX_LEVELS]);
+
+/* Texels of level k with B > G (only the paper reduction produces them). */
+size_t st_pyramid_inversions(const st_pyramid *p, int k);
+
+static inline const float *st_level_texel(const st_level *l, int x, int y)
+{
+    return l->px + ((size_t)y * (size_t)l->w + (size_t)x) * 4;
+}
+
+const char *st_reduce_name(st_reduce r);
+/* ST_ERR_ARG for an unknown name. */
+int st_reduce_parse(const char *name, st_reduce *out);
+
+#endif

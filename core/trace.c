@@ -1,0 +1,358 @@
+#include "trace.h"
+
+#include <assert.h>
+#include <math.h>
+#include <string.h>
+
+#include "result.h"
+
+static const char *const method_names[ST_METHOD_COUNT] = {
+    "maxmin", "maxmin-paper", "maxmin-naive", "relief", "exact"};
+
+const char *st_method_name(st_method m) { return m < ST_METHOD_COUNT ? method_names[m] : "?"; }
+
+int st_method_parse(const char *name, st_method *out)
+{
+    for (int i = 0; i < ST_METHOD_COUNT; i++)
+        if (!strcmp(name, method_names[i])) {
+            *out = (st_method)i;
+            return ST_OK;
+        }
+    return st_fail(ST_ERR_ARG,
+                   "unknown method '%s' (expected maxmin, maxmin-paper, maxmin-naive, relief "
+                   "or exact)",
+                   name);
+}
+
+int st_method_reduce(st_method m)
+{
+    switch (m) {
+    case ST_METHOD_MAXMIN: return ST_REDUCE_GAP;
+    case ST_METHOD_MAXMIN_PAPER:
+    case ST_METHOD_MAXMIN_NAIVE: return ST_REDUCE_PAPER;
+    default: return -1;
+    }
+}
+
+/* ---- shared float helpers (mirrored by the shaders) ---- */
+
+/* Ray parameter where the ray leaves cell n of size s along one axis. */
+static inline float axis_exit(float o, float d, int n, float s)
+{
+    if (d > 0.0f)
+        return ((float)(n + 1) * s - o) / d;
+    if (d < 0.0f)
+        return ((float)n * s - o) / d;
+    return INFINITY;
+}
+
+static inline float map_exit(float o, float d, int size)
+{
+    if (d > 0.0f)
+        return ((float)size - o) / d;
+    if (d < 0.0f)
+        return (0.0f - o) / d;
+    return INFINITY;
+}
+
+/* The child (along one axis) of cell n that holds the ray at parameter t.
+ * The comparison uses the same expression as axis_exit, so a ray that has just
+ * crossed a face is always placed on the far side of it: no ray can step back
+ * into a cell it left, which is what rules out endless loops. */
+static inline int child_of(float o, float d, float t, int n, float child_size)
+{
+    int lo = 2 * n, hi = 2 * n + 1;
+    float mid = (float)hi * child_size;
+    if (d == 0.0f)
+        return o >= mid ? hi : lo;
+    float tm = (mid - o) / d;
+    if (d > 0.0f)
+        return t >= tm ? hi : lo;
+    return t >= tm ? lo : hi;
+}
+
+/* Ray parameter where the ray comes down to height v. */
+static inline float t_at_height(float v, float dz) { return (1.0f - v) / -dz; }
+
+/* maxmin: the earliest t >= now at which the ray is inside a block. */
+static inline float interval_candidate(const float n[4], float h, float t, float dz)
+{
+    float c = INFINITY;
+    if (n[ST_R] > n[ST_G]) {
+        if (h > n[ST_R])
+            c = t_at_height(n[ST_R], dz);
+        else if (h >= n[ST_G])
+            c = t;
+    }
+    if (n[ST_B] > n[ST_A]) {
+        float c2 = INFINITY;
+        if (h > n[ST_B])
+            c2 = t_at_height(n[ST_B], dz);
+        else if (h >= n[ST_A])
+            c2 = t;
+        c = c2 < c ? c2 : c;
+    }
+    return c;
+}
+
+/* paper: inside or outside from the signs of the four differences. Counting
+ * the heights above the ray (tops inclusive, bottoms exclusive) gives an odd
+ * number inside a block of an ordered texel. */
+static inline bool parity_inside(const float n[4], float h)
+{
+    int c = (n[ST_R] >= h) + (n[ST_G] > h) + (n[ST_B] >= h) + (n[ST_A] > h);
+    return (c & 1) != 0;
+}
+
+/* paper: parameter of the nearest height strictly below the ray (heights of
+ * 0 are the floor, where the ray ends anyway). */
+static inline float nearest_below(const float n[4], float h, float dz)
+{
+    float best = 0.0f;
+    for (int i = 0; i < 4; i++)
+        if (n[i] < h && n[i] > best)
+            best = n[i];
+    return best > 0.0f ? t_at_height(best, dz) : INFINITY;
+}
+
+static void set_hit(st_hit *out, const float o[3], const float d[3], float t)
+{
+    out->hit = true;
+    out->t = t;
+    out->x = o[0] + t * d[0];
+    out->y = o[1] + t * d[1];
+    out->h = 1.0f + t * d[2];
+}
+
+static void trace_pyramid(const st_pyramid *p, st_method method, int cap, const float o[3],
+                          const float d[3], st_hit *out)
+{
+    const float ox = o[0], oy = o[1], dx = d[0], dy = d[1], dz = d[2];
+    const int W = p->lv[0].w, H = p->lv[0].h;
+    const float tfloor = 1.0f / -dz;
+    const float tend = fminf(tfloor, fminf(map_exit(ox, dx, W), map_exit(oy, dy, H)));
+    const int sx = dx > 0.0f ? 1 : -1, sy = dy > 0.0f ? 1 : -1;
+    const int top = p->levels - 1;
+    int k = top, nx = 0, ny = 0, it = 0;
+    float t = 0.0f;
+
+    while (it < cap) {
+        it++;
+        const st_level *L = &p->lv[k];
+        const float *n = st_level_texel(L, nx, ny);
+        const float s = (float)(1 << k);
+        const float tx = axis_exit(ox, dx, nx, s), ty = axis_exit(oy, dy, ny, s);
+        const float tcell = fminf(tx, ty);
+        const float tlim = fminf(tcell, tend);
+        const float h = 1.0f + t * dz;
+        float tc;
+        if (method == ST_METHOD_MAXMIN) {
+            tc = interval_candidate(n, h, t, dz);
+        } else if (parity_inside(n, h)) {
+            tc = t;
+        } else if (method == ST_METHOD_MAXMIN_PAPER && n[ST_B] > n[ST_G]) {
+            tc = t; /* inverted: refuse to advance, look closer */
+        } else {
+            tc = nearest_below(n, h, dz);
+        }
+        if (tc <= tlim) {
+            t = tc > t ? tc : t;
+            if (k == 0) {
+                set_hit(out, o, d, t);
+                out->iters = it;
+                return;
+            }
+            const float cs = (float)(1 << (k - 1));
+            nx = child_of(ox, dx, t, nx, cs);
+            ny = child_of(oy, dy, t, ny, cs);
+            k--;
+            if (nx >= p->lv[k].w) nx = p->lv[k].w - 1;
+            if (ny >= p->lv[k].h) ny = p->lv[k].h - 1;
+            continue;
+        }
+        if (tcell >= tend)
+            break; /* floor or map edge before the next cell */
+        t = tcell;
+        if (tx <= ty) nx += sx;
+        if (ty <= tx) ny += sy;
+        if (nx < 0 || ny < 0 || nx >= L->w || ny >= L->h)
+            break;
+        if (k < top) {
+            k++;
+            nx >>= 1;
+            ny >>= 1;
+        }
+    }
+    out->iters = it;
+    out->capped = it >= cap;
+}
+
+static void trace_relief(const st_map *m, int n_lin, int n_bin, const float o[3],
+                         const float d[3], st_hit *out)
+{
+    const float tfloor = 1.0f / -d[2];
+    const float dt = tfloor / (float)n_lin;
+    float tprev = 0.0f, tin = -1.0f;
+    int it = 0;
+    for (int i = 1; i <= n_lin; i++) {
+        float ti = (float)i * dt;
+        float x = o[0] + ti * d[0], y = o[1] + ti * d[1], h = 1.0f + ti * d[2];
+        if (!(x >= 0.0f && x < (float)m->w && y >= 0.0f && y < (float)m->h))
+            break;
+        it++;
+        int cx = (int)x, cy = (int)y;
+        if (cx >= m->w) cx = m->w - 1;
+        if (cy >= m->h) cy = m->h - 1;
+        if (st_texel_inside(st_map_texel_c(m, cx, cy), h)) {
+            tin = ti;
+            break;
+        }
+        tprev = ti;
+    }
+    out->iters = it;
+    if (tin < 0.0f)
+        return;
+    float lo = tprev, hi = tin;
+    for (int i = 0; i < n_bin; i++) {
+        float mid = 0.5f * (lo + hi);
+        float x = o[0] + mid * d[0], y = o[1] + mid * d[1], h = 1.0f + mid * d[2];
+        int cx = (int)x, cy = (int)y;
+        if (cx >= m->w) cx = m->w - 1;
+        if (cy >= m->h) cy = m->h - 1;
+        it++;
+        if (st_texel_inside(st_map_texel_c(m, cx, cy), h))
+            hi = mid;
+        else
+            lo = mid;
+    }
+    set_hit(out, o, d, hi);
+    out->iters = it;
+}
+
+/* The exact reference: every column the ray crosses, in double precision. */
+static void trace_exact(const st_map *m, int cap, const float of[3], const float df[3],
+                        st_hit *out)
+{
+    const double ox = of[0], oy = of[1], dx = df[0], dy = df[1], dz = df[2];
+    const double tfloor = 1.0 / -dz;
+    double tmx = dx > 0 ? (m->w - ox) / dx : dx < 0 ? -ox / dx : INFINITY;
+    double tmy = dy > 0 ? (m->h - oy) / dy : dy < 0 ? -oy / dy : INFINITY;
+    const double tend = fmin(tfloor, fmin(tmx, tmy));
+    int cx = (int)floor(ox), cy = (int)floor(oy), it = 0;
+    double t = 0.0;
+    while (it < cap) {
+        it++;
+        const float *n = st_map_texel_c(m, cx, cy);
+        double tx = dx > 0 ? (cx + 1 - ox) / dx : dx < 0 ? (cx - ox) / dx : INFINITY;
+        double ty = dy > 0 ? (cy + 1 - oy) / dy : dy < 0 ? (cy - oy) / dy : INFINITY;
+        double tcell = fmin(tx, ty), tlim = fmin(tcell, tend);
+        double h = 1.0 + t * dz, tc = INFINITY;
+        st_interval b[2];
+        int nb = st_texel_blocks(n, b);
+        for (int i = 0; i < nb; i++) {
+            double c = INFINITY;
+            if (h > b[i].hi)
+                c = (1.0 - b[i].hi) / -dz;
+            else if (h >= b[i].lo)
+                c = t;
+            tc = fmin(tc, c);
+        }
+        if (tc <= tlim) {
+            t = fmax(t, tc);
+            out->hit = true;
+            out->t = (float)t;
+            out->x = (float)(ox + t * dx);
+            out->y = (float)(oy + t * dy);
+            out->h = (float)(1.0 + t * dz);
+            out->iters = it;
+            return;
+        }
+        if (tcell >= tend)
+            break;
+        t = tcell;
+        if (tx <= ty) cx += dx > 0 ? 1 : -1;
+        if (ty <= tx) cy += dy > 0 ? 1 : -1;
+        if (cx < 0 || cy < 0 || cx >= m->w || cy >= m->h)
+            break;
+    }
+    out->iters = it;
+    out->capped = it >= cap;
+}
+
+void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
+                  const float org[3], const float dir[3], st_hit *out)
+{
+    assert(dir[2] < 0.0f);
+    memset(out, 0, sizeof *out);
+    out->x = out->y = out->h = -1.0f;
+    if (!(org[0] >= 0.0f && org[0] < (float)map->w && org[1] >= 0.0f && org[1] < (float)map->h))
+        return;
+    int cap = opts->max_iter > 0 ? opts->max_iter : ST_TRACE_DEFAULT_CAP;
+    switch (opts->method) {
+    case ST_METHOD_EXACT: {
+        /* the walk visits at most W + H + 1 columns; its cap only guards */
+        int exact_cap = map->w + map->h + 16;
+        trace_exact(map, cap > exact_cap ? cap : exact_cap, org, dir, out);
+        break;
+    }
+    case ST_METHOD_RELIEF:
+        trace_relief(map, opts->linear > 0 ? opts->linear : ST_RELIEF_DEFAULT_LINEAR,
+                     opts->binary > 0 ? opts->binary : ST_RELIEF_DEFAULT_BINARY, org, dir, out);
+        break;
+    default:
+        assert(pyr && (int)pyr->reduce == st_method_reduce(opts->method));
+        trace_pyramid(pyr, opts->method, cap, org, dir, out);
+        break;
+    }
+    if (!out->hit)
+        out->x = out->y = out->h = -1.0f;
+}
+
+void st_grid_origin(int w, int h, int gw, int gh, int i, int j, float out[3])
+{
+    out[0] = ((float)i + 0.5f) * (float)w / (float)gw;
+    out[1] = ((float)j + 0.5f) * (float)h / (float)gh;
+    out[2] = 1.0f;
+}
+
+void st_trace_grid(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
+                   const float dir[3], int gw, int gh, float *hits, st_hit *each,
+                   st_trace_stats *stats)
+{
+    st_trace_stats s = {0};
+    for (int j = 0; j < gh; j++)
+        for (int i = 0; i < gw; i++) {
+            float o[3];
+            st_hit r;
+            st_grid_origin(map->w, map->h, gw, gh, i, j, o);
+            st_trace_ray(map, pyr, opts, o, dir, &r);
+            size_t idx = (size_t)j * (size_t)gw + (size_t)i;
+            if (hits) {
+                float *px = hits + idx * 4;
+                px[0] = r.x;
+                px[1] = r.y;
+                px[2] = r.h;
+                px[3] = (float)r.iters;
+            }
+            if (each)
+                each[idx] = r;
+            s.rays++;
+            s.hits += r.hit;
+            s.capped += r.capped;
+            s.iters_sum += r.iters;
+            if (r.iters > s.iters_max)
+                s.iters_max = r.iters;
+        }
+    if (stats)
+        *stats = s;
+}
+
+bool st_hit_agree(const st_hit *a, const st_hit *ref)
+{
+    if (a->hit != ref->hit)
+        return false;
+    if (!a->hit)
+        return true;
+    return fabsf(a->x - ref->x) <= 1e-3f && fabsf(a->y - ref->y) <= 1e-3f &&
+           fabsf(a->h - ref->h) <= 1e-4f;
+}

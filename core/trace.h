@@ -1,0 +1,97 @@
+/* trace.h: ray search in the column model (DESIGN section 3, pinned).
+ *
+ * Texture space: x and y in texels, h in height units. A ray enters at h = 1
+ * with direction (dx, dy, dz), dz < 0. Texel (x,y) is the column
+ * [x,x+1) x [y,y+1), solid on its closed blocks. The hit is the first point of
+ * the ray inside the solid; the ray misses when it reaches h = 0, or leaves
+ * [0,W) x [0,H), first.
+ *
+ * Methods:
+ *   ST_METHOD_EXACT         the reference: a texel-by-texel walk in double;
+ *   ST_METHOD_MAXMIN        interval test on the gap pyramid (exact, fewest
+ *                           iterations);
+ *   ST_METHOD_MAXMIN_PAPER  the paper: sign test on the four heights, advance
+ *                           to the nearest height below the ray, descend
+ *                           instead where B > G; on the paper pyramid;
+ *   ST_METHOD_MAXMIN_NAIVE  the same without the B > G check (shows the holes);
+ *   ST_METHOD_RELIEF        linear search of N steps, then K binary steps.
+ * The float methods are written as the shaders run them, operation by
+ * operation, so that CPU and GPU can be compared ray by ray.
+ *
+ * One iteration is one pass of the search loop and fetches one texel. A ray
+ * that reaches the iteration cap stops, counts as a miss and is flagged.
+ *
+ * All functions only read the map and pyramid: safe to call from many threads.
+ */
+#ifndef ST_TRACE_H
+#define ST_TRACE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "map.h"
+#include "pyramid.h"
+
+typedef enum st_method {
+    ST_METHOD_MAXMIN = 0,
+    ST_METHOD_MAXMIN_PAPER,
+    ST_METHOD_MAXMIN_NAIVE,
+    ST_METHOD_RELIEF,
+    ST_METHOD_EXACT,
+    ST_METHOD_COUNT
+} st_method;
+
+#define ST_TRACE_DEFAULT_CAP 8192
+#define ST_RELIEF_DEFAULT_LINEAR 32
+#define ST_RELIEF_DEFAULT_BINARY 6
+
+/* Zero fields mean the defaults. */
+typedef struct st_trace_opts {
+    st_method method;
+    int linear;   /* relief: N linear steps over the full depth */
+    int binary;   /* relief: K binary steps */
+    int max_iter; /* iteration cap */
+} st_trace_opts;
+
+typedef struct st_hit {
+    bool hit;
+    bool capped; /* stopped by the iteration cap (and counted as a miss) */
+    float x, y, h;
+    float t; /* ray parameter of the hit: p = o + t d */
+    int iters;
+} st_hit;
+
+typedef struct st_trace_stats {
+    size_t rays, hits, capped;
+    double iters_sum;
+    int iters_max;
+} st_trace_stats;
+
+const char *st_method_name(st_method m);
+/* ST_ERR_ARG for an unknown name. */
+int st_method_parse(const char *name, st_method *out);
+
+/* The reduction a method's pyramid must use; exact and relief need none
+ * (they return -1). */
+int st_method_reduce(st_method m);
+
+/* Traces one ray. `pyr` must be the pyramid of `map` with the method's
+ * reduction (it may be NULL for exact and relief). dir[2] < 0. */
+void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
+                  const float org[3], const float dir[3], st_hit *out);
+
+/* The pinned grid origin of ray (i,j): ((i+0.5)W/gw, (j+0.5)H/gh, 1). */
+void st_grid_origin(int w, int h, int gw, int gh, int i, int j, float out[3]);
+
+/* Traces a gw x gh grid of parallel rays. Writes `hits` (gw*gh*4 floats,
+ * row-major: x, y, h, iterations; a miss is -1,-1,-1) and `each` (gw*gh
+ * st_hit, may be NULL). `stats` may be NULL. */
+void st_trace_grid(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
+                   const float dir[3], int gw, int gh, float *hits, st_hit *each,
+                   st_trace_stats *stats);
+
+/* Agreement of a hit with the reference: both miss, or both hit within
+ * 1e-3 texels in x and y and 1e-4 in height. */
+bool st_hit_agree(const st_hit *a, const st_hit *ref);
+
+#endif

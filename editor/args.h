@@ -1,0 +1,39 @@
+/* args.h: the small command-line helpers every subcommand shares.
+ *
+ * Parsers return ST_OK or ST_ERR_ARG with a detail that names the option and
+ * says what was expected. Nothing here allocates.
+ */
+#ifndef ST_ARGS_H
+#define ST_ARGS_H
+
+#include <stdbool.h>
+
+#include "map.h"
+
+typedef struct st_argv {
+    int argc;
+    char **argv;
+    int i;           /* next argument */
+    const char *cmd; /* subcommand name, for messages */
+} st_argv;
+
+/* The value after option argv[i-1]; ST_ERR_ARG when missing. */
+int st_arg_value(st_argv *a, const char *opt, const char **out);
+
+/* "WxH" with 1 <= W, H <= max. */
+int st_parse_size(const char *opt, const char *s, int max, int *w, int *h);
+/* "X,Y,Z", all finite. */
+int st_parse_vec3(const char *opt, const char *s, float v[3]);
+/* An integer in [lo, hi]. */
+int st_parse_int(const char *opt, const char *s, int lo, int hi, int *out);
+/* A finite float in [lo, hi]. */
+int st_parse_float(const char *opt, const char *s, float lo, float hi, float *out);
+
+/* Prints "strata CMD: DETAIL" as one line on stderr and returns 1. */
+int st_cmd_error(const char *cmd);
+
+/* Loads a map for a command, printing the import note when the import had to
+ * canonicalize texels. */
+int st_cmd_load_map(const char *cmd, const char *path, bool depth_convention, st_map **out);
+
+#endif

@@ -1,0 +1,49 @@
+#include <stdio.h>
+#include <string.h>
+
+#include "args.h"
+#include "commands.h"
+#include "pyramid.h"
+#include "result.h"
+
+int st_cmd_info(int argc, char **argv)
+{
+    const char *cmd = "info", *path = NULL;
+    bool depth_conv = false;
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--depth-map"))
+            depth_conv = true;
+        else if (argv[i][0] == '-' || path) {
+            st_fail(ST_ERR_ARG, "unexpected argument '%s'", argv[i]);
+            return st_cmd_error(cmd);
+        } else
+            path = argv[i];
+    }
+    if (!path) {
+        st_fail(ST_ERR_ARG, "needs a MAP");
+        return st_cmd_error(cmd);
+    }
+    st_map *m = NULL;
+    if (st_cmd_load_map(cmd, path, depth_conv, &m))
+        return st_cmd_error(cmd);
+    st_map_stats s;
+    st_map_stats_compute(m, &s);
+    st_pyramid *p = NULL;
+    if (st_pyramid_create(m, ST_REDUCE_PAPER, &p)) {
+        st_map_destroy(&m);
+        return st_cmd_error(cmd);
+    }
+    printf("map: %s\n", path);
+    printf("size: %dx%d\n", m->w, m->h);
+    printf("depth: %g texels per height unit\n", m->depth);
+    printf("texels: 0-layer %zu, 2-layer %zu, 4-layer %zu\n", s.layers0, s.layers2, s.layers4);
+    printf("blocks: %d%s\n", s.blocks, s.heightfield && s.blocks ? " (a classic height field)" : "");
+    printf("levels: %d\n", p->levels);
+    printf("inversions per level (paper reduction; gap has none):\n");
+    for (int k = 0; k < p->levels; k++)
+        printf("  level %2d  %5dx%-5d  %zu\n", k, p->lv[k].w, p->lv[k].h,
+               st_pyramid_inversions(p, k));
+    st_pyramid_destroy(&p);
+    st_map_destroy(&m);
+    return 0;
+}

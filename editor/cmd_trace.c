@@ -1,0 +1,138 @@
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "args.h"
+#include "commands.h"
+#include "io.h"
+#include "result.h"
+#include "trace.h"
+
+/* The hits file may hold at most this many rays (64 Mi; 1 GiB of floats). */
+#define MAX_RAYS (1 << 26)
+
+int st_cmd_trace(int argc, char **argv)
+{
+    const char *cmd = "trace", *path = NULL, *outp = NULL, *v;
+    float dir[3];
+    bool have_dir = false, have_grid = false, compare = false, depth_conv = false;
+    int gw = 0, gh = 0;
+    st_trace_opts opts = {.method = ST_METHOD_MAXMIN};
+    st_argv a = {argc, argv, 0, cmd};
+    while (a.i < a.argc) {
+        const char *arg = a.argv[a.i++];
+        if (!strcmp(arg, "--dir")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_vec3(arg, v, dir)) return st_cmd_error(cmd);
+            have_dir = true;
+        } else if (!strcmp(arg, "--grid")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_size(arg, v, ST_MAX_DIM, &gw, &gh))
+                return st_cmd_error(cmd);
+            have_grid = true;
+        } else if (!strcmp(arg, "--method")) {
+            if (st_arg_value(&a, arg, &v) || st_method_parse(v, &opts.method))
+                return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--linear")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 1, 100000, &opts.linear))
+                return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--binary")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 0, 64, &opts.binary))
+                return st_cmd_error(cmd);
+            if (opts.binary == 0)
+                opts.binary = -1; /* explicit zero binary steps */
+        } else if (!strcmp(arg, "--max-iter")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 1, 1 << 24, &opts.max_iter))
+                return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--compare")) {
+            compare = true;
+        } else if (!strcmp(arg, "--depth-map")) {
+            depth_conv = true;
+        } else if (!strcmp(arg, "--gpu")) {
+            st_fail(ST_ERR_UNSUPPORTED, "--gpu: this build has no GPU pipeline yet");
+            return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "-o")) {
+            if (st_arg_value(&a, arg, &outp)) return st_cmd_error(cmd);
+        } else if (arg[0] == '-' || path) {
+            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+            return st_cmd_error(cmd);
+        } else {
+            path = arg;
+        }
+    }
+    if (!path || !have_dir || !have_grid || !outp) {
+        st_fail(ST_ERR_ARG, "needs MAP, --dir DX,DY,DZ, --grid WxH and -o HITS.exr");
+        return st_cmd_error(cmd);
+    }
+    if (!(dir[2] < 0.0f)) {
+        st_fail(ST_ERR_ARG, "--dir: DZ must be negative (rays enter at the top, h = 1)");
+        return st_cmd_error(cmd);
+    }
+    if ((long long)gw * gh > MAX_RAYS) {
+        st_fail(ST_ERR_LIMIT, "--grid: %dx%d is more than %d rays", gw, gh, MAX_RAYS);
+        return st_cmd_error(cmd);
+    }
+    if ((opts.linear || opts.binary) && opts.method != ST_METHOD_RELIEF) {
+        st_fail(ST_ERR_ARG, "--linear and --binary apply to --method relief only");
+        return st_cmd_error(cmd);
+    }
+    if (opts.binary < 0)
+        opts.binary = 0;
+
+    st_map *m = NULL;
+    st_pyramid *p = NULL;
+    if (st_cmd_load_map(cmd, path, depth_conv, &m))
+        return st_cmd_error(cmd);
+    int reduce = st_method_reduce(opts.method);
+    if (reduce >= 0 && st_pyramid_create(m, (st_reduce)reduce, &p)) {
+        st_map_destroy(&m);
+        return st_cmd_error(cmd);
+    }
+    size_t n = (size_t)gw * (size_t)gh;
+    st_image img;
+    st_hit *each = compare ? malloc(n * sizeof *each) : NULL;
+    if (st_image_alloc(&img, gw, gh, 4) || (compare && !each)) {
+        st_fail(ST_ERR_NOMEM, "out of memory for %zu rays", n);
+        free(each);
+        st_image_free(&img);
+        st_pyramid_destroy(&p);
+        st_map_destroy(&m);
+        return st_cmd_error(cmd);
+    }
+    st_trace_stats s;
+    st_trace_grid(m, p, &opts, dir, gw, gh, img.px, each, &s);
+    strcpy(img.names[0], "R");
+    strcpy(img.names[1], "G");
+    strcpy(img.names[2], "B");
+    strcpy(img.names[3], "A");
+    int rc = st_exr_write(outp, &img, ST_EXR_FLOAT);
+    if (!rc) {
+        printf("method %s: %zu rays, %zu hits, mean %.2f iterations per ray, max %d, capped %zu\n",
+               st_method_name(opts.method), s.rays, s.hits, s.iters_sum / (double)s.rays,
+               s.iters_max, s.capped);
+        if (compare) {
+            st_trace_opts eo = {.method = ST_METHOD_EXACT};
+            size_t agree = 0, see_through = 0, sky = 0;
+            double exact_iters = 0.0;
+            for (int j = 0; j < gh; j++)
+                for (int i = 0; i < gw; i++) {
+                    float o[3];
+                    st_hit r;
+                    st_grid_origin(m->w, m->h, gw, gh, i, j, o);
+                    st_trace_ray(m, NULL, &eo, o, dir, &r);
+                    const st_hit *x = &each[(size_t)j * gw + i];
+                    agree += st_hit_agree(x, &r);
+                    see_through += r.hit && !x->hit;
+                    sky += !r.hit && x->hit;
+                    exact_iters += r.iters;
+                }
+            printf("against exact: %.3f%% agree (%zu of %zu rays), see-through %zu, covers-sky "
+                   "%zu; exact walk %.2f columns per ray\n",
+                   100.0 * (double)agree / (double)n, agree, n, see_through, sky,
+                   exact_iters / (double)n);
+        }
+    }
+    free(each);
+    st_image_free(&img);
+    st_pyramid_destroy(&p);
+    st_map_destroy(&m);
+    return rc ? st_cmd_error(cmd) : 0;
+}

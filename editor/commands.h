@@ -1,0 +1,15 @@
+/* commands.h: the headless subcommands of the strata binary (DESIGN section 7).
+ *
+ * Each takes the arguments after its name and returns the process exit code:
+ * 0 on success, 1 after printing one error line on stderr.
+ */
+#ifndef ST_COMMANDS_H
+#define ST_COMMANDS_H
+
+int st_cmd_new(int argc, char **argv);
+int st_cmd_info(int argc, char **argv);
+int st_cmd_pyramid(int argc, char **argv);
+int st_cmd_trace(int argc, char **argv);
+int st_cmd_export(int argc, char **argv);
+
+#endif

@@ -1,0 +1,48 @@
+/* strata: one binary, subcommands dispatched here. */
+#include <stdio.h>
+#include <string.h>
+
+#include "commands.h"
+
+static const char usage[] =
+    "usage:\n"
+    "  strata new --scene NAME --size WxH [--depth D] -o MAP\n"
+    "      scenes: default, arches, weave, seams, single, empty, thin, random\n"
+    "  strata info MAP\n"
+    "  strata pyramid MAP [--reduce gap|paper] -o DIR\n"
+    "  strata trace MAP --dir DX,DY,DZ --grid WxH [--method M] [--linear N --binary K]\n"
+    "               [--max-iter N] [--compare] -o HITS.exr\n"
+    "      methods: maxmin (default), maxmin-paper, maxmin-naive, relief, exact\n"
+    "  strata export MAP [--height FILE] [--normals-x FILE] [--normals-y FILE]\n"
+    "               [--layers PREFIX] [--normals gl|dx] [--half]\n"
+    "  MAP is an EXR document; .png and .tga maps are imported (add --depth-map\n"
+    "  when the file stores depth = 1 - height, Policarpo's convention).\n";
+
+int main(int argc, char **argv)
+{
+    static const struct {
+        const char *name;
+        int (*fn)(int, char **);
+    } cmds[] = {{"new", st_cmd_new},
+                {"info", st_cmd_info},
+                {"pyramid", st_cmd_pyramid},
+                {"trace", st_cmd_trace},
+                {"export", st_cmd_export}};
+    if (argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") ||
+                      !strcmp(argv[1], "help"))) {
+        fputs(usage, stdout);
+        return 0;
+    }
+    if (argc < 2) {
+        fputs(usage, stderr);
+        fputs("strata: the interactive editor is not part of this build yet; "
+              "run a subcommand above\n",
+              stderr);
+        return 1;
+    }
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
+        if (!strcmp(argv[1], cmds[i].name))
+            return cmds[i].fn(argc - 2, argv + 2);
+    fprintf(stderr, "strata: unknown command '%s' (try 'strata --help')\n", argv[1]);
+    return 1;
+}

@@ -1,0 +1,242 @@
+/* The Max-Min pyramid on the CPU (DESIGN section 2). */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "pyramid.h"
+#include "result.h"
+#include "scenes.h"
+#include "testutil.h"
+
+static const int sizes[][2] = {{1, 1},  {1, 7},   {9, 1},   {2, 2},   {3, 5},   {16, 16},
+                               {17, 33}, {64, 1}, {1, 100}, {63, 65}, {100, 37}, {128, 128},
+                               {255, 3}, {300, 200}};
+
+/* Covered length of [a0,a1] u [b0,b1]. */
+static float union_length(float a0, float a1, float b0, float b1)
+{
+    float la = a1 > a0 ? a1 - a0 : 0.0f, lb = b1 > b0 ? b1 - b0 : 0.0f;
+    float ov = (a1 > a0 && b1 > b0) ? fminf(a1, b1) - fmaxf(a0, b0) : 0.0f;
+    return la + lb - (ov > 0.0f ? ov : 0.0f);
+}
+
+/* Is [lo,hi] inside the union of [a0,a1] and [b0,b1] (either may be empty)? */
+static bool inside_union(float lo, float hi, float a0, float a1, float b0, float b1)
+{
+    bool ea = a1 > a0, eb = b1 > b0;
+    if (ea && lo >= a0 && hi <= a1)
+        return true;
+    if (eb && lo >= b0 && hi <= b1)
+        return true;
+    if (ea && eb && fmaxf(a0, b0) <= fminf(a1, b1)) /* overlapping: one interval */
+        return lo >= fminf(a0, b0) && hi <= fmaxf(a1, b1);
+    return false;
+}
+
+static void check_pyramid(const st_map *m)
+{
+    st_pyramid *g = NULL, *p = NULL;
+    assert_int_equal(st_pyramid_create(m, ST_REDUCE_GAP, &g), ST_OK);
+    assert_int_equal(st_pyramid_create(m, ST_REDUCE_PAPER, &p), ST_OK);
+    assert_int_equal(g->levels, st_pyramid_level_count(m->w, m->h));
+    int w = m->w, h = m->h;
+    for (int k = 0; k < g->levels; k++) {
+        assert_int_equal(g->lv[k].w, w);
+        assert_int_equal(g->lv[k].h, h);
+        w = (w + 1) / 2;
+        h = (h + 1) / 2;
+    }
+    assert_int_equal(g->lv[g->levels - 1].w, 1);
+    assert_int_equal(g->lv[g->levels - 1].h, 1);
+
+    /* gap never looser than paper. From the same children (level 1) the gap
+     * node covers no more height than the paper node, always. Higher up, each
+     * reduction works from its own level below, and the greedy gap cover can
+     * lose to the paper channels at a rare node; the test pins that down as
+     * rare, and requires every level as a whole to be no looser. Every gap
+     * node also stays inside the paper node's hull. */
+    size_t worse = 0, nodes = 0;
+    for (int k = 1; k < g->levels; k++) {
+        const st_level *gl = &g->lv[k], *pl = &p->lv[k];
+        assert_int_equal(st_pyramid_inversions(g, k), 0);
+        double sum_g = 0.0, sum_p = 0.0;
+        for (int y = 0; y < gl->h; y++)
+            for (int x = 0; x < gl->w; x++) {
+                const float *gn = st_level_texel(gl, x, y), *pn = st_level_texel(pl, x, y);
+                assert_true(st_texel_is_canonical(gn)); /* gap: never inverted */
+                float lg = union_length(gn[ST_G], gn[ST_R], gn[ST_A], gn[ST_B]);
+                float lp = union_length(pn[ST_G], pn[ST_R], pn[ST_A], pn[ST_B]);
+                sum_g += lg;
+                sum_p += lp;
+                nodes++;
+                if (lg > lp + 1e-6f) {
+                    assert_true(k > 1);
+                    worse++;
+                }
+                if (st_block1(gn)) {
+                    float lo = st_block2(gn) ? gn[ST_A] : gn[ST_G];
+                    assert_true(gn[ST_R] <= pn[ST_R]);
+                    assert_true(lo >= fminf(pn[ST_A], pn[ST_G]));
+                }
+            }
+        assert_true(sum_g <= sum_p + 1e-3);
+    }
+    assert_true(worse * 200 <= nodes + 1);
+    /* every node bounds every leaf interval beneath it */
+    for (int y = 0; y < m->h; y++)
+        for (int x = 0; x < m->w; x++) {
+            st_interval lb[2];
+            int nb = st_texel_blocks(st_map_texel_c(m, x, y), lb);
+            for (int k = 1; k < g->levels; k++) {
+                const float *gn = st_level_texel(&g->lv[k], x >> k, y >> k);
+                const float *pn = st_level_texel(&p->lv[k], x >> k, y >> k);
+                for (int i = 0; i < nb; i++) {
+                    bool in_gap = (st_block1(gn) && lb[i].lo >= gn[ST_G] && lb[i].hi <= gn[ST_R]) ||
+                                  (st_block2(gn) && lb[i].lo >= gn[ST_A] && lb[i].hi <= gn[ST_B]);
+                    assert_true(in_gap);
+                    assert_true(inside_union(lb[i].lo, lb[i].hi, pn[ST_G], pn[ST_R], pn[ST_A],
+                                             pn[ST_B]));
+                }
+                /* the paper's channel bounds hold channel by channel */
+                const float *t = st_map_texel_c(m, x, y);
+                assert_true(t[ST_R] <= pn[ST_R] && t[ST_G] >= pn[ST_G]);
+                assert_true(t[ST_B] <= pn[ST_B] && t[ST_A] >= pn[ST_A]);
+            }
+        }
+    st_pyramid_destroy(&g);
+    st_pyramid_destroy(&p);
+    assert_null(g);
+}
+
+static void test_bounds_on_random_maps(void **state)
+{
+    (void)state;
+    rng r = {42};
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++)
+        for (int kind = 0; kind < 3; kind++) {
+            st_map *m = random_map(&r, sizes[i][0], sizes[i][1], kind);
+            assert_non_null(m);
+            check_pyramid(m);
+            st_map_destroy(&m);
+        }
+}
+
+static void test_scenes_pyramids(void **state)
+{
+    (void)state;
+    for (int i = 0; st_scene_names[i]; i++) {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(st_scene_names[i], 97, 61, &m), ST_OK);
+        assert_int_equal(st_map_validate(m), ST_OK);
+        check_pyramid(m);
+        st_map_destroy(&m);
+    }
+}
+
+static void test_paper_inverts_on_seams(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("seams", 128, 64, &m), ST_OK);
+    st_pyramid *g = NULL, *p = NULL;
+    assert_int_equal(st_pyramid_create(m, ST_REDUCE_PAPER, &p), ST_OK);
+    assert_int_equal(st_pyramid_create(m, ST_REDUCE_GAP, &g), ST_OK);
+    size_t total = 0;
+    for (int k = 1; k < p->levels; k++) {
+        total += st_pyramid_inversions(p, k);
+        assert_int_equal(st_pyramid_inversions(g, k), 0);
+    }
+    assert_int_equal(st_pyramid_inversions(p, 0), 0);
+    assert_true(st_pyramid_inversions(p, 1) > 0);
+    assert_true(total > 100);
+    st_pyramid_destroy(&p);
+    st_pyramid_destroy(&g);
+    st_map_destroy(&m);
+}
+
+static void assert_same_pyramid(const st_pyramid *a, const st_pyramid *b)
+{
+    assert_int_equal(a->levels, b->levels);
+    for (int k = 0; k < a->levels; k++) {
+        size_t bytes = (size_t)a->lv[k].w * a->lv[k].h * 4 * sizeof(float);
+        assert_int_equal(memcmp(a->lv[k].px, b->lv[k].px, bytes), 0);
+    }
+}
+
+static void test_dirty_rect_rebuild(void **state)
+{
+    (void)state;
+    rng r = {7};
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++)
+        for (int red = 0; red < 2; red++) {
+            st_map *m = random_map(&r, sizes[i][0], sizes[i][1], 2);
+            st_pyramid *inc = NULL;
+            assert_int_equal(st_pyramid_create(m, (st_reduce)red, &inc), ST_OK);
+            for (int step = 0; step < 25; step++) {
+                st_rect d;
+                d.x0 = rng_int(&r, 0, m->w - 1);
+                d.y0 = rng_int(&r, 0, m->h - 1);
+                d.x1 = rng_int(&r, d.x0 + 1, m->w);
+                d.y1 = rng_int(&r, d.y0 + 1, m->h);
+                /* edits that make and remove 4-layer texels inside the rect */
+                for (int y = d.y0; y < d.y1; y++)
+                    for (int x = d.x0; x < d.x1; x++) {
+                        if (rng_u32(&r) % 3)
+                            continue;
+                        float *t = st_map_texel(m, x, y);
+                        st_interval iv[2] = {{0.0f, rng_f(&r) * 0.5f},
+                                             {0.6f, 0.6f + rng_f(&r) * 0.4f}};
+                        st_cover_intervals(iv, rng_int(&r, 0, 2), t);
+                    }
+                st_rect rects[ST_MAX_LEVELS];
+                size_t reduced = st_pyramid_update(inc, d, rects);
+                size_t expect = 0;
+                for (int k = 1; k < inc->levels; k++)
+                    expect += (size_t)(rects[k].x1 - rects[k].x0) * (rects[k].y1 - rects[k].y0);
+                assert_int_equal(reduced, expect);
+                /* the work follows the dirty area */
+                assert_true(reduced <= (size_t)(d.x1 - d.x0 + 2) * (d.y1 - d.y0 + 2) +
+                                           4 * (size_t)inc->levels * (m->w + m->h));
+                st_pyramid *full = NULL;
+                assert_int_equal(st_pyramid_create(m, (st_reduce)red, &full), ST_OK);
+                assert_same_pyramid(inc, full);
+                st_pyramid_destroy(&full);
+            }
+            st_pyramid_destroy(&inc);
+            st_map_destroy(&m);
+        }
+}
+
+static void test_small_update_is_local(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("default", 1024, 1024, &m), ST_OK);
+    st_pyramid *p = NULL;
+    assert_int_equal(st_pyramid_create(m, ST_REDUCE_GAP, &p), ST_OK);
+    st_map_texel(m, 500, 600)[ST_R] = 1.0f;
+    st_rect rects[ST_MAX_LEVELS];
+    size_t n = st_pyramid_update(p, (st_rect){500, 600, 501, 601}, rects);
+    assert_int_equal(n, p->levels - 1); /* one texel per level */
+    assert_true(st_level_texel(&p->lv[p->levels - 1], 0, 0)[ST_R] == 1.0f);
+    st_pyramid_destroy(&p);
+    st_map_destroy(&m);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bounds_on_random_maps),
+        cmocka_unit_test(test_scenes_pyramids),
+        cmocka_unit_test(test_paper_inverts_on_seams),
+        cmocka_unit_test(test_dirty_rect_rebuild),
+        cmocka_unit_test(test_small_update_is_local),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,367 @@
+/* Ray search (DESIGN section 3): the exact walk against a dense march, and
+ * every method against the exact walk. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "pyramid.h"
+#include "result.h"
+#include "scenes.h"
+#include "testutil.h"
+#include "trace.h"
+
+typedef struct tracer {
+    st_map *m;
+    st_pyramid *gap, *paper;
+} tracer;
+
+static tracer make_tracer(st_map *m)
+{
+    tracer t = {m, NULL, NULL};
+    assert_int_equal(st_pyramid_create(m, ST_REDUCE_GAP, &t.gap), ST_OK);
+    assert_int_equal(st_pyramid_create(m, ST_REDUCE_PAPER, &t.paper), ST_OK);
+    return t;
+}
+
+static void free_tracer(tracer *t)
+{
+    st_pyramid_destroy(&t->gap);
+    st_pyramid_destroy(&t->paper);
+    st_map_destroy(&t->m);
+}
+
+static void trace(const tracer *t, st_trace_opts o, const float org[3], const float dir[3],
+                  st_hit *out)
+{
+    int red = st_method_reduce(o.method);
+    const st_pyramid *p = red == ST_REDUCE_GAP ? t->gap : red == ST_REDUCE_PAPER ? t->paper : NULL;
+    st_trace_ray(t->m, p, &o, org, dir, out);
+}
+
+static void dir_from(float az_deg, float dz, float out[3])
+{
+    float a = az_deg * 3.14159265f / 180.0f;
+    out[0] = cosf(a);
+    out[1] = sinf(a);
+    out[2] = dz;
+}
+
+/* Counts over a grid of rays. */
+typedef struct tally {
+    size_t rays, agree, see_through, covers_sky, capped;
+    double iters;
+} tally;
+
+static tally compare_grid(const tracer *t, st_trace_opts o, const float dir[3], int g)
+{
+    tally c = {0};
+    st_trace_opts eo = {.method = ST_METHOD_EXACT};
+    for (int j = 0; j < g; j++)
+        for (int i = 0; i < g; i++) {
+            float org[3];
+            st_hit a, ref;
+            st_grid_origin(t->m->w, t->m->h, g, g, i, j, org);
+            trace(t, o, org, dir, &a);
+            trace(t, eo, org, dir, &ref);
+            c.rays++;
+            c.agree += st_hit_agree(&a, &ref);
+            c.see_through += ref.hit && !a.hit;
+            c.covers_sky += !ref.hit && a.hit;
+            c.capped += a.capped;
+            c.iters += a.iters;
+        }
+    return c;
+}
+
+/* Is the point (x,y,h) on the solid of the column it lies in, allowing for it
+ * lying on a face between two columns? */
+static bool on_solid(const st_map *m, float x, float y, float h)
+{
+    for (int dy = -1; dy <= 1; dy++)
+        for (int dx = -1; dx <= 1; dx++) {
+            int cx = (int)floorf(x + dx * 1e-4f), cy = (int)floorf(y + dy * 1e-4f);
+            if (cx < 0 || cy < 0 || cx >= m->w || cy >= m->h)
+                continue;
+            const float *t = st_map_texel_c(m, cx, cy);
+            if (st_texel_inside(t, h + 1e-5f) || st_texel_inside(t, h - 1e-5f) ||
+                st_texel_inside(t, h))
+                return true;
+        }
+    return false;
+}
+
+static void test_exact_against_dense_march(void **state)
+{
+    (void)state;
+    rng r = {2024};
+    size_t rays = 0, close = 0;
+    for (int trial = 0; trial < 12; trial++) {
+        st_map *m = random_map(&r, rng_int(&r, 1, 40), rng_int(&r, 1, 40), trial % 3);
+        for (int k = 0; k < 400; k++) {
+            float o[3] = {rng_f(&r) * m->w, rng_f(&r) * m->h, 1.0f};
+            float d[3];
+            dir_from(rng_f(&r) * 360.0f, -(0.01f + rng_f(&r) * 2.0f), d);
+            st_hit ref;
+            st_trace_opts eo = {.method = ST_METHOD_EXACT};
+            st_trace_ray(m, NULL, &eo, o, d, &ref);
+            assert_false(ref.capped);
+            /* march in small steps: the first inside sample */
+            double tfloor = 1.0 / -d[2], step = tfloor / 20000.0, ts = -1.0;
+            for (int s = 0; s <= 20000; s++) {
+                double t = s * step;
+                double x = o[0] + t * d[0], y = o[1] + t * d[1], h = 1.0 + t * d[2];
+                if (x < 0 || y < 0 || x >= m->w || y >= m->h)
+                    break;
+                if (st_texel_inside(st_map_texel_c(m, (int)x, (int)y), (float)h)) {
+                    ts = t;
+                    break;
+                }
+            }
+            rays++;
+            if (ts >= 0.0) {
+                /* nothing inside before the exact hit */
+                assert_true(ref.hit);
+                assert_true(ref.t <= ts + 1e-4 * (1.0 + ts));
+            }
+            if (ref.hit) /* the exact hit lies on the solid */
+                assert_true(on_solid(m, ref.x, ref.y, ref.h));
+            if ((ts < 0.0 && !ref.hit) || (ts >= 0.0 && ts - ref.t <= step * 1.01 + 1e-5))
+                close++;
+        }
+        st_map_destroy(&m);
+    }
+    /* slivers thinner than the march step are all the walk may find alone */
+    assert_true(close >= rays * 99 / 100);
+}
+
+static const float steep_dz = -1.5f, grazing_dz = -0.005f;
+
+static void check_exact_methods(tracer *t, const char *label)
+{
+    const st_method methods[2] = {ST_METHOD_MAXMIN, ST_METHOD_MAXMIN_PAPER};
+    const float dzs[3] = {steep_dz, -0.08f, grazing_dz};
+    for (int mi = 0; mi < 2; mi++)
+        for (int di = 0; di < 3; di++)
+            for (int az = 0; az < 360; az += 37) {
+                float d[3];
+                dir_from((float)az + 0.5f, dzs[di], d);
+                st_trace_opts o = {.method = methods[mi]};
+                tally c = compare_grid(t, o, d, 48);
+                if (c.agree * 1000 < c.rays * 999 || c.capped)
+                    fail_msg("%s %s dz=%g az=%d: agree %zu of %zu, capped %zu", label,
+                             st_method_name(methods[mi]), dzs[di], az, c.agree, c.rays,
+                             c.capped);
+            }
+}
+
+static void test_pyramid_methods_exact_on_scenes(void **state)
+{
+    (void)state;
+    const char *scenes[] = {"seams", "thin", "arches", "default", "weave", "random"};
+    for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(scenes[i], 131, 77, &m), ST_OK);
+        tracer t = make_tracer(m);
+        check_exact_methods(&t, scenes[i]);
+        free_tracer(&t);
+    }
+}
+
+static void test_pyramid_methods_exact_on_random_maps(void **state)
+{
+    (void)state;
+    rng r = {555};
+    for (int trial = 0; trial < 6; trial++) {
+        tracer t = make_tracer(random_map(&r, rng_int(&r, 1, 90), rng_int(&r, 1, 90), trial % 3));
+        check_exact_methods(&t, "random map");
+        free_tracer(&t);
+    }
+}
+
+static void test_naive_shows_seam_holes(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("seams", 256, 128, &m), ST_OK);
+    tracer t = make_tracer(m);
+    float d[3];
+    dir_from(20.0f, -0.5f, d);
+    tally naive = compare_grid(&t, (st_trace_opts){.method = ST_METHOD_MAXMIN_NAIVE}, d, 96);
+    tally paper = compare_grid(&t, (st_trace_opts){.method = ST_METHOD_MAXMIN_PAPER}, d, 96);
+    print_message("maxmin-naive on seams: %zu of %zu rays see through the seams "
+                  "(maxmin-paper: %zu)\n",
+                  naive.see_through, naive.rays, paper.see_through);
+    assert_true(naive.see_through > naive.rays / 50); /* the holes are there */
+    assert_int_equal(paper.see_through, 0);           /* and the B > G check closes them */
+    assert_int_equal(paper.covers_sky, 0);
+    free_tracer(&t);
+}
+
+static void test_relief_misses_thin_walls_at_grazing(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("thin", 128, 128, &m), ST_OK);
+    tracer t = make_tracer(m);
+    float d[3];
+    dir_from(3.0f, -0.02f, d);
+    tally relief =
+        compare_grid(&t, (st_trace_opts){.method = ST_METHOD_RELIEF, .linear = 16, .binary = 6}, d, 64);
+    tally mm = compare_grid(&t, (st_trace_opts){.method = ST_METHOD_MAXMIN}, d, 64);
+    print_message("relief N=16 on thin walls at dz=-0.02: %zu of %zu rays see through "
+                  "(maxmin: %zu)\n",
+                  relief.see_through, relief.rays, mm.see_through);
+    assert_true(relief.agree * 2 < relief.rays); /* most rays are wrong */
+    assert_true(relief.see_through > relief.rays / 10);
+    assert_int_equal(mm.see_through, 0);
+    /* a very fine linear search converges to the exact answer on smooth relief */
+    st_map *s = NULL;
+    assert_int_equal(st_scene_create("single", 64, 64, &s), ST_OK);
+    tracer ts = make_tracer(s);
+    dir_from(30.0f, -0.7f, d);
+    size_t ok = 0, n = 0;
+    for (int j = 0; j < 32; j++)
+        for (int i = 0; i < 32; i++) {
+            float o[3];
+            st_hit a, ref;
+            st_grid_origin(64, 64, 32, 32, i, j, o);
+            trace(&ts, (st_trace_opts){.method = ST_METHOD_RELIEF, .linear = 8192, .binary = 16},
+                  o, d, &a);
+            trace(&ts, (st_trace_opts){.method = ST_METHOD_EXACT}, o, d, &ref);
+            n++;
+            ok += a.hit == ref.hit && (!a.hit || fabsf(a.t - ref.t) < 1e-3f);
+        }
+    assert_true(ok >= n * 98 / 100);
+    free_tracer(&ts);
+    free_tracer(&t);
+}
+
+static void test_gap_needs_fewer_iterations_on_seams(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("seams", 200, 200, &m), ST_OK);
+    tracer t = make_tracer(m);
+    float d[3];
+    dir_from(10.0f, -0.05f, d);
+    tally gap = compare_grid(&t, (st_trace_opts){.method = ST_METHOD_MAXMIN}, d, 64);
+    tally paper = compare_grid(&t, (st_trace_opts){.method = ST_METHOD_MAXMIN_PAPER}, d, 64);
+    print_message("seams, dz=-0.05: maxmin %.2f, maxmin-paper %.2f iterations per ray\n",
+                  gap.iters / gap.rays, paper.iters / paper.rays);
+    assert_true(gap.iters < paper.iters);
+    free_tracer(&t);
+}
+
+static void test_boundaries_and_axis_rays(void **state)
+{
+    (void)state;
+    rng r = {31337};
+    size_t rays = 0, ties = 0;
+    const char *scenes[] = {"seams", "thin", "random"};
+    for (size_t si = 0; si < 3; si++) {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(scenes[si], 64, 48, &m), ST_OK);
+        tracer t = make_tracer(m);
+        const float dirs[][3] = {{1, 0, -0.05f}, {-1, 0, -0.05f}, {0, 1, -0.05f}, {0, -1, -0.05f},
+                                 {0, 0, -1},     {1, 1, -0.05f},  {-1, 1, -0.3f}, {1, -1, -0.01f},
+                                 {-1, -1, -2}, {0.5f, 0, -0.005f}};
+        for (size_t di = 0; di < sizeof dirs / sizeof dirs[0]; di++)
+            for (int k = 0; k < 300; k++) {
+                /* origins on texel corners and node boundaries (multiples of 8, 16, ...) */
+                int step = 1 << rng_int(&r, 0, 4);
+                float o[3] = {(float)(step * rng_int(&r, 0, (m->w - 1) / step)),
+                              (float)(step * rng_int(&r, 0, (m->h - 1) / step)), 1.0f};
+                if (k & 1)
+                    o[1] += 0.5f; /* on a vertical face only */
+                st_hit ref;
+                trace(&t, (st_trace_opts){.method = ST_METHOD_EXACT}, o, dirs[di], &ref);
+                for (int mi = 0; mi < 2; mi++) {
+                    st_hit a;
+                    st_method meth = mi ? ST_METHOD_MAXMIN_PAPER : ST_METHOD_MAXMIN;
+                    trace(&t, (st_trace_opts){.method = meth}, o, dirs[di], &a);
+                    assert_false(a.capped);
+                    rays++;
+                    if (st_hit_agree(&a, &ref))
+                        continue;
+                    /* A ray that starts on a boundary can graze an edge or a
+                     * corner exactly; float rounding then decides which side it
+                     * passes. Accept the answer when the exact walk gives it
+                     * for a ray moved by 1e-3 texel. */
+                    bool tie = false;
+                    for (int p = 0; p < 4 && !tie; p++) {
+                        float q[3] = {o[0] + ((p & 1) ? 1e-3f : -1e-3f),
+                                      o[1] + ((p & 2) ? 1e-3f : -1e-3f), 1.0f};
+                        st_hit e;
+                        trace(&t, (st_trace_opts){.method = ST_METHOD_EXACT}, q, dirs[di], &e);
+                        tie = e.hit == a.hit &&
+                              (!a.hit || (fabsf(e.x - a.x) < 2e-3f && fabsf(e.y - a.y) < 2e-3f));
+                    }
+                    if (!tie)
+                        fail_msg("%s %s o=(%g,%g) d=(%g,%g,%g): %d (%g,%g,%g) vs exact %d "
+                                 "(%g,%g,%g)",
+                                 scenes[si], st_method_name(meth), o[0], o[1], dirs[di][0],
+                                 dirs[di][1], dirs[di][2], a.hit, a.x, a.y, a.h, ref.hit, ref.x,
+                                 ref.y, ref.h);
+                    ties++;
+                }
+            }
+        free_tracer(&t);
+    }
+    print_message("boundary and axis rays: %zu rays, %zu exact ties on edges\n", rays, ties);
+    assert_true(ties * 50 <= rays);
+}
+
+static void test_misses_cap_and_empty(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("empty", 33, 17, &m), ST_OK);
+    tracer t = make_tracer(m);
+    float d[3] = {1.0f, 0.3f, -0.2f};
+    for (int mi = 0; mi < ST_METHOD_COUNT; mi++) {
+        tally c = compare_grid(&t, (st_trace_opts){.method = (st_method)mi}, d, 16);
+        assert_int_equal(c.agree, c.rays);
+        assert_int_equal(c.covers_sky, 0);
+    }
+    free_tracer(&t);
+
+    assert_int_equal(st_scene_create("thin", 256, 256, &m), ST_OK);
+    t = make_tracer(m);
+    float o[3] = {0.5f, 128.5f, 1.0f}, g[3] = {1.0f, 0.001f, -0.001f};
+    st_hit a;
+    trace(&t, (st_trace_opts){.method = ST_METHOD_MAXMIN, .max_iter = 3}, o, g, &a);
+    assert_true(a.capped);
+    assert_false(a.hit);
+    assert_int_equal(a.iters, 3);
+    trace(&t, (st_trace_opts){.method = ST_METHOD_MAXMIN}, o, g, &a);
+    assert_false(a.capped);
+    assert_true(a.hit);
+    /* a ray that starts outside the map misses at once */
+    float out[3] = {-1.0f, 5.0f, 1.0f};
+    trace(&t, (st_trace_opts){.method = ST_METHOD_MAXMIN}, out, g, &a);
+    assert_false(a.hit);
+    assert_int_equal(a.iters, 0);
+    free_tracer(&t);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_exact_against_dense_march),
+        cmocka_unit_test(test_pyramid_methods_exact_on_scenes),
+        cmocka_unit_test(test_pyramid_methods_exact_on_random_maps),
+        cmocka_unit_test(test_naive_shows_seam_holes),
+        cmocka_unit_test(test_relief_misses_thin_walls_at_grazing),
+        cmocka_unit_test(test_gap_needs_fewer_iterations_on_seams),
+        cmocka_unit_test(test_boundaries_and_axis_rays),
+        cmocka_unit_test(test_misses_cap_and_empty),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,71 @@
+#define _POSIX_C_SOURCE 200809L
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+uint32_t rng_u32(rng *r)
+{
+    r->s ^= r->s << 13;
+    r->s ^= r->s >> 7;
+    r->s ^= r->s << 17;
+    return (uint32_t)(r->s >> 32);
+}
+
+float rng_f(rng *r) { return (float)(rng_u32(r) >> 8) / 16777216.0f; }
+
+int rng_int(rng *r, int lo, int hi) { return lo + (int)(rng_u32(r) % (uint32_t)(hi - lo + 1)); }
+
+static void random_texel(rng *r, float t[4])
+{
+    st_interval iv[3];
+    int n = rng_int(r, 0, 3);
+    for (int i = 0; i < n; i++) {
+        float a = rng_f(r), b = rng_f(r);
+        iv[i] = (st_interval){fminf(a, b), fmaxf(a, b)};
+    }
+    st_cover_intervals(iv, n, t);
+}
+
+st_map *random_map(rng *r, int w, int h, int kind)
+{
+    st_map *m = NULL;
+    if (st_map_create(w, h, &m))
+        return NULL;
+    /* blob parameters: a few bridges over rolling ground */
+    float fx = 1.0f + 5.0f * rng_f(r), fy = 1.0f + 5.0f * rng_f(r), ph = 6.28f * rng_f(r);
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            float *t = st_map_texel(m, x, y);
+            int k = kind == 2 ? (int)(rng_u32(r) % 4 == 0 ? 0 : 1) : kind;
+            if (k == 0) {
+                random_texel(r, t);
+                continue;
+            }
+            float u = (float)x / w, v = (float)y / h;
+            float g = 0.3f + 0.25f * sinf(fx * 6.28f * u + ph) * cosf(fy * 6.28f * v);
+            st_interval iv[2] = {{0.0f, g}, {0.0f, 0.0f}};
+            int n = 1;
+            float s = sinf(fy * 9.0f * u + 1.3f) * sinf(fx * 7.0f * v + ph);
+            if (s > 0.2f) {
+                float lo = 0.55f + 0.3f * s * rng_f(r) * 0.1f + 0.2f * s;
+                iv[n++] = (st_interval){lo, lo + 0.05f + 0.1f * s};
+            }
+            if (rng_u32(r) % 16 == 0)
+                n = 0; /* holes: empty texels */
+            st_cover_intervals(iv, n, t);
+        }
+    return m;
+}
+
+const char *test_tmpdir(const char *name)
+{
+    static char buf[256];
+    snprintf(buf, sizeof buf, "/tmp/strata-%s-XXXXXX", name);
+    if (!mkdtemp(buf)) {
+        perror("mkdtemp");
+        exit(2);
+    }
+    return buf;
+}

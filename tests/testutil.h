@@ -1,0 +1,24 @@
+/* testutil.h: seeded random maps for the property tests. */
+#ifndef ST_TESTUTIL_H
+#define ST_TESTUTIL_H
+
+#include <stdint.h>
+
+#include "map.h"
+
+typedef struct rng {
+    uint64_t s;
+} rng;
+
+uint32_t rng_u32(rng *r);
+float rng_f(rng *r);                 /* [0,1) */
+int rng_int(rng *r, int lo, int hi); /* [lo,hi] */
+
+/* A random canonical map: kind 0 = independent texels, 1 = smooth blobs with
+ * seams between 2- and 4-layer regions, 2 = a mix of both. */
+st_map *random_map(rng *r, int w, int h, int kind);
+
+/* Makes a temporary directory for a test; returns its path (static buffer). */
+const char *test_tmpdir(const char *name);
+
+#endif
