@@ -130,8 +130,10 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
         return rc;
     rc = st_map_check_finite(*out);
     if (rc) {
+        char why[256];
+        snprintf(why, sizeof why, "%s", st_error_detail());
         st_map_destroy(out);
-        return st_fail(rc, "cannot read '%s': %s", path, st_error_detail());
+        return st_fail(rc, "cannot read '%s': %s", path, why);
     }
     if (depth > 0.0f && depth < 1e9f)
         (*out)->depth = depth;

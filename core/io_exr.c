@@ -33,9 +33,25 @@ static int find_channel(const st_image *img, const char *name)
     return -1;
 }
 
+/* Decodes one chunk into a planar float scratch buffer, then interleaves it
+ * into the image. (OpenEXRCore 3.1 picks a fast unpack path for interleaved
+ * half-to-float output that places the channels wrongly; planar output takes
+ * the general path.) */
 static int decode_chunk(exr_context_t ctx, exr_chunk_info_t *ci, exr_decode_pipeline_t *dec,
-                        bool *first, st_image *img, int x_off, int y_off)
+                        bool *first, st_image *img, int x_off, int y_off, float **scratch,
+                        size_t *scratch_n)
 {
+    if (ci->width < 1 || ci->height < 1 || x_off + ci->width > img->w || y_off + ci->height > img->h)
+        return EXR_ERR_CORRUPT_CHUNK;
+    size_t plane = (size_t)ci->width * (size_t)ci->height;
+    if (*scratch_n < plane * (size_t)img->nch) {
+        float *p = realloc(*scratch, plane * (size_t)img->nch * sizeof(float));
+        if (!p)
+            return EXR_ERR_OUT_OF_MEMORY;
+        *scratch = p;
+        *scratch_n = plane * (size_t)img->nch;
+    }
+    memset(*scratch, 0, plane * (size_t)img->nch * sizeof(float));
     exr_result_t er = *first ? exr_decoding_initialize(ctx, 0, ci, dec)
                              : exr_decoding_update(ctx, 0, ci, dec);
     if (er != EXR_ERR_SUCCESS)
@@ -47,10 +63,9 @@ static int decode_chunk(exr_context_t ctx, exr_chunk_info_t *ci, exr_decode_pipe
             ch->decode_to_ptr = NULL;
             continue;
         }
-        size_t at = ((size_t)y_off * (size_t)img->w + (size_t)x_off) * (size_t)img->nch + idx;
-        ch->decode_to_ptr = (uint8_t *)(img->px + at);
-        ch->user_pixel_stride = (int32_t)(sizeof(float) * img->nch);
-        ch->user_line_stride = (int32_t)(sizeof(float) * img->nch * img->w);
+        ch->decode_to_ptr = (uint8_t *)(*scratch + plane * (size_t)idx);
+        ch->user_pixel_stride = (int32_t)sizeof(float);
+        ch->user_line_stride = (int32_t)(sizeof(float) * (size_t)ci->width);
         ch->user_data_type = EXR_PIXEL_FLOAT;
         ch->user_bytes_per_element = 4;
     }
@@ -60,7 +75,17 @@ static int decode_chunk(exr_context_t ctx, exr_chunk_info_t *ci, exr_decode_pipe
             return er;
         *first = false;
     }
-    return exr_decoding_run(ctx, 0, dec);
+    er = exr_decoding_run(ctx, 0, dec);
+    if (er != EXR_ERR_SUCCESS)
+        return er;
+    for (int y = 0; y < ci->height; y++)
+        for (int x = 0; x < ci->width; x++) {
+            float *dst = img->px + (((size_t)(y_off + y)) * (size_t)img->w + (size_t)(x_off + x)) *
+                                       (size_t)img->nch;
+            for (int c = 0; c < img->nch; c++)
+                dst[c] = (*scratch)[plane * (size_t)c + (size_t)y * ci->width + x];
+        }
+    return EXR_ERR_SUCCESS;
 }
 
 int st_exr_read(const char *path, st_image *out)
@@ -93,6 +118,8 @@ int st_exr_read(const char *path, st_image *out)
     int rc = ST_OK;
     exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
     bool first = true;
+    float *scratch = NULL;
+    size_t scratch_n = 0;
     exr_storage_t storage;
     exr_attr_box2i_t dw;
     const exr_attr_chlist_t *chl = NULL;
@@ -152,7 +179,8 @@ int st_exr_read(const char *path, st_image *out)
             exr_chunk_info_t ci;
             er = exr_read_scanline_chunk_info(ctx, 0, (int)y, &ci);
             if (er == EXR_ERR_SUCCESS)
-                er = decode_chunk(ctx, &ci, &dec, &first, out, 0, (int)(ci.start_y - dw.min.y));
+                er = decode_chunk(ctx, &ci, &dec, &first, out, 0, (int)(ci.start_y - dw.min.y),
+                                  &scratch, &scratch_n);
             if (er != EXR_ERR_SUCCESS) {
                 rc = exr_fail(ST_ERR_FORMAT, path, "corrupt or truncated pixel data", er);
                 goto done;
@@ -170,7 +198,8 @@ int st_exr_read(const char *path, st_image *out)
                 exr_chunk_info_t ci;
                 er = exr_read_tile_chunk_info(ctx, 0, tx, ty, 0, 0, &ci);
                 if (er == EXR_ERR_SUCCESS)
-                    er = decode_chunk(ctx, &ci, &dec, &first, out, tx * tw, ty * th);
+                    er = decode_chunk(ctx, &ci, &dec, &first, out, tx * tw, ty * th, &scratch,
+                                      &scratch_n);
                 if (er != EXR_ERR_SUCCESS) {
                     rc = exr_fail(ST_ERR_FORMAT, path, "corrupt or truncated tile data", er);
                     goto done;
@@ -178,6 +207,7 @@ int st_exr_read(const char *path, st_image *out)
             }
     }
 done:
+    free(scratch);
     exr_decoding_destroy(ctx, &dec);
     exr_finish(&ctx);
     if (rc)

@@ -34,9 +34,8 @@ int main(int argc, char **argv)
         return 0;
     }
     if (argc < 2) {
-        fputs(usage, stderr);
         fputs("strata: the interactive editor is not part of this build yet; "
-              "run a subcommand above\n",
+              "'strata --help' lists the commands\n",
               stderr);
         return 1;
     }

@@ -11,8 +11,8 @@ endfunction()
 strata_test(test_intervals)
 strata_test(test_pyramid)
 strata_test(test_trace)
-#strata_test(test_io)
-#strata_test(test_normals)
+strata_test(test_io)
+strata_test(test_normals)
 
 # Each public header must compile on its own.
 file(GLOB STRATA_HEADERS ${CMAKE_SOURCE_DIR}/core/*.h)
@@ -29,3 +29,7 @@ target_include_directories(strata_headers_alone PRIVATE ${CMAKE_SOURCE_DIR}/core
 add_test(NAME test_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:strata>)
 set_tests_properties(test_cli PROPERTIES TIMEOUT 600)
+
+add_executable(exrtool exrtool.c)
+target_link_libraries(exrtool PRIVATE strata_core)
+set_tests_properties(test_cli PROPERTIES ENVIRONMENT "EXRTOOL=$<TARGET_FILE:exrtool>")

@@ -1,1 +1,194 @@
+#!/usr/bin/env bash
+# The commands as a user runs them: normal use, outputs, and every bad input
+# giving exit 1 with one clear line on stderr.
+set -u
+S=${1:?usage: test_cli.sh path/to/strata}
+X=${EXRTOOL:?EXRTOOL must name the exrtool helper}
+T=$(mktemp -d /tmp/strata-cli-XXXXXX)
+trap 'rm -rf "$T"' EXIT
+cd "$T" || exit 2
+pass=0
+failed=0
 
+note_fail() { echo "FAIL: $*"; failed=$((failed + 1)); }
+
+# ok CMD...: exit 0
+ok() {
+    if "$@" >out.txt 2>err.txt; then pass=$((pass + 1)); else note_fail "expected success: $* ($(cat err.txt))"; fi
+}
+
+# bad CMD...: exit 1, exactly one line on stderr, naming strata
+bad() {
+    "$@" >out.txt 2>err.txt
+    local rc=$? lines
+    lines=$(wc -l <err.txt)
+    if [[ $rc -eq 1 && $lines -eq 1 ]] && grep -q '^strata' err.txt; then
+        pass=$((pass + 1))
+    else
+        note_fail "expected one error line and exit 1: $* (rc=$rc, stderr: $(head -c 300 err.txt))"
+    fi
+}
+
+# has PATTERN: the last command's stdout matches
+has() { if grep -qE -- "$1" out.txt; then pass=$((pass + 1)); else note_fail "stdout lacks '$1': $(head -c 400 out.txt)"; fi; }
+errhas() { if grep -qE -- "$1" err.txt; then pass=$((pass + 1)); else note_fail "stderr lacks '$1': $(cat err.txt)"; fi; }
+check() { if eval "$1"; then pass=$((pass + 1)); else note_fail "$1"; fi; }
+
+# ---- global ----
+ok "$S" --help
+has 'strata new'
+bad "$S"
+bad "$S" frobnicate
+
+# ---- new ----
+for sc in default arches weave seams single empty thin random; do
+    ok "$S" new --scene $sc --size 67x45 -o $sc.exr
+done
+ok "$S" new --scene default --size 1x1 -o one.exr
+ok "$S" new --scene seams --size 1x300 -o tall.exr
+ok "$S" new --scene default --size 128x96 --depth 20 -o doc.exr
+bad "$S" new --scene nosuch --size 8x8 -o x.exr
+bad "$S" new --scene default --size 0x8 -o x.exr
+bad "$S" new --scene default --size 20000x8 -o x.exr
+bad "$S" new --scene default --size abc -o x.exr
+bad "$S" new --scene default --size 8x8
+bad "$S" new --scene default --size 8x8 -o x.png
+bad "$S" new --scene default --size 8x8 -o no/such/dir/x.exr
+bad "$S" new --scene default --size 8x8 -o x.exr --bogus
+bad "$S" new --scene default --size
+check '[[ ! -e x.exr ]]'
+
+# ---- info ----
+ok "$S" info seams.exr
+has '^size: 67x45$'
+has '^levels: 8$'
+has 'texels: 0-layer [0-9]+, 2-layer [0-9]+, 4-layer [0-9]+'
+has 'level  1 +34x23 +[1-9]'
+ok "$S" info single.exr
+has 'blocks: 1 \(a classic height field\)'
+ok "$S" info empty.exr
+has 'texels: 0-layer 3015, 2-layer 0, 4-layer 0'
+ok "$S" info doc.exr
+has '^depth: 20 '
+echo "garbage garbage garbage" >garbage.exr
+: >empty-file.exr
+head -c 300 doc.exr >truncated.exr
+"$X" nan nan.exr
+"$X" huge huge.exr
+for f in missing.exr garbage.exr empty-file.exr truncated.exr nan.exr huge.exr; do
+    bad "$S" info $f
+done
+bad "$S" info nan.exr
+errhas 'NaN'
+bad "$S" info missing.exr
+errhas 'missing.exr'
+bad "$S" info
+bad "$S" info a.exr b.exr
+
+# ---- import ----
+ok "$S" export seams.exr --height seams16.png
+ok "$S" info seams16.png
+has '^size: 67x45$'
+ok "$S" export seams.exr --height seams8.tga
+ok "$S" info seams8.tga --depth-map
+echo "not a png" >bad.png
+bad "$S" info bad.png
+bad "$S" info doc.jpg
+
+# ---- pyramid ----
+ok "$S" pyramid seams.exr -o pyr
+check '[[ -f pyr/level_00.exr && -f pyr/level_07.exr && ! -e pyr/level_08.exr ]]'
+ok "$X" size pyr/level_01.exr
+has '^34x23 A B G R$'
+ok "$X" size pyr/level_07.exr
+has '^1x1 '
+ok "$S" pyramid seams.exr --reduce paper -o pyrp
+check '! cmp -s pyr/level_03.exr pyrp/level_03.exr'
+check 'cmp -s pyr/level_00.exr pyrp/level_00.exr'
+bad "$S" pyramid seams.exr --reduce best -o pyr
+bad "$S" pyramid seams.exr
+bad "$S" pyramid garbage.exr -o pyr
+touch afile
+bad "$S" pyramid seams.exr -o afile/sub
+bad "$S" pyramid seams.exr --gpu -o pyr
+
+# ---- trace ----
+ok "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 32x16 -o hits.exr
+has 'method maxmin: 512 rays'
+ok "$X" size hits.exr
+has '^32x16 A B G R$'
+for m in maxmin maxmin-paper maxmin-naive relief exact; do
+    ok "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 32x16 --method $m --compare -o hits-$m.exr
+    has "method $m: 512 rays"
+done
+ok "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 32x16 --method maxmin --compare -o hits.exr
+has 'against exact: 100.000% agree'
+ok "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 32x16 --method relief --linear 8 --binary 4 -o r.exr
+# a ray straight down at the centre of texel (0,0) hits the top of its column
+ok "$S" trace single.exr --dir 0,0,-1 --grid 67x45 --method exact -o down.exr
+ok "$X" pixel down.exr 0 0
+has 'G=0.5 R=0.5 '
+has 'A=1 '
+# the same hits from the exact walk and maxmin
+ok "$S" trace arches.exr --dir -0.7,0.4,-0.1 --grid 20x20 --method exact -o e.exr
+ok "$S" trace arches.exr --dir -0.7,0.4,-0.1 --grid 20x20 --method maxmin -o m.exr
+ok "$X" pixel e.exr 7 9
+cp out.txt e.txt
+ok "$X" pixel m.exr 7 9
+check "paste -d' ' e.txt out.txt | awk '{ for (i = 2; i <= 4; i++) { split(\$i, a, \"=\"); split(\$(i + 4), b, \"=\");
+       d = a[2] - b[2]; if (d < -1e-4 || d > 1e-4 || a[2] == -1) exit 1 } }'"
+# a ray through empty space misses: -1
+ok "$S" trace empty.exr --dir 1,1,-0.5 --grid 4x4 -o miss.exr
+ok "$X" pixel miss.exr 2 2
+has 'B=-1 G=-1 R=-1'
+for d in "1,0,0" "1,0,0.5" "1,2" "a,b,c" "nan,0,-1" "1,0,-inf" ""; do
+    bad "$S" trace seams.exr --dir "$d" --grid 8x8 -o h.exr
+done
+for g in "0x4" "5" "4x" "20000x1" "-3x3"; do
+    bad "$S" trace seams.exr --dir 1,0,-1 --grid "$g" -o h.exr
+done
+bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 --method best -o h.exr
+bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 --linear 8 -o h.exr
+bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 --method relief --linear 0 -o h.exr
+bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 -o no/such/h.exr
+bad "$S" trace seams.exr --dir 1,0,-1 -o h.exr
+bad "$S" trace truncated.exr --dir 1,0,-1 --grid 8x8 -o h.exr
+bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 --gpu -o h.exr
+
+# ---- export ----
+ok "$S" export doc.exr --height h.exr --normals-x nx.exr --normals-y ny.exr
+has 'exported doc.exr'
+ok "$X" size nx.exr
+has '^128x96 A B G R$'
+ok "$S" export doc.exr --normals-y ny-dx.exr --normals dx
+# the two conventions differ only in the sign of y
+ok "$X" pixel ny.exr 40 70
+gl=$(grep -o 'R=[^ ]*' out.txt | cut -d= -f2)
+ok "$X" pixel ny-dx.exr 40 70
+dx=$(grep -o 'R=[^ ]*' out.txt | cut -d= -f2)
+check "awk -v a='$gl' -v b='$dx' 'BEGIN { exit !(a == -b && a != 0) }'"
+ok "$X" pixel h.exr 50 20
+cp out.txt h.txt
+ok "$X" pixel doc.exr 50 20
+cp out.txt doc.txt
+ok cmp h.txt doc.txt
+ok "$S" export doc.exr --height h.png --normals-x nx.png --normals-y ny.tga
+errhas 'ny.tga.*8 bits'
+ok "$S" export doc.exr --height half.exr --half
+errhas 'half floats'
+ok "$S" export doc.exr --layers lay
+has 'wrote 4 layer'
+check '[[ -f lay_layer0.png && -f lay_layer3_normal.png ]]'
+ok "$S" export single.exr --layers one
+has 'wrote 2 layer'
+check '[[ -f one_layer1.png && ! -e one_layer2.png ]]'
+bad "$S" export doc.exr
+bad "$S" export doc.exr --height h.bmp
+bad "$S" export doc.exr --normals up --height h.exr
+bad "$S" export doc.exr --height no/such/h.exr
+cp h.exr h-before.exr
+bad "$S" export garbage.exr --height h.exr
+check 'cmp -s h.exr h-before.exr'
+
+echo "$pass passed, $failed failed"
+[[ $failed -eq 0 ]]

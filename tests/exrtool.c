@@ -1,0 +1,75 @@
+/* exrtool: a helper for the command-line tests. It makes the hostile EXR
+ * files a user could hand strata, and reads pixels back from its outputs.
+ *   exrtool nan OUT.exr        a 4x4 map with a NaN height
+ *   exrtool huge OUT.exr       a valid file whose header claims 99999x99999
+ *   exrtool pixel FILE X Y     prints the channels of one pixel, by name
+ *   exrtool size FILE          prints WxH and the channel names
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "io.h"
+#include "result.h"
+
+static int patch_huge(const char *p)
+{
+    FILE *f = fopen(p, "r+b");
+    if (!f)
+        return 1;
+    unsigned char buf[4096];
+    size_t n = fread(buf, 1, sizeof buf, f);
+    for (size_t i = 0; i + 40 < n; i++)
+        if (!memcmp(buf + i, "dataWindow", 11)) {
+            int32_t big = 99998;
+            fseek(f, (long)(i + 11 + 6 + 4 + 8), SEEK_SET);
+            fwrite(&big, 4, 1, f);
+            fwrite(&big, 4, 1, f);
+            fclose(f);
+            return 0;
+        }
+    fclose(f);
+    return 1;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc >= 3 && (!strcmp(argv[1], "nan") || !strcmp(argv[1], "huge"))) {
+        st_map *m = NULL;
+        if (st_map_create(4, 4, &m))
+            return 1;
+        for (int i = 0; i < 16; i++)
+            m->px[i * 4] = 0.5f;
+        if (!strcmp(argv[1], "nan"))
+            m->px[5 * 4 + 1] = NAN;
+        int rc = st_map_save(argv[2], m);
+        st_map_destroy(&m);
+        if (rc)
+            return 1;
+        return strcmp(argv[1], "huge") ? 0 : patch_huge(argv[2]);
+    }
+    st_image img;
+    if (argc >= 3 && st_exr_read(argv[2], &img)) {
+        fprintf(stderr, "exrtool: %s\n", st_error_detail());
+        return 1;
+    }
+    if (argc == 3 && !strcmp(argv[1], "size")) {
+        printf("%dx%d", img.w, img.h);
+        for (int c = 0; c < img.nch; c++)
+            printf(" %s", img.names[c]);
+        printf("\n");
+        return 0;
+    }
+    if (argc == 5 && !strcmp(argv[1], "pixel")) {
+        int x = atoi(argv[3]), y = atoi(argv[4]);
+        if (x < 0 || y < 0 || x >= img.w || y >= img.h)
+            return 1;
+        for (int c = 0; c < img.nch; c++)
+            printf("%s=%.9g ", img.names[c], img.px[((size_t)y * img.w + x) * img.nch + c]);
+        printf("\n");
+        return 0;
+    }
+    fprintf(stderr, "usage: exrtool nan|huge OUT | pixel FILE X Y | size FILE\n");
+    return 1;
+}
