@@ -59,17 +59,22 @@ int main(int argc, char **argv)
         for (int c = 0; c < img.nch; c++)
             printf(" %s", img.names[c]);
         printf("\n");
+        st_image_free(&img);
         return 0;
     }
     if (argc == 5 && !strcmp(argv[1], "pixel")) {
-        int x = atoi(argv[3]), y = atoi(argv[4]);
-        if (x < 0 || y < 0 || x >= img.w || y >= img.h)
-            return 1;
-        for (int c = 0; c < img.nch; c++)
-            printf("%s=%.9g ", img.names[c], img.px[((size_t)y * img.w + x) * img.nch + c]);
-        printf("\n");
-        return 0;
+        int x = atoi(argv[3]), y = atoi(argv[4]), rc = 1;
+        if (x >= 0 && y >= 0 && x < img.w && y < img.h) {
+            for (int c = 0; c < img.nch; c++)
+                printf("%s=%.9g ", img.names[c], img.px[((size_t)y * img.w + x) * img.nch + c]);
+            printf("\n");
+            rc = 0;
+        }
+        st_image_free(&img);
+        return rc;
     }
+    if (argc >= 3)
+        st_image_free(&img);
     fprintf(stderr, "usage: exrtool nan|huge OUT | pixel FILE X Y | size FILE\n");
     return 1;
 }

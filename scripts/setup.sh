@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package strata needs to build, test, and (in later
+# stages) run its GPU, editor and benchmark parts. Safe to run again.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config git
+  libopenexr-dev libpng-dev libstb-dev     # files: OpenEXRCore, libpng, stb
+  libcmocka-dev                            # tests
+  libglfw3-dev libosmesa6-dev libegl-dev libgl-dev libgles-dev python3-glad  # GL
+  xvfb xauth                               # editor tests under a virtual display
+  gnuplot-nox                              # benchmark charts
+  clang libclang-rt-14-dev                 # fuzzers and sanitizers
+)
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update
+  $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+fi
