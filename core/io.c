@@ -1,11 +1,31 @@
 #include "io.h"
 
 #include <ctype.h>
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "result.h"
+
+int st_check_input(const char *path)
+{
+    struct stat sb;
+    if (stat(path, &sb) != 0)
+        return st_fail(ST_ERR_NOFILE, "cannot read '%s': %s", path,
+                       errno == ENOENT ? "no such file" : strerror(errno));
+    if (!S_ISREG(sb.st_mode))
+        return st_fail(ST_ERR_FORMAT, "cannot read '%s': not a regular file", path);
+    return ST_OK;
+}
+
+void st_image_name_rgba(st_image *img)
+{
+    static const char names[4][2] = {"R", "G", "B", "A"};
+    for (int c = 0; c < 4; c++)
+        memcpy(img->names[c], names[c], 2);
+}
 
 void st_image_free(st_image *img)
 {
@@ -147,11 +167,7 @@ int st_map_save(const char *path, const st_map *m)
 {
     st_image img = {.w = m->w, .h = m->h, .nch = 4, .px = m->px, .depth = m->depth,
                     .tile_size = m->tile_size};
-    /* in R, G, B, A order; the EXR stores them alphabetically */
-    strcpy(img.names[0], "R");
-    strcpy(img.names[1], "G");
-    strcpy(img.names[2], "B");
-    strcpy(img.names[3], "A");
+    st_image_name_rgba(&img); /* the EXR stores them alphabetically */
     return st_exr_write(path, &img, ST_EXR_FLOAT);
 }
 

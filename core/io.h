@@ -34,6 +34,14 @@ typedef struct st_image {
 
 void st_image_free(st_image *img);
 
+/* Names the four channels of an image R, G, B, A. */
+void st_image_name_rgba(st_image *img);
+
+/* Checks that `path` is an existing regular file before a reader opens it.
+ * Errors: ST_ERR_NOFILE (missing or unreachable), ST_ERR_FORMAT (a directory
+ * or device). */
+int st_check_input(const char *path);
+
 /* Allocates an image; ST_ERR_LIMIT past ST_MAX_DIM, ST_ERR_NOMEM. */
 int st_image_alloc(st_image *img, int w, int h, int nch);
 

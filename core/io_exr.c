@@ -3,7 +3,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "afile.h"
 #include "io.h"
@@ -91,11 +90,9 @@ static int decode_chunk(exr_context_t ctx, exr_chunk_info_t *ci, exr_decode_pipe
 int st_exr_read(const char *path, st_image *out)
 {
     memset(out, 0, sizeof *out);
-    struct stat sb;
-    if (stat(path, &sb) != 0)
-        return st_fail(ST_ERR_NOFILE, "cannot read '%s': no such file", path);
-    if (!S_ISREG(sb.st_mode))
-        return st_fail(ST_ERR_FORMAT, "cannot read '%s': not a regular file", path);
+    int checked = st_check_input(path);
+    if (checked)
+        return checked;
 
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.error_handler_fn = on_exr_error;

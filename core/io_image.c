@@ -4,7 +4,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "stb_image.h"
 #include "stb_image_write.h"
@@ -16,11 +15,9 @@
 int st_stb_read(const char *path, st_image *out)
 {
     memset(out, 0, sizeof *out);
-    struct stat sb;
-    if (stat(path, &sb) != 0)
-        return st_fail(ST_ERR_NOFILE, "cannot read '%s': no such file", path);
-    if (!S_ISREG(sb.st_mode))
-        return st_fail(ST_ERR_FORMAT, "cannot read '%s': not a regular file", path);
+    int checked = st_check_input(path);
+    if (checked)
+        return checked;
     int w, h, comp;
     /* the header alone first: the size is checked before any pixel memory */
     if (!stbi_info(path, &w, &h, &comp))

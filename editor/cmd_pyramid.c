@@ -52,10 +52,7 @@ int st_cmd_pyramid(int argc, char **argv)
         char file[4096];
         snprintf(file, sizeof file, "%s/level_%02d.exr", dir, k);
         st_image img = {.w = p->lv[k].w, .h = p->lv[k].h, .nch = 4, .px = p->lv[k].px};
-        strcpy(img.names[0], "R");
-        strcpy(img.names[1], "G");
-        strcpy(img.names[2], "B");
-        strcpy(img.names[3], "A");
+        st_image_name_rgba(&img);
         rc = st_exr_write(file, &img, ST_EXR_FLOAT);
     }
     if (!rc)

@@ -99,10 +99,7 @@ int st_cmd_trace(int argc, char **argv)
     }
     st_trace_stats s;
     st_trace_grid(m, p, &opts, dir, gw, gh, img.px, each, &s);
-    strcpy(img.names[0], "R");
-    strcpy(img.names[1], "G");
-    strcpy(img.names[2], "B");
-    strcpy(img.names[3], "A");
+    st_image_name_rgba(&img);
     int rc = st_exr_write(outp, &img, ST_EXR_FLOAT);
     if (!rc) {
         printf("method %s: %zu rays, %zu hits, mean %.2f iterations per ray, max %d, capped %zu\n",

@@ -190,5 +190,35 @@ cp h.exr h-before.exr
 bad "$S" export garbage.exr --height h.exr
 check 'cmp -s h.exr h-before.exr'
 
+# ---- a directory the user may not write (root ignores permission bits, so
+# run as an unprivileged user there) ----
+ro=$(mktemp -d /tmp/strata-ro-XXXXXX)
+chmod 755 "$ro"
+cp doc.exr "$ro/doc.exr"
+chmod 644 "$ro/doc.exr"
+mkdir "$ro/locked"
+cp doc.exr "$ro/locked/doc.exr"
+chmod 444 "$ro/locked/doc.exr"
+chmod 555 "$ro/locked"
+as_user=()
+if [[ $(id -u) -eq 0 ]]; then
+    as_user=(setpriv --reuid=65534 --regid=65534 --clear-groups)
+fi
+bin_dir=$(dirname "$S")
+if "${as_user[@]}" test -x "$S" 2>/dev/null && "${as_user[@]}" test -r "$ro/doc.exr"; then
+    cp "$ro/locked/doc.exr" locked-before.exr
+    bad "${as_user[@]}" "$S" new --scene weave --size 16x16 -o "$ro/locked/doc.exr"
+    errhas 'Permission denied'
+    bad "${as_user[@]}" "$S" export "$ro/doc.exr" --height "$ro/locked/h.png"
+    bad "${as_user[@]}" "$S" pyramid "$ro/doc.exr" -o "$ro/locked/pyr"
+    bad "${as_user[@]}" "$S" trace "$ro/doc.exr" --dir 1,0,-1 --grid 4x4 -o "$ro/locked/h.exr"
+    check "cmp -s locked-before.exr '$ro/locked/doc.exr'"
+    check "[[ \$(ls -A '$ro/locked' | wc -l) -eq 1 ]]"
+else
+    echo "note: skipped the read-only directory cases: $bin_dir is not reachable by an unprivileged user"
+fi
+chmod -R u+w "$ro"
+rm -rf "$ro"
+
 echo "$pass passed, $failed failed"
 [[ $failed -eq 0 ]]
