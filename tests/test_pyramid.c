@@ -16,7 +16,7 @@
 
 static const int sizes[][2] = {{1, 1},  {1, 7},   {9, 1},   {2, 2},   {3, 5},   {16, 16},
                                {17, 33}, {64, 1}, {1, 100}, {63, 65}, {100, 37}, {128, 128},
-                               {255, 3}, {300, 200}};
+                               {255, 3}, {300, 200}, {16384, 2}, {1, 16384}};
 
 /* Covered length of [a0,a1] u [b0,b1]. */
 static float union_length(float a0, float a1, float b0, float b1)
