@@ -43,8 +43,14 @@ add_library(strata_core STATIC
   core/io_exr.c
   core/io_image.c
   core/io.c
+  core/brush.c
+  core/tiles.c
+  core/history.c
+  core/stroke.c
+  core/doc.c
 )
 target_include_directories(strata_core PUBLIC core)
+target_compile_definitions(strata_core PRIVATE STRATA_SOURCE_BRUSHES="${CMAKE_SOURCE_DIR}/brushes")
 target_include_directories(strata_core PRIVATE ${STB_INCLUDE_DIR} ${EXR_INCLUDE_DIRS})
 # Only OpenEXRCore is used; the C++ libraries pkg-config lists are not linked.
 find_library(EXRCORE_LIBRARY NAMES OpenEXRCore OpenEXRCore-3_1 REQUIRED)
@@ -58,6 +64,8 @@ add_executable(strata
   editor/cmd_pyramid.c
   editor/cmd_trace.c
   editor/cmd_export.c
+  editor/cmd_sculpt.c
+  editor/cmd_bench.c
 )
 target_include_directories(strata PRIVATE editor)
 target_link_libraries(strata PRIVATE strata_core)

@@ -106,3 +106,19 @@ bool st_texel_canonicalize(float t[4])
     memcpy(t, out, sizeof out);
     return changed;
 }
+
+bool st_texel_match_surface(const float q[4], bool top, float v, float *out)
+{
+    bool found = false;
+    float best = 0.0f;
+    for (int s = top ? 0 : 1; s < 4; s += 2) {
+        if (!st_surface_present(q, s))
+            continue;
+        if (!found || fabsf(q[s] - v) < fabsf(best - v)) {
+            best = q[s];
+            found = true;
+        }
+    }
+    *out = best;
+    return found;
+}

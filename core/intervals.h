@@ -53,6 +53,19 @@ bool st_texel_is_canonical(const float t[4]);
  * Returns true when the bits of the texel changed. */
 bool st_texel_canonicalize(float t[4]);
 
+/* The surface of texel q that matches a surface of kind `top` (a top when
+ * true, a bottom when false) at height v: the same kind, closest in height.
+ * Returns false when q has no surface of that kind. Used wherever a
+ * neighbour's "same" surface is needed (normals, smoothing), so that a seam
+ * between a 2-layer and a 4-layer texel pairs the nearest surfaces. */
+bool st_texel_match_surface(const float q[4], bool top, float v, float *out);
+
+/* Whether surface s (0..3) of a canonical texel exists. */
+static inline bool st_surface_present(const float t[4], int s)
+{
+    return s < 2 ? st_block1(t) : st_block2(t);
+}
+
 /* Is height h inside the solid of a canonical texel (closed intervals)? */
 static inline bool st_texel_inside(const float t[4], float h)
 {

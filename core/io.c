@@ -7,6 +7,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "pyramid.h"
 #include "result.h"
 
 int st_check_input(const char *path)
@@ -196,4 +197,20 @@ int st_write_by_extension(const char *path, int w, int h, int n, const float *px
     rc = png ? st_png_write(path, &img, 16) : st_tga_write(path, &img);
     st_image_free(&img);
     return rc;
+}
+
+int st_pyramid_save_dir(const st_pyramid *p, const char *dir)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+        return st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
+    for (int k = 0; k < p->levels; k++) {
+        char file[4096];
+        snprintf(file, sizeof file, "%s/level_%02d.exr", dir, k);
+        st_image img = {.w = p->lv[k].w, .h = p->lv[k].h, .nch = 4, .px = p->lv[k].px};
+        st_image_name_rgba(&img);
+        int rc = st_exr_write(file, &img, ST_EXR_FLOAT);
+        if (rc)
+            return rc;
+    }
+    return ST_OK;
 }

@@ -99,6 +99,12 @@ int st_map_save(const char *path, const st_map *m);
 int st_write_by_extension(const char *path, int w, int h, int n, const float *px,
                           const char *const *names, bool half, bool encode_signed);
 
+struct st_pyramid;
+
+/* Writes DIR/level_00.exr .. one RGBA float32 EXR per level, creating DIR
+ * when it does not exist. Errors: ST_ERR_IO. */
+int st_pyramid_save_dir(const struct st_pyramid *p, const char *dir);
+
 /* Lower-case extension of `path` without the dot, or "" when none. */
 const char *st_path_ext(const char *path, char buf[8]);
 

@@ -2,34 +2,11 @@
 
 #include <math.h>
 
-bool st_surface_present(const float t[4], int s)
-{
-    return s < 2 ? st_block1(t) : st_block2(t);
-}
-
 float st_normal_z(float x, float y, int s)
 {
     float zz = 1.0f - x * x - y * y;
     float z = zz > 0.0f ? sqrtf(zz) : 0.0f;
     return (s == ST_R || s == ST_B) ? z : -z;
-}
-
-/* The height of the surface of q that matches a surface of kind `top` at
- * height v: the same kind, closest in height. Returns false when q has none. */
-static bool match(const float q[4], bool top, float v, float *out)
-{
-    bool found = false;
-    float best = 0.0f;
-    for (int s = top ? 0 : 1; s < 4; s += 2) {
-        if (!st_surface_present(q, s))
-            continue;
-        if (!found || fabsf(q[s] - v) < fabsf(best - v)) {
-            best = q[s];
-            found = true;
-        }
-    }
-    *out = best;
-    return found;
 }
 
 static float slope(const st_map *m, int x, int y, int ax, int ay, bool top, float v)
@@ -38,9 +15,9 @@ static float slope(const st_map *m, int x, int y, int ax, int ay, bool top, floa
     bool has_lo = false, has_hi = false;
     int x0 = x - ax, y0 = y - ay, x1 = x + ax, y1 = y + ay;
     if (x0 >= 0 && y0 >= 0)
-        has_lo = match(st_map_texel_c(m, x0, y0), top, v, &lo);
+        has_lo = st_texel_match_surface(st_map_texel_c(m, x0, y0), top, v, &lo);
     if (x1 < m->w && y1 < m->h)
-        has_hi = match(st_map_texel_c(m, x1, y1), top, v, &hi);
+        has_hi = st_texel_match_surface(st_map_texel_c(m, x1, y1), top, v, &hi);
     if (has_lo && has_hi)
         return 0.5f * (hi - lo);
     if (has_hi)

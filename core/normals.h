@@ -35,7 +35,4 @@ void st_normals_compute(const st_map *m, st_rect r, float *nx, float *ny);
 /* Rebuilds z from x and y for surface s (0..3). */
 float st_normal_z(float x, float y, int s);
 
-/* Whether surface s of a canonical texel exists. */
-bool st_surface_present(const float t[4], int s);
-
 #endif

@@ -40,8 +40,9 @@ void st_reduce_texel(st_reduce reduce, const float *const child[4], int n, float
     st_cover_intervals(iv, m, out);
 }
 
-static void reduce_rect(st_reduce reduce, const st_level *src, st_level *dst, st_rect r)
+static bool reduce_rect(st_reduce reduce, const st_level *src, st_level *dst, st_rect r)
 {
+    bool changed = false;
     for (int y = r.y0; y < r.y1; y++) {
         for (int x = r.x0; x < r.x1; x++) {
             const float *child[4];
@@ -52,9 +53,24 @@ static void reduce_rect(st_reduce reduce, const st_level *src, st_level *dst, st
                     if (cx < src->w && cy < src->h)
                         child[n++] = st_level_texel(src, cx, cy);
                 }
-            st_reduce_texel(reduce, child, n, dst->px + ((size_t)y * dst->w + x) * 4);
+            float *out = dst->px + ((size_t)y * dst->w + x) * 4, v[4];
+            st_reduce_texel(reduce, child, n, v);
+            changed |= memcmp(v, out, sizeof v) != 0;
+            memcpy(out, v, sizeof v);
         }
     }
+    return changed;
+}
+
+size_t st_pyramid_reduce_rect(st_pyramid *p, int k, st_rect r, bool *changed)
+{
+    if (r.x1 > p->lv[k].w) r.x1 = p->lv[k].w;
+    if (r.y1 > p->lv[k].h) r.y1 = p->lv[k].h;
+    if (st_rect_empty(r))
+        return 0;
+    if (reduce_rect(p->reduce, &p->lv[k - 1], &p->lv[k], r))
+        *changed = true;
+    return (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0);
 }
 
 int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out)

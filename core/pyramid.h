@@ -55,6 +55,11 @@ st_rect st_rect_parent(st_rect r);
  * reduced. Work follows the dirty area, not the map size. */
 size_t st_pyramid_update(st_pyramid *p, st_rect dirty, st_rect rects[ST_MAX_LEVELS]);
 
+/* Recomputes the texels of rect r of level k (k >= 1) from level k-1, and
+ * sets *changed when any of them changed its bits (it is never cleared).
+ * Returns the number of texels reduced. */
+size_t st_pyramid_reduce_rect(st_pyramid *p, int k, st_rect r, bool *changed);
+
 /* Texels of level k with B > G (only the paper reduction produces them). */
 size_t st_pyramid_inversions(const st_pyramid *p, int k);
 

@@ -1,7 +1,5 @@
-#include <errno.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "args.h"
 #include "commands.h"
@@ -37,24 +35,13 @@ int st_cmd_pyramid(int argc, char **argv)
         st_fail(ST_ERR_ARG, "needs a MAP and -o DIR");
         return st_cmd_error(cmd);
     }
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-        st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
-        return st_cmd_error(cmd);
-    }
     st_map *m = NULL;
     st_pyramid *p = NULL;
     if (st_cmd_load_map(cmd, path, depth_conv, &m) || st_pyramid_create(m, reduce, &p)) {
         st_map_destroy(&m);
         return st_cmd_error(cmd);
     }
-    int rc = ST_OK;
-    for (int k = 0; k < p->levels && !rc; k++) {
-        char file[4096];
-        snprintf(file, sizeof file, "%s/level_%02d.exr", dir, k);
-        st_image img = {.w = p->lv[k].w, .h = p->lv[k].h, .nch = 4, .px = p->lv[k].px};
-        st_image_name_rgba(&img);
-        rc = st_exr_write(file, &img, ST_EXR_FLOAT);
-    }
+    int rc = st_pyramid_save_dir(p, dir);
     if (!rc)
         printf("wrote %d levels (%s reduction) to %s\n", p->levels, st_reduce_name(reduce), dir);
     st_pyramid_destroy(&p);

@@ -11,5 +11,12 @@ int st_cmd_info(int argc, char **argv);
 int st_cmd_pyramid(int argc, char **argv);
 int st_cmd_trace(int argc, char **argv);
 int st_cmd_export(int argc, char **argv);
+int st_cmd_sculpt(int argc, char **argv);
+int st_cmd_bench(int argc, char **argv);
+
+struct st_presets;
+/* Loads the brush presets from `dir` (NULL: the default folder), warning on
+ * stderr about each bad one. */
+int st_cmd_load_presets(const char *cmd, const char *dir, struct st_presets *out);
 
 #endif

@@ -15,6 +15,9 @@ static const char usage[] =
     "      methods: maxmin (default), maxmin-paper, maxmin-naive, relief, exact\n"
     "  strata export MAP [--height FILE] [--normals-x FILE] [--normals-y FILE]\n"
     "               [--layers PREFIX] [--normals gl|dx] [--half]\n"
+    "  strata sculpt MAP --script STROKES [--reduce gap|paper] [--check] -o OUT.exr\n"
+    "               [--pyramid-out DIR] [--brushes DIR] [--undo-cap MIB]\n"
+    "  strata bench brushes [--size N] [--radius R[,R...]] [--brushes DIR]\n"
     "  MAP is an EXR document; .png and .tga maps are imported (add --depth-map\n"
     "  when the file stores depth = 1 - height, Policarpo's convention).\n";
 
@@ -27,7 +30,9 @@ int main(int argc, char **argv)
                 {"info", st_cmd_info},
                 {"pyramid", st_cmd_pyramid},
                 {"trace", st_cmd_trace},
-                {"export", st_cmd_export}};
+                {"export", st_cmd_export},
+                {"sculpt", st_cmd_sculpt},
+                {"bench", st_cmd_bench}};
     if (argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") ||
                       !strcmp(argv[1], "help"))) {
         fputs(usage, stdout);

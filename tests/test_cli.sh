@@ -190,6 +190,59 @@ cp h.exr h-before.exr
 bad "$S" export garbage.exr --height h.exr
 check 'cmp -s h.exr h-before.exr'
 
+# ---- sculpt ----
+cat >good.strokes <<'STROKES'
+# a tunnel through the ground, a bridge over it, and some surface work
+stroke carve height=0.1 radius=5 : 3,3 60,40
+stroke add height=0.6 radius=4 : 5,40 60,5
+stroke raise layer=0 strength=0.2 : 30,20 40,25
+undo
+redo
+stroke smooth : 10,10 50,30
+stroke set height=0.9 layer=2 : 33,22
+undo
+STROKES
+ok "$S" sculpt seams.exr --script good.strokes --check -o sculpted.exr --pyramid-out spyr
+has '^strokes 5, dabs [0-9]+, dirty tiles [0-9]+, texels reduced [0-9]+, gaps closed [0-9]+, undo 2, redo 1$'
+has 'check: the incremental gap pyramid equalled a full rebuild'
+ok "$S" pyramid sculpted.exr -o fpyr
+check 'for f in fpyr/*.exr; do cmp -s "$f" "spyr/${f#fpyr/}" || exit 1; done'
+ok "$S" sculpt seams.exr --script good.strokes --reduce paper --check -o sculpted-paper.exr --pyramid-out sppyr
+ok "$S" pyramid sculpted.exr --reduce paper -o fppyr
+check 'for f in fppyr/*.exr; do cmp -s "$f" "sppyr/${f#fppyr/}" || exit 1; done'
+check 'cmp -s sculpted.exr sculpted-paper.exr'
+ok "$S" info sculpted.exr
+check '! cmp -s sculpted.exr seams.exr'
+printf 'stroke raise : 1,1\nstroke raise : 2,2\nstroke raise strength=7 : 3,3\n' >bad.strokes
+bad "$S" sculpt seams.exr --script bad.strokes -o never.exr
+errhas 'line 3'
+check '[[ ! -e never.exr ]]'
+printf 'stroke nosuch : 1,1\n' >bad2.strokes
+bad "$S" sculpt seams.exr --script bad2.strokes -o never.exr
+errhas "no brush preset named 'nosuch'"
+bad "$S" sculpt seams.exr --script missing.strokes -o never.exr
+bad "$S" sculpt missing.exr --script good.strokes -o never.exr
+bad "$S" sculpt seams.exr --script good.strokes -o never.png
+bad "$S" sculpt seams.exr --script good.strokes --reduce best -o never.exr
+bad "$S" sculpt seams.exr --script good.strokes --undo-cap lots -o never.exr
+bad "$S" sculpt seams.exr --script good.strokes
+bad "$S" sculpt seams.exr --script good.strokes --gpu -o never.exr
+check '[[ ! -e never.exr && ! -e never.png ]]'
+mkdir -p mybrushes
+printf 'kind = raise\nradius = 3\n' >mybrushes/raise.brush
+printf 'kind = raise\nradius = huge\n' >mybrushes/broken.brush
+printf 'stroke raise : 5,5 9,9\n' >mine.strokes
+ok "$S" sculpt seams.exr --script mine.strokes --brushes mybrushes -o mine.exr
+errhas 'warning: skipped a preset: broken.brush:2: bad value'
+mkdir -p onlyraise && cp mybrushes/raise.brush onlyraise/
+bad "$S" sculpt seams.exr --script good.strokes --brushes onlyraise -o never.exr
+errhas "line 2: no brush preset named 'carve'"
+bad "$S" sculpt seams.exr --script good.strokes --brushes no-such-dir -o never.exr
+ok "$S" bench brushes --size 128 --radius 8,20
+has '^carve +20 '
+bad "$S" bench brushes --radius 0
+bad "$S" bench
+
 # ---- a directory the user may not write (root ignores permission bits, so
 # run as an unprivileged user there) ----
 ro=$(mktemp -d /tmp/strata-ro-XXXXXX)

@@ -1,0 +1,412 @@
+#define _POSIX_C_SOURCE 200809L
+#include "brush.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "io.h"
+#include "result.h"
+#include "stb_perlin.h"
+
+static const char *const kind_names[ST_BRUSH_KIND_COUNT] = {
+    "raise", "lower", "smooth", "flatten", "set", "noise", "add", "carve"};
+static const char *const falloff_names[4] = {"smooth", "linear", "constant", "gaussian"};
+
+const char *st_brush_kind_name(st_brush_kind k)
+{
+    return k < ST_BRUSH_KIND_COUNT ? kind_names[k] : "?";
+}
+
+bool st_brush_is_volume(st_brush_kind k) { return k == ST_BRUSH_ADD || k == ST_BRUSH_CARVE; }
+
+void st_brush_defaults(st_brush *b, st_brush_kind kind)
+{
+    memset(b, 0, sizeof *b);
+    snprintf(b->name, sizeof b->name, "%s", st_brush_kind_name(kind));
+    b->kind = kind;
+    b->radius = 16.0f;
+    b->strength = st_brush_is_volume(kind) || kind == ST_BRUSH_SET ? 1.0f : 0.1f;
+    b->height = 0.5f;
+    b->spacing = 0.25f;
+    b->falloff = ST_FALLOFF_SMOOTH;
+    b->shape = ST_SHAPE_SPHERE;
+    b->layer = ST_LAYER_AUTO;
+}
+
+void st_brush_free(st_brush *b)
+{
+    if (!b)
+        return;
+    free(b->tip.px);
+    b->tip.px = NULL;
+    b->tip.w = b->tip.h = 0;
+}
+
+int st_brush_copy(st_brush *dst, const st_brush *src)
+{
+    *dst = *src;
+    dst->tip.px = NULL;
+    if (src->tip.px) {
+        size_t n = (size_t)src->tip.w * (size_t)src->tip.h;
+        dst->tip.px = malloc(n * sizeof(float));
+        if (!dst->tip.px)
+            return st_fail(ST_ERR_NOMEM, "out of memory for a brush tip");
+        memcpy(dst->tip.px, src->tip.px, n * sizeof(float));
+    }
+    return ST_OK;
+}
+
+/* ---- preset files ---- */
+
+static char *trim(char *s)
+{
+    while (isspace((unsigned char)*s))
+        s++;
+    char *e = s + strlen(s);
+    while (e > s && isspace((unsigned char)e[-1]))
+        *--e = '\0';
+    return s;
+}
+
+static bool parse_num(const char *v, float lo, float hi, bool lo_open, float *out)
+{
+    char *end;
+    errno = 0;
+    float f = strtof(v, &end);
+    if (errno || end == v || *end || !isfinite(f) || f > hi || f < lo || (lo_open && f == lo))
+        return false;
+    *out = f;
+    return true;
+}
+
+static int load_tip(const char *dir, const char *file, const char *where, st_tip *tip)
+{
+    char path[4096];
+    if (file[0] == '/' || !dir)
+        snprintf(path, sizeof path, "%s", file);
+    else
+        snprintf(path, sizeof path, "%s/%s", dir, file);
+    st_image img;
+    int rc = st_stb_read(path, &img);
+    if (rc) {
+        char why[300];
+        snprintf(why, sizeof why, "%s", st_error_detail());
+        return st_fail(ST_ERR_FORMAT, "%s: tip: %s", where, why);
+    }
+    size_t n = (size_t)img.w * (size_t)img.h;
+    tip->px = malloc(n * sizeof(float));
+    if (!tip->px) {
+        st_image_free(&img);
+        return st_fail(ST_ERR_NOMEM, "%s: out of memory for the tip", where);
+    }
+    for (size_t i = 0; i < n; i++)
+        tip->px[i] = img.px[i * (size_t)img.nch]; /* gray: the first channel */
+    tip->w = img.w;
+    tip->h = img.h;
+    st_image_free(&img);
+    return ST_OK;
+}
+
+int st_brush_parse(const char *text, const char *name, const char *dir, st_brush *out)
+{
+    st_brush b;
+    st_brush_defaults(&b, ST_BRUSH_RAISE);
+    bool have_kind = false;
+    char tipfile[1024] = "";
+    int tipline = 0;
+    /* the kind sets the defaults, so read it first, then the rest */
+    for (int pass = 0; pass < 2; pass++) {
+        const char *p = text;
+        int line = 0;
+        while (*p) {
+            line++;
+            const char *nl = strchr(p, '\n');
+            size_t len = nl ? (size_t)(nl - p) : strlen(p);
+            char buf[1100];
+            char where[160];
+            snprintf(where, sizeof where, "%s:%d", name, line);
+            if (len >= sizeof buf - 1)
+                return st_fail(ST_ERR_FORMAT, "%s: line too long", where);
+            memcpy(buf, p, len);
+            buf[len] = '\0';
+            p = nl ? nl + 1 : p + len;
+            char *s = trim(buf);
+            if (!*s || *s == '#')
+                continue;
+            char *eq = strchr(s, '=');
+            if (!eq)
+                return st_fail(ST_ERR_FORMAT, "%s: expected 'key = value', got '%s'", where, s);
+            *eq = '\0';
+            char *key = trim(s), *val = trim(eq + 1);
+            bool is_kind = !strcmp(key, "kind");
+            if (pass == 0) {
+                if (is_kind) {
+                    int k = -1;
+                    for (int i = 0; i < ST_BRUSH_KIND_COUNT; i++)
+                        if (!strcmp(val, kind_names[i]))
+                            k = i;
+                    if (k < 0)
+                        return st_fail(ST_ERR_FORMAT,
+                                       "%s: unknown kind '%s' (expected raise, lower, smooth, "
+                                       "flatten, set, noise, add or carve)",
+                                       where, val);
+                    st_brush_defaults(&b, (st_brush_kind)k);
+                    have_kind = true;
+                }
+                continue;
+            }
+            bool ok = true;
+            if (is_kind) {
+            } else if (!strcmp(key, "radius")) {
+                ok = parse_num(val, 0.0f, ST_BRUSH_MAX_RADIUS, true, &b.radius);
+            } else if (!strcmp(key, "strength")) {
+                ok = parse_num(val, 0.0f, 1.0f, false, &b.strength);
+            } else if (!strcmp(key, "height")) {
+                ok = parse_num(val, 0.0f, 1.0f, false, &b.height);
+            } else if (!strcmp(key, "spacing")) {
+                ok = parse_num(val, 0.0f, 100.0f, true, &b.spacing);
+            } else if (!strcmp(key, "falloff")) {
+                ok = false;
+                for (int i = 0; i < 4; i++)
+                    if (!strcmp(val, falloff_names[i])) {
+                        b.falloff = (st_falloff)i;
+                        ok = true;
+                    }
+            } else if (!strcmp(key, "shape")) {
+                ok = !strcmp(val, "sphere") || !strcmp(val, "box");
+                b.shape = !strcmp(val, "box") ? ST_SHAPE_BOX : ST_SHAPE_SPHERE;
+            } else if (!strcmp(key, "layer")) {
+                ok = !strcmp(val, "auto") || (val[0] >= '0' && val[0] <= '3' && !val[1]);
+                b.layer = !strcmp(val, "auto") ? ST_LAYER_AUTO : val[0] - '0';
+            } else if (!strcmp(key, "tip")) {
+                snprintf(tipfile, sizeof tipfile, "%s", val);
+                tipline = line;
+            } else {
+                return st_fail(ST_ERR_FORMAT, "%s: unknown key '%s'", where, key);
+            }
+            if (!ok)
+                return st_fail(ST_ERR_FORMAT, "%s: bad value '%s' for %s", where, val, key);
+        }
+        if (pass == 0 && !have_kind)
+            return st_fail(ST_ERR_FORMAT, "%s: missing 'kind = ...'", name);
+    }
+    snprintf(b.name, sizeof b.name, "%s", name);
+    char *dot = strrchr(b.name, '.');
+    if (dot && !strcmp(dot, ".brush"))
+        *dot = '\0';
+    if (tipfile[0]) {
+        char where[160];
+        snprintf(where, sizeof where, "%s:%d", name, tipline);
+        int rc = load_tip(dir, tipfile, where, &b.tip);
+        if (rc)
+            return rc;
+    }
+    *out = b;
+    return ST_OK;
+}
+
+int st_brush_load(const char *path, st_brush *out)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return st_fail(ST_ERR_NOFILE, "cannot read preset '%s': %s", path, strerror(errno));
+    char *text = malloc(65537);
+    size_t n = text ? fread(text, 1, 65536, f) : 0;
+    bool too_big = text && fgetc(f) != EOF;
+    fclose(f);
+    if (!text)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    if (too_big || memchr(text, '\0', n)) {
+        free(text);
+        return st_fail(ST_ERR_FORMAT, "preset '%s' is not a small text file", path);
+    }
+    text[n] = '\0';
+    const char *slash = strrchr(path, '/');
+    char dir[4096];
+    if (slash)
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    else
+        snprintf(dir, sizeof dir, ".");
+    int rc = st_brush_parse(text, slash ? slash + 1 : path, dir, out);
+    free(text);
+    return rc;
+}
+
+/* ---- dabs ---- */
+
+static float falloff(st_falloff f, float u)
+{
+    if (u >= 1.0f)
+        return 0.0f;
+    switch (f) {
+    case ST_FALLOFF_LINEAR: return 1.0f - u;
+    case ST_FALLOFF_CONSTANT: return 1.0f;
+    case ST_FALLOFF_GAUSSIAN: return expf(-u * u / (2.0f * 0.4f * 0.4f));
+    default: return 1.0f - u * u * (3.0f - 2.0f * u);
+    }
+}
+
+static float tip_at(const st_tip *t, float dx, float dy, float r)
+{
+    if (!t->px)
+        return 1.0f;
+    float u = (dx / r + 1.0f) * 0.5f, v = (dy / r + 1.0f) * 0.5f;
+    if (u < 0.0f || v < 0.0f || u >= 1.0f || v >= 1.0f)
+        return 0.0f;
+    int x = (int)(u * (float)t->w), y = (int)(v * (float)t->h);
+    return t->px[(size_t)y * (size_t)t->w + (size_t)x];
+}
+
+float st_brush_weight(const st_brush *b, float dx, float dy)
+{
+    float u = sqrtf(dx * dx + dy * dy) / b->radius;
+    float w = falloff(b->falloff, u);
+    return w > 0.0f ? w * tip_at(&b->tip, dx, dy, b->radius) : 0.0f;
+}
+
+/* The vertical half-extent of a volume brush at offset (dx, dy), in height
+ * units; negative outside the shape. */
+static float volume_extent(const st_brush *b, float dx, float dy, float depth)
+{
+    float r = b->radius, e;
+    if (b->shape == ST_SHAPE_BOX) {
+        if (fabsf(dx) >= r || fabsf(dy) >= r)
+            return -1.0f;
+        e = r;
+    } else {
+        float d2 = dx * dx + dy * dy;
+        if (d2 >= r * r)
+            return -1.0f;
+        e = sqrtf(r * r - d2);
+    }
+    return e / depth * b->strength * tip_at(&b->tip, dx, dy, r);
+}
+
+static float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+
+/* Average of the matching surface over the 3x3 neighbourhood in `snap`, a copy
+ * of the texels of rect `sr`. */
+static float neighbourhood_mean(const float *snap, st_rect sr, int x, int y, int s, float v)
+{
+    bool top = (s == ST_R || s == ST_B);
+    float sum = 0.0f;
+    int n = 0;
+    for (int j = -1; j <= 1; j++)
+        for (int i = -1; i <= 1; i++) {
+            int qx = x + i, qy = y + j;
+            if (qx < sr.x0 || qy < sr.y0 || qx >= sr.x1 || qy >= sr.y1)
+                continue;
+            const float *q = snap + ((size_t)(qy - sr.y0) * (size_t)(sr.x1 - sr.x0) + (qx - sr.x0)) * 4;
+            float m;
+            if (st_texel_match_surface(q, top, v, &m)) {
+                sum += m;
+                n++;
+            }
+        }
+    return n ? sum / (float)n : v;
+}
+
+void st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, unsigned seed,
+                  void (*before)(void *user, st_rect r), void *user, st_dab_result *out)
+{
+    memset(out, 0, sizeof *out);
+    float r = b->radius;
+    st_rect rect = {(int)floorf(cx - r), (int)floorf(cy - r), (int)ceilf(cx + r) + 1,
+                    (int)ceilf(cy + r) + 1};
+    if (rect.x0 < 0) rect.x0 = 0;
+    if (rect.y0 < 0) rect.y0 = 0;
+    if (rect.x1 > m->w) rect.x1 = m->w;
+    if (rect.y1 > m->h) rect.y1 = m->h;
+    if (st_rect_empty(rect)) {
+        out->rect = (st_rect){0, 0, 0, 0};
+        return;
+    }
+    out->rect = rect;
+    if (before)
+        before(user, rect);
+
+    /* smoothing reads the texels as they were before the dab */
+    float *snap = NULL;
+    st_rect sr = {rect.x0 - 1, rect.y0 - 1, rect.x1 + 1, rect.y1 + 1};
+    if (b->kind == ST_BRUSH_SMOOTH) {
+        if (sr.x0 < 0) sr.x0 = 0;
+        if (sr.y0 < 0) sr.y0 = 0;
+        if (sr.x1 > m->w) sr.x1 = m->w;
+        if (sr.y1 > m->h) sr.y1 = m->h;
+        size_t rw = (size_t)(sr.x1 - sr.x0);
+        snap = malloc(rw * (size_t)(sr.y1 - sr.y0) * 4 * sizeof(float));
+        if (!snap)
+            return; /* nothing changed; the caller sees changed == 0 */
+        for (int y = sr.y0; y < sr.y1; y++)
+            memcpy(snap + (size_t)(y - sr.y0) * rw * 4, st_map_texel(m, sr.x0, y),
+                   rw * 4 * sizeof(float));
+    }
+    const bool volume = st_brush_is_volume(b->kind);
+    const float noise_freq = 1.0f / fmaxf(2.0f, r * 0.35f);
+    const float noise_z = (float)(seed % 4096u) * 0.618f;
+    for (int y = rect.y0; y < rect.y1; y++)
+        for (int x = rect.x0; x < rect.x1; x++) {
+            float dx = (float)x + 0.5f - cx, dy = (float)y + 0.5f - cy;
+            float *t = st_map_texel(m, x, y);
+            float old[4];
+            memcpy(old, t, sizeof old);
+            st_interval iv[4];
+            int n = st_texel_blocks(t, iv);
+            if (volume) {
+                float e = volume_extent(b, dx, dy, m->depth);
+                if (e <= 0.0f)
+                    continue;
+                float lo = clamp01(b->height - e), hi = clamp01(b->height + e);
+                if (b->kind == ST_BRUSH_ADD) {
+                    iv[n++] = (st_interval){lo, hi};
+                } else {
+                    int k = 0;
+                    st_interval cut[4];
+                    for (int i = 0; i < n; i++) {
+                        if (iv[i].hi <= lo || iv[i].lo >= hi) {
+                            cut[k++] = iv[i];
+                            continue;
+                        }
+                        if (iv[i].lo < lo)
+                            cut[k++] = (st_interval){iv[i].lo, lo};
+                        if (iv[i].hi > hi)
+                            cut[k++] = (st_interval){hi, iv[i].hi};
+                    }
+                    memcpy(iv, cut, sizeof cut);
+                    n = k;
+                }
+            } else {
+                float w = st_brush_weight(b, dx, dy);
+                if (w <= 0.0f || !st_surface_present(t, layer))
+                    continue;
+                float v = t[layer], nv = v, a = b->strength * w;
+                switch (b->kind) {
+                case ST_BRUSH_RAISE: nv = v + a; break;
+                case ST_BRUSH_LOWER: nv = v - a; break;
+                case ST_BRUSH_FLATTEN: nv = v + a * (b->height - v); break;
+                case ST_BRUSH_SET: nv = v + fminf(1.0f, w) * (b->height - v); break;
+                case ST_BRUSH_NOISE:
+                    nv = v + a * stb_perlin_noise3((float)x * noise_freq, (float)y * noise_freq,
+                                                   noise_z, 0, 0, 0);
+                    break;
+                case ST_BRUSH_SMOOTH: nv = v + a * (neighbourhood_mean(snap, sr, x, y, layer, v) - v); break;
+                default: break;
+                }
+                nv = clamp01(nv);
+                /* surface s is an end of block s/2: tops are the his */
+                st_interval *blk = &iv[layer / 2];
+                if (layer % 2 == 0)
+                    blk->hi = nv;
+                else
+                    blk->lo = nv;
+            }
+            int closed = st_cover_intervals(iv, n, t);
+            out->gaps_closed += closed > 0;
+            out->changed += memcmp(old, t, sizeof old) != 0;
+        }
+    free(snap);
+}

@@ -1,0 +1,205 @@
+#include "doc.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "result.h"
+
+int st_doc_create(st_map *map, unsigned reduce_mask, size_t undo_cap, st_doc **out)
+{
+    *out = NULL;
+    st_doc *d = calloc(1, sizeof *d);
+    if (!d) {
+        st_map_destroy(&map);
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    }
+    d->map = map;
+    int rc = st_tiles_init(&d->dirty, map->w, map->h, map->tile_size);
+    if (!rc)
+        rc = st_history_create(map, map->tile_size, undo_cap, &d->hist);
+    for (int r = 0; r < 2 && !rc; r++)
+        if (reduce_mask & (1u << r))
+            rc = st_pyramid_create(map, (st_reduce)r, &d->pyr[r]);
+    if (rc) {
+        st_doc_destroy(&d);
+        return rc;
+    }
+    *out = d;
+    return ST_OK;
+}
+
+void st_doc_destroy(st_doc **dp)
+{
+    if (!dp || !*dp)
+        return;
+    st_doc *d = *dp;
+    for (int r = 0; r < 2; r++)
+        st_pyramid_destroy(&d->pyr[r]);
+    st_history_destroy(&d->hist);
+    st_tiles_free(&d->dirty);
+    st_level_rects_free(d->rects);
+    st_brush_free(&d->brush);
+    st_map_destroy(&d->map);
+    free(d);
+    *dp = NULL;
+}
+
+int st_doc_stroke_begin(st_doc *d, const st_brush *b, int layer)
+{
+    if (d->in_stroke)
+        st_doc_stroke_end(d, NULL);
+    st_brush_free(&d->brush);
+    int rc = st_brush_copy(&d->brush, b);
+    if (rc)
+        return rc;
+    d->layer = layer < 0 || layer > 3 ? 0 : layer;
+    st_stroke_path_begin(&d->path, st_brush_spacing_texels(b));
+    st_history_begin(d->hist);
+    d->in_stroke = true;
+    d->stats.strokes++;
+    return ST_OK;
+}
+
+static void save_before(void *user, st_rect r)
+{
+    st_doc *d = user;
+    st_history_touch(d->hist, d->map, r); /* out of memory: the stroke is not undoable */
+}
+
+static void place_dab(void *user, float x, float y)
+{
+    st_doc *d = user;
+    st_dab_result res;
+    st_brush_dab(d->map, &d->brush, d->layer, x, y, (unsigned)d->stats.dabs, save_before, d, &res);
+    d->stats.dabs++;
+    d->stats.gaps_closed += res.gaps_closed;
+    if (res.changed)
+        st_tiles_mark(&d->dirty, res.rect);
+}
+
+void st_doc_stroke_point(st_doc *d, float x, float y)
+{
+    if (d->in_stroke)
+        st_stroke_path_add(&d->path, x, y, place_dab, d);
+}
+
+int st_doc_stroke_end(st_doc *d, size_t *dropped)
+{
+    size_t n = 0;
+    int rc = ST_OK;
+    if (d->in_stroke) {
+        rc = st_history_end(d->hist, d->map, &n);
+        d->in_stroke = false;
+        d->stats.dropped_steps += n;
+    }
+    if (dropped)
+        *dropped = n;
+    return rc;
+}
+
+int st_doc_stroke(st_doc *d, const st_brush *b, int layer, const float *pts, int npts)
+{
+    int rc = st_doc_stroke_begin(d, b, layer);
+    if (rc)
+        return rc;
+    for (int i = 0; i < npts; i++)
+        st_doc_stroke_point(d, pts[2 * i], pts[2 * i + 1]);
+    return st_doc_stroke_end(d, NULL);
+}
+
+bool st_doc_undo(st_doc *d)
+{
+    if (d->in_stroke)
+        st_doc_stroke_end(d, NULL);
+    bool done = st_history_undo(d->hist, d->map, &d->dirty);
+    d->stats.undos += done;
+    return done;
+}
+
+bool st_doc_redo(st_doc *d)
+{
+    if (d->in_stroke)
+        st_doc_stroke_end(d, NULL);
+    bool done = st_history_redo(d->hist, d->map, &d->dirty);
+    d->stats.redos += done;
+    return done;
+}
+
+int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
+{
+    st_rebuild_info total = {.tiles = d->dirty.count};
+    if (d->dirty.count) {
+        int levels = st_pyramid_level_count(d->map->w, d->map->h);
+        int rc = st_tiles_level_rects(&d->dirty, levels, d->rects);
+        if (rc)
+            return rc;
+        for (int r = 0; r < 2; r++) {
+            if (!d->pyr[r])
+                continue;
+            st_rebuild_info one;
+            st_pyramid_update_levels(d->pyr[r], d->rects, &one);
+            total.texels_reduced += one.texels_reduced;
+            if (one.levels_changed > total.levels_changed)
+                total.levels_changed = one.levels_changed;
+        }
+        d->stats.dirty_tiles += d->dirty.count;
+        d->stats.texels_reduced += total.texels_reduced;
+        st_tiles_clear(&d->dirty);
+    }
+    if (info)
+        *info = total;
+    return ST_OK;
+}
+
+int st_pyramid_check(const st_pyramid *p, const st_map *m)
+{
+    st_pyramid *full = NULL;
+    int rc = st_pyramid_create(m, p->reduce, &full);
+    if (rc)
+        return rc;
+    for (int k = 1; k < p->levels && !rc; k++) {
+        const st_level *a = &p->lv[k], *b = &full->lv[k];
+        size_t n = (size_t)a->w * (size_t)a->h;
+        for (size_t i = 0; i < n; i++)
+            if (memcmp(a->px + i * 4, b->px + i * 4, 4 * sizeof(float))) {
+                rc = st_fail(ST_ERR_VALUE,
+                             "%s pyramid level %d texel (%zu,%zu) is (%g,%g,%g,%g) after the "
+                             "incremental rebuild, (%g,%g,%g,%g) after a full one",
+                             st_reduce_name(p->reduce), k, i % (size_t)a->w, i / (size_t)a->w,
+                             a->px[i * 4], a->px[i * 4 + 1], a->px[i * 4 + 2], a->px[i * 4 + 3],
+                             b->px[i * 4], b->px[i * 4 + 1], b->px[i * 4 + 2], b->px[i * 4 + 3]);
+                break;
+            }
+    }
+    st_pyramid_destroy(&full);
+    return rc;
+}
+
+int st_doc_run_script(st_doc *d, const st_script *s, bool check)
+{
+    for (int i = 0; i < s->n; i++) {
+        const st_script_cmd *c = &s->cmds[i];
+        int rc = ST_OK;
+        if (c->op == ST_OP_STROKE)
+            rc = st_doc_stroke(d, &c->brush, c->layer, c->pts, c->npts);
+        else if (c->op == ST_OP_UNDO)
+            st_doc_undo(d);
+        else
+            st_doc_redo(d);
+        if (!rc)
+            rc = st_doc_rebuild(d, NULL);
+        for (int r = 0; r < 2 && check && !rc; r++)
+            if (d->pyr[r]) {
+                rc = st_pyramid_check(d->pyr[r], d->map);
+                if (rc) {
+                    char why[512];
+                    snprintf(why, sizeof why, "%s", st_error_detail());
+                    rc = st_fail(rc, "--check failed after line %d: %s", c->line, why);
+                }
+            }
+        if (rc)
+            return rc;
+    }
+    return ST_OK;
+}

@@ -1,0 +1,241 @@
+#include "history.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "result.h"
+
+typedef struct tile_image {
+    int tile;     /* index in the tile grid */
+    float *before, *after;
+} tile_image;
+
+typedef struct step {
+    int n;
+    tile_image *tiles;
+    size_t bytes;
+} step;
+
+struct st_history {
+    st_tiles grid;      /* which tiles the stroke in progress has saved */
+    size_t cap, bytes;
+    step *steps;        /* steps[0 .. done) can be undone, [done .. count) redone */
+    int count, done, alloc;
+    bool recording;
+    step cur;
+    int cur_alloc;
+    size_t last_bytes;
+};
+
+static size_t tile_floats(const st_tiles *g, int tile)
+{
+    st_rect r = st_tiles_rect(g, tile % g->tw, tile / g->tw);
+    return (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0) * 4;
+}
+
+static void copy_tile(const st_tiles *g, int tile, const st_map *m, float *dst)
+{
+    st_rect r = st_tiles_rect(g, tile % g->tw, tile / g->tw);
+    size_t row = (size_t)(r.x1 - r.x0) * 4;
+    for (int y = r.y0; y < r.y1; y++)
+        memcpy(dst + (size_t)(y - r.y0) * row, st_map_texel_c(m, r.x0, y), row * sizeof(float));
+}
+
+static void paste_tile(const st_tiles *g, int tile, st_map *m, const float *src)
+{
+    st_rect r = st_tiles_rect(g, tile % g->tw, tile / g->tw);
+    size_t row = (size_t)(r.x1 - r.x0) * 4;
+    for (int y = r.y0; y < r.y1; y++)
+        memcpy(st_map_texel(m, r.x0, y), src + (size_t)(y - r.y0) * row, row * sizeof(float));
+}
+
+static void free_step(step *s)
+{
+    for (int i = 0; i < s->n; i++) {
+        free(s->tiles[i].before);
+        free(s->tiles[i].after);
+    }
+    free(s->tiles);
+    *s = (step){0, NULL, 0};
+}
+
+int st_history_create(const st_map *m, int tile_size, size_t cap, st_history **out)
+{
+    *out = NULL;
+    st_history *h = calloc(1, sizeof *h);
+    if (!h)
+        return st_fail(ST_ERR_NOMEM, "out of memory for the undo history");
+    int rc = st_tiles_init(&h->grid, m->w, m->h, tile_size);
+    if (rc) {
+        free(h);
+        return rc;
+    }
+    h->cap = cap;
+    *out = h;
+    return ST_OK;
+}
+
+static void drop_redo(st_history *h)
+{
+    for (int i = h->done; i < h->count; i++) {
+        h->bytes -= h->steps[i].bytes;
+        free_step(&h->steps[i]);
+    }
+    h->count = h->done;
+}
+
+void st_history_destroy(st_history **hp)
+{
+    if (!hp || !*hp)
+        return;
+    st_history *h = *hp;
+    for (int i = 0; i < h->count; i++)
+        free_step(&h->steps[i]);
+    free(h->steps);
+    free_step(&h->cur);
+    st_tiles_free(&h->grid);
+    free(h);
+    *hp = NULL;
+}
+
+void st_history_begin(st_history *h)
+{
+    free_step(&h->cur);
+    h->cur_alloc = 0;
+    st_tiles_clear(&h->grid);
+    h->recording = true;
+}
+
+int st_history_touch(st_history *h, const st_map *m, st_rect r)
+{
+    if (!h->recording)
+        return ST_OK;
+    st_tiles *g = &h->grid;
+    if (r.x0 < 0) r.x0 = 0;
+    if (r.y0 < 0) r.y0 = 0;
+    if (r.x1 > g->w) r.x1 = g->w;
+    if (r.y1 > g->h) r.y1 = g->h;
+    if (st_rect_empty(r))
+        return ST_OK;
+    for (int ty = r.y0 / g->size; ty <= (r.y1 - 1) / g->size; ty++)
+        for (int tx = r.x0 / g->size; tx <= (r.x1 - 1) / g->size; tx++) {
+            int tile = ty * g->tw + tx;
+            if (g->dirty[tile])
+                continue;
+            if (h->cur.n == h->cur_alloc) {
+                int na = h->cur_alloc ? h->cur_alloc * 2 : 16;
+                tile_image *nt = realloc(h->cur.tiles, (size_t)na * sizeof *nt);
+                if (!nt)
+                    return st_fail(ST_ERR_NOMEM, "out of memory for undo");
+                h->cur.tiles = nt;
+                h->cur_alloc = na;
+            }
+            float *before = malloc(tile_floats(g, tile) * sizeof(float));
+            if (!before)
+                return st_fail(ST_ERR_NOMEM, "out of memory for undo");
+            copy_tile(g, tile, m, before);
+            h->cur.tiles[h->cur.n++] = (tile_image){tile, before, NULL};
+            g->dirty[tile] = 1;
+        }
+    return ST_OK;
+}
+
+int st_history_end(st_history *h, const st_map *m, size_t *dropped)
+{
+    if (dropped)
+        *dropped = 0;
+    if (!h->recording)
+        return ST_OK;
+    h->recording = false;
+    step s = h->cur;
+    h->cur = (step){0, NULL, 0};
+    h->cur_alloc = 0;
+    /* keep only the tiles the stroke really changed */
+    int k = 0;
+    for (int i = 0; i < s.n; i++) {
+        size_t nf = tile_floats(&h->grid, s.tiles[i].tile);
+        float *after = malloc(nf * sizeof(float));
+        if (!after) {
+            for (int j = i; j < s.n; j++)
+                free(s.tiles[j].before);
+            s.n = k;
+            free_step(&s);
+            return st_fail(ST_ERR_NOMEM, "out of memory for undo");
+        }
+        copy_tile(&h->grid, s.tiles[i].tile, m, after);
+        if (!memcmp(after, s.tiles[i].before, nf * sizeof(float))) {
+            free(after);
+            free(s.tiles[i].before);
+            continue;
+        }
+        s.tiles[k] = s.tiles[i];
+        s.tiles[k].after = after;
+        s.bytes += 2 * nf * sizeof(float);
+        k++;
+    }
+    s.n = k;
+    if (!k) {
+        free_step(&s);
+        return ST_OK;
+    }
+    drop_redo(h);
+    if (h->count == h->alloc) {
+        int na = h->alloc ? h->alloc * 2 : 32;
+        step *ns = realloc(h->steps, (size_t)na * sizeof *ns);
+        if (!ns) {
+            free_step(&s);
+            return st_fail(ST_ERR_NOMEM, "out of memory for undo");
+        }
+        h->steps = ns;
+        h->alloc = na;
+    }
+    h->steps[h->count++] = s;
+    h->done = h->count;
+    h->bytes += s.bytes;
+    h->last_bytes = s.bytes;
+    size_t n_drop = 0;
+    while (h->bytes > h->cap && h->count > 0) {
+        h->bytes -= h->steps[0].bytes;
+        free_step(&h->steps[0]);
+        memmove(h->steps, h->steps + 1, (size_t)(h->count - 1) * sizeof *h->steps);
+        h->count--;
+        h->done--;
+        n_drop++;
+    }
+    if (dropped)
+        *dropped = n_drop;
+    return ST_OK;
+}
+
+static void apply(st_history *h, const step *s, st_map *m, st_tiles *dirty, bool undo)
+{
+    for (int i = 0; i < s->n; i++) {
+        int tile = s->tiles[i].tile;
+        paste_tile(&h->grid, tile, m, undo ? s->tiles[i].before : s->tiles[i].after);
+        if (dirty)
+            st_tiles_mark(dirty, st_tiles_rect(&h->grid, tile % h->grid.tw, tile / h->grid.tw));
+    }
+}
+
+bool st_history_undo(st_history *h, st_map *m, st_tiles *dirty)
+{
+    if (h->recording || h->done == 0)
+        return false;
+    h->done--;
+    apply(h, &h->steps[h->done], m, dirty, true);
+    return true;
+}
+
+bool st_history_redo(st_history *h, st_map *m, st_tiles *dirty)
+{
+    if (h->recording || h->done == h->count)
+        return false;
+    apply(h, &h->steps[h->done], m, dirty, false);
+    h->done++;
+    return true;
+}
+
+size_t st_history_bytes(const st_history *h) { return h->bytes; }
+int st_history_undo_count(const st_history *h) { return h->done; }
+int st_history_redo_count(const st_history *h) { return h->count - h->done; }
+size_t st_history_last_step_bytes(const st_history *h) { return h->last_bytes; }

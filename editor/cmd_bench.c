@@ -1,0 +1,117 @@
+/* strata bench: measurements that are reported, not asserted. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "args.h"
+#include "commands.h"
+#include "doc.h"
+#include "result.h"
+#include "scenes.h"
+#include "stroke.h"
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Dabs per second, undo bytes per stroke and the CPU rebuild per stroke, for
+ * each required preset at each radius, on the default scene. */
+static int bench_brushes(int argc, char **argv)
+{
+    const char *cmd = "bench brushes", *brush_dir = NULL, *v;
+    int size = 4096, nr = 2;
+    int radii[8] = {64, 256};
+    st_argv a = {argc, argv, 0, cmd};
+    while (a.i < a.argc) {
+        const char *arg = a.argv[a.i++];
+        if (!strcmp(arg, "--size")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 64, ST_MAX_DIM, &size))
+                return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--radius")) {
+            if (st_arg_value(&a, arg, &v)) return st_cmd_error(cmd);
+            nr = 0;
+            char buf[256];
+            snprintf(buf, sizeof buf, "%s", v);
+            for (char *tok = strtok(buf, ","); tok && nr < 8; tok = strtok(NULL, ","))
+                if (st_parse_int(arg, tok, 1, 4096, &radii[nr++]))
+                    return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--brushes")) {
+            if (st_arg_value(&a, arg, &brush_dir)) return st_cmd_error(cmd);
+        } else {
+            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+            return st_cmd_error(cmd);
+        }
+    }
+    static const char *const names[] = {"raise", "lower",  "smooth", "flatten",
+                                        "set",   "noise",  "add",    "carve"};
+    st_presets presets;
+    if (st_cmd_load_presets(cmd, brush_dir, &presets))
+        return st_cmd_error(cmd);
+    st_map *m = NULL;
+    st_doc *d = NULL;
+    if (st_scene_create("default", size, size, &m) ||
+        st_doc_create(m, ST_DOC_GAP, ST_HISTORY_DEFAULT_CAP, &d)) {
+        st_presets_free(&presets);
+        return st_cmd_error(cmd);
+    }
+    printf("# default scene %dx%d, one thread; a stroke is a straight line 4 radii long\n", size,
+           size);
+    printf("%-8s %6s %12s %12s %16s %14s\n", "brush", "radius", "dabs/s", "dabs/stroke",
+           "undo KiB/stroke", "rebuild ms");
+    unsigned seed = 1;
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        const st_brush *preset = st_presets_find(&presets, names[i]);
+        if (!preset) {
+            printf("%-8s missing preset\n", names[i]);
+            continue;
+        }
+        for (int ri = 0; ri < nr; ri++) {
+            st_brush b = *preset;
+            b.radius = (float)radii[ri];
+            /* dabs per second: single-dab strokes at pseudo-random places */
+            int dabs = 0;
+            double t0 = now_s(), el = 0.0;
+            st_doc_stroke_begin(d, &b, 0);
+            while (el < 0.3 || dabs < 3) {
+                seed = seed * 1664525u + 1013904223u;
+                float x = (float)(seed >> 8) / 16777216.0f * size;
+                seed = seed * 1664525u + 1013904223u;
+                float y = (float)(seed >> 8) / 16777216.0f * size;
+                st_stroke_path_begin(&d->path, st_brush_spacing_texels(&b));
+                st_doc_stroke_point(d, x, y);
+                dabs++;
+                el = now_s() - t0;
+            }
+            st_doc_stroke_end(d, NULL);
+            st_doc_rebuild(d, NULL);
+            /* one stroke: its undo step and its rebuild */
+            float r = b.radius, pts[4] = {size * 0.5f - 2 * r, size * 0.5f, size * 0.5f + 2 * r,
+                                          size * 0.5f + 0.5f * r};
+            size_t before = d->stats.dabs;
+            st_doc_stroke(d, &b, 0, pts, 2);
+            size_t stroke_dabs = d->stats.dabs - before;
+            double r0 = now_s();
+            st_doc_rebuild(d, NULL);
+            double rebuild_ms = (now_s() - r0) * 1e3;
+            printf("%-8s %6d %12.1f %12zu %16.1f %14.2f\n", names[i], radii[ri], dabs / el,
+                   stroke_dabs, (double)st_history_last_step_bytes(d->hist) / 1024.0, rebuild_ms);
+            fflush(stdout);
+        }
+    }
+    st_doc_destroy(&d);
+    st_presets_free(&presets);
+    return 0;
+}
+
+int st_cmd_bench(int argc, char **argv)
+{
+    if (argc >= 1 && !strcmp(argv[0], "brushes"))
+        return bench_brushes(argc - 1, argv + 1);
+    st_fail(ST_ERR_ARG, "expected a benchmark: brushes");
+    return st_cmd_error("bench");
+}

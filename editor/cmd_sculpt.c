@@ -1,0 +1,109 @@
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "args.h"
+#include "commands.h"
+#include "doc.h"
+#include "io.h"
+#include "result.h"
+#include "stroke.h"
+
+static const char *warn_cmd = "sculpt";
+
+static void warn_preset(const char *msg)
+{
+    fprintf(stderr, "strata %s: warning: skipped a preset: %s\n", warn_cmd, msg);
+}
+
+int st_cmd_load_presets(const char *cmd, const char *dir, st_presets *out)
+{
+    warn_cmd = cmd;
+    return st_presets_load_dir(dir ? dir : st_presets_default_dir(), out, warn_preset);
+}
+
+int st_cmd_sculpt(int argc, char **argv)
+{
+    const char *cmd = "sculpt", *path = NULL, *script_path = NULL, *outp = NULL, *pyr_dir = NULL,
+               *brush_dir = NULL, *v;
+    st_reduce reduce = ST_REDUCE_GAP;
+    bool check = false, depth_conv = false;
+    int cap_mib = (int)(ST_HISTORY_DEFAULT_CAP >> 20);
+    st_argv a = {argc, argv, 0, cmd};
+    while (a.i < a.argc) {
+        const char *arg = a.argv[a.i++];
+        if (!strcmp(arg, "--script")) {
+            if (st_arg_value(&a, arg, &script_path)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--reduce")) {
+            if (st_arg_value(&a, arg, &v) || st_reduce_parse(v, &reduce)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--check")) {
+            check = true;
+        } else if (!strcmp(arg, "-o")) {
+            if (st_arg_value(&a, arg, &outp)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--pyramid-out")) {
+            if (st_arg_value(&a, arg, &pyr_dir)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--brushes")) {
+            if (st_arg_value(&a, arg, &brush_dir)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--undo-cap")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 0, 1 << 20, &cap_mib))
+                return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--depth-map")) {
+            depth_conv = true;
+        } else if (!strcmp(arg, "--gpu")) {
+            st_fail(ST_ERR_UNSUPPORTED, "--gpu: this build has no GPU pipeline yet");
+            return st_cmd_error(cmd);
+        } else if (arg[0] == '-' || path) {
+            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+            return st_cmd_error(cmd);
+        } else {
+            path = arg;
+        }
+    }
+    if (!path || !script_path || !outp) {
+        st_fail(ST_ERR_ARG, "needs MAP, --script STROKES and -o OUT.exr");
+        return st_cmd_error(cmd);
+    }
+    char eb[8];
+    if (strcmp(st_path_ext(outp, eb), "exr")) {
+        st_fail(ST_ERR_ARG, "-o '%s': a map document is an .exr file", outp);
+        return st_cmd_error(cmd);
+    }
+    st_presets presets = {0};
+    st_script script = {0};
+    st_map *m = NULL;
+    st_doc *d = NULL;
+    int rc = st_cmd_load_presets(cmd, brush_dir, &presets);
+    if (!rc)
+        rc = st_script_load(script_path, &presets, &script);
+    if (!rc)
+        rc = st_cmd_load_map(cmd, path, depth_conv, &m);
+    if (!rc) {
+        rc = st_doc_create(m, 1u << reduce, (size_t)cap_mib << 20, &d);
+        m = NULL; /* the document owns it now */
+    }
+    if (!rc)
+        rc = st_doc_run_script(d, &script, check);
+    if (!rc)
+        rc = st_map_save(outp, d->map);
+    if (!rc && pyr_dir)
+        rc = st_pyramid_save_dir(d->pyr[reduce], pyr_dir);
+    if (!rc) {
+        const st_sculpt_stats *s = &d->stats;
+        printf("strokes %zu, dabs %zu, dirty tiles %zu, texels reduced %zu, gaps closed %zu, "
+               "undo %zu, redo %zu\n",
+               s->strokes, s->dabs, s->dirty_tiles, s->texels_reduced, s->gaps_closed, s->undos,
+               s->redos);
+        printf("undo history: %d steps, %.2f MiB", st_history_undo_count(d->hist),
+               (double)st_history_bytes(d->hist) / (1 << 20));
+        if (s->dropped_steps)
+            printf(" (the %d MiB cap dropped the %zu oldest)", cap_mib, s->dropped_steps);
+        printf("\n");
+        if (check)
+            printf("check: the incremental %s pyramid equalled a full rebuild after every line\n",
+                   st_reduce_name(reduce));
+    }
+    st_doc_destroy(&d);
+    st_script_free(&script);
+    st_presets_free(&presets);
+    return rc ? st_cmd_error(cmd) : 0;
+}

@@ -1,0 +1,481 @@
+/* Sculpting (DESIGN section 5): brushes, strokes, dirty tiles, incremental
+ * rebuilds and undo, against brute-force references. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <cmocka.h>
+
+#include "doc.h"
+#include "result.h"
+#include "scenes.h"
+#include "testutil.h"
+
+static st_presets presets;
+
+static const st_brush *preset(const char *name)
+{
+    const st_brush *b = st_presets_find(&presets, name);
+    assert_non_null(b);
+    return b;
+}
+
+static st_map *flat_map(int w, int h, float top)
+{
+    st_map *m = NULL;
+    assert_int_equal(st_map_create(w, h, &m), ST_OK);
+    for (int i = 0; i < w * h; i++)
+        m->px[i * 4] = top;
+    return m;
+}
+
+static size_t map_bytes(const st_map *m) { return (size_t)m->w * m->h * 4 * sizeof(float); }
+
+static void test_random_strokes_with_undo(void **state)
+{
+    (void)state;
+    static const char *const kinds[] = {"raise", "lower", "smooth", "flatten", "set",
+                                        "noise", "add",   "carve",  "add-box", "carve-box"};
+    rng r = {77};
+    const int sizes[][2] = {{1, 1}, {7, 3}, {33, 65}, {97, 61}, {128, 128}, {150, 41}, {257, 129}};
+    size_t two_to_four = 0, four_to_two = 0, gaps_closed = 0;
+    for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++) {
+        int w = sizes[si][0], h = sizes[si][1];
+        st_map *m = random_map(&r, w, h, si % 2 ? 1 : 2);
+        if (si == 4) { /* seams: 4-layer and 2-layer stripes */
+            st_map_destroy(&m);
+            assert_int_equal(st_scene_create("seams", w, h, &m), ST_OK);
+        }
+        st_doc *d = NULL;
+        assert_int_equal(st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, (size_t)64 << 20, &d), ST_OK);
+        /* snapshots[i] = the map after i applied steps */
+        enum { MAXS = 64 };
+        float *snap[MAXS] = {0};
+        int applied = 0, top = 0;
+        snap[0] = malloc(map_bytes(d->map));
+        memcpy(snap[0], d->map->px, map_bytes(d->map));
+        for (int step = 0; step < 60; step++) {
+            int op = rng_int(&r, 0, 9);
+            if (op == 0 && applied > 0) {
+                assert_true(st_doc_undo(d));
+                applied--;
+                assert_int_equal(memcmp(d->map->px, snap[applied], map_bytes(d->map)), 0);
+            } else if (op == 1 && applied < top) {
+                assert_true(st_doc_redo(d));
+                applied++;
+                assert_int_equal(memcmp(d->map->px, snap[applied], map_bytes(d->map)), 0);
+            } else {
+                st_brush b = *preset(kinds[rng_int(&r, 0, 9)]);
+                b.radius = 1.0f + rng_f(&r) * (float)(w > h ? w : h) * 0.3f;
+                b.height = rng_f(&r);
+                /* carve and add inside and above the ground: tunnels and bridges */
+                if (b.kind == ST_BRUSH_CARVE)
+                    b.height = 0.05f + 0.3f * rng_f(&r);
+                int layer = rng_int(&r, 0, 3);
+                float pts[8];
+                int n = rng_int(&r, 1, 4);
+                for (int i = 0; i < n; i++) {
+                    pts[2 * i] = rng_f(&r) * (w + 10) - 5;
+                    pts[2 * i + 1] = rng_f(&r) * (h + 10) - 5;
+                }
+                int before_steps = st_history_undo_count(d->hist);
+                assert_int_equal(st_doc_stroke(d, &b, layer, pts, n), ST_OK);
+                for (int i = 0; i < w * h; i++) {
+                    int was = st_texel_layers(snap[applied] + i * 4), now = st_texel_layers(d->map->px + i * 4);
+                    two_to_four += was == 2 && now == 4;
+                    four_to_two += was == 4 && now == 2;
+                }
+                if (st_history_undo_count(d->hist) > before_steps) { /* it changed something */
+                    applied++;
+                    top = applied;
+                    free(snap[applied]);
+                    snap[applied] = malloc(map_bytes(d->map));
+                    memcpy(snap[applied], d->map->px, map_bytes(d->map));
+                } else {
+                    assert_int_equal(memcmp(d->map->px, snap[applied], map_bytes(d->map)), 0);
+                }
+                assert_int_equal(st_history_redo_count(d->hist), top - applied);
+            }
+            assert_int_equal(st_map_validate(d->map), ST_OK);
+            assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+            for (int red = 0; red < 2; red++)
+                if (st_pyramid_check(d->pyr[red], d->map) != ST_OK)
+                    fail_msg("size %dx%d step %d: %s", w, h, step, st_error_detail());
+        }
+        for (int i = 0; i < MAXS; i++)
+            free(snap[i]);
+        gaps_closed += d->stats.gaps_closed;
+        st_doc_destroy(&d);
+    }
+    /* the strokes really made and removed seams, and met the three-block rule */
+    print_message("texels 2->4 layers: %zu, 4->2: %zu, gaps closed: %zu\n", two_to_four,
+                  four_to_two, gaps_closed);
+    assert_true(two_to_four > 100 && four_to_two > 100 && gaps_closed > 100);
+}
+
+static void test_raise_lifts_by_strength_times_falloff(void **state)
+{
+    (void)state;
+    st_map *m = flat_map(40, 30, 0.3f);
+    st_brush b = *preset("raise");
+    b.radius = 9.0f;
+    b.strength = 0.2f;
+    for (int f = 0; f < 4; f++) {
+        b.falloff = (st_falloff)f;
+        st_map *c = NULL;
+        assert_int_equal(st_map_clone(m, &c), ST_OK);
+        st_dab_result res;
+        st_brush_dab(c, &b, 0, 20.0f, 15.0f, 0, NULL, NULL, &res);
+        assert_true(res.changed > 0);
+        assert_true(res.rect.x0 <= 11 && res.rect.x1 >= 29);
+        for (int y = 0; y < 30; y++)
+            for (int x = 0; x < 40; x++) {
+                float w = st_brush_weight(&b, x + 0.5f - 20.0f, y + 0.5f - 15.0f);
+                float expect = 0.3f + 0.2f * w;
+                assert_true(st_map_texel(c, x, y)[ST_R] == expect);
+                assert_true(st_map_texel(c, x, y)[ST_G] == 0.0f);
+            }
+        st_map_destroy(&c);
+    }
+    /* falloff shapes: 1 at the centre (but gaussian), 0 at the radius */
+    for (int f = 0; f < 4; f++) {
+        b.falloff = (st_falloff)f;
+        assert_true(st_brush_weight(&b, 0, 0) == 1.0f);
+        assert_true(st_brush_weight(&b, 9.0f, 0) == 0.0f);
+        assert_true(st_brush_weight(&b, 4.5f, 0) > 0.0f);
+    }
+    st_map_destroy(&m);
+}
+
+static void test_flatten_converges_and_smooth_lowers_variance(void **state)
+{
+    (void)state;
+    rng r = {5};
+    st_map *m = flat_map(64, 64, 0.5f);
+    for (int i = 0; i < 64 * 64; i++)
+        m->px[i * 4] = 0.3f + 0.4f * rng_f(&r);
+    st_map *s = NULL;
+    assert_int_equal(st_map_clone(m, &s), ST_OK);
+    st_brush fl = *preset("flatten");
+    fl.height = 0.45f;
+    fl.radius = 10.0f;
+    float prev = 1.0f;
+    st_dab_result res;
+    for (int i = 0; i < 60; i++) {
+        st_brush_dab(m, &fl, 0, 32.0f, 32.0f, 0, NULL, NULL, &res);
+        float err = fabsf(st_map_texel(m, 32, 32)[ST_R] - 0.45f);
+        assert_true(err <= prev);
+        prev = err;
+    }
+    assert_true(prev < 1e-4f);
+
+    st_brush sm = *preset("smooth");
+    sm.radius = 12.0f;
+    double var[2];
+    for (int pass = 0; pass < 2; pass++) {
+        double sum = 0, sum2 = 0;
+        int n = 0;
+        for (int y = 26; y < 38; y++)
+            for (int x = 26; x < 38; x++) {
+                double v = st_map_texel(s, x, y)[ST_R];
+                sum += v;
+                sum2 += v * v;
+                n++;
+            }
+        var[pass] = sum2 / n - (sum / n) * (sum / n);
+        if (pass == 0)
+            for (int i = 0; i < 5; i++)
+                st_brush_dab(s, &sm, 0, 32.0f, 32.0f, 0, NULL, NULL, &res);
+    }
+    print_message("smooth: variance %.5f -> %.5f\n", var[0], var[1]);
+    assert_true(var[1] < var[0] * 0.5);
+    st_map_destroy(&m);
+    st_map_destroy(&s);
+}
+
+static void test_volume_brushes(void **state)
+{
+    (void)state;
+    /* carve opens a gap at its centre height */
+    st_map *m = flat_map(32, 32, 0.8f);
+    m->depth = 40.0f;
+    st_brush cv = *preset("carve");
+    cv.radius = 6.0f;
+    cv.height = 0.4f;
+    st_dab_result res;
+    st_brush_dab(m, &cv, 0, 16.0f, 16.0f, 0, NULL, NULL, &res);
+    const float *t = st_map_texel(m, 16, 16);
+    assert_int_equal(st_texel_layers(t), 4);
+    assert_true(t[ST_B] < 0.4f && t[ST_G] > 0.4f);
+    assert_true(fabsf((t[ST_G] - t[ST_B]) - 2.0f * sqrtf(36.0f - 0.5f) / 40.0f) < 1e-5f);
+    assert_false(st_texel_inside(t, 0.4f));
+    assert_true(st_texel_inside(t, 0.79f) && st_texel_inside(t, 0.01f));
+    assert_int_equal(st_texel_layers(st_map_texel(m, 2, 2)), 2); /* untouched outside */
+    assert_int_equal(res.gaps_closed, 0);
+    st_map_destroy(&m);
+
+    /* add makes a floating block */
+    m = flat_map(32, 32, 0.2f);
+    m->depth = 40.0f;
+    st_brush ad = *preset("add");
+    ad.radius = 6.0f;
+    ad.height = 0.6f;
+    st_brush_dab(m, &ad, 0, 16.0f, 16.0f, 0, NULL, NULL, &res);
+    t = st_map_texel(m, 16, 16);
+    assert_int_equal(st_texel_layers(t), 4);
+    assert_true(t[ST_G] < 0.6f && t[ST_R] > 0.6f && t[ST_B] == 0.2f && t[ST_A] == 0.0f);
+    assert_int_equal(res.gaps_closed, 0);
+    /* a third block closes the smallest gap */
+    float g1 = t[ST_G] - t[ST_B]; /* ground to floating block */
+    float top1 = t[ST_R];
+    ad.height = top1 + 0.12f + 0.04f;
+    ad.radius = 1.6f; /* a small sphere: 0.04 of half height */
+    st_brush_dab(m, &ad, 0, 16.5f, 16.5f, 0, NULL, NULL, &res);
+    t = st_map_texel(m, 16, 16);
+    assert_true(res.gaps_closed >= 1);
+    assert_int_equal(st_texel_layers(t), 4);
+    /* the gap above the floating block (0.12) was smaller than g1: it closed */
+    assert_true(g1 > 0.12f);
+    assert_true(t[ST_B] == 0.2f && t[ST_R] > top1 + 0.12f);
+    st_map_destroy(&m);
+}
+
+typedef struct dab_log {
+    int count;
+    float xs[64];
+} dab_log;
+
+static void record_dab(void *u, float x, float y)
+{
+    dab_log *c = u;
+    (void)y;
+    if (c->count < 64)
+        c->xs[c->count] = x;
+    c->count++;
+}
+
+static void test_stroke_spacing(void **state)
+{
+    (void)state;
+    st_stroke_path p;
+    dab_log log = {0};
+    st_stroke_path_begin(&p, 10.0f);
+    st_stroke_path_add(&p, 0, 0, record_dab, &log);
+    st_stroke_path_add(&p, 35, 0, record_dab, &log); /* the carry crosses this point */
+    st_stroke_path_add(&p, 35, 0, record_dab, &log); /* a repeated point adds nothing */
+    st_stroke_path_add(&p, 100, 0, record_dab, &log);
+    assert_int_equal(log.count, 11);
+    for (int i = 0; i < log.count; i++)
+        assert_true(fabsf(log.xs[i] - 10.0f * i) < 1e-4f);
+}
+
+static void test_bad_scripts(void **state)
+{
+    (void)state;
+    static const char *const bad[] = {
+        "stroke raise : 1,1\nfrobnicate\n",
+        "stroke raise 1,1\n",
+        "stroke nosuch : 1,1\n",
+        "stroke raise strength=2 : 1,1\n",
+        "stroke raise radius=0 : 1,1\n",
+        "stroke raise layer=5 : 1,1\n",
+        "stroke raise height=-1 : 1,1\n",
+        "stroke raise size=3 : 1,1\n",
+        "stroke raise strength : 1,1\n",
+        "stroke raise : 1,\n",
+        "stroke raise : a,b\n",
+        "stroke raise : 1;2\n",
+        "stroke raise :\n",
+        "undo now\n",
+        "stroke : 1,1\n",
+        "stroke raise : 1,1 nan,2\n",
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char text[512];
+        /* the bad line is line 4, after a comment, a blank line and a good stroke */
+        snprintf(text, sizeof text, "# header\n\nstroke raise : 5,5 6,6\n%s", bad[i]);
+        int line = strncmp(bad[i], "stroke raise : 1,1\nfrob", 23) ? 4 : 5;
+        st_script s;
+        assert_int_equal(st_script_parse(text, &presets, &s), ST_ERR_FORMAT);
+        char want[32];
+        snprintf(want, sizeof want, "line %d:", line);
+        if (!strstr(st_error_detail(), want))
+            fail_msg("script %zu: '%s' does not name %s", i, st_error_detail(), want);
+        assert_null(s.cmds);
+    }
+    st_script s;
+    assert_int_equal(st_script_parse("# ok\nstroke carve layer=auto radius=3 strength=0.5 "
+                                     "height=0.25 : 1,2 3.5,4\nundo\nredo\n",
+                                     &presets, &s),
+                     ST_OK);
+    assert_int_equal(s.n, 3);
+    assert_int_equal(s.cmds[0].npts, 2);
+    assert_true(s.cmds[0].brush.radius == 3.0f && s.cmds[0].brush.height == 0.25f);
+    assert_int_equal(s.cmds[0].layer, 0);
+    assert_int_equal(s.cmds[1].op, ST_OP_UNDO);
+    assert_int_equal(s.cmds[2].line, 4);
+    st_script_free(&s);
+}
+
+static int warnings;
+static char last_warning[512];
+static void on_warn(const char *msg)
+{
+    warnings++;
+    snprintf(last_warning, sizeof last_warning, "%s", msg);
+}
+
+static void test_bad_presets(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *text, *want;
+    } bad[] = {
+        {"kind = raise\nradus = 3\n", "p.brush:2: unknown key 'radus'"},
+        {"kind = raise\n\nstrength = 3\n", "p.brush:3: bad value"},
+        {"radius = 3\n", "missing 'kind"},
+        {"kind = sculpt\n", "p.brush:1: unknown kind"},
+        {"kind = raise\nfalloff = cubic\n", "p.brush:2: bad value"},
+        {"kind = add\nshape = cone\n", "p.brush:2: bad value"},
+        {"kind = raise\nradius 3\n", "p.brush:2: expected 'key = value'"},
+        {"kind = raise\ntip = no-such-tip.png\n", "p.brush:2: tip"},
+        {"kind = raise\nlayer = 4\n", "p.brush:2: bad value"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        st_brush b;
+        assert_int_not_equal(st_brush_parse(bad[i].text, "p.brush", "/nonexistent", &b), ST_OK);
+        if (!strstr(st_error_detail(), bad[i].want))
+            fail_msg("preset %zu: '%s' lacks '%s'", i, st_error_detail(), bad[i].want);
+    }
+    /* a folder with good and bad presets: the good ones load */
+    const char *dir = test_tmpdir("presets");
+    char path[512];
+    snprintf(path, sizeof path, "%s/good.brush", dir);
+    FILE *f = fopen(path, "w");
+    fputs("# fine\nkind = carve\nradius = 5\nshape = box\n", f);
+    fclose(f);
+    snprintf(path, sizeof path, "%s/broken.brush", dir);
+    f = fopen(path, "w");
+    fputs("kind = raise\nstrength = lots\n", f);
+    fclose(f);
+    st_presets p;
+    warnings = 0;
+    assert_int_equal(st_presets_load_dir(dir, &p, on_warn), ST_OK);
+    assert_int_equal(p.n, 1);
+    assert_int_equal(warnings, 1);
+    assert_non_null(strstr(last_warning, "broken.brush:2"));
+    const st_brush *g = st_presets_find(&p, "good");
+    assert_non_null(g);
+    assert_int_equal(g->kind, ST_BRUSH_CARVE);
+    assert_int_equal(g->shape, ST_SHAPE_BOX);
+    assert_true(g->radius == 5.0f);
+    st_presets_free(&p);
+    assert_int_equal(st_presets_load_dir("/nonexistent/brushes", &p, on_warn), ST_ERR_NOFILE);
+}
+
+static void test_history_cap_and_redo(void **state)
+{
+    (void)state;
+    st_map *m = flat_map(256, 256, 0.3f);
+    st_doc *d = NULL;
+    /* each stroke below touches 4 tiles: 4 x 2 x 16 KiB = 128 KiB */
+    assert_int_equal(st_doc_create(m, ST_DOC_GAP, (size_t)300 << 10, &d), ST_OK);
+    st_brush b = *preset("raise");
+    b.radius = 4.0f;
+    for (int i = 0; i < 5; i++) {
+        float pt[2] = {32.0f + 48.0f * i, 32.0f};
+        assert_int_equal(st_doc_stroke(d, &b, 0, pt, 1), ST_OK);
+        assert_true(st_history_bytes(d->hist) <= ((size_t)300 << 10));
+    }
+    assert_int_equal(st_history_last_step_bytes(d->hist), 4 * 2 * 32 * 32 * 16);
+    assert_int_equal(st_history_undo_count(d->hist), 2);
+    assert_int_equal(d->stats.dropped_steps, 3);
+    assert_true(st_doc_undo(d));
+    assert_int_equal(st_history_redo_count(d->hist), 1);
+    float pt[2] = {10.0f, 200.0f};
+    assert_int_equal(st_doc_stroke(d, &b, 0, pt, 1), ST_OK);
+    assert_int_equal(st_history_redo_count(d->hist), 0); /* a new stroke clears redo */
+    assert_false(st_doc_redo(d));
+    st_doc_destroy(&d);
+}
+
+static void test_level_rects_cover_ancestors(void **state)
+{
+    (void)state;
+    rng r = {1234};
+    for (int trial = 0; trial < 60; trial++) {
+        int w = rng_int(&r, 1, 300), h = rng_int(&r, 1, 300), size = 8 << rng_int(&r, 0, 2);
+        st_tiles t;
+        assert_int_equal(st_tiles_init(&t, w, h, size), ST_OK);
+        for (int i = rng_int(&r, 1, 6); i > 0; i--) {
+            int x = rng_int(&r, 0, w - 1), y = rng_int(&r, 0, h - 1);
+            st_tiles_mark(&t, (st_rect){x, y, x + rng_int(&r, 1, 40), y + rng_int(&r, 1, 40)});
+        }
+        int levels = st_pyramid_level_count(w, h);
+        st_level_rects lr[ST_MAX_LEVELS] = {{0}};
+        assert_int_equal(st_tiles_level_rects(&t, levels, lr), ST_OK);
+        /* brute force: mark every ancestor of every texel of the dirty tiles */
+        int lw = w, lh = h;
+        for (int k = 0; k < levels; k++) {
+            uint8_t *need = calloc((size_t)lw * lh, 1), *have = calloc((size_t)lw * lh, 1);
+            for (int y = 0; y < h; y++)
+                for (int x = 0; x < w; x++)
+                    if (t.dirty[(y / size) * t.tw + x / size])
+                        need[(size_t)(y >> k) * lw + (x >> k)] = 1;
+            for (int i = 0; i < lr[k].n; i++) {
+                st_rect q = lr[k].r[i];
+                assert_true(q.x0 >= 0 && q.y0 >= 0 && q.x1 <= lw && q.y1 <= lh && !st_rect_empty(q));
+                for (int y = q.y0; y < q.y1; y++)
+                    for (int x = q.x0; x < q.x1; x++) {
+                        assert_false(have[(size_t)y * lw + x]); /* no texel twice */
+                        have[(size_t)y * lw + x] = 1;
+                    }
+            }
+            for (size_t i = 0; i < (size_t)lw * lh; i++)
+                if (need[i])
+                    assert_true(have[i]);
+            free(need);
+            free(have);
+            lw = (lw + 1) / 2;
+            lh = (lh + 1) / 2;
+        }
+        st_level_rects_free(lr);
+        st_tiles_free(&t);
+    }
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    return st_presets_load_dir(st_presets_default_dir(), &presets, NULL) == ST_OK ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    st_presets_free(&presets);
+    return 0;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_random_strokes_with_undo),
+        cmocka_unit_test(test_raise_lifts_by_strength_times_falloff),
+        cmocka_unit_test(test_flatten_converges_and_smooth_lowers_variance),
+        cmocka_unit_test(test_volume_brushes),
+        cmocka_unit_test(test_stroke_spacing),
+        cmocka_unit_test(test_bad_scripts),
+        cmocka_unit_test(test_bad_presets),
+        cmocka_unit_test(test_history_cap_and_redo),
+        cmocka_unit_test(test_level_rects_cover_ancestors),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
