@@ -1,5 +1,6 @@
 /* strata bench: measurements that are reported, not asserted. */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -59,8 +60,10 @@ static int bench_brushes(int argc, char **argv)
         st_presets_free(&presets);
         return st_cmd_error(cmd);
     }
-    printf("# default scene %dx%d, one thread; a stroke is a straight line 4 radii long\n", size,
-           size);
+    printf("# default scene %dx%d, one thread; strokes are straight lines 4 radii long at the\n"
+           "# preset's spacing; dabs/s includes the undo capture, rebuild is the CPU gap\n"
+           "# pyramid update per stroke\n",
+           size, size);
     printf("%-8s %6s %12s %12s %16s %14s\n", "brush", "radius", "dabs/s", "dabs/stroke",
            "undo KiB/stroke", "rebuild ms");
     unsigned seed = 1;
@@ -73,33 +76,33 @@ static int bench_brushes(int argc, char **argv)
         for (int ri = 0; ri < nr; ri++) {
             st_brush b = *preset;
             b.radius = (float)radii[ri];
-            /* dabs per second: single-dab strokes at pseudo-random places */
-            int dabs = 0;
-            double t0 = now_s(), el = 0.0;
-            st_doc_stroke_begin(d, &b, 0);
-            while (el < 0.3 || dabs < 3) {
-                seed = seed * 1664525u + 1013904223u;
-                float x = (float)(seed >> 8) / 16777216.0f * size;
-                seed = seed * 1664525u + 1013904223u;
-                float y = (float)(seed >> 8) / 16777216.0f * size;
-                st_stroke_path_begin(&d->path, st_brush_spacing_texels(&b));
-                st_doc_stroke_point(d, x, y);
-                dabs++;
-                el = now_s() - t0;
+            /* strokes along pseudo-random lines 4 radii long, each with its
+             * undo capture; the pyramid rebuild is timed apart */
+            size_t dabs0 = d->stats.dabs, bytes = 0;
+            int strokes = 0;
+            double el = 0.0, rebuild = 0.0;
+            while (el < 0.5 || strokes < 3) {
+                float pts[4];
+                for (int k = 0; k < 4; k++) {
+                    seed = seed * 1664525u + 1013904223u;
+                    pts[k] = (float)(seed >> 8) / 16777216.0f * size;
+                }
+                float r = b.radius, dx = pts[2] - pts[0], dy = pts[3] - pts[1];
+                float len = sqrtf(dx * dx + dy * dy) + 1e-6f;
+                pts[2] = pts[0] + dx / len * 4.0f * r;
+                pts[3] = pts[1] + dy / len * 4.0f * r;
+                double t0 = now_s();
+                st_doc_stroke(d, &b, 0, pts, 2);
+                double t1 = now_s();
+                st_doc_rebuild(d, NULL);
+                rebuild += now_s() - t1;
+                el += t1 - t0;
+                bytes += st_history_last_step_bytes(d->hist);
+                strokes++;
             }
-            st_doc_stroke_end(d, NULL);
-            st_doc_rebuild(d, NULL);
-            /* one stroke: its undo step and its rebuild */
-            float r = b.radius, pts[4] = {size * 0.5f - 2 * r, size * 0.5f, size * 0.5f + 2 * r,
-                                          size * 0.5f + 0.5f * r};
-            size_t before = d->stats.dabs;
-            st_doc_stroke(d, &b, 0, pts, 2);
-            size_t stroke_dabs = d->stats.dabs - before;
-            double r0 = now_s();
-            st_doc_rebuild(d, NULL);
-            double rebuild_ms = (now_s() - r0) * 1e3;
-            printf("%-8s %6d %12.1f %12zu %16.1f %14.2f\n", names[i], radii[ri], dabs / el,
-                   stroke_dabs, (double)st_history_last_step_bytes(d->hist) / 1024.0, rebuild_ms);
+            size_t dabs = d->stats.dabs - dabs0;
+            printf("%-8s %6d %12.1f %12.1f %16.1f %14.2f\n", names[i], radii[ri], (double)dabs / el,
+                   (double)dabs / strokes, (double)bytes / strokes / 1024.0, rebuild * 1e3 / strokes);
             fflush(stdout);
         }
     }
