@@ -2,6 +2,7 @@
 #include "brush.h"
 
 #include <ctype.h>
+#include <float.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -286,7 +287,7 @@ static float volume_extent(const st_brush *b, float dx, float dy, float depth)
     return e / depth * b->strength * tip_at(&b->tip, dx, dy, r);
 }
 
-static float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+static float clamp01(float v) { return v < FLT_MIN ? 0.0f : (v > 1.0f ? 1.0f : v); }
 
 /* Average of the matching surface over the 3x3 neighbourhood in `snap`, a copy
  * of the texels of rect `sr`. */

@@ -1,6 +1,7 @@
 #include "intervals.h"
 
 #include <assert.h>
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -80,7 +81,8 @@ static bool is_pos_zero(float v) { return v == 0.0f && !signbit(v); }
 bool st_texel_is_canonical(const float t[4])
 {
     for (int i = 0; i < 4; i++)
-        if (!(t[i] >= 0.0f && t[i] <= 1.0f) || (t[i] == 0.0f && !is_pos_zero(t[i])))
+        if (!(t[i] >= 0.0f && t[i] <= 1.0f) || (t[i] == 0.0f && !is_pos_zero(t[i])) ||
+            (t[i] > 0.0f && t[i] < FLT_MIN))
             return false;
     if (!(t[ST_R] >= t[ST_G] && t[ST_G] >= t[ST_B] && t[ST_B] >= t[ST_A]))
         return false;
@@ -97,7 +99,9 @@ bool st_texel_canonicalize(float t[4])
     float c[4];
     for (int i = 0; i < 4; i++) {
         float v = t[i];
-        c[i] = v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v);
+        /* denormals become 0: GPUs may flush them, and the pyramid must come
+         * out the same bits on both */
+        c[i] = v < FLT_MIN ? 0.0f : (v > 1.0f ? 1.0f : v);
     }
     st_interval iv[2] = {{c[ST_G], c[ST_R]}, {c[ST_A], c[ST_B]}};
     float out[4];

@@ -45,11 +45,13 @@ int st_cover_intervals(const st_interval *iv, int n, float out[4]);
 int st_texel_blocks(const float t[4], st_interval out[2]);
 
 /* True when the texel satisfies every rule of DESIGN section 1 (finite values
- * in [0,1], order, empty blocks stored as (0,0) with +0, real gap). */
+ * in [0,1], order, empty blocks stored as (0,0) with +0, real gap), and holds
+ * no denormal values (they are stored as 0). */
 bool st_texel_is_canonical(const float t[4]);
 
-/* Canonicalizes any four finite floats: values are clamped to [0,1], [G,R] and
- * [A,B] are read as intervals (empty when top <= bottom) and covered as above.
+/* Canonicalizes any four finite floats: values are clamped to [0,1] (denormals
+ * become 0), [G,R] and [A,B] are read as intervals (empty when top <= bottom)
+ * and covered as above.
  * Returns true when the bits of the texel changed. */
 bool st_texel_canonicalize(float t[4]);
 

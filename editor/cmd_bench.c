@@ -26,6 +26,7 @@ static int bench_brushes(int argc, char **argv)
 {
     const char *cmd = "bench brushes", *brush_dir = NULL, *v;
     int size = 4096, nr = 2;
+    float seconds = 0.5f;
     int radii[8] = {64, 256};
     st_argv a = {argc, argv, 0, cmd};
     while (a.i < a.argc) {
@@ -41,6 +42,9 @@ static int bench_brushes(int argc, char **argv)
             for (char *tok = strtok(buf, ","); tok && nr < 8; tok = strtok(NULL, ","))
                 if (st_parse_int(arg, tok, 1, 4096, &radii[nr++]))
                     return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--seconds")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_float(arg, v, 0.0f, 3600.0f, &seconds))
+                return st_cmd_error(cmd);
         } else if (!strcmp(arg, "--brushes")) {
             if (st_arg_value(&a, arg, &brush_dir)) return st_cmd_error(cmd);
         } else {
@@ -81,7 +85,7 @@ static int bench_brushes(int argc, char **argv)
             size_t dabs0 = d->stats.dabs, bytes = 0;
             int strokes = 0;
             double el = 0.0, rebuild = 0.0;
-            while (el < 0.5 || strokes < 3) {
+            while (el < seconds || strokes < 3) {
                 float pts[4];
                 for (int k = 0; k < 4; k++) {
                     seed = seed * 1664525u + 1013904223u;

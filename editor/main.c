@@ -17,7 +17,7 @@ static const char usage[] =
     "               [--layers PREFIX] [--normals gl|dx] [--half]\n"
     "  strata sculpt MAP --script STROKES [--reduce gap|paper] [--check] -o OUT.exr\n"
     "               [--pyramid-out DIR] [--brushes DIR] [--undo-cap MIB]\n"
-    "  strata bench brushes [--size N] [--radius R[,R...]] [--brushes DIR]\n"
+    "  strata bench brushes [--size N] [--radius R[,R...]] [--seconds S] [--brushes DIR]\n"
     "  MAP is an EXR document; .png and .tga maps are imported (add --depth-map\n"
     "  when the file stores depth = 1 - height, Policarpo's convention).\n";
 

@@ -238,7 +238,7 @@ mkdir -p onlyraise && cp mybrushes/raise.brush onlyraise/
 bad "$S" sculpt seams.exr --script good.strokes --brushes onlyraise -o never.exr
 errhas "line 2: no brush preset named 'carve'"
 bad "$S" sculpt seams.exr --script good.strokes --brushes no-such-dir -o never.exr
-ok "$S" bench brushes --size 128 --radius 8,20
+ok "$S" bench brushes --size 128 --radius 8,20 --seconds 0.01
 has '^carve +20 '
 bad "$S" bench brushes --radius 0
 bad "$S" bench
