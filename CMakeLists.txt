@@ -31,6 +31,29 @@ find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 find_library(STB_LIBRARY stb REQUIRED)
 find_library(M_LIBRARY m)
 
+# The GL 3.3 core loader, generated at build time from the Khronos XML that
+# Debian's python3-glad ships (--reproducible: nothing is fetched).
+find_program(GLAD glad REQUIRED)
+set(GLAD_DIR ${CMAKE_BINARY_DIR}/glad)
+add_custom_command(
+  OUTPUT ${GLAD_DIR}/src/gl.c ${GLAD_DIR}/include/glad/gl.h
+  COMMAND ${GLAD} --api gl:core=3.3 --extensions= --out-path ${GLAD_DIR} --quiet --reproducible c
+  COMMENT "Generating the GL 3.3 core loader with glad")
+add_library(strata_glad STATIC ${GLAD_DIR}/src/gl.c)
+target_include_directories(strata_glad PUBLIC ${GLAD_DIR}/include)
+target_link_libraries(strata_glad PUBLIC ${CMAKE_DL_LIBS})
+set_target_properties(strata_glad PROPERTIES C_CLANG_TIDY "")
+
+# Shaders are embedded in the binary.
+file(GLOB SHADER_FILES ${CMAKE_SOURCE_DIR}/shaders/*.vert ${CMAKE_SOURCE_DIR}/shaders/*.frag)
+set(SHADERS_C ${CMAKE_BINARY_DIR}/shaders_embedded.c)
+add_custom_command(
+  OUTPUT ${SHADERS_C}
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/shaders -DOUT=${SHADERS_C}
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_shaders.cmake
+  DEPENDS ${SHADER_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_shaders.cmake
+  COMMENT "Embedding shaders")
+
 add_library(strata_core STATIC
   core/result.c
   core/map.c
@@ -48,13 +71,25 @@ add_library(strata_core STATIC
   core/history.c
   core/stroke.c
   core/doc.c
+  core/gpu/context.c
+  core/gpu/shader.c
+  core/gpu/gpu.c
+  ${SHADERS_C}
 )
 target_include_directories(strata_core PUBLIC core)
 target_compile_definitions(strata_core PRIVATE STRATA_SOURCE_BRUSHES="${CMAKE_SOURCE_DIR}/brushes")
 target_include_directories(strata_core PRIVATE ${STB_INCLUDE_DIR} ${EXR_INCLUDE_DIRS})
 # Only OpenEXRCore is used; the C++ libraries pkg-config lists are not linked.
 find_library(EXRCORE_LIBRARY NAMES OpenEXRCore OpenEXRCore-3_1 REQUIRED)
-target_link_libraries(strata_core PUBLIC ${EXRCORE_LIBRARY} PkgConfig::PNG ${STB_LIBRARY} ${M_LIBRARY})
+target_link_libraries(strata_core PUBLIC ${EXRCORE_LIBRARY} PkgConfig::PNG ${STB_LIBRARY} ${M_LIBRARY}
+                      strata_glad)
+
+# Headless GL contexts (OSMesa, EGL): glue outside the core.
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+add_library(strata_headless STATIC glue/headless.c)
+target_include_directories(strata_headless PUBLIC glue)
+target_link_libraries(strata_headless PUBLIC strata_core PkgConfig::OSMESA PkgConfig::EGL)
 
 add_executable(strata
   editor/main.c
@@ -68,7 +103,7 @@ add_executable(strata
   editor/cmd_bench.c
 )
 target_include_directories(strata PRIVATE editor)
-target_link_libraries(strata PRIVATE strata_core)
+target_link_libraries(strata PRIVATE strata_core strata_headless)
 
 if(STRATA_TESTS)
   enable_testing()

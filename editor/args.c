@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gpu/gpu.h"
+#include "headless.h"
 #include "io.h"
 #include "result.h"
 
@@ -89,4 +91,22 @@ int st_cmd_load_map(const char *cmd, const char *path, bool depth_convention, st
         fprintf(stderr, "strata %s: note: canonicalized %zu texel%s of '%s' on import\n", cmd,
                 info.canonicalized, info.canonicalized == 1 ? "" : "s", path);
     return ST_OK;
+}
+
+int st_cmd_gpu_open(const char *backend, st_gl_context *ctx, st_gpu **gpu)
+{
+    *gpu = NULL;
+    int rc = st_headless_create(backend, ctx);
+    if (rc)
+        return rc;
+    rc = st_gpu_create(ctx, gpu);
+    if (rc)
+        st_gl_context_destroy(ctx);
+    return rc;
+}
+
+void st_cmd_gpu_close(st_gl_context *ctx, st_gpu **gpu)
+{
+    st_gpu_destroy(gpu);
+    st_gl_context_destroy(ctx);
 }

@@ -36,4 +36,13 @@ int st_cmd_error(const char *cmd);
  * canonicalize texels. */
 int st_cmd_load_map(const char *cmd, const char *path, bool depth_convention, st_map **out);
 
+struct st_gl_context;
+struct st_gpu;
+
+/* Opens a headless GL context (`backend`: osmesa, egl, or NULL for
+ * $STRATA_GL / osmesa) and the GPU layer on it. On failure both are released
+ * and the detail says why. */
+int st_cmd_gpu_open(const char *backend, struct st_gl_context *ctx, struct st_gpu **gpu);
+void st_cmd_gpu_close(struct st_gl_context *ctx, struct st_gpu **gpu);
+
 #endif

@@ -2,6 +2,7 @@
 #include <string.h>
 
 #include "args.h"
+#include "gpu/gpu.h"
 #include "commands.h"
 #include "io.h"
 #include "pyramid.h"
@@ -11,7 +12,8 @@ int st_cmd_pyramid(int argc, char **argv)
 {
     const char *cmd = "pyramid", *path = NULL, *dir = NULL, *v;
     st_reduce reduce = ST_REDUCE_GAP;
-    bool depth_conv = false;
+    bool depth_conv = false, gpu = false;
+    const char *backend = NULL;
     st_argv a = {argc, argv, 0, cmd};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
@@ -20,8 +22,9 @@ int st_cmd_pyramid(int argc, char **argv)
         } else if (!strcmp(arg, "-o")) {
             if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
         } else if (!strcmp(arg, "--gpu")) {
-            st_fail(ST_ERR_UNSUPPORTED, "--gpu: this build has no GPU pipeline yet");
-            return st_cmd_error(cmd);
+            gpu = true;
+        } else if (!strcmp(arg, "--backend")) {
+            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
         } else if (!strcmp(arg, "--depth-map")) {
             depth_conv = true;
         } else if (arg[0] == '-' || path) {
@@ -41,7 +44,24 @@ int st_cmd_pyramid(int argc, char **argv)
         st_map_destroy(&m);
         return st_cmd_error(cmd);
     }
-    int rc = st_pyramid_save_dir(p, dir);
+    int rc = ST_OK;
+    if (gpu) {
+        /* build it on the GPU and read every level back over the CPU one */
+        st_gl_context ctx;
+        st_gpu *g = NULL;
+        st_gpu_pyramid *gp = NULL;
+        rc = st_cmd_gpu_open(backend, &ctx, &g);
+        if (!rc)
+            rc = st_gpu_pyramid_create(g, m, reduce, &gp);
+        for (int k = 1; k < p->levels && !rc; k++)
+            rc = st_gpu_pyramid_read(gp, k, p->lv[k].px);
+        if (!rc)
+            printf("built on the GPU: %s\n", g->renderer);
+        st_gpu_pyramid_destroy(&gp);
+        st_cmd_gpu_close(&ctx, &g);
+    }
+    if (!rc)
+        rc = st_pyramid_save_dir(p, dir);
     if (!rc)
         printf("wrote %d levels (%s reduction) to %s\n", p->levels, st_reduce_name(reduce), dir);
     st_pyramid_destroy(&p);

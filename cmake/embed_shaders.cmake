@@ -1,0 +1,17 @@
+# Writes OUT: every shader of the folder SRC as a byte array, and a table of
+# them by file name, so the binary carries its shaders.
+file(GLOB files RELATIVE ${SRC} ${SRC}/*.vert ${SRC}/*.frag)
+list(SORT files)
+set(body "/* generated from shaders/ by cmake/embed_shaders.cmake */\n#include \"gpu/shader.h\"\n\n")
+set(table "")
+set(i 0)
+foreach(f ${files})
+  file(READ ${SRC}/${f} hex HEX)
+  string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," bytes "${hex}")
+  string(APPEND body "static const char s${i}[] = {${bytes}0};\n")
+  string(APPEND table "    {\"${f}\", s${i}},\n")
+  math(EXPR i "${i} + 1")
+endforeach()
+string(APPEND body "\nconst st_embedded_shader st_embedded_shaders[] = {\n${table}    {0, 0}};\n")
+file(WRITE ${OUT}.tmp "${body}")
+file(COPY_FILE ${OUT}.tmp ${OUT} ONLY_IF_DIFFERENT)

@@ -1,0 +1,310 @@
+#define _POSIX_C_SOURCE 200809L
+#include "gpu/gpu.h"
+
+#include <glad/gl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "gpu/shader.h"
+#include "result.h"
+
+static GLADapiproc load_proc(void *user, const char *name)
+{
+    st_gl_context *c = user;
+    return (GLADapiproc)c->get_proc(c->impl, name);
+}
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e3 + 1e-6 * (double)ts.tv_nsec;
+}
+
+int st_gpu_create(st_gl_context *ctx, st_gpu **out)
+{
+    *out = NULL;
+    if (ctx->make_current(ctx->impl))
+        return st_fail(ST_ERR_UNSUPPORTED, "%s: cannot make the GL context current", ctx->backend);
+    int version = gladLoadGLUserPtr(load_proc, ctx);
+    if (!version)
+        return st_fail(ST_ERR_UNSUPPORTED, "%s: cannot load the OpenGL functions", ctx->backend);
+    if (GLAD_VERSION_MAJOR(version) * 10 + GLAD_VERSION_MINOR(version) < 33)
+        return st_fail(ST_ERR_UNSUPPORTED, "%s: OpenGL 3.3 core is needed, the driver gives %d.%d",
+                       ctx->backend, GLAD_VERSION_MAJOR(version), GLAD_VERSION_MINOR(version));
+    st_gpu *g = calloc(1, sizeof *g);
+    if (!g)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    g->ctx = ctx;
+    snprintf(g->renderer, sizeof g->renderer, "%s", (const char *)glGetString(GL_RENDERER));
+    snprintf(g->version, sizeof g->version, "%s", (const char *)glGetString(GL_VERSION));
+    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &g->max_texture_size);
+    GLint bits = 0;
+    glGetQueryiv(GL_TIME_ELAPSED, GL_QUERY_COUNTER_BITS, &bits);
+    g->timer_queries = bits > 0;
+    glGenVertexArrays(1, &g->vao);
+    glGenBuffers(1, &g->vbo);
+    glBindVertexArray(g->vao);
+    glBindBuffer(GL_ARRAY_BUFFER, g->vbo);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, NULL);
+    glBindVertexArray(0);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    *out = g;
+    return ST_OK;
+}
+
+void st_gpu_destroy(st_gpu **gp)
+{
+    if (!gp || !*gp)
+        return;
+    st_gpu *g = *gp;
+    for (int r = 0; r < 2; r++)
+        if (g->prog_reduce[r])
+            glDeleteProgram(g->prog_reduce[r]);
+    if (g->prog_trace)
+        glDeleteProgram(g->prog_trace);
+    glDeleteBuffers(1, &g->vbo);
+    glDeleteVertexArrays(1, &g->vao);
+    free(g->verts);
+    free(g);
+    *gp = NULL;
+}
+
+/* Draws the rectangles (in the current framebuffer's texel coordinates) as
+ * two triangles each, in one call. */
+static int draw_rects(st_gpu *g, const st_rect *r, int n)
+{
+    size_t need = (size_t)n * 12;
+    if (need > g->verts_cap) {
+        float *v = realloc(g->verts, need * sizeof(float));
+        if (!v)
+            return st_fail(ST_ERR_NOMEM, "out of memory");
+        g->verts = v;
+        g->verts_cap = need;
+    }
+    float *v = g->verts;
+    for (int i = 0; i < n; i++) {
+        float x0 = (float)r[i].x0, y0 = (float)r[i].y0, x1 = (float)r[i].x1, y1 = (float)r[i].y1;
+        const float q[12] = {x0, y0, x1, y0, x1, y1, x0, y0, x1, y1, x0, y1};
+        memcpy(v + 12 * i, q, sizeof q);
+    }
+    glBindVertexArray(g->vao);
+    glBindBuffer(GL_ARRAY_BUFFER, g->vbo);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(need * sizeof(float)), v, GL_STREAM_DRAW);
+    glDrawArrays(GL_TRIANGLES, 0, 6 * n);
+    glBindVertexArray(0);
+    return ST_OK;
+}
+
+void st_gpu_pyramid_destroy(st_gpu_pyramid **pp)
+{
+    if (!pp || !*pp)
+        return;
+    st_gpu_pyramid *p = *pp;
+    glDeleteFramebuffers(p->levels, p->fbo);
+    glDeleteTextures(p->levels, p->tex);
+    if (p->query)
+        glDeleteQueries(1, &p->query);
+    free(p);
+    *pp = NULL;
+}
+
+static int reduce_program(st_gpu *g, st_reduce r, GLuint *out)
+{
+    if (!g->prog_reduce[r]) {
+        int rc = st_shader_program("rect.vert", r == ST_REDUCE_GAP ? "reduce_gap.frag"
+                                                                   : "reduce_paper.frag",
+                                   NULL, &g->prog_reduce[r]);
+        if (rc)
+            return rc;
+    }
+    *out = g->prog_reduce[r];
+    return ST_OK;
+}
+
+static void upload_rect(const st_map *m, st_rect r)
+{
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, m->w);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, GL_RGBA, GL_FLOAT,
+                    st_map_texel_c(m, r.x0, r.y0));
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+}
+
+/* Runs levels 1..top over rects, or over whole levels when rects is NULL. */
+static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top,
+                         st_gpu_rebuild_info *info)
+{
+    st_gpu *g = p->gpu;
+    GLuint prog;
+    int rc = reduce_program(g, p->reduce, &prog);
+    if (rc)
+        return rc;
+    glUseProgram(prog);
+    GLint u_src = glGetUniformLocation(prog, "u_src"), u_size = glGetUniformLocation(prog, "u_size"),
+          u_src_size = glGetUniformLocation(prog, "u_src_size");
+    glUniform1i(u_src, 0);
+    glActiveTexture(GL_TEXTURE0);
+    for (int k = 1; k <= top && k < p->levels; k++) {
+        st_rect whole = {0, 0, p->w[k], p->h[k]};
+        const st_rect *r = rects ? rects[k].r : &whole;
+        int n = rects ? rects[k].n : 1;
+        if (n == 0)
+            continue;
+        glBindFramebuffer(GL_FRAMEBUFFER, p->fbo[k]);
+        glViewport(0, 0, p->w[k], p->h[k]);
+        glBindTexture(GL_TEXTURE_2D, p->tex[k - 1]);
+        glUniform2f(u_size, (float)p->w[k], (float)p->h[k]);
+        glUniform2i(u_src_size, p->w[k - 1], p->h[k - 1]);
+        rc = draw_rects(g, r, n);
+        if (rc)
+            break;
+        info->passes++;
+        for (int i = 0; i < n; i++)
+            info->texels_reduced += (size_t)(r[i].x1 - r[i].x0) * (size_t)(r[i].y1 - r[i].y0);
+    }
+    glBindTexture(GL_TEXTURE_2D, 0);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glUseProgram(0);
+    return rc;
+}
+
+static void timing_begin(st_gpu_pyramid *p, double *t0)
+{
+    if (p->gpu->timer_queries) {
+        if (!p->query)
+            glGenQueries(1, &p->query);
+        glBeginQuery(GL_TIME_ELAPSED, p->query);
+    }
+    *t0 = now_ms();
+}
+
+static void timing_end(st_gpu_pyramid *p, double t0, st_gpu_rebuild_info *info)
+{
+    if (p->gpu->timer_queries) {
+        glEndQuery(GL_TIME_ELAPSED);
+        GLuint64 ns = 0;
+        glGetQueryObjectui64v(p->query, GL_QUERY_RESULT, &ns);
+        info->gpu_ms = (double)ns * 1e-6;
+        info->timed = true;
+    } else {
+        glFinish();
+        info->gpu_ms = now_ms() - t0;
+        info->timed = false;
+    }
+}
+
+int st_gpu_pyramid_create(st_gpu *g, const st_map *m, st_reduce reduce, st_gpu_pyramid **out)
+{
+    *out = NULL;
+    if (m->w > g->max_texture_size || m->h > g->max_texture_size)
+        return st_fail(ST_ERR_LIMIT, "a %dx%d map is over this GPU's texture size (%d)", m->w, m->h,
+                       g->max_texture_size);
+    st_gpu_pyramid *p = calloc(1, sizeof *p);
+    if (!p)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    p->gpu = g;
+    p->reduce = reduce;
+    p->levels = st_pyramid_level_count(m->w, m->h);
+    glGenTextures(p->levels, p->tex);
+    glGenFramebuffers(p->levels, p->fbo);
+    int w = m->w, h = m->h;
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    for (int k = 0; k < p->levels; k++) {
+        p->w[k] = w;
+        p->h[k] = h;
+        glBindTexture(GL_TEXTURE_2D, p->tex[k]);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, NULL);
+        glBindFramebuffer(GL_FRAMEBUFFER, p->fbo[k]);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, p->tex[k], 0);
+        GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+        if (status != GL_FRAMEBUFFER_COMPLETE || glGetError() == GL_OUT_OF_MEMORY) {
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            st_gpu_pyramid_destroy(&p);
+            return st_fail(ST_ERR_UNSUPPORTED,
+                           "the GPU cannot render into a %dx%d RGBA32F texture (status 0x%x)", w,
+                           h, (unsigned)status);
+        }
+        w = (w + 1) / 2;
+        h = (h + 1) / 2;
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glBindTexture(GL_TEXTURE_2D, p->tex[0]);
+    upload_rect(m, (st_rect){0, 0, m->w, m->h});
+    glBindTexture(GL_TEXTURE_2D, 0);
+    st_gpu_rebuild_info info = {0};
+    int rc = reduce_levels(p, NULL, p->levels - 1, &info);
+    if (rc) {
+        st_gpu_pyramid_destroy(&p);
+        return rc;
+    }
+    *out = p;
+    return ST_OK;
+}
+
+int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
+                          const st_level_rects rects[ST_MAX_LEVELS], int top,
+                          st_gpu_rebuild_info *info)
+{
+    memset(info, 0, sizeof *info);
+    double t0;
+    timing_begin(p, &t0);
+    glBindTexture(GL_TEXTURE_2D, p->tex[0]);
+    for (int i = 0; i < rects[0].n; i++)
+        upload_rect(m, rects[0].r[i]);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    info->tiles_uploaded = (size_t)rects[0].n;
+    int rc = reduce_levels(p, rects, top, info);
+    timing_end(p, t0, info);
+    return rc;
+}
+
+int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
+{
+    glBindFramebuffer(GL_FRAMEBUFFER, p->fbo[k]);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, p->w[k], p->h[k], GL_RGBA, GL_FLOAT, out);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return glGetError() == GL_NO_ERROR ? ST_OK
+                                       : st_fail(ST_ERR_UNSUPPORTED, "reading back level %d failed", k);
+}
+
+int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m)
+{
+    st_pyramid *ref = NULL;
+    int rc = st_pyramid_create(m, p->reduce, &ref);
+    if (rc)
+        return rc;
+    float *buf = malloc((size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float));
+    if (!buf) {
+        st_pyramid_destroy(&ref);
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    }
+    for (int k = 0; k < p->levels && !rc; k++) {
+        rc = st_gpu_pyramid_read(p, k, buf);
+        size_t n = (size_t)p->w[k] * (size_t)p->h[k];
+        for (size_t i = 0; i < n && !rc; i++)
+            if (memcmp(buf + i * 4, ref->lv[k].px + i * 4, 4 * sizeof(float))) {
+                const float *a = buf + i * 4, *b = ref->lv[k].px + i * 4;
+                rc = st_fail(ST_ERR_VALUE,
+                             "GPU %s pyramid level %d texel (%zu,%zu) is (%g,%g,%g,%g), the CPU "
+                             "full rebuild has (%g,%g,%g,%g)",
+                             st_reduce_name(p->reduce), k, i % (size_t)p->w[k], i / (size_t)p->w[k],
+                             a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]);
+            }
+    }
+    free(buf);
+    st_pyramid_destroy(&ref);
+    return rc;
+}

@@ -1,0 +1,88 @@
+/* gpu.h: the GPU side of strata on OpenGL 3.3 core: the Max-Min pyramid built
+ * and updated by render-to-texture, and the ray search.
+ *
+ * A st_gpu wraps a context somebody else created (context.h): it loads the GL
+ * 3.3 core functions through the context, checks the version, and owns the
+ * programs and buffers it makes. Everything here needs that context current,
+ * on one thread.
+ *
+ * The pyramid keeps one RGBA32F texture per level, each with its own FBO made
+ * once, so a pass reads level k-1 and writes level k of different textures: no
+ * feedback loop and no texture state to change between passes. Level 0 is
+ * updated by uploading only the dirty rectangles of the CPU master map; level
+ * k >= 1 by drawing the reduce shader over that level's dirty rectangles only,
+ * in one draw per level. Nothing outside those rectangles is written or
+ * cleared.
+ */
+#ifndef ST_GPU_H
+#define ST_GPU_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "gpu/context.h"
+#include "map.h"
+#include "pyramid.h"
+#include "tiles.h"
+#include "trace.h"
+
+typedef struct st_gpu {
+    st_gl_context *ctx;
+    char renderer[160], version[160];
+    bool timer_queries;
+    int max_texture_size;
+    unsigned prog_reduce[2]; /* by st_reduce; 0 until first used */
+    unsigned prog_trace;
+    unsigned vao, vbo;
+    float *verts;
+    size_t verts_cap;
+} st_gpu;
+
+/* Errors: ST_ERR_UNSUPPORTED (no GL 3.3 core, or functions missing),
+ * ST_ERR_NOMEM. `ctx` must be current and outlive the st_gpu. */
+int st_gpu_create(st_gl_context *ctx, st_gpu **out);
+void st_gpu_destroy(st_gpu **g);
+
+typedef struct st_gpu_rebuild_info {
+    size_t tiles_uploaded, texels_reduced;
+    int passes;
+    double gpu_ms; /* from a timer query when timed, else wall time of glFinish */
+    bool timed;
+} st_gpu_rebuild_info;
+
+typedef struct st_gpu_pyramid {
+    st_gpu *gpu;
+    st_reduce reduce;
+    int levels;
+    int w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
+    unsigned tex[ST_MAX_LEVELS], fbo[ST_MAX_LEVELS];
+    unsigned query;
+} st_gpu_pyramid;
+
+/* Allocates the level textures and builds the whole pyramid of `m`.
+ * Errors: ST_ERR_LIMIT (over the GPU's texture size), ST_ERR_UNSUPPORTED
+ * (incomplete framebuffer, shader failure), ST_ERR_NOMEM. */
+int st_gpu_pyramid_create(st_gpu *g, const st_map *m, st_reduce reduce, st_gpu_pyramid **out);
+void st_gpu_pyramid_destroy(st_gpu_pyramid **p);
+
+/* Uploads the level-0 rectangles rects[0] from `m`, then reduces levels
+ * 1 .. top over rects[k]. `top` < levels lets the caller skip levels it knows
+ * did not change (the CPU pyramid update reports them). */
+int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
+                          const st_level_rects rects[ST_MAX_LEVELS], int top,
+                          st_gpu_rebuild_info *info);
+
+/* Reads level k back (w*h*4 floats). */
+int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out);
+
+/* Reads every level back and compares it with a CPU full rebuild of `m`,
+ * bit for bit. ST_ERR_VALUE names the first differing level and texel. */
+int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m);
+
+/* Traces the pinned grid of `dir` (see trace.h) with a method other than
+ * exact, on the pyramid of the method's reduction (any for relief). Writes
+ * gw*gh*4 floats: x, y, h, iterations; -1 on misses. `stats` may be NULL. */
+int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
+                      int gw, int gh, float *hits, st_trace_stats *stats, double *gpu_ms);
+
+#endif

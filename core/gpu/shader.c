@@ -1,0 +1,107 @@
+#include "gpu/shader.h"
+
+#include <glad/gl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "result.h"
+
+/* Returns a malloc'ed copy of the source of `name`. */
+static char *load_source(const char *name)
+{
+    const char *dir = getenv("STRATA_SHADER_DIR");
+    if (dir && *dir) {
+        char path[4096];
+        snprintf(path, sizeof path, "%s/%s", dir, name);
+        FILE *f = fopen(path, "rb");
+        if (!f) {
+            st_fail(ST_ERR_NOFILE, "cannot read shader '%s' (STRATA_SHADER_DIR)", path);
+            return NULL;
+        }
+        char *buf = malloc(1 << 20);
+        size_t n = buf ? fread(buf, 1, (1 << 20) - 1, f) : 0;
+        fclose(f);
+        if (buf)
+            buf[n] = '\0';
+        return buf;
+    }
+    for (const st_embedded_shader *s = st_embedded_shaders; s->name; s++)
+        if (!strcmp(s->name, name)) {
+            char *copy = malloc(strlen(s->source) + 1);
+            if (copy)
+                strcpy(copy, s->source);
+            return copy;
+        }
+    st_fail(ST_ERR_NOFILE, "no shader named '%s' in this build", name);
+    return NULL;
+}
+
+static int compile(const char *name, GLenum type, const char *defines, GLuint *out)
+{
+    char *src = load_source(name);
+    if (!src)
+        return ST_ERR_NOFILE;
+    /* keep the #version line first, then the defines */
+    const char *body = src;
+    char version[64] = "";
+    if (!strncmp(src, "#version", 8)) {
+        const char *nl = strchr(src, '\n');
+        size_t n = nl ? (size_t)(nl - src + 1) : strlen(src);
+        if (n < sizeof version) {
+            memcpy(version, src, n);
+            version[n] = '\0';
+            body = src + n;
+        }
+    }
+    const char *parts[4] = {version, defines ? defines : "", "\n#line 2\n", body};
+    GLuint sh = glCreateShader(type);
+    glShaderSource(sh, 4, parts, NULL);
+    glCompileShader(sh);
+    free(src);
+    GLint ok = 0;
+    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = "";
+        glGetShaderInfoLog(sh, sizeof log, NULL, log);
+        for (char *p = log; *p; p++)
+            if (*p == '\n')
+                *p = ' ';
+        glDeleteShader(sh);
+        return st_fail(ST_ERR_UNSUPPORTED, "shader %s does not compile: %s", name, log);
+    }
+    *out = sh;
+    return ST_OK;
+}
+
+int st_shader_program(const char *vert, const char *frag, const char *defines, unsigned *out)
+{
+    GLuint vs = 0, fs = 0;
+    int rc = compile(vert, GL_VERTEX_SHADER, defines, &vs);
+    if (!rc)
+        rc = compile(frag, GL_FRAGMENT_SHADER, defines, &fs);
+    if (rc) {
+        if (vs)
+            glDeleteShader(vs);
+        return rc;
+    }
+    GLuint p = glCreateProgram();
+    glAttachShader(p, vs);
+    glAttachShader(p, fs);
+    glLinkProgram(p);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint ok = 0;
+    glGetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = "";
+        glGetProgramInfoLog(p, sizeof log, NULL, log);
+        for (char *c = log; *c; c++)
+            if (*c == '\n')
+                *c = ' ';
+        glDeleteProgram(p);
+        return st_fail(ST_ERR_UNSUPPORTED, "shaders %s + %s do not link: %s", vert, frag, log);
+    }
+    *out = p;
+    return ST_OK;
+}

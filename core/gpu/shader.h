@@ -1,0 +1,24 @@
+/* shader.h: the GLSL 330 core shaders of shaders/, embedded at build time.
+ *
+ * With $STRATA_SHADER_DIR set, sources are read from that folder instead, so
+ * shaders can be edited without rebuilding. A compile or link failure is an
+ * ST_ERR_UNSUPPORTED whose detail names the file and carries the driver's log.
+ * Needs a current GL context; not thread-safe.
+ */
+#ifndef ST_GPU_SHADER_H
+#define ST_GPU_SHADER_H
+
+typedef struct st_embedded_shader {
+    const char *name;
+    const char *source;
+} st_embedded_shader;
+
+/* The generated table, terminated by {NULL, NULL}. */
+extern const st_embedded_shader st_embedded_shaders[];
+
+/* Builds a program from a vertex and a fragment shader file of shaders/, with
+ * `defines` (may be NULL) inserted after the #version line. Returns the program
+ * name in *out. */
+int st_shader_program(const char *vert, const char *frag, const char *defines, unsigned *out);
+
+#endif
