@@ -34,8 +34,10 @@ void st_doc_destroy(st_doc **dp)
     if (!dp || !*dp)
         return;
     st_doc *d = *dp;
-    for (int r = 0; r < 2; r++)
+    for (int r = 0; r < 2; r++) {
         st_pyramid_destroy(&d->pyr[r]);
+        st_gpu_pyramid_destroy(&d->gpu_pyr[r]);
+    }
     st_history_destroy(&d->hist);
     st_tiles_free(&d->dirty);
     st_level_rects_free(d->rects);
@@ -108,6 +110,17 @@ int st_doc_stroke(st_doc *d, const st_brush *b, int layer, const float *pts, int
     return st_doc_stroke_end(d, NULL);
 }
 
+int st_doc_attach_gpu(st_doc *d, st_gpu *g)
+{
+    for (int r = 0; r < 2; r++)
+        if (d->pyr[r] && !d->gpu_pyr[r]) {
+            int rc = st_gpu_pyramid_create(g, d->map, (st_reduce)r, &d->gpu_pyr[r]);
+            if (rc)
+                return rc;
+        }
+    return ST_OK;
+}
+
 bool st_doc_undo(st_doc *d)
 {
     if (d->in_stroke)
@@ -139,6 +152,14 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
                 continue;
             st_rebuild_info one;
             st_pyramid_update_levels(d->pyr[r], d->rects, &one);
+            if (d->gpu_pyr[r]) {
+                st_gpu_rebuild_info gi;
+                rc = st_gpu_pyramid_update(d->gpu_pyr[r], d->map, d->rects, one.levels_changed, &gi);
+                if (rc)
+                    return rc;
+                d->stats.gpu_passes += (size_t)gi.passes;
+                d->stats.gpu_ms += gi.gpu_ms;
+            }
             total.texels_reduced += one.texels_reduced;
             if (one.levels_changed > total.levels_changed)
                 total.levels_changed = one.levels_changed;
@@ -192,6 +213,8 @@ int st_doc_run_script(st_doc *d, const st_script *s, bool check)
         for (int r = 0; r < 2 && check && !rc; r++)
             if (d->pyr[r]) {
                 rc = st_pyramid_check(d->pyr[r], d->map);
+                if (!rc && d->gpu_pyr[r])
+                    rc = st_gpu_pyramid_check(d->gpu_pyr[r], d->map);
                 if (rc) {
                     char why[512];
                     snprintf(why, sizeof why, "%s", st_error_detail());

@@ -14,6 +14,7 @@
 #include <stddef.h>
 
 #include "brush.h"
+#include "gpu/gpu.h"
 #include "history.h"
 #include "map.h"
 #include "pyramid.h"
@@ -26,6 +27,8 @@ typedef struct st_sculpt_stats {
     size_t texels_reduced;  /* summed over rebuilds, per pyramid kept */
     size_t gaps_closed;     /* texels where the three-block rule closed a gap */
     size_t dropped_steps;   /* undo steps the memory cap dropped */
+    size_t gpu_passes;      /* reduce passes drawn on the GPU */
+    double gpu_ms;          /* GPU rebuild time, summed */
 } st_sculpt_stats;
 
 #define ST_DOC_GAP (1u << ST_REDUCE_GAP)
@@ -34,6 +37,7 @@ typedef struct st_sculpt_stats {
 typedef struct st_doc {
     st_map *map;
     st_pyramid *pyr[2]; /* indexed by st_reduce; NULL when not kept */
+    st_gpu_pyramid *gpu_pyr[2]; /* GPU copies, after st_doc_attach_gpu */
     st_tiles dirty;     /* tiles changed since the last rebuild */
     st_history *hist;
     st_sculpt_stats stats;
@@ -60,6 +64,11 @@ int st_doc_stroke_end(st_doc *d, size_t *dropped);
 /* The whole stroke at once. */
 int st_doc_stroke(st_doc *d, const st_brush *b, int layer, const float *pts, int npts);
 
+/* Builds a GPU pyramid beside each kept CPU pyramid; from then on every
+ * rebuild also uploads the dirty tiles and reduces the dirty rectangles on the
+ * GPU, skipping the levels the CPU update found unchanged. */
+int st_doc_attach_gpu(st_doc *d, st_gpu *g);
+
 bool st_doc_undo(st_doc *d);
 bool st_doc_redo(st_doc *d);
 
@@ -68,8 +77,8 @@ bool st_doc_redo(st_doc *d);
 int st_doc_rebuild(st_doc *d, st_rebuild_info *info);
 
 /* Runs a parsed script command by command, rebuilding after each. When
- * `check` is set, compares every kept pyramid with a full rebuild after each
- * command, and fails with ST_ERR_VALUE naming the line, level and texel of the
+ * `check` is set, compares every kept pyramid (and its GPU copy) with a full
+ * rebuild after each command, and fails with ST_ERR_VALUE naming the line, level and texel of the
  * first difference. */
 int st_doc_run_script(st_doc *d, const st_script *s, bool check);
 

@@ -27,7 +27,8 @@ int st_cmd_sculpt(int argc, char **argv)
     const char *cmd = "sculpt", *path = NULL, *script_path = NULL, *outp = NULL, *pyr_dir = NULL,
                *brush_dir = NULL, *v;
     st_reduce reduce = ST_REDUCE_GAP;
-    bool check = false, depth_conv = false;
+    bool check = false, depth_conv = false, gpu = false;
+    const char *backend = NULL;
     int cap_mib = (int)(ST_HISTORY_DEFAULT_CAP >> 20);
     st_argv a = {argc, argv, 0, cmd};
     while (a.i < a.argc) {
@@ -50,8 +51,9 @@ int st_cmd_sculpt(int argc, char **argv)
         } else if (!strcmp(arg, "--depth-map")) {
             depth_conv = true;
         } else if (!strcmp(arg, "--gpu")) {
-            st_fail(ST_ERR_UNSUPPORTED, "--gpu: this build has no GPU pipeline yet");
-            return st_cmd_error(cmd);
+            gpu = true;
+        } else if (!strcmp(arg, "--backend")) {
+            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
         } else if (arg[0] == '-' || path) {
             st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
             return st_cmd_error(cmd);
@@ -81,12 +83,25 @@ int st_cmd_sculpt(int argc, char **argv)
         rc = st_doc_create(m, 1u << reduce, (size_t)cap_mib << 20, &d);
         m = NULL; /* the document owns it now */
     }
+    st_gl_context ctx = {0};
+    st_gpu *g = NULL;
+    if (!rc && gpu) {
+        rc = st_cmd_gpu_open(backend, &ctx, &g);
+        if (!rc)
+            rc = st_doc_attach_gpu(d, g);
+    }
     if (!rc)
         rc = st_doc_run_script(d, &script, check);
     if (!rc)
         rc = st_map_save(outp, d->map);
-    if (!rc && pyr_dir)
-        rc = st_pyramid_save_dir(d->pyr[reduce], pyr_dir);
+    if (!rc && pyr_dir) {
+        /* with --gpu, what the GPU's incremental rebuild left, read back */
+        st_pyramid *p = d->pyr[reduce];
+        for (int k = 1; k < p->levels && !rc && gpu; k++)
+            rc = st_gpu_pyramid_read(d->gpu_pyr[reduce], k, p->lv[k].px);
+        if (!rc)
+            rc = st_pyramid_save_dir(p, pyr_dir);
+    }
     if (!rc) {
         const st_sculpt_stats *s = &d->stats;
         printf("strokes %zu, dabs %zu, dirty tiles %zu, texels reduced %zu, gaps closed %zu, "
@@ -98,11 +113,14 @@ int st_cmd_sculpt(int argc, char **argv)
         if (s->dropped_steps)
             printf(" (the %d MiB cap dropped the %zu oldest)", cap_mib, s->dropped_steps);
         printf("\n");
+        if (gpu)
+            printf("gpu: %s, %zu reduce passes, %.2f ms\n", g->renderer, s->gpu_passes, s->gpu_ms);
         if (check)
-            printf("check: the incremental %s pyramid equalled a full rebuild after every line\n",
-                   st_reduce_name(reduce));
+            printf("check: the incremental %s pyramid%s equalled a full rebuild after every line\n",
+                   st_reduce_name(reduce), gpu ? " (CPU and GPU)" : "");
     }
     st_doc_destroy(&d);
+    st_cmd_gpu_close(&ctx, &g);
     st_script_free(&script);
     st_presets_free(&presets);
     return rc ? st_cmd_error(cmd) : 0;

@@ -14,6 +14,7 @@ strata_test(test_trace)
 strata_test(test_io)
 strata_test(test_normals)
 strata_test(test_sculpt)
+strata_test(test_gpu)
 
 # Each public header must compile on its own.
 file(GLOB STRATA_HEADERS ${CMAKE_SOURCE_DIR}/core/*.h)
