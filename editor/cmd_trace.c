@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "args.h"
+#include "gpu/gpu.h"
 #include "commands.h"
 #include "io.h"
 #include "result.h"
@@ -15,7 +16,8 @@ int st_cmd_trace(int argc, char **argv)
 {
     const char *cmd = "trace", *path = NULL, *outp = NULL, *v;
     float dir[3];
-    bool have_dir = false, have_grid = false, compare = false, depth_conv = false;
+    bool have_dir = false, have_grid = false, compare = false, depth_conv = false, gpu = false;
+    const char *backend = NULL;
     int gw = 0, gh = 0;
     st_trace_opts opts = {.method = ST_METHOD_MAXMIN};
     st_argv a = {argc, argv, 0, cmd};
@@ -47,8 +49,9 @@ int st_cmd_trace(int argc, char **argv)
         } else if (!strcmp(arg, "--depth-map")) {
             depth_conv = true;
         } else if (!strcmp(arg, "--gpu")) {
-            st_fail(ST_ERR_UNSUPPORTED, "--gpu: this build has no GPU pipeline yet");
-            return st_cmd_error(cmd);
+            gpu = true;
+        } else if (!strcmp(arg, "--backend")) {
+            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
         } else if (!strcmp(arg, "-o")) {
             if (st_arg_value(&a, arg, &outp)) return st_cmd_error(cmd);
         } else if (arg[0] == '-' || path) {
@@ -76,6 +79,10 @@ int st_cmd_trace(int argc, char **argv)
     }
     if (opts.binary < 0)
         opts.binary = 0;
+    if (gpu && opts.method == ST_METHOD_EXACT) {
+        st_fail(ST_ERR_ARG, "--gpu: the exact walk runs in double precision, on the CPU only");
+        return st_cmd_error(cmd);
+    }
 
     st_map *m = NULL;
     st_pyramid *p = NULL;
@@ -98,13 +105,56 @@ int st_cmd_trace(int argc, char **argv)
         return st_cmd_error(cmd);
     }
     st_trace_stats s;
-    st_trace_grid(m, p, &opts, dir, gw, gh, img.px, each, &s);
+    int rc = ST_OK;
+    double gpu_ms = 0.0;
+    size_t same_hit = 0, same_iters = 0;
+    char renderer[160] = "";
+    if (gpu) {
+        st_gl_context ctx;
+        st_gpu *g = NULL;
+        st_gpu_pyramid *gp = NULL;
+        rc = st_cmd_gpu_open(backend, &ctx, &g);
+        if (!rc)
+            rc = st_gpu_pyramid_create(g, m, reduce >= 0 ? (st_reduce)reduce : ST_REDUCE_GAP, &gp);
+        if (!rc)
+            rc = st_gpu_trace_grid(g, gp, &opts, dir, gw, gh, img.px, &s, &gpu_ms);
+        if (!rc)
+            snprintf(renderer, sizeof renderer, "%s", g->renderer);
+        st_gpu_pyramid_destroy(&gp);
+        st_cmd_gpu_close(&ctx, &g);
+        if (!rc && compare) {
+            /* the same method on the CPU, ray by ray */
+            st_hit *cpu = malloc(n * sizeof *cpu);
+            if (!cpu)
+                rc = st_fail(ST_ERR_NOMEM, "out of memory");
+            else {
+                st_trace_grid(m, p, &opts, dir, gw, gh, NULL, cpu, NULL);
+                for (size_t i = 0; i < n; i++) {
+                    const float *px = img.px + i * 4;
+                    each[i] = (st_hit){.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2],
+                                       .iters = (int)px[3]};
+                    same_hit += st_hit_agree(&each[i], &cpu[i]);
+                    same_iters += each[i].iters == cpu[i].iters;
+                }
+                free(cpu);
+            }
+        }
+    } else {
+        st_trace_grid(m, p, &opts, dir, gw, gh, img.px, each, &s);
+    }
     st_image_name_rgba(&img);
-    int rc = st_exr_write(outp, &img, ST_EXR_FLOAT);
+    if (!rc)
+        rc = st_exr_write(outp, &img, ST_EXR_FLOAT);
     if (!rc) {
         printf("method %s: %zu rays, %zu hits, mean %.2f iterations per ray, max %d, capped %zu\n",
                st_method_name(opts.method), s.rays, s.hits, s.iters_sum / (double)s.rays,
                s.iters_max, s.capped);
+        if (gpu)
+            printf("gpu: %s, %.2f ms\n", renderer, gpu_ms);
+        if (gpu && compare)
+            printf("against the CPU %s: hits agree on %.3f%%, iterations equal on %.3f%%\n",
+                   st_method_name(opts.method), 100.0 * (double)same_hit / (double)n,
+                   100.0 * (double)same_iters / (double)n);
         if (compare) {
             st_trace_opts eo = {.method = ST_METHOD_EXACT};
             size_t agree = 0, see_through = 0, sky = 0;

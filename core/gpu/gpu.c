@@ -308,3 +308,124 @@ int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m)
     st_pyramid_destroy(&ref);
     return rc;
 }
+
+int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
+                      int gw, int gh, float *hits, st_trace_stats *stats, double *gpu_ms)
+{
+    if (opts->method == ST_METHOD_EXACT)
+        return st_fail(ST_ERR_ARG, "the exact walk runs in double precision, on the CPU only");
+    int need = st_method_reduce(opts->method);
+    if (need >= 0 && need != (int)p->reduce)
+        return st_fail(ST_ERR_ARG, "method %s needs the %s pyramid", st_method_name(opts->method),
+                       st_reduce_name((st_reduce)need));
+    if (gw > g->max_texture_size || gh > g->max_texture_size)
+        return st_fail(ST_ERR_LIMIT, "a %dx%d grid is over this GPU's texture size (%d)", gw, gh,
+                       g->max_texture_size);
+    if (!g->prog_trace) {
+        int rc = st_shader_program("rect.vert", "raysearch.frag", NULL, &g->prog_trace);
+        if (rc)
+            return rc;
+    }
+    GLuint tex, fbo;
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, gw, gh, 0, GL_RGBA, GL_FLOAT, NULL);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
+    int rc = ST_OK;
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        rc = st_fail(ST_ERR_UNSUPPORTED, "the GPU cannot render into a %dx%d RGBA32F target", gw, gh);
+    if (!rc) {
+        GLuint prog = g->prog_trace;
+        glUseProgram(prog);
+        GLint units[15], lsize[30];
+        for (int k = 0; k < 15; k++) {
+            int kk = k < p->levels ? k : 0;
+            units[k] = kk;
+            lsize[2 * k] = p->w[kk];
+            lsize[2 * k + 1] = p->h[kk];
+        }
+        for (int k = 0; k < p->levels; k++) {
+            glActiveTexture(GL_TEXTURE0 + (GLenum)k);
+            glBindTexture(GL_TEXTURE_2D, p->tex[k]);
+        }
+        glUniform1iv(glGetUniformLocation(prog, "u_lv"), 15, units);
+        glUniform2iv(glGetUniformLocation(prog, "u_lsize"), 15, lsize);
+        glUniform1i(glGetUniformLocation(prog, "u_levels"), p->levels);
+        glUniform2i(glGetUniformLocation(prog, "u_map"), p->w[0], p->h[0]);
+        glUniform2i(glGetUniformLocation(prog, "u_grid"), gw, gh);
+        glUniform3f(glGetUniformLocation(prog, "u_dir"), dir[0], dir[1], dir[2]);
+        int method = opts->method == ST_METHOD_MAXMIN ? 0
+                     : opts->method == ST_METHOD_MAXMIN_PAPER ? 1
+                     : opts->method == ST_METHOD_MAXMIN_NAIVE ? 2
+                                                              : 3;
+        glUniform1i(glGetUniformLocation(prog, "u_method"), method);
+        glUniform1i(glGetUniformLocation(prog, "u_cap"),
+                    opts->max_iter > 0 ? opts->max_iter : ST_TRACE_DEFAULT_CAP);
+        glUniform1i(glGetUniformLocation(prog, "u_linear"),
+                    opts->linear > 0 ? opts->linear : ST_RELIEF_DEFAULT_LINEAR);
+        glUniform1i(glGetUniformLocation(prog, "u_binary"),
+                    opts->binary > 0 ? opts->binary : ST_RELIEF_DEFAULT_BINARY);
+        glUniform2f(glGetUniformLocation(prog, "u_size"), (float)gw, (float)gh);
+        glViewport(0, 0, gw, gh);
+        /* bands of rows keep each draw short (GPU watchdogs) */
+        double t0 = now_ms();
+        GLuint q = 0;
+        if (g->timer_queries) {
+            glGenQueries(1, &q);
+            glBeginQuery(GL_TIME_ELAPSED, q);
+        }
+        for (int y = 0; y < gh && !rc; y += 128) {
+            st_rect band = {0, y, gw, y + 128 < gh ? y + 128 : gh};
+            rc = draw_rects(g, &band, 1);
+        }
+        if (q) {
+            glEndQuery(GL_TIME_ELAPSED);
+            GLuint64 ns = 0;
+            glGetQueryObjectui64v(q, GL_QUERY_RESULT, &ns);
+            glDeleteQueries(1, &q);
+            if (gpu_ms)
+                *gpu_ms = (double)ns * 1e-6;
+        } else {
+            glFinish();
+            if (gpu_ms)
+                *gpu_ms = now_ms() - t0;
+        }
+        for (int k = p->levels - 1; k >= 0; k--) {
+            glActiveTexture(GL_TEXTURE0 + (GLenum)k);
+            glBindTexture(GL_TEXTURE_2D, 0);
+        }
+        glUseProgram(0);
+        glReadBuffer(GL_COLOR_ATTACHMENT0);
+        glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        if (!rc)
+            glReadPixels(0, 0, gw, gh, GL_RGBA, GL_FLOAT, hits);
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glDeleteFramebuffers(1, &fbo);
+    glDeleteTextures(1, &tex);
+    if (rc)
+        return rc;
+    st_trace_stats s = {0};
+    size_t n = (size_t)gw * (size_t)gh;
+    for (size_t i = 0; i < n; i++) {
+        float *px = hits + i * 4;
+        bool capped = px[3] < 0.0f;
+        if (capped)
+            px[3] = -px[3];
+        int it = (int)px[3];
+        s.rays++;
+        s.hits += px[2] >= 0.0f;
+        s.capped += capped;
+        s.iters_sum += it;
+        if (it > s.iters_max)
+            s.iters_max = it;
+    }
+    if (stats)
+        *stats = s;
+    return ST_OK;
+}
