@@ -110,7 +110,15 @@ bad "$S" pyramid seams.exr
 bad "$S" pyramid garbage.exr -o pyr
 touch afile
 bad "$S" pyramid seams.exr -o afile/sub
-bad "$S" pyramid seams.exr --gpu -o pyr
+ok "$S" pyramid seams.exr --gpu -o gpyr
+check 'for f in pyr/*.exr; do cmp -s "$f" "g$f" || exit 1; done'
+ok "$S" pyramid seams.exr --gpu --reduce paper --backend egl -o gpyrp
+check 'for f in pyrp/*.exr; do cmp -s "$f" "g$f" || exit 1; done'
+bad "$S" pyramid seams.exr --gpu --backend vulkan -o gpyr
+errhas "unknown GL backend 'vulkan'"
+STRATA_GL=nope "$S" pyramid seams.exr --gpu -o gpyr >out.txt 2>err.txt
+check '[[ $? -eq 1 ]] && grep -q "unknown GL backend" err.txt'
+
 
 # ---- trace ----
 ok "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 32x16 -o hits.exr
@@ -153,7 +161,10 @@ bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 --method relief --linear 0 -o h
 bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 -o no/such/h.exr
 bad "$S" trace seams.exr --dir 1,0,-1 -o h.exr
 bad "$S" trace truncated.exr --dir 1,0,-1 --grid 8x8 -o h.exr
-bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 --gpu -o h.exr
+ok "$S" trace seams.exr --dir 1,0.3,-0.02 --grid 48x32 --gpu --compare -o gh.exr
+has 'against the CPU maxmin: hits agree on 100.000%, iterations equal on 100.000%'
+ok "$S" trace seams.exr --dir 1,0.3,-0.02 --grid 48x32 --gpu --method relief --linear 12 --binary 3 -o gh.exr
+bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 --gpu --method exact -o h.exr
 
 # ---- export ----
 ok "$S" export doc.exr --height h.exr --normals-x nx.exr --normals-y ny.exr
@@ -226,7 +237,11 @@ bad "$S" sculpt seams.exr --script good.strokes -o never.png
 bad "$S" sculpt seams.exr --script good.strokes --reduce best -o never.exr
 bad "$S" sculpt seams.exr --script good.strokes --undo-cap lots -o never.exr
 bad "$S" sculpt seams.exr --script good.strokes
-bad "$S" sculpt seams.exr --script good.strokes --gpu -o never.exr
+ok "$S" sculpt seams.exr --script good.strokes --gpu --check -o gsculpted.exr --pyramid-out gspyr
+has 'check: the incremental gap pyramid \(CPU and GPU\) equalled'
+check 'cmp -s gsculpted.exr sculpted.exr'
+check 'for f in spyr/*.exr; do cmp -s "$f" "g$f" || exit 1; done'
+bad "$S" sculpt seams.exr --script good.strokes --gpu --backend none -o never.exr
 check '[[ ! -e never.exr && ! -e never.png ]]'
 mkdir -p mybrushes
 printf 'kind = raise\nradius = 3\n' >mybrushes/raise.brush

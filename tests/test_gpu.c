@@ -90,6 +90,59 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
     assert_true(passes > 0);
 }
 
+static void test_trace_matches_cpu(void **state)
+{
+    (void)state;
+    const char *scenes[] = {"seams", "thin", "random", "arches"};
+    const float dirs[][3] = {{0.8f, 0.6f, -0.5f}, {-0.3f, 0.9f, -1.5f}, {0.8f, 0.6f, -0.005f},
+                             {-1.0f, -0.2f, -0.01f}, {0.0f, 1.0f, -0.05f}};
+    const st_method methods[] = {ST_METHOD_MAXMIN, ST_METHOD_MAXMIN_PAPER, ST_METHOD_MAXMIN_NAIVE,
+                                 ST_METHOD_RELIEF};
+    const int gw = 96, gh = 80;
+    float *hits = malloc(sizeof(float) * 4 * gw * gh);
+    st_hit *cpu = malloc(sizeof *cpu * gw * gh);
+    for (size_t si = 0; si < 4; si++) {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(scenes[si], 157, 111, &m), ST_OK);
+        st_pyramid *cp[2];
+        st_gpu_pyramid *gp[2];
+        for (int r = 0; r < 2; r++) {
+            assert_int_equal(st_pyramid_create(m, (st_reduce)r, &cp[r]), ST_OK);
+            assert_int_equal(st_gpu_pyramid_create(gpu, m, (st_reduce)r, &gp[r]), ST_OK);
+        }
+        for (size_t di = 0; di < sizeof dirs / sizeof dirs[0]; di++)
+            for (size_t mi = 0; mi < 4; mi++) {
+                st_trace_opts o = {.method = methods[mi], .linear = 24, .binary = 5};
+                int red = st_method_reduce(o.method);
+                if (red < 0)
+                    red = ST_REDUCE_GAP;
+                st_trace_stats gs;
+                assert_int_equal(st_gpu_trace_grid(gpu, gp[red], &o, dirs[di], gw, gh, hits, &gs,
+                                                   NULL),
+                                 ST_OK);
+                st_trace_grid(m, cp[red], &o, dirs[di], gw, gh, NULL, cpu, NULL);
+                size_t n = (size_t)gw * gh, same_hit = 0, same_it = 0;
+                for (size_t i = 0; i < n; i++) {
+                    const float *px = hits + i * 4;
+                    st_hit g = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2],
+                                .iters = (int)px[3]};
+                    same_hit += st_hit_agree(&g, &cpu[i]);
+                    same_it += g.iters == cpu[i].iters;
+                }
+                if (same_hit * 1000 < n * 999 || same_it * 100 < n * 99)
+                    fail_msg("%s %s dir %zu: hits agree %zu of %zu, iterations %zu", scenes[si],
+                             st_method_name(o.method), di, same_hit, n, same_it);
+            }
+        for (int r = 0; r < 2; r++) {
+            st_pyramid_destroy(&cp[r]);
+            st_gpu_pyramid_destroy(&gp[r]);
+        }
+        st_map_destroy(&m);
+    }
+    free(hits);
+    free(cpu);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -115,6 +168,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_full_build_matches_cpu),
         cmocka_unit_test(test_incremental_rebuild_after_every_stroke),
+        cmocka_unit_test(test_trace_matches_cpu),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
