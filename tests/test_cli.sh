@@ -112,7 +112,9 @@ touch afile
 bad "$S" pyramid seams.exr -o afile/sub
 ok "$S" pyramid seams.exr --gpu -o gpyr
 check 'for f in pyr/*.exr; do cmp -s "$f" "g$f" || exit 1; done'
-ok "$S" pyramid seams.exr --gpu --reduce paper --backend egl -o gpyrp
+# Mesa's EGL driver leaks a little inside a module it unloads at eglTerminate,
+# where no suppression can name it: leak checking is off for this one run.
+ok env ASAN_OPTIONS=detect_leaks=0 "$S" pyramid seams.exr --gpu --reduce paper --backend egl -o gpyrp
 check 'for f in pyrp/*.exr; do cmp -s "$f" "g$f" || exit 1; done'
 bad "$S" pyramid seams.exr --gpu --backend vulkan -o gpyr
 errhas "unknown GL backend 'vulkan'"
