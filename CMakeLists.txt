@@ -45,7 +45,8 @@ target_link_libraries(strata_glad PUBLIC ${CMAKE_DL_LIBS})
 set_target_properties(strata_glad PROPERTIES C_CLANG_TIDY "")
 
 # Shaders are embedded in the binary.
-file(GLOB SHADER_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.vert ${CMAKE_SOURCE_DIR}/shaders/*.frag)
+file(GLOB SHADER_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.vert ${CMAKE_SOURCE_DIR}/shaders/*.frag
+     ${CMAKE_SOURCE_DIR}/shaders/*.glsl)
 set(SHADERS_C ${CMAKE_BINARY_DIR}/shaders_embedded.c)
 add_custom_command(
   OUTPUT ${SHADERS_C}

@@ -1,6 +1,6 @@
 # Writes OUT: every shader of the folder SRC as a byte array, and a table of
 # them by file name, so the binary carries its shaders.
-file(GLOB files RELATIVE ${SRC} ${SRC}/*.vert ${SRC}/*.frag)
+file(GLOB files RELATIVE ${SRC} ${SRC}/*.vert ${SRC}/*.frag ${SRC}/*.glsl)
 list(SORT files)
 set(body "/* generated from shaders/ by cmake/embed_shaders.cmake */\n#include \"gpu/shader.h\"\n\n")
 set(table "")

@@ -322,7 +322,7 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
         return st_fail(ST_ERR_LIMIT, "a %dx%d grid is over this GPU's texture size (%d)", gw, gh,
                        g->max_texture_size);
     if (!g->prog_trace) {
-        int rc = st_shader_program("rect.vert", "raysearch.frag", NULL, &g->prog_trace);
+        int rc = st_shader_program("rect.vert", "search.glsl+raysearch.frag", NULL, &g->prog_trace);
         if (rc)
             return rc;
     }

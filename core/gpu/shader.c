@@ -37,28 +37,43 @@ static char *load_source(const char *name)
     return NULL;
 }
 
-static int compile(const char *name, GLenum type, const char *defines, GLuint *out)
+/* Loads a shader made of one or more files joined by '+': each file's own
+ * #version line is dropped, and one "#version 330 core" line comes first,
+ * followed by `defines`. */
+static int compile(const char *names, GLenum type, const char *defines, GLuint *out)
 {
-    char *src = load_source(name);
-    if (!src)
-        return ST_ERR_NOFILE;
-    /* keep the #version line first, then the defines */
-    const char *body = src;
-    char version[64] = "";
-    if (!strncmp(src, "#version", 8)) {
-        const char *nl = strchr(src, '\n');
-        size_t n = nl ? (size_t)(nl - src + 1) : strlen(src);
-        if (n < sizeof version) {
-            memcpy(version, src, n);
-            version[n] = '\0';
-            body = src + n;
+    const char *parts[10];
+    char *owned[8] = {0};
+    int n = 0, rc = ST_OK;
+    parts[n++] = "#version 330 core\n";
+    parts[n++] = defines ? defines : "";
+    char list[256];
+    snprintf(list, sizeof list, "%s", names);
+    int k = 0;
+    for (char *name = strtok(list, "+"); name && k < 8; name = strtok(NULL, "+")) {
+        char *src = load_source(name);
+        if (!src) {
+            rc = ST_ERR_NOFILE;
+            break;
         }
+        owned[k++] = src;
+        const char *body = src;
+        if (!strncmp(src, "#version", 8)) {
+            const char *nl = strchr(src, '\n');
+            body = nl ? nl + 1 : src + strlen(src);
+        }
+        parts[n++] = body;
     }
-    const char *parts[4] = {version, defines ? defines : "", "\n#line 2\n", body};
-    GLuint sh = glCreateShader(type);
-    glShaderSource(sh, 4, parts, NULL);
-    glCompileShader(sh);
-    free(src);
+    GLuint sh = 0;
+    if (!rc) {
+        sh = glCreateShader(type);
+        glShaderSource(sh, n, parts, NULL);
+        glCompileShader(sh);
+    }
+    for (int i = 0; i < k; i++)
+        free(owned[i]);
+    if (rc)
+        return rc;
     GLint ok = 0;
     glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
     if (!ok) {
@@ -68,7 +83,7 @@ static int compile(const char *name, GLenum type, const char *defines, GLuint *o
             if (*p == '\n')
                 *p = ' ';
         glDeleteShader(sh);
-        return st_fail(ST_ERR_UNSUPPORTED, "shader %s does not compile: %s", name, log);
+        return st_fail(ST_ERR_UNSUPPORTED, "shader %s does not compile: %s", names, log);
     }
     *out = sh;
     return ST_OK;

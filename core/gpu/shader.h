@@ -16,9 +16,10 @@ typedef struct st_embedded_shader {
 /* The generated table, terminated by {NULL, NULL}. */
 extern const st_embedded_shader st_embedded_shaders[];
 
-/* Builds a program from a vertex and a fragment shader file of shaders/, with
- * `defines` (may be NULL) inserted after the #version line. Returns the program
- * name in *out. */
+/* Builds a program from a vertex and a fragment shader of shaders/, with
+ * `defines` (may be NULL) inserted after the #version line. A shader may be
+ * several files joined by '+' ("search.glsl+render.frag"), concatenated in
+ * that order. Returns the program name in *out. */
 int st_shader_program(const char *vert, const char *frag, const char *defines, unsigned *out);
 
 #endif
