@@ -75,6 +75,7 @@ add_library(strata_core STATIC
   core/gpu/context.c
   core/gpu/shader.c
   core/gpu/gpu.c
+  core/gpu/render.c
   ${SHADERS_C}
 )
 target_include_directories(strata_core PUBLIC core)
@@ -102,9 +103,11 @@ add_executable(strata
   editor/cmd_export.c
   editor/cmd_sculpt.c
   editor/cmd_bench.c
+  editor/cmd_render.c
 )
 target_include_directories(strata PRIVATE editor)
 target_link_libraries(strata PRIVATE strata_core strata_headless)
+target_include_directories(strata PRIVATE ${STB_INCLUDE_DIR})
 
 if(STRATA_TESTS)
   enable_testing()

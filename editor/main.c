@@ -17,6 +17,10 @@ static const char usage[] =
     "               [--layers PREFIX] [--normals gl|dx] [--half]\n"
     "  strata sculpt MAP --script STROKES [--reduce gap|paper] [--check] -o OUT.exr\n"
     "               [--pyramid-out DIR] [--brushes DIR] [--undo-cap MIB]\n"
+    "  strata render MAP -o PNG [--method M] [--size WxH] [--camera YAW,PITCH,DIST]\n"
+    "               [--light AZ,EL] [--view shaded|iterations|inversions|layers] [--level K]\n"
+    "               [--no-shadows] [--linear N --binary K]\n"
+    "  (--gpu commands and render take --backend osmesa|egl, or $STRATA_GL)\n"
     "  strata bench brushes [--size N] [--radius R[,R...]] [--seconds S] [--brushes DIR]\n"
     "  MAP is an EXR document; .png and .tga maps are imported (add --depth-map\n"
     "  when the file stores depth = 1 - height, Policarpo's convention).\n";
@@ -32,7 +36,8 @@ int main(int argc, char **argv)
                 {"trace", st_cmd_trace},
                 {"export", st_cmd_export},
                 {"sculpt", st_cmd_sculpt},
-                {"bench", st_cmd_bench}};
+                {"bench", st_cmd_bench},
+                {"render", st_cmd_render}};
     if (argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") ||
                       !strcmp(argv[1], "help"))) {
         fputs(usage, stdout);

@@ -143,6 +143,86 @@ static void test_trace_matches_cpu(void **state)
     free(cpu);
 }
 
+static unsigned char *render(st_map *m, st_method method, st_render_params rp)
+{
+    st_gpu_pyramid *p = NULL;
+    int red = st_method_reduce(method);
+    assert_int_equal(st_gpu_pyramid_create(gpu, m, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP, &p),
+                     ST_OK);
+    unsigned char *px = malloc((size_t)rp.width * rp.height * 4);
+    rp.opts.method = method;
+    if (st_gpu_render(gpu, m, p, NULL, &rp, px, NULL))
+        fail_msg("render: %s", st_error_detail());
+    st_gpu_pyramid_destroy(&p);
+    return px;
+}
+
+static void test_render_hits_solid_and_background(void **state)
+{
+    (void)state;
+    /* solid on the left half of the map, nothing on the right */
+    st_map *m = NULL;
+    assert_int_equal(st_map_create(64, 64, &m), ST_OK);
+    for (int y = 0; y < 64; y++)
+        for (int x = 0; x < 32; x++)
+            st_map_texel(m, x, y)[ST_R] = 0.3f + 0.004f * (float)(x + y);
+    st_render_params rp = {.width = 96, .height = 96, .yaw = -90.0f, .pitch = 89.5f, .dist = 1.6f,
+                           .light_az = 30.0f, .light_el = 50.0f, .shadows = true};
+    for (int mi = 0; mi < 4; mi++) {
+        unsigned char *px = render(m, (st_method)mi, rp);
+        size_t left_hit = 0, left = 0, right_bg = 0, right = 0, colours = 0;
+        unsigned last = 0;
+        for (int y = 20; y < 76; y++)
+            for (int x = 20; x < 76; x++) {
+                const unsigned char *c = px + ((size_t)y * 96 + x) * 4;
+                unsigned rgb = (unsigned)c[0] << 16 | (unsigned)c[1] << 8 | c[2];
+                colours += rgb != last;
+                last = rgb;
+                if (x < 44) {
+                    left++;
+                    left_hit += c[3] == 255;
+                } else if (x > 52) {
+                    right++;
+                    right_bg += c[3] == 0;
+                }
+            }
+        /* looking straight down from +y with x to the right of the image */
+        if (left_hit * 100 < left * 99 || right_bg * 100 < right * 99)
+            fail_msg("%s: left %zu of %zu hit, right %zu of %zu background",
+                     st_method_name((st_method)mi), left_hit, left, right_bg, right);
+        assert_true(colours > 50); /* shaded, not flat */
+        free(px);
+    }
+    st_map_destroy(&m);
+}
+
+static void test_render_shows_naive_holes(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("seams", 192, 192, &m), ST_OK);
+    st_render_params rp = {.width = 256, .height = 256, .yaw = 30.0f, .pitch = 50.0f, .dist = 1.2f,
+                           .light_az = 150.0f, .light_el = 40.0f, .shadows = false};
+    unsigned char *naive = render(m, ST_METHOD_MAXMIN_NAIVE, rp);
+    unsigned char *paper = render(m, ST_METHOD_MAXMIN_PAPER, rp);
+    unsigned char *mm = render(m, ST_METHOD_MAXMIN, rp);
+    size_t holes = 0, filled_by_naive = 0, differ = 0, n = (size_t)rp.width * rp.height;
+    for (size_t i = 0; i < n; i++) {
+        holes += naive[4 * i + 3] == 0 && paper[4 * i + 3] == 255;
+        filled_by_naive += naive[4 * i + 3] == 255 && paper[4 * i + 3] == 0;
+        differ += paper[4 * i + 3] != mm[4 * i + 3];
+    }
+    print_message("seams render: %zu background pixels in maxmin-naive that maxmin-paper fills; "
+                  "maxmin and maxmin-paper differ on %zu of %zu\n", holes, differ, n);
+    assert_true(holes > 20);
+    assert_int_equal(filled_by_naive, 0);
+    assert_true(differ * 1000 <= n);
+    free(naive);
+    free(paper);
+    free(mm);
+    st_map_destroy(&m);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -169,6 +249,8 @@ int main(void)
         cmocka_unit_test(test_full_build_matches_cpu),
         cmocka_unit_test(test_incremental_rebuild_after_every_stroke),
         cmocka_unit_test(test_trace_matches_cpu),
+        cmocka_unit_test(test_render_hits_solid_and_background),
+        cmocka_unit_test(test_render_shows_naive_holes),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -67,6 +67,8 @@ void st_gpu_destroy(st_gpu **gp)
             glDeleteProgram(g->prog_reduce[r]);
     if (g->prog_trace)
         glDeleteProgram(g->prog_trace);
+    if (g->prog_render)
+        glDeleteProgram(g->prog_render);
     glDeleteBuffers(1, &g->vbo);
     glDeleteVertexArrays(1, &g->vao);
     free(g->verts);
@@ -76,7 +78,7 @@ void st_gpu_destroy(st_gpu **gp)
 
 /* Draws the rectangles (in the current framebuffer's texel coordinates) as
  * two triangles each, in one call. */
-static int draw_rects(st_gpu *g, const st_rect *r, int n)
+int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n)
 {
     size_t need = (size_t)n * 12;
     if (need > g->verts_cap) {
@@ -160,7 +162,7 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
         glBindTexture(GL_TEXTURE_2D, p->tex[k - 1]);
         glUniform2f(u_size, (float)p->w[k], (float)p->h[k]);
         glUniform2i(u_src_size, p->w[k - 1], p->h[k - 1]);
-        rc = draw_rects(g, r, n);
+        rc = st_gpu_draw_rects(g, r, n);
         if (rc)
             break;
         info->passes++;
@@ -381,7 +383,7 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
         }
         for (int y = 0; y < gh && !rc; y += 128) {
             st_rect band = {0, y, gw, y + 128 < gh ? y + 128 : gh};
-            rc = draw_rects(g, &band, 1);
+            rc = st_gpu_draw_rects(g, &band, 1);
         }
         if (q) {
             glEndQuery(GL_TIME_ELAPSED);

@@ -32,7 +32,7 @@ typedef struct st_gpu {
     bool timer_queries;
     int max_texture_size;
     unsigned prog_reduce[2]; /* by st_reduce; 0 until first used */
-    unsigned prog_trace;
+    unsigned prog_trace, prog_render;
     unsigned vao, vbo;
     float *verts;
     size_t verts_cap;
@@ -79,10 +79,39 @@ int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out);
  * bit for bit. ST_ERR_VALUE names the first differing level and texel. */
 int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m);
 
+/* Draws rectangles (texel coordinates of the bound framebuffer) with the
+ * bound program, as two triangles each, in one call. */
+int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n);
+
 /* Traces the pinned grid of `dir` (see trace.h) with a method other than
  * exact, on the pyramid of the method's reduction (any for relief). Writes
  * gw*gh*4 floats: x, y, h, iterations; -1 on misses. `stats` may be NULL. */
 int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
                       int gw, int gh, float *hits, st_trace_stats *stats, double *gpu_ms);
+
+typedef enum st_view {
+    ST_VIEW_SHADED = 0,
+    ST_VIEW_ITERATIONS,
+    ST_VIEW_INVERSIONS,
+    ST_VIEW_LAYERS
+} st_view;
+
+typedef struct st_render_params {
+    int width, height;
+    float yaw, pitch, dist;  /* degrees, degrees, distance in map sizes */
+    float light_az, light_el; /* degrees */
+    st_view view;
+    int inv_level;           /* paper pyramid level shown by ST_VIEW_INVERSIONS */
+    bool shadows;
+    st_trace_opts opts;      /* the method (not exact), relief's N and K */
+} st_render_params;
+
+/* Renders the map's relief volume. `p` is the pyramid of the method's
+ * reduction; `paper` (may be NULL unless the view is ST_VIEW_INVERSIONS) the
+ * paper pyramid. Normals come from the CPU map. Writes width*height RGBA8,
+ * top row first; alpha is 255 where a ray hit solid and 0 on background.
+ * `gpu_ms` (may be NULL) gets the GPU time of the frame. */
+int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                  const st_render_params *rp, unsigned char *rgba, double *gpu_ms);
 
 #endif

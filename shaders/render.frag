@@ -1,0 +1,175 @@
+// The relief volume seen by a perspective camera: the box [0,W] x [0,H] x
+// [0,D] (D = relief depth in texels), searched with the chosen method, shaded
+// from the paper's two normal maps with a directional light and a shadow ray.
+// Views: 0 shaded, 1 iterations heat map, 2 inverted texels of one level of
+// the paper pyramid, 3 layer count. Alpha is 1 where a ray hit solid.
+uniform sampler2D u_nx, u_ny; // normal maps: x and y of the four surfaces
+uniform sampler2D u_inv;      // one level of the paper pyramid (view 2)
+uniform int u_inv_shift;
+uniform vec2 u_res;
+uniform vec3 u_cam, u_right, u_up, u_fwd;
+uniform float u_tan, u_depth;
+uniform vec3 u_light; // toward the light, world space, normalized
+uniform int u_view, u_shadows;
+uniform float u_iter_scale;
+layout(location = 0) out vec4 o;
+
+// Rays that do not descend (side views looking up): a plain column walk.
+float walk_up(vec3 org, vec3 d)
+{
+    ivec2 c = clamp(ivec2(floor(org.xy)), ivec2(0), u_map - 1);
+    float t = 0.0;
+    float ttop = d.z > 0.0 ? (1.0 - org.z) / d.z : INF;
+    for (int i = 0; i < 2 * (u_map.x + u_map.y) + 4; i++) {
+        float tx = d.x > 0.0 ? (float(c.x + 1) - org.x) / d.x : d.x < 0.0 ? (float(c.x) - org.x) / d.x : INF;
+        float ty = d.y > 0.0 ? (float(c.y + 1) - org.y) / d.y : d.y < 0.0 ? (float(c.y) - org.y) / d.y : INF;
+        float tcell = min(tx, ty), tlim = min(tcell, ttop);
+        vec4 n = fetch(0, c);
+        float h = org.z + t * d.z, tc = INF;
+        for (int b = 0; b < 2; b++) {
+            float hi = b == 0 ? n.x : n.z, lo = b == 0 ? n.y : n.w;
+            if (hi > lo) {
+                if (h >= lo && h <= hi)
+                    tc = min(tc, t);
+                else if (h < lo && d.z > 0.0)
+                    tc = min(tc, (lo - org.z) / d.z);
+            }
+        }
+        if (tc <= tlim)
+            return max(tc, t);
+        if (tcell >= ttop)
+            return -1.0;
+        t = tcell;
+        if (tx <= ty)
+            c.x += d.x > 0.0 ? 1 : -1;
+        if (ty <= tx)
+            c.y += d.y > 0.0 ? 1 : -1;
+        if (c.x < 0 || c.y < 0 || c.x >= u_map.x || c.y >= u_map.y)
+            return -1.0;
+    }
+    return -1.0;
+}
+
+// Entry and exit of a world-space ray into the box.
+vec2 box(vec3 ro, vec3 rd, vec3 lo, vec3 hi)
+{
+    vec3 inv = 1.0 / rd;
+    vec3 a = (lo - ro) * inv, b = (hi - ro) * inv;
+    vec3 mn = min(a, b), mx = max(a, b);
+    return vec2(max(max(mn.x, mn.y), mn.z), min(min(mx.x, mx.y), mx.z));
+}
+
+float trace_any(vec3 p, vec3 d, out int iters)
+{
+    bool capped;
+    iters = 0;
+    if (d.z < 0.0)
+        return search(p, d, iters, capped);
+    return walk_up(p, d);
+}
+
+vec3 sky(vec3 rd)
+{
+    return mix(vec3(0.80, 0.85, 0.90), vec3(0.32, 0.47, 0.72), clamp(rd.z * 1.5 + 0.3, 0.0, 1.0));
+}
+
+vec3 heat(float x)
+{
+    x = clamp(x, 0.0, 1.0);
+    return clamp(vec3(1.5 * x - 0.2, 1.2 - abs(2.0 * x - 0.9) * 1.4, 1.0 - 2.0 * x), 0.0, 1.0);
+}
+
+void main()
+{
+    vec2 uv = gl_FragCoord.xy / u_res * 2.0 - 1.0;
+    vec3 rd = normalize(u_fwd + uv.x * u_tan * (u_res.x / u_res.y) * u_right + uv.y * u_tan * u_up);
+    vec3 hi = vec3(float(u_map.x), float(u_map.y), u_depth);
+    vec2 tb = box(u_cam, rd, vec3(0.0), hi);
+    vec3 bg = sky(rd);
+    if (tb.y < max(tb.x, 0.0)) {
+        o = vec4(pow(bg, vec3(1.0 / 2.2)), 0.0);
+        return;
+    }
+    vec3 pw = u_cam + rd * max(tb.x, 0.0);
+    vec3 p = vec3(pw.xy, pw.z / u_depth);
+    vec3 d = vec3(rd.xy, rd.z / u_depth);
+    p += d * (1e-4 / max(length(d.xy), 1e-3)); // step inside the box
+    p = vec3(clamp(p.xy, vec2(0.0), vec2(u_map) - 1e-3), clamp(p.z, 0.0, 1.0));
+    int iters;
+    float t = trace_any(p, d, iters);
+    if (u_view == 1) { // iterations, hits and misses alike
+        o = vec4(pow(heat(float(iters) / u_iter_scale), vec3(1.0 / 2.2)), t >= 0.0 ? 1.0 : 0.0);
+        return;
+    }
+    if (t < 0.0) {
+        o = vec4(pow(bg * 0.93, vec3(1.0 / 2.2)), 0.0); // inside the volume, but empty
+        return;
+    }
+    vec3 q = p + t * d;
+    ivec2 c = clamp(ivec2(floor(q.xy + d.xy * 1e-3)), ivec2(0), u_map - 1);
+    vec4 n = fetch(0, c);
+    // which surface: a top or bottom at the hit height, else a side wall
+    int s = -1;
+    float best = 2e-4;
+    for (int i = 0; i < 4; i++) {
+        bool present = i < 2 ? n.x > n.y : n.z > n.w;
+        if (present && abs(q.z - n[i]) < best) {
+            best = abs(q.z - n[i]);
+            s = i;
+        }
+    }
+    vec3 N;
+    int block = (n.x > n.y && q.z >= n.y - 1e-4) ? 0 : 1;
+    if (s >= 0) {
+        float nx = texelFetch(u_nx, c, 0)[s], ny = texelFetch(u_ny, c, 0)[s];
+        float nz = sqrt(max(0.0, 1.0 - nx * nx - ny * ny));
+        N = vec3(nx, ny, (s == 0 || s == 2) ? nz : -nz);
+        block = s / 2;
+    } else {
+        vec2 f = q.xy - floor(q.xy + 0.5); // distance to the nearest grid line
+        N = abs(f.x) < abs(f.y) ? vec3(-sign(d.x), 0.0, 0.0) : vec3(0.0, -sign(d.y), 0.0);
+        // Display refinement: the column model turns a slope into steps. A
+        // hit just under a block's top (a riser of a texel or two) takes the
+        // top's smooth normal; a tall wall keeps the wall's.
+        int top = block == 0 ? 0 : 2;
+        float below = ((block == 0 ? n.x : n.z) - q.z) * u_depth;
+        float tnx = texelFetch(u_nx, c, 0)[top], tny = texelFetch(u_ny, c, 0)[top];
+        vec3 Nt = vec3(tnx, tny, sqrt(max(0.0, 1.0 - tnx * tnx - tny * tny)));
+        N = normalize(mix(Nt, N, clamp((below - 1.0) / 2.0, 0.0, 1.0)));
+    }
+    vec3 albedo = block == 0 ? vec3(0.78, 0.64, 0.47) : vec3(0.50, 0.66, 0.40);
+    if (n.z <= n.w && block == 0)
+        albedo = vec3(0.62, 0.60, 0.52); // one-block texels
+    if (s == 1 || s == 3)
+        albedo *= 0.75;
+    if (s < 0)
+        albedo *= 0.85;
+    float diffuse = max(dot(N, u_light), 0.0);
+    if (u_shadows != 0 && diffuse > 0.0) {
+        vec3 lt = vec3(u_light.xy, u_light.z / u_depth);
+        // start a little above the surface: the column model's steps would
+        // otherwise shadow the texel next to every riser
+        q.z = min(q.z + 1.5 / u_depth, 1.0);
+        // where the light ray from q enters the volume: the top, or a side
+        float sx = lt.x > 0.0 ? (float(u_map.x) - q.x) / lt.x : lt.x < 0.0 ? -q.x / lt.x : INF;
+        float sy = lt.y > 0.0 ? (float(u_map.y) - q.y) / lt.y : lt.y < 0.0 ? -q.y / lt.y : INF;
+        float sz = lt.z > 0.0 ? (1.0 - q.z) / lt.z : INF;
+        float se = min(min(sx, sy), sz) * (1.0 - 1e-5);
+        if (se > 1e-3 && lt.z > 0.0) {
+            vec3 e = q + lt * se;
+            int it2;
+            float ts = trace_any(e, -lt, it2);
+            if (ts >= 0.0 && ts < se * (1.0 - 2e-3) - 2e-3)
+                diffuse = 0.0;
+        }
+    }
+    vec3 col = albedo * (0.28 + 0.72 * diffuse) + 0.06 * sky(N);
+    if (u_view == 3)
+        col = (n.z > n.w ? vec3(0.95, 0.55, 0.15) : vec3(0.25, 0.45, 0.9)) * (0.35 + 0.65 * diffuse);
+    if (u_view == 2) {
+        vec4 inv = texelFetch(u_inv, c >> u_inv_shift, 0);
+        float g = 0.3 + 0.6 * diffuse;
+        col = inv.z > inv.y ? vec3(0.95, 0.15, 0.1) * (0.5 + 0.5 * diffuse) : vec3(g);
+    }
+    o = vec4(pow(col, vec3(1.0 / 2.2)), 1.0);
+}
