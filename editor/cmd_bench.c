@@ -1,14 +1,17 @@
 /* strata bench: measurements that are reported, not asserted. */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "args.h"
 #include "commands.h"
 #include "doc.h"
+#include "gpu/gpu.h"
 #include "result.h"
 #include "scenes.h"
 #include "stroke.h"
@@ -115,10 +118,254 @@ static int bench_brushes(int argc, char **argv)
     return 0;
 }
 
+/* Parses "A,B,C" into at most `max` integers in [lo, hi]. */
+static int parse_list(const char *opt, const char *v, int lo, int hi, int *out, int max, int *n)
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", v);
+    *n = 0;
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        if (*n == max)
+            return st_fail(ST_ERR_ARG, "%s: at most %d values", opt, max);
+        if (st_parse_int(opt, tok, lo, hi, &out[(*n)++]))
+            return ST_ERR_ARG;
+    }
+    return *n ? ST_OK : st_fail(ST_ERR_ARG, "%s needs a value", opt);
+}
+
+static FILE *open_csv(const char *dir, const char *name, char *path, size_t n)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
+        return NULL;
+    }
+    snprintf(path, n, "%s/%s", dir, name);
+    FILE *f = fopen(path, "w");
+    if (!f)
+        st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(errno));
+    return f;
+}
+
+/* Full against incremental GPU rebuilds of the pyramid, by map size and dab
+ * radius: DIR/rebuild.csv. */
+static int bench_rebuild(int argc, char **argv)
+{
+    const char *cmd = "bench rebuild", *dir = "bench", *backend = NULL, *v;
+    int sizes[8] = {512, 1024, 2048, 4096}, radii[8] = {8, 16, 32, 64, 128, 256}, ns = 4, nr = 6;
+    st_argv a = {argc, argv, 0, cmd};
+    while (a.i < a.argc) {
+        const char *arg = a.argv[a.i++];
+        if (!strcmp(arg, "--size")) {
+            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 16, ST_MAX_DIM, sizes, 8, &ns))
+                return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--radius")) {
+            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 1, 4096, radii, 8, &nr))
+                return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "-o")) {
+            if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--backend")) {
+            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
+        } else {
+            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+            return st_cmd_error(cmd);
+        }
+    }
+    char path[4096];
+    st_gl_context ctx = {0};
+    st_gpu *g = NULL;
+    st_presets presets = {0};
+    FILE *csv = NULL;
+    int rc = st_cmd_load_presets(cmd, NULL, &presets);
+    if (!rc)
+        rc = st_cmd_gpu_open(backend, &ctx, &g);
+    if (!rc && !(csv = open_csv(dir, "rebuild.csv", path, sizeof path)))
+        rc = ST_ERR_IO;
+    const st_brush *raise = rc ? NULL : st_presets_find(&presets, "raise");
+    if (!rc && !raise)
+        rc = st_fail(ST_ERR_ARG, "the raise preset is missing");
+    if (!rc) {
+        fprintf(csv, "size,radius,full_ms,incremental_ms,dirty_tiles,texels,passes,ratio,timer\n");
+        printf("# %s; GPU times %s; each incremental figure is the mean of 8 one-dab strokes\n",
+               g->renderer, g->timer_queries ? "from timer queries" : "from glFinish");
+        printf("%6s %6s %10s %14s %11s %9s %7s %8s\n", "size", "radius", "full_ms",
+               "incremental_ms", "dirty_tiles", "texels", "passes", "ratio");
+    }
+    for (int si = 0; si < ns && !rc; si++) {
+        st_map *m = NULL;
+        st_doc *d = NULL;
+        rc = st_scene_create("default", sizes[si], sizes[si], &m);
+        if (!rc)
+            rc = st_doc_create(m, ST_DOC_GAP, ST_HISTORY_DEFAULT_CAP, &d);
+        if (!rc)
+            rc = st_doc_attach_gpu(d, g);
+        double full = 0.0;
+        for (int i = 0; i < 3 && !rc; i++) {
+            st_gpu_rebuild_info info;
+            rc = st_gpu_pyramid_rebuild_full(d->gpu_pyr[ST_REDUCE_GAP], d->map, &info);
+            full += info.gpu_ms / 3.0;
+        }
+        unsigned seed = 7;
+        for (int ri = 0; ri < nr && !rc; ri++) {
+            st_brush b = *raise;
+            b.radius = (float)radii[ri];
+            double inc = 0.0;
+            size_t tiles = 0, texels = 0, passes = 0;
+            for (int k = 0; k < 8 && !rc; k++) {
+                seed = seed * 1664525u + 1013904223u;
+                float pt[2] = {(float)(seed >> 8) / 16777216.0f * sizes[si],
+                               (float)((seed * 7u) >> 8) / 16777216.0f * sizes[si]};
+                rc = st_doc_stroke(d, &b, 0, pt, 1);
+                st_sculpt_stats before = d->stats;
+                st_rebuild_info info;
+                if (!rc)
+                    rc = st_doc_rebuild(d, &info);
+                inc += (d->stats.gpu_ms - before.gpu_ms) / 8.0;
+                tiles += info.tiles;
+                texels += info.texels_reduced;
+                passes += d->stats.gpu_passes - before.gpu_passes;
+            }
+            if (rc)
+                break;
+            fprintf(csv, "%d,%d,%.4f,%.4f,%.1f,%.1f,%.1f,%.1f,%d\n", sizes[si], radii[ri], full, inc,
+                    tiles / 8.0, texels / 8.0, passes / 8.0, full / inc, g->timer_queries);
+            printf("%6d %6d %10.3f %14.4f %11.1f %9.1f %7.1f %8.1f\n", sizes[si], radii[ri], full,
+                   inc, tiles / 8.0, texels / 8.0, passes / 8.0, full / inc);
+            fflush(stdout);
+        }
+        st_doc_destroy(&d);
+    }
+    if (csv && fclose(csv) != 0 && !rc)
+        rc = st_fail(ST_ERR_IO, "cannot write '%s'", path);
+    if (!rc)
+        printf("wrote %s\n", path);
+    st_presets_free(&presets);
+    st_cmd_gpu_close(&ctx, &g);
+    return rc ? st_cmd_error(cmd) : 0;
+}
+
+/* Trace and render time per method on the GPU, beside iterations and exact
+ * agreement: DIR/methods.csv. */
+static int bench_methods(int argc, char **argv)
+{
+    const char *cmd = "bench methods", *dir = "bench", *backend = NULL, *v;
+    int size = 512;
+    st_argv a = {argc, argv, 0, cmd};
+    while (a.i < a.argc) {
+        const char *arg = a.argv[a.i++];
+        if (!strcmp(arg, "--size")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 16, 4096, &size))
+                return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "-o")) {
+            if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--backend")) {
+            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
+        } else {
+            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+            return st_cmd_error(cmd);
+        }
+    }
+    static const struct {
+        const char *label;
+        st_trace_opts o;
+    } methods[] = {{"maxmin", {.method = ST_METHOD_MAXMIN}},
+                   {"maxmin-paper", {.method = ST_METHOD_MAXMIN_PAPER}},
+                   {"maxmin-naive", {.method = ST_METHOD_MAXMIN_NAIVE}},
+                   {"relief-16-6", {.method = ST_METHOD_RELIEF, .linear = 16, .binary = 6}},
+                   {"relief-64-6", {.method = ST_METHOD_RELIEF, .linear = 64, .binary = 6}},
+                   {"relief-256-8", {.method = ST_METHOD_RELIEF, .linear = 256, .binary = 8}}};
+    static const char *const scenes[] = {"default", "seams", "thin"};
+    const float dir3[3] = {0.8f, 0.6f, -0.08f};
+    char path[4096];
+    st_gl_context ctx = {0};
+    st_gpu *g = NULL;
+    FILE *csv = NULL;
+    int rc = st_cmd_gpu_open(backend, &ctx, &g);
+    if (!rc && !(csv = open_csv(dir, "methods.csv", path, sizeof path)))
+        rc = ST_ERR_IO;
+    size_t n = (size_t)size * (size_t)size;
+    float *hits = malloc(n * 4 * sizeof(float));
+    unsigned char *img = malloc(n * 4);
+    st_hit *ref = malloc(n * sizeof *ref);
+    if (!rc && (!hits || !img || !ref))
+        rc = st_fail(ST_ERR_NOMEM, "out of memory");
+    if (!rc) {
+        fprintf(csv, "scene,method,trace_ms,render_ms,mean_iterations,max_iterations,agree_pct,"
+                     "see_through,covers_sky\n");
+        printf("# %s; %dx%d maps, a %dx%d ray grid along (0.8,0.6,-0.08), %dx%d renders\n",
+               g->renderer, size, size, size, size, size, size);
+        printf("%-8s %-13s %9s %10s %10s %6s %9s %8s\n", "scene", "method", "trace_ms",
+               "render_ms", "iters/ray", "max", "agree%", "see-thru");
+    }
+    for (size_t si = 0; si < 3 && !rc; si++) {
+        st_map *m = NULL;
+        st_gpu_pyramid *gp[2] = {NULL, NULL};
+        rc = st_scene_create(scenes[si], size, size, &m);
+        for (int r = 0; r < 2 && !rc; r++)
+            rc = st_gpu_pyramid_create(g, m, (st_reduce)r, &gp[r]);
+        if (!rc) {
+            st_trace_opts eo = {.method = ST_METHOD_EXACT};
+            st_trace_grid(m, NULL, &eo, dir3, size, size, NULL, ref, NULL);
+        }
+        for (size_t mi = 0; mi < sizeof methods / sizeof methods[0] && !rc; mi++) {
+            const st_trace_opts *o = &methods[mi].o;
+            int red = st_method_reduce(o->method);
+            st_gpu_pyramid *p = gp[red >= 0 ? red : 0];
+            st_trace_stats s;
+            double trace_ms = 0.0, render_ms = 0.0, t;
+            /* the first run compiles the shader: warm up, then take the best of 3 */
+            for (int rep = 0; rep < 4 && !rc; rep++) {
+                rc = st_gpu_trace_grid(g, p, o, dir3, size, size, hits, &s, &t);
+                if (rep == 1 || (rep > 1 && t < trace_ms))
+                    trace_ms = t;
+            }
+            st_render_params rp = {.width = size, .height = size, .yaw = 35.0f, .pitch = 35.0f,
+                                   .dist = 1.4f, .light_az = 160.0f, .light_el = 35.0f,
+                                   .shadows = true, .opts = *o};
+            for (int rep = 0; rep < 4 && !rc; rep++) {
+                rc = st_gpu_render(g, m, p, NULL, &rp, img, &t);
+                if (rep == 1 || (rep > 1 && t < render_ms))
+                    render_ms = t;
+            }
+            if (rc)
+                break;
+            size_t agree = 0, see = 0, sky = 0;
+            for (size_t i = 0; i < n; i++) {
+                const float *px = hits + i * 4;
+                st_hit h = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2]};
+                agree += st_hit_agree(&h, &ref[i]);
+                see += ref[i].hit && !h.hit;
+                sky += !ref[i].hit && h.hit;
+            }
+            double mean = s.iters_sum / (double)s.rays, pct = 100.0 * (double)agree / (double)n;
+            fprintf(csv, "%s,%s,%.3f,%.3f,%.3f,%d,%.3f,%zu,%zu\n", scenes[si], methods[mi].label,
+                    trace_ms, render_ms, mean, s.iters_max, pct, see, sky);
+            printf("%-8s %-13s %9.2f %10.2f %10.2f %6d %9.3f %8zu\n", scenes[si],
+                   methods[mi].label, trace_ms, render_ms, mean, s.iters_max, pct, see);
+            fflush(stdout);
+        }
+        for (int r = 0; r < 2; r++)
+            st_gpu_pyramid_destroy(&gp[r]);
+        st_map_destroy(&m);
+    }
+    if (csv && fclose(csv) != 0 && !rc)
+        rc = st_fail(ST_ERR_IO, "cannot write '%s'", path);
+    if (!rc)
+        printf("wrote %s\n", path);
+    free(hits);
+    free(img);
+    free(ref);
+    st_cmd_gpu_close(&ctx, &g);
+    return rc ? st_cmd_error(cmd) : 0;
+}
+
 int st_cmd_bench(int argc, char **argv)
 {
     if (argc >= 1 && !strcmp(argv[0], "brushes"))
         return bench_brushes(argc - 1, argv + 1);
-    st_fail(ST_ERR_ARG, "expected a benchmark: brushes");
+    if (argc >= 1 && !strcmp(argv[0], "rebuild"))
+        return bench_rebuild(argc - 1, argv + 1);
+    if (argc >= 1 && !strcmp(argv[0], "methods"))
+        return bench_methods(argc - 1, argv + 1);
+    st_fail(ST_ERR_ARG, "expected a benchmark: brushes, rebuild or methods");
     return st_cmd_error("bench");
 }

@@ -275,6 +275,15 @@ errhas "line 2: no brush preset named 'carve'"
 bad "$S" sculpt seams.exr --script good.strokes --brushes no-such-dir -o never.exr
 ok "$S" bench brushes --size 128 --radius 8,20 --seconds 0.01
 has '^carve +20 '
+ok "$S" bench rebuild --size 64,100 --radius 4,20 -o rb
+check '[[ $(head -1 rb/rebuild.csv) == size,radius,full_ms,incremental_ms,dirty_tiles,texels* ]]'
+check '[[ $(wc -l <rb/rebuild.csv) -eq 5 ]]'
+check 'awk -F, "NR > 1 && (\$3 <= 0 || \$4 <= 0 || \$5 < 1) { exit 1 }" rb/rebuild.csv'
+ok "$S" bench methods --size 32 -o bm
+check '[[ $(wc -l <bm/methods.csv) -eq 19 ]]'
+check 'grep -q "^seams,maxmin,.*,100.000,0,0$" bm/methods.csv'
+bad "$S" bench rebuild --size 8
+bad "$S" bench methods -o afile/sub
 bad "$S" bench brushes --radius 0
 bad "$S" bench
 

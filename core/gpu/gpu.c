@@ -271,6 +271,19 @@ int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
     return rc;
 }
 
+int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebuild_info *info)
+{
+    memset(info, 0, sizeof *info);
+    double t0;
+    timing_begin(p, &t0);
+    glBindTexture(GL_TEXTURE_2D, p->tex[0]);
+    upload_rect(m, (st_rect){0, 0, m->w, m->h});
+    glBindTexture(GL_TEXTURE_2D, 0);
+    int rc = reduce_levels(p, NULL, p->levels - 1, info);
+    timing_end(p, t0, info);
+    return rc;
+}
+
 int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
 {
     glBindFramebuffer(GL_FRAMEBUFFER, p->fbo[k]);

@@ -72,6 +72,10 @@ int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
                           const st_level_rects rects[ST_MAX_LEVELS], int top,
                           st_gpu_rebuild_info *info);
 
+/* Uploads all of level 0 and reduces every level: the full rebuild the
+ * incremental one is measured against. */
+int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebuild_info *info);
+
 /* Reads level k back (w*h*4 floats). */
 int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out);
 
