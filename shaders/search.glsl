@@ -5,7 +5,12 @@
 //   u_method 0 maxmin (gap pyramid), 1 maxmin-paper, 2 maxmin-naive (paper
 //   pyramid), 3 relief (level 0 only)
 // A ray starts at height g_h0 (1 for the pinned trace: rays enter at the top).
-uniform sampler2D u_lv[15]; // pyramid levels; GLSL 3.30 indexes them by constants only
+#ifdef ST_ATLAS
+uniform sampler2D u_atlas; // every level in one texture, level k at u_off[k]
+uniform ivec2 u_off[15];
+#else
+uniform sampler2D u_lv[15]; // one texture per level; GLSL 3.30 indexes them by constants only
+#endif
 uniform ivec2 u_lsize[15];
 uniform int u_levels;
 uniform ivec2 u_map;  // W, H
@@ -20,6 +25,9 @@ float g_h0 = 1.0;
 
 vec4 fetch(int k, ivec2 p)
 {
+#ifdef ST_ATLAS
+    return texelFetch(u_atlas, u_off[k] + p, 0);
+#else
     switch (k) {
     case 0: return texelFetch(u_lv[0], p, 0);
     case 1: return texelFetch(u_lv[1], p, 0);
@@ -38,6 +46,7 @@ vec4 fetch(int k, ivec2 p)
     case 14: return texelFetch(u_lv[14], p, 0);
     }
     return vec4(0.0);
+#endif
 }
 
 float axis_exit(float o, float d, int n, float s)

@@ -50,3 +50,7 @@ set_tests_properties(test_cli PROPERTIES TIMEOUT 600)
 add_executable(exrtool exrtool.c)
 target_link_libraries(exrtool PRIVATE strata_core)
 set_tests_properties(test_cli PROPERTIES ENVIRONMENT "EXRTOOL=$<TARGET_FILE:exrtool>")
+
+# The GPU search without the level atlas (the path of the largest maps).
+add_test(NAME test_gpu_no_atlas COMMAND test_gpu)
+set_tests_properties(test_gpu_no_atlas PROPERTIES TIMEOUT 600 ENVIRONMENT "STRATA_GPU_NO_ATLAS=1")

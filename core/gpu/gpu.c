@@ -65,10 +65,12 @@ void st_gpu_destroy(st_gpu **gp)
     for (int r = 0; r < 2; r++)
         if (g->prog_reduce[r])
             glDeleteProgram(g->prog_reduce[r]);
-    if (g->prog_trace)
-        glDeleteProgram(g->prog_trace);
-    if (g->prog_render)
-        glDeleteProgram(g->prog_render);
+    for (int i = 0; i < 2; i++) {
+        if (g->prog_trace[i])
+            glDeleteProgram(g->prog_trace[i]);
+        if (g->prog_render[i])
+            glDeleteProgram(g->prog_render[i]);
+    }
     glDeleteBuffers(1, &g->vbo);
     glDeleteVertexArrays(1, &g->vao);
     free(g->verts);
@@ -109,6 +111,8 @@ void st_gpu_pyramid_destroy(st_gpu_pyramid **pp)
     st_gpu_pyramid *p = *pp;
     glDeleteFramebuffers(p->levels, p->fbo);
     glDeleteTextures(p->levels, p->tex);
+    if (p->atlas)
+        glDeleteTextures(1, &p->atlas);
     if (p->query)
         glDeleteQueries(1, &p->query);
     free(p);
@@ -135,6 +139,117 @@ static void upload_rect(const st_map *m, st_rect r)
     glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, GL_RGBA, GL_FLOAT,
                     st_map_texel_c(m, r.x0, r.y0));
     glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+}
+
+/* Copies rects of level k (or all of it) from its texture into the atlas. */
+static void copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
+{
+    if (!p->atlas)
+        return;
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, p->fbo[k]);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glBindTexture(GL_TEXTURE_2D, p->atlas);
+    st_rect whole = {0, 0, p->w[k], p->h[k]};
+    if (!r) {
+        r = &whole;
+        n = 1;
+    }
+    for (int i = 0; i < n; i++)
+        glCopyTexSubImage2D(GL_TEXTURE_2D, 0, p->ax[k] + r[i].x0, p->ay[k] + r[i].y0, r[i].x0,
+                            r[i].y0, r[i].x1 - r[i].x0, r[i].y1 - r[i].y0);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+}
+
+/* Level 0 at the origin and the others in a column to its right, or in a row
+ * under it, whichever fits the GPU's texture size. */
+static void make_atlas(st_gpu_pyramid *p)
+{
+    const char *off = getenv("STRATA_GPU_NO_ATLAS"); /* tests reach the other path with it */
+    if (off && *off && strcmp(off, "0"))
+        return;
+    int max = p->gpu->max_texture_size, col_h = 0, row_w = 0;
+    for (int k = 1; k < p->levels; k++) {
+        col_h += p->h[k];
+        row_w += p->w[k];
+    }
+    int aw, ah;
+    bool column = p->w[0] + (p->levels > 1 ? p->w[1] : 0) <= max &&
+                  (col_h > p->h[0] ? col_h : p->h[0]) <= max;
+    bool row = !column && p->h[0] + (p->levels > 1 ? p->h[1] : 0) <= max &&
+               (row_w > p->w[0] ? row_w : p->w[0]) <= max;
+    if (!column && !row)
+        return;
+    int at = 0;
+    for (int k = 0; k < p->levels; k++) {
+        p->ax[k] = k == 0 ? 0 : column ? p->w[0] : at;
+        p->ay[k] = k == 0 ? 0 : column ? at : p->h[0];
+        if (k > 0)
+            at += column ? p->h[k] : p->w[k];
+    }
+    aw = column ? p->w[0] + (p->levels > 1 ? p->w[1] : 0) : (row_w > p->w[0] ? row_w : p->w[0]);
+    ah = column ? (col_h > p->h[0] ? col_h : p->h[0]) : p->h[0] + (p->levels > 1 ? p->h[1] : 0);
+    glGenTextures(1, &p->atlas);
+    glBindTexture(GL_TEXTURE_2D, p->atlas);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, aw, ah, 0, GL_RGBA, GL_FLOAT, NULL);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    if (glGetError() == GL_OUT_OF_MEMORY) {
+        glDeleteTextures(1, &p->atlas);
+        p->atlas = 0;
+    }
+}
+
+void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog)
+{
+    GLint units[15], lsize[30], off[30];
+    for (int k = 0; k < 15; k++) {
+        int kk = k < p->levels ? k : 0;
+        units[k] = kk;
+        lsize[2 * k] = p->w[kk];
+        lsize[2 * k + 1] = p->h[kk];
+        off[2 * k] = p->ax[kk];
+        off[2 * k + 1] = p->ay[kk];
+    }
+    if (p->atlas) {
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, p->atlas);
+        glUniform1i(glGetUniformLocation(prog, "u_atlas"), 0);
+        glUniform2iv(glGetUniformLocation(prog, "u_off"), 15, off);
+    } else {
+        for (int k = 0; k < p->levels; k++) {
+            glActiveTexture(GL_TEXTURE0 + (GLenum)k);
+            glBindTexture(GL_TEXTURE_2D, p->tex[k]);
+        }
+        glUniform1iv(glGetUniformLocation(prog, "u_lv"), 15, units);
+    }
+    glUniform2iv(glGetUniformLocation(prog, "u_lsize"), 15, lsize);
+    glUniform1i(glGetUniformLocation(prog, "u_levels"), p->levels);
+    glUniform2i(glGetUniformLocation(prog, "u_map"), p->w[0], p->h[0]);
+}
+
+void st_gpu_unbind_textures(int units)
+{
+    for (int k = units - 1; k >= 0; k--) {
+        glActiveTexture(GL_TEXTURE0 + (GLenum)k);
+        glBindTexture(GL_TEXTURE_2D, 0);
+    }
+}
+
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[2],
+                          unsigned *out)
+{
+    (void)g;
+    int v = p->atlas ? 1 : 0;
+    if (!progs[v]) {
+        int rc = st_shader_program("rect.vert", frag, v ? "#define ST_ATLAS 1\n" : NULL, &progs[v]);
+        if (rc)
+            return rc;
+    }
+    *out = progs[v];
+    return ST_OK;
 }
 
 /* Runs levels 1..top over rects, or over whole levels when rects is NULL. */
@@ -165,6 +280,8 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
         rc = st_gpu_draw_rects(g, r, n);
         if (rc)
             break;
+        copy_to_atlas(p, k, rects ? r : NULL, n);
+        glBindFramebuffer(GL_FRAMEBUFFER, p->fbo[k]);
         info->passes++;
         for (int i = 0; i < n; i++)
             info->texels_reduced += (size_t)(r[i].x1 - r[i].x0) * (size_t)(r[i].y1 - r[i].y0);
@@ -241,9 +358,11 @@ int st_gpu_pyramid_create(st_gpu *g, const st_map *m, st_reduce reduce, st_gpu_p
         h = (h + 1) / 2;
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    make_atlas(p);
     glBindTexture(GL_TEXTURE_2D, p->tex[0]);
     upload_rect(m, (st_rect){0, 0, m->w, m->h});
     glBindTexture(GL_TEXTURE_2D, 0);
+    copy_to_atlas(p, 0, NULL, 0);
     st_gpu_rebuild_info info = {0};
     int rc = reduce_levels(p, NULL, p->levels - 1, &info);
     if (rc) {
@@ -265,6 +384,7 @@ int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
     for (int i = 0; i < rects[0].n; i++)
         upload_rect(m, rects[0].r[i]);
     glBindTexture(GL_TEXTURE_2D, 0);
+    copy_to_atlas(p, 0, rects[0].r, rects[0].n);
     info->tiles_uploaded = (size_t)rects[0].n;
     int rc = reduce_levels(p, rects, top, info);
     timing_end(p, t0, info);
@@ -279,6 +399,7 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
     glBindTexture(GL_TEXTURE_2D, p->tex[0]);
     upload_rect(m, (st_rect){0, 0, m->w, m->h});
     glBindTexture(GL_TEXTURE_2D, 0);
+    copy_to_atlas(p, 0, NULL, 0);
     int rc = reduce_levels(p, NULL, p->levels - 1, info);
     timing_end(p, t0, info);
     return rc;
@@ -336,11 +457,10 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
     if (gw > g->max_texture_size || gh > g->max_texture_size)
         return st_fail(ST_ERR_LIMIT, "a %dx%d grid is over this GPU's texture size (%d)", gw, gh,
                        g->max_texture_size);
-    if (!g->prog_trace) {
-        int rc = st_shader_program("rect.vert", "search.glsl+raysearch.frag", NULL, &g->prog_trace);
-        if (rc)
-            return rc;
-    }
+    GLuint prog;
+    int rc0 = st_gpu_search_program(g, p, "search.glsl+raysearch.frag", g->prog_trace, &prog);
+    if (rc0)
+        return rc0;
     GLuint tex, fbo;
     glGenTextures(1, &tex);
     glBindTexture(GL_TEXTURE_2D, tex);
@@ -355,23 +475,8 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
         rc = st_fail(ST_ERR_UNSUPPORTED, "the GPU cannot render into a %dx%d RGBA32F target", gw, gh);
     if (!rc) {
-        GLuint prog = g->prog_trace;
         glUseProgram(prog);
-        GLint units[15], lsize[30];
-        for (int k = 0; k < 15; k++) {
-            int kk = k < p->levels ? k : 0;
-            units[k] = kk;
-            lsize[2 * k] = p->w[kk];
-            lsize[2 * k + 1] = p->h[kk];
-        }
-        for (int k = 0; k < p->levels; k++) {
-            glActiveTexture(GL_TEXTURE0 + (GLenum)k);
-            glBindTexture(GL_TEXTURE_2D, p->tex[k]);
-        }
-        glUniform1iv(glGetUniformLocation(prog, "u_lv"), 15, units);
-        glUniform2iv(glGetUniformLocation(prog, "u_lsize"), 15, lsize);
-        glUniform1i(glGetUniformLocation(prog, "u_levels"), p->levels);
-        glUniform2i(glGetUniformLocation(prog, "u_map"), p->w[0], p->h[0]);
+        st_gpu_bind_pyramid(p, prog);
         glUniform2i(glGetUniformLocation(prog, "u_grid"), gw, gh);
         glUniform3f(glGetUniformLocation(prog, "u_dir"), dir[0], dir[1], dir[2]);
         int method = opts->method == ST_METHOD_MAXMIN ? 0
@@ -410,10 +515,7 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
             if (gpu_ms)
                 *gpu_ms = now_ms() - t0;
         }
-        for (int k = p->levels - 1; k >= 0; k--) {
-            glActiveTexture(GL_TEXTURE0 + (GLenum)k);
-            glBindTexture(GL_TEXTURE_2D, 0);
-        }
+        st_gpu_unbind_textures(p->levels);
         glUseProgram(0);
         glReadBuffer(GL_COLOR_ATTACHMENT0);
         glPixelStorei(GL_PACK_ALIGNMENT, 4);

@@ -32,7 +32,7 @@ typedef struct st_gpu {
     bool timer_queries;
     int max_texture_size;
     unsigned prog_reduce[2]; /* by st_reduce; 0 until first used */
-    unsigned prog_trace, prog_render;
+    unsigned prog_trace[2], prog_render[2]; /* [1]: the atlas variant */
     unsigned vao, vbo;
     float *verts;
     size_t verts_cap;
@@ -57,6 +57,13 @@ typedef struct st_gpu_pyramid {
     int w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
     unsigned tex[ST_MAX_LEVELS], fbo[ST_MAX_LEVELS];
     unsigned query;
+    /* For the search, every level is also copied into one texture, so that a
+     * fetch is one texelFetch at a per-level offset rather than a switch over
+     * 15 samplers. Maps too large for it (both sides over 2/3 of the GPU's
+     * texture size) search the level textures directly, and so does every map
+ * when $STRATA_GPU_NO_ATLAS is set (for tests). */
+    unsigned atlas;
+    int ax[ST_MAX_LEVELS], ay[ST_MAX_LEVELS];
 } st_gpu_pyramid;
 
 /* Allocates the level textures and builds the whole pyramid of `m`.
@@ -82,6 +89,15 @@ int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out);
 /* Reads every level back and compares it with a CPU full rebuild of `m`,
  * bit for bit. ST_ERR_VALUE names the first differing level and texel. */
 int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m);
+
+/* Binds the pyramid for a search program (units 0..14) and sets its uniforms
+ * (u_atlas/u_off or u_lv, u_lsize, u_levels, u_map). */
+void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
+void st_gpu_unbind_textures(int units);
+
+/* The search program `vert`+`frag` in the variant that suits `p`. */
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[2],
+                          unsigned *out);
 
 /* Draws rectangles (texel coordinates of the bound framebuffer) with the
  * bound program, as two triangles each, in one call. */

@@ -58,11 +58,10 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
     if (rp->width > g->max_texture_size || rp->height > g->max_texture_size)
         return st_fail(ST_ERR_LIMIT, "a %dx%d image is over this GPU's texture size", rp->width,
                        rp->height);
-    if (!g->prog_render) {
-        int rc = st_shader_program("rect.vert", "search.glsl+render.frag", NULL, &g->prog_render);
-        if (rc)
-            return rc;
-    }
+    GLuint prog;
+    int rc0 = st_gpu_search_program(g, p, "search.glsl+render.frag", g->prog_render, &prog);
+    if (rc0)
+        return rc0;
     size_t n = (size_t)m->w * (size_t)m->h * 4;
     float *nx = malloc(n * sizeof(float)), *ny = malloc(n * sizeof(float));
     unsigned char *flip = malloc((size_t)rp->width * 4);
@@ -91,34 +90,19 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
                  : st_fail(ST_ERR_UNSUPPORTED, "the GPU cannot render a %dx%d image", rp->width,
                            rp->height);
     if (!rc) {
-        GLuint prog = g->prog_render;
         glUseProgram(prog);
-        /* the pyramid on units 0..levels-1, then normals and the inversion level */
-        GLint units[15], lsize[30];
-        for (int k = 0; k < 15; k++) {
-            int kk = k < p->levels ? k : 0;
-            units[k] = kk;
-            lsize[2 * k] = p->w[kk];
-            lsize[2 * k + 1] = p->h[kk];
-        }
-        for (int k = 0; k < p->levels; k++) {
-            glActiveTexture(GL_TEXTURE0 + (GLenum)k);
-            glBindTexture(GL_TEXTURE_2D, p->tex[k]);
-        }
+        /* the pyramid on units 0..14, then normals and the inversion level */
+        st_gpu_bind_pyramid(p, prog);
         glActiveTexture(GL_TEXTURE0 + 15);
         glBindTexture(GL_TEXTURE_2D, tnx);
         glActiveTexture(GL_TEXTURE0 + 16);
         glBindTexture(GL_TEXTURE_2D, tny);
         glActiveTexture(GL_TEXTURE0 + 17);
         glBindTexture(GL_TEXTURE_2D, rp->view == ST_VIEW_INVERSIONS ? paper->tex[rp->inv_level] : tnx);
-        glUniform1iv(glGetUniformLocation(prog, "u_lv"), 15, units);
-        glUniform2iv(glGetUniformLocation(prog, "u_lsize"), 15, lsize);
         glUniform1i(glGetUniformLocation(prog, "u_nx"), 15);
         glUniform1i(glGetUniformLocation(prog, "u_ny"), 16);
         glUniform1i(glGetUniformLocation(prog, "u_inv"), 17);
         glUniform1i(glGetUniformLocation(prog, "u_inv_shift"), rp->inv_level);
-        glUniform1i(glGetUniformLocation(prog, "u_levels"), p->levels);
-        glUniform2i(glGetUniformLocation(prog, "u_map"), m->w, m->h);
         int method = rp->opts.method == ST_METHOD_MAXMIN ? 0
                      : rp->opts.method == ST_METHOD_MAXMIN_PAPER ? 1
                      : rp->opts.method == ST_METHOD_MAXMIN_NAIVE ? 2
@@ -185,10 +169,7 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
             if (gpu_ms)
                 *gpu_ms = (t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) * 1e-6;
         }
-        for (int k = 17; k >= 0; k--) {
-            glActiveTexture(GL_TEXTURE0 + (GLenum)k);
-            glBindTexture(GL_TEXTURE_2D, 0);
-        }
+        st_gpu_unbind_textures(18);
         glUseProgram(0);
         glReadBuffer(GL_COLOR_ATTACHMENT0);
         glPixelStorei(GL_PACK_ALIGNMENT, 1);
