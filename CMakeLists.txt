@@ -76,6 +76,7 @@ add_library(strata_core STATIC
   core/gpu/shader.c
   core/gpu/gpu.c
   core/gpu/render.c
+  core/gpu/normals_gpu.c
   ${SHADERS_C}
 )
 target_include_directories(strata_core PUBLIC core)

@@ -38,6 +38,7 @@ void st_doc_destroy(st_doc **dp)
         st_pyramid_destroy(&d->pyr[r]);
         st_gpu_pyramid_destroy(&d->gpu_pyr[r]);
     }
+    st_gpu_normals_destroy(&d->gpu_normals);
     st_history_destroy(&d->hist);
     st_tiles_free(&d->dirty);
     st_level_rects_free(d->rects);
@@ -112,12 +113,18 @@ int st_doc_stroke(st_doc *d, const st_brush *b, int layer, const float *pts, int
 
 int st_doc_attach_gpu(st_doc *d, st_gpu *g)
 {
+    d->gpu = g;
+    st_gpu_pyramid *first = NULL;
     for (int r = 0; r < 2; r++)
         if (d->pyr[r] && !d->gpu_pyr[r]) {
             int rc = st_gpu_pyramid_create(g, d->map, (st_reduce)r, &d->gpu_pyr[r]);
             if (rc)
                 return rc;
+            if (!first)
+                first = d->gpu_pyr[r];
         }
+    if (first && !d->gpu_normals)
+        return st_gpu_normals_create(g, first, d->map->depth, &d->gpu_normals);
     return ST_OK;
 }
 
@@ -163,6 +170,13 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
             total.texels_reduced += one.texels_reduced;
             if (one.levels_changed > total.levels_changed)
                 total.levels_changed = one.levels_changed;
+        }
+        if (d->gpu_normals) {
+            st_gpu_pyramid *src = d->gpu_pyr[ST_REDUCE_GAP] ? d->gpu_pyr[ST_REDUCE_GAP]
+                                                            : d->gpu_pyr[ST_REDUCE_PAPER];
+            int rc = st_gpu_normals_update(d->gpu, d->gpu_normals, src, d->map->depth, &d->rects[0]);
+            if (rc)
+                return rc;
         }
         d->stats.dirty_tiles += d->dirty.count;
         d->stats.texels_reduced += total.texels_reduced;

@@ -38,6 +38,8 @@ typedef struct st_doc {
     st_map *map;
     st_pyramid *pyr[2]; /* indexed by st_reduce; NULL when not kept */
     st_gpu_pyramid *gpu_pyr[2]; /* GPU copies, after st_doc_attach_gpu */
+    st_gpu_normals *gpu_normals; /* NX and NY on the GPU, rebuilt with the pyramid */
+    st_gpu *gpu;
     st_tiles dirty;     /* tiles changed since the last rebuild */
     st_history *hist;
     st_sculpt_stats stats;
@@ -64,9 +66,10 @@ int st_doc_stroke_end(st_doc *d, size_t *dropped);
 /* The whole stroke at once. */
 int st_doc_stroke(st_doc *d, const st_brush *b, int layer, const float *pts, int npts);
 
-/* Builds a GPU pyramid beside each kept CPU pyramid; from then on every
- * rebuild also uploads the dirty tiles and reduces the dirty rectangles on the
- * GPU, skipping the levels the CPU update found unchanged. */
+/* Builds a GPU pyramid beside each kept CPU pyramid, and the GPU normal maps;
+ * from then on every rebuild also uploads the dirty tiles, reduces the dirty
+ * rectangles on the GPU (skipping the levels the CPU update found unchanged)
+ * and recomputes the normals of the dirty tiles plus a one-texel border. */
 int st_doc_attach_gpu(st_doc *d, st_gpu *g);
 
 bool st_doc_undo(st_doc *d);

@@ -299,9 +299,12 @@ static int bench_methods(int argc, char **argv)
     for (size_t si = 0; si < 3 && !rc; si++) {
         st_map *m = NULL;
         st_gpu_pyramid *gp[2] = {NULL, NULL};
+        st_gpu_normals *nrm = NULL;
         rc = st_scene_create(scenes[si], size, size, &m);
         for (int r = 0; r < 2 && !rc; r++)
             rc = st_gpu_pyramid_create(g, m, (st_reduce)r, &gp[r]);
+        if (!rc)
+            rc = st_gpu_normals_create(g, gp[0], m->depth, &nrm);
         if (!rc) {
             st_trace_opts eo = {.method = ST_METHOD_EXACT};
             st_trace_grid(m, NULL, &eo, dir3, size, size, NULL, ref, NULL);
@@ -322,7 +325,7 @@ static int bench_methods(int argc, char **argv)
                                    .dist = 1.4f, .light_az = 160.0f, .light_el = 35.0f,
                                    .shadows = true, .opts = *o};
             for (int rep = 0; rep < 4 && !rc; rep++) {
-                rc = st_gpu_render(g, m, p, NULL, &rp, img, &t);
+                rc = st_gpu_render(g, m, p, NULL, nrm, &rp, img, &t);
                 if (rep == 1 || (rep > 1 && t < render_ms))
                     render_ms = t;
             }
@@ -345,6 +348,7 @@ static int bench_methods(int argc, char **argv)
         }
         for (int r = 0; r < 2; r++)
             st_gpu_pyramid_destroy(&gp[r]);
+        st_gpu_normals_destroy(&nrm);
         st_map_destroy(&m);
     }
     if (csv && fclose(csv) != 0 && !rc)

@@ -141,7 +141,7 @@ int st_cmd_render(int argc, char **argv)
     }
     double ms = 0.0;
     if (!rc)
-        rc = st_gpu_render(g, m, p, paper, &rp, px, &ms);
+        rc = st_gpu_render(g, m, p, paper, NULL, &rp, px, &ms);
     if (!rc)
         rc = write_png_rgb(outp, rp.width, rp.height, px);
     if (!rc) {

@@ -15,6 +15,7 @@
 #include "doc.h"
 #include "gpu/gpu.h"
 #include "headless.h"
+#include "normals.h"
 #include "result.h"
 #include "scenes.h"
 #include "testutil.h"
@@ -41,6 +42,26 @@ static void test_full_build_matches_cpu(void **state)
                 st_gpu_pyramid_destroy(&p);
                 st_map_destroy(&m);
             }
+}
+
+/* The GPU normal maps, incrementally rebuilt, agree with the CPU's (export's)
+ * to float rounding. */
+static void check_normals(const st_doc *d)
+{
+    size_t n = (size_t)d->map->w * d->map->h * 4;
+    float *gx = malloc(n * sizeof(float)), *gy = malloc(n * sizeof(float));
+    float *cx = malloc(n * sizeof(float)), *cy = malloc(n * sizeof(float));
+    assert_int_equal(st_gpu_normals_read(d->gpu_normals, gx, gy), ST_OK);
+    st_normals_compute(d->map, (st_rect){0, 0, d->map->w, d->map->h}, cx, cy);
+    float worst = 0.0f;
+    for (size_t i = 0; i < n; i++)
+        worst = fmaxf(worst, fmaxf(fabsf(gx[i] - cx[i]), fabsf(gy[i] - cy[i])));
+    if (worst > 1e-5f)
+        fail_msg("GPU normals differ from the CPU's by %g", worst);
+    free(gx);
+    free(gy);
+    free(cx);
+    free(cy);
 }
 
 static void test_incremental_rebuild_after_every_stroke(void **state)
@@ -82,6 +103,8 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
             for (int red = 0; red < 2; red++)
                 if (st_gpu_pyramid_check(d->gpu_pyr[red], d->map))
                     fail_msg("%dx%d step %d: %s", w, h, step, st_error_detail());
+            if (step % 5 == 4)
+                check_normals(d);
         }
         passes += d->stats.gpu_passes;
         st_doc_destroy(&d);
@@ -151,7 +174,7 @@ static unsigned char *render(st_map *m, st_method method, st_render_params rp)
                      ST_OK);
     unsigned char *px = malloc((size_t)rp.width * rp.height * 4);
     rp.opts.method = method;
-    if (st_gpu_render(gpu, m, p, NULL, &rp, px, NULL))
+    if (st_gpu_render(gpu, m, p, NULL, NULL, &rp, px, NULL))
         fail_msg("render: %s", st_error_detail());
     st_gpu_pyramid_destroy(&p);
     return px;

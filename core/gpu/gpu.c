@@ -65,6 +65,8 @@ void st_gpu_destroy(st_gpu **gp)
     for (int r = 0; r < 2; r++)
         if (g->prog_reduce[r])
             glDeleteProgram(g->prog_reduce[r]);
+    if (g->prog_normals)
+        glDeleteProgram(g->prog_normals);
     for (int i = 0; i < 2; i++) {
         if (g->prog_trace[i])
             glDeleteProgram(g->prog_trace[i]);

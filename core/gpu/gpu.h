@@ -33,6 +33,7 @@ typedef struct st_gpu {
     int max_texture_size;
     unsigned prog_reduce[2]; /* by st_reduce; 0 until first used */
     unsigned prog_trace[2], prog_render[2]; /* [1]: the atlas variant */
+    unsigned prog_normals;
     unsigned vao, vbo;
     float *verts;
     size_t verts_cap;
@@ -126,12 +127,34 @@ typedef struct st_render_params {
     st_trace_opts opts;      /* the method (not exact), relief's N and K */
 } st_render_params;
 
+/* The paper's two normal maps on the GPU (NX and NY, RGBA32F), computed
+ * from level 0 of a pyramid by one pass with two render targets. */
+typedef struct st_gpu_normals {
+    int w, h;
+    unsigned tex[2]; /* NX, NY */
+    unsigned fbo;
+} st_gpu_normals;
+
+/* Computes both maps for the whole map. `depth` is the map's relief depth. */
+int st_gpu_normals_create(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_normals **out);
+void st_gpu_normals_destroy(st_gpu_normals **n);
+
+/* Recomputes the texels of the level-0 rectangles grown by one texel (a
+ * texel's normal reads its four neighbours). */
+int st_gpu_normals_update(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth,
+                          const st_level_rects *level0);
+
+/* Reads both maps back (w*h*4 floats each). */
+int st_gpu_normals_read(st_gpu_normals *n, float *nx, float *ny);
+
 /* Renders the map's relief volume. `p` is the pyramid of the method's
  * reduction; `paper` (may be NULL unless the view is ST_VIEW_INVERSIONS) the
- * paper pyramid. Normals come from the CPU map. Writes width*height RGBA8,
+ * paper pyramid. `normals` (may be NULL: they are then computed on the GPU for
+ * this frame) are the map's normal maps. Writes width*height RGBA8,
  * top row first; alpha is 255 where a ray hit solid and 0 on background.
  * `gpu_ms` (may be NULL) gets the GPU time of the frame. */
 int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                  const st_render_params *rp, unsigned char *rgba, double *gpu_ms);
+                  st_gpu_normals *normals, const st_render_params *rp, unsigned char *rgba,
+                  double *gpu_ms);
 
 #endif

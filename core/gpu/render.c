@@ -7,21 +7,7 @@
 
 #include "gpu/gpu.h"
 #include "gpu/shader.h"
-#include "normals.h"
 #include "result.h"
-
-static GLuint make_texture(int w, int h, const float *px)
-{
-    GLuint t;
-    glGenTextures(1, &t);
-    glBindTexture(GL_TEXTURE_2D, t);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, px);
-    return t;
-}
 
 static void uniform_v3(GLuint prog, const char *name, const float v[3])
 {
@@ -43,7 +29,8 @@ static void cross3(const float a[3], const float b[3], float out[3])
 }
 
 int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                  const st_render_params *rp, unsigned char *rgba, double *gpu_ms)
+                  st_gpu_normals *normals, const st_render_params *rp, unsigned char *rgba,
+                  double *gpu_ms)
 {
     if (rp->opts.method == ST_METHOD_EXACT)
         return st_fail(ST_ERR_ARG, "render: the exact walk runs on the CPU only");
@@ -62,20 +49,19 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
     int rc0 = st_gpu_search_program(g, p, "search.glsl+render.frag", g->prog_render, &prog);
     if (rc0)
         return rc0;
-    size_t n = (size_t)m->w * (size_t)m->h * 4;
-    float *nx = malloc(n * sizeof(float)), *ny = malloc(n * sizeof(float));
+    st_gpu_normals *own = NULL;
+    if (!normals) {
+        int rc = st_gpu_normals_create(g, p, m->depth, &own);
+        if (rc)
+            return rc;
+        normals = own;
+    }
     unsigned char *flip = malloc((size_t)rp->width * 4);
-    if (!nx || !ny || !flip) {
-        free(nx);
-        free(ny);
-        free(flip);
+    if (!flip) {
+        st_gpu_normals_destroy(&own);
         return st_fail(ST_ERR_NOMEM, "out of memory");
     }
-    st_normals_compute(m, (st_rect){0, 0, m->w, m->h}, nx, ny);
-    GLuint tnx = make_texture(m->w, m->h, nx), tny = make_texture(m->w, m->h, ny);
-    free(nx);
-    free(ny);
-
+    GLuint tnx = normals->tex[0], tny = normals->tex[1];
     GLuint target, fbo;
     glGenTextures(1, &target);
     glBindTexture(GL_TEXTURE_2D, target);
@@ -186,8 +172,7 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glDeleteFramebuffers(1, &fbo);
     glDeleteTextures(1, &target);
-    glDeleteTextures(1, &tnx);
-    glDeleteTextures(1, &tny);
+    st_gpu_normals_destroy(&own);
     free(flip);
     return rc;
 }
