@@ -117,7 +117,7 @@ int st_doc_attach_gpu(st_doc *d, st_gpu *g)
     st_gpu_pyramid *first = NULL;
     for (int r = 0; r < 2; r++)
         if (d->pyr[r] && !d->gpu_pyr[r]) {
-            int rc = st_gpu_pyramid_create(g, d->map, (st_reduce)r, &d->gpu_pyr[r]);
+            int rc = st_gpu_pyramid_create_ex(g, d->map, (st_reduce)r, ST_GPU_DISPLAY, &d->gpu_pyr[r]);
             if (rc)
                 return rc;
             if (!first)

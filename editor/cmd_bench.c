@@ -351,6 +351,41 @@ static int bench_methods(int argc, char **argv)
         st_gpu_normals_destroy(&nrm);
         st_map_destroy(&m);
     }
+    /* model no more than the scene needs: a height field through 1 channel
+     * against the same search through 4 */
+    for (int variant = 0; variant < 2 && !rc; variant++) {
+        st_map *m = NULL;
+        st_gpu_pyramid *p = NULL;
+        rc = st_scene_create("single", size, size, &m);
+        if (!rc)
+            rc = st_gpu_pyramid_create_ex(g, m, ST_REDUCE_GAP, variant ? ST_GPU_FULL : 0, &p);
+        st_trace_opts o = {.method = ST_METHOD_MAXMIN};
+        st_trace_stats s;
+        double trace_ms = 0.0, render_ms = 0.0, t;
+        for (int rep = 0; rep < 4 && !rc; rep++) {
+            rc = st_gpu_trace_grid(g, p, &o, dir3, size, size, hits, &s, &t);
+            if (rep == 1 || (rep > 1 && t < trace_ms))
+                trace_ms = t;
+        }
+        st_render_params rp = {.width = size, .height = size, .yaw = 35.0f, .pitch = 35.0f,
+                               .dist = 1.4f, .light_az = 160.0f, .light_el = 35.0f,
+                               .shadows = true, .opts = o};
+        for (int rep = 0; rep < 4 && !rc; rep++) {
+            rc = st_gpu_render(g, m, p, NULL, NULL, &rp, img, &t);
+            if (rep == 1 || (rep > 1 && t < render_ms))
+                render_ms = t;
+        }
+        if (!rc) {
+            const char *label = variant ? "maxmin-4ch" : "maxmin-1ch";
+            double mean = s.iters_sum / (double)s.rays;
+            fprintf(csv, "single,%s,%.3f,%.3f,%.3f,%d,,,\n", label, trace_ms, render_ms, mean,
+                    s.iters_max);
+            printf("%-8s %-13s %9.2f %10.2f %10.2f %6d\n", "single", label, trace_ms, render_ms,
+                   mean, s.iters_max);
+        }
+        st_gpu_pyramid_destroy(&p);
+        st_map_destroy(&m);
+    }
     if (csv && fclose(csv) != 0 && !rc)
         rc = st_fail(ST_ERR_IO, "cannot write '%s'", path);
     if (!rc)

@@ -38,7 +38,7 @@ static int write_png_rgb(const char *path, int w, int h, const unsigned char *rg
 int st_cmd_render(int argc, char **argv)
 {
     const char *cmd = "render", *path = NULL, *outp = NULL, *backend = NULL, *v;
-    bool depth_conv = false;
+    bool depth_conv = false, full = false;
     float cam[3] = {35.0f, 35.0f, 1.4f}, light[3] = {160.0f, 35.0f, 0.0f};
     st_render_params rp = {.width = 512, .height = 512, .shadows = true, .inv_level = 1,
                            .opts = {.method = ST_METHOD_MAXMIN}};
@@ -90,6 +90,8 @@ int st_cmd_render(int argc, char **argv)
         } else if (!strcmp(arg, "--binary")) {
             if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 1, 64, &rp.opts.binary))
                 return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--four-channels")) {
+            full = true; /* measure the saving of the lighter paths */
         } else if (!strcmp(arg, "--no-shadows")) {
             rp.shadows = false;
         } else if (!strcmp(arg, "--backend")) {
@@ -130,7 +132,8 @@ int st_cmd_render(int argc, char **argv)
     if (!rc)
         rc = st_cmd_gpu_open(backend, &ctx, &g);
     if (!rc)
-        rc = st_gpu_pyramid_create(g, m, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP, &p);
+        rc = st_gpu_pyramid_create_ex(g, m, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP,
+                                      full ? ST_GPU_FULL : ST_GPU_DISPLAY, &p);
     if (!rc && rp.view == ST_VIEW_INVERSIONS) {
         if (rp.inv_level >= p->levels)
             rc = st_fail(ST_ERR_ARG, "--level: the map has levels 0..%d", p->levels - 1);
@@ -148,9 +151,11 @@ int st_cmd_render(int argc, char **argv)
         size_t hits = 0;
         for (size_t i = 0; i < (size_t)rp.width * rp.height; i++)
             hits += px[4 * i + 3] != 0;
-        printf("wrote %s: %dx%d, method %s, %.1f%% of pixels on solid, %.2f ms on %s\n", outp,
-               rp.width, rp.height, st_method_name(rp.opts.method),
-               100.0 * (double)hits / ((double)rp.width * rp.height), ms, g->renderer);
+        printf("wrote %s: %dx%d, method %s, %.1f%% of pixels on solid, %d-channel search, %.2f ms "
+               "on %s\n",
+               outp, rp.width, rp.height, st_method_name(rp.opts.method),
+               100.0 * (double)hits / ((double)rp.width * rp.height), p->atlas ? p->channels : 4, ms,
+               g->renderer);
     }
     if (paper != p)
         st_gpu_pyramid_destroy(&paper);

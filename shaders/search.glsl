@@ -26,7 +26,14 @@ float g_h0 = 1.0;
 vec4 fetch(int k, ivec2 p)
 {
 #ifdef ST_ATLAS
-    return texelFetch(u_atlas, u_off[k] + p, 0);
+    vec4 t = texelFetch(u_atlas, u_off[k] + p, 0);
+#if ST_CHANNELS == 1
+    return vec4(t.x, 0.0, 0.0, 0.0); // a classic height field: [0, R]
+#elif ST_CHANNELS == 2
+    return vec4(t.xy, 0.0, 0.0); // one block: [G, R]
+#else
+    return t;
+#endif
 #else
     switch (k) {
     case 0: return texelFetch(u_lv[0], p, 0);

@@ -280,7 +280,7 @@ check '[[ $(head -1 rb/rebuild.csv) == size,radius,full_ms,incremental_ms,dirty_
 check '[[ $(wc -l <rb/rebuild.csv) -eq 5 ]]'
 check 'awk -F, "NR > 1 && (\$3 <= 0 || \$4 <= 0 || \$5 < 1) { exit 1 }" rb/rebuild.csv'
 ok "$S" bench methods --size 32 -o bm
-check '[[ $(wc -l <bm/methods.csv) -eq 19 ]]'
+check '[[ $(wc -l <bm/methods.csv) -eq 21 ]]'
 check 'grep -q "^seams,maxmin,.*,100.000,0,0$" bm/methods.csv'
 bad "$S" bench rebuild --size 8
 bad "$S" bench methods -o afile/sub

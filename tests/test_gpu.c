@@ -116,7 +116,7 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
 static void test_trace_matches_cpu(void **state)
 {
     (void)state;
-    const char *scenes[] = {"seams", "thin", "random", "arches"};
+    const char *scenes[] = {"seams", "thin", "random", "arches", "single", "one-block"};
     const float dirs[][3] = {{0.8f, 0.6f, -0.5f}, {-0.3f, 0.9f, -1.5f}, {0.8f, 0.6f, -0.005f},
                              {-1.0f, -0.2f, -0.01f}, {0.0f, 1.0f, -0.05f}};
     const st_method methods[] = {ST_METHOD_MAXMIN, ST_METHOD_MAXMIN_PAPER, ST_METHOD_MAXMIN_NAIVE,
@@ -124,9 +124,16 @@ static void test_trace_matches_cpu(void **state)
     const int gw = 96, gh = 80;
     float *hits = malloc(sizeof(float) * 4 * gw * gh);
     st_hit *cpu = malloc(sizeof *cpu * gw * gh);
-    for (size_t si = 0; si < 4; si++) {
+    for (size_t si = 0; si < 6; si++) {
         st_map *m = NULL;
-        assert_int_equal(st_scene_create(scenes[si], 157, 111, &m), ST_OK);
+        if (si == 5) { /* one block per texel, floating: the 2-channel path */
+            rng r = {99};
+            m = random_map(&r, 157, 111, 0);
+            for (int i = 0; i < 157 * 111; i++)
+                m->px[i * 4 + ST_B] = m->px[i * 4 + ST_A] = 0.0f;
+        } else {
+            assert_int_equal(st_scene_create(scenes[si], 157, 111, &m), ST_OK);
+        }
         st_pyramid *cp[2];
         st_gpu_pyramid *gp[2];
         for (int r = 0; r < 2; r++) {
@@ -246,6 +253,49 @@ static void test_render_shows_naive_holes(void **state)
     st_map_destroy(&m);
 }
 
+/* A height field searched through one channel, then carved into two blocks:
+ * the atlas widens and the GPU search still matches the CPU. */
+static void test_channels_widen_after_carving(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("single", 120, 90, &m), ST_OK);
+    st_doc *d = NULL;
+    assert_int_equal(st_doc_create(m, ST_DOC_GAP, (size_t)64 << 20, &d), ST_OK);
+    assert_int_equal(st_doc_attach_gpu(d, gpu), ST_OK);
+    assert_int_equal(d->gpu_pyr[ST_REDUCE_GAP]->channels, 1);
+    const int gw = 60, gh = 45;
+    float *hits = malloc(sizeof(float) * 4 * gw * gh);
+    st_hit *cpu = malloc(sizeof *cpu * gw * gh);
+    const float dir[3] = {0.7f, 0.5f, -0.05f};
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass == 1) {
+            st_brush b = *st_presets_find(&presets, "carve");
+            b.radius = 10.0f;
+            b.height = 0.12f;
+            float pts[4] = {10, 10, 100, 70};
+            assert_int_equal(st_doc_stroke(d, &b, 0, pts, 2), ST_OK);
+            assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+            assert_int_equal(d->gpu_pyr[ST_REDUCE_GAP]->channels, 4);
+        }
+        st_trace_opts o = {.method = ST_METHOD_MAXMIN};
+        assert_int_equal(st_gpu_trace_grid(gpu, d->gpu_pyr[ST_REDUCE_GAP], &o, dir, gw, gh, hits,
+                                           NULL, NULL),
+                         ST_OK);
+        st_trace_grid(d->map, d->pyr[ST_REDUCE_GAP], &o, dir, gw, gh, NULL, cpu, NULL);
+        size_t same = 0;
+        for (int i = 0; i < gw * gh; i++) {
+            const float *px = hits + i * 4;
+            st_hit g = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2], .iters = (int)px[3]};
+            same += st_hit_agree(&g, &cpu[i]) && g.iters == cpu[i].iters;
+        }
+        assert_true(same * 1000 >= (size_t)gw * gh * 999);
+    }
+    free(hits);
+    free(cpu);
+    st_doc_destroy(&d);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -272,6 +322,7 @@ int main(void)
         cmocka_unit_test(test_full_build_matches_cpu),
         cmocka_unit_test(test_incremental_rebuild_after_every_stroke),
         cmocka_unit_test(test_trace_matches_cpu),
+        cmocka_unit_test(test_channels_widen_after_carving),
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_render_shows_naive_holes),
     };

@@ -67,7 +67,9 @@ void st_gpu_destroy(st_gpu **gp)
             glDeleteProgram(g->prog_reduce[r]);
     if (g->prog_normals)
         glDeleteProgram(g->prog_normals);
-    for (int i = 0; i < 2; i++) {
+    if (g->prog_atlas)
+        glDeleteProgram(g->prog_atlas);
+    for (int i = 0; i < 4; i++) {
         if (g->prog_trace[i])
             glDeleteProgram(g->prog_trace[i]);
         if (g->prog_render[i])
@@ -115,6 +117,8 @@ void st_gpu_pyramid_destroy(st_gpu_pyramid **pp)
     glDeleteTextures(p->levels, p->tex);
     if (p->atlas)
         glDeleteTextures(1, &p->atlas);
+    if (p->atlas_fbo)
+        glDeleteFramebuffers(1, &p->atlas_fbo);
     if (p->query)
         glDeleteQueries(1, &p->query);
     free(p);
@@ -143,24 +147,51 @@ static void upload_rect(const st_map *m, st_rect r)
     glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
 }
 
-/* Copies rects of level k (or all of it) from its texture into the atlas. */
+/* Copies rects of level k (or all of it) from its texture into the atlas:
+ * a plain copy for 4 channels, a pass of atlas.frag for fewer. */
 static void copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
 {
     if (!p->atlas)
         return;
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, p->fbo[k]);
-    glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glBindTexture(GL_TEXTURE_2D, p->atlas);
     st_rect whole = {0, 0, p->w[k], p->h[k]};
     if (!r) {
         r = &whole;
         n = 1;
     }
-    for (int i = 0; i < n; i++)
-        glCopyTexSubImage2D(GL_TEXTURE_2D, 0, p->ax[k] + r[i].x0, p->ay[k] + r[i].y0, r[i].x0,
-                            r[i].y0, r[i].x1 - r[i].x0, r[i].y1 - r[i].y0);
+    if (p->channels == 4) {
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, p->fbo[k]);
+        glReadBuffer(GL_COLOR_ATTACHMENT0);
+        glBindTexture(GL_TEXTURE_2D, p->atlas);
+        for (int i = 0; i < n; i++)
+            glCopyTexSubImage2D(GL_TEXTURE_2D, 0, p->ax[k] + r[i].x0, p->ay[k] + r[i].y0, r[i].x0,
+                                r[i].y0, r[i].x1 - r[i].x0, r[i].y1 - r[i].y0);
+        glBindTexture(GL_TEXTURE_2D, 0);
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+        return;
+    }
+    st_gpu *g = p->gpu;
+    if (!g->prog_atlas && st_shader_program("rect.vert", "atlas.frag", NULL, &g->prog_atlas))
+        return; /* the embedded shader compiles wherever the others do */
+    GLint prev_prog;
+    glGetIntegerv(GL_CURRENT_PROGRAM, &prev_prog);
+    glUseProgram(g->prog_atlas);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, p->tex[k]);
+    glUniform1i(glGetUniformLocation(g->prog_atlas, "u_src"), 0);
+    glUniform2i(glGetUniformLocation(g->prog_atlas, "u_off"), p->ax[k], p->ay[k]);
+    glUniform2f(glGetUniformLocation(g->prog_atlas, "u_size"), (float)p->aw, (float)p->ah);
+    glBindFramebuffer(GL_FRAMEBUFFER, p->atlas_fbo);
+    glViewport(0, 0, p->aw, p->ah);
+    st_rect *moved = malloc((size_t)n * sizeof *moved);
+    if (moved) {
+        for (int i = 0; i < n; i++)
+            moved[i] = (st_rect){r[i].x0 + p->ax[k], r[i].y0 + p->ay[k], r[i].x1 + p->ax[k],
+                                 r[i].y1 + p->ay[k]};
+        st_gpu_draw_rects(g, moved, n);
+        free(moved);
+    }
     glBindTexture(GL_TEXTURE_2D, 0);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glUseProgram((GLuint)prev_prog);
 }
 
 /* Level 0 at the origin and the others in a column to its right, or in a row
@@ -191,16 +222,31 @@ static void make_atlas(st_gpu_pyramid *p)
     }
     aw = column ? p->w[0] + (p->levels > 1 ? p->w[1] : 0) : (row_w > p->w[0] ? row_w : p->w[0]);
     ah = column ? (col_h > p->h[0] ? col_h : p->h[0]) : p->h[0] + (p->levels > 1 ? p->h[1] : 0);
+    p->aw = aw;
+    p->ah = ah;
+    static const GLenum formats[5] = {0, GL_R32F, GL_RG32F, 0, GL_RGBA32F};
+    static const GLenum layouts[5] = {0, GL_RED, GL_RG, 0, GL_RGBA};
     glGenTextures(1, &p->atlas);
     glBindTexture(GL_TEXTURE_2D, p->atlas);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, aw, ah, 0, GL_RGBA, GL_FLOAT, NULL);
+    glTexImage2D(GL_TEXTURE_2D, 0, (GLint)formats[p->channels], aw, ah, 0, layouts[p->channels],
+                 GL_FLOAT, NULL);
     glBindTexture(GL_TEXTURE_2D, 0);
-    if (glGetError() == GL_OUT_OF_MEMORY) {
+    bool ok = glGetError() != GL_OUT_OF_MEMORY;
+    if (ok && p->channels < 4) {
+        glGenFramebuffers(1, &p->atlas_fbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, p->atlas_fbo);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, p->atlas, 0);
+        ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    }
+    if (!ok) {
         glDeleteTextures(1, &p->atlas);
-        p->atlas = 0;
+        if (p->atlas_fbo)
+            glDeleteFramebuffers(1, &p->atlas_fbo);
+        p->atlas = p->atlas_fbo = 0;
     }
 }
 
@@ -240,13 +286,16 @@ void st_gpu_unbind_textures(int units)
     }
 }
 
-int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[2],
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[4],
                           unsigned *out)
 {
     (void)g;
-    int v = p->atlas ? 1 : 0;
+    int v = !p->atlas ? 0 : p->channels == 4 ? 1 : p->channels == 2 ? 2 : 3;
+    static const char *const defines[4] = {
+        NULL, "#define ST_ATLAS 1\n#define ST_CHANNELS 4\n", "#define ST_ATLAS 1\n#define ST_CHANNELS 2\n",
+        "#define ST_ATLAS 1\n#define ST_CHANNELS 1\n"};
     if (!progs[v]) {
-        int rc = st_shader_program("rect.vert", frag, v ? "#define ST_ATLAS 1\n" : NULL, &progs[v]);
+        int rc = st_shader_program("rect.vert", frag, defines[v], &progs[v]);
         if (rc)
             return rc;
     }
@@ -319,7 +368,32 @@ static void timing_end(st_gpu_pyramid *p, double t0, st_gpu_rebuild_info *info)
     }
 }
 
+/* The channels the search needs for the texels of rect r. */
+static int channels_needed(const st_map *m, st_rect r, st_reduce reduce, unsigned flags)
+{
+    if (flags & ST_GPU_FULL)
+        return 4;
+    int need = 1;
+    for (int y = r.y0; y < r.y1; y++)
+        for (int x = r.x0; x < r.x1; x++) {
+            const float *t = st_map_texel_c(m, x, y);
+            if (t[ST_B] > t[ST_A])
+                return 4;
+            if (t[ST_G] > 0.0f)
+                need = 2;
+        }
+    if (need == 2 && reduce == ST_REDUCE_GAP && !(flags & ST_GPU_DISPLAY))
+        return 4; /* the gap pyramid of one-block texels can have two blocks */
+    return need;
+}
+
 int st_gpu_pyramid_create(st_gpu *g, const st_map *m, st_reduce reduce, st_gpu_pyramid **out)
+{
+    return st_gpu_pyramid_create_ex(g, m, reduce, 0, out);
+}
+
+int st_gpu_pyramid_create_ex(st_gpu *g, const st_map *m, st_reduce reduce, unsigned flags,
+                             st_gpu_pyramid **out)
 {
     *out = NULL;
     if (m->w > g->max_texture_size || m->h > g->max_texture_size)
@@ -330,6 +404,8 @@ int st_gpu_pyramid_create(st_gpu *g, const st_map *m, st_reduce reduce, st_gpu_p
         return st_fail(ST_ERR_NOMEM, "out of memory");
     p->gpu = g;
     p->reduce = reduce;
+    p->flags = flags;
+    p->channels = channels_needed(m, (st_rect){0, 0, m->w, m->h}, reduce, flags);
     p->levels = st_pyramid_level_count(m->w, m->h);
     glGenTextures(p->levels, p->tex);
     glGenFramebuffers(p->levels, p->fbo);
@@ -380,15 +456,35 @@ int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
                           st_gpu_rebuild_info *info)
 {
     memset(info, 0, sizeof *info);
+    /* a stroke that made two blocks (or lifted a height field off the floor)
+     * widens the atlas, and the whole pyramid is copied into it once */
+    bool widen = false;
+    for (int i = 0; i < rects[0].n && p->channels < 4; i++) {
+        int need = channels_needed(m, rects[0].r[i], p->reduce, p->flags);
+        if (need > p->channels) {
+            p->channels = need == 2 ? 2 : 4;
+            widen = true;
+        }
+    }
+    widen = widen && p->atlas;
+    if (widen) {
+        glDeleteTextures(1, &p->atlas);
+        if (p->atlas_fbo)
+            glDeleteFramebuffers(1, &p->atlas_fbo);
+        p->atlas = p->atlas_fbo = 0;
+        make_atlas(p);
+    }
     double t0;
     timing_begin(p, &t0);
     glBindTexture(GL_TEXTURE_2D, p->tex[0]);
     for (int i = 0; i < rects[0].n; i++)
         upload_rect(m, rects[0].r[i]);
     glBindTexture(GL_TEXTURE_2D, 0);
-    copy_to_atlas(p, 0, rects[0].r, rects[0].n);
+    copy_to_atlas(p, 0, widen ? NULL : rects[0].r, rects[0].n);
     info->tiles_uploaded = (size_t)rects[0].n;
     int rc = reduce_levels(p, rects, top, info);
+    for (int k = 1; k < p->levels && widen; k++)
+        copy_to_atlas(p, k, NULL, 0);
     timing_end(p, t0, info);
     return rc;
 }

@@ -32,8 +32,9 @@ typedef struct st_gpu {
     bool timer_queries;
     int max_texture_size;
     unsigned prog_reduce[2]; /* by st_reduce; 0 until first used */
-    unsigned prog_trace[2], prog_render[2]; /* [1]: the atlas variant */
-    unsigned prog_normals;
+    /* [0] level textures, [1] atlas RGBA, [2] atlas RG, [3] atlas R */
+    unsigned prog_trace[4], prog_render[4];
+    unsigned prog_normals, prog_atlas;
     unsigned vao, vbo;
     float *verts;
     size_t verts_cap;
@@ -63,14 +64,28 @@ typedef struct st_gpu_pyramid {
      * 15 samplers. Maps too large for it (both sides over 2/3 of the GPU's
      * texture size) search the level textures directly, and so does every map
  * when $STRATA_GPU_NO_ATLAS is set (for tests). */
-    unsigned atlas;
-    int ax[ST_MAX_LEVELS], ay[ST_MAX_LEVELS];
+    unsigned atlas, atlas_fbo;
+    int ax[ST_MAX_LEVELS], ay[ST_MAX_LEVELS], aw, ah;
+    /* Model no more than the map needs: the atlas holds 1 channel (R) for a
+     * classic height field, 2 (R and G) for a map of one block per texel, and
+     * 4 otherwise. R holds every height field's node exactly, and R, G every
+     * one-block node of the paper pyramid; for the gap pyramid of a one-block
+     * map, 2 channels hold the node's hull, which is exact but not tightest,
+     * so it is used only when asked for (ST_GPU_DISPLAY). A stroke that needs
+     * more channels widens the atlas. */
+    int channels;
+    unsigned flags;
 } st_gpu_pyramid;
+
+#define ST_GPU_DISPLAY 1u /* allow the hull for one-block gap pyramids */
+#define ST_GPU_FULL 2u    /* always 4 channels (to measure the saving) */
 
 /* Allocates the level textures and builds the whole pyramid of `m`.
  * Errors: ST_ERR_LIMIT (over the GPU's texture size), ST_ERR_UNSUPPORTED
  * (incomplete framebuffer, shader failure), ST_ERR_NOMEM. */
 int st_gpu_pyramid_create(st_gpu *g, const st_map *m, st_reduce reduce, st_gpu_pyramid **out);
+int st_gpu_pyramid_create_ex(st_gpu *g, const st_map *m, st_reduce reduce, unsigned flags,
+                             st_gpu_pyramid **out);
 void st_gpu_pyramid_destroy(st_gpu_pyramid **p);
 
 /* Uploads the level-0 rectangles rects[0] from `m`, then reduces levels
@@ -97,7 +112,7 @@ void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
 void st_gpu_unbind_textures(int units);
 
 /* The search program `vert`+`frag` in the variant that suits `p`. */
-int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[2],
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[4],
                           unsigned *out);
 
 /* Draws rectangles (texel coordinates of the bound framebuffer) with the
