@@ -135,6 +135,20 @@ static void trace_pyramid(const st_pyramid *p, st_method method, int cap, const 
     const int top = p->levels - 1;
     int k = top, nx = 0, ny = 0, it = 0;
     float t = 0.0f;
+    if (method == ST_METHOD_MAXMIN) {
+        /* Start at the smallest level whose node is as wide as the ray's whole
+         * path over the map: the nodes above it can only say that the path is
+         * empty, which two or three nodes of this level say as well, and the
+         * descent from the root costs an iteration per level. (The paper's
+         * methods start at the root, as the paper does.) */
+        float reach2 = tend * tend * (dx * dx + dy * dy);
+        int k0 = 0;
+        while (k0 < top && (float)(1 << k0) * (float)(1 << k0) < reach2)
+            k0++;
+        k = k0;
+        nx = (int)floorf(ox) >> k0;
+        ny = (int)floorf(oy) >> k0;
+    }
 
     while (it < cap) {
         it++;

@@ -139,6 +139,15 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
     int k = top, nx = 0, ny = 0, it = 0;
     float t = 0.0;
     capped = false;
+    if (u_method == 0) { // maxmin starts at the level as wide as the ray's path
+        float reach2 = tend * tend * (dx * dx + dy * dy);
+        int k0 = 0;
+        while (k0 < top && float(1 << k0) * float(1 << k0) < reach2)
+            k0++;
+        k = k0;
+        nx = int(floor(ox)) >> k0;
+        ny = int(floor(oy)) >> k0;
+    }
     while (it < u_cap) {
         it++;
         vec4 n = fetch(k, ivec2(nx, ny));
