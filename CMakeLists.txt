@@ -94,6 +94,12 @@ add_library(strata_headless STATIC glue/headless.c)
 target_include_directories(strata_headless PUBLIC glue)
 target_link_libraries(strata_headless PUBLIC strata_core PkgConfig::OSMESA PkgConfig::EGL)
 
+# The GLFW window context, for the editor.
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+add_library(strata_glfw STATIC glue/glfw_context.c)
+target_include_directories(strata_glfw PUBLIC glue)
+target_link_libraries(strata_glfw PUBLIC strata_core PkgConfig::GLFW)
+
 add_executable(strata
   editor/main.c
   editor/args.c

@@ -54,3 +54,12 @@ set_tests_properties(test_cli PROPERTIES ENVIRONMENT "EXRTOOL=$<TARGET_FILE:exrt
 # The GPU search without the level atlas (the path of the largest maps).
 add_test(NAME test_gpu_no_atlas COMMAND test_gpu)
 set_tests_properties(test_gpu_no_atlas PROPERTIES TIMEOUT 600 ENVIRONMENT "STRATA_GPU_NO_ATLAS=1")
+
+# The editor's context backend: a real GLFW window under a virtual X display.
+find_program(XVFB_RUN xvfb-run REQUIRED)
+add_executable(test_glfw test_glfw.c)
+target_link_libraries(test_glfw PRIVATE strata_glfw PkgConfig::CMOCKA)
+add_test(NAME test_glfw COMMAND ${XVFB_RUN} -a $<TARGET_FILE:test_glfw>)
+# Mesa's GLX driver leaks inside modules it unloads at exit, where no
+# suppression can name them: leak checking (only) is off for this test.
+set_tests_properties(test_glfw PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
