@@ -49,7 +49,8 @@ set_tests_properties(test_cli PROPERTIES TIMEOUT 600)
 
 add_executable(exrtool exrtool.c)
 target_link_libraries(exrtool PRIVATE strata_core)
-set_tests_properties(test_cli PROPERTIES ENVIRONMENT "EXRTOOL=$<TARGET_FILE:exrtool>")
+set_tests_properties(test_cli PROPERTIES ENVIRONMENT
+  "EXRTOOL=$<TARGET_FILE:exrtool>;SHADERS=${CMAKE_SOURCE_DIR}/shaders")
 
 # The GPU search without the level atlas (the path of the largest maps).
 add_test(NAME test_gpu_no_atlas COMMAND test_gpu)

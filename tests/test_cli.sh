@@ -221,6 +221,18 @@ bad "$S" render seams.exr -o no/such/x.png
 bad "$S" render garbage.exr -o x.png
 check '[[ ! -e x.png ]]'
 
+# shaders from disk (STRATA_SHADER_DIR), and a broken one
+if [[ -n ${SHADERS:-} ]]; then
+    ok env STRATA_SHADER_DIR="$SHADERS" "$S" render seams.exr -o disk.png --size 32x32
+    mkdir -p broken-shaders
+    cp "$SHADERS"/* broken-shaders/
+    echo "this is not GLSL;" >>broken-shaders/render.frag
+    bad env STRATA_SHADER_DIR="$T/broken-shaders" "$S" render seams.exr -o broken.png --size 32x32
+    errhas 'shader search.glsl\+render.frag does not compile: .+'
+    bad env STRATA_SHADER_DIR="$T/nowhere" "$S" render seams.exr -o broken.png --size 32x32
+    errhas 'cannot read shader'
+fi
+
 # ---- sculpt ----
 cat >good.strokes <<'STROKES'
 # a tunnel through the ground, a bridge over it, and some surface work
