@@ -293,6 +293,54 @@ static void trace_exact(const st_map *m, int cap, const float of[3], const float
     out->capped = it >= cap;
 }
 
+void st_trace_pick(const st_map *m, const float of[3], const float df[3], st_hit *out)
+{
+    memset(out, 0, sizeof *out);
+    out->x = out->y = out->h = -1.0f;
+    const double ox = of[0], oy = of[1], oh = of[2], dx = df[0], dy = df[1], dz = df[2];
+    if (!(ox >= 0 && ox < m->w && oy >= 0 && oy < m->h && oh >= 0 && oh <= 1))
+        return;
+    double tmx = dx > 0 ? (m->w - ox) / dx : dx < 0 ? -ox / dx : INFINITY;
+    double tmy = dy > 0 ? (m->h - oy) / dy : dy < 0 ? -oy / dy : INFINITY;
+    double tmz = dz < 0 ? oh / -dz : dz > 0 ? (1.0 - oh) / dz : INFINITY;
+    const double tend = fmin(tmz, fmin(tmx, tmy));
+    int cx = (int)floor(ox), cy = (int)floor(oy);
+    double t = 0.0;
+    for (int it = 1; it <= m->w + m->h + 4; it++) {
+        const float *n = st_map_texel_c(m, cx, cy);
+        double tx = dx > 0 ? (cx + 1 - ox) / dx : dx < 0 ? (cx - ox) / dx : INFINITY;
+        double ty = dy > 0 ? (cy + 1 - oy) / dy : dy < 0 ? (cy - oy) / dy : INFINITY;
+        double tcell = fmin(tx, ty), tlim = fmin(tcell, tend), h = oh + t * dz, tc = INFINITY;
+        st_interval b[2];
+        int nb = st_texel_blocks(n, b);
+        for (int i = 0; i < nb; i++) {
+            if (h >= b[i].lo && h <= b[i].hi)
+                tc = fmin(tc, t);
+            else if (h > b[i].hi && dz < 0)
+                tc = fmin(tc, (oh - b[i].hi) / -dz);
+            else if (h < b[i].lo && dz > 0)
+                tc = fmin(tc, (b[i].lo - oh) / dz);
+        }
+        out->iters = it;
+        if (tc <= tlim) {
+            t = fmax(t, tc);
+            out->hit = true;
+            out->t = (float)t;
+            out->x = (float)(ox + t * dx);
+            out->y = (float)(oy + t * dy);
+            out->h = (float)(oh + t * dz);
+            return;
+        }
+        if (tcell >= tend)
+            return;
+        t = tcell;
+        if (tx <= ty) cx += dx > 0 ? 1 : -1;
+        if (ty <= tx) cy += dy > 0 ? 1 : -1;
+        if (cx < 0 || cy < 0 || cx >= m->w || cy >= m->h)
+            return;
+    }
+}
+
 void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
                   const float org[3], const float dir[3], st_hit *out)
 {

@@ -80,6 +80,12 @@ int st_method_reduce(st_method m);
 void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
                   const float org[3], const float dir[3], st_hit *out);
 
+/* Picking: the exact column walk (double precision) for a ray that starts
+ * anywhere inside the volume, org[2] in [0,1], in any direction (the mouse ray
+ * of the editor enters through a side, and may climb). The hit is the first
+ * point inside the solid; the ray ends at h = 0, h = 1 or the map's edge. */
+void st_trace_pick(const st_map *map, const float org[3], const float dir[3], st_hit *out);
+
 /* The pinned grid origin of ray (i,j): ((i+0.5)W/gw, (j+0.5)H/gh, 1). */
 void st_grid_origin(int w, int h, int gw, int gh, int i, int j, float out[3]);
 

@@ -6,7 +6,8 @@
 uniform sampler2D u_nx, u_ny; // normal maps: x and y of the four surfaces
 uniform sampler2D u_inv;      // one level of the paper pyramid (view 2)
 uniform int u_inv_shift;
-uniform vec2 u_res;
+uniform vec2 u_res, u_origin;
+uniform vec4 u_cursor; // brush cursor: x, y, h (texture space), radius in texels (0: none)
 uniform vec3 u_cam, u_right, u_up, u_fwd;
 uniform float u_tan, u_depth;
 uniform vec3 u_light; // toward the light, world space, normalized
@@ -81,7 +82,7 @@ vec3 heat(float x)
 
 void main()
 {
-    vec2 uv = gl_FragCoord.xy / u_res * 2.0 - 1.0;
+    vec2 uv = (gl_FragCoord.xy - u_origin) / u_res * 2.0 - 1.0;
     vec3 rd = normalize(u_fwd + uv.x * u_tan * (u_res.x / u_res.y) * u_right + uv.y * u_tan * u_up);
     vec3 hi = vec3(float(u_map.x), float(u_map.y), u_depth);
     vec2 tb = box(u_cam, rd, vec3(0.0), hi);
@@ -170,6 +171,14 @@ void main()
         vec4 inv = texelFetch(u_inv, c >> u_inv_shift, 0);
         float g = 0.3 + 0.6 * diffuse;
         col = inv.z > inv.y ? vec3(0.95, 0.15, 0.1) * (0.5 + 0.5 * diffuse) : vec3(g);
+    }
+    if (u_cursor.w > 0.0) { // the brush: a ring on the surface, a light tint inside
+        float dist = length(q.xy - u_cursor.xy);
+        float ring = max(1.0, u_cursor.w * 0.05);
+        if (abs(dist - u_cursor.w) < ring)
+            col = mix(col, vec3(1.0, 0.9, 0.2), 0.85);
+        else if (dist < u_cursor.w)
+            col = mix(col, vec3(1.0, 0.95, 0.6), 0.15);
     }
     o = vec4(pow(col, vec3(1.0 / 2.2)), 1.0);
 }

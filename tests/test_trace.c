@@ -318,6 +318,38 @@ static void test_boundaries_and_axis_rays(void **state)
     assert_true(ties * 50 <= rays);
 }
 
+/* Picking from the top along a descending ray is the exact walk; from inside
+ * the volume, climbing rays find the underside of what is above. */
+static void test_pick(void **state)
+{
+    (void)state;
+    rng r = {8080};
+    st_map *m = random_map(&r, 50, 40, 2);
+    for (int k = 0; k < 2000; k++) {
+        float o[3] = {rng_f(&r) * 50, rng_f(&r) * 40, 1.0f}, d[3];
+        dir_from(rng_f(&r) * 360.0f, -(0.01f + rng_f(&r)), d);
+        st_hit a, b;
+        st_trace_pick(m, o, d, &a);
+        st_trace_ray(m, NULL, &(st_trace_opts){.method = ST_METHOD_EXACT}, o, d, &b);
+        assert_int_equal(a.hit, b.hit);
+        if (a.hit)
+            assert_true(fabsf(a.x - b.x) < 1e-4f && fabsf(a.y - b.y) < 1e-4f);
+    }
+    st_map_destroy(&m);
+    /* a bridge [0.6,0.8] over nothing: a ray from below, climbing, meets 0.6 */
+    m = NULL;
+    assert_int_equal(st_map_create(8, 8, &m), ST_OK);
+    for (int i = 0; i < 64; i++) {
+        m->px[i * 4] = 0.8f;
+        m->px[i * 4 + 1] = 0.6f;
+    }
+    float o[3] = {0.5f, 4.5f, 0.2f}, d[3] = {1.0f, 0.0f, 0.1f};
+    st_hit h;
+    st_trace_pick(m, o, d, &h);
+    assert_true(h.hit && fabsf(h.h - 0.6f) < 1e-6f && fabsf(h.x - 4.5f) < 1e-4f);
+    st_map_destroy(&m);
+}
+
 static void test_misses_cap_and_empty(void **state)
 {
     (void)state;
@@ -361,6 +393,7 @@ int main(void)
         cmocka_unit_test(test_relief_misses_thin_walls_at_grazing),
         cmocka_unit_test(test_gap_needs_fewer_iterations_on_seams),
         cmocka_unit_test(test_boundaries_and_axis_rays),
+        cmocka_unit_test(test_pick),
         cmocka_unit_test(test_misses_cap_and_empty),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

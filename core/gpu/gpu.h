@@ -140,7 +140,19 @@ typedef struct st_render_params {
     int inv_level;           /* paper pyramid level shown by ST_VIEW_INVERSIONS */
     bool shadows;
     st_trace_opts opts;      /* the method (not exact), relief's N and K */
+    float pan[3];            /* the orbit centre's offset from the volume's centre (texels) */
+    float cursor[4];         /* brush cursor: x, y, h in texture space and radius (0: none) */
 } st_render_params;
+
+/* The camera of a render: position and basis in world space (texels, with
+ * heights scaled by the relief depth). */
+void st_camera_basis(const st_map *m, const st_render_params *rp, float cam[3], float right[3],
+                     float up[3], float fwd[3]);
+/* The world-space ray through pixel (px, py) of the image, top-left origin. */
+void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float py, float ro[3],
+                   float rd[3]);
+
+
 
 /* The paper's two normal maps on the GPU (NX and NY, RGBA32F), computed
  * from level 0 of a pyramid by one pass with two render targets. */
@@ -171,5 +183,11 @@ int st_gpu_normals_read(st_gpu_normals *n, float *nx, float *ny);
 int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                   st_gpu_normals *normals, const st_render_params *rp, unsigned char *rgba,
                   double *gpu_ms);
+
+/* Draws the view into the bound framebuffer at viewport (vx, vy, width,
+ * height), leaving the framebuffer binding as it was. */
+int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                       st_gpu_normals *normals, const st_render_params *rp, int vx, int vy,
+                       double *gpu_ms);
 
 #endif
