@@ -111,9 +111,11 @@ add_executable(strata
   editor/cmd_sculpt.c
   editor/cmd_bench.c
   editor/cmd_render.c
+  editor/editor.c
+  editor/ui.c
 )
 target_include_directories(strata PRIVATE editor)
-target_link_libraries(strata PRIVATE strata_core strata_headless)
+target_link_libraries(strata PRIVATE strata_core strata_headless strata_glfw)
 target_include_directories(strata PRIVATE ${STB_INCLUDE_DIR})
 
 if(STRATA_TESTS)

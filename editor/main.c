@@ -6,6 +6,8 @@
 
 static const char usage[] =
     "usage:\n"
+    "  strata [edit] [MAP] [--replay STROKES] [--screenshot PNG] [--quit] [--save MAP]\n"
+    "               [--recover] [--window WxH]        the editor (built-in default scene)\n"
     "  strata new --scene NAME --size WxH [--depth D] -o MAP\n"
     "      scenes: default, arches, weave, seams, single, empty, thin, random\n"
     "  strata info MAP\n"
@@ -39,21 +41,21 @@ int main(int argc, char **argv)
                 {"export", st_cmd_export},
                 {"sculpt", st_cmd_sculpt},
                 {"bench", st_cmd_bench},
-                {"render", st_cmd_render}};
+                {"render", st_cmd_render},
+                {"edit", st_cmd_edit}};
     if (argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") ||
                       !strcmp(argv[1], "help"))) {
         fputs(usage, stdout);
         return 0;
     }
-    if (argc < 2) {
-        fputs("strata: the interactive editor is not part of this build yet; "
-              "'strata --help' lists the commands\n",
-              stderr);
-        return 1;
-    }
+    if (argc < 2)
+        return st_cmd_edit(0, argv + 1);
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(argv[1], cmds[i].name))
             return cmds[i].fn(argc - 2, argv + 2);
+    /* strata MAP [options] and strata --replay ...: the editor */
+    if (argv[1][0] == '-' || strchr(argv[1], '.'))
+        return st_cmd_edit(argc - 1, argv + 1);
     fprintf(stderr, "strata: unknown command '%s' (try 'strata --help')\n", argv[1]);
     return 1;
 }

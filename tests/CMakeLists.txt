@@ -64,3 +64,9 @@ add_test(NAME test_glfw COMMAND ${XVFB_RUN} -a $<TARGET_FILE:test_glfw>)
 # Mesa's GLX driver leaks inside modules it unloads at exit, where no
 # suppression can name them: leak checking (only) is off for this test.
 set_tests_properties(test_glfw PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# The editor in a real window under Xvfb.
+find_program(XVFB Xvfb REQUIRED)
+add_test(NAME test_editor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_editor.sh $<TARGET_FILE:strata>)
+set_tests_properties(test_editor PROPERTIES TIMEOUT 600
+  ENVIRONMENT "EXRTOOL=$<TARGET_FILE:exrtool>;ASAN_OPTIONS=detect_leaks=0")

@@ -4,8 +4,11 @@
  *   exrtool huge OUT.exr       a valid file whose header claims 99999x99999
  *   exrtool pixel FILE X Y     prints the channels of one pixel, by name
  *   exrtool size FILE          prints WxH and the channel names
+ *   exrtool pngcolors PNG X0   distinct colours in columns X0 and right
+ *   exrtool pngdiff A B X0     pixels that differ in columns X0 and right
  */
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -48,6 +51,46 @@ int main(int argc, char **argv)
         if (rc)
             return 1;
         return strcmp(argv[1], "huge") ? 0 : patch_huge(argv[2]);
+    }
+    if ((argc == 4 && !strcmp(argv[1], "pngcolors")) || (argc == 5 && !strcmp(argv[1], "pngdiff"))) {
+        bool diff = argv[1][3] == 'd';
+        st_image a, b;
+        if (st_stb_read(argv[2], &a) || (diff && st_stb_read(argv[3], &b))) {
+            fprintf(stderr, "exrtool: %s\n", st_error_detail());
+            return 1;
+        }
+        int x0 = atoi(argv[diff ? 4 : 3]);
+        size_t count = 0;
+        if (diff) {
+            if (a.w != b.w || a.h != b.h || a.nch != b.nch) {
+                printf("size differs\n");
+                return 1;
+            }
+            for (int y = 0; y < a.h; y++)
+                for (int x = x0; x < a.w; x++) {
+                    size_t i = ((size_t)y * a.w + x) * a.nch;
+                    count += memcmp(a.px + i, b.px + i, sizeof(float) * a.nch) != 0;
+                }
+            st_image_free(&b);
+        } else {
+            /* colours as 24-bit keys in a bitmap */
+            unsigned char *seen = calloc(1 << 21, 1);
+            for (int y = 0; y < a.h && seen; y++)
+                for (int x = x0; x < a.w; x++) {
+                    size_t i = ((size_t)y * a.w + x) * a.nch;
+                    unsigned k = 0;
+                    for (int c = 0; c < 3 && c < a.nch; c++)
+                        k = k << 8 | (unsigned)(a.px[i + c] * 255.0f + 0.5f);
+                    if (!(seen[k >> 3] & (1 << (k & 7)))) {
+                        seen[k >> 3] |= (unsigned char)(1 << (k & 7));
+                        count++;
+                    }
+                }
+            free(seen);
+        }
+        st_image_free(&a);
+        printf("%zu\n", count);
+        return 0;
     }
     st_image img;
     if (argc >= 3 && st_exr_read(argv[2], &img)) {

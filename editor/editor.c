@@ -1,0 +1,757 @@
+/* The interactive editor: a GLFW window on the same pipeline as `sculpt` and
+ * `render`. Scripted runs (--replay, --screenshot, --quit) drive the same
+ * loop. Without a display it renders the map headlessly instead. */
+#define _POSIX_C_SOURCE 200809L
+#include <glad/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include "args.h"
+#include "commands.h"
+#include "doc.h"
+#include "glfw_context.h"
+#include "gpu/gpu.h"
+#include "io.h"
+#include "result.h"
+#include "scenes.h"
+#include "stb_image_write.h"
+#include "ui.h"
+
+#define PANEL_W 250
+
+static volatile sig_atomic_t got_signal;
+static void on_signal(int sig) { got_signal = sig; }
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Where the recovery file lives: $STRATA_RECOVERY, else
+ * ${XDG_CACHE_HOME:-$HOME/.cache}/strata/recovery.exr. */
+static const char *recovery_path(void)
+{
+    static char path[4096];
+    const char *env = getenv("STRATA_RECOVERY");
+    if (env && *env)
+        return env;
+    const char *cache = getenv("XDG_CACHE_HOME"), *home = getenv("HOME");
+    char dir[3900];
+    if (cache && *cache)
+        snprintf(dir, sizeof dir, "%s/strata", cache);
+    else
+        snprintf(dir, sizeof dir, "%s/.cache/strata", home && *home ? home : "/tmp");
+    char parent[3900];
+    snprintf(parent, sizeof parent, "%s", dir);
+    char *slash = strrchr(parent, '/');
+    if (slash) {
+        *slash = '\0';
+        mkdir(parent, 0755);
+    }
+    mkdir(dir, 0755);
+    snprintf(path, sizeof path, "%s/recovery.exr", dir);
+    return path;
+}
+
+typedef struct editor {
+    GLFWwindow *win;
+    st_gl_context ctx;
+    st_gpu *gpu;
+    st_ui *ui;
+    st_doc *doc;
+    st_presets presets;
+    const char *path;   /* the document's file, or NULL */
+    char save_path[4096];
+    st_render_params rp;
+    int preset;         /* index into presets */
+    float radius, strength, height;
+    int layer;          /* ST_LAYER_AUTO or 0..3 */
+    bool painting, orbiting, panning;
+    double last_x, last_y;
+    bool clicked;
+    bool dirty;         /* changes since the last save */
+    bool quit_asked;
+    double last_autosave;
+    bool wrote_recovery; /* this session's autosave made the recovery file */
+    char message[256];
+    st_rebuild_info last_rebuild;
+    double last_rebuild_ms, fps;
+    double mean_iters;
+    bool view_moved;
+    float cursor[4];
+} editor;
+
+static void set_message(editor *e, const char *what, const char *arg)
+{
+    snprintf(e->message, sizeof e->message, "%s %.200s", what, arg);
+}
+
+static int save_map(editor *e, const char *path)
+{
+    int rc = st_map_save(path, e->doc->map);
+    if (rc) {
+        fprintf(stderr, "strata edit: %s\n", st_error_detail());
+        set_message(e, "save failed:", st_error_detail());
+        return rc;
+    }
+    e->dirty = false;
+    set_message(e, "saved", path);
+    return ST_OK;
+}
+
+static void autosave(editor *e)
+{
+    if (!e->dirty)
+        return;
+    if (st_map_save(recovery_path(), e->doc->map) == ST_OK) {
+        e->last_autosave = now_s();
+        e->wrote_recovery = true;
+    }
+}
+
+/* The brush the user has now, with Ctrl inverting and Shift smoothing. */
+static st_brush current_brush(editor *e)
+{
+    st_brush b = e->presets.b[e->preset];
+    bool ctrl = glfwGetKey(e->win, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS ||
+                glfwGetKey(e->win, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS;
+    bool shift = glfwGetKey(e->win, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ||
+                 glfwGetKey(e->win, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
+    const char *swap = NULL;
+    if (shift)
+        swap = "smooth";
+    else if (ctrl)
+        swap = b.kind == ST_BRUSH_RAISE ? "lower" : b.kind == ST_BRUSH_LOWER ? "raise"
+               : b.kind == ST_BRUSH_ADD ? "carve" : b.kind == ST_BRUSH_CARVE ? "add" : NULL;
+    const st_brush *alt = swap ? st_presets_find(&e->presets, swap) : NULL;
+    if (alt)
+        b = *alt;
+    b.radius = e->radius;
+    b.strength = e->strength;
+    b.height = e->height;
+    return b;
+}
+
+/* Picks the mouse ray against the map exactly; returns the hit and the
+ * surface under it (the closest one to the hit height). */
+static bool pick(editor *e, double mx, double my, float out[3], int *surface)
+{
+    int fw, fh, ww, wh;
+    glfwGetFramebufferSize(e->win, &fw, &fh);
+    glfwGetWindowSize(e->win, &ww, &wh);
+    float sx = (float)fw / (float)(ww > 0 ? ww : 1), sy = (float)fh / (float)(wh > 0 ? wh : 1);
+    float px = (float)mx * sx - PANEL_W, py = (float)my * sy;
+    st_render_params rp = e->rp;
+    rp.width = fw - PANEL_W;
+    rp.height = fh;
+    if (px < 0 || rp.width <= 0)
+        return false;
+    const st_map *m = e->doc->map;
+    float ro[3], rd[3];
+    st_camera_ray(m, &rp, px, py, ro, rd);
+    /* enter the volume's box, then walk it in texture space */
+    float lo[3] = {0, 0, 0}, hi[3] = {(float)m->w, (float)m->h, m->depth}, t0 = 0.0f, t1 = 1e30f;
+    for (int i = 0; i < 3; i++) {
+        float inv = 1.0f / rd[i], a = (lo[i] - ro[i]) * inv, b = (hi[i] - ro[i]) * inv;
+        t0 = fmaxf(t0, fminf(a, b));
+        t1 = fminf(t1, fmaxf(a, b));
+    }
+    if (t1 < t0)
+        return false;
+    float d[3] = {rd[0], rd[1], rd[2] / m->depth}, o[3];
+    float step = 1e-4f / fmaxf(sqrtf(d[0] * d[0] + d[1] * d[1]), 1e-3f);
+    for (int i = 0; i < 3; i++)
+        o[i] = ro[i] + rd[i] * t0 + (i < 2 ? d[i] * step : 0.0f);
+    o[2] = fminf(fmaxf((ro[2] + rd[2] * t0) / m->depth + d[2] * step, 0.0f), 1.0f);
+    o[0] = fminf(fmaxf(o[0], 0.0f), (float)m->w - 1e-3f);
+    o[1] = fminf(fmaxf(o[1], 0.0f), (float)m->h - 1e-3f);
+    st_hit h;
+    st_trace_pick(m, o, d, &h);
+    if (!h.hit)
+        return false;
+    out[0] = h.x;
+    out[1] = h.y;
+    out[2] = h.h;
+    int cx = (int)fminf(fmaxf(h.x, 0.0f), (float)m->w - 1), cy = (int)fminf(fmaxf(h.y, 0.0f), (float)m->h - 1);
+    const float *t = st_map_texel_c(m, cx, cy);
+    int best = 0;
+    float bd = 2.0f;
+    for (int s = 0; s < 4; s++)
+        if (st_surface_present(t, s) && fabsf(t[s] - h.h) < bd) {
+            bd = fabsf(t[s] - h.h);
+            best = s;
+        }
+    *surface = best;
+    return true;
+}
+
+static void frame_map(editor *e)
+{
+    e->rp.yaw = 35.0f;
+    e->rp.pitch = 35.0f;
+    e->rp.dist = 1.4f;
+    e->rp.pan[0] = e->rp.pan[1] = e->rp.pan[2] = 0.0f;
+}
+
+static void on_scroll(GLFWwindow *w, double dx, double dy)
+{
+    (void)dx;
+    editor *e = glfwGetWindowUserPointer(w);
+    e->rp.dist = fminf(fmaxf(e->rp.dist * powf(0.9f, (float)dy), 0.1f), 20.0f);
+    e->view_moved = true;
+}
+
+static void on_button(GLFWwindow *w, int button, int action, int mods)
+{
+    editor *e = glfwGetWindowUserPointer(w);
+    glfwGetCursorPos(w, &e->last_x, &e->last_y);
+    if (button == GLFW_MOUSE_BUTTON_MIDDLE) {
+        e->orbiting = action == GLFW_PRESS && !(mods & GLFW_MOD_SHIFT);
+        e->panning = action == GLFW_PRESS && (mods & GLFW_MOD_SHIFT);
+    } else if (button == GLFW_MOUSE_BUTTON_LEFT) {
+        if (action == GLFW_PRESS)
+            e->clicked = true;
+        if (action == GLFW_PRESS && e->last_x > PANEL_W) {
+            float p[3];
+            int surface;
+            if (pick(e, e->last_x, e->last_y, p, &surface)) {
+                st_brush b = current_brush(e);
+                st_doc_stroke_begin(e->doc, &b, e->layer == ST_LAYER_AUTO ? surface : e->layer);
+                st_doc_stroke_point(e->doc, p[0], p[1]);
+                e->painting = true;
+                e->dirty = true;
+            }
+        } else if (action == GLFW_RELEASE && e->painting) {
+            size_t dropped = 0;
+            st_doc_stroke_end(e->doc, &dropped);
+            if (dropped)
+                snprintf(e->message, sizeof e->message, "undo: the memory cap dropped %zu old steps",
+                         dropped);
+            e->painting = false;
+        }
+    }
+}
+
+static void on_cursor(GLFWwindow *w, double x, double y)
+{
+    editor *e = glfwGetWindowUserPointer(w);
+    double dx = x - e->last_x, dy = y - e->last_y;
+    e->last_x = x;
+    e->last_y = y;
+    if (e->orbiting) {
+        e->rp.yaw -= (float)dx * 0.4f;
+        e->rp.pitch = fminf(fmaxf(e->rp.pitch + (float)dy * 0.3f, -80.0f), 89.5f);
+        e->view_moved = true;
+    } else if (e->panning) {
+        float s = (float)(e->doc->map->w > e->doc->map->h ? e->doc->map->w : e->doc->map->h) *
+                  e->rp.dist * 0.002f;
+        float yaw = e->rp.yaw * 3.14159265f / 180.0f;
+        e->rp.pan[0] += (float)(dx * sinf(yaw) - dy * cosf(yaw)) * s;
+        e->rp.pan[1] += (float)(-dx * cosf(yaw) - dy * sinf(yaw)) * s;
+        e->view_moved = true;
+    }
+    float p[3];
+    int surface;
+    if (x > PANEL_W && pick(e, x, y, p, &surface)) {
+        e->cursor[0] = p[0];
+        e->cursor[1] = p[1];
+        e->cursor[2] = p[2];
+        e->cursor[3] = e->radius;
+        if (e->painting)
+            st_doc_stroke_point(e->doc, p[0], p[1]);
+    } else {
+        e->cursor[3] = 0.0f;
+    }
+}
+
+static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
+{
+    (void)scancode;
+    if (action == GLFW_RELEASE)
+        return;
+    editor *e = glfwGetWindowUserPointer(w);
+    bool ctrl = mods & GLFW_MOD_CONTROL, shift = mods & GLFW_MOD_SHIFT;
+    if (ctrl && key == GLFW_KEY_Z) {
+        if (shift ? st_doc_redo(e->doc) : st_doc_undo(e->doc))
+            e->dirty = true;
+    } else if (ctrl && key == GLFW_KEY_S) {
+        save_map(e, e->save_path);
+    } else if (key == GLFW_KEY_LEFT_BRACKET) {
+        e->radius = fmaxf(1.0f, e->radius / 1.15f);
+    } else if (key == GLFW_KEY_RIGHT_BRACKET) {
+        e->radius = fminf(ST_BRUSH_MAX_RADIUS, e->radius * 1.15f);
+    } else if (key == GLFW_KEY_MINUS) {
+        e->strength = fmaxf(0.0f, e->strength - 0.02f);
+    } else if (key == GLFW_KEY_EQUAL) {
+        e->strength = fminf(1.0f, e->strength + 0.02f);
+    } else if (key == GLFW_KEY_F) {
+        frame_map(e);
+    } else if (key == GLFW_KEY_KP_1) {
+        e->rp.yaw = -90.0f, e->rp.pitch = 5.0f; /* front */
+    } else if (key == GLFW_KEY_KP_3) {
+        e->rp.yaw = 0.0f, e->rp.pitch = 5.0f; /* right */
+    } else if (key == GLFW_KEY_KP_7) {
+        e->rp.yaw = -90.0f, e->rp.pitch = 89.5f; /* top */
+    } else if (key == GLFW_KEY_LEFT || key == GLFW_KEY_RIGHT) {
+        e->rp.light_az += key == GLFW_KEY_LEFT ? -10.0f : 10.0f;
+    } else if (key == GLFW_KEY_UP || key == GLFW_KEY_DOWN) {
+        e->rp.light_el = fminf(fmaxf(e->rp.light_el + (key == GLFW_KEY_UP ? 5.0f : -5.0f), 5.0f), 90.0f);
+    } else if (key == GLFW_KEY_Q && e->quit_asked) {
+        e->dirty = false;
+        glfwSetWindowShouldClose(w, GLFW_TRUE);
+    }
+    e->view_moved = true;
+}
+
+static void draw_panel(editor *e, int fw, int fh)
+{
+    static const float bg[4] = {0.12f, 0.13f, 0.15f, 0.97f}, dim[4] = {0.62f, 0.65f, 0.70f, 1.0f},
+                       fg[4] = {0.92f, 0.93f, 0.95f, 1.0f}, warn[4] = {1.0f, 0.75f, 0.3f, 1.0f};
+    double mx, my;
+    glfwGetCursorPos(e->win, &mx, &my);
+    int ww, wh;
+    glfwGetWindowSize(e->win, &ww, &wh);
+    float scale = (float)fw / (float)(ww > 0 ? ww : 1);
+    st_ui_begin(e->ui, fw, fh, (float)mx * scale, (float)my * scale, e->clicked);
+    st_ui_rect(e->ui, 0, 0, PANEL_W, (float)fh, bg);
+    float y = 12;
+    char line[256];
+    st_ui_text(e->ui, 10, y, "BRUSH", dim);
+    y += 20;
+    for (int i = 0; i < e->presets.n; i++, y += 18)
+        if (st_ui_row(e->ui, 6, y, PANEL_W - 12, e->presets.b[i].name, i == e->preset)) {
+            e->preset = i;
+            e->radius = e->presets.b[i].radius;
+            e->strength = e->presets.b[i].strength;
+            e->height = e->presets.b[i].height;
+        }
+    y += 6;
+    snprintf(line, sizeof line, "radius %.1f   [ ]", e->radius);
+    st_ui_text(e->ui, 12, y, line, fg);
+    y += 18;
+    snprintf(line, sizeof line, "strength %.2f   - =", e->strength);
+    st_ui_text(e->ui, 12, y, line, fg);
+    y += 18;
+    snprintf(line, sizeof line, "height %.2f", e->height);
+    if (st_ui_row(e->ui, 6, y, PANEL_W - 12, line, false))
+        e->height = e->height >= 0.95f ? 0.05f : e->height + 0.05f;
+    y += 24;
+    st_ui_text(e->ui, 10, y, "LAYER", dim);
+    y += 18;
+    static const char *const layers[5] = {"auto", "0", "1", "2", "3"};
+    for (int i = 0; i < 5; i++)
+        if (st_ui_row(e->ui, 6 + 46.0f * i, y, 44, layers[i], e->layer == i - 1))
+            e->layer = i - 1;
+    y += 26;
+    st_ui_text(e->ui, 10, y, "METHOD", dim);
+    y += 18;
+    static const st_method methods[4] = {ST_METHOD_MAXMIN, ST_METHOD_MAXMIN_PAPER,
+                                         ST_METHOD_MAXMIN_NAIVE, ST_METHOD_RELIEF};
+    for (int i = 0; i < 4; i++, y += 18)
+        if (st_ui_row(e->ui, 6, y, PANEL_W - 12, st_method_name(methods[i]),
+                      e->rp.opts.method == methods[i]))
+            e->rp.opts.method = methods[i];
+    y += 6;
+    st_ui_text(e->ui, 10, y, "VIEW", dim);
+    y += 18;
+    static const char *const views[4] = {"shaded", "iterations", "inversions", "layers"};
+    for (int i = 0; i < 4; i++, y += 18)
+        if (st_ui_row(e->ui, 6, y, PANEL_W - 12, views[i], (int)e->rp.view == i))
+            e->rp.view = (st_view)i;
+    y += 6;
+    if (st_ui_row(e->ui, 6, y, 70, "save", false))
+        save_map(e, e->save_path);
+    if (st_ui_row(e->ui, 80, y, 80, "export", false)) {
+        char hp[4200];
+        snprintf(hp, sizeof hp, "%s.height.png", e->save_path);
+        if (st_write_by_extension(hp, e->doc->map->w, e->doc->map->h, 4, e->doc->map->px,
+                                  (const char *const[]){"R", "G", "B", "A"}, false, false) == ST_OK)
+            set_message(e, "exported", hp);
+        else
+            set_message(e, "export failed:", st_error_detail());
+    }
+    if (st_ui_row(e->ui, 166, y, 76, "reload", false)) {
+        st_map *m = NULL;
+        if (e->path && st_map_load(e->path, NULL, &m, NULL) == ST_OK) {
+            memcpy(e->doc->map->px, m->px, (size_t)m->w * m->h * 16);
+            st_tiles_mark(&e->doc->dirty, (st_rect){0, 0, m->w, m->h});
+            e->dirty = false;
+        }
+        st_map_destroy(&m);
+    }
+    y += 28;
+    const st_sculpt_stats *s = &e->doc->stats;
+    snprintf(line, sizeof line, "%.1f fps", e->fps);
+    st_ui_text(e->ui, 10, y, line, fg);
+    y += 16;
+    snprintf(line, sizeof line, "rebuild: %zu tiles, %.2f ms", e->last_rebuild.tiles, e->last_rebuild_ms);
+    st_ui_text(e->ui, 10, y, line, fg);
+    y += 16;
+    snprintf(line, sizeof line, "%.1f iterations per ray", e->mean_iters);
+    st_ui_text(e->ui, 10, y, line, fg);
+    y += 16;
+    snprintf(line, sizeof line, "gaps closed: %zu", s->gaps_closed);
+    st_ui_text(e->ui, 10, y, line, fg);
+    y += 16;
+    snprintf(line, sizeof line, "undo %d  redo %d", st_history_undo_count(e->doc->hist),
+             st_history_redo_count(e->doc->hist));
+    st_ui_text(e->ui, 10, y, line, fg);
+    y += 22;
+    if (e->message[0])
+        st_ui_text(e->ui, 10, y, e->message, e->quit_asked ? warn : dim);
+    st_ui_end(e->ui);
+}
+
+/* Mean iterations per ray of the current view, on a coarse grid of rays. */
+static void measure_iterations(editor *e, int vw, int vh)
+{
+    const st_map *m = e->doc->map;
+    int red = st_method_reduce(e->rp.opts.method);
+    const st_pyramid *p = red >= 0 ? e->doc->pyr[red] : NULL;
+    if (red >= 0 && !p)
+        return;
+    st_render_params rp = e->rp;
+    rp.width = vw;
+    rp.height = vh;
+    double sum = 0;
+    int n = 0;
+    for (int j = 0; j < 16; j++)
+        for (int i = 0; i < 16; i++) {
+            float ro[3], rd[3];
+            st_camera_ray(m, &rp, (i + 0.5f) * vw / 16.0f, (j + 0.5f) * vh / 16.0f, ro, rd);
+            if (rd[2] >= 0.0f || ro[2] < m->depth)
+                continue;
+            float s = (ro[2] - m->depth) / -rd[2];
+            float o[3] = {ro[0] + rd[0] * s, ro[1] + rd[1] * s, 1.0f};
+            float d[3] = {rd[0], rd[1], rd[2] / m->depth};
+            if (o[0] < 0 || o[1] < 0 || o[0] >= m->w || o[1] >= m->h)
+                continue;
+            st_hit h;
+            st_trace_ray(m, p, &e->rp.opts, o, d, &h);
+            sum += h.iters;
+            n++;
+        }
+    e->mean_iters = n ? sum / n : 0.0;
+}
+
+static int write_screenshot(editor *e, const char *path)
+{
+    int fw, fh;
+    glfwGetFramebufferSize(e->win, &fw, &fh);
+    unsigned char *px = malloc((size_t)fw * fh * 3);
+    if (!px)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, fw, fh, GL_RGB, GL_UNSIGNED_BYTE, px);
+    st_image img;
+    int rc = st_image_alloc(&img, fw, fh, 3);
+    if (!rc) {
+        for (int y = 0; y < fh; y++)
+            for (int x = 0; x < fw * 3; x++)
+                img.px[(size_t)y * fw * 3 + x] = px[(size_t)(fh - 1 - y) * fw * 3 + x] / 255.0f;
+        rc = st_png_write(path, &img, 8);
+        st_image_free(&img);
+    }
+    free(px);
+    return rc;
+}
+
+/* No display: render the map headlessly and say where the image is. */
+static int headless_view(const char *cmd, st_doc *d, const char *shot)
+{
+    const char *out = shot ? shot : "strata-view.png";
+    st_gl_context ctx;
+    st_gpu *g = NULL;
+    st_gpu_pyramid *p = NULL;
+    unsigned char *px = malloc(1024 * 768 * 4);
+    st_render_params rp = {.width = 1024, .height = 768, .yaw = 35, .pitch = 35, .dist = 1.4f,
+                           .light_az = 160, .light_el = 35, .shadows = true,
+                           .opts = {.method = ST_METHOD_MAXMIN}};
+    int rc = px ? st_cmd_gpu_open(NULL, &ctx, &g) : st_fail(ST_ERR_NOMEM, "out of memory");
+    if (!rc)
+        rc = st_gpu_pyramid_create_ex(g, d->map, ST_REDUCE_GAP, ST_GPU_DISPLAY, &p);
+    if (!rc)
+        rc = st_gpu_render(g, d->map, p, NULL, NULL, &rp, px, NULL);
+    if (!rc) {
+        st_image img;
+        rc = st_image_alloc(&img, rp.width, rp.height, 3);
+        for (size_t i = 0; !rc && i < (size_t)rp.width * rp.height; i++)
+            for (int c = 0; c < 3; c++)
+                img.px[i * 3 + c] = px[i * 4 + c] / 255.0f;
+        if (!rc)
+            rc = st_png_write(out, &img, 8);
+        st_image_free(&img);
+    }
+    if (!rc)
+        printf("no display: rendered the map headlessly to %s\n", out);
+    st_gpu_pyramid_destroy(&p);
+    st_cmd_gpu_close(&ctx, &g);
+    free(px);
+    return rc ? st_cmd_error(cmd) : 0;
+}
+
+static void on_glfw_error(int code, const char *msg)
+{
+    (void)code;
+    (void)msg; /* reported where a call fails */
+}
+
+int st_cmd_edit(int argc, char **argv)
+{
+    const char *cmd = "edit", *path = NULL, *replay = NULL, *shot = NULL, *save_to = NULL, *v;
+    bool quit = false, recover = false;
+    int ww = 1280, wh = 800;
+    st_argv a = {argc, argv, 0, cmd};
+    while (a.i < a.argc) {
+        const char *arg = a.argv[a.i++];
+        if (!strcmp(arg, "--replay")) {
+            if (st_arg_value(&a, arg, &replay)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--screenshot")) {
+            if (st_arg_value(&a, arg, &shot)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--save")) {
+            if (st_arg_value(&a, arg, &save_to)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--quit")) {
+            quit = true;
+        } else if (!strcmp(arg, "--recover")) {
+            recover = true;
+        } else if (!strcmp(arg, "--window")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_size(arg, v, 8192, &ww, &wh))
+                return st_cmd_error(cmd);
+        } else if (arg[0] == '-' || path) {
+            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+            return st_cmd_error(cmd);
+        } else {
+            path = arg;
+        }
+    }
+    editor e = {0};
+    st_script script = {0};
+    st_map *m = NULL;
+    int rc = st_cmd_load_presets(cmd, NULL, &e.presets);
+    if (!rc && e.presets.n == 0)
+        rc = st_fail(ST_ERR_NOFILE, "no brush presets in %s", st_presets_default_dir());
+    if (!rc && replay)
+        rc = st_script_load(replay, &e.presets, &script);
+    const char *rec = recovery_path();
+    struct stat sb;
+    bool has_recovery = stat(rec, &sb) == 0;
+    if (!rc) {
+        if (recover) {
+            if (!has_recovery)
+                rc = st_fail(ST_ERR_NOFILE, "--recover: there is no recovery file at %s", rec);
+            else
+                rc = st_cmd_load_map(cmd, rec, false, &m);
+        } else if (path) {
+            rc = st_cmd_load_map(cmd, path, false, &m);
+        } else {
+            rc = st_scene_create("default", 512, 512, &m);
+        }
+    }
+    if (!rc)
+        rc = st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, ST_HISTORY_DEFAULT_CAP, &e.doc);
+    if (rc) {
+        st_script_free(&script);
+        st_presets_free(&e.presets);
+        return st_cmd_error(cmd);
+    }
+    e.path = path;
+    snprintf(e.save_path, sizeof e.save_path, "%s", save_to ? save_to : path ? path : "untitled.exr");
+    glfwSetErrorCallback(on_glfw_error);
+    if (!glfwInit()) {
+        if (replay)
+            st_doc_run_script(e.doc, &script, false);
+        rc = headless_view(cmd, e.doc, shot);
+        if (!rc && save_to && st_map_save(save_to, e.doc->map))
+            rc = st_cmd_error(cmd);
+        st_doc_destroy(&e.doc);
+        st_script_free(&script);
+        st_presets_free(&e.presets);
+        return rc;
+    }
+    if (has_recovery && !recover)
+        printf("strata: a recovery file from an earlier session is at %s; "
+               "'strata edit --recover' opens it\n", rec);
+    rc = st_glfw_window_create(ww, wh, "strata", 1, &e.win);
+    if (!rc) {
+        st_glfw_context_wrap(e.win, &e.ctx);
+        rc = st_gpu_create(&e.ctx, &e.gpu);
+    }
+    if (!rc)
+        rc = st_doc_attach_gpu(e.doc, e.gpu);
+    if (!rc)
+        rc = st_ui_create(&e.ui);
+    if (rc) {
+        fprintf(stderr, "strata edit: %s\n", st_error_detail());
+        goto done;
+    }
+    glfwSetWindowUserPointer(e.win, &e);
+    glfwSetScrollCallback(e.win, on_scroll);
+    glfwSetMouseButtonCallback(e.win, on_button);
+    glfwSetCursorPosCallback(e.win, on_cursor);
+    glfwSetKeyCallback(e.win, on_key);
+    glfwSwapInterval(0);
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    frame_map(&e);
+    e.rp.light_az = 160.0f;
+    e.rp.light_el = 35.0f;
+    e.rp.shadows = true;
+    e.rp.opts.method = ST_METHOD_MAXMIN;
+    e.rp.inv_level = 1;
+    e.preset = 0;
+    const st_brush *raise = st_presets_find(&e.presets, "raise");
+    for (int i = 0; i < e.presets.n; i++)
+        if (&e.presets.b[i] == raise)
+            e.preset = i;
+    e.radius = e.presets.b[e.preset].radius;
+    e.strength = e.presets.b[e.preset].strength;
+    e.height = e.presets.b[e.preset].height;
+    e.layer = ST_LAYER_AUTO;
+    e.last_autosave = now_s();
+    int next_cmd = 0, full_frames_after_replay = 0;
+    double fps_t = now_s();
+    int fps_frames = 0;
+    unsigned last_view_hash = 0;
+    while (!rc) {
+        e.clicked = false;
+        glfwPollEvents();
+        if (got_signal) {
+            autosave(&e);
+            fprintf(stderr, "strata edit: stopped by signal %d; recovery file at %s\n",
+                    (int)got_signal, rec);
+            rc = 128 + (int)got_signal;
+            break;
+        }
+        /* one script line per frame, through the live pipeline */
+        if (next_cmd < script.n) {
+            const st_script_cmd *c = &script.cmds[next_cmd++];
+            if (c->op == ST_OP_STROKE)
+                st_doc_stroke(e.doc, &c->brush, c->layer, c->pts, c->npts);
+            else if (c->op == ST_OP_UNDO)
+                st_doc_undo(e.doc);
+            else
+                st_doc_redo(e.doc);
+            e.dirty = true;
+            if (next_cmd == script.n)
+                printf("strata edit: replay done (%d lines)\n", script.n), fflush(stdout);
+        }
+        double r0 = now_s();
+        st_rebuild_info info;
+        if (st_doc_rebuild(e.doc, &info) == ST_OK && info.tiles) {
+            e.last_rebuild = info;
+            e.last_rebuild_ms = (now_s() - r0) * 1e3;
+        }
+        int fw, fh;
+        glfwGetFramebufferSize(e.win, &fw, &fh);
+        int vw = fw - PANEL_W, vh = fh;
+        bool interacting = e.orbiting || e.panning || e.painting;
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glViewport(0, 0, fw, fh);
+        glClearColor(0.1f, 0.1f, 0.12f, 1.0f);
+        glClear(GL_COLOR_BUFFER_BIT);
+        if (vw > 8 && vh > 8) {
+            st_render_params rp = e.rp;
+            memcpy(rp.cursor, e.cursor, sizeof rp.cursor);
+            int red = st_method_reduce(rp.opts.method);
+            st_gpu_pyramid *p = e.doc->gpu_pyr[red >= 0 ? red : ST_REDUCE_GAP];
+            /* while dragging, a quarter of the pixels, scaled up; still frames in full */
+            int div = interacting ? 2 : 1;
+            rp.width = vw / div;
+            rp.height = vh / div;
+            if (div == 1) {
+                rc = st_gpu_render_draw(e.gpu, e.doc->map, p, e.doc->gpu_pyr[ST_REDUCE_PAPER],
+                                        e.doc->gpu_normals, &rp, PANEL_W, 0, NULL);
+            } else {
+                GLuint tex, fbo;
+                glGenTextures(1, &tex);
+                glBindTexture(GL_TEXTURE_2D, tex);
+                glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, rp.width, rp.height, 0, GL_RGBA,
+                             GL_UNSIGNED_BYTE, NULL);
+                glBindTexture(GL_TEXTURE_2D, 0);
+                glGenFramebuffers(1, &fbo);
+                glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+                glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
+                rc = st_gpu_render_draw(e.gpu, e.doc->map, p, e.doc->gpu_pyr[ST_REDUCE_PAPER],
+                                        e.doc->gpu_normals, &rp, 0, 0, NULL);
+                glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+                glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+                glBlitFramebuffer(0, 0, rp.width, rp.height, PANEL_W, 0, PANEL_W + vw, vh,
+                                  GL_COLOR_BUFFER_BIT, GL_LINEAR);
+                glBindFramebuffer(GL_FRAMEBUFFER, 0);
+                glDeleteFramebuffers(1, &fbo);
+                glDeleteTextures(1, &tex);
+            }
+            if (rc) {
+                fprintf(stderr, "strata edit: %s\n", st_error_detail());
+                break;
+            }
+            unsigned hash = (unsigned)(e.rp.yaw * 7 + e.rp.pitch * 13 + e.rp.dist * 101) ^
+                            (unsigned)e.rp.opts.method ^ (unsigned)e.doc->stats.dabs;
+            if (hash != last_view_hash) {
+                measure_iterations(&e, vw, vh);
+                last_view_hash = hash;
+            }
+        }
+        draw_panel(&e, fw, fh);
+        bool replay_done = next_cmd >= script.n;
+        if (replay_done && !interacting)
+            full_frames_after_replay++;
+        if (shot && full_frames_after_replay == 1) {
+            if (write_screenshot(&e, shot) == ST_OK)
+                printf("strata edit: wrote %s\n", shot);
+            else {
+                fprintf(stderr, "strata edit: %s\n", st_error_detail());
+                rc = 1;
+            }
+        }
+        glfwSwapBuffers(e.win);
+        fps_frames++;
+        double t = now_s();
+        if (t - fps_t > 0.5) {
+            e.fps = fps_frames / (t - fps_t);
+            fps_t = t;
+            fps_frames = 0;
+        }
+        if (t - e.last_autosave > 60.0)
+            autosave(&e);
+        if (quit && full_frames_after_replay >= 1) {
+            if (save_to && save_map(&e, save_to) != ST_OK)
+                rc = 1;
+            break;
+        }
+        if (glfwWindowShouldClose(e.win)) {
+            if (e.dirty && !e.quit_asked) {
+                e.quit_asked = true;
+                glfwSetWindowShouldClose(e.win, GLFW_FALSE);
+                snprintf(e.message, sizeof e.message,
+                         "unsaved changes: Ctrl+S saves, Q or close quits");
+            } else {
+                break;
+            }
+        }
+    }
+done:
+    if ((!e.dirty || e.quit_asked) && rc == 0 && e.wrote_recovery)
+        remove(rec); /* this session's own recovery file: nothing is lost on a clean exit */
+    st_ui_destroy(&e.ui);
+    st_doc_destroy(&e.doc);
+    st_gpu_destroy(&e.gpu);
+    if (e.win)
+        glfwDestroyWindow(e.win);
+    glfwTerminate();
+    st_script_free(&script);
+    st_presets_free(&e.presets);
+    return rc == 0 ? 0 : (rc > 128 ? rc : 1);
+}

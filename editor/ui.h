@@ -1,0 +1,26 @@
+/* ui.h: the editor's immediate-mode panel: rectangles and stb_easy_font text,
+ * batched into one draw per frame. Rows remember their rectangles so a click
+ * can be matched to the row under the mouse. Needs the editor's GL context.
+ */
+#ifndef ST_UI_H
+#define ST_UI_H
+
+#include <stdbool.h>
+
+typedef struct st_ui st_ui;
+
+int st_ui_create(st_ui **out);
+void st_ui_destroy(st_ui **ui);
+
+/* Starts a frame for a window of w x h pixels; the mouse is at (mx, my) and
+ * `clicked` says whether the left button went down this frame. */
+void st_ui_begin(st_ui *ui, int w, int h, float mx, float my, bool clicked);
+void st_ui_rect(st_ui *ui, float x, float y, float w, float h, const float rgba[4]);
+void st_ui_text(st_ui *ui, float x, float y, const char *text, const float rgba[4]);
+/* A text row that can be clicked; returns true when it was clicked this frame.
+ * `on` draws it highlighted. */
+bool st_ui_row(st_ui *ui, float x, float y, float w, const char *text, bool on);
+/* Draws what the frame collected. */
+void st_ui_end(st_ui *ui);
+
+#endif

@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# The editor in a real GLFW window under Xvfb: screenshots with real content,
+# replays through the live pipeline, undo, save and reload, failed saves, and
+# the recovery file after SIGTERM.
+set -u
+S=${1:?usage: test_editor.sh path/to/strata}
+X=${EXRTOOL:?EXRTOOL must name the exrtool helper}
+T=$(mktemp -d /tmp/strata-editor-XXXXXX)
+chmod 755 "$T"
+XVFB_PID=
+cleanup() {
+    [[ -n $XVFB_PID ]] && kill "$XVFB_PID" 2>/dev/null
+    chmod -R u+w "$T" 2>/dev/null
+    mountpoint -q "$T/full" 2>/dev/null && umount "$T/full"
+    rm -rf "$T"
+}
+trap cleanup EXIT
+cd "$T" || exit 2
+pass=0
+failed=0
+note_fail() { echo "FAIL: $*"; failed=$((failed + 1)); }
+check() { if eval "$1"; then pass=$((pass + 1)); else note_fail "$1"; fi; }
+
+# one X server for all runs, without access control so that the
+# unprivileged user of the permission cases can connect too
+for n in $(seq 90 120); do
+    if [[ ! -e /tmp/.X$n-lock ]]; then DISPLAY_NUM=$n; break; fi
+done
+Xvfb :$DISPLAY_NUM -screen 0 1400x900x24 -ac -nolisten tcp >/dev/null 2>&1 &
+XVFB_PID=$!
+export DISPLAY=:$DISPLAY_NUM
+for _ in $(seq 50); do [[ -e /tmp/.X11-unix/X$DISPLAY_NUM ]] && break; sleep 0.1; done
+export STRATA_RECOVERY=$T/recovery.exr
+PANEL=250
+
+run() { "$@" >out.txt 2>err.txt; }
+
+# the built-in default scene, with real content
+check 'run "$S" --screenshot s0.png --quit'
+check 'grep -q "wrote s0.png" out.txt'
+check '[[ $("$X" pngcolors s0.png $PANEL) -gt 300 ]]'
+check '[[ ! -e $STRATA_RECOVERY ]]'
+
+"$S" new --scene default --size 512x512 -o d.exr >/dev/null
+cat >r.strokes <<'STROKES'
+stroke carve height=0.12 radius=14 : 100,300 400,320
+stroke add height=0.6 radius=10 : 80,120 430,140
+stroke raise strength=0.3 radius=40 : 250,250
+STROKES
+printf '%s\nundo\nundo\nundo\n' "$(cat r.strokes)" >ru.strokes
+
+check 'run "$S" d.exr --screenshot a0.png --quit'
+check 'run "$S" edit d.exr --replay r.strokes --screenshot a1.png --quit'
+check 'grep -q "replay done (3 lines)" out.txt'
+check '[[ $("$X" pngdiff a0.png a1.png $PANEL) -gt 1000 ]]'
+# undo after the replay gives back the first image
+check 'run "$S" d.exr --replay ru.strokes --screenshot a2.png --quit'
+check '[[ $("$X" pngdiff a0.png a2.png $PANEL) -eq 0 ]]'
+
+# save, then reload: the same map bit for bit as the same script through sculpt
+check 'run "$S" d.exr --replay r.strokes --save saved.exr --quit'
+check 'run "$S" sculpt d.exr --script r.strokes -o sculpted.exr'
+check 'cmp -s saved.exr sculpted.exr'
+check 'run "$S" saved.exr --screenshot a3.png --quit'
+check '[[ $("$X" pngdiff a1.png a3.png $PANEL) -eq 0 ]]'
+
+# a bad replay script is one error line and exit 1, before any window
+run "$S" d.exr --replay nosuch.strokes --quit
+check '[[ $? -eq 1 && $(wc -l <err.txt) -eq 1 ]]'
+
+# a save into a directory the user may not write fails, and the old file stays
+mkdir -p ro
+cp d.exr ro/doc.exr
+chmod 444 ro/doc.exr
+chmod 555 ro
+as_user=()
+[[ $(id -u) -eq 0 ]] && as_user=(setpriv --reuid=65534 --regid=65534 --clear-groups)
+if "${as_user[@]}" test -x "$S" 2>/dev/null; then
+    run "${as_user[@]}" env HOME="$T" "$S" ro/doc.exr --replay r.strokes --save ro/doc.exr --quit
+    check '[[ $? -eq 1 ]] && grep -q "Permission denied" err.txt'
+    check 'cmp -s ro/doc.exr d.exr'
+    check '[[ $(ls -A ro | wc -l) -eq 1 ]]'
+else
+    echo "note: skipped the read-only case: $S is not reachable by an unprivileged user"
+fi
+
+# a full disk: a small tmpfs (root may mount one)
+mkdir -p full
+if [[ $(id -u) -eq 0 ]] && mount -t tmpfs -o size=512k tmpfs full 2>/dev/null; then
+    "$S" new --scene single --size 64x64 -o full/doc.exr >/dev/null
+    cp full/doc.exr small-before.exr
+    run "$S" d.exr --save full/doc.exr --quit
+    check '[[ $? -eq 1 ]] && grep -q "No space left" err.txt'
+    check 'cmp -s full/doc.exr small-before.exr'
+    check '[[ $(ls -A full | wc -l) -eq 1 ]]'
+    umount full
+else
+    echo "note: skipped the full-disk case: no tmpfs could be mounted here"
+fi
+
+# SIGTERM: the recovery file holds the edited map, and --recover opens it
+"$S" d.exr --replay r.strokes >term.txt 2>&1 &
+pid=$!
+for _ in $(seq 300); do grep -q "replay done" term.txt 2>/dev/null && break; sleep 0.1; done
+sleep 0.5
+kill -TERM $pid
+wait $pid
+code=$?
+check '[[ $code -eq 143 ]]'
+check 'grep -q "recovery file at" term.txt'
+check 'cmp -s "$STRATA_RECOVERY" sculpted.exr'
+check 'run "$S" d.exr --screenshot b0.png --quit'
+check 'grep -q "a recovery file from an earlier session" out.txt'
+check 'run "$S" --recover --screenshot b1.png --quit'
+check '[[ $("$X" pngdiff a1.png b1.png $PANEL) -eq 0 ]]'
+
+echo "$pass passed, $failed failed"
+[[ $failed -eq 0 ]]
