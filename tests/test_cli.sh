@@ -37,8 +37,12 @@ check() { if eval "$1"; then pass=$((pass + 1)); else note_fail "$1"; fi; }
 # ---- global ----
 ok "$S" --help
 has 'strata new'
-bad "$S"
+# with no display, the editor renders its scene headlessly and says where
+ok env -u DISPLAY -u WAYLAND_DISPLAY "$S" --quit
+has 'no display: rendered the map headlessly to strata-view.png'
+check '[[ -s strata-view.png ]]'
 bad "$S" frobnicate
+bad env -u DISPLAY "$S" --bogus
 
 # ---- new ----
 for sc in default arches weave seams single empty thin random; do
