@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "doc.h"
 #include "gpu/gpu.h"
+#include <glad/gl.h>
 #include "result.h"
 #include "scenes.h"
 #include "stroke.h"
@@ -397,14 +398,129 @@ static int bench_methods(int argc, char **argv)
     return rc ? st_cmd_error(cmd) : 0;
 }
 
+/* Frame times of the editor's view: the renderer at full and half
+ * resolution, still and while painting (a dab, its rebuild, the frame). */
+static int bench_frames(int argc, char **argv)
+{
+    const char *cmd = "bench frames", *dir = "bench", *backend = NULL, *v;
+    int maps[4] = {1024, 4096}, views[4] = {512, 1024}, nm = 2, nv = 2;
+    st_argv a = {argc, argv, 0, cmd};
+    while (a.i < a.argc) {
+        const char *arg = a.argv[a.i++];
+        if (!strcmp(arg, "--map")) {
+            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 16, ST_MAX_DIM, maps, 4, &nm))
+                return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--view")) {
+            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 16, 4096, views, 4, &nv))
+                return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "-o")) {
+            if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--backend")) {
+            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
+        } else {
+            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+            return st_cmd_error(cmd);
+        }
+    }
+    char path[4096];
+    st_gl_context ctx = {0};
+    st_gpu *g = NULL;
+    st_presets presets = {0};
+    FILE *csv = NULL;
+    int rc = st_cmd_load_presets(cmd, NULL, &presets);
+    if (!rc)
+        rc = st_cmd_gpu_open(backend, &ctx, &g);
+    if (!rc && !(csv = open_csv(dir, "frames.csv", path, sizeof path)))
+        rc = ST_ERR_IO;
+    const st_brush *raise = rc ? NULL : st_presets_find(&presets, "raise");
+    if (!rc && !raise)
+        rc = st_fail(ST_ERR_ARG, "the raise preset is missing");
+    if (!rc) {
+        fprintf(csv, "map,view,still_ms,still_fps,painting_ms,painting_fps,half_res_painting_ms\n");
+        printf("# %s; default scene, maxmin with shadows; painting = a radius-32 dab, its rebuild "
+               "and the frame\n", g->renderer);
+        printf("%6s %6s %10s %10s %12s %12s %14s\n", "map", "view", "still_ms", "still_fps",
+               "painting_ms", "painting_fps", "half_res_ms");
+    }
+    for (int mi = 0; mi < nm && !rc; mi++) {
+        st_map *m = NULL;
+        st_doc *d = NULL;
+        rc = st_scene_create("default", maps[mi], maps[mi], &m);
+        if (!rc)
+            rc = st_doc_create(m, ST_DOC_GAP, ST_HISTORY_DEFAULT_CAP, &d);
+        if (!rc)
+            rc = st_doc_attach_gpu(d, g);
+        for (int vi = 0; vi < nv && !rc; vi++) {
+            int vs = views[vi];
+            GLuint tex, fbo;
+            glGenTextures(1, &tex);
+            glBindTexture(GL_TEXTURE_2D, tex);
+            glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, vs, vs, 0, GL_RGBA, GL_UNSIGNED_BYTE, NULL);
+            glBindTexture(GL_TEXTURE_2D, 0);
+            glGenFramebuffers(1, &fbo);
+            glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+            glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
+            st_render_params rp = {.width = vs, .height = vs, .yaw = 35.0f, .pitch = 35.0f,
+                                   .dist = 1.4f, .light_az = 160.0f, .light_el = 35.0f,
+                                   .shadows = true, .opts = {.method = ST_METHOD_MAXMIN}};
+            double ms[3] = {0, 0, 0};
+            for (int mode = 0; mode < 3 && !rc; mode++) {
+                st_render_params r = rp;
+                if (mode == 2) {
+                    r.width = vs / 2;
+                    r.height = vs / 2;
+                }
+                st_brush b = *raise;
+                b.radius = 32.0f;
+                for (int f = 0; f < 6 && !rc; f++) {
+                    double t0 = now_s();
+                    if (mode > 0) {
+                        float pt[2] = {maps[mi] * (0.3f + 0.05f * f), maps[mi] * 0.5f};
+                        rc = st_doc_stroke(d, &b, 0, pt, 1);
+                        if (!rc)
+                            rc = st_doc_rebuild(d, NULL);
+                    }
+                    glBindFramebuffer(GL_FRAMEBUFFER, fbo); /* the rebuild bound others */
+                    if (!rc)
+                        rc = st_gpu_render_draw(g, d->map, d->gpu_pyr[ST_REDUCE_GAP], NULL,
+                                                d->gpu_normals, &r, 0, 0, NULL);
+                    glFinish();
+                    if (f >= 1) /* the first frame compiles shaders */
+                        ms[mode] += (now_s() - t0) * 1e3 / 5.0;
+                }
+            }
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            glDeleteFramebuffers(1, &fbo);
+            glDeleteTextures(1, &tex);
+            if (rc)
+                break;
+            fprintf(csv, "%d,%d,%.2f,%.1f,%.2f,%.1f,%.2f\n", maps[mi], vs, ms[0], 1e3 / ms[0],
+                    ms[1], 1e3 / ms[1], ms[2]);
+            printf("%6d %6d %10.2f %10.1f %12.2f %12.1f %14.2f\n", maps[mi], vs, ms[0],
+                   1e3 / ms[0], ms[1], 1e3 / ms[1], ms[2]);
+            fflush(stdout);
+        }
+        st_doc_destroy(&d);
+    }
+    if (csv && fclose(csv) != 0 && !rc)
+        rc = st_fail(ST_ERR_IO, "cannot write '%s'", path);
+    if (!rc)
+        printf("wrote %s\n", path);
+    st_presets_free(&presets);
+    st_cmd_gpu_close(&ctx, &g);
+    return rc ? st_cmd_error(cmd) : 0;
+}
+
 int st_cmd_bench(int argc, char **argv)
 {
+    if (argc >= 1 && !strcmp(argv[0], "frames"))
+        return bench_frames(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "brushes"))
         return bench_brushes(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "rebuild"))
         return bench_rebuild(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "methods"))
         return bench_methods(argc - 1, argv + 1);
-    st_fail(ST_ERR_ARG, "expected a benchmark: brushes, rebuild or methods");
+    st_fail(ST_ERR_ARG, "expected a benchmark: brushes, rebuild, methods or frames");
     return st_cmd_error("bench");
 }

@@ -24,6 +24,7 @@ static const char usage[] =
     "               [--no-shadows] [--linear N --binary K]\n"
     "  strata bench rebuild [--size N[,N...]] [--radius R[,R...]] [-o DIR]\n"
     "  strata bench methods [--size N] [-o DIR]\n"
+    "  strata bench frames [--map N[,N]] [--view N[,N]] [-o DIR]\n"
     "  (--gpu commands and render take --backend osmesa|egl, or $STRATA_GL)\n"
     "  strata bench brushes [--size N] [--radius R[,R...]] [--seconds S] [--brushes DIR]\n"
     "  MAP is an EXR document; .png and .tga maps are imported (add --depth-map\n"

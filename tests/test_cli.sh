@@ -298,6 +298,8 @@ check 'awk -F, "NR > 1 && (\$3 <= 0 || \$4 <= 0 || \$5 < 1) { exit 1 }" rb/rebui
 ok "$S" bench methods --size 32 -o bm
 check '[[ $(wc -l <bm/methods.csv) -eq 21 ]]'
 check 'grep -q "^seams,maxmin,.*,100.000,0,0$" bm/methods.csv'
+ok "$S" bench frames --map 64 --view 32 -o bf
+check '[[ $(wc -l <bf/frames.csv) -eq 2 ]]'
 bad "$S" bench rebuild --size 8
 bad "$S" bench methods -o afile/sub
 bad "$S" bench brushes --radius 0
