@@ -108,6 +108,7 @@ add_executable(strata
   editor/cmd_pyramid.c
   editor/cmd_trace.c
   editor/cmd_export.c
+  editor/export.c
   editor/cmd_sculpt.c
   editor/cmd_bench.c
   editor/cmd_render.c

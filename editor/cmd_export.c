@@ -4,42 +4,12 @@
 
 #include "args.h"
 #include "commands.h"
+#include "export.h"
 #include "io.h"
 #include "normals.h"
 #include "result.h"
 
 static const char *const rgba_names[4] = {"R", "G", "B", "A"};
-
-static int write_layers(const char *prefix, const st_map *m, const float *nx, const float *ny,
-                        int surfaces)
-{
-    size_t n = (size_t)m->w * (size_t)m->h;
-    float *hbuf = malloc(n * sizeof(float)), *nbuf = malloc(n * 3 * sizeof(float));
-    int rc = (hbuf && nbuf) ? ST_OK : st_fail(ST_ERR_NOMEM, "out of memory");
-    static const char *const y_name[1] = {"Y"};
-    static const char *const n_names[3] = {"R", "G", "B"};
-    for (int s = 0; s < surfaces && !rc; s++) {
-        for (size_t i = 0; i < n; i++) {
-            const float *t = m->px + i * 4;
-            bool present = st_surface_present(t, s);
-            hbuf[i] = present ? t[s] : 0.0f;
-            float x = present ? nx[i * 4 + s] : 0.0f, y = present ? ny[i * 4 + s] : 0.0f;
-            nbuf[i * 3 + 0] = x;
-            nbuf[i * 3 + 1] = y;
-            nbuf[i * 3 + 2] = st_normal_z(x, y, s);
-        }
-        char file[4096];
-        snprintf(file, sizeof file, "%s_layer%d.png", prefix, s);
-        rc = st_write_by_extension(file, m->w, m->h, 1, hbuf, y_name, false, false);
-        if (!rc) {
-            snprintf(file, sizeof file, "%s_layer%d_normal.png", prefix, s);
-            rc = st_write_by_extension(file, m->w, m->h, 3, nbuf, n_names, false, true);
-        }
-    }
-    free(hbuf);
-    free(nbuf);
-    return rc;
-}
 
 static void warn_precision(const char *cmd, const char *file, bool half)
 {
@@ -99,15 +69,8 @@ int st_cmd_export(int argc, char **argv)
     st_map *m = NULL;
     if (st_cmd_load_map(cmd, path, depth_conv, &m))
         return st_cmd_error(cmd);
-    size_t n = (size_t)m->w * (size_t)m->h;
-    float *nx = malloc(n * 4 * sizeof(float)), *ny = malloc(n * 4 * sizeof(float));
-    int rc = (nx && ny) ? ST_OK : st_fail(ST_ERR_NOMEM, "out of memory for normal maps");
-    if (!rc) {
-        st_normals_compute(m, (st_rect){0, 0, m->w, m->h}, nx, ny);
-        if (conv == ST_NORMALS_GL)
-            for (size_t i = 0; i < n * 4; i++)
-                ny[i] = -ny[i];
-    }
+    float *nx = NULL, *ny = NULL;
+    int rc = st_export_normals(m, conv, &nx, &ny);
     if (!rc && hfile) {
         warn_precision(cmd, hfile, half);
         rc = st_write_by_extension(hfile, m->w, m->h, 4, m->px, rgba_names, half, false);
@@ -123,7 +86,7 @@ int st_cmd_export(int argc, char **argv)
     if (!rc && prefix) {
         st_map_stats s;
         st_map_stats_compute(m, &s);
-        rc = write_layers(prefix, m, nx, ny, 2 * s.blocks);
+        rc = st_export_layers(prefix, m, nx, ny, 2 * s.blocks);
         if (!rc)
             printf("wrote %d layer height and normal files with prefix %s\n", 2 * s.blocks,
                    prefix);

@@ -70,17 +70,21 @@ int st_cmd_render(int argc, char **argv)
             }
         } else if (!strcmp(arg, "--view")) {
             if (st_arg_value(&a, arg, &v)) return st_cmd_error(cmd);
-            static const char *const views[] = {"shaded", "iterations", "inversions", "layers"};
+            static const char *const views[] = {"shaded", "iterations", "inversions", "layers",
+                                                "height"};
             int found = -1;
-            for (int i = 0; i < 4; i++)
+            for (int i = 0; i < 5; i++)
                 if (!strcmp(v, views[i]))
                     found = i;
             if (found < 0) {
-                st_fail(ST_ERR_ARG, "--view: '%s' is not shaded, iterations, inversions or layers",
-                        v);
+                st_fail(ST_ERR_ARG,
+                        "--view: '%s' is not shaded, iterations, inversions, layers or height", v);
                 return st_cmd_error(cmd);
             }
             rp.view = (st_view)found;
+        } else if (!strcmp(arg, "--layer")) {
+            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 0, 3, &rp.layer))
+                return st_cmd_error(cmd);
         } else if (!strcmp(arg, "--level")) {
             if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 0, ST_MAX_LEVELS - 1, &rp.inv_level))
                 return st_cmd_error(cmd);

@@ -17,6 +17,7 @@
 #include "args.h"
 #include "commands.h"
 #include "doc.h"
+#include "export.h"
 #include "glfw_context.h"
 #include "gpu/gpu.h"
 #include "io.h"
@@ -89,6 +90,9 @@ typedef struct editor {
     double mean_iters;
     bool view_moved;
     float cursor[4];
+    bool typing;       /* the open prompt is up */
+    char typed[1024];
+    char opened[4096]; /* the path of a document opened from the prompt */
 } editor;
 
 static void set_message(editor *e, const char *what, const char *arg)
@@ -203,6 +207,8 @@ static void frame_map(editor *e)
     e->rp.pan[0] = e->rp.pan[1] = e->rp.pan[2] = 0.0f;
 }
 
+static void open_document(editor *e, const char *path);
+
 static void on_scroll(GLFWwindow *w, double dx, double dy)
 {
     (void)dx;
@@ -281,7 +287,22 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         return;
     editor *e = glfwGetWindowUserPointer(w);
     bool ctrl = mods & GLFW_MOD_CONTROL, shift = mods & GLFW_MOD_SHIFT;
-    if (ctrl && key == GLFW_KEY_Z) {
+    if (e->typing) {
+        size_t n = strlen(e->typed);
+        if (key == GLFW_KEY_ESCAPE)
+            e->typing = false;
+        else if (key == GLFW_KEY_BACKSPACE && n)
+            e->typed[n - 1] = '\0';
+        else if (key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER) {
+            e->typing = false;
+            open_document(e, e->typed);
+        }
+        return;
+    }
+    if (ctrl && key == GLFW_KEY_O) {
+        e->typing = true;
+        e->typed[0] = '\0';
+    } else if (ctrl && key == GLFW_KEY_Z) {
         if (shift ? st_doc_redo(e->doc) : st_doc_undo(e->doc))
             e->dirty = true;
     } else if (ctrl && key == GLFW_KEY_S) {
@@ -311,6 +332,39 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         glfwSetWindowShouldClose(w, GLFW_TRUE);
     }
     e->view_moved = true;
+}
+
+static void on_char(GLFWwindow *w, unsigned int cp)
+{
+    editor *e = glfwGetWindowUserPointer(w);
+    size_t n = strlen(e->typed);
+    if (e->typing && cp >= 32 && cp < 127 && n + 1 < sizeof e->typed) {
+        e->typed[n] = (char)cp;
+        e->typed[n + 1] = '\0';
+    }
+}
+
+/* Replaces the document with a map from disk (same size or not). */
+static void open_document(editor *e, const char *path)
+{
+    st_map *m = NULL;
+    st_doc *d = NULL;
+    st_load_info info;
+    if (st_map_load(path, NULL, &m, &info) ||
+        st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, ST_HISTORY_DEFAULT_CAP, &d) ||
+        st_doc_attach_gpu(d, e->gpu)) {
+        set_message(e, "open failed:", st_error_detail());
+        st_doc_destroy(&d);
+        return;
+    }
+    st_doc_destroy(&e->doc);
+    e->doc = d;
+    snprintf(e->opened, sizeof e->opened, "%s", path);
+    e->path = e->opened;
+    snprintf(e->save_path, sizeof e->save_path, "%s", path);
+    e->dirty = false;
+    frame_map(e);
+    set_message(e, "opened", path);
 }
 
 static void draw_panel(editor *e, int fw, int fh)
@@ -364,30 +418,56 @@ static void draw_panel(editor *e, int fw, int fh)
     y += 6;
     st_ui_text(e->ui, 10, y, "VIEW", dim);
     y += 18;
-    static const char *const views[4] = {"shaded", "iterations", "inversions", "layers"};
-    for (int i = 0; i < 4; i++, y += 18)
-        if (st_ui_row(e->ui, 6, y, PANEL_W - 12, views[i], (int)e->rp.view == i))
+    if (e->rp.opts.method == ST_METHOD_RELIEF) {
+        snprintf(line, sizeof line, "relief N %d (click: x2)", e->rp.opts.linear);
+        if (st_ui_row(e->ui, 6, y, PANEL_W - 12, line, false))
+            e->rp.opts.linear = e->rp.opts.linear >= 512 ? 4 : e->rp.opts.linear * 2;
+        y += 18;
+        snprintf(line, sizeof line, "relief K %d (click: +1)", e->rp.opts.binary);
+        if (st_ui_row(e->ui, 6, y, PANEL_W - 12, line, false))
+            e->rp.opts.binary = e->rp.opts.binary >= 12 ? 0 : e->rp.opts.binary + 1;
+        y += 18;
+    }
+    y += 6;
+    st_ui_text(e->ui, 10, y, "VIEW", dim);
+    y += 18;
+    static const char *const views[5] = {"shaded", "iterations", "inversions", "layers", "height"};
+    for (int i = 0; i < 5; i++, y += 18) {
+        char label[64];
+        if (i == ST_VIEW_INVERSIONS)
+            snprintf(label, sizeof label, "inversions, level %d", e->rp.inv_level);
+        else if (i == ST_VIEW_HEIGHT)
+            snprintf(label, sizeof label, "height of surface %d", e->rp.layer);
+        else
+            snprintf(label, sizeof label, "%s", views[i]);
+        if (st_ui_row(e->ui, 6, y, PANEL_W - 12, label, (int)e->rp.view == i)) {
+            /* a second click steps the level or the surface */
+            if ((int)e->rp.view == i && i == ST_VIEW_INVERSIONS)
+                e->rp.inv_level = e->rp.inv_level + 1 >= e->doc->pyr[ST_REDUCE_PAPER]->levels
+                                      ? 1 : e->rp.inv_level + 1;
+            if ((int)e->rp.view == i && i == ST_VIEW_HEIGHT)
+                e->rp.layer = (e->rp.layer + 1) % 4;
             e->rp.view = (st_view)i;
+        }
+    }
     y += 6;
     if (st_ui_row(e->ui, 6, y, 70, "save", false))
         save_map(e, e->save_path);
     if (st_ui_row(e->ui, 80, y, 80, "export", false)) {
-        char hp[4200];
-        snprintf(hp, sizeof hp, "%s.height.png", e->save_path);
-        if (st_write_by_extension(hp, e->doc->map->w, e->doc->map->h, 4, e->doc->map->px,
-                                  (const char *const[]){"R", "G", "B", "A"}, false, false) == ST_OK)
-            set_message(e, "exported", hp);
+        /* everything `strata export` writes, next to the document */
+        char prefix[4096];
+        snprintf(prefix, sizeof prefix, "%s", e->save_path);
+        char *dot = strrchr(prefix, '.');
+        if (dot && !strchr(dot, '/'))
+            *dot = '\0';
+        if (st_export_all(e->doc->map, prefix, ST_NORMALS_GL) == ST_OK)
+            set_message(e, "exported", prefix);
         else
             set_message(e, "export failed:", st_error_detail());
     }
-    if (st_ui_row(e->ui, 166, y, 76, "reload", false)) {
-        st_map *m = NULL;
-        if (e->path && st_map_load(e->path, NULL, &m, NULL) == ST_OK) {
-            memcpy(e->doc->map->px, m->px, (size_t)m->w * m->h * 16);
-            st_tiles_mark(&e->doc->dirty, (st_rect){0, 0, m->w, m->h});
-            e->dirty = false;
-        }
-        st_map_destroy(&m);
+    if (st_ui_row(e->ui, 166, y, 76, "open", false)) {
+        e->typing = true;
+        e->typed[0] = '\0';
     }
     y += 28;
     const st_sculpt_stats *s = &e->doc->stats;
@@ -407,8 +487,13 @@ static void draw_panel(editor *e, int fw, int fh)
              st_history_redo_count(e->doc->hist));
     st_ui_text(e->ui, 10, y, line, fg);
     y += 22;
-    if (e->message[0])
+    if (e->typing) {
+        snprintf(line, sizeof line, "open: %s_", e->typed);
+        st_ui_text(e->ui, 10, y, line, warn);
+        st_ui_text(e->ui, 10, y + 16, "Enter opens, Esc cancels", dim);
+    } else if (e->message[0]) {
         st_ui_text(e->ui, 10, y, e->message, e->quit_asked ? warn : dim);
+    }
     st_ui_end(e->ui);
 }
 
@@ -601,6 +686,7 @@ int st_cmd_edit(int argc, char **argv)
     glfwSetMouseButtonCallback(e.win, on_button);
     glfwSetCursorPosCallback(e.win, on_cursor);
     glfwSetKeyCallback(e.win, on_key);
+    glfwSetCharCallback(e.win, on_char);
     glfwSwapInterval(0);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
@@ -610,6 +696,8 @@ int st_cmd_edit(int argc, char **argv)
     e.rp.shadows = true;
     e.rp.opts.method = ST_METHOD_MAXMIN;
     e.rp.inv_level = 1;
+    e.rp.opts.linear = ST_RELIEF_DEFAULT_LINEAR;
+    e.rp.opts.binary = ST_RELIEF_DEFAULT_BINARY;
     e.preset = 0;
     const st_brush *raise = st_presets_find(&e.presets, "raise");
     for (int i = 0; i < e.presets.n; i++)
@@ -664,6 +752,11 @@ int st_cmd_edit(int argc, char **argv)
         if (vw > 8 && vh > 8) {
             st_render_params rp = e.rp;
             memcpy(rp.cursor, e.cursor, sizeof rp.cursor);
+            /* the ring's colour tells the target layer: auto yellow, 0..3 */
+            static const float ring[5][3] = {{1.0f, 0.9f, 0.2f}, {1.0f, 0.3f, 0.25f},
+                                             {1.0f, 0.6f, 0.1f}, {0.3f, 0.95f, 0.35f},
+                                             {0.35f, 0.6f, 1.0f}};
+            memcpy(rp.cursor_rgb, ring[e.layer + 1], sizeof rp.cursor_rgb);
             int red = st_method_reduce(rp.opts.method);
             st_gpu_pyramid *p = e.doc->gpu_pyr[red >= 0 ? red : ST_REDUCE_GAP];
             /* while dragging, a quarter of the pixels, scaled up; still frames in full */

@@ -12,6 +12,8 @@ uniform vec3 u_cam, u_right, u_up, u_fwd;
 uniform float u_tan, u_depth;
 uniform vec3 u_light; // toward the light, world space, normalized
 uniform int u_view, u_shadows;
+uniform int u_layer;       // view 4: the surface whose height is shown
+uniform vec3 u_cursor_rgb; // the brush ring's colour (it tells the target layer)
 uniform float u_iter_scale;
 layout(location = 0) out vec4 o;
 
@@ -167,6 +169,10 @@ void main()
     vec3 col = albedo * (0.28 + 0.72 * diffuse) + 0.06 * sky(N);
     if (u_view == 3)
         col = (n.z > n.w ? vec3(0.95, 0.55, 0.15) : vec3(0.25, 0.45, 0.9)) * (0.35 + 0.65 * diffuse);
+    if (u_view == 4) { // the height of one surface, where the column has it
+        bool has = u_layer < 2 ? n.x > n.y : n.z > n.w;
+        col = has ? heat(n[u_layer]) * (0.45 + 0.55 * diffuse) : vec3(0.18) * (0.5 + 0.5 * diffuse);
+    }
     if (u_view == 2) {
         vec4 inv = texelFetch(u_inv, c >> u_inv_shift, 0);
         float g = 0.3 + 0.6 * diffuse;
@@ -176,7 +182,7 @@ void main()
         float dist = length(q.xy - u_cursor.xy);
         float ring = max(1.0, u_cursor.w * 0.05);
         if (abs(dist - u_cursor.w) < ring)
-            col = mix(col, vec3(1.0, 0.9, 0.2), 0.85);
+            col = mix(col, u_cursor_rgb, 0.85);
         else if (dist < u_cursor.w)
             col = mix(col, vec3(1.0, 0.95, 0.6), 0.15);
     }

@@ -211,11 +211,13 @@ check 'cmp -s h.exr h-before.exr'
 ok "$S" render doc.exr -o shot.png --size 64x48
 has 'wrote shot.png: 64x48, method maxmin'
 check '[[ $(head -c 8 shot.png | od -An -tx1 | tr -d " ") == 89504e470d0a1a0a ]]'
-for v in shaded iterations inversions layers; do
+for v in shaded iterations inversions layers height; do
     ok "$S" render seams.exr -o v-$v.png --size 40x40 --view $v --method maxmin-paper --camera 10,60,1.5
 done
 ok "$S" render seams.exr -o relief.png --size 40x40 --method relief --linear 16 --binary 4 --no-shadows --light 10,80
 bad "$S" render seams.exr -o x.png --method exact
+ok "$S" render seams.exr -o hl.png --size 40x40 --view height --layer 2
+bad "$S" render seams.exr -o x.png --view height --layer 5
 bad "$S" render seams.exr -o x.png --view xray
 bad "$S" render seams.exr -o x.png --camera 0,95,1
 bad "$S" render seams.exr -o x.png --light 0,-5

@@ -129,7 +129,8 @@ typedef enum st_view {
     ST_VIEW_SHADED = 0,
     ST_VIEW_ITERATIONS,
     ST_VIEW_INVERSIONS,
-    ST_VIEW_LAYERS
+    ST_VIEW_LAYERS,
+    ST_VIEW_HEIGHT /* the height of surface `layer` as a colour ramp */
 } st_view;
 
 typedef struct st_render_params {
@@ -142,6 +143,8 @@ typedef struct st_render_params {
     st_trace_opts opts;      /* the method (not exact), relief's N and K */
     float pan[3];            /* the orbit centre's offset from the volume's centre (texels) */
     float cursor[4];         /* brush cursor: x, y, h in texture space and radius (0: none) */
+    float cursor_rgb[3];     /* its colour (black: the default yellow) */
+    int layer;               /* surface shown by ST_VIEW_HEIGHT */
 } st_render_params;
 
 /* The camera of a render: position and basis in world space (texels, with

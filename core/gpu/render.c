@@ -143,6 +143,10 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     uniform_v3(prog, "u_light", light);
     glUniform4f(glGetUniformLocation(prog, "u_cursor"), rp->cursor[0], rp->cursor[1], rp->cursor[2],
                 rp->cursor[3]);
+    bool black = rp->cursor_rgb[0] + rp->cursor_rgb[1] + rp->cursor_rgb[2] == 0.0f;
+    glUniform3f(glGetUniformLocation(prog, "u_cursor_rgb"), black ? 1.0f : rp->cursor_rgb[0],
+                black ? 0.9f : rp->cursor_rgb[1], black ? 0.2f : rp->cursor_rgb[2]);
+    glUniform1i(glGetUniformLocation(prog, "u_layer"), rp->layer < 0 || rp->layer > 3 ? 0 : rp->layer);
     glUniform1f(glGetUniformLocation(prog, "u_tan"), tanf(22.5f * deg));
     glUniform1f(glGetUniformLocation(prog, "u_depth"), m->depth);
     glUniform1i(glGetUniformLocation(prog, "u_view"), (int)rp->view);
