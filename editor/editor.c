@@ -376,7 +376,8 @@ static void draw_panel(editor *e, int fw, int fh)
     int ww, wh;
     glfwGetWindowSize(e->win, &ww, &wh);
     float scale = (float)fw / (float)(ww > 0 ? ww : 1);
-    st_ui_begin(e->ui, fw, fh, (float)mx * scale, (float)my * scale, e->clicked);
+    st_ui_begin(e->ui, fw, fh, (float)mx * scale, (float)my * scale, e->clicked,
+                glfwGetMouseButton(e->win, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS);
     st_ui_rect(e->ui, 0, 0, PANEL_W, (float)fh, bg);
     float y = 12;
     char line[256];
@@ -391,15 +392,14 @@ static void draw_panel(editor *e, int fw, int fh)
         }
     y += 6;
     snprintf(line, sizeof line, "radius %.1f   [ ]", e->radius);
-    st_ui_text(e->ui, 12, y, line, fg);
-    y += 18;
+    st_ui_slider(e->ui, 6, y, PANEL_W - 12, line, &e->radius, 1.0f, 512.0f, true);
+    y += 20;
     snprintf(line, sizeof line, "strength %.2f   - =", e->strength);
-    st_ui_text(e->ui, 12, y, line, fg);
-    y += 18;
+    st_ui_slider(e->ui, 6, y, PANEL_W - 12, line, &e->strength, 0.0f, 1.0f, false);
+    y += 20;
     snprintf(line, sizeof line, "height %.2f", e->height);
-    if (st_ui_row(e->ui, 6, y, PANEL_W - 12, line, false))
-        e->height = e->height >= 0.95f ? 0.05f : e->height + 0.05f;
-    y += 24;
+    st_ui_slider(e->ui, 6, y, PANEL_W - 12, line, &e->height, 0.0f, 1.0f, false);
+    y += 26;
     st_ui_text(e->ui, 10, y, "LAYER", dim);
     y += 18;
     static const char *const layers[5] = {"auto", "0", "1", "2", "3"};
@@ -415,9 +415,6 @@ static void draw_panel(editor *e, int fw, int fh)
         if (st_ui_row(e->ui, 6, y, PANEL_W - 12, st_method_name(methods[i]),
                       e->rp.opts.method == methods[i]))
             e->rp.opts.method = methods[i];
-    y += 6;
-    st_ui_text(e->ui, 10, y, "VIEW", dim);
-    y += 18;
     if (e->rp.opts.method == ST_METHOD_RELIEF) {
         snprintf(line, sizeof line, "relief N %d (click: x2)", e->rp.opts.linear);
         if (st_ui_row(e->ui, 6, y, PANEL_W - 12, line, false))

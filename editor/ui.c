@@ -1,6 +1,7 @@
 #include "ui.h"
 
 #include <glad/gl.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -23,7 +24,8 @@ struct st_ui {
     int n, cap;
     int w, h;
     float mx, my;
-    bool clicked;
+    bool clicked, down;
+    float active_y; /* the slider being dragged, by its row, or -1 */
 };
 
 int st_ui_create(st_ui **out)
@@ -46,6 +48,7 @@ int st_ui_create(st_ui **out)
     glEnableVertexAttribArray(1);
     glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(vertex), (void *)(2 * sizeof(float)));
     glBindVertexArray(0);
+    ui->active_y = -1.0f;
     *out = ui;
     return ST_OK;
 }
@@ -63,8 +66,11 @@ void st_ui_destroy(st_ui **up)
     *up = NULL;
 }
 
-void st_ui_begin(st_ui *ui, int w, int h, float mx, float my, bool clicked)
+void st_ui_begin(st_ui *ui, int w, int h, float mx, float my, bool clicked, bool down)
 {
+    ui->down = down;
+    if (!down)
+        ui->active_y = -1.0f;
     ui->n = 0;
     ui->w = w;
     ui->h = h;
@@ -121,6 +127,28 @@ bool st_ui_row(st_ui *ui, float x, float y, float w, const char *text, bool on)
         st_ui_rect(ui, x, y - 3, w, 18, on ? hi : hover);
     st_ui_text(ui, x + 6, y, text, fg);
     return over && ui->clicked;
+}
+
+bool st_ui_slider(st_ui *ui, float x, float y, float w, const char *label, float *v, float lo,
+                  float hi, bool log_scale)
+{
+    static const float track[4] = {0.22f, 0.25f, 0.30f, 1.0f}, fill[4] = {0.30f, 0.42f, 0.62f, 1.0f},
+                       fg[4] = {0.92f, 0.93f, 0.95f, 1.0f};
+    bool over = ui->mx >= x && ui->mx < x + w && ui->my >= y - 3 && ui->my < y + 15;
+    if (over && ui->clicked)
+        ui->active_y = y;
+    bool dragging = ui->down && ui->active_y == y;
+    if (dragging) {
+        float f = (ui->mx - x) / w;
+        f = f < 0.0f ? 0.0f : (f > 1.0f ? 1.0f : f);
+        *v = log_scale ? lo * powf(hi / lo, f) : lo + f * (hi - lo);
+    }
+    float f = log_scale ? logf(*v / lo) / logf(hi / lo) : (*v - lo) / (hi - lo);
+    f = f < 0.0f ? 0.0f : (f > 1.0f ? 1.0f : f);
+    st_ui_rect(ui, x, y - 3, w, 18, track);
+    st_ui_rect(ui, x, y - 3, w * f, 18, fill);
+    st_ui_text(ui, x + 6, y, label, fg);
+    return dragging;
 }
 
 void st_ui_end(st_ui *ui)
