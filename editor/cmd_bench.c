@@ -244,6 +244,30 @@ static int bench_rebuild(int argc, char **argv)
     return rc ? st_cmd_error(cmd) : 0;
 }
 
+/* Trace and render time of one method: the best of 3 after a warm-up run
+ * (the first run compiles the shader variant). */
+static int time_method(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_normals *nrm,
+                       const st_trace_opts *o, const float dir[3], int size, float *hits,
+                       unsigned char *img, st_trace_stats *s, double *trace_ms, double *render_ms)
+{
+    int rc = ST_OK;
+    double t;
+    for (int rep = 0; rep < 4 && !rc; rep++) {
+        rc = st_gpu_trace_grid(g, p, o, dir, size, size, hits, s, &t);
+        if (rep == 1 || (rep > 1 && t < *trace_ms))
+            *trace_ms = t;
+    }
+    st_render_params rp = {.width = size, .height = size, .yaw = 35.0f, .pitch = 35.0f,
+                           .dist = 1.4f, .light_az = 160.0f, .light_el = 35.0f, .shadows = true,
+                           .opts = *o};
+    for (int rep = 0; rep < 4 && !rc; rep++) {
+        rc = st_gpu_render(g, m, p, NULL, nrm, &rp, img, &t);
+        if (rep == 1 || (rep > 1 && t < *render_ms))
+            *render_ms = t;
+    }
+    return rc;
+}
+
 /* Trace and render time per method on the GPU, beside iterations and exact
  * agreement: DIR/methods.csv. */
 static int bench_methods(int argc, char **argv)
@@ -315,21 +339,8 @@ static int bench_methods(int argc, char **argv)
             int red = st_method_reduce(o->method);
             st_gpu_pyramid *p = gp[red >= 0 ? red : 0];
             st_trace_stats s;
-            double trace_ms = 0.0, render_ms = 0.0, t;
-            /* the first run compiles the shader: warm up, then take the best of 3 */
-            for (int rep = 0; rep < 4 && !rc; rep++) {
-                rc = st_gpu_trace_grid(g, p, o, dir3, size, size, hits, &s, &t);
-                if (rep == 1 || (rep > 1 && t < trace_ms))
-                    trace_ms = t;
-            }
-            st_render_params rp = {.width = size, .height = size, .yaw = 35.0f, .pitch = 35.0f,
-                                   .dist = 1.4f, .light_az = 160.0f, .light_el = 35.0f,
-                                   .shadows = true, .opts = *o};
-            for (int rep = 0; rep < 4 && !rc; rep++) {
-                rc = st_gpu_render(g, m, p, NULL, nrm, &rp, img, &t);
-                if (rep == 1 || (rep > 1 && t < render_ms))
-                    render_ms = t;
-            }
+            double trace_ms = 0.0, render_ms = 0.0;
+            rc = time_method(g, m, p, nrm, o, dir3, size, hits, img, &s, &trace_ms, &render_ms);
             if (rc)
                 break;
             size_t agree = 0, see = 0, sky = 0;
@@ -362,20 +373,9 @@ static int bench_methods(int argc, char **argv)
             rc = st_gpu_pyramid_create_ex(g, m, ST_REDUCE_GAP, variant ? ST_GPU_FULL : 0, &p);
         st_trace_opts o = {.method = ST_METHOD_MAXMIN};
         st_trace_stats s;
-        double trace_ms = 0.0, render_ms = 0.0, t;
-        for (int rep = 0; rep < 4 && !rc; rep++) {
-            rc = st_gpu_trace_grid(g, p, &o, dir3, size, size, hits, &s, &t);
-            if (rep == 1 || (rep > 1 && t < trace_ms))
-                trace_ms = t;
-        }
-        st_render_params rp = {.width = size, .height = size, .yaw = 35.0f, .pitch = 35.0f,
-                               .dist = 1.4f, .light_az = 160.0f, .light_el = 35.0f,
-                               .shadows = true, .opts = o};
-        for (int rep = 0; rep < 4 && !rc; rep++) {
-            rc = st_gpu_render(g, m, p, NULL, NULL, &rp, img, &t);
-            if (rep == 1 || (rep > 1 && t < render_ms))
-                render_ms = t;
-        }
+        double trace_ms = 0.0, render_ms = 0.0;
+        if (!rc)
+            rc = time_method(g, m, p, NULL, &o, dir3, size, hits, img, &s, &trace_ms, &render_ms);
         if (!rc) {
             const char *label = variant ? "maxmin-4ch" : "maxmin-1ch";
             double mean = s.iters_sum / (double)s.rays;

@@ -119,8 +119,6 @@ void st_gpu_pyramid_destroy(st_gpu_pyramid **pp)
         glDeleteTextures(1, &p->atlas);
     if (p->atlas_fbo)
         glDeleteFramebuffers(1, &p->atlas_fbo);
-    if (p->query)
-        glDeleteQueries(1, &p->query);
     free(p);
     *pp = NULL;
 }
@@ -343,29 +341,49 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
     return rc;
 }
 
-static void timing_begin(st_gpu_pyramid *p, double *t0)
+void st_gpu_timer_begin(st_gpu *g, st_gpu_timer *t)
 {
-    if (p->gpu->timer_queries) {
-        if (!p->query)
-            glGenQueries(1, &p->query);
-        glBeginQuery(GL_TIME_ELAPSED, p->query);
+    t->query = 0;
+    if (g->timer_queries) {
+        glGenQueries(1, &t->query);
+        glBeginQuery(GL_TIME_ELAPSED, t->query);
     }
-    *t0 = now_ms();
+    t->t0 = now_ms();
 }
 
-static void timing_end(st_gpu_pyramid *p, double t0, st_gpu_rebuild_info *info)
+double st_gpu_timer_end(st_gpu *g, st_gpu_timer *t, bool *timed)
 {
-    if (p->gpu->timer_queries) {
+    (void)g;
+    double ms;
+    if (t->query) {
         glEndQuery(GL_TIME_ELAPSED);
         GLuint64 ns = 0;
-        glGetQueryObjectui64v(p->query, GL_QUERY_RESULT, &ns);
-        info->gpu_ms = (double)ns * 1e-6;
-        info->timed = true;
+        glGetQueryObjectui64v(t->query, GL_QUERY_RESULT, &ns);
+        glDeleteQueries(1, &t->query);
+        t->query = 0;
+        ms = (double)ns * 1e-6;
     } else {
         glFinish();
-        info->gpu_ms = now_ms() - t0;
-        info->timed = false;
+        ms = now_ms() - t->t0;
     }
+    if (timed)
+        *timed = g->timer_queries;
+    return ms;
+}
+
+int st_gpu_draw_bands(st_gpu *g, int w, int h, double *gpu_ms)
+{
+    st_gpu_timer t;
+    if (gpu_ms)
+        st_gpu_timer_begin(g, &t);
+    int rc = ST_OK;
+    for (int y = 0; y < h && !rc; y += 128) {
+        st_rect band = {0, y, w, y + 128 < h ? y + 128 : h};
+        rc = st_gpu_draw_rects(g, &band, 1);
+    }
+    if (gpu_ms)
+        *gpu_ms = st_gpu_timer_end(g, &t, NULL);
+    return rc;
 }
 
 /* The channels the search needs for the texels of rect r. */
@@ -474,8 +492,8 @@ int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
         p->atlas = p->atlas_fbo = 0;
         make_atlas(p);
     }
-    double t0;
-    timing_begin(p, &t0);
+    st_gpu_timer timer;
+    st_gpu_timer_begin(p->gpu, &timer);
     glBindTexture(GL_TEXTURE_2D, p->tex[0]);
     for (int i = 0; i < rects[0].n; i++)
         upload_rect(m, rects[0].r[i]);
@@ -485,21 +503,21 @@ int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
     int rc = reduce_levels(p, rects, top, info);
     for (int k = 1; k < p->levels && widen; k++)
         copy_to_atlas(p, k, NULL, 0);
-    timing_end(p, t0, info);
+    info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
     return rc;
 }
 
 int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebuild_info *info)
 {
     memset(info, 0, sizeof *info);
-    double t0;
-    timing_begin(p, &t0);
+    st_gpu_timer timer;
+    st_gpu_timer_begin(p->gpu, &timer);
     glBindTexture(GL_TEXTURE_2D, p->tex[0]);
     upload_rect(m, (st_rect){0, 0, m->w, m->h});
     glBindTexture(GL_TEXTURE_2D, 0);
     copy_to_atlas(p, 0, NULL, 0);
     int rc = reduce_levels(p, NULL, p->levels - 1, info);
-    timing_end(p, t0, info);
+    info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
     return rc;
 }
 
@@ -590,29 +608,7 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
                     opts->binary > 0 ? opts->binary : ST_RELIEF_DEFAULT_BINARY);
         glUniform2f(glGetUniformLocation(prog, "u_size"), (float)gw, (float)gh);
         glViewport(0, 0, gw, gh);
-        /* bands of rows keep each draw short (GPU watchdogs) */
-        double t0 = now_ms();
-        GLuint q = 0;
-        if (g->timer_queries) {
-            glGenQueries(1, &q);
-            glBeginQuery(GL_TIME_ELAPSED, q);
-        }
-        for (int y = 0; y < gh && !rc; y += 128) {
-            st_rect band = {0, y, gw, y + 128 < gh ? y + 128 : gh};
-            rc = st_gpu_draw_rects(g, &band, 1);
-        }
-        if (q) {
-            glEndQuery(GL_TIME_ELAPSED);
-            GLuint64 ns = 0;
-            glGetQueryObjectui64v(q, GL_QUERY_RESULT, &ns);
-            glDeleteQueries(1, &q);
-            if (gpu_ms)
-                *gpu_ms = (double)ns * 1e-6;
-        } else {
-            glFinish();
-            if (gpu_ms)
-                *gpu_ms = now_ms() - t0;
-        }
+        rc = st_gpu_draw_bands(g, gw, gh, gpu_ms);
         st_gpu_unbind_textures(p->levels);
         glUseProgram(0);
         glReadBuffer(GL_COLOR_ATTACHMENT0);

@@ -58,7 +58,6 @@ typedef struct st_gpu_pyramid {
     int levels;
     int w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
     unsigned tex[ST_MAX_LEVELS], fbo[ST_MAX_LEVELS];
-    unsigned query;
     /* For the search, every level is also copied into one texture, so that a
      * fetch is one texelFetch at a per-level offset rather than a switch over
      * 15 samplers. Maps too large for it (both sides over 2/3 of the GPU's
@@ -114,6 +113,20 @@ void st_gpu_unbind_textures(int units);
 /* The search program `vert`+`frag` in the variant that suits `p`. */
 int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[4],
                           unsigned *out);
+
+/* GPU time of what is drawn between begin and end: a GL_TIME_ELAPSED query
+ * where the driver has timer queries, else the wall time up to glFinish. */
+typedef struct st_gpu_timer {
+    unsigned query;
+    double t0;
+} st_gpu_timer;
+void st_gpu_timer_begin(st_gpu *g, st_gpu_timer *t);
+/* Returns milliseconds; *timed (may be NULL) says whether a query measured them. */
+double st_gpu_timer_end(st_gpu *g, st_gpu_timer *t, bool *timed);
+
+/* Draws a w x h target in bands of 128 rows (short draws for GPU watchdogs)
+ * with the bound program, timing them into *gpu_ms when it is not NULL. */
+int st_gpu_draw_bands(st_gpu *g, int w, int h, double *gpu_ms);
 
 /* Draws rectangles (texel coordinates of the bound framebuffer) with the
  * bound program, as two triangles each, in one call. */

@@ -153,28 +153,7 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     glUniform1i(glGetUniformLocation(prog, "u_shadows"), rp->shadows);
     glUniform1f(glGetUniformLocation(prog, "u_iter_scale"), 8.0f * (float)p->levels);
     glViewport(vx, vy, rp->width, rp->height);
-    GLuint q = 0;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
-    if (g->timer_queries && gpu_ms) {
-        glGenQueries(1, &q);
-        glBeginQuery(GL_TIME_ELAPSED, q);
-    }
-    for (int y = 0; y < rp->height && !rc; y += 128) {
-        st_rect band = {0, y, rp->width, y + 128 < rp->height ? y + 128 : rp->height};
-        rc = st_gpu_draw_rects(g, &band, 1);
-    }
-    if (q) {
-        glEndQuery(GL_TIME_ELAPSED);
-        GLuint64 ns = 0;
-        glGetQueryObjectui64v(q, GL_QUERY_RESULT, &ns);
-        glDeleteQueries(1, &q);
-        *gpu_ms = (double)ns * 1e-6;
-    } else if (gpu_ms) {
-        glFinish();
-        clock_gettime(CLOCK_MONOTONIC, &t1);
-        *gpu_ms = (t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) * 1e-6;
-    }
+    rc = st_gpu_draw_bands(g, rp->width, rp->height, gpu_ms);
     st_gpu_unbind_textures(18);
     glUseProgram(0);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, (GLuint)fb);
