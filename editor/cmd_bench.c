@@ -147,43 +147,81 @@ static FILE *open_csv(const char *dir, const char *name, char *path, size_t n)
     return f;
 }
 
+/* What the GPU benchmarks share: their options (two lists of integers,
+ * -o DIR, --backend), a GL context, the presets and the CSV file. */
+typedef struct bench_env {
+    const char *dir, *backend;
+    st_gl_context ctx;
+    st_gpu *g;
+    st_presets presets;
+    const st_brush *raise;
+    FILE *csv;
+    char path[4096];
+} bench_env;
+
+static int bench_args(const char *cmd, int argc, char **argv, const char *opt1, int *l1, int *n1,
+                      const char *opt2, int *l2, int *n2, bench_env *b)
+{
+    const char *v;
+    st_argv a = {argc, argv, 0, cmd};
+    while (a.i < a.argc) {
+        const char *arg = a.argv[a.i++];
+        if (!strcmp(arg, opt1)) {
+            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 16, ST_MAX_DIM, l1, 8, n1))
+                return ST_ERR_ARG;
+        } else if (!strcmp(arg, opt2)) {
+            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 1, 4096, l2, 8, n2))
+                return ST_ERR_ARG;
+        } else if (!strcmp(arg, "-o")) {
+            if (st_arg_value(&a, arg, &b->dir))
+                return ST_ERR_ARG;
+        } else if (!strcmp(arg, "--backend")) {
+            if (st_arg_value(&a, arg, &b->backend))
+                return ST_ERR_ARG;
+        } else {
+            return st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+        }
+    }
+    return ST_OK;
+}
+
+static int bench_open(const char *cmd, const char *csv_name, bench_env *b)
+{
+    int rc = st_cmd_load_presets(cmd, NULL, &b->presets);
+    if (!rc)
+        rc = st_cmd_gpu_open(b->backend, &b->ctx, &b->g);
+    if (!rc && !(b->csv = open_csv(b->dir, csv_name, b->path, sizeof b->path)))
+        rc = ST_ERR_IO;
+    b->raise = rc ? NULL : st_presets_find(&b->presets, "raise");
+    if (!rc && !b->raise)
+        rc = st_fail(ST_ERR_ARG, "the raise preset is missing");
+    return rc;
+}
+
+static int bench_close(bench_env *b, int rc)
+{
+    if (b->csv && fclose(b->csv) != 0 && !rc)
+        rc = st_fail(ST_ERR_IO, "cannot write '%s'", b->path);
+    if (!rc)
+        printf("wrote %s\n", b->path);
+    st_presets_free(&b->presets);
+    st_cmd_gpu_close(&b->ctx, &b->g);
+    return rc;
+}
+
 /* Full against incremental GPU rebuilds of the pyramid, by map size and dab
  * radius: DIR/rebuild.csv. */
 static int bench_rebuild(int argc, char **argv)
 {
-    const char *cmd = "bench rebuild", *dir = "bench", *backend = NULL, *v;
+    const char *cmd = "bench rebuild";
     int sizes[8] = {512, 1024, 2048, 4096}, radii[8] = {8, 16, 32, 64, 128, 256}, ns = 4, nr = 6;
-    st_argv a = {argc, argv, 0, cmd};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--size")) {
-            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 16, ST_MAX_DIM, sizes, 8, &ns))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--radius")) {
-            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 1, 4096, radii, 8, &nr))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "-o")) {
-            if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--backend")) {
-            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
-        } else {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
-            return st_cmd_error(cmd);
-        }
-    }
-    char path[4096];
-    st_gl_context ctx = {0};
-    st_gpu *g = NULL;
-    st_presets presets = {0};
-    FILE *csv = NULL;
-    int rc = st_cmd_load_presets(cmd, NULL, &presets);
-    if (!rc)
-        rc = st_cmd_gpu_open(backend, &ctx, &g);
-    if (!rc && !(csv = open_csv(dir, "rebuild.csv", path, sizeof path)))
-        rc = ST_ERR_IO;
-    const st_brush *raise = rc ? NULL : st_presets_find(&presets, "raise");
-    if (!rc && !raise)
-        rc = st_fail(ST_ERR_ARG, "the raise preset is missing");
+    bench_env be = {.dir = "bench"};
+    if (bench_args(cmd, argc, argv, "--size", sizes, &ns, "--radius", radii, &nr, &be))
+        return st_cmd_error(cmd);
+    int rc = bench_open(cmd, "rebuild.csv", &be);
+    st_gpu *g = be.g;
+    FILE *csv = be.csv;
+    const st_brush *raise = be.raise;
     if (!rc) {
         fprintf(csv, "size,radius,full_ms,incremental_ms,dirty_tiles,texels,passes,ratio,timer\n");
         printf("# %s; GPU times %s; each incremental figure is the mean of 8 one-dab strokes\n",
@@ -235,12 +273,7 @@ static int bench_rebuild(int argc, char **argv)
         }
         st_doc_destroy(&d);
     }
-    if (csv && fclose(csv) != 0 && !rc)
-        rc = st_fail(ST_ERR_IO, "cannot write '%s'", path);
-    if (!rc)
-        printf("wrote %s\n", path);
-    st_presets_free(&presets);
-    st_cmd_gpu_close(&ctx, &g);
+    rc = bench_close(&be, rc);
     return rc ? st_cmd_error(cmd) : 0;
 }
 
@@ -402,39 +435,15 @@ static int bench_methods(int argc, char **argv)
  * resolution, still and while painting (a dab, its rebuild, the frame). */
 static int bench_frames(int argc, char **argv)
 {
-    const char *cmd = "bench frames", *dir = "bench", *backend = NULL, *v;
-    int maps[4] = {1024, 4096}, views[4] = {512, 1024}, nm = 2, nv = 2;
-    st_argv a = {argc, argv, 0, cmd};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--map")) {
-            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 16, ST_MAX_DIM, maps, 4, &nm))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--view")) {
-            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 16, 4096, views, 4, &nv))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "-o")) {
-            if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--backend")) {
-            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
-        } else {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
-            return st_cmd_error(cmd);
-        }
-    }
-    char path[4096];
-    st_gl_context ctx = {0};
-    st_gpu *g = NULL;
-    st_presets presets = {0};
-    FILE *csv = NULL;
-    int rc = st_cmd_load_presets(cmd, NULL, &presets);
-    if (!rc)
-        rc = st_cmd_gpu_open(backend, &ctx, &g);
-    if (!rc && !(csv = open_csv(dir, "frames.csv", path, sizeof path)))
-        rc = ST_ERR_IO;
-    const st_brush *raise = rc ? NULL : st_presets_find(&presets, "raise");
-    if (!rc && !raise)
-        rc = st_fail(ST_ERR_ARG, "the raise preset is missing");
+    const char *cmd = "bench frames";
+    int maps[8] = {1024, 4096}, views[8] = {512, 1024}, nm = 2, nv = 2;
+    bench_env be = {.dir = "bench"};
+    if (bench_args(cmd, argc, argv, "--map", maps, &nm, "--view", views, &nv, &be))
+        return st_cmd_error(cmd);
+    int rc = bench_open(cmd, "frames.csv", &be);
+    st_gpu *g = be.g;
+    FILE *csv = be.csv;
+    const st_brush *raise = be.raise;
     if (!rc) {
         fprintf(csv, "map,view,still_ms,still_fps,painting_ms,painting_fps,half_res_painting_ms\n");
         printf("# %s; default scene, maxmin with shadows; painting = a radius-32 dab, its rebuild "
@@ -502,12 +511,7 @@ static int bench_frames(int argc, char **argv)
         }
         st_doc_destroy(&d);
     }
-    if (csv && fclose(csv) != 0 && !rc)
-        rc = st_fail(ST_ERR_IO, "cannot write '%s'", path);
-    if (!rc)
-        printf("wrote %s\n", path);
-    st_presets_free(&presets);
-    st_cmd_gpu_close(&ctx, &g);
+    rc = bench_close(&be, rc);
     return rc ? st_cmd_error(cmd) : 0;
 }
 
