@@ -111,6 +111,7 @@ add_executable(strata
   editor/export.c
   editor/cmd_sculpt.c
   editor/cmd_bench.c
+  editor/cmd_bench_report.c
   editor/cmd_render.c
   editor/editor.c
   editor/ui.c

@@ -525,6 +525,5 @@ int st_cmd_bench(int argc, char **argv)
         return bench_rebuild(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "methods"))
         return bench_methods(argc - 1, argv + 1);
-    st_fail(ST_ERR_ARG, "expected a benchmark: brushes, rebuild, methods or frames");
-    return st_cmd_error("bench");
+    return st_cmd_bench_report(argc, argv);
 }

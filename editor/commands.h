@@ -15,6 +15,7 @@ int st_cmd_sculpt(int argc, char **argv);
 int st_cmd_bench(int argc, char **argv);
 int st_cmd_render(int argc, char **argv);
 int st_cmd_edit(int argc, char **argv);
+int st_cmd_bench_report(int argc, char **argv);
 
 struct st_presets;
 /* Loads the brush presets from `dir` (NULL: the default folder), warning on

@@ -70,3 +70,7 @@ find_program(XVFB Xvfb REQUIRED)
 add_test(NAME test_editor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_editor.sh $<TARGET_FILE:strata>)
 set_tests_properties(test_editor PROPERTIES TIMEOUT 600
   ENVIRONMENT "EXRTOOL=$<TARGET_FILE:exrtool>;ASAN_OPTIONS=detect_leaks=0")
+
+# strata bench --quick: every experiment on small inputs, CSVs and charts.
+add_test(NAME bench_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bench_quick.sh $<TARGET_FILE:strata>)
+set_tests_properties(bench_quick PROPERTIES TIMEOUT 600)

@@ -350,6 +350,42 @@ static void test_pick(void **state)
     st_map_destroy(&m);
 }
 
+/* Stability where other methods fail: every scene, view elevations from 60
+ * degrees down to 1 (in world units, with the map's relief depth), azimuths
+ * all around. The exact pyramid methods never see through, never cover sky,
+ * and no ray reaches the cap. */
+static void test_stability_sweep(void **state)
+{
+    (void)state;
+    static const float els[] = {60, 30, 15, 5, 2, 1};
+    size_t rays = 0, ties = 0;
+    for (int si = 0; st_scene_names[si]; si++) {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(st_scene_names[si], 97, 71, &m), ST_OK);
+        tracer t = make_tracer(m);
+        for (size_t ei = 0; ei < sizeof els / sizeof els[0]; ei++)
+            for (int az = 7; az < 360; az += 45) {
+                float a = (float)az * 3.14159265f / 180.0f, e = els[ei] * 3.14159265f / 180.0f;
+                float d[3] = {cosf(e) * cosf(a), cosf(e) * sinf(a), -sinf(e) / m->depth};
+                for (int mi = 0; mi < 2; mi++) {
+                    st_trace_opts o = {.method = mi ? ST_METHOD_MAXMIN_PAPER : ST_METHOD_MAXMIN};
+                    tally c = compare_grid(&t, o, d, 24);
+                    rays += c.rays;
+                    ties += c.rays - c.agree;
+                    if (c.capped || c.see_through || c.covers_sky)
+                        fail_msg("%s %s elevation %g azimuth %d: see-through %zu, covers-sky %zu, "
+                                 "capped %zu",
+                                 st_scene_names[si], st_method_name(o.method), els[ei], az,
+                                 c.see_through, c.covers_sky, c.capped);
+                }
+            }
+        free_tracer(&t);
+    }
+    print_message("stability sweep: %zu rays, %zu hit positions off by more than the tolerance\n",
+                  rays, ties);
+    assert_true(ties * 1000 <= rays);
+}
+
 static void test_misses_cap_and_empty(void **state)
 {
     (void)state;
@@ -393,6 +429,7 @@ int main(void)
         cmocka_unit_test(test_relief_misses_thin_walls_at_grazing),
         cmocka_unit_test(test_gap_needs_fewer_iterations_on_seams),
         cmocka_unit_test(test_boundaries_and_axis_rays),
+        cmocka_unit_test(test_stability_sweep),
         cmocka_unit_test(test_pick),
         cmocka_unit_test(test_misses_cap_and_empty),
     };

@@ -1,0 +1,405 @@
+/* strata bench [--quick] [-o DIR]: speed against accuracy on the same rays,
+ * for every method, scene and view elevation; where each method breaks; the
+ * paper's comparisons; rebuild scaling; CSV files and gnuplot charts. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include "args.h"
+#include "commands.h"
+#include "doc.h"
+#include "gpu/gpu.h"
+#include "result.h"
+#include "scenes.h"
+
+typedef struct method_cfg {
+    char label[32];
+    st_trace_opts o;
+    float cost_class; /* for sorting the curves */
+} method_cfg;
+
+static int cmp_float(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The direction of a view at `el_deg` above the surface, in texture units
+ * (heights scaled by the map's relief depth). */
+static void view_dir(float az_deg, float el_deg, float depth, float d[3])
+{
+    float az = az_deg * 3.14159265f / 180.0f, el = el_deg * 3.14159265f / 180.0f;
+    d[0] = cosf(el) * cosf(az);
+    d[1] = cosf(el) * sinf(az);
+    d[2] = -sinf(el) / depth;
+}
+
+typedef struct metrics {
+    double see_through, covers_sky, err_median, err_p95, flips, coherence, mean_it;
+    int max_it;
+    size_t capped;
+} metrics;
+
+/* Every metric of one method against the exact walk on one grid of rays. */
+static void measure(const st_map *m, const st_pyramid *p, const st_trace_opts *o, const float d[3],
+                    const float d2[3], int g, const st_hit *ref, const st_hit *ref2, st_hit *a,
+                    st_hit *b, float *errs, metrics *out)
+{
+    st_trace_grid(m, p, o, d, g, g, NULL, a, NULL);
+    st_trace_grid(m, p, o, d2, g, g, NULL, b, NULL);
+    size_t n = (size_t)g * g, see = 0, sky = 0, ne = 0, flips = 0, coherent = 0, inner = 0;
+    double it = 0;
+    memset(out, 0, sizeof *out);
+    for (size_t i = 0; i < n; i++) {
+        see += ref[i].hit && !a[i].hit;
+        sky += !ref[i].hit && a[i].hit;
+        if (ref[i].hit && a[i].hit)
+            errs[ne++] = hypotf(a[i].x - ref[i].x, a[i].y - ref[i].y);
+        /* a flip the exact walk does not make under the same tiny move */
+        flips += (a[i].hit != b[i].hit) && (ref[i].hit == ref2[i].hit);
+        it += a[i].iters;
+        if (a[i].iters > out->max_it)
+            out->max_it = a[i].iters;
+        out->capped += a[i].capped;
+        int x = (int)(i % (size_t)g), y = (int)(i / (size_t)g);
+        if (x > 0 && y > 0 && x < g - 1 && y < g - 1) {
+            /* 3x3 coherence: the ray's hit/miss decision agrees with the
+             * exact one wherever all nine exact decisions agree */
+            bool uniform = true;
+            for (int j = -1; j <= 1; j++)
+                for (int k = -1; k <= 1; k++)
+                    uniform &= ref[(size_t)(y + j) * g + x + k].hit == ref[i].hit;
+            if (uniform) {
+                inner++;
+                coherent += a[i].hit == ref[i].hit;
+            }
+        }
+    }
+    qsort(errs, ne, sizeof *errs, cmp_float);
+    out->see_through = 100.0 * see / n;
+    out->covers_sky = 100.0 * sky / n;
+    out->err_median = ne ? errs[ne / 2] : 0.0;
+    out->err_p95 = ne ? errs[(size_t)(0.95 * (ne - 1))] : 0.0;
+    out->flips = 100.0 * flips / n;
+    out->coherence = inner ? 100.0 * coherent / inner : 100.0;
+    out->mean_it = it / n;
+}
+
+static int gnuplot(const char *dir, const char *script)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/charts.gp", dir);
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(errno));
+    fputs(script, f);
+    fclose(f);
+    char cmd[4400];
+    snprintf(cmd, sizeof cmd, "cd '%s' && gnuplot charts.gp 2>gnuplot.log", dir);
+    if (system(cmd) != 0)
+        return st_fail(ST_ERR_IO, "gnuplot failed (see %s/gnuplot.log)", dir);
+    return ST_OK;
+}
+
+int st_cmd_bench_report(int argc, char **argv)
+{
+    const char *cmd = "bench", *dir = "bench", *backend = NULL;
+    bool quick = false;
+    st_argv a = {argc, argv, 0, cmd};
+    while (a.i < a.argc) {
+        const char *arg = a.argv[a.i++];
+        if (!strcmp(arg, "--quick"))
+            quick = true;
+        else if (!strcmp(arg, "-o")) {
+            if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
+        } else if (!strcmp(arg, "--backend")) {
+            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
+        } else {
+            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+            return st_cmd_error(cmd);
+        }
+    }
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
+        return st_cmd_error(cmd);
+    }
+    static const struct {
+        const char *scene;
+        int w, h;
+    } scenes_full[] = {{"default", 256, 256}, {"arches", 256, 256}, {"weave", 256, 256},
+                       {"seams", 256, 256},   {"thin", 256, 256},   {"random", 256, 256},
+                       {"default", 300, 200}},
+      scenes_quick[] = {{"seams", 128, 128}, {"thin", 128, 128}, {"default", 150, 100}};
+    const int nsc = quick ? 3 : 7, grid = quick ? 48 : 128;
+    static const float els_full[] = {60, 30, 15, 5, 2, 1}, els_quick[] = {45, 10, 1};
+    const int nel = quick ? 3 : 6;
+    const float *els = quick ? els_quick : els_full;
+    method_cfg methods[32];
+    int nm = 0;
+    static const int Ns[] = {8, 16, 32, 64, 128, 256}, Ks[] = {4, 6, 8};
+    for (int i = 0; i < 3; i++)
+        methods[nm++] = (method_cfg){"", {.method = (st_method)i}, 0};
+    snprintf(methods[0].label, 32, "maxmin");
+    snprintf(methods[1].label, 32, "maxmin-paper");
+    snprintf(methods[2].label, 32, "maxmin-naive");
+    for (int ni = 0; ni < 6; ni++)
+        for (int ki = 0; ki < 3; ki++) {
+            if (quick && (ki != 1 || (ni % 2)))
+                continue;
+            method_cfg c = {"", {.method = ST_METHOD_RELIEF, .linear = Ns[ni], .binary = Ks[ki]}, 0};
+            snprintf(c.label, sizeof c.label, "relief-%d-%d", Ns[ni], Ks[ki]);
+            methods[nm++] = c;
+        }
+    st_gl_context ctx = {0};
+    st_gpu *g = NULL;
+    bool gpu = st_cmd_gpu_open(backend, &ctx, &g) == ST_OK;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/accuracy.csv", dir);
+    FILE *csv = fopen(path, "w");
+    if (!csv) {
+        st_cmd_gpu_close(&ctx, &g);
+        st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(errno));
+        return st_cmd_error(cmd);
+    }
+    fprintf(csv, "scene,size,elevation,method,linear,binary,see_through_pct,covers_sky_pct,"
+                 "err_median,err_p95,flips_pct,coherence_pct,mean_iterations,max_iterations,"
+                 "capped,gpu_ms\n");
+    size_t n = (size_t)grid * grid;
+    st_hit *ref = malloc(n * sizeof *ref), *ref2 = malloc(n * sizeof *ref2),
+           *ha = malloc(n * sizeof *ha), *hb = malloc(n * sizeof *hb);
+    float *errs = malloc(n * sizeof *errs), *hits = malloc(n * 4 * sizeof *hits);
+    int rc = (ref && ref2 && ha && hb && errs && hits) ? ST_OK : st_fail(ST_ERR_NOMEM, "out of memory");
+    double t_start = (double)clock();
+    for (int si = 0; si < nsc && !rc; si++) {
+        const char *sc = quick ? scenes_quick[si].scene : scenes_full[si].scene;
+        int w = quick ? scenes_quick[si].w : scenes_full[si].w, h = quick ? scenes_quick[si].h
+                                                                           : scenes_full[si].h;
+        st_map *m = NULL;
+        st_pyramid *pyr[2] = {NULL, NULL};
+        st_gpu_pyramid *gp[2] = {NULL, NULL};
+        rc = st_scene_create(sc, w, h, &m);
+        for (int r = 0; r < 2 && !rc; r++) {
+            rc = st_pyramid_create(m, (st_reduce)r, &pyr[r]);
+            if (!rc && gpu && st_gpu_pyramid_create(g, m, (st_reduce)r, &gp[r]))
+                gpu = false;
+        }
+        for (int ei = 0; ei < nel && !rc; ei++) {
+            float d[3], d2[3];
+            view_dir(23.0f, els[ei], m->depth, d);
+            view_dir(23.05f, els[ei], m->depth, d2); /* a tiny camera move */
+            st_trace_opts eo = {.method = ST_METHOD_EXACT};
+            st_trace_grid(m, NULL, &eo, d, grid, grid, NULL, ref, NULL);
+            st_trace_grid(m, NULL, &eo, d2, grid, grid, NULL, ref2, NULL);
+            for (int mi = 0; mi < nm; mi++) {
+                int red = st_method_reduce(methods[mi].o.method);
+                const st_pyramid *p = red >= 0 ? pyr[red] : NULL;
+                metrics mt;
+                measure(m, p, &methods[mi].o, d, d2, grid, ref, ref2, ha, hb, errs, &mt);
+                double ms = -1.0;
+                if (gpu) {
+                    st_gpu_pyramid *q = gp[red >= 0 ? red : 0];
+                    double t;
+                    st_gpu_trace_grid(g, q, &methods[mi].o, d, grid, grid, hits, NULL, &t);
+                    st_gpu_trace_grid(g, q, &methods[mi].o, d, grid, grid, hits, NULL, &ms);
+                    (void)t;
+                }
+                fprintf(csv, "%s,%dx%d,%g,%s,%d,%d,%.4f,%.4f,%.5f,%.5f,%.4f,%.3f,%.3f,%d,%zu,%.3f\n",
+                        sc, w, h, els[ei], methods[mi].label, methods[mi].o.linear,
+                        methods[mi].o.binary, mt.see_through, mt.covers_sky, mt.err_median,
+                        mt.err_p95, mt.flips, mt.coherence, mt.mean_it, mt.max_it, mt.capped, ms);
+            }
+        }
+        for (int r = 0; r < 2; r++) {
+            st_pyramid_destroy(&pyr[r]);
+            st_gpu_pyramid_destroy(&gp[r]);
+        }
+        st_map_destroy(&m);
+        printf("bench: %s %dx%d done\n", sc, w, h);
+        fflush(stdout);
+    }
+    fclose(csv);
+    free(ref);
+    free(ref2);
+    free(ha);
+    free(hb);
+    free(errs);
+    free(hits);
+    (void)t_start;
+    const char *machine = gpu ? g->renderer : "CPU only";
+    char machine_clean[200];
+    snprintf(machine_clean, sizeof machine_clean, "%s", machine);
+    for (char *c = machine_clean; *c; c++)
+        if (*c == '"' || *c == '\'')
+            *c = ' ';
+    st_cmd_gpu_close(&ctx, &g);
+    if (rc)
+        return st_cmd_error(cmd);
+
+    /* the summaries the charts read, one file per chart */
+    char script[16384];
+    int len = snprintf(script, sizeof script,
+        "set datafile separator ','\n"
+        "set key outside right top\n"
+        "set grid\n"
+        "machine = '%s'\n"
+        "els = '%s'\n"
+        "# 1: error against cost, one chart per elevation\n"
+        "do for [e in els] {\n"
+        "  do for [fmt in 'pngcairo svg'] {\n"
+        "    if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
+        "else { set terminal pngcairo size 900,560 font 'sans,10'; ext = 'png' }\n"
+        "    set output 'error_vs_iterations_el'.e.'.'.ext\n"
+        "    set title 'Error against cost at '.e.' degrees elevation, all scenes ('.machine.')'\n"
+        "    set xlabel 'mean iterations per ray (log)'\n"
+        "    set ylabel 'see-through + covers-sky (%% of rays)'\n"
+        "    set logscale x\n"
+        "    plot 'summary.csv' using ($1 == e+0 && strcol(2) eq 'relief' ? $4 : 1/0):($5) "
+        "with linespoints lw 2 pt 7 title 'relief (N = 8 .. 256)', \\\n"
+        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin' ? $4 : 1/0):($5) with points pt 5 "
+        "ps 2 title 'maxmin', \\\n"
+        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin-paper' ? $4 : 1/0):($5) with points "
+        "pt 9 ps 2 title 'maxmin-paper', \\\n"
+        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin-naive' ? $4 : 1/0):($5) with points "
+        "pt 11 ps 2 title 'maxmin-naive'\n"
+        "    unset logscale x\n"
+        "  }\n"
+        "}\n"
+        "# 2: error against elevation at a fixed budget of iterations\n"
+        "do for [fmt in 'pngcairo svg'] {\n"
+        "  if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
+        "else { set terminal pngcairo size 900,560 font 'sans,10'; ext = 'png' }\n"
+        "  set output 'error_vs_elevation.'.ext\n"
+        "  set title 'Error against view elevation; relief at N = 32, K = 6 (about the budget of "
+        "maxmin) ('.machine.')'\n"
+        "  set xlabel 'elevation (degrees, log)'\n"
+        "  set ylabel 'see-through + covers-sky (%% of rays)'\n"
+        "  set logscale x\n"
+        "  plot 'elevation.csv' using 1:2 with linespoints lw 2 pt 7 title 'relief-32-6', "
+        "'' using 1:3 with linespoints lw 2 pt 5 title 'maxmin', '' using 1:4 with linespoints "
+        "lw 2 pt 9 title 'maxmin-paper', '' using 1:5 with linespoints lw 2 pt 11 title "
+        "'maxmin-naive'\n"
+        "  unset logscale x\n"
+        "}\n",
+        machine_clean, quick ? "45 10 1" : "60 30 15 5 2 1");
+    (void)len;
+    /* summary.csv: elevation, family, label, mean iterations, error, averaged over scenes */
+    snprintf(path, sizeof path, "%s/accuracy.csv", dir);
+    FILE *in = fopen(path, "r");
+    char sum_path[4200], el_path[4200];
+    snprintf(sum_path, sizeof sum_path, "%s/summary.csv", dir);
+    snprintf(el_path, sizeof el_path, "%s/elevation.csv", dir);
+    FILE *sum = fopen(sum_path, "w"), *elf = fopen(el_path, "w");
+    if (!in || !sum || !elf) {
+        if (in) fclose(in);
+        if (sum) fclose(sum);
+        if (elf) fclose(elf);
+        st_fail(ST_ERR_IO, "cannot write the summaries in '%s'", dir);
+        return st_cmd_error(cmd);
+    }
+    typedef struct acc {
+        double it, err;
+        int n;
+    } acc;
+    acc table[8][32];
+    memset(table, 0, sizeof table);
+    char line[1024];
+    fgets(line, sizeof line, in); /* header */
+    while (fgets(line, sizeof line, in)) {
+        char sc[32], size[32], label[32];
+        float el;
+        int lin, bin, maxit;
+        double st, cs, em, e95, fl, co, it, gms;
+        size_t capped;
+        if (sscanf(line, "%31[^,],%31[^,],%f,%31[^,],%d,%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d,%zu,%lf", sc,
+                   size, &el, label, &lin, &bin, &st, &cs, &em, &e95, &fl, &co, &it, &maxit,
+                   &capped, &gms) != 16)
+            continue;
+        int ei = 0, mi = 0;
+        for (int i = 0; i < nel; i++)
+            if (els[i] == el)
+                ei = i;
+        for (int i = 0; i < nm; i++)
+            if (!strcmp(methods[i].label, label))
+                mi = i;
+        table[ei][mi].it += it;
+        table[ei][mi].err += st + cs;
+        table[ei][mi].n++;
+    }
+    fclose(in);
+    fprintf(sum, "elevation,family,label,mean_iterations,error_pct\n");
+    fprintf(elf, "elevation,relief_32_6,maxmin,maxmin_paper,maxmin_naive\n");
+    for (int ei = 0; ei < nel; ei++) {
+        double at[4] = {0, 0, 0, 0};
+        for (int mi = 0; mi < nm; mi++) {
+            acc *c = &table[ei][mi];
+            if (!c->n)
+                continue;
+            const char *family = methods[mi].o.method == ST_METHOD_RELIEF ? "relief" : methods[mi].label;
+            /* the relief curve: K = 6 only, so it is one line over N */
+            if (methods[mi].o.method == ST_METHOD_RELIEF && methods[mi].o.binary != 6)
+                continue;
+            fprintf(sum, "%g,%s,%s,%.3f,%.4f\n", els[ei], family, methods[mi].label, c->it / c->n,
+                    c->err / c->n);
+            if (methods[mi].o.method == ST_METHOD_RELIEF && methods[mi].o.linear == 32)
+                at[0] = c->err / c->n;
+            if (methods[mi].o.method != ST_METHOD_RELIEF)
+                at[1 + methods[mi].o.method] = c->err / c->n;
+        }
+        fprintf(elf, "%g,%.4f,%.4f,%.4f,%.4f\n", els[ei], at[0], at[1], at[2], at[3]);
+    }
+    fclose(sum);
+    fclose(elf);
+    /* rebuild scaling and frame times, with the subcommands' own code */
+    char *rb[] = {"rebuild", "--size", quick ? "256,512,1024" : "512,1024,2048,4096", "--radius",
+                  quick ? "8,32,128" : "8,16,32,64,128,256", "-o", (char *)dir, NULL};
+    char *fr[] = {"frames", "--map", quick ? "256,1024" : "512,1024,2048,4096", "--view",
+                  quick ? "256,512" : "512,1024", "-o", (char *)dir, NULL};
+    if (st_cmd_bench(7, rb) || st_cmd_bench(7, fr))
+        return 1;
+    snprintf(script + strlen(script), sizeof script - strlen(script),
+        "# 3: rebuild time against dirty area, per map size\n"
+        "sizes = '%s'\n"
+        "do for [fmt in 'pngcairo svg'] {\n"
+        "  if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
+        "else { set terminal pngcairo size 900,560 font 'sans,10'; ext = 'png' }\n"
+        "  set output 'rebuild_vs_area.'.ext\n"
+        "  set title 'Incremental GPU rebuild against dirty area ('.machine.')'\n"
+        "  set xlabel 'texels reduced per dab (log)'\n"
+        "  set ylabel 'rebuild time (ms, log)'\n"
+        "  set logscale xy\n"
+        "  plot for [s in sizes] 'rebuild.csv' using ($1 == s+0 ? $6 : 1/0):4 with linespoints "
+        "lw 2 pt 7 title s.' x '.s.' map', for [s in sizes] 'rebuild.csv' using ($1 == s+0 ? $6 : "
+        "1/0):3 with lines dt 2 lw 1 title s.' full rebuild'\n"
+        "  unset logscale xy\n"
+        "}\n"
+        "# 4: frame time against map size\n"
+        "views = '%s'\n"
+        "do for [fmt in 'pngcairo svg'] {\n"
+        "  if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
+        "else { set terminal pngcairo size 900,560 font 'sans,10'; ext = 'png' }\n"
+        "  set output 'frame_vs_map.'.ext\n"
+        "  set title 'Editor frame time against map size, maxmin with shadows ('.machine.')'\n"
+        "  set xlabel 'map size (texels per side, log)'\n"
+        "  set ylabel 'frame time (ms)'\n"
+        "  set logscale x 2\n"
+        "  plot for [v in views] 'frames.csv' using ($2 == v+0 ? $1 : 1/0):3 smooth unique with "
+        "linespoints lw 2 pt 7 title v.' x '.v.' view, still', for [v in views] 'frames.csv' "
+        "using ($2 == v+0 ? $1 : 1/0):5 smooth unique with linespoints lw 1 dt 2 pt 6 title v.' x "
+        "'.v.' view, painting'\n"
+        "  unset logscale x\n"
+        "}\n",
+        quick ? "256 512 1024" : "512 1024 2048 4096", quick ? "256 512" : "512 1024");
+    rc = gnuplot(dir, script);
+    if (rc)
+        return st_cmd_error(cmd);
+    printf("wrote %s: accuracy.csv, summary.csv, elevation.csv, rebuild.csv, frames.csv and the "
+           "charts error_vs_iterations_el*, error_vs_elevation, rebuild_vs_area, frame_vs_map "
+           "(.png and .svg)\n",
+           dir);
+    return 0;
+}
