@@ -269,6 +269,27 @@ int st_cmd_bench_report(int argc, char **argv)
         "    unset logscale x\n"
         "  }\n"
         "}\n"
+        "# 1b: error against GPU time (a trace of the grid), where a GPU was used\n"
+        "do for [e in els] {\n"
+        "  do for [fmt in 'pngcairo svg'] {\n"
+        "    if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
+        "else { set terminal pngcairo size 900,560 font 'sans,10'; ext = 'png' }\n"
+        "    set output 'error_vs_ms_el'.e.'.'.ext\n"
+        "    set title 'Error against GPU time at '.e.' degrees elevation ('.machine.')'\n"
+        "    set xlabel 'GPU time per grid of rays (ms, log; the same rays for every method)'\n"
+        "    set ylabel 'see-through + covers-sky (%% of rays)'\n"
+        "    set logscale x\n"
+        "    plot 'summary.csv' using ($1 == e+0 && strcol(2) eq 'relief' && $6 > 0 ? $6 : 1/0):($5) "
+        "with linespoints lw 2 pt 7 title 'relief (N = 8 .. 256)', \\\n"
+        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin' && $6 > 0 ? $6 : 1/0):($5) with "
+        "points pt 5 ps 2 title 'maxmin', \\\n"
+        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin-paper' && $6 > 0 ? $6 : 1/0):($5) with "
+        "points pt 9 ps 2 title 'maxmin-paper', \\\n"
+        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin-naive' && $6 > 0 ? $6 : 1/0):($5) with "
+        "points pt 11 ps 2 title 'maxmin-naive'\n"
+        "    unset logscale x\n"
+        "  }\n"
+        "}\n"
         "# 2: error against elevation at a fixed budget of iterations\n"
         "do for [fmt in 'pngcairo svg'] {\n"
         "  if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
@@ -302,7 +323,7 @@ int st_cmd_bench_report(int argc, char **argv)
         return st_cmd_error(cmd);
     }
     typedef struct acc {
-        double it, err;
+        double it, err, ms;
         int n;
     } acc;
     acc table[8][32];
@@ -328,10 +349,11 @@ int st_cmd_bench_report(int argc, char **argv)
                 mi = i;
         table[ei][mi].it += it;
         table[ei][mi].err += st + cs;
+        table[ei][mi].ms += gms;
         table[ei][mi].n++;
     }
     fclose(in);
-    fprintf(sum, "elevation,family,label,mean_iterations,error_pct\n");
+    fprintf(sum, "elevation,family,label,mean_iterations,error_pct,gpu_ms\n");
     fprintf(elf, "elevation,relief_32_6,maxmin,maxmin_paper,maxmin_naive\n");
     for (int ei = 0; ei < nel; ei++) {
         double at[4] = {0, 0, 0, 0};
@@ -343,8 +365,8 @@ int st_cmd_bench_report(int argc, char **argv)
             /* the relief curve: K = 6 only, so it is one line over N */
             if (methods[mi].o.method == ST_METHOD_RELIEF && methods[mi].o.binary != 6)
                 continue;
-            fprintf(sum, "%g,%s,%s,%.3f,%.4f\n", els[ei], family, methods[mi].label, c->it / c->n,
-                    c->err / c->n);
+            fprintf(sum, "%g,%s,%s,%.3f,%.4f,%.4f\n", els[ei], family, methods[mi].label,
+                    c->it / c->n, c->err / c->n, c->ms / c->n);
             if (methods[mi].o.method == ST_METHOD_RELIEF && methods[mi].o.linear == 32)
                 at[0] = c->err / c->n;
             if (methods[mi].o.method != ST_METHOD_RELIEF)
