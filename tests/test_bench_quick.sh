@@ -12,7 +12,7 @@ for f in accuracy summary elevation rebuild frames; do
     check "[[ -s $T/$f.csv ]]"
 done
 for c in error_vs_iterations_el1 error_vs_iterations_el10 error_vs_iterations_el45 \
-         error_vs_elevation rebuild_vs_area frame_vs_map; do
+         error_vs_ms_el1 error_vs_elevation rebuild_vs_area frame_vs_map; do
     check "[[ \$(stat -c %s $T/$c.png) -gt 5000 && -s $T/$c.svg ]]"
 done
 # 3 scenes x 3 elevations x (3 pyramid methods + 3 relief settings)
