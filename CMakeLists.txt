@@ -11,6 +11,7 @@ endif()
 option(STRATA_ASAN  "Build with AddressSanitizer" OFF)
 option(STRATA_UBSAN "Build with UndefinedBehaviorSanitizer" OFF)
 option(STRATA_TESTS "Build the test suite" ON)
+option(STRATA_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 
 # The CPU trace methods mirror the shaders operation by operation; a fused
 # multiply-add would make CPU and GPU round differently for no gain.
@@ -18,6 +19,11 @@ add_compile_options(-Wall -Wextra -ffp-contract=off)
 if(STRATA_ASAN)
   add_compile_options(-fsanitize=address -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address)
+endif()
+if(STRATA_FUZZ)
+  # everything gets coverage for the fuzzers; the targets link libFuzzer
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 if(STRATA_UBSAN)
   add_compile_options(-fsanitize=undefined -fno-sanitize-recover=undefined)

@@ -74,3 +74,25 @@ set_tests_properties(test_editor PROPERTIES TIMEOUT 600
 # strata bench --quick: every experiment on small inputs, CSVs and charts.
 add_test(NAME bench_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bench_quick.sh $<TARGET_FILE:strata>)
 set_tests_properties(bench_quick PROPERTIES TIMEOUT 600)
+
+# Fuzz targets. With STRATA_FUZZ (clang) they are libFuzzer binaries that
+# scripts/fuzz.sh runs for a bounded time; in every other build the same
+# targets replay the seed corpus and the regression inputs under ctest.
+foreach(t exr image script preset args)
+  set(srcs fuzz/fuzz_${t}.c fuzz/fuzz_util.c)
+  if(t STREQUAL "args")
+    list(APPEND srcs ${CMAKE_SOURCE_DIR}/editor/args.c)
+  endif()
+  if(STRATA_FUZZ)
+    add_executable(fuzz_${t} ${srcs})
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(fuzz_${t} ${srcs} fuzz/replay_main.c)
+    file(GLOB inputs ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${t}/* ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regress/${t}/*)
+    add_test(NAME fuzz_replay_${t} COMMAND fuzz_${t} ${inputs})
+    set_tests_properties(fuzz_replay_${t} PROPERTIES TIMEOUT 600)
+  endif()
+  target_include_directories(fuzz_${t} PRIVATE ${CMAKE_SOURCE_DIR}/core ${CMAKE_SOURCE_DIR}/editor
+                             ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+  target_link_libraries(fuzz_${t} PRIVATE strata_core strata_headless)
+endforeach()

@@ -1,0 +1,12 @@
+/* fuzz_util.h: helpers for the fuzz targets. */
+#ifndef ST_FUZZ_UTIL_H
+#define ST_FUZZ_UTIL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Writes the input to a per-process temporary file with the given extension
+ * and returns its path (static), or NULL. */
+const char *fuzz_write_temp(const uint8_t *data, size_t size, const char *ext);
+
+#endif
