@@ -305,7 +305,21 @@ check '[[ $(wc -l <bf/frames.csv) -eq 2 ]]'
 bad "$S" bench rebuild --size 8
 bad "$S" bench methods -o afile/sub
 bad "$S" bench brushes --radius 0
-bad "$S" bench
+bad "$S" bench --bogus
+
+# ---- every command against every kind of bad map file ----
+for f in missing.exr garbage.exr empty-file.exr truncated.exr nan.exr huge.exr bad.png; do
+    bad "$S" info $f
+    bad "$S" pyramid $f -o sweep-pyr
+    bad "$S" pyramid $f --gpu -o sweep-pyr
+    bad "$S" trace $f --dir 1,0,-1 --grid 4x4 -o sweep.exr
+    bad "$S" trace $f --dir 1,0,-1 --grid 4x4 --gpu -o sweep.exr
+    bad "$S" export $f --height sweep.png
+    bad "$S" sculpt $f --script good.strokes -o sweep.exr
+    bad "$S" render $f -o sweep.png --size 16x16
+    bad env -u DISPLAY "$S" $f --quit
+done
+check '[[ ! -e sweep.exr && ! -e sweep.png ]]'
 
 # ---- a directory the user may not write (root ignores permission bits, so
 # run as an unprivileged user there) ----

@@ -14,6 +14,7 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -404,6 +405,48 @@ static void test_failed_saves_leave_the_old_file(void **state)
     st_map_destroy(&b);
 }
 
+/* SIGKILL in the middle of saves: the file is always whole, the old map or
+ * the new one, never a mix and never truncated. */
+static void test_sigkill_during_save(void **state)
+{
+    (void)state;
+    st_map *a = NULL, *b = NULL;
+    assert_int_equal(st_scene_create("default", 400, 300, &a), ST_OK);
+    assert_int_equal(st_scene_create("random", 400, 300, &b), ST_OK);
+    const char *doc = path("killed.exr");
+    assert_int_equal(st_map_save(doc, a), ST_OK);
+    rng r = {606};
+    int saw_a = 0, saw_b = 0;
+    for (int round = 0; round < 12; round++) {
+        pid_t pid = fork();
+        if (pid == 0) {
+            for (int i = 0;; i++)
+                st_map_save(doc, (i & 1) ? a : b);
+        }
+        struct timespec ts = {0, (long)rng_int(&r, 20, 600) * 1000000L};
+        nanosleep(&ts, NULL);
+        kill(pid, SIGKILL);
+        int status;
+        waitpid(pid, &status, 0);
+        st_map *m = NULL;
+        assert_int_equal(st_map_load(doc, NULL, &m, NULL), ST_OK);
+        size_t bytes = (size_t)400 * 300 * 16;
+        bool is_a = !memcmp(m->px, a->px, bytes), is_b = !memcmp(m->px, b->px, bytes);
+        assert_true(is_a || is_b);
+        saw_a += is_a;
+        saw_b += is_b;
+        st_map_destroy(&m);
+    }
+    print_message("after 12 kills the file held the first map %d times, the second %d\n", saw_a,
+                  saw_b);
+    st_map_destroy(&a);
+    st_map_destroy(&b);
+    /* the killed writers leave temporaries behind, never the document half-written */
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -f '%s'/killed.exr.tmp-*", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -428,6 +471,7 @@ int main(void)
         cmocka_unit_test(test_canonicalize_on_import_reports_count),
         cmocka_unit_test(test_bad_files),
         cmocka_unit_test(test_failed_saves_leave_the_old_file),
+        cmocka_unit_test(test_sigkill_during_save),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
