@@ -307,6 +307,14 @@ bad "$S" bench methods -o afile/sub
 bad "$S" bench brushes --radius 0
 bad "$S" bench --bogus
 
+# ---- out of memory is an error line, not a crash (not under ASan, which
+# needs its address space) ----
+if ! ldd "$S" | grep -q libasan; then
+    (ulimit -v 2000000; "$S" new --scene empty --size 16384x16384 -o big.exr) >out.txt 2>err.txt
+    check '[[ $? -eq 1 && $(wc -l <err.txt) -eq 1 ]] && grep -q "out of memory" err.txt'
+    check '[[ ! -e big.exr ]]'
+fi
+
 # ---- every command against every kind of bad map file ----
 for f in missing.exr garbage.exr empty-file.exr truncated.exr nan.exr huge.exr bad.png; do
     bad "$S" info $f
