@@ -8,7 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 
 #include "args.h"
 #include "commands.h"
@@ -174,7 +173,6 @@ int st_cmd_bench_report(int argc, char **argv)
            *ha = malloc(n * sizeof *ha), *hb = malloc(n * sizeof *hb);
     float *errs = malloc(n * sizeof *errs), *hits = malloc(n * 4 * sizeof *hits);
     int rc = (ref && ref2 && ha && hb && errs && hits) ? ST_OK : st_fail(ST_ERR_NOMEM, "out of memory");
-    double t_start = (double)clock();
     for (int si = 0; si < nsc && !rc; si++) {
         const char *sc = quick ? scenes_quick[si].scene : scenes_full[si].scene;
         int w = quick ? scenes_quick[si].w : scenes_full[si].w, h = quick ? scenes_quick[si].h
@@ -201,12 +199,10 @@ int st_cmd_bench_report(int argc, char **argv)
                 metrics mt;
                 measure(m, p, &methods[mi].o, d, d2, grid, ref, ref2, ha, hb, errs, &mt);
                 double ms = -1.0;
-                if (gpu) {
+                if (gpu) { /* the second run: the first compiles the shader variant */
                     st_gpu_pyramid *q = gp[red >= 0 ? red : 0];
-                    double t;
-                    st_gpu_trace_grid(g, q, &methods[mi].o, d, grid, grid, hits, NULL, &t);
-                    st_gpu_trace_grid(g, q, &methods[mi].o, d, grid, grid, hits, NULL, &ms);
-                    (void)t;
+                    for (int rep = 0; rep < 2; rep++)
+                        st_gpu_trace_grid(g, q, &methods[mi].o, d, grid, grid, hits, NULL, &ms);
                 }
                 fprintf(csv, "%s,%dx%d,%g,%s,%d,%d,%.4f,%.4f,%.5f,%.5f,%.4f,%.3f,%.3f,%d,%zu,%.3f\n",
                         sc, w, h, els[ei], methods[mi].label, methods[mi].o.linear,
@@ -229,7 +225,6 @@ int st_cmd_bench_report(int argc, char **argv)
     free(hb);
     free(errs);
     free(hits);
-    (void)t_start;
     const char *machine = gpu ? g->renderer : "CPU only";
     char machine_clean[200];
     snprintf(machine_clean, sizeof machine_clean, "%s", machine);
@@ -242,7 +237,7 @@ int st_cmd_bench_report(int argc, char **argv)
 
     /* the summaries the charts read, one file per chart */
     char script[16384];
-    int len = snprintf(script, sizeof script,
+    snprintf(script, sizeof script,
         "set datafile separator ','\n"
         "set key outside right top\n"
         "set grid\n"
@@ -307,7 +302,6 @@ int st_cmd_bench_report(int argc, char **argv)
         "  unset logscale x\n"
         "}\n",
         machine_clean, quick ? "45 10 1" : "60 30 15 5 2 1");
-    (void)len;
     /* summary.csv: elevation, family, label, mean iterations, error, averaged over scenes */
     snprintf(path, sizeof path, "%s/accuracy.csv", dir);
     FILE *in = fopen(path, "r");

@@ -4,17 +4,17 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fuzz_util.h"
+
 #include "args.h"
 #include "pyramid.h"
 #include "trace.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    char *buf = malloc(size + 1);
+    char *buf = fuzz_text(data, size);
     if (!buf)
         return 0;
-    memcpy(buf, data, size);
-    buf[size] = '\0';
     for (char *arg = buf; arg < buf + size; arg += strlen(arg) + 1) {
         int w, h, i;
         float v[3], f;

@@ -3,15 +3,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fuzz_util.h"
+
 #include "brush.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    char *text = malloc(size + 1);
+    char *text = fuzz_text(data, size);
     if (!text)
         return 0;
-    memcpy(text, data, size);
-    text[size] = '\0';
     st_brush b;
     if (st_brush_parse(text, "fuzz.brush", "/nonexistent", &b) == 0)
         st_brush_free(&b);

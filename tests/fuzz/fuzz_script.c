@@ -16,11 +16,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         st_presets_load_dir(st_presets_default_dir(), &presets, NULL);
         loaded = 1;
     }
-    char *text = malloc(size + 1);
+    char *text = fuzz_text(data, size);
     if (!text)
         return 0;
-    memcpy(text, data, size);
-    text[size] = '\0';
     st_script s;
     if (st_script_parse(text, &presets, &s) == 0) {
         st_map *m = NULL;

@@ -2,6 +2,8 @@
 #include "fuzz_util.h"
 
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 #include <unistd.h>
 
 const char *fuzz_write_temp(const uint8_t *data, size_t size, const char *ext)
@@ -14,4 +16,14 @@ const char *fuzz_write_temp(const uint8_t *data, size_t size, const char *ext)
     size_t n = fwrite(data, 1, size, f);
     fclose(f);
     return n == size ? path : NULL;
+}
+
+char *fuzz_text(const uint8_t *data, size_t size)
+{
+    char *text = malloc(size + 1);
+    if (text) {
+        memcpy(text, data, size);
+        text[size] = '\0';
+    }
+    return text;
 }

@@ -9,4 +9,7 @@
  * and returns its path (static), or NULL. */
 const char *fuzz_write_temp(const uint8_t *data, size_t size, const char *ext);
 
+/* A NUL-terminated copy of the input (caller frees), or NULL. */
+char *fuzz_text(const uint8_t *data, size_t size);
+
 #endif
