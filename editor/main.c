@@ -23,6 +23,7 @@ static const char usage[] =
     "               [--light AZ,EL] [--view shaded|iterations|inversions|layers|height]\n"
     "               [--level K] [--layer S]\n"
     "               [--no-shadows] [--linear N --binary K]\n"
+    "  strata bench [--quick] [-o DIR]   speed against accuracy, CSVs and charts\n"
     "  strata bench rebuild [--size N[,N...]] [--radius R[,R...]] [-o DIR]\n"
     "  strata bench methods [--size N] [-o DIR]\n"
     "  strata bench frames [--map N[,N]] [--view N[,N]] [-o DIR]\n"
