@@ -243,15 +243,18 @@ static void trace_relief(const st_map *m, int n_lin, int n_bin, const float o[3]
     out->iters = it;
 }
 
-/* The exact reference: every column the ray crosses, in double precision. */
-static void trace_exact(const st_map *m, int cap, const float of[3], const float df[3],
-                        st_hit *out)
+/* The exact column walk, in double precision, from a point at any height in
+ * [0,1] in any direction: every column the ray crosses, each tested against
+ * its blocks. The ray ends at h = 0, at h = 1 when it climbs, or at the map's
+ * edge. It is the reference for the trace (from h = 1, descending) and the
+ * editor's picking. */
+static void walk_exact(const st_map *m, int cap, const float of[3], const float df[3], st_hit *out)
 {
-    const double ox = of[0], oy = of[1], dx = df[0], dy = df[1], dz = df[2];
-    const double tfloor = 1.0 / -dz;
+    const double ox = of[0], oy = of[1], oh = of[2], dx = df[0], dy = df[1], dz = df[2];
     double tmx = dx > 0 ? (m->w - ox) / dx : dx < 0 ? -ox / dx : INFINITY;
     double tmy = dy > 0 ? (m->h - oy) / dy : dy < 0 ? -oy / dy : INFINITY;
-    const double tend = fmin(tfloor, fmin(tmx, tmy));
+    double tmz = dz < 0 ? oh / -dz : dz > 0 ? (1.0 - oh) / dz : INFINITY;
+    const double tend = fmin(tmz, fmin(tmx, tmy));
     int cx = (int)floor(ox), cy = (int)floor(oy), it = 0;
     double t = 0.0;
     while (it < cap) {
@@ -259,17 +262,16 @@ static void trace_exact(const st_map *m, int cap, const float of[3], const float
         const float *n = st_map_texel_c(m, cx, cy);
         double tx = dx > 0 ? (cx + 1 - ox) / dx : dx < 0 ? (cx - ox) / dx : INFINITY;
         double ty = dy > 0 ? (cy + 1 - oy) / dy : dy < 0 ? (cy - oy) / dy : INFINITY;
-        double tcell = fmin(tx, ty), tlim = fmin(tcell, tend);
-        double h = 1.0 + t * dz, tc = INFINITY;
+        double tcell = fmin(tx, ty), tlim = fmin(tcell, tend), h = oh + t * dz, tc = INFINITY;
         st_interval b[2];
         int nb = st_texel_blocks(n, b);
         for (int i = 0; i < nb; i++) {
-            double c = INFINITY;
-            if (h > b[i].hi)
-                c = (1.0 - b[i].hi) / -dz;
-            else if (h >= b[i].lo)
-                c = t;
-            tc = fmin(tc, c);
+            if (h >= b[i].lo && h <= b[i].hi)
+                tc = fmin(tc, t);
+            else if (h > b[i].hi && dz < 0)
+                tc = fmin(tc, (oh - b[i].hi) / -dz);
+            else if (h < b[i].lo && dz > 0)
+                tc = fmin(tc, (b[i].lo - oh) / dz);
         }
         if (tc <= tlim) {
             t = fmax(t, tc);
@@ -277,7 +279,7 @@ static void trace_exact(const st_map *m, int cap, const float of[3], const float
             out->t = (float)t;
             out->x = (float)(ox + t * dx);
             out->y = (float)(oy + t * dy);
-            out->h = (float)(1.0 + t * dz);
+            out->h = (float)(oh + t * dz);
             out->iters = it;
             return;
         }
@@ -297,48 +299,11 @@ void st_trace_pick(const st_map *m, const float of[3], const float df[3], st_hit
 {
     memset(out, 0, sizeof *out);
     out->x = out->y = out->h = -1.0f;
-    const double ox = of[0], oy = of[1], oh = of[2], dx = df[0], dy = df[1], dz = df[2];
-    if (!(ox >= 0 && ox < m->w && oy >= 0 && oy < m->h && oh >= 0 && oh <= 1))
+    if (!(of[0] >= 0 && of[0] < m->w && of[1] >= 0 && of[1] < m->h && of[2] >= 0 && of[2] <= 1))
         return;
-    double tmx = dx > 0 ? (m->w - ox) / dx : dx < 0 ? -ox / dx : INFINITY;
-    double tmy = dy > 0 ? (m->h - oy) / dy : dy < 0 ? -oy / dy : INFINITY;
-    double tmz = dz < 0 ? oh / -dz : dz > 0 ? (1.0 - oh) / dz : INFINITY;
-    const double tend = fmin(tmz, fmin(tmx, tmy));
-    int cx = (int)floor(ox), cy = (int)floor(oy);
-    double t = 0.0;
-    for (int it = 1; it <= m->w + m->h + 4; it++) {
-        const float *n = st_map_texel_c(m, cx, cy);
-        double tx = dx > 0 ? (cx + 1 - ox) / dx : dx < 0 ? (cx - ox) / dx : INFINITY;
-        double ty = dy > 0 ? (cy + 1 - oy) / dy : dy < 0 ? (cy - oy) / dy : INFINITY;
-        double tcell = fmin(tx, ty), tlim = fmin(tcell, tend), h = oh + t * dz, tc = INFINITY;
-        st_interval b[2];
-        int nb = st_texel_blocks(n, b);
-        for (int i = 0; i < nb; i++) {
-            if (h >= b[i].lo && h <= b[i].hi)
-                tc = fmin(tc, t);
-            else if (h > b[i].hi && dz < 0)
-                tc = fmin(tc, (oh - b[i].hi) / -dz);
-            else if (h < b[i].lo && dz > 0)
-                tc = fmin(tc, (b[i].lo - oh) / dz);
-        }
-        out->iters = it;
-        if (tc <= tlim) {
-            t = fmax(t, tc);
-            out->hit = true;
-            out->t = (float)t;
-            out->x = (float)(ox + t * dx);
-            out->y = (float)(oy + t * dy);
-            out->h = (float)(oh + t * dz);
-            return;
-        }
-        if (tcell >= tend)
-            return;
-        t = tcell;
-        if (tx <= ty) cx += dx > 0 ? 1 : -1;
-        if (ty <= tx) cy += dy > 0 ? 1 : -1;
-        if (cx < 0 || cy < 0 || cx >= m->w || cy >= m->h)
-            return;
-    }
+    walk_exact(m, m->w + m->h + 16, of, df, out);
+    if (!out->hit)
+        out->x = out->y = out->h = -1.0f;
 }
 
 void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
@@ -354,7 +319,7 @@ void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts 
     case ST_METHOD_EXACT: {
         /* the walk visits at most W + H + 1 columns; its cap only guards */
         int exact_cap = map->w + map->h + 16;
-        trace_exact(map, cap > exact_cap ? cap : exact_cap, org, dir, out);
+        walk_exact(map, cap > exact_cap ? cap : exact_cap, org, dir, out);
         break;
     }
     case ST_METHOD_RELIEF:
