@@ -489,7 +489,6 @@ static int bench_frames(int argc, char **argv)
                         if (!rc)
                             rc = st_doc_rebuild(d, NULL);
                     }
-                    glBindFramebuffer(GL_FRAMEBUFFER, fbo); /* the rebuild bound others */
                     if (!rc)
                         rc = st_gpu_render_draw(g, d->map, d->gpu_pyr[ST_REDUCE_GAP], NULL,
                                                 d->gpu_normals, &r, 0, 0, NULL);

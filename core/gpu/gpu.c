@@ -57,6 +57,29 @@ int st_gpu_create(st_gl_context *ctx, st_gpu **out)
     return ST_OK;
 }
 
+void st_gpu_binds_save(st_gpu_binds *b)
+{
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &b->draw_fb);
+    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &b->read_fb);
+    glGetIntegerv(GL_CURRENT_PROGRAM, &b->program);
+    glGetIntegerv(GL_ACTIVE_TEXTURE, &b->active);
+    glActiveTexture(GL_TEXTURE0);
+    glGetIntegerv(GL_TEXTURE_BINDING_2D, &b->tex0);
+    glActiveTexture((GLenum)b->active);
+    glGetIntegerv(GL_VIEWPORT, b->viewport);
+}
+
+void st_gpu_binds_restore(const st_gpu_binds *b)
+{
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, (GLuint)b->draw_fb);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, (GLuint)b->read_fb);
+    glUseProgram((GLuint)b->program);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, (GLuint)b->tex0);
+    glActiveTexture((GLenum)b->active);
+    glViewport(b->viewport[0], b->viewport[1], b->viewport[2], b->viewport[3]);
+}
+
 void st_gpu_destroy(st_gpu **gp)
 {
     if (!gp || !*gp)
@@ -170,7 +193,7 @@ static void copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
     st_gpu *g = p->gpu;
     if (!g->prog_atlas && st_shader_program("rect.vert", "atlas.frag", NULL, &g->prog_atlas))
         return; /* the embedded shader compiles wherever the others do */
-    GLint prev_prog;
+    GLint prev_prog; /* reduce_levels goes on with its own program */
     glGetIntegerv(GL_CURRENT_PROGRAM, &prev_prog);
     glUseProgram(g->prog_atlas);
     glActiveTexture(GL_TEXTURE0);
@@ -410,7 +433,7 @@ int st_gpu_pyramid_create(st_gpu *g, const st_map *m, st_reduce reduce, st_gpu_p
     return st_gpu_pyramid_create_ex(g, m, reduce, 0, out);
 }
 
-int st_gpu_pyramid_create_ex(st_gpu *g, const st_map *m, st_reduce reduce, unsigned flags,
+static int pyramid_create_ex_impl(st_gpu *g, const st_map *m, st_reduce reduce, unsigned flags,
                              st_gpu_pyramid **out)
 {
     *out = NULL;
@@ -469,7 +492,17 @@ int st_gpu_pyramid_create_ex(st_gpu *g, const st_map *m, st_reduce reduce, unsig
     return ST_OK;
 }
 
-int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
+int st_gpu_pyramid_create_ex(st_gpu *g, const st_map *m, st_reduce reduce, unsigned flags,
+                             st_gpu_pyramid **out)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = pyramid_create_ex_impl(g, m, reduce, flags, out);
+    st_gpu_binds_restore(&b);
+    return rc;
+}
+
+static int pyramid_update_impl(st_gpu_pyramid *p, const st_map *m,
                           const st_level_rects rects[ST_MAX_LEVELS], int top,
                           st_gpu_rebuild_info *info)
 {
@@ -507,7 +540,18 @@ int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
     return rc;
 }
 
-int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebuild_info *info)
+int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
+                          const st_level_rects rects[ST_MAX_LEVELS], int top,
+                          st_gpu_rebuild_info *info)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = pyramid_update_impl(p, m, rects, top, info);
+    st_gpu_binds_restore(&b);
+    return rc;
+}
+
+static int pyramid_rebuild_full_impl(st_gpu_pyramid *p, const st_map *m, st_gpu_rebuild_info *info)
 {
     memset(info, 0, sizeof *info);
     st_gpu_timer timer;
@@ -521,7 +565,16 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
     return rc;
 }
 
-int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
+int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebuild_info *info)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = pyramid_rebuild_full_impl(p, m, info);
+    st_gpu_binds_restore(&b);
+    return rc;
+}
+
+static int pyramid_read_impl(st_gpu_pyramid *p, int k, float *out)
 {
     glBindFramebuffer(GL_FRAMEBUFFER, p->fbo[k]);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
@@ -530,6 +583,15 @@ int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     return glGetError() == GL_NO_ERROR ? ST_OK
                                        : st_fail(ST_ERR_UNSUPPORTED, "reading back level %d failed", k);
+}
+
+int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = pyramid_read_impl(p, k, out);
+    st_gpu_binds_restore(&b);
+    return rc;
 }
 
 int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m)
@@ -561,7 +623,7 @@ int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m)
     return rc;
 }
 
-int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
+static int trace_grid_impl(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
                       int gw, int gh, float *hits, st_trace_stats *stats, double *gpu_ms)
 {
     if (opts->method == ST_METHOD_EXACT)
@@ -639,4 +701,14 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
     if (stats)
         *stats = s;
     return ST_OK;
+}
+
+int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
+                      int gw, int gh, float *hits, st_trace_stats *stats, double *gpu_ms)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = trace_grid_impl(g, p, opts, dir, gw, gh, hits, stats, gpu_ms);
+    st_gpu_binds_restore(&b);
+    return rc;
 }

@@ -13,6 +13,10 @@
  * k >= 1 by drawing the reduce shader over that level's dirty rectangles only,
  * in one draw per level. Nothing outside those rectangles is written or
  * cleared.
+ *
+ * Every public call leaves the caller's framebuffer bindings, program,
+ * viewport and texture bindings as it found them, so a caller can interleave
+ * rebuilds, traces and renders with its own drawing.
  */
 #ifndef ST_GPU_H
 #define ST_GPU_H
@@ -113,6 +117,13 @@ void st_gpu_unbind_textures(int units);
 /* The search program `vert`+`frag` in the variant that suits `p`. */
 int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[4],
                           unsigned *out);
+
+/* The GL state a public call changes, saved on entry and put back on exit. */
+typedef struct st_gpu_binds {
+    int draw_fb, read_fb, program, active, tex0, viewport[4];
+} st_gpu_binds;
+void st_gpu_binds_save(st_gpu_binds *b);
+void st_gpu_binds_restore(const st_gpu_binds *b);
 
 /* GPU time of what is drawn between begin and end: a GL_TIME_ELAPSED query
  * where the driver has timer queries, else the wall time up to glFinish. */

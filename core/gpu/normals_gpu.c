@@ -43,7 +43,7 @@ static int run(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth, con
     return rc;
 }
 
-int st_gpu_normals_create(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_normals **out)
+static int normals_create_impl(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_normals **out)
 {
     *out = NULL;
     st_gpu_normals *n = calloc(1, sizeof *n);
@@ -81,7 +81,16 @@ int st_gpu_normals_create(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_norm
     return ST_OK;
 }
 
-int st_gpu_normals_update(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth,
+int st_gpu_normals_create(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_normals **out)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = normals_create_impl(g, p, depth, out);
+    st_gpu_binds_restore(&b);
+    return rc;
+}
+
+static int normals_update_impl(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth,
                           const st_level_rects *level0)
 {
     if (!level0->n)
@@ -100,7 +109,17 @@ int st_gpu_normals_update(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float
     return rc;
 }
 
-int st_gpu_normals_read(st_gpu_normals *n, float *nx, float *ny)
+int st_gpu_normals_update(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth,
+                          const st_level_rects *level0)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = normals_update_impl(g, n, p, depth, level0);
+    st_gpu_binds_restore(&b);
+    return rc;
+}
+
+static int normals_read_impl(st_gpu_normals *n, float *nx, float *ny)
 {
     glBindFramebuffer(GL_FRAMEBUFFER, n->fbo);
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
@@ -112,4 +131,13 @@ int st_gpu_normals_read(st_gpu_normals *n, float *nx, float *ny)
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     return glGetError() == GL_NO_ERROR ? ST_OK
                                        : st_fail(ST_ERR_UNSUPPORTED, "reading the normal maps failed");
+}
+
+int st_gpu_normals_read(st_gpu_normals *n, float *nx, float *ny)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = normals_read_impl(n, nx, ny);
+    st_gpu_binds_restore(&b);
+    return rc;
 }

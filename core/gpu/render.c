@@ -91,8 +91,8 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     rc = st_gpu_search_program(g, p, "search.glsl+render.frag", g->prog_render, &prog);
     if (rc)
         return rc;
-    GLint fb;
-    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &fb);
+    st_gpu_binds binds;
+    st_gpu_binds_save(&binds);
     st_gpu_normals *own = NULL;
     if (!normals) {
         rc = st_gpu_normals_create(g, p, m->depth, &own);
@@ -100,7 +100,6 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
             return rc;
         normals = own;
     }
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, (GLuint)fb); /* making normals bound another */
     glUseProgram(prog);
     /* the pyramid on units 0..14, then normals and the inversion level */
     st_gpu_bind_pyramid(p, prog);
@@ -155,9 +154,8 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     glViewport(vx, vy, rp->width, rp->height);
     rc = st_gpu_draw_bands(g, rp->width, rp->height, gpu_ms);
     st_gpu_unbind_textures(18);
-    glUseProgram(0);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, (GLuint)fb);
     st_gpu_normals_destroy(&own);
+    st_gpu_binds_restore(&binds);
     return rc;
 }
 
@@ -168,6 +166,8 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
     int rc = check_params(g, p, paper, rp);
     if (rc)
         return rc;
+    st_gpu_binds binds;
+    st_gpu_binds_save(&binds);
     unsigned char *flip = malloc((size_t)rp->width * 4);
     if (!flip)
         return st_fail(ST_ERR_NOMEM, "out of memory");
@@ -201,7 +201,7 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
             memcpy(b, flip, row);
         }
     }
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    st_gpu_binds_restore(&binds);
     glDeleteFramebuffers(1, &fbo);
     glDeleteTextures(1, &target);
     free(flip);
