@@ -2,38 +2,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "afile.h"
 #include "args.h"
 #include "commands.h"
+#include "export.h"
 #include "gpu/gpu.h"
 #include "io.h"
 #include "result.h"
-#include "stb_image_write.h"
-
-static void write_cb(void *ctx, void *data, int size) { st_afile_write(ctx, data, (size_t)size); }
-
-/* Writes an RGB PNG of the RGBA pixels through stb_image_write, atomically. */
-static int write_png_rgb(const char *path, int w, int h, const unsigned char *rgba)
-{
-    unsigned char *rgb = malloc((size_t)w * (size_t)h * 3);
-    if (!rgb)
-        return st_fail(ST_ERR_NOMEM, "out of memory");
-    for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
-        memcpy(rgb + 3 * i, rgba + 4 * i, 3);
-    st_afile f;
-    int rc = st_afile_open(&f, path);
-    if (!rc) {
-        int ok = stbi_write_png_to_func(write_cb, &f, w, h, 3, rgb, w * 3);
-        if (!ok && !f.failed) {
-            st_afile_abort(&f);
-            rc = st_fail(ST_ERR_IO, "cannot write '%s': PNG encoder error", path);
-        } else {
-            rc = st_afile_commit(&f);
-        }
-    }
-    free(rgb);
-    return rc;
-}
 
 int st_cmd_render(int argc, char **argv)
 {
@@ -150,7 +124,7 @@ int st_cmd_render(int argc, char **argv)
     if (!rc)
         rc = st_gpu_render(g, m, p, paper, NULL, &rp, px, &ms);
     if (!rc)
-        rc = write_png_rgb(outp, rp.width, rp.height, px);
+        rc = st_write_png_rgb8(outp, rp.width, rp.height, px, false);
     if (!rc) {
         size_t hits = 0;
         for (size_t i = 0; i < (size_t)rp.width * rp.height; i++)

@@ -23,7 +23,6 @@
 #include "io.h"
 #include "result.h"
 #include "scenes.h"
-#include "stb_image_write.h"
 #include "ui.h"
 
 #define PANEL_W 250
@@ -530,22 +529,14 @@ static int write_screenshot(editor *e, const char *path)
 {
     int fw, fh;
     glfwGetFramebufferSize(e->win, &fw, &fh);
-    unsigned char *px = malloc((size_t)fw * fh * 3);
+    unsigned char *px = malloc((size_t)fw * fh * 4);
     if (!px)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
     glReadBuffer(GL_BACK);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, fw, fh, GL_RGB, GL_UNSIGNED_BYTE, px);
-    st_image img;
-    int rc = st_image_alloc(&img, fw, fh, 3);
-    if (!rc) {
-        for (int y = 0; y < fh; y++)
-            for (int x = 0; x < fw * 3; x++)
-                img.px[(size_t)y * fw * 3 + x] = px[(size_t)(fh - 1 - y) * fw * 3 + x] / 255.0f;
-        rc = st_png_write(path, &img, 8);
-        st_image_free(&img);
-    }
+    glReadPixels(0, 0, fw, fh, GL_RGBA, GL_UNSIGNED_BYTE, px);
+    int rc = st_write_png_rgb8(path, fw, fh, px, true);
     free(px);
     return rc;
 }
@@ -566,16 +557,8 @@ static int headless_view(const char *cmd, st_doc *d, const char *shot)
         rc = st_gpu_pyramid_create_ex(g, d->map, ST_REDUCE_GAP, ST_GPU_DISPLAY, &p);
     if (!rc)
         rc = st_gpu_render(g, d->map, p, NULL, NULL, &rp, px, NULL);
-    if (!rc) {
-        st_image img;
-        rc = st_image_alloc(&img, rp.width, rp.height, 3);
-        for (size_t i = 0; !rc && i < (size_t)rp.width * rp.height; i++)
-            for (int c = 0; c < 3; c++)
-                img.px[i * 3 + c] = px[i * 4 + c] / 255.0f;
-        if (!rc)
-            rc = st_png_write(out, &img, 8);
-        st_image_free(&img);
-    }
+    if (!rc)
+        rc = st_write_png_rgb8(out, rp.width, rp.height, px, false);
     if (!rc)
         printf("no display: rendered the map headlessly to %s\n", out);
     st_gpu_pyramid_destroy(&p);
