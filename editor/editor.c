@@ -70,7 +70,6 @@ typedef struct editor {
     st_ui *ui;
     st_doc *doc;
     st_presets presets;
-    const char *path;   /* the document's file, or NULL */
     char save_path[4096];
     st_render_params rp;
     int preset;         /* index into presets */
@@ -87,11 +86,11 @@ typedef struct editor {
     st_rebuild_info last_rebuild;
     double last_rebuild_ms, fps;
     double mean_iters;
-    bool view_moved;
     float cursor[4];
     bool typing;       /* the open prompt is up */
     char typed[1024];
-    char opened[4096]; /* the path of a document opened from the prompt */
+    unsigned half_tex, half_fbo; /* the half-resolution target used while dragging */
+    int half_w, half_h;
 } editor;
 
 static void set_message(editor *e, const char *what, const char *arg)
@@ -213,7 +212,6 @@ static void on_scroll(GLFWwindow *w, double dx, double dy)
     (void)dx;
     editor *e = glfwGetWindowUserPointer(w);
     e->rp.dist = fminf(fmaxf(e->rp.dist * powf(0.9f, (float)dy), 0.1f), 20.0f);
-    e->view_moved = true;
 }
 
 static void on_button(GLFWwindow *w, int button, int action, int mods)
@@ -256,15 +254,13 @@ static void on_cursor(GLFWwindow *w, double x, double y)
     if (e->orbiting) {
         e->rp.yaw -= (float)dx * 0.4f;
         e->rp.pitch = fminf(fmaxf(e->rp.pitch + (float)dy * 0.3f, -80.0f), 89.5f);
-        e->view_moved = true;
-    } else if (e->panning) {
+        } else if (e->panning) {
         float s = (float)(e->doc->map->w > e->doc->map->h ? e->doc->map->w : e->doc->map->h) *
                   e->rp.dist * 0.002f;
         float yaw = e->rp.yaw * 3.14159265f / 180.0f;
         e->rp.pan[0] += (float)(dx * sinf(yaw) - dy * cosf(yaw)) * s;
         e->rp.pan[1] += (float)(-dx * cosf(yaw) - dy * sinf(yaw)) * s;
-        e->view_moved = true;
-    }
+        }
     float p[3];
     int surface;
     if (x > PANEL_W && pick(e, x, y, p, &surface)) {
@@ -330,7 +326,6 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         e->dirty = false;
         glfwSetWindowShouldClose(w, GLFW_TRUE);
     }
-    e->view_moved = true;
 }
 
 static void on_char(GLFWwindow *w, unsigned int cp)
@@ -358,8 +353,6 @@ static void open_document(editor *e, const char *path)
     }
     st_doc_destroy(&e->doc);
     e->doc = d;
-    snprintf(e->opened, sizeof e->opened, "%s", path);
-    e->path = e->opened;
     snprintf(e->save_path, sizeof e->save_path, "%s", path);
     e->dirty = false;
     frame_map(e);
@@ -492,6 +485,15 @@ static void draw_panel(editor *e, int fw, int fh)
     }
     st_ui_end(e->ui);
 }
+
+/* What the measured mean iterations depend on. */
+typedef struct view_key {
+    float yaw, pitch, dist, pan[3];
+    st_trace_opts opts;
+    size_t edits;
+    int vw, vh;
+    const st_doc *doc;
+} view_key;
 
 /* Mean iterations per ray of the current view, on a coarse grid of rays. */
 static void measure_iterations(editor *e, int vw, int vh)
@@ -631,7 +633,6 @@ int st_cmd_edit(int argc, char **argv)
         st_presets_free(&e.presets);
         return st_cmd_error(cmd);
     }
-    e.path = path;
     snprintf(e.save_path, sizeof e.save_path, "%s", save_to ? save_to : path ? path : "untitled.exr");
     glfwSetErrorCallback(on_glfw_error);
     if (!glfwInit()) {
@@ -691,14 +692,20 @@ int st_cmd_edit(int argc, char **argv)
     int next_cmd = 0, full_frames_after_replay = 0;
     double fps_t = now_s();
     int fps_frames = 0;
-    unsigned last_view_hash = 0;
+    view_key last_view;
+    memset(&last_view, 0, sizeof last_view);
     while (!rc) {
         e.clicked = false;
         glfwPollEvents();
         if (got_signal) {
-            autosave(&e);
-            fprintf(stderr, "strata edit: stopped by signal %d; recovery file at %s\n",
-                    (int)got_signal, rec);
+            if (e.dirty) {
+                autosave(&e);
+                fprintf(stderr, "strata edit: stopped by signal %d; recovery file at %s\n",
+                        (int)got_signal, rec);
+            } else {
+                fprintf(stderr, "strata edit: stopped by signal %d; nothing unsaved\n",
+                        (int)got_signal);
+            }
             rc = 128 + (int)got_signal;
             break;
         }
@@ -747,34 +754,50 @@ int st_cmd_edit(int argc, char **argv)
                 rc = st_gpu_render_draw(e.gpu, e.doc->map, p, e.doc->gpu_pyr[ST_REDUCE_PAPER],
                                         e.doc->gpu_normals, &rp, PANEL_W, 0, NULL);
             } else {
-                GLuint tex, fbo;
-                glGenTextures(1, &tex);
-                glBindTexture(GL_TEXTURE_2D, tex);
-                glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, rp.width, rp.height, 0, GL_RGBA,
-                             GL_UNSIGNED_BYTE, NULL);
-                glBindTexture(GL_TEXTURE_2D, 0);
-                glGenFramebuffers(1, &fbo);
-                glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-                glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
+                if (!e.half_fbo || e.half_w != rp.width || e.half_h != rp.height) {
+                    /* made once per viewport size, kept while the size holds */
+                    if (!e.half_fbo) {
+                        glGenTextures(1, &e.half_tex);
+                        glGenFramebuffers(1, &e.half_fbo);
+                    }
+                    glBindTexture(GL_TEXTURE_2D, e.half_tex);
+                    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, rp.width, rp.height, 0, GL_RGBA,
+                                 GL_UNSIGNED_BYTE, NULL);
+                    glBindTexture(GL_TEXTURE_2D, 0);
+                    glBindFramebuffer(GL_FRAMEBUFFER, e.half_fbo);
+                    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D,
+                                           e.half_tex, 0);
+                    e.half_w = rp.width;
+                    e.half_h = rp.height;
+                }
+                glBindFramebuffer(GL_FRAMEBUFFER, e.half_fbo);
                 rc = st_gpu_render_draw(e.gpu, e.doc->map, p, e.doc->gpu_pyr[ST_REDUCE_PAPER],
                                         e.doc->gpu_normals, &rp, 0, 0, NULL);
-                glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+                glBindFramebuffer(GL_READ_FRAMEBUFFER, e.half_fbo);
                 glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
                 glBlitFramebuffer(0, 0, rp.width, rp.height, PANEL_W, 0, PANEL_W + vw, vh,
                                   GL_COLOR_BUFFER_BIT, GL_LINEAR);
                 glBindFramebuffer(GL_FRAMEBUFFER, 0);
-                glDeleteFramebuffers(1, &fbo);
-                glDeleteTextures(1, &tex);
             }
             if (rc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 break;
             }
-            unsigned hash = (unsigned)(e.rp.yaw * 7 + e.rp.pitch * 13 + e.rp.dist * 101) ^
-                            (unsigned)e.rp.opts.method ^ (unsigned)e.doc->stats.dabs;
-            if (hash != last_view_hash) {
+            /* the mean iterations change with the camera, the method and the map */
+            view_key key;
+            memset(&key, 0, sizeof key); /* padding too: the keys are compared bytewise */
+            key.yaw = e.rp.yaw;
+            key.pitch = e.rp.pitch;
+            key.dist = e.rp.dist;
+            memcpy(key.pan, e.rp.pan, sizeof key.pan);
+            key.opts = e.rp.opts;
+            key.edits = e.doc->stats.dabs + e.doc->stats.undos + e.doc->stats.redos;
+            key.vw = vw;
+            key.vh = vh;
+            key.doc = e.doc;
+            if (memcmp(&key, &last_view, sizeof key)) {
                 measure_iterations(&e, vw, vh);
-                last_view_hash = hash;
+                last_view = key;
             }
         }
         draw_panel(&e, fw, fh);
@@ -818,6 +841,10 @@ int st_cmd_edit(int argc, char **argv)
 done:
     if ((!e.dirty || e.quit_asked) && rc == 0 && e.wrote_recovery)
         remove(rec); /* this session's own recovery file: nothing is lost on a clean exit */
+    if (e.half_fbo) {
+        glDeleteFramebuffers(1, &e.half_fbo);
+        glDeleteTextures(1, &e.half_tex);
+    }
     st_ui_destroy(&e.ui);
     st_doc_destroy(&e.doc);
     st_gpu_destroy(&e.gpu);
