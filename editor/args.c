@@ -73,6 +73,26 @@ int st_parse_vec3(const char *opt, const char *s, float v[3])
     return ST_OK;
 }
 
+bool st_arg_shared(st_argv *a, const char *arg, const st_shared_args *s)
+{
+    if (s->depth_map && !strcmp(arg, "--depth-map")) {
+        *s->depth_map = true;
+        return true;
+    }
+    if (s->gpu && !strcmp(arg, "--gpu")) {
+        *s->gpu = true;
+        return true;
+    }
+    if (s->backend && !strcmp(arg, "--backend"))
+        return st_arg_value(a, arg, s->backend) == ST_OK;
+    if (s->path && arg[0] != '-' && !*s->path) {
+        *s->path = arg;
+        return true;
+    }
+    st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+    return false;
+}
+
 int st_cmd_error(const char *cmd)
 {
     const char *d = st_error_detail();

@@ -29,6 +29,19 @@ int st_parse_int(const char *opt, const char *s, int lo, int hi, int *out);
 /* A finite float in [lo, hi]. */
 int st_parse_float(const char *opt, const char *s, float lo, float hi, float *out);
 
+/* The arguments map commands share: the MAP itself, --depth-map, --gpu and
+ * --backend NAME. A NULL field means the command does not take it. */
+typedef struct st_shared_args {
+    const char **path;
+    bool *depth_map, *gpu;
+    const char **backend;
+} st_shared_args;
+
+/* Takes `arg` when it is one of the shared arguments and returns true; else
+ * sets the detail ("unexpected argument", or a missing value) and returns
+ * false. Call it for whatever a command's own options did not take. */
+bool st_arg_shared(st_argv *a, const char *arg, const st_shared_args *s);
+
 /* Prints "strata CMD: DETAIL" as one line on stderr and returns 1. */
 int st_cmd_error(const char *cmd);
 

@@ -30,6 +30,7 @@ int st_cmd_export(int argc, char **argv)
     bool half = false, depth_conv = false;
     st_normal_conv conv = ST_NORMALS_GL;
     st_argv a = {argc, argv, 0, cmd};
+    const st_shared_args shared = {&path, &depth_conv, NULL, NULL};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, "--height")) {
@@ -52,13 +53,8 @@ int st_cmd_export(int argc, char **argv)
             }
         } else if (!strcmp(arg, "--half")) {
             half = true;
-        } else if (!strcmp(arg, "--depth-map")) {
-            depth_conv = true;
-        } else if (arg[0] == '-' || path) {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+        } else if (!st_arg_shared(&a, arg, &shared)) {
             return st_cmd_error(cmd);
-        } else {
-            path = arg;
         }
     }
     if (!path || (!hfile && !nxfile && !nyfile && !prefix)) {

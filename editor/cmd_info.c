@@ -10,15 +10,11 @@ int st_cmd_info(int argc, char **argv)
 {
     const char *cmd = "info", *path = NULL;
     bool depth_conv = false;
-    for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "--depth-map"))
-            depth_conv = true;
-        else if (argv[i][0] == '-' || path) {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", argv[i]);
+    st_argv a = {argc, argv, 0, cmd};
+    const st_shared_args shared = {&path, &depth_conv, NULL, NULL};
+    while (a.i < a.argc)
+        if (!st_arg_shared(&a, a.argv[a.i++], &shared))
             return st_cmd_error(cmd);
-        } else
-            path = argv[i];
-    }
     if (!path) {
         st_fail(ST_ERR_ARG, "needs a MAP");
         return st_cmd_error(cmd);

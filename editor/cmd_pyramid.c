@@ -15,23 +15,15 @@ int st_cmd_pyramid(int argc, char **argv)
     bool depth_conv = false, gpu = false;
     const char *backend = NULL;
     st_argv a = {argc, argv, 0, cmd};
+    const st_shared_args shared = {&path, &depth_conv, &gpu, &backend};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, "--reduce")) {
             if (st_arg_value(&a, arg, &v) || st_reduce_parse(v, &reduce)) return st_cmd_error(cmd);
         } else if (!strcmp(arg, "-o")) {
             if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--gpu")) {
-            gpu = true;
-        } else if (!strcmp(arg, "--backend")) {
-            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--depth-map")) {
-            depth_conv = true;
-        } else if (arg[0] == '-' || path) {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+        } else if (!st_arg_shared(&a, arg, &shared)) {
             return st_cmd_error(cmd);
-        } else {
-            path = arg;
         }
     }
     if (!path || !dir) {

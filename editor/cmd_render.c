@@ -17,6 +17,7 @@ int st_cmd_render(int argc, char **argv)
     st_render_params rp = {.width = 512, .height = 512, .shadows = true, .inv_level = 1,
                            .opts = {.method = ST_METHOD_MAXMIN}};
     st_argv a = {argc, argv, 0, cmd};
+    const st_shared_args shared = {&path, &depth_conv, NULL, &backend};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, "-o")) {
@@ -72,15 +73,8 @@ int st_cmd_render(int argc, char **argv)
             full = true; /* measure the saving of the lighter paths */
         } else if (!strcmp(arg, "--no-shadows")) {
             rp.shadows = false;
-        } else if (!strcmp(arg, "--backend")) {
-            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--depth-map")) {
-            depth_conv = true;
-        } else if (arg[0] == '-' || path) {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+        } else if (!st_arg_shared(&a, arg, &shared)) {
             return st_cmd_error(cmd);
-        } else {
-            path = arg;
         }
     }
     char eb[8];

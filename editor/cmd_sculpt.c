@@ -31,6 +31,7 @@ int st_cmd_sculpt(int argc, char **argv)
     const char *backend = NULL;
     int cap_mib = (int)(ST_HISTORY_DEFAULT_CAP >> 20);
     st_argv a = {argc, argv, 0, cmd};
+    const st_shared_args shared = {&path, &depth_conv, &gpu, &backend};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, "--script")) {
@@ -48,17 +49,8 @@ int st_cmd_sculpt(int argc, char **argv)
         } else if (!strcmp(arg, "--undo-cap")) {
             if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 0, 1 << 20, &cap_mib))
                 return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--depth-map")) {
-            depth_conv = true;
-        } else if (!strcmp(arg, "--gpu")) {
-            gpu = true;
-        } else if (!strcmp(arg, "--backend")) {
-            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
-        } else if (arg[0] == '-' || path) {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+        } else if (!st_arg_shared(&a, arg, &shared)) {
             return st_cmd_error(cmd);
-        } else {
-            path = arg;
         }
     }
     if (!path || !script_path || !outp) {

@@ -21,6 +21,7 @@ int st_cmd_trace(int argc, char **argv)
     int gw = 0, gh = 0;
     st_trace_opts opts = {.method = ST_METHOD_MAXMIN};
     st_argv a = {argc, argv, 0, cmd};
+    const st_shared_args shared = {&path, &depth_conv, &gpu, &backend};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, "--dir")) {
@@ -46,19 +47,10 @@ int st_cmd_trace(int argc, char **argv)
                 return st_cmd_error(cmd);
         } else if (!strcmp(arg, "--compare")) {
             compare = true;
-        } else if (!strcmp(arg, "--depth-map")) {
-            depth_conv = true;
-        } else if (!strcmp(arg, "--gpu")) {
-            gpu = true;
-        } else if (!strcmp(arg, "--backend")) {
-            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
         } else if (!strcmp(arg, "-o")) {
             if (st_arg_value(&a, arg, &outp)) return st_cmd_error(cmd);
-        } else if (arg[0] == '-' || path) {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+        } else if (!st_arg_shared(&a, arg, &shared)) {
             return st_cmd_error(cmd);
-        } else {
-            path = arg;
         }
     }
     if (!path || !have_dir || !have_grid || !outp) {

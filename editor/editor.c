@@ -581,6 +581,7 @@ int st_cmd_edit(int argc, char **argv)
     bool quit = false, recover = false;
     int ww = 1280, wh = 800;
     st_argv a = {argc, argv, 0, cmd};
+    const st_shared_args shared = {&path, NULL, NULL, NULL};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, "--replay")) {
@@ -596,11 +597,8 @@ int st_cmd_edit(int argc, char **argv)
         } else if (!strcmp(arg, "--window")) {
             if (st_arg_value(&a, arg, &v) || st_parse_size(arg, v, 8192, &ww, &wh))
                 return st_cmd_error(cmd);
-        } else if (arg[0] == '-' || path) {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+        } else if (!st_arg_shared(&a, arg, &shared)) {
             return st_cmd_error(cmd);
-        } else {
-            path = arg;
         }
     }
     editor e = {0};
