@@ -338,6 +338,10 @@ static void test_bad_files(void **state)
     write_bytes(path("flipped.exr"), b, n);
     int rc = st_map_load(path("flipped.exr"), NULL, &m, NULL);
     assert_true(rc == ST_ERR_FORMAT || rc == ST_ERR_VALUE || rc == ST_OK);
+    if (rc == ST_OK) /* whatever survives decoding is a canonical map */
+        assert_int_equal(st_map_validate(m), ST_OK);
+    else
+        assert_null(m);
     st_map_destroy(&m);
     free(b);
 
