@@ -131,17 +131,3 @@ int st_afile_commit(st_afile *f)
     release(f);
     return ST_OK;
 }
-
-int st_write_file_atomic(const char *path, const void *buf, size_t n)
-{
-    st_afile f;
-    int rc = st_afile_open(&f, path);
-    if (rc)
-        return rc;
-    rc = st_afile_write(&f, buf, n);
-    if (rc) {
-        st_afile_abort(&f);
-        return rc;
-    }
-    return st_afile_commit(&f);
-}

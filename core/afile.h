@@ -40,7 +40,4 @@ int st_afile_commit(st_afile *f);
  * released or zeroed st_afile. */
 void st_afile_abort(st_afile *f);
 
-/* Writes a whole buffer to `path` atomically. */
-int st_write_file_atomic(const char *path, const void *buf, size_t n);
-
 #endif

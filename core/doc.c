@@ -191,22 +191,8 @@ int st_pyramid_check(const st_pyramid *p, const st_map *m)
 {
     st_pyramid *full = NULL;
     int rc = st_pyramid_create(m, p->reduce, &full);
-    if (rc)
-        return rc;
-    for (int k = 1; k < p->levels && !rc; k++) {
-        const st_level *a = &p->lv[k], *b = &full->lv[k];
-        size_t n = (size_t)a->w * (size_t)a->h;
-        for (size_t i = 0; i < n; i++)
-            if (memcmp(a->px + i * 4, b->px + i * 4, 4 * sizeof(float))) {
-                rc = st_fail(ST_ERR_VALUE,
-                             "%s pyramid level %d texel (%zu,%zu) is (%g,%g,%g,%g) after the "
-                             "incremental rebuild, (%g,%g,%g,%g) after a full one",
-                             st_reduce_name(p->reduce), k, i % (size_t)a->w, i / (size_t)a->w,
-                             a->px[i * 4], a->px[i * 4 + 1], a->px[i * 4 + 2], a->px[i * 4 + 3],
-                             b->px[i * 4], b->px[i * 4 + 1], b->px[i * 4 + 2], b->px[i * 4 + 3]);
-                break;
-            }
-    }
+    if (!rc)
+        rc = st_pyramid_compare(p, full);
     st_pyramid_destroy(&full);
     return rc;
 }
@@ -226,9 +212,14 @@ int st_doc_run_script(st_doc *d, const st_script *s, bool check)
             rc = st_doc_rebuild(d, NULL);
         for (int r = 0; r < 2 && check && !rc; r++)
             if (d->pyr[r]) {
-                rc = st_pyramid_check(d->pyr[r], d->map);
+                /* one full rebuild is the reference for the CPU and the GPU copy */
+                st_pyramid *full = NULL;
+                rc = st_pyramid_create(d->map, (st_reduce)r, &full);
+                if (!rc)
+                    rc = st_pyramid_compare(d->pyr[r], full);
                 if (!rc && d->gpu_pyr[r])
-                    rc = st_gpu_pyramid_check(d->gpu_pyr[r], d->map);
+                    rc = st_gpu_pyramid_compare(d->gpu_pyr[r], full);
+                st_pyramid_destroy(&full);
                 if (rc) {
                     char why[512];
                     snprintf(why, sizeof why, "%s", st_error_detail());

@@ -1,5 +1,6 @@
 #include "pyramid.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -151,5 +152,32 @@ int st_reduce_parse(const char *name, st_reduce *out)
         *out = ST_REDUCE_PAPER;
     else
         return st_fail(ST_ERR_ARG, "unknown reduction '%s' (expected gap or paper)", name);
+    return ST_OK;
+}
+
+int st_level_compare(const char *what, int k, int w, int h, const float *got, const float *ref)
+{
+    size_t n = (size_t)w * (size_t)h;
+    for (size_t i = 0; i < n; i++)
+        if (memcmp(got + i * 4, ref + i * 4, 4 * sizeof(float))) {
+            const float *a = got + i * 4, *b = ref + i * 4;
+            return st_fail(ST_ERR_VALUE,
+                           "%s level %d texel (%zu,%zu) is (%g,%g,%g,%g), the full CPU rebuild has "
+                           "(%g,%g,%g,%g)",
+                           what, k, i % (size_t)w, i / (size_t)w, a[0], a[1], a[2], a[3], b[0],
+                           b[1], b[2], b[3]);
+        }
+    return ST_OK;
+}
+
+int st_pyramid_compare(const st_pyramid *p, const st_pyramid *ref)
+{
+    char what[64];
+    snprintf(what, sizeof what, "the incremental %s pyramid's", st_reduce_name(p->reduce));
+    for (int k = 1; k < p->levels; k++) {
+        int rc = st_level_compare(what, k, p->lv[k].w, p->lv[k].h, p->lv[k].px, ref->lv[k].px);
+        if (rc)
+            return rc;
+    }
     return ST_OK;
 }

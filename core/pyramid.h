@@ -68,6 +68,13 @@ static inline const float *st_level_texel(const st_level *l, int x, int y)
     return l->px + ((size_t)y * (size_t)l->w + (size_t)x) * 4;
 }
 
+/* Compares w x h texels bit for bit. ST_OK when equal; else ST_ERR_VALUE, the
+ * detail naming `what`, the level and the first differing texel. */
+int st_level_compare(const char *what, int k, int w, int h, const float *got, const float *ref);
+
+/* Compares levels 1.. of two pyramids of the same map, bit for bit. */
+int st_pyramid_compare(const st_pyramid *p, const st_pyramid *ref);
+
 const char *st_reduce_name(st_reduce r);
 /* ST_ERR_ARG for an unknown name. */
 int st_reduce_parse(const char *name, st_reduce *out);

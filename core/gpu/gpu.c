@@ -594,31 +594,29 @@ int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
     return rc;
 }
 
+int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
+{
+    float *buf = malloc((size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float));
+    if (!buf)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    char what[64];
+    snprintf(what, sizeof what, "the GPU %s pyramid's", st_reduce_name(p->reduce));
+    int rc = ST_OK;
+    for (int k = 0; k < p->levels && !rc; k++) {
+        rc = st_gpu_pyramid_read(p, k, buf);
+        if (!rc)
+            rc = st_level_compare(what, k, p->w[k], p->h[k], buf, ref->lv[k].px);
+    }
+    free(buf);
+    return rc;
+}
+
 int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m)
 {
     st_pyramid *ref = NULL;
     int rc = st_pyramid_create(m, p->reduce, &ref);
-    if (rc)
-        return rc;
-    float *buf = malloc((size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float));
-    if (!buf) {
-        st_pyramid_destroy(&ref);
-        return st_fail(ST_ERR_NOMEM, "out of memory");
-    }
-    for (int k = 0; k < p->levels && !rc; k++) {
-        rc = st_gpu_pyramid_read(p, k, buf);
-        size_t n = (size_t)p->w[k] * (size_t)p->h[k];
-        for (size_t i = 0; i < n && !rc; i++)
-            if (memcmp(buf + i * 4, ref->lv[k].px + i * 4, 4 * sizeof(float))) {
-                const float *a = buf + i * 4, *b = ref->lv[k].px + i * 4;
-                rc = st_fail(ST_ERR_VALUE,
-                             "GPU %s pyramid level %d texel (%zu,%zu) is (%g,%g,%g,%g), the CPU "
-                             "full rebuild has (%g,%g,%g,%g)",
-                             st_reduce_name(p->reduce), k, i % (size_t)p->w[k], i / (size_t)p->w[k],
-                             a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]);
-            }
-    }
-    free(buf);
+    if (!rc)
+        rc = st_gpu_pyramid_compare(p, ref);
     st_pyramid_destroy(&ref);
     return rc;
 }

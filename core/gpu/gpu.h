@@ -50,7 +50,8 @@ int st_gpu_create(st_gl_context *ctx, st_gpu **out);
 void st_gpu_destroy(st_gpu **g);
 
 typedef struct st_gpu_rebuild_info {
-    size_t tiles_uploaded, texels_reduced;
+    size_t tiles_uploaded; /* level-0 rectangles uploaded */
+    size_t texels_reduced;
     int passes;
     double gpu_ms; /* from a timer query when timed, else wall time of glFinish */
     bool timed;
@@ -105,8 +106,12 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
 /* Reads level k back (w*h*4 floats). */
 int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out);
 
-/* Reads every level back and compares it with a CPU full rebuild of `m`,
- * bit for bit. ST_ERR_VALUE names the first differing level and texel. */
+/* Reads every level back and compares it with `ref` (a CPU pyramid of the
+ * same map and reduction), bit for bit. ST_ERR_VALUE names the first differing
+ * level and texel. */
+int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref);
+
+/* The same against a CPU full rebuild of `m`. */
 int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m);
 
 /* Binds the pyramid for a search program (units 0..14) and sets its uniforms
