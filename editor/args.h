@@ -13,8 +13,7 @@
 typedef struct st_argv {
     int argc;
     char **argv;
-    int i;           /* next argument */
-    const char *cmd; /* subcommand name, for messages */
+    int i; /* next argument */
 } st_argv;
 
 /* The value after option argv[i-1]; ST_ERR_ARG when missing. */

@@ -32,7 +32,7 @@ static int bench_brushes(int argc, char **argv)
     int size = 4096, nr = 2;
     float seconds = 0.5f;
     int radii[8] = {64, 256};
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, "--size")) {
@@ -163,7 +163,7 @@ static int bench_args(const char *cmd, int argc, char **argv, const char *opt1, 
                       const char *opt2, int *l2, int *n2, bench_env *b)
 {
     const char *v;
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, opt1)) {
@@ -307,7 +307,7 @@ static int bench_methods(int argc, char **argv)
 {
     const char *cmd = "bench methods", *dir = "bench", *backend = NULL, *v;
     int size = 512;
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, "--size")) {

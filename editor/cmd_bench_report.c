@@ -109,7 +109,7 @@ int st_cmd_bench_report(int argc, char **argv)
 {
     const char *cmd = "bench", *dir = "bench", *backend = NULL;
     bool quick = false;
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, "--quick"))

@@ -29,7 +29,7 @@ int st_cmd_export(int argc, char **argv)
                *prefix = NULL, *v;
     bool half = false, depth_conv = false;
     st_normal_conv conv = ST_NORMALS_GL;
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     const st_shared_args shared = {&path, &depth_conv, NULL, NULL};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];

@@ -10,7 +10,7 @@ int st_cmd_info(int argc, char **argv)
 {
     const char *cmd = "info", *path = NULL;
     bool depth_conv = false;
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     const st_shared_args shared = {&path, &depth_conv, NULL, NULL};
     while (a.i < a.argc)
         if (!st_arg_shared(&a, a.argv[a.i++], &shared))

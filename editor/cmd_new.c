@@ -11,7 +11,7 @@ int st_cmd_new(int argc, char **argv)
 {
     const char *cmd = "new", *scene = NULL, *size = NULL, *outp = NULL, *v;
     float depth = 0.0f;
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];
         if (!strcmp(arg, "--scene")) {

@@ -14,7 +14,7 @@ int st_cmd_pyramid(int argc, char **argv)
     st_reduce reduce = ST_REDUCE_GAP;
     bool depth_conv = false, gpu = false;
     const char *backend = NULL;
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     const st_shared_args shared = {&path, &depth_conv, &gpu, &backend};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];

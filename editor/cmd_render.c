@@ -16,7 +16,7 @@ int st_cmd_render(int argc, char **argv)
     float cam[3] = {35.0f, 35.0f, 1.4f}, light[3] = {160.0f, 35.0f, 0.0f};
     st_render_params rp = {.width = 512, .height = 512, .shadows = true, .inv_level = 1,
                            .opts = {.method = ST_METHOD_MAXMIN}};
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     const st_shared_args shared = {&path, &depth_conv, NULL, &backend};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];

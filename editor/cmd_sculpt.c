@@ -30,7 +30,7 @@ int st_cmd_sculpt(int argc, char **argv)
     bool check = false, depth_conv = false, gpu = false;
     const char *backend = NULL;
     int cap_mib = (int)(ST_HISTORY_DEFAULT_CAP >> 20);
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     const st_shared_args shared = {&path, &depth_conv, &gpu, &backend};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];

@@ -20,7 +20,7 @@ int st_cmd_trace(int argc, char **argv)
     const char *backend = NULL;
     int gw = 0, gh = 0;
     st_trace_opts opts = {.method = ST_METHOD_MAXMIN};
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     const st_shared_args shared = {&path, &depth_conv, &gpu, &backend};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];

@@ -580,7 +580,7 @@ int st_cmd_edit(int argc, char **argv)
     const char *cmd = "edit", *path = NULL, *replay = NULL, *shot = NULL, *save_to = NULL, *v;
     bool quit = false, recover = false;
     int ww = 1280, wh = 800;
-    st_argv a = {argc, argv, 0, cmd};
+    st_argv a = {argc, argv, 0};
     const st_shared_args shared = {&path, NULL, NULL, NULL};
     while (a.i < a.argc) {
         const char *arg = a.argv[a.i++];

@@ -27,7 +27,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         st_method_parse(arg, &m);
         st_reduce_parse(arg, &r);
         char *argv[3] = {"--size", arg, NULL};
-        st_argv a = {2, argv, 1, "fuzz"};
+        st_argv a = {2, argv, 1};
         const char *val;
         st_arg_value(&a, "--size", &val);
     }
