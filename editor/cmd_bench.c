@@ -159,7 +159,7 @@ typedef struct bench_env {
     char path[4096];
 } bench_env;
 
-static int bench_args(const char *cmd, int argc, char **argv, const char *opt1, int *l1, int *n1,
+static int bench_args(int argc, char **argv, const char *opt1, int *l1, int *n1,
                       const char *opt2, int *l2, int *n2, bench_env *b)
 {
     const char *v;
@@ -216,7 +216,7 @@ static int bench_rebuild(int argc, char **argv)
     const char *cmd = "bench rebuild";
     int sizes[8] = {512, 1024, 2048, 4096}, radii[8] = {8, 16, 32, 64, 128, 256}, ns = 4, nr = 6;
     bench_env be = {.dir = "bench"};
-    if (bench_args(cmd, argc, argv, "--size", sizes, &ns, "--radius", radii, &nr, &be))
+    if (bench_args(argc, argv, "--size", sizes, &ns, "--radius", radii, &nr, &be))
         return st_cmd_error(cmd);
     int rc = bench_open(cmd, "rebuild.csv", &be);
     st_gpu *g = be.g;
@@ -438,7 +438,7 @@ static int bench_frames(int argc, char **argv)
     const char *cmd = "bench frames";
     int maps[8] = {1024, 4096}, views[8] = {512, 1024}, nm = 2, nv = 2;
     bench_env be = {.dir = "bench"};
-    if (bench_args(cmd, argc, argv, "--map", maps, &nm, "--view", views, &nv, &be))
+    if (bench_args(argc, argv, "--map", maps, &nm, "--view", views, &nv, &be))
         return st_cmd_error(cmd);
     int rc = bench_open(cmd, "frames.csv", &be);
     st_gpu *g = be.g;
