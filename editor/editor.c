@@ -477,7 +477,7 @@ static void draw_panel(editor *e, int fw, int fh)
     st_ui_text(e->ui, 10, y, line, fg);
     y += 22;
     if (e->typing) {
-        snprintf(line, sizeof line, "open: %s_", e->typed);
+        snprintf(line, sizeof line, "open: %.200s_", e->typed);
         st_ui_text(e->ui, 10, y, line, warn);
         st_ui_text(e->ui, 10, y + 16, "Enter opens, Esc cancels", dim);
     } else if (e->message[0]) {
