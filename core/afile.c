@@ -96,7 +96,7 @@ void st_afile_abort(st_afile *f)
     release(f);
 }
 
-int st_afile_commit(st_afile *f)
+int st_afile_commit_checked(st_afile *f, int (*check)(const char *tmp, void *user), void *user)
 {
     if (f->failed) {
         int e = f->failed;
@@ -112,10 +112,23 @@ int st_afile_commit(st_afile *f)
     if (close(f->fd) != 0 && !e)
         e = errno;
     f->fd = -1;
-    if (!e && rename(f->tmp, f->path) != 0)
-        e = errno;
     if (e) {
         int rc = st_fail(ST_ERR_IO, "cannot write '%s': %s", f->path, strerror(e));
+        st_afile_abort(f);
+        return rc;
+    }
+    if (check) {
+        int rc = check(f->tmp, user);
+        if (rc) {
+            char why[512];
+            snprintf(why, sizeof why, "%s", st_error_detail());
+            rc = st_fail(rc, "cannot write '%s': %s; the old file is unchanged", f->path, why);
+            st_afile_abort(f);
+            return rc;
+        }
+    }
+    if (rename(f->tmp, f->path) != 0) {
+        int rc = st_fail(ST_ERR_IO, "cannot write '%s': %s", f->path, strerror(errno));
         st_afile_abort(f);
         return rc;
     }
@@ -131,3 +144,5 @@ int st_afile_commit(st_afile *f)
     release(f);
     return ST_OK;
 }
+
+int st_afile_commit(st_afile *f) { return st_afile_commit_checked(f, NULL, NULL); }

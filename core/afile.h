@@ -1,8 +1,9 @@
 /* afile.h: atomic file replacement.
  *
  * Every file strata writes goes through here: the bytes go to a temporary
- * file in the target's directory, which is flushed to disk (fsync) and then
- * renamed over the target, and the directory is flushed. A failure at any step
+ * file in the target's directory, which is flushed to disk (fsync), read
+ * back and compared with what was meant (where the writer gives a check),
+ * and then renamed over the target, and the directory is flushed. A failure at any step
  * removes the temporary file and leaves the old target untouched, so a crash
  * or a full disk never leaves a half-written file under the real name.
  *
@@ -35,6 +36,12 @@ int st_afile_pwrite(st_afile *f, const void *buf, size_t n, uint64_t offset);
 /* Flushes, closes and renames over the target. On any failure the temporary
  * file is removed and the target is unchanged. Always releases `f`. */
 int st_afile_commit(st_afile *f);
+
+/* The same, with a check between the flush and the rename: `check` reads the
+ * finished temporary file (its path is `tmp`) and returns ST_OK when it holds
+ * what was meant to be written. A failed check is the save's error (its
+ * detail says why, and that the old file is unchanged). */
+int st_afile_commit_checked(st_afile *f, int (*check)(const char *tmp, void *user), void *user);
 
 /* Abandons the write: closes and removes the temporary file. Safe to call on a
  * released or zeroed st_afile. */

@@ -6,8 +6,10 @@
  *        an RGBA float32 EXR with the canonical channels as they are.
  *   PNG  read through stb_image (8 or 16 bits), written through libpng.
  *   TGA  read through stb_image, written through stb_image_write (8 bits).
- * Every write is atomic (afile.h). Every reader checks the claimed size
- * against ST_MAX_DIM before it allocates anything.
+ * Every write is atomic (afile.h), and every writer reads its file back
+ * and compares it with what it meant to store before the file replaces the
+ * target. Every reader checks the claimed size against ST_MAX_DIM before it
+ * allocates anything.
  *
  * Images are caller-owned st_image values freed with st_image_free. Not
  * thread-safe (the error detail is shared).
@@ -17,6 +19,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "map.h"
 
@@ -55,19 +58,47 @@ int st_exr_read(const char *path, st_image *out);
 
 /* Writes an interleaved image as a scanline EXR. `depth` > 0 and
  * `tile_size` > 0 are stored as the strataDepth and strataTileSize
- * attributes. Errors: ST_ERR_IO (the target is unchanged), ST_ERR_NOMEM. */
+ * attributes. Half values are rounded to nearest, ties to even
+ * (st_half_from_float). A chunk that compression does not shrink is stored
+ * raw. Before the file replaces the target it is read back and compared
+ * with the image, bit for bit (st_exr_verify).
+ * Errors: ST_ERR_IO (the detail says why; the target is unchanged),
+ * ST_ERR_NOMEM. */
 int st_exr_write(const char *path, const st_image *img, st_exr_type type);
+
+/* Reads `path` chunk by chunk and compares it with `img` as st_exr_write
+ * would have stored it: the same size and channel names, and every value's
+ * bits (float32, or the half of st_half_from_float). Never holds a second
+ * copy of the image. Errors: ST_ERR_IO, whose detail names the first texel
+ * and channel that differ, or why the file cannot be read. */
+int st_exr_verify(const char *path, const st_image *img, st_exr_type type);
+
+/* Chunks written so far whose compressed size equalled their raw size: the
+ * library would have stored them compressed, and strata stored them raw (a
+ * count for tests). */
+size_t st_exr_raw_chunks(void);
+
+/* IEEE half conversions: round to nearest, ties to even; out of range gives
+ * infinity, NaN stays NaN. */
+uint16_t st_half_from_float(float f);
+float st_half_to_float(uint16_t h);
 
 /* Reads a PNG or TGA image (1 to 4 channels, 8 or 16 bits) scaled to [0,1].
  * Errors: ST_ERR_NOFILE, ST_ERR_FORMAT, ST_ERR_LIMIT, ST_ERR_NOMEM. */
 int st_stb_read(const char *path, st_image *out);
 
 /* Writes a PNG of 1 to 4 channels at 8 or 16 bits from values in [0,1]
- * (clamped). Errors: ST_ERR_IO, ST_ERR_NOMEM. */
+ * (clamped, rounded to nearest). Errors: ST_ERR_IO, ST_ERR_NOMEM. */
 int st_png_write(const char *path, const st_image *img, int bits);
 
-/* Writes an 8-bit TGA of 1 to 4 channels from values in [0,1] (clamped). */
+/* Writes an 8-bit TGA of 1 to 4 channels from values in [0,1] (clamped).
+ * Errors: ST_ERR_IO, ST_ERR_NOMEM. */
 int st_tga_write(const char *path, const st_image *img);
+
+/* Writes 8-bit RGBA pixels (top row first, or bottom row first when
+ * `bottom_up`, as GL reads them) as an RGB PNG: renders and screenshots.
+ * Errors: ST_ERR_IO, ST_ERR_NOMEM. */
+int st_png_write_rgb8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up);
 
 /* ---- maps ---- */
 

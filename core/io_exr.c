@@ -1,4 +1,10 @@
-/* EXR through OpenEXRCore: the only place strata talks to OpenEXR. */
+/* EXR through OpenEXRCore: the only place strata talks to OpenEXR.
+ *
+ * Reading and the check of every save share one chunk walk: each chunk of
+ * level 0 is decoded into planar scratch and handed to a visitor, which either
+ * interleaves it into the image (read) or compares it with what was written
+ * (the check before a save's rename). No whole-image copy is made for the
+ * check. */
 #include <openexr.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,68 +38,95 @@ static int find_channel(const st_image *img, const char *name)
     return -1;
 }
 
-/* Decodes one chunk into a planar float scratch buffer, then interleaves it
- * into the image. (OpenEXRCore 3.1 picks a fast unpack path for interleaved
- * half-to-float output that places the channels wrongly; planar output takes
- * the general path.) */
-static int decode_chunk(exr_context_t ctx, exr_chunk_info_t *ci, exr_decode_pipeline_t *dec,
-                        bool *first, st_image *img, int x_off, int y_off, float **scratch,
-                        size_t *scratch_n)
+/* ---- half floats ---- */
+
+uint16_t st_half_from_float(float f)
 {
-    if (ci->width < 1 || ci->height < 1 || x_off + ci->width > img->w || y_off + ci->height > img->h)
-        return EXR_ERR_CORRUPT_CHUNK;
-    size_t plane = (size_t)ci->width * (size_t)ci->height;
-    if (*scratch_n < plane * (size_t)img->nch) {
-        float *p = realloc(*scratch, plane * (size_t)img->nch * sizeof(float));
-        if (!p)
-            return EXR_ERR_OUT_OF_MEMORY;
-        *scratch = p;
-        *scratch_n = plane * (size_t)img->nch;
+    uint32_t u;
+    memcpy(&u, &f, 4);
+    uint16_t sign = (uint16_t)((u >> 16) & 0x8000u);
+    uint32_t a = u & 0x7fffffffu;
+    if (a >= 0x7f800000u) /* inf stays inf, NaN stays a quiet NaN */
+        return (uint16_t)(sign | 0x7c00u | (a > 0x7f800000u ? 0x200u : 0u));
+    if (a >= 0x477ff000u) /* rounds past the largest half, 65504 */
+        return (uint16_t)(sign | 0x7c00u);
+    if (a >= 0x38800000u) { /* a normal half: round the mantissa to nearest, ties to even */
+        uint32_t v = a - 0x38000000u;
+        v = (v + 0x0fffu + ((v >> 13) & 1u)) >> 13;
+        return (uint16_t)(sign | v);
     }
-    memset(*scratch, 0, plane * (size_t)img->nch * sizeof(float));
-    exr_result_t er = *first ? exr_decoding_initialize(ctx, 0, ci, dec)
-                             : exr_decoding_update(ctx, 0, ci, dec);
-    if (er != EXR_ERR_SUCCESS)
-        return er;
-    for (int c = 0; c < dec->channel_count; c++) {
-        exr_coding_channel_info_t *ch = &dec->channels[c];
-        int idx = find_channel(img, ch->channel_name);
-        if (idx < 0) {
-            ch->decode_to_ptr = NULL;
-            continue;
-        }
-        ch->decode_to_ptr = (uint8_t *)(*scratch + plane * (size_t)idx);
-        ch->user_pixel_stride = (int32_t)sizeof(float);
-        ch->user_line_stride = (int32_t)(sizeof(float) * (size_t)ci->width);
-        ch->user_data_type = EXR_PIXEL_FLOAT;
-        ch->user_bytes_per_element = 4;
-    }
-    if (*first) {
-        er = exr_decoding_choose_default_routines(ctx, 0, dec);
-        if (er != EXR_ERR_SUCCESS)
-            return er;
-        *first = false;
-    }
-    er = exr_decoding_run(ctx, 0, dec);
-    if (er != EXR_ERR_SUCCESS)
-        return er;
-    for (int y = 0; y < ci->height; y++)
-        for (int x = 0; x < ci->width; x++) {
-            float *dst = img->px + (((size_t)(y_off + y)) * (size_t)img->w + (size_t)(x_off + x)) *
-                                       (size_t)img->nch;
-            for (int c = 0; c < img->nch; c++)
-                dst[c] = (*scratch)[plane * (size_t)c + (size_t)y * ci->width + x];
-        }
-    return EXR_ERR_SUCCESS;
+    if (a < 0x33000001u) /* under half the smallest subnormal: zero */
+        return sign;
+    /* a subnormal half */
+    uint32_t e = a >> 23, m = (a & 0x7fffffu) | 0x800000u, shift = 126u - e;
+    uint32_t v = m >> shift, rest = m << (32u - shift);
+    if (rest > 0x80000000u || (rest == 0x80000000u && (v & 1u)))
+        v++;
+    return (uint16_t)(sign | v);
 }
 
-int st_exr_read(const char *path, st_image *out)
+float st_half_to_float(uint16_t h)
 {
-    memset(out, 0, sizeof *out);
+    uint32_t sign = (uint32_t)(h & 0x8000u) << 16, e = (h >> 10) & 0x1fu, m = h & 0x3ffu, u;
+    if (e == 0x1f) {
+        u = sign | 0x7f800000u | (m << 13);
+    } else if (e) {
+        u = sign | ((e + 112u) << 23) | (m << 13);
+    } else if (m) { /* subnormal: normalize */
+        e = 113u;
+        while (!(m & 0x400u)) {
+            m <<= 1;
+            e--;
+        }
+        u = sign | (e << 23) | ((m & 0x3ffu) << 13);
+    } else {
+        u = sign;
+    }
+    float f;
+    memcpy(&f, &u, 4);
+    return f;
+}
+
+/* ---- the chunk walk ---- */
+
+typedef struct exr_in {
+    const char *path;
+    exr_context_t ctx;
+    exr_storage_t storage;
+    int w, h;
+    const exr_attr_chlist_t *chl;
+    int32_t lpc;    /* scanlines per chunk */
+    int32_t tw, th; /* tile size */
+} exr_in;
+
+/* A decoded chunk: texels [x, x+w) x [y, y+h) of the data window, one plane
+ * per file channel (file order), plane c at planes + off[c], elements of
+ * size[c] bytes (4 for float, 2 for half). */
+typedef struct exr_chunk {
+    int x, y, w, h;
+    const unsigned char *planes;
+    size_t off[ST_IMAGE_MAX_CHANNELS];
+    int size[ST_IMAGE_MAX_CHANNELS];
+} exr_chunk;
+
+typedef int (*chunk_visitor)(void *user, const exr_chunk *c);
+
+static void exr_in_close(exr_in *in)
+{
+    if (in->ctx)
+        exr_finish(&in->ctx);
+    in->ctx = NULL;
+}
+
+/* Opens part 0 and checks everything strata relies on before any pixel
+ * memory is allocated. */
+static int exr_in_open(const char *path, exr_in *in)
+{
+    memset(in, 0, sizeof *in);
+    in->path = path;
     int checked = st_check_input(path);
     if (checked)
         return checked;
-
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.error_handler_fn = on_exr_error;
     init.max_image_width = ST_MAX_DIM;
@@ -102,115 +135,308 @@ int st_exr_read(const char *path, st_image *out)
     init.max_tile_height = ST_MAX_DIM;
     init.flags = EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION;
     exr_msg[0] = '\0';
-    exr_context_t ctx = NULL;
-    exr_result_t er = exr_start_read(&ctx, path, &init);
+    exr_result_t er = exr_start_read(&in->ctx, path, &init);
     if (er != EXR_ERR_SUCCESS) {
-        exr_finish(&ctx);
+        exr_in_close(in);
         if (strstr(exr_msg, "too large") || strstr(exr_msg, "larger than") ||
             strstr(exr_msg, "exceed") || er == EXR_ERR_ARGUMENT_OUT_OF_RANGE)
             return exr_fail(ST_ERR_LIMIT, path, "size over the limit", er);
         return exr_fail(ST_ERR_FORMAT, path, "not a valid EXR file", er);
     }
-
     int rc = ST_OK;
-    exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
-    bool first = true;
-    float *scratch = NULL;
-    size_t scratch_n = 0;
-    exr_storage_t storage;
     exr_attr_box2i_t dw;
-    const exr_attr_chlist_t *chl = NULL;
-    if (exr_get_storage(ctx, 0, &storage) || exr_get_data_window(ctx, 0, &dw) ||
-        exr_get_channels(ctx, 0, &chl) || !chl) {
+    if (exr_get_storage(in->ctx, 0, &in->storage) || exr_get_data_window(in->ctx, 0, &dw) ||
+        exr_get_channels(in->ctx, 0, &in->chl) || !in->chl) {
         rc = exr_fail(ST_ERR_FORMAT, path, "missing required header attributes", 0);
-        goto done;
+        goto fail;
     }
-    if (storage != EXR_STORAGE_SCANLINE && storage != EXR_STORAGE_TILED) {
+    if (in->storage != EXR_STORAGE_SCANLINE && in->storage != EXR_STORAGE_TILED) {
         rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': deep EXR images are not height maps", path);
-        goto done;
+        goto fail;
     }
     int64_t w = (int64_t)dw.max.x - dw.min.x + 1, h = (int64_t)dw.max.y - dw.min.y + 1;
     if (w < 1 || h < 1 || w > ST_MAX_DIM || h > ST_MAX_DIM) {
         rc = st_fail(ST_ERR_LIMIT, "cannot read '%s': size %lldx%lld is outside 1x1 .. %dx%d",
                      path, (long long)w, (long long)h, ST_MAX_DIM, ST_MAX_DIM);
-        goto done;
+        goto fail;
     }
+    in->w = (int)w;
+    in->h = (int)h;
+    const exr_attr_chlist_t *chl = in->chl;
     if (chl->num_channels < 1 || chl->num_channels > ST_IMAGE_MAX_CHANNELS) {
         rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %d channels (1 to %d are supported)", path,
                      chl->num_channels, ST_IMAGE_MAX_CHANNELS);
-        goto done;
+        goto fail;
     }
     for (int c = 0; c < chl->num_channels; c++) {
         const exr_attr_chlist_entry_t *e = &chl->entries[c];
         if (e->x_sampling != 1 || e->y_sampling != 1) {
             rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': channel %s is subsampled", path,
                          e->name.str);
-            goto done;
+            goto fail;
         }
         if (e->pixel_type != EXR_PIXEL_HALF && e->pixel_type != EXR_PIXEL_FLOAT) {
             rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': channel %s is not half or float", path,
                          e->name.str);
-            goto done;
+            goto fail;
         }
     }
-    rc = st_image_alloc(out, (int)w, (int)h, chl->num_channels);
-    if (rc)
-        goto done;
-    for (int c = 0; c < chl->num_channels; c++)
-        snprintf(out->names[c], sizeof out->names[c], "%s", chl->entries[c].name.str);
-    out->bits = chl->entries[0].pixel_type == EXR_PIXEL_HALF ? 16 : 32;
-    float fv;
-    int32_t iv;
-    if (exr_attr_get_float(ctx, 0, "strataDepth", &fv) == EXR_ERR_SUCCESS)
-        out->depth = fv;
-    if (exr_attr_get_int(ctx, 0, "strataTileSize", &iv) == EXR_ERR_SUCCESS)
-        out->tile_size = iv;
-
-    if (storage == EXR_STORAGE_SCANLINE) {
-        int32_t lpc = 0;
-        if (exr_get_scanlines_per_chunk(ctx, 0, &lpc) || lpc < 1) {
+    if (in->storage == EXR_STORAGE_SCANLINE) {
+        if (exr_get_scanlines_per_chunk(in->ctx, 0, &in->lpc) || in->lpc < 1) {
             rc = exr_fail(ST_ERR_FORMAT, path, "bad scanline layout", 0);
-            goto done;
+            goto fail;
         }
-        for (int64_t y = dw.min.y; y <= dw.max.y; y += lpc) {
+    } else if (exr_get_tile_sizes(in->ctx, 0, 0, 0, &in->tw, &in->th) || in->tw < 1 ||
+               in->th < 1) {
+        rc = exr_fail(ST_ERR_FORMAT, path, "bad tile layout", 0);
+        goto fail;
+    }
+    return ST_OK;
+fail:
+    exr_in_close(in);
+    return rc;
+}
+
+typedef struct chunk_walk {
+    exr_decode_pipeline_t dec;
+    bool first;
+    unsigned char *scratch;
+    size_t scratch_n;
+} chunk_walk;
+
+/* Decodes one chunk into planar scratch, each channel as float, or as the
+ * file stores it when `native`, and hands it to the visitor. */
+static exr_result_t decode_chunk(exr_in *in, chunk_walk *cw, exr_chunk_info_t *ci, int x_off,
+                                 int y_off, bool native, chunk_visitor visit, void *user,
+                                 int *visit_rc)
+{
+    if (ci->width < 1 || ci->height < 1 || x_off < 0 || y_off < 0 || x_off + ci->width > in->w ||
+        y_off + ci->height > in->h)
+        return EXR_ERR_CORRUPT_CHUNK;
+    exr_chunk c = {x_off, y_off, ci->width, ci->height, NULL, {0}, {0}};
+    size_t plane = (size_t)ci->width * (size_t)ci->height, need = 0;
+    int nch = in->chl->num_channels;
+    for (int k = 0; k < nch; k++) {
+        c.off[k] = need;
+        c.size[k] = native && in->chl->entries[k].pixel_type == EXR_PIXEL_HALF ? 2 : 4;
+        need += plane * (size_t)c.size[k];
+    }
+    if (cw->scratch_n < need) {
+        unsigned char *p = realloc(cw->scratch, need);
+        if (!p)
+            return EXR_ERR_OUT_OF_MEMORY;
+        cw->scratch = p;
+        cw->scratch_n = need;
+    }
+    memset(cw->scratch, 0, need);
+    exr_result_t er = cw->first ? exr_decoding_initialize(in->ctx, 0, ci, &cw->dec)
+                                : exr_decoding_update(in->ctx, 0, ci, &cw->dec);
+    if (er != EXR_ERR_SUCCESS)
+        return er;
+    for (int k = 0; k < cw->dec.channel_count; k++) {
+        exr_coding_channel_info_t *ch = &cw->dec.channels[k];
+        int idx = -1;
+        for (int j = 0; j < nch && idx < 0; j++)
+            if (!strcmp(in->chl->entries[j].name.str, ch->channel_name))
+                idx = j;
+        if (idx < 0) {
+            ch->decode_to_ptr = NULL;
+            continue;
+        }
+        /* planar output takes OpenEXRCore 3.1's general unpack path; its
+         * fast path for interleaved half-to-float places channels wrongly */
+        ch->decode_to_ptr = cw->scratch + c.off[idx];
+        ch->user_pixel_stride = c.size[idx];
+        ch->user_line_stride = c.size[idx] * ci->width;
+        ch->user_data_type = c.size[idx] == 2 ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
+        ch->user_bytes_per_element = (int16_t)c.size[idx];
+    }
+    if (cw->first) {
+        er = exr_decoding_choose_default_routines(in->ctx, 0, &cw->dec);
+        if (er != EXR_ERR_SUCCESS)
+            return er;
+        cw->first = false;
+    }
+    er = exr_decoding_run(in->ctx, 0, &cw->dec);
+    if (er != EXR_ERR_SUCCESS)
+        return er;
+    c.planes = cw->scratch;
+    *visit_rc = visit(user, &c);
+    return EXR_ERR_SUCCESS;
+}
+
+/* Visits every chunk of level 0. A visitor's non-zero result stops the walk
+ * and is returned; a decode failure is ST_ERR_FORMAT or ST_ERR_NOMEM. */
+static int walk_chunks(exr_in *in, bool native, chunk_visitor visit, void *user)
+{
+    chunk_walk cw = {.dec = EXR_DECODE_PIPELINE_INITIALIZER, .first = true};
+    int rc = ST_OK, vrc = ST_OK;
+    exr_result_t er = EXR_ERR_SUCCESS;
+    exr_attr_box2i_t dw;
+    exr_get_data_window(in->ctx, 0, &dw);
+    if (in->storage == EXR_STORAGE_SCANLINE) {
+        for (int64_t y = dw.min.y; y <= dw.max.y && !er && !vrc; y += in->lpc) {
             exr_chunk_info_t ci;
-            er = exr_read_scanline_chunk_info(ctx, 0, (int)y, &ci);
-            if (er == EXR_ERR_SUCCESS)
-                er = decode_chunk(ctx, &ci, &dec, &first, out, 0, (int)(ci.start_y - dw.min.y),
-                                  &scratch, &scratch_n);
-            if (er != EXR_ERR_SUCCESS) {
-                rc = exr_fail(ST_ERR_FORMAT, path, "corrupt or truncated pixel data", er);
-                goto done;
-            }
+            er = exr_read_scanline_chunk_info(in->ctx, 0, (int)y, &ci);
+            if (!er)
+                er = decode_chunk(in, &cw, &ci, 0, (int)(ci.start_y - dw.min.y), native, visit,
+                                  user, &vrc);
         }
     } else {
-        int32_t tw = 0, th = 0;
-        if (exr_get_tile_sizes(ctx, 0, 0, 0, &tw, &th) || tw < 1 || th < 1) {
-            rc = exr_fail(ST_ERR_FORMAT, path, "bad tile layout", 0);
-            goto done;
-        }
-        int nty = (int)((h + th - 1) / th), ntx = (int)((w + tw - 1) / tw);
-        for (int ty = 0; ty < nty; ty++)
-            for (int tx = 0; tx < ntx; tx++) {
+        int nty = (in->h + in->th - 1) / in->th, ntx = (in->w + in->tw - 1) / in->tw;
+        for (int ty = 0; ty < nty && !er && !vrc; ty++)
+            for (int tx = 0; tx < ntx && !er && !vrc; tx++) {
                 exr_chunk_info_t ci;
-                er = exr_read_tile_chunk_info(ctx, 0, tx, ty, 0, 0, &ci);
-                if (er == EXR_ERR_SUCCESS)
-                    er = decode_chunk(ctx, &ci, &dec, &first, out, tx * tw, ty * th, &scratch,
-                                      &scratch_n);
-                if (er != EXR_ERR_SUCCESS) {
-                    rc = exr_fail(ST_ERR_FORMAT, path, "corrupt or truncated tile data", er);
-                    goto done;
-                }
+                er = exr_read_tile_chunk_info(in->ctx, 0, tx, ty, 0, 0, &ci);
+                if (!er)
+                    er = decode_chunk(in, &cw, &ci, tx * in->tw, ty * in->th, native, visit, user,
+                                      &vrc);
             }
     }
+    if (er == EXR_ERR_OUT_OF_MEMORY)
+        rc = st_fail(ST_ERR_NOMEM, "cannot read '%s': out of memory", in->path);
+    else if (er)
+        rc = exr_fail(ST_ERR_FORMAT, in->path, "corrupt or truncated pixel data", er);
+    else
+        rc = vrc;
+    free(cw.scratch);
+    exr_decoding_destroy(in->ctx, &cw.dec);
+    return rc;
+}
+
+/* ---- reading ---- */
+
+typedef struct read_into {
+    st_image *img;
+    int map[ST_IMAGE_MAX_CHANNELS]; /* file channel -> image channel */
+} read_into;
+
+static int interleave(void *user, const exr_chunk *c)
+{
+    read_into *r = user;
+    st_image *img = r->img;
+    size_t plane = (size_t)c->w * (size_t)c->h;
+    for (int k = 0; k < img->nch; k++) {
+        const float *src = (const float *)(c->planes + c->off[k]);
+        int dst_c = r->map[k];
+        for (int y = 0; y < c->h; y++) {
+            float *dst = img->px + ((size_t)(c->y + y) * (size_t)img->w + (size_t)c->x) *
+                                       (size_t)img->nch + (size_t)dst_c;
+            const float *s = src + (size_t)y * (size_t)c->w;
+            for (int x = 0; x < c->w; x++)
+                dst[(size_t)x * (size_t)img->nch] = s[x];
+        }
+    }
+    (void)plane;
+    return ST_OK;
+}
+
+int st_exr_read(const char *path, st_image *out)
+{
+    memset(out, 0, sizeof *out);
+    exr_in in;
+    int rc = exr_in_open(path, &in);
+    if (rc)
+        return rc;
+    int nch = in.chl->num_channels;
+    rc = st_image_alloc(out, in.w, in.h, nch);
+    if (rc)
+        goto done;
+    read_into r = {.img = out};
+    for (int c = 0; c < nch; c++) {
+        snprintf(out->names[c], sizeof out->names[c], "%s", in.chl->entries[c].name.str);
+        r.map[c] = c;
+    }
+    out->bits = in.chl->entries[0].pixel_type == EXR_PIXEL_HALF ? 16 : 32;
+    float fv;
+    int32_t iv;
+    if (exr_attr_get_float(in.ctx, 0, "strataDepth", &fv) == EXR_ERR_SUCCESS)
+        out->depth = fv;
+    if (exr_attr_get_int(in.ctx, 0, "strataTileSize", &iv) == EXR_ERR_SUCCESS)
+        out->tile_size = iv;
+    rc = walk_chunks(&in, false, interleave, &r);
 done:
-    free(scratch);
-    exr_decoding_destroy(ctx, &dec);
-    exr_finish(&ctx);
+    exr_in_close(&in);
     if (rc)
         st_image_free(out);
     return rc;
 }
+
+/* ---- the check of what was written ---- */
+
+typedef struct verify_ctx {
+    const st_image *img;
+    st_exr_type type;
+    int map[ST_IMAGE_MAX_CHANNELS]; /* file channel -> image channel */
+    int bad_x, bad_y;
+    const char *bad_channel;
+} verify_ctx;
+
+static int compare_chunk(void *user, const exr_chunk *c)
+{
+    verify_ctx *v = user;
+    const st_image *img = v->img;
+    for (int k = 0; k < img->nch; k++) {
+        int sc = v->map[k];
+        for (int y = 0; y < c->h; y++)
+            for (int x = 0; x < c->w; x++) {
+                size_t i = (size_t)y * (size_t)c->w + (size_t)x;
+                float want = img->px[((size_t)(c->y + y) * (size_t)img->w + (size_t)(c->x + x)) *
+                                         (size_t)img->nch + (size_t)sc];
+                bool same;
+                if (c->size[k] == 2) {
+                    uint16_t got;
+                    memcpy(&got, c->planes + c->off[k] + 2 * i, 2);
+                    same = v->type == ST_EXR_HALF && got == st_half_from_float(want);
+                } else {
+                    uint32_t got, w;
+                    memcpy(&got, c->planes + c->off[k] + 4 * i, 4);
+                    memcpy(&w, &want, 4);
+                    same = v->type == ST_EXR_FLOAT && got == w;
+                }
+                if (!same) {
+                    v->bad_x = c->x + x;
+                    v->bad_y = c->y + y;
+                    v->bad_channel = img->names[sc];
+                    return ST_ERR_IO;
+                }
+            }
+    }
+    return ST_OK;
+}
+
+int st_exr_verify(const char *path, const st_image *img, st_exr_type type)
+{
+    exr_in in;
+    int rc = exr_in_open(path, &in);
+    if (rc)
+        return st_fail(ST_ERR_IO, "the file read back is unreadable: %s", st_error_detail());
+    verify_ctx v = {.img = img, .type = type};
+    if (in.w != img->w || in.h != img->h || in.chl->num_channels != img->nch) {
+        rc = st_fail(ST_ERR_IO, "the file read back is %dx%d with %d channels, not %dx%d with %d",
+                     in.w, in.h, in.chl->num_channels, img->w, img->h, img->nch);
+        goto done;
+    }
+    for (int c = 0; c < img->nch; c++) {
+        v.map[c] = find_channel(img, in.chl->entries[c].name.str);
+        if (v.map[c] < 0) {
+            rc = st_fail(ST_ERR_IO, "the file read back has a channel '%s' that was not written",
+                         in.chl->entries[c].name.str);
+            goto done;
+        }
+    }
+    rc = walk_chunks(&in, true, compare_chunk, &v);
+    if (rc == ST_ERR_IO && v.bad_channel)
+        rc = st_fail(ST_ERR_IO, "the file read back differs from what was written (texel (%d,%d) "
+                     "channel %s)", v.bad_x, v.bad_y, v.bad_channel);
+    else if (rc)
+        rc = st_fail(ST_ERR_IO, "the file read back is unreadable: %s", st_error_detail());
+done:
+    exr_in_close(&in);
+    return rc;
+}
+
+/* ---- writing ---- */
 
 static int64_t write_cb(exr_const_context_t ctxt, void *user, const void *buf, uint64_t sz,
                         uint64_t offset, exr_stream_error_func_ptr_t err)
@@ -219,6 +445,51 @@ static int64_t write_cb(exr_const_context_t ctxt, void *user, const void *buf, u
     (void)err;
     st_afile *f = user;
     return st_afile_pwrite(f, buf, (size_t)sz, offset) == ST_OK ? (int64_t)sz : -1;
+}
+
+/* chunks that would have been stored compressed under their raw size (for
+ * tests) */
+static size_t raw_chunks;
+
+size_t st_exr_raw_chunks(void) { return raw_chunks; }
+
+/* The compress step: the library's own, then the raw bytes wherever the
+ * compressed chunk is not smaller. A reader takes a chunk whose stored size
+ * equals its raw size as uncompressed; OpenEXRCore 3.1 stores the compressed
+ * bytes when the two sizes are equal, and that chunk reads back as garbage. */
+static exr_result_t compress_or_store(exr_encode_pipeline_t *enc)
+{
+    exr_result_t (*library)(exr_encode_pipeline_t *) = *(exr_result_t(**)(exr_encode_pipeline_t *))
+                                                            enc->encoding_user_data;
+    exr_result_t er = library(enc);
+    if (er == EXR_ERR_SUCCESS && enc->compressed_bytes >= enc->packed_bytes &&
+        memcmp(enc->compressed_buffer, enc->packed_buffer, enc->packed_bytes)) {
+        memcpy(enc->compressed_buffer, enc->packed_buffer, enc->packed_bytes);
+        enc->compressed_bytes = enc->packed_bytes;
+        raw_chunks++;
+    }
+    return er;
+}
+
+/* The file's half values, made here rather than by the library so that the
+ * check compares against exactly what was meant to be stored. */
+static void chunk_to_half(const st_image *img, int y0, int lines, uint16_t *out)
+{
+    size_t n = (size_t)lines * (size_t)img->w * (size_t)img->nch;
+    const float *src = img->px + (size_t)y0 * (size_t)img->w * (size_t)img->nch;
+    for (size_t i = 0; i < n; i++)
+        out[i] = st_half_from_float(src[i]);
+}
+
+typedef struct check_args {
+    const st_image *img;
+    st_exr_type type;
+} check_args;
+
+static int check_written(const char *tmp, void *user)
+{
+    const check_args *c = user;
+    return st_exr_verify(tmp, c->img, c->type);
 }
 
 int st_exr_write(const char *path, const st_image *img, st_exr_type type)
@@ -234,7 +505,9 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
     exr_msg[0] = '\0';
     exr_context_t ctx = NULL;
     exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
-    bool first = true;
+    exr_result_t (*library_compress)(exr_encode_pipeline_t *) = NULL;
+    bool first = true, half = type == ST_EXR_HALF;
+    uint16_t *hbuf = NULL;
     int part = 0;
     exr_result_t er = exr_start_write(&ctx, path, EXR_WRITE_FILE_DIRECTLY, &init);
     if (!er)
@@ -242,8 +515,7 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
     if (!er)
         er = exr_initialize_required_attr_simple(ctx, part, img->w, img->h, EXR_COMPRESSION_ZIP);
     for (int c = 0; c < img->nch && !er; c++)
-        er = exr_add_channel(ctx, part, img->names[c],
-                             type == ST_EXR_HALF ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT,
+        er = exr_add_channel(ctx, part, img->names[c], half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT,
                              EXR_PERCEPTUALLY_LINEAR, 1, 1);
     if (!er && img->depth > 0.0f)
         er = exr_attr_set_float(ctx, part, "strataDepth", img->depth);
@@ -254,24 +526,41 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
     int32_t lpc = 1;
     if (!er)
         er = exr_get_scanlines_per_chunk(ctx, part, &lpc);
+    if (!er && half) {
+        hbuf = malloc((size_t)lpc * (size_t)img->w * (size_t)img->nch * sizeof *hbuf);
+        if (!hbuf)
+            er = EXR_ERR_OUT_OF_MEMORY;
+    }
     for (int y = 0; y < img->h && !er; y += lpc) {
         exr_chunk_info_t ci;
         er = exr_write_scanline_chunk_info(ctx, part, y, &ci);
         if (!er)
             er = first ? exr_encoding_initialize(ctx, part, &ci, &enc)
                        : exr_encoding_update(ctx, part, &ci, &enc);
+        if (!er && half)
+            chunk_to_half(img, y, ci.height, hbuf);
         for (int c = 0; c < enc.channel_count && !er; c++) {
             exr_coding_channel_info_t *ch = &enc.channels[c];
             int idx = find_channel(img, ch->channel_name);
-            size_t at = (size_t)y * (size_t)img->w * (size_t)img->nch + (size_t)(idx < 0 ? 0 : idx);
-            ch->encode_from_ptr = (const uint8_t *)(img->px + at);
-            ch->user_pixel_stride = (int32_t)(sizeof(float) * img->nch);
-            ch->user_line_stride = (int32_t)(sizeof(float) * img->nch * img->w);
-            ch->user_data_type = EXR_PIXEL_FLOAT;
-            ch->user_bytes_per_element = 4;
+            if (idx < 0)
+                idx = 0;
+            size_t es = half ? 2 : 4;
+            ch->encode_from_ptr =
+                half ? (const uint8_t *)(hbuf + idx)
+                     : (const uint8_t *)(img->px + (size_t)y * (size_t)img->w * (size_t)img->nch +
+                                         (size_t)idx);
+            ch->user_pixel_stride = (int32_t)(es * (size_t)img->nch);
+            ch->user_line_stride = (int32_t)(es * (size_t)img->nch * (size_t)img->w);
+            ch->user_data_type = half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
+            ch->user_bytes_per_element = (int16_t)es;
         }
         if (!er && first) {
             er = exr_encoding_choose_default_routines(ctx, part, &enc);
+            if (!er && enc.compress_fn) {
+                library_compress = enc.compress_fn;
+                enc.encoding_user_data = &library_compress;
+                enc.compress_fn = compress_or_store;
+            }
             first = false;
         }
         if (!er)
@@ -279,6 +568,7 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
     }
     if (ctx)
         exr_encoding_destroy(ctx, &enc);
+    free(hbuf);
     exr_result_t fin = exr_finish(&ctx);
     if (!er)
         er = fin;
@@ -287,8 +577,11 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
         st_afile_abort(&f);
         if (failed)
             return st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(failed));
+        if (er == EXR_ERR_OUT_OF_MEMORY)
+            return st_fail(ST_ERR_NOMEM, "cannot write '%s': out of memory", path);
         return st_fail(ST_ERR_IO, "cannot write '%s': %s", path,
                        exr_msg[0] ? exr_msg : exr_get_error_code_as_string(er));
     }
-    return st_afile_commit(&f);
+    check_args chk = {img, type};
+    return st_afile_commit_checked(&f, check_written, &chk);
 }

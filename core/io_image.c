@@ -52,6 +52,24 @@ int st_stb_read(const char *path, st_image *out)
 
 static float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
 
+static unsigned char quantize8(float v) { return (unsigned char)(clamp01(v) * 255.0f + 0.5f); }
+
+/* Row y of a PNG as stored: samples in [0,1] at 8 or 16 bits, big-endian. */
+static void png_make_row(const st_image *img, int y, int bits, unsigned char *row)
+{
+    const float *src = img->px + (size_t)y * (size_t)img->w * (size_t)img->nch;
+    for (size_t i = 0; i < (size_t)img->w * (size_t)img->nch; i++) {
+        float v = clamp01(src[i]);
+        if (bits == 16) {
+            unsigned q = (unsigned)(v * 65535.0f + 0.5f);
+            row[2 * i] = (unsigned char)(q >> 8);
+            row[2 * i + 1] = (unsigned char)(q & 0xff);
+        } else {
+            row[i] = (unsigned char)(v * 255.0f + 0.5f);
+        }
+    }
+}
+
 static void png_write_cb(png_structp png, png_bytep data, png_size_t n)
 {
     st_afile *f = png_get_io_ptr(png);
@@ -63,6 +81,66 @@ static void png_flush_cb(png_structp png) { (void)png; }
 
 static const int png_color_types[5] = {0, PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA,
                                        PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGB_ALPHA};
+
+typedef struct png_check {
+    const st_image *img;
+    int bits;
+} png_check;
+
+/* Reads the written PNG back through libpng, row by row, and compares every
+ * stored sample with the row the writer made. */
+static int png_check_file(const char *tmp, void *user)
+{
+    const png_check *c = user;
+    const st_image *img = c->img;
+    size_t row_bytes = (size_t)img->w * (size_t)img->nch * (size_t)(c->bits / 8);
+    unsigned char *want = malloc(row_bytes), *got = malloc(row_bytes);
+    FILE *fp = fopen(tmp, "rb");
+    png_structp png = NULL;
+    png_infop info = NULL;
+    int rc = ST_OK;
+    volatile int bad_row = -1;
+    if (!want || !got || !fp) {
+        rc = st_fail(fp ? ST_ERR_NOMEM : ST_ERR_IO, "the file cannot be read back");
+        goto done;
+    }
+    png = png_create_read_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+    info = png ? png_create_info_struct(png) : NULL;
+    if (!png || !info) {
+        rc = st_fail(ST_ERR_NOMEM, "out of memory");
+        goto done;
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        rc = st_fail(ST_ERR_IO, "the file read back is not a valid PNG");
+        goto done;
+    }
+    png_init_io(png, fp);
+    png_read_info(png, info);
+    if (png_get_image_width(png, info) != (png_uint_32)img->w ||
+        png_get_image_height(png, info) != (png_uint_32)img->h ||
+        png_get_bit_depth(png, info) != c->bits ||
+        png_get_color_type(png, info) != png_color_types[img->nch] ||
+        png_get_interlace_type(png, info) != PNG_INTERLACE_NONE) {
+        rc = st_fail(ST_ERR_IO, "the file read back has another size or layout");
+        goto done;
+    }
+    for (int y = 0; y < img->h && bad_row < 0; y++) {
+        png_read_row(png, got, NULL);
+        png_make_row(img, y, c->bits, want);
+        if (memcmp(got, want, row_bytes))
+            bad_row = y;
+    }
+    if (bad_row >= 0)
+        rc = st_fail(ST_ERR_IO, "the file read back differs from what was written (row %d)",
+                     bad_row);
+done:
+    png_destroy_read_struct(&png, &info, NULL);
+    if (fp)
+        fclose(fp);
+    free(want);
+    free(got);
+    return rc;
+}
 
 int st_png_write(const char *path, const st_image *img, int bits)
 {
@@ -101,28 +179,60 @@ int st_png_write(const char *path, const st_image *img, int bits)
                  PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);
     for (int y = 0; y < img->h; y++) {
-        const float *src = img->px + (size_t)y * (size_t)img->w * (size_t)img->nch;
-        for (size_t i = 0; i < (size_t)img->w * (size_t)img->nch; i++) {
-            float v = clamp01(src[i]);
-            if (bits == 16) {
-                unsigned q = (unsigned)(v * 65535.0f + 0.5f);
-                row[2 * i] = (unsigned char)(q >> 8); /* PNG is big-endian */
-                row[2 * i + 1] = (unsigned char)(q & 0xff);
-            } else {
-                row[i] = (unsigned char)(v * 255.0f + 0.5f);
-            }
-        }
+        png_make_row(img, y, bits, row);
         png_write_row(png, row);
     }
     png_write_end(png, NULL);
     png_destroy_write_struct(&png, &info);
     free(row);
-    return st_afile_commit(&f);
+    png_check chk = {img, bits};
+    return st_afile_commit_checked(&f, png_check_file, &chk);
 }
 
 static void stb_write_cb(void *ctx, void *data, int size)
 {
     st_afile_write(ctx, data, (size_t)size); /* a failure is kept in f->failed */
+}
+
+typedef struct stb_check {
+    const unsigned char *px; /* w * h * nch bytes, top row first */
+    int w, h, nch;
+} stb_check;
+
+/* Decodes an 8-bit file stb wrote and compares every sample. */
+static int stb_check_file(const char *tmp, void *user)
+{
+    const stb_check *c = user;
+    int w, h, comp;
+    unsigned char *got = stbi_load(tmp, &w, &h, &comp, c->nch);
+    if (!got)
+        return st_fail(ST_ERR_IO, "the file read back is unreadable: %s", stbi_failure_reason());
+    int rc = ST_OK;
+    if (w != c->w || h != c->h)
+        rc = st_fail(ST_ERR_IO, "the file read back is %dx%d, not %dx%d", w, h, c->w, c->h);
+    else if (memcmp(got, c->px, (size_t)w * (size_t)h * (size_t)c->nch))
+        rc = st_fail(ST_ERR_IO, "the file read back differs from what was written");
+    stbi_image_free(got);
+    return rc;
+}
+
+/* Writes 8-bit samples through stb_image_write (`tga` or PNG) atomically,
+ * checked by decoding the file again. */
+static int stb_write8(const char *path, int w, int h, int nch, const unsigned char *px, bool tga)
+{
+    st_afile f;
+    int rc = st_afile_open(&f, path);
+    if (rc)
+        return rc;
+    stbi_write_tga_with_rle = 0;
+    int ok = tga ? stbi_write_tga_to_func(stb_write_cb, &f, w, h, nch, px)
+                 : stbi_write_png_to_func(stb_write_cb, &f, w, h, nch, px, w * nch);
+    if (!ok && !f.failed) {
+        st_afile_abort(&f);
+        return st_fail(ST_ERR_IO, "cannot write '%s': %s encoder error", path, tga ? "TGA" : "PNG");
+    }
+    stb_check chk = {px, w, h, nch};
+    return st_afile_commit_checked(&f, stb_check_file, &chk);
 }
 
 int st_tga_write(const char *path, const st_image *img)
@@ -134,19 +244,23 @@ int st_tga_write(const char *path, const st_image *img)
     if (!q)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     for (size_t i = 0; i < n; i++)
-        q[i] = (unsigned char)(clamp01(img->px[i]) * 255.0f + 0.5f);
-    st_afile f;
-    int rc = st_afile_open(&f, path);
-    if (rc) {
-        free(q);
-        return rc;
-    }
-    stbi_write_tga_with_rle = 0;
-    int ok = stbi_write_tga_to_func(stb_write_cb, &f, img->w, img->h, img->nch, q);
+        q[i] = quantize8(img->px[i]);
+    int rc = stb_write8(path, img->w, img->h, img->nch, q, true);
     free(q);
-    if (!ok && !f.failed) {
-        st_afile_abort(&f);
-        return st_fail(ST_ERR_IO, "cannot write '%s': TGA encoder error", path);
+    return rc;
+}
+
+int st_png_write_rgb8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up)
+{
+    unsigned char *rgb = malloc((size_t)w * (size_t)h * 3);
+    if (!rgb)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    for (int y = 0; y < h; y++) {
+        const unsigned char *src = rgba + (size_t)(bottom_up ? h - 1 - y : y) * (size_t)w * 4;
+        for (int x = 0; x < w; x++)
+            memcpy(rgb + ((size_t)y * w + x) * 3, src + (size_t)x * 4, 3);
     }
-    return st_afile_commit(&f);
+    int rc = stb_write8(path, w, h, 3, rgb, false);
+    free(rgb);
+    return rc;
 }

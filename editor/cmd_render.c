@@ -118,7 +118,7 @@ int st_cmd_render(int argc, char **argv)
     if (!rc)
         rc = st_gpu_render(g, m, p, paper, NULL, &rp, px, &ms);
     if (!rc)
-        rc = st_write_png_rgb8(outp, rp.width, rp.height, px, false);
+        rc = st_png_write_rgb8(outp, rp.width, rp.height, px, false);
     if (!rc) {
         size_t hits = 0;
         for (size_t i = 0; i < (size_t)rp.width * rp.height; i++)

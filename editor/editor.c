@@ -538,7 +538,7 @@ static int write_screenshot(editor *e, const char *path)
     glReadBuffer(GL_BACK);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glReadPixels(0, 0, fw, fh, GL_RGBA, GL_UNSIGNED_BYTE, px);
-    int rc = st_write_png_rgb8(path, fw, fh, px, true);
+    int rc = st_png_write_rgb8(path, fw, fh, px, true);
     free(px);
     return rc;
 }
@@ -560,7 +560,7 @@ static int headless_view(const char *cmd, st_doc *d, const char *shot)
     if (!rc)
         rc = st_gpu_render(g, d->map, p, NULL, NULL, &rp, px, NULL);
     if (!rc)
-        rc = st_write_png_rgb8(out, rp.width, rp.height, px, false);
+        rc = st_png_write_rgb8(out, rp.width, rp.height, px, false);
     if (!rc)
         printf("no display: rendered the map headlessly to %s\n", out);
     st_gpu_pyramid_destroy(&p);

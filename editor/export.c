@@ -5,9 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "afile.h"
 #include "io.h"
-#include "stb_image_write.h"
 #include "result.h"
 
 static const char *const rgba_names[4] = {"R", "G", "B", "A"};
@@ -85,32 +83,5 @@ int st_export_all(const st_map *m, const char *prefix, st_normal_conv conv)
     }
     free(nx);
     free(ny);
-    return rc;
-}
-
-static void write_cb(void *ctx, void *data, int size) { st_afile_write(ctx, data, (size_t)size); }
-
-int st_write_png_rgb8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up)
-{
-    unsigned char *rgb = malloc((size_t)w * (size_t)h * 3);
-    if (!rgb)
-        return st_fail(ST_ERR_NOMEM, "out of memory");
-    for (int y = 0; y < h; y++) {
-        const unsigned char *src = rgba + (size_t)(bottom_up ? h - 1 - y : y) * (size_t)w * 4;
-        for (int x = 0; x < w; x++)
-            memcpy(rgb + ((size_t)y * w + x) * 3, src + (size_t)x * 4, 3);
-    }
-    st_afile f;
-    int rc = st_afile_open(&f, path);
-    if (!rc) {
-        int ok = stbi_write_png_to_func(write_cb, &f, w, h, 3, rgb, w * 3);
-        if (!ok && !f.failed) {
-            st_afile_abort(&f);
-            rc = st_fail(ST_ERR_IO, "cannot write '%s': PNG encoder error", path);
-        } else {
-            rc = st_afile_commit(&f);
-        }
-    }
-    free(rgb);
     return rc;
 }

@@ -18,9 +18,4 @@ int st_export_layers(const char *prefix, const st_map *m, const float *nx, const
 /* PREFIX.height.exr, PREFIX.nx.exr, PREFIX.ny.exr and the per-layer files. */
 int st_export_all(const st_map *m, const char *prefix, st_normal_conv conv);
 
-/* Writes 8-bit RGBA pixels (top row first, or bottom row first when
- * `bottom_up`, as GL reads them) as an RGB PNG through stb_image_write,
- * atomically. */
-int st_write_png_rgb8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up);
-
 #endif

@@ -12,6 +12,7 @@ strata_test(test_intervals)
 strata_test(test_pyramid)
 strata_test(test_trace)
 strata_test(test_io)
+strata_test(test_writers)
 strata_test(test_normals)
 strata_test(test_sculpt)
 strata_test(test_gpu)
@@ -47,7 +48,7 @@ add_test(NAME test_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:strata>)
 set_tests_properties(test_cli PROPERTIES TIMEOUT 600)
 
-add_executable(exrtool exrtool.c)
+add_executable(exrtool exrtool.c testutil.c)
 target_link_libraries(exrtool PRIVATE strata_core)
 set_tests_properties(test_cli PROPERTIES ENVIRONMENT
   "EXRTOOL=$<TARGET_FILE:exrtool>;SHADERS=${CMAKE_SOURCE_DIR}/shaders")

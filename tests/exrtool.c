@@ -6,6 +6,10 @@
  *   exrtool size FILE          prints WxH and the channel names
  *   exrtool pngcolors PNG X0   distinct colours in columns X0 and right
  *   exrtool pngdiff A B X0     pixels that differ in columns X0 and right
+ *   exrtool random OUT W H SEED a random canonical map (testutil's random_map)
+ *   exrtool same A B [half]    exit 0 when B holds A's values bit for bit, by
+ *                              channel name (with `half`: A's values rounded
+ *                              to half); else prints the first difference
  */
 #include <math.h>
 #include <stdbool.h>
@@ -15,6 +19,7 @@
 
 #include "io.h"
 #include "result.h"
+#include "testutil.h"
 
 static int patch_huge(const char *p)
 {
@@ -36,8 +41,57 @@ static int patch_huge(const char *p)
     return 1;
 }
 
+static int same(const char *pa, const char *pb, bool half)
+{
+    st_image a, b;
+    if (st_exr_read(pa, &a))
+        return fprintf(stderr, "exrtool: %s\n", st_error_detail()), 2;
+    if (st_exr_read(pb, &b)) {
+        st_image_free(&a);
+        return fprintf(stderr, "exrtool: %s\n", st_error_detail()), 2;
+    }
+    int rc = 0;
+    if (a.w != b.w || a.h != b.h || a.nch != b.nch) {
+        printf("%dx%dx%d against %dx%dx%d\n", a.w, a.h, a.nch, b.w, b.h, b.nch);
+        rc = 1;
+    }
+    for (int c = 0; c < a.nch && !rc; c++) {
+        int bc = -1;
+        for (int k = 0; k < b.nch; k++)
+            if (!strcmp(a.names[c], b.names[k]))
+                bc = k;
+        if (bc < 0) {
+            printf("no channel %s in %s\n", a.names[c], pb);
+            rc = 1;
+            break;
+        }
+        for (size_t i = 0; i < (size_t)a.w * a.h && !rc; i++) {
+            float va = a.px[i * a.nch + c], vb = b.px[i * b.nch + bc];
+            if (half)
+                va = st_half_to_float(st_half_from_float(va));
+            if (memcmp(&va, &vb, sizeof va)) {
+                printf("texel (%zu,%zu) channel %s: %.9g against %.9g\n", i % (size_t)a.w,
+                       i / (size_t)a.w, a.names[c], va, vb);
+                rc = 1;
+            }
+        }
+    }
+    st_image_free(&a);
+    st_image_free(&b);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 6 && !strcmp(argv[1], "random")) {
+        rng r = {(uint64_t)strtoull(argv[5], NULL, 10) * 2654435761u + 1};
+        st_map *m = random_map(&r, atoi(argv[3]), atoi(argv[4]), rng_int(&r, 0, 2));
+        int rc = m ? st_map_save(argv[2], m) : 1;
+        st_map_destroy(&m);
+        return rc ? 1 : 0;
+    }
+    if ((argc == 4 || argc == 5) && !strcmp(argv[1], "same"))
+        return same(argv[2], argv[3], argc == 5 && !strcmp(argv[4], "half"));
     if (argc >= 3 && (!strcmp(argv[1], "nan") || !strcmp(argv[1], "huge"))) {
         st_map *m = NULL;
         if (st_map_create(4, 4, &m))

@@ -172,6 +172,26 @@ has 'against the CPU maxmin: hits agree on 100.000%, iterations equal on 100.000
 ok "$S" trace seams.exr --dir 1,0.3,-0.02 --grid 48x32 --gpu --method relief --linear 12 --binary 3 -o gh.exr
 bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 --gpu --method exact -o h.exr
 
+# ---- every writer of a command, round-tripped: random maps of odd sizes ----
+# `sculpt -o` with an empty script, the pyramid dump's level 0, and the height
+# export (float and half) must hold the map's values bit for bit.
+: >empty.strokes
+rt_bad=0
+for seed in $(seq 1 60); do
+    w=$(( (seed * 37) % 64 + 1 )); h=$(( (seed * 53) % 64 + 1 ))
+    "$X" random rt.exr $w $h $seed || { rt_bad=$((rt_bad + 1)); continue; }
+    "$S" sculpt rt.exr --script empty.strokes -o rt-out.exr >/dev/null 2>&1 &&
+        "$X" same rt.exr rt-out.exr >/dev/null || { echo "sculpt -o $w x $h seed $seed"; rt_bad=$((rt_bad + 1)); }
+    "$S" pyramid rt.exr --reduce $([[ $((seed % 2)) -eq 0 ]] && echo gap || echo paper) -o rt-pyr >/dev/null 2>&1 &&
+        "$X" same rt.exr rt-pyr/level_00.exr >/dev/null || { echo "pyramid $w x $h seed $seed"; rt_bad=$((rt_bad + 1)); }
+    "$S" export rt.exr --height rt-h.exr >/dev/null 2>&1 &&
+        "$X" same rt.exr rt-h.exr >/dev/null || { echo "export $w x $h seed $seed"; rt_bad=$((rt_bad + 1)); }
+    "$S" export rt.exr --height rt-half.exr --half >/dev/null 2>&1 &&
+        "$X" same rt.exr rt-half.exr half >/dev/null || { echo "export --half $w x $h seed $seed"; rt_bad=$((rt_bad + 1)); }
+    rm -rf rt-pyr
+done
+check '[[ $rt_bad -eq 0 ]]'
+
 # ---- export ----
 ok "$S" export doc.exr --height h.exr --normals-x nx.exr --normals-y ny.exr
 has 'exported doc.exr'

@@ -1,6 +1,5 @@
 /* Files (DESIGN section 6): round trips, import rules and bad input. */
 #define _POSIX_C_SOURCE 200809L
-#include <dirent.h>
 #include <math.h>
 #include <openexr.h>
 #include <setjmp.h>
@@ -27,14 +26,7 @@
 
 static char dir[256];
 
-static const char *path(const char *name)
-{
-    static char buf[4][512];
-    static int i;
-    i = (i + 1) % 4;
-    snprintf(buf[i], sizeof buf[i], "%s/%s", dir, name);
-    return buf[i];
-}
+static const char *path(const char *name) { return test_path(dir, name); }
 
 static void write_bytes(const char *p, const void *data, size_t n)
 {
@@ -57,17 +49,7 @@ static size_t read_bytes(const char *p, unsigned char **out)
     return (size_t)n;
 }
 
-static bool no_temporaries(void)
-{
-    DIR *d = opendir(dir);
-    struct dirent *e;
-    bool clean = true;
-    while ((e = readdir(d)))
-        if (strstr(e->d_name, ".tmp-"))
-            clean = false;
-    closedir(d);
-    return clean;
-}
+static bool no_temporaries(void) { return test_no_temporaries(dir); }
 
 /* Writes an EXR through OpenEXRCore directly, in the layouts strata must read:
  * scanline or tiled, half or float, any channel names, any data window. */

@@ -1,9 +1,11 @@
 #define _POSIX_C_SOURCE 200809L
 #include "testutil.h"
 
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 uint32_t rng_u32(rng *r)
 {
@@ -68,4 +70,27 @@ const char *test_tmpdir(const char *name)
         exit(2);
     }
     return buf;
+}
+
+const char *test_path(const char *dir, const char *name)
+{
+    static char buf[4][512];
+    static int i;
+    i = (i + 1) % 4;
+    snprintf(buf[i], sizeof buf[i], "%s/%s", dir, name);
+    return buf[i];
+}
+
+bool test_no_temporaries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return false;
+    struct dirent *e;
+    bool clean = true;
+    while ((e = readdir(d)))
+        if (strstr(e->d_name, ".tmp-"))
+            clean = false;
+    closedir(d);
+    return clean;
 }

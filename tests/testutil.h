@@ -2,6 +2,7 @@
 #ifndef ST_TESTUTIL_H
 #define ST_TESTUTIL_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "map.h"
@@ -20,5 +21,11 @@ st_map *random_map(rng *r, int w, int h, int kind);
 
 /* Makes a temporary directory for a test; returns its path (static buffer). */
 const char *test_tmpdir(const char *name);
+
+/* DIR/NAME in one of four rotating static buffers (so a call can take two). */
+const char *test_path(const char *dir, const char *name);
+
+/* True when DIR holds no temporary file of an atomic save (".tmp-"). */
+bool test_no_temporaries(const char *dir);
 
 #endif

@@ -1,0 +1,323 @@
+/* Every writer against its reader: thousands of random images of every size
+ * from 1x1 to 64x64, random contents of several kinds, float and half, read
+ * back bit for bit. Also the half conversion, and the read-back check that
+ * every save makes before its rename. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <cmocka.h>
+
+#include "afile.h"
+#include "io.h"
+#include "pyramid.h"
+#include "result.h"
+#include "testutil.h"
+
+static char dir[256];
+
+static const char *path(const char *name) { return test_path(dir, name); }
+
+static bool no_temporaries(void) { return test_no_temporaries(dir); }
+
+/* Values of several kinds: uniform, sparse (mostly zero), a few levels
+ * (compressible), signed (normal maps), and tiny or large magnitudes. */
+static float random_value(rng *r, int kind)
+{
+    switch (kind) {
+    case 0: return rng_f(r);
+    case 1: return rng_u32(r) % 4 ? 0.0f : rng_f(r);
+    case 2: return (float)rng_int(r, 0, 16) / 16.0f;
+    case 3: return 2.0f * rng_f(r) - 1.0f;
+    case 4: return rng_u32(r) % 8 ? 0.5f : rng_f(r);
+    default: return ldexpf(rng_f(r), rng_int(r, -30, 20)) * (rng_u32(r) % 2 ? 1.0f : -1.0f);
+    }
+}
+
+static uint32_t bits_of(float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, 4);
+    return u;
+}
+
+static void random_image(rng *r, st_image *img, int w, int h, int nch)
+{
+    static const char *const names[] = {"R", "G", "B", "A", "Y", "height", "NX", "Z"};
+    assert_int_equal(st_image_alloc(img, w, h, nch), ST_OK);
+    int first = rng_int(r, 0, 7);
+    for (int c = 0; c < nch; c++)
+        snprintf(img->names[c], sizeof img->names[c], "%s", names[(first + c) % 8]);
+    int kind = rng_int(r, 0, 5);
+    for (size_t i = 0; i < (size_t)w * h * nch; i++)
+        img->px[i] = random_value(r, kind);
+}
+
+static int channel(const st_image *img, const char *name)
+{
+    for (int c = 0; c < img->nch; c++)
+        if (!strcmp(img->names[c], name))
+            return c;
+    return -1;
+}
+
+/* The EXR writer in float and half against the reader, and against the
+ * check the writer itself made. */
+static void test_exr_writer_round_trips(void **state)
+{
+    (void)state;
+    rng r = {2024};
+    size_t raw0 = st_exr_raw_chunks();
+    int files = 0;
+    for (int it = 0; it < 2500; it++) {
+        int w = rng_int(&r, 1, 64), h = rng_int(&r, 1, 64), nch = rng_int(&r, 1, 4);
+        bool half = rng_u32(&r) % 2;
+        st_image img, back;
+        random_image(&r, &img, w, h, nch);
+        assert_int_equal(st_exr_write(path("w.exr"), &img, half ? ST_EXR_HALF : ST_EXR_FLOAT),
+                         ST_OK);
+        assert_int_equal(st_exr_read(path("w.exr"), &back), ST_OK);
+        assert_int_equal(back.w, w);
+        assert_int_equal(back.h, h);
+        assert_int_equal(back.nch, nch);
+        assert_int_equal(back.bits, half ? 16 : 32);
+        for (int c = 0; c < nch; c++) {
+            int bc = channel(&back, img.names[c]);
+            assert_true(bc >= 0);
+            for (size_t i = 0; i < (size_t)w * h; i++) {
+                float want = img.px[i * nch + c], got = back.px[i * nch + bc];
+                if (half)
+                    want = st_half_to_float(st_half_from_float(want));
+                if (bits_of(got) != bits_of(want))
+                    fail_msg("%dx%dx%d %s: texel %zu channel %s reads %.9g, wrote %.9g", w, h, nch,
+                             half ? "half" : "float", i, img.names[c], got, want);
+            }
+        }
+        st_image_free(&back);
+        st_image_free(&img);
+        files++;
+    }
+    size_t raw = st_exr_raw_chunks() - raw0;
+    print_message("%d EXR files; %zu chunks compressed to exactly their raw size were stored raw\n",
+                  files, raw);
+    /* the case that corrupted small maps did occur, and read back right */
+    assert_true(raw > 0);
+    assert_true(no_temporaries());
+}
+
+/* The native document (what save and `sculpt -o` write) and the pyramid dump. */
+static void test_map_and_pyramid_round_trips(void **state)
+{
+    (void)state;
+    rng r = {77};
+    size_t raw0 = st_exr_raw_chunks();
+    for (int it = 0; it < 500; it++) {
+        int w = rng_int(&r, 1, 64), h = rng_int(&r, 1, 64);
+        st_map *m = random_map(&r, w, h, rng_int(&r, 0, 2)), *back = NULL;
+        m->depth = 1.0f + 50.0f * rng_f(&r);
+        m->tile_size = 8 << rng_int(&r, 0, 3);
+        assert_int_equal(st_map_save(path("m.exr"), m), ST_OK);
+        st_load_info info;
+        assert_int_equal(st_map_load(path("m.exr"), NULL, &back, &info), ST_OK);
+        assert_int_equal(info.canonicalized, 0);
+        assert_int_equal(back->w, w);
+        assert_int_equal(back->h, h);
+        assert_int_equal(memcmp(back->px, m->px, (size_t)w * h * 16), 0);
+        assert_true(back->depth == m->depth);
+        assert_int_equal(back->tile_size, m->tile_size);
+        st_map_destroy(&back);
+        if (it % 5 == 0) {
+            st_pyramid *p = NULL;
+            assert_int_equal(st_pyramid_create(m, (st_reduce)(it / 5 % 2), &p), ST_OK);
+            assert_int_equal(st_pyramid_save_dir(p, path("pyr")), ST_OK);
+            for (int k = 0; k < p->levels; k++) {
+                char name[64];
+                snprintf(name, sizeof name, "pyr/level_%02d.exr", k);
+                st_image img;
+                assert_int_equal(st_exr_read(path(name), &img), ST_OK);
+                assert_int_equal(img.w, p->lv[k].w);
+                assert_int_equal(img.h, p->lv[k].h);
+                int ch[4] = {channel(&img, "R"), channel(&img, "G"), channel(&img, "B"),
+                             channel(&img, "A")};
+                for (size_t i = 0; i < (size_t)img.w * img.h; i++)
+                    for (int c = 0; c < 4; c++)
+                        assert_int_equal(bits_of(img.px[i * 4 + ch[c]]),
+                                         bits_of(p->lv[k].px[i * 4 + c]));
+                st_image_free(&img);
+            }
+            st_pyramid_destroy(&p);
+        }
+        st_map_destroy(&m);
+    }
+    print_message("%zu equal-size chunks stored raw in maps and pyramid dumps\n",
+                  st_exr_raw_chunks() - raw0);
+    assert_true(no_temporaries());
+}
+
+/* PNG at 8 and 16 bits and TGA at 8: the samples read back are the rounded
+ * values, exactly. */
+static void test_png_and_tga_round_trips(void **state)
+{
+    (void)state;
+    rng r = {5};
+    for (int it = 0; it < 600; it++) {
+        int w = rng_int(&r, 1, 64), h = rng_int(&r, 1, 64), nch = rng_int(&r, 1, 4);
+        int fmt = rng_int(&r, 0, 2); /* png16, png8, tga */
+        st_image img, back;
+        random_image(&r, &img, w, h, nch);
+        const char *file = path(fmt == 2 ? "w.tga" : "w.png");
+        int rc = fmt == 2 ? st_tga_write(file, &img) : st_png_write(file, &img, fmt ? 8 : 16);
+        assert_int_equal(rc, ST_OK);
+        assert_int_equal(st_stb_read(file, &back), ST_OK);
+        assert_int_equal(back.w, w);
+        assert_int_equal(back.h, h);
+        assert_int_equal(back.nch, nch);
+        float scale = fmt == 0 ? 65535.0f : 255.0f;
+        for (size_t i = 0; i < (size_t)w * h * nch; i++) {
+            float v = img.px[i] < 0.0f ? 0.0f : img.px[i] > 1.0f ? 1.0f : img.px[i];
+            long want = lroundf(v * scale), got = lroundf(back.px[i] * scale);
+            if (want != got)
+                fail_msg("%s %dx%dx%d: sample %zu reads %ld, wrote %ld", fmt == 2 ? "tga" : "png",
+                         w, h, nch, i, got, want);
+        }
+        st_image_free(&back);
+        st_image_free(&img);
+    }
+    /* the RGB screenshots and renders */
+    for (int it = 0; it < 100; it++) {
+        int w = rng_int(&r, 1, 64), h = rng_int(&r, 1, 64);
+        bool up = rng_u32(&r) % 2;
+        unsigned char *px = malloc((size_t)w * h * 4);
+        for (size_t i = 0; i < (size_t)w * h * 4; i++)
+            px[i] = (unsigned char)rng_u32(&r);
+        assert_int_equal(st_png_write_rgb8(path("s.png"), w, h, px, up), ST_OK);
+        st_image back;
+        assert_int_equal(st_stb_read(path("s.png"), &back), ST_OK);
+        assert_int_equal(back.nch, 3);
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++)
+                for (int c = 0; c < 3; c++) {
+                    unsigned char want = px[((size_t)(up ? h - 1 - y : y) * w + x) * 4 + c];
+                    assert_int_equal(lroundf(back.px[((size_t)y * w + x) * 3 + c] * 255.0f), want);
+                }
+        st_image_free(&back);
+        free(px);
+    }
+    assert_true(no_temporaries());
+}
+
+/* Every half value converts to float and back to itself; every float rounds
+ * to the nearest half (ties to even), checked against a search in double. */
+static void test_half_conversion(void **state)
+{
+    (void)state;
+    for (uint32_t h = 0; h < 65536; h++) {
+        float f = st_half_to_float((uint16_t)h);
+        if (isnan(f)) {
+            assert_true(isnan(st_half_to_float(st_half_from_float(f))));
+            continue;
+        }
+        assert_int_equal(st_half_from_float(f), h);
+    }
+    rng r = {9};
+    for (int i = 0; i < 200000; i++) {
+        float f = ldexpf(rng_f(&r), rng_int(&r, -27, 15)) * (rng_u32(&r) % 2 ? 1.0f : -1.0f);
+        uint16_t h = st_half_from_float(f);
+        double got = st_half_to_float(h), err = fabs(got - f);
+        /* neighbours of the chosen half are no closer */
+        for (int d = -1; d <= 1; d += 2) {
+            uint16_t n = (uint16_t)(h + d);
+            if ((n & 0x7fffu) > 0x7bffu || ((h ^ n) & 0x8000u))
+                continue;
+            double en = fabs((double)st_half_to_float(n) - f);
+            assert_true(err <= en);
+            if (err == en)
+                assert_int_equal(h & 1u, 0); /* a tie goes to the even half */
+        }
+    }
+    assert_int_equal(st_half_from_float(70000.0f), 0x7c00);
+    assert_int_equal(st_half_from_float(-INFINITY), 0xfc00);
+}
+
+static int refuse(const char *tmp, void *user)
+{
+    (void)user;
+    struct stat sb;
+    assert_int_equal(stat(tmp, &sb), 0); /* the check sees the finished file */
+    assert_int_equal(sb.st_size, 7);
+    return st_fail(ST_ERR_IO, "the file read back differs from what was written");
+}
+
+/* The check before the rename finds a damaged file; a failed check keeps the
+ * old file and says so. */
+static void test_save_check(void **state)
+{
+    (void)state;
+    rng r = {31};
+    st_image img;
+    random_image(&r, &img, 33, 17, 4);
+    assert_int_equal(st_exr_write(path("v.exr"), &img, ST_EXR_FLOAT), ST_OK);
+    assert_int_equal(st_exr_verify(path("v.exr"), &img, ST_EXR_FLOAT), ST_OK);
+    /* what the file holds is float: the half check does not accept it */
+    assert_int_equal(st_exr_verify(path("v.exr"), &img, ST_EXR_HALF), ST_ERR_IO);
+    /* change one value in memory: the check names the texel */
+    float keep = img.px[(5 * 33 + 7) * 4 + 2];
+    img.px[(5 * 33 + 7) * 4 + 2] = keep + 1.0f;
+    assert_int_equal(st_exr_verify(path("v.exr"), &img, ST_EXR_FLOAT), ST_ERR_IO);
+    assert_non_null(strstr(st_error_detail(), "(7,5)"));
+    img.px[(5 * 33 + 7) * 4 + 2] = keep;
+    /* damage the last byte of the file (inside the last chunk) */
+    FILE *f = fopen(path("v.exr"), "r+b");
+    assert_non_null(f);
+    fseek(f, -1, SEEK_END);
+    int c = fgetc(f);
+    fseek(f, -1, SEEK_END);
+    fputc(c ^ 0x5a, f);
+    fclose(f);
+    assert_int_equal(st_exr_verify(path("v.exr"), &img, ST_EXR_FLOAT), ST_ERR_IO);
+
+    /* a check that fails: the old file stays, nothing is left behind */
+    assert_int_equal(st_exr_write(path("keep.exr"), &img, ST_EXR_FLOAT), ST_OK);
+    st_afile af;
+    assert_int_equal(st_afile_open(&af, path("keep.exr")), ST_OK);
+    assert_int_equal(st_afile_write(&af, "garbage", 7), ST_OK);
+    assert_int_equal(st_afile_commit_checked(&af, refuse, NULL), ST_ERR_IO);
+    assert_non_null(strstr(st_error_detail(), "old file is unchanged"));
+    assert_int_equal(st_exr_verify(path("keep.exr"), &img, ST_EXR_FLOAT), ST_OK);
+    assert_true(no_temporaries());
+    st_image_free(&img);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(dir, sizeof dir, "%s", test_tmpdir("writers"));
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[400];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_half_conversion),
+        cmocka_unit_test(test_exr_writer_round_trips),
+        cmocka_unit_test(test_map_and_pyramid_round_trips),
+        cmocka_unit_test(test_png_and_tga_round_trips),
+        cmocka_unit_test(test_save_check),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
