@@ -61,6 +61,7 @@ add_custom_command(
   DEPENDS ${SHADER_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_shaders.cmake
   COMMENT "Embedding shaders")
 
+# The CPU core: no GL anywhere in it.
 add_library(strata_core STATIC
   core/result.c
   core/map.c
@@ -73,58 +74,74 @@ add_library(strata_core STATIC
   core/io_exr.c
   core/io_image.c
   core/io.c
+  core/export.c
   core/brush.c
   core/tiles.c
   core/history.c
   core/stroke.c
   core/doc.c
-  core/gpu/context.c
-  core/gpu/shader.c
-  core/gpu/gpu.c
-  core/gpu/render.c
-  core/gpu/normals_gpu.c
-  ${SHADERS_C}
 )
 target_include_directories(strata_core PUBLIC core)
 target_compile_definitions(strata_core PRIVATE STRATA_SOURCE_BRUSHES="${CMAKE_SOURCE_DIR}/brushes")
 target_include_directories(strata_core PRIVATE ${STB_INCLUDE_DIR} ${EXR_INCLUDE_DIRS})
 # Only OpenEXRCore is used; the C++ libraries pkg-config lists are not linked.
 find_library(EXRCORE_LIBRARY NAMES OpenEXRCore OpenEXRCore-3_1 REQUIRED)
-target_link_libraries(strata_core PUBLIC ${EXRCORE_LIBRARY} PkgConfig::PNG ${STB_LIBRARY} ${M_LIBRARY}
-                      strata_glad)
+target_link_libraries(strata_core PUBLIC ${EXRCORE_LIBRARY} PkgConfig::PNG ${STB_LIBRARY} ${M_LIBRARY})
+
+# The GPU half: GL 3.3 core through glad, the embedded shaders, and the GPU
+# mirror of a document. It never creates a context (glue/ does).
+add_library(strata_gpu STATIC
+  core/gpu/context.c
+  core/gpu/shader.c
+  core/gpu/gpu.c
+  core/gpu/target.c
+  core/gpu/pyramid_gpu.c
+  core/gpu/search_gpu.c
+  core/gpu/render.c
+  core/gpu/normals_gpu.c
+  core/gpu/gpu_doc.c
+  ${SHADERS_C}
+)
+target_link_libraries(strata_gpu PUBLIC strata_core strata_glad)
 
 # Headless GL contexts (OSMesa, EGL): glue outside the core.
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 add_library(strata_headless STATIC glue/headless.c)
 target_include_directories(strata_headless PUBLIC glue)
-target_link_libraries(strata_headless PUBLIC strata_core PkgConfig::OSMESA PkgConfig::EGL)
+target_link_libraries(strata_headless PUBLIC strata_gpu PkgConfig::OSMESA PkgConfig::EGL)
 
 # The GLFW window context, for the editor.
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 add_library(strata_glfw STATIC glue/glfw_context.c)
 target_include_directories(strata_glfw PUBLIC glue)
-target_link_libraries(strata_glfw PUBLIC strata_core PkgConfig::GLFW)
+target_link_libraries(strata_glfw PUBLIC strata_gpu PkgConfig::GLFW)
+
+# The three programs of the one binary: the command line (with the option
+# tables every program uses), the benchmarks and the editor.
+add_library(strata_cli STATIC cli/args.c)
+target_include_directories(strata_cli PUBLIC cli)
+target_link_libraries(strata_cli PUBLIC strata_headless)
+
+add_library(strata_bench STATIC bench/bench.c bench/report.c)
+target_link_libraries(strata_bench PRIVATE strata_cli)
+target_compile_definitions(strata_bench PRIVATE STRATA_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
+
+add_library(strata_editor STATIC editor/editor.c editor/ui.c)
+target_include_directories(strata_editor PRIVATE ${STB_INCLUDE_DIR})
+target_link_libraries(strata_editor PRIVATE strata_cli strata_glfw)
 
 add_executable(strata
-  editor/main.c
-  editor/args.c
-  editor/cmd_new.c
-  editor/cmd_info.c
-  editor/cmd_pyramid.c
-  editor/cmd_trace.c
-  editor/cmd_export.c
-  editor/export.c
-  editor/cmd_sculpt.c
-  editor/cmd_bench.c
-  editor/cmd_bench_report.c
-  editor/cmd_render.c
-  editor/editor.c
-  editor/ui.c
+  cli/main.c
+  cli/cmd_new.c
+  cli/cmd_info.c
+  cli/cmd_pyramid.c
+  cli/cmd_trace.c
+  cli/cmd_export.c
+  cli/cmd_sculpt.c
+  cli/cmd_render.c
 )
-target_include_directories(strata PRIVATE editor)
-target_link_libraries(strata PRIVATE strata_core strata_headless strata_glfw)
-target_include_directories(strata PRIVATE ${STB_INCLUDE_DIR})
+target_link_libraries(strata PRIVATE strata_cli strata_bench strata_editor)
 
 if(STRATA_TESTS)
   enable_testing()

@@ -311,41 +311,36 @@ static float neighbourhood_mean(const float *snap, st_rect sr, int x, int y, int
     return n ? sum / (float)n : v;
 }
 
-void st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, unsigned seed,
-                  void (*before)(void *user, st_rect r), void *user, st_dab_result *out)
+int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, unsigned seed,
+                 int (*before)(void *user, st_rect r), void *user, st_dab_result *out)
 {
     memset(out, 0, sizeof *out);
     float r = b->radius;
-    st_rect rect = {(int)floorf(cx - r), (int)floorf(cy - r), (int)ceilf(cx + r) + 1,
-                    (int)ceilf(cy + r) + 1};
-    if (rect.x0 < 0) rect.x0 = 0;
-    if (rect.y0 < 0) rect.y0 = 0;
-    if (rect.x1 > m->w) rect.x1 = m->w;
-    if (rect.y1 > m->h) rect.y1 = m->h;
-    if (st_rect_empty(rect)) {
-        out->rect = (st_rect){0, 0, 0, 0};
-        return;
-    }
-    out->rect = rect;
-    if (before)
-        before(user, rect);
-
+    st_rect rect = st_rect_clip((st_rect){(int)floorf(cx - r), (int)floorf(cy - r),
+                                          (int)ceilf(cx + r) + 1, (int)ceilf(cy + r) + 1},
+                                m->w, m->h);
+    if (st_rect_empty(rect))
+        return ST_OK;
     /* smoothing reads the texels as they were before the dab */
     float *snap = NULL;
-    st_rect sr = {rect.x0 - 1, rect.y0 - 1, rect.x1 + 1, rect.y1 + 1};
+    st_rect sr = st_rect_grow(rect, 1, m->w, m->h);
     if (b->kind == ST_BRUSH_SMOOTH) {
-        if (sr.x0 < 0) sr.x0 = 0;
-        if (sr.y0 < 0) sr.y0 = 0;
-        if (sr.x1 > m->w) sr.x1 = m->w;
-        if (sr.y1 > m->h) sr.y1 = m->h;
         size_t rw = (size_t)(sr.x1 - sr.x0);
         snap = malloc(rw * (size_t)(sr.y1 - sr.y0) * 4 * sizeof(float));
         if (!snap)
-            return; /* nothing changed; the caller sees changed == 0 */
+            return st_fail(ST_ERR_NOMEM, "out of memory for a smoothing dab");
         for (int y = sr.y0; y < sr.y1; y++)
             memcpy(snap + (size_t)(y - sr.y0) * rw * 4, st_map_texel(m, sr.x0, y),
                    rw * 4 * sizeof(float));
     }
+    if (before) {
+        int rc = before(user, rect);
+        if (rc) {
+            free(snap);
+            return rc;
+        }
+    }
+    out->rect = rect;
     const bool volume = st_brush_is_volume(b->kind);
     const float noise_freq = 1.0f / fmaxf(2.0f, r * 0.35f);
     const float noise_z = (float)(seed % 4096u) * 0.618f;
@@ -410,4 +405,5 @@ void st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, u
             out->changed += memcmp(old, t, sizeof old) != 0;
         }
     free(snap);
+    return ST_OK;
 }

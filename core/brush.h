@@ -103,9 +103,11 @@ typedef struct st_dab_result {
 
 /* Applies one dab centred at (cx, cy) in texels. `layer` must be resolved
  * (0..3) for surface brushes. `seed` varies the noise brush from dab to dab.
- * `before` is called with the dab's rectangle before any texel changes (for
- * undo), and may be NULL. */
-void st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, unsigned seed,
-                  void (*before)(void *user, st_rect r), void *user, st_dab_result *out);
+ * `before` (may be NULL) is called with the dab's rectangle before any texel
+ * changes (for undo); a non-zero result refuses the dab and is returned.
+ * Errors: ST_ERR_NOMEM, or what `before` returned; the map is then
+ * unchanged and out->changed is 0. */
+int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, unsigned seed,
+                 int (*before)(void *user, st_rect r), void *user, st_dab_result *out);
 
 #endif

@@ -34,11 +34,8 @@ void st_doc_destroy(st_doc **dp)
     if (!dp || !*dp)
         return;
     st_doc *d = *dp;
-    for (int r = 0; r < 2; r++) {
+    for (int r = 0; r < 2; r++)
         st_pyramid_destroy(&d->pyr[r]);
-        st_gpu_pyramid_destroy(&d->gpu_pyr[r]);
-    }
-    st_gpu_normals_destroy(&d->gpu_normals);
     st_history_destroy(&d->hist);
     st_tiles_free(&d->dirty);
     st_level_rects_free(d->rects);
@@ -46,6 +43,11 @@ void st_doc_destroy(st_doc **dp)
     st_map_destroy(&d->map);
     free(d);
     *dp = NULL;
+}
+
+void st_doc_listen(st_doc *d, const st_doc_listener *l)
+{
+    d->listener = l ? *l : (st_doc_listener){0};
 }
 
 int st_doc_stroke_begin(st_doc *d, const st_brush *b, int layer)
@@ -60,21 +62,25 @@ int st_doc_stroke_begin(st_doc *d, const st_brush *b, int layer)
     st_stroke_path_begin(&d->path, st_brush_spacing_texels(b));
     st_history_begin(d->hist);
     d->in_stroke = true;
+    d->stroke_rc = ST_OK;
     d->stats.strokes++;
     return ST_OK;
 }
 
-static void save_before(void *user, st_rect r)
+static int save_before(void *user, st_rect r)
 {
     st_doc *d = user;
-    st_history_touch(d->hist, d->map, r); /* out of memory: the stroke is not undoable */
+    return st_history_touch(d->hist, d->map, r);
 }
 
 static void place_dab(void *user, float x, float y)
 {
     st_doc *d = user;
+    if (d->stroke_rc)
+        return; /* the stroke is refused already: no more dabs */
     st_dab_result res;
-    st_brush_dab(d->map, &d->brush, d->layer, x, y, (unsigned)d->stats.dabs, save_before, d, &res);
+    d->stroke_rc = st_brush_dab(d->map, &d->brush, d->layer, x, y, (unsigned)d->stats.dabs,
+                                save_before, d, &res);
     d->stats.dabs++;
     d->stats.gaps_closed += res.gaps_closed;
     if (res.changed)
@@ -92,8 +98,18 @@ int st_doc_stroke_end(st_doc *d, size_t *dropped)
     size_t n = 0;
     int rc = ST_OK;
     if (d->in_stroke) {
-        rc = st_history_end(d->hist, d->map, &n);
         d->in_stroke = false;
+        rc = d->stroke_rc;
+        if (!rc)
+            rc = st_history_end(d->hist, d->map, &n);
+        if (rc) {
+            /* all or nothing: the dabs made so far are taken back */
+            char why[256];
+            snprintf(why, sizeof why, "%s", st_error_detail());
+            st_history_abort(d->hist, d->map, &d->dirty);
+            d->stats.refused++;
+            rc = st_fail(rc, "the stroke was refused and nothing changed: %s", why);
+        }
         d->stats.dropped_steps += n;
     }
     if (dropped)
@@ -109,23 +125,6 @@ int st_doc_stroke(st_doc *d, const st_brush *b, int layer, const float *pts, int
     for (int i = 0; i < npts; i++)
         st_doc_stroke_point(d, pts[2 * i], pts[2 * i + 1]);
     return st_doc_stroke_end(d, NULL);
-}
-
-int st_doc_attach_gpu(st_doc *d, st_gpu *g)
-{
-    d->gpu = g;
-    st_gpu_pyramid *first = NULL;
-    for (int r = 0; r < 2; r++)
-        if (d->pyr[r] && !d->gpu_pyr[r]) {
-            int rc = st_gpu_pyramid_create_ex(g, d->map, (st_reduce)r, ST_GPU_DISPLAY, &d->gpu_pyr[r]);
-            if (rc)
-                return rc;
-            if (!first)
-                first = d->gpu_pyr[r];
-        }
-    if (first && !d->gpu_normals)
-        return st_gpu_normals_create(g, first, d->map->depth, &d->gpu_normals);
-    return ST_OK;
 }
 
 bool st_doc_undo(st_doc *d)
@@ -154,27 +153,19 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
         int rc = st_tiles_level_rects(&d->dirty, levels, d->rects);
         if (rc)
             return rc;
+        st_doc_update u = {d->rects, {-1, -1}};
         for (int r = 0; r < 2; r++) {
             if (!d->pyr[r])
                 continue;
             st_rebuild_info one;
             st_pyramid_update_levels(d->pyr[r], d->rects, &one);
-            if (d->gpu_pyr[r]) {
-                st_gpu_rebuild_info gi;
-                rc = st_gpu_pyramid_update(d->gpu_pyr[r], d->map, d->rects, one.levels_changed, &gi);
-                if (rc)
-                    return rc;
-                d->stats.gpu_passes += (size_t)gi.passes;
-                d->stats.gpu_ms += gi.gpu_ms;
-            }
+            u.levels_changed[r] = one.levels_changed;
             total.texels_reduced += one.texels_reduced;
             if (one.levels_changed > total.levels_changed)
                 total.levels_changed = one.levels_changed;
         }
-        if (d->gpu_normals) {
-            st_gpu_pyramid *src = d->gpu_pyr[ST_REDUCE_GAP] ? d->gpu_pyr[ST_REDUCE_GAP]
-                                                            : d->gpu_pyr[ST_REDUCE_PAPER];
-            int rc = st_gpu_normals_update(d->gpu, d->gpu_normals, src, d->map->depth, &d->rects[0]);
+        if (d->listener.rebuilt) {
+            rc = d->listener.rebuilt(d->listener.user, d, &u);
             if (rc)
                 return rc;
         }
@@ -185,16 +176,6 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
     if (info)
         *info = total;
     return ST_OK;
-}
-
-int st_pyramid_check(const st_pyramid *p, const st_map *m)
-{
-    st_pyramid *full = NULL;
-    int rc = st_pyramid_create(m, p->reduce, &full);
-    if (!rc)
-        rc = st_pyramid_compare(p, full);
-    st_pyramid_destroy(&full);
-    return rc;
 }
 
 int st_doc_run_script(st_doc *d, const st_script *s, bool check)
@@ -212,13 +193,13 @@ int st_doc_run_script(st_doc *d, const st_script *s, bool check)
             rc = st_doc_rebuild(d, NULL);
         for (int r = 0; r < 2 && check && !rc; r++)
             if (d->pyr[r]) {
-                /* one full rebuild is the reference for the CPU and the GPU copy */
+                /* one full rebuild is the reference for the CPU and the mirror */
                 st_pyramid *full = NULL;
                 rc = st_pyramid_create(d->map, (st_reduce)r, &full);
                 if (!rc)
                     rc = st_pyramid_compare(d->pyr[r], full);
-                if (!rc && d->gpu_pyr[r])
-                    rc = st_gpu_pyramid_compare(d->gpu_pyr[r], full);
+                if (!rc && d->listener.check)
+                    rc = d->listener.check(d->listener.user, d, (st_reduce)r, full);
                 st_pyramid_destroy(&full);
                 if (rc) {
                     char why[512];

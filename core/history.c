@@ -111,10 +111,7 @@ int st_history_touch(st_history *h, const st_map *m, st_rect r)
     if (!h->recording)
         return ST_OK;
     st_tiles *g = &h->grid;
-    if (r.x0 < 0) r.x0 = 0;
-    if (r.y0 < 0) r.y0 = 0;
-    if (r.x1 > g->w) r.x1 = g->w;
-    if (r.y1 > g->h) r.y1 = g->h;
+    r = st_rect_clip(r, g->w, g->h);
     if (st_rect_empty(r))
         return ST_OK;
     for (int ty = r.y0 / g->size; ty <= (r.y1 - 1) / g->size; ty++)
@@ -146,53 +143,58 @@ int st_history_end(st_history *h, const st_map *m, size_t *dropped)
         *dropped = 0;
     if (!h->recording)
         return ST_OK;
+    /* everything the step needs is allocated first: on failure the stroke
+     * is still recorded, and st_history_abort can take it back */
+    step *s = &h->cur;
+    float **after = s->n ? calloc((size_t)s->n, sizeof *after) : NULL;
+    bool ok = !s->n || after;
+    for (int i = 0; i < s->n && ok; i++)
+        ok = (after[i] = malloc(tile_floats(&h->grid, s->tiles[i].tile) * sizeof(float))) != NULL;
+    if (ok && h->count == h->alloc) {
+        int na = h->alloc ? h->alloc * 2 : 32;
+        step *ns = realloc(h->steps, (size_t)na * sizeof *ns);
+        if (ns) {
+            h->steps = ns;
+            h->alloc = na;
+        }
+        ok = ns != NULL;
+    }
+    if (!ok) {
+        for (int i = 0; after && i < s->n; i++)
+            free(after[i]);
+        free(after);
+        return st_fail(ST_ERR_NOMEM, "out of memory for the stroke's undo step");
+    }
     h->recording = false;
-    step s = h->cur;
-    h->cur = (step){0, NULL, 0};
-    h->cur_alloc = 0;
     /* keep only the tiles the stroke really changed */
     int k = 0;
-    for (int i = 0; i < s.n; i++) {
-        size_t nf = tile_floats(&h->grid, s.tiles[i].tile);
-        float *after = malloc(nf * sizeof(float));
-        if (!after) {
-            for (int j = i; j < s.n; j++)
-                free(s.tiles[j].before);
-            s.n = k;
-            free_step(&s);
-            return st_fail(ST_ERR_NOMEM, "out of memory for undo");
-        }
-        copy_tile(&h->grid, s.tiles[i].tile, m, after);
-        if (!memcmp(after, s.tiles[i].before, nf * sizeof(float))) {
-            free(after);
-            free(s.tiles[i].before);
+    for (int i = 0; i < s->n; i++) {
+        size_t nf = tile_floats(&h->grid, s->tiles[i].tile);
+        copy_tile(&h->grid, s->tiles[i].tile, m, after[i]);
+        if (!memcmp(after[i], s->tiles[i].before, nf * sizeof(float))) {
+            free(after[i]);
+            free(s->tiles[i].before);
             continue;
         }
-        s.tiles[k] = s.tiles[i];
-        s.tiles[k].after = after;
-        s.bytes += 2 * nf * sizeof(float);
+        s->tiles[k] = s->tiles[i];
+        s->tiles[k].after = after[i];
+        s->bytes += 2 * nf * sizeof(float);
         k++;
     }
-    s.n = k;
+    free(after);
+    s->n = k;
+    step done = *s;
+    h->cur = (step){0, NULL, 0};
+    h->cur_alloc = 0;
     if (!k) {
-        free_step(&s);
+        free_step(&done);
         return ST_OK;
     }
     drop_redo(h);
-    if (h->count == h->alloc) {
-        int na = h->alloc ? h->alloc * 2 : 32;
-        step *ns = realloc(h->steps, (size_t)na * sizeof *ns);
-        if (!ns) {
-            free_step(&s);
-            return st_fail(ST_ERR_NOMEM, "out of memory for undo");
-        }
-        h->steps = ns;
-        h->alloc = na;
-    }
-    h->steps[h->count++] = s;
+    h->steps[h->count++] = done;
     h->done = h->count;
-    h->bytes += s.bytes;
-    h->last_bytes = s.bytes;
+    h->bytes += done.bytes;
+    h->last_bytes = done.bytes;
     size_t n_drop = 0;
     while (h->bytes > h->cap && h->count > 0) {
         h->bytes -= h->steps[0].bytes;
@@ -205,6 +207,21 @@ int st_history_end(st_history *h, const st_map *m, size_t *dropped)
     if (dropped)
         *dropped = n_drop;
     return ST_OK;
+}
+
+void st_history_abort(st_history *h, st_map *m, st_tiles *dirty)
+{
+    if (!h->recording)
+        return;
+    for (int i = 0; i < h->cur.n; i++) {
+        int tile = h->cur.tiles[i].tile;
+        paste_tile(&h->grid, tile, m, h->cur.tiles[i].before);
+        if (dirty)
+            st_tiles_mark(dirty, st_tiles_rect(&h->grid, tile % h->grid.tw, tile / h->grid.tw));
+    }
+    free_step(&h->cur);
+    h->cur_alloc = 0;
+    h->recording = false;
 }
 
 static void apply(st_history *h, const step *s, st_map *m, st_tiles *dirty, bool undo)

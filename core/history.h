@@ -36,9 +36,15 @@ void st_history_begin(st_history *h);
 int st_history_touch(st_history *h, const st_map *m, st_rect r);
 
 /* Ends the stroke: keeps the tiles whose bits changed, with their after-images,
- * as one step. Returns ST_OK; *dropped (may be NULL) gets how many old steps
- * the cap made it drop. A stroke that changed nothing adds no step. */
+ * as one step; *dropped (may be NULL) gets how many old steps the cap made it
+ * drop. A stroke that changed nothing adds no step. Errors: ST_ERR_NOMEM, and
+ * the stroke is then still being recorded: st_history_abort takes it back. */
 int st_history_end(st_history *h, const st_map *m, size_t *dropped);
+
+/* Takes back the stroke being recorded: every tile it saved gets its
+ * before-image again (and is marked in `dirty`, which may be NULL), and the
+ * stroke leaves no step. Nothing happens when no stroke is recorded. */
+void st_history_abort(st_history *h, st_map *m, st_tiles *dirty);
 
 /* Restore the previous / next step into the map, marking its tiles in `dirty`.
  * Return true when there was a step. */

@@ -23,6 +23,22 @@ typedef struct st_rect {
 
 static inline bool st_rect_empty(st_rect r) { return r.x1 <= r.x0 || r.y1 <= r.y0; }
 
+/* r clipped to [0,w) x [0,h); may come out empty. */
+static inline st_rect st_rect_clip(st_rect r, int w, int h)
+{
+    if (r.x0 < 0) r.x0 = 0;
+    if (r.y0 < 0) r.y0 = 0;
+    if (r.x1 > w) r.x1 = w;
+    if (r.y1 > h) r.y1 = h;
+    return r;
+}
+
+/* r grown by n texels on every side, then clipped to [0,w) x [0,h). */
+static inline st_rect st_rect_grow(st_rect r, int n, int w, int h)
+{
+    return st_rect_clip((st_rect){r.x0 - n, r.y0 - n, r.x1 + n, r.y1 + n}, w, h);
+}
+
 typedef struct st_map {
     int w, h;
     float *px;     /* w * h * 4 floats, row-major, RGBA per texel */

@@ -65,8 +65,7 @@ static bool reduce_rect(st_reduce reduce, const st_level *src, st_level *dst, st
 
 size_t st_pyramid_reduce_rect(st_pyramid *p, int k, st_rect r, bool *changed)
 {
-    if (r.x1 > p->lv[k].w) r.x1 = p->lv[k].w;
-    if (r.y1 > p->lv[k].h) r.y1 = p->lv[k].h;
+    r = st_rect_clip(r, p->lv[k].w, p->lv[k].h);
     if (st_rect_empty(r))
         return 0;
     if (reduce_rect(p->reduce, &p->lv[k - 1], &p->lv[k], r))
@@ -109,28 +108,6 @@ void st_pyramid_destroy(st_pyramid **p)
 st_rect st_rect_parent(st_rect r)
 {
     return (st_rect){r.x0 / 2, r.y0 / 2, (r.x1 + 1) / 2, (r.y1 + 1) / 2};
-}
-
-size_t st_pyramid_update(st_pyramid *p, st_rect dirty, st_rect rects[ST_MAX_LEVELS])
-{
-    st_rect r = dirty;
-    if (r.x0 < 0) r.x0 = 0;
-    if (r.y0 < 0) r.y0 = 0;
-    if (r.x1 > p->lv[0].w) r.x1 = p->lv[0].w;
-    if (r.y1 > p->lv[0].h) r.y1 = p->lv[0].h;
-    size_t texels = 0;
-    if (rects)
-        rects[0] = r;
-    for (int k = 1; k < p->levels; k++) {
-        if (!st_rect_empty(r)) {
-            r = st_rect_parent(r);
-            reduce_rect(p->reduce, &p->lv[k - 1], &p->lv[k], r);
-            texels += (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0);
-        }
-        if (rects)
-            rects[k] = r;
-    }
-    return texels;
 }
 
 size_t st_pyramid_inversions(const st_pyramid *p, int k)
@@ -180,4 +157,37 @@ int st_pyramid_compare(const st_pyramid *p, const st_pyramid *ref)
             return rc;
     }
     return ST_OK;
+}
+
+void st_level_rects_free(st_level_rects out[ST_MAX_LEVELS])
+{
+    for (int k = 0; k < ST_MAX_LEVELS; k++) {
+        free(out[k].r);
+        out[k] = (st_level_rects){0, 0, NULL};
+    }
+}
+
+void st_pyramid_update_levels(st_pyramid *p, const st_level_rects rects[ST_MAX_LEVELS],
+                              st_rebuild_info *info)
+{
+    info->texels_reduced = 0;
+    info->levels_changed = 0;
+    for (int k = 1; k < p->levels; k++) {
+        bool changed = false;
+        for (int i = 0; i < rects[k].n; i++)
+            info->texels_reduced += st_pyramid_reduce_rect(p, k, rects[k].r[i], &changed);
+        if (!changed)
+            break;
+        info->levels_changed = k;
+    }
+}
+
+int st_pyramid_check(const st_pyramid *p, const st_map *m)
+{
+    st_pyramid *full = NULL;
+    int rc = st_pyramid_create(m, p->reduce, &full);
+    if (!rc)
+        rc = st_pyramid_compare(p, full);
+    st_pyramid_destroy(&full);
+    return rc;
 }

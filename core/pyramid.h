@@ -49,11 +49,27 @@ void st_reduce_texel(st_reduce reduce, const float *const child[4], int n, float
 /* The rectangle of level k+1 whose texels have a child in rect r of level k. */
 st_rect st_rect_parent(st_rect r);
 
-/* Recomputes the ancestors of the level-0 rectangle `dirty` (already edited
- * in the map) at every level. Writes the rectangle it recomputed at each level
- * into rects[k] when rects is not NULL, and returns the number of texels
- * reduced. Work follows the dirty area, not the map size. */
-size_t st_pyramid_update(st_pyramid *p, st_rect dirty, st_rect rects[ST_MAX_LEVELS]);
+/* The dirty rectangles of one level (tiles.h makes them from dirty tiles). */
+typedef struct st_level_rects {
+    int n, cap;
+    st_rect *r;
+} st_level_rects;
+
+void st_level_rects_free(st_level_rects out[ST_MAX_LEVELS]);
+
+typedef struct st_rebuild_info {
+    size_t tiles;          /* dirty tiles of level 0 */
+    size_t texels_reduced; /* texels recomputed at levels >= 1 */
+    int levels_changed;    /* highest level whose values changed (0: none above 0) */
+} st_rebuild_info;
+
+/* Recomputes levels >= 1 of `p` over the rectangles rects[k] (level 0 has
+ * already changed in the map). A level whose recomputed texels all kept
+ * their bits leaves the levels above it untouched: they cannot change. Work
+ * follows the dirty area, not the map size. Fills info's texels_reduced and
+ * levels_changed. */
+void st_pyramid_update_levels(st_pyramid *p, const st_level_rects rects[ST_MAX_LEVELS],
+                              st_rebuild_info *info);
 
 /* Recomputes the texels of rect r of level k (k >= 1) from level k-1, and
  * sets *changed when any of them changed its bits (it is never cleared).
@@ -74,6 +90,11 @@ int st_level_compare(const char *what, int k, int w, int h, const float *got, co
 
 /* Compares levels 1.. of two pyramids of the same map, bit for bit. */
 int st_pyramid_compare(const st_pyramid *p, const st_pyramid *ref);
+
+/* Compares a pyramid with a fresh full rebuild of the map. ST_OK when equal
+ * bit for bit; else ST_ERR_VALUE with the level and texel in the detail, or
+ * ST_ERR_NOMEM. */
+int st_pyramid_check(const st_pyramid *p, const st_map *m);
 
 const char *st_reduce_name(st_reduce r);
 /* ST_ERR_ARG for an unknown name. */

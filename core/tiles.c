@@ -32,10 +32,7 @@ void st_tiles_free(st_tiles *t)
 
 void st_tiles_mark(st_tiles *t, st_rect r)
 {
-    if (r.x0 < 0) r.x0 = 0;
-    if (r.y0 < 0) r.y0 = 0;
-    if (r.x1 > t->w) r.x1 = t->w;
-    if (r.y1 > t->h) r.y1 = t->h;
+    r = st_rect_clip(r, t->w, t->h);
     if (st_rect_empty(r))
         return;
     for (int ty = r.y0 / t->size; ty <= (r.y1 - 1) / t->size; ty++)
@@ -54,10 +51,8 @@ void st_tiles_clear(st_tiles *t)
 
 st_rect st_tiles_rect(const st_tiles *t, int tx, int ty)
 {
-    st_rect r = {tx * t->size, ty * t->size, (tx + 1) * t->size, (ty + 1) * t->size};
-    if (r.x1 > t->w) r.x1 = t->w;
-    if (r.y1 > t->h) r.y1 = t->h;
-    return r;
+    return st_rect_clip((st_rect){tx * t->size, ty * t->size, (tx + 1) * t->size, (ty + 1) * t->size},
+                        t->w, t->h);
 }
 
 static int push(st_level_rects *l, st_rect r)
@@ -80,14 +75,6 @@ static int push(st_level_rects *l, st_rect r)
     }
     l->r[l->n++] = r;
     return ST_OK;
-}
-
-void st_level_rects_free(st_level_rects out[ST_MAX_LEVELS])
-{
-    for (int k = 0; k < ST_MAX_LEVELS; k++) {
-        free(out[k].r);
-        out[k] = (st_level_rects){0, 0, NULL};
-    }
 }
 
 int st_tiles_level_rects(const st_tiles *t, int levels, st_level_rects out[ST_MAX_LEVELS])
@@ -122,9 +109,8 @@ int st_tiles_level_rects(const st_tiles *t, int levels, st_level_rects out[ST_MA
             for (int cx = 0; cx < cw; cx++) {
                 if (!seen[(size_t)cy * (size_t)cw + (size_t)cx])
                     continue;
-                st_rect r = {cx * g, cy * g, (cx + 1) * g, (cy + 1) * g};
-                if (r.x1 > lw) r.x1 = lw;
-                if (r.y1 > lh) r.y1 = lh;
+                st_rect r = st_rect_clip((st_rect){cx * g, cy * g, (cx + 1) * g, (cy + 1) * g},
+                                         lw, lh);
                 if (push(&out[k], r)) {
                     free(seen);
                     return ST_ERR_NOMEM;
@@ -135,19 +121,4 @@ int st_tiles_level_rects(const st_tiles *t, int levels, st_level_rects out[ST_MA
         lh = (lh + 1) / 2;
     }
     return ST_OK;
-}
-
-void st_pyramid_update_levels(st_pyramid *p, const st_level_rects rects[ST_MAX_LEVELS],
-                              st_rebuild_info *info)
-{
-    info->texels_reduced = 0;
-    info->levels_changed = 0;
-    for (int k = 1; k < p->levels; k++) {
-        bool changed = false;
-        for (int i = 0; i < rects[k].n; i++)
-            info->texels_reduced += st_pyramid_reduce_rect(p, k, rects[k].r[i], &changed);
-        if (!changed)
-            break;
-        info->levels_changed = k;
-    }
 }

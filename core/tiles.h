@@ -8,7 +8,8 @@
  * leave no gaps. Rectangles are deduplicated per level and adjacent ones in a
  * row are merged.
  *
- * The caller owns a st_tiles and its st_level_rects; not thread-safe.
+ * The caller owns a st_tiles and the st_level_rects it fills; not
+ * thread-safe.
  */
 #ifndef ST_TILES_H
 #define ST_TILES_H
@@ -37,26 +38,8 @@ void st_tiles_clear(st_tiles *t);
 /* The level-0 texels of tile (tx, ty), clipped to the map. */
 st_rect st_tiles_rect(const st_tiles *t, int tx, int ty);
 
-typedef struct st_level_rects {
-    int n, cap;
-    st_rect *r;
-} st_level_rects;
-
 /* Fills out[k] for k = 0 .. levels-1 with the dirty rectangles of level k
  * (level 0: the dirty tiles themselves). Errors: ST_ERR_NOMEM. */
 int st_tiles_level_rects(const st_tiles *t, int levels, st_level_rects out[ST_MAX_LEVELS]);
-void st_level_rects_free(st_level_rects out[ST_MAX_LEVELS]);
-
-typedef struct st_rebuild_info {
-    size_t tiles;          /* dirty tiles of level 0 */
-    size_t texels_reduced; /* texels recomputed at levels >= 1 */
-    int levels_changed;    /* highest level whose values changed (0: none above 0) */
-} st_rebuild_info;
-
-/* Recomputes levels >= 1 of `p` over the rectangles. A level whose recomputed
- * texels all kept their bits leaves the levels above it untouched: they
- * cannot change. */
-void st_pyramid_update_levels(st_pyramid *p, const st_level_rects rects[ST_MAX_LEVELS],
-                              st_rebuild_info *info);
 
 #endif

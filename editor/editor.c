@@ -69,6 +69,7 @@ typedef struct editor {
     st_gpu *gpu;
     st_ui *ui;
     st_doc *doc;
+    st_gpu_doc *gdoc;   /* the document's GPU mirror */
     st_presets presets;
     char save_path[4096];
     st_render_params rp;
@@ -89,8 +90,7 @@ typedef struct editor {
     float cursor[4];
     bool typing;       /* the open prompt is up */
     char typed[1024];
-    unsigned half_tex, half_fbo; /* the half-resolution target used while dragging */
-    int half_w, half_h;
+    st_gpu_target *half; /* the half-resolution target used while dragging */
 } editor;
 
 static void set_message(editor *e, const char *what, const char *arg)
@@ -199,9 +199,10 @@ static bool pick(editor *e, double mx, double my, float out[3], int *surface)
 
 static void frame_map(editor *e)
 {
-    e->rp.yaw = 35.0f;
-    e->rp.pitch = 35.0f;
-    e->rp.dist = 1.4f;
+    st_render_params def = st_render_default(0, 0);
+    e->rp.yaw = def.yaw;
+    e->rp.pitch = def.pitch;
+    e->rp.dist = def.dist;
     e->rp.pan[0] = e->rp.pan[1] = e->rp.pan[2] = 0.0f;
 }
 
@@ -343,16 +344,19 @@ static void open_document(editor *e, const char *path)
 {
     st_map *m = NULL;
     st_doc *d = NULL;
+    st_gpu_doc *gd = NULL;
     st_load_info info;
     if (st_map_load(path, NULL, &m, &info) ||
         st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, ST_HISTORY_DEFAULT_CAP, &d) ||
-        st_doc_attach_gpu(d, e->gpu)) {
+        st_gpu_doc_create(e->gpu, d, &gd)) {
         set_message(e, "open failed:", st_error_detail());
         st_doc_destroy(&d);
         return;
     }
+    st_gpu_doc_destroy(&e->gdoc);
     st_doc_destroy(&e->doc);
     e->doc = d;
+    e->gdoc = gd;
     snprintf(e->save_path, sizeof e->save_path, "%s", path);
     e->dirty = false;
     frame_map(e);
@@ -551,12 +555,10 @@ static int headless_view(const char *cmd, st_doc *d, const char *shot)
     st_gpu *g = NULL;
     st_gpu_pyramid *p = NULL;
     unsigned char *px = malloc(1024 * 768 * 4);
-    st_render_params rp = {.width = 1024, .height = 768, .yaw = 35, .pitch = 35, .dist = 1.4f,
-                           .light_az = 160, .light_el = 35, .shadows = true,
-                           .opts = {.method = ST_METHOD_MAXMIN}};
+    st_render_params rp = st_render_default(1024, 768);
     int rc = px ? st_cmd_gpu_open(NULL, &ctx, &g) : st_fail(ST_ERR_NOMEM, "out of memory");
     if (!rc)
-        rc = st_gpu_pyramid_create_ex(g, d->map, ST_REDUCE_GAP, ST_GPU_DISPLAY, &p);
+        rc = st_gpu_pyramid_create(g, d->map, &(st_gpu_pyramid_desc){.display = true}, &p);
     if (!rc)
         rc = st_gpu_render(g, d->map, p, NULL, NULL, &rp, px, NULL);
     if (!rc)
@@ -653,7 +655,7 @@ int st_cmd_edit(int argc, char **argv)
         rc = st_gpu_create(&e.ctx, &e.gpu);
     }
     if (!rc)
-        rc = st_doc_attach_gpu(e.doc, e.gpu);
+        rc = st_gpu_doc_create(e.gpu, e.doc, &e.gdoc);
     if (!rc)
         rc = st_ui_create(&e.ui);
     if (rc) {
@@ -669,14 +671,7 @@ int st_cmd_edit(int argc, char **argv)
     glfwSwapInterval(0);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    frame_map(&e);
-    e.rp.light_az = 160.0f;
-    e.rp.light_el = 35.0f;
-    e.rp.shadows = true;
-    e.rp.opts.method = ST_METHOD_MAXMIN;
-    e.rp.inv_level = 1;
-    e.rp.opts.linear = ST_RELIEF_DEFAULT_LINEAR;
-    e.rp.opts.binary = ST_RELIEF_DEFAULT_BINARY;
+    e.rp = st_render_default(0, 0);
     e.preset = 0;
     const st_brush *raise = st_presets_find(&e.presets, "raise");
     for (int i = 0; i < e.presets.n; i++)
@@ -743,39 +738,29 @@ int st_cmd_edit(int argc, char **argv)
                                              {0.35f, 0.6f, 1.0f}};
             memcpy(rp.cursor_rgb, ring[e.layer + 1], sizeof rp.cursor_rgb);
             int red = st_method_reduce(rp.opts.method);
-            st_gpu_pyramid *p = e.doc->gpu_pyr[red >= 0 ? red : ST_REDUCE_GAP];
+            st_gpu_pyramid *p = e.gdoc->pyr[red >= 0 ? red : ST_REDUCE_GAP];
             /* while dragging, a quarter of the pixels, scaled up; still frames in full */
             int div = interacting ? 2 : 1;
             rp.width = vw / div;
             rp.height = vh / div;
             if (div == 1) {
-                rc = st_gpu_render_draw(e.gpu, e.doc->map, p, e.doc->gpu_pyr[ST_REDUCE_PAPER],
-                                        e.doc->gpu_normals, &rp, PANEL_W, 0, NULL);
+                rc = st_gpu_render_draw(e.gpu, e.doc->map, p, e.gdoc->pyr[ST_REDUCE_PAPER],
+                                        e.gdoc->normals, &rp, NULL, PANEL_W, 0, NULL);
             } else {
-                if (!e.half_fbo || e.half_w != rp.width || e.half_h != rp.height) {
+                int hw = 0, hh = 0;
+                if (e.half)
+                    st_gpu_target_size(e.half, &hw, &hh);
+                if (hw != rp.width || hh != rp.height) {
                     /* made once per viewport size, kept while the size holds */
-                    if (!e.half_fbo) {
-                        glGenTextures(1, &e.half_tex);
-                        glGenFramebuffers(1, &e.half_fbo);
-                    }
-                    glBindTexture(GL_TEXTURE_2D, e.half_tex);
-                    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, rp.width, rp.height, 0, GL_RGBA,
-                                 GL_UNSIGNED_BYTE, NULL);
-                    glBindTexture(GL_TEXTURE_2D, 0);
-                    glBindFramebuffer(GL_FRAMEBUFFER, e.half_fbo);
-                    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D,
-                                           e.half_tex, 0);
-                    e.half_w = rp.width;
-                    e.half_h = rp.height;
+                    st_gpu_target_destroy(&e.half);
+                    rc = st_gpu_target_create(
+                        e.gpu, &(st_gpu_target_desc){.width = rp.width, .height = rp.height}, &e.half);
                 }
-                glBindFramebuffer(GL_FRAMEBUFFER, e.half_fbo);
-                rc = st_gpu_render_draw(e.gpu, e.doc->map, p, e.doc->gpu_pyr[ST_REDUCE_PAPER],
-                                        e.doc->gpu_normals, &rp, 0, 0, NULL);
-                glBindFramebuffer(GL_READ_FRAMEBUFFER, e.half_fbo);
-                glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-                glBlitFramebuffer(0, 0, rp.width, rp.height, PANEL_W, 0, PANEL_W + vw, vh,
-                                  GL_COLOR_BUFFER_BIT, GL_LINEAR);
-                glBindFramebuffer(GL_FRAMEBUFFER, 0);
+                if (!rc)
+                    rc = st_gpu_render_draw(e.gpu, e.doc->map, p, e.gdoc->pyr[ST_REDUCE_PAPER],
+                                            e.gdoc->normals, &rp, e.half, 0, 0, NULL);
+                if (!rc)
+                    st_gpu_target_blit(e.half, PANEL_W, 0, vw, vh);
             }
             if (rc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
@@ -839,11 +824,9 @@ int st_cmd_edit(int argc, char **argv)
 done:
     if ((!e.dirty || e.quit_asked) && rc == 0 && e.wrote_recovery)
         remove(rec); /* this session's own recovery file: nothing is lost on a clean exit */
-    if (e.half_fbo) {
-        glDeleteFramebuffers(1, &e.half_fbo);
-        glDeleteTextures(1, &e.half_tex);
-    }
+    st_gpu_target_destroy(&e.half);
     st_ui_destroy(&e.ui);
+    st_gpu_doc_destroy(&e.gdoc);
     st_doc_destroy(&e.doc);
     st_gpu_destroy(&e.gpu);
     if (e.win)

@@ -2,16 +2,17 @@
 // core/trace.c: the same loop, the same float expressions in the same order,
 // so that CPU and GPU can be compared ray by ray. Shared by raysearch.frag and
 // render.frag (the loader puts it after the #version line).
-//   u_method 0 maxmin (gap pyramid), 1 maxmin-paper, 2 maxmin-naive (paper
-//   pyramid), 3 relief (level 0 only)
+//   u_method: ST_METHOD_MAXMIN (gap pyramid), ST_METHOD_MAXMIN_PAPER,
+//   ST_METHOD_MAXMIN_NAIVE (paper pyramid), ST_METHOD_RELIEF (level 0 only);
+//   the loader defines these and ST_LEVELS from the C code.
 // A ray starts at height g_h0 (1 for the pinned trace: rays enter at the top).
 #ifdef ST_ATLAS
 uniform sampler2D u_atlas; // every level in one texture, level k at u_off[k]
-uniform ivec2 u_off[15];
+uniform ivec2 u_off[ST_LEVELS];
 #else
-uniform sampler2D u_lv[15]; // one texture per level; GLSL 3.30 indexes them by constants only
+uniform sampler2D u_lv[ST_LEVELS]; // one texture per level; GLSL 3.30 indexes them by constants only
 #endif
-uniform ivec2 u_lsize[15];
+uniform ivec2 u_lsize[ST_LEVELS];
 uniform int u_levels;
 uniform ivec2 u_map;  // W, H
 uniform vec3 u_dir;
@@ -139,7 +140,7 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
     int k = top, nx = 0, ny = 0, it = 0;
     float t = 0.0;
     capped = false;
-    if (u_method == 0) { // maxmin starts at the level as wide as the ray's path
+    if (u_method == ST_METHOD_MAXMIN) { // maxmin starts at the level as wide as the ray's path
         float reach2 = tend * tend * (dx * dx + dy * dy);
         int k0 = 0;
         while (k0 < top && float(1 << k0) * float(1 << k0) < reach2)
@@ -157,11 +158,11 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
         float tlim = min(tcell, tend);
         float h = g_h0 + t * dz;
         float tc;
-        if (u_method == 0)
+        if (u_method == ST_METHOD_MAXMIN)
             tc = interval_candidate(n, h, t, dz);
         else if (parity_inside(n, h))
             tc = t;
-        else if (u_method == 1 && n.z > n.y)
+        else if (u_method == ST_METHOD_MAXMIN_PAPER && n.z > n.y)
             tc = t;
         else
             tc = nearest_below(n, h, dz);
@@ -241,5 +242,5 @@ float search(vec3 org, vec3 d, out int iters, out bool capped)
 {
     g_h0 = org.z;
     capped = false;
-    return u_method == 3 ? trace_relief(org, d, iters) : trace_pyramid(org, d, iters, capped);
+    return u_method == ST_METHOD_RELIEF ? trace_relief(org, d, iters) : trace_pyramid(org, d, iters, capped);
 }

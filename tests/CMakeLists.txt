@@ -1,21 +1,23 @@
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
-function(strata_test name)
+# strata_test(NAME LIBRARY): CPU tests link strata_core alone (no GL); GL
+# tests link the GPU half and the headless contexts.
+function(strata_test name lib)
   add_executable(${name} ${name}.c testutil.c)
-  target_link_libraries(${name} PRIVATE strata_core strata_headless PkgConfig::CMOCKA)
+  target_link_libraries(${name} PRIVATE ${lib} PkgConfig::CMOCKA)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/core ${EXR_INCLUDE_DIRS})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600 ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
 endfunction()
 
-strata_test(test_intervals)
-strata_test(test_pyramid)
-strata_test(test_trace)
-strata_test(test_io)
-strata_test(test_writers)
-strata_test(test_normals)
-strata_test(test_sculpt)
-strata_test(test_gpu)
+strata_test(test_intervals strata_core)
+strata_test(test_pyramid strata_core)
+strata_test(test_trace strata_core)
+strata_test(test_io strata_core)
+strata_test(test_writers strata_core)
+strata_test(test_normals strata_core)
+strata_test(test_sculpt strata_core)
+strata_test(test_gpu strata_headless)
 
 # Each public header must compile on its own.
 file(GLOB STRATA_HEADERS ${CMAKE_SOURCE_DIR}/core/*.h)
@@ -42,6 +44,14 @@ endforeach()
 add_library(strata_headers_alone OBJECT ${HEADER_SOURCES})
 target_include_directories(strata_headers_alone PRIVATE ${CMAKE_SOURCE_DIR}/core
                            ${CMAKE_SOURCE_DIR}/glue ${GLAD_DIR}/include)
+# The CPU headers must not reach for GL.
+file(GLOB STRATA_CPU_SOURCES ${CMAKE_SOURCE_DIR}/core/*.c ${CMAKE_SOURCE_DIR}/core/*.h)
+foreach(f ${STRATA_CPU_SOURCES})
+  file(READ ${f} text)
+  if(text MATCHES "#include [<\"](glad|GL|EGL|GLFW|gpu/)")
+    message(FATAL_ERROR "${f} is part of the GL-free core but includes GL")
+  endif()
+endforeach()
 add_dependencies(strata_headers_alone strata_glad)
 
 add_test(NAME test_cli
@@ -54,8 +64,8 @@ set_tests_properties(test_cli PROPERTIES ENVIRONMENT
   "EXRTOOL=$<TARGET_FILE:exrtool>;SHADERS=${CMAKE_SOURCE_DIR}/shaders")
 
 # The GPU search without the level atlas (the path of the largest maps).
-add_test(NAME test_gpu_no_atlas COMMAND test_gpu)
-set_tests_properties(test_gpu_no_atlas PROPERTIES TIMEOUT 600 ENVIRONMENT "STRATA_GPU_NO_ATLAS=1")
+add_test(NAME test_gpu_no_atlas COMMAND test_gpu --no-atlas)
+set_tests_properties(test_gpu_no_atlas PROPERTIES TIMEOUT 600)
 
 # The editor's context backend: a real GLFW window under a virtual X display.
 find_program(XVFB_RUN xvfb-run REQUIRED)
@@ -81,9 +91,7 @@ set_tests_properties(bench_quick PROPERTIES TIMEOUT 600)
 # targets replay the seed corpus and the regression inputs under ctest.
 foreach(t exr image script preset args)
   set(srcs fuzz/fuzz_${t}.c fuzz/fuzz_util.c)
-  if(t STREQUAL "args")
-    list(APPEND srcs ${CMAKE_SOURCE_DIR}/editor/args.c)
-  endif()
+
   if(STRATA_FUZZ)
     add_executable(fuzz_${t} ${srcs})
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
@@ -93,7 +101,6 @@ foreach(t exr image script preset args)
     add_test(NAME fuzz_replay_${t} COMMAND fuzz_${t} ${inputs})
     set_tests_properties(fuzz_replay_${t} PROPERTIES TIMEOUT 600)
   endif()
-  target_include_directories(fuzz_${t} PRIVATE ${CMAKE_SOURCE_DIR}/core ${CMAKE_SOURCE_DIR}/editor
-                             ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
-  target_link_libraries(fuzz_${t} PRIVATE strata_core strata_headless)
+  target_include_directories(fuzz_${t} PRIVATE ${CMAKE_SOURCE_DIR}/core ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+  target_link_libraries(fuzz_${t} PRIVATE strata_cli)
 endforeach()

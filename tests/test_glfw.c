@@ -26,12 +26,13 @@ static void test_pyramid_and_trace_on_a_window(void **state)
     st_glfw_context_wrap(win, &ctx);
     st_gpu *g = NULL;
     assert_int_equal(st_gpu_create(&ctx, &g), ST_OK);
-    print_message("GLFW context: %s, %s\n", g->renderer, g->version);
+    print_message("GLFW context: %s, %s\n", st_gpu_get_info(g)->renderer, st_gpu_get_info(g)->version);
     st_map *m = NULL;
     assert_int_equal(st_scene_create("seams", 77, 45, &m), ST_OK);
     for (int r = 0; r < 2; r++) {
         st_gpu_pyramid *p = NULL;
-        assert_int_equal(st_gpu_pyramid_create(g, m, (st_reduce)r, &p), ST_OK);
+        assert_int_equal(st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = (st_reduce)r}, &p),
+                         ST_OK);
         if (st_gpu_pyramid_check(p, m))
             fail_msg("%s", st_error_detail());
         st_pyramid *cp = NULL;

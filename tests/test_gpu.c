@@ -23,6 +23,23 @@
 static st_gl_context ctx;
 static st_gpu *gpu;
 static st_presets presets;
+static bool no_atlas; /* --no-atlas: every pyramid searches its level textures */
+
+static st_gpu_pyramid *make_pyramid(const st_map *m, st_reduce reduce)
+{
+    st_gpu_pyramid *p = NULL;
+    st_gpu_pyramid_desc d = {.reduce = reduce, .no_atlas = no_atlas};
+    if (st_gpu_pyramid_create(gpu, m, &d, &p))
+        fail_msg("GPU pyramid: %s", st_error_detail());
+    return p;
+}
+
+static int gpu_channels(const st_gpu_pyramid *p)
+{
+    st_gpu_pyramid_info info;
+    st_gpu_pyramid_get_info(p, &info);
+    return info.channels;
+}
 
 static void test_full_build_matches_cpu(void **state)
 {
@@ -34,8 +51,7 @@ static void test_full_build_matches_cpu(void **state)
                 st_map *m = NULL;
                 assert_int_equal(st_scene_create(st_scene_names[s], sizes[i][0], sizes[i][1], &m),
                                  ST_OK);
-                st_gpu_pyramid *p = NULL;
-                assert_int_equal(st_gpu_pyramid_create(gpu, m, (st_reduce)red, &p), ST_OK);
+                st_gpu_pyramid *p = make_pyramid(m, (st_reduce)red);
                 if (st_gpu_pyramid_check(p, m))
                     fail_msg("%s %dx%d: %s", st_scene_names[s], sizes[i][0], sizes[i][1],
                              st_error_detail());
@@ -46,12 +62,12 @@ static void test_full_build_matches_cpu(void **state)
 
 /* The GPU normal maps, incrementally rebuilt, agree with the CPU's (export's)
  * to float rounding. */
-static void check_normals(const st_doc *d)
+static void check_normals(const st_doc *d, const st_gpu_doc *gd)
 {
     size_t n = (size_t)d->map->w * d->map->h * 4;
     float *gx = malloc(n * sizeof(float)), *gy = malloc(n * sizeof(float));
     float *cx = malloc(n * sizeof(float)), *cy = malloc(n * sizeof(float));
-    assert_int_equal(st_gpu_normals_read(d->gpu_normals, gx, gy), ST_OK);
+    assert_int_equal(st_gpu_normals_read(gd->normals, gx, gy), ST_OK);
     st_normals_compute(d->map, (st_rect){0, 0, d->map->w, d->map->h}, cx, cy);
     float worst = 0.0f;
     for (size_t i = 0; i < n; i++)
@@ -81,7 +97,8 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
             m = random_map(&r, w, h, 2);
         st_doc *d = NULL;
         assert_int_equal(st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, (size_t)64 << 20, &d), ST_OK);
-        assert_int_equal(st_doc_attach_gpu(d, gpu), ST_OK);
+        st_gpu_doc *gd = NULL;
+        assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
         for (int step = 0; step < 30; step++) {
             int op = rng_int(&r, 0, 7);
             if (op == 0) {
@@ -101,12 +118,13 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
             }
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
             for (int red = 0; red < 2; red++)
-                if (st_gpu_pyramid_check(d->gpu_pyr[red], d->map))
+                if (st_gpu_pyramid_check(gd->pyr[red], d->map))
                     fail_msg("%dx%d step %d: %s", w, h, step, st_error_detail());
             if (step % 5 == 4)
-                check_normals(d);
+                check_normals(d, gd);
         }
-        passes += d->stats.gpu_passes;
+        passes += gd->passes;
+        st_gpu_doc_destroy(&gd);
         st_doc_destroy(&d);
     }
     print_message("%zu strokes, %zu GPU reduce passes, every one bit-exact\n", strokes, passes);
@@ -138,7 +156,7 @@ static void test_trace_matches_cpu(void **state)
         st_gpu_pyramid *gp[2];
         for (int r = 0; r < 2; r++) {
             assert_int_equal(st_pyramid_create(m, (st_reduce)r, &cp[r]), ST_OK);
-            assert_int_equal(st_gpu_pyramid_create(gpu, m, (st_reduce)r, &gp[r]), ST_OK);
+            gp[r] = make_pyramid(m, (st_reduce)r);
         }
         for (size_t di = 0; di < sizeof dirs / sizeof dirs[0]; di++)
             for (size_t mi = 0; mi < 4; mi++) {
@@ -175,10 +193,8 @@ static void test_trace_matches_cpu(void **state)
 
 static unsigned char *render(st_map *m, st_method method, st_render_params rp)
 {
-    st_gpu_pyramid *p = NULL;
     int red = st_method_reduce(method);
-    assert_int_equal(st_gpu_pyramid_create(gpu, m, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP, &p),
-                     ST_OK);
+    st_gpu_pyramid *p = make_pyramid(m, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP);
     unsigned char *px = malloc((size_t)rp.width * rp.height * 4);
     rp.opts.method = method;
     if (st_gpu_render(gpu, m, p, NULL, NULL, &rp, px, NULL))
@@ -262,8 +278,9 @@ static void test_channels_widen_after_carving(void **state)
     assert_int_equal(st_scene_create("single", 120, 90, &m), ST_OK);
     st_doc *d = NULL;
     assert_int_equal(st_doc_create(m, ST_DOC_GAP, (size_t)64 << 20, &d), ST_OK);
-    assert_int_equal(st_doc_attach_gpu(d, gpu), ST_OK);
-    assert_int_equal(d->gpu_pyr[ST_REDUCE_GAP]->channels, 1);
+    st_gpu_doc *gd = NULL;
+    assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
+    assert_int_equal(gpu_channels(gd->pyr[ST_REDUCE_GAP]), 1); /* the document's pyramids have atlases */
     const int gw = 60, gh = 45;
     float *hits = malloc(sizeof(float) * 4 * gw * gh);
     st_hit *cpu = malloc(sizeof *cpu * gw * gh);
@@ -276,10 +293,10 @@ static void test_channels_widen_after_carving(void **state)
             float pts[4] = {10, 10, 100, 70};
             assert_int_equal(st_doc_stroke(d, &b, 0, pts, 2), ST_OK);
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-            assert_int_equal(d->gpu_pyr[ST_REDUCE_GAP]->channels, 4);
+            assert_int_equal(gpu_channels(gd->pyr[ST_REDUCE_GAP]), 4);
         }
         st_trace_opts o = {.method = ST_METHOD_MAXMIN};
-        assert_int_equal(st_gpu_trace_grid(gpu, d->gpu_pyr[ST_REDUCE_GAP], &o, dir, gw, gh, hits,
+        assert_int_equal(st_gpu_trace_grid(gpu, gd->pyr[ST_REDUCE_GAP], &o, dir, gw, gh, hits,
                                            NULL, NULL),
                          ST_OK);
         st_trace_grid(d->map, d->pyr[ST_REDUCE_GAP], &o, dir, gw, gh, NULL, cpu, NULL);
@@ -293,6 +310,7 @@ static void test_channels_widen_after_carving(void **state)
     }
     free(hits);
     free(cpu);
+    st_gpu_doc_destroy(&gd);
     st_doc_destroy(&d);
 }
 
@@ -303,7 +321,8 @@ static int setup(void **state)
         fprintf(stderr, "no GL context: %s\n", st_error_detail());
         return -1;
     }
-    print_message("GL: %s, %s\n", gpu->renderer, gpu->version);
+    print_message("GL: %s, %s%s\n", st_gpu_get_info(gpu)->renderer, st_gpu_get_info(gpu)->version,
+                  no_atlas ? " (no atlas)" : "");
     return st_presets_load_dir(st_presets_default_dir(), &presets, NULL) == ST_OK ? 0 : -1;
 }
 
@@ -316,8 +335,9 @@ static int teardown(void **state)
     return 0;
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    no_atlas = argc > 1 && !strcmp(argv[1], "--no-atlas");
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_full_build_matches_cpu),
         cmocka_unit_test(test_incremental_rebuild_after_every_stroke),

@@ -10,6 +10,7 @@
 #include <cmocka.h>
 
 #include "pyramid.h"
+#include "tiles.h"
 #include "result.h"
 #include "scenes.h"
 #include "testutil.h"
@@ -160,32 +161,33 @@ static void test_paper_inverts_on_seams(void **state)
     st_map_destroy(&m);
 }
 
-static void assert_same_pyramid(const st_pyramid *a, const st_pyramid *b)
-{
-    assert_int_equal(a->levels, b->levels);
-    for (int k = 0; k < a->levels; k++) {
-        size_t bytes = (size_t)a->lv[k].w * a->lv[k].h * 4 * sizeof(float);
-        assert_int_equal(memcmp(a->lv[k].px, b->lv[k].px, bytes), 0);
-    }
-}
-
+/* The production path of an edit: mark the dirty tiles, make the per-level
+ * rectangles, update the levels. After every random edit (making and
+ * removing 4-layer texels) the pyramid equals a full rebuild, and the work
+ * follows the dirty tiles. */
 static void test_dirty_rect_rebuild(void **state)
 {
     (void)state;
     rng r = {7};
+    size_t stopped_early = 0;
     for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++)
         for (int red = 0; red < 2; red++) {
             st_map *m = random_map(&r, sizes[i][0], sizes[i][1], 2);
             st_pyramid *inc = NULL;
             assert_int_equal(st_pyramid_create(m, (st_reduce)red, &inc), ST_OK);
+            st_tiles tiles;
+            assert_int_equal(st_tiles_init(&tiles, m->w, m->h, 8 << rng_int(&r, 0, 2)), ST_OK);
+            st_level_rects rects[ST_MAX_LEVELS] = {{0}};
             for (int step = 0; step < 25; step++) {
                 st_rect d;
                 d.x0 = rng_int(&r, 0, m->w - 1);
                 d.y0 = rng_int(&r, 0, m->h - 1);
                 d.x1 = rng_int(&r, d.x0 + 1, m->w);
                 d.y1 = rng_int(&r, d.y0 + 1, m->h);
-                /* edits that make and remove 4-layer texels inside the rect */
-                for (int y = d.y0; y < d.y1; y++)
+                /* edits that make and remove 4-layer texels inside the rect;
+                 * one step in five changes nothing */
+                bool edit = step % 5 != 4;
+                for (int y = d.y0; y < d.y1 && edit; y++)
                     for (int x = d.x0; x < d.x1; x++) {
                         if (rng_u32(&r) % 3)
                             continue;
@@ -194,25 +196,35 @@ static void test_dirty_rect_rebuild(void **state)
                                              {0.6f, 0.6f + rng_f(&r) * 0.4f}};
                         st_cover_intervals(iv, rng_int(&r, 0, 2), t);
                     }
-                st_rect rects[ST_MAX_LEVELS];
-                size_t reduced = st_pyramid_update(inc, d, rects);
-                size_t expect = 0;
+                st_tiles_mark(&tiles, d);
+                assert_int_equal(st_tiles_level_rects(&tiles, inc->levels, rects), ST_OK);
+                st_rebuild_info info;
+                st_pyramid_update_levels(inc, rects, &info);
+                if (!edit)
+                    assert_int_equal(info.levels_changed, 0);
+                stopped_early += info.levels_changed < inc->levels - 1;
+                /* the work follows the dirty tiles: at most every rectangle of
+                 * every level once */
+                size_t bound = 0;
                 for (int k = 1; k < inc->levels; k++)
-                    expect += (size_t)(rects[k].x1 - rects[k].x0) * (rects[k].y1 - rects[k].y0);
-                assert_int_equal(reduced, expect);
-                /* the work follows the dirty area */
-                assert_true(reduced <= (size_t)(d.x1 - d.x0 + 2) * (d.y1 - d.y0 + 2) +
-                                           4 * (size_t)inc->levels * (m->w + m->h));
-                st_pyramid *full = NULL;
-                assert_int_equal(st_pyramid_create(m, (st_reduce)red, &full), ST_OK);
-                assert_same_pyramid(inc, full);
-                st_pyramid_destroy(&full);
+                    for (int j = 0; j < rects[k].n; j++)
+                        bound += (size_t)(rects[k].r[j].x1 - rects[k].r[j].x0) *
+                                 (size_t)(rects[k].r[j].y1 - rects[k].r[j].y0);
+                assert_true(info.texels_reduced <= bound);
+                assert_int_equal(st_pyramid_check(inc, m), ST_OK);
+                st_tiles_clear(&tiles);
             }
+            st_level_rects_free(rects);
+            st_tiles_free(&tiles);
             st_pyramid_destroy(&inc);
             st_map_destroy(&m);
         }
+    /* the update did stop below the top where a level came out unchanged */
+    assert_true(stopped_early > 0);
 }
 
+/* One texel changed in a 1024 x 1024 map with 8 x 8 tiles: the tile's 16, 4
+ * and 1 ancestors, then one texel per level up to the top. */
 static void test_small_update_is_local(void **state)
 {
     (void)state;
@@ -221,10 +233,19 @@ static void test_small_update_is_local(void **state)
     st_pyramid *p = NULL;
     assert_int_equal(st_pyramid_create(m, ST_REDUCE_GAP, &p), ST_OK);
     st_map_texel(m, 500, 600)[ST_R] = 1.0f;
-    st_rect rects[ST_MAX_LEVELS];
-    size_t n = st_pyramid_update(p, (st_rect){500, 600, 501, 601}, rects);
-    assert_int_equal(n, p->levels - 1); /* one texel per level */
+    st_tiles tiles;
+    assert_int_equal(st_tiles_init(&tiles, m->w, m->h, 8), ST_OK);
+    st_tiles_mark(&tiles, (st_rect){500, 600, 501, 601});
+    st_level_rects rects[ST_MAX_LEVELS] = {{0}};
+    assert_int_equal(st_tiles_level_rects(&tiles, p->levels, rects), ST_OK);
+    st_rebuild_info info;
+    st_pyramid_update_levels(p, rects, &info);
+    assert_int_equal(info.texels_reduced, 16 + 4 + 1 + (size_t)(p->levels - 4));
+    assert_int_equal(info.levels_changed, p->levels - 1);
     assert_true(st_level_texel(&p->lv[p->levels - 1], 0, 0)[ST_R] == 1.0f);
+    assert_int_equal(st_pyramid_check(p, m), ST_OK);
+    st_level_rects_free(rects);
+    st_tiles_free(&tiles);
     st_pyramid_destroy(&p);
     st_map_destroy(&m);
 }

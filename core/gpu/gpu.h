@@ -1,10 +1,13 @@
 /* gpu.h: the GPU side of strata on OpenGL 3.3 core: the Max-Min pyramid built
- * and updated by render-to-texture, and the ray search.
+ * and updated by render-to-texture, the ray search, the renderer, render
+ * targets, and the GPU mirror of a document.
  *
  * A st_gpu wraps a context somebody else created (context.h): it loads the GL
  * 3.3 core functions through the context, checks the version, and owns the
  * programs and buffers it makes. Everything here needs that context current,
- * on one thread.
+ * on one thread. Objects are opaque; each has a create that writes *out and
+ * a destroy that takes a pointer to it, accepts NULL and sets it to NULL.
+ * Every object must be destroyed before the st_gpu it was made with.
  *
  * The pyramid keeps one RGBA32F texture per level, each with its own FBO made
  * once, so a pass reads level k-1 and writes level k of different textures: no
@@ -14,9 +17,15 @@
  * in one draw per level. Nothing outside those rectangles is written or
  * cleared.
  *
- * Every public call leaves the caller's framebuffer bindings, program,
- * viewport and texture bindings as it found them, so a caller can interleave
- * rebuilds, traces and renders with its own drawing.
+ * GL state contract: every public call leaves the caller's framebuffer
+ * bindings, program, viewport, active texture unit, the textures bound on
+ * units 0..19, the vertex array and array buffer, the pixel pack and unpack
+ * alignments, and the blend, depth and scissor tests as it found them, so a
+ * caller can interleave rebuilds, traces and renders with its own drawing.
+ *
+ * Errors: ST_ERR_UNSUPPORTED (the driver lacks something, an incomplete
+ * framebuffer, a shader that does not compile), ST_ERR_LIMIT (over the GPU's
+ * texture size), ST_ERR_NOMEM, ST_ERR_ARG (a method the call cannot run).
  */
 #ifndef ST_GPU_H
 #define ST_GPU_H
@@ -24,30 +33,75 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "doc.h"
 #include "gpu/context.h"
 #include "map.h"
 #include "pyramid.h"
-#include "tiles.h"
 #include "trace.h"
 
-typedef struct st_gpu {
-    st_gl_context *ctx;
+typedef struct st_gpu st_gpu;
+
+typedef struct st_gpu_info {
     char renderer[160], version[160];
     bool timer_queries;
     int max_texture_size;
-    unsigned prog_reduce[2]; /* by st_reduce; 0 until first used */
-    /* [0] level textures, [1] atlas RGBA, [2] atlas RG, [3] atlas R */
-    unsigned prog_trace[4], prog_render[4];
-    unsigned prog_normals, prog_atlas;
-    unsigned vao, vbo;
-    float *verts;
-    size_t verts_cap;
-} st_gpu;
+} st_gpu_info;
 
-/* Errors: ST_ERR_UNSUPPORTED (no GL 3.3 core, or functions missing),
- * ST_ERR_NOMEM. `ctx` must be current and outlive the st_gpu. */
+/* `ctx` must be current and outlive the st_gpu. */
 int st_gpu_create(st_gl_context *ctx, st_gpu **out);
 void st_gpu_destroy(st_gpu **g);
+const st_gpu_info *st_gpu_get_info(const st_gpu *g);
+/* Waits until the GPU has finished everything drawn so far (for timing). */
+void st_gpu_finish(st_gpu *g);
+
+/* ---- render targets ---- */
+
+typedef enum st_gpu_format {
+    ST_GPU_RGBA8 = 0,
+    ST_GPU_RGBA32F,
+    ST_GPU_RG32F,
+    ST_GPU_R32F
+} st_gpu_format;
+
+/* Zero fields mean the defaults: RGBA8, one colour attachment. */
+typedef struct st_gpu_target_desc {
+    int width, height;
+    st_gpu_format format;
+    int attachments; /* 1 or 2 colour textures of the same format */
+} st_gpu_target_desc;
+
+typedef struct st_gpu_target st_gpu_target;
+
+/* A texture (or two) and a framebuffer drawing into it, checked complete
+ * once here. Errors: ST_ERR_LIMIT, ST_ERR_UNSUPPORTED, ST_ERR_NOMEM. */
+int st_gpu_target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target **out);
+void st_gpu_target_destroy(st_gpu_target **t);
+void st_gpu_target_size(const st_gpu_target *t, int *w, int *h);
+/* Reads attachment `i` back: w*h*4 bytes (RGBA8) or floats (RGBA32F), or
+ * w*h*2 / w*h floats for RG32F / R32F, bottom row first as GL stores it. */
+int st_gpu_target_read(st_gpu_target *t, int i, void *out);
+/* Copies the target onto the bound draw framebuffer's rectangle (x, y, w, h),
+ * filtered linearly (the editor's reduced-resolution frames). */
+void st_gpu_target_blit(st_gpu_target *t, int x, int y, int w, int h);
+
+/* ---- the pyramid ---- */
+
+typedef struct st_gpu_pyramid st_gpu_pyramid;
+
+/* Zero fields mean the defaults: the gap reduction, an atlas in as few
+ * channels as the map allows, exact for every method. */
+typedef struct st_gpu_pyramid_desc {
+    st_reduce reduce;
+    bool display;   /* the search may use the one-block hull (2 channels) for the gap pyramid */
+    bool full;      /* always 4 channels (to measure the saving) */
+    bool no_atlas;  /* search the level textures directly (the path of the largest maps) */
+} st_gpu_pyramid_desc;
+
+typedef struct st_gpu_pyramid_info {
+    int levels;
+    bool atlas;   /* the search reads one atlas texture */
+    int channels; /* channels the search reads */
+} st_gpu_pyramid_info;
 
 typedef struct st_gpu_rebuild_info {
     size_t tiles_uploaded; /* level-0 rectangles uploaded */
@@ -57,40 +111,12 @@ typedef struct st_gpu_rebuild_info {
     bool timed;
 } st_gpu_rebuild_info;
 
-typedef struct st_gpu_pyramid {
-    st_gpu *gpu;
-    st_reduce reduce;
-    int levels;
-    int w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
-    unsigned tex[ST_MAX_LEVELS], fbo[ST_MAX_LEVELS];
-    /* For the search, every level is also copied into one texture, so that a
-     * fetch is one texelFetch at a per-level offset rather than a switch over
-     * 15 samplers. Maps too large for it (both sides over 2/3 of the GPU's
-     * texture size) search the level textures directly, and so does every map
- * when $STRATA_GPU_NO_ATLAS is set (for tests). */
-    unsigned atlas, atlas_fbo;
-    int ax[ST_MAX_LEVELS], ay[ST_MAX_LEVELS], aw, ah;
-    /* Model no more than the map needs: the atlas holds 1 channel (R) for a
-     * classic height field, 2 (R and G) for a map of one block per texel, and
-     * 4 otherwise. R holds every height field's node exactly, and R, G every
-     * one-block node of the paper pyramid; for the gap pyramid of a one-block
-     * map, 2 channels hold the node's hull, which is exact but not tightest,
-     * so it is used only when asked for (ST_GPU_DISPLAY). A stroke that needs
-     * more channels widens the atlas. */
-    int channels;
-    unsigned flags;
-} st_gpu_pyramid;
-
-#define ST_GPU_DISPLAY 1u /* allow the hull for one-block gap pyramids */
-#define ST_GPU_FULL 2u    /* always 4 channels (to measure the saving) */
-
-/* Allocates the level textures and builds the whole pyramid of `m`.
- * Errors: ST_ERR_LIMIT (over the GPU's texture size), ST_ERR_UNSUPPORTED
- * (incomplete framebuffer, shader failure), ST_ERR_NOMEM. */
-int st_gpu_pyramid_create(st_gpu *g, const st_map *m, st_reduce reduce, st_gpu_pyramid **out);
-int st_gpu_pyramid_create_ex(st_gpu *g, const st_map *m, st_reduce reduce, unsigned flags,
-                             st_gpu_pyramid **out);
+/* Allocates the level textures and builds the whole pyramid of `m`
+ * (`d` may be NULL: the defaults). */
+int st_gpu_pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d,
+                          st_gpu_pyramid **out);
 void st_gpu_pyramid_destroy(st_gpu_pyramid **p);
+void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out);
 
 /* Uploads the level-0 rectangles rects[0] from `m`, then reduces levels
  * 1 .. top over rects[k]. `top` < levels lets the caller skip levels it knows
@@ -114,45 +140,34 @@ int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref);
 /* The same against a CPU full rebuild of `m`. */
 int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m);
 
-/* Binds the pyramid for a search program (units 0..14) and sets its uniforms
- * (u_atlas/u_off or u_lv, u_lsize, u_levels, u_map). */
-void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
-void st_gpu_unbind_textures(int units);
-
-/* The search program `vert`+`frag` in the variant that suits `p`. */
-int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[4],
-                          unsigned *out);
-
-/* The GL state a public call changes, saved on entry and put back on exit. */
-typedef struct st_gpu_binds {
-    int draw_fb, read_fb, program, active, tex0, viewport[4];
-} st_gpu_binds;
-void st_gpu_binds_save(st_gpu_binds *b);
-void st_gpu_binds_restore(const st_gpu_binds *b);
-
-/* GPU time of what is drawn between begin and end: a GL_TIME_ELAPSED query
- * where the driver has timer queries, else the wall time up to glFinish. */
-typedef struct st_gpu_timer {
-    unsigned query;
-    double t0;
-} st_gpu_timer;
-void st_gpu_timer_begin(st_gpu *g, st_gpu_timer *t);
-/* Returns milliseconds; *timed (may be NULL) says whether a query measured them. */
-double st_gpu_timer_end(st_gpu *g, st_gpu_timer *t, bool *timed);
-
-/* Draws a w x h target in bands of 128 rows (short draws for GPU watchdogs)
- * with the bound program, timing them into *gpu_ms when it is not NULL. */
-int st_gpu_draw_bands(st_gpu *g, int w, int h, double *gpu_ms);
-
-/* Draws rectangles (texel coordinates of the bound framebuffer) with the
- * bound program, as two triangles each, in one call. */
-int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n);
+/* ---- the search ---- */
 
 /* Traces the pinned grid of `dir` (see trace.h) with a method other than
  * exact, on the pyramid of the method's reduction (any for relief). Writes
- * gw*gh*4 floats: x, y, h, iterations; -1 on misses. `stats` may be NULL. */
+ * gw*gh*4 floats: x, y, h, iterations; -1 on misses. `stats` and `gpu_ms`
+ * may be NULL. */
 int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
                       int gw, int gh, float *hits, st_trace_stats *stats, double *gpu_ms);
+
+/* ---- normals ---- */
+
+/* The paper's two normal maps on the GPU (NX and NY, RGBA32F), computed
+ * from level 0 of a pyramid by one pass with two render targets. */
+typedef struct st_gpu_normals st_gpu_normals;
+
+/* Computes both maps for the whole map. `depth` is the map's relief depth. */
+int st_gpu_normals_create(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_normals **out);
+void st_gpu_normals_destroy(st_gpu_normals **n);
+
+/* Recomputes the texels of the level-0 rectangles grown by one texel (a
+ * texel's normal reads its four neighbours). */
+int st_gpu_normals_update(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth,
+                          const st_level_rects *level0);
+
+/* Reads both maps back (w*h*4 floats each). */
+int st_gpu_normals_read(st_gpu_normals *n, float *nx, float *ny);
+
+/* ---- the renderer ---- */
 
 typedef enum st_view {
     ST_VIEW_SHADED = 0,
@@ -176,6 +191,12 @@ typedef struct st_render_params {
     int layer;               /* surface shown by ST_VIEW_HEIGHT */
 } st_render_params;
 
+/* The default view, the one place it is written down: a width x height
+ * image from yaw 35, pitch 35 at 1.4 map sizes, light from azimuth 160 at
+ * 35 degrees, shadows on, maxmin, relief at its default N and K, the
+ * inversions view at level 1. */
+st_render_params st_render_default(int width, int height);
+
 /* The camera of a render: position and basis in world space (texels, with
  * heights scaled by the relief depth). */
 void st_camera_basis(const st_map *m, const st_render_params *rp, float cam[3], float right[3],
@@ -183,28 +204,6 @@ void st_camera_basis(const st_map *m, const st_render_params *rp, float cam[3], 
 /* The world-space ray through pixel (px, py) of the image, top-left origin. */
 void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float py, float ro[3],
                    float rd[3]);
-
-
-
-/* The paper's two normal maps on the GPU (NX and NY, RGBA32F), computed
- * from level 0 of a pyramid by one pass with two render targets. */
-typedef struct st_gpu_normals {
-    int w, h;
-    unsigned tex[2]; /* NX, NY */
-    unsigned fbo;
-} st_gpu_normals;
-
-/* Computes both maps for the whole map. `depth` is the map's relief depth. */
-int st_gpu_normals_create(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_normals **out);
-void st_gpu_normals_destroy(st_gpu_normals **n);
-
-/* Recomputes the texels of the level-0 rectangles grown by one texel (a
- * texel's normal reads its four neighbours). */
-int st_gpu_normals_update(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth,
-                          const st_level_rects *level0);
-
-/* Reads both maps back (w*h*4 floats each). */
-int st_gpu_normals_read(st_gpu_normals *n, float *nx, float *ny);
 
 /* Renders the map's relief volume. `p` is the pyramid of the method's
  * reduction; `paper` (may be NULL unless the view is ST_VIEW_INVERSIONS) the
@@ -216,10 +215,31 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
                   st_gpu_normals *normals, const st_render_params *rp, unsigned char *rgba,
                   double *gpu_ms);
 
-/* Draws the view into the bound framebuffer at viewport (vx, vy, width,
- * height), leaving the framebuffer binding as it was. */
+/* Draws the view into `target` (NULL: the bound draw framebuffer) at
+ * (vx, vy), rp->width x rp->height pixels. */
 int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                       st_gpu_normals *normals, const st_render_params *rp, int vx, int vy,
-                       double *gpu_ms);
+                       st_gpu_normals *normals, const st_render_params *rp,
+                       st_gpu_target *target, int vx, int vy, double *gpu_ms);
+
+/* ---- the GPU mirror of a document ---- */
+
+/* A GPU pyramid beside each pyramid the document keeps, and the GPU normal
+ * maps. It listens to the document (doc.h): every st_doc_rebuild uploads the
+ * dirty tiles, reduces the dirty rectangles on the GPU (skipping the levels
+ * the CPU update found unchanged) and recomputes the normals of the dirty
+ * tiles plus a one-texel border; --check compares it with the full rebuild.
+ * The document must outlive it. */
+typedef struct st_gpu_doc {
+    st_gpu *gpu;
+    st_doc *doc;
+    st_gpu_pyramid *pyr[2]; /* by st_reduce; NULL where the document keeps none */
+    st_gpu_normals *normals;
+    size_t passes;          /* reduce passes drawn */
+    double gpu_ms;          /* GPU rebuild time, summed */
+} st_gpu_doc;
+
+int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out);
+/* Stops listening to the document and frees the GPU objects. */
+void st_gpu_doc_destroy(st_gpu_doc **gd);
 
 #endif

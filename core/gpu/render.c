@@ -5,7 +5,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "gpu/gpu.h"
+#include "gpu/gpu_internal.h"
 #include "gpu/shader.h"
 #include "result.h"
 
@@ -26,6 +26,16 @@ static void cross3(const float a[3], const float b[3], float out[3])
     out[0] = a[1] * b[2] - a[2] * b[1];
     out[1] = a[2] * b[0] - a[0] * b[2];
     out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+st_render_params st_render_default(int width, int height)
+{
+    return (st_render_params){.width = width, .height = height, .yaw = 35.0f, .pitch = 35.0f,
+                              .dist = 1.4f, .light_az = 160.0f, .light_el = 35.0f,
+                              .shadows = true, .inv_level = 1,
+                              .opts = {.method = ST_METHOD_MAXMIN,
+                                       .linear = ST_RELIEF_DEFAULT_LINEAR,
+                                       .binary = ST_RELIEF_DEFAULT_BINARY}};
 }
 
 void st_camera_basis(const st_map *m, const st_render_params *rp, float cam[3], float right[3],
@@ -67,32 +77,27 @@ static int check_params(st_gpu *g, st_gpu_pyramid *p, st_gpu_pyramid *paper,
     if (rp->opts.method == ST_METHOD_EXACT)
         return st_fail(ST_ERR_ARG, "render: the exact walk runs on the CPU only");
     int need = st_method_reduce(rp->opts.method);
-    if (need >= 0 && need != (int)p->reduce)
+    if (need >= 0 && need != (int)p->desc.reduce)
         return st_fail(ST_ERR_ARG, "method %s needs the %s pyramid", st_method_name(rp->opts.method),
                        st_reduce_name((st_reduce)need));
     if (rp->view == ST_VIEW_INVERSIONS && (!paper || rp->inv_level < 0 ||
                                            rp->inv_level >= paper->levels))
         return st_fail(ST_ERR_ARG, "the inversions view needs a paper pyramid level in 0..%d",
                        paper ? paper->levels - 1 : 0);
-    if (rp->width > g->max_texture_size || rp->height > g->max_texture_size)
+    if (rp->width > g->info.max_texture_size || rp->height > g->info.max_texture_size)
         return st_fail(ST_ERR_LIMIT, "a %dx%d image is over this GPU's texture size", rp->width,
                        rp->height);
     return ST_OK;
 }
 
-int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                       st_gpu_normals *normals, const st_render_params *rp, int vx, int vy,
-                       double *gpu_ms)
+static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                       st_gpu_normals *normals, const st_render_params *rp,
+                       st_gpu_target *target, int vx, int vy, double *gpu_ms)
 {
-    int rc = check_params(g, p, paper, rp);
-    if (rc)
-        return rc;
     GLuint prog;
-    rc = st_gpu_search_program(g, p, "search.glsl+render.frag", g->prog_render, &prog);
+    int rc = st_gpu_search_program(g, p, "search.glsl+render.frag", g->prog_render, &prog);
     if (rc)
         return rc;
-    st_gpu_binds binds;
-    st_gpu_binds_save(&binds);
     st_gpu_normals *own = NULL;
     if (!normals) {
         rc = st_gpu_normals_create(g, p, m->depth, &own);
@@ -100,31 +105,23 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
             return rc;
         normals = own;
     }
+    if (target)
+        glBindFramebuffer(GL_FRAMEBUFFER, target->fbo);
     glUseProgram(prog);
-    /* the pyramid on units 0..14, then normals and the inversion level */
+    /* the pyramid on units 0..ST_LEVELS-1, then normals and the inversion level */
     st_gpu_bind_pyramid(p, prog);
-    glActiveTexture(GL_TEXTURE0 + 15);
-    glBindTexture(GL_TEXTURE_2D, normals->tex[0]);
-    glActiveTexture(GL_TEXTURE0 + 16);
-    glBindTexture(GL_TEXTURE_2D, normals->tex[1]);
-    glActiveTexture(GL_TEXTURE0 + 17);
-    glBindTexture(GL_TEXTURE_2D,
-                  rp->view == ST_VIEW_INVERSIONS ? paper->tex[rp->inv_level] : normals->tex[0]);
-    glUniform1i(glGetUniformLocation(prog, "u_nx"), 15);
-    glUniform1i(glGetUniformLocation(prog, "u_ny"), 16);
-    glUniform1i(glGetUniformLocation(prog, "u_inv"), 17);
+    glActiveTexture(GL_TEXTURE0 + ST_LEVELS);
+    glBindTexture(GL_TEXTURE_2D, normals->t->tex[0]);
+    glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 1);
+    glBindTexture(GL_TEXTURE_2D, normals->t->tex[1]);
+    glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 2);
+    glBindTexture(GL_TEXTURE_2D, rp->view == ST_VIEW_INVERSIONS ? paper->lv[rp->inv_level]->tex[0]
+                                                                : normals->t->tex[0]);
+    glUniform1i(glGetUniformLocation(prog, "u_nx"), ST_LEVELS);
+    glUniform1i(glGetUniformLocation(prog, "u_ny"), ST_LEVELS + 1);
+    glUniform1i(glGetUniformLocation(prog, "u_inv"), ST_LEVELS + 2);
     glUniform1i(glGetUniformLocation(prog, "u_inv_shift"), rp->inv_level);
-    int method = rp->opts.method == ST_METHOD_MAXMIN ? 0
-                 : rp->opts.method == ST_METHOD_MAXMIN_PAPER ? 1
-                 : rp->opts.method == ST_METHOD_MAXMIN_NAIVE ? 2
-                                                             : 3;
-    glUniform1i(glGetUniformLocation(prog, "u_method"), method);
-    glUniform1i(glGetUniformLocation(prog, "u_cap"),
-                rp->opts.max_iter > 0 ? rp->opts.max_iter : ST_TRACE_DEFAULT_CAP);
-    glUniform1i(glGetUniformLocation(prog, "u_linear"),
-                rp->opts.linear > 0 ? rp->opts.linear : ST_RELIEF_DEFAULT_LINEAR);
-    glUniform1i(glGetUniformLocation(prog, "u_binary"),
-                rp->opts.binary > 0 ? rp->opts.binary : ST_RELIEF_DEFAULT_BINARY);
+    st_gpu_set_search_uniforms(prog, &rp->opts);
     /* the rectangle drawn covers the viewport; the fragment shader measures
      * its pixels from the viewport's corner */
     glUniform2f(glGetUniformLocation(prog, "u_size"), (float)rp->width, (float)rp->height);
@@ -153,9 +150,21 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     glUniform1f(glGetUniformLocation(prog, "u_iter_scale"), 8.0f * (float)p->levels);
     glViewport(vx, vy, rp->width, rp->height);
     rc = st_gpu_draw_bands(g, rp->width, rp->height, gpu_ms);
-    st_gpu_unbind_textures(18);
     st_gpu_normals_destroy(&own);
-    st_gpu_binds_restore(&binds);
+    return rc;
+}
+
+int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                       st_gpu_normals *normals, const st_render_params *rp,
+                       st_gpu_target *target, int vx, int vy, double *gpu_ms)
+{
+    int rc = check_params(g, p, paper, rp);
+    if (rc)
+        return rc;
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    rc = render_draw(g, m, p, paper, normals, rp, target, vx, vy, gpu_ms);
+    st_gpu_binds_restore(&b);
     return rc;
 }
 
@@ -166,32 +175,17 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
     int rc = check_params(g, p, paper, rp);
     if (rc)
         return rc;
-    st_gpu_binds binds;
-    st_gpu_binds_save(&binds);
     unsigned char *flip = malloc((size_t)rp->width * 4);
     if (!flip)
         return st_fail(ST_ERR_NOMEM, "out of memory");
-    GLuint target, fbo;
-    glGenTextures(1, &target);
-    glBindTexture(GL_TEXTURE_2D, target);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, rp->width, rp->height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
-                 NULL);
-    glBindTexture(GL_TEXTURE_2D, 0);
-    glGenFramebuffers(1, &fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, target, 0);
-    rc = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE
-             ? ST_OK
-             : st_fail(ST_ERR_UNSUPPORTED, "the GPU cannot render a %dx%d image", rp->width,
-                       rp->height);
+    st_gpu_target *t = NULL;
+    st_gpu_target_desc d = {.width = rp->width, .height = rp->height};
+    rc = st_gpu_target_create(g, &d, &t);
     if (!rc)
-        rc = st_gpu_render_draw(g, m, p, paper, normals, rp, 0, 0, gpu_ms);
+        rc = st_gpu_render_draw(g, m, p, paper, normals, rp, t, 0, 0, gpu_ms);
+    if (!rc)
+        rc = st_gpu_target_read(t, 0, rgba);
     if (!rc) {
-        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-        glReadBuffer(GL_COLOR_ATTACHMENT0);
-        glPixelStorei(GL_PACK_ALIGNMENT, 1);
-        glReadPixels(0, 0, rp->width, rp->height, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
         /* GL's first row is the bottom of the image */
         size_t row = (size_t)rp->width * 4;
         for (int y = 0; y < rp->height / 2; y++) {
@@ -201,9 +195,7 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
             memcpy(b, flip, row);
         }
     }
-    st_gpu_binds_restore(&binds);
-    glDeleteFramebuffers(1, &fbo);
-    glDeleteTextures(1, &target);
+    st_gpu_target_destroy(&t);
     free(flip);
     return rc;
 }

@@ -5,7 +5,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gpu/gpu_internal.h"
 #include "result.h"
+#include "trace.h"
 
 /* Returns a malloc'ed copy of the source of `name`. */
 static char *load_source(const char *name)
@@ -42,10 +44,18 @@ static char *load_source(const char *name)
  * followed by `defines`. */
 static int compile(const char *names, GLenum type, const char *defines, GLuint *out)
 {
-    const char *parts[10];
+    const char *parts[11];
     char *owned[8] = {0};
     int n = 0, rc = ST_OK;
+    /* the constants the shaders share with the C code, from the C code */
+    char common[256];
+    snprintf(common, sizeof common,
+             "#define ST_LEVELS %d\n#define ST_METHOD_MAXMIN %d\n#define ST_METHOD_MAXMIN_PAPER %d\n"
+             "#define ST_METHOD_MAXMIN_NAIVE %d\n#define ST_METHOD_RELIEF %d\n",
+             ST_LEVELS, ST_METHOD_MAXMIN, ST_METHOD_MAXMIN_PAPER, ST_METHOD_MAXMIN_NAIVE,
+             ST_METHOD_RELIEF);
     parts[n++] = "#version 330 core\n";
+    parts[n++] = common;
     parts[n++] = defines ? defines : "";
     char list[256];
     snprintf(list, sizeof list, "%s", names);

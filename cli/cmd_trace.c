@@ -107,11 +107,13 @@ int st_cmd_trace(int argc, char **argv)
         st_gpu_pyramid *gp = NULL;
         rc = st_cmd_gpu_open(backend, &ctx, &g);
         if (!rc)
-            rc = st_gpu_pyramid_create(g, m, reduce >= 0 ? (st_reduce)reduce : ST_REDUCE_GAP, &gp);
+            rc = st_gpu_pyramid_create(
+                g, m, &(st_gpu_pyramid_desc){.reduce = reduce >= 0 ? (st_reduce)reduce : ST_REDUCE_GAP},
+                &gp);
         if (!rc)
             rc = st_gpu_trace_grid(g, gp, &opts, dir, gw, gh, img.px, &s, &gpu_ms);
         if (!rc)
-            snprintf(renderer, sizeof renderer, "%s", g->renderer);
+            snprintf(renderer, sizeof renderer, "%s", st_gpu_get_info(g)->renderer);
         st_gpu_pyramid_destroy(&gp);
         st_cmd_gpu_close(&ctx, &g);
         if (!rc && compare) {

@@ -5,6 +5,7 @@
 #include "args.h"
 #include "commands.h"
 #include "doc.h"
+#include "gpu/gpu.h"
 #include "io.h"
 #include "result.h"
 #include "stroke.h"
@@ -77,10 +78,11 @@ int st_cmd_sculpt(int argc, char **argv)
     }
     st_gl_context ctx = {0};
     st_gpu *g = NULL;
+    st_gpu_doc *gd = NULL;
     if (!rc && gpu) {
         rc = st_cmd_gpu_open(backend, &ctx, &g);
         if (!rc)
-            rc = st_doc_attach_gpu(d, g);
+            rc = st_gpu_doc_create(g, d, &gd);
     }
     if (!rc)
         rc = st_doc_run_script(d, &script, check);
@@ -90,7 +92,7 @@ int st_cmd_sculpt(int argc, char **argv)
         /* with --gpu, what the GPU's incremental rebuild left, read back */
         st_pyramid *p = d->pyr[reduce];
         for (int k = 1; k < p->levels && !rc && gpu; k++)
-            rc = st_gpu_pyramid_read(d->gpu_pyr[reduce], k, p->lv[k].px);
+            rc = st_gpu_pyramid_read(gd->pyr[reduce], k, p->lv[k].px);
         if (!rc)
             rc = st_pyramid_save_dir(p, pyr_dir);
     }
@@ -106,11 +108,13 @@ int st_cmd_sculpt(int argc, char **argv)
             printf(" (the %d MiB cap dropped the %zu oldest)", cap_mib, s->dropped_steps);
         printf("\n");
         if (gpu)
-            printf("gpu: %s, %zu reduce passes, %.2f ms\n", g->renderer, s->gpu_passes, s->gpu_ms);
+            printf("gpu: %s, %zu reduce passes, %.2f ms\n", st_gpu_get_info(g)->renderer, gd->passes,
+                   gd->gpu_ms);
         if (check)
             printf("check: the incremental %s pyramid%s equalled a full rebuild after every line\n",
                    st_reduce_name(reduce), gpu ? " (CPU and GPU)" : "");
     }
+    st_gpu_doc_destroy(&gd);
     st_doc_destroy(&d);
     st_cmd_gpu_close(&ctx, &g);
     st_script_free(&script);

@@ -183,7 +183,8 @@ int st_cmd_bench_report(int argc, char **argv)
         rc = st_scene_create(sc, w, h, &m);
         for (int r = 0; r < 2 && !rc; r++) {
             rc = st_pyramid_create(m, (st_reduce)r, &pyr[r]);
-            if (!rc && gpu && st_gpu_pyramid_create(g, m, (st_reduce)r, &gp[r]))
+            if (!rc && gpu &&
+                st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = (st_reduce)r}, &gp[r]))
                 gpu = false;
         }
         for (int ei = 0; ei < nel && !rc; ei++) {
@@ -225,7 +226,7 @@ int st_cmd_bench_report(int argc, char **argv)
     free(hb);
     free(errs);
     free(hits);
-    const char *machine = gpu ? g->renderer : "CPU only";
+    const char *machine = gpu ? st_gpu_get_info(g)->renderer : "CPU only";
     char machine_clean[200];
     snprintf(machine_clean, sizeof machine_clean, "%s", machine);
     for (char *c = machine_clean; *c; c++)

@@ -14,8 +14,8 @@ int st_cmd_render(int argc, char **argv)
     const char *cmd = "render", *path = NULL, *outp = NULL, *backend = NULL, *v;
     bool depth_conv = false, full = false;
     float cam[3] = {35.0f, 35.0f, 1.4f}, light[3] = {160.0f, 35.0f, 0.0f};
-    st_render_params rp = {.width = 512, .height = 512, .shadows = true, .inv_level = 1,
-                           .opts = {.method = ST_METHOD_MAXMIN}};
+    st_render_params rp = st_render_default(512, 512);
+    rp.opts.linear = rp.opts.binary = 0; /* set only by --linear and --binary */
     st_argv a = {argc, argv, 0};
     const st_shared_args shared = {&path, &depth_conv, NULL, &backend};
     while (a.i < a.argc) {
@@ -104,15 +104,21 @@ int st_cmd_render(int argc, char **argv)
     if (!rc)
         rc = st_cmd_gpu_open(backend, &ctx, &g);
     if (!rc)
-        rc = st_gpu_pyramid_create_ex(g, m, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP,
-                                      full ? ST_GPU_FULL : ST_GPU_DISPLAY, &p);
+        rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){
+                                               .reduce = red >= 0 ? (st_reduce)red : ST_REDUCE_GAP,
+                                               .display = !full, .full = full},
+                                   &p);
+    st_gpu_pyramid_info pi = {0};
+    if (!rc)
+        st_gpu_pyramid_get_info(p, &pi);
     if (!rc && rp.view == ST_VIEW_INVERSIONS) {
-        if (rp.inv_level >= p->levels)
-            rc = st_fail(ST_ERR_ARG, "--level: the map has levels 0..%d", p->levels - 1);
-        else if (p->reduce == ST_REDUCE_PAPER)
+        if (rp.inv_level >= pi.levels)
+            rc = st_fail(ST_ERR_ARG, "--level: the map has levels 0..%d", pi.levels - 1);
+        else if (red == ST_REDUCE_PAPER)
             paper = p;
         else
-            rc = st_gpu_pyramid_create(g, m, ST_REDUCE_PAPER, &paper);
+            rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = ST_REDUCE_PAPER},
+                                       &paper);
     }
     double ms = 0.0;
     if (!rc)
@@ -126,8 +132,8 @@ int st_cmd_render(int argc, char **argv)
         printf("wrote %s: %dx%d, method %s, %.1f%% of pixels on solid, %d-channel search, %.2f ms "
                "on %s\n",
                outp, rp.width, rp.height, st_method_name(rp.opts.method),
-               100.0 * (double)hits / ((double)rp.width * rp.height), p->atlas ? p->channels : 4, ms,
-               g->renderer);
+               100.0 * (double)hits / ((double)rp.width * rp.height), pi.channels, ms,
+               st_gpu_get_info(g)->renderer);
     }
     if (paper != p)
         st_gpu_pyramid_destroy(&paper);

@@ -44,11 +44,11 @@ int st_cmd_pyramid(int argc, char **argv)
         st_gpu_pyramid *gp = NULL;
         rc = st_cmd_gpu_open(backend, &ctx, &g);
         if (!rc)
-            rc = st_gpu_pyramid_create(g, m, reduce, &gp);
+            rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = reduce}, &gp);
         for (int k = 1; k < p->levels && !rc; k++)
             rc = st_gpu_pyramid_read(gp, k, p->lv[k].px);
         if (!rc)
-            printf("built on the GPU: %s\n", g->renderer);
+            printf("built on the GPU: %s\n", st_gpu_get_info(g)->renderer);
         st_gpu_pyramid_destroy(&gp);
         st_cmd_gpu_close(&ctx, &g);
     }

@@ -12,7 +12,6 @@
 #include "commands.h"
 #include "doc.h"
 #include "gpu/gpu.h"
-#include <glad/gl.h>
 #include "result.h"
 #include "scenes.h"
 #include "stroke.h"
@@ -225,7 +224,8 @@ static int bench_rebuild(int argc, char **argv)
     if (!rc) {
         fprintf(csv, "size,radius,full_ms,incremental_ms,dirty_tiles,texels,passes,ratio,timer\n");
         printf("# %s; GPU times %s; each incremental figure is the mean of 8 one-dab strokes\n",
-               g->renderer, g->timer_queries ? "from timer queries" : "from glFinish");
+               st_gpu_get_info(g)->renderer,
+               st_gpu_get_info(g)->timer_queries ? "from timer queries" : "from glFinish");
         printf("%6s %6s %10s %14s %11s %9s %7s %8s\n", "size", "radius", "full_ms",
                "incremental_ms", "dirty_tiles", "texels", "passes", "ratio");
     }
@@ -235,12 +235,13 @@ static int bench_rebuild(int argc, char **argv)
         rc = st_scene_create("default", sizes[si], sizes[si], &m);
         if (!rc)
             rc = st_doc_create(m, ST_DOC_GAP, ST_HISTORY_DEFAULT_CAP, &d);
+        st_gpu_doc *gd = NULL;
         if (!rc)
-            rc = st_doc_attach_gpu(d, g);
+            rc = st_gpu_doc_create(g, d, &gd);
         double full = 0.0;
         for (int i = 0; i < 3 && !rc; i++) {
             st_gpu_rebuild_info info;
-            rc = st_gpu_pyramid_rebuild_full(d->gpu_pyr[ST_REDUCE_GAP], d->map, &info);
+            rc = st_gpu_pyramid_rebuild_full(gd->pyr[ST_REDUCE_GAP], d->map, &info);
             full += info.gpu_ms / 3.0;
         }
         unsigned seed = 7;
@@ -254,23 +255,26 @@ static int bench_rebuild(int argc, char **argv)
                 float pt[2] = {(float)(seed >> 8) / 16777216.0f * sizes[si],
                                (float)((seed * 7u) >> 8) / 16777216.0f * sizes[si]};
                 rc = st_doc_stroke(d, &b, 0, pt, 1);
-                st_sculpt_stats before = d->stats;
-                st_rebuild_info info;
+                double ms0 = gd->gpu_ms;
+                size_t passes0 = gd->passes;
+                st_rebuild_info info = {0};
                 if (!rc)
                     rc = st_doc_rebuild(d, &info);
-                inc += (d->stats.gpu_ms - before.gpu_ms) / 8.0;
+                inc += (gd->gpu_ms - ms0) / 8.0;
                 tiles += info.tiles;
                 texels += info.texels_reduced;
-                passes += d->stats.gpu_passes - before.gpu_passes;
+                passes += gd->passes - passes0;
             }
             if (rc)
                 break;
             fprintf(csv, "%d,%d,%.4f,%.4f,%.1f,%.1f,%.1f,%.1f,%d\n", sizes[si], radii[ri], full, inc,
-                    tiles / 8.0, texels / 8.0, passes / 8.0, full / inc, g->timer_queries);
+                    tiles / 8.0, texels / 8.0, passes / 8.0, full / inc,
+                    st_gpu_get_info(g)->timer_queries);
             printf("%6d %6d %10.3f %14.4f %11.1f %9.1f %7.1f %8.1f\n", sizes[si], radii[ri], full,
                    inc, tiles / 8.0, texels / 8.0, passes / 8.0, full / inc);
             fflush(stdout);
         }
+        st_gpu_doc_destroy(&gd);
         st_doc_destroy(&d);
     }
     rc = bench_close(&be, rc);
@@ -290,9 +294,8 @@ static int time_method(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_nor
         if (rep == 1 || (rep > 1 && t < *trace_ms))
             *trace_ms = t;
     }
-    st_render_params rp = {.width = size, .height = size, .yaw = 35.0f, .pitch = 35.0f,
-                           .dist = 1.4f, .light_az = 160.0f, .light_el = 35.0f, .shadows = true,
-                           .opts = *o};
+    st_render_params rp = st_render_default(size, size);
+    rp.opts = *o;
     for (int rep = 0; rep < 4 && !rc; rep++) {
         rc = st_gpu_render(g, m, p, NULL, nrm, &rp, img, &t);
         if (rep == 1 || (rep > 1 && t < *render_ms))
@@ -350,7 +353,7 @@ static int bench_methods(int argc, char **argv)
         fprintf(csv, "scene,method,trace_ms,render_ms,mean_iterations,max_iterations,agree_pct,"
                      "see_through,covers_sky\n");
         printf("# %s; %dx%d maps, a %dx%d ray grid along (0.8,0.6,-0.08), %dx%d renders\n",
-               g->renderer, size, size, size, size, size, size);
+               st_gpu_get_info(g)->renderer, size, size, size, size, size, size);
         printf("%-8s %-13s %9s %10s %10s %6s %9s %8s\n", "scene", "method", "trace_ms",
                "render_ms", "iters/ray", "max", "agree%", "see-thru");
     }
@@ -360,7 +363,7 @@ static int bench_methods(int argc, char **argv)
         st_gpu_normals *nrm = NULL;
         rc = st_scene_create(scenes[si], size, size, &m);
         for (int r = 0; r < 2 && !rc; r++)
-            rc = st_gpu_pyramid_create(g, m, (st_reduce)r, &gp[r]);
+            rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = (st_reduce)r}, &gp[r]);
         if (!rc)
             rc = st_gpu_normals_create(g, gp[0], m->depth, &nrm);
         if (!rc) {
@@ -403,7 +406,7 @@ static int bench_methods(int argc, char **argv)
         st_gpu_pyramid *p = NULL;
         rc = st_scene_create("single", size, size, &m);
         if (!rc)
-            rc = st_gpu_pyramid_create_ex(g, m, ST_REDUCE_GAP, variant ? ST_GPU_FULL : 0, &p);
+            rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.full = variant}, &p);
         st_trace_opts o = {.method = ST_METHOD_MAXMIN};
         st_trace_stats s;
         double trace_ms = 0.0, render_ms = 0.0;
@@ -447,7 +450,7 @@ static int bench_frames(int argc, char **argv)
     if (!rc) {
         fprintf(csv, "map,view,still_ms,still_fps,painting_ms,painting_fps,half_res_painting_ms\n");
         printf("# %s; default scene, maxmin with shadows; painting = a radius-32 dab, its rebuild "
-               "and the frame\n", g->renderer);
+               "and the frame\n", st_gpu_get_info(g)->renderer);
         printf("%6s %6s %10s %10s %12s %12s %14s\n", "map", "view", "still_ms", "still_fps",
                "painting_ms", "painting_fps", "half_res_ms");
     }
@@ -457,21 +460,14 @@ static int bench_frames(int argc, char **argv)
         rc = st_scene_create("default", maps[mi], maps[mi], &m);
         if (!rc)
             rc = st_doc_create(m, ST_DOC_GAP, ST_HISTORY_DEFAULT_CAP, &d);
+        st_gpu_doc *gd = NULL;
         if (!rc)
-            rc = st_doc_attach_gpu(d, g);
+            rc = st_gpu_doc_create(g, d, &gd);
         for (int vi = 0; vi < nv && !rc; vi++) {
             int vs = views[vi];
-            GLuint tex, fbo;
-            glGenTextures(1, &tex);
-            glBindTexture(GL_TEXTURE_2D, tex);
-            glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, vs, vs, 0, GL_RGBA, GL_UNSIGNED_BYTE, NULL);
-            glBindTexture(GL_TEXTURE_2D, 0);
-            glGenFramebuffers(1, &fbo);
-            glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-            glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
-            st_render_params rp = {.width = vs, .height = vs, .yaw = 35.0f, .pitch = 35.0f,
-                                   .dist = 1.4f, .light_az = 160.0f, .light_el = 35.0f,
-                                   .shadows = true, .opts = {.method = ST_METHOD_MAXMIN}};
+            st_gpu_target *target = NULL;
+            rc = st_gpu_target_create(g, &(st_gpu_target_desc){.width = vs, .height = vs}, &target);
+            st_render_params rp = st_render_default(vs, vs);
             double ms[3] = {0, 0, 0};
             for (int mode = 0; mode < 3 && !rc; mode++) {
                 st_render_params r = rp;
@@ -490,16 +486,14 @@ static int bench_frames(int argc, char **argv)
                             rc = st_doc_rebuild(d, NULL);
                     }
                     if (!rc)
-                        rc = st_gpu_render_draw(g, d->map, d->gpu_pyr[ST_REDUCE_GAP], NULL,
-                                                d->gpu_normals, &r, 0, 0, NULL);
-                    glFinish();
+                        rc = st_gpu_render_draw(g, d->map, gd->pyr[ST_REDUCE_GAP], NULL,
+                                                gd->normals, &r, target, 0, 0, NULL);
+                    st_gpu_finish(g);
                     if (f >= 1) /* the first frame compiles shaders */
                         ms[mode] += (now_s() - t0) * 1e3 / 5.0;
                 }
             }
-            glBindFramebuffer(GL_FRAMEBUFFER, 0);
-            glDeleteFramebuffers(1, &fbo);
-            glDeleteTextures(1, &tex);
+            st_gpu_target_destroy(&target);
             if (rc)
                 break;
             fprintf(csv, "%d,%d,%.2f,%.1f,%.2f,%.1f,%.2f\n", maps[mi], vs, ms[0], 1e3 / ms[0],
@@ -508,6 +502,7 @@ static int bench_frames(int argc, char **argv)
                    1e3 / ms[0], ms[1], 1e3 / ms[1], ms[2]);
             fflush(stdout);
         }
+        st_gpu_doc_destroy(&gd);
         st_doc_destroy(&d);
     }
     rc = bench_close(&be, rc);

@@ -1,0 +1,108 @@
+/* gpu_internal.h: what the files of core/gpu share and nobody else sees:
+ * the objects' fields, the GL state a public call saves and puts back, the
+ * timer, and the drawing and binding helpers. Include glad's gl.h before it
+ * where GL is called.
+ */
+#ifndef ST_GPU_INTERNAL_H
+#define ST_GPU_INTERNAL_H
+
+#include "gpu/gpu.h"
+
+/* Texture units a public call may touch, and therefore saves and restores. */
+#define ST_GPU_UNITS 20
+
+/* Levels of the largest map (16384 x 16384): the size of the shaders' level
+ * arrays, passed to them as the define ST_LEVELS. */
+#define ST_LEVELS 15
+_Static_assert(ST_LEVELS <= ST_MAX_LEVELS && (1 << (ST_LEVELS - 1)) == ST_MAX_DIM,
+               "the shaders' level arrays hold the levels of the largest map");
+
+struct st_gpu {
+    st_gl_context *ctx;
+    st_gpu_info info;
+    unsigned prog_reduce[2]; /* by st_reduce; 0 until first used */
+    /* search variants: [0] level textures, [1] atlas RGBA, [2] atlas RG, [3] atlas R */
+    unsigned prog_trace[4], prog_render[4];
+    unsigned prog_normals, prog_atlas;
+    unsigned vao, vbo;
+    float *verts;
+    size_t verts_cap;
+};
+
+struct st_gpu_target {
+    st_gpu *gpu;
+    int w, h, attachments;
+    st_gpu_format format;
+    unsigned tex[2], fbo;
+};
+
+struct st_gpu_pyramid {
+    st_gpu *gpu;
+    st_gpu_pyramid_desc desc;
+    int levels;
+    int w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
+    st_gpu_target *lv[ST_MAX_LEVELS]; /* one RGBA32F texture and FBO per level */
+    /* For the search, every level is also copied into one texture, so that a
+     * fetch is one texelFetch at a per-level offset rather than a switch over
+     * the level samplers. Maps too large for it (both sides over 2/3 of the
+     * GPU's texture size) search the level textures directly. */
+    st_gpu_target *atlas;
+    int ax[ST_MAX_LEVELS], ay[ST_MAX_LEVELS], aw, ah;
+    /* Model no more than the map needs: the atlas holds 1 channel (R) for a
+     * classic height field, 2 (R and G) for a map of one block per texel, and
+     * 4 otherwise. R holds every height field's node exactly, and R, G every
+     * one-block node of the paper pyramid; for the gap pyramid of a one-block
+     * map, 2 channels hold the node's hull, which is exact but not tightest,
+     * so it is used only where the descriptor allows it. A stroke that needs
+     * more channels widens the atlas. */
+    int channels;
+};
+
+struct st_gpu_normals {
+    st_gpu_target *t; /* two attachments: NX, NY */
+};
+
+/* The GL state a public call changes, saved on entry and put back on exit:
+ * framebuffers, program, viewport, the texture of every unit it may use,
+ * the active unit, the vertex array and buffer, pixel alignments, and
+ * blending, depth and scissor tests (saving turns the three off: every pass
+ * here writes its fragments as they are). */
+typedef struct st_gpu_binds {
+    int draw_fb, read_fb, program, active, viewport[4], vao, array_buffer;
+    int pack_align, unpack_align;
+    int tex[ST_GPU_UNITS];
+    bool blend, depth, scissor;
+} st_gpu_binds;
+void st_gpu_binds_save(st_gpu_binds *b);
+void st_gpu_binds_restore(const st_gpu_binds *b);
+
+/* GPU time of what is drawn between begin and end: a GL_TIME_ELAPSED query
+ * where the driver has timer queries, else the wall time up to glFinish. */
+typedef struct st_gpu_timer {
+    unsigned query;
+    double t0;
+} st_gpu_timer;
+void st_gpu_timer_begin(st_gpu *g, st_gpu_timer *t);
+/* Returns milliseconds; *timed (may be NULL) says whether a query measured them. */
+double st_gpu_timer_end(st_gpu *g, st_gpu_timer *t, bool *timed);
+
+/* Draws a w x h target in bands of 128 rows (short draws for GPU watchdogs)
+ * with the bound program, timing them into *gpu_ms when it is not NULL. */
+int st_gpu_draw_bands(st_gpu *g, int w, int h, double *gpu_ms);
+
+/* Draws rectangles (texel coordinates of the bound framebuffer) with the
+ * bound program, as two triangles each, in one call. Errors: ST_ERR_NOMEM. */
+int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n);
+
+/* Binds the pyramid for a search program (units 0..ST_LEVELS-1) and sets its
+ * uniforms (u_atlas/u_off or u_lv, u_lsize, u_levels, u_map). */
+void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
+
+/* The search program `vert`+`frag` in the variant that suits `p`. */
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[4],
+                          unsigned *out);
+
+/* The uniforms of the search that come from the trace options. */
+void st_gpu_set_search_uniforms(unsigned prog, const st_trace_opts *o);
+
+#endif

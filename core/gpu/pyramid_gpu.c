@@ -1,0 +1,365 @@
+/* The Max-Min pyramid on the GPU: level textures, the search atlas, full and
+ * incremental rebuilds by render-to-texture, and read-back. */
+#include <glad/gl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gpu/gpu_internal.h"
+#include "gpu/shader.h"
+#include "result.h"
+
+void st_gpu_pyramid_destroy(st_gpu_pyramid **pp)
+{
+    if (!pp || !*pp)
+        return;
+    st_gpu_pyramid *p = *pp;
+    for (int k = 0; k < p->levels; k++)
+        st_gpu_target_destroy(&p->lv[k]);
+    st_gpu_target_destroy(&p->atlas);
+    free(p);
+    *pp = NULL;
+}
+
+void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out)
+{
+    out->levels = p->levels;
+    out->atlas = p->atlas != NULL;
+    out->channels = p->atlas ? p->channels : 4;
+}
+
+static int reduce_program(st_gpu *g, st_reduce r, GLuint *out)
+{
+    if (!g->prog_reduce[r]) {
+        int rc = st_shader_program("rect.vert", r == ST_REDUCE_GAP ? "reduce_gap.frag"
+                                                                   : "reduce_paper.frag",
+                                   NULL, &g->prog_reduce[r]);
+        if (rc)
+            return rc;
+    }
+    *out = g->prog_reduce[r];
+    return ST_OK;
+}
+
+static void upload_rect(st_gpu_pyramid *p, const st_map *m, st_rect r)
+{
+    glBindTexture(GL_TEXTURE_2D, p->lv[0]->tex[0]);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, m->w);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, GL_RGBA, GL_FLOAT,
+                    st_map_texel_c(m, r.x0, r.y0));
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    glBindTexture(GL_TEXTURE_2D, 0);
+}
+
+/* Copies rects of level k (or all of it) from its texture into the atlas:
+ * a plain copy for 4 channels, a pass of atlas.frag for fewer. Leaves the
+ * program, framebuffer and texture bindings changed (callers restore them). */
+static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
+{
+    if (!p->atlas)
+        return ST_OK;
+    st_rect whole = {0, 0, p->w[k], p->h[k]};
+    if (!r) {
+        r = &whole;
+        n = 1;
+    }
+    if (p->channels == 4) {
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, p->lv[k]->fbo);
+        glReadBuffer(GL_COLOR_ATTACHMENT0);
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, p->atlas->tex[0]);
+        for (int i = 0; i < n; i++)
+            glCopyTexSubImage2D(GL_TEXTURE_2D, 0, p->ax[k] + r[i].x0, p->ay[k] + r[i].y0, r[i].x0,
+                                r[i].y0, r[i].x1 - r[i].x0, r[i].y1 - r[i].y0);
+        glBindTexture(GL_TEXTURE_2D, 0);
+        return ST_OK;
+    }
+    st_gpu *g = p->gpu;
+    if (!g->prog_atlas) {
+        int rc = st_shader_program("rect.vert", "atlas.frag", NULL, &g->prog_atlas);
+        if (rc)
+            return rc;
+    }
+    st_rect *moved = malloc((size_t)n * sizeof *moved);
+    if (!moved)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    for (int i = 0; i < n; i++)
+        moved[i] = (st_rect){r[i].x0 + p->ax[k], r[i].y0 + p->ay[k], r[i].x1 + p->ax[k],
+                             r[i].y1 + p->ay[k]};
+    glUseProgram(g->prog_atlas);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, p->lv[k]->tex[0]);
+    glUniform1i(glGetUniformLocation(g->prog_atlas, "u_src"), 0);
+    glUniform2i(glGetUniformLocation(g->prog_atlas, "u_off"), p->ax[k], p->ay[k]);
+    glUniform2f(glGetUniformLocation(g->prog_atlas, "u_size"), (float)p->aw, (float)p->ah);
+    glBindFramebuffer(GL_FRAMEBUFFER, p->atlas->fbo);
+    glViewport(0, 0, p->aw, p->ah);
+    int rc = st_gpu_draw_rects(g, moved, n);
+    free(moved);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return rc;
+}
+
+/* Level 0 at the origin and the others in a column to its right, or in a row
+ * under it, whichever fits the GPU's texture size. Without room (or when the
+ * descriptor asks) there is no atlas, and the search reads the levels. */
+static int make_atlas(st_gpu_pyramid *p)
+{
+    if (p->desc.no_atlas)
+        return ST_OK;
+    int max = p->gpu->info.max_texture_size, col_h = 0, row_w = 0;
+    for (int k = 1; k < p->levels; k++) {
+        col_h += p->h[k];
+        row_w += p->w[k];
+    }
+    int w1 = p->levels > 1 ? p->w[1] : 0, h1 = p->levels > 1 ? p->h[1] : 0;
+    bool column = p->w[0] + w1 <= max && (col_h > p->h[0] ? col_h : p->h[0]) <= max;
+    bool row = !column && p->h[0] + h1 <= max && (row_w > p->w[0] ? row_w : p->w[0]) <= max;
+    if (!column && !row)
+        return ST_OK;
+    int at = 0;
+    for (int k = 0; k < p->levels; k++) {
+        p->ax[k] = k == 0 ? 0 : column ? p->w[0] : at;
+        p->ay[k] = k == 0 ? 0 : column ? at : p->h[0];
+        if (k > 0)
+            at += column ? p->h[k] : p->w[k];
+    }
+    p->aw = column ? p->w[0] + w1 : (row_w > p->w[0] ? row_w : p->w[0]);
+    p->ah = column ? (col_h > p->h[0] ? col_h : p->h[0]) : p->h[0] + h1;
+    static const st_gpu_format formats[5] = {0, ST_GPU_R32F, ST_GPU_RG32F, 0, ST_GPU_RGBA32F};
+    st_gpu_target_desc d = {.width = p->aw, .height = p->ah, .format = formats[p->channels]};
+    int rc = st_gpu_target_create(p->gpu, &d, &p->atlas);
+    if (rc == ST_ERR_NOMEM || rc == ST_ERR_UNSUPPORTED) {
+        p->atlas = NULL; /* too big for this GPU: search the level textures */
+        return ST_OK;
+    }
+    return rc;
+}
+
+void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog)
+{
+    GLint units[ST_LEVELS], lsize[2 * ST_LEVELS], off[2 * ST_LEVELS];
+    for (int k = 0; k < ST_LEVELS; k++) {
+        int kk = k < p->levels ? k : 0;
+        units[k] = kk;
+        lsize[2 * k] = p->w[kk];
+        lsize[2 * k + 1] = p->h[kk];
+        off[2 * k] = p->ax[kk];
+        off[2 * k + 1] = p->ay[kk];
+    }
+    if (p->atlas) {
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, p->atlas->tex[0]);
+        glUniform1i(glGetUniformLocation(prog, "u_atlas"), 0);
+        glUniform2iv(glGetUniformLocation(prog, "u_off"), ST_LEVELS, off);
+    } else {
+        for (int k = 0; k < p->levels; k++) {
+            glActiveTexture(GL_TEXTURE0 + (GLenum)k);
+            glBindTexture(GL_TEXTURE_2D, p->lv[k]->tex[0]);
+        }
+        glUniform1iv(glGetUniformLocation(prog, "u_lv"), ST_LEVELS, units);
+    }
+    glUniform2iv(glGetUniformLocation(prog, "u_lsize"), ST_LEVELS, lsize);
+    glUniform1i(glGetUniformLocation(prog, "u_levels"), p->levels);
+    glUniform2i(glGetUniformLocation(prog, "u_map"), p->w[0], p->h[0]);
+}
+
+/* Runs levels 1..top over rects, or over whole levels when rects is NULL,
+ * copying each into the atlas. */
+static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top,
+                         st_gpu_rebuild_info *info)
+{
+    st_gpu *g = p->gpu;
+    GLuint prog;
+    int rc = reduce_program(g, p->desc.reduce, &prog);
+    for (int k = 1; k <= top && k < p->levels && !rc; k++) {
+        st_rect whole = {0, 0, p->w[k], p->h[k]};
+        const st_rect *r = rects ? rects[k].r : &whole;
+        int n = rects ? rects[k].n : 1;
+        if (n == 0)
+            continue;
+        glUseProgram(prog);
+        glUniform1i(glGetUniformLocation(prog, "u_src"), 0);
+        glUniform2f(glGetUniformLocation(prog, "u_size"), (float)p->w[k], (float)p->h[k]);
+        glUniform2i(glGetUniformLocation(prog, "u_src_size"), p->w[k - 1], p->h[k - 1]);
+        glBindFramebuffer(GL_FRAMEBUFFER, p->lv[k]->fbo);
+        glViewport(0, 0, p->w[k], p->h[k]);
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, p->lv[k - 1]->tex[0]);
+        rc = st_gpu_draw_rects(g, r, n);
+        if (!rc)
+            rc = copy_to_atlas(p, k, rects ? r : NULL, n);
+        info->passes++;
+        for (int i = 0; i < n; i++)
+            info->texels_reduced += (size_t)(r[i].x1 - r[i].x0) * (size_t)(r[i].y1 - r[i].y0);
+    }
+    return rc;
+}
+
+/* The channels the search needs for the texels of rect r. */
+static int channels_needed(const st_map *m, st_rect r, const st_gpu_pyramid_desc *d)
+{
+    if (d->full)
+        return 4;
+    int need = 1;
+    for (int y = r.y0; y < r.y1; y++)
+        for (int x = r.x0; x < r.x1; x++) {
+            const float *t = st_map_texel_c(m, x, y);
+            if (t[ST_B] > t[ST_A])
+                return 4;
+            if (t[ST_G] > 0.0f)
+                need = 2;
+        }
+    if (need == 2 && d->reduce == ST_REDUCE_GAP && !d->display)
+        return 4; /* the gap pyramid of one-block texels can have two blocks */
+    return need;
+}
+
+static int pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d,
+                          st_gpu_pyramid **out)
+{
+    st_gpu_pyramid *p = calloc(1, sizeof *p);
+    if (!p)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    p->gpu = g;
+    p->desc = *d;
+    p->channels = channels_needed(m, (st_rect){0, 0, m->w, m->h}, d);
+    p->levels = st_pyramid_level_count(m->w, m->h);
+    int w = m->w, h = m->h, rc = ST_OK;
+    for (int k = 0; k < p->levels && !rc; k++) {
+        p->w[k] = w;
+        p->h[k] = h;
+        st_gpu_target_desc td = {.width = w, .height = h, .format = ST_GPU_RGBA32F};
+        rc = st_gpu_target_create(g, &td, &p->lv[k]);
+        w = (w + 1) / 2;
+        h = (h + 1) / 2;
+    }
+    if (!rc)
+        rc = make_atlas(p);
+    st_gpu_rebuild_info info = {0};
+    if (!rc) {
+        upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
+        rc = copy_to_atlas(p, 0, NULL, 0);
+    }
+    if (!rc)
+        rc = reduce_levels(p, NULL, p->levels - 1, &info);
+    if (rc) {
+        st_gpu_pyramid_destroy(&p);
+        return rc;
+    }
+    *out = p;
+    return ST_OK;
+}
+
+int st_gpu_pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d,
+                          st_gpu_pyramid **out)
+{
+    *out = NULL;
+    st_gpu_pyramid_desc def = {0};
+    if (m->w > g->info.max_texture_size || m->h > g->info.max_texture_size)
+        return st_fail(ST_ERR_LIMIT, "a %dx%d map is over this GPU's texture size (%d)", m->w, m->h,
+                       g->info.max_texture_size);
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = pyramid_create(g, m, d ? d : &def, out);
+    st_gpu_binds_restore(&b);
+    return rc;
+}
+
+static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
+                          const st_level_rects rects[ST_MAX_LEVELS], int top,
+                          st_gpu_rebuild_info *info)
+{
+    /* a stroke that made two blocks (or lifted a height field off the floor)
+     * widens the atlas, and the whole pyramid is copied into it once */
+    bool widen = false;
+    for (int i = 0; i < rects[0].n && p->channels < 4; i++) {
+        int need = channels_needed(m, rects[0].r[i], &p->desc);
+        if (need > p->channels) {
+            p->channels = need == 2 ? 2 : 4;
+            widen = true;
+        }
+    }
+    widen = widen && p->atlas;
+    int rc = ST_OK;
+    if (widen) {
+        st_gpu_target_destroy(&p->atlas);
+        rc = make_atlas(p);
+    }
+    st_gpu_timer timer;
+    st_gpu_timer_begin(p->gpu, &timer);
+    for (int i = 0; i < rects[0].n; i++)
+        upload_rect(p, m, rects[0].r[i]);
+    if (!rc)
+        rc = copy_to_atlas(p, 0, widen ? NULL : rects[0].r, rects[0].n);
+    info->tiles_uploaded = (size_t)rects[0].n;
+    if (!rc)
+        rc = reduce_levels(p, rects, top, info);
+    for (int k = 1; k < p->levels && widen && !rc; k++)
+        rc = copy_to_atlas(p, k, NULL, 0);
+    info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
+    return rc;
+}
+
+int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
+                          const st_level_rects rects[ST_MAX_LEVELS], int top,
+                          st_gpu_rebuild_info *info)
+{
+    memset(info, 0, sizeof *info);
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = pyramid_update(p, m, rects, top, info);
+    st_gpu_binds_restore(&b);
+    return rc;
+}
+
+int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebuild_info *info)
+{
+    memset(info, 0, sizeof *info);
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    st_gpu_timer timer;
+    st_gpu_timer_begin(p->gpu, &timer);
+    upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
+    int rc = copy_to_atlas(p, 0, NULL, 0);
+    if (!rc)
+        rc = reduce_levels(p, NULL, p->levels - 1, info);
+    info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
+    st_gpu_binds_restore(&b);
+    return rc;
+}
+
+int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
+{
+    if (k < 0 || k >= p->levels)
+        return st_fail(ST_ERR_ARG, "the pyramid has no level %d", k);
+    return st_gpu_target_read(p->lv[k], 0, out);
+}
+
+int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
+{
+    float *buf = malloc((size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float));
+    if (!buf)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    char what[64];
+    snprintf(what, sizeof what, "the GPU %s pyramid's", st_reduce_name(p->desc.reduce));
+    int rc = ST_OK;
+    for (int k = 0; k < p->levels && !rc; k++) {
+        rc = st_gpu_pyramid_read(p, k, buf);
+        if (!rc)
+            rc = st_level_compare(what, k, p->w[k], p->h[k], buf, ref->lv[k].px);
+    }
+    free(buf);
+    return rc;
+}
+
+int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m)
+{
+    st_pyramid *ref = NULL;
+    int rc = st_pyramid_create(m, p->desc.reduce, &ref);
+    if (!rc)
+        rc = st_gpu_pyramid_compare(p, ref);
+    st_pyramid_destroy(&ref);
+    return rc;
+}

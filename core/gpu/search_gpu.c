@@ -1,0 +1,97 @@
+/* The ray search on the GPU: the program variants, the pyramid's bindings,
+ * and the pinned trace of a grid of rays. */
+#include <glad/gl.h>
+#include <stdlib.h>
+
+#include "gpu/gpu_internal.h"
+#include "gpu/shader.h"
+#include "result.h"
+
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[4],
+                          unsigned *out)
+{
+    (void)g;
+    int v = !p->atlas ? 0 : p->channels == 4 ? 1 : p->channels == 2 ? 2 : 3;
+    static const char *const defines[4] = {
+        NULL, "#define ST_ATLAS 1\n#define ST_CHANNELS 4\n",
+        "#define ST_ATLAS 1\n#define ST_CHANNELS 2\n", "#define ST_ATLAS 1\n#define ST_CHANNELS 1\n"};
+    if (!progs[v]) {
+        int rc = st_shader_program("rect.vert", frag, defines[v], &progs[v]);
+        if (rc)
+            return rc;
+    }
+    *out = progs[v];
+    return ST_OK;
+}
+
+void st_gpu_set_search_uniforms(unsigned prog, const st_trace_opts *o)
+{
+    glUniform1i(glGetUniformLocation(prog, "u_method"), (int)o->method);
+    glUniform1i(glGetUniformLocation(prog, "u_cap"),
+                o->max_iter > 0 ? o->max_iter : ST_TRACE_DEFAULT_CAP);
+    glUniform1i(glGetUniformLocation(prog, "u_linear"),
+                o->linear > 0 ? o->linear : ST_RELIEF_DEFAULT_LINEAR);
+    glUniform1i(glGetUniformLocation(prog, "u_binary"),
+                o->binary > 0 ? o->binary : ST_RELIEF_DEFAULT_BINARY);
+}
+
+static int trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
+                      int gw, int gh, float *hits, double *gpu_ms)
+{
+    GLuint prog;
+    int rc = st_gpu_search_program(g, p, "search.glsl+raysearch.frag", g->prog_trace, &prog);
+    st_gpu_target *t = NULL;
+    st_gpu_target_desc d = {.width = gw, .height = gh, .format = ST_GPU_RGBA32F};
+    if (!rc)
+        rc = st_gpu_target_create(g, &d, &t);
+    if (!rc) {
+        glBindFramebuffer(GL_FRAMEBUFFER, t->fbo);
+        glUseProgram(prog);
+        st_gpu_bind_pyramid(p, prog);
+        glUniform2i(glGetUniformLocation(prog, "u_grid"), gw, gh);
+        glUniform3f(glGetUniformLocation(prog, "u_dir"), dir[0], dir[1], dir[2]);
+        st_gpu_set_search_uniforms(prog, opts);
+        glUniform2f(glGetUniformLocation(prog, "u_size"), (float)gw, (float)gh);
+        glViewport(0, 0, gw, gh);
+        rc = st_gpu_draw_bands(g, gw, gh, gpu_ms);
+    }
+    if (!rc)
+        rc = st_gpu_target_read(t, 0, hits);
+    st_gpu_target_destroy(&t);
+    return rc;
+}
+
+int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
+                      int gw, int gh, float *hits, st_trace_stats *stats, double *gpu_ms)
+{
+    if (opts->method == ST_METHOD_EXACT)
+        return st_fail(ST_ERR_ARG, "the exact walk runs in double precision, on the CPU only");
+    int need = st_method_reduce(opts->method);
+    if (need >= 0 && need != (int)p->desc.reduce)
+        return st_fail(ST_ERR_ARG, "method %s needs the %s pyramid", st_method_name(opts->method),
+                       st_reduce_name((st_reduce)need));
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = trace_grid(g, p, opts, dir, gw, gh, hits, gpu_ms);
+    st_gpu_binds_restore(&b);
+    if (rc)
+        return rc;
+    st_trace_stats s = {0};
+    size_t n = (size_t)gw * (size_t)gh;
+    for (size_t i = 0; i < n; i++) {
+        float *px = hits + i * 4;
+        bool capped = px[3] < 0.0f;
+        if (capped)
+            px[3] = -px[3];
+        int it = (int)px[3];
+        s.rays++;
+        s.hits += px[2] >= 0.0f;
+        s.capped += capped;
+        s.iters_sum += it;
+        if (it > s.iters_max)
+            s.iters_max = it;
+    }
+    if (stats)
+        *stats = s;
+    return ST_OK;
+}

@@ -1,0 +1,117 @@
+/* Render targets: a texture (or two) and a framebuffer, checked once. */
+#include <glad/gl.h>
+#include <stdlib.h>
+
+#include "gpu/gpu_internal.h"
+#include "result.h"
+
+static const GLenum internal_formats[] = {GL_RGBA8, GL_RGBA32F, GL_RG32F, GL_R32F};
+static const GLenum layouts[] = {GL_RGBA, GL_RGBA, GL_RG, GL_RED};
+static const GLenum types[] = {GL_UNSIGNED_BYTE, GL_FLOAT, GL_FLOAT, GL_FLOAT};
+static const char *const format_names[] = {"RGBA8", "RGBA32F", "RG32F", "R32F"};
+
+static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target **out)
+{
+    *out = NULL;
+    int n = d->attachments ? d->attachments : 1;
+    if (d->width < 1 || d->height < 1 || n > 2 || (unsigned)d->format > ST_GPU_R32F)
+        return st_fail(ST_ERR_ARG, "a render target of %dx%d with %d attachments", d->width,
+                       d->height, n);
+    if (d->width > g->info.max_texture_size || d->height > g->info.max_texture_size)
+        return st_fail(ST_ERR_LIMIT, "a %dx%d %s texture is over this GPU's texture size (%d)",
+                       d->width, d->height, format_names[d->format], g->info.max_texture_size);
+    st_gpu_target *t = calloc(1, sizeof *t);
+    if (!t)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    t->gpu = g;
+    t->w = d->width;
+    t->h = d->height;
+    t->attachments = n;
+    t->format = d->format;
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    glGenTextures(n, t->tex);
+    glGenFramebuffers(1, &t->fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, t->fbo);
+    for (int i = 0; i < n; i++) {
+        glBindTexture(GL_TEXTURE_2D, t->tex[i]);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+        glTexImage2D(GL_TEXTURE_2D, 0, (GLint)internal_formats[t->format], t->w, t->h, 0,
+                     layouts[t->format], types[t->format], NULL);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + (GLenum)i, GL_TEXTURE_2D,
+                               t->tex[i], 0);
+    }
+    static const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(n, bufs);
+    GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    GLenum err = glGetError();
+    if (status != GL_FRAMEBUFFER_COMPLETE || err == GL_OUT_OF_MEMORY) {
+        st_gpu_target_destroy(&t);
+        return st_fail(err == GL_OUT_OF_MEMORY ? ST_ERR_NOMEM : ST_ERR_UNSUPPORTED,
+                       "the GPU cannot render into a %dx%d %s texture (%s)", d->width, d->height,
+                       format_names[d->format],
+                       err == GL_OUT_OF_MEMORY ? "out of GPU memory" : "incomplete framebuffer");
+    }
+    *out = t;
+    return ST_OK;
+}
+
+int st_gpu_target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target **out)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    int rc = target_create(g, d, out);
+    st_gpu_binds_restore(&b);
+    return rc;
+}
+
+void st_gpu_target_destroy(st_gpu_target **tp)
+{
+    if (!tp || !*tp)
+        return;
+    st_gpu_target *t = *tp;
+    if (t->fbo)
+        glDeleteFramebuffers(1, &t->fbo);
+    glDeleteTextures(t->attachments, t->tex);
+    free(t);
+    *tp = NULL;
+}
+
+void st_gpu_target_size(const st_gpu_target *t, int *w, int *h)
+{
+    *w = t->w;
+    *h = t->h;
+}
+
+int st_gpu_target_read(st_gpu_target *t, int i, void *out)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo);
+    glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)i);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, t->w, t->h, layouts[t->format], types[t->format], out);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    int rc = glGetError() == GL_NO_ERROR
+                 ? ST_OK
+                 : st_fail(ST_ERR_UNSUPPORTED, "reading back a %dx%d render target failed", t->w,
+                           t->h);
+    st_gpu_binds_restore(&b);
+    return rc;
+}
+
+void st_gpu_target_blit(st_gpu_target *t, int x, int y, int w, int h)
+{
+    GLint read_fb;
+    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read_fb);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glBlitFramebuffer(0, 0, t->w, t->h, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, (GLuint)read_fb);
+}
