@@ -64,6 +64,7 @@ add_custom_command(
 # The CPU core: no GL anywhere in it.
 add_library(strata_core STATIC
   core/result.c
+  core/parse.c
   core/map.c
   core/intervals.c
   core/pyramid.c
@@ -119,20 +120,22 @@ target_link_libraries(strata_glfw PUBLIC strata_gpu PkgConfig::GLFW)
 
 # The three programs of the one binary: the command line (with the option
 # tables every program uses), the benchmarks and the editor.
-add_library(strata_cli STATIC cli/args.c)
-target_include_directories(strata_cli PUBLIC cli)
-target_link_libraries(strata_cli PUBLIC strata_headless)
+# strata_args holds the option tables and what the programs share;
+# strata_cli the command table and the headless commands.
+add_library(strata_args STATIC cli/args.c)
+target_include_directories(strata_args PUBLIC cli)
+target_link_libraries(strata_args PUBLIC strata_headless)
 
 add_library(strata_bench STATIC bench/bench.c bench/report.c)
-target_link_libraries(strata_bench PRIVATE strata_cli)
+target_link_libraries(strata_bench PRIVATE strata_args)
 target_compile_definitions(strata_bench PRIVATE STRATA_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
 
 add_library(strata_editor STATIC editor/editor.c editor/ui.c)
 target_include_directories(strata_editor PRIVATE ${STB_INCLUDE_DIR})
-target_link_libraries(strata_editor PRIVATE strata_cli strata_glfw)
+target_link_libraries(strata_editor PRIVATE strata_args strata_glfw)
 
-add_executable(strata
-  cli/main.c
+add_library(strata_cli STATIC
+  cli/commands.c
   cli/cmd_new.c
   cli/cmd_info.c
   cli/cmd_pyramid.c
@@ -141,7 +144,10 @@ add_executable(strata
   cli/cmd_sculpt.c
   cli/cmd_render.c
 )
-target_link_libraries(strata PRIVATE strata_cli strata_bench strata_editor)
+target_link_libraries(strata_cli PUBLIC strata_args strata_bench strata_editor)
+
+add_executable(strata cli/main.c)
+target_link_libraries(strata PRIVATE strata_cli)
 
 if(STRATA_TESTS)
   enable_testing()

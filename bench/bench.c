@@ -27,34 +27,18 @@ static double now_s(void)
  * each required preset at each radius, on the default scene. */
 static int bench_brushes(int argc, char **argv)
 {
-    const char *cmd = "bench brushes", *brush_dir = NULL, *v;
+    const char *cmd = "bench brushes", *brush_dir = NULL;
     int size = 4096, nr = 2;
     float seconds = 0.5f;
     int radii[8] = {64, 256};
-    st_argv a = {argc, argv, 0};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--size")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 64, ST_MAX_DIM, &size))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--radius")) {
-            if (st_arg_value(&a, arg, &v)) return st_cmd_error(cmd);
-            nr = 0;
-            char buf[256];
-            snprintf(buf, sizeof buf, "%s", v);
-            for (char *tok = strtok(buf, ","); tok && nr < 8; tok = strtok(NULL, ","))
-                if (st_parse_int(arg, tok, 1, 4096, &radii[nr++]))
-                    return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--seconds")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_float(arg, v, 0.0f, 3600.0f, &seconds))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--brushes")) {
-            if (st_arg_value(&a, arg, &brush_dir)) return st_cmd_error(cmd);
-        } else {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
-            return st_cmd_error(cmd);
-        }
-    }
+    const st_opt opts[] = {
+        ST_OPT("--size", ST_OPT_INT, &size, .lo = 64, .hi = ST_MAX_DIM),
+        ST_OPT("--radius", ST_OPT_INTS, radii, .lo = 1, .hi = 4096, .max = 8, .count = &nr),
+        ST_OPT("--seconds", ST_OPT_FLOAT, &seconds, .lo = 0.0, .hi = 3600.0),
+        ST_OPT("--brushes", ST_OPT_STR, &brush_dir),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, NULL))
+        return st_cmd_error(cmd);
     static const char *const names[] = {"raise", "lower",  "smooth", "flatten",
                                         "set",   "noise",  "add",    "carve"};
     st_presets presets;
@@ -118,21 +102,6 @@ static int bench_brushes(int argc, char **argv)
     return 0;
 }
 
-/* Parses "A,B,C" into at most `max` integers in [lo, hi]. */
-static int parse_list(const char *opt, const char *v, int lo, int hi, int *out, int max, int *n)
-{
-    char buf[256];
-    snprintf(buf, sizeof buf, "%s", v);
-    *n = 0;
-    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
-        if (*n == max)
-            return st_fail(ST_ERR_ARG, "%s: at most %d values", opt, max);
-        if (st_parse_int(opt, tok, lo, hi, &out[(*n)++]))
-            return ST_ERR_ARG;
-    }
-    return *n ? ST_OK : st_fail(ST_ERR_ARG, "%s needs a value", opt);
-}
-
 static FILE *open_csv(const char *dir, const char *name, char *path, size_t n)
 {
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
@@ -158,30 +127,18 @@ typedef struct bench_env {
     char path[4096];
 } bench_env;
 
+/* The options every GPU benchmark takes: two lists of integers, -o DIR and
+ * --backend. */
 static int bench_args(int argc, char **argv, const char *opt1, int *l1, int *n1,
                       const char *opt2, int *l2, int *n2, bench_env *b)
 {
-    const char *v;
-    st_argv a = {argc, argv, 0};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, opt1)) {
-            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 16, ST_MAX_DIM, l1, 8, n1))
-                return ST_ERR_ARG;
-        } else if (!strcmp(arg, opt2)) {
-            if (st_arg_value(&a, arg, &v) || parse_list(arg, v, 1, 4096, l2, 8, n2))
-                return ST_ERR_ARG;
-        } else if (!strcmp(arg, "-o")) {
-            if (st_arg_value(&a, arg, &b->dir))
-                return ST_ERR_ARG;
-        } else if (!strcmp(arg, "--backend")) {
-            if (st_arg_value(&a, arg, &b->backend))
-                return ST_ERR_ARG;
-        } else {
-            return st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
-        }
-    }
-    return ST_OK;
+    const st_opt opts[] = {
+        ST_OPT(opt1, ST_OPT_INTS, l1, .lo = 16, .hi = ST_MAX_DIM, .max = 8, .count = n1),
+        ST_OPT(opt2, ST_OPT_INTS, l2, .lo = 1, .hi = 4096, .max = 8, .count = n2),
+        ST_OPT("-o", ST_OPT_STR, &b->dir),
+        ST_OPT("--backend", ST_OPT_STR, &b->backend),
+        {0}};
+    return st_opts_parse(argc, argv, opts, NULL);
 }
 
 static int bench_open(const char *cmd, const char *csv_name, bench_env *b)
@@ -308,23 +265,15 @@ static int time_method(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_nor
  * agreement: DIR/methods.csv. */
 static int bench_methods(int argc, char **argv)
 {
-    const char *cmd = "bench methods", *dir = "bench", *backend = NULL, *v;
+    const char *cmd = "bench methods", *dir = "bench", *backend = NULL;
     int size = 512;
-    st_argv a = {argc, argv, 0};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--size")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 16, 4096, &size))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "-o")) {
-            if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--backend")) {
-            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
-        } else {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
-            return st_cmd_error(cmd);
-        }
-    }
+    const st_opt opts[] = {
+        ST_OPT("--size", ST_OPT_INT, &size, .lo = 16, .hi = 4096),
+        ST_OPT("-o", ST_OPT_STR, &dir),
+        ST_OPT("--backend", ST_OPT_STR, &backend),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, NULL))
+        return st_cmd_error(cmd);
     static const struct {
         const char *label;
         st_trace_opts o;

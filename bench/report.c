@@ -109,20 +109,13 @@ int st_cmd_bench_report(int argc, char **argv)
 {
     const char *cmd = "bench", *dir = "bench", *backend = NULL;
     bool quick = false;
-    st_argv a = {argc, argv, 0};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--quick"))
-            quick = true;
-        else if (!strcmp(arg, "-o")) {
-            if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--backend")) {
-            if (st_arg_value(&a, arg, &backend)) return st_cmd_error(cmd);
-        } else {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
-            return st_cmd_error(cmd);
-        }
-    }
+    const st_opt opts[] = {
+        ST_OPT("--quick", ST_OPT_FLAG, &quick),
+        ST_OPT("-o", ST_OPT_STR, &dir),
+        ST_OPT("--backend", ST_OPT_STR, &backend),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, NULL))
+        return st_cmd_error(cmd);
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
         return st_cmd_error(cmd);

@@ -1,96 +1,152 @@
 #include "args.h"
 
-#include <errno.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "gpu/gpu.h"
 #include "headless.h"
-#include "io.h"
+#include "parse.h"
 #include "result.h"
+#include "stroke.h"
 
-int st_arg_value(st_argv *a, const char *opt, const char **out)
+static int parse_size(const char *opt, const char *s, long lo, long hi, int out[2])
 {
-    if (a->i >= a->argc)
-        return st_fail(ST_ERR_ARG, "%s needs a value", opt);
-    *out = a->argv[a->i++];
-    return ST_OK;
-}
-
-int st_parse_int(const char *opt, const char *s, int lo, int hi, int *out)
-{
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < lo || v > hi)
-        return st_fail(ST_ERR_ARG, "%s: '%s' is not an integer in %d..%d", opt, s, lo, hi);
-    *out = (int)v;
-    return ST_OK;
-}
-
-int st_parse_float(const char *opt, const char *s, float lo, float hi, float *out)
-{
-    char *end;
-    errno = 0;
-    float v = strtof(s, &end);
-    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi)
-        return st_fail(ST_ERR_ARG, "%s: '%s' is not a number in %g..%g", opt, s, lo, hi);
-    *out = v;
-    return ST_OK;
-}
-
-int st_parse_size(const char *opt, const char *s, int max, int *w, int *h)
-{
-    char *end;
-    errno = 0;
-    long a = strtol(s, &end, 10);
-    if (errno || end == s || (*end != 'x' && *end != 'X'))
+    const char *x = strpbrk(s, "xX");
+    char a[32];
+    long w, h;
+    if (!x || (size_t)(x - s) >= sizeof a)
         goto bad;
-    const char *p = end + 1;
-    long b = strtol(p, &end, 10);
-    if (errno || end == p || *end || a < 1 || b < 1 || a > max || b > max)
+    memcpy(a, s, (size_t)(x - s));
+    a[x - s] = '\0';
+    if (!st_parse_int_in(a, lo, hi, &w) || !st_parse_int_in(x + 1, lo, hi, &h))
         goto bad;
-    *w = (int)a;
-    *h = (int)b;
+    out[0] = (int)w;
+    out[1] = (int)h;
     return ST_OK;
 bad:
-    return st_fail(ST_ERR_ARG, "%s: '%s' is not a size WxH with 1 <= W,H <= %d", opt, s, max);
+    return st_fail(ST_ERR_ARG, "%s: '%s' is not a size WxH with %ld <= W,H <= %ld", opt, s, lo, hi);
 }
 
-int st_parse_vec3(const char *opt, const char *s, float v[3])
+/* Splits "A,B,C" into fields of at most 63 characters; returns how many, or
+ * -1 when there are more than `max` or a field is too long. */
+static int split(const char *s, char fields[][64], int max)
 {
-    const char *p = s;
-    for (int i = 0; i < 3; i++) {
-        char *end;
-        errno = 0;
-        v[i] = strtof(p, &end);
-        if (errno || end == p || !isfinite(v[i]) || (i < 2 && *end != ',') || (i == 2 && *end))
-            return st_fail(ST_ERR_ARG, "%s: '%s' is not three finite numbers X,Y,Z", opt, s);
-        p = end + 1;
+    int n = 0;
+    for (const char *p = s;; n++) {
+        const char *c = strchr(p, ',');
+        size_t len = c ? (size_t)(c - p) : strlen(p);
+        if (n == max || len >= 64)
+            return -1;
+        memcpy(fields[n], p, len);
+        fields[n][len] = '\0';
+        if (!c)
+            return n + 1;
+        p = c + 1;
+    }
+}
+
+static int parse_value(const st_opt *o, const char *v)
+{
+    long l;
+    float f;
+    switch (o->type) {
+    case ST_OPT_STR:
+        *(const char **)o->out = v;
+        return ST_OK;
+    case ST_OPT_INT:
+        if (!st_parse_int_in(v, (long)o->lo, (long)o->hi, &l))
+            return st_fail(ST_ERR_ARG, "%s: '%s' is not an integer in %ld..%ld", o->name, v,
+                           (long)o->lo, (long)o->hi);
+        *(int *)o->out = (int)l;
+        return ST_OK;
+    case ST_OPT_FLOAT:
+        if (!st_parse_float_in(v, (float)o->lo, (float)o->hi, false, &f))
+            return st_fail(ST_ERR_ARG, "%s: '%s' is not a number in %g..%g", o->name, v, o->lo,
+                           o->hi);
+        *(float *)o->out = f;
+        return ST_OK;
+    case ST_OPT_SIZE:
+        return parse_size(o->name, v, (long)o->lo, (long)o->hi, o->out);
+    case ST_OPT_VEC3: {
+        char fields[3][64];
+        float *out = o->out, tmp[3];
+        if (split(v, fields, 3) != 3)
+            return st_fail(ST_ERR_ARG, "%s: '%s' is not three finite numbers X,Y,Z", o->name, v);
+        for (int i = 0; i < 3; i++)
+            if (!st_parse_float_in(fields[i], -1e30f, 1e30f, false, &tmp[i]))
+                return st_fail(ST_ERR_ARG, "%s: '%s' is not three finite numbers X,Y,Z", o->name,
+                               v);
+        memcpy(out, tmp, sizeof tmp);
+        return ST_OK;
+    }
+    case ST_OPT_INTS: {
+        char(*fields)[64] = malloc((size_t)o->max * sizeof *fields);
+        if (!fields)
+            return st_fail(ST_ERR_NOMEM, "out of memory");
+        int n = split(v, fields, o->max), rc = ST_OK;
+        if (n < 0)
+            rc = st_fail(ST_ERR_ARG, "%s: '%s' is not a list of at most %d integers", o->name, v,
+                         o->max);
+        for (int i = 0; i < n && !rc; i++) {
+            if (st_parse_int_in(fields[i], (long)o->lo, (long)o->hi, &l))
+                ((int *)o->out)[i] = (int)l;
+            else
+                rc = st_fail(ST_ERR_ARG, "%s: '%s' is not an integer in %ld..%ld", o->name,
+                             fields[i], (long)o->lo, (long)o->hi);
+        }
+        free(fields);
+        if (!rc)
+            *o->count = n;
+        return rc;
+    }
+    case ST_OPT_CHOICE: {
+        char list[256] = "";
+        for (int i = 0; o->choices[i]; i++) {
+            if (!strcmp(v, o->choices[i])) {
+                *(int *)o->out = i;
+                return ST_OK;
+            }
+            snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s",
+                     i ? (o->choices[i + 1] ? ", " : " or ") : "", o->choices[i]);
+        }
+        return st_fail(ST_ERR_ARG, "%s: '%s' is not %s", o->name, v, list);
+    }
+    case ST_OPT_FN:
+        return o->fn(o->name, v, o->out);
+    default:
+        return st_fail(ST_ERR_ARG, "%s: takes no value", o->name);
+    }
+}
+
+int st_opts_parse(int argc, char **argv, const st_opt *opts, const char **positional)
+{
+    for (int i = 0; i < argc; i++) {
+        const char *arg = argv[i];
+        const st_opt *o = NULL;
+        for (const st_opt *p = opts; p && p->name && !o; p++)
+            if (!strcmp(arg, p->name))
+                o = p;
+        if (!o) {
+            if (arg[0] != '-' && positional && !*positional) {
+                *positional = arg;
+                continue;
+            }
+            return st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
+        }
+        if (o->given)
+            *o->given = true;
+        if (o->type == ST_OPT_FLAG) {
+            *(bool *)o->out = true;
+            continue;
+        }
+        if (i + 1 >= argc)
+            return st_fail(ST_ERR_ARG, "%s needs a value", arg);
+        int rc = parse_value(o, argv[++i]);
+        if (rc)
+            return rc;
     }
     return ST_OK;
-}
-
-bool st_arg_shared(st_argv *a, const char *arg, const st_shared_args *s)
-{
-    if (s->depth_map && !strcmp(arg, "--depth-map")) {
-        *s->depth_map = true;
-        return true;
-    }
-    if (s->gpu && !strcmp(arg, "--gpu")) {
-        *s->gpu = true;
-        return true;
-    }
-    if (s->backend && !strcmp(arg, "--backend"))
-        return st_arg_value(a, arg, s->backend) == ST_OK;
-    if (s->path && arg[0] != '-' && !*s->path) {
-        *s->path = arg;
-        return true;
-    }
-    st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
-    return false;
 }
 
 int st_cmd_error(const char *cmd)
@@ -100,11 +156,10 @@ int st_cmd_error(const char *cmd)
     return 1;
 }
 
-int st_cmd_load_map(const char *cmd, const char *path, bool depth_convention, st_map **out)
+int st_cmd_load_map(const char *cmd, const char *path, const st_load_opts *opts, st_map **out)
 {
-    st_load_opts opts = {.depth_convention = depth_convention};
     st_load_info info;
-    int rc = st_map_load(path, &opts, out, &info);
+    int rc = st_map_load(path, opts, out, &info);
     if (rc)
         return rc;
     if (info.canonicalized)
@@ -129,4 +184,17 @@ void st_cmd_gpu_close(st_gl_context *ctx, st_gpu **gpu)
 {
     st_gpu_destroy(gpu);
     st_gl_context_destroy(ctx);
+}
+
+static const char *warn_cmd = "sculpt";
+
+static void warn_preset(const char *msg)
+{
+    fprintf(stderr, "strata %s: warning: skipped a preset: %s\n", warn_cmd, msg);
+}
+
+int st_cmd_load_presets(const char *cmd, const char *dir, st_presets *out)
+{
+    warn_cmd = cmd;
+    return st_presets_load_dir(dir ? dir : st_presets_default_dir(), out, warn_preset);
 }

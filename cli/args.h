@@ -1,52 +1,61 @@
-/* args.h: the small command-line helpers every subcommand shares.
+/* args.h: the command line of every strata program, parsed in one place.
  *
- * Parsers return ST_OK or ST_ERR_ARG with a detail that names the option and
- * says what was expected. Nothing here allocates.
+ * Each command declares its options once, as a table of st_opt (the
+ * pattern of dav1d's long_opts[]), and st_opts_parse reads argv against
+ * it: it finds each option, takes its value, checks its type and range, and
+ * stores it. A bad or unknown argument is ST_ERR_ARG with a detail that
+ * names the option and says what was expected.
+ *
+ * Also here: what every command shares (the error line, loading a map,
+ * opening a headless GPU, the presets).
  */
 #ifndef ST_ARGS_H
 #define ST_ARGS_H
 
 #include <stdbool.h>
 
+#include "io.h"
 #include "map.h"
 
-typedef struct st_argv {
-    int argc;
-    char **argv;
-    int i; /* next argument */
-} st_argv;
+typedef enum st_opt_type {
+    ST_OPT_FLAG = 0, /* bool *: true when present */
+    ST_OPT_STR,      /* const char **: the value */
+    ST_OPT_INT,      /* int *: in [lo, hi] */
+    ST_OPT_FLOAT,    /* float *: in [lo, hi] */
+    ST_OPT_SIZE,     /* int[2]: "WxH", each in [lo, hi] */
+    ST_OPT_VEC3,     /* float[3]: "X,Y,Z", all finite */
+    ST_OPT_INTS,     /* int[max]: "A,B,C", each in [lo, hi]; *count gets how many */
+    ST_OPT_CHOICE,   /* int *: the index of the value in `choices` */
+    ST_OPT_FN        /* parsed by fn(option, value, out) */
+} st_opt_type;
 
-/* The value after option argv[i-1]; ST_ERR_ARG when missing. */
-int st_arg_value(st_argv *a, const char *opt, const char **out);
+typedef struct st_opt {
+    const char *name; /* "--size", "-o" */
+    st_opt_type type;
+    void *out;
+    double lo, hi;                 /* INT, FLOAT, SIZE, INTS */
+    const char *const *choices;    /* CHOICE: NULL-terminated */
+    int max;                       /* INTS: capacity of out */
+    int *count;                    /* INTS */
+    int (*fn)(const char *opt, const char *value, void *out); /* FN: ST_OK or ST_ERR_ARG */
+    bool *given;                   /* set true when the option appears (may be NULL) */
+} st_opt;
 
-/* "WxH" with 1 <= W, H <= max. */
-int st_parse_size(const char *opt, const char *s, int max, int *w, int *h);
-/* "X,Y,Z", all finite. */
-int st_parse_vec3(const char *opt, const char *s, float v[3]);
-/* An integer in [lo, hi]. */
-int st_parse_int(const char *opt, const char *s, int lo, int hi, int *out);
-/* A finite float in [lo, hi]. */
-int st_parse_float(const char *opt, const char *s, float lo, float hi, float *out);
+/* One entry of a table: ST_OPT("--size", ST_OPT_INT, &size, .lo = 1, .hi = 64). */
+#define ST_OPT(option, kind, where, ...) {.name = option, .type = kind, .out = where, __VA_ARGS__}
 
-/* The arguments map commands share: the MAP itself, --depth-map, --gpu and
- * --backend NAME. A NULL field means the command does not take it. */
-typedef struct st_shared_args {
-    const char **path;
-    bool *depth_map, *gpu;
-    const char **backend;
-} st_shared_args;
-
-/* Takes `arg` when it is one of the shared arguments and returns true; else
- * sets the detail ("unexpected argument", or a missing value) and returns
- * false. Call it for whatever a command's own options did not take. */
-bool st_arg_shared(st_argv *a, const char *arg, const st_shared_args *s);
+/* Parses argv[0 .. argc) against `opts`, terminated by an entry whose name
+ * is NULL. A bare argument (not starting with '-') goes to *positional
+ * when it is not NULL and still unset; any other is an error. An option may
+ * repeat: the last value holds. Errors: ST_ERR_ARG. */
+int st_opts_parse(int argc, char **argv, const st_opt *opts, const char **positional);
 
 /* Prints "strata CMD: DETAIL" as one line on stderr and returns 1. */
 int st_cmd_error(const char *cmd);
 
 /* Loads a map for a command, printing the import note when the import had to
  * canonicalize texels. */
-int st_cmd_load_map(const char *cmd, const char *path, bool depth_convention, st_map **out);
+int st_cmd_load_map(const char *cmd, const char *path, const st_load_opts *opts, st_map **out);
 
 struct st_gl_context;
 struct st_gpu;
@@ -56,5 +65,10 @@ struct st_gpu;
  * and the detail says why. */
 int st_cmd_gpu_open(const char *backend, struct st_gl_context *ctx, struct st_gpu **gpu);
 void st_cmd_gpu_close(struct st_gl_context *ctx, struct st_gpu **gpu);
+
+struct st_presets;
+/* Loads the brush presets from `dir` (NULL: the default folder), warning on
+ * stderr about each bad one. */
+int st_cmd_load_presets(const char *cmd, const char *dir, struct st_presets *out);
 
 #endif

@@ -26,47 +26,32 @@ static void warn_precision(const char *cmd, const char *file, bool half)
 int st_cmd_export(int argc, char **argv)
 {
     const char *cmd = "export", *path = NULL, *hfile = NULL, *nxfile = NULL, *nyfile = NULL,
-               *prefix = NULL, *v;
-    bool half = false, depth_conv = false;
-    st_normal_conv conv = ST_NORMALS_GL;
-    st_argv a = {argc, argv, 0};
-    const st_shared_args shared = {&path, &depth_conv, NULL, NULL};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--height")) {
-            if (st_arg_value(&a, arg, &hfile)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--normals-x")) {
-            if (st_arg_value(&a, arg, &nxfile)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--normals-y")) {
-            if (st_arg_value(&a, arg, &nyfile)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--layers")) {
-            if (st_arg_value(&a, arg, &prefix)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--normals")) {
-            if (st_arg_value(&a, arg, &v)) return st_cmd_error(cmd);
-            if (!strcmp(v, "gl"))
-                conv = ST_NORMALS_GL;
-            else if (!strcmp(v, "dx"))
-                conv = ST_NORMALS_DX;
-            else {
-                st_fail(ST_ERR_ARG, "--normals: '%s' is not gl or dx", v);
-                return st_cmd_error(cmd);
-            }
-        } else if (!strcmp(arg, "--half")) {
-            half = true;
-        } else if (!st_arg_shared(&a, arg, &shared)) {
-            return st_cmd_error(cmd);
-        }
-    }
+               *prefix = NULL;
+    bool half = false;
+    int conv = ST_NORMALS_GL;
+    st_load_opts lo = {0};
+    static const char *const convs[] = {"gl", "dx", NULL}; /* st_normal_conv order */
+    const st_opt opts[] = {
+        ST_OPT("--height", ST_OPT_STR, &hfile),
+        ST_OPT("--normals-x", ST_OPT_STR, &nxfile),
+        ST_OPT("--normals-y", ST_OPT_STR, &nyfile),
+        ST_OPT("--layers", ST_OPT_STR, &prefix),
+        ST_OPT("--normals", ST_OPT_CHOICE, &conv, .choices = convs),
+        ST_OPT("--half", ST_OPT_FLAG, &half),
+        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, &path))
+        return st_cmd_error(cmd);
     if (!path || (!hfile && !nxfile && !nyfile && !prefix)) {
         st_fail(ST_ERR_ARG, "needs a MAP and at least one of --height, --normals-x, --normals-y, "
                 "--layers");
         return st_cmd_error(cmd);
     }
     st_map *m = NULL;
-    if (st_cmd_load_map(cmd, path, depth_conv, &m))
+    if (st_cmd_load_map(cmd, path, &lo, &m))
         return st_cmd_error(cmd);
     float *nx = NULL, *ny = NULL;
-    int rc = st_export_normals(m, conv, &nx, &ny);
+    int rc = st_export_normals(m, (st_normal_conv)conv, &nx, &ny);
     if (!rc && hfile) {
         warn_precision(cmd, hfile, half);
         rc = st_write_by_extension(hfile, m->w, m->h, 4, m->px, rgba_names, half, false);

@@ -9,18 +9,17 @@
 int st_cmd_info(int argc, char **argv)
 {
     const char *cmd = "info", *path = NULL;
-    bool depth_conv = false;
-    st_argv a = {argc, argv, 0};
-    const st_shared_args shared = {&path, &depth_conv, NULL, NULL};
-    while (a.i < a.argc)
-        if (!st_arg_shared(&a, a.argv[a.i++], &shared))
-            return st_cmd_error(cmd);
+    st_load_opts lo = {0};
+    const st_opt opts[] = {
+        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention), {0}};
+    if (st_opts_parse(argc, argv, opts, &path))
+        return st_cmd_error(cmd);
     if (!path) {
         st_fail(ST_ERR_ARG, "needs a MAP");
         return st_cmd_error(cmd);
     }
     st_map *m = NULL;
-    if (st_cmd_load_map(cmd, path, depth_conv, &m))
+    if (st_cmd_load_map(cmd, path, &lo, &m))
         return st_cmd_error(cmd);
     st_map_stats s;
     st_map_stats_compute(m, &s);

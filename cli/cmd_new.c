@@ -9,33 +9,23 @@
 
 int st_cmd_new(int argc, char **argv)
 {
-    const char *cmd = "new", *scene = NULL, *size = NULL, *outp = NULL, *v;
+    const char *cmd = "new", *scene = NULL, *outp = NULL;
     float depth = 0.0f;
-    st_argv a = {argc, argv, 0};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--scene")) {
-            if (st_arg_value(&a, arg, &scene)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--size")) {
-            if (st_arg_value(&a, arg, &size)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "-o")) {
-            if (st_arg_value(&a, arg, &outp)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--depth")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_float(arg, v, 1e-3f, 1e6f, &depth))
-                return st_cmd_error(cmd);
-        } else {
-            st_fail(ST_ERR_ARG, "unexpected argument '%s'", arg);
-            return st_cmd_error(cmd);
-        }
-    }
-    if (!scene || !size || !outp) {
+    int size[2] = {0, 0};
+    const st_opt opts[] = {
+        ST_OPT("--scene", ST_OPT_STR, &scene),
+        ST_OPT("--size", ST_OPT_SIZE, size, .lo = 1, .hi = ST_MAX_DIM),
+        ST_OPT("-o", ST_OPT_STR, &outp),
+        ST_OPT("--depth", ST_OPT_FLOAT, &depth, .lo = 1e-3, .hi = 1e6),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, NULL))
+        return st_cmd_error(cmd);
+    if (!scene || !size[0] || !outp) {
         st_fail(ST_ERR_ARG, "needs --scene NAME, --size WxH and -o MAP");
         return st_cmd_error(cmd);
     }
-    int w, h;
+    int w = size[0], h = size[1];
     char eb[8];
-    if (st_parse_size("--size", size, ST_MAX_DIM, &w, &h))
-        return st_cmd_error(cmd);
     if (strcmp(st_path_ext(outp, eb), "exr")) {
         st_fail(ST_ERR_ARG, "-o '%s': a map document is an .exr file (use export for others)", outp);
         return st_cmd_error(cmd);

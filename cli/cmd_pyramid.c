@@ -10,29 +10,26 @@
 
 int st_cmd_pyramid(int argc, char **argv)
 {
-    const char *cmd = "pyramid", *path = NULL, *dir = NULL, *v;
-    st_reduce reduce = ST_REDUCE_GAP;
-    bool depth_conv = false, gpu = false;
-    const char *backend = NULL;
-    st_argv a = {argc, argv, 0};
-    const st_shared_args shared = {&path, &depth_conv, &gpu, &backend};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--reduce")) {
-            if (st_arg_value(&a, arg, &v) || st_reduce_parse(v, &reduce)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "-o")) {
-            if (st_arg_value(&a, arg, &dir)) return st_cmd_error(cmd);
-        } else if (!st_arg_shared(&a, arg, &shared)) {
-            return st_cmd_error(cmd);
-        }
-    }
+    const char *cmd = "pyramid", *path = NULL, *dir = NULL, *backend = NULL;
+    int reduce = ST_REDUCE_GAP;
+    bool gpu = false;
+    st_load_opts lo = {0};
+    const st_opt opts[] = {
+        ST_OPT("--reduce", ST_OPT_CHOICE, &reduce, .choices = st_reduce_names),
+        ST_OPT("-o", ST_OPT_STR, &dir),
+        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention),
+        ST_OPT("--gpu", ST_OPT_FLAG, &gpu),
+        ST_OPT("--backend", ST_OPT_STR, &backend),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, &path))
+        return st_cmd_error(cmd);
     if (!path || !dir) {
         st_fail(ST_ERR_ARG, "needs a MAP and -o DIR");
         return st_cmd_error(cmd);
     }
     st_map *m = NULL;
     st_pyramid *p = NULL;
-    if (st_cmd_load_map(cmd, path, depth_conv, &m) || st_pyramid_create(m, reduce, &p)) {
+    if (st_cmd_load_map(cmd, path, &lo, &m) || st_pyramid_create(m, (st_reduce)reduce, &p)) {
         st_map_destroy(&m);
         return st_cmd_error(cmd);
     }
@@ -44,7 +41,7 @@ int st_cmd_pyramid(int argc, char **argv)
         st_gpu_pyramid *gp = NULL;
         rc = st_cmd_gpu_open(backend, &ctx, &g);
         if (!rc)
-            rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = reduce}, &gp);
+            rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = (st_reduce)reduce}, &gp);
         for (int k = 1; k < p->levels && !rc; k++)
             rc = st_gpu_pyramid_read(gp, k, p->lv[k].px);
         if (!rc)
@@ -55,7 +52,7 @@ int st_cmd_pyramid(int argc, char **argv)
     if (!rc)
         rc = st_pyramid_save_dir(p, dir);
     if (!rc)
-        printf("wrote %d levels (%s reduction) to %s\n", p->levels, st_reduce_name(reduce), dir);
+        printf("wrote %d levels (%s reduction) to %s\n", p->levels, st_reduce_name((st_reduce)reduce), dir);
     st_pyramid_destroy(&p);
     st_map_destroy(&m);
     return rc ? st_cmd_error(cmd) : 0;

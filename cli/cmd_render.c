@@ -7,75 +7,74 @@
 #include "export.h"
 #include "gpu/gpu.h"
 #include "io.h"
+#include "parse.h"
 #include "result.h"
+
+/* "AZ,EL" with 0 < EL <= 90 degrees. */
+static int parse_light(const char *opt, const char *v, void *out)
+{
+    float *light = out;
+    const char *comma = strchr(v, ',');
+    char az[64];
+    if (!comma || (size_t)(comma - v) >= sizeof az)
+        goto bad;
+    memcpy(az, v, (size_t)(comma - v));
+    az[comma - v] = '\0';
+    if (!st_parse_float_in(az, -1e6f, 1e6f, false, &light[0]) ||
+        !st_parse_float_in(comma + 1, 0.0f, 90.0f, true, &light[1]))
+        goto bad;
+    return ST_OK;
+bad:
+    return st_fail(ST_ERR_ARG, "%s: '%s' is not AZ,EL with 0 < EL <= 90 degrees", opt, v);
+}
 
 int st_cmd_render(int argc, char **argv)
 {
-    const char *cmd = "render", *path = NULL, *outp = NULL, *backend = NULL, *v;
-    bool depth_conv = false, full = false;
-    float cam[3] = {35.0f, 35.0f, 1.4f}, light[3] = {160.0f, 35.0f, 0.0f};
+    const char *cmd = "render", *path = NULL, *outp = NULL, *backend = NULL;
+    bool full = false, no_shadows = false, have_camera = false, have_light = false;
+    float cam[3] = {0, 0, 0}, light[2] = {0, 0};
+    int size[2] = {512, 512}, method = ST_METHOD_MAXMIN, view = ST_VIEW_SHADED;
     st_render_params rp = st_render_default(512, 512);
     rp.opts.linear = rp.opts.binary = 0; /* set only by --linear and --binary */
-    st_argv a = {argc, argv, 0};
-    const st_shared_args shared = {&path, &depth_conv, NULL, &backend};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "-o")) {
-            if (st_arg_value(&a, arg, &outp)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--method")) {
-            if (st_arg_value(&a, arg, &v) || st_method_parse(v, &rp.opts.method))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--size")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_size(arg, v, 8192, &rp.width, &rp.height))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--camera")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_vec3(arg, v, cam)) return st_cmd_error(cmd);
-            if (cam[1] < -89.0f || cam[1] > 89.9f || cam[2] <= 0.05f || cam[2] > 100.0f) {
-                st_fail(ST_ERR_ARG, "--camera: pitch must be in -89..89.9 degrees and the distance "
-                        "in 0.05..100 map sizes");
-                return st_cmd_error(cmd);
-            }
-        } else if (!strcmp(arg, "--light")) {
-            char buf[128];
-            if (st_arg_value(&a, arg, &v)) return st_cmd_error(cmd);
-            snprintf(buf, sizeof buf, "%s,0", v);
-            if (st_parse_vec3(arg, buf, light) || light[1] <= 0.0f || light[1] > 90.0f) {
-                st_fail(ST_ERR_ARG, "--light: '%s' is not AZ,EL with 0 < EL <= 90 degrees", v);
-                return st_cmd_error(cmd);
-            }
-        } else if (!strcmp(arg, "--view")) {
-            if (st_arg_value(&a, arg, &v)) return st_cmd_error(cmd);
-            static const char *const views[] = {"shaded", "iterations", "inversions", "layers",
-                                                "height"};
-            int found = -1;
-            for (int i = 0; i < 5; i++)
-                if (!strcmp(v, views[i]))
-                    found = i;
-            if (found < 0) {
-                st_fail(ST_ERR_ARG,
-                        "--view: '%s' is not shaded, iterations, inversions, layers or height", v);
-                return st_cmd_error(cmd);
-            }
-            rp.view = (st_view)found;
-        } else if (!strcmp(arg, "--layer")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 0, 3, &rp.layer))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--level")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 0, ST_MAX_LEVELS - 1, &rp.inv_level))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--linear")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 1, 100000, &rp.opts.linear))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--binary")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 1, 64, &rp.opts.binary))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--four-channels")) {
-            full = true; /* measure the saving of the lighter paths */
-        } else if (!strcmp(arg, "--no-shadows")) {
-            rp.shadows = false;
-        } else if (!st_arg_shared(&a, arg, &shared)) {
-            return st_cmd_error(cmd);
-        }
+    st_load_opts lo = {0};
+    static const char *const views[] = {"shaded", "iterations", "inversions", "layers", "height",
+                                        NULL}; /* st_view order */
+    const st_opt opts[] = {
+        ST_OPT("-o", ST_OPT_STR, &outp),
+        ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = st_method_names),
+        ST_OPT("--size", ST_OPT_SIZE, size, .lo = 1, .hi = 8192),
+        ST_OPT("--camera", ST_OPT_VEC3, cam, .given = &have_camera),
+        ST_OPT("--light", ST_OPT_FN, light, .fn = parse_light, .given = &have_light),
+        ST_OPT("--view", ST_OPT_CHOICE, &view, .choices = views),
+        ST_OPT("--layer", ST_OPT_INT, &rp.layer, .lo = 0, .hi = 3),
+        ST_OPT("--level", ST_OPT_INT, &rp.inv_level, .lo = 0, .hi = ST_MAX_LEVELS - 1),
+        ST_OPT("--linear", ST_OPT_INT, &rp.opts.linear, .lo = 1, .hi = 100000),
+        ST_OPT("--binary", ST_OPT_INT, &rp.opts.binary, .lo = 1, .hi = 64),
+        ST_OPT("--four-channels", ST_OPT_FLAG, &full), /* measures the saving */
+        ST_OPT("--no-shadows", ST_OPT_FLAG, &no_shadows),
+        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention),
+        ST_OPT("--backend", ST_OPT_STR, &backend),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, &path))
+        return st_cmd_error(cmd);
+    if (have_camera && (cam[1] < -89.0f || cam[1] > 89.9f || cam[2] <= 0.05f || cam[2] > 100.0f)) {
+        st_fail(ST_ERR_ARG, "--camera: pitch must be in -89..89.9 degrees and the distance "
+                "in 0.05..100 map sizes");
+        return st_cmd_error(cmd);
+    }
+    rp.width = size[0];
+    rp.height = size[1];
+    rp.opts.method = (st_method)method;
+    rp.view = (st_view)view;
+    rp.shadows = !no_shadows;
+    if (have_camera) {
+        rp.yaw = cam[0];
+        rp.pitch = cam[1];
+        rp.dist = cam[2];
+    }
+    if (have_light) {
+        rp.light_az = light[0];
+        rp.light_el = light[1];
     }
     char eb[8];
     if (!path || !outp || strcmp(st_path_ext(outp, eb), "png")) {
@@ -87,13 +86,8 @@ int st_cmd_render(int argc, char **argv)
                 "GPU methods");
         return st_cmd_error(cmd);
     }
-    rp.yaw = cam[0];
-    rp.pitch = cam[1];
-    rp.dist = cam[2];
-    rp.light_az = light[0];
-    rp.light_el = light[1];
     st_map *m = NULL;
-    if (st_cmd_load_map(cmd, path, depth_conv, &m))
+    if (st_cmd_load_map(cmd, path, &lo, &m))
         return st_cmd_error(cmd);
     st_gl_context ctx = {0};
     st_gpu *g = NULL;

@@ -10,50 +10,28 @@
 #include "result.h"
 #include "stroke.h"
 
-static const char *warn_cmd = "sculpt";
-
-static void warn_preset(const char *msg)
-{
-    fprintf(stderr, "strata %s: warning: skipped a preset: %s\n", warn_cmd, msg);
-}
-
-int st_cmd_load_presets(const char *cmd, const char *dir, st_presets *out)
-{
-    warn_cmd = cmd;
-    return st_presets_load_dir(dir ? dir : st_presets_default_dir(), out, warn_preset);
-}
-
 int st_cmd_sculpt(int argc, char **argv)
 {
     const char *cmd = "sculpt", *path = NULL, *script_path = NULL, *outp = NULL, *pyr_dir = NULL,
-               *brush_dir = NULL, *v;
-    st_reduce reduce = ST_REDUCE_GAP;
-    bool check = false, depth_conv = false, gpu = false;
-    const char *backend = NULL;
+               *brush_dir = NULL, *backend = NULL;
+    int reduce = ST_REDUCE_GAP;
+    bool check = false, gpu = false;
     int cap_mib = (int)(ST_HISTORY_DEFAULT_CAP >> 20);
-    st_argv a = {argc, argv, 0};
-    const st_shared_args shared = {&path, &depth_conv, &gpu, &backend};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--script")) {
-            if (st_arg_value(&a, arg, &script_path)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--reduce")) {
-            if (st_arg_value(&a, arg, &v) || st_reduce_parse(v, &reduce)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--check")) {
-            check = true;
-        } else if (!strcmp(arg, "-o")) {
-            if (st_arg_value(&a, arg, &outp)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--pyramid-out")) {
-            if (st_arg_value(&a, arg, &pyr_dir)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--brushes")) {
-            if (st_arg_value(&a, arg, &brush_dir)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--undo-cap")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 0, 1 << 20, &cap_mib))
-                return st_cmd_error(cmd);
-        } else if (!st_arg_shared(&a, arg, &shared)) {
-            return st_cmd_error(cmd);
-        }
-    }
+    st_load_opts lo = {0};
+    const st_opt opts[] = {
+        ST_OPT("--script", ST_OPT_STR, &script_path),
+        ST_OPT("--reduce", ST_OPT_CHOICE, &reduce, .choices = st_reduce_names),
+        ST_OPT("--check", ST_OPT_FLAG, &check),
+        ST_OPT("-o", ST_OPT_STR, &outp),
+        ST_OPT("--pyramid-out", ST_OPT_STR, &pyr_dir),
+        ST_OPT("--brushes", ST_OPT_STR, &brush_dir),
+        ST_OPT("--undo-cap", ST_OPT_INT, &cap_mib, .lo = 0, .hi = 1 << 20),
+        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention),
+        ST_OPT("--gpu", ST_OPT_FLAG, &gpu),
+        ST_OPT("--backend", ST_OPT_STR, &backend),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, &path))
+        return st_cmd_error(cmd);
     if (!path || !script_path || !outp) {
         st_fail(ST_ERR_ARG, "needs MAP, --script STROKES and -o OUT.exr");
         return st_cmd_error(cmd);
@@ -71,7 +49,7 @@ int st_cmd_sculpt(int argc, char **argv)
     if (!rc)
         rc = st_script_load(script_path, &presets, &script);
     if (!rc)
-        rc = st_cmd_load_map(cmd, path, depth_conv, &m);
+        rc = st_cmd_load_map(cmd, path, &lo, &m);
     if (!rc) {
         rc = st_doc_create(m, 1u << reduce, (size_t)cap_mib << 20, &d);
         m = NULL; /* the document owns it now */
@@ -112,7 +90,7 @@ int st_cmd_sculpt(int argc, char **argv)
                    gd->gpu_ms);
         if (check)
             printf("check: the incremental %s pyramid%s equalled a full rebuild after every line\n",
-                   st_reduce_name(reduce), gpu ? " (CPU and GPU)" : "");
+                   st_reduce_name((st_reduce)reduce), gpu ? " (CPU and GPU)" : "");
     }
     st_gpu_doc_destroy(&gd);
     st_doc_destroy(&d);

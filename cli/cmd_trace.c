@@ -14,45 +14,31 @@
 
 int st_cmd_trace(int argc, char **argv)
 {
-    const char *cmd = "trace", *path = NULL, *outp = NULL, *v;
+    const char *cmd = "trace", *path = NULL, *outp = NULL, *backend = NULL;
     float dir[3];
-    bool have_dir = false, have_grid = false, compare = false, depth_conv = false, gpu = false;
-    const char *backend = NULL;
-    int gw = 0, gh = 0;
-    st_trace_opts opts = {.method = ST_METHOD_MAXMIN};
-    st_argv a = {argc, argv, 0};
-    const st_shared_args shared = {&path, &depth_conv, &gpu, &backend};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--dir")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_vec3(arg, v, dir)) return st_cmd_error(cmd);
-            have_dir = true;
-        } else if (!strcmp(arg, "--grid")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_size(arg, v, ST_MAX_DIM, &gw, &gh))
-                return st_cmd_error(cmd);
-            have_grid = true;
-        } else if (!strcmp(arg, "--method")) {
-            if (st_arg_value(&a, arg, &v) || st_method_parse(v, &opts.method))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--linear")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 1, 100000, &opts.linear))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--binary")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 0, 64, &opts.binary))
-                return st_cmd_error(cmd);
-            if (opts.binary == 0)
-                opts.binary = -1; /* explicit zero binary steps */
-        } else if (!strcmp(arg, "--max-iter")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_int(arg, v, 1, 1 << 24, &opts.max_iter))
-                return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--compare")) {
-            compare = true;
-        } else if (!strcmp(arg, "-o")) {
-            if (st_arg_value(&a, arg, &outp)) return st_cmd_error(cmd);
-        } else if (!st_arg_shared(&a, arg, &shared)) {
-            return st_cmd_error(cmd);
-        }
-    }
+    bool have_dir = false, compare = false, gpu = false, have_binary = false;
+    int grid[2] = {0, 0}, method = ST_METHOD_MAXMIN, linear = 0, binary = 0, max_iter = 0;
+    st_load_opts lo = {0};
+    const st_opt opts[] = {
+        ST_OPT("--dir", ST_OPT_VEC3, dir, .given = &have_dir),
+        ST_OPT("--grid", ST_OPT_SIZE, grid, .lo = 1, .hi = ST_MAX_DIM),
+        ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = st_method_names),
+        ST_OPT("--linear", ST_OPT_INT, &linear, .lo = 1, .hi = 100000),
+        ST_OPT("--binary", ST_OPT_INT, &binary, .lo = 0, .hi = 64, .given = &have_binary),
+        ST_OPT("--max-iter", ST_OPT_INT, &max_iter, .lo = 1, .hi = 1 << 24),
+        ST_OPT("--compare", ST_OPT_FLAG, &compare),
+        ST_OPT("-o", ST_OPT_STR, &outp),
+        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention),
+        ST_OPT("--gpu", ST_OPT_FLAG, &gpu),
+        ST_OPT("--backend", ST_OPT_STR, &backend),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, &path))
+        return st_cmd_error(cmd);
+    int gw = grid[0], gh = grid[1];
+    bool have_grid = gw > 0;
+    st_trace_opts topts = {.method = (st_method)method, .linear = linear,
+                           .binary = have_binary && binary == 0 ? -1 : binary, /* -1: none */
+                           .max_iter = max_iter};
     if (!path || !have_dir || !have_grid || !outp) {
         st_fail(ST_ERR_ARG, "needs MAP, --dir DX,DY,DZ, --grid WxH and -o HITS.exr");
         return st_cmd_error(cmd);
@@ -65,22 +51,20 @@ int st_cmd_trace(int argc, char **argv)
         st_fail(ST_ERR_LIMIT, "--grid: %dx%d is more than %d rays", gw, gh, MAX_RAYS);
         return st_cmd_error(cmd);
     }
-    if ((opts.linear || opts.binary) && opts.method != ST_METHOD_RELIEF) {
+    if ((linear || have_binary) && topts.method != ST_METHOD_RELIEF) {
         st_fail(ST_ERR_ARG, "--linear and --binary apply to --method relief only");
         return st_cmd_error(cmd);
     }
-    if (opts.binary < 0)
-        opts.binary = 0;
-    if (gpu && opts.method == ST_METHOD_EXACT) {
+    if (gpu && topts.method == ST_METHOD_EXACT) {
         st_fail(ST_ERR_ARG, "--gpu: the exact walk runs in double precision, on the CPU only");
         return st_cmd_error(cmd);
     }
 
     st_map *m = NULL;
     st_pyramid *p = NULL;
-    if (st_cmd_load_map(cmd, path, depth_conv, &m))
+    if (st_cmd_load_map(cmd, path, &lo, &m))
         return st_cmd_error(cmd);
-    int reduce = st_method_reduce(opts.method);
+    int reduce = st_method_reduce(topts.method);
     if (reduce >= 0 && st_pyramid_create(m, (st_reduce)reduce, &p)) {
         st_map_destroy(&m);
         return st_cmd_error(cmd);
@@ -111,7 +95,7 @@ int st_cmd_trace(int argc, char **argv)
                 g, m, &(st_gpu_pyramid_desc){.reduce = reduce >= 0 ? (st_reduce)reduce : ST_REDUCE_GAP},
                 &gp);
         if (!rc)
-            rc = st_gpu_trace_grid(g, gp, &opts, dir, gw, gh, img.px, &s, &gpu_ms);
+            rc = st_gpu_trace_grid(g, gp, &topts, dir, gw, gh, img.px, &s, &gpu_ms);
         if (!rc)
             snprintf(renderer, sizeof renderer, "%s", st_gpu_get_info(g)->renderer);
         st_gpu_pyramid_destroy(&gp);
@@ -122,7 +106,7 @@ int st_cmd_trace(int argc, char **argv)
             if (!cpu)
                 rc = st_fail(ST_ERR_NOMEM, "out of memory");
             else {
-                st_trace_grid(m, p, &opts, dir, gw, gh, NULL, cpu, NULL);
+                st_trace_grid(m, p, &topts, dir, gw, gh, NULL, cpu, NULL);
                 for (size_t i = 0; i < n; i++) {
                     const float *px = img.px + i * 4;
                     each[i] = (st_hit){.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2],
@@ -134,20 +118,20 @@ int st_cmd_trace(int argc, char **argv)
             }
         }
     } else {
-        st_trace_grid(m, p, &opts, dir, gw, gh, img.px, each, &s);
+        st_trace_grid(m, p, &topts, dir, gw, gh, img.px, each, &s);
     }
     st_image_name_rgba(&img);
     if (!rc)
         rc = st_exr_write(outp, &img, ST_EXR_FLOAT);
     if (!rc) {
         printf("method %s: %zu rays, %zu hits, mean %.2f iterations per ray, max %d, capped %zu\n",
-               st_method_name(opts.method), s.rays, s.hits, s.iters_sum / (double)s.rays,
+               st_method_name(topts.method), s.rays, s.hits, s.iters_sum / (double)s.rays,
                s.iters_max, s.capped);
         if (gpu)
             printf("gpu: %s, %.2f ms\n", renderer, gpu_ms);
         if (gpu && compare)
             printf("against the CPU %s: hits agree on %.3f%%, iterations equal on %.3f%%\n",
-                   st_method_name(opts.method), 100.0 * (double)same_hit / (double)n,
+                   st_method_name(topts.method), 100.0 * (double)same_hit / (double)n,
                    100.0 * (double)same_iters / (double)n);
         if (compare) {
             st_trace_opts eo = {.method = ST_METHOD_EXACT};

@@ -1,4 +1,5 @@
-/* commands.h: the headless subcommands of the strata binary (DESIGN section 7).
+/* commands.h: the subcommands of the strata binary (DESIGN section 7): the
+ * headless commands of cli/, the benchmarks of bench/ and the editor.
  *
  * Each takes the arguments after its name and returns the process exit code:
  * 0 on success, 1 after printing one error line on stderr.
@@ -17,9 +18,8 @@ int st_cmd_render(int argc, char **argv);
 int st_cmd_edit(int argc, char **argv);
 int st_cmd_bench_report(int argc, char **argv);
 
-struct st_presets;
-/* Loads the brush presets from `dir` (NULL: the default folder), warning on
- * stderr about each bad one. */
-int st_cmd_load_presets(const char *cmd, const char *dir, struct st_presets *out);
+/* The whole command line: `strata ARGS...` dispatched to its command (argv
+ * as main gets it). Returns the process exit code. */
+int st_cli_main(int argc, char **argv);
 
 #endif

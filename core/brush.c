@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "io.h"
+#include "parse.h"
 #include "result.h"
 #include "stb_perlin.h"
 
@@ -71,17 +72,6 @@ static char *trim(char *s)
     while (e > s && isspace((unsigned char)e[-1]))
         *--e = '\0';
     return s;
-}
-
-static bool parse_num(const char *v, float lo, float hi, bool lo_open, float *out)
-{
-    char *end;
-    errno = 0;
-    float f = strtof(v, &end);
-    if (errno || end == v || *end || !isfinite(f) || f > hi || f < lo || (lo_open && f == lo))
-        return false;
-    *out = f;
-    return true;
 }
 
 static int load_tip(const char *dir, const char *file, const char *where, st_tip *tip)
@@ -163,13 +153,13 @@ int st_brush_parse(const char *text, const char *name, const char *dir, st_brush
             bool ok = true;
             if (is_kind) {
             } else if (!strcmp(key, "radius")) {
-                ok = parse_num(val, 0.0f, ST_BRUSH_MAX_RADIUS, true, &b.radius);
+                ok = st_parse_float_in(val, 0.0f, ST_BRUSH_MAX_RADIUS, true, &b.radius);
             } else if (!strcmp(key, "strength")) {
-                ok = parse_num(val, 0.0f, 1.0f, false, &b.strength);
+                ok = st_parse_float_in(val, 0.0f, 1.0f, false, &b.strength);
             } else if (!strcmp(key, "height")) {
-                ok = parse_num(val, 0.0f, 1.0f, false, &b.height);
+                ok = st_parse_float_in(val, 0.0f, 1.0f, false, &b.height);
             } else if (!strcmp(key, "spacing")) {
-                ok = parse_num(val, 0.0f, 100.0f, true, &b.spacing);
+                ok = st_parse_float_in(val, 0.0f, 100.0f, true, &b.spacing);
             } else if (!strcmp(key, "falloff")) {
                 ok = false;
                 for (int i = 0; i < 4; i++)

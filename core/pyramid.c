@@ -119,6 +119,8 @@ size_t st_pyramid_inversions(const st_pyramid *p, int k)
     return n;
 }
 
+const char *const st_reduce_names[] = {"gap", "paper", NULL};
+
 const char *st_reduce_name(st_reduce r) { return r == ST_REDUCE_PAPER ? "paper" : "gap"; }
 
 int st_reduce_parse(const char *name, st_reduce *out)

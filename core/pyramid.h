@@ -96,6 +96,8 @@ int st_pyramid_compare(const st_pyramid *p, const st_pyramid *ref);
  * ST_ERR_NOMEM. */
 int st_pyramid_check(const st_pyramid *p, const st_map *m);
 
+/* The reductions by name, in st_reduce order, NULL-terminated. */
+extern const char *const st_reduce_names[];
 const char *st_reduce_name(st_reduce r);
 /* ST_ERR_ARG for an unknown name. */
 int st_reduce_parse(const char *name, st_reduce *out);

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "parse.h"
 #include "result.h"
 
 #ifndef STRATA_SOURCE_BRUSHES
@@ -109,17 +110,6 @@ void st_script_free(st_script *s)
     s->n = 0;
 }
 
-static bool parse_f(const char *v, float lo, float hi, bool lo_open, float *out)
-{
-    char *end;
-    errno = 0;
-    float f = strtof(v, &end);
-    if (errno || end == v || *end || !isfinite(f) || f < lo || f > hi || (lo_open && f == lo))
-        return false;
-    *out = f;
-    return true;
-}
-
 /* Splits off the next whitespace-separated word of *s. */
 static char *word(char **s)
 {
@@ -164,11 +154,11 @@ static int parse_stroke(char *rest, int line, const st_presets *presets, st_scri
             ok = !strcmp(v, "auto") || (v[0] >= '0' && v[0] <= '3' && !v[1]);
             c->layer = !strcmp(v, "auto") ? 0 : v[0] - '0';
         } else if (!strcmp(k, "radius")) {
-            ok = parse_f(v, 0.0f, ST_BRUSH_MAX_RADIUS, true, &c->brush.radius);
+            ok = st_parse_float_in(v, 0.0f, ST_BRUSH_MAX_RADIUS, true, &c->brush.radius);
         } else if (!strcmp(k, "strength")) {
-            ok = parse_f(v, 0.0f, 1.0f, false, &c->brush.strength);
+            ok = st_parse_float_in(v, 0.0f, 1.0f, false, &c->brush.strength);
         } else if (!strcmp(k, "height")) {
-            ok = parse_f(v, 0.0f, 1.0f, false, &c->brush.height);
+            ok = st_parse_float_in(v, 0.0f, 1.0f, false, &c->brush.height);
         } else {
             return st_fail(ST_ERR_FORMAT,
                            "line %d: unknown key '%s' (expected layer, radius, strength, height)",
@@ -185,7 +175,7 @@ static int parse_stroke(char *rest, int line, const st_presets *presets, st_scri
         if (!comma)
             return st_fail(ST_ERR_FORMAT, "line %d: point '%s' is not x,y", line, p);
         *comma = '\0';
-        if (!parse_f(p, -1e7f, 1e7f, false, &x) || !parse_f(comma + 1, -1e7f, 1e7f, false, &y))
+        if (!st_parse_float_in(p, -1e7f, 1e7f, false, &x) || !st_parse_float_in(comma + 1, -1e7f, 1e7f, false, &y))
             return st_fail(ST_ERR_FORMAT, "line %d: point '%s,%s' is not two numbers", line, p,
                            comma + 1);
         if (c->npts >= ST_STROKE_MAX_POINTS)

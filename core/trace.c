@@ -6,15 +6,15 @@
 
 #include "result.h"
 
-static const char *const method_names[ST_METHOD_COUNT] = {
-    "maxmin", "maxmin-paper", "maxmin-naive", "relief", "exact"};
+const char *const st_method_names[ST_METHOD_COUNT + 1] = {
+    "maxmin", "maxmin-paper", "maxmin-naive", "relief", "exact", NULL};
 
-const char *st_method_name(st_method m) { return m < ST_METHOD_COUNT ? method_names[m] : "?"; }
+const char *st_method_name(st_method m) { return m < ST_METHOD_COUNT ? st_method_names[m] : "?"; }
 
 int st_method_parse(const char *name, st_method *out)
 {
     for (int i = 0; i < ST_METHOD_COUNT; i++)
-        if (!strcmp(name, method_names[i])) {
+        if (!strcmp(name, st_method_names[i])) {
             *out = (st_method)i;
             return ST_OK;
         }
@@ -32,6 +32,16 @@ int st_method_reduce(st_method m)
     case ST_METHOD_MAXMIN_NAIVE: return ST_REDUCE_PAPER;
     default: return -1;
     }
+}
+
+int st_trace_linear(const st_trace_opts *o)
+{
+    return o->linear > 0 ? o->linear : ST_RELIEF_DEFAULT_LINEAR;
+}
+
+int st_trace_binary(const st_trace_opts *o)
+{
+    return o->binary > 0 ? o->binary : o->binary < 0 ? 0 : ST_RELIEF_DEFAULT_BINARY;
 }
 
 /* ---- shared float helpers (mirrored by the shaders) ---- */
@@ -323,8 +333,7 @@ void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts 
         break;
     }
     case ST_METHOD_RELIEF:
-        trace_relief(map, opts->linear > 0 ? opts->linear : ST_RELIEF_DEFAULT_LINEAR,
-                     opts->binary > 0 ? opts->binary : ST_RELIEF_DEFAULT_BINARY, org, dir, out);
+        trace_relief(map, st_trace_linear(opts), st_trace_binary(opts), org, dir, out);
         break;
     default:
         assert(pyr && (int)pyr->reduce == st_method_reduce(opts->method));

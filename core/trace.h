@@ -49,7 +49,7 @@ typedef enum st_method {
 typedef struct st_trace_opts {
     st_method method;
     int linear;   /* relief: N linear steps over the full depth */
-    int binary;   /* relief: K binary steps */
+    int binary;   /* relief: K binary steps (negative: none) */
     int max_iter; /* iteration cap */
 } st_trace_opts;
 
@@ -67,6 +67,8 @@ typedef struct st_trace_stats {
     int iters_max;
 } st_trace_stats;
 
+/* The methods by name, in st_method order, NULL-terminated. */
+extern const char *const st_method_names[];
 const char *st_method_name(st_method m);
 /* ST_ERR_ARG for an unknown name. */
 int st_method_parse(const char *name, st_method *out);
@@ -74,6 +76,10 @@ int st_method_parse(const char *name, st_method *out);
 /* The reduction a method's pyramid must use; exact and relief need none
  * (they return -1). */
 int st_method_reduce(st_method m);
+
+/* The relief steps of `o` with the defaults filled in (binary may be 0). */
+int st_trace_linear(const st_trace_opts *o);
+int st_trace_binary(const st_trace_opts *o);
 
 /* Traces one ray. `pyr` must be the pyramid of `map` with the method's
  * reduction (it may be NULL for exact and relief). dir[2] < 0. */

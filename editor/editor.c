@@ -579,30 +579,20 @@ static void on_glfw_error(int code, const char *msg)
 
 int st_cmd_edit(int argc, char **argv)
 {
-    const char *cmd = "edit", *path = NULL, *replay = NULL, *shot = NULL, *save_to = NULL, *v;
+    const char *cmd = "edit", *path = NULL, *replay = NULL, *shot = NULL, *save_to = NULL;
     bool quit = false, recover = false;
-    int ww = 1280, wh = 800;
-    st_argv a = {argc, argv, 0};
-    const st_shared_args shared = {&path, NULL, NULL, NULL};
-    while (a.i < a.argc) {
-        const char *arg = a.argv[a.i++];
-        if (!strcmp(arg, "--replay")) {
-            if (st_arg_value(&a, arg, &replay)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--screenshot")) {
-            if (st_arg_value(&a, arg, &shot)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--save")) {
-            if (st_arg_value(&a, arg, &save_to)) return st_cmd_error(cmd);
-        } else if (!strcmp(arg, "--quit")) {
-            quit = true;
-        } else if (!strcmp(arg, "--recover")) {
-            recover = true;
-        } else if (!strcmp(arg, "--window")) {
-            if (st_arg_value(&a, arg, &v) || st_parse_size(arg, v, 8192, &ww, &wh))
-                return st_cmd_error(cmd);
-        } else if (!st_arg_shared(&a, arg, &shared)) {
-            return st_cmd_error(cmd);
-        }
-    }
+    int win[2] = {1280, 800};
+    const st_opt opts[] = {
+        ST_OPT("--replay", ST_OPT_STR, &replay),
+        ST_OPT("--screenshot", ST_OPT_STR, &shot),
+        ST_OPT("--save", ST_OPT_STR, &save_to),
+        ST_OPT("--quit", ST_OPT_FLAG, &quit),
+        ST_OPT("--recover", ST_OPT_FLAG, &recover),
+        ST_OPT("--window", ST_OPT_SIZE, win, .lo = 1, .hi = 8192),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, &path))
+        return st_cmd_error(cmd);
+    int ww = win[0], wh = win[1];
     editor e = {0};
     st_script script = {0};
     st_map *m = NULL;
@@ -619,9 +609,9 @@ int st_cmd_edit(int argc, char **argv)
             if (!has_recovery)
                 rc = st_fail(ST_ERR_NOFILE, "--recover: there is no recovery file at %s", rec);
             else
-                rc = st_cmd_load_map(cmd, rec, false, &m);
+                rc = st_cmd_load_map(cmd, rec, NULL, &m);
         } else if (path) {
-            rc = st_cmd_load_map(cmd, path, false, &m);
+            rc = st_cmd_load_map(cmd, path, NULL, &m);
         } else {
             rc = st_scene_create("default", 512, 512, &m);
         }

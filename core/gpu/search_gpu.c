@@ -29,10 +29,8 @@ void st_gpu_set_search_uniforms(unsigned prog, const st_trace_opts *o)
     glUniform1i(glGetUniformLocation(prog, "u_method"), (int)o->method);
     glUniform1i(glGetUniformLocation(prog, "u_cap"),
                 o->max_iter > 0 ? o->max_iter : ST_TRACE_DEFAULT_CAP);
-    glUniform1i(glGetUniformLocation(prog, "u_linear"),
-                o->linear > 0 ? o->linear : ST_RELIEF_DEFAULT_LINEAR);
-    glUniform1i(glGetUniformLocation(prog, "u_binary"),
-                o->binary > 0 ? o->binary : ST_RELIEF_DEFAULT_BINARY);
+    glUniform1i(glGetUniformLocation(prog, "u_linear"), st_trace_linear(o));
+    glUniform1i(glGetUniformLocation(prog, "u_binary"), st_trace_binary(o));
 }
 
 static int trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],

@@ -1,0 +1,64 @@
+/* The command table of the strata binary. */
+#include <stdio.h>
+#include <string.h>
+
+#include "commands.h"
+
+static const char usage[] =
+    "usage:\n"
+    "  strata [edit] [MAP] [--replay STROKES] [--screenshot PNG] [--quit] [--save MAP]\n"
+    "               [--recover] [--window WxH]        the editor (built-in default scene)\n"
+    "  strata new --scene NAME --size WxH [--depth D] -o MAP\n"
+    "      scenes: default, arches, weave, seams, single, empty, thin, random\n"
+    "  strata info MAP\n"
+    "  strata pyramid MAP [--reduce gap|paper] -o DIR\n"
+    "  strata trace MAP --dir DX,DY,DZ --grid WxH [--method M] [--linear N --binary K]\n"
+    "               [--max-iter N] [--compare] -o HITS.exr\n"
+    "      methods: maxmin (default), maxmin-paper, maxmin-naive, relief, exact\n"
+    "  strata export MAP [--height FILE] [--normals-x FILE] [--normals-y FILE]\n"
+    "               [--layers PREFIX] [--normals gl|dx] [--half]\n"
+    "  strata sculpt MAP --script STROKES [--reduce gap|paper] [--check] -o OUT.exr\n"
+    "               [--pyramid-out DIR] [--brushes DIR] [--undo-cap MIB]\n"
+    "  strata render MAP -o PNG [--method M] [--size WxH] [--camera YAW,PITCH,DIST]\n"
+    "               [--light AZ,EL] [--view shaded|iterations|inversions|layers|height]\n"
+    "               [--level K] [--layer S]\n"
+    "               [--no-shadows] [--linear N --binary K]\n"
+    "  strata bench [--quick] [-o DIR]   speed against accuracy, CSVs and charts\n"
+    "  strata bench rebuild [--size N[,N...]] [--radius R[,R...]] [-o DIR]\n"
+    "  strata bench methods [--size N] [-o DIR]\n"
+    "  strata bench frames [--map N[,N]] [--view N[,N]] [-o DIR]\n"
+    "  (--gpu commands and render take --backend osmesa|egl, or $STRATA_GL)\n"
+    "  strata bench brushes [--size N] [--radius R[,R...]] [--seconds S] [--brushes DIR]\n"
+    "  MAP is an EXR document; .png and .tga maps are imported (add --depth-map\n"
+    "  when the file stores depth = 1 - height, Policarpo's convention).\n";
+
+int st_cli_main(int argc, char **argv)
+{
+    static const struct {
+        const char *name;
+        int (*fn)(int, char **);
+    } cmds[] = {{"new", st_cmd_new},
+                {"info", st_cmd_info},
+                {"pyramid", st_cmd_pyramid},
+                {"trace", st_cmd_trace},
+                {"export", st_cmd_export},
+                {"sculpt", st_cmd_sculpt},
+                {"bench", st_cmd_bench},
+                {"render", st_cmd_render},
+                {"edit", st_cmd_edit}};
+    if (argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") ||
+                      !strcmp(argv[1], "help"))) {
+        fputs(usage, stdout);
+        return 0;
+    }
+    if (argc < 2)
+        return st_cmd_edit(0, argv + 1);
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
+        if (!strcmp(argv[1], cmds[i].name))
+            return cmds[i].fn(argc - 2, argv + 2);
+    /* strata MAP [options] and strata --replay ...: the editor */
+    if (argv[1][0] == '-' || strchr(argv[1], '.'))
+        return st_cmd_edit(argc - 1, argv + 1);
+    fprintf(stderr, "strata: unknown command '%s' (try 'strata --help')\n", argv[1]);
+    return 1;
+}
