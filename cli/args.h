@@ -44,6 +44,12 @@ typedef struct st_opt {
 /* One entry of a table: ST_OPT("--size", ST_OPT_INT, &size, .lo = 1, .hi = 64). */
 #define ST_OPT(option, kind, where, ...) {.name = option, .type = kind, .out = where, __VA_ARGS__}
 
+/* The options every command that reads a map takes (into a st_load_opts),
+ * and those of every command that can run on the GPU. */
+#define ST_OPTS_LOAD(lo) ST_OPT("--depth-map", ST_OPT_FLAG, &(lo)->depth_convention)
+#define ST_OPTS_GPU(gpu, backend)                                                                  \
+    ST_OPT("--gpu", ST_OPT_FLAG, gpu), ST_OPT("--backend", ST_OPT_STR, backend)
+
 /* Parses argv[0 .. argc) against `opts`, terminated by an entry whose name
  * is NULL. A bare argument (not starting with '-') goes to *positional
  * when it is not NULL and still unset; any other is an error. An option may

@@ -38,7 +38,7 @@ int st_cmd_export(int argc, char **argv)
         ST_OPT("--layers", ST_OPT_STR, &prefix),
         ST_OPT("--normals", ST_OPT_CHOICE, &conv, .choices = convs),
         ST_OPT("--half", ST_OPT_FLAG, &half),
-        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention),
+        ST_OPTS_LOAD(&lo),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);

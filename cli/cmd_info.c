@@ -11,7 +11,7 @@ int st_cmd_info(int argc, char **argv)
     const char *cmd = "info", *path = NULL;
     st_load_opts lo = {0};
     const st_opt opts[] = {
-        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention), {0}};
+        ST_OPTS_LOAD(&lo), {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
     if (!path) {

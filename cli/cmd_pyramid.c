@@ -17,9 +17,8 @@ int st_cmd_pyramid(int argc, char **argv)
     const st_opt opts[] = {
         ST_OPT("--reduce", ST_OPT_CHOICE, &reduce, .choices = st_reduce_names),
         ST_OPT("-o", ST_OPT_STR, &dir),
-        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention),
-        ST_OPT("--gpu", ST_OPT_FLAG, &gpu),
-        ST_OPT("--backend", ST_OPT_STR, &backend),
+        ST_OPTS_LOAD(&lo),
+        ST_OPTS_GPU(&gpu, &backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);

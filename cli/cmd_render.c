@@ -52,7 +52,7 @@ int st_cmd_render(int argc, char **argv)
         ST_OPT("--binary", ST_OPT_INT, &rp.opts.binary, .lo = 1, .hi = 64),
         ST_OPT("--four-channels", ST_OPT_FLAG, &full), /* measures the saving */
         ST_OPT("--no-shadows", ST_OPT_FLAG, &no_shadows),
-        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention),
+        ST_OPTS_LOAD(&lo),
         ST_OPT("--backend", ST_OPT_STR, &backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))

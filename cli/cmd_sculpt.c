@@ -26,9 +26,8 @@ int st_cmd_sculpt(int argc, char **argv)
         ST_OPT("--pyramid-out", ST_OPT_STR, &pyr_dir),
         ST_OPT("--brushes", ST_OPT_STR, &brush_dir),
         ST_OPT("--undo-cap", ST_OPT_INT, &cap_mib, .lo = 0, .hi = 1 << 20),
-        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention),
-        ST_OPT("--gpu", ST_OPT_FLAG, &gpu),
-        ST_OPT("--backend", ST_OPT_STR, &backend),
+        ST_OPTS_LOAD(&lo),
+        ST_OPTS_GPU(&gpu, &backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);

@@ -28,9 +28,8 @@ int st_cmd_trace(int argc, char **argv)
         ST_OPT("--max-iter", ST_OPT_INT, &max_iter, .lo = 1, .hi = 1 << 24),
         ST_OPT("--compare", ST_OPT_FLAG, &compare),
         ST_OPT("-o", ST_OPT_STR, &outp),
-        ST_OPT("--depth-map", ST_OPT_FLAG, &lo.depth_convention),
-        ST_OPT("--gpu", ST_OPT_FLAG, &gpu),
-        ST_OPT("--backend", ST_OPT_STR, &backend),
+        ST_OPTS_LOAD(&lo),
+        ST_OPTS_GPU(&gpu, &backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
