@@ -9,6 +9,7 @@
 #include <time.h>
 
 #include "args.h"
+#include "bench.h"
 #include "commands.h"
 #include "doc.h"
 #include "gpu/gpu.h"
@@ -102,7 +103,7 @@ static int bench_brushes(int argc, char **argv)
     return 0;
 }
 
-static FILE *open_csv(const char *dir, const char *name, char *path, size_t n)
+FILE *st_bench_csv_open(const char *dir, const char *name, char *path, size_t n)
 {
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
@@ -113,6 +114,17 @@ static FILE *open_csv(const char *dir, const char *name, char *path, size_t n)
     if (!f)
         st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(errno));
     return f;
+}
+
+int st_bench_csv_close(FILE *f, const char *path, int rc)
+{
+    if (!f)
+        return rc;
+    bool bad = ferror(f) != 0;
+    bad |= fclose(f) != 0;
+    if (bad && !rc)
+        rc = st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(errno ? errno : EIO));
+    return rc;
 }
 
 /* What the GPU benchmarks share: their options (two lists of integers,
@@ -146,7 +158,7 @@ static int bench_open(const char *cmd, const char *csv_name, bench_env *b)
     int rc = st_cmd_load_presets(cmd, NULL, &b->presets);
     if (!rc)
         rc = st_cmd_gpu_open(b->backend, &b->ctx, &b->g);
-    if (!rc && !(b->csv = open_csv(b->dir, csv_name, b->path, sizeof b->path)))
+    if (!rc && !(b->csv = st_bench_csv_open(b->dir, csv_name, b->path, sizeof b->path)))
         rc = ST_ERR_IO;
     b->raise = rc ? NULL : st_presets_find(&b->presets, "raise");
     if (!rc && !b->raise)
@@ -156,8 +168,8 @@ static int bench_open(const char *cmd, const char *csv_name, bench_env *b)
 
 static int bench_close(bench_env *b, int rc)
 {
-    if (b->csv && fclose(b->csv) != 0 && !rc)
-        rc = st_fail(ST_ERR_IO, "cannot write '%s'", b->path);
+    rc = st_bench_csv_close(b->csv, b->path, rc);
+    b->csv = NULL;
     if (!rc)
         printf("wrote %s\n", b->path);
     st_presets_free(&b->presets);
@@ -167,7 +179,7 @@ static int bench_close(bench_env *b, int rc)
 
 /* Full against incremental GPU rebuilds of the pyramid, by map size and dab
  * radius: DIR/rebuild.csv. */
-static int bench_rebuild(int argc, char **argv)
+int st_bench_rebuild(int argc, char **argv)
 {
     const char *cmd = "bench rebuild";
     int sizes[8] = {512, 1024, 2048, 4096}, radii[8] = {8, 16, 32, 64, 128, 256}, ns = 4, nr = 6;
@@ -290,7 +302,7 @@ static int bench_methods(int argc, char **argv)
     st_gpu *g = NULL;
     FILE *csv = NULL;
     int rc = st_cmd_gpu_open(backend, &ctx, &g);
-    if (!rc && !(csv = open_csv(dir, "methods.csv", path, sizeof path)))
+    if (!rc && !(csv = st_bench_csv_open(dir, "methods.csv", path, sizeof path)))
         rc = ST_ERR_IO;
     size_t n = (size_t)size * (size_t)size;
     float *hits = malloc(n * 4 * sizeof(float));
@@ -372,8 +384,7 @@ static int bench_methods(int argc, char **argv)
         st_gpu_pyramid_destroy(&p);
         st_map_destroy(&m);
     }
-    if (csv && fclose(csv) != 0 && !rc)
-        rc = st_fail(ST_ERR_IO, "cannot write '%s'", path);
+    rc = st_bench_csv_close(csv, path, rc);
     if (!rc)
         printf("wrote %s\n", path);
     free(hits);
@@ -385,7 +396,7 @@ static int bench_methods(int argc, char **argv)
 
 /* Frame times of the editor's view: the renderer at full and half
  * resolution, still and while painting (a dab, its rebuild, the frame). */
-static int bench_frames(int argc, char **argv)
+int st_bench_frames(int argc, char **argv)
 {
     const char *cmd = "bench frames";
     int maps[8] = {1024, 4096}, views[8] = {512, 1024}, nm = 2, nv = 2;
@@ -461,11 +472,11 @@ static int bench_frames(int argc, char **argv)
 int st_cmd_bench(int argc, char **argv)
 {
     if (argc >= 1 && !strcmp(argv[0], "frames"))
-        return bench_frames(argc - 1, argv + 1);
+        return st_bench_frames(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "brushes"))
         return bench_brushes(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "rebuild"))
-        return bench_rebuild(argc - 1, argv + 1);
+        return st_bench_rebuild(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "methods"))
         return bench_methods(argc - 1, argv + 1);
     return st_cmd_bench_report(argc, argv);

@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 
 #include "args.h"
+#include "bench.h"
 #include "commands.h"
 #include "doc.h"
 #include "gpu/gpu.h"
@@ -89,21 +90,27 @@ static void measure(const st_map *m, const st_pyramid *p, const st_trace_opts *o
     out->mean_it = it / n;
 }
 
-static int gnuplot(const char *dir, const char *script)
+/* Draws the charts of bench/charts.gp in `dir`, from its CSV files. */
+static int gnuplot(const char *dir, const char *machine, const char *els, const char *sizes,
+                   const char *views)
 {
-    char path[4200];
-    snprintf(path, sizeof path, "%s/charts.gp", dir);
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(errno));
-    fputs(script, f);
-    fclose(f);
-    char cmd[4400];
-    snprintf(cmd, sizeof cmd, "cd '%s' && gnuplot charts.gp 2>gnuplot.log", dir);
+    char cmd[8192];
+    int n = snprintf(cmd, sizeof cmd,
+                     "cd '%s' && gnuplot -e \"machine='%s'; els='%s'; sizes='%s'; views='%s'\" "
+                     "'%s/charts.gp' 2>gnuplot.log",
+                     dir, machine, els, sizes, views, STRATA_BENCH_DIR);
+    if (n < 0 || (size_t)n >= sizeof cmd || strchr(dir, '\''))
+        return st_fail(ST_ERR_ARG, "the output folder '%s' cannot be passed to gnuplot", dir);
     if (system(cmd) != 0)
         return st_fail(ST_ERR_IO, "gnuplot failed (see %s/gnuplot.log)", dir);
     return ST_OK;
 }
+
+/* The sums the summary charts average over scenes, by elevation and method. */
+typedef struct acc {
+    double it, err, ms;
+    int n;
+} acc;
 
 int st_cmd_bench_report(int argc, char **argv)
 {
@@ -151,16 +158,16 @@ int st_cmd_bench_report(int argc, char **argv)
     st_gpu *g = NULL;
     bool gpu = st_cmd_gpu_open(backend, &ctx, &g) == ST_OK;
     char path[4200];
-    snprintf(path, sizeof path, "%s/accuracy.csv", dir);
-    FILE *csv = fopen(path, "w");
+    FILE *csv = st_bench_csv_open(dir, "accuracy.csv", path, sizeof path);
     if (!csv) {
         st_cmd_gpu_close(&ctx, &g);
-        st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(errno));
         return st_cmd_error(cmd);
     }
     fprintf(csv, "scene,size,elevation,method,linear,binary,see_through_pct,covers_sky_pct,"
                  "err_median,err_p95,flips_pct,coherence_pct,mean_iterations,max_iterations,"
                  "capped,gpu_ms\n");
+    static acc table[8][32];
+    memset(table, 0, sizeof table);
     size_t n = (size_t)grid * grid;
     st_hit *ref = malloc(n * sizeof *ref), *ref2 = malloc(n * sizeof *ref2),
            *ha = malloc(n * sizeof *ha), *hb = malloc(n * sizeof *hb);
@@ -202,6 +209,11 @@ int st_cmd_bench_report(int argc, char **argv)
                         sc, w, h, els[ei], methods[mi].label, methods[mi].o.linear,
                         methods[mi].o.binary, mt.see_through, mt.covers_sky, mt.err_median,
                         mt.err_p95, mt.flips, mt.coherence, mt.mean_it, mt.max_it, mt.capped, ms);
+                acc *c = &table[ei][mi];
+                c->it += mt.mean_it;
+                c->err += mt.see_through + mt.covers_sky;
+                c->ms += ms;
+                c->n++;
             }
         }
         for (int r = 0; r < 2; r++) {
@@ -212,204 +224,82 @@ int st_cmd_bench_report(int argc, char **argv)
         printf("bench: %s %dx%d done\n", sc, w, h);
         fflush(stdout);
     }
-    fclose(csv);
+    rc = st_bench_csv_close(csv, path, rc);
     free(ref);
     free(ref2);
     free(ha);
     free(hb);
     free(errs);
     free(hits);
-    const char *machine = gpu ? st_gpu_get_info(g)->renderer : "CPU only";
-    char machine_clean[200];
-    snprintf(machine_clean, sizeof machine_clean, "%s", machine);
-    for (char *c = machine_clean; *c; c++)
-        if (*c == '"' || *c == '\'')
+    char machine[200];
+    snprintf(machine, sizeof machine, "%s", gpu ? st_gpu_get_info(g)->renderer : "CPU only");
+    for (char *c = machine; *c; c++)
+        if (*c == '"' || *c == '\'' || *c == '\\' || *c == '$' || *c == '`')
             *c = ' ';
     st_cmd_gpu_close(&ctx, &g);
     if (rc)
         return st_cmd_error(cmd);
 
-    /* the summaries the charts read, one file per chart */
-    char script[16384];
-    snprintf(script, sizeof script,
-        "set datafile separator ','\n"
-        "set key outside right top\n"
-        "set grid\n"
-        "machine = '%s'\n"
-        "els = '%s'\n"
-        "# 1: error against cost, one chart per elevation\n"
-        "do for [e in els] {\n"
-        "  do for [fmt in 'pngcairo svg'] {\n"
-        "    if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
-        "else { set terminal pngcairo size 900,560 font 'sans,10'; ext = 'png' }\n"
-        "    set output 'error_vs_iterations_el'.e.'.'.ext\n"
-        "    set title 'Error against cost at '.e.' degrees elevation, all scenes ('.machine.')'\n"
-        "    set xlabel 'mean iterations per ray (log)'\n"
-        "    set ylabel 'see-through + covers-sky (%% of rays)'\n"
-        "    set logscale x\n"
-        "    plot 'summary.csv' using ($1 == e+0 && strcol(2) eq 'relief' ? $4 : 1/0):($5) "
-        "with linespoints lw 2 pt 7 title 'relief (N = 8 .. 256)', \\\n"
-        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin' ? $4 : 1/0):($5) with points pt 5 "
-        "ps 2 title 'maxmin', \\\n"
-        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin-paper' ? $4 : 1/0):($5) with points "
-        "pt 9 ps 2 title 'maxmin-paper', \\\n"
-        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin-naive' ? $4 : 1/0):($5) with points "
-        "pt 11 ps 2 title 'maxmin-naive'\n"
-        "    unset logscale x\n"
-        "  }\n"
-        "}\n"
-        "# 1b: error against GPU time (a trace of the grid), where a GPU was used\n"
-        "do for [e in els] {\n"
-        "  do for [fmt in 'pngcairo svg'] {\n"
-        "    if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
-        "else { set terminal pngcairo size 900,560 font 'sans,10'; ext = 'png' }\n"
-        "    set output 'error_vs_ms_el'.e.'.'.ext\n"
-        "    set title 'Error against GPU time at '.e.' degrees elevation ('.machine.')'\n"
-        "    set xlabel 'GPU time per grid of rays (ms, log; the same rays for every method)'\n"
-        "    set ylabel 'see-through + covers-sky (%% of rays)'\n"
-        "    set logscale x\n"
-        "    plot 'summary.csv' using ($1 == e+0 && strcol(2) eq 'relief' && $6 > 0 ? $6 : 1/0):($5) "
-        "with linespoints lw 2 pt 7 title 'relief (N = 8 .. 256)', \\\n"
-        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin' && $6 > 0 ? $6 : 1/0):($5) with "
-        "points pt 5 ps 2 title 'maxmin', \\\n"
-        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin-paper' && $6 > 0 ? $6 : 1/0):($5) with "
-        "points pt 9 ps 2 title 'maxmin-paper', \\\n"
-        "         '' using ($1 == e+0 && strcol(2) eq 'maxmin-naive' && $6 > 0 ? $6 : 1/0):($5) with "
-        "points pt 11 ps 2 title 'maxmin-naive'\n"
-        "    unset logscale x\n"
-        "  }\n"
-        "}\n"
-        "# 2: error against elevation at a fixed budget of iterations\n"
-        "do for [fmt in 'pngcairo svg'] {\n"
-        "  if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
-        "else { set terminal pngcairo size 900,560 font 'sans,10'; ext = 'png' }\n"
-        "  set output 'error_vs_elevation.'.ext\n"
-        "  set title 'Error against view elevation; relief at N = 32, K = 6 (about the budget of "
-        "maxmin) ('.machine.')'\n"
-        "  set xlabel 'elevation (degrees, log)'\n"
-        "  set ylabel 'see-through + covers-sky (%% of rays)'\n"
-        "  set logscale x\n"
-        "  plot 'elevation.csv' using 1:2 with linespoints lw 2 pt 7 title 'relief-32-6', "
-        "'' using 1:3 with linespoints lw 2 pt 5 title 'maxmin', '' using 1:4 with linespoints "
-        "lw 2 pt 9 title 'maxmin-paper', '' using 1:5 with linespoints lw 2 pt 11 title "
-        "'maxmin-naive'\n"
-        "  unset logscale x\n"
-        "}\n",
-        machine_clean, quick ? "45 10 1" : "60 30 15 5 2 1");
-    /* summary.csv: elevation, family, label, mean iterations, error, averaged over scenes */
-    snprintf(path, sizeof path, "%s/accuracy.csv", dir);
-    FILE *in = fopen(path, "r");
+    /* summary.csv: elevation, family, label, mean iterations, error, GPU ms,
+     * averaged over the scenes; elevation.csv: error at a fixed budget */
     char sum_path[4200], el_path[4200];
-    snprintf(sum_path, sizeof sum_path, "%s/summary.csv", dir);
-    snprintf(el_path, sizeof el_path, "%s/elevation.csv", dir);
-    FILE *sum = fopen(sum_path, "w"), *elf = fopen(el_path, "w");
-    if (!in || !sum || !elf) {
-        if (in) fclose(in);
-        if (sum) fclose(sum);
-        if (elf) fclose(elf);
-        st_fail(ST_ERR_IO, "cannot write the summaries in '%s'", dir);
+    FILE *sum = st_bench_csv_open(dir, "summary.csv", sum_path, sizeof sum_path);
+    FILE *elf = sum ? st_bench_csv_open(dir, "elevation.csv", el_path, sizeof el_path) : NULL;
+    if (!sum || !elf) {
+        st_bench_csv_close(sum, sum_path, ST_ERR_IO);
         return st_cmd_error(cmd);
     }
-    typedef struct acc {
-        double it, err, ms;
-        int n;
-    } acc;
-    acc table[8][32];
-    memset(table, 0, sizeof table);
-    char line[1024];
-    fgets(line, sizeof line, in); /* header */
-    while (fgets(line, sizeof line, in)) {
-        char sc[32], size[32], label[32];
-        float el;
-        int lin, bin, maxit;
-        double st, cs, em, e95, fl, co, it, gms;
-        size_t capped;
-        if (sscanf(line, "%31[^,],%31[^,],%f,%31[^,],%d,%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d,%zu,%lf", sc,
-                   size, &el, label, &lin, &bin, &st, &cs, &em, &e95, &fl, &co, &it, &maxit,
-                   &capped, &gms) != 16)
-            continue;
-        int ei = 0, mi = 0;
-        for (int i = 0; i < nel; i++)
-            if (els[i] == el)
-                ei = i;
-        for (int i = 0; i < nm; i++)
-            if (!strcmp(methods[i].label, label))
-                mi = i;
-        table[ei][mi].it += it;
-        table[ei][mi].err += st + cs;
-        table[ei][mi].ms += gms;
-        table[ei][mi].n++;
-    }
-    fclose(in);
     fprintf(sum, "elevation,family,label,mean_iterations,error_pct,gpu_ms\n");
     fprintf(elf, "elevation,relief_32_6,maxmin,maxmin_paper,maxmin_naive\n");
     for (int ei = 0; ei < nel; ei++) {
         double at[4] = {0, 0, 0, 0};
         for (int mi = 0; mi < nm; mi++) {
-            acc *c = &table[ei][mi];
+            const acc *c = &table[ei][mi];
+            const st_trace_opts *o = &methods[mi].o;
             if (!c->n)
                 continue;
-            const char *family = methods[mi].o.method == ST_METHOD_RELIEF ? "relief" : methods[mi].label;
             /* the relief curve: K = 6 only, so it is one line over N */
-            if (methods[mi].o.method == ST_METHOD_RELIEF && methods[mi].o.binary != 6)
+            if (o->method == ST_METHOD_RELIEF && o->binary != 6)
                 continue;
+            const char *family = o->method == ST_METHOD_RELIEF ? "relief" : methods[mi].label;
             fprintf(sum, "%g,%s,%s,%.3f,%.4f,%.4f\n", els[ei], family, methods[mi].label,
                     c->it / c->n, c->err / c->n, c->ms / c->n);
-            if (methods[mi].o.method == ST_METHOD_RELIEF && methods[mi].o.linear == 32)
+            if (o->method == ST_METHOD_RELIEF && o->linear == 32)
                 at[0] = c->err / c->n;
-            if (methods[mi].o.method != ST_METHOD_RELIEF)
-                at[1 + methods[mi].o.method] = c->err / c->n;
+            if (o->method != ST_METHOD_RELIEF)
+                at[1 + o->method] = c->err / c->n;
         }
         fprintf(elf, "%g,%.4f,%.4f,%.4f,%.4f\n", els[ei], at[0], at[1], at[2], at[3]);
     }
-    fclose(sum);
-    fclose(elf);
+    rc = st_bench_csv_close(sum, sum_path, ST_OK);
+    rc = st_bench_csv_close(elf, el_path, rc);
+    if (rc)
+        return st_cmd_error(cmd);
     /* rebuild scaling and frame times, with the subcommands' own code */
-    char *rb[] = {"rebuild", "--size", quick ? "256,512,1024" : "512,1024,2048,4096", "--radius",
-                  quick ? "8,32,128" : "8,16,32,64,128,256", "-o", (char *)dir, NULL};
-    char *fr[] = {"frames", "--map", quick ? "256,1024" : "512,1024,2048,4096", "--view",
-                  quick ? "256,512" : "512,1024", "-o", (char *)dir, NULL};
-    if (st_cmd_bench(7, rb) || st_cmd_bench(7, fr))
+    const char *sizes = quick ? "256,512,1024" : "512,1024,2048,4096";
+    const char *views = quick ? "256,512" : "512,1024";
+    char *rb[] = {"--size", (char *)sizes, "--radius", quick ? "8,32,128" : "8,16,32,64,128,256",
+                  "-o", (char *)dir, NULL};
+    char *fr[] = {"--map", quick ? "256,1024" : "512,1024,2048,4096", "--view", (char *)views,
+                  "-o", (char *)dir, NULL};
+    if (st_bench_rebuild(6, rb) || st_bench_frames(6, fr))
         return 1;
-    snprintf(script + strlen(script), sizeof script - strlen(script),
-        "# 3: rebuild time against dirty area, per map size\n"
-        "sizes = '%s'\n"
-        "do for [fmt in 'pngcairo svg'] {\n"
-        "  if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
-        "else { set terminal pngcairo size 900,560 font 'sans,10'; ext = 'png' }\n"
-        "  set output 'rebuild_vs_area.'.ext\n"
-        "  set title 'Incremental GPU rebuild against dirty area ('.machine.')'\n"
-        "  set xlabel 'texels reduced per dab (log)'\n"
-        "  set ylabel 'rebuild time (ms, log)'\n"
-        "  set logscale xy\n"
-        "  plot for [s in sizes] 'rebuild.csv' using ($1 == s+0 ? $6 : 1/0):4 with linespoints "
-        "lw 2 pt 7 title s.' x '.s.' map', for [s in sizes] 'rebuild.csv' using ($1 == s+0 ? $6 : "
-        "1/0):3 with lines dt 2 lw 1 title s.' full rebuild'\n"
-        "  unset logscale xy\n"
-        "}\n"
-        "# 4: frame time against map size\n"
-        "views = '%s'\n"
-        "do for [fmt in 'pngcairo svg'] {\n"
-        "  if (fmt eq 'svg') { set terminal svg size 900,560 font 'sans,11'; ext = 'svg' } "
-        "else { set terminal pngcairo size 900,560 font 'sans,10'; ext = 'png' }\n"
-        "  set output 'frame_vs_map.'.ext\n"
-        "  set title 'Editor frame time against map size, maxmin with shadows ('.machine.')'\n"
-        "  set xlabel 'map size (texels per side, log)'\n"
-        "  set ylabel 'frame time (ms)'\n"
-        "  set logscale x 2\n"
-        "  plot for [v in views] 'frames.csv' using ($2 == v+0 ? $1 : 1/0):3 smooth unique with "
-        "linespoints lw 2 pt 7 title v.' x '.v.' view, still', for [v in views] 'frames.csv' "
-        "using ($2 == v+0 ? $1 : 1/0):5 smooth unique with linespoints lw 1 dt 2 pt 6 title v.' x "
-        "'.v.' view, painting'\n"
-        "  unset logscale x\n"
-        "}\n",
-        quick ? "256 512 1024" : "512 1024 2048 4096", quick ? "256 512" : "512 1024");
-    rc = gnuplot(dir, script);
+    char els_list[64] = "", sizes_list[64], views_list[64];
+    for (int i = 0; i < nel; i++)
+        snprintf(els_list + strlen(els_list), sizeof els_list - strlen(els_list), "%s%g",
+                 i ? " " : "", els[i]);
+    snprintf(sizes_list, sizeof sizes_list, "%s", sizes);
+    snprintf(views_list, sizeof views_list, "%s", views);
+    for (char *c = sizes_list; *c; c++)
+        *c = *c == ',' ? ' ' : *c;
+    for (char *c = views_list; *c; c++)
+        *c = *c == ',' ? ' ' : *c;
+    rc = gnuplot(dir, machine, els_list, sizes_list, views_list);
     if (rc)
         return st_cmd_error(cmd);
     printf("wrote %s: accuracy.csv, summary.csv, elevation.csv, rebuild.csv, frames.csv and the "
-           "charts error_vs_iterations_el*, error_vs_elevation, rebuild_vs_area, frame_vs_map "
-           "(.png and .svg)\n",
+           "charts error_vs_iterations_el*, error_vs_ms_el*, error_vs_elevation, rebuild_vs_area, "
+           "frame_vs_map (.png and .svg)\n",
            dir);
     return 0;
 }

@@ -14,6 +14,8 @@
  *   kind      raise | lower | smooth | flatten | set | noise | add | carve
  *   radius    texels (> 0)            strength  0..1
  *   height    0..1                    falloff   smooth | linear | constant | gaussian
+ *             (with u = distance / radius, 0 at u >= 1: smooth 1 - 3u^2 + 2u^3,
+ *             linear 1 - u, constant 1, gaussian exp(-u^2 / (2 * 0.4^2)))
  *   spacing   dab spacing as a fraction of the radius (> 0)
  *   shape     sphere | box (volume brushes)
  *   layer     auto | 0 | 1 | 2 | 3

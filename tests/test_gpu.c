@@ -12,6 +12,8 @@
 
 #include <cmocka.h>
 
+#include <glad/gl.h>
+
 #include "doc.h"
 #include "gpu/gpu.h"
 #include "headless.h"
@@ -314,6 +316,145 @@ static void test_channels_widen_after_carving(void **state)
     st_doc_destroy(&d);
 }
 
+/* The GL state a caller has set up, as gpu.h's contract lists it. */
+typedef struct gl_state {
+    GLint draw_fb, read_fb, program, active, viewport[4], vao, array_buffer, pack, unpack;
+    GLint tex[8];
+    GLboolean blend, scissor, depth;
+} gl_state;
+
+static void read_state(gl_state *s)
+{
+    memset(s, 0, sizeof *s); /* the struct is compared bytewise, padding too */
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &s->draw_fb);
+    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &s->read_fb);
+    glGetIntegerv(GL_CURRENT_PROGRAM, &s->program);
+    glGetIntegerv(GL_ACTIVE_TEXTURE, &s->active);
+    for (int i = 0; i < 8; i++) {
+        glActiveTexture(GL_TEXTURE0 + (GLenum)i * 2); /* units 0, 2, ..., 14 */
+        glGetIntegerv(GL_TEXTURE_BINDING_2D, &s->tex[i]);
+    }
+    glActiveTexture((GLenum)s->active);
+    glGetIntegerv(GL_VIEWPORT, s->viewport);
+    glGetIntegerv(GL_VERTEX_ARRAY_BINDING, &s->vao);
+    glGetIntegerv(GL_ARRAY_BUFFER_BINDING, &s->array_buffer);
+    glGetIntegerv(GL_PACK_ALIGNMENT, &s->pack);
+    glGetIntegerv(GL_UNPACK_ALIGNMENT, &s->unpack);
+    s->blend = glIsEnabled(GL_BLEND);
+    s->scissor = glIsEnabled(GL_SCISSOR_TEST);
+    s->depth = glIsEnabled(GL_DEPTH_TEST);
+}
+
+static void assert_state(const gl_state *want, const char *after)
+{
+    gl_state now;
+    read_state(&now);
+    if (memcmp(&now, want, sizeof now))
+        fail_msg("%s changed the caller's GL state (draw fb %d/%d, program %d/%d, unit %d/%d, "
+                 "unit 2 texture %d/%d, viewport x %d/%d, vao %d/%d, pack %d/%d, blend %d/%d)",
+                 after, now.draw_fb, want->draw_fb, now.program, want->program, now.active,
+                 want->active, now.tex[1], want->tex[1], now.viewport[0], want->viewport[0],
+                 now.vao, want->vao, now.pack, want->pack, now.blend, want->blend);
+}
+
+/* gpu.h's GL state contract: whatever the caller bound (a texture on unit 2,
+ * its own framebuffer, program, vertex array, viewport, alignments, blending)
+ * survives every public call. */
+static void test_gl_state_survives_every_call(void **state)
+{
+    (void)state;
+    GLuint tex[3], vao, buf, fbo, prog = glCreateProgram();
+    glGenTextures(3, tex);
+    for (int i = 0; i < 3; i++) {
+        glActiveTexture(GL_TEXTURE0 + (GLenum)(2 * i));
+        glBindTexture(GL_TEXTURE_2D, tex[i]);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 8, 8, 0, GL_RGBA, GL_UNSIGNED_BYTE, NULL);
+    }
+    glActiveTexture(GL_TEXTURE0 + 2);
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex[0], 0);
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    glGenBuffers(1, &buf);
+    glBindBuffer(GL_ARRAY_BUFFER, buf);
+    glViewport(3, 4, 5, 6);
+    glPixelStorei(GL_PACK_ALIGNMENT, 2);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 8);
+    glEnable(GL_BLEND);
+    glEnable(GL_SCISSOR_TEST);
+    /* a program of the caller's own: link a trivial one so that it is valid */
+    const char *vs = "#version 330 core\nvoid main() { gl_Position = vec4(0.0); }\n";
+    const char *fs = "#version 330 core\nout vec4 o; void main() { o = vec4(1.0); }\n";
+    GLuint shaders[2] = {glCreateShader(GL_VERTEX_SHADER), glCreateShader(GL_FRAGMENT_SHADER)};
+    glShaderSource(shaders[0], 1, &vs, NULL);
+    glShaderSource(shaders[1], 1, &fs, NULL);
+    for (int i = 0; i < 2; i++) {
+        glCompileShader(shaders[i]);
+        glAttachShader(prog, shaders[i]);
+    }
+    glLinkProgram(prog);
+    glUseProgram(prog);
+    gl_state want;
+    read_state(&want);
+    assert_int_equal(want.tex[1], (GLint)tex[1]);
+
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("seams", 40, 30, &m), ST_OK);
+    st_gpu_pyramid *p = make_pyramid(m, ST_REDUCE_GAP);
+    assert_state(&want, "st_gpu_pyramid_create");
+    st_render_params rp = st_render_default(32, 24);
+    unsigned char px[32 * 24 * 4];
+    assert_int_equal(st_gpu_render(gpu, m, p, NULL, NULL, &rp, px, NULL), ST_OK);
+    assert_state(&want, "st_gpu_render");
+    float hits[16 * 16 * 4], dir[3] = {0.6f, 0.5f, -0.1f};
+    assert_int_equal(st_gpu_trace_grid(gpu, p, &rp.opts, dir, 16, 16, hits, NULL, NULL), ST_OK);
+    assert_state(&want, "st_gpu_trace_grid");
+    st_doc *d = NULL;
+    assert_int_equal(st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, (size_t)16 << 20, &d), ST_OK);
+    st_gpu_doc *gd = NULL;
+    assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
+    assert_state(&want, "st_gpu_doc_create");
+    st_brush b = *st_presets_find(&presets, "add");
+    float pt[2] = {20, 15};
+    assert_int_equal(st_doc_stroke(d, &b, 0, pt, 1), ST_OK);
+    assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+    assert_state(&want, "a rebuild through st_gpu_doc");
+    rp.view = ST_VIEW_INVERSIONS;
+    assert_int_equal(st_gpu_render_draw(gpu, d->map, gd->pyr[ST_REDUCE_GAP], gd->pyr[ST_REDUCE_PAPER],
+                                        gd->normals, &rp, NULL, 0, 0, NULL),
+                     ST_OK);
+    assert_state(&want, "st_gpu_render_draw");
+    float *lv = malloc(40 * 30 * 16);
+    assert_int_equal(st_gpu_pyramid_read(gd->pyr[ST_REDUCE_GAP], 0, lv), ST_OK);
+    free(lv);
+    assert_state(&want, "st_gpu_pyramid_read");
+    st_gpu_target *t = NULL;
+    assert_int_equal(st_gpu_target_create(gpu, &(st_gpu_target_desc){.width = 9, .height = 7}, &t),
+                     ST_OK);
+    assert_state(&want, "st_gpu_target_create");
+    st_gpu_target_destroy(&t);
+    st_gpu_doc_destroy(&gd);
+    st_doc_destroy(&d); /* it owned the map */
+    st_gpu_pyramid_destroy(&p);
+
+    glUseProgram(0);
+    glDeleteProgram(prog);
+    glDeleteShader(shaders[0]);
+    glDeleteShader(shaders[1]);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glDeleteFramebuffers(1, &fbo);
+    glBindVertexArray(0);
+    glDeleteVertexArrays(1, &vao);
+    glDeleteBuffers(1, &buf);
+    glDeleteTextures(3, tex);
+    glDisable(GL_BLEND);
+    glDisable(GL_SCISSOR_TEST);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glActiveTexture(GL_TEXTURE0);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -345,6 +486,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_channels_widen_after_carving),
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_render_shows_naive_holes),
+        cmocka_unit_test(test_gl_state_survives_every_call),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -120,6 +120,21 @@ static void test_random_strokes_with_undo(void **state)
     assert_true(two_to_four > 100 && four_to_two > 100 && gaps_closed > 100);
 }
 
+/* The falloff curves as brush.h documents them, written apart from brush.c:
+ * u is the distance over the radius; nothing at or beyond it. */
+static double falloff_reference(int f, double dx, double dy, double r)
+{
+    double u = sqrt(dx * dx + dy * dy) / r;
+    if (u >= 1.0)
+        return 0.0;
+    switch (f) {
+    case ST_FALLOFF_SMOOTH: return 1.0 - (3.0 * u * u - 2.0 * u * u * u);
+    case ST_FALLOFF_LINEAR: return 1.0 - u;
+    case ST_FALLOFF_CONSTANT: return 1.0;
+    default: return exp(-u * u / 0.32); /* gaussian, sigma 0.4 of the radius */
+    }
+}
+
 static void test_raise_lifts_by_strength_times_falloff(void **state)
 {
     (void)state;
@@ -137,9 +152,11 @@ static void test_raise_lifts_by_strength_times_falloff(void **state)
         assert_true(res.rect.x0 <= 11 && res.rect.x1 >= 29);
         for (int y = 0; y < 30; y++)
             for (int x = 0; x < 40; x++) {
-                float w = st_brush_weight(&b, x + 0.5f - 20.0f, y + 0.5f - 15.0f);
-                float expect = 0.3f + 0.2f * w;
-                assert_true(st_map_texel(c, x, y)[ST_R] == expect);
+                double w = falloff_reference(f, x + 0.5 - 20.0, y + 0.5 - 15.0, 9.0);
+                double got = st_map_texel(c, x, y)[ST_R];
+                if (fabs(got - (0.3 + 0.2 * w)) > 2e-7)
+                    fail_msg("falloff %d at (%d,%d): %.9g, expected %.9g", f, x, y, got,
+                             0.3 + 0.2 * w);
                 assert_true(st_map_texel(c, x, y)[ST_G] == 0.0f);
             }
         st_map_destroy(&c);

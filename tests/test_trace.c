@@ -392,12 +392,19 @@ static void test_misses_cap_and_empty(void **state)
     st_map *m = NULL;
     assert_int_equal(st_scene_create("empty", 33, 17, &m), ST_OK);
     tracer t = make_tracer(m);
+    /* an empty map: every method, the exact walk too, misses every ray */
     float d[3] = {1.0f, 0.3f, -0.2f};
-    for (int mi = 0; mi < ST_METHOD_COUNT; mi++) {
-        tally c = compare_grid(&t, (st_trace_opts){.method = (st_method)mi}, d, 16);
-        assert_int_equal(c.agree, c.rays);
-        assert_int_equal(c.covers_sky, 0);
-    }
+    for (int mi = 0; mi < ST_METHOD_COUNT; mi++)
+        for (int j = 0; j < 16; j++)
+            for (int i = 0; i < 16; i++) {
+                float org[3];
+                st_hit a;
+                st_grid_origin(33, 17, 16, 16, i, j, org);
+                trace(&t, (st_trace_opts){.method = (st_method)mi}, org, d, &a);
+                assert_false(a.hit);
+                assert_false(a.capped);
+                assert_true(a.x == -1.0f && a.y == -1.0f && a.h == -1.0f);
+            }
     free_tracer(&t);
 
     assert_int_equal(st_scene_create("thin", 256, 256, &m), ST_OK);

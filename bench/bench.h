@@ -1,0 +1,21 @@
+/* bench.h: what the benchmarks of `strata bench` share. Measurements are
+ * reported, never asserted; every file they write is checked. */
+#ifndef ST_BENCH_H
+#define ST_BENCH_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+/* Creates DIR when needed and opens DIR/NAME for writing; its path goes to
+ * `path`. Errors (NULL): the detail names the directory or file. */
+FILE *st_bench_csv_open(const char *dir, const char *name, char *path, size_t n);
+
+/* Closes a CSV file, turning any write error (a full disk, say) into
+ * ST_ERR_IO naming `path`; returns `rc` when it is already an error. */
+int st_bench_csv_close(FILE *f, const char *path, int rc);
+
+/* The sub-benchmarks the report runs. */
+int st_bench_rebuild(int argc, char **argv);
+int st_bench_frames(int argc, char **argv);
+
+#endif

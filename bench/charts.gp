@@ -1,0 +1,77 @@
+# The charts of `strata bench`, drawn from the CSV files in the current
+# folder. strata passes: machine (the renderer's name), els (the elevations),
+# sizes (rebuild map sizes) and views (frame view sizes), as -e definitions.
+set datafile separator ','
+set key outside right top
+set grid
+# every chart is drawn twice: PNG for the report, SVG beside it
+terminal(ext) = ext eq 'svg' ? "set terminal svg size 900,560 font 'sans,11'" \
+                             : "set terminal pngcairo size 900,560 font 'sans,10'"
+error_label = 'see-through + covers-sky (% of rays)'
+
+# 1: error against cost, one chart per elevation: iterations, then GPU time
+do for [e in els] {
+  do for [ext in 'png svg'] {
+    eval terminal(ext)
+    set logscale x
+    set ylabel error_label
+    set output 'error_vs_iterations_el'.e.'.'.ext
+    set title 'Error against cost at '.e.' degrees elevation, all scenes ('.machine.')'
+    set xlabel 'mean iterations per ray (log)'
+    plot 'summary.csv' using ($1 == e+0 && strcol(2) eq 'relief' ? $4 : 1/0):5 \
+           with linespoints lw 2 pt 7 title 'relief (N = 8 .. 256)', \
+         '' using ($1 == e+0 && strcol(2) eq 'maxmin' ? $4 : 1/0):5 with points pt 5 ps 2 title 'maxmin', \
+         '' using ($1 == e+0 && strcol(2) eq 'maxmin-paper' ? $4 : 1/0):5 with points pt 9 ps 2 title 'maxmin-paper', \
+         '' using ($1 == e+0 && strcol(2) eq 'maxmin-naive' ? $4 : 1/0):5 with points pt 11 ps 2 title 'maxmin-naive'
+    set output 'error_vs_ms_el'.e.'.'.ext
+    set title 'Error against GPU time at '.e.' degrees elevation ('.machine.')'
+    set xlabel 'GPU time per grid of rays (ms, log; the same rays for every method)'
+    plot 'summary.csv' using ($1 == e+0 && strcol(2) eq 'relief' && $6 > 0 ? $6 : 1/0):5 \
+           with linespoints lw 2 pt 7 title 'relief (N = 8 .. 256)', \
+         '' using ($1 == e+0 && strcol(2) eq 'maxmin' && $6 > 0 ? $6 : 1/0):5 with points pt 5 ps 2 title 'maxmin', \
+         '' using ($1 == e+0 && strcol(2) eq 'maxmin-paper' && $6 > 0 ? $6 : 1/0):5 with points pt 9 ps 2 title 'maxmin-paper', \
+         '' using ($1 == e+0 && strcol(2) eq 'maxmin-naive' && $6 > 0 ? $6 : 1/0):5 with points pt 11 ps 2 title 'maxmin-naive'
+    unset logscale x
+  }
+}
+
+# 2: error against elevation at a fixed budget of iterations
+do for [ext in 'png svg'] {
+  eval terminal(ext)
+  set output 'error_vs_elevation.'.ext
+  set title 'Error against view elevation; relief at N = 32, K = 6 (about the budget of maxmin) ('.machine.')'
+  set xlabel 'elevation (degrees, log)'
+  set ylabel error_label
+  set logscale x
+  plot 'elevation.csv' using 1:2 with linespoints lw 2 pt 7 title 'relief-32-6', \
+       '' using 1:3 with linespoints lw 2 pt 5 title 'maxmin', \
+       '' using 1:4 with linespoints lw 2 pt 9 title 'maxmin-paper', \
+       '' using 1:5 with linespoints lw 2 pt 11 title 'maxmin-naive'
+  unset logscale x
+}
+
+# 3: rebuild time against dirty area, per map size
+do for [ext in 'png svg'] {
+  eval terminal(ext)
+  set output 'rebuild_vs_area.'.ext
+  set title 'Incremental GPU rebuild against dirty area ('.machine.')'
+  set xlabel 'texels reduced per dab (log)'
+  set ylabel 'rebuild time (ms, log)'
+  set logscale xy
+  plot for [s in sizes] 'rebuild.csv' using ($1 == s+0 ? $6 : 1/0):4 with linespoints lw 2 pt 7 title s.' x '.s.' map', \
+       for [s in sizes] 'rebuild.csv' using ($1 == s+0 ? $6 : 1/0):3 with lines dt 2 lw 1 title s.' full rebuild'
+  unset logscale xy
+}
+
+# 4: frame time against map size
+do for [ext in 'png svg'] {
+  eval terminal(ext)
+  set output 'frame_vs_map.'.ext
+  set title 'Editor frame time against map size, maxmin with shadows ('.machine.')'
+  set xlabel 'map size (texels per side, log)'
+  set ylabel 'frame time (ms)'
+  set logscale x 2
+  plot for [v in views] 'frames.csv' using ($2 == v+0 ? $1 : 1/0):3 smooth unique with linespoints lw 2 pt 7 title v.' x '.v.' view, still', \
+       for [v in views] 'frames.csv' using ($2 == v+0 ? $1 : 1/0):5 smooth unique with linespoints lw 1 dt 2 pt 6 title v.' x '.v.' view, painting'
+  unset logscale x
+}
