@@ -12,6 +12,7 @@ option(STRATA_ASAN  "Build with AddressSanitizer" OFF)
 option(STRATA_UBSAN "Build with UndefinedBehaviorSanitizer" OFF)
 option(STRATA_TESTS "Build the test suite" ON)
 option(STRATA_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(STRATA_ALLOC_FAIL "Let tests make any one allocation fail (st_alloc_fail_at)" OFF)
 
 # The CPU trace methods mirror the shaders operation by operation; a fused
 # multiply-add would make CPU and GPU round differently for no gain.
@@ -64,6 +65,7 @@ add_custom_command(
 # The CPU core: no GL anywhere in it.
 add_library(strata_core STATIC
   core/result.c
+  core/alloc.c
   core/parse.c
   core/map.c
   core/intervals.c
@@ -83,6 +85,9 @@ add_library(strata_core STATIC
   core/doc.c
 )
 target_include_directories(strata_core PUBLIC core)
+if(STRATA_ALLOC_FAIL)
+  target_compile_definitions(strata_core PRIVATE STRATA_ALLOC_FAIL=1)
+endif()
 target_compile_definitions(strata_core PRIVATE STRATA_SOURCE_BRUSHES="${CMAKE_SOURCE_DIR}/brushes")
 target_include_directories(strata_core PRIVATE ${STB_INCLUDE_DIR} ${EXR_INCLUDE_DIRS})
 # Only OpenEXRCore is used; the C++ libraries pkg-config lists are not linked.

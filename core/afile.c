@@ -10,14 +10,15 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "alloc.h"
 #include "result.h"
 
 static char *dup_dirname(const char *path)
 {
-    char *copy = strdup(path);
+    char *copy = st_strdup(path);
     if (!copy)
         return NULL;
-    char *dir = strdup(dirname(copy));
+    char *dir = st_strdup(dirname(copy));
     free(copy);
     return dir;
 }
@@ -26,7 +27,8 @@ static void release(st_afile *f)
 {
     free(f->path);
     free(f->tmp);
-    f->path = f->tmp = NULL;
+    free(f->dir);
+    f->path = f->tmp = f->dir = NULL;
     f->fd = -1;
 }
 
@@ -35,9 +37,10 @@ int st_afile_open(st_afile *f, const char *path)
     memset(f, 0, sizeof *f);
     f->fd = -1;
     size_t n = strlen(path);
-    f->path = strdup(path);
-    f->tmp = malloc(n + 16);
-    if (!f->path || !f->tmp) {
+    f->path = st_strdup(path);
+    f->tmp = st_malloc(n + 16);
+    f->dir = dup_dirname(path); /* made now: after the rename nothing may fail */
+    if (!f->path || !f->tmp || !f->dir) {
         release(f);
         return st_fail(ST_ERR_NOMEM, "out of memory");
     }
@@ -99,11 +102,8 @@ void st_afile_abort(st_afile *f)
 int st_afile_commit_checked(st_afile *f, int (*check)(const char *tmp, void *user), void *user)
 {
     if (f->failed) {
-        int e = f->failed;
-        char *path = strdup(f->path ? f->path : "");
+        int rc = st_fail(ST_ERR_IO, "cannot write '%s': %s", f->path, strerror(f->failed));
         st_afile_abort(f);
-        int rc = st_fail(ST_ERR_IO, "cannot write '%s': %s", path ? path : "", strerror(e));
-        free(path);
         return rc;
     }
     int e = 0;
@@ -132,14 +132,10 @@ int st_afile_commit_checked(st_afile *f, int (*check)(const char *tmp, void *use
         st_afile_abort(f);
         return rc;
     }
-    char *dir = dup_dirname(f->path);
-    if (dir) {
-        int dfd = open(dir, O_RDONLY | O_DIRECTORY);
-        if (dfd >= 0) {
-            fsync(dfd);
-            close(dfd);
-        }
-        free(dir);
+    int dfd = open(f->dir, O_RDONLY | O_DIRECTORY);
+    if (dfd >= 0) {
+        fsync(dfd);
+        close(dfd);
     }
     release(f);
     return ST_OK;

@@ -20,6 +20,7 @@ typedef struct st_afile {
     int failed; /* a write failed: commit will refuse */
     char *path;
     char *tmp;
+    char *dir; /* the target's directory, flushed after the rename */
 } st_afile;
 
 /* Creates the temporary file next to `path`. Errors: ST_ERR_IO (the detail

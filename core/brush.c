@@ -11,6 +11,7 @@
 
 #include "io.h"
 #include "parse.h"
+#include "alloc.h"
 #include "result.h"
 #include "stb_perlin.h"
 
@@ -54,7 +55,7 @@ int st_brush_copy(st_brush *dst, const st_brush *src)
     dst->tip.px = NULL;
     if (src->tip.px) {
         size_t n = (size_t)src->tip.w * (size_t)src->tip.h;
-        dst->tip.px = malloc(n * sizeof(float));
+        dst->tip.px = st_malloc(n * sizeof(float));
         if (!dst->tip.px)
             return st_fail(ST_ERR_NOMEM, "out of memory for a brush tip");
         memcpy(dst->tip.px, src->tip.px, n * sizeof(float));
@@ -89,7 +90,7 @@ static int load_tip(const char *dir, const char *file, const char *where, st_tip
         return st_fail(ST_ERR_FORMAT, "%s: tip: %s", where, why);
     }
     size_t n = (size_t)img.w * (size_t)img.h;
-    tip->px = malloc(n * sizeof(float));
+    tip->px = st_malloc(n * sizeof(float));
     if (!tip->px) {
         st_image_free(&img);
         return st_fail(ST_ERR_NOMEM, "%s: out of memory for the tip", where);
@@ -205,7 +206,7 @@ int st_brush_load(const char *path, st_brush *out)
     FILE *f = fopen(path, "rb");
     if (!f)
         return st_fail(ST_ERR_NOFILE, "cannot read preset '%s': %s", path, strerror(errno));
-    char *text = malloc(65537);
+    char *text = st_malloc(65537);
     size_t n = text ? fread(text, 1, 65536, f) : 0;
     bool too_big = text && fgetc(f) != EOF;
     fclose(f);
@@ -316,7 +317,7 @@ int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, un
     st_rect sr = st_rect_grow(rect, 1, m->w, m->h);
     if (b->kind == ST_BRUSH_SMOOTH) {
         size_t rw = (size_t)(sr.x1 - sr.x0);
-        snap = malloc(rw * (size_t)(sr.y1 - sr.y0) * 4 * sizeof(float));
+        snap = st_malloc(rw * (size_t)(sr.y1 - sr.y0) * 4 * sizeof(float));
         if (!snap)
             return st_fail(ST_ERR_NOMEM, "out of memory for a smoothing dab");
         for (int y = sr.y0; y < sr.y1; y++)

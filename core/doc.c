@@ -4,17 +4,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc.h"
 #include "result.h"
 
 int st_doc_create(st_map *map, unsigned reduce_mask, size_t undo_cap, st_doc **out)
 {
     *out = NULL;
-    st_doc *d = calloc(1, sizeof *d);
+    st_doc *d = st_calloc(1, sizeof *d);
     if (!d) {
         st_map_destroy(&map);
         return st_fail(ST_ERR_NOMEM, "out of memory");
     }
     d->map = map;
+    d->unheard[0] = d->unheard[1] = -1;
     int rc = st_tiles_init(&d->dirty, map->w, map->h, map->tile_size);
     if (!rc)
         rc = st_history_create(map, map->tile_size, undo_cap, &d->hist);
@@ -159,7 +161,11 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
                 continue;
             st_rebuild_info one;
             st_pyramid_update_levels(d->pyr[r], d->rects, &one);
-            u.levels_changed[r] = one.levels_changed;
+            /* levels a failed listener did not take are still owed to it: the
+             * CPU pyramid has them already, so this update may not see them */
+            u.levels_changed[r] = one.levels_changed > d->unheard[r] ? one.levels_changed
+                                                                     : d->unheard[r];
+            d->unheard[r] = u.levels_changed[r];
             total.texels_reduced += one.texels_reduced;
             if (one.levels_changed > total.levels_changed)
                 total.levels_changed = one.levels_changed;
@@ -167,8 +173,9 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
         if (d->listener.rebuilt) {
             rc = d->listener.rebuilt(d->listener.user, d, &u);
             if (rc)
-                return rc;
+                return rc; /* the tiles stay dirty, and the levels owed */
         }
+        d->unheard[0] = d->unheard[1] = -1;
         d->stats.dirty_tiles += d->dirty.count;
         d->stats.texels_reduced += total.texels_reduced;
         st_tiles_clear(&d->dirty);

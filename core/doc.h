@@ -66,6 +66,7 @@ struct st_doc {
     st_history *hist;
     st_sculpt_stats stats;
     st_doc_listener listener;
+    int unheard[2];     /* by st_reduce: highest changed level the listener has not taken */
     /* stroke in progress */
     bool in_stroke;
     int stroke_rc; /* the first error of the stroke in progress */

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "io.h"
+#include "alloc.h"
 #include "result.h"
 
 static const char *const rgba_names[4] = {"R", "G", "B", "A"};
@@ -13,7 +14,7 @@ static const char *const rgba_names[4] = {"R", "G", "B", "A"};
 int st_export_normals(const st_map *m, st_normal_conv conv, float **nx_out, float **ny_out)
 {
     size_t n = (size_t)m->w * (size_t)m->h;
-    float *nx = malloc(n * 4 * sizeof(float)), *ny = malloc(n * 4 * sizeof(float));
+    float *nx = st_malloc(n * 4 * sizeof(float)), *ny = st_malloc(n * 4 * sizeof(float));
     if (!nx || !ny) {
         free(nx);
         free(ny);
@@ -32,7 +33,7 @@ int st_export_layers(const char *prefix, const st_map *m, const float *nx, const
                      int surfaces)
 {
     size_t n = (size_t)m->w * (size_t)m->h;
-    float *hbuf = malloc(n * sizeof(float)), *nbuf = malloc(n * 3 * sizeof(float));
+    float *hbuf = st_malloc(n * sizeof(float)), *nbuf = st_malloc(n * 3 * sizeof(float));
     int rc = (hbuf && nbuf) ? ST_OK : st_fail(ST_ERR_NOMEM, "out of memory");
     static const char *const y_name[1] = {"Y"};
     static const char *const n_names[3] = {"R", "G", "B"};

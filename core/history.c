@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc.h"
 #include "result.h"
 
 typedef struct tile_image {
@@ -62,7 +63,7 @@ static void free_step(step *s)
 int st_history_create(const st_map *m, int tile_size, size_t cap, st_history **out)
 {
     *out = NULL;
-    st_history *h = calloc(1, sizeof *h);
+    st_history *h = st_calloc(1, sizeof *h);
     if (!h)
         return st_fail(ST_ERR_NOMEM, "out of memory for the undo history");
     int rc = st_tiles_init(&h->grid, m->w, m->h, tile_size);
@@ -121,13 +122,13 @@ int st_history_touch(st_history *h, const st_map *m, st_rect r)
                 continue;
             if (h->cur.n == h->cur_alloc) {
                 int na = h->cur_alloc ? h->cur_alloc * 2 : 16;
-                tile_image *nt = realloc(h->cur.tiles, (size_t)na * sizeof *nt);
+                tile_image *nt = st_realloc(h->cur.tiles, (size_t)na * sizeof *nt);
                 if (!nt)
                     return st_fail(ST_ERR_NOMEM, "out of memory for undo");
                 h->cur.tiles = nt;
                 h->cur_alloc = na;
             }
-            float *before = malloc(tile_floats(g, tile) * sizeof(float));
+            float *before = st_malloc(tile_floats(g, tile) * sizeof(float));
             if (!before)
                 return st_fail(ST_ERR_NOMEM, "out of memory for undo");
             copy_tile(g, tile, m, before);
@@ -146,13 +147,13 @@ int st_history_end(st_history *h, const st_map *m, size_t *dropped)
     /* everything the step needs is allocated first: on failure the stroke
      * is still recorded, and st_history_abort can take it back */
     step *s = &h->cur;
-    float **after = s->n ? calloc((size_t)s->n, sizeof *after) : NULL;
+    float **after = s->n ? st_calloc((size_t)s->n, sizeof *after) : NULL;
     bool ok = !s->n || after;
     for (int i = 0; i < s->n && ok; i++)
-        ok = (after[i] = malloc(tile_floats(&h->grid, s->tiles[i].tile) * sizeof(float))) != NULL;
+        ok = (after[i] = st_malloc(tile_floats(&h->grid, s->tiles[i].tile) * sizeof(float))) != NULL;
     if (ok && h->count == h->alloc) {
         int na = h->alloc ? h->alloc * 2 : 32;
-        step *ns = realloc(h->steps, (size_t)na * sizeof *ns);
+        step *ns = st_realloc(h->steps, (size_t)na * sizeof *ns);
         if (ns) {
             h->steps = ns;
             h->alloc = na;

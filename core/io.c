@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include "pyramid.h"
+#include "alloc.h"
 #include "result.h"
 
 int st_check_input(const char *path)
@@ -44,7 +45,7 @@ int st_image_alloc(st_image *img, int w, int h, int nch)
         nch > ST_IMAGE_MAX_CHANNELS)
         return st_fail(ST_ERR_LIMIT, "image size %dx%dx%d is outside the limits", w, h, nch);
     size_t n = (size_t)w * (size_t)h * (size_t)nch;
-    img->px = calloc(n, sizeof(float));
+    img->px = st_calloc(n, sizeof(float));
     if (!img->px)
         return st_fail(ST_ERR_NOMEM, "out of memory for a %dx%d image", w, h);
     img->w = w;

@@ -12,6 +12,7 @@
 
 #include "afile.h"
 #include "io.h"
+#include "alloc.h"
 #include "result.h"
 
 /* OpenEXR reports errors through a callback; keep the last message so the
@@ -134,6 +135,8 @@ static int exr_in_open(const char *path, exr_in *in)
     init.max_tile_width = ST_MAX_DIM;
     init.max_tile_height = ST_MAX_DIM;
     init.flags = EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION;
+    init.alloc_fn = st_malloc;
+    init.free_fn = free;
     exr_msg[0] = '\0';
     exr_result_t er = exr_start_read(&in->ctx, path, &init);
     if (er != EXR_ERR_SUCCESS) {
@@ -222,7 +225,7 @@ static exr_result_t decode_chunk(exr_in *in, chunk_walk *cw, exr_chunk_info_t *c
         need += plane * (size_t)c.size[k];
     }
     if (cw->scratch_n < need) {
-        unsigned char *p = realloc(cw->scratch, need);
+        unsigned char *p = st_realloc(cw->scratch, need);
         if (!p)
             return EXR_ERR_OUT_OF_MEMORY;
         cw->scratch = p;
@@ -502,6 +505,8 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
     init.error_handler_fn = on_exr_error;
     init.user_data = &f;
     init.write_fn = write_cb;
+    init.alloc_fn = st_malloc;
+    init.free_fn = free;
     exr_msg[0] = '\0';
     exr_context_t ctx = NULL;
     exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
@@ -527,7 +532,7 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
     if (!er)
         er = exr_get_scanlines_per_chunk(ctx, part, &lpc);
     if (!er && half) {
-        hbuf = malloc((size_t)lpc * (size_t)img->w * (size_t)img->nch * sizeof *hbuf);
+        hbuf = st_malloc((size_t)lpc * (size_t)img->w * (size_t)img->nch * sizeof *hbuf);
         if (!hbuf)
             er = EXR_ERR_OUT_OF_MEMORY;
     }

@@ -10,6 +10,7 @@
 
 #include "afile.h"
 #include "io.h"
+#include "alloc.h"
 #include "result.h"
 
 int st_stb_read(const char *path, st_image *out)
@@ -79,6 +80,18 @@ static void png_write_cb(png_structp png, png_bytep data, png_size_t n)
 
 static void png_flush_cb(png_structp png) { (void)png; }
 
+static png_voidp png_alloc(png_structp png, png_alloc_size_t n)
+{
+    (void)png;
+    return st_malloc(n);
+}
+
+static void png_release(png_structp png, png_voidp p)
+{
+    (void)png;
+    free(p);
+}
+
 static const int png_color_types[5] = {0, PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA,
                                        PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGB_ALPHA};
 
@@ -94,7 +107,7 @@ static int png_check_file(const char *tmp, void *user)
     const png_check *c = user;
     const st_image *img = c->img;
     size_t row_bytes = (size_t)img->w * (size_t)img->nch * (size_t)(c->bits / 8);
-    unsigned char *want = malloc(row_bytes), *got = malloc(row_bytes);
+    unsigned char *want = st_malloc(row_bytes), *got = st_malloc(row_bytes);
     FILE *fp = fopen(tmp, "rb");
     png_structp png = NULL;
     png_infop info = NULL;
@@ -104,7 +117,8 @@ static int png_check_file(const char *tmp, void *user)
         rc = st_fail(fp ? ST_ERR_NOMEM : ST_ERR_IO, "the file cannot be read back");
         goto done;
     }
-    png = png_create_read_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+    png = png_create_read_struct_2(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL, NULL, png_alloc,
+                                   png_release);
     info = png ? png_create_info_struct(png) : NULL;
     if (!png || !info) {
         rc = st_fail(ST_ERR_NOMEM, "out of memory");
@@ -148,7 +162,7 @@ int st_png_write(const char *path, const st_image *img, int bits)
         return st_fail(ST_ERR_ARG, "cannot write '%s': PNG takes 1 to 4 channels of 8 or 16 bits",
                        path);
     size_t bps = (size_t)bits / 8, row_bytes = (size_t)img->w * (size_t)img->nch * bps;
-    unsigned char *row = malloc(row_bytes);
+    unsigned char *row = st_malloc(row_bytes);
     if (!row)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     st_afile f;
@@ -157,7 +171,8 @@ int st_png_write(const char *path, const st_image *img, int bits)
         free(row);
         return rc;
     }
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+    png_structp png = png_create_write_struct_2(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL, NULL,
+                                                png_alloc, png_release);
     png_infop info = png ? png_create_info_struct(png) : NULL;
     if (!png || !info) {
         png_destroy_write_struct(&png, &info);
@@ -240,7 +255,7 @@ int st_tga_write(const char *path, const st_image *img)
     if (img->nch < 1 || img->nch > 4)
         return st_fail(ST_ERR_ARG, "cannot write '%s': TGA takes 1 to 4 channels", path);
     size_t n = (size_t)img->w * (size_t)img->h * (size_t)img->nch;
-    unsigned char *q = malloc(n);
+    unsigned char *q = st_malloc(n);
     if (!q)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     for (size_t i = 0; i < n; i++)
@@ -252,7 +267,7 @@ int st_tga_write(const char *path, const st_image *img)
 
 int st_png_write_rgb8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up)
 {
-    unsigned char *rgb = malloc((size_t)w * (size_t)h * 3);
+    unsigned char *rgb = st_malloc((size_t)w * (size_t)h * 3);
     if (!rgb)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     for (int y = 0; y < h; y++) {

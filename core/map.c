@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc.h"
 #include "result.h"
 
 int st_map_bytes(int w, int h, size_t *bytes)
@@ -29,10 +30,10 @@ int st_map_create(int w, int h, st_map **out)
     int rc = st_map_bytes(w, h, &bytes);
     if (rc)
         return rc;
-    st_map *m = calloc(1, sizeof *m);
+    st_map *m = st_calloc(1, sizeof *m);
     if (!m)
         return st_fail(ST_ERR_NOMEM, "out of memory for a map header");
-    m->px = calloc(1, bytes);
+    m->px = st_calloc(1, bytes);
     if (!m->px) {
         st_map_destroy(&m);
         return st_fail(ST_ERR_NOMEM, "out of memory for a %dx%d map (%zu MiB)", w, h,

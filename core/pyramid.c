@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc.h"
 #include "result.h"
 
 int st_pyramid_level_count(int w, int h)
@@ -76,7 +77,7 @@ size_t st_pyramid_reduce_rect(st_pyramid *p, int k, st_rect r, bool *changed)
 int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out)
 {
     *out = NULL;
-    st_pyramid *p = calloc(1, sizeof *p);
+    st_pyramid *p = st_calloc(1, sizeof *p);
     if (!p)
         return st_fail(ST_ERR_NOMEM, "out of memory for a pyramid");
     p->reduce = reduce;
@@ -84,7 +85,7 @@ int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out)
     p->lv[0] = (st_level){m->w, m->h, m->px};
     for (int k = 1; k < p->levels; k++) {
         int w = (p->lv[k - 1].w + 1) / 2, h = (p->lv[k - 1].h + 1) / 2;
-        p->lv[k] = (st_level){w, h, malloc((size_t)w * (size_t)h * 4 * sizeof(float))};
+        p->lv[k] = (st_level){w, h, st_malloc((size_t)w * (size_t)h * 4 * sizeof(float))};
         if (!p->lv[k].px) {
             st_pyramid_destroy(&p);
             return st_fail(ST_ERR_NOMEM, "out of memory for pyramid level %d (%dx%d)", k, w, h);

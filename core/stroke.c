@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "parse.h"
+#include "alloc.h"
 #include "result.h"
 
 #ifndef STRATA_SOURCE_BRUSHES
@@ -55,14 +56,14 @@ int st_presets_load_dir(const char *dir, st_presets *out, void (*warn)(const cha
             continue;
         if (n == cap) {
             cap = cap ? cap * 2 : 16;
-            char **nn = realloc(names, (size_t)cap * sizeof *nn);
+            char **nn = st_realloc(names, (size_t)cap * sizeof *nn);
             if (!nn) {
                 rc = st_fail(ST_ERR_NOMEM, "out of memory");
                 break;
             }
             names = nn;
         }
-        if (!(names[n] = strdup(e->d_name))) {
+        if (!(names[n] = st_strdup(e->d_name))) {
             rc = st_fail(ST_ERR_NOMEM, "out of memory");
             break;
         }
@@ -71,7 +72,7 @@ int st_presets_load_dir(const char *dir, st_presets *out, void (*warn)(const cha
     closedir(d);
     if (!rc && n) {
         qsort(names, (size_t)n, sizeof *names, cmp_names);
-        out->b = calloc((size_t)n, sizeof *out->b);
+        out->b = st_calloc((size_t)n, sizeof *out->b);
         if (!out->b)
             rc = st_fail(ST_ERR_NOMEM, "out of memory");
     }
@@ -183,7 +184,7 @@ static int parse_stroke(char *rest, int line, const st_presets *presets, st_scri
                            ST_STROKE_MAX_POINTS);
         if (c->npts == cap) {
             cap = cap ? cap * 2 : 16;
-            float *np = realloc(c->pts, (size_t)cap * 2 * sizeof(float));
+            float *np = st_realloc(c->pts, (size_t)cap * 2 * sizeof(float));
             if (!np)
                 return st_fail(ST_ERR_NOMEM, "out of memory");
             c->pts = np;
@@ -206,7 +207,7 @@ int st_script_parse(const char *text, const st_presets *presets, st_script *out)
         line++;
         const char *nl = strchr(p, '\n');
         size_t len = nl ? (size_t)(nl - p) : strlen(p);
-        char *buf = malloc(len + 1);
+        char *buf = st_malloc(len + 1);
         if (!buf) {
             rc = st_fail(ST_ERR_NOMEM, "out of memory");
             break;
@@ -222,7 +223,7 @@ int st_script_parse(const char *text, const st_presets *presets, st_script *out)
         }
         if (out->n == cap) {
             cap = cap ? cap * 2 : 32;
-            st_script_cmd *nc = realloc(out->cmds, (size_t)cap * sizeof *nc);
+            st_script_cmd *nc = st_realloc(out->cmds, (size_t)cap * sizeof *nc);
             if (!nc) {
                 free(buf);
                 rc = st_fail(ST_ERR_NOMEM, "out of memory");
@@ -261,7 +262,7 @@ int st_script_load(const char *path, const st_presets *presets, st_script *out)
         return st_fail(errno == ENOENT ? ST_ERR_NOFILE : ST_ERR_IO, "cannot read script '%s': %s",
                        path, strerror(errno));
     size_t cap = 1 << 16, n = 0;
-    char *text = malloc(cap + 1);
+    char *text = st_malloc(cap + 1);
     int rc = text ? ST_OK : st_fail(ST_ERR_NOMEM, "out of memory");
     while (!rc) {
         if (n == cap) {
@@ -271,7 +272,7 @@ int st_script_load(const char *path, const st_presets *presets, st_script *out)
                 break;
             }
             cap *= 2;
-            char *nt = realloc(text, cap + 1);
+            char *nt = st_realloc(text, cap + 1);
             if (!nt) {
                 rc = st_fail(ST_ERR_NOMEM, "out of memory");
                 break;

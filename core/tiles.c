@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc.h"
 #include "result.h"
 
 int st_tiles_init(st_tiles *t, int w, int h, int size)
@@ -15,7 +16,7 @@ int st_tiles_init(st_tiles *t, int w, int h, int size)
     t->size = size;
     t->tw = (w + size - 1) / size;
     t->th = (h + size - 1) / size;
-    t->dirty = calloc((size_t)t->tw * (size_t)t->th, 1);
+    t->dirty = st_calloc((size_t)t->tw * (size_t)t->th, 1);
     if (!t->dirty)
         return st_fail(ST_ERR_NOMEM, "out of memory for the tile grid");
     return ST_OK;
@@ -67,7 +68,7 @@ static int push(st_level_rects *l, st_rect r)
     }
     if (l->n == l->cap) {
         int cap = l->cap ? l->cap * 2 : 16;
-        st_rect *nr = realloc(l->r, (size_t)cap * sizeof *nr);
+        st_rect *nr = st_realloc(l->r, (size_t)cap * sizeof *nr);
         if (!nr)
             return st_fail(ST_ERR_NOMEM, "out of memory for dirty rectangles");
         l->r = nr;
@@ -93,7 +94,7 @@ int st_tiles_level_rects(const st_tiles *t, int levels, st_level_rects out[ST_MA
         if (g < 1)
             g = 1;
         int cw = (lw + g - 1) / g, ch = (lh + g - 1) / g;
-        uint8_t *seen = calloc((size_t)cw * (size_t)ch, 1);
+        uint8_t *seen = st_calloc((size_t)cw * (size_t)ch, 1);
         if (!seen)
             return st_fail(ST_ERR_NOMEM, "out of memory for dirty rectangles");
         for (int ty = 0; ty < t->th; ty++)

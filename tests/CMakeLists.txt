@@ -18,6 +18,9 @@ strata_test(test_writers strata_core)
 strata_test(test_normals strata_core)
 strata_test(test_sculpt strata_core)
 strata_test(test_gpu strata_headless)
+if(STRATA_ALLOC_FAIL)
+  strata_test(test_alloc_fail strata_headless)
+endif()
 
 # Each public header must compile on its own.
 file(GLOB STRATA_HEADERS ${CMAKE_SOURCE_DIR}/core/*.h)

@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "gpu/gpu_internal.h"
+#include "alloc.h"
 #include "result.h"
 
 static GLADapiproc load_proc(void *user, const char *name)
@@ -34,7 +35,7 @@ int st_gpu_create(st_gl_context *ctx, st_gpu **out)
     if (GLAD_VERSION_MAJOR(version) * 10 + GLAD_VERSION_MINOR(version) < 33)
         return st_fail(ST_ERR_UNSUPPORTED, "%s: OpenGL 3.3 core is needed, the driver gives %d.%d",
                        ctx->backend, GLAD_VERSION_MAJOR(version), GLAD_VERSION_MINOR(version));
-    st_gpu *g = calloc(1, sizeof *g);
+    st_gpu *g = st_calloc(1, sizeof *g);
     if (!g)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     g->ctx = ctx;
@@ -148,7 +149,7 @@ int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n)
 {
     size_t need = (size_t)n * 12;
     if (need > g->verts_cap) {
-        float *v = realloc(g->verts, need * sizeof(float));
+        float *v = st_realloc(g->verts, need * sizeof(float));
         if (!v)
             return st_fail(ST_ERR_NOMEM, "out of memory");
         g->verts = v;

@@ -2,6 +2,7 @@
 #include <stdlib.h>
 
 #include "gpu/gpu_internal.h"
+#include "alloc.h"
 #include "result.h"
 
 static int on_rebuilt(void *user, const st_doc *d, const st_doc_update *u)
@@ -33,7 +34,7 @@ static int on_check(void *user, const st_doc *d, st_reduce reduce, const st_pyra
 int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out)
 {
     *out = NULL;
-    st_gpu_doc *gd = calloc(1, sizeof *gd);
+    st_gpu_doc *gd = st_calloc(1, sizeof *gd);
     if (!gd)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     gd->gpu = g;

@@ -4,6 +4,7 @@
 
 #include "gpu/gpu_internal.h"
 #include "gpu/shader.h"
+#include "alloc.h"
 #include "result.h"
 
 void st_gpu_normals_destroy(st_gpu_normals **np)
@@ -39,7 +40,7 @@ static int run(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth, con
 int st_gpu_normals_create(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_normals **out)
 {
     *out = NULL;
-    st_gpu_normals *n = calloc(1, sizeof *n);
+    st_gpu_normals *n = st_calloc(1, sizeof *n);
     if (!n)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     st_gpu_target_desc d = {.width = p->w[0], .height = p->h[0], .format = ST_GPU_RGBA32F,
@@ -64,7 +65,7 @@ int st_gpu_normals_update(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float
 {
     if (!level0->n)
         return ST_OK;
-    st_rect *grown = malloc((size_t)level0->n * sizeof *grown);
+    st_rect *grown = st_malloc((size_t)level0->n * sizeof *grown);
     if (!grown)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     for (int i = 0; i < level0->n; i++)

@@ -7,6 +7,7 @@
 
 #include "gpu/gpu_internal.h"
 #include "gpu/shader.h"
+#include "alloc.h"
 #include "result.h"
 
 void st_gpu_pyramid_destroy(st_gpu_pyramid **pp)
@@ -81,7 +82,7 @@ static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
         if (rc)
             return rc;
     }
-    st_rect *moved = malloc((size_t)n * sizeof *moved);
+    st_rect *moved = st_malloc((size_t)n * sizeof *moved);
     if (!moved)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     for (int i = 0; i < n; i++)
@@ -219,7 +220,7 @@ static int channels_needed(const st_map *m, st_rect r, const st_gpu_pyramid_desc
 static int pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d,
                           st_gpu_pyramid **out)
 {
-    st_gpu_pyramid *p = calloc(1, sizeof *p);
+    st_gpu_pyramid *p = st_calloc(1, sizeof *p);
     if (!p)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     p->gpu = g;
@@ -339,7 +340,7 @@ int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
 
 int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
 {
-    float *buf = malloc((size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float));
+    float *buf = st_malloc((size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float));
     if (!buf)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     char what[64];

@@ -7,6 +7,7 @@
 
 #include "gpu/gpu_internal.h"
 #include "gpu/shader.h"
+#include "alloc.h"
 #include "result.h"
 
 static void uniform_v3(GLuint prog, const char *name, const float v[3])
@@ -175,7 +176,7 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
     int rc = check_params(g, p, paper, rp);
     if (rc)
         return rc;
-    unsigned char *flip = malloc((size_t)rp->width * 4);
+    unsigned char *flip = st_malloc((size_t)rp->width * 4);
     if (!flip)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     st_gpu_target *t = NULL;

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "gpu/gpu_internal.h"
+#include "alloc.h"
 #include "result.h"
 #include "trace.h"
 
@@ -21,7 +22,7 @@ static char *load_source(const char *name)
             st_fail(ST_ERR_NOFILE, "cannot read shader '%s' (STRATA_SHADER_DIR)", path);
             return NULL;
         }
-        char *buf = malloc(1 << 20);
+        char *buf = st_malloc(1 << 20);
         size_t n = buf ? fread(buf, 1, (1 << 20) - 1, f) : 0;
         fclose(f);
         if (buf)
@@ -30,7 +31,7 @@ static char *load_source(const char *name)
     }
     for (const st_embedded_shader *s = st_embedded_shaders; s->name; s++)
         if (!strcmp(s->name, name)) {
-            char *copy = malloc(strlen(s->source) + 1);
+            char *copy = st_malloc(strlen(s->source) + 1);
             if (copy)
                 strcpy(copy, s->source);
             return copy;

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 
 #include "gpu/gpu_internal.h"
+#include "alloc.h"
 #include "result.h"
 
 static const GLenum internal_formats[] = {GL_RGBA8, GL_RGBA32F, GL_RG32F, GL_R32F};
@@ -20,7 +21,7 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
     if (d->width > g->info.max_texture_size || d->height > g->info.max_texture_size)
         return st_fail(ST_ERR_LIMIT, "a %dx%d %s texture is over this GPU's texture size (%d)",
                        d->width, d->height, format_names[d->format], g->info.max_texture_size);
-    st_gpu_target *t = calloc(1, sizeof *t);
+    st_gpu_target *t = st_calloc(1, sizeof *t);
     if (!t)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     t->gpu = g;

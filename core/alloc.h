@@ -1,0 +1,33 @@
+/* alloc.h: every heap allocation of strata's own code goes through here.
+ *
+ * st_malloc, st_calloc, st_realloc and st_strdup behave as their C library
+ * namesakes; memory they return is released with free(). They exist so that
+ * a build with the CMake option STRATA_ALLOC_FAIL can make any one
+ * allocation fail on purpose, as dav1d's allocation-failure fuzzer does:
+ * st_alloc_fail_at(n) makes the n-th allocation from that call on return
+ * NULL (once), and tests then check that every failure is reported, leaks
+ * nothing, and leaves maps and files unchanged or wholly new. OpenEXR's
+ * allocations are routed here too; stb's and the GL driver's are not.
+ * The counter is not thread-safe: the injection is for single-threaded tests.
+ */
+#ifndef ST_ALLOC_H
+#define ST_ALLOC_H
+
+#include <stddef.h>
+
+void *st_malloc(size_t n);
+void *st_calloc(size_t count, size_t size);
+void *st_realloc(void *p, size_t n);
+char *st_strdup(const char *s);
+
+/* n >= 1: the n-th allocation from now fails, and the count starts again;
+ * 0: nothing fails from now (the count and st_alloc_failed stay). Does
+ * nothing unless the build has STRATA_ALLOC_FAIL. */
+void st_alloc_fail_at(long n);
+/* Allocations made since the last st_alloc_fail_at(n >= 1) (0 without the
+ * option). */
+long st_alloc_count(void);
+/* Whether the injected failure has happened since then. */
+int st_alloc_failed(void);
+
+#endif

@@ -1,0 +1,262 @@
+/* Allocation failures (build option STRATA_ALLOC_FAIL): a whole session of
+ * load, GPU mirror, strokes, undo, redo and save is run again and again,
+ * the n-th allocation failing in run n, until a run needs no more. Every
+ * failure must be reported as an error (never a crash), leak nothing (the
+ * sanitized build checks at exit), and leave the map in memory and the file
+ * on disk either unchanged or wholly new. */
+#define _POSIX_C_SOURCE 200809L
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "alloc.h"
+#include "doc.h"
+#include "gpu/gpu.h"
+#include "headless.h"
+#include "io.h"
+#include "result.h"
+#include "testutil.h"
+
+#define W 20
+#define H 14
+#define MAX_STATES 16
+
+static st_gl_context ctx;
+static st_gpu *gpu;
+static st_presets presets;
+static st_script script;
+static char dir[256];
+
+static const char script_text[] = "stroke raise radius=4 : 3,3 15,9\n"
+                                  "stroke add radius=3 height=0.7 : 10,2 12,12\n"
+                                  "undo\n"
+                                  "redo\n"
+                                  "stroke carve radius=3 height=0.3 : 2,10 18,4\n"
+                                  "stroke smooth radius=5 : 9,7\n"
+                                  "undo\n";
+
+/* The states of the map the session goes through without failures: [0] as
+ * loaded, [k] after script line k. */
+static float states[MAX_STATES][W * H * 4];
+static unsigned char *old_file;
+static size_t old_file_n;
+
+static size_t read_file(const char *p, unsigned char **out)
+{
+    FILE *f = fopen(p, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    *out = malloc((size_t)n);
+    assert_int_equal(fread(*out, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+    return (size_t)n;
+}
+
+static bool same_map(const st_map *m, int state)
+{
+    return !memcmp(m->px, states[state], sizeof states[state]);
+}
+
+/* After a failed rebuild the document recovers on the next one: the CPU and
+ * GPU pyramids then equal a full rebuild. */
+static void check_recovers(st_doc *d, st_gpu_doc *gd)
+{
+    st_alloc_fail_at(0);
+    assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+    for (int r = 0; r < 2; r++) {
+        assert_int_equal(st_pyramid_check(d->pyr[r], d->map), ST_OK);
+        if (gd)
+            assert_int_equal(st_gpu_pyramid_check(gd->pyr[r], d->map), ST_OK);
+    }
+}
+
+typedef enum stage { LOAD, DOC, GPU_DOC, LINE, REBUILD, SAVE, DONE } stage;
+
+/* One session. With `record`, fills `states`; else checks every failure
+ * against them. Returns the stage that failed (DONE when none did). */
+static stage session(bool record, int *line)
+{
+    const char *in = test_path(dir, "in.exr"), *out = test_path(dir, "out.exr");
+    st_map *m = NULL;
+    st_doc *d = NULL;
+    st_gpu_doc *gd = NULL;
+    stage failed = DONE;
+    *line = -1;
+    if (st_map_load(in, NULL, &m, NULL)) {
+        assert_null(m);
+        failed = LOAD;
+        goto done;
+    }
+    if (record)
+        memcpy(states[0], m->px, sizeof states[0]);
+    assert_true(same_map(m, 0));
+    if (st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, (size_t)16 << 20, &d)) {
+        failed = DOC;
+        goto done;
+    }
+    if (st_gpu_doc_create(gpu, d, &gd)) {
+        assert_null(gd);
+        failed = GPU_DOC;
+        goto done;
+    }
+    for (int i = 0; i < script.n; i++) {
+        const st_script_cmd *c = &script.cmds[i];
+        int rc = ST_OK;
+        if (c->op == ST_OP_STROKE)
+            rc = st_doc_stroke(d, &c->brush, c->layer, c->pts, c->npts);
+        else if (c->op == ST_OP_UNDO)
+            st_doc_undo(d);
+        else
+            st_doc_redo(d);
+        if (rc) {
+            /* the stroke was refused: the map is as it was before it */
+            assert_int_equal(rc, ST_ERR_NOMEM);
+            assert_non_null(strstr(st_error_detail(), "refused"));
+            assert_true(same_map(d->map, i));
+            check_recovers(d, gd);
+            *line = i + 1;
+            failed = LINE;
+            goto done;
+        }
+        if (record)
+            memcpy(states[i + 1], d->map->px, sizeof states[i + 1]);
+        assert_true(same_map(d->map, i + 1));
+        if (st_doc_rebuild(d, NULL)) {
+            check_recovers(d, gd);
+            *line = i + 1;
+            failed = REBUILD;
+            goto done;
+        }
+    }
+    if (st_map_save(out, d->map)) {
+        /* the old file is there, whole, and nothing else */
+        unsigned char *now;
+        size_t n = read_file(out, &now);
+        assert_int_equal(n, old_file_n);
+        assert_int_equal(memcmp(now, old_file, n), 0);
+        free(now);
+        assert_true(test_no_temporaries(dir));
+        failed = SAVE;
+        goto done;
+    }
+done:
+    st_alloc_fail_at(0);
+    if (failed == DONE) {
+        /* a failure the session absorbed must not have cost anything: the
+         * pyramids are right, and the history takes the map back to the
+         * loaded one and forth again, whole */
+        check_recovers(d, gd);
+        int steps = st_history_undo_count(d->hist);
+        for (int i = 0; i < steps; i++)
+            assert_true(st_doc_undo(d));
+        assert_true(same_map(d->map, 0));
+        for (int i = 0; i < steps; i++)
+            assert_true(st_doc_redo(d));
+        assert_true(same_map(d->map, script.n));
+    }
+    if (failed == DONE || failed >= SAVE) {
+        /* what is on disk is one whole map: the old one or the new one */
+        st_map *back = NULL;
+        assert_int_equal(st_map_load(out, NULL, &back, NULL), ST_OK);
+        bool is_new = d && !memcmp(back->px, d->map->px, sizeof states[0]);
+        unsigned char *now;
+        size_t n = read_file(out, &now);
+        bool is_old = n == old_file_n && !memcmp(now, old_file, n);
+        free(now);
+        assert_true(failed == DONE ? is_new : is_old);
+        st_map_destroy(&back);
+    }
+    st_gpu_doc_destroy(&gd);
+    st_doc_destroy(&d);
+    if (failed < DOC)
+        st_map_destroy(&m);
+    return failed;
+}
+
+static void test_every_allocation_failure(void **state)
+{
+    (void)state;
+    int line;
+    assert_int_equal(session(true, &line), DONE);
+    /* the file the save replaces: restore it before every run */
+    const char *out = test_path(dir, "out.exr");
+    long total = 0, stops[DONE + 1] = {0};
+    for (long n = 1;; n++) {
+        FILE *f = fopen(out, "wb");
+        assert_non_null(f);
+        assert_int_equal(fwrite(old_file, 1, old_file_n, f), old_file_n);
+        fclose(f);
+        st_alloc_fail_at(n);
+        stage s = session(false, &line);
+        if (!st_alloc_failed()) {
+            assert_int_equal(s, DONE);
+            total = n - 1;
+            break;
+        }
+        /* DONE: a failure the session absorbed, where a fallback exists (a
+         * pyramid without its search atlas) or inside OpenEXR's header
+         * parsing, which recovers by itself */
+        stops[s]++;
+        assert_true(n < 200000);
+    }
+    print_message("%ld allocations in a session; a failure stopped it at the load %ld times, the "
+                  "document %ld, the GPU mirror %ld, a stroke %ld, a rebuild %ld, the save %ld; "
+                  "%ld were absorbed\n",
+                  total, stops[LOAD], stops[DOC], stops[GPU_DOC], stops[LINE], stops[REBUILD],
+                  stops[SAVE], stops[DONE]);
+    long failures[DONE + 1];
+    memcpy(failures, stops, sizeof failures);
+    assert_true(total > 50);
+    assert_true(failures[LINE] > 0 && failures[SAVE] > 0 && failures[LOAD] > 0);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(dir, sizeof dir, "%s", test_tmpdir("alloc"));
+    if (st_headless_create(NULL, &ctx) || st_gpu_create(&ctx, &gpu))
+        return -1;
+    if (st_presets_load_dir(st_presets_default_dir(), &presets, NULL) ||
+        st_script_parse(script_text, &presets, &script))
+        return -1;
+    rng r = {8};
+    st_map *m = random_map(&r, W, H, 1);
+    m->tile_size = 8;
+    int rc = st_map_save(test_path(dir, "in.exr"), m);
+    /* the old file of the save: another map */
+    for (size_t i = 0; i < (size_t)W * H; i++)
+        m->px[i * 4] *= 0.5f;
+    st_map_canonicalize(m);
+    rc = rc ? rc : st_map_save(test_path(dir, "out.exr"), m);
+    st_map_destroy(&m);
+    old_file_n = read_file(test_path(dir, "out.exr"), &old_file);
+    return rc ? -1 : 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    free(old_file);
+    st_script_free(&script);
+    st_presets_free(&presets);
+    st_gpu_destroy(&gpu);
+    st_gl_context_destroy(&ctx);
+    char cmd[400];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {cmocka_unit_test(test_every_allocation_failure)};
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
