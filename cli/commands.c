@@ -7,7 +7,8 @@
 static const char usage[] =
     "usage:\n"
     "  strata [edit] [MAP] [--replay STROKES] [--screenshot PNG] [--quit] [--save MAP]\n"
-    "               [--recover] [--window WxH]        the editor (built-in default scene)\n"
+    "               [--recover] [--window WxH] [--autosave SECONDS]\n"
+    "                                                 the editor (built-in default scene)\n"
     "  strata new --scene NAME --size WxH [--depth D] -o MAP\n"
     "      scenes: default, arches, weave, seams, single, empty, thin, random\n"
     "  strata info MAP\n"

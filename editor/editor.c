@@ -81,8 +81,11 @@ typedef struct editor {
     bool clicked;
     bool dirty;         /* changes since the last save */
     bool quit_asked;
-    double last_autosave;
+    double last_autosave, autosave_every; /* seconds; 0: never */
     bool wrote_recovery; /* this session's autosave made the recovery file */
+    bool autosave_failing, rebuild_failing; /* reported once, until they work again */
+    char save_error[256]; /* why the last save failed, until one succeeds */
+    bool title_dirty;     /* the window title shows unsaved changes */
     char message[256];
     st_rebuild_info last_rebuild;
     double last_rebuild_ms, fps;
@@ -102,22 +105,45 @@ static int save_map(editor *e, const char *path)
 {
     int rc = st_map_save(path, e->doc->map);
     if (rc) {
+        /* the document stays dirty; the panel keeps saying why until a save works */
         fprintf(stderr, "strata edit: %s\n", st_error_detail());
-        set_message(e, "save failed:", st_error_detail());
+        snprintf(e->save_error, sizeof e->save_error, "not saved: %.230s", st_error_detail());
         return rc;
     }
     e->dirty = false;
+    e->save_error[0] = '\0';
     set_message(e, "saved", path);
     return ST_OK;
 }
 
-static void autosave(editor *e)
+/* Writes the recovery file when there are unsaved changes. A failure is
+ * reported once, on stderr and in the panel, not at every attempt. */
+static int autosave(editor *e)
 {
+    e->last_autosave = now_s();
     if (!e->dirty)
-        return;
-    if (st_map_save(recovery_path(), e->doc->map) == ST_OK) {
-        e->last_autosave = now_s();
-        e->wrote_recovery = true;
+        return ST_OK;
+    int rc = st_map_save(recovery_path(), e->doc->map);
+    if (rc && !e->autosave_failing) {
+        fprintf(stderr, "strata edit: autosave failed: %s\n", st_error_detail());
+        set_message(e, "autosave failed:", st_error_detail());
+    } else if (!rc && e->autosave_failing) {
+        set_message(e, "autosave works again:", recovery_path());
+    }
+    e->autosave_failing = rc != ST_OK;
+    e->wrote_recovery |= rc == ST_OK;
+    return rc;
+}
+
+/* Reports a stroke the document refused (out of memory): nothing changed. */
+static void stroke_done(editor *e, int rc, size_t dropped)
+{
+    if (rc) {
+        fprintf(stderr, "strata edit: %s\n", st_error_detail());
+        set_message(e, "", st_error_detail());
+    } else if (dropped) {
+        snprintf(e->message, sizeof e->message, "undo: the memory cap dropped %zu old steps",
+                 dropped);
     }
 }
 
@@ -237,10 +263,8 @@ static void on_button(GLFWwindow *w, int button, int action, int mods)
             }
         } else if (action == GLFW_RELEASE && e->painting) {
             size_t dropped = 0;
-            st_doc_stroke_end(e->doc, &dropped);
-            if (dropped)
-                snprintf(e->message, sizeof e->message, "undo: the memory cap dropped %zu old steps",
-                         dropped);
+            int rc = st_doc_stroke_end(e->doc, &dropped);
+            stroke_done(e, rc, dropped);
             e->painting = false;
         }
     }
@@ -361,6 +385,31 @@ static void open_document(editor *e, const char *path)
     e->dirty = false;
     frame_map(e);
     set_message(e, "opened", path);
+}
+
+/* Text in the panel's width, broken at spaces; returns the y under it. */
+static float panel_text(st_ui *ui, float y, const char *text, const float rgba[4])
+{
+    const size_t cols = (PANEL_W - 16) / 6; /* stb_easy_font's glyphs are 6 pixels apart */
+    char line[64];
+    while (*text) {
+        size_t n = strlen(text);
+        if (n > cols) {
+            n = cols;
+            for (size_t i = cols; i > cols / 2; i--)
+                if (text[i] == ' ') {
+                    n = i;
+                    break;
+                }
+        }
+        snprintf(line, sizeof line, "%.*s", (int)n, text);
+        st_ui_text(ui, 10, y, line, rgba);
+        y += 14;
+        text += n;
+        while (*text == ' ')
+            text++;
+    }
+    return y;
 }
 
 static void draw_panel(editor *e, int fw, int fh)
@@ -484,8 +533,12 @@ static void draw_panel(editor *e, int fw, int fh)
         snprintf(line, sizeof line, "open: %.200s_", e->typed);
         st_ui_text(e->ui, 10, y, line, warn);
         st_ui_text(e->ui, 10, y + 16, "Enter opens, Esc cancels", dim);
-    } else if (e->message[0]) {
-        st_ui_text(e->ui, 10, y, e->message, e->quit_asked ? warn : dim);
+    } else {
+        if (e->save_error[0])
+            y = panel_text(e->ui, y, e->save_error, warn) + 4;
+        if (e->message[0])
+            panel_text(e->ui, y, e->message,
+                       e->quit_asked || e->autosave_failing || e->rebuild_failing ? warn : dim);
     }
     st_ui_end(e->ui);
 }
@@ -582,6 +635,7 @@ int st_cmd_edit(int argc, char **argv)
     const char *cmd = "edit", *path = NULL, *replay = NULL, *shot = NULL, *save_to = NULL;
     bool quit = false, recover = false;
     int win[2] = {1280, 800};
+    float autosave_s = 60.0f;
     const st_opt opts[] = {
         ST_OPT("--replay", ST_OPT_STR, &replay),
         ST_OPT("--screenshot", ST_OPT_STR, &shot),
@@ -589,6 +643,7 @@ int st_cmd_edit(int argc, char **argv)
         ST_OPT("--quit", ST_OPT_FLAG, &quit),
         ST_OPT("--recover", ST_OPT_FLAG, &recover),
         ST_OPT("--window", ST_OPT_SIZE, win, .lo = 1, .hi = 8192),
+        ST_OPT("--autosave", ST_OPT_FLOAT, &autosave_s, .lo = 0.0, .hi = 86400.0),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
@@ -672,6 +727,8 @@ int st_cmd_edit(int argc, char **argv)
     e.height = e.presets.b[e.preset].height;
     e.layer = ST_LAYER_AUTO;
     e.last_autosave = now_s();
+    e.autosave_every = autosave_s;
+    e.title_dirty = !e.dirty; /* the first frame sets the title */
     int next_cmd = 0, full_frames_after_replay = 0;
     double fps_t = now_s();
     int fps_frames = 0;
@@ -681,10 +738,12 @@ int st_cmd_edit(int argc, char **argv)
         e.clicked = false;
         glfwPollEvents();
         if (got_signal) {
-            if (e.dirty) {
-                autosave(&e);
+            if (e.dirty && autosave(&e) == ST_OK) {
                 fprintf(stderr, "strata edit: stopped by signal %d; recovery file at %s\n",
                         (int)got_signal, rec);
+            } else if (e.dirty) {
+                fprintf(stderr, "strata edit: stopped by signal %d; the unsaved changes are lost\n",
+                        (int)got_signal);
             } else {
                 fprintf(stderr, "strata edit: stopped by signal %d; nothing unsaved\n",
                         (int)got_signal);
@@ -696,7 +755,7 @@ int st_cmd_edit(int argc, char **argv)
         if (next_cmd < script.n) {
             const st_script_cmd *c = &script.cmds[next_cmd++];
             if (c->op == ST_OP_STROKE)
-                st_doc_stroke(e.doc, &c->brush, c->layer, c->pts, c->npts);
+                stroke_done(&e, st_doc_stroke(e.doc, &c->brush, c->layer, c->pts, c->npts), 0);
             else if (c->op == ST_OP_UNDO)
                 st_doc_undo(e.doc);
             else
@@ -707,9 +766,21 @@ int st_cmd_edit(int argc, char **argv)
         }
         double r0 = now_s();
         st_rebuild_info info;
-        if (st_doc_rebuild(e.doc, &info) == ST_OK && info.tiles) {
+        int rrc = st_doc_rebuild(e.doc, &info);
+        if (!rrc && info.tiles) {
             e.last_rebuild = info;
             e.last_rebuild_ms = (now_s() - r0) * 1e3;
+        }
+        if (rrc && !e.rebuild_failing) { /* the tiles stay dirty: the next frame tries again */
+            fprintf(stderr, "strata edit: rebuild failed: %s\n", st_error_detail());
+            set_message(&e, "rebuild failed:", st_error_detail());
+        }
+        e.rebuild_failing = rrc != ST_OK;
+        if (e.title_dirty != e.dirty) {
+            char title[4200];
+            snprintf(title, sizeof title, "strata - %s%s", e.save_path, e.dirty ? " *" : "");
+            glfwSetWindowTitle(e.win, title);
+            e.title_dirty = e.dirty;
         }
         int fw, fh;
         glfwGetFramebufferSize(e.win, &fw, &fh);
@@ -793,11 +864,15 @@ int st_cmd_edit(int argc, char **argv)
             fps_t = t;
             fps_frames = 0;
         }
-        if (t - e.last_autosave > 60.0)
+        if (e.autosave_every > 0.0 && t - e.last_autosave > e.autosave_every)
             autosave(&e);
         if (quit && full_frames_after_replay >= 1) {
-            if (save_to && save_map(&e, save_to) != ST_OK)
+            if (save_to && save_map(&e, save_to) != ST_OK) {
+                /* nothing is lost: the changes go to the recovery file */
                 rc = 1;
+                if (autosave(&e) == ST_OK)
+                    fprintf(stderr, "strata edit: the changes are in the recovery file %s\n", rec);
+            }
             break;
         }
         if (glfwWindowShouldClose(e.win)) {

@@ -6,6 +6,7 @@
  *   exrtool size FILE          prints WxH and the channel names
  *   exrtool pngcolors PNG X0   distinct colours in columns X0 and right
  *   exrtool pngdiff A B X0     pixels that differ in columns X0 and right
+ *   exrtool pngcount PNG X0 X1 R G B  pixels in columns [X0,X1) within 24 of R,G,B
  *   exrtool random OUT W H SEED a random canonical map (testutil's random_map)
  *   exrtool same A B [half]    exit 0 when B holds A's values bit for bit, by
  *                              channel name (with `half`: A's values rounded
@@ -89,6 +90,25 @@ int main(int argc, char **argv)
         int rc = m ? st_map_save(argv[2], m) : 1;
         st_map_destroy(&m);
         return rc ? 1 : 0;
+    }
+    if (argc == 8 && !strcmp(argv[1], "pngcount")) {
+        st_image a;
+        if (st_stb_read(argv[2], &a))
+            return fprintf(stderr, "exrtool: %s\n", st_error_detail()), 1;
+        int x0 = atoi(argv[3]), x1 = atoi(argv[4]), want[3] = {atoi(argv[5]), atoi(argv[6]),
+                                                              atoi(argv[7])};
+        size_t count = 0;
+        for (int y = 0; y < a.h; y++)
+            for (int x = x0; x < x1 && x < a.w; x++) {
+                const float *p = a.px + ((size_t)y * a.w + x) * a.nch;
+                bool near = true;
+                for (int c = 0; c < 3 && c < a.nch; c++)
+                    near &= abs((int)(p[c] * 255.0f + 0.5f) - want[c]) <= 24;
+                count += near;
+            }
+        st_image_free(&a);
+        printf("%zu\n", count);
+        return 0;
     }
     if ((argc == 4 || argc == 5) && !strcmp(argv[1], "same"))
         return same(argv[2], argv[3], argc == 5 && !strcmp(argv[4], "half"));

@@ -98,6 +98,21 @@ else
     echo "note: skipped the full-disk case: no tmpfs could be mounted here"
 fi
 
+# a save that fails keeps the changes: they go to the recovery file, and the
+# error says so
+run "$S" d.exr --replay r.strokes --save nosuch/dir/doc.exr --quit
+check '[[ $? -eq 1 ]] && grep -q "No such file" err.txt && grep -q "changes are in the recovery file" err.txt'
+check 'cmp -s "$STRATA_RECOVERY" sculpted.exr'
+rm -f "$STRATA_RECOVERY"
+
+# an autosave that keeps failing is reported once, on stderr and in the panel
+# (warning colour), however often it is tried
+for i in $(seq 30); do echo "stroke raise radius=8 : $((i * 15)),200"; done >many.strokes
+run env STRATA_RECOVERY="$T/nosuch/recovery.exr" "$S" d.exr --replay many.strokes --autosave 0.01 \
+    --screenshot f0.png --quit
+check '[[ $? -eq 0 && $(grep -c "autosave failed" err.txt) -eq 1 ]]'
+check '[[ $("$X" pngcount f0.png 0 $PANEL 255 191 76) -gt 40 ]]'
+
 # SIGTERM: the recovery file holds the edited map, and --recover opens it
 "$S" d.exr --replay r.strokes >term.txt 2>&1 &
 pid=$!
