@@ -477,6 +477,8 @@ int st_cmd_bench(int argc, char **argv)
         return bench_brushes(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "rebuild"))
         return st_bench_rebuild(argc - 1, argv + 1);
+    if (argc >= 1 && !strcmp(argv[0], "soak"))
+        return st_bench_soak(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "methods"))
         return bench_methods(argc - 1, argv + 1);
     return st_cmd_bench_report(argc, argv);

@@ -17,5 +17,7 @@ int st_bench_csv_close(FILE *f, const char *path, int rc);
 /* The sub-benchmarks the report runs. */
 int st_bench_rebuild(int argc, char **argv);
 int st_bench_frames(int argc, char **argv);
+/* Random strokes with the GPU pyramids checked after each (not in the report). */
+int st_bench_soak(int argc, char **argv);
 
 #endif

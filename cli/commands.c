@@ -30,6 +30,8 @@ static const char usage[] =
     "  strata bench frames [--map N[,N]] [--view N[,N]] [-o DIR]\n"
     "  (--gpu commands and render take --backend osmesa|egl, or $STRATA_GL)\n"
     "  strata bench brushes [--size N] [--radius R[,R...]] [--seconds S] [--brushes DIR]\n"
+    "  strata bench soak [--strokes N] [--size WxH] [--seed S]   GPU pyramids checked after\n"
+    "               every random stroke, undo and redo\n"
     "  MAP is an EXR document; .png and .tga maps are imported (add --depth-map\n"
     "  when the file stores depth = 1 - height, Policarpo's convention).\n";
 

@@ -8,9 +8,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-${FUZZ_SECONDS:-60}}
 CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTRATA_FUZZ=ON >/dev/null
-cmake --build build-fuzz -j"$(nproc)" --target fuzz_exr fuzz_image fuzz_script fuzz_preset fuzz_args
+cmake --build build-fuzz -j"$(nproc)" --target fuzz_exr fuzz_image fuzz_script fuzz_preset fuzz_args fuzz_cli
 status=0
-for t in exr image script preset args; do
+for t in exr image script preset args cli; do
   work=$(mktemp -d)
   cp tests/fuzz/corpus/$t/* "$work"/
   mkdir -p build-fuzz/artifacts/$t
@@ -19,6 +19,7 @@ for t in exr image script preset args; do
   if ! ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
        build-fuzz/tests/fuzz_$t "$work" -max_total_time="$seconds" -rss_limit_mb=4096 \
        -timeout=20 -artifact_prefix=build-fuzz/artifacts/$t/ -print_final_stats=1 \
+       $([[ $t == cli ]] && echo -close_fd_mask=3) \
        >build-fuzz/fuzz_$t.log 2>&1; then
     echo "fuzz_$t FAILED: see build-fuzz/fuzz_$t.log and build-fuzz/artifacts/$t/"
     tail -n 30 build-fuzz/fuzz_$t.log

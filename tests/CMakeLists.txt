@@ -89,10 +89,15 @@ set_tests_properties(test_editor PROPERTIES TIMEOUT 600
 add_test(NAME bench_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bench_quick.sh $<TARGET_FILE:strata>)
 set_tests_properties(bench_quick PROPERTIES TIMEOUT 600)
 
+# The GPU soak, short: 300 random strokes, undos and redos on a seams map,
+# every GPU pyramid compared with the CPU's after each.
+add_test(NAME bench_soak COMMAND strata bench soak --strokes 300 --size 96x80)
+set_tests_properties(bench_soak PROPERTIES TIMEOUT 600)
+
 # Fuzz targets. With STRATA_FUZZ (clang) they are libFuzzer binaries that
 # scripts/fuzz.sh runs for a bounded time; in every other build the same
 # targets replay the seed corpus and the regression inputs under ctest.
-foreach(t exr image script preset args)
+foreach(t exr image script preset args cli)
   set(srcs fuzz/fuzz_${t}.c fuzz/fuzz_util.c)
 
   if(STRATA_FUZZ)
@@ -105,5 +110,6 @@ foreach(t exr image script preset args)
     set_tests_properties(fuzz_replay_${t} PROPERTIES TIMEOUT 600)
   endif()
   target_include_directories(fuzz_${t} PRIVATE ${CMAKE_SOURCE_DIR}/core ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
-  target_link_libraries(fuzz_${t} PRIVATE strata_args)
+  target_link_libraries(fuzz_${t} PRIVATE strata_cli)
+  target_include_directories(fuzz_${t} PRIVATE ${STB_INCLUDE_DIR})
 endforeach()
