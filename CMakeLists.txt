@@ -69,6 +69,8 @@ add_library(strata_core STATIC
   core/parse.c
   core/map.c
   core/intervals.c
+  core/smooth.c
+  core/leaf.c
   core/pyramid.c
   core/trace.c
   core/normals.c

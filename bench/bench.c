@@ -48,7 +48,7 @@ static int bench_brushes(int argc, char **argv)
     st_map *m = NULL;
     st_doc *d = NULL;
     if (st_scene_create("default", size, size, &m) ||
-        st_doc_create(m, ST_DOC_GAP, ST_HISTORY_DEFAULT_CAP, &d)) {
+        st_doc_create(m, ST_DOC_COLUMNS_GAP, ST_HISTORY_DEFAULT_CAP, &d)) {
         st_presets_free(&presets);
         return st_cmd_error(cmd);
     }
@@ -203,14 +203,15 @@ int st_bench_rebuild(int argc, char **argv)
         st_doc *d = NULL;
         rc = st_scene_create("default", sizes[si], sizes[si], &m);
         if (!rc)
-            rc = st_doc_create(m, ST_DOC_GAP, ST_HISTORY_DEFAULT_CAP, &d);
+            rc = st_doc_create(m, ST_DOC_SMOOTH_GAP, ST_HISTORY_DEFAULT_CAP, &d);
         st_gpu_doc *gd = NULL;
         if (!rc)
             rc = st_gpu_doc_create(g, d, &gd);
         double full = 0.0;
         for (int i = 0; i < 3 && !rc; i++) {
             st_gpu_rebuild_info info;
-            rc = st_gpu_pyramid_rebuild_full(gd->pyr[ST_REDUCE_GAP], d->map, &info);
+            rc = st_gpu_pyramid_rebuild_full(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], d->map,
+                                             &info);
             full += info.gpu_ms / 3.0;
         }
         unsigned seed = 7;
@@ -419,7 +420,7 @@ int st_bench_frames(int argc, char **argv)
         st_doc *d = NULL;
         rc = st_scene_create("default", maps[mi], maps[mi], &m);
         if (!rc)
-            rc = st_doc_create(m, ST_DOC_GAP, ST_HISTORY_DEFAULT_CAP, &d);
+            rc = st_doc_create(m, ST_DOC_SMOOTH_GAP, ST_HISTORY_DEFAULT_CAP, &d);
         st_gpu_doc *gd = NULL;
         if (!rc)
             rc = st_gpu_doc_create(g, d, &gd);
@@ -446,7 +447,7 @@ int st_bench_frames(int argc, char **argv)
                             rc = st_doc_rebuild(d, NULL);
                     }
                     if (!rc)
-                        rc = st_gpu_render_draw(g, d->map, gd->pyr[ST_REDUCE_GAP], NULL,
+                        rc = st_gpu_render_draw(g, d->map, gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], NULL,
                                                 gd->normals, &r, target, 0, 0, NULL);
                     st_gpu_finish(g);
                     if (f >= 1) /* the first frame compiles shaders */

@@ -182,7 +182,7 @@ int st_cmd_bench_report(int argc, char **argv)
         st_gpu_pyramid *gp[2] = {NULL, NULL};
         rc = st_scene_create(sc, w, h, &m);
         for (int r = 0; r < 2 && !rc; r++) {
-            rc = st_pyramid_create(m, (st_reduce)r, &pyr[r]);
+            rc = st_pyramid_create_for(m, ST_SURFACE_SMOOTH, (st_reduce)r, &pyr[r]);
             if (!rc && gpu &&
                 st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = (st_reduce)r}, &gp[r]))
                 gpu = false;

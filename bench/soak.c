@@ -1,7 +1,7 @@
 /* strata bench soak: random strokes with every preset, seams made and
  * removed, undo and redo, on the live pipeline; after every one the GPU
  * pyramids must equal the CPU's, and the CPU's a full rebuild, bit for bit,
- * for both reductions. A soak, not a benchmark: it prints what it did and
+ * for both reductions of both surface models. A soak, not a benchmark: it prints what it did and
  * fails at the first difference. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
@@ -64,7 +64,9 @@ int st_bench_soak(int argc, char **argv)
     if (!rc)
         rc = st_map_clone(m, &prev);
     if (!rc) {
-        rc = st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, (size_t)256 << 20, &d);
+        rc = st_doc_create(m, ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_COLUMNS_GAP |
+                                  ST_DOC_COLUMNS_PAPER,
+                           (size_t)256 << 20, &d);
         m = NULL;
     }
     if (!rc)
@@ -100,10 +102,10 @@ int st_bench_soak(int argc, char **argv)
         }
         if (!rc)
             rc = st_doc_rebuild(d, NULL);
-        for (int r = 0; r < 2 && !rc; r++) {
-            rc = st_pyramid_check(d->pyr[r], d->map);
+        for (int k = 0; k < 4 && !rc; k++) {
+            rc = st_pyramid_check(d->pyr[k / 2][k % 2], d->map);
             if (!rc)
-                rc = st_gpu_pyramid_compare(gd->pyr[r], d->pyr[r]);
+                rc = st_gpu_pyramid_compare(gd->pyr[k / 2][k % 2], d->pyr[k / 2][k % 2]);
         }
         if (rc) {
             char why[512];
@@ -121,8 +123,8 @@ int st_bench_soak(int argc, char **argv)
     clock_gettime(CLOCK_MONOTONIC, &t1);
     if (!rc)
         printf("soak: %dx%d map, seed %d: %zu strokes, %zu undos, %zu redos; texels 2->4 layers "
-               "%zu, 4->2 %zu; %zu GPU reduce passes; both reductions bit-exact on the GPU after "
-               "every step (%s, %.1f s)\n",
+               "%zu, 4->2 %zu; %zu GPU reduce passes; both reductions of both surface models "
+               "bit-exact on the GPU after every step (%s, %.1f s)\n",
                w, h, seed, done, undos, redos, made, removed, gd->passes,
                st_gpu_get_info(g)->renderer,
                (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));

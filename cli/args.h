@@ -16,6 +16,7 @@
 
 #include "io.h"
 #include "map.h"
+#include "smooth.h"
 
 typedef enum st_opt_type {
     ST_OPT_FLAG = 0, /* bool *: true when present */
@@ -47,6 +48,8 @@ typedef struct st_opt {
 /* The options every command that reads a map takes (into a st_load_opts),
  * and those of every command that can run on the GPU. */
 #define ST_OPTS_LOAD(lo) ST_OPT("--depth-map", ST_OPT_FLAG, &(lo)->depth_convention)
+/* --surface smooth|columns into an int holding a st_surface. */
+#define ST_OPTS_SURFACE(surface) ST_OPT("--surface", ST_OPT_CHOICE, surface, .choices = st_surface_names)
 #define ST_OPTS_GPU(gpu, backend)                                                                  \
     ST_OPT("--gpu", ST_OPT_FLAG, gpu), ST_OPT("--backend", ST_OPT_STR, backend)
 

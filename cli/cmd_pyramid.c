@@ -11,12 +11,13 @@
 int st_cmd_pyramid(int argc, char **argv)
 {
     const char *cmd = "pyramid", *path = NULL, *dir = NULL, *backend = NULL;
-    int reduce = ST_REDUCE_GAP;
+    int reduce = ST_REDUCE_GAP, surface = ST_SURFACE_COLUMNS; /* the map's own pyramid */
     bool gpu = false;
     st_load_opts lo = {0};
     const st_opt opts[] = {
         ST_OPT("--reduce", ST_OPT_CHOICE, &reduce, .choices = st_reduce_names),
         ST_OPT("-o", ST_OPT_STR, &dir),
+        ST_OPTS_SURFACE(&surface),
         ST_OPTS_LOAD(&lo),
         ST_OPTS_GPU(&gpu, &backend),
         {0}};
@@ -28,7 +29,7 @@ int st_cmd_pyramid(int argc, char **argv)
     }
     st_map *m = NULL;
     st_pyramid *p = NULL;
-    if (st_cmd_load_map(cmd, path, &lo, &m) || st_pyramid_create(m, (st_reduce)reduce, &p)) {
+    if (st_cmd_load_map(cmd, path, &lo, &m) || st_pyramid_create_for(m, (st_surface)surface, (st_reduce)reduce, &p)) {
         st_map_destroy(&m);
         return st_cmd_error(cmd);
     }
@@ -40,8 +41,11 @@ int st_cmd_pyramid(int argc, char **argv)
         st_gpu_pyramid *gp = NULL;
         rc = st_cmd_gpu_open(backend, &ctx, &g);
         if (!rc)
-            rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = (st_reduce)reduce}, &gp);
-        for (int k = 1; k < p->levels && !rc; k++)
+            rc = st_gpu_pyramid_create(g, m,
+                                       &(st_gpu_pyramid_desc){.surface = (st_surface)surface,
+                                                              .reduce = (st_reduce)reduce},
+                                       &gp);
+        for (int k = surface == ST_SURFACE_SMOOTH ? 0 : 1; k < p->levels && !rc; k++)
             rc = st_gpu_pyramid_read(gp, k, p->lv[k].px);
         if (!rc)
             printf("built on the GPU: %s\n", st_gpu_get_info(g)->renderer);
@@ -51,7 +55,9 @@ int st_cmd_pyramid(int argc, char **argv)
     if (!rc)
         rc = st_pyramid_save_dir(p, dir);
     if (!rc)
-        printf("wrote %d levels (%s reduction) to %s\n", p->levels, st_reduce_name((st_reduce)reduce), dir);
+        printf("wrote %d levels (%s reduction%s) to %s\n", p->levels,
+               st_reduce_name((st_reduce)reduce),
+               surface == ST_SURFACE_SMOOTH ? ", footprint bounds of the smooth model" : "", dir);
     st_pyramid_destroy(&p);
     st_map_destroy(&m);
     return rc ? st_cmd_error(cmd) : 0;

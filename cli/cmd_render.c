@@ -34,6 +34,7 @@ int st_cmd_render(int argc, char **argv)
     bool full = false, no_shadows = false, have_camera = false, have_light = false;
     float cam[3] = {0, 0, 0}, light[2] = {0, 0};
     int size[2] = {512, 512}, method = ST_METHOD_MAXMIN, view = ST_VIEW_SHADED;
+    int surface = ST_SURFACE_SMOOTH;
     st_render_params rp = st_render_default(512, 512);
     rp.opts.linear = rp.opts.binary = 0; /* set only by --linear and --binary */
     st_load_opts lo = {0};
@@ -46,6 +47,7 @@ int st_cmd_render(int argc, char **argv)
         ST_OPT("--camera", ST_OPT_VEC3, cam, .given = &have_camera),
         ST_OPT("--light", ST_OPT_FN, light, .fn = parse_light, .given = &have_light),
         ST_OPT("--view", ST_OPT_CHOICE, &view, .choices = views),
+        ST_OPTS_SURFACE(&surface),
         ST_OPT("--layer", ST_OPT_INT, &rp.layer, .lo = 0, .hi = 3),
         ST_OPT("--level", ST_OPT_INT, &rp.inv_level, .lo = 0, .hi = ST_MAX_LEVELS - 1),
         ST_OPT("--linear", ST_OPT_INT, &rp.opts.linear, .lo = 1, .hi = 100000),
@@ -65,6 +67,7 @@ int st_cmd_render(int argc, char **argv)
     rp.width = size[0];
     rp.height = size[1];
     rp.opts.method = (st_method)method;
+    rp.opts.surface = (st_surface)surface;
     rp.view = (st_view)view;
     rp.shadows = !no_shadows;
     if (have_camera) {
@@ -99,6 +102,7 @@ int st_cmd_render(int argc, char **argv)
         rc = st_cmd_gpu_open(backend, &ctx, &g);
     if (!rc)
         rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){
+                                               .surface = rp.opts.surface,
                                                .reduce = red >= 0 ? (st_reduce)red : ST_REDUCE_GAP,
                                                .display = !full, .full = full},
                                    &p);
@@ -111,8 +115,9 @@ int st_cmd_render(int argc, char **argv)
         else if (red == ST_REDUCE_PAPER)
             paper = p;
         else
-            rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = ST_REDUCE_PAPER},
-                                       &paper);
+            rc = st_gpu_pyramid_create(
+                g, m, &(st_gpu_pyramid_desc){.surface = rp.opts.surface, .reduce = ST_REDUCE_PAPER},
+                &paper);
     }
     double ms = 0.0;
     if (!rc)
@@ -123,9 +128,10 @@ int st_cmd_render(int argc, char **argv)
         size_t hits = 0;
         for (size_t i = 0; i < (size_t)rp.width * rp.height; i++)
             hits += px[4 * i + 3] != 0;
-        printf("wrote %s: %dx%d, method %s, %.1f%% of pixels on solid, %d-channel search, %.2f ms "
-               "on %s\n",
+        printf("wrote %s: %dx%d, method %s, %s surface, %.1f%% of pixels on solid, %d-channel "
+               "search, %.2f ms on %s\n",
                outp, rp.width, rp.height, st_method_name(rp.opts.method),
+               st_surface_name(rp.opts.surface),
                100.0 * (double)hits / ((double)rp.width * rp.height), pi.channels, ms,
                st_gpu_get_info(g)->renderer);
     }

@@ -14,7 +14,7 @@ int st_cmd_sculpt(int argc, char **argv)
 {
     const char *cmd = "sculpt", *path = NULL, *script_path = NULL, *outp = NULL, *pyr_dir = NULL,
                *brush_dir = NULL, *backend = NULL;
-    int reduce = ST_REDUCE_GAP;
+    int reduce = ST_REDUCE_GAP, surface = ST_SURFACE_COLUMNS; /* the map's own pyramid */
     bool check = false, gpu = false;
     int cap_mib = (int)(ST_HISTORY_DEFAULT_CAP >> 20);
     st_load_opts lo = {0};
@@ -22,6 +22,7 @@ int st_cmd_sculpt(int argc, char **argv)
         ST_OPT("--script", ST_OPT_STR, &script_path),
         ST_OPT("--reduce", ST_OPT_CHOICE, &reduce, .choices = st_reduce_names),
         ST_OPT("--check", ST_OPT_FLAG, &check),
+        ST_OPTS_SURFACE(&surface),
         ST_OPT("-o", ST_OPT_STR, &outp),
         ST_OPT("--pyramid-out", ST_OPT_STR, &pyr_dir),
         ST_OPT("--brushes", ST_OPT_STR, &brush_dir),
@@ -50,7 +51,7 @@ int st_cmd_sculpt(int argc, char **argv)
     if (!rc)
         rc = st_cmd_load_map(cmd, path, &lo, &m);
     if (!rc) {
-        rc = st_doc_create(m, 1u << reduce, (size_t)cap_mib << 20, &d);
+        rc = st_doc_create(m, ST_DOC_PYR(surface, reduce), (size_t)cap_mib << 20, &d);
         m = NULL; /* the document owns it now */
     }
     st_gl_context ctx = {0};
@@ -67,9 +68,9 @@ int st_cmd_sculpt(int argc, char **argv)
         rc = st_map_save(outp, d->map);
     if (!rc && pyr_dir) {
         /* with --gpu, what the GPU's incremental rebuild left, read back */
-        st_pyramid *p = d->pyr[reduce];
-        for (int k = 1; k < p->levels && !rc && gpu; k++)
-            rc = st_gpu_pyramid_read(gd->pyr[reduce], k, p->lv[k].px);
+        st_pyramid *p = d->pyr[surface][reduce];
+        for (int k = surface == ST_SURFACE_SMOOTH ? 0 : 1; k < p->levels && !rc && gpu; k++)
+            rc = st_gpu_pyramid_read(gd->pyr[surface][reduce], k, p->lv[k].px);
         if (!rc)
             rc = st_pyramid_save_dir(p, pyr_dir);
     }
@@ -88,8 +89,9 @@ int st_cmd_sculpt(int argc, char **argv)
             printf("gpu: %s, %zu reduce passes, %.2f ms\n", st_gpu_get_info(g)->renderer, gd->passes,
                    gd->gpu_ms);
         if (check)
-            printf("check: the incremental %s pyramid%s equalled a full rebuild after every line\n",
-                   st_reduce_name((st_reduce)reduce), gpu ? " (CPU and GPU)" : "");
+            printf("check: the incremental %s %s pyramid%s equalled a full rebuild after every line\n",
+                   st_surface_name((st_surface)surface), st_reduce_name((st_reduce)reduce),
+                   gpu ? " (CPU and GPU)" : "");
     }
     st_gpu_doc_destroy(&gd);
     st_doc_destroy(&d);

@@ -18,6 +18,7 @@ int st_cmd_trace(int argc, char **argv)
     float dir[3];
     bool have_dir = false, compare = false, gpu = false, have_binary = false;
     int grid[2] = {0, 0}, method = ST_METHOD_MAXMIN, linear = 0, binary = 0, max_iter = 0;
+    int surface = ST_SURFACE_SMOOTH;
     st_load_opts lo = {0};
     const st_opt opts[] = {
         ST_OPT("--dir", ST_OPT_VEC3, dir, .given = &have_dir),
@@ -27,6 +28,7 @@ int st_cmd_trace(int argc, char **argv)
         ST_OPT("--binary", ST_OPT_INT, &binary, .lo = 0, .hi = 64, .given = &have_binary),
         ST_OPT("--max-iter", ST_OPT_INT, &max_iter, .lo = 1, .hi = 1 << 24),
         ST_OPT("--compare", ST_OPT_FLAG, &compare),
+        ST_OPTS_SURFACE(&surface),
         ST_OPT("-o", ST_OPT_STR, &outp),
         ST_OPTS_LOAD(&lo),
         ST_OPTS_GPU(&gpu, &backend),
@@ -35,7 +37,8 @@ int st_cmd_trace(int argc, char **argv)
         return st_cmd_error(cmd);
     int gw = grid[0], gh = grid[1];
     bool have_grid = gw > 0;
-    st_trace_opts topts = {.method = (st_method)method, .linear = linear,
+    st_trace_opts topts = {.method = (st_method)method, .surface = (st_surface)surface,
+                           .linear = linear,
                            .binary = have_binary && binary == 0 ? -1 : binary, /* -1: none */
                            .max_iter = max_iter};
     if (!path || !have_dir || !have_grid || !outp) {
@@ -64,7 +67,7 @@ int st_cmd_trace(int argc, char **argv)
     if (st_cmd_load_map(cmd, path, &lo, &m))
         return st_cmd_error(cmd);
     int reduce = st_method_reduce(topts.method);
-    if (reduce >= 0 && st_pyramid_create(m, (st_reduce)reduce, &p)) {
+    if (reduce >= 0 && st_pyramid_create_for(m, topts.surface, (st_reduce)reduce, &p)) {
         st_map_destroy(&m);
         return st_cmd_error(cmd);
     }
@@ -91,7 +94,9 @@ int st_cmd_trace(int argc, char **argv)
         rc = st_cmd_gpu_open(backend, &ctx, &g);
         if (!rc)
             rc = st_gpu_pyramid_create(
-                g, m, &(st_gpu_pyramid_desc){.reduce = reduce >= 0 ? (st_reduce)reduce : ST_REDUCE_GAP},
+                g, m,
+                &(st_gpu_pyramid_desc){.surface = topts.surface,
+                                       .reduce = reduce >= 0 ? (st_reduce)reduce : ST_REDUCE_GAP},
                 &gp);
         if (!rc)
             rc = st_gpu_trace_grid(g, gp, &topts, dir, gw, gh, img.px, &s, &gpu_ms);
@@ -123,9 +128,12 @@ int st_cmd_trace(int argc, char **argv)
     if (!rc)
         rc = st_exr_write(outp, &img, ST_EXR_FLOAT);
     if (!rc) {
-        printf("method %s: %zu rays, %zu hits, mean %.2f iterations per ray, max %d, capped %zu\n",
-               st_method_name(topts.method), s.rays, s.hits, s.iters_sum / (double)s.rays,
-               s.iters_max, s.capped);
+        printf("method %s, %s surface: %zu rays, %zu hits, mean %.2f iterations per ray, max %d, "
+               "capped %zu\n",
+               st_method_name(topts.method), st_surface_name(topts.surface), s.rays, s.hits,
+               s.iters_sum / (double)s.rays, s.iters_max, s.capped);
+        if (!gpu)
+            printf("texels fetched: mean %.2f per ray\n", s.fetches_sum / (double)s.rays);
         if (gpu)
             printf("gpu: %s, %.2f ms\n", renderer, gpu_ms);
         if (gpu && compare)
@@ -133,7 +141,7 @@ int st_cmd_trace(int argc, char **argv)
                    st_method_name(topts.method), 100.0 * (double)same_hit / (double)n,
                    100.0 * (double)same_iters / (double)n);
         if (compare) {
-            st_trace_opts eo = {.method = ST_METHOD_EXACT};
+            st_trace_opts eo = {.method = ST_METHOD_EXACT, .surface = topts.surface};
             size_t agree = 0, see_through = 0, sky = 0;
             double exact_iters = 0.0;
             for (int j = 0; j < gh; j++)
@@ -149,7 +157,7 @@ int st_cmd_trace(int argc, char **argv)
                     exact_iters += r.iters;
                 }
             printf("against exact: %.3f%% agree (%zu of %zu rays), see-through %zu, covers-sky "
-                   "%zu; exact walk %.2f columns per ray\n",
+                   "%zu; exact walk %.2f cells per ray\n",
                    100.0 * (double)agree / (double)n, agree, n, see_through, sky,
                    exact_iters / (double)n);
         }

@@ -7,7 +7,7 @@
 #include "alloc.h"
 #include "result.h"
 
-int st_doc_create(st_map *map, unsigned reduce_mask, size_t undo_cap, st_doc **out)
+int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
 {
     *out = NULL;
     st_doc *d = st_calloc(1, sizeof *d);
@@ -16,13 +16,18 @@ int st_doc_create(st_map *map, unsigned reduce_mask, size_t undo_cap, st_doc **o
         return st_fail(ST_ERR_NOMEM, "out of memory");
     }
     d->map = map;
-    d->unheard[0] = d->unheard[1] = -1;
     int rc = st_tiles_init(&d->dirty, map->w, map->h, map->tile_size);
     if (!rc)
         rc = st_history_create(map, map->tile_size, undo_cap, &d->hist);
-    for (int r = 0; r < 2 && !rc; r++)
-        if (reduce_mask & (1u << r))
-            rc = st_pyramid_create(map, (st_reduce)r, &d->pyr[r]);
+    for (int s = 0; s < 2 && !rc; s++)
+        for (int r = 0; r < 2 && !rc; r++) {
+            d->unheard[s][r] = -1;
+            if (pyramids & ST_DOC_PYR(s, r))
+                rc = st_pyramid_create_for(map, (st_surface)s, (st_reduce)r, &d->pyr[s][r]);
+        }
+    /* a texel's footprint bound reads its neighbours: an edit dirties a
+     * one-texel border too */
+    d->dirty.grow = (pyramids & (ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER)) ? 1 : 0;
     if (rc) {
         st_doc_destroy(&d);
         return rc;
@@ -36,8 +41,9 @@ void st_doc_destroy(st_doc **dp)
     if (!dp || !*dp)
         return;
     st_doc *d = *dp;
-    for (int r = 0; r < 2; r++)
-        st_pyramid_destroy(&d->pyr[r]);
+    for (int s = 0; s < 2; s++)
+        for (int r = 0; r < 2; r++)
+            st_pyramid_destroy(&d->pyr[s][r]);
     st_history_destroy(&d->hist);
     st_tiles_free(&d->dirty);
     st_level_rects_free(d->rects);
@@ -45,6 +51,41 @@ void st_doc_destroy(st_doc **dp)
     st_map_destroy(&d->map);
     free(d);
     *dp = NULL;
+}
+
+unsigned st_doc_pyramids(const st_doc *d)
+{
+    unsigned mask = 0;
+    for (int s = 0; s < 2; s++)
+        for (int r = 0; r < 2; r++)
+            mask |= d->pyr[s][r] ? ST_DOC_PYR(s, r) : 0u;
+    return mask;
+}
+
+int st_doc_want(st_doc *d, unsigned pyramids)
+{
+    st_pyramid *made[2][2] = {{NULL, NULL}, {NULL, NULL}};
+    for (int s = 0; s < 2; s++)
+        for (int r = 0; r < 2; r++)
+            if ((pyramids & ST_DOC_PYR(s, r)) && !d->pyr[s][r]) {
+                int rc = st_pyramid_create_for(d->map, (st_surface)s, (st_reduce)r, &made[s][r]);
+                if (rc) {
+                    for (int k = 0; k < 4; k++)
+                        st_pyramid_destroy(&made[k / 2][k % 2]);
+                    return rc;
+                }
+            }
+    for (int s = 0; s < 2; s++)
+        for (int r = 0; r < 2; r++) {
+            if (made[s][r]) {
+                d->pyr[s][r] = made[s][r];
+                d->unheard[s][r] = -1;
+            } else if (!(pyramids & ST_DOC_PYR(s, r))) {
+                st_pyramid_destroy(&d->pyr[s][r]);
+            }
+        }
+    d->dirty.grow = (pyramids & (ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER)) ? 1 : 0;
+    return ST_OK;
 }
 
 void st_doc_listen(st_doc *d, const st_doc_listener *l)
@@ -155,27 +196,31 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
         int rc = st_tiles_level_rects(&d->dirty, levels, d->rects);
         if (rc)
             return rc;
-        st_doc_update u = {d->rects, {-1, -1}};
-        for (int r = 0; r < 2; r++) {
-            if (!d->pyr[r])
-                continue;
-            st_rebuild_info one;
-            st_pyramid_update_levels(d->pyr[r], d->rects, &one);
-            /* levels a failed listener did not take are still owed to it: the
-             * CPU pyramid has them already, so this update may not see them */
-            u.levels_changed[r] = one.levels_changed > d->unheard[r] ? one.levels_changed
-                                                                     : d->unheard[r];
-            d->unheard[r] = u.levels_changed[r];
-            total.texels_reduced += one.texels_reduced;
-            if (one.levels_changed > total.levels_changed)
-                total.levels_changed = one.levels_changed;
-        }
+        st_doc_update u = {d->rects, {{-1, -1}, {-1, -1}}};
+        for (int s = 0; s < 2; s++)
+            for (int r = 0; r < 2; r++) {
+                st_pyramid *p = d->pyr[s][r];
+                if (!p)
+                    continue;
+                st_rebuild_info one;
+                st_pyramid_update_levels(p, d->map, d->rects, &one);
+                /* levels a failed listener did not take are still owed to it:
+                 * the CPU pyramid has them already, so this update may not see
+                 * them */
+                int owed = d->unheard[s][r];
+                u.levels_changed[s][r] = one.levels_changed > owed ? one.levels_changed : owed;
+                d->unheard[s][r] = u.levels_changed[s][r];
+                total.texels_reduced += one.texels_reduced;
+                if (one.levels_changed > total.levels_changed)
+                    total.levels_changed = one.levels_changed;
+            }
         if (d->listener.rebuilt) {
             rc = d->listener.rebuilt(d->listener.user, d, &u);
             if (rc)
                 return rc; /* the tiles stay dirty, and the levels owed */
         }
-        d->unheard[0] = d->unheard[1] = -1;
+        for (int s = 0; s < 2; s++)
+            d->unheard[s][0] = d->unheard[s][1] = -1;
         d->stats.dirty_tiles += d->dirty.count;
         d->stats.texels_reduced += total.texels_reduced;
         st_tiles_clear(&d->dirty);
@@ -198,22 +243,24 @@ int st_doc_run_script(st_doc *d, const st_script *s, bool check)
             st_doc_redo(d);
         if (!rc)
             rc = st_doc_rebuild(d, NULL);
-        for (int r = 0; r < 2 && check && !rc; r++)
-            if (d->pyr[r]) {
-                /* one full rebuild is the reference for the CPU and the mirror */
-                st_pyramid *full = NULL;
-                rc = st_pyramid_create(d->map, (st_reduce)r, &full);
-                if (!rc)
-                    rc = st_pyramid_compare(d->pyr[r], full);
-                if (!rc && d->listener.check)
-                    rc = d->listener.check(d->listener.user, d, (st_reduce)r, full);
-                st_pyramid_destroy(&full);
-                if (rc) {
-                    char why[512];
-                    snprintf(why, sizeof why, "%s", st_error_detail());
-                    rc = st_fail(rc, "--check failed after line %d: %s", c->line, why);
-                }
+        for (int k = 0; k < 4 && check && !rc; k++) {
+            const st_pyramid *p = d->pyr[k / 2][k % 2];
+            if (!p)
+                continue;
+            /* one full rebuild is the reference for the CPU and the mirror */
+            st_pyramid *full = NULL;
+            rc = st_pyramid_create_for(d->map, p->surface, p->reduce, &full);
+            if (!rc)
+                rc = st_pyramid_compare(p, full);
+            if (!rc && d->listener.check)
+                rc = d->listener.check(d->listener.user, d, full);
+            st_pyramid_destroy(&full);
+            if (rc) {
+                char why[512];
+                snprintf(why, sizeof why, "%s", st_error_detail());
+                rc = st_fail(rc, "--check failed after line %d: %s", c->line, why);
             }
+        }
         if (rc)
             return rc;
     }

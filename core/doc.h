@@ -26,6 +26,7 @@
 #include "history.h"
 #include "map.h"
 #include "pyramid.h"
+#include "smooth.h"
 #include "stroke.h"
 #include "tiles.h"
 
@@ -38,15 +39,19 @@ typedef struct st_sculpt_stats {
     size_t dropped_steps;   /* undo steps the memory cap dropped */
 } st_sculpt_stats;
 
-#define ST_DOC_GAP (1u << ST_REDUCE_GAP)
-#define ST_DOC_PAPER (1u << ST_REDUCE_PAPER)
+/* Which pyramids a document keeps: a set of these bits. */
+#define ST_DOC_PYR(surface, reduce) (1u << (2u * (unsigned)(surface) + (unsigned)(reduce)))
+#define ST_DOC_SMOOTH_GAP ST_DOC_PYR(ST_SURFACE_SMOOTH, ST_REDUCE_GAP)
+#define ST_DOC_SMOOTH_PAPER ST_DOC_PYR(ST_SURFACE_SMOOTH, ST_REDUCE_PAPER)
+#define ST_DOC_COLUMNS_GAP ST_DOC_PYR(ST_SURFACE_COLUMNS, ST_REDUCE_GAP)
+#define ST_DOC_COLUMNS_PAPER ST_DOC_PYR(ST_SURFACE_COLUMNS, ST_REDUCE_PAPER)
 
 typedef struct st_doc st_doc;
 
 /* What one rebuild changed. */
 typedef struct st_doc_update {
     const st_level_rects *rects; /* rects[k]: the dirty rectangles of level k */
-    int levels_changed[2];       /* by st_reduce: highest level that changed, or -1 */
+    int levels_changed[2][2];    /* [surface][reduce]: highest level that changed, or -1 */
 } st_doc_update;
 
 /* Callbacks of whoever mirrors the document; either may be NULL. A non-zero
@@ -54,19 +59,20 @@ typedef struct st_doc_update {
 typedef struct st_doc_listener {
     /* after the CPU pyramids are up to date, before the dirty tiles clear */
     int (*rebuilt)(void *user, const st_doc *d, const st_doc_update *u);
-    /* compare the mirrored pyramid of `reduce` with `full`, a full rebuild */
-    int (*check)(void *user, const st_doc *d, st_reduce reduce, const st_pyramid *full);
+    /* compare the mirror of the pyramid `full` is a full rebuild of with it */
+    int (*check)(void *user, const st_doc *d, const st_pyramid *full);
     void *user;
 } st_doc_listener;
 
 struct st_doc {
     st_map *map;
-    st_pyramid *pyr[2]; /* indexed by st_reduce; NULL when not kept */
-    st_tiles dirty;     /* tiles changed since the last rebuild */
+    st_pyramid *pyr[2][2]; /* [st_surface][st_reduce]; NULL when not kept */
+    st_tiles dirty;        /* tiles changed since the last rebuild (with the border
+                            * the smooth bounds need, when smooth pyramids are kept) */
     st_history *hist;
     st_sculpt_stats stats;
     st_doc_listener listener;
-    int unheard[2];     /* by st_reduce: highest changed level the listener has not taken */
+    int unheard[2][2];  /* highest changed level the listener has not taken */
     /* stroke in progress */
     bool in_stroke;
     int stroke_rc; /* the first error of the stroke in progress */
@@ -76,10 +82,18 @@ struct st_doc {
     st_level_rects rects[ST_MAX_LEVELS];
 };
 
-/* Takes ownership of `map` (also on failure). `reduce_mask` is a set of
- * ST_DOC_GAP / ST_DOC_PAPER. Errors: ST_ERR_NOMEM, ST_ERR_ARG (tile size). */
-int st_doc_create(st_map *map, unsigned reduce_mask, size_t undo_cap, st_doc **out);
+/* Takes ownership of `map` (also on failure). `pyramids` is a set of
+ * ST_DOC_PYR bits. Errors: ST_ERR_NOMEM, ST_ERR_ARG (tile size). */
+int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out);
 void st_doc_destroy(st_doc **d);
+
+/* Keeps exactly the pyramids of `pyramids` (ST_DOC_PYR bits): builds the
+ * missing ones from the map as it is, frees the others. Errors: ST_ERR_NOMEM
+ * (the pyramids kept before are kept). */
+int st_doc_want(st_doc *d, unsigned pyramids);
+
+/* The ST_DOC_PYR bits of the pyramids kept. */
+unsigned st_doc_pyramids(const st_doc *d);
 
 /* Sets the listener (NULL: none). It must stay valid while it is set. */
 void st_doc_listen(st_doc *d, const st_doc_listener *l);

@@ -74,15 +74,26 @@ size_t st_pyramid_reduce_rect(st_pyramid *p, int k, st_rect r, bool *changed)
     return (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0);
 }
 
-int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out)
+int st_pyramid_create_for(const st_map *m, st_surface surface, st_reduce reduce,
+                          st_pyramid **out)
 {
     *out = NULL;
     st_pyramid *p = st_calloc(1, sizeof *p);
     if (!p)
         return st_fail(ST_ERR_NOMEM, "out of memory for a pyramid");
     p->reduce = reduce;
+    p->surface = surface;
     p->levels = st_pyramid_level_count(m->w, m->h);
     p->lv[0] = (st_level){m->w, m->h, m->px};
+    if (surface == ST_SURFACE_SMOOTH) {
+        p->lv[0].px = st_malloc((size_t)m->w * (size_t)m->h * 4 * sizeof(float));
+        if (!p->lv[0].px) {
+            st_pyramid_destroy(&p);
+            return st_fail(ST_ERR_NOMEM, "out of memory for the footprint bounds (%dx%d)", m->w,
+                           m->h);
+        }
+        st_smooth_bounds_rect(m, (st_rect){0, 0, m->w, m->h}, p->lv[0].px);
+    }
     for (int k = 1; k < p->levels; k++) {
         int w = (p->lv[k - 1].w + 1) / 2, h = (p->lv[k - 1].h + 1) / 2;
         p->lv[k] = (st_level){w, h, st_malloc((size_t)w * (size_t)h * 4 * sizeof(float))};
@@ -96,10 +107,17 @@ int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out)
     return ST_OK;
 }
 
+int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out)
+{
+    return st_pyramid_create_for(m, ST_SURFACE_COLUMNS, reduce, out);
+}
+
 void st_pyramid_destroy(st_pyramid **p)
 {
     if (!p || !*p)
         return;
+    if ((*p)->surface == ST_SURFACE_SMOOTH)
+        free((*p)->lv[0].px);
     for (int k = 1; k < ST_MAX_LEVELS; k++)
         free((*p)->lv[k].px);
     free(*p);
@@ -153,8 +171,9 @@ int st_level_compare(const char *what, int k, int w, int h, const float *got, co
 int st_pyramid_compare(const st_pyramid *p, const st_pyramid *ref)
 {
     char what[64];
-    snprintf(what, sizeof what, "the incremental %s pyramid's", st_reduce_name(p->reduce));
-    for (int k = 1; k < p->levels; k++) {
+    snprintf(what, sizeof what, "the incremental %s %s pyramid's", st_surface_name(p->surface),
+             st_reduce_name(p->reduce));
+    for (int k = p->surface == ST_SURFACE_SMOOTH ? 0 : 1; k < p->levels; k++) {
         int rc = st_level_compare(what, k, p->lv[k].w, p->lv[k].h, p->lv[k].px, ref->lv[k].px);
         if (rc)
             return rc;
@@ -170,11 +189,18 @@ void st_level_rects_free(st_level_rects out[ST_MAX_LEVELS])
     }
 }
 
-void st_pyramid_update_levels(st_pyramid *p, const st_level_rects rects[ST_MAX_LEVELS],
-                              st_rebuild_info *info)
+void st_pyramid_update_levels(st_pyramid *p, const st_map *m,
+                              const st_level_rects rects[ST_MAX_LEVELS], st_rebuild_info *info)
 {
     info->texels_reduced = 0;
     info->levels_changed = 0;
+    if (p->surface == ST_SURFACE_SMOOTH) {
+        bool changed = false;
+        for (int i = 0; i < rects[0].n; i++)
+            changed |= st_smooth_bounds_rect(m, rects[0].r[i], p->lv[0].px);
+        if (!changed)
+            return; /* the bounds held: nothing above them can change */
+    }
     for (int k = 1; k < p->levels; k++) {
         bool changed = false;
         for (int i = 0; i < rects[k].n; i++)
@@ -188,7 +214,7 @@ void st_pyramid_update_levels(st_pyramid *p, const st_level_rects rects[ST_MAX_L
 int st_pyramid_check(const st_pyramid *p, const st_map *m)
 {
     st_pyramid *full = NULL;
-    int rc = st_pyramid_create(m, p->reduce, &full);
+    int rc = st_pyramid_create_for(m, p->surface, p->reduce, &full);
     if (!rc)
         rc = st_pyramid_compare(p, full);
     st_pyramid_destroy(&full);

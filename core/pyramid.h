@@ -10,14 +10,19 @@
  * Both are exact in float32: this is the reference the GPU must match bit for
  * bit.
  *
- * Ownership: level 0 is borrowed from the map the pyramid was built on (no
- * copy): the map must outlive the pyramid and keep its size. Levels >= 1 are
- * owned by the pyramid. Not thread-safe.
+ * A pyramid belongs to a surface model (smooth.h). For the column model,
+ * level 0 is the map itself; for the smooth model it is the map's footprint
+ * bounds, and the levels above reduce those.
+ *
+ * Ownership: the map the pyramid was built on must outlive it and keep its
+ * size; a column pyramid borrows its level 0 from the map (no copy), a smooth
+ * one owns its bounds. Levels >= 1 are owned by the pyramid. Not thread-safe.
  */
 #ifndef ST_PYRAMID_H
 #define ST_PYRAMID_H
 
 #include "map.h"
+#include "smooth.h"
 
 #define ST_MAX_LEVELS 16 /* ceil(log2(16384)) + 1 = 15 */
 
@@ -30,6 +35,7 @@ typedef struct st_level {
 
 typedef struct st_pyramid {
     st_reduce reduce;
+    st_surface surface;
     int levels;                  /* level 0 .. levels-1; the last is 1 x 1 */
     st_level lv[ST_MAX_LEVELS];
 } st_pyramid;
@@ -37,7 +43,12 @@ typedef struct st_pyramid {
 /* Number of levels for a w x h map (1 for 1 x 1). */
 int st_pyramid_level_count(int w, int h);
 
-/* Builds the full pyramid of `m`. Errors: ST_ERR_NOMEM. The caller owns *out. */
+/* Builds the full pyramid of `m` for a surface model. Errors: ST_ERR_NOMEM.
+ * The caller owns *out. */
+int st_pyramid_create_for(const st_map *m, st_surface surface, st_reduce reduce,
+                          st_pyramid **out);
+
+/* The map's own pyramid: the column model's. */
 int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out);
 
 /* Frees the owned levels and sets *p to NULL; accepts NULL. */
@@ -63,13 +74,14 @@ typedef struct st_rebuild_info {
     int levels_changed;    /* highest level whose values changed (0: none above 0) */
 } st_rebuild_info;
 
-/* Recomputes levels >= 1 of `p` over the rectangles rects[k] (level 0 has
- * already changed in the map). A level whose recomputed texels all kept
- * their bits leaves the levels above it untouched: they cannot change. Work
- * follows the dirty area, not the map size. Fills info's texels_reduced and
- * levels_changed. */
-void st_pyramid_update_levels(st_pyramid *p, const st_level_rects rects[ST_MAX_LEVELS],
-                              st_rebuild_info *info);
+/* Brings `p` up to date with its map `m` over the rectangles rects[k]: for a
+ * smooth pyramid the bounds of rects[0] first (which must already include the
+ * one-texel border of what changed), then levels >= 1. A level whose
+ * recomputed texels all kept their bits leaves the levels above it
+ * untouched: they cannot change. Work follows the dirty area, not the map
+ * size. Fills info's texels_reduced and levels_changed. */
+void st_pyramid_update_levels(st_pyramid *p, const st_map *m,
+                              const st_level_rects rects[ST_MAX_LEVELS], st_rebuild_info *info);
 
 /* Recomputes the texels of rect r of level k (k >= 1) from level k-1, and
  * sets *changed when any of them changed its bits (it is never cleared).
@@ -88,7 +100,8 @@ static inline const float *st_level_texel(const st_level *l, int x, int y)
  * detail naming `what`, the level and the first differing texel. */
 int st_level_compare(const char *what, int k, int w, int h, const float *got, const float *ref);
 
-/* Compares levels 1.. of two pyramids of the same map, bit for bit. */
+/* Compares two pyramids of the same map, bit for bit: levels 1.., and level
+ * 0 too when it is the bounds of the smooth model. */
 int st_pyramid_compare(const st_pyramid *p, const st_pyramid *ref);
 
 /* Compares a pyramid with a fresh full rebuild of the map. ST_OK when equal

@@ -33,7 +33,7 @@ void st_tiles_free(st_tiles *t)
 
 void st_tiles_mark(st_tiles *t, st_rect r)
 {
-    r = st_rect_clip(r, t->w, t->h);
+    r = st_rect_grow(r, t->grow, t->w, t->h);
     if (st_rect_empty(r))
         return;
     for (int ty = r.y0 / t->size; ty <= (r.y1 - 1) / t->size; ty++)

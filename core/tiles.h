@@ -26,12 +26,14 @@ typedef struct st_tiles {
     int tw, th;     /* tiles across and down */
     uint8_t *dirty; /* tw * th flags */
     size_t count;   /* dirty tiles */
+    int grow;       /* texels every marked rectangle is grown by first (0 after init) */
 } st_tiles;
 
 /* Errors: ST_ERR_ARG (size not a power of two in 8..4096), ST_ERR_NOMEM. */
 int st_tiles_init(st_tiles *t, int w, int h, int size);
 void st_tiles_free(st_tiles *t);
 
+/* Marks the tiles rect r (grown by t->grow, clipped) touches. */
 void st_tiles_mark(st_tiles *t, st_rect r);
 void st_tiles_clear(st_tiles *t);
 

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "leaf.h"
 #include "result.h"
 
 const char *const st_method_names[ST_METHOD_COUNT + 1] = {
@@ -125,6 +126,62 @@ static inline float nearest_below(const float n[4], float h, float dz)
     return best > 0.0f ? t_at_height(best, dz) : INFINITY;
 }
 
+/* ---- the smooth leaf (mirrored by search.glsl) ---- */
+
+/* The leaf test of texel (i, j) for the part [ta, tb] of the ray o + t d
+ * (h = h0 + t dz): the ray against the patches of the quarters it crosses,
+ * in order (at most three: the texel's mid lines cut the part at c1 <= c2).
+ * Returns the t of the first point inside, or -1. */
+static float smooth_leaf(const st_map *m, int i, int j, const float o[3], const float d[3],
+                         float h0, float ta, float tb, int *surf)
+{
+    float mx = (float)i + 0.5f, my = (float)j + 0.5f, cx = INFINITY, cy = INFINITY;
+    if (d[0] != 0.0f) {
+        float t = (mx - o[0]) / d[0];
+        if (t > ta && t < tb)
+            cx = t;
+    }
+    if (d[1] != 0.0f) {
+        float t = (my - o[1]) / d[1];
+        if (t > ta && t < tb)
+            cy = t;
+    }
+    float c1 = fminf(cx, cy), c2 = fmaxf(cx, cy), p0 = ta;
+    for (int k = 0; k < 3; k++) {
+        float p1 = k == 0 ? fminf(c1, tb) : k == 1 ? fminf(c2, tb) : tb;
+        float tm = 0.5f * (p0 + p1);
+        int qx = o[0] + tm * d[0] >= mx, qy = o[1] + tm * d[1] >= my;
+        st_patch q;
+        st_smooth_patch(m, i, j, qx, qy, &q);
+        float u0 = o[0] + p0 * d[0] - q.ox, v0 = o[1] + p0 * d[1] - q.oy;
+        float s = st_leaf_first(&q, u0, v0, h0 + p0 * d[2], d[0], d[1], d[2], p1 - p0, surf);
+        if (s >= 0.0f)
+            return p0 + s;
+        if (p1 >= tb)
+            break;
+        p0 = p1;
+    }
+    return -1.0f;
+}
+
+/* Policarpo under the smooth model: the four channels filtered as GL_LINEAR
+ * filters them (the same taps and weights), then the interval test. */
+static bool relief_inside(const st_map *m, st_surface surface, float x, float y, float h)
+{
+    int cx = (int)x, cy = (int)y;
+    if (cx >= m->w) cx = m->w - 1;
+    if (cy >= m->h) cy = m->h - 1;
+    if (surface == ST_SURFACE_COLUMNS)
+        return st_texel_inside(st_map_texel_c(m, cx, cy), h);
+    st_patch q;
+    st_smooth_patch(m, cx, cy, x - (float)cx >= 0.5f, y - (float)cy >= 0.5f, &q);
+    float u = x - q.ox, v = y - q.oy, f[4];
+    for (int c = 0; c < 4; c++)
+        f[c] = q.a[c] + q.b[c] * u + q.c[c] * v + q.e[c] * u * v;
+    return (f[ST_R] > f[ST_G] && h <= f[ST_R] && h >= f[ST_G]) ||
+           (f[ST_B] > f[ST_A] && h <= f[ST_B] && h >= f[ST_A]);
+}
+
 static void set_hit(st_hit *out, const float o[3], const float d[3], float t)
 {
     out->hit = true;
@@ -134,9 +191,10 @@ static void set_hit(st_hit *out, const float o[3], const float d[3], float t)
     out->h = 1.0f + t * d[2];
 }
 
-static void trace_pyramid(const st_pyramid *p, st_method method, int cap, const float o[3],
-                          const float d[3], st_hit *out)
+static void trace_pyramid(const st_map *m, const st_pyramid *p, st_method method, int cap,
+                          const float o[3], const float d[3], st_hit *out)
 {
+    const bool smooth = p->surface == ST_SURFACE_SMOOTH;
     const float ox = o[0], oy = o[1], dx = d[0], dy = d[1], dz = d[2];
     const int W = p->lv[0].w, H = p->lv[0].h;
     const float tfloor = 1.0f / -dz;
@@ -162,6 +220,7 @@ static void trace_pyramid(const st_pyramid *p, st_method method, int cap, const 
 
     while (it < cap) {
         it++;
+        out->fetches++;
         const st_level *L = &p->lv[k];
         const float *n = st_level_texel(L, nx, ny);
         const float s = (float)(1 << k);
@@ -179,7 +238,7 @@ static void trace_pyramid(const st_pyramid *p, st_method method, int cap, const 
         } else {
             tc = nearest_below(n, h, dz);
         }
-        if (tc <= tlim) {
+        if (tc <= tlim && (k > 0 || !smooth)) {
             t = tc > t ? tc : t;
             if (k == 0) {
                 set_hit(out, o, d, t);
@@ -193,6 +252,18 @@ static void trace_pyramid(const st_pyramid *p, st_method method, int cap, const 
             if (nx >= p->lv[k].w) nx = p->lv[k].w - 1;
             if (ny >= p->lv[k].h) ny = p->lv[k].h - 1;
             continue;
+        }
+        if (tc <= tlim) {
+            /* a leaf of the smooth search: the bound allows solid here, and
+             * the ray is tested against the texel's quarters themselves */
+            int surf;
+            out->fetches += 9;
+            float th = smooth_leaf(m, nx, ny, o, d, 1.0f, tc > t ? tc : t, tlim, &surf);
+            if (th >= 0.0f) {
+                set_hit(out, o, d, th);
+                out->iters = it;
+                return;
+            }
         }
         if (tcell >= tend)
             break; /* floor or map edge before the next cell */
@@ -211,9 +282,10 @@ static void trace_pyramid(const st_pyramid *p, st_method method, int cap, const 
     out->capped = it >= cap;
 }
 
-static void trace_relief(const st_map *m, int n_lin, int n_bin, const float o[3],
-                         const float d[3], st_hit *out)
+static void trace_relief(const st_map *m, st_surface surface, int n_lin, int n_bin,
+                         const float o[3], const float d[3], st_hit *out)
 {
+    const int per_sample = surface == ST_SURFACE_SMOOTH ? 4 : 1; /* texels a sample reads */
     const float tfloor = 1.0f / -d[2];
     const float dt = tfloor / (float)n_lin;
     float tprev = 0.0f, tin = -1.0f;
@@ -224,10 +296,8 @@ static void trace_relief(const st_map *m, int n_lin, int n_bin, const float o[3]
         if (!(x >= 0.0f && x < (float)m->w && y >= 0.0f && y < (float)m->h))
             break;
         it++;
-        int cx = (int)x, cy = (int)y;
-        if (cx >= m->w) cx = m->w - 1;
-        if (cy >= m->h) cy = m->h - 1;
-        if (st_texel_inside(st_map_texel_c(m, cx, cy), h)) {
+        out->fetches += per_sample;
+        if (relief_inside(m, surface, x, y, h)) {
             tin = ti;
             break;
         }
@@ -240,11 +310,9 @@ static void trace_relief(const st_map *m, int n_lin, int n_bin, const float o[3]
     for (int i = 0; i < n_bin; i++) {
         float mid = 0.5f * (lo + hi);
         float x = o[0] + mid * d[0], y = o[1] + mid * d[1], h = 1.0f + mid * d[2];
-        int cx = (int)x, cy = (int)y;
-        if (cx >= m->w) cx = m->w - 1;
-        if (cy >= m->h) cy = m->h - 1;
         it++;
-        if (st_texel_inside(st_map_texel_c(m, cx, cy), h))
+        out->fetches += per_sample;
+        if (relief_inside(m, surface, x, y, h))
             hi = mid;
         else
             lo = mid;
@@ -269,6 +337,7 @@ static void walk_exact(const st_map *m, int cap, const float of[3], const float 
     double t = 0.0;
     while (it < cap) {
         it++;
+        out->fetches++;
         const float *n = st_map_texel_c(m, cx, cy);
         double tx = dx > 0 ? (cx + 1 - ox) / dx : dx < 0 ? (cx - ox) / dx : INFINITY;
         double ty = dy > 0 ? (cy + 1 - oy) / dy : dy < 0 ? (cy - oy) / dy : INFINITY;
@@ -305,13 +374,66 @@ static void walk_exact(const st_map *m, int cap, const float of[3], const float 
     out->capped = it >= cap;
 }
 
-void st_trace_pick(const st_map *m, const float of[3], const float df[3], st_hit *out)
+/* The exact walk of the smooth model, in double: every quarter of a texel
+ * the ray crosses, each one a fixed patch, solved as quadratics. Same
+ * endings as walk_exact. */
+static void walk_smooth(const st_map *m, int cap, const float of[3], const float df[3],
+                        st_hit *out)
+{
+    const double ox = of[0], oy = of[1], oh = of[2], dx = df[0], dy = df[1], dz = df[2];
+    double tmx = dx > 0 ? (m->w - ox) / dx : dx < 0 ? -ox / dx : INFINITY;
+    double tmy = dy > 0 ? (m->h - oy) / dy : dy < 0 ? -oy / dy : INFINITY;
+    double tmz = dz < 0 ? oh / -dz : dz > 0 ? (1.0 - oh) / dz : INFINITY;
+    const double tend = fmin(tmz, fmin(tmx, tmy));
+    /* the grid of quarters: cells half a texel wide */
+    int qx = (int)floor(2.0 * ox), qy = (int)floor(2.0 * oy), it = 0;
+    if (qx > 2 * m->w - 1) qx = 2 * m->w - 1;
+    if (qy > 2 * m->h - 1) qy = 2 * m->h - 1;
+    double t = 0.0;
+    while (it < cap) {
+        it++;
+        out->fetches += 4;
+        double tx = dx > 0 ? (0.5 * (qx + 1) - ox) / dx : dx < 0 ? (0.5 * qx - ox) / dx : INFINITY;
+        double ty = dy > 0 ? (0.5 * (qy + 1) - oy) / dy : dy < 0 ? (0.5 * qy - oy) / dy : INFINITY;
+        double tcell = fmin(tx, ty), tlim = fmin(tcell, tend);
+        st_patch_d q;
+        st_smooth_patch_d(m, qx >> 1, qy >> 1, qx & 1, qy & 1, &q);
+        int surf;
+        double s = st_leaf_first_d(&q, ox + t * dx - q.ox, oy + t * dy - q.oy, oh + t * dz, dx, dy,
+                                   dz, tlim - t, &surf);
+        if (s >= 0.0) {
+            t += s;
+            out->hit = true;
+            out->t = (float)t;
+            out->x = (float)(ox + t * dx);
+            out->y = (float)(oy + t * dy);
+            out->h = (float)(oh + t * dz);
+            out->iters = it;
+            return;
+        }
+        if (tcell >= tend)
+            break;
+        t = tcell;
+        if (tx <= ty) qx += dx > 0 ? 1 : -1;
+        if (ty <= tx) qy += dy > 0 ? 1 : -1;
+        if (qx < 0 || qy < 0 || qx >= 2 * m->w || qy >= 2 * m->h)
+            break;
+    }
+    out->iters = it;
+    out->capped = it >= cap;
+}
+
+void st_trace_pick(const st_map *m, st_surface surface, const float of[3], const float df[3],
+                   st_hit *out)
 {
     memset(out, 0, sizeof *out);
     out->x = out->y = out->h = -1.0f;
     if (!(of[0] >= 0 && of[0] < m->w && of[1] >= 0 && of[1] < m->h && of[2] >= 0 && of[2] <= 1))
         return;
-    walk_exact(m, m->w + m->h + 16, of, df, out);
+    if (surface == ST_SURFACE_SMOOTH)
+        walk_smooth(m, 2 * (m->w + m->h) + 16, of, df, out);
+    else
+        walk_exact(m, m->w + m->h + 16, of, df, out);
     if (!out->hit)
         out->x = out->y = out->h = -1.0f;
 }
@@ -328,16 +450,21 @@ void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts 
     switch (opts->method) {
     case ST_METHOD_EXACT: {
         /* the walk visits at most W + H + 1 columns; its cap only guards */
-        int exact_cap = map->w + map->h + 16;
-        walk_exact(map, cap > exact_cap ? cap : exact_cap, org, dir, out);
+        int exact_cap = 2 * (map->w + map->h) + 16;
+        if (opts->surface == ST_SURFACE_SMOOTH)
+            walk_smooth(map, cap > exact_cap ? cap : exact_cap, org, dir, out);
+        else
+            walk_exact(map, cap > exact_cap ? cap : exact_cap, org, dir, out);
         break;
     }
     case ST_METHOD_RELIEF:
-        trace_relief(map, st_trace_linear(opts), st_trace_binary(opts), org, dir, out);
+        trace_relief(map, opts->surface, st_trace_linear(opts), st_trace_binary(opts), org, dir,
+                     out);
         break;
     default:
-        assert(pyr && (int)pyr->reduce == st_method_reduce(opts->method));
-        trace_pyramid(pyr, opts->method, cap, org, dir, out);
+        assert(pyr && (int)pyr->reduce == st_method_reduce(opts->method) &&
+               pyr->surface == opts->surface);
+        trace_pyramid(map, pyr, opts->method, cap, org, dir, out);
         break;
     }
     if (!out->hit)
@@ -376,6 +503,7 @@ void st_trace_grid(const st_map *map, const st_pyramid *pyr, const st_trace_opts
             s.hits += r.hit;
             s.capped += r.capped;
             s.iters_sum += r.iters;
+            s.fetches_sum += r.fetches;
             if (r.iters > s.iters_max)
                 s.iters_max = r.iters;
         }

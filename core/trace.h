@@ -1,13 +1,17 @@
-/* trace.h: ray search in the column model (DESIGN section 3, pinned).
+/* trace.h: ray search (DESIGN sections 3 and 3a, pinned).
  *
  * Texture space: x and y in texels, h in height units. A ray enters at h = 1
- * with direction (dx, dy, dz), dz < 0. Texel (x,y) is the column
- * [x,x+1) x [y,y+1), solid on its closed blocks. The hit is the first point of
- * the ray inside the solid; the ray misses when it reaches h = 0, or leaves
+ * with direction (dx, dy, dz), dz < 0. The solid is that of a surface model
+ * (smooth.h): in the column model texel (x,y) is the column [x,x+1) x
+ * [y,y+1), solid on its closed blocks; in the smooth model the blocks are
+ * bilinear patches, quarter by quarter. The hit is the first point of the ray
+ * inside the solid; the ray misses when it reaches h = 0, or leaves
  * [0,W) x [0,H), first.
  *
  * Methods:
- *   ST_METHOD_EXACT         the reference: a texel-by-texel walk in double;
+ *   ST_METHOD_EXACT         the reference, in double: a texel-by-texel walk
+ *                           (columns), or a quarter-by-quarter walk solving
+ *                           the ray against each patch's quadratics (smooth);
  *   ST_METHOD_MAXMIN        interval test on the gap pyramid (exact, fewest
  *                           iterations);
  *   ST_METHOD_MAXMIN_PAPER  the paper: sign test on the four heights, advance
@@ -18,8 +22,15 @@
  * The float methods are written as the shaders run them, operation by
  * operation, so that CPU and GPU can be compared ray by ray.
  *
- * One iteration is one pass of the search loop and fetches one texel. A ray
- * that reaches the iteration cap stops, counts as a miss and is flagged.
+ * On the smooth model the pyramid methods search the pyramid of footprint
+ * bounds, and at level 0 test the ray exactly against the texel's quarters
+ * (the leaf test, up to nine texels); relief samples the four channels
+ * bilinearly, as GL_LINEAR does.
+ *
+ * One iteration is one pass of the search loop and fetches one node (a leaf
+ * pass of the smooth search reads up to nine texels and still counts as one);
+ * st_hit.fetches counts the texels read. A ray that reaches the iteration cap
+ * stops, counts as a miss and is flagged.
  *
  * All functions only read the map and pyramid: safe to call from many threads.
  */
@@ -31,6 +42,7 @@
 
 #include "map.h"
 #include "pyramid.h"
+#include "smooth.h"
 
 typedef enum st_method {
     ST_METHOD_MAXMIN = 0,
@@ -48,6 +60,7 @@ typedef enum st_method {
 /* Zero fields mean the defaults. */
 typedef struct st_trace_opts {
     st_method method;
+    st_surface surface; /* the default (0) is smooth */
     int linear;   /* relief: N linear steps over the full depth */
     int binary;   /* relief: K binary steps (negative: none) */
     int max_iter; /* iteration cap */
@@ -59,11 +72,12 @@ typedef struct st_hit {
     float x, y, h;
     float t; /* ray parameter of the hit: p = o + t d */
     int iters;
+    int fetches; /* texels read: nodes, leaf taps, relief samples */
 } st_hit;
 
 typedef struct st_trace_stats {
     size_t rays, hits, capped;
-    double iters_sum;
+    double iters_sum, fetches_sum;
     int iters_max;
 } st_trace_stats;
 
@@ -82,15 +96,18 @@ int st_trace_linear(const st_trace_opts *o);
 int st_trace_binary(const st_trace_opts *o);
 
 /* Traces one ray. `pyr` must be the pyramid of `map` with the method's
- * reduction (it may be NULL for exact and relief). dir[2] < 0. */
+ * reduction and the options' surface model (it may be NULL for exact and
+ * relief). dir[2] < 0. */
 void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
                   const float org[3], const float dir[3], st_hit *out);
 
-/* Picking: the exact column walk (double precision) for a ray that starts
- * anywhere inside the volume, org[2] in [0,1], in any direction (the mouse ray
- * of the editor enters through a side, and may climb). The hit is the first
- * point inside the solid; the ray ends at h = 0, h = 1 or the map's edge. */
-void st_trace_pick(const st_map *map, const float org[3], const float dir[3], st_hit *out);
+/* Picking: the exact walk (double precision) of a surface model for a ray
+ * that starts anywhere inside the volume, org[2] in [0,1], in any direction
+ * (the mouse ray of the editor enters through a side, and may climb). The
+ * hit is the first point inside the solid; the ray ends at h = 0, h = 1 or
+ * the map's edge. */
+void st_trace_pick(const st_map *map, st_surface surface, const float org[3], const float dir[3],
+                   st_hit *out);
 
 /* The pinned grid origin of ray (i,j): ((i+0.5)W/gw, (j+0.5)H/gh, 1). */
 void st_grid_origin(int w, int h, int gw, int gh, int i, int j, float out[3]);

@@ -204,7 +204,7 @@ static bool pick(editor *e, double mx, double my, float out[3], int *surface)
     o[0] = fminf(fmaxf(o[0], 0.0f), (float)m->w - 1e-3f);
     o[1] = fminf(fmaxf(o[1], 0.0f), (float)m->h - 1e-3f);
     st_hit h;
-    st_trace_pick(m, o, d, &h);
+    st_trace_pick(m, e->rp.opts.surface, o, d, &h);
     if (!h.hit)
         return false;
     out[0] = h.x;
@@ -337,6 +337,9 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         e->strength = fminf(1.0f, e->strength + 0.02f);
     } else if (key == GLFW_KEY_F) {
         frame_map(e);
+    } else if (key == GLFW_KEY_M) {
+        e->rp.opts.surface = e->rp.opts.surface == ST_SURFACE_SMOOTH ? ST_SURFACE_COLUMNS
+                                                                     : ST_SURFACE_SMOOTH;
     } else if (key == GLFW_KEY_KP_1) {
         e->rp.yaw = -90.0f, e->rp.pitch = 5.0f; /* front */
     } else if (key == GLFW_KEY_KP_3) {
@@ -363,6 +366,16 @@ static void on_char(GLFWwindow *w, unsigned int cp)
     }
 }
 
+/* The pyramids the view needs: the gap pyramid of the surface model shown,
+ * and its paper pyramid while a paper method or the inversions view is on. */
+static unsigned wanted_pyramids(const editor *e)
+{
+    st_surface s = e->rp.opts.surface;
+    bool paper = st_method_reduce(e->rp.opts.method) == ST_REDUCE_PAPER ||
+                 e->rp.view == ST_VIEW_INVERSIONS;
+    return ST_DOC_PYR(s, ST_REDUCE_GAP) | (paper ? ST_DOC_PYR(s, ST_REDUCE_PAPER) : 0u);
+}
+
 /* Replaces the document with a map from disk (same size or not). */
 static void open_document(editor *e, const char *path)
 {
@@ -371,7 +384,7 @@ static void open_document(editor *e, const char *path)
     st_gpu_doc *gd = NULL;
     st_load_info info;
     if (st_map_load(path, NULL, &m, &info) ||
-        st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, ST_HISTORY_DEFAULT_CAP, &d) ||
+        st_doc_create(m, wanted_pyramids(e), ST_HISTORY_DEFAULT_CAP, &d) ||
         st_gpu_doc_create(e->gpu, d, &gd)) {
         set_message(e, "open failed:", st_error_detail());
         st_doc_destroy(&d);
@@ -452,6 +465,13 @@ static void draw_panel(editor *e, int fw, int fh)
         if (st_ui_row(e->ui, 6 + 46.0f * i, y, 44, layers[i], e->layer == i - 1))
             e->layer = i - 1;
     y += 26;
+    st_ui_text(e->ui, 10, y, "SURFACE   M", dim);
+    y += 18;
+    for (int i = 0; i < 2; i++)
+        if (st_ui_row(e->ui, 6 + 118.0f * i, y, 114, st_surface_names[i],
+                      (int)e->rp.opts.surface == i))
+            e->rp.opts.surface = (st_surface)i;
+    y += 26;
     st_ui_text(e->ui, 10, y, "METHOD", dim);
     y += 18;
     static const st_method methods[4] = {ST_METHOD_MAXMIN, ST_METHOD_MAXMIN_PAPER,
@@ -485,7 +505,8 @@ static void draw_panel(editor *e, int fw, int fh)
         if (st_ui_row(e->ui, 6, y, PANEL_W - 12, label, (int)e->rp.view == i)) {
             /* a second click steps the level or the surface */
             if ((int)e->rp.view == i && i == ST_VIEW_INVERSIONS)
-                e->rp.inv_level = e->rp.inv_level + 1 >= e->doc->pyr[ST_REDUCE_PAPER]->levels
+                e->rp.inv_level = e->rp.inv_level + 1 >= st_pyramid_level_count(e->doc->map->w,
+                                                                                  e->doc->map->h)
                                       ? 1 : e->rp.inv_level + 1;
             if ((int)e->rp.view == i && i == ST_VIEW_HEIGHT)
                 e->rp.layer = (e->rp.layer + 1) % 4;
@@ -557,7 +578,7 @@ static void measure_iterations(editor *e, int vw, int vh)
 {
     const st_map *m = e->doc->map;
     int red = st_method_reduce(e->rp.opts.method);
-    const st_pyramid *p = red >= 0 ? e->doc->pyr[red] : NULL;
+    const st_pyramid *p = red >= 0 ? e->doc->pyr[e->rp.opts.surface][red] : NULL;
     if (red >= 0 && !p)
         return;
     st_render_params rp = e->rp;
@@ -672,7 +693,7 @@ int st_cmd_edit(int argc, char **argv)
         }
     }
     if (!rc)
-        rc = st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, ST_HISTORY_DEFAULT_CAP, &e.doc);
+        rc = st_doc_create(m, ST_DOC_SMOOTH_GAP, ST_HISTORY_DEFAULT_CAP, &e.doc);
     if (rc) {
         st_script_free(&script);
         st_presets_free(&e.presets);
@@ -764,6 +785,21 @@ int st_cmd_edit(int argc, char **argv)
             if (next_cmd == script.n)
                 printf("strata edit: replay done (%d lines)\n", script.n), fflush(stdout);
         }
+        /* the pyramids follow the view (a surface model, paper method or
+         * inversions view switched on builds its pyramids, and off frees them) */
+        unsigned want = wanted_pyramids(&e);
+        if (want != st_doc_pyramids(e.doc)) {
+            int wrc = st_doc_want(e.doc, want);
+            if (!wrc)
+                wrc = st_gpu_doc_sync(e.gdoc);
+            if (wrc) {
+                fprintf(stderr, "strata edit: %s\n", st_error_detail());
+                set_message(&e, "", st_error_detail());
+                e.rp.opts = (st_trace_opts){.method = ST_METHOD_MAXMIN,
+                                            .surface = e.rp.opts.surface};
+                e.rp.view = ST_VIEW_SHADED;
+            }
+        }
         double r0 = now_s();
         st_rebuild_info info;
         int rrc = st_doc_rebuild(e.doc, &info);
@@ -799,13 +835,14 @@ int st_cmd_edit(int argc, char **argv)
                                              {0.35f, 0.6f, 1.0f}};
             memcpy(rp.cursor_rgb, ring[e.layer + 1], sizeof rp.cursor_rgb);
             int red = st_method_reduce(rp.opts.method);
-            st_gpu_pyramid *p = e.gdoc->pyr[red >= 0 ? red : ST_REDUCE_GAP];
+            st_gpu_pyramid *const *pyr = e.gdoc->pyr[rp.opts.surface];
+            st_gpu_pyramid *p = pyr[red >= 0 ? red : ST_REDUCE_GAP];
             /* while dragging, a quarter of the pixels, scaled up; still frames in full */
             int div = interacting ? 2 : 1;
             rp.width = vw / div;
             rp.height = vh / div;
             if (div == 1) {
-                rc = st_gpu_render_draw(e.gpu, e.doc->map, p, e.gdoc->pyr[ST_REDUCE_PAPER],
+                rc = st_gpu_render_draw(e.gpu, e.doc->map, p, pyr[ST_REDUCE_PAPER],
                                         e.gdoc->normals, &rp, NULL, PANEL_W, 0, NULL);
             } else {
                 int hw = 0, hh = 0;
@@ -818,7 +855,7 @@ int st_cmd_edit(int argc, char **argv)
                         e.gpu, &(st_gpu_target_desc){.width = rp.width, .height = rp.height}, &e.half);
                 }
                 if (!rc)
-                    rc = st_gpu_render_draw(e.gpu, e.doc->map, p, e.gdoc->pyr[ST_REDUCE_PAPER],
+                    rc = st_gpu_render_draw(e.gpu, e.doc->map, p, pyr[ST_REDUCE_PAPER],
                                             e.gdoc->normals, &rp, e.half, 0, 0, NULL);
                 if (!rc)
                     st_gpu_target_blit(e.half, PANEL_W, 0, vw, vh);

@@ -1,8 +1,6 @@
 #version 330 core
 // The gap reduction: the tightest canonical cover of the children's blocks by
-// at most two intervals. The same steps as st_cover_intervals (core/intervals.c):
-// sort by bottom, merge what overlaps or touches, keep the largest gap open
-// (the upper one on a tie).
+// at most two intervals (cover.glsl, the twin of st_cover_intervals).
 uniform sampler2D u_src; // level k-1
 uniform ivec2 u_src_size;
 layout(location = 0) out vec4 o;
@@ -28,42 +26,5 @@ void main()
                 }
             }
         }
-    for (int i = 1; i < n; i++) {
-        float xl = lo[i], xh = hi[i];
-        int j = i - 1;
-        while (j >= 0 && (lo[j] > xl || (lo[j] == xl && hi[j] > xh))) {
-            lo[j + 1] = lo[j];
-            hi[j + 1] = hi[j];
-            j--;
-        }
-        lo[j + 1] = xl;
-        hi[j + 1] = xh;
-    }
-    int k = 0;
-    for (int i = 0; i < n; i++) {
-        if (k > 0 && lo[i] <= hi[k - 1]) {
-            if (hi[i] > hi[k - 1])
-                hi[k - 1] = hi[i];
-        } else {
-            lo[k] = lo[i];
-            hi[k] = hi[i];
-            k++;
-        }
-    }
-    if (k == 0) {
-        o = vec4(0.0);
-    } else if (k == 1) {
-        o = vec4(hi[0], lo[0], 0.0, 0.0);
-    } else {
-        int best = 0;
-        float best_gap = -1.0;
-        for (int i = 0; i + 1 < k; i++) {
-            float gap = lo[i + 1] - hi[i];
-            if (gap >= best_gap) {
-                best_gap = gap;
-                best = i;
-            }
-        }
-        o = vec4(hi[k - 1], lo[best + 1], hi[best], lo[0]);
-    }
+    o = cover(lo, hi, n);
 }

@@ -17,6 +17,77 @@ uniform vec3 u_cursor_rgb; // the brush ring's colour (it tells the target layer
 uniform float u_iter_scale;
 layout(location = 0) out vec4 o;
 
+#ifdef ST_SMOOTH
+// Rays that do not descend (side views looking up): a walk over the quarters
+// of the texels, each solved exactly (patch_first, search.glsl).
+float walk_up(vec3 org, vec3 d)
+{
+    ivec2 c = clamp(ivec2(floor(org.xy * 2.0)), ivec2(0), 2 * u_map - 1);
+    float t = 0.0;
+    float ttop = d.z > 0.0 ? (1.0 - org.z) / d.z : INF;
+    for (int i = 0; i < 4 * (u_map.x + u_map.y) + 8; i++) {
+        float tx = d.x > 0.0 ? (0.5 * float(c.x + 1) - org.x) / d.x : d.x < 0.0 ? (0.5 * float(c.x) - org.x) / d.x : INF;
+        float ty = d.y > 0.0 ? (0.5 * float(c.y + 1) - org.y) / d.y : d.y < 0.0 ? (0.5 * float(c.y) - org.y) / d.y : INF;
+        float tcell = min(tx, ty), tlim = min(tcell, ttop);
+        ivec2 tex = c >> 1;
+        ivec2 c0 = tex + ivec2((c.x & 1) - 1, (c.y & 1) - 1);
+        float s = patch_first(leaf_texel(c0), leaf_texel(c0 + ivec2(1, 0)), leaf_texel(c0 + ivec2(0, 1)),
+                              leaf_texel(c0 + ivec2(1, 1)), leaf_texel(tex),
+                              org.x + t * d.x - (float(c0.x) + 0.5), org.y + t * d.y - (float(c0.y) + 0.5),
+                              org.z + t * d.z, d, tlim - t, g_surf);
+        if (s >= 0.0)
+            return t + s;
+        if (tcell >= ttop)
+            return -1.0;
+        t = tcell;
+        if (tx <= ty)
+            c.x += d.x > 0.0 ? 1 : -1;
+        if (ty <= tx)
+            c.y += d.y > 0.0 ? 1 : -1;
+        if (c.x < 0 || c.y < 0 || c.x >= 2 * u_map.x || c.y >= 2 * u_map.y)
+            return -1.0;
+    }
+    return -1.0;
+}
+
+// The shading of a hit on the smooth model: the normal of the surface hit
+// (a patch's own normal, flat on a column's top or bottom, or a wall where
+// the solid jumps), in world space (heights scaled by u_depth), and the block
+// it belongs to.
+vec3 smooth_normal(vec3 q, vec3 d, out int block, out int surf)
+{
+    vec2 p = clamp(q.xy + d.xy * 1e-4, vec2(0.0), vec2(u_map) - 1e-4);
+    ivec2 tex = ivec2(floor(p));
+    int qx = p.x - float(tex.x) >= 0.5 ? 1 : 0, qy = p.y - float(tex.y) >= 0.5 ? 1 : 0;
+    ivec2 c0 = tex + ivec2(qx - 1, qy - 1);
+    vec4 t00 = leaf_texel(c0), t10 = leaf_texel(c0 + ivec2(1, 0));
+    vec4 t01 = leaf_texel(c0 + ivec2(0, 1)), t11 = leaf_texel(c0 + ivec2(1, 1));
+    vec4 own = leaf_texel(tex);
+    int nb = blocks_of(t00);
+    bool shared = blocks_of(t10) == nb && blocks_of(t01) == nb && blocks_of(t11) == nb;
+    vec4 pa = t00, pb = t10 - t00, pc = t01 - t00, pe = (t11 - t01) - (t10 - t00);
+    float u = p.x - (float(c0.x) + 0.5), v = p.y - (float(c0.y) + 0.5);
+    vec4 val = shared ? pa + pb * u + pc * v + pe * u * v : own;
+    int nsurf = shared ? 2 * nb : blocks_of(own) * 2;
+    surf = -1;
+    float best = 3e-4;
+    for (int i = 0; i < 4; i++)
+        if (i < nsurf && abs(q.z - val[i]) < best) {
+            best = abs(q.z - val[i]);
+            surf = i;
+        }
+    block = surf >= 0 ? surf / 2 : ((val.x > val.y && q.z >= val.y - 1e-4) || nsurf < 4 ? 0 : 1);
+    if (surf < 0) { // a wall: the face of the nearest quarter line
+        vec2 f = q.xy * 2.0 - floor(q.xy * 2.0 + 0.5);
+        return abs(f.x) < abs(f.y) ? vec3(-sign(d.x), 0.0, 0.0) : vec3(0.0, -sign(d.y), 0.0);
+    }
+    if (!shared)
+        return vec3(0.0, 0.0, surf % 2 == 0 ? 1.0 : -1.0);
+    float du = pb[surf] + pe[surf] * v, dv = pc[surf] + pe[surf] * u;
+    return surf % 2 == 0 ? normalize(vec3(-u_depth * du, -u_depth * dv, 1.0))
+                         : normalize(vec3(u_depth * du, u_depth * dv, -1.0));
+}
+#else
 // Rays that do not descend (side views looking up): a plain column walk.
 float walk_up(vec3 org, vec3 d)
 {
@@ -52,6 +123,7 @@ float walk_up(vec3 org, vec3 d)
     }
     return -1.0;
 }
+#endif
 
 // Entry and exit of a world-space ray into the box.
 vec2 box(vec3 ro, vec3 rd, vec3 lo, vec3 hi)
@@ -110,9 +182,14 @@ void main()
     }
     vec3 q = p + t * d;
     ivec2 c = clamp(ivec2(floor(q.xy + d.xy * 1e-3)), ivec2(0), u_map - 1);
+    vec3 N;
+    int s = -1, block;
+#ifdef ST_SMOOTH
+    vec4 n = leaf_texel(c);
+    N = smooth_normal(q, d, block, s);
+#else
     vec4 n = fetch(0, c);
     // which surface: a top or bottom at the hit height, else a side wall
-    int s = -1;
     float best = 2e-4;
     for (int i = 0; i < 4; i++) {
         bool present = i < 2 ? n.x > n.y : n.z > n.w;
@@ -121,8 +198,7 @@ void main()
             s = i;
         }
     }
-    vec3 N;
-    int block = (n.x > n.y && q.z >= n.y - 1e-4) ? 0 : 1;
+    block = (n.x > n.y && q.z >= n.y - 1e-4) ? 0 : 1;
     if (s >= 0) {
         float nx = texelFetch(u_nx, c, 0)[s], ny = texelFetch(u_ny, c, 0)[s];
         float nz = sqrt(max(0.0, 1.0 - nx * nx - ny * ny));
@@ -140,6 +216,7 @@ void main()
         vec3 Nt = vec3(tnx, tny, sqrt(max(0.0, 1.0 - tnx * tnx - tny * tny)));
         N = normalize(mix(Nt, N, clamp((below - 1.0) / 2.0, 0.0, 1.0)));
     }
+#endif
     vec3 albedo = block == 0 ? vec3(0.78, 0.64, 0.47) : vec3(0.50, 0.66, 0.40);
     if (n.z <= n.w && block == 0)
         albedo = vec3(0.62, 0.60, 0.52); // one-block texels
@@ -150,9 +227,15 @@ void main()
     float diffuse = max(dot(N, u_light), 0.0);
     if (u_shadows != 0 && diffuse > 0.0) {
         vec3 lt = vec3(u_light.xy, u_light.z / u_depth);
+#ifdef ST_SMOOTH
+        // start just off the surface, along its normal
+        q = q + vec3(N.xy, N.z / u_depth) * 0.02;
+        q = vec3(clamp(q.xy, vec2(0.0), vec2(u_map) - 1e-3), clamp(q.z, 0.0, 1.0));
+#else
         // start a little above the surface: the column model's steps would
         // otherwise shadow the texel next to every riser
         q.z = min(q.z + 1.5 / u_depth, 1.0);
+#endif
         // where the light ray from q enters the volume: the top, or a side
         float sx = lt.x > 0.0 ? (float(u_map.x) - q.x) / lt.x : lt.x < 0.0 ? -q.x / lt.x : INF;
         float sy = lt.y > 0.0 ? (float(u_map.y) - q.y) / lt.y : lt.y < 0.0 ? -q.y / lt.y : INF;

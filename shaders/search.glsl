@@ -6,6 +6,10 @@
 //   ST_METHOD_MAXMIN_NAIVE (paper pyramid), ST_METHOD_RELIEF (level 0 only);
 //   the loader defines these and ST_LEVELS from the C code.
 // A ray starts at height g_h0 (1 for the pinned trace: rays enter at the top).
+// With ST_SMOOTH the pyramid is the smooth model's (footprint bounds), and a
+// leaf of the search tests the ray against the texel's quarters themselves,
+// reading the map's texels from u_leaf in ST_LEAF_CHANNELS channels
+// (core/trace.c's smooth_leaf, expression for expression).
 #ifdef ST_ATLAS
 uniform sampler2D u_atlas; // every level in one texture, level k at u_off[k]
 uniform ivec2 u_off[ST_LEVELS];
@@ -129,6 +133,207 @@ bool inside(vec4 t, float h)
     return (t.x > t.y && h <= t.x && h >= t.y) || (t.z > t.w && h <= t.z && h >= t.w);
 }
 
+int g_surf = -1; // the surface the smooth leaf hit: 0..3 as R, G, B, A; -1 a wall
+
+#ifdef ST_SMOOTH
+uniform sampler2D u_leaf; // the map's texels
+
+vec4 leaf_texel(ivec2 p)
+{
+    vec4 t = texelFetch(u_leaf, clamp(p, ivec2(0), u_map - 1), 0);
+#if ST_LEAF_CHANNELS == 1
+    return vec4(t.x, 0.0, 0.0, 0.0);
+#elif ST_LEAF_CHANNELS == 2
+    return vec4(t.xy, 0.0, 0.0);
+#else
+    return t;
+#endif
+}
+
+int blocks_of(vec4 t) { return t.x > t.y ? (t.z > t.w ? 2 : 1) : 0; }
+
+// Roots of A s^2 + B s + C in [0, L], in the stable form; returns how many.
+int roots_in(float A, float B, float C, float L, out float r0, out float r1)
+{
+    int n = 0;
+    float x1 = -1.0, x2 = -1.0;
+    r0 = -1.0;
+    r1 = -1.0;
+    if (A == 0.0) {
+        if (B != 0.0)
+            x1 = -C / B;
+    } else {
+        float disc = B * B - 4.0 * A * C;
+        if (disc < 0.0)
+            return 0;
+        float sq = sqrt(disc);
+        float q = -0.5 * (B >= 0.0 ? B + sq : B - sq);
+        x1 = q / A;
+        x2 = q != 0.0 ? C / q : x1;
+    }
+    if (x1 > x2) {
+        float tmp = x1;
+        x1 = x2;
+        x2 = tmp;
+    }
+    if (x1 >= 0.0 && x1 <= L) {
+        r0 = x1;
+        n = 1;
+    }
+    if (x2 >= 0.0 && x2 <= L && x2 != x1) {
+        if (n == 0)
+            r0 = x2;
+        else
+            r1 = x2;
+        n++;
+    }
+    return n;
+}
+
+float poly(float A, float B, float C, float s) { return (A * s + B) * s + C; }
+
+// One interpolated block: its top has coefficients (at, bt, ct, et) and range
+// max hmax, its bottom (ab, bb, cbt, eb) and range min hmin. Lowers best to
+// the first s in [0, L] inside it (block_first in core/trace.c).
+void block_first(float at, float bt, float ct, float et, float hmax, float ab, float bb, float cbt,
+                 float eb, float hmin, int st, float u0, float v0, float h0, vec3 d, float L,
+                 inout float best, inout int surf)
+{
+    float hlo = d.z < 0.0 ? h0 + L * d.z : h0, hhi = d.z < 0.0 ? h0 : h0 + L * d.z;
+    if (hlo > hmax + 1e-6 || hhi < hmin - 1e-6)
+        return;
+    float At = et * d.x * d.y;
+    float Bt = bt * d.x + ct * d.y + et * (u0 * d.y + v0 * d.x) - d.z;
+    float Ct = at + bt * u0 + ct * v0 + et * u0 * v0 - h0;
+    float Ab = -(eb * d.x * d.y);
+    float Bb = d.z - (bb * d.x + cbt * d.y + eb * (u0 * d.y + v0 * d.x));
+    float Cb = h0 - (ab + bb * u0 + cbt * v0 + eb * u0 * v0);
+    if (Ct >= 0.0 && Cb >= 0.0) {
+        best = 0.0;
+        surf = -1;
+        return;
+    }
+    float r0, r1;
+    int n = roots_in(At, Bt, Ct, L, r0, r1);
+    if (n > 0 && r0 < best && poly(Ab, Bb, Cb, r0) >= 0.0) {
+        best = r0;
+        surf = st;
+    }
+    if (n > 1 && r1 < best && poly(Ab, Bb, Cb, r1) >= 0.0) {
+        best = r1;
+        surf = st;
+    }
+    n = roots_in(Ab, Bb, Cb, L, r0, r1);
+    if (n > 0 && r0 < best && poly(At, Bt, Ct, r0) >= 0.0) {
+        best = r0;
+        surf = st + 1;
+    }
+    if (n > 1 && r1 < best && poly(At, Bt, Ct, r1) >= 0.0) {
+        best = r1;
+        surf = st + 1;
+    }
+}
+
+// The first s in [0, L] inside one of the patch's blocks, or -1 (see
+// patch_first in core/trace.c).
+float patch_first(vec4 t00, vec4 t10, vec4 t01, vec4 t11, vec4 own, float u0, float v0,
+                  float h0, vec3 d, float L, inout int surf)
+{
+    float best = INF;
+    int nb = blocks_of(t00);
+    bool shared = blocks_of(t10) == nb && blocks_of(t01) == nb && blocks_of(t11) == nb;
+    if (!shared) {
+        for (int b = 0; b < 2; b++) {
+            float hi = b == 0 ? own.x : own.z, lo = b == 0 ? own.y : own.w;
+            if (!(hi > lo))
+                continue;
+            float c = INF;
+            int sc = -1;
+            if (h0 >= lo && h0 <= hi)
+                c = 0.0;
+            else if (h0 > hi && d.z < 0.0) {
+                c = (h0 - hi) / -d.z;
+                sc = 2 * b;
+            } else if (h0 < lo && d.z > 0.0) {
+                c = (lo - h0) / d.z;
+                sc = 2 * b + 1;
+            }
+            if (c <= L && c < best) {
+                best = c;
+                surf = sc;
+            }
+        }
+        return best <= L ? best : -1.0;
+    }
+    vec4 pa = t00, pb = t10 - t00, pc = t01 - t00, pe = (t11 - t01) - (t10 - t00);
+    vec4 hmin = min(min(t00, t10), min(t01, t11)), hmax = max(max(t00, t10), max(t01, t11));
+    if (nb >= 1)
+        block_first(pa.x, pb.x, pc.x, pe.x, hmax.x, pa.y, pb.y, pc.y, pe.y, hmin.y, 0, u0, v0, h0,
+                    d, L, best, surf);
+    if (nb == 2 && best > 0.0)
+        block_first(pa.z, pb.z, pc.z, pe.z, hmax.z, pa.w, pb.w, pc.w, pe.w, hmin.w, 2, u0, v0, h0,
+                    d, L, best, surf);
+    return best <= L ? best : -1.0;
+}
+
+// The leaf test of texel (i, j) for the part [ta, tb] of the ray: the ray
+// against the patches of the quarters it crosses, in order. Returns the t of
+// the first point inside, or -1.
+float smooth_leaf(int i, int j, vec3 o, vec3 d, float h0, float ta, float tb)
+{
+    float mx = float(i) + 0.5, my = float(j) + 0.5, cx = INF, cy = INF;
+    if (d.x != 0.0) {
+        float t = (mx - o.x) / d.x;
+        if (t > ta && t < tb)
+            cx = t;
+    }
+    if (d.y != 0.0) {
+        float t = (my - o.y) / d.y;
+        if (t > ta && t < tb)
+            cy = t;
+    }
+    float c1 = min(cx, cy), c2 = max(cx, cy), p0 = ta;
+    for (int k = 0; k < 3; k++) {
+        float p1 = k == 0 ? min(c1, tb) : k == 1 ? min(c2, tb) : tb;
+        float tm = 0.5 * (p0 + p1);
+        int qx = o.x + tm * d.x >= mx ? 1 : 0, qy = o.y + tm * d.y >= my ? 1 : 0;
+        ivec2 c0 = ivec2(i + qx - 1, j + qy - 1);
+        vec4 t00 = leaf_texel(c0), t10 = leaf_texel(c0 + ivec2(1, 0));
+        vec4 t01 = leaf_texel(c0 + ivec2(0, 1)), t11 = leaf_texel(c0 + ivec2(1, 1));
+        // the texel itself is the tap at (1 - qx, 1 - qy)
+        vec4 own = qx == 1 ? (qy == 1 ? t00 : t01) : (qy == 1 ? t10 : t11);
+        float u0 = o.x + p0 * d.x - (float(c0.x) + 0.5), v0 = o.y + p0 * d.y - (float(c0.y) + 0.5);
+        float s = patch_first(t00, t10, t01, t11, own, u0, v0, h0 + p0 * d.z, d, p1 - p0, g_surf);
+        if (s >= 0.0)
+            return p0 + s;
+        if (p1 >= tb)
+            break;
+        p0 = p1;
+    }
+    return -1.0;
+}
+
+// Relief under the smooth model: the four channels filtered as GL_LINEAR
+// filters them (the same taps and weights), then the interval test.
+bool relief_inside(float x, float y, float h)
+{
+    ivec2 c = min(ivec2(int(x), int(y)), u_map - 1);
+    int qx = x - float(c.x) >= 0.5 ? 1 : 0, qy = y - float(c.y) >= 0.5 ? 1 : 0;
+    ivec2 c0 = c + ivec2(qx - 1, qy - 1);
+    vec4 t00 = leaf_texel(c0), t10 = leaf_texel(c0 + ivec2(1, 0));
+    vec4 t01 = leaf_texel(c0 + ivec2(0, 1)), t11 = leaf_texel(c0 + ivec2(1, 1));
+    vec4 pa = t00, pb = t10 - t00, pc = t01 - t00, pe = (t11 - t01) - (t10 - t00);
+    float u = x - (float(c0.x) + 0.5), v = y - (float(c0.y) + 0.5);
+    vec4 f = pa + pb * u + pc * v + pe * u * v;
+    return inside(f, h);
+}
+#else
+bool relief_inside(float x, float y, float h)
+{
+    return inside(fetch(0, min(ivec2(int(x), int(y)), u_map - 1)), h);
+}
+#endif
+
 // Returns t of the hit (or -1) and writes the iterations; d.z < 0.
 float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
 {
@@ -166,7 +371,11 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
             tc = t;
         else
             tc = nearest_below(n, h, dz);
+#ifdef ST_SMOOTH
+        if (tc <= tlim && k > 0) {
+#else
         if (tc <= tlim) {
+#endif
             t = tc > t ? tc : t;
             if (k == 0) {
                 iters = it;
@@ -180,6 +389,15 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
             ny = min(ny, u_lsize[k].y - 1);
             continue;
         }
+#ifdef ST_SMOOTH
+        if (tc <= tlim) { // a leaf: the bound allows solid here
+            float th = smooth_leaf(nx, ny, org, d, g_h0, tc > t ? tc : t, tlim);
+            if (th >= 0.0) {
+                iters = it;
+                return th;
+            }
+        }
+#endif
         if (tcell >= tend)
             break;
         t = tcell;
@@ -212,8 +430,7 @@ float trace_relief(vec3 org, vec3 d, out int iters)
         if (!(x >= 0.0 && x < float(u_map.x) && y >= 0.0 && y < float(u_map.y)))
             break;
         it++;
-        ivec2 c = min(ivec2(int(x), int(y)), u_map - 1);
-        if (inside(fetch(0, c), h)) {
+        if (relief_inside(x, y, h)) {
             tin = ti;
             break;
         }
@@ -226,9 +443,8 @@ float trace_relief(vec3 org, vec3 d, out int iters)
     for (int i = 0; i < u_binary; i++) {
         float mid = 0.5 * (lo + hi);
         float x = org.x + mid * d.x, y = org.y + mid * d.y, h = g_h0 + mid * d.z;
-        ivec2 c = min(ivec2(int(x), int(y)), u_map - 1);
         it++;
-        if (inside(fetch(0, c), h))
+        if (relief_inside(x, y, h))
             hi = mid;
         else
             lo = mid;

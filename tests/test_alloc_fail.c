@@ -99,7 +99,7 @@ static stage session(bool record, int *line)
     if (record)
         memcpy(states[0], m->px, sizeof states[0]);
     assert_true(same_map(m, 0));
-    if (st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, (size_t)16 << 20, &d)) {
+    if (st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER, (size_t)16 << 20, &d)) {
         failed = DOC;
         goto done;
     }

@@ -128,13 +128,23 @@ check '[[ $? -eq 1 ]] && grep -q "unknown GL backend" err.txt'
 
 # ---- trace ----
 ok "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 32x16 -o hits.exr
-has 'method maxmin: 512 rays'
+has 'method maxmin, smooth surface: 512 rays'
 ok "$X" size hits.exr
 has '^32x16 A B G R$'
-for m in maxmin maxmin-paper maxmin-naive relief exact; do
-    ok "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 32x16 --method $m --compare -o hits-$m.exr
-    has "method $m: 512 rays"
+for sf in smooth columns; do
+    for m in maxmin maxmin-paper maxmin-naive relief exact; do
+        ok "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 32x16 --method $m --surface $sf --compare -o hits-$m.exr
+        has "method $m, $sf surface: 512 rays"
+    done
+    ok "$S" trace seams.exr --dir 1,0.3,-0.02 --grid 32x16 --surface $sf --compare -o hits.exr
+    has 'against exact: 100.000% agree'
 done
+# the smooth model is another surface: the hits differ from the columns'
+ok "$S" trace default.exr --dir 0.8,0.6,-0.1 --grid 32x32 -o hs.exr
+ok "$S" trace default.exr --dir 0.8,0.6,-0.1 --grid 32x32 --surface columns -o hc.exr
+check '! "$X" same hs.exr hc.exr >/dev/null'
+bad "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 8x8 --surface voxels -o h.exr
+errhas "smooth or columns"
 ok "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 32x16 --method maxmin --compare -o hits.exr
 has 'against exact: 100.000% agree'
 ok "$S" trace seams.exr --dir 1,0.3,-0.2 --grid 32x16 --method relief --linear 8 --binary 4 -o r.exr
@@ -273,13 +283,23 @@ undo
 STROKES
 ok "$S" sculpt seams.exr --script good.strokes --check -o sculpted.exr --pyramid-out spyr
 has '^strokes 5, dabs [0-9]+, dirty tiles [0-9]+, texels reduced [0-9]+, gaps closed [0-9]+, undo 2, redo 1$'
-has 'check: the incremental gap pyramid equalled a full rebuild'
+has 'check: the incremental columns gap pyramid equalled a full rebuild'
 ok "$S" pyramid sculpted.exr -o fpyr
 check 'for f in fpyr/*.exr; do cmp -s "$f" "spyr/${f#fpyr/}" || exit 1; done'
 ok "$S" sculpt seams.exr --script good.strokes --reduce paper --check -o sculpted-paper.exr --pyramid-out sppyr
 ok "$S" pyramid sculpted.exr --reduce paper -o fppyr
 check 'for f in fppyr/*.exr; do cmp -s "$f" "sppyr/${f#fppyr/}" || exit 1; done'
 check 'cmp -s sculpted.exr sculpted-paper.exr'
+# the smooth model's pyramid: footprint bounds at level 0, kept incrementally
+for red in gap paper; do
+    ok "$S" sculpt seams.exr --script good.strokes --surface smooth --reduce $red --check -o ss.exr --pyramid-out sspyr-$red
+    has "check: the incremental smooth $red pyramid equalled a full rebuild"
+    ok "$S" pyramid sculpted.exr --surface smooth --reduce $red -o fspyr-$red
+    check "for f in fspyr-$red/*.exr; do cmp -s \"\$f\" \"sspyr-$red/\${f#fspyr-$red/}\" || exit 1; done"
+done
+check '! cmp -s fspyr-gap/level_00.exr fpyr/level_00.exr'
+check 'cmp -s ss.exr sculpted.exr'
+bad "$S" pyramid sculpted.exr --surface bumpy -o never
 ok "$S" info sculpted.exr
 check '! cmp -s sculpted.exr seams.exr'
 printf 'stroke raise : 1,1\nstroke raise : 2,2\nstroke raise strength=7 : 3,3\n' >bad.strokes
@@ -296,9 +316,14 @@ bad "$S" sculpt seams.exr --script good.strokes --reduce best -o never.exr
 bad "$S" sculpt seams.exr --script good.strokes --undo-cap lots -o never.exr
 bad "$S" sculpt seams.exr --script good.strokes
 ok "$S" sculpt seams.exr --script good.strokes --gpu --check -o gsculpted.exr --pyramid-out gspyr
-has 'check: the incremental gap pyramid \(CPU and GPU\) equalled'
+has 'check: the incremental columns gap pyramid \(CPU and GPU\) equalled'
 check 'cmp -s gsculpted.exr sculpted.exr'
 check 'for f in spyr/*.exr; do cmp -s "$f" "g$f" || exit 1; done'
+ok "$S" sculpt seams.exr --script good.strokes --gpu --surface smooth --check -o gsculpted.exr --pyramid-out gsspyr
+has 'check: the incremental smooth gap pyramid \(CPU and GPU\) equalled'
+check 'for f in sspyr-gap/*.exr; do cmp -s "$f" "gsspyr/${f#sspyr-gap/}" || exit 1; done'
+ok "$S" pyramid sculpted.exr --surface smooth --gpu -o gfspyr
+check 'for f in fspyr-gap/*.exr; do cmp -s "$f" "gfspyr/${f#fspyr-gap/}" || exit 1; done'
 bad "$S" sculpt seams.exr --script good.strokes --gpu --backend none -o never.exr
 check '[[ ! -e never.exr && ! -e never.png ]]'
 mkdir -p mybrushes

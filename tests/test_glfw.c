@@ -36,7 +36,7 @@ static void test_pyramid_and_trace_on_a_window(void **state)
         if (st_gpu_pyramid_check(p, m))
             fail_msg("%s", st_error_detail());
         st_pyramid *cp = NULL;
-        assert_int_equal(st_pyramid_create(m, (st_reduce)r, &cp), ST_OK);
+        assert_int_equal(st_pyramid_create_for(m, ST_SURFACE_SMOOTH, (st_reduce)r, &cp), ST_OK);
         st_trace_opts o = {.method = r == ST_REDUCE_GAP ? ST_METHOD_MAXMIN : ST_METHOD_MAXMIN_PAPER};
         const float dir[3] = {0.6f, -0.8f, -0.03f};
         float hits[32 * 24 * 4];

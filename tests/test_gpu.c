@@ -27,10 +27,10 @@ static st_gpu *gpu;
 static st_presets presets;
 static bool no_atlas; /* --no-atlas: every pyramid searches its level textures */
 
-static st_gpu_pyramid *make_pyramid(const st_map *m, st_reduce reduce)
+static st_gpu_pyramid *make_pyramid(const st_map *m, st_surface surface, st_reduce reduce)
 {
     st_gpu_pyramid *p = NULL;
-    st_gpu_pyramid_desc d = {.reduce = reduce, .no_atlas = no_atlas};
+    st_gpu_pyramid_desc d = {.surface = surface, .reduce = reduce, .no_atlas = no_atlas};
     if (st_gpu_pyramid_create(gpu, m, &d, &p))
         fail_msg("GPU pyramid: %s", st_error_detail());
     return p;
@@ -49,11 +49,11 @@ static void test_full_build_matches_cpu(void **state)
     const int sizes[][2] = {{1, 1}, {1, 13}, {17, 1}, {2, 2}, {37, 23}, {64, 64}, {301, 203}};
     for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++)
         for (int s = 0; st_scene_names[s]; s++)
-            for (int red = 0; red < 2; red++) {
+            for (int k = 0; k < 4; k++) {
                 st_map *m = NULL;
                 assert_int_equal(st_scene_create(st_scene_names[s], sizes[i][0], sizes[i][1], &m),
                                  ST_OK);
-                st_gpu_pyramid *p = make_pyramid(m, (st_reduce)red);
+                st_gpu_pyramid *p = make_pyramid(m, (st_surface)(k / 2), (st_reduce)(k % 2));
                 if (st_gpu_pyramid_check(p, m))
                     fail_msg("%s %dx%d: %s", st_scene_names[s], sizes[i][0], sizes[i][1],
                              st_error_detail());
@@ -98,7 +98,10 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
         else
             m = random_map(&r, w, h, 2);
         st_doc *d = NULL;
-        assert_int_equal(st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, (size_t)64 << 20, &d), ST_OK);
+        assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
+                                              ST_DOC_SMOOTH_PAPER,
+                                       (size_t)64 << 20, &d),
+                         ST_OK);
         st_gpu_doc *gd = NULL;
         assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
         for (int step = 0; step < 30; step++) {
@@ -119,8 +122,8 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
                 strokes++;
             }
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-            for (int red = 0; red < 2; red++)
-                if (st_gpu_pyramid_check(gd->pyr[red], d->map))
+            for (int k = 0; k < 4; k++)
+                if (st_gpu_pyramid_check(gd->pyr[k / 2][k % 2], d->map))
                     fail_msg("%dx%d step %d: %s", w, h, step, st_error_detail());
             if (step % 5 == 4)
                 check_normals(d, gd);
@@ -144,6 +147,7 @@ static void test_trace_matches_cpu(void **state)
     const int gw = 96, gh = 80;
     float *hits = malloc(sizeof(float) * 4 * gw * gh);
     st_hit *cpu = malloc(sizeof *cpu * gw * gh);
+    size_t agree = 0, agree_it = 0, rays = 0;
     for (size_t si = 0; si < 6; si++) {
         st_map *m = NULL;
         if (si == 5) { /* one block per texel, floating: the 2-channel path */
@@ -154,15 +158,17 @@ static void test_trace_matches_cpu(void **state)
         } else {
             assert_int_equal(st_scene_create(scenes[si], 157, 111, &m), ST_OK);
         }
+        for (int sf = 0; sf < 2; sf++) {
         st_pyramid *cp[2];
         st_gpu_pyramid *gp[2];
         for (int r = 0; r < 2; r++) {
-            assert_int_equal(st_pyramid_create(m, (st_reduce)r, &cp[r]), ST_OK);
-            gp[r] = make_pyramid(m, (st_reduce)r);
+            assert_int_equal(st_pyramid_create_for(m, (st_surface)sf, (st_reduce)r, &cp[r]), ST_OK);
+            gp[r] = make_pyramid(m, (st_surface)sf, (st_reduce)r);
         }
         for (size_t di = 0; di < sizeof dirs / sizeof dirs[0]; di++)
             for (size_t mi = 0; mi < 4; mi++) {
-                st_trace_opts o = {.method = methods[mi], .linear = 24, .binary = 5};
+                st_trace_opts o = {.method = methods[mi], .surface = (st_surface)sf, .linear = 24,
+                                   .binary = 5};
                 int red = st_method_reduce(o.method);
                 if (red < 0)
                     red = ST_REDUCE_GAP;
@@ -180,15 +186,22 @@ static void test_trace_matches_cpu(void **state)
                     same_it += g.iters == cpu[i].iters;
                 }
                 if (same_hit * 1000 < n * 999 || same_it * 100 < n * 99)
-                    fail_msg("%s %s dir %zu: hits agree %zu of %zu, iterations %zu", scenes[si],
-                             st_method_name(o.method), di, same_hit, n, same_it);
+                    fail_msg("%s %s %s dir %zu: hits agree %zu of %zu, iterations %zu", scenes[si],
+                             st_surface_name(o.surface), st_method_name(o.method), di, same_hit, n,
+                             same_it);
+                agree += same_hit;
+                agree_it += same_it;
+                rays += n;
             }
         for (int r = 0; r < 2; r++) {
             st_pyramid_destroy(&cp[r]);
             st_gpu_pyramid_destroy(&gp[r]);
         }
+        }
         st_map_destroy(&m);
     }
+    print_message("GPU against CPU, both surface models, every method: hits agree on %zu of %zu "
+                  "rays, iterations on %zu\n", agree, rays, agree_it);
     free(hits);
     free(cpu);
 }
@@ -196,7 +209,7 @@ static void test_trace_matches_cpu(void **state)
 static unsigned char *render(st_map *m, st_method method, st_render_params rp)
 {
     int red = st_method_reduce(method);
-    st_gpu_pyramid *p = make_pyramid(m, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP);
+    st_gpu_pyramid *p = make_pyramid(m, rp.opts.surface, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP);
     unsigned char *px = malloc((size_t)rp.width * rp.height * 4);
     rp.opts.method = method;
     if (st_gpu_render(gpu, m, p, NULL, NULL, &rp, px, NULL))
@@ -216,7 +229,9 @@ static void test_render_hits_solid_and_background(void **state)
             st_map_texel(m, x, y)[ST_R] = 0.3f + 0.004f * (float)(x + y);
     st_render_params rp = {.width = 96, .height = 96, .yaw = -90.0f, .pitch = 89.5f, .dist = 1.6f,
                            .light_az = 30.0f, .light_el = 50.0f, .shadows = true};
-    for (int mi = 0; mi < 4; mi++) {
+    for (int k = 0; k < 8; k++) {
+        int mi = k % 4;
+        rp.opts.surface = (st_surface)(k / 4);
         unsigned char *px = render(m, (st_method)mi, rp);
         size_t left_hit = 0, left = 0, right_bg = 0, right = 0, colours = 0;
         unsigned last = 0;
@@ -236,8 +251,9 @@ static void test_render_hits_solid_and_background(void **state)
             }
         /* looking straight down from +y with x to the right of the image */
         if (left_hit * 100 < left * 99 || right_bg * 100 < right * 99)
-            fail_msg("%s: left %zu of %zu hit, right %zu of %zu background",
-                     st_method_name((st_method)mi), left_hit, left, right_bg, right);
+            fail_msg("%s %s: left %zu of %zu hit, right %zu of %zu background",
+                     st_surface_name(rp.opts.surface), st_method_name((st_method)mi), left_hit, left,
+                     right_bg, right);
         assert_true(colours > 50); /* shaded, not flat */
         free(px);
     }
@@ -250,7 +266,8 @@ static void test_render_shows_naive_holes(void **state)
     st_map *m = NULL;
     assert_int_equal(st_scene_create("seams", 192, 192, &m), ST_OK);
     st_render_params rp = {.width = 256, .height = 256, .yaw = 30.0f, .pitch = 50.0f, .dist = 1.2f,
-                           .light_az = 150.0f, .light_el = 40.0f, .shadows = false};
+                           .light_az = 150.0f, .light_el = 40.0f, .shadows = false,
+                           .opts.surface = ST_SURFACE_COLUMNS};
     unsigned char *naive = render(m, ST_METHOD_MAXMIN_NAIVE, rp);
     unsigned char *paper = render(m, ST_METHOD_MAXMIN_PAPER, rp);
     unsigned char *mm = render(m, ST_METHOD_MAXMIN, rp);
@@ -279,10 +296,10 @@ static void test_channels_widen_after_carving(void **state)
     st_map *m = NULL;
     assert_int_equal(st_scene_create("single", 120, 90, &m), ST_OK);
     st_doc *d = NULL;
-    assert_int_equal(st_doc_create(m, ST_DOC_GAP, (size_t)64 << 20, &d), ST_OK);
+    assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP, (size_t)64 << 20, &d), ST_OK);
     st_gpu_doc *gd = NULL;
     assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
-    assert_int_equal(gpu_channels(gd->pyr[ST_REDUCE_GAP]), 1); /* the document's pyramids have atlases */
+    assert_int_equal(gpu_channels(gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), 1); /* the document's pyramids have atlases */
     const int gw = 60, gh = 45;
     float *hits = malloc(sizeof(float) * 4 * gw * gh);
     st_hit *cpu = malloc(sizeof *cpu * gw * gh);
@@ -295,13 +312,13 @@ static void test_channels_widen_after_carving(void **state)
             float pts[4] = {10, 10, 100, 70};
             assert_int_equal(st_doc_stroke(d, &b, 0, pts, 2), ST_OK);
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-            assert_int_equal(gpu_channels(gd->pyr[ST_REDUCE_GAP]), 4);
+            assert_int_equal(gpu_channels(gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), 4);
         }
-        st_trace_opts o = {.method = ST_METHOD_MAXMIN};
-        assert_int_equal(st_gpu_trace_grid(gpu, gd->pyr[ST_REDUCE_GAP], &o, dir, gw, gh, hits,
+        st_trace_opts o = {.method = ST_METHOD_MAXMIN, .surface = ST_SURFACE_COLUMNS};
+        assert_int_equal(st_gpu_trace_grid(gpu, gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], &o, dir, gw, gh, hits,
                                            NULL, NULL),
                          ST_OK);
-        st_trace_grid(d->map, d->pyr[ST_REDUCE_GAP], &o, dir, gw, gh, NULL, cpu, NULL);
+        st_trace_grid(d->map, d->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], &o, dir, gw, gh, NULL, cpu, NULL);
         size_t same = 0;
         for (int i = 0; i < gw * gh; i++) {
             const float *px = hits + i * 4;
@@ -401,7 +418,7 @@ static void test_gl_state_survives_every_call(void **state)
 
     st_map *m = NULL;
     assert_int_equal(st_scene_create("seams", 40, 30, &m), ST_OK);
-    st_gpu_pyramid *p = make_pyramid(m, ST_REDUCE_GAP);
+    st_gpu_pyramid *p = make_pyramid(m, ST_SURFACE_SMOOTH, ST_REDUCE_GAP);
     assert_state(&want, "st_gpu_pyramid_create");
     st_render_params rp = st_render_default(32, 24);
     unsigned char px[32 * 24 * 4];
@@ -411,7 +428,9 @@ static void test_gl_state_survives_every_call(void **state)
     assert_int_equal(st_gpu_trace_grid(gpu, p, &rp.opts, dir, 16, 16, hits, NULL, NULL), ST_OK);
     assert_state(&want, "st_gpu_trace_grid");
     st_doc *d = NULL;
-    assert_int_equal(st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, (size_t)16 << 20, &d), ST_OK);
+    assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER,
+                                   (size_t)16 << 20, &d),
+                     ST_OK);
     st_gpu_doc *gd = NULL;
     assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
     assert_state(&want, "st_gpu_doc_create");
@@ -421,12 +440,13 @@ static void test_gl_state_survives_every_call(void **state)
     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
     assert_state(&want, "a rebuild through st_gpu_doc");
     rp.view = ST_VIEW_INVERSIONS;
-    assert_int_equal(st_gpu_render_draw(gpu, d->map, gd->pyr[ST_REDUCE_GAP], gd->pyr[ST_REDUCE_PAPER],
+    assert_int_equal(st_gpu_render_draw(gpu, d->map, gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP],
+                                        gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_PAPER],
                                         gd->normals, &rp, NULL, 0, 0, NULL),
                      ST_OK);
     assert_state(&want, "st_gpu_render_draw");
     float *lv = malloc(40 * 30 * 16);
-    assert_int_equal(st_gpu_pyramid_read(gd->pyr[ST_REDUCE_GAP], 0, lv), ST_OK);
+    assert_int_equal(st_gpu_pyramid_read(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], 0, lv), ST_OK);
     free(lv);
     assert_state(&want, "st_gpu_pyramid_read");
     st_gpu_target *t = NULL;

@@ -199,7 +199,7 @@ static void test_dirty_rect_rebuild(void **state)
                 st_tiles_mark(&tiles, d);
                 assert_int_equal(st_tiles_level_rects(&tiles, inc->levels, rects), ST_OK);
                 st_rebuild_info info;
-                st_pyramid_update_levels(inc, rects, &info);
+                st_pyramid_update_levels(inc, m, rects, &info);
                 if (!edit)
                     assert_int_equal(info.levels_changed, 0);
                 stopped_early += info.levels_changed < inc->levels - 1;
@@ -239,7 +239,7 @@ static void test_small_update_is_local(void **state)
     st_level_rects rects[ST_MAX_LEVELS] = {{0}};
     assert_int_equal(st_tiles_level_rects(&tiles, p->levels, rects), ST_OK);
     st_rebuild_info info;
-    st_pyramid_update_levels(p, rects, &info);
+    st_pyramid_update_levels(p, m, rects, &info);
     assert_int_equal(info.texels_reduced, 16 + 4 + 1 + (size_t)(p->levels - 4));
     assert_int_equal(info.levels_changed, p->levels - 1);
     assert_true(st_level_texel(&p->lv[p->levels - 1], 0, 0)[ST_R] == 1.0f);

@@ -54,7 +54,7 @@ static void test_random_strokes_with_undo(void **state)
             assert_int_equal(st_scene_create("seams", w, h, &m), ST_OK);
         }
         st_doc *d = NULL;
-        assert_int_equal(st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, (size_t)64 << 20, &d), ST_OK);
+        assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER, (size_t)64 << 20, &d), ST_OK);
         /* snapshots[i] = the map after i applied steps */
         enum { MAXS = 64 };
         float *snap[MAXS] = {0};
@@ -105,8 +105,8 @@ static void test_random_strokes_with_undo(void **state)
             }
             assert_int_equal(st_map_validate(d->map), ST_OK);
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-            for (int red = 0; red < 2; red++)
-                if (st_pyramid_check(d->pyr[red], d->map) != ST_OK)
+            for (int k = 0; k < 4; k++)
+                if (st_pyramid_check(d->pyr[k / 2][k % 2], d->map) != ST_OK)
                     fail_msg("size %dx%d step %d: %s", w, h, step, st_error_detail());
         }
         for (int i = 0; i < MAXS; i++)
@@ -403,7 +403,7 @@ static void test_history_cap_and_redo(void **state)
     st_map *m = flat_map(256, 256, 0.3f);
     st_doc *d = NULL;
     /* each stroke below touches 4 tiles: 4 x 2 x 16 KiB = 128 KiB */
-    assert_int_equal(st_doc_create(m, ST_DOC_GAP, (size_t)300 << 10, &d), ST_OK);
+    assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP, (size_t)300 << 10, &d), ST_OK);
     st_brush b = *preset("raise");
     b.radius = 4.0f;
     for (int i = 0; i < 5; i++) {

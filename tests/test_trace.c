@@ -17,18 +17,22 @@
 #include "testutil.h"
 #include "trace.h"
 
+/* A map, its surface model and its two pyramids of that model. */
 typedef struct tracer {
     st_map *m;
+    st_surface surface;
     st_pyramid *gap, *paper;
 } tracer;
 
-static tracer make_tracer(st_map *m)
+static tracer make_tracer_for(st_map *m, st_surface surface)
 {
-    tracer t = {m, NULL, NULL};
-    assert_int_equal(st_pyramid_create(m, ST_REDUCE_GAP, &t.gap), ST_OK);
-    assert_int_equal(st_pyramid_create(m, ST_REDUCE_PAPER, &t.paper), ST_OK);
+    tracer t = {m, surface, NULL, NULL};
+    assert_int_equal(st_pyramid_create_for(m, surface, ST_REDUCE_GAP, &t.gap), ST_OK);
+    assert_int_equal(st_pyramid_create_for(m, surface, ST_REDUCE_PAPER, &t.paper), ST_OK);
     return t;
 }
+
+static tracer make_tracer(st_map *m) { return make_tracer_for(m, ST_SURFACE_COLUMNS); }
 
 static void free_tracer(tracer *t)
 {
@@ -42,6 +46,7 @@ static void trace(const tracer *t, st_trace_opts o, const float org[3], const fl
 {
     int red = st_method_reduce(o.method);
     const st_pyramid *p = red == ST_REDUCE_GAP ? t->gap : red == ST_REDUCE_PAPER ? t->paper : NULL;
+    o.surface = t->surface;
     st_trace_ray(t->m, p, &o, org, dir, out);
 }
 
@@ -109,7 +114,7 @@ static void test_exact_against_dense_march(void **state)
             float d[3];
             dir_from(rng_f(&r) * 360.0f, -(0.01f + rng_f(&r) * 2.0f), d);
             st_hit ref;
-            st_trace_opts eo = {.method = ST_METHOD_EXACT};
+            st_trace_opts eo = {.method = ST_METHOD_EXACT, .surface = ST_SURFACE_COLUMNS};
             st_trace_ray(m, NULL, &eo, o, d, &ref);
             assert_false(ref.capped);
             /* march in small steps: the first inside sample */
@@ -329,8 +334,9 @@ static void test_pick(void **state)
         float o[3] = {rng_f(&r) * 50, rng_f(&r) * 40, 1.0f}, d[3];
         dir_from(rng_f(&r) * 360.0f, -(0.01f + rng_f(&r)), d);
         st_hit a, b;
-        st_trace_pick(m, o, d, &a);
-        st_trace_ray(m, NULL, &(st_trace_opts){.method = ST_METHOD_EXACT}, o, d, &b);
+        st_trace_pick(m, ST_SURFACE_COLUMNS, o, d, &a);
+        st_trace_ray(m, NULL, &(st_trace_opts){.method = ST_METHOD_EXACT, .surface = ST_SURFACE_COLUMNS},
+                     o, d, &b);
         assert_int_equal(a.hit, b.hit);
         if (a.hit)
             assert_true(fabsf(a.x - b.x) < 1e-4f && fabsf(a.y - b.y) < 1e-4f);
@@ -345,7 +351,7 @@ static void test_pick(void **state)
     }
     float o[3] = {0.5f, 4.5f, 0.2f}, d[3] = {1.0f, 0.0f, 0.1f};
     st_hit h;
-    st_trace_pick(m, o, d, &h);
+    st_trace_pick(m, ST_SURFACE_COLUMNS, o, d, &h);
     assert_true(h.hit && fabsf(h.h - 0.6f) < 1e-6f && fabsf(h.x - 4.5f) < 1e-4f);
     st_map_destroy(&m);
 }

@@ -72,7 +72,9 @@ void st_gpu_destroy(st_gpu **gp)
         glDeleteProgram(g->prog_normals);
     if (g->prog_atlas)
         glDeleteProgram(g->prog_atlas);
-    for (int i = 0; i < 4; i++) {
+    if (g->prog_bound)
+        glDeleteProgram(g->prog_bound);
+    for (int i = 0; i < 8; i++) {
         if (g->prog_trace[i])
             glDeleteProgram(g->prog_trace[i]);
         if (g->prog_render[i])

@@ -88,9 +88,13 @@ void st_gpu_target_blit(st_gpu_target *t, int x, int y, int w, int h);
 
 typedef struct st_gpu_pyramid st_gpu_pyramid;
 
-/* Zero fields mean the defaults: the gap reduction, an atlas in as few
- * channels as the map allows, exact for every method. */
+/* Zero fields mean the defaults: the smooth model's pyramid of footprint
+ * bounds, the gap reduction, an atlas in as few channels as the map allows,
+ * exact for every method. A smooth pyramid also keeps the map's texels for
+ * the search's leaf test (in the same few channels), and computes its bounds
+ * on the GPU from them. */
 typedef struct st_gpu_pyramid_desc {
+    st_surface surface;
     st_reduce reduce;
     bool display;   /* the search may use the one-block hull (2 channels) for the gap pyramid */
     bool full;      /* always 4 channels (to measure the saving) */
@@ -118,9 +122,11 @@ int st_gpu_pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc 
 void st_gpu_pyramid_destroy(st_gpu_pyramid **p);
 void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out);
 
-/* Uploads the level-0 rectangles rects[0] from `m`, then reduces levels
- * 1 .. top over rects[k]. `top` < levels lets the caller skip levels it knows
- * did not change (the CPU pyramid update reports them). */
+/* Uploads the level-0 rectangles rects[0] from `m` (for a smooth pyramid:
+ * into its copy of the map, then the bounds of rects[0] are recomputed; the
+ * rectangles must include the one-texel border of what changed), then
+ * reduces levels 1 .. top over rects[k]. `top` < levels lets the caller skip
+ * levels it knows did not change (the CPU pyramid update reports them). */
 int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
                           const st_level_rects rects[ST_MAX_LEVELS], int top,
                           st_gpu_rebuild_info *info);
@@ -133,8 +139,8 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
 int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out);
 
 /* Reads every level back and compares it with `ref` (a CPU pyramid of the
- * same map and reduction), bit for bit. ST_ERR_VALUE names the first differing
- * level and texel. */
+ * same map, surface model and reduction), bit for bit. ST_ERR_VALUE names the
+ * first differing level and texel. */
 int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref);
 
 /* The same against a CPU full rebuild of `m`. */
@@ -232,13 +238,17 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
 typedef struct st_gpu_doc {
     st_gpu *gpu;
     st_doc *doc;
-    st_gpu_pyramid *pyr[2]; /* by st_reduce; NULL where the document keeps none */
-    st_gpu_normals *normals;
+    st_gpu_pyramid *pyr[2][2]; /* [st_surface][st_reduce]; NULL where the document keeps none */
+    st_gpu_normals *normals;    /* when the document keeps a column pyramid */
+    st_gpu_pyramid *normals_src; /* the column pyramid the normals read */
     size_t passes;          /* reduce passes drawn */
     double gpu_ms;          /* GPU rebuild time, summed */
 } st_gpu_doc;
 
 int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out);
+/* Follows the document's set of pyramids after st_doc_want: builds the GPU
+ * copies of new ones, frees those of pyramids it dropped. */
+int st_gpu_doc_sync(st_gpu_doc *gd);
 /* Stops listening to the document and frees the GPU objects. */
 void st_gpu_doc_destroy(st_gpu_doc **gd);
 

@@ -9,26 +9,53 @@ static int on_rebuilt(void *user, const st_doc *d, const st_doc_update *u)
 {
     st_gpu_doc *gd = user;
     int rc = ST_OK;
-    for (int r = 0; r < 2 && !rc; r++) {
-        if (!gd->pyr[r] || u->levels_changed[r] < 0)
+    for (int k = 0; k < 4 && !rc; k++) {
+        int sf = k / 2, r = k % 2;
+        if (!gd->pyr[sf][r] || u->levels_changed[sf][r] < 0)
             continue;
         st_gpu_rebuild_info gi;
-        rc = st_gpu_pyramid_update(gd->pyr[r], d->map, u->rects, u->levels_changed[r], &gi);
+        rc = st_gpu_pyramid_update(gd->pyr[sf][r], d->map, u->rects, u->levels_changed[sf][r], &gi);
         gd->passes += (size_t)gi.passes;
         gd->gpu_ms += gi.gpu_ms;
     }
-    if (!rc && gd->normals) {
-        st_gpu_pyramid *src = gd->pyr[ST_REDUCE_GAP] ? gd->pyr[ST_REDUCE_GAP] : gd->pyr[ST_REDUCE_PAPER];
-        rc = st_gpu_normals_update(gd->gpu, gd->normals, src, d->map->depth, &u->rects[0]);
-    }
+    if (!rc && gd->normals)
+        rc = st_gpu_normals_update(gd->gpu, gd->normals, gd->normals_src, d->map->depth,
+                                   &u->rects[0]);
     return rc;
 }
 
-static int on_check(void *user, const st_doc *d, st_reduce reduce, const st_pyramid *full)
+static int on_check(void *user, const st_doc *d, const st_pyramid *full)
 {
     (void)d;
     st_gpu_doc *gd = user;
-    return gd->pyr[reduce] ? st_gpu_pyramid_compare(gd->pyr[reduce], full) : ST_OK;
+    st_gpu_pyramid *p = gd->pyr[full->surface][full->reduce];
+    return p ? st_gpu_pyramid_compare(p, full) : ST_OK;
+}
+
+int st_gpu_doc_sync(st_gpu_doc *gd)
+{
+    st_doc *d = gd->doc;
+    int rc = ST_OK;
+    for (int k = 0; k < 4 && !rc; k++) {
+        int sf = k / 2, r = k % 2;
+        if (d->pyr[sf][r] && !gd->pyr[sf][r]) {
+            st_gpu_pyramid_desc desc = {.surface = (st_surface)sf, .reduce = (st_reduce)r,
+                                        .display = true};
+            rc = st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[sf][r]);
+        } else if (!d->pyr[sf][r] && gd->pyr[sf][r]) {
+            st_gpu_pyramid_destroy(&gd->pyr[sf][r]);
+        }
+    }
+    /* the normal maps read level 0 of a column pyramid (the map itself) */
+    st_gpu_pyramid *src = gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]
+                              ? gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]
+                              : gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_PAPER];
+    if (src != gd->normals_src)
+        st_gpu_normals_destroy(&gd->normals);
+    gd->normals_src = src;
+    if (!rc && src && !gd->normals)
+        rc = st_gpu_normals_create(gd->gpu, src, d->map->depth, &gd->normals);
+    return rc;
 }
 
 int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out)
@@ -39,17 +66,7 @@ int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     gd->gpu = g;
     gd->doc = d;
-    int rc = ST_OK;
-    st_gpu_pyramid *first = NULL;
-    for (int r = 0; r < 2 && !rc; r++)
-        if (d->pyr[r]) {
-            st_gpu_pyramid_desc desc = {.reduce = (st_reduce)r, .display = true};
-            rc = st_gpu_pyramid_create(g, d->map, &desc, &gd->pyr[r]);
-            if (!rc && !first)
-                first = gd->pyr[r];
-        }
-    if (!rc && first)
-        rc = st_gpu_normals_create(g, first, d->map->depth, &gd->normals);
+    int rc = st_gpu_doc_sync(gd);
     if (rc) {
         st_gpu_doc_destroy(&gd);
         return rc;
@@ -66,8 +83,8 @@ void st_gpu_doc_destroy(st_gpu_doc **gdp)
     st_gpu_doc *gd = *gdp;
     if (gd->doc && gd->doc->listener.user == gd)
         st_doc_listen(gd->doc, NULL);
-    for (int r = 0; r < 2; r++)
-        st_gpu_pyramid_destroy(&gd->pyr[r]);
+    for (int k = 0; k < 4; k++)
+        st_gpu_pyramid_destroy(&gd->pyr[k / 2][k % 2]);
     st_gpu_normals_destroy(&gd->normals);
     free(gd);
     *gdp = NULL;

@@ -21,9 +21,10 @@ struct st_gpu {
     st_gl_context *ctx;
     st_gpu_info info;
     unsigned prog_reduce[2]; /* by st_reduce; 0 until first used */
-    /* search variants: [0] level textures, [1] atlas RGBA, [2] atlas RG, [3] atlas R */
-    unsigned prog_trace[4], prog_render[4];
-    unsigned prog_normals, prog_atlas;
+    /* search variants: [0] level textures, [1] atlas RGBA, [2] atlas RG, [3] atlas R,
+     * and [4..7] the same for the smooth model */
+    unsigned prog_trace[8], prog_render[8];
+    unsigned prog_normals, prog_atlas, prog_bound;
     unsigned vao, vbo;
     float *verts;
     size_t verts_cap;
@@ -42,6 +43,10 @@ struct st_gpu_pyramid {
     int levels;
     int w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
     st_gpu_target *lv[ST_MAX_LEVELS]; /* one RGBA32F texture and FBO per level */
+    /* the smooth model: the map itself (RGBA32F, where uploads go and the
+     * bound pass reads), and the map in the atlas's channels for the leaf
+     * test (NULL when that is 4: the leaf then reads `map`) */
+    st_gpu_target *map, *leaf;
     /* For the search, every level is also copied into one texture, so that a
      * fetch is one texelFetch at a per-level offset rather than a switch over
      * the level samplers. Maps too large for it (both sides over 2/3 of the
@@ -94,12 +99,13 @@ int st_gpu_draw_bands(st_gpu *g, int w, int h, double *gpu_ms);
  * bound program, as two triangles each, in one call. Errors: ST_ERR_NOMEM. */
 int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n);
 
-/* Binds the pyramid for a search program (units 0..ST_LEVELS-1) and sets its
- * uniforms (u_atlas/u_off or u_lv, u_lsize, u_levels, u_map). */
+/* Binds the pyramid for a search program (units 0..ST_LEVELS-1, and the
+ * leaf's map texels on unit ST_LEVELS for the smooth model) and sets its
+ * uniforms (u_atlas/u_off or u_lv, u_lsize, u_levels, u_map, u_leaf). */
 void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
 
 /* The search program `vert`+`frag` in the variant that suits `p`. */
-int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[4],
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[8],
                           unsigned *out);
 
 /* The uniforms of the search that come from the trace options. */

@@ -18,6 +18,8 @@ void st_gpu_pyramid_destroy(st_gpu_pyramid **pp)
     for (int k = 0; k < p->levels; k++)
         st_gpu_target_destroy(&p->lv[k]);
     st_gpu_target_destroy(&p->atlas);
+    st_gpu_target_destroy(&p->map);
+    st_gpu_target_destroy(&p->leaf);
     free(p);
     *pp = NULL;
 }
@@ -32,7 +34,7 @@ void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out)
 static int reduce_program(st_gpu *g, st_reduce r, GLuint *out)
 {
     if (!g->prog_reduce[r]) {
-        int rc = st_shader_program("rect.vert", r == ST_REDUCE_GAP ? "reduce_gap.frag"
+        int rc = st_shader_program("rect.vert", r == ST_REDUCE_GAP ? "cover.glsl+reduce_gap.frag"
                                                                    : "reduce_paper.frag",
                                    NULL, &g->prog_reduce[r]);
         if (rc)
@@ -42,9 +44,11 @@ static int reduce_program(st_gpu *g, st_reduce r, GLuint *out)
     return ST_OK;
 }
 
+/* Uploads texels of the map: into level 0 (columns), or into the map copy
+ * the bounds are computed from (smooth). */
 static void upload_rect(st_gpu_pyramid *p, const st_map *m, st_rect r)
 {
-    glBindTexture(GL_TEXTURE_2D, p->lv[0]->tex[0]);
+    glBindTexture(GL_TEXTURE_2D, (p->map ? p->map : p->lv[0])->tex[0]);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     glPixelStorei(GL_UNPACK_ROW_LENGTH, m->w);
     glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, GL_RGBA, GL_FLOAT,
@@ -53,18 +57,54 @@ static void upload_rect(st_gpu_pyramid *p, const st_map *m, st_rect r)
     glBindTexture(GL_TEXTURE_2D, 0);
 }
 
+/* Draws atlas.frag (the texels of `src` in the channels the search needs)
+ * over rects of `src`, moved by (ox, oy), into `dst`. */
+static int compact(st_gpu_pyramid *p, st_gpu_target *src, st_gpu_target *dst, int ox, int oy,
+                   const st_rect *r, int n)
+{
+    st_gpu *g = p->gpu;
+    if (!g->prog_atlas) {
+        int rc = st_shader_program("rect.vert", "atlas.frag", NULL, &g->prog_atlas);
+        if (rc)
+            return rc;
+    }
+    st_rect *moved = st_malloc((size_t)n * sizeof *moved);
+    if (!moved)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    for (int i = 0; i < n; i++)
+        moved[i] = (st_rect){r[i].x0 + ox, r[i].y0 + oy, r[i].x1 + ox, r[i].y1 + oy};
+    glUseProgram(g->prog_atlas);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, src->tex[0]);
+    glUniform1i(glGetUniformLocation(g->prog_atlas, "u_src"), 0);
+    glUniform2i(glGetUniformLocation(g->prog_atlas, "u_off"), ox, oy);
+    glUniform2f(glGetUniformLocation(g->prog_atlas, "u_size"), (float)dst->w, (float)dst->h);
+    glBindFramebuffer(GL_FRAMEBUFFER, dst->fbo);
+    glViewport(0, 0, dst->w, dst->h);
+    int rc = st_gpu_draw_rects(g, moved, n);
+    free(moved);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return rc;
+}
+
 /* Copies rects of level k (or all of it) from its texture into the atlas:
- * a plain copy for 4 channels, a pass of atlas.frag for fewer. Leaves the
- * program, framebuffer and texture bindings changed (callers restore them). */
+ * a plain copy for 4 channels, a pass of atlas.frag for fewer; at level 0 of
+ * a smooth pyramid also the map into the leaf's copy. Leaves the program,
+ * framebuffer and texture bindings changed (callers restore them). */
 static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
 {
-    if (!p->atlas)
-        return ST_OK;
     st_rect whole = {0, 0, p->w[k], p->h[k]};
     if (!r) {
         r = &whole;
         n = 1;
     }
+    if (k == 0 && p->leaf) {
+        int rc = compact(p, p->map, p->leaf, 0, 0, r, n);
+        if (rc)
+            return rc;
+    }
+    if (!p->atlas)
+        return ST_OK;
     if (p->channels == 4) {
         glBindFramebuffer(GL_READ_FRAMEBUFFER, p->lv[k]->fbo);
         glReadBuffer(GL_COLOR_ATTACHMENT0);
@@ -76,30 +116,45 @@ static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
         glBindTexture(GL_TEXTURE_2D, 0);
         return ST_OK;
     }
+    return compact(p, p->lv[k], p->atlas, p->ax[k], p->ay[k], r, n);
+}
+
+/* The smooth model's level 0: the footprint bounds of rects (or the whole
+ * map), computed by bound.frag from the map copy. */
+static int bounds_pass(st_gpu_pyramid *p, const st_rect *r, int n)
+{
     st_gpu *g = p->gpu;
-    if (!g->prog_atlas) {
-        int rc = st_shader_program("rect.vert", "atlas.frag", NULL, &g->prog_atlas);
+    st_rect whole = {0, 0, p->w[0], p->h[0]};
+    if (!r) {
+        r = &whole;
+        n = 1;
+    }
+    if (!g->prog_bound) {
+        int rc = st_shader_program("rect.vert", "cover.glsl+bound.frag", NULL, &g->prog_bound);
         if (rc)
             return rc;
     }
-    st_rect *moved = st_malloc((size_t)n * sizeof *moved);
-    if (!moved)
-        return st_fail(ST_ERR_NOMEM, "out of memory");
-    for (int i = 0; i < n; i++)
-        moved[i] = (st_rect){r[i].x0 + p->ax[k], r[i].y0 + p->ay[k], r[i].x1 + p->ax[k],
-                             r[i].y1 + p->ay[k]};
-    glUseProgram(g->prog_atlas);
+    glUseProgram(g->prog_bound);
     glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, p->lv[k]->tex[0]);
-    glUniform1i(glGetUniformLocation(g->prog_atlas, "u_src"), 0);
-    glUniform2i(glGetUniformLocation(g->prog_atlas, "u_off"), p->ax[k], p->ay[k]);
-    glUniform2f(glGetUniformLocation(g->prog_atlas, "u_size"), (float)p->aw, (float)p->ah);
-    glBindFramebuffer(GL_FRAMEBUFFER, p->atlas->fbo);
-    glViewport(0, 0, p->aw, p->ah);
-    int rc = st_gpu_draw_rects(g, moved, n);
-    free(moved);
+    glBindTexture(GL_TEXTURE_2D, p->map->tex[0]);
+    glUniform1i(glGetUniformLocation(g->prog_bound, "u_src"), 0);
+    glUniform2i(glGetUniformLocation(g->prog_bound, "u_map"), p->w[0], p->h[0]);
+    glUniform2f(glGetUniformLocation(g->prog_bound, "u_size"), (float)p->w[0], (float)p->h[0]);
+    glBindFramebuffer(GL_FRAMEBUFFER, p->lv[0]->fbo);
+    glViewport(0, 0, p->w[0], p->h[0]);
+    int rc = st_gpu_draw_rects(g, r, n);
     glBindTexture(GL_TEXTURE_2D, 0);
     return rc;
+}
+
+/* The leaf's copy of the map, in the atlas's channels (none for 4). */
+static int make_leaf(st_gpu_pyramid *p)
+{
+    if (!p->map || !p->atlas || p->channels == 4)
+        return ST_OK;
+    static const st_gpu_format formats[3] = {0, ST_GPU_R32F, ST_GPU_RG32F};
+    st_gpu_target_desc d = {.width = p->w[0], .height = p->h[0], .format = formats[p->channels]};
+    return st_gpu_target_create(p->gpu, &d, &p->leaf);
 }
 
 /* Level 0 at the origin and the others in a column to its right, or in a row
@@ -148,6 +203,11 @@ void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog)
         lsize[2 * k + 1] = p->h[kk];
         off[2 * k] = p->ax[kk];
         off[2 * k + 1] = p->ay[kk];
+    }
+    if (p->map) {
+        glActiveTexture(GL_TEXTURE0 + ST_LEVELS);
+        glBindTexture(GL_TEXTURE_2D, (p->leaf ? p->leaf : p->map)->tex[0]);
+        glUniform1i(glGetUniformLocation(prog, "u_leaf"), ST_LEVELS);
     }
     if (p->atlas) {
         glActiveTexture(GL_TEXTURE0);
@@ -212,8 +272,12 @@ static int channels_needed(const st_map *m, st_rect r, const st_gpu_pyramid_desc
             if (t[ST_G] > 0.0f)
                 need = 2;
         }
-    if (need == 2 && d->reduce == ST_REDUCE_GAP && !d->display)
-        return 4; /* the gap pyramid of one-block texels can have two blocks */
+    /* the gap pyramid of one-block texels can have two blocks, and so can the
+     * footprint bounds of one-block texels; the hull (2 channels) is used only
+     * where the descriptor allows it */
+    if (need == 2 && (d->reduce == ST_REDUCE_GAP || d->surface == ST_SURFACE_SMOOTH) &&
+        !d->display)
+        return 4;
     return need;
 }
 
@@ -236,13 +300,22 @@ static int pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc 
         w = (w + 1) / 2;
         h = (h + 1) / 2;
     }
+    if (!rc && d->surface == ST_SURFACE_SMOOTH)
+        rc = st_gpu_target_create(
+            g, &(st_gpu_target_desc){.width = m->w, .height = m->h, .format = ST_GPU_RGBA32F},
+            &p->map);
     if (!rc)
         rc = make_atlas(p);
+    if (!rc)
+        rc = make_leaf(p);
     st_gpu_rebuild_info info = {0};
     if (!rc) {
         upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
-        rc = copy_to_atlas(p, 0, NULL, 0);
+        if (p->map)
+            rc = bounds_pass(p, NULL, 0);
     }
+    if (!rc)
+        rc = copy_to_atlas(p, 0, NULL, 0);
     if (!rc)
         rc = reduce_levels(p, NULL, p->levels - 1, &info);
     if (rc) {
@@ -286,12 +359,17 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
     int rc = ST_OK;
     if (widen) {
         st_gpu_target_destroy(&p->atlas);
+        st_gpu_target_destroy(&p->leaf);
         rc = make_atlas(p);
+        if (!rc)
+            rc = make_leaf(p);
     }
     st_gpu_timer timer;
     st_gpu_timer_begin(p->gpu, &timer);
     for (int i = 0; i < rects[0].n; i++)
         upload_rect(p, m, rects[0].r[i]);
+    if (!rc && p->map && rects[0].n)
+        rc = bounds_pass(p, rects[0].r, rects[0].n);
     if (!rc)
         rc = copy_to_atlas(p, 0, widen ? NULL : rects[0].r, rects[0].n);
     info->tiles_uploaded = (size_t)rects[0].n;
@@ -323,7 +401,9 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
     st_gpu_timer timer;
     st_gpu_timer_begin(p->gpu, &timer);
     upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
-    int rc = copy_to_atlas(p, 0, NULL, 0);
+    int rc = p->map ? bounds_pass(p, NULL, 0) : ST_OK;
+    if (!rc)
+        rc = copy_to_atlas(p, 0, NULL, 0);
     if (!rc)
         rc = reduce_levels(p, NULL, p->levels - 1, info);
     info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
@@ -344,7 +424,8 @@ int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
     if (!buf)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     char what[64];
-    snprintf(what, sizeof what, "the GPU %s pyramid's", st_reduce_name(p->desc.reduce));
+    snprintf(what, sizeof what, "the GPU %s %s pyramid's", st_surface_name(p->desc.surface),
+             st_reduce_name(p->desc.reduce));
     int rc = ST_OK;
     for (int k = 0; k < p->levels && !rc; k++) {
         rc = st_gpu_pyramid_read(p, k, buf);
@@ -358,7 +439,7 @@ int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
 int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m)
 {
     st_pyramid *ref = NULL;
-    int rc = st_pyramid_create(m, p->desc.reduce, &ref);
+    int rc = st_pyramid_create_for(m, p->desc.surface, p->desc.reduce, &ref);
     if (!rc)
         rc = st_gpu_pyramid_compare(p, ref);
     st_pyramid_destroy(&ref);

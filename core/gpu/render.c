@@ -81,6 +81,9 @@ static int check_params(st_gpu *g, st_gpu_pyramid *p, st_gpu_pyramid *paper,
     if (need >= 0 && need != (int)p->desc.reduce)
         return st_fail(ST_ERR_ARG, "method %s needs the %s pyramid", st_method_name(rp->opts.method),
                        st_reduce_name((st_reduce)need));
+    if (rp->opts.surface != p->desc.surface)
+        return st_fail(ST_ERR_ARG, "a %s render needs the %s model's pyramid",
+                       st_surface_name(rp->opts.surface), st_surface_name(rp->opts.surface));
     if (rp->view == ST_VIEW_INVERSIONS && (!paper || rp->inv_level < 0 ||
                                            rp->inv_level >= paper->levels))
         return st_fail(ST_ERR_ARG, "the inversions view needs a paper pyramid level in 0..%d",
@@ -99,8 +102,11 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     int rc = st_gpu_search_program(g, p, "search.glsl+render.frag", g->prog_render, &prog);
     if (rc)
         return rc;
+    /* the column model shades from the normal maps; the smooth model from
+     * each patch's own normal, computed where it is hit */
+    bool smooth = p->desc.surface == ST_SURFACE_SMOOTH;
     st_gpu_normals *own = NULL;
-    if (!normals) {
+    if (!normals && !smooth) {
         rc = st_gpu_normals_create(g, p, m->depth, &own);
         if (rc)
             return rc;
@@ -109,18 +115,22 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     if (target)
         glBindFramebuffer(GL_FRAMEBUFFER, target->fbo);
     glUseProgram(prog);
-    /* the pyramid on units 0..ST_LEVELS-1, then normals and the inversion level */
+    /* the pyramid on units 0..ST_LEVELS-1 (and the leaf's map on ST_LEVELS),
+     * then normals and the inversion level */
     st_gpu_bind_pyramid(p, prog);
-    glActiveTexture(GL_TEXTURE0 + ST_LEVELS);
-    glBindTexture(GL_TEXTURE_2D, normals->t->tex[0]);
-    glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 1);
-    glBindTexture(GL_TEXTURE_2D, normals->t->tex[1]);
-    glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 2);
-    glBindTexture(GL_TEXTURE_2D, rp->view == ST_VIEW_INVERSIONS ? paper->lv[rp->inv_level]->tex[0]
-                                                                : normals->t->tex[0]);
-    glUniform1i(glGetUniformLocation(prog, "u_nx"), ST_LEVELS);
-    glUniform1i(glGetUniformLocation(prog, "u_ny"), ST_LEVELS + 1);
-    glUniform1i(glGetUniformLocation(prog, "u_inv"), ST_LEVELS + 2);
+    if (normals) {
+        glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 1);
+        glBindTexture(GL_TEXTURE_2D, normals->t->tex[0]);
+        glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 2);
+        glBindTexture(GL_TEXTURE_2D, normals->t->tex[1]);
+    }
+    if (rp->view == ST_VIEW_INVERSIONS) {
+        glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 3);
+        glBindTexture(GL_TEXTURE_2D, paper->lv[rp->inv_level]->tex[0]);
+    }
+    glUniform1i(glGetUniformLocation(prog, "u_nx"), ST_LEVELS + 1);
+    glUniform1i(glGetUniformLocation(prog, "u_ny"), ST_LEVELS + 2);
+    glUniform1i(glGetUniformLocation(prog, "u_inv"), ST_LEVELS + 3);
     glUniform1i(glGetUniformLocation(prog, "u_inv_shift"), rp->inv_level);
     st_gpu_set_search_uniforms(prog, &rp->opts);
     /* the rectangle drawn covers the viewport; the fragment shader measures

@@ -1,22 +1,33 @@
 /* The ray search on the GPU: the program variants, the pyramid's bindings,
  * and the pinned trace of a grid of rays. */
 #include <glad/gl.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "gpu/gpu_internal.h"
 #include "gpu/shader.h"
 #include "result.h"
 
-int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[4],
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[8],
                           unsigned *out)
 {
     (void)g;
     int v = !p->atlas ? 0 : p->channels == 4 ? 1 : p->channels == 2 ? 2 : 3;
+    bool smooth = p->desc.surface == ST_SURFACE_SMOOTH;
     static const char *const defines[4] = {
-        NULL, "#define ST_ATLAS 1\n#define ST_CHANNELS 4\n",
+        "#define ST_CHANNELS 4\n", "#define ST_ATLAS 1\n#define ST_CHANNELS 4\n",
         "#define ST_ATLAS 1\n#define ST_CHANNELS 2\n", "#define ST_ATLAS 1\n#define ST_CHANNELS 1\n"};
+    /* the leaf reads the map in the atlas's channels (all four without one) */
+    static const char *const leaf[4] = {"", "#define ST_LEAF_CHANNELS 4\n",
+                                        "#define ST_LEAF_CHANNELS 2\n",
+                                        "#define ST_LEAF_CHANNELS 1\n"};
+    if (smooth)
+        v += 4;
     if (!progs[v]) {
-        int rc = st_shader_program("rect.vert", frag, defines[v], &progs[v]);
+        char def[256];
+        snprintf(def, sizeof def, "%s%s%s", defines[v % 4], smooth ? "#define ST_SMOOTH 1\n" : "",
+                 smooth ? (v % 4 ? leaf[v % 4] : "#define ST_LEAF_CHANNELS 4\n") : "");
+        int rc = st_shader_program("rect.vert", frag, def, &progs[v]);
         if (rc)
             return rc;
     }
@@ -68,6 +79,9 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
     if (need >= 0 && need != (int)p->desc.reduce)
         return st_fail(ST_ERR_ARG, "method %s needs the %s pyramid", st_method_name(opts->method),
                        st_reduce_name((st_reduce)need));
+    if (opts->surface != p->desc.surface)
+        return st_fail(ST_ERR_ARG, "a %s trace needs the %s model's pyramid",
+                       st_surface_name(opts->surface), st_surface_name(opts->surface));
     st_gpu_binds b;
     st_gpu_binds_save(&b);
     int rc = trace_grid(g, p, opts, dir, gw, gh, hits, gpu_ms);

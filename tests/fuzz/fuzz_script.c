@@ -29,7 +29,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st_script_parse(text, &presets, &s) == 0) {
         st_map *m = NULL;
         st_doc *d = NULL;
-        if (st_map_clone(start, &m) || st_doc_create(m, ST_DOC_GAP | ST_DOC_PAPER, (size_t)8 << 20, &d))
+        if (st_map_clone(start, &m) || st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER, (size_t)8 << 20, &d))
             abort();
         /* keep the brushes small: the fuzzer looks for wrong answers, not slow dabs */
         for (int i = 0; i < s.n; i++)

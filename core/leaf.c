@@ -1,0 +1,132 @@
+#include "leaf.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "intervals.h"
+
+/* LEAF(T, P, SFX, SQRT): the leaf test in type T on patch type P, with
+ * function names suffixed SFX. Constants are written (T)x so that the float
+ * version computes exactly what the shader computes. */
+#define LEAF(T, P, SFX, SQRT)                                                                      \
+    static int roots_in##SFX(T A, T B, T C, T L, T r[2])                                         \
+    {                                                                                              \
+        int n = 0;                                                                                 \
+        T x1 = (T)-1, x2 = (T)-1;                                                                  \
+        if (A == (T)0) {                                                                           \
+            if (B != (T)0)                                                                         \
+                x1 = -C / B;                                                                       \
+        } else {                                                                                   \
+            T disc = B * B - (T)4 * A * C;                                                         \
+            if (disc < (T)0)                                                                       \
+                return 0;                                                                          \
+            T sq = SQRT(disc);                                                                     \
+            T q = (T)-0.5 * (B >= (T)0 ? B + sq : B - sq);                                         \
+            x1 = q / A;                                                                            \
+            x2 = q != (T)0 ? C / q : x1;                                                           \
+        }                                                                                          \
+        if (x1 > x2) {                                                                             \
+            T tmp = x1;                                                                            \
+            x1 = x2;                                                                               \
+            x2 = tmp;                                                                              \
+        }                                                                                          \
+        if (x1 >= (T)0 && x1 <= L)                                                                 \
+            r[n++] = x1;                                                                           \
+        if (x2 >= (T)0 && x2 <= L && x2 != x1)                                                     \
+            r[n++] = x2;                                                                           \
+        return n;                                                                                  \
+    }                                                                                              \
+                                                                                                   \
+    static T poly##SFX(T A, T B, T C, T s) { return (A * s + B) * s + C; }                        \
+                                                                                                   \
+    /* one interpolated block: top channel ct, bottom cb */                                        \
+    static void block_first##SFX(const P *q, int ct, int cb, T u0, T v0, T h0, T dx, T dy, T dz,   \
+                                 T L, T *best, int *surf)                                          \
+    {                                                                                              \
+        /* the block lies within its taps' range: a ray that stays above or                        \
+         * below it over the segment cannot meet it */                                             \
+        T hlo = dz < (T)0 ? h0 + L * dz : h0, hhi = dz < (T)0 ? h0 : h0 + L * dz;                  \
+        if (hlo > q->hmax[ct] + (T)1e-6 || hhi < q->hmin[cb] - (T)1e-6)                            \
+            return;                                                                                \
+        T At = q->e[ct] * dx * dy;                                                                 \
+        T Bt = q->b[ct] * dx + q->c[ct] * dy + q->e[ct] * (u0 * dy + v0 * dx) - dz;                \
+        T Ct = q->a[ct] + q->b[ct] * u0 + q->c[ct] * v0 + q->e[ct] * u0 * v0 - h0;                 \
+        T Ab = -(q->e[cb] * dx * dy);                                                              \
+        T Bb = dz - (q->b[cb] * dx + q->c[cb] * dy + q->e[cb] * (u0 * dy + v0 * dx));              \
+        T Cb = h0 - (q->a[cb] + q->b[cb] * u0 + q->c[cb] * v0 + q->e[cb] * u0 * v0);               \
+        if (Ct >= (T)0 && Cb >= (T)0) {                                                            \
+            *best = (T)0;                                                                          \
+            *surf = -1;                                                                            \
+            return;                                                                                \
+        }                                                                                          \
+        T r[2];                                                                                    \
+        int n = roots_in##SFX(At, Bt, Ct, L, r);                                                   \
+        for (int k = 0; k < n; k++)                                                                \
+            if (r[k] < *best && poly##SFX(Ab, Bb, Cb, r[k]) >= (T)0) {                             \
+                *best = r[k];                                                                      \
+                *surf = ct;                                                                        \
+            }                                                                                      \
+        n = roots_in##SFX(Ab, Bb, Cb, L, r);                                                       \
+        for (int k = 0; k < n; k++)                                                                \
+            if (r[k] < *best && poly##SFX(At, Bt, Ct, r[k]) >= (T)0) {                             \
+                *best = r[k];                                                                      \
+                *surf = cb;                                                                        \
+            }                                                                                      \
+    }                                                                                              \
+                                                                                                   \
+    T st_leaf_first##SFX(const P *q, T u0, T v0, T h0, T dx, T dy, T dz, T L, int *surf)           \
+    {                                                                                              \
+        T best = (T)INFINITY;                                                                      \
+        if (q->blocks < 0) { /* the texel's own column */                                          \
+            for (int b = 0; b < 2; b++) {                                                          \
+                T hi = q->col[2 * b], lo = q->col[2 * b + 1];                                      \
+                if (!(hi > lo))                                                                    \
+                    continue;                                                                      \
+                T c = (T)INFINITY;                                                                 \
+                int sc = -1;                                                                       \
+                if (h0 >= lo && h0 <= hi)                                                          \
+                    c = (T)0;                                                                      \
+                else if (h0 > hi && dz < (T)0)                                                     \
+                    c = (h0 - hi) / -dz, sc = 2 * b;                                               \
+                else if (h0 < lo && dz > (T)0)                                                     \
+                    c = (lo - h0) / dz, sc = 2 * b + 1;                                            \
+                if (c <= L && c < best) {                                                          \
+                    best = c;                                                                      \
+                    *surf = sc;                                                                    \
+                }                                                                                  \
+            }                                                                                      \
+            return best <= L ? best : (T)-1;                                                       \
+        }                                                                                          \
+        if (q->blocks >= 1)                                                                        \
+            block_first##SFX(q, ST_R, ST_G, u0, v0, h0, dx, dy, dz, L, &best, surf);               \
+        if (q->blocks == 2 && best > (T)0)                                                         \
+            block_first##SFX(q, ST_B, ST_A, u0, v0, h0, dx, dy, dz, L, &best, surf);               \
+        return best <= L ? best : (T)-1;                                                           \
+    }
+
+LEAF(float, st_patch, , sqrtf)
+LEAF(double, st_patch_d, _d, sqrt)
+
+void st_smooth_patch_d(const st_map *m, int i, int j, int qx, int qy, st_patch_d *q)
+{
+    st_patch f;
+    st_smooth_patch(m, i, j, qx, qy, &f);
+    q->blocks = f.blocks;
+    q->ox = f.ox;
+    q->oy = f.oy;
+    memcpy(q->col, f.col, sizeof q->col);
+    /* the coefficients from the taps themselves, in double */
+    int i0 = qx ? i : i - 1, j0 = qy ? j : j - 1;
+    int x0 = i0 < 0 ? 0 : i0, x1 = i0 + 1 > m->w - 1 ? m->w - 1 : i0 + 1;
+    int y0 = j0 < 0 ? 0 : j0, y1 = j0 + 1 > m->h - 1 ? m->h - 1 : j0 + 1;
+    const float *t00 = st_map_texel_c(m, x0, y0), *t10 = st_map_texel_c(m, x1, y0),
+                *t01 = st_map_texel_c(m, x0, y1), *t11 = st_map_texel_c(m, x1, y1);
+    for (int c = 0; c < 4; c++) {
+        q->a[c] = t00[c];
+        q->b[c] = (double)t10[c] - t00[c];
+        q->c[c] = (double)t01[c] - t00[c];
+        q->e[c] = (double)t11[c] - t10[c] - t01[c] + t00[c];
+        q->hmin[c] = f.hmin[c];
+        q->hmax[c] = f.hmax[c];
+    }
+}
