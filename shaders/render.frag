@@ -17,6 +17,18 @@ uniform vec3 u_cursor_rgb; // the brush ring's colour (it tells the target layer
 uniform float u_iter_scale;
 layout(location = 0) out vec4 o;
 
+// The normal of a wall hit at q: the box's own faces first (rays enter the
+// volume there), else the face of the nearest grid line (texel edges, or
+// quarter edges for the smooth model: `cells` lines per texel).
+vec3 wall_normal(vec3 q, vec3 d, float cells)
+{
+    vec2 e = min(q.xy, vec2(u_map) - q.xy);
+    if (e.x < 2e-3 || e.y < 2e-3)
+        return e.x < e.y ? vec3(-sign(d.x), 0.0, 0.0) : vec3(0.0, -sign(d.y), 0.0);
+    vec2 f = q.xy * cells - floor(q.xy * cells + 0.5);
+    return abs(f.x) < abs(f.y) ? vec3(-sign(d.x), 0.0, 0.0) : vec3(0.0, -sign(d.y), 0.0);
+}
+
 #ifdef ST_SMOOTH
 // Rays that do not descend (side views looking up): a walk over the quarters
 // of the texels, each solved exactly (patch_first, search.glsl).
@@ -77,10 +89,8 @@ vec3 smooth_normal(vec3 q, vec3 d, out int block, out int surf)
             surf = i;
         }
     block = surf >= 0 ? surf / 2 : ((val.x > val.y && q.z >= val.y - 1e-4) || nsurf < 4 ? 0 : 1);
-    if (surf < 0) { // a wall: the face of the nearest quarter line
-        vec2 f = q.xy * 2.0 - floor(q.xy * 2.0 + 0.5);
-        return abs(f.x) < abs(f.y) ? vec3(-sign(d.x), 0.0, 0.0) : vec3(0.0, -sign(d.y), 0.0);
-    }
+    if (surf < 0) // a wall where the solid jumps
+        return wall_normal(q, d, 2.0);
     if (!shared)
         return vec3(0.0, 0.0, surf % 2 == 0 ? 1.0 : -1.0);
     float du = pb[surf] + pe[surf] * v, dv = pc[surf] + pe[surf] * u;
@@ -205,8 +215,7 @@ void main()
         N = vec3(nx, ny, (s == 0 || s == 2) ? nz : -nz);
         block = s / 2;
     } else {
-        vec2 f = q.xy - floor(q.xy + 0.5); // distance to the nearest grid line
-        N = abs(f.x) < abs(f.y) ? vec3(-sign(d.x), 0.0, 0.0) : vec3(0.0, -sign(d.y), 0.0);
+        N = wall_normal(q, d, 1.0);
         // Display refinement: the column model turns a slope into steps. A
         // hit just under a block's top (a riser of a texel or two) takes the
         // top's smooth normal; a tall wall keeps the wall's.

@@ -333,6 +333,57 @@ static void test_channels_widen_after_carving(void **state)
     st_doc_destroy(&d);
 }
 
+/* Pixels in the middle of the view that differ from the pixel to their right
+ * or below by more than 3 grey levels (any channel), over a plane rendered
+ * with a surface model. */
+
+
+static double ramp_steps(st_surface surface, size_t *count)
+{
+    st_map *m = NULL;
+    assert_int_equal(st_map_create(128, 128, &m), ST_OK);
+    for (int y = 0; y < 128; y++)
+        for (int x = 0; x < 128; x++)
+            st_map_texel(m, x, y)[ST_R] = 0.1f + 0.4f * ((float)x + (float)y + 1.0f) / 128.0f;
+    m->depth = 48.0f; /* a slope of 0.15 to 0.3 texel per texel in the world */
+    st_render_params rp = st_render_default(512, 384);
+    rp.opts.surface = surface;
+    rp.shadows = false;
+    rp.dist = 0.8f;
+    unsigned char *px = render(m, ST_METHOD_MAXMIN, rp);
+    size_t steps = 0, n = 0;
+    for (int y = 140; y < 250; y++)
+        for (int x = 180; x < 330; x++) {
+            const unsigned char *c = px + ((size_t)y * 512 + x) * 4;
+            if (c[3] != 255 || c[4 + 3] != 255 || c[512 * 4 + 3] != 255)
+                continue;
+            bool step = false;
+            for (int k = 0; k < 3; k++)
+                step |= abs(c[k] - c[4 + k]) > 3 || abs(c[k] - c[512 * 4 + k]) > 3;
+            steps += step;
+            n++;
+        }
+    free(px);
+    st_map_destroy(&m);
+    *count = n;
+    return n ? (double)steps / (double)n : 1.0;
+}
+
+/* A tilted plane renders with uniform shading on the smooth model (the
+ * column model's steps, softened by its riser refinement, are printed for
+ * comparison). */
+static void test_tilted_plane_is_smooth(void **state)
+{
+    (void)state;
+    size_t ns, nc;
+    double smooth = ramp_steps(ST_SURFACE_SMOOTH, &ns), columns = ramp_steps(ST_SURFACE_COLUMNS, &nc);
+    print_message("a 128x128 ramp in a 512x384 view: %.2f%% of %zu pixels step by more than 3 "
+                  "levels on the smooth model, %.2f%% of %zu on columns\n",
+                  100.0 * smooth, ns, 100.0 * columns, nc);
+    assert_true(ns > 5000 && nc > 5000);
+    assert_true(smooth < 0.002);
+}
+
 /* The GL state a caller has set up, as gpu.h's contract lists it. */
 typedef struct gl_state {
     GLint draw_fb, read_fb, program, active, viewport[4], vao, array_buffer, pack, unpack;
@@ -507,6 +558,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_render_shows_naive_holes),
         cmocka_unit_test(test_gl_state_survives_every_call),
+        cmocka_unit_test(test_tilted_plane_is_smooth),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
