@@ -40,7 +40,7 @@ static void view_dir(float az_deg, float el_deg, float depth, float d[3])
 }
 
 typedef struct metrics {
-    double see_through, covers_sky, err_median, err_p95, flips, coherence, mean_it;
+    double see_through, covers_sky, err_median, err_p95, flips, coherence, mean_it, mean_fetch;
     int max_it;
     size_t capped;
 } metrics;
@@ -63,6 +63,7 @@ static void measure(const st_map *m, const st_pyramid *p, const st_trace_opts *o
         /* a flip the exact walk does not make under the same tiny move */
         flips += (a[i].hit != b[i].hit) && (ref[i].hit == ref2[i].hit);
         it += a[i].iters;
+        out->mean_fetch += a[i].fetches;
         if (a[i].iters > out->max_it)
             out->max_it = a[i].iters;
         out->capped += a[i].capped;
@@ -88,6 +89,7 @@ static void measure(const st_map *m, const st_pyramid *p, const st_trace_opts *o
     out->flips = 100.0 * flips / n;
     out->coherence = inner ? 100.0 * coherent / inner : 100.0;
     out->mean_it = it / n;
+    out->mean_fetch /= (double)n;
 }
 
 /* Draws the charts of bench/charts.gp in `dir`, from its CSV files. */
@@ -106,9 +108,10 @@ static int gnuplot(const char *dir, const char *machine, const char *els, const 
     return ST_OK;
 }
 
-/* The sums the summary charts average over scenes, by elevation and method. */
+/* The sums the summary charts average over scenes, by surface model,
+ * elevation and method. */
 typedef struct acc {
-    double it, err, ms;
+    double it, err, ms, fetch;
     int n;
 } acc;
 
@@ -163,10 +166,10 @@ int st_cmd_bench_report(int argc, char **argv)
         st_cmd_gpu_close(&ctx, &g);
         return st_cmd_error(cmd);
     }
-    fprintf(csv, "scene,size,elevation,method,linear,binary,see_through_pct,covers_sky_pct,"
-                 "err_median,err_p95,flips_pct,coherence_pct,mean_iterations,max_iterations,"
-                 "capped,gpu_ms\n");
-    static acc table[8][32];
+    fprintf(csv, "surface,scene,size,elevation,method,linear,binary,see_through_pct,"
+                 "covers_sky_pct,err_median,err_p95,flips_pct,coherence_pct,mean_iterations,"
+                 "max_iterations,capped,gpu_ms,mean_texels_fetched\n");
+    static acc table[2][8][32];
     memset(table, 0, sizeof table);
     size_t n = (size_t)grid * grid;
     st_hit *ref = malloc(n * sizeof *ref), *ref2 = malloc(n * sizeof *ref2),
@@ -178,47 +181,56 @@ int st_cmd_bench_report(int argc, char **argv)
         int w = quick ? scenes_quick[si].w : scenes_full[si].w, h = quick ? scenes_quick[si].h
                                                                            : scenes_full[si].h;
         st_map *m = NULL;
-        st_pyramid *pyr[2] = {NULL, NULL};
-        st_gpu_pyramid *gp[2] = {NULL, NULL};
         rc = st_scene_create(sc, w, h, &m);
-        for (int r = 0; r < 2 && !rc; r++) {
-            rc = st_pyramid_create_for(m, ST_SURFACE_SMOOTH, (st_reduce)r, &pyr[r]);
-            if (!rc && gpu &&
-                st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = (st_reduce)r}, &gp[r]))
-                gpu = false;
-        }
-        for (int ei = 0; ei < nel && !rc; ei++) {
-            float d[3], d2[3];
-            view_dir(23.0f, els[ei], m->depth, d);
-            view_dir(23.05f, els[ei], m->depth, d2); /* a tiny camera move */
-            st_trace_opts eo = {.method = ST_METHOD_EXACT};
-            st_trace_grid(m, NULL, &eo, d, grid, grid, NULL, ref, NULL);
-            st_trace_grid(m, NULL, &eo, d2, grid, grid, NULL, ref2, NULL);
-            for (int mi = 0; mi < nm; mi++) {
-                int red = st_method_reduce(methods[mi].o.method);
-                const st_pyramid *p = red >= 0 ? pyr[red] : NULL;
-                metrics mt;
-                measure(m, p, &methods[mi].o, d, d2, grid, ref, ref2, ha, hb, errs, &mt);
-                double ms = -1.0;
-                if (gpu) { /* the second run: the first compiles the shader variant */
-                    st_gpu_pyramid *q = gp[red >= 0 ? red : 0];
-                    for (int rep = 0; rep < 2; rep++)
-                        st_gpu_trace_grid(g, q, &methods[mi].o, d, grid, grid, hits, NULL, &ms);
-                }
-                fprintf(csv, "%s,%dx%d,%g,%s,%d,%d,%.4f,%.4f,%.5f,%.5f,%.4f,%.3f,%.3f,%d,%zu,%.3f\n",
-                        sc, w, h, els[ei], methods[mi].label, methods[mi].o.linear,
-                        methods[mi].o.binary, mt.see_through, mt.covers_sky, mt.err_median,
-                        mt.err_p95, mt.flips, mt.coherence, mt.mean_it, mt.max_it, mt.capped, ms);
-                acc *c = &table[ei][mi];
-                c->it += mt.mean_it;
-                c->err += mt.see_through + mt.covers_sky;
-                c->ms += ms;
-                c->n++;
+        /* the same rays on both surface models, each against its own reference */
+        for (int sf = 0; sf < 2 && !rc; sf++) {
+            st_pyramid *pyr[2] = {NULL, NULL};
+            st_gpu_pyramid *gp[2] = {NULL, NULL};
+            for (int r = 0; r < 2 && !rc; r++) {
+                rc = st_pyramid_create_for(m, (st_surface)sf, (st_reduce)r, &pyr[r]);
+                st_gpu_pyramid_desc gd = {.surface = (st_surface)sf, .reduce = (st_reduce)r};
+                if (!rc && gpu && st_gpu_pyramid_create(g, m, &gd, &gp[r]))
+                    gpu = false;
             }
-        }
-        for (int r = 0; r < 2; r++) {
-            st_pyramid_destroy(&pyr[r]);
-            st_gpu_pyramid_destroy(&gp[r]);
+            for (int ei = 0; ei < nel && !rc; ei++) {
+                float d[3], d2[3];
+                view_dir(23.0f, els[ei], m->depth, d);
+                view_dir(23.05f, els[ei], m->depth, d2); /* a tiny camera move */
+                st_trace_opts eo = {.method = ST_METHOD_EXACT, .surface = (st_surface)sf};
+                st_trace_grid(m, NULL, &eo, d, grid, grid, NULL, ref, NULL);
+                st_trace_grid(m, NULL, &eo, d2, grid, grid, NULL, ref2, NULL);
+                for (int mi = 0; mi < nm; mi++) {
+                    st_trace_opts o = methods[mi].o;
+                    o.surface = (st_surface)sf;
+                    int red = st_method_reduce(o.method);
+                    const st_pyramid *p = red >= 0 ? pyr[red] : NULL;
+                    metrics mt;
+                    measure(m, p, &o, d, d2, grid, ref, ref2, ha, hb, errs, &mt);
+                    double ms = -1.0;
+                    if (gpu) { /* the second run: the first compiles the shader variant */
+                        st_gpu_pyramid *q = gp[red >= 0 ? red : 0];
+                        for (int rep = 0; rep < 2; rep++)
+                            st_gpu_trace_grid(g, q, &o, d, grid, grid, hits, NULL, &ms);
+                    }
+                    fprintf(csv,
+                            "%s,%s,%dx%d,%g,%s,%d,%d,%.4f,%.4f,%.5f,%.5f,%.4f,%.3f,%.3f,%d,%zu,%.3f,"
+                            "%.2f\n",
+                            st_surface_name((st_surface)sf), sc, w, h, els[ei], methods[mi].label,
+                            o.linear, o.binary, mt.see_through, mt.covers_sky, mt.err_median,
+                            mt.err_p95, mt.flips, mt.coherence, mt.mean_it, mt.max_it, mt.capped, ms,
+                            mt.mean_fetch);
+                    acc *c = &table[sf][ei][mi];
+                    c->it += mt.mean_it;
+                    c->err += mt.see_through + mt.covers_sky;
+                    c->ms += ms;
+                    c->fetch += mt.mean_fetch;
+                    c->n++;
+                }
+            }
+            for (int r = 0; r < 2; r++) {
+                st_pyramid_destroy(&pyr[r]);
+                st_gpu_pyramid_destroy(&gp[r]);
+            }
         }
         st_map_destroy(&m);
         printf("bench: %s %dx%d done\n", sc, w, h);
@@ -249,27 +261,38 @@ int st_cmd_bench_report(int argc, char **argv)
         st_bench_csv_close(sum, sum_path, ST_ERR_IO);
         return st_cmd_error(cmd);
     }
-    fprintf(sum, "elevation,family,label,mean_iterations,error_pct,gpu_ms\n");
-    fprintf(elf, "elevation,relief_32_6,maxmin,maxmin_paper,maxmin_naive\n");
+    fprintf(sum, "surface,elevation,family,label,mean_iterations,error_pct,gpu_ms,"
+                 "mean_texels_fetched\n");
+    fprintf(elf, "elevation,relief_32_6,maxmin,maxmin_paper,maxmin_naive,columns_relief_32_6,"
+                 "columns_maxmin,columns_maxmin_paper,columns_maxmin_naive,maxmin_iterations,"
+                 "columns_maxmin_iterations,maxmin_gpu_ms,columns_maxmin_gpu_ms\n");
     for (int ei = 0; ei < nel; ei++) {
-        double at[4] = {0, 0, 0, 0};
-        for (int mi = 0; mi < nm; mi++) {
-            const acc *c = &table[ei][mi];
-            const st_trace_opts *o = &methods[mi].o;
-            if (!c->n)
-                continue;
-            /* the relief curve: K = 6 only, so it is one line over N */
-            if (o->method == ST_METHOD_RELIEF && o->binary != 6)
-                continue;
-            const char *family = o->method == ST_METHOD_RELIEF ? "relief" : methods[mi].label;
-            fprintf(sum, "%g,%s,%s,%.3f,%.4f,%.4f\n", els[ei], family, methods[mi].label,
-                    c->it / c->n, c->err / c->n, c->ms / c->n);
-            if (o->method == ST_METHOD_RELIEF && o->linear == 32)
-                at[0] = c->err / c->n;
-            if (o->method != ST_METHOD_RELIEF)
-                at[1 + o->method] = c->err / c->n;
-        }
-        fprintf(elf, "%g,%.4f,%.4f,%.4f,%.4f\n", els[ei], at[0], at[1], at[2], at[3]);
+        double at[2][4] = {{0}}, mm_it[2] = {0, 0}, mm_ms[2] = {0, 0};
+        for (int sf = 0; sf < 2; sf++)
+            for (int mi = 0; mi < nm; mi++) {
+                const acc *c = &table[sf][ei][mi];
+                const st_trace_opts *o = &methods[mi].o;
+                if (!c->n)
+                    continue;
+                if (o->method == ST_METHOD_MAXMIN) {
+                    mm_it[sf] = c->it / c->n;
+                    mm_ms[sf] = c->ms / c->n;
+                }
+                /* the relief curve: K = 6 only, so it is one line over N */
+                if (o->method == ST_METHOD_RELIEF && o->binary != 6)
+                    continue;
+                const char *family = o->method == ST_METHOD_RELIEF ? "relief" : methods[mi].label;
+                fprintf(sum, "%s,%g,%s,%s,%.3f,%.4f,%.4f,%.2f\n", st_surface_name((st_surface)sf),
+                        els[ei], family, methods[mi].label, c->it / c->n, c->err / c->n,
+                        c->ms / c->n, c->fetch / c->n);
+                if (o->method == ST_METHOD_RELIEF && o->linear == 32)
+                    at[sf][0] = c->err / c->n;
+                if (o->method != ST_METHOD_RELIEF)
+                    at[sf][1 + o->method] = c->err / c->n;
+            }
+        fprintf(elf, "%g,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%.4f\n", els[ei],
+                at[0][0], at[0][1], at[0][2], at[0][3], at[1][0], at[1][1], at[1][2], at[1][3],
+                mm_it[0], mm_it[1], mm_ms[0], mm_ms[1]);
     }
     rc = st_bench_csv_close(sum, sum_path, ST_OK);
     rc = st_bench_csv_close(elf, el_path, rc);

@@ -12,14 +12,17 @@ for f in accuracy summary elevation rebuild frames; do
     check "[[ -s $T/$f.csv ]]"
 done
 for c in error_vs_iterations_el1 error_vs_iterations_el10 error_vs_iterations_el45 \
-         error_vs_ms_el1 error_vs_elevation rebuild_vs_area frame_vs_map; do
+         error_vs_iterations_columns_el10 error_vs_ms_el1 error_vs_ms_columns_el1 \
+         error_vs_elevation smooth_vs_columns rebuild_vs_area frame_vs_map; do
     check "[[ \$(stat -c %s $T/$c.png) -gt 5000 && -s $T/$c.svg ]]"
 done
-# 3 scenes x 3 elevations x (3 pyramid methods + 3 relief settings)
-check "[[ \$(wc -l <$T/accuracy.csv) -eq 55 ]]"
-# the exact methods never see through or cover sky; the naive one and relief do somewhere
-check "awk -F, '\$4 ~ /^maxmin(-paper)?\$/ && (\$7 > 0 || \$8 > 0) { exit 1 }' $T/accuracy.csv"
-check "awk -F, '\$4 == \"maxmin-naive\" && \$7 > 0 { f = 1 } END { exit !f }' $T/accuracy.csv"
-check "awk -F, '\$4 ~ /^relief/ && \$7 > 1 { f = 1 } END { exit !f }' $T/accuracy.csv"
+# 2 surface models x 3 scenes x 3 elevations x (3 pyramid methods + 3 relief settings)
+check "[[ \$(wc -l <$T/accuracy.csv) -eq 109 ]]"
+# the exact methods never see through or cover sky, on either model; the naive
+# one and relief do somewhere
+check "awk -F, '\$5 ~ /^maxmin(-paper)?\$/ && (\$8 > 0 || \$9 > 0) { exit 1 }' $T/accuracy.csv"
+check "awk -F, '\$5 == \"maxmin-naive\" && \$8 > 0 { f = 1 } END { exit !f }' $T/accuracy.csv"
+check "awk -F, '\$5 ~ /^relief/ && \$8 > 1 { f = 1 } END { exit !f }' $T/accuracy.csv"
+check "awk -F, '\$1 == \"smooth\" { s = 1 } \$1 == \"columns\" { c = 1 } END { exit !(s && c) }' $T/accuracy.csv"
 echo "$pass passed, $failed failed"
 [[ $failed -eq 0 ]]
