@@ -296,7 +296,8 @@ static int bench_methods(int argc, char **argv)
                    {"relief-16-6", {.method = ST_METHOD_RELIEF, .linear = 16, .binary = 6}},
                    {"relief-64-6", {.method = ST_METHOD_RELIEF, .linear = 64, .binary = 6}},
                    {"relief-256-8", {.method = ST_METHOD_RELIEF, .linear = 256, .binary = 8}}};
-    static const char *const scenes[] = {"default", "seams", "thin"};
+    enum { NM = sizeof methods / sizeof methods[0] };
+    static const char *const scenes[] = {"default", "seams", "thin", "single"};
     const float dir3[3] = {0.8f, 0.6f, -0.08f};
     char path[4096];
     st_gl_context ctx = {0};
@@ -312,53 +313,64 @@ static int bench_methods(int argc, char **argv)
     if (!rc && (!hits || !img || !ref))
         rc = st_fail(ST_ERR_NOMEM, "out of memory");
     if (!rc) {
-        fprintf(csv, "scene,method,trace_ms,render_ms,mean_iterations,max_iterations,agree_pct,"
-                     "see_through,covers_sky\n");
-        printf("# %s; %dx%d maps, a %dx%d ray grid along (0.8,0.6,-0.08), %dx%d renders\n",
+        fprintf(csv, "scene,surface,method,trace_ms,render_ms,mean_iterations,max_iterations,"
+                     "agree_pct,see_through,covers_sky,render_ratio_to_columns\n");
+        printf("# %s; %dx%d maps, a %dx%d ray grid along (0.8,0.6,-0.08), %dx%d renders of the "
+               "default view; accuracy against the reference of each surface model\n",
                st_gpu_get_info(g)->renderer, size, size, size, size, size, size);
-        printf("%-8s %-13s %9s %10s %10s %6s %9s %8s\n", "scene", "method", "trace_ms",
-               "render_ms", "iters/ray", "max", "agree%", "see-thru");
+        printf("%-8s %-8s %-13s %9s %10s %10s %6s %9s %8s %7s\n", "scene", "surface", "method",
+               "trace_ms", "render_ms", "iters/ray", "max", "agree%", "see-thru", "ratio");
     }
-    for (size_t si = 0; si < 3 && !rc; si++) {
+    for (size_t si = 0; si < sizeof scenes / sizeof scenes[0] && !rc; si++) {
         st_map *m = NULL;
-        st_gpu_pyramid *gp[2] = {NULL, NULL};
-        st_gpu_normals *nrm = NULL;
         rc = st_scene_create(scenes[si], size, size, &m);
-        for (int r = 0; r < 2 && !rc; r++)
-            rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.reduce = (st_reduce)r}, &gp[r]);
-        if (!rc)
-            rc = st_gpu_normals_create(g, gp[0], m->depth, &nrm);
-        if (!rc) {
-            st_trace_opts eo = {.method = ST_METHOD_EXACT};
-            st_trace_grid(m, NULL, &eo, dir3, size, size, NULL, ref, NULL);
-        }
-        for (size_t mi = 0; mi < sizeof methods / sizeof methods[0] && !rc; mi++) {
-            const st_trace_opts *o = &methods[mi].o;
-            int red = st_method_reduce(o->method);
-            st_gpu_pyramid *p = gp[red >= 0 ? red : 0];
-            st_trace_stats s;
-            double trace_ms = 0.0, render_ms = 0.0;
-            rc = time_method(g, m, p, nrm, o, dir3, size, hits, img, &s, &trace_ms, &render_ms);
-            if (rc)
-                break;
-            size_t agree = 0, see = 0, sky = 0;
-            for (size_t i = 0; i < n; i++) {
-                const float *px = hits + i * 4;
-                st_hit h = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2]};
-                agree += st_hit_agree(&h, &ref[i]);
-                see += ref[i].hit && !h.hit;
-                sky += !ref[i].hit && h.hit;
+        double col_render[NM] = {0};
+        /* columns first, so that each smooth render has its columns twin */
+        for (int sf = 1; sf >= 0 && !rc; sf--) {
+            st_gpu_pyramid *gp[2] = {NULL, NULL};
+            for (int r = 0; r < 2 && !rc; r++)
+                rc = st_gpu_pyramid_create(g, m,
+                                           &(st_gpu_pyramid_desc){.surface = (st_surface)sf,
+                                                                  .reduce = (st_reduce)r},
+                                           &gp[r]);
+            if (!rc) {
+                st_trace_opts eo = {.method = ST_METHOD_EXACT, .surface = (st_surface)sf};
+                st_trace_grid(m, NULL, &eo, dir3, size, size, NULL, ref, NULL);
             }
-            double mean = s.iters_sum / (double)s.rays, pct = 100.0 * (double)agree / (double)n;
-            fprintf(csv, "%s,%s,%.3f,%.3f,%.3f,%d,%.3f,%zu,%zu\n", scenes[si], methods[mi].label,
-                    trace_ms, render_ms, mean, s.iters_max, pct, see, sky);
-            printf("%-8s %-13s %9.2f %10.2f %10.2f %6d %9.3f %8zu\n", scenes[si],
-                   methods[mi].label, trace_ms, render_ms, mean, s.iters_max, pct, see);
-            fflush(stdout);
+            for (size_t mi = 0; mi < NM && !rc; mi++) {
+                st_trace_opts o = methods[mi].o;
+                o.surface = (st_surface)sf;
+                int red = st_method_reduce(o.method);
+                st_gpu_pyramid *p = gp[red >= 0 ? red : 0];
+                st_trace_stats s;
+                double trace_ms = 0.0, render_ms = 0.0;
+                rc = time_method(g, m, p, NULL, &o, dir3, size, hits, img, &s, &trace_ms,
+                                 &render_ms);
+                if (rc)
+                    break;
+                size_t agree = 0, see = 0, sky = 0;
+                for (size_t i = 0; i < n; i++) {
+                    const float *px = hits + i * 4;
+                    st_hit h = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2]};
+                    agree += st_hit_agree(&h, &ref[i]);
+                    see += ref[i].hit && !h.hit;
+                    sky += !ref[i].hit && h.hit;
+                }
+                if (sf == ST_SURFACE_COLUMNS)
+                    col_render[mi] = render_ms;
+                double ratio = render_ms / col_render[mi];
+                double mean = s.iters_sum / (double)s.rays, pct = 100.0 * (double)agree / (double)n;
+                fprintf(csv, "%s,%s,%s,%.3f,%.3f,%.3f,%d,%.3f,%zu,%zu,%.3f\n", scenes[si],
+                        st_surface_name(o.surface), methods[mi].label, trace_ms, render_ms, mean,
+                        s.iters_max, pct, see, sky, ratio);
+                printf("%-8s %-8s %-13s %9.2f %10.2f %10.2f %6d %9.3f %8zu %7.2f\n", scenes[si],
+                       st_surface_name(o.surface), methods[mi].label, trace_ms, render_ms, mean,
+                       s.iters_max, pct, see, ratio);
+                fflush(stdout);
+            }
+            for (int r = 0; r < 2; r++)
+                st_gpu_pyramid_destroy(&gp[r]);
         }
-        for (int r = 0; r < 2; r++)
-            st_gpu_pyramid_destroy(&gp[r]);
-        st_gpu_normals_destroy(&nrm);
         st_map_destroy(&m);
     }
     /* model no more than the scene needs: a height field through 1 channel
@@ -377,10 +389,10 @@ static int bench_methods(int argc, char **argv)
         if (!rc) {
             const char *label = variant ? "maxmin-4ch" : "maxmin-1ch";
             double mean = s.iters_sum / (double)s.rays;
-            fprintf(csv, "single,%s,%.3f,%.3f,%.3f,%d,,,\n", label, trace_ms, render_ms, mean,
-                    s.iters_max);
-            printf("%-8s %-13s %9.2f %10.2f %10.2f %6d\n", "single", label, trace_ms, render_ms,
-                   mean, s.iters_max);
+            fprintf(csv, "single,smooth,%s,%.3f,%.3f,%.3f,%d,,,,\n", label, trace_ms, render_ms,
+                    mean, s.iters_max);
+            printf("%-8s %-8s %-13s %9.2f %10.2f %10.2f %6d\n", "single", "smooth", label,
+                   trace_ms, render_ms, mean, s.iters_max);
         }
         st_gpu_pyramid_destroy(&p);
         st_map_destroy(&m);

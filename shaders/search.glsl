@@ -354,64 +354,100 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
         nx = int(floor(ox)) >> k0;
         ny = int(floor(oy)) >> k0;
     }
-    while (it < u_cap) {
-        it++;
-        vec4 n = fetch(k, ivec2(nx, ny));
-        float s = float(1 << k);
-        float tx = axis_exit(ox, dx, nx, s), ty = axis_exit(oy, dy, ny, s);
-        float tcell = min(tx, ty);
-        float tlim = min(tcell, tend);
-        float h = g_h0 + t * dz;
-        float tc;
-        if (u_method == ST_METHOD_MAXMIN)
-            tc = interval_candidate(n, h, t, dz);
-        else if (parity_inside(n, h))
-            tc = t;
-        else if (u_method == ST_METHOD_MAXMIN_PAPER && n.z > n.y)
-            tc = t;
-        else
-            tc = nearest_below(n, h, dz);
+    // With ST_SMOOTH the leaf test runs outside the walk: the walk (the inner
+    // loop) stops at a leaf, the leaf is tested, and the walk goes on from it.
+    // On SIMD hardware this runs the long leaf code once for all the rays of
+    // a group that reached a leaf, instead of at every step in which any ray
+    // of the group did. The steps and their count are those of core/trace.c.
+    bool done = false;
+    while (!done) {
+        bool leaf = false;
+        float tl0 = 0.0, tl1 = 0.0, ltx = 0.0, lty = 0.0, ltcell = 0.0;
+        done = true;
+        while (it < u_cap) {
+            it++;
+            vec4 n = fetch(k, ivec2(nx, ny));
+            float s = float(1 << k);
+            float tx = axis_exit(ox, dx, nx, s), ty = axis_exit(oy, dy, ny, s);
+            float tcell = min(tx, ty);
+            float tlim = min(tcell, tend);
+            float h = g_h0 + t * dz;
+            float tc;
+            if (u_method == ST_METHOD_MAXMIN)
+                tc = interval_candidate(n, h, t, dz);
+            else if (parity_inside(n, h))
+                tc = t;
+            else if (u_method == ST_METHOD_MAXMIN_PAPER && n.z > n.y)
+                tc = t;
+            else
+                tc = nearest_below(n, h, dz);
 #ifdef ST_SMOOTH
-        if (tc <= tlim && k > 0) {
+            if (tc <= tlim && k > 0) {
 #else
-        if (tc <= tlim) {
+            if (tc <= tlim) {
 #endif
-            t = tc > t ? tc : t;
-            if (k == 0) {
-                iters = it;
-                return t;
+                t = tc > t ? tc : t;
+                if (k == 0) {
+                    iters = it;
+                    return t;
+                }
+                float cs = float(1 << (k - 1));
+                nx = child_of(ox, dx, t, nx, cs);
+                ny = child_of(oy, dy, t, ny, cs);
+                k--;
+                nx = min(nx, u_lsize[k].x - 1);
+                ny = min(ny, u_lsize[k].y - 1);
+                continue;
             }
-            float cs = float(1 << (k - 1));
-            nx = child_of(ox, dx, t, nx, cs);
-            ny = child_of(oy, dy, t, ny, cs);
-            k--;
-            nx = min(nx, u_lsize[k].x - 1);
-            ny = min(ny, u_lsize[k].y - 1);
-            continue;
+            if (tc <= tlim) { // a leaf of the smooth search: the bound allows solid here
+                leaf = true;
+                tl0 = tc > t ? tc : t;
+                tl1 = tlim;
+                ltx = tx;
+                lty = ty;
+                ltcell = tcell;
+                break;
+            }
+            if (tcell >= tend)
+                break;
+            t = tcell;
+            if (tx <= ty)
+                nx += sx;
+            if (ty <= tx)
+                ny += sy;
+            if (nx < 0 || ny < 0 || nx >= u_lsize[k].x || ny >= u_lsize[k].y)
+                break;
+            if (k < top) {
+                k++;
+                nx >>= 1;
+                ny >>= 1;
+            }
         }
 #ifdef ST_SMOOTH
-        if (tc <= tlim) { // a leaf: the bound allows solid here
-            float th = smooth_leaf(nx, ny, org, d, g_h0, tc > t ? tc : t, tlim);
+        if (leaf) {
+            float th = smooth_leaf(nx, ny, org, d, g_h0, tl0, tl1);
             if (th >= 0.0) {
                 iters = it;
                 return th;
             }
+            // nothing in the leaf: leave it as from an empty node, and walk on
+            if (ltcell < tend) {
+                t = ltcell;
+                if (ltx <= lty)
+                    nx += sx;
+                if (lty <= ltx)
+                    ny += sy;
+                if (nx >= 0 && ny >= 0 && nx < u_lsize[k].x && ny < u_lsize[k].y) {
+                    if (k < top) {
+                        k++;
+                        nx >>= 1;
+                        ny >>= 1;
+                    }
+                    done = false;
+                }
+            }
         }
 #endif
-        if (tcell >= tend)
-            break;
-        t = tcell;
-        if (tx <= ty)
-            nx += sx;
-        if (ty <= tx)
-            ny += sy;
-        if (nx < 0 || ny < 0 || nx >= u_lsize[k].x || ny >= u_lsize[k].y)
-            break;
-        if (k < top) {
-            k++;
-            nx >>= 1;
-            ny >>= 1;
-        }
     }
     iters = it;
     capped = it >= u_cap;
