@@ -622,7 +622,7 @@ static int write_screenshot(editor *e, const char *path)
 }
 
 /* No display: render the map headlessly and say where the image is. */
-static int headless_view(const char *cmd, st_doc *d, const char *shot)
+static int headless_view(const char *cmd, st_doc *d, st_surface surface, const char *shot)
 {
     const char *out = shot ? shot : "strata-view.png";
     st_gl_context ctx;
@@ -630,9 +630,11 @@ static int headless_view(const char *cmd, st_doc *d, const char *shot)
     st_gpu_pyramid *p = NULL;
     unsigned char *px = malloc(1024 * 768 * 4);
     st_render_params rp = st_render_default(1024, 768);
+    rp.opts.surface = surface;
     int rc = px ? st_cmd_gpu_open(NULL, &ctx, &g) : st_fail(ST_ERR_NOMEM, "out of memory");
     if (!rc)
-        rc = st_gpu_pyramid_create(g, d->map, &(st_gpu_pyramid_desc){.display = true}, &p);
+        rc = st_gpu_pyramid_create(
+            g, d->map, &(st_gpu_pyramid_desc){.surface = surface, .display = true}, &p);
     if (!rc)
         rc = st_gpu_render(g, d->map, p, NULL, NULL, &rp, px, NULL);
     if (!rc)
@@ -657,6 +659,7 @@ int st_cmd_edit(int argc, char **argv)
     bool quit = false, recover = false;
     int win[2] = {1280, 800};
     float autosave_s = 60.0f;
+    int surface = ST_SURFACE_SMOOTH;
     const st_opt opts[] = {
         ST_OPT("--replay", ST_OPT_STR, &replay),
         ST_OPT("--screenshot", ST_OPT_STR, &shot),
@@ -665,6 +668,7 @@ int st_cmd_edit(int argc, char **argv)
         ST_OPT("--recover", ST_OPT_FLAG, &recover),
         ST_OPT("--window", ST_OPT_SIZE, win, .lo = 1, .hi = 8192),
         ST_OPT("--autosave", ST_OPT_FLOAT, &autosave_s, .lo = 0.0, .hi = 86400.0),
+        ST_OPTS_SURFACE(&surface),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
@@ -693,7 +697,7 @@ int st_cmd_edit(int argc, char **argv)
         }
     }
     if (!rc)
-        rc = st_doc_create(m, ST_DOC_SMOOTH_GAP, ST_HISTORY_DEFAULT_CAP, &e.doc);
+        rc = st_doc_create(m, ST_DOC_PYR(surface, ST_REDUCE_GAP), ST_HISTORY_DEFAULT_CAP, &e.doc);
     if (rc) {
         st_script_free(&script);
         st_presets_free(&e.presets);
@@ -704,7 +708,7 @@ int st_cmd_edit(int argc, char **argv)
     if (!glfwInit()) {
         if (replay)
             st_doc_run_script(e.doc, &script, false);
-        rc = headless_view(cmd, e.doc, shot);
+        rc = headless_view(cmd, e.doc, (st_surface)surface, shot);
         if (!rc && save_to && st_map_save(save_to, e.doc->map))
             rc = st_cmd_error(cmd);
         st_doc_destroy(&e.doc);
@@ -738,6 +742,7 @@ int st_cmd_edit(int argc, char **argv)
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     e.rp = st_render_default(0, 0);
+    e.rp.opts.surface = (st_surface)surface;
     e.preset = 0;
     const st_brush *raise = st_presets_find(&e.presets, "raise");
     for (int i = 0; i < e.presets.n; i++)

@@ -57,6 +57,12 @@ check '[[ $("$X" pngdiff a0.png a1.png $PANEL) -gt 1000 ]]'
 check 'run "$S" d.exr --replay ru.strokes --screenshot a2.png --quit'
 check '[[ $("$X" pngdiff a0.png a2.png $PANEL) -eq 0 ]]'
 
+# the column model is another surface: the same map looks different
+check 'run "$S" d.exr --surface columns --screenshot a0c.png --quit'
+check '[[ $("$X" pngdiff a0.png a0c.png $PANEL) -gt 1000 ]]'
+run "$S" d.exr --surface voxels --quit
+check '[[ $? -eq 1 && $(wc -l <err.txt) -eq 1 ]] && grep -q "smooth or columns" err.txt'
+
 # save, then reload: the same map bit for bit as the same script through sculpt
 check 'run "$S" d.exr --replay r.strokes --save saved.exr --quit'
 check 'run "$S" sculpt d.exr --script r.strokes -o sculpted.exr'
