@@ -13,10 +13,14 @@ option(STRATA_UBSAN "Build with UndefinedBehaviorSanitizer" OFF)
 option(STRATA_TESTS "Build the test suite" ON)
 option(STRATA_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(STRATA_ALLOC_FAIL "Let tests make any one allocation fail (st_alloc_fail_at)" OFF)
+option(STRATA_WERROR "Treat compiler warnings as errors (the test script sets it)" OFF)
 
 # The CPU trace methods mirror the shaders operation by operation; a fused
 # multiply-add would make CPU and GPU round differently for no gain.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
+if(STRATA_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(STRATA_ASAN)
   add_compile_options(-fsanitize=address -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address)

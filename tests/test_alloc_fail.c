@@ -72,11 +72,14 @@ static void check_recovers(st_doc *d, st_gpu_doc *gd)
 {
     st_alloc_fail_at(0);
     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-    for (int r = 0; r < 2; r++) {
-        assert_int_equal(st_pyramid_check(d->pyr[r], d->map), ST_OK);
-        if (gd)
-            assert_int_equal(st_gpu_pyramid_check(gd->pyr[r], d->map), ST_OK);
-    }
+    for (int s = 0; s < 2; s++)
+        for (int r = 0; r < 2; r++) {
+            if (!d->pyr[s][r])
+                continue;
+            assert_int_equal(st_pyramid_check(d->pyr[s][r], d->map), ST_OK);
+            if (gd)
+                assert_int_equal(st_gpu_pyramid_check(gd->pyr[s][r], d->map), ST_OK);
+        }
 }
 
 typedef enum stage { LOAD, DOC, GPU_DOC, LINE, REBUILD, SAVE, DONE } stage;
@@ -99,7 +102,8 @@ static stage session(bool record, int *line)
     if (record)
         memcpy(states[0], m->px, sizeof states[0]);
     assert_true(same_map(m, 0));
-    if (st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER, (size_t)16 << 20, &d)) {
+    unsigned all = ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER;
+    if (st_doc_create(m, all, (size_t)16 << 20, &d)) {
         failed = DOC;
         goto done;
     }
