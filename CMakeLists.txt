@@ -38,6 +38,7 @@ endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EXR REQUIRED IMPORTED_TARGET OpenEXR)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(TIFF REQUIRED IMPORTED_TARGET libtiff-4)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 find_library(STB_LIBRARY stb REQUIRED)
 find_library(M_LIBRARY m)
@@ -83,6 +84,9 @@ add_library(strata_core STATIC
   core/io_exr.c
   core/io_image.c
   core/io.c
+  core/io_raw.c
+  core/io_tiff.c
+  core/import.c
   core/export.c
   core/brush.c
   core/tiles.c
@@ -98,7 +102,7 @@ target_compile_definitions(strata_core PRIVATE STRATA_SOURCE_BRUSHES="${CMAKE_SO
 target_include_directories(strata_core PRIVATE ${STB_INCLUDE_DIR} ${EXR_INCLUDE_DIRS})
 # Only OpenEXRCore is used; the C++ libraries pkg-config lists are not linked.
 find_library(EXRCORE_LIBRARY NAMES OpenEXRCore OpenEXRCore-3_1 REQUIRED)
-target_link_libraries(strata_core PUBLIC ${EXRCORE_LIBRARY} PkgConfig::PNG ${STB_LIBRARY} ${M_LIBRARY})
+target_link_libraries(strata_core PUBLIC ${EXRCORE_LIBRARY} PkgConfig::PNG PkgConfig::TIFF ${STB_LIBRARY} ${M_LIBRARY})
 
 # The GPU half: GL 3.3 core through glad, the embedded shaders, and the GPU
 # mirror of a document. It never creates a context (glue/ does).

@@ -156,15 +156,17 @@ int st_cmd_error(const char *cmd)
     return 1;
 }
 
-int st_cmd_load_map(const char *cmd, const char *path, const st_load_opts *opts, st_map **out)
+int st_cmd_load_map(const char *cmd, const char *path, const st_load_opts *opts, st_map **out,
+                    st_load_info *info)
 {
-    st_load_info info;
-    int rc = st_map_load(path, opts, out, &info);
+    st_load_info mine;
+    if (!info)
+        info = &mine;
+    int rc = st_map_load(path, opts, out, info);
     if (rc)
         return rc;
-    if (info.canonicalized)
-        fprintf(stderr, "strata %s: note: canonicalized %zu texel%s of '%s' on import\n", cmd,
-                info.canonicalized, info.canonicalized == 1 ? "" : "s", path);
+    if (info->how[0])
+        fprintf(stderr, "strata %s: note: %s\n", cmd, info->how);
     return ST_OK;
 }
 

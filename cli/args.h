@@ -46,8 +46,15 @@ typedef struct st_opt {
 #define ST_OPT(option, kind, where, ...) {.name = option, .type = kind, .out = where, __VA_ARGS__}
 
 /* The options every command that reads a map takes (into a st_load_opts),
- * and those of every command that can run on the GPU. */
-#define ST_OPTS_LOAD(lo) ST_OPT("--depth-map", ST_OPT_FLAG, &(lo)->depth_convention)
+ * and those of every command that can run on the GPU. A RAW16 map's size is
+ * --raw-size WxH everywhere, and --size WxH on the commands that have no
+ * size of their own (ST_OPT_RAW_SIZE). */
+#define ST_OPTS_LOAD(o)                                                                           \
+    ST_OPT("--depth-map", ST_OPT_FLAG, &(o)->depth_convention),                                  \
+        ST_OPT("--channel", ST_OPT_STR, &(o)->channel),                                          \
+        ST_OPT("--normalize", ST_OPT_FLAG, &(o)->normalize),                                     \
+        ST_OPT("--raw-size", ST_OPT_SIZE, (o)->raw_size, .lo = 1, .hi = ST_MAX_DIM)
+#define ST_OPT_RAW_SIZE(o) ST_OPT("--size", ST_OPT_SIZE, (o)->raw_size, .lo = 1, .hi = ST_MAX_DIM)
 /* --surface smooth|columns into an int holding a st_surface. */
 #define ST_OPTS_SURFACE(surface) ST_OPT("--surface", ST_OPT_CHOICE, surface, .choices = st_surface_names)
 #define ST_OPTS_GPU(gpu, backend)                                                                  \
@@ -62,9 +69,10 @@ int st_opts_parse(int argc, char **argv, const st_opt *opts, const char **positi
 /* Prints "strata CMD: DETAIL" as one line on stderr and returns 1. */
 int st_cmd_error(const char *cmd);
 
-/* Loads a map for a command, printing the import note when the import had to
- * canonicalize texels. */
-int st_cmd_load_map(const char *cmd, const char *path, const st_load_opts *opts, st_map **out);
+/* Loads a map for a command, printing the import's line (how it read the
+ * file) on stderr as a note. `info` may be NULL. */
+int st_cmd_load_map(const char *cmd, const char *path, const st_load_opts *opts, st_map **out,
+                    st_load_info *info);
 
 struct st_gl_context;
 struct st_gpu;

@@ -28,7 +28,8 @@ int st_cmd_export(int argc, char **argv)
     const char *cmd = "export", *path = NULL, *hfile = NULL, *nxfile = NULL, *nyfile = NULL,
                *prefix = NULL;
     bool half = false;
-    int conv = ST_NORMALS_GL;
+    int conv = ST_NORMALS_GL, units = 0;
+    static const char *const unit_names[] = {"heights", "source", NULL};
     st_load_opts lo = {0};
     static const char *const convs[] = {"gl", "dx", NULL}; /* st_normal_conv order */
     const st_opt opts[] = {
@@ -38,7 +39,8 @@ int st_cmd_export(int argc, char **argv)
         ST_OPT("--layers", ST_OPT_STR, &prefix),
         ST_OPT("--normals", ST_OPT_CHOICE, &conv, .choices = convs),
         ST_OPT("--half", ST_OPT_FLAG, &half),
-        ST_OPTS_LOAD(&lo),
+        ST_OPT("--units", ST_OPT_CHOICE, &units, .choices = unit_names),
+        ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
@@ -48,13 +50,17 @@ int st_cmd_export(int argc, char **argv)
         return st_cmd_error(cmd);
     }
     st_map *m = NULL;
-    if (st_cmd_load_map(cmd, path, &lo, &m))
+    if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);
     float *nx = NULL, *ny = NULL;
     int rc = st_export_normals(m, (st_normal_conv)conv, &nx, &ny);
     if (!rc && hfile) {
         warn_precision(cmd, hfile, half);
-        rc = st_write_by_extension(hfile, m->w, m->h, 4, m->px, rgba_names, half, false);
+        size_t dropped = 0;
+        rc = st_export_height(hfile, m, half, units == 1, &dropped);
+        if (!rc && dropped)
+            fprintf(stderr, "strata %s: note: '%s' holds one height per texel, the top surface; "
+                    "%zu texels have more layers (--layers writes each)\n", cmd, hfile, dropped);
     }
     if (!rc && nxfile) {
         warn_precision(cmd, nxfile, half);
@@ -67,7 +73,7 @@ int st_cmd_export(int argc, char **argv)
     if (!rc && prefix) {
         st_map_stats s;
         st_map_stats_compute(m, &s);
-        rc = st_export_layers(prefix, m, nx, ny, 2 * s.blocks);
+        rc = st_export_layers(prefix, m, nx, ny, 2 * s.blocks, units == 1);
         if (!rc)
             printf("wrote %d layer height and normal files with prefix %s\n", 2 * s.blocks,
                    prefix);

@@ -11,7 +11,7 @@ int st_cmd_info(int argc, char **argv)
     const char *cmd = "info", *path = NULL;
     st_load_opts lo = {0};
     const st_opt opts[] = {
-        ST_OPTS_LOAD(&lo), {0}};
+        ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo), {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
     if (!path) {
@@ -19,7 +19,7 @@ int st_cmd_info(int argc, char **argv)
         return st_cmd_error(cmd);
     }
     st_map *m = NULL;
-    if (st_cmd_load_map(cmd, path, &lo, &m))
+    if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);
     st_map_stats s;
     st_map_stats_compute(m, &s);
@@ -31,6 +31,8 @@ int st_cmd_info(int argc, char **argv)
     printf("map: %s\n", path);
     printf("size: %dx%d\n", m->w, m->h);
     printf("depth: %g texels per height unit\n", m->depth);
+    if (m->units.set)
+        printf("source units: height 0 is %.17g, height 1 is %.17g\n", m->units.at0, m->units.at1);
     printf("texels: 0-layer %zu, 2-layer %zu, 4-layer %zu\n", s.layers0, s.layers2, s.layers4);
     printf("blocks: %d%s\n", s.blocks, s.heightfield && s.blocks ? " (a classic height field)" : "");
     printf("levels: %d\n", p->levels);

@@ -18,7 +18,7 @@ int st_cmd_pyramid(int argc, char **argv)
         ST_OPT("--reduce", ST_OPT_CHOICE, &reduce, .choices = st_reduce_names),
         ST_OPT("-o", ST_OPT_STR, &dir),
         ST_OPTS_SURFACE(&surface),
-        ST_OPTS_LOAD(&lo),
+        ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo),
         ST_OPTS_GPU(&gpu, &backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
@@ -29,7 +29,7 @@ int st_cmd_pyramid(int argc, char **argv)
     }
     st_map *m = NULL;
     st_pyramid *p = NULL;
-    if (st_cmd_load_map(cmd, path, &lo, &m) || st_pyramid_create_for(m, (st_surface)surface, (st_reduce)reduce, &p)) {
+    if (st_cmd_load_map(cmd, path, &lo, &m, NULL) || st_pyramid_create_for(m, (st_surface)surface, (st_reduce)reduce, &p)) {
         st_map_destroy(&m);
         return st_cmd_error(cmd);
     }

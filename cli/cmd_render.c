@@ -90,7 +90,7 @@ int st_cmd_render(int argc, char **argv)
         return st_cmd_error(cmd);
     }
     st_map *m = NULL;
-    if (st_cmd_load_map(cmd, path, &lo, &m))
+    if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);
     st_gl_context ctx = {0};
     st_gpu *g = NULL;

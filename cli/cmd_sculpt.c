@@ -27,7 +27,7 @@ int st_cmd_sculpt(int argc, char **argv)
         ST_OPT("--pyramid-out", ST_OPT_STR, &pyr_dir),
         ST_OPT("--brushes", ST_OPT_STR, &brush_dir),
         ST_OPT("--undo-cap", ST_OPT_INT, &cap_mib, .lo = 0, .hi = 1 << 20),
-        ST_OPTS_LOAD(&lo),
+        ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo),
         ST_OPTS_GPU(&gpu, &backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
@@ -49,7 +49,7 @@ int st_cmd_sculpt(int argc, char **argv)
     if (!rc)
         rc = st_script_load(script_path, &presets, &script);
     if (!rc)
-        rc = st_cmd_load_map(cmd, path, &lo, &m);
+        rc = st_cmd_load_map(cmd, path, &lo, &m, NULL);
     if (!rc) {
         rc = st_doc_create(m, ST_DOC_PYR(surface, reduce), (size_t)cap_mib << 20, &d);
         m = NULL; /* the document owns it now */

@@ -30,7 +30,7 @@ int st_cmd_trace(int argc, char **argv)
         ST_OPT("--compare", ST_OPT_FLAG, &compare),
         ST_OPTS_SURFACE(&surface),
         ST_OPT("-o", ST_OPT_STR, &outp),
-        ST_OPTS_LOAD(&lo),
+        ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo),
         ST_OPTS_GPU(&gpu, &backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
@@ -64,7 +64,7 @@ int st_cmd_trace(int argc, char **argv)
 
     st_map *m = NULL;
     st_pyramid *p = NULL;
-    if (st_cmd_load_map(cmd, path, &lo, &m))
+    if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);
     int reduce = st_method_reduce(topts.method);
     if (reduce >= 0 && st_pyramid_create_for(m, topts.surface, (st_reduce)reduce, &p)) {

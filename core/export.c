@@ -29,8 +29,64 @@ int st_export_normals(const st_map *m, st_normal_conv conv, float **nx_out, floa
     return ST_OK;
 }
 
+/* The largest value a file of this extension stores in its integer codes
+ * (0 for float files). */
+static double code_max(const char *path)
+{
+    char eb[8];
+    const char *ext = st_path_ext(path, eb);
+    if (!strcmp(ext, "exr"))
+        return 0.0;
+    return !strcmp(ext, "tga") ? 255.0 : 65535.0;
+}
+
+int st_units_from_heights(const st_map *m, const char *path, float *v, size_t n)
+{
+    if (!m->units.set)
+        return st_fail(ST_ERR_ARG, "cannot write '%s' in source units: the map keeps none (they are "
+                       "kept when a map is imported with --normalize)", path);
+    double max = code_max(path), span = m->units.at1 - m->units.at0;
+    double lo = m->units.at0 < m->units.at1 ? m->units.at0 : m->units.at1;
+    double hi = m->units.at0 < m->units.at1 ? m->units.at1 : m->units.at0;
+    if (max > 0.0 && (lo < 0.0 || hi > max))
+        return st_fail(ST_ERR_ARG, "cannot write '%s' in source units: they span [%g, %g], and the "
+                       "file stores 0 to %g (write an .exr)", path, lo, hi, max);
+    for (size_t i = 0; i < n; i++) {
+        double u = m->units.at0 + (double)v[i] * span;
+        v[i] = (float)(max > 0.0 ? u / max : u);
+    }
+    return ST_OK;
+}
+
+int st_export_height(const char *path, const st_map *m, bool half, bool source_units,
+                     size_t *dropped)
+{
+    char eb[8];
+    const char *ext = st_path_ext(path, eb);
+    bool raw = !strcmp(ext, "r16") || !strcmp(ext, "raw");
+    size_t texels = (size_t)m->w * (size_t)m->h, n = texels * (raw ? 1 : 4);
+    *dropped = 0;
+    float *v = st_malloc(n * sizeof(float));
+    if (!v)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    for (size_t i = 0; i < texels; i++) {
+        const float *t = m->px + i * 4;
+        if (!raw) {
+            memcpy(v + i * 4, t, 4 * sizeof(float));
+            continue;
+        }
+        v[i] = t[ST_R]; /* the top surface */
+        *dropped += t[ST_G] > 0.0f || t[ST_B] > 0.0f;
+    }
+    int rc = source_units ? st_units_from_heights(m, path, v, n) : ST_OK;
+    if (!rc)
+        rc = st_write_by_extension(path, m->w, m->h, raw ? 1 : 4, v, rgba_names, half, false);
+    free(v);
+    return rc;
+}
+
 int st_export_layers(const char *prefix, const st_map *m, const float *nx, const float *ny,
-                     int surfaces)
+                     int surfaces, bool source_units)
 {
     size_t n = (size_t)m->w * (size_t)m->h;
     float *hbuf = st_malloc(n * sizeof(float)), *nbuf = st_malloc(n * 3 * sizeof(float));
@@ -49,7 +105,10 @@ int st_export_layers(const char *prefix, const st_map *m, const float *nx, const
         }
         char file[4096];
         snprintf(file, sizeof file, "%s_layer%d.png", prefix, s);
-        rc = st_write_by_extension(file, m->w, m->h, 1, hbuf, y_name, false, false);
+        if (source_units)
+            rc = st_units_from_heights(m, file, hbuf, n);
+        if (!rc)
+            rc = st_write_by_extension(file, m->w, m->h, 1, hbuf, y_name, false, false);
         if (!rc) {
             snprintf(file, sizeof file, "%s_layer%d_normal.png", prefix, s);
             rc = st_write_by_extension(file, m->w, m->h, 3, nbuf, n_names, false, true);
@@ -80,7 +139,7 @@ int st_export_all(const st_map *m, const char *prefix, st_normal_conv conv)
     if (!rc) {
         st_map_stats s;
         st_map_stats_compute(m, &s);
-        rc = st_export_layers(prefix, m, nx, ny, 2 * s.blocks);
+        rc = st_export_layers(prefix, m, nx, ny, 2 * s.blocks, false);
     }
     free(nx);
     free(ny);

@@ -29,6 +29,16 @@ void st_image_name_rgba(st_image *img)
         memcpy(img->names[c], names[c], 2);
 }
 
+void st_image_name_layout(st_image *img)
+{
+    static const char *const layouts[5] = {"", "Y", "YA", "RGB", "RGBA"};
+    const char *l = img->nch >= 1 && img->nch <= 4 ? layouts[img->nch] : "";
+    for (int c = 0; l[c]; c++) {
+        img->names[c][0] = l[c];
+        img->names[c][1] = '\0';
+    }
+}
+
 void st_image_free(st_image *img)
 {
     if (!img)
@@ -67,108 +77,14 @@ const char *st_path_ext(const char *path, char buf[8])
     return buf;
 }
 
-static int channel_of(const st_image *img, const char *name)
-{
-    for (int c = 0; c < img->nch; c++)
-        if (!strcmp(img->names[c], name))
-            return c;
-    return -1;
-}
-
-/* Fills the map from an image: four channels are R, G, B, A heights; one
- * height field otherwise. */
-static int map_from_image(const st_image *img, const int src[4], bool single, bool depth_conv,
-                          st_map **out)
-{
-    int rc = st_map_create(img->w, img->h, out);
-    if (rc)
-        return rc;
-    size_t n = (size_t)img->w * (size_t)img->h;
-    for (size_t i = 0; i < n; i++) {
-        const float *s = img->px + i * (size_t)img->nch;
-        float *t = (*out)->px + i * 4;
-        if (single) {
-            float v = s[src[0]];
-            t[ST_R] = depth_conv ? 1.0f - v : v;
-            t[ST_G] = t[ST_B] = t[ST_A] = 0.0f;
-        } else {
-            for (int c = 0; c < 4; c++)
-                t[c] = depth_conv ? 1.0f - s[src[c]] : s[src[c]];
-        }
-    }
-    return ST_OK;
-}
-
-int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_load_info *info)
-{
-    *out = NULL;
-    st_load_info dummy;
-    if (!info)
-        info = &dummy;
-    memset(info, 0, sizeof *info);
-    bool depth_conv = opts && opts->depth_convention;
-    char eb[8];
-    const char *ext = st_path_ext(path, eb);
-    st_image img;
-    int rc, src[4] = {0, 1, 2, 3};
-    bool single;
-    if (!strcmp(ext, "exr")) {
-        info->format = "exr";
-        rc = st_exr_read(path, &img);
-        if (rc)
-            return rc;
-        int r = channel_of(&img, "R"), g = channel_of(&img, "G"), b = channel_of(&img, "B"),
-            a = channel_of(&img, "A"), y = channel_of(&img, "Y");
-        if (r >= 0 && g >= 0 && b >= 0 && a >= 0) {
-            single = false;
-            src[0] = r, src[1] = g, src[2] = b, src[3] = a;
-        } else if (img.nch == 1 && (y >= 0 || r >= 0)) {
-            single = true;
-            src[0] = 0;
-        } else {
-            st_image_free(&img);
-            return st_fail(ST_ERR_FORMAT,
-                           "cannot read '%s': expected channels R,G,B,A, or a single Y or R "
-                           "channel",
-                           path);
-        }
-        depth_conv = false; /* EXR maps always hold heights */
-    } else if (!strcmp(ext, "png") || !strcmp(ext, "tga")) {
-        info->format = ext[0] == 'p' ? "png" : "tga";
-        rc = st_stb_read(path, &img);
-        if (rc)
-            return rc;
-        single = img.nch != 4;
-    } else {
-        return st_fail(ST_ERR_FORMAT, "cannot read '%s': unknown file type (expected .exr, .png "
-                       "or .tga)", path);
-    }
-    info->single_channel = single;
-    rc = map_from_image(&img, src, single, depth_conv, out);
-    float depth = img.depth;
-    int tile = img.tile_size;
-    st_image_free(&img);
-    if (rc)
-        return rc;
-    rc = st_map_check_finite(*out);
-    if (rc) {
-        char why[256];
-        snprintf(why, sizeof why, "%s", st_error_detail());
-        st_map_destroy(out);
-        return st_fail(rc, "cannot read '%s': %s", path, why);
-    }
-    if (depth > 0.0f && depth < 1e9f)
-        (*out)->depth = depth;
-    if (tile >= 8 && tile <= 4096)
-        (*out)->tile_size = tile;
-    info->canonicalized = st_map_canonicalize(*out);
-    return ST_OK;
-}
-
 int st_map_save(const char *path, const st_map *m)
 {
+    char eb[8];
+    if (strcmp(st_path_ext(path, eb), "exr"))
+        return st_fail(ST_ERR_ARG, "cannot save '%s': a strata document is an .exr file (export "
+                       "writes the other formats)", path);
     st_image img = {.w = m->w, .h = m->h, .nch = 4, .px = m->px, .depth = m->depth,
-                    .tile_size = m->tile_size};
+                    .tile_size = m->tile_size, .units = m->units};
     st_image_name_rgba(&img); /* the EXR stores them alphabetically */
     return st_exr_write(path, &img, ST_EXR_FLOAT);
 }
@@ -184,10 +100,12 @@ int st_write_by_extension(const char *path, int w, int h, int n, const float *px
             snprintf(img.names[c], sizeof img.names[c], "%s", names[c]);
         return st_exr_write(path, &img, half ? ST_EXR_HALF : ST_EXR_FLOAT);
     }
-    bool png = !strcmp(ext, "png");
-    if (!png && strcmp(ext, "tga"))
-        return st_fail(ST_ERR_ARG, "cannot write '%s': unknown file type (expected .exr, .png or "
-                       ".tga)", path);
+    bool png = !strcmp(ext, "png"), raw = !strcmp(ext, "r16") || !strcmp(ext, "raw");
+    if (!png && !raw && strcmp(ext, "tga"))
+        return st_fail(ST_ERR_ARG, "cannot write '%s': unknown file type (expected .exr, .png, "
+                       ".tga, .r16 or .raw)", path);
+    if (raw && n != 1)
+        return st_fail(ST_ERR_ARG, "cannot write '%s': RAW16 holds one channel, not %d", path, n);
     st_image img;
     int rc = st_image_alloc(&img, w, h, n);
     if (rc)
@@ -195,7 +113,7 @@ int st_write_by_extension(const char *path, int w, int h, int n, const float *px
     size_t count = (size_t)w * (size_t)h * (size_t)n;
     for (size_t i = 0; i < count; i++)
         img.px[i] = encode_signed ? 0.5f + 0.5f * px[i] : px[i];
-    rc = png ? st_png_write(path, &img, 16) : st_tga_write(path, &img);
+    rc = png ? st_png_write(path, &img, 16) : raw ? st_raw16_write(path, &img) : st_tga_write(path, &img);
     st_image_free(&img);
     return rc;
 }

@@ -1,11 +1,19 @@
 /* io.h: reading and writing maps, pyramid levels, hit files and exports.
  *
  * Formats (docs/FORMATS.md):
- *   EXR  through OpenEXRCore: read scanline or tiled, half or float, any data
- *        window; write scanline, ZIP, float32 or half. The native document is
- *        an RGBA float32 EXR with the canonical channels as they are.
- *   PNG  read through stb_image (8 or 16 bits), written through libpng.
- *   TGA  read through stb_image, written through stb_image_write (8 bits).
+ *   EXR   through OpenEXRCore: read scanline or tiled, half or float, any
+ *         data window, level 0 of a mipmapped file, every full-resolution
+ *         channel (subsampled and uint channels are skipped and named);
+ *         write scanline, ZIP, float32 or half. The native document is an
+ *         RGBA float32 EXR with the canonical channels as they are.
+ *   PNG   read through stb_image (8 or 16 bits), written through libpng.
+ *   TGA   read through stb_image (every variant it reads, RLE included),
+ *         written through stb_image_write (8 bits).
+ *   BMP, JPEG  read through stb_image.
+ *   TIFF  read through libtiff: 1 to 4 samples of 8, 16 or 32-bit integers
+ *         or 32/64-bit floats, strips or tiles, either planar layout.
+ *   RAW16 (.r16, .raw) little-endian unsigned 16-bit, one channel, top row
+ *         first; read and written here.
  * Every write is atomic (afile.h), and every writer reads its file back
  * and compares it with what it meant to store before the file replaces the
  * target. Every reader checks the claimed size against ST_MAX_DIM before it
@@ -25,7 +33,8 @@
 
 #define ST_IMAGE_MAX_CHANNELS 16
 
-/* An interleaved float image. */
+/* An interleaved float image. A reader names its channels: the EXR's own
+ * names; Y (grey), Y A, R G B or R G B A for the other formats. */
 typedef struct st_image {
     int w, h, nch;
     float *px; /* w * h * nch */
@@ -33,12 +42,24 @@ typedef struct st_image {
     int bits;      /* source bits per sample for PNG/TGA (8 or 16); 32/16 for EXR */
     float depth;   /* EXR attribute strataDepth, or 0 when absent */
     int tile_size; /* EXR attribute strataTileSize, or 0 when absent */
+    st_units units; /* EXR attributes strataSourceAt0/At1 (map.h) */
+    /* what a reader tells the import (never needed by writers) */
+    double unit;      /* file values per stored value: 255, 65535.. for unsigned
+                       * integers (stored as code / max), 0 or 1 otherwise */
+    char sample[16];  /* "8-bit", "16-bit", "half", "float32", "int16", ... */
+    char note[200];   /* what the reader skipped or left uninterpreted, or "" */
+    bool has_nodata;  /* a no-data value (TIFF GDAL_NODATA), stored units */
+    float nodata;
 } st_image;
 
 void st_image_free(st_image *img);
 
 /* Names the four channels of an image R, G, B, A. */
 void st_image_name_rgba(st_image *img);
+
+/* Names 1 to 4 channels by the layout of an image file: Y; Y, A; R, G, B;
+ * R, G, B, A. */
+void st_image_name_layout(st_image *img);
 
 /* Checks that `path` is an existing regular file before a reader opens it.
  * Errors: ST_ERR_NOFILE (missing or unreachable), ST_ERR_FORMAT (a directory
@@ -50,11 +71,18 @@ int st_image_alloc(st_image *img, int w, int h, int nch);
 
 typedef enum st_exr_type { ST_EXR_FLOAT = 0, ST_EXR_HALF = 1 } st_exr_type;
 
-/* Reads every channel of the first part of an EXR file (scanline or tiled,
- * level 0), converted to float, channels in the file's (alphabetical) order.
- * Errors: ST_ERR_NOFILE, ST_ERR_FORMAT (garbage, truncated, deep, subsampled
- * or uint channels), ST_ERR_LIMIT, ST_ERR_NOMEM. */
+/* Reads every full-resolution half or float channel of the first part of an
+ * EXR file (scanline or tiled, level 0), converted to float, channels in the
+ * file's (alphabetical) order; subsampled and uint channels are skipped and
+ * named in the note, as are further mipmap levels.
+ * Errors: ST_ERR_NOFILE, ST_ERR_FORMAT (garbage, truncated, deep, or no
+ * channel it can read), ST_ERR_LIMIT, ST_ERR_NOMEM. */
 int st_exr_read(const char *path, st_image *out);
+
+/* Reads one channel: the exact name, else the one name that matches it
+ * ignoring case. Errors as st_exr_read; ST_ERR_FORMAT names the channels
+ * the file has when none matches, or why the one asked for cannot be read. */
+int st_exr_read_channel(const char *path, const char *name, st_image *out);
 
 /* Writes an interleaved image as a scanline EXR. `depth` > 0 and
  * `tile_size` > 0 are stored as the strataDepth and strataTileSize
@@ -83,9 +111,33 @@ size_t st_exr_raw_chunks(void);
 uint16_t st_half_from_float(float f);
 float st_half_to_float(uint16_t h);
 
-/* Reads a PNG or TGA image (1 to 4 channels, 8 or 16 bits) scaled to [0,1].
- * Errors: ST_ERR_NOFILE, ST_ERR_FORMAT, ST_ERR_LIMIT, ST_ERR_NOMEM. */
+/* Reads a PNG, TGA, BMP or JPEG image (1 to 4 channels, 8 or 16 bits)
+ * scaled to [0,1]. Errors: ST_ERR_NOFILE, ST_ERR_FORMAT, ST_ERR_LIMIT,
+ * ST_ERR_NOMEM. */
 int st_stb_read(const char *path, st_image *out);
+
+/* Reads the first image of a TIFF file: 1 to 4 samples (grey, grey + alpha,
+ * RGB, RGBA) of unsigned 8/16/32-bit integers (scaled to [0,1]), signed
+ * integers or floats (as they are). GeoTIFF tags are named in the note,
+ * not interpreted; GDAL_NODATA becomes the no-data value.
+ * Errors: ST_ERR_NOFILE, ST_ERR_FORMAT (the detail names the layout found),
+ * ST_ERR_LIMIT, ST_ERR_NOMEM. */
+int st_tiff_read(const char *path, st_image *out);
+
+/* Makes the GeoTIFF and GDAL tags known to libtiff (for writers in tests);
+ * st_tiff_read calls it. */
+void st_tiff_register_tags(void);
+
+/* Reads RAW16: w x h little-endian unsigned 16-bit samples, top row first,
+ * scaled to [0,1]. w = h = 0 takes a square size from the file length.
+ * Errors: ST_ERR_NOFILE, ST_ERR_FORMAT (a length that fits no square, or
+ * not the size given), ST_ERR_LIMIT, ST_ERR_NOMEM. */
+int st_raw16_read(const char *path, int w, int h, st_image *out);
+
+/* Writes a one-channel image of values in [0,1] (clamped, rounded to
+ * nearest) as RAW16. Errors: ST_ERR_ARG (more channels), ST_ERR_IO,
+ * ST_ERR_NOMEM. */
+int st_raw16_write(const char *path, const st_image *img);
 
 /* Writes a PNG of 1 to 4 channels at 8 or 16 bits from values in [0,1]
  * (clamped, rounded to nearest). Errors: ST_ERR_IO, ST_ERR_NOMEM. */
@@ -103,30 +155,47 @@ int st_png_write_rgb8(const char *path, int w, int h, const unsigned char *rgba,
 /* ---- maps ---- */
 
 typedef struct st_load_opts {
-    bool depth_convention; /* PNG/TGA store depth = 1 - height (Policarpo) */
+    bool depth_convention; /* the file stores depth = 1 - height (Policarpo) */
+    const char *channel;   /* read this one channel as a single height field;
+                            * NULL detects (st_map_load) */
+    bool normalize;        /* map the file's [min,max] onto [0,1] */
+    int raw_size[2];       /* RAW16 width and height; 0 takes a square */
 } st_load_opts;
 
 typedef struct st_load_info {
     size_t canonicalized; /* texels the import had to change */
     bool single_channel;  /* the file held one height field */
-    const char *format;   /* "exr", "png" or "tga" */
+    bool native;          /* an RGBA EXR read as it is: a document, not an import */
+    const char *format;   /* "exr", "png", "tga", "bmp", "jpeg", "tiff" or "raw16" */
+    size_t nodata;        /* texels holding the no-data value, read as floor */
+    char how[512];        /* one line: how the file was read (empty for a
+                           * native document that needed no change) */
 } st_load_info;
 
-/* Loads a map from EXR (RGBA, or one channel Y or R read as a single height
- * field), PNG or TGA (by file name extension; 4 channels are R,G,B,A heights,
- * fewer are one height field taken from the first channel). NaN or infinite
- * heights are ST_ERR_VALUE; non-canonical texels are canonicalized and
- * counted. `opts` and `info` may be NULL. */
+/* Loads a map. The reader is chosen by the file name extension (exr, png,
+ * tga, bmp, jpg/jpeg, tif/tiff, r16/raw), else by the file's first bytes.
+ * With opts->channel, that one channel is a single height field (R, G, B,
+ * A or Y for images, where a grey image's R, G and B are its grey and a
+ * colour image's Y its Rec. 709 luminance; any channel name for EXR).
+ * Without it: R,G,B,A with R = G = B everywhere is one height field (the
+ * grey), other R,G,B,A the four layers; one channel, or grey + alpha, is one
+ * height field; colour RGB is its luminance; RGB holding unit normals and
+ * no height is ST_ERR_FORMAT; an EXR with Y among other channels reads Y.
+ * Heights outside [0,1] are ST_ERR_VALUE naming the range found, unless
+ * opts->normalize maps [min,max] onto [0,1] (the map keeps the range in
+ * m->units). NaN or infinite heights are ST_ERR_VALUE; non-canonical texels
+ * are canonicalized and counted. `opts` and `info` may be NULL. */
 int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_load_info *info);
 
-/* Saves the native document: RGBA float32 scanline EXR with the map's depth
- * and tile size as attributes. Atomic. */
+/* Saves the native document: RGBA float32 scanline EXR with the map's depth,
+ * tile size and source units as attributes. Atomic. */
 int st_map_save(const char *path, const st_map *m);
 
 /* Writes `n` floats per texel of a w x h buffer as one image file chosen by
- * extension: .exr (float32, or half when `half`), .png (16-bit) or .tga
- * (8-bit). `names` gives the EXR channel names. `encode_signed` maps values
- * from [-1,1] to [0,1] for the integer formats (normal maps). */
+ * extension: .exr (float32, or half when `half`), .png (16-bit), .tga
+ * (8-bit) or .r16/.raw (RAW16, n = 1 only). `names` gives the EXR channel
+ * names. `encode_signed` maps values from [-1,1] to [0,1] for the integer
+ * formats (normal maps). */
 int st_write_by_extension(const char *path, int w, int h, int n, const float *px,
                           const char *const *names, bool half, bool encode_signed);
 

@@ -5,10 +5,12 @@
  * interleaves it into the image (read) or compares it with what was written
  * (the check before a save's rename). No whole-image copy is made for the
  * check. */
+#include <math.h>
 #include <openexr.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "afile.h"
 #include "io.h"
@@ -90,6 +92,8 @@ float st_half_to_float(uint16_t h)
 
 /* ---- the chunk walk ---- */
 
+#define EXR_MAX_CHANNELS 64 /* in a file; an image keeps ST_IMAGE_MAX_CHANNELS */
+
 typedef struct exr_in {
     const char *path;
     exr_context_t ctx;
@@ -98,16 +102,18 @@ typedef struct exr_in {
     const exr_attr_chlist_t *chl;
     int32_t lpc;    /* scanlines per chunk */
     int32_t tw, th; /* tile size */
+    bool skip[EXR_MAX_CHANNELS]; /* not decoded: subsampled, uint, or not asked for */
+    bool readable[EXR_MAX_CHANNELS]; /* full-resolution half or float */
 } exr_in;
 
 /* A decoded chunk: texels [x, x+w) x [y, y+h) of the data window, one plane
- * per file channel (file order), plane c at planes + off[c], elements of
- * size[c] bytes (4 for float, 2 for half). */
+ * per decoded file channel (file order), plane c at planes + off[c],
+ * elements of size[c] bytes (4 for float, 2 for half; 0 when skipped). */
 typedef struct exr_chunk {
     int x, y, w, h;
     const unsigned char *planes;
-    size_t off[ST_IMAGE_MAX_CHANNELS];
-    int size[ST_IMAGE_MAX_CHANNELS];
+    size_t off[EXR_MAX_CHANNELS];
+    int size[EXR_MAX_CHANNELS];
 } exr_chunk;
 
 typedef int (*chunk_visitor)(void *user, const exr_chunk *c);
@@ -166,23 +172,16 @@ static int exr_in_open(const char *path, exr_in *in)
     in->w = (int)w;
     in->h = (int)h;
     const exr_attr_chlist_t *chl = in->chl;
-    if (chl->num_channels < 1 || chl->num_channels > ST_IMAGE_MAX_CHANNELS) {
+    if (chl->num_channels < 1 || chl->num_channels > EXR_MAX_CHANNELS) {
         rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %d channels (1 to %d are supported)", path,
-                     chl->num_channels, ST_IMAGE_MAX_CHANNELS);
+                     chl->num_channels, EXR_MAX_CHANNELS);
         goto fail;
     }
     for (int c = 0; c < chl->num_channels; c++) {
         const exr_attr_chlist_entry_t *e = &chl->entries[c];
-        if (e->x_sampling != 1 || e->y_sampling != 1) {
-            rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': channel %s is subsampled", path,
-                         e->name.str);
-            goto fail;
-        }
-        if (e->pixel_type != EXR_PIXEL_HALF && e->pixel_type != EXR_PIXEL_FLOAT) {
-            rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': channel %s is not half or float", path,
-                         e->name.str);
-            goto fail;
-        }
+        in->readable[c] = e->x_sampling == 1 && e->y_sampling == 1 &&
+                          (e->pixel_type == EXR_PIXEL_HALF || e->pixel_type == EXR_PIXEL_FLOAT);
+        in->skip[c] = !in->readable[c];
     }
     if (in->storage == EXR_STORAGE_SCANLINE) {
         if (exr_get_scanlines_per_chunk(in->ctx, 0, &in->lpc) || in->lpc < 1) {
@@ -221,9 +220,17 @@ static exr_result_t decode_chunk(exr_in *in, chunk_walk *cw, exr_chunk_info_t *c
     int nch = in->chl->num_channels;
     for (int k = 0; k < nch; k++) {
         c.off[k] = need;
-        c.size[k] = native && in->chl->entries[k].pixel_type == EXR_PIXEL_HALF ? 2 : 4;
+        c.size[k] = in->skip[k] ? 0
+                    : native && in->chl->entries[k].pixel_type == EXR_PIXEL_HALF ? 2 : 4;
         need += plane * (size_t)c.size[k];
     }
+    if (!need)
+        return EXR_ERR_INVALID_ARGUMENT;
+    /* skipped channels are still decoded, into one region thrown away:
+     * OpenEXRCore 3.1 crashes on a PIZ chunk whose subsampled channels
+     * have nowhere to go */
+    size_t discard = need;
+    need += plane * 4;
     if (cw->scratch_n < need) {
         unsigned char *p = st_realloc(cw->scratch, need);
         if (!p)
@@ -242,8 +249,13 @@ static exr_result_t decode_chunk(exr_in *in, chunk_walk *cw, exr_chunk_info_t *c
         for (int j = 0; j < nch && idx < 0; j++)
             if (!strcmp(in->chl->entries[j].name.str, ch->channel_name))
                 idx = j;
-        if (idx < 0) {
-            ch->decode_to_ptr = NULL;
+        if (idx < 0 || in->skip[idx]) {
+            bool fp = ch->data_type == EXR_PIXEL_HALF || ch->data_type == EXR_PIXEL_FLOAT;
+            ch->decode_to_ptr = idx < 0 ? NULL : cw->scratch + discard;
+            ch->user_pixel_stride = ch->bytes_per_element;
+            ch->user_line_stride = ch->bytes_per_element * ch->width;
+            ch->user_data_type = fp ? ch->data_type : EXR_PIXEL_UINT;
+            ch->user_bytes_per_element = ch->bytes_per_element;
             continue;
         }
         /* planar output takes OpenEXRCore 3.1's general unpack path; its
@@ -311,17 +323,18 @@ static int walk_chunks(exr_in *in, bool native, chunk_visitor visit, void *user)
 
 typedef struct read_into {
     st_image *img;
-    int map[ST_IMAGE_MAX_CHANNELS]; /* file channel -> image channel */
+    int map[EXR_MAX_CHANNELS]; /* file channel -> image channel, -1 when skipped */
 } read_into;
 
 static int interleave(void *user, const exr_chunk *c)
 {
     read_into *r = user;
     st_image *img = r->img;
-    size_t plane = (size_t)c->w * (size_t)c->h;
-    for (int k = 0; k < img->nch; k++) {
-        const float *src = (const float *)(c->planes + c->off[k]);
+    for (int k = 0; k < EXR_MAX_CHANNELS; k++) {
         int dst_c = r->map[k];
+        if (dst_c < 0 || !c->size[k])
+            continue;
+        const float *src = (const float *)(c->planes + c->off[k]);
         for (int y = 0; y < c->h; y++) {
             float *dst = img->px + ((size_t)(c->y + y) * (size_t)img->w + (size_t)c->x) *
                                        (size_t)img->nch + (size_t)dst_c;
@@ -330,39 +343,154 @@ static int interleave(void *user, const exr_chunk *c)
                 dst[(size_t)x * (size_t)img->nch] = s[x];
         }
     }
-    (void)plane;
     return ST_OK;
 }
 
-int st_exr_read(const char *path, st_image *out)
+/* Appends to a comma-separated list in buf. */
+static void list_add(char *buf, size_t n, const char *item)
+{
+    size_t len = strlen(buf);
+    snprintf(buf + len, n - len, "%s%s", len ? ", " : "", item);
+}
+
+/* The channel asked for: the exact name, else the one name that matches
+ * ignoring case; -1 when none does. */
+static int pick_channel(const exr_attr_chlist_t *chl, const char *name)
+{
+    int found = -1, matches = 0;
+    for (int c = 0; c < chl->num_channels; c++)
+        if (!strcmp(chl->entries[c].name.str, name))
+            return c;
+    for (int c = 0; c < chl->num_channels; c++)
+        if (!strcasecmp(chl->entries[c].name.str, name)) {
+            found = c;
+            matches++;
+        }
+    return matches == 1 ? found : -1;
+}
+
+static const char *why_unreadable(const exr_attr_chlist_entry_t *e)
+{
+    return e->x_sampling != 1 || e->y_sampling != 1 ? "subsampled" : "uint";
+}
+
+/* Notes what the read leaves out: skipped channels, mipmap levels, and a
+ * display window that differs from the data window. */
+static void note_skipped(exr_in *in, const char *only, st_image *out)
+{
+    char skipped[160] = "";
+    for (int c = 0; c < in->chl->num_channels && !only; c++)
+        if (!in->readable[c]) {
+            char item[64];
+            snprintf(item, sizeof item, "%s (%s)", in->chl->entries[c].name.str,
+                     why_unreadable(&in->chl->entries[c]));
+            list_add(skipped, sizeof skipped, item);
+        }
+    if (skipped[0])
+        snprintf(out->note, sizeof out->note, "skipped channels %s", skipped);
+    int32_t lx = 1, ly = 1;
+    if (in->storage == EXR_STORAGE_TILED && !exr_get_tile_levels(in->ctx, 0, &lx, &ly) &&
+        (lx > 1 || ly > 1)) {
+        char item[64];
+        snprintf(item, sizeof item, "level 0 of %d mipmap levels", lx > ly ? lx : ly);
+        list_add(out->note, sizeof out->note, item);
+    }
+    exr_attr_box2i_t dw, disp;
+    if (!exr_get_data_window(in->ctx, 0, &dw) && !exr_get_display_window(in->ctx, 0, &disp) &&
+        memcmp(&dw, &disp, sizeof dw)) {
+        char item[96];
+        snprintf(item, sizeof item, "the data window at (%d,%d) (the display window is %lldx%lld)",
+                 dw.min.x, dw.min.y, (long long)disp.max.x - disp.min.x + 1,
+                 (long long)disp.max.y - disp.min.y + 1);
+        list_add(out->note, sizeof out->note, item);
+    }
+}
+
+/* Reads the channels to keep (`only`, or every readable one). */
+static int exr_read(const char *path, const char *only, st_image *out)
 {
     memset(out, 0, sizeof *out);
     exr_in in;
     int rc = exr_in_open(path, &in);
     if (rc)
         return rc;
-    int nch = in.chl->num_channels;
+    const exr_attr_chlist_t *chl = in.chl;
+    read_into r = {.img = out};
+    int nch = 0;
+    char names[256] = "";
+    for (int c = 0; c < chl->num_channels; c++)
+        list_add(names, sizeof names, chl->entries[c].name.str);
+    if (only) {
+        int c = pick_channel(chl, only);
+        if (c < 0) {
+            rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': it has no channel %s (it has %s)", path,
+                         only, names);
+            goto done;
+        }
+        if (!in.readable[c]) {
+            rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': channel %s is %s (strata reads "
+                         "full-resolution half or float channels)", path, chl->entries[c].name.str,
+                         why_unreadable(&chl->entries[c]));
+            goto done;
+        }
+        for (int k = 0; k < chl->num_channels; k++)
+            in.skip[k] = k != c;
+    }
+    for (int c = 0; c < EXR_MAX_CHANNELS; c++)
+        r.map[c] = c < chl->num_channels && !in.skip[c] ? nch++ : -1;
+    if (nch == 0) {
+        rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': no channel is full-resolution half or "
+                     "float (it has %s)", path, names);
+        goto done;
+    }
+    if (nch > ST_IMAGE_MAX_CHANNELS) {
+        rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %d channels; --channel picks one (it has "
+                     "%s)", path, nch, names);
+        goto done;
+    }
     rc = st_image_alloc(out, in.w, in.h, nch);
     if (rc)
         goto done;
-    read_into r = {.img = out};
-    for (int c = 0; c < nch; c++) {
-        snprintf(out->names[c], sizeof out->names[c], "%s", in.chl->entries[c].name.str);
-        r.map[c] = c;
+    bool half = false, full = false;
+    for (int c = 0; c < chl->num_channels; c++) {
+        if (r.map[c] < 0)
+            continue;
+        snprintf(out->names[r.map[c]], sizeof out->names[0], "%s", chl->entries[c].name.str);
+        if (chl->entries[c].pixel_type == EXR_PIXEL_HALF)
+            half = true;
+        else
+            full = true;
     }
-    out->bits = in.chl->entries[0].pixel_type == EXR_PIXEL_HALF ? 16 : 32;
+    out->bits = half && !full ? 16 : 32;
+    snprintf(out->sample, sizeof out->sample, "%s", half && full ? "half/float32"
+                                                     : half      ? "half"
+                                                                 : "float32");
+    out->unit = 1.0;
+    note_skipped(&in, only, out);
     float fv;
     int32_t iv;
+    double d0, d1;
     if (exr_attr_get_float(in.ctx, 0, "strataDepth", &fv) == EXR_ERR_SUCCESS)
         out->depth = fv;
     if (exr_attr_get_int(in.ctx, 0, "strataTileSize", &iv) == EXR_ERR_SUCCESS)
         out->tile_size = iv;
+    if (exr_attr_get_double(in.ctx, 0, "strataSourceAt0", &d0) == EXR_ERR_SUCCESS &&
+        exr_attr_get_double(in.ctx, 0, "strataSourceAt1", &d1) == EXR_ERR_SUCCESS &&
+        isfinite(d0) && isfinite(d1) && d0 != d1)
+        out->units = (st_units){true, d0, d1};
     rc = walk_chunks(&in, false, interleave, &r);
 done:
     exr_in_close(&in);
     if (rc)
         st_image_free(out);
     return rc;
+}
+
+int st_exr_read(const char *path, st_image *out) { return exr_read(path, NULL, out); }
+
+int st_exr_read_channel(const char *path, const char *name, st_image *out)
+{
+    return exr_read(path, name, out);
 }
 
 /* ---- the check of what was written ---- */
@@ -526,6 +654,10 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
         er = exr_attr_set_float(ctx, part, "strataDepth", img->depth);
     if (!er && img->tile_size > 0)
         er = exr_attr_set_int(ctx, part, "strataTileSize", img->tile_size);
+    if (!er && img->units.set)
+        er = exr_attr_set_double(ctx, part, "strataSourceAt0", img->units.at0);
+    if (!er && img->units.set)
+        er = exr_attr_set_double(ctx, part, "strataSourceAt1", img->units.at1);
     if (!er)
         er = exr_write_header(ctx);
     int32_t lpc = 1;

@@ -1,6 +1,9 @@
-/* PNG and TGA: read through stb_image, write through libpng and stb_image_write. */
+/* PNG, TGA, BMP and JPEG: read through stb_image; PNG and TGA written
+ * through libpng and stb_image_write. */
+#include <errno.h>
 #include <png.h>
 #include <setjmp.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,30 +16,128 @@
 #include "alloc.h"
 #include "result.h"
 
+static uint32_t le16(const unsigned char *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8; }
+static uint32_t le32(const unsigned char *p) { return le16(p) | le16(p + 2) << 16; }
+
+/* stb_image reads past the end of a short BMP, TGA or JPEG as zeros; the
+ * bytes those formats' headers promise are checked here first. */
+static const char *truncated(const unsigned char *b, size_t n)
+{
+    if (n >= 8 && !memcmp(b, "\x89PNG", 4))
+        return NULL; /* stb checks PNG's own lengths and checksums */
+    if (n >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff) {
+        for (size_t i = n - 1; i >= 3; i--)
+            if (b[i - 1] == 0xff && b[i] == 0xd9)
+                return NULL;
+        return "the JPEG has no end marker (truncated)";
+    }
+    if (n >= 2 && b[0] == 'B' && b[1] == 'M') {
+        if (n < 30)
+            return "the BMP header is cut short";
+        uint32_t dib = le32(b + 14);
+        uint64_t w = 0, h = 0, bpp = 0, comp = 0;
+        if (dib == 12) {
+            w = le16(b + 18), h = le16(b + 20), bpp = le16(b + 24);
+        } else if (dib >= 40 && n >= 34) {
+            int32_t sw = (int32_t)le32(b + 18), sh = (int32_t)le32(b + 22);
+            w = (uint64_t)(sw < 0 ? -(int64_t)sw : sw), h = (uint64_t)(sh < 0 ? -(int64_t)sh : sh);
+            bpp = le16(b + 28), comp = le32(b + 30);
+        }
+        uint64_t row = (bpp * w + 31) / 32 * 4;
+        if ((comp == 0 || comp == 3) && le32(b + 10) + row * h > n)
+            return "the BMP ends before its pixels do (truncated)";
+        return NULL;
+    }
+    /* TGA has no magic: anything else stb takes for one is checked as one */
+    if (n < 18)
+        return NULL;
+    uint64_t w = le16(b + 12), h = le16(b + 14), ppb = ((uint64_t)b[16] + 7) / 8;
+    uint64_t pos = 18 + (uint64_t)b[0] + (b[1] ? le16(b + 5) * (((uint64_t)b[7] + 7) / 8) : 0);
+    int type = b[2];
+    if (type >= 1 && type <= 3)
+        return pos + w * h * ppb > n ? "the TGA ends before its pixels do (truncated)" : NULL;
+    if (type >= 9 && type <= 11) {
+        for (uint64_t count = 0; count < w * h;) {
+            if (pos >= n)
+                return "the TGA's run-length data ends early (truncated)";
+            unsigned hdr = b[pos++];
+            uint64_t k = (hdr & 0x7f) + 1u;
+            pos += hdr & 0x80 ? ppb : k * ppb;
+            count += k;
+        }
+        return pos > n ? "the TGA's run-length data ends early (truncated)" : NULL;
+    }
+    return NULL;
+}
+
+static int read_all(const char *path, unsigned char **out, size_t *n)
+{
+    *out = NULL;
+    *n = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return st_fail(ST_ERR_NOFILE, "cannot read '%s': %s", path, strerror(errno));
+    int rc = ST_OK;
+    long len = fseek(f, 0, SEEK_END) == 0 ? ftell(f) : -1;
+    if (len < 0 || fseek(f, 0, SEEK_SET) != 0)
+        rc = st_fail(ST_ERR_NOFILE, "cannot read '%s': %s", path, strerror(errno));
+    else if (len > INT32_MAX)
+        rc = st_fail(ST_ERR_LIMIT, "cannot read '%s': %ld bytes is too large for an image", path,
+                     len);
+    else if (!(*out = st_malloc((size_t)len + 1)))
+        rc = st_fail(ST_ERR_NOMEM, "cannot read '%s': out of memory", path);
+    else if (fread(*out, 1, (size_t)len, f) != (size_t)len)
+        rc = st_fail(ST_ERR_NOFILE, "cannot read '%s': %s", path, strerror(errno));
+    fclose(f);
+    if (rc) {
+        free(*out);
+        *out = NULL;
+    }
+    *n = rc ? 0 : (size_t)len;
+    return rc;
+}
+
 int st_stb_read(const char *path, st_image *out)
 {
     memset(out, 0, sizeof *out);
     int checked = st_check_input(path);
     if (checked)
         return checked;
-    int w, h, comp;
+    unsigned char *bytes;
+    size_t nbytes;
+    int rc = read_all(path, &bytes, &nbytes);
+    if (rc)
+        return rc;
+    int w, h, comp, len = (int)nbytes;
+    const char *cut;
+    void *data = NULL;
     /* the header alone first: the size is checked before any pixel memory */
-    if (!stbi_info(path, &w, &h, &comp))
-        return st_fail(ST_ERR_FORMAT, "cannot read '%s': %s", path, stbi_failure_reason());
-    if (w < 1 || h < 1 || w > ST_MAX_DIM || h > ST_MAX_DIM)
-        return st_fail(ST_ERR_LIMIT, "cannot read '%s': size %dx%d is outside 1x1 .. %dx%d", path,
-                       w, h, ST_MAX_DIM, ST_MAX_DIM);
-    int is16 = stbi_is_16_bit(path);
-    void *data = is16 ? (void *)stbi_load_16(path, &w, &h, &comp, 0)
-                      : (void *)stbi_load(path, &w, &h, &comp, 0);
-    if (!data)
-        return st_fail(ST_ERR_FORMAT, "cannot read '%s': %s", path, stbi_failure_reason());
-    int rc = st_image_alloc(out, w, h, comp);
+    if (!stbi_info_from_memory(bytes, len, &w, &h, &comp)) {
+        rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %s", path, stbi_failure_reason());
+    } else if (w < 1 || h < 1 || w > ST_MAX_DIM || h > ST_MAX_DIM) {
+        rc = st_fail(ST_ERR_LIMIT, "cannot read '%s': size %dx%d is outside 1x1 .. %dx%d", path,
+                     w, h, ST_MAX_DIM, ST_MAX_DIM);
+    } else if ((cut = truncated(bytes, nbytes))) {
+        rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %s", path, cut);
+    }
+    int is16 = !rc && stbi_is_16_bit_from_memory(bytes, len);
+    if (!rc) {
+        data = is16 ? (void *)stbi_load_16_from_memory(bytes, len, &w, &h, &comp, 0)
+                    : (void *)stbi_load_from_memory(bytes, len, &w, &h, &comp, 0);
+        if (!data)
+            rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %s", path, stbi_failure_reason());
+    }
+    free(bytes);
+    if (!rc)
+        rc = st_image_alloc(out, w, h, comp);
     if (rc) {
         stbi_image_free(data);
         return rc;
     }
     out->bits = is16 ? 16 : 8;
+    out->unit = is16 ? 65535.0 : 255.0;
+    snprintf(out->sample, sizeof out->sample, "%d-bit", out->bits);
+    st_image_name_layout(out);
     size_t n = (size_t)w * (size_t)h * (size_t)comp;
     if (is16) {
         const stbi_us *s = data;

@@ -64,6 +64,7 @@ int st_map_clone(const st_map *m, st_map **out)
     memcpy((*out)->px, m->px, (size_t)m->w * (size_t)m->h * 4 * sizeof(float));
     (*out)->depth = m->depth;
     (*out)->tile_size = m->tile_size;
+    (*out)->units = m->units;
     return ST_OK;
 }
 

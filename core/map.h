@@ -39,11 +39,20 @@ static inline st_rect st_rect_grow(st_rect r, int n, int w, int h)
     return st_rect_clip((st_rect){r.x0 - n, r.y0 - n, r.x1 + n, r.y1 + n}, w, h);
 }
 
+/* The source units of a map imported with --normalize: height 0 was the
+ * value at0 of the file, height 1 the value at1 (at1 < at0 for a depth map),
+ * in the file's own sample values (the integer codes of an integer file). */
+typedef struct st_units {
+    bool set;
+    double at0, at1;
+} st_units;
+
 typedef struct st_map {
     int w, h;
-    float *px;     /* w * h * 4 floats, row-major, RGBA per texel */
-    float depth;   /* relief depth: texels per height unit, for normals and views */
-    int tile_size; /* edit tile size stored with the document */
+    float *px;      /* w * h * 4 floats, row-major, RGBA per texel */
+    float depth;    /* relief depth: texels per height unit, for normals and views */
+    int tile_size;  /* edit tile size stored with the document */
+    st_units units; /* the source range kept with the document */
 } st_map;
 
 typedef struct st_map_stats {

@@ -86,7 +86,8 @@ typedef struct editor {
     bool autosave_failing, rebuild_failing; /* reported once, until they work again */
     char save_error[256]; /* why the last save failed, until one succeeds */
     bool title_dirty;     /* the window title shows unsaved changes */
-    char message[256];
+    char message[640];
+    st_load_opts load;    /* how maps are read: --channel, --normalize, ... */
     st_rebuild_info last_rebuild;
     double last_rebuild_ms, fps;
     double mean_iters;
@@ -98,7 +99,28 @@ typedef struct editor {
 
 static void set_message(editor *e, const char *what, const char *arg)
 {
-    snprintf(e->message, sizeof e->message, "%s %.200s", what, arg);
+    snprintf(e->message, sizeof e->message, "%s %.600s", what, arg);
+}
+
+/* Where a map read from `path` is saved: the file itself when it is a
+ * document; beside it as NAME.exr (or NAME-2.exr, ... when that exists)
+ * when it was imported, so that a save never overwrites the file imported. */
+static void save_path_for(const char *path, bool native, char *out, size_t n)
+{
+    snprintf(out, n, "%s", path);
+    if (native)
+        return;
+    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+    int stem = dot && (!slash || dot > slash) ? (int)(dot - path) : (int)strlen(path);
+    struct stat sb;
+    for (int k = 1; k < 1000; k++) {
+        char suffix[16] = "";
+        if (k > 1)
+            snprintf(suffix, sizeof suffix, "-%d", k);
+        snprintf(out, n, "%.*s%s.exr", stem, path, suffix);
+        if (stat(out, &sb) != 0)
+            return;
+    }
 }
 
 static int save_map(editor *e, const char *path)
@@ -383,7 +405,7 @@ static void open_document(editor *e, const char *path)
     st_doc *d = NULL;
     st_gpu_doc *gd = NULL;
     st_load_info info;
-    if (st_map_load(path, NULL, &m, &info) ||
+    if (st_map_load(path, &e->load, &m, &info) ||
         st_doc_create(m, wanted_pyramids(e), ST_HISTORY_DEFAULT_CAP, &d) ||
         st_gpu_doc_create(e->gpu, d, &gd)) {
         set_message(e, "open failed:", st_error_detail());
@@ -394,10 +416,16 @@ static void open_document(editor *e, const char *path)
     st_doc_destroy(&e->doc);
     e->doc = d;
     e->gdoc = gd;
-    snprintf(e->save_path, sizeof e->save_path, "%s", path);
+    save_path_for(path, info.native, e->save_path, sizeof e->save_path);
     e->dirty = false;
     frame_map(e);
-    set_message(e, "opened", path);
+    if (info.how[0]) {
+        char msg[640];
+        snprintf(msg, sizeof msg, "%.500s; saves go to %.100s", info.how, e->save_path);
+        set_message(e, "", msg);
+    } else {
+        set_message(e, "opened", path);
+    }
 }
 
 /* Text in the panel's width, broken at spaces; returns the y under it. */
@@ -660,6 +688,7 @@ int st_cmd_edit(int argc, char **argv)
     int win[2] = {1280, 800};
     float autosave_s = 60.0f;
     int surface = ST_SURFACE_SMOOTH;
+    st_load_opts load = {0};
     const st_opt opts[] = {
         ST_OPT("--replay", ST_OPT_STR, &replay),
         ST_OPT("--screenshot", ST_OPT_STR, &shot),
@@ -669,11 +698,14 @@ int st_cmd_edit(int argc, char **argv)
         ST_OPT("--window", ST_OPT_SIZE, win, .lo = 1, .hi = 8192),
         ST_OPT("--autosave", ST_OPT_FLOAT, &autosave_s, .lo = 0.0, .hi = 86400.0),
         ST_OPTS_SURFACE(&surface),
+        ST_OPTS_LOAD(&load),
+        ST_OPT_RAW_SIZE(&load),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
     int ww = win[0], wh = win[1];
-    editor e = {0};
+    editor e = {.load = load};
+    st_load_info info = {.native = true};
     st_script script = {0};
     st_map *m = NULL;
     int rc = st_cmd_load_presets(cmd, NULL, &e.presets);
@@ -689,9 +721,9 @@ int st_cmd_edit(int argc, char **argv)
             if (!has_recovery)
                 rc = st_fail(ST_ERR_NOFILE, "--recover: there is no recovery file at %s", rec);
             else
-                rc = st_cmd_load_map(cmd, rec, NULL, &m);
+                rc = st_cmd_load_map(cmd, rec, NULL, &m, NULL);
         } else if (path) {
-            rc = st_cmd_load_map(cmd, path, NULL, &m);
+            rc = st_cmd_load_map(cmd, path, &load, &m, &info);
         } else {
             rc = st_scene_create("default", 512, 512, &m);
         }
@@ -703,7 +735,14 @@ int st_cmd_edit(int argc, char **argv)
         st_presets_free(&e.presets);
         return st_cmd_error(cmd);
     }
-    snprintf(e.save_path, sizeof e.save_path, "%s", save_to ? save_to : path ? path : "untitled.exr");
+    if (save_to)
+        snprintf(e.save_path, sizeof e.save_path, "%s", save_to);
+    else if (path)
+        save_path_for(path, info.native, e.save_path, sizeof e.save_path);
+    else
+        snprintf(e.save_path, sizeof e.save_path, "untitled.exr");
+    if (info.how[0] && !save_to && path)
+        snprintf(e.message, sizeof e.message, "imported; saves go to %.600s", e.save_path);
     glfwSetErrorCallback(on_glfw_error);
     if (!glfwInit()) {
         if (replay)

@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
-  libopenexr-dev libpng-dev libstb-dev     # files: OpenEXRCore, libpng, stb
+  libopenexr-dev libpng-dev libtiff-dev libstb-dev  # files: OpenEXRCore, libpng, libtiff, stb
   libcmocka-dev                            # tests
   libglfw3-dev libosmesa6-dev libegl-dev libgl-dev libgles-dev python3-glad  # GL
   xvfb xauth                               # editor tests under a virtual display

@@ -82,8 +82,53 @@ static int same(const char *pa, const char *pb, bool half)
     return rc;
 }
 
+/* Channel ca of file pa against channel cb of pb, each value within tol. */
+static int near(const char *pa, const char *ca, const char *pb, const char *cb, double tol)
+{
+    st_image a, b;
+    if (st_exr_read_channel(pa, ca, &a))
+        return fprintf(stderr, "exrtool: %s\n", st_error_detail()), 2;
+    if (st_exr_read_channel(pb, cb, &b)) {
+        st_image_free(&a);
+        return fprintf(stderr, "exrtool: %s\n", st_error_detail()), 2;
+    }
+    int rc = a.w != b.w || a.h != b.h;
+    double worst = 0.0;
+    for (size_t i = 0; i < (size_t)a.w * a.h && !rc; i++)
+        worst = fmax(worst, fabs((double)a.px[i] - (double)b.px[i]));
+    printf("largest difference %.9g\n", worst);
+    st_image_free(&a);
+    st_image_free(&b);
+    return rc || worst > tol;
+}
+
+/* A one-channel (Y) float EXR of heights in [lo, hi] units: a DEM in metres,
+ * with lo and hi both present. */
+static int metres(const char *out, int w, int h, float lo, float hi)
+{
+    st_image img;
+    if (st_image_alloc(&img, w, h, 1))
+        return 1;
+    snprintf(img.names[0], sizeof img.names[0], "Y");
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            float t = 0.5f + 0.5f * sinf(0.37f * (float)x) * cosf(0.23f * (float)y);
+            img.px[(size_t)y * w + x] = lo + (hi - lo) * t;
+        }
+    img.px[0] = lo;
+    img.px[1] = hi;
+    int rc = st_exr_write(out, &img, ST_EXR_FLOAT);
+    st_image_free(&img);
+    return rc ? 1 : 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 7 && !strcmp(argv[1], "near"))
+        return near(argv[2], argv[3], argv[4], argv[5], atof(argv[6]));
+    if (argc == 7 && !strcmp(argv[1], "metres"))
+        return metres(argv[2], atoi(argv[3]), atoi(argv[4]), (float)atof(argv[5]),
+                      (float)atof(argv[6]));
     if (argc == 6 && !strcmp(argv[1], "random")) {
         rng r = {(uint64_t)strtoull(argv[5], NULL, 10) * 2654435761u + 1};
         st_map *m = random_map(&r, atoi(argv[3]), atoi(argv[4]), rng_int(&r, 0, 2));

@@ -98,6 +98,71 @@ ok "$S" info seams8.tga --depth-map
 echo "not a png" >bad.png
 bad "$S" info bad.png
 bad "$S" info doc.jpg
+# every import says in one line how it read the file; a document says nothing
+ok "$S" info seams16.png
+errhas "^strata info: note: read 'seams16.png' \(PNG, 67x45, 16-bit RGBA\) as four layers R,G,B,A"
+check '[[ $(wc -l <err.txt) -eq 1 ]]'
+ok "$S" info seams.exr
+check '[[ ! -s err.txt ]]'
+# --channel: one channel as a single height field
+ok "$S" info seams.exr --channel G
+errhas 'from channel G'
+has '^blocks: 1 \(a classic height field\)$'
+bad "$S" info seams.exr --channel Q
+errhas 'no channel Q \(it has A, B, G, R\)'
+ok "$S" export seams.exr --layers lay
+ok "$S" info lay_layer0.png
+errhas '16-bit grey\) as one height field$'
+bad "$S" info lay_layer0.png --channel A
+errhas 'it has channels Y'
+# a height map in metres: refused with its range, then normalized, kept and given back
+ok "$X" metres dem-m.exr 40 30 -120 2400
+bad "$S" info dem-m.exr
+errhas 'heights span \[-120, 2400\], outside \[0,1\] \(--normalize'
+ok "$S" info dem-m.exr --normalize
+errhas 'normalized \[-120, 2400\] onto \[0,1\]'
+has '^source units: height 0 is -120, height 1 is 2400$'
+: >nothing.txt
+ok "$S" sculpt dem-m.exr --normalize --script nothing.txt -o dem-doc.exr
+ok "$S" info dem-doc.exr
+has '^source units: height 0 is -120, height 1 is 2400$'
+ok "$S" export dem-doc.exr --height back-m.exr --units source
+ok "$X" near dem-m.exr Y back-m.exr R 0.0002
+ok "$S" info dem-m.exr --normalize --depth-map
+has '^source units: height 0 is 2400, height 1 is -120$'
+bad "$S" export seams.exr --height x.exr --units source
+errhas 'keeps none'
+bad "$S" export dem-doc.exr --height x.png --units source
+errhas 'they span \[-120, 2400\], and the file stores 0 to 65535'
+bad "$S" export seams.exr --height x.exr --units metres
+# RAW16: written, read back square or with its size, on every command
+ok "$S" export single.exr --height s.r16
+check '[[ $(stat -c %s s.r16) -eq $((67 * 45 * 2)) ]]'
+bad "$S" info s.r16
+errhas 'give its size with --size WxH'
+ok "$S" info s.r16 --size 67x45
+has '^size: 67x45$'
+ok "$S" export s.r16 --size 67x45 --height s2.raw
+check 'cmp -s s.r16 s2.raw'
+ok "$S" render s.r16 --raw-size 67x45 --size 64x48 -o s16.png
+bad "$S" info s.r16 --size 45x45
+errhas 'a 45x45 RAW16 map is 4050'
+ok "$S" export seams.exr --height seams.raw
+errhas 'top surface; [0-9]+ texels have more layers'
+ok "$S" new --scene default --size 64x64 -o sq.exr
+ok "$S" export sq.exr --height sq.r16
+ok "$S" info sq.r16
+has '^size: 64x64$'
+# broken files of every format: one line, exit 1
+head -c 300 seams16.png >cut.png
+head -c 2000 seams8.tga >cut.tga
+head -c 100 sq.r16 >cut.r16
+printf 'II*\0\010\0\0\0' >cut.tif
+printf 'BM\0\0' >cut.bmp
+printf '\377\330\377\331' >empty.jpg
+for f in cut.png cut.tga cut.r16 cut.tif cut.bmp empty.jpg; do
+    bad "$S" info $f
+done
 
 # ---- pyramid ----
 ok "$S" pyramid seams.exr -o pyr

@@ -238,7 +238,7 @@ static void test_canonicalize_on_import_reports_count(void **state)
     px[3 * 4 + 1] = 0.6f;
     px[9 * 4 + 2] = 0.9f; /* block 2 above block 1 */
     px[9 * 4 + 3] = 0.7f;
-    px[17 * 4 + 0] = 1.5f; /* out of range */
+    px[17 * 4 + 1] = 0.5f; /* an empty block stored as (0.5, 0.5) */
     px[20 * 4 + 2] = 0.4f; /* overlapping blocks */
     px[20 * 4 + 3] = 0.1f;
     static const char *const names[4] = {"R", "G", "B", "A"};

@@ -1,0 +1,848 @@
+/* Import and export in the layouts users really have (DESIGN section 6).
+ *
+ * Every file here is written by the test itself, through the libraries
+ * other tools use (libtiff, stb_image_write, libpng through strata's own
+ * writer) or byte by byte (TGA variants, RAW16, broken files), and the
+ * heights that come in are checked against the values written. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <tiffio.h>
+
+#include <cmocka.h>
+
+#include "stb_image_write.h"
+
+#include "export.h"
+#include "io.h"
+#include "result.h"
+#include "testutil.h"
+
+static char dir[256];
+
+static const char *path(const char *name) { return test_path(dir, name); }
+
+static void write_bytes(const char *p, const void *data, size_t n)
+{
+    FILE *f = fopen(p, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(data, 1, n, f), n);
+    fclose(f);
+}
+
+static size_t read_bytes(const char *p, unsigned char **out)
+{
+    FILE *f = fopen(p, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    *out = malloc((size_t)n + 1);
+    assert_int_equal(fread(*out, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+    return (size_t)n;
+}
+
+/* Loads and expects success; returns the map and fills info. */
+static st_map *load(const char *p, const st_load_opts *o, st_load_info *info)
+{
+    st_map *m = NULL;
+    int rc = st_map_load(p, o, &m, info);
+    if (rc)
+        fail_msg("loading %s: %s", p, st_error_detail());
+    assert_int_equal(st_map_validate(m), ST_OK);
+    return m;
+}
+
+/* Expects the map to be the single height field h[] (one per texel): block
+ * 1 = [0, h], empty where h = 0. */
+static void expect_heights(const st_map *m, const float *h, float tol)
+{
+    for (int i = 0; i < m->w * m->h; i++) {
+        const float *t = m->px + (size_t)i * 4;
+        float want = h[i];
+        bool ok = want <= 0.0f ? st_texel_layers(t) == 0
+                               : fabsf(t[ST_R] - want) <= tol && t[ST_G] == 0.0f && t[ST_B] == 0.0f;
+        if (!ok)
+            fail_msg("texel %d: want height %.9g, read (%g,%g,%g,%g)", i, want, t[0], t[1], t[2],
+                     t[3]);
+    }
+}
+
+static float code_to_h(unsigned code, unsigned max) { return (float)code / (float)max; }
+
+/* ---- PNG: grey, grey + alpha, RGB, RGBA at 8 and 16 bits ---- */
+
+static void test_png_grey_layouts(void **state)
+{
+    (void)state;
+    rng r = {11};
+    for (int trial = 0; trial < 24; trial++) {
+        int w = rng_int(&r, 1, 40), h = rng_int(&r, 1, 30), nch = 1 + trial % 4;
+        int bits = trial / 4 % 2 ? 16 : 8;
+        unsigned max = bits == 16 ? 65535u : 255u;
+        bool opaque = trial / 8 % 2;
+        st_image img;
+        assert_int_equal(st_image_alloc(&img, w, h, nch), ST_OK);
+        float *want = malloc(sizeof(float) * (size_t)(w * h));
+        for (int i = 0; i < w * h; i++) {
+            unsigned code = rng_int(&r, 0, 9) == 0 ? 0u : (unsigned)rng_int(&r, 0, (int)max);
+            want[i] = code_to_h(code, max);
+            for (int c = 0; c < nch; c++)
+                img.px[i * nch + c] = want[i];
+            if (nch == 2 || nch == 4)
+                img.px[i * nch + nch - 1] = opaque ? 1.0f : rng_f(&r);
+        }
+        assert_int_equal(st_png_write(path("grey.png"), &img, bits), ST_OK);
+        st_image_free(&img);
+        st_load_info info;
+        st_map *m = load(path("grey.png"), NULL, &info);
+        assert_true(info.single_channel);
+        assert_string_equal(info.format, "png");
+        assert_non_null(strstr(info.how, "one height field"));
+        if ((nch == 2 || nch == 4) && !opaque && !strstr(info.how, "alpha ignored"))
+            fail_msg("%d channels: %s", nch, info.how);
+        expect_heights(m, want, 0.0f);
+        st_map_destroy(&m);
+        free(want);
+    }
+}
+
+/* ---- normal + height, the parallax-occlusion layout ---- */
+
+/* A height field, its normals in RGB and itself in A, quantized to 8 bits
+ * as tools store them. */
+static void normal_height_rgba(int w, int h, unsigned char *px, float *height)
+{
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            float hv = 0.5f + 0.4f * sinf(0.3f * (float)x) * cosf(0.2f * (float)y);
+            float gx = 0.12f * cosf(0.3f * (float)x) * cosf(0.2f * (float)y);
+            float gy = -0.08f * sinf(0.3f * (float)x) * sinf(0.2f * (float)y);
+            float n[3] = {-gx, -gy, 1.0f}, len = sqrtf(n[0] * n[0] + n[1] * n[1] + 1.0f);
+            unsigned char *p = px + ((size_t)y * (size_t)w + (size_t)x) * 4;
+            for (int c = 0; c < 3; c++)
+                p[c] = (unsigned char)lroundf((n[c] / len * 0.5f + 0.5f) * 255.0f);
+            p[3] = (unsigned char)lroundf(hv * 255.0f);
+            height[(size_t)y * (size_t)w + (size_t)x] = code_to_h(p[3], 255);
+        }
+}
+
+/* A TGA written byte by byte: uncompressed or RLE, bottom-left or top-left
+ * origin, grey (1 byte) or BGRA (4 bytes) pixels given top row first. */
+static size_t make_tga(unsigned char *out, int w, int h, int nch, const unsigned char *px, bool rle,
+                       bool top_left)
+{
+    unsigned char *o = out;
+    unsigned char hdr[18] = {0};
+    hdr[2] = (unsigned char)((nch == 1 ? 3 : 2) + (rle ? 8 : 0));
+    hdr[12] = (unsigned char)(w & 0xff), hdr[13] = (unsigned char)(w >> 8);
+    hdr[14] = (unsigned char)(h & 0xff), hdr[15] = (unsigned char)(h >> 8);
+    hdr[16] = (unsigned char)(nch * 8);
+    hdr[17] = (unsigned char)((nch == 4 ? 8 : 0) | (top_left ? 0x20 : 0));
+    memcpy(o, hdr, 18);
+    o += 18;
+    for (int row = 0; row < h; row++) {
+        int y = top_left ? row : h - 1 - row;
+        const unsigned char *src = px + (size_t)y * (size_t)w * (size_t)nch;
+        unsigned char pix[128][4];
+        for (int x = 0; x < w;) {
+            int n = 0;
+            for (; n < 128 && x + n < w; n++) {
+                const unsigned char *s = src + (size_t)(x + n) * (size_t)nch;
+                if (nch == 1)
+                    pix[n][0] = s[0];
+                else
+                    pix[n][0] = s[2], pix[n][1] = s[1], pix[n][2] = s[0], pix[n][3] = s[3];
+            }
+            if (!rle) {
+                for (int i = 0; i < n; i++, o += nch)
+                    memcpy(o, pix[i], (size_t)nch);
+                x += n;
+                continue;
+            }
+            int run = 1;
+            while (run < n && !memcmp(pix[run], pix[0], (size_t)nch))
+                run++;
+            if (run > 1) {
+                *o++ = (unsigned char)(0x80 | (run - 1));
+                memcpy(o, pix[0], (size_t)nch);
+                o += nch;
+                x += run;
+            } else {
+                int raw = 1;
+                while (raw < n && memcmp(pix[raw], pix[raw - 1], (size_t)nch))
+                    raw++;
+                *o++ = (unsigned char)(raw - 1);
+                for (int i = 0; i < raw; i++, o += nch)
+                    memcpy(o, pix[i], (size_t)nch);
+                x += raw;
+            }
+        }
+    }
+    return (size_t)(o - out);
+}
+
+static void test_normal_height_tga(void **state)
+{
+    (void)state;
+    const int w = 48, h = 40;
+    unsigned char px[48 * 40 * 4], file[18 + 48 * 40 * 5];
+    float height[48 * 40];
+    normal_height_rgba(w, h, px, height);
+    for (int variant = 0; variant < 4; variant++) {
+        bool rle = variant & 1, top_left = variant & 2;
+        write_bytes(path("nh.tga"), file, make_tga(file, w, h, 4, px, rle, top_left));
+        /* without --channel: four layers, and a note naming --channel A */
+        st_load_info info;
+        st_map *m = load(path("nh.tga"), NULL, &info);
+        assert_false(info.single_channel);
+        assert_non_null(strstr(info.how, "--channel A"));
+        assert_true(info.canonicalized > 0);
+        st_map_destroy(&m);
+        /* with it: the height in A, texel for texel */
+        st_load_opts o = {.channel = "A"};
+        m = load(path("nh.tga"), &o, &info);
+        assert_true(info.single_channel);
+        assert_int_equal(info.canonicalized, 0);
+        expect_heights(m, height, 0.0f);
+        st_map_destroy(&m);
+        /* a grey TGA in the same variant */
+        unsigned char grey[48 * 40];
+        for (int i = 0; i < w * h; i++)
+            grey[i] = px[i * 4 + 3];
+        write_bytes(path("g.tga"), file, make_tga(file, w, h, 1, grey, rle, top_left));
+        m = load(path("g.tga"), NULL, &info);
+        expect_heights(m, height, 0.0f);
+        st_map_destroy(&m);
+    }
+    /* the normals alone, as RGB: no height to read */
+    unsigned char rgb[48 * 40 * 3];
+    for (int i = 0; i < w * h; i++)
+        memcpy(rgb + i * 3, px + i * 4, 3);
+    assert_true(stbi_write_png(path("n.png"), w, h, 3, rgb, w * 3));
+    st_map *m = NULL;
+    assert_int_equal(st_map_load(path("n.png"), NULL, &m, NULL), ST_ERR_FORMAT);
+    assert_non_null(strstr(st_error_detail(), "unit normals"));
+    st_load_opts o = {.channel = "B"};
+    m = load(path("n.png"), &o, NULL);
+    assert_float_equal(st_map_texel(m, 0, 0)[ST_R], code_to_h(rgb[2], 255), 0.0f);
+    st_map_destroy(&m);
+}
+
+/* ---- 16-bit DEM with the sea at zero ---- */
+
+static void test_png16_dem_with_zeros(void **state)
+{
+    (void)state;
+    const int w = 64, h = 48;
+    st_image img;
+    assert_int_equal(st_image_alloc(&img, w, h, 1), ST_OK);
+    float want[64 * 48];
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            float d = hypotf((float)x - 30.0f, (float)y - 20.0f);
+            unsigned code = d > 18.0f ? 0u : (unsigned)(65535.0f * (1.0f - d / 18.0f) * 0.8f) + 1;
+            want[y * w + x] = code_to_h(code, 65535);
+            img.px[y * w + x] = want[y * w + x];
+        }
+    assert_int_equal(st_png_write(path("dem.png"), &img, 16), ST_OK);
+    st_image_free(&img);
+    st_load_info info;
+    st_map *m = load(path("dem.png"), NULL, &info);
+    expect_heights(m, want, 0.0f);
+    st_map_stats s;
+    st_map_stats_compute(m, &s);
+    assert_true(s.layers0 > 0 && s.layers2 > 0 && s.heightfield);
+    st_map_destroy(&m);
+}
+
+/* ---- BMP and JPEG through stb ---- */
+
+static void test_bmp_and_jpeg(void **state)
+{
+    (void)state;
+    const int w = 33, h = 17;
+    unsigned char grey[33 * 17], rgb[33 * 17 * 3];
+    float want[33 * 17], luma[33 * 17];
+    for (int i = 0; i < w * h; i++) {
+        grey[i] = (unsigned char)((i * 37) % 256);
+        want[i] = code_to_h(grey[i], 255);
+        rgb[i * 3] = grey[i], rgb[i * 3 + 1] = (unsigned char)(255 - grey[i]), rgb[i * 3 + 2] = 90;
+        luma[i] = 0.2126f * code_to_h(rgb[i * 3], 255) + 0.7152f * code_to_h(rgb[i * 3 + 1], 255) +
+                  0.0722f * code_to_h(90, 255);
+    }
+    /* BMP: grey saved as 24-bit RGB */
+    assert_true(stbi_write_bmp(path("g.bmp"), w, h, 1, grey));
+    st_load_info info;
+    st_map *m = load(path("g.bmp"), NULL, &info);
+    assert_string_equal(info.format, "bmp");
+    assert_non_null(strstr(info.how, "R = G = B"));
+    expect_heights(m, want, 0.0f);
+    st_map_destroy(&m);
+    /* colour BMP: its luminance */
+    assert_true(stbi_write_bmp(path("c.bmp"), w, h, 3, rgb));
+    m = load(path("c.bmp"), NULL, &info);
+    assert_non_null(strstr(info.how, "luminance"));
+    expect_heights(m, luma, 1e-6f);
+    st_map_destroy(&m);
+    /* --channel G of it */
+    st_load_opts o = {.channel = "g"};
+    m = load(path("c.bmp"), &o, &info);
+    for (int i = 0; i < w * h; i++)
+        want[i] = code_to_h(rgb[i * 3 + 1], 255);
+    expect_heights(m, want, 0.0f);
+    st_map_destroy(&m);
+    /* JPEG: lossy, so near the values written; a smooth ramp keeps it close */
+    for (int i = 0; i < w * h; i++) {
+        grey[i] = (unsigned char)(40 + (i % w) * 5);
+        want[i] = code_to_h(grey[i], 255);
+    }
+    assert_true(stbi_write_jpg(path("g.jpg"), w, h, 1, grey, 100));
+    m = load(path("g.jpg"), NULL, &info);
+    assert_string_equal(info.format, "jpeg");
+    assert_true(info.single_channel);
+    expect_heights(m, want, 12.0f / 255.0f);
+    st_map_destroy(&m);
+}
+
+/* ---- TIFF through libtiff ---- */
+
+typedef struct tiff_spec {
+    uint16_t spp, bits, format, photometric, planar;
+    bool tiled;
+    const char *nodata; /* GDAL_NODATA, or NULL */
+    bool geo;           /* write GeoTIFF tags */
+} tiff_spec;
+
+/* Writes w x h pixels of spp samples given as doubles (already in the
+ * sample's own values). */
+static void write_tiff(const char *p, int w, int h, const tiff_spec *s, const double *v)
+{
+    st_tiff_register_tags();
+    TIFF *t = TIFFOpen(p, "w");
+    assert_non_null(t);
+    TIFFSetField(t, TIFFTAG_IMAGEWIDTH, (uint32_t)w);
+    TIFFSetField(t, TIFFTAG_IMAGELENGTH, (uint32_t)h);
+    TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, s->spp);
+    TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, s->bits);
+    TIFFSetField(t, TIFFTAG_SAMPLEFORMAT, s->format);
+    TIFFSetField(t, TIFFTAG_PHOTOMETRIC, s->photometric);
+    TIFFSetField(t, TIFFTAG_PLANARCONFIG, s->planar);
+    TIFFSetField(t, TIFFTAG_COMPRESSION, COMPRESSION_ADOBE_DEFLATE);
+    if (s->spp == 2 || s->spp == 4) {
+        uint16_t extra = EXTRASAMPLE_UNASSALPHA;
+        TIFFSetField(t, TIFFTAG_EXTRASAMPLES, 1, &extra);
+    }
+    if (s->nodata)
+        TIFFSetField(t, 42113, s->nodata);
+    static uint16_t map[3][256];
+    if (s->photometric == PHOTOMETRIC_PALETTE)
+        TIFFSetField(t, TIFFTAG_COLORMAP, map[0], map[1], map[2]);
+    if (s->geo) {
+        double tie[6] = {0, 0, 0, 500000.0, 4100000.0, 0}, scale[3] = {30, 30, 0};
+        uint16_t keys[8] = {1, 1, 0, 1, 1024, 0, 1, 1};
+        TIFFSetField(t, 33922, 6, tie);
+        TIFFSetField(t, 33550, 3, scale);
+        TIFFSetField(t, 34735, 8, keys);
+    }
+    size_t bps = s->bits / 8u;
+    int tw = 16, th = 16;
+    if (s->tiled) {
+        TIFFSetField(t, TIFFTAG_TILEWIDTH, (uint32_t)tw);
+        TIFFSetField(t, TIFFTAG_TILELENGTH, (uint32_t)th);
+    } else {
+        TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, (uint32_t)3);
+    }
+    bool contig = s->planar == PLANARCONFIG_CONTIG;
+    int planes = contig ? 1 : s->spp, per = contig ? s->spp : 1;
+    int bw = s->tiled ? tw : w, bh = s->tiled ? th : 1;
+    unsigned char *buf = calloc((size_t)bw * (size_t)bh * (size_t)per, bps);
+    for (int pl = 0; pl < planes; pl++)
+        for (int y0 = 0; y0 < h; y0 += bh)
+            for (int x0 = 0; x0 < w; x0 += bw) {
+                memset(buf, 0, (size_t)bw * (size_t)bh * (size_t)per * bps);
+                for (int y = 0; y < bh && y0 + y < h; y++)
+                    for (int x = 0; x < bw && x0 + x < w; x++)
+                        for (int c = 0; c < per; c++) {
+                            int sc = contig ? c : pl;
+                            double d = v[((size_t)(y0 + y) * (size_t)w + (size_t)(x0 + x)) *
+                                             s->spp + (size_t)sc];
+                            unsigned char *o = buf + (((size_t)y * (size_t)bw + (size_t)x) *
+                                                          (size_t)per + (size_t)c) * bps;
+                            if (s->format == SAMPLEFORMAT_IEEEFP && s->bits == 32) {
+                                float f = (float)d;
+                                memcpy(o, &f, 4);
+                            } else if (s->format == SAMPLEFORMAT_IEEEFP) {
+                                memcpy(o, &d, 8);
+                            } else if (s->bits == 8) {
+                                *o = (unsigned char)(int)d;
+                            } else if (s->bits == 16) {
+                                uint16_t u = (uint16_t)(int32_t)d;
+                                memcpy(o, &u, 2);
+                            } else {
+                                uint32_t u = (uint32_t)(int64_t)d;
+                                memcpy(o, &u, 4);
+                            }
+                        }
+                if (s->tiled)
+                    assert_true(TIFFWriteTile(t, buf, (uint32_t)x0, (uint32_t)y0, 0,
+                                              (uint16_t)pl) >= 0);
+                else
+                    assert_true(TIFFWriteScanline(t, buf, (uint32_t)y0, (uint16_t)pl) >= 0);
+            }
+    free(buf);
+    TIFFClose(t);
+}
+
+static void test_tiff_layouts(void **state)
+{
+    (void)state;
+    const int w = 37, h = 29;
+    double *v = malloc(sizeof(double) * w * h * 4);
+    float *want = malloc(sizeof(float) * w * h);
+    const tiff_spec specs[] = {
+        {1, 16, SAMPLEFORMAT_UINT, PHOTOMETRIC_MINISBLACK, PLANARCONFIG_CONTIG, false, NULL, false},
+        {1, 8, SAMPLEFORMAT_UINT, PHOTOMETRIC_MINISBLACK, PLANARCONFIG_CONTIG, true, NULL, false},
+        {1, 32, SAMPLEFORMAT_IEEEFP, PHOTOMETRIC_MINISBLACK, PLANARCONFIG_CONTIG, true, NULL, true},
+        {1, 64, SAMPLEFORMAT_IEEEFP, PHOTOMETRIC_MINISBLACK, PLANARCONFIG_CONTIG, false, NULL, false},
+        {2, 16, SAMPLEFORMAT_UINT, PHOTOMETRIC_MINISBLACK, PLANARCONFIG_SEPARATE, false, NULL, false},
+        {3, 16, SAMPLEFORMAT_UINT, PHOTOMETRIC_RGB, PLANARCONFIG_SEPARATE, true, NULL, false},
+        {4, 8, SAMPLEFORMAT_UINT, PHOTOMETRIC_RGB, PLANARCONFIG_CONTIG, false, NULL, false},
+        {1, 16, SAMPLEFORMAT_UINT, PHOTOMETRIC_MINISWHITE, PLANARCONFIG_CONTIG, false, NULL, false},
+        {1, 32, SAMPLEFORMAT_UINT, PHOTOMETRIC_MINISBLACK, PLANARCONFIG_CONTIG, false, NULL, false},
+    };
+    rng r = {5};
+    for (size_t k = 0; k < sizeof specs / sizeof specs[0]; k++) {
+        const tiff_spec *s = &specs[k];
+        bool fp = s->format == SAMPLEFORMAT_IEEEFP;
+        double max = fp ? 1.0 : ldexp(1.0, s->bits) - 1.0;
+        for (int i = 0; i < w * h; i++) {
+            double code = fp ? (double)rng_f(&r) : floor((double)rng_f(&r) * max);
+            if (rng_int(&r, 0, 7) == 0)
+                code = 0.0;
+            for (int c = 0; c < s->spp; c++)
+                v[i * s->spp + c] = code; /* grey, whatever the layout */
+            if (s->spp == 2 || s->spp == 4)
+                v[i * s->spp + s->spp - 1] = max;
+            double hv = fp ? (double)(float)code : code / max;
+            if (s->photometric == PHOTOMETRIC_MINISWHITE)
+                hv = 1.0 - (double)(float)(code / max);
+            want[i] = (float)hv;
+        }
+        write_tiff(path("t.tif"), w, h, s, v);
+        st_load_info info;
+        st_map *m = load(path("t.tif"), NULL, &info);
+        assert_string_equal(info.format, "tiff");
+        assert_true(info.single_channel);
+        if (s->geo)
+            assert_non_null(strstr(info.how, "GeoTIFF tags ModelTiepoint, ModelPixelScale, "
+                                              "GeoKeyDirectory not interpreted"));
+        expect_heights(m, want, s->bits == 32 && !fp ? 1e-7f : 0.0f);
+        st_map_destroy(&m);
+    }
+    /* a signed 16-bit DEM in metres with a no-data value: an error naming
+     * the range, then normalized with the range kept */
+    tiff_spec dem = {1, 16, SAMPLEFORMAT_INT, PHOTOMETRIC_MINISBLACK, PLANARCONFIG_CONTIG, false,
+                     "-32768", true};
+    size_t nodata = 0;
+    double lo = 1e9, hi = -1e9;
+    for (int i = 0; i < w * h; i++) {
+        v[i] = i % 11 == 0 ? -32768.0 : (double)(-40 + (i * 13) % 1200);
+        nodata += i % 11 == 0;
+        if (i % 11) {
+            lo = fmin(lo, v[i]);
+            hi = fmax(hi, v[i]);
+        }
+    }
+    char range[64];
+    snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+    write_tiff(path("dem.tif"), w, h, &dem, v);
+    st_map *m = NULL;
+    assert_int_equal(st_map_load(path("dem.tif"), NULL, &m, NULL), ST_ERR_VALUE);
+    if (!strstr(st_error_detail(), range))
+        fail_msg("%s", st_error_detail());
+    assert_non_null(strstr(st_error_detail(), "--normalize"));
+    st_load_opts o = {.normalize = true};
+    st_load_info info;
+    m = load(path("dem.tif"), &o, &info);
+    assert_int_equal(info.nodata, nodata);
+    assert_true(m->units.set && m->units.at0 == lo && m->units.at1 == hi);
+    for (int i = 0; i < w * h; i++)
+        want[i] = i % 11 == 0 ? 0.0f : (float)((v[i] - lo) / (hi - lo));
+    expect_heights(m, want, 1e-7f);
+    st_map_destroy(&m);
+    free(v);
+    free(want);
+}
+
+/* ---- RAW16 ---- */
+
+static void test_raw16(void **state)
+{
+    (void)state;
+    rng r = {9};
+    for (int trial = 0; trial < 12; trial++) {
+        int w = rng_int(&r, 1, 50), h = trial % 2 ? w : rng_int(&r, 1, 50);
+        size_t n = (size_t)w * (size_t)h;
+        unsigned char *b = malloc(n * 2);
+        float *want = malloc(n * sizeof(float));
+        for (size_t i = 0; i < n; i++) {
+            unsigned code = rng_int(&r, 0, 5) == 0 ? 0u : (unsigned)rng_int(&r, 0, 65535);
+            b[2 * i] = (unsigned char)(code & 0xff);
+            b[2 * i + 1] = (unsigned char)(code >> 8);
+            want[i] = code_to_h(code, 65535);
+        }
+        write_bytes(path("h.r16"), b, n * 2);
+        st_load_opts o = {.raw_size = {w, h}};
+        st_map *m = load(path("h.r16"), w == h ? NULL : &o, NULL);
+        assert_int_equal(m->w, w);
+        assert_int_equal(m->h, h);
+        expect_heights(m, want, 0.0f);
+        /* written back byte for byte */
+        size_t dropped;
+        assert_int_equal(st_export_height(path("back.raw"), m, false, false, &dropped), ST_OK);
+        assert_int_equal(dropped, 0);
+        unsigned char *got;
+        assert_int_equal(read_bytes(path("back.raw"), &got), n * 2);
+        assert_memory_equal(got, b, n * 2);
+        free(got);
+        st_map_destroy(&m);
+        free(b);
+        free(want);
+    }
+    /* lengths that fit no square, or not the size given */
+    unsigned char z[26] = {0};
+    st_map *m = NULL;
+    write_bytes(path("bad.r16"), z, 26);
+    assert_int_equal(st_map_load(path("bad.r16"), NULL, &m, NULL), ST_ERR_FORMAT);
+    assert_non_null(strstr(st_error_detail(), "--size"));
+    write_bytes(path("odd.raw"), z, 9);
+    assert_int_equal(st_map_load(path("odd.raw"), NULL, &m, NULL), ST_ERR_FORMAT);
+    write_bytes(path("sq.raw"), z, 18);
+    st_load_opts o = {.raw_size = {4, 2}};
+    assert_int_equal(st_map_load(path("sq.raw"), &o, &m, NULL), ST_ERR_FORMAT);
+    assert_non_null(strstr(st_error_detail(), "a 4x2 RAW16 map is 16"));
+    write_bytes(path("empty.r16"), z, 0);
+    assert_int_equal(st_map_load(path("empty.r16"), NULL, &m, NULL), ST_ERR_FORMAT);
+    assert_null(m);
+}
+
+/* ---- EXR: any channel, by name ---- */
+
+static void test_exr_channels(void **state)
+{
+    (void)state;
+    const int w = 21, h = 13;
+    st_image img;
+    assert_int_equal(st_image_alloc(&img, w, h, 1), ST_OK);
+    snprintf(img.names[0], sizeof img.names[0], "G");
+    float want[21 * 13];
+    for (int i = 0; i < w * h; i++)
+        want[i] = img.px[i] = (float)(i % 17) / 16.0f;
+    assert_int_equal(st_exr_write(path("g.exr"), &img, ST_EXR_HALF), ST_OK);
+    st_image_free(&img);
+    st_load_info info;
+    st_map *m = load(path("g.exr"), NULL, &info);
+    assert_true(info.single_channel);
+    assert_false(info.native);
+    expect_heights(m, want, 0.0f);
+    st_map_destroy(&m);
+    /* several named channels: Y is found; any other is asked for */
+    assert_int_equal(st_image_alloc(&img, w, h, 3), ST_OK);
+    const char *names[3] = {"height", "mask", "Y"};
+    for (int c = 0; c < 3; c++)
+        snprintf(img.names[c], sizeof img.names[c], "%s", names[c]);
+    for (int i = 0; i < w * h; i++) {
+        img.px[i * 3] = want[i];
+        img.px[i * 3 + 1] = 1.0f;
+        img.px[i * 3 + 2] = 0.5f * want[i];
+    }
+    assert_int_equal(st_exr_write(path("named.exr"), &img, ST_EXR_FLOAT), ST_OK);
+    st_image_free(&img);
+    m = load(path("named.exr"), NULL, &info);
+    assert_non_null(strstr(info.how, "channel Y"));
+    float half_want[21 * 13];
+    for (int i = 0; i < w * h; i++)
+        half_want[i] = 0.5f * want[i];
+    expect_heights(m, half_want, 0.0f);
+    st_map_destroy(&m);
+    st_load_opts o = {.channel = "height"};
+    m = load(path("named.exr"), &o, &info);
+    expect_heights(m, want, 0.0f);
+    st_map_destroy(&m);
+    o.channel = "depth";
+    assert_int_equal(st_map_load(path("named.exr"), &o, &m, NULL), ST_ERR_FORMAT);
+    assert_non_null(strstr(st_error_detail(), "it has Y, height, mask"));
+    /* images know R, G, B, A and Y only, and A only with an alpha */
+    st_image grey;
+    assert_int_equal(st_image_alloc(&grey, 2, 2, 1), ST_OK);
+    assert_int_equal(st_png_write(path("g.png"), &grey, 8), ST_OK);
+    st_image_free(&grey);
+    o.channel = "A";
+    assert_int_equal(st_map_load(path("g.png"), &o, &m, NULL), ST_ERR_ARG);
+    o.channel = "height";
+    assert_int_equal(st_map_load(path("g.png"), &o, &m, NULL), ST_ERR_ARG);
+    assert_null(m);
+}
+
+/* ---- heights outside [0,1], --normalize and source units ---- */
+
+static void test_normalize_and_source_units(void **state)
+{
+    (void)state;
+    rng r = {21};
+    for (int trial = 0; trial < 20; trial++) {
+        int w = rng_int(&r, 2, 30), h = rng_int(&r, 1, 30);
+        bool depth = trial % 3 == 2;
+        st_image img;
+        assert_int_equal(st_image_alloc(&img, w, h, 1), ST_OK);
+        snprintf(img.names[0], sizeof img.names[0], "Y");
+        double lo = -500.0 + 1000.0 * rng_f(&r), span = 1.0 + 3000.0 * rng_f(&r);
+        for (int i = 0; i < w * h; i++)
+            img.px[i] = (float)(lo + span * rng_f(&r));
+        img.px[0] = (float)lo;
+        img.px[1] = (float)(lo + span);
+        float vlo = img.px[0], vhi = img.px[0];
+        for (int i = 0; i < w * h; i++)
+            vlo = fminf(vlo, img.px[i]), vhi = fmaxf(vhi, img.px[i]);
+        assert_int_equal(st_exr_write(path("m.exr"), &img, ST_EXR_FLOAT), ST_OK);
+        st_map *m = NULL;
+        assert_int_equal(st_map_load(path("m.exr"), NULL, &m, NULL), ST_ERR_VALUE);
+        st_load_opts o = {.normalize = true, .depth_convention = depth};
+        m = load(path("m.exr"), &o, NULL);
+        assert_true(m->units.set);
+        assert_true(m->units.at0 == (depth ? vhi : vlo) && m->units.at1 == (depth ? vlo : vhi));
+        /* kept through a save */
+        assert_int_equal(st_map_save(path("doc.exr"), m), ST_OK);
+        st_load_info info;
+        st_map *back = load(path("doc.exr"), NULL, &info);
+        assert_true(info.native);
+        assert_true(back->units.set && back->units.at0 == m->units.at0 &&
+                    back->units.at1 == m->units.at1);
+        /* and written back in the file's own values */
+        size_t dropped;
+        assert_int_equal(st_export_height(path("src.exr"), back, false, true, &dropped), ST_OK);
+        st_image out;
+        assert_int_equal(st_exr_read(path("src.exr"), &out), ST_OK);
+        for (int i = 0; i < w * h; i++) {
+            float want = img.px[i], got = out.px[i * 4 + 3]; /* channels A,B,G,R */
+            if (fabsf(got - want) > 2e-6f * span + 1e-6f * fabsf(want))
+                fail_msg("texel %d: source value %.9g came back as %.9g", i, want, got);
+        }
+        st_image_free(&out);
+        st_map_destroy(&back);
+        st_map_destroy(&m);
+        st_image_free(&img);
+    }
+    /* integer codes come back exactly: PNG16 in, RAW16 out */
+    const int w = 40, h = 40;
+    st_image img;
+    assert_int_equal(st_image_alloc(&img, w, h, 1), ST_OK);
+    unsigned codes[40 * 40];
+    for (int i = 0; i < w * h; i++) {
+        codes[i] = 1200u + (unsigned)((i * 7919) % 2201);
+        img.px[i] = code_to_h(codes[i], 65535);
+    }
+    assert_int_equal(st_png_write(path("dem16.png"), &img, 16), ST_OK);
+    st_image_free(&img);
+    st_load_opts o = {.normalize = true};
+    st_map *m = load(path("dem16.png"), &o, NULL);
+    assert_true(m->units.at0 == 1200.0 && m->units.at1 == 3400.0);
+    size_t dropped;
+    assert_int_equal(st_export_height(path("dem.r16"), m, false, true, &dropped), ST_OK);
+    unsigned char *b;
+    assert_int_equal(read_bytes(path("dem.r16"), &b), (size_t)w * h * 2);
+    for (int i = 0; i < w * h; i++)
+        assert_int_equal(b[2 * i] | b[2 * i + 1] << 8, codes[i]);
+    free(b);
+    /* units that 8 bits cannot hold */
+    assert_int_equal(st_export_height(path("dem.tga"), m, false, true, &dropped), ST_ERR_ARG);
+    st_map_destroy(&m);
+    /* no units kept: --units source is refused */
+    m = load(path("dem16.png"), NULL, NULL);
+    assert_int_equal(st_export_height(path("x.exr"), m, false, true, &dropped), ST_ERR_ARG);
+    st_map_destroy(&m);
+    /* a flat map has no range */
+    assert_int_equal(st_image_alloc(&img, 3, 3, 1), ST_OK);
+    snprintf(img.names[0], sizeof img.names[0], "Y");
+    for (int i = 0; i < 9; i++)
+        img.px[i] = 7.0f;
+    assert_int_equal(st_exr_write(path("flat.exr"), &img, ST_EXR_FLOAT), ST_OK);
+    st_image_free(&img);
+    assert_int_equal(st_map_load(path("flat.exr"), &o, &m, NULL), ST_ERR_VALUE);
+}
+
+/* ---- every output format, written and read back ---- */
+
+static void test_output_round_trips(void **state)
+{
+    (void)state;
+    rng r = {33};
+    const char *exts[] = {"exr", "exr", "png", "tga", "r16", "raw"};
+    const float tol[] = {0.0f, 1.0f / 2048.0f, 0.5f / 65535.0f, 0.5f / 255.0f, 0.5f / 65535.0f,
+                         0.5f / 65535.0f};
+    for (int trial = 0; trial < 60; trial++) {
+        int k = trial % 6, w = rng_int(&r, 1, 67), h = rng_int(&r, 1, 33);
+        st_map *m = random_map(&r, w, h, trial % 3);
+        char name[32];
+        snprintf(name, sizeof name, "out.%s", exts[k]);
+        size_t dropped;
+        assert_int_equal(st_export_height(path(name), m, k == 1, false, &dropped), ST_OK);
+        st_load_info info;
+        st_load_opts o = {.raw_size = {w, h}};
+        st_map *back = load(path(name), &o, &info);
+        assert_int_equal(back->w, w);
+        assert_int_equal(back->h, h);
+        size_t lost = 0;
+        for (int i = 0; i < w * h; i++) {
+            const float *a = m->px + (size_t)i * 4, *b = back->px + (size_t)i * 4;
+            lost += k >= 4 && (a[ST_G] > 0.0f || a[ST_B] > 0.0f);
+            int used = k >= 4 ? 1 : 4;
+            for (int c = 0; c < used; c++) {
+                /* the integer formats may merge blocks the rounding made touch */
+                float want = a[c], got = b[c];
+                if (k >= 2 && st_texel_layers(b) != st_texel_layers(a))
+                    continue;
+                if (fabsf(want - got) > tol[k] * (k == 1 ? fmaxf(1.0f, 2.0f * want) : 1.0f))
+                    fail_msg("%s %dx%d texel %d channel %d: wrote %.9g, read %.9g", name, w, h, i,
+                             c, want, got);
+            }
+        }
+        assert_int_equal(dropped, lost);
+        st_map_destroy(&back);
+        st_map_destroy(&m);
+    }
+}
+
+/* ---- files by their bytes, and broken files of every format ---- */
+
+static void test_magic_and_bad_files(void **state)
+{
+    (void)state;
+    st_image img;
+    assert_int_equal(st_image_alloc(&img, 5, 4, 1), ST_OK);
+    for (int i = 0; i < 20; i++)
+        img.px[i] = (float)i / 19.0f;
+    assert_int_equal(st_png_write(path("png.dat"), &img, 16), ST_OK);
+    assert_int_equal(st_png_write(path("good.png"), &img, 16), ST_OK);
+    st_image_free(&img);
+    st_load_info info;
+    st_map *m = load(path("png.dat"), NULL, &info);
+    assert_string_equal(info.format, "png");
+    st_map_destroy(&m);
+
+    unsigned char *png, *jpg, *bmp, *tga;
+    size_t n = read_bytes(path("good.png"), &png);
+    unsigned char px[32 * 32 * 4];
+    for (int i = 0; i < 32 * 32 * 4; i++)
+        px[i] = (unsigned char)(i * 7 % 251);
+    assert_true(stbi_write_jpg(path("good.jpg"), 32, 32, 3, px, 90));
+    assert_true(stbi_write_bmp(path("good.bmp"), 32, 32, 3, px));
+    stbi_write_tga_with_rle = 1;
+    assert_true(stbi_write_tga(path("good.tga"), 32, 32, 4, px));
+    size_t njpg = read_bytes(path("good.jpg"), &jpg), nbmp = read_bytes(path("good.bmp"), &bmp),
+           ntga = read_bytes(path("good.tga"), &tga);
+    for (int i = 0; i < 3; i++) {
+        const char *good[3] = {"good.jpg", "good.bmp", "good.tga"};
+        st_map *g = load(path(good[i]), NULL, NULL);
+        st_map_destroy(&g);
+    }
+    unsigned char junk[64];
+    memset(junk, 0x5a, sizeof junk);
+    struct {
+        const char *name;
+        const void *data;
+        size_t n;
+    } bad[] = {
+        {"trunc.png", png, n / 2},
+        {"half.jpg", jpg, njpg / 2},
+        {"half.bmp", bmp, nbmp - 10},
+        {"half.tga", tga, ntga / 2},
+        {"noise.dat", junk, sizeof junk},
+        {"trunc.tga", "\0\0\2\0\0\0\0\0\0\0\0\0\x10\0\x10\0\x20\x08", 18},
+        {"trunc.bmp", "BM\x46\0\0\0\0\0\0\0\x36\0\0\0\x28\0\0\0", 18},
+        {"nodata.jpg", "\xff\xd8\xff\xd9", 4},
+        {"trunc.tif", "II*\0\x08\0\0\0\x01\0\0\x01\x03\0", 14},
+        {"notiff.tif", "II*\0\xff\xff\xff\x7f", 8},
+        {"bad.r16", junk, 7},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        write_bytes(path(bad[i].name), bad[i].data, bad[i].n);
+        int rc = st_map_load(path(bad[i].name), NULL, &m, NULL);
+        if (rc == ST_OK)
+            fail_msg("%s was read", bad[i].name);
+        assert_null(m);
+        assert_true(strlen(st_error_detail()) > 0 && !strchr(st_error_detail(), '\n'));
+    }
+    free(png);
+    free(jpg);
+    free(bmp);
+    free(tga);
+    /* a TIFF with samples strata does not read: 5 per pixel, 1-bit, palette */
+    const tiff_spec odd[] = {
+        {5, 8, SAMPLEFORMAT_UINT, PHOTOMETRIC_RGB, PLANARCONFIG_CONTIG, false, NULL, false},
+        {1, 1, SAMPLEFORMAT_UINT, PHOTOMETRIC_MINISBLACK, PLANARCONFIG_CONTIG, false, NULL, false},
+        {1, 8, SAMPLEFORMAT_UINT, PHOTOMETRIC_PALETTE, PLANARCONFIG_CONTIG, false, NULL, false},
+    };
+    double v[5 * 8 * 8] = {0};
+    for (size_t i = 0; i < sizeof odd / sizeof odd[0]; i++) {
+        if (odd[i].bits == 1) {
+            /* libtiff packs 1-bit rows itself: write one by hand */
+            st_tiff_register_tags();
+            TIFF *t = TIFFOpen(path("odd.tif"), "w");
+            TIFFSetField(t, TIFFTAG_IMAGEWIDTH, 8u);
+            TIFFSetField(t, TIFFTAG_IMAGELENGTH, 8u);
+            TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, 1);
+            TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, 1);
+            TIFFSetField(t, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
+            unsigned char row[1] = {0xaa};
+            for (uint32_t y = 0; y < 8; y++)
+                TIFFWriteScanline(t, row, y, 0);
+            TIFFClose(t);
+        } else {
+            write_tiff(path("odd.tif"), 8, 8, &odd[i], v);
+        }
+        assert_int_equal(st_map_load(path("odd.tif"), NULL, &m, NULL), ST_ERR_FORMAT);
+        print_message("odd TIFF %zu: %s\n", i, st_error_detail());
+    }
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(dir, sizeof dir, "%s", test_tmpdir("import"));
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[400];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_png_grey_layouts),
+        cmocka_unit_test(test_normal_height_tga),
+        cmocka_unit_test(test_png16_dem_with_zeros),
+        cmocka_unit_test(test_bmp_and_jpeg),
+        cmocka_unit_test(test_tiff_layouts),
+        cmocka_unit_test(test_raw16),
+        cmocka_unit_test(test_exr_channels),
+        cmocka_unit_test(test_normalize_and_source_units),
+        cmocka_unit_test(test_output_round_trips),
+        cmocka_unit_test(test_magic_and_bad_files),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
