@@ -114,6 +114,7 @@ add_library(strata_gpu STATIC
   core/gpu/pyramid_gpu.c
   core/gpu/search_gpu.c
   core/gpu/render.c
+  core/gpu/engine.c
   core/gpu/normals_gpu.c
   core/gpu/gpu_doc.c
   ${SHADERS_C}
@@ -145,7 +146,7 @@ add_library(strata_bench STATIC bench/bench.c bench/report.c bench/soak.c)
 target_link_libraries(strata_bench PRIVATE strata_args)
 target_compile_definitions(strata_bench PRIVATE STRATA_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
 
-add_library(strata_editor STATIC editor/editor.c editor/ui.c)
+add_library(strata_editor STATIC editor/editor.c editor/ui.c editor/dialog.c)
 target_include_directories(strata_editor PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(strata_editor PRIVATE strata_args strata_glfw)
 

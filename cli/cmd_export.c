@@ -5,6 +5,8 @@
 #include "args.h"
 #include "commands.h"
 #include "export.h"
+#include "gpu/gpu.h"
+#include "headless.h"
 #include "io.h"
 #include "normals.h"
 #include "result.h"
@@ -23,12 +25,36 @@ static void warn_precision(const char *cmd, const char *file, bool half)
                 "1/255 (0.0039)\n", cmd, file);
 }
 
+/* Takes "--shader KIND DIR" out of argv (the option table has one value per
+ * option). Returns ST_ERR_ARG when it is incomplete or given twice. */
+static int take_shader(int *argc, char **argv, const char **kind, const char **dir)
+{
+    for (int i = 0; i < *argc; i++) {
+        if (strcmp(argv[i], "--shader"))
+            continue;
+        if (*kind)
+            return st_fail(ST_ERR_ARG, "--shader is given twice");
+        if (i + 2 >= *argc || argv[i + 1][0] == '-' || argv[i + 2][0] == '-')
+            return st_fail(ST_ERR_ARG, "--shader takes a kind and a folder: --shader glsl DIR");
+        *kind = argv[i + 1];
+        *dir = argv[i + 2];
+        for (int k = i; k + 3 < *argc; k++)
+            argv[k] = argv[k + 3];
+        *argc -= 3;
+        i--;
+    }
+    if (*kind && strcmp(*kind, "glsl"))
+        return st_fail(ST_ERR_ARG, "--shader: unknown kind '%s' (expected glsl)", *kind);
+    return ST_OK;
+}
+
 int st_cmd_export(int argc, char **argv)
 {
     const char *cmd = "export", *path = NULL, *hfile = NULL, *nxfile = NULL, *nyfile = NULL,
                *prefix = NULL;
     bool half = false;
-    int conv = ST_NORMALS_GL, units = 0;
+    int conv = ST_NORMALS_GL, units = 0, surface = ST_SURFACE_SMOOTH;
+    const char *shader = NULL, *shader_dir = NULL, *backend = NULL;
     static const char *const unit_names[] = {"heights", "source", NULL};
     st_load_opts lo = {0};
     static const char *const convs[] = {"gl", "dx", NULL}; /* st_normal_conv order */
@@ -41,12 +67,14 @@ int st_cmd_export(int argc, char **argv)
         ST_OPT("--half", ST_OPT_FLAG, &half),
         ST_OPT("--units", ST_OPT_CHOICE, &units, .choices = unit_names),
         ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo),
+        ST_OPTS_SURFACE(&surface),
+        ST_OPT("--backend", ST_OPT_STR, &backend),
         {0}};
-    if (st_opts_parse(argc, argv, opts, &path))
+    if (take_shader(&argc, argv, &shader, &shader_dir) || st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
-    if (!path || (!hfile && !nxfile && !nyfile && !prefix)) {
+    if (!path || (!hfile && !nxfile && !nyfile && !prefix && !shader)) {
         st_fail(ST_ERR_ARG, "needs a MAP and at least one of --height, --normals-x, --normals-y, "
-                "--layers");
+                "--layers, --shader glsl DIR");
         return st_cmd_error(cmd);
     }
     st_map *m = NULL;
@@ -77,6 +105,18 @@ int st_cmd_export(int argc, char **argv)
         if (!rc)
             printf("wrote %d layer height and normal files with prefix %s\n", 2 * s.blocks,
                    prefix);
+    }
+    if (!rc && shader) {
+        st_gl_context ctx;
+        st_gpu *g = NULL;
+        rc = st_cmd_gpu_open(backend, &ctx, &g);
+        if (!rc) {
+            rc = st_gpu_export_glsl(g, m, (st_surface)surface, shader_dir);
+            st_cmd_gpu_close(&ctx, &g);
+        }
+        if (!rc)
+            printf("wrote the %s relief shader, its textures and uniforms to %s/ (README.md says "
+                   "how to bind them)\n", st_surface_name((st_surface)surface), shader_dir);
     }
     free(nx);
     free(ny);

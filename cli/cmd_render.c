@@ -125,15 +125,17 @@ int st_cmd_render(int argc, char **argv)
     if (!rc)
         rc = st_png_write_rgb8(outp, rp.width, rp.height, px, false);
     if (!rc) {
-        size_t hits = 0;
-        for (size_t i = 0; i < (size_t)rp.width * rp.height; i++)
-            hits += px[4 * i + 3] != 0;
-        printf("wrote %s: %dx%d, method %s, %s surface, %.1f%% of pixels on solid, %d-channel "
-               "search, %.2f ms on %s\n",
+        size_t hits = 0, floor = 0; /* alpha 255 on solid, 128 on the floor */
+        for (size_t i = 0; i < (size_t)rp.width * rp.height; i++) {
+            hits += px[4 * i + 3] == 255;
+            floor += px[4 * i + 3] > 0 && px[4 * i + 3] < 255;
+        }
+        double all = (double)rp.width * rp.height;
+        printf("wrote %s: %dx%d, method %s, %s surface, %.1f%% of pixels on solid, %.1f%% on the "
+               "floor, %d-channel search, %.2f ms on %s\n",
                outp, rp.width, rp.height, st_method_name(rp.opts.method),
-               st_surface_name(rp.opts.surface),
-               100.0 * (double)hits / ((double)rp.width * rp.height), pi.channels, ms,
-               st_gpu_get_info(g)->renderer);
+               st_surface_name(rp.opts.surface), 100.0 * (double)hits / all,
+               100.0 * (double)floor / all, pi.channels, ms, st_gpu_get_info(g)->renderer);
     }
     if (paper != p)
         st_gpu_pyramid_destroy(&paper);

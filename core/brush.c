@@ -368,8 +368,15 @@ int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, un
                 }
             } else {
                 float w = st_brush_weight(b, dx, dy);
-                if (w <= 0.0f || !st_surface_present(t, layer))
+                if (w <= 0.0f)
                     continue;
+                if (!st_surface_present(t, layer)) {
+                    /* an empty texel's top is the floor: a brush that can
+                     * raise it grows a block from 0 */
+                    if (layer != 0 || n != 0 || b->kind == ST_BRUSH_LOWER)
+                        continue;
+                    iv[n++] = (st_interval){0.0f, 0.0f};
+                }
                 float v = t[layer], nv = v, a = b->strength * w;
                 switch (b->kind) {
                 case ST_BRUSH_RAISE: nv = v + a; break;

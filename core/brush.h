@@ -104,7 +104,9 @@ typedef struct st_dab_result {
 } st_dab_result;
 
 /* Applies one dab centred at (cx, cy) in texels. `layer` must be resolved
- * (0..3) for surface brushes. `seed` varies the noise brush from dab to dab.
+ * (0..3) for surface brushes. On an empty texel, surface 0 is the floor:
+ * every surface brush but lower grows a block [0, h] there, so an empty map
+ * can be sculpted from nothing. `seed` varies the noise brush from dab to dab.
  * `before` (may be NULL) is called with the dab's rectangle before any texel
  * changes (for undo); a non-zero result refuses the dab and is returned.
  * Errors: ST_ERR_NOMEM, or what `before` returned; the map is then

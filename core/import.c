@@ -138,6 +138,18 @@ static bool all_grey(const st_image *img, int r, int g, int b)
     return true;
 }
 
+static bool all_canonical(const st_image *img, int r, int g, int b, int a)
+{
+    size_t n = (size_t)img->w * (size_t)img->h;
+    for (size_t i = 0; i < n; i++) {
+        const float *s = img->px + i * (size_t)img->nch;
+        float t[4] = {s[r], s[g], s[b], s[a]};
+        if (!st_texel_is_canonical(t))
+            return false;
+    }
+    return true;
+}
+
 static bool all_one(const st_image *img, int c)
 {
     size_t n = (size_t)img->w * (size_t)img->h;
@@ -212,7 +224,9 @@ static int choose_detect(const char *path, const st_image *img, choice *ch)
         a = channel_named(img, "A"), y = channel_named(img, "Y");
     bool rgb = r >= 0 && g >= 0 && b >= 0;
     const char *alpha = a >= 0 && !all_one(img, a) ? ", its alpha ignored" : "";
-    if (rgb && all_grey(img, r, g, b)) {
+    /* grey: R = G = B everywhere, unless the texels are already canonical
+     * four layers (then R = G = B only where they are empty) */
+    if (rgb && all_grey(img, r, g, b) && !(a >= 0 && all_canonical(img, r, g, b, a))) {
         ch->single = true;
         ch->ch = r;
         snprintf(ch->how, sizeof ch->how, "as one height field: its grey (R = G = B)%s", alpha);

@@ -7,6 +7,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "afile.h"
 #include "pyramid.h"
 #include "alloc.h"
 #include "result.h"
@@ -132,4 +133,38 @@ int st_pyramid_save_dir(const st_pyramid *p, const char *dir)
             return rc;
     }
     return ST_OK;
+}
+
+static int text_check(const char *tmp, void *user)
+{
+    const char *text = user;
+    size_t n = strlen(text);
+    FILE *f = fopen(tmp, "rb");
+    if (!f)
+        return st_fail(ST_ERR_IO, "the file cannot be read back");
+    char buf[4096];
+    size_t at = 0, got;
+    int rc = ST_OK;
+    while (!rc && (got = fread(buf, 1, sizeof buf, f)) > 0) {
+        if (at + got > n || memcmp(buf, text + at, got))
+            rc = st_fail(ST_ERR_IO, "the file read back differs from what was written");
+        at += got;
+    }
+    fclose(f);
+    if (!rc && at != n)
+        rc = st_fail(ST_ERR_IO, "the file read back is shorter than what was written");
+    return rc;
+}
+
+int st_text_write(const char *path, const char *text)
+{
+    st_afile f;
+    int rc = st_afile_open(&f, path);
+    if (!rc)
+        rc = st_afile_write(&f, text, strlen(text));
+    if (rc) {
+        st_afile_abort(&f);
+        return rc;
+    }
+    return st_afile_commit_checked(&f, text_check, (void *)text);
 }

@@ -205,6 +205,10 @@ struct st_pyramid;
  * when it does not exist. Errors: ST_ERR_IO. */
 int st_pyramid_save_dir(const struct st_pyramid *p, const char *dir);
 
+/* Writes a text file atomically, read back and compared before it replaces
+ * the target. Errors: ST_ERR_IO, ST_ERR_NOMEM. */
+int st_text_write(const char *path, const char *text);
+
 /* Lower-case extension of `path` without the dot, or "" when none. */
 const char *st_path_ext(const char *path, char buf[8]);
 

@@ -434,6 +434,17 @@ void st_trace_pick(const st_map *m, st_surface surface, const float of[3], const
         walk_smooth(m, 2 * (m->w + m->h) + 16, of, df, out);
     else
         walk_exact(m, m->w + m->h + 16, of, df, out);
+    if (!out->hit && df[2] < 0.0f) {
+        double t = (double)of[2] / -(double)df[2];
+        double x = (double)of[0] + t * df[0], y = (double)of[1] + t * df[1];
+        if (x >= 0.0 && y >= 0.0 && x < (double)m->w && y < (double)m->h) {
+            out->hit = out->floor = true;
+            out->x = (float)x;
+            out->y = (float)y;
+            out->h = 0.0f;
+            out->t = (float)t;
+        }
+    }
     if (!out->hit)
         out->x = out->y = out->h = -1.0f;
 }

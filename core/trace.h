@@ -73,6 +73,7 @@ typedef struct st_hit {
     float t; /* ray parameter of the hit: p = o + t d */
     int iters;
     int fetches; /* texels read: nodes, leaf taps, relief samples */
+    bool floor;  /* picking only: the ray met the floor h = 0 */
 } st_hit;
 
 typedef struct st_trace_stats {
@@ -104,8 +105,10 @@ void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts 
 /* Picking: the exact walk (double precision) of a surface model for a ray
  * that starts anywhere inside the volume, org[2] in [0,1], in any direction
  * (the mouse ray of the editor enters through a side, and may climb). The
- * hit is the first point inside the solid; the ray ends at h = 0, h = 1 or
- * the map's edge. */
+ * hit is the first point inside the solid; else, for a descending ray, the
+ * point where it meets the floor h = 0 inside the map (out->floor). The ray
+ * ends at h = 1 or the map's edge. (st_trace_ray keeps DESIGN section 3's
+ * semantics: there a ray that reaches h = 0 misses.) */
 void st_trace_pick(const st_map *map, st_surface surface, const float org[3], const float dir[3],
                    st_hit *out);
 

@@ -17,6 +17,7 @@
 #include "args.h"
 #include "commands.h"
 #include "doc.h"
+#include "dialog.h"
 #include "export.h"
 #include "glfw_context.h"
 #include "gpu/gpu.h"
@@ -92,7 +93,8 @@ typedef struct editor {
     double last_rebuild_ms, fps;
     double mean_iters;
     float cursor[4];
-    bool typing;       /* the open prompt is up */
+    bool typing;       /* the typed path is up: open, or save as (typing_save) */
+    bool typing_save;
     char typed[1024];
     st_gpu_target *half; /* the half-resolution target used while dragging */
 } editor;
@@ -135,6 +137,8 @@ static int save_map(editor *e, const char *path)
     e->dirty = false;
     e->save_error[0] = '\0';
     set_message(e, "saved", path);
+    printf("strata edit: saved %s\n", path);
+    fflush(stdout);
     return ST_OK;
 }
 
@@ -255,6 +259,8 @@ static void frame_map(editor *e)
 }
 
 static void open_document(editor *e, const char *path);
+static void save_as(editor *e, const char *path);
+static void ask_for_file(editor *e, bool save);
 
 static void on_scroll(GLFWwindow *w, double dx, double dy)
 {
@@ -335,15 +341,19 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
             e->typing = false;
         else if (key == GLFW_KEY_BACKSPACE && n)
             e->typed[n - 1] = '\0';
-        else if (key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER) {
+        else if ((key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER) && n) {
             e->typing = false;
-            open_document(e, e->typed);
+            if (e->typing_save)
+                save_as(e, e->typed);
+            else
+                open_document(e, e->typed);
         }
         return;
     }
     if (ctrl && key == GLFW_KEY_O) {
-        e->typing = true;
-        e->typed[0] = '\0';
+        ask_for_file(e, false);
+    } else if (ctrl && shift && key == GLFW_KEY_S) {
+        ask_for_file(e, true);
     } else if (ctrl && key == GLFW_KEY_Z) {
         if (shift ? st_doc_redo(e->doc) : st_doc_undo(e->doc))
             e->dirty = true;
@@ -425,6 +435,36 @@ static void open_document(editor *e, const char *path)
         set_message(e, "", msg);
     } else {
         set_message(e, "opened", path);
+    }
+    printf("strata edit: opened %s\n", path);
+    fflush(stdout);
+}
+
+/* Saves to `path` chosen by the user; a name without .exr gets it (the
+ * document is an EXR), and the document is saved there from then on. */
+static void save_as(editor *e, const char *path)
+{
+    char p[4096], eb[8];
+    snprintf(p, sizeof p, "%s%s", path, strcmp(st_path_ext(path, eb), "exr") ? ".exr" : "");
+    if (save_map(e, p) == ST_OK)
+        snprintf(e->save_path, sizeof e->save_path, "%s", p);
+}
+
+/* The open and save buttons: the desktop's dialog, else the typed path. */
+static void ask_for_file(editor *e, bool save)
+{
+    char path[4096];
+    int r = st_dialog_file(save, e->save_path, path, sizeof path);
+    if (r > 0 && save)
+        save_as(e, path);
+    else if (r > 0)
+        open_document(e, path);
+    else if (r == 0)
+        set_message(e, save ? "save" : "open", "cancelled");
+    else {
+        e->typing = true;
+        e->typing_save = save;
+        snprintf(e->typed, sizeof e->typed, "%.1000s", save ? e->save_path : "");
     }
 }
 
@@ -543,7 +583,7 @@ static void draw_panel(editor *e, int fw, int fh)
     }
     y += 6;
     if (st_ui_row(e->ui, 6, y, 70, "save", false))
-        save_map(e, e->save_path);
+        ask_for_file(e, true);
     if (st_ui_row(e->ui, 80, y, 80, "export", false)) {
         /* everything `strata export` writes, next to the document */
         char prefix[4096];
@@ -556,10 +596,8 @@ static void draw_panel(editor *e, int fw, int fh)
         else
             set_message(e, "export failed:", st_error_detail());
     }
-    if (st_ui_row(e->ui, 166, y, 76, "open", false)) {
-        e->typing = true;
-        e->typed[0] = '\0';
-    }
+    if (st_ui_row(e->ui, 166, y, 76, "open", false))
+        ask_for_file(e, false);
     y += 28;
     const st_sculpt_stats *s = &e->doc->stats;
     snprintf(line, sizeof line, "%.1f fps", e->fps);
@@ -579,9 +617,10 @@ static void draw_panel(editor *e, int fw, int fh)
     st_ui_text(e->ui, 10, y, line, fg);
     y += 22;
     if (e->typing) {
-        snprintf(line, sizeof line, "open: %.200s_", e->typed);
+        snprintf(line, sizeof line, "%s: %.200s_", e->typing_save ? "save as" : "open", e->typed);
         st_ui_text(e->ui, 10, y, line, warn);
-        st_ui_text(e->ui, 10, y + 16, "Enter opens, Esc cancels", dim);
+        st_ui_text(e->ui, 10, y + 16, e->typing_save ? "Enter saves, Esc cancels"
+                                                     : "Enter opens, Esc cancels", dim);
     } else {
         if (e->save_error[0])
             y = panel_text(e->ui, y, e->save_error, warn) + 4;

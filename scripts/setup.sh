@@ -7,7 +7,7 @@ packages=(
   libopenexr-dev libpng-dev libtiff-dev libstb-dev  # files: OpenEXRCore, libpng, libtiff, stb
   libcmocka-dev                            # tests
   libglfw3-dev libosmesa6-dev libegl-dev libgl-dev libgles-dev python3-glad  # GL
-  xvfb xauth                               # editor tests under a virtual display
+  xvfb xauth xdotool                       # editor tests: a virtual display, real key presses
   gnuplot-nox                              # benchmark charts
   clang libclang-rt-14-dev                 # fuzzers and sanitizers
 )

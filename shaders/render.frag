@@ -186,19 +186,37 @@ void main()
         o = vec4(pow(heat(float(iters) / u_iter_scale), vec3(1.0 / 2.2)), t >= 0.0 ? 1.0 : 0.0);
         return;
     }
+    // The floor: a descending ray that meets nothing reaches h = 0, inside
+    // the map or out of a side of the volume.
+    bool on_floor = false;
+    if (t < 0.0 && d.z < 0.0) {
+        float tf = p.z / -d.z;
+        vec2 f = p.xy + tf * d.xy;
+        if (all(greaterThanEqual(f, vec2(0.0))) && all(lessThanEqual(f, vec2(u_map)))) {
+            t = tf;
+            on_floor = true;
+        }
+    }
     if (t < 0.0) {
-        o = vec4(pow(bg * 0.93, vec3(1.0 / 2.2)), 0.0); // inside the volume, but empty
+        o = vec4(pow(bg * 0.93, vec3(1.0 / 2.2)), 0.0); // out through a side
         return;
     }
     vec3 q = p + t * d;
     ivec2 c = clamp(ivec2(floor(q.xy + d.xy * 1e-3)), ivec2(0), u_map - 1);
     vec3 N;
     int s = -1, block;
+    vec4 n;
+    if (on_floor) {
+        q.z = 0.0;
+        N = vec3(0.0, 0.0, 1.0);
+        n = vec4(0.0);
+        block = -1;
+    } else {
 #ifdef ST_SMOOTH
-    vec4 n = leaf_texel(c);
+    n = leaf_texel(c);
     N = smooth_normal(q, d, block, s);
 #else
-    vec4 n = fetch(0, c);
+    n = fetch(0, c);
     // which surface: a top or bottom at the hit height, else a side wall
     float best = 2e-4;
     for (int i = 0; i < 4; i++) {
@@ -226,6 +244,7 @@ void main()
         N = normalize(mix(Nt, N, clamp((below - 1.0) / 2.0, 0.0, 1.0)));
     }
 #endif
+    }
     vec3 albedo = block == 0 ? vec3(0.78, 0.64, 0.47) : vec3(0.50, 0.66, 0.40);
     if (n.z <= n.w && block == 0)
         albedo = vec3(0.62, 0.60, 0.52); // one-block texels
@@ -233,17 +252,26 @@ void main()
         albedo *= 0.75;
     if (s < 0)
         albedo *= 0.85;
+    if (on_floor) { // slate ground with a faint texel grid
+        vec2 g = abs(fract(q.xy) - 0.5);
+        float line = max(g.x, g.y) > 0.47 && u_map.x <= 1024 ? 0.92 : 1.0;
+        albedo = vec3(0.34, 0.37, 0.42) * line;
+    }
     float diffuse = max(dot(N, u_light), 0.0);
     if (u_shadows != 0 && diffuse > 0.0) {
         vec3 lt = vec3(u_light.xy, u_light.z / u_depth);
+        if (on_floor)
+            q.z = 0.5 / u_depth; // half a texel up: the floor's own texels are empty
 #ifdef ST_SMOOTH
         // start just off the surface, along its normal
-        q = q + vec3(N.xy, N.z / u_depth) * 0.02;
+        else
+            q = q + vec3(N.xy, N.z / u_depth) * 0.02;
         q = vec3(clamp(q.xy, vec2(0.0), vec2(u_map) - 1e-3), clamp(q.z, 0.0, 1.0));
 #else
         // start a little above the surface: the column model's steps would
         // otherwise shadow the texel next to every riser
-        q.z = min(q.z + 1.5 / u_depth, 1.0);
+        else
+            q.z = min(q.z + 1.5 / u_depth, 1.0);
 #endif
         // where the light ray from q enters the volume: the top, or a side
         float sx = lt.x > 0.0 ? (float(u_map.x) - q.x) / lt.x : lt.x < 0.0 ? -q.x / lt.x : INF;
@@ -259,9 +287,9 @@ void main()
         }
     }
     vec3 col = albedo * (0.28 + 0.72 * diffuse) + 0.06 * sky(N);
-    if (u_view == 3)
+    if (u_view == 3 && !on_floor)
         col = (n.z > n.w ? vec3(0.95, 0.55, 0.15) : vec3(0.25, 0.45, 0.9)) * (0.35 + 0.65 * diffuse);
-    if (u_view == 4) { // the height of one surface, where the column has it
+    if (u_view == 4 && !on_floor) { // the height of one surface, where the column has it
         bool has = u_layer < 2 ? n.x > n.y : n.z > n.w;
         col = has ? heat(n[u_layer]) * (0.45 + 0.55 * diffuse) : vec3(0.18) * (0.5 + 0.5 * diffuse);
     }
@@ -278,5 +306,5 @@ void main()
         else if (dist < u_cursor.w)
             col = mix(col, vec3(1.0, 0.95, 0.6), 0.15);
     }
-    o = vec4(pow(col, vec3(1.0 / 2.2)), 1.0);
+    o = vec4(pow(col, vec3(1.0 / 2.2)), on_floor ? 0.5 : 1.0); // alpha: solid, floor, nothing
 }

@@ -24,6 +24,7 @@ strata_test(test_smooth strata_core)
 target_compile_definitions(test_smooth PRIVATE
   STRATA_SMOOTH_EXAMPLES="${CMAKE_SOURCE_DIR}/../shared/data/smooth-examples")
 strata_test(test_gpu strata_headless)
+strata_test(test_engine strata_headless)
 if(STRATA_ALLOC_FAIL)
   strata_test(test_alloc_fail strata_headless)
 endif()

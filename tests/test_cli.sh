@@ -294,6 +294,17 @@ check '[[ -f lay_layer0.png && -f lay_layer3_normal.png ]]'
 ok "$S" export single.exr --layers one
 has 'wrote 2 layer'
 check '[[ -f one_layer1.png && ! -e one_layer2.png ]]'
+# the engine export: shader, textures, uniforms, README
+ok "$S" export doc.exr --shader glsl eng
+has 'wrote the smooth relief shader'
+check '[[ -s eng/strata_relief.frag && -s eng/strata_relief.vert && -s eng/strata_atlas.exr && -s eng/strata_leaf.exr && -s eng/README.md ]]'
+check 'grep -q "^#version 330 core$" eng/strata_relief.frag && grep -q "^int u_levels 8$" eng/strata_relief.uniforms'
+ok "$S" export doc.exr --shader glsl engc --surface columns --height engc-h.exr
+check '[[ -s engc/strata_nx.exr && -s engc/strata_ny.exr && -s engc-h.exr ]]'
+bad "$S" export doc.exr --shader hlsl eng
+bad "$S" export doc.exr --shader glsl
+bad "$S" export doc.exr --shader glsl eng --shader glsl eng2
+bad "$S" export doc.exr --shader glsl afile/sub
 bad "$S" export doc.exr
 bad "$S" export doc.exr --height h.bmp
 bad "$S" export doc.exr --normals up --height h.exr
@@ -301,6 +312,22 @@ bad "$S" export doc.exr --height no/such/h.exr
 cp h.exr h-before.exr
 bad "$S" export garbage.exr --height h.exr
 check 'cmp -s h.exr h-before.exr'
+
+# ---- the floor: ground in renders, picked, sculpted from nothing ----
+ok "$S" new --scene empty --size 48x48 -o void.exr
+printf 'stroke raise radius=8 strength=0.4 : 10,10 38,38\n' >grow.txt
+ok "$S" sculpt void.exr --script grow.txt --check -o grown.exr
+ok "$S" info grown.exr
+has '^texels: 0-layer [0-9]+, 2-layer [1-9][0-9]*, 4-layer 0$'
+printf 'stroke lower radius=8 : 10,10 38,38\n' >dig.txt
+ok "$S" sculpt void.exr --script dig.txt -o dug.exr
+ok "$S" info dug.exr
+has '^texels: 0-layer 2304, 2-layer 0, 4-layer 0$'
+ok "$S" render void.exr -o void.png --camera 0,89.9,0.8
+has '0.0% of pixels on solid, 100.0% on the floor'
+ok "$S" render void.exr -o void-trace.png
+ok "$S" trace void.exr --dir 0.3,0.2,-1 --grid 8x8 -o void-hits.exr
+has '0 hits'
 
 # ---- render ----
 ok "$S" render doc.exr -o shot.png --size 64x48

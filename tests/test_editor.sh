@@ -135,5 +135,69 @@ check 'grep -q "a recovery file from an earlier session" out.txt'
 check 'run "$S" --recover --screenshot b1.png --quit'
 check '[[ $("$X" pngdiff a1.png b1.png $PANEL) -eq 0 ]]'
 
+# the open and save buttons (Ctrl+O, Ctrl+Shift+S): the desktop's dialog where
+# there is one (here a stand-in zenity on PATH that answers with a path), the
+# typed path otherwise; real key presses through XTEST
+if command -v xdotool >/dev/null; then
+    mkdir -p bin
+    cat >bin/zenity <<ZEN
+#!/bin/sh
+echo "\$*" >>"$T/dialog.log"
+case "\$*" in *--save*) echo "$T/chosen" ;; *) echo "$T/other.exr" ;; esac
+ZEN
+    chmod +x bin/zenity
+    "$S" new --scene seams --size 96x96 -o other.exr >/dev/null
+    # waits up to 20 s for a line in a file
+    wait_for() { for _ in $(seq 200); do grep -q "$1" "$2" 2>/dev/null && return 0; sleep 0.1; done; return 1; }
+    session() { # session ENV...: the editor on d.exr, its window focused
+        env "$@" "$S" d.exr >ed.txt 2>&1 &
+        ed_pid=$!
+        wid=$(timeout 20 xdotool search --sync --name '^strata' | head -1)
+        [[ -n $wid ]] && xdotool windowfocus --sync "$wid"
+    }
+    session PATH="$T/bin:$PATH"
+    xdotool key ctrl+o
+    check 'wait_for "opened $T/other.exr" ed.txt'
+    xdotool key ctrl+shift+s
+    check 'wait_for "saved $T/chosen.exr" ed.txt'
+    kill -TERM $ed_pid; wait $ed_pid
+    check 'cmp -s chosen.exr other.exr'
+    check '[[ $(grep -c -- "--file-selection" dialog.log) -eq 2 && $(grep -c -- "--save --confirm-overwrite" dialog.log) -eq 1 ]]'
+    # a cancelled dialog changes nothing
+    printf '#!/bin/sh\nexit 1\n' >bin/zenity
+    session PATH="$T/bin:$PATH"
+    xdotool key ctrl+shift+s
+    sleep 1
+    kill -TERM $ed_pid; wait $ed_pid
+    check '! grep -q "strata edit: saved" ed.txt'
+    # no dialog: the panel's typed path
+    session STRATA_DIALOG=none
+    xdotool key ctrl+o
+    xdotool type --delay 5 "$T/other.exr"
+    xdotool key Return
+    check 'wait_for "opened $T/other.exr" ed.txt'
+    xdotool key ctrl+shift+s
+    xdotool key --repeat 200 --delay 2 BackSpace
+    xdotool type --delay 5 "$T/typed"
+    xdotool key Return
+    check 'wait_for "saved $T/typed.exr" ed.txt'
+    kill -TERM $ed_pid; wait $ed_pid
+    check 'cmp -s typed.exr other.exr'
+    # an import opened in the editor is saved beside it, never over it
+    "$S" export other.exr --height other16.png >/dev/null
+    cp other16.png other16-before.png
+    env STRATA_DIALOG=none "$S" other16.png >ed.txt 2>&1 &
+    ed_pid=$!
+    wid=$(timeout 20 xdotool search --sync --name '^strata' | head -1)
+    [[ -n $wid ]] && xdotool windowfocus --sync "$wid"
+    xdotool key ctrl+s
+    check 'wait_for "saved other16.exr" ed.txt && [[ -s other16.exr ]]'
+    kill -TERM $ed_pid; wait $ed_pid
+    check 'cmp -s other16.png other16-before.png'
+    rm -f "$STRATA_RECOVERY"
+else
+    note_fail "xdotool is missing (scripts/setup.sh installs it)"
+fi
+
 echo "$pass passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -218,6 +218,90 @@ static unsigned char *render(st_map *m, st_method method, st_render_params rp)
     return px;
 }
 
+/* Whether the ray o + t l, t > 0, passes through the box [lo, hi]. */
+static bool ray_meets_box(const float o[3], const float l[3], const float lo[3], const float hi[3])
+{
+    float t0 = 0.0f, t1 = 1e30f;
+    for (int k = 0; k < 3; k++) {
+        float a = (lo[k] - o[k]) / l[k], b = (hi[k] - o[k]) / l[k];
+        t0 = fmaxf(t0, fminf(a, b));
+        t1 = fminf(t1, fmaxf(a, b));
+    }
+    return t0 < t1;
+}
+
+/* The floor: h = 0 inside the map is ground, never sky, lit and shadowed.
+ * A pillar on an empty map, seen from straight above: every pixel over the
+ * map off the pillar is floor, and it is in shadow exactly where the ray
+ * from its floor point to the light meets the pillar (pixels whose ray
+ * passes within 1.5 texels of the pillar's outline are left out). */
+static void test_floor_is_ground(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_map_create(64, 64, &m), ST_OK);
+    for (int y = 26; y < 38; y++)
+        for (int x = 26; x < 38; x++)
+            st_map_texel(m, x, y)[ST_R] = 1.0f;
+    st_render_params rp = {.width = 128, .height = 128, .yaw = -90.0f, .pitch = 89.5f, .dist = 1.4f,
+                           .light_az = 30.0f, .light_el = 25.0f, .shadows = true};
+    const float deg = 3.14159265f / 180.0f, top = m->depth, e = 1.5f;
+    float l[3] = {cosf(rp.light_el * deg) * cosf(rp.light_az * deg),
+                  cosf(rp.light_el * deg) * sinf(rp.light_az * deg), sinf(rp.light_el * deg)};
+    const float lo[3] = {26, 26, -1}, hi[3] = {38, 38, top};
+    const float lo_out[3] = {26 - e, 26 - e, -1}, hi_out[3] = {38 + e, 38 + e, top + e};
+    const float lo_in[3] = {26 + e, 26 + e, -1}, hi_in[3] = {38 - e, 38 - e, top - e};
+    size_t n = (size_t)rp.width * rp.height;
+    float *lum = malloc(n * sizeof *lum);
+    signed char *want = malloc(n); /* 1 lit, 0 shadowed, -1 not judged */
+    for (int sf = 0; sf < 2; sf++) {
+        rp.opts.surface = (st_surface)sf;
+        unsigned char *px = render(m, ST_METHOD_MAXMIN, rp);
+        size_t floor = 0, sky = 0, count[2] = {0, 0};
+        double sum[2] = {0, 0};
+        for (size_t i = 0; i < n; i++) {
+            want[i] = -1;
+            float ro[3], rd[3];
+            st_camera_ray(m, &rp, (float)(i % rp.width) + 0.5f, (float)(i / rp.width) + 0.5f, ro,
+                          rd);
+            float t = ro[2] / -rd[2], o[3] = {ro[0] + t * rd[0], ro[1] + t * rd[1], 0.0f};
+            if (o[0] < 1.0f || o[1] < 1.0f || o[0] > 63.0f || o[1] > 63.0f ||
+                (o[0] > 25.0f && o[0] < 39.0f && o[1] > 25.0f && o[1] < 39.0f))
+                continue;
+            const unsigned char *c = px + i * 4;
+            bool on_floor = c[3] > 0 && c[3] < 255;
+            floor += on_floor;
+            sky += c[3] == 0;
+            bool shadowed = ray_meets_box(o, l, lo, hi);
+            if (!on_floor || ray_meets_box(o, l, lo_out, hi_out) != shadowed ||
+                ray_meets_box(o, l, lo_in, hi_in) != shadowed)
+                continue;
+            want[i] = !shadowed;
+            lum[i] = (float)(c[0] + c[1] + c[2]);
+            count[want[i]]++;
+            sum[want[i]] += lum[i];
+        }
+        double mean[2] = {sum[0] / (double)(count[0] ? count[0] : 1),
+                          sum[1] / (double)(count[1] ? count[1] : 1)};
+        size_t wrong = 0;
+        for (size_t i = 0; i < n; i++)
+            if (want[i] >= 0)
+                wrong += (lum[i] > 0.5 * (mean[0] + mean[1])) != (want[i] == 1);
+        print_message("%s: %zu floor pixels, %zu sky; %zu lit (mean %.0f), %zu in shadow (mean "
+                      "%.0f), %zu on the wrong side\n", st_surface_name(rp.opts.surface), floor, sky,
+                      count[1], mean[1], count[0], mean[0], wrong);
+        assert_int_equal(sky, 0);
+        assert_true(floor > 5000);
+        assert_true(count[0] > 100 && count[1] > 1000);
+        assert_true(mean[0] < 0.85 * mean[1]); /* ambient alone, against sun and ambient */
+        assert_int_equal(wrong, 0);
+        free(px);
+    }
+    free(lum);
+    free(want);
+    st_map_destroy(&m);
+}
+
 static void test_render_hits_solid_and_background(void **state)
 {
     (void)state;
@@ -246,12 +330,12 @@ static void test_render_hits_solid_and_background(void **state)
                     left_hit += c[3] == 255;
                 } else if (x > 52) {
                     right++;
-                    right_bg += c[3] == 0;
+                    right_bg += c[3] > 0 && c[3] < 255; /* the floor */
                 }
             }
         /* looking straight down from +y with x to the right of the image */
         if (left_hit * 100 < left * 99 || right_bg * 100 < right * 99)
-            fail_msg("%s %s: left %zu of %zu hit, right %zu of %zu background",
+            fail_msg("%s %s: left %zu of %zu hit, right %zu of %zu floor",
                      st_surface_name(rp.opts.surface), st_method_name((st_method)mi), left_hit, left,
                      right_bg, right);
         assert_true(colours > 50); /* shaded, not flat */
@@ -273,8 +357,9 @@ static void test_render_shows_naive_holes(void **state)
     unsigned char *mm = render(m, ST_METHOD_MAXMIN, rp);
     size_t holes = 0, filled_by_naive = 0, differ = 0, n = (size_t)rp.width * rp.height;
     for (size_t i = 0; i < n; i++) {
-        holes += naive[4 * i + 3] == 0 && paper[4 * i + 3] == 255;
-        filled_by_naive += naive[4 * i + 3] == 255 && paper[4 * i + 3] == 0;
+        /* alpha: 255 on solid, 128 on the floor, 0 off the map */
+        holes += naive[4 * i + 3] != 255 && paper[4 * i + 3] == 255;
+        filled_by_naive += naive[4 * i + 3] == 255 && paper[4 * i + 3] != 255;
         differ += paper[4 * i + 3] != mm[4 * i + 3];
     }
     print_message("seams render: %zu background pixels in maxmin-naive that maxmin-paper fills; "
@@ -556,6 +641,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_trace_matches_cpu),
         cmocka_unit_test(test_channels_widen_after_carving),
         cmocka_unit_test(test_render_hits_solid_and_background),
+        cmocka_unit_test(test_floor_is_ground),
         cmocka_unit_test(test_render_shows_naive_holes),
         cmocka_unit_test(test_gl_state_survives_every_call),
         cmocka_unit_test(test_tilted_plane_is_smooth),

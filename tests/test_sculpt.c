@@ -171,6 +171,56 @@ static void test_raise_lifts_by_strength_times_falloff(void **state)
     st_map_destroy(&m);
 }
 
+/* An empty map sculpted from nothing: surface brushes on the floor grow
+ * blocks from 0; lower leaves the floor alone. */
+static void test_sculpt_from_nothing(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_map_create(30, 20, &m), ST_OK);
+    st_brush b = *preset("lower");
+    b.radius = 6.0f;
+    st_dab_result res;
+    assert_int_equal(st_brush_dab(m, &b, 0, 15.0f, 10.0f, 0, NULL, NULL, &res), ST_OK);
+    assert_int_equal(res.changed, 0);
+    b = *preset("raise");
+    b.radius = 6.0f;
+    b.strength = 0.25f;
+    assert_int_equal(st_brush_dab(m, &b, 0, 15.0f, 10.0f, 0, NULL, NULL, &res), ST_OK);
+    assert_true(res.changed > 0);
+    for (int y = 0; y < 20; y++)
+        for (int x = 0; x < 30; x++) {
+            const float *t = st_map_texel(m, x, y);
+            double w = st_brush_weight(&b, x + 0.5f - 15.0f, y + 0.5f - 10.0f);
+            double want = w > 0.0 ? 0.25 * w : 0.0;
+            if (want > 0.0 ? fabs(t[ST_R] - want) > 2e-7 || t[ST_G] != 0.0f
+                           : st_texel_layers(t) != 0)
+                fail_msg("(%d,%d): (%g,%g,%g,%g), expected [0, %g]", x, y, t[0], t[1], t[2], t[3],
+                         want);
+        }
+    /* the other surface brushes too; and only surface 0 is the floor */
+    const char *kinds[] = {"flatten", "smooth", "noise"};
+    for (int k = 0; k < 3; k++) {
+        st_map *e = NULL;
+        assert_int_equal(st_map_create(30, 20, &e), ST_OK);
+        st_brush c = *preset(kinds[k]);
+        c.radius = 6.0f;
+        c.height = 0.5f;
+        c.strength = 1.0f;
+        assert_int_equal(st_brush_dab(e, &c, 2, 15.0f, 10.0f, 0, NULL, NULL, &res), ST_OK);
+        assert_int_equal(res.changed, 0);
+        if (k == 1) { /* smooth needs something to smooth towards */
+            st_map_destroy(&e);
+            continue;
+        }
+        assert_int_equal(st_brush_dab(e, &c, 0, 15.0f, 10.0f, 7, NULL, NULL, &res), ST_OK);
+        assert_true(res.changed > 0);
+        assert_int_equal(st_map_validate(e), ST_OK);
+        st_map_destroy(&e);
+    }
+    st_map_destroy(&m);
+}
+
 static void test_flatten_converges_and_smooth_lowers_variance(void **state)
 {
     (void)state;
@@ -486,6 +536,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_random_strokes_with_undo),
         cmocka_unit_test(test_raise_lifts_by_strength_times_falloff),
+        cmocka_unit_test(test_sculpt_from_nothing),
         cmocka_unit_test(test_flatten_converges_and_smooth_lowers_variance),
         cmocka_unit_test(test_volume_brushes),
         cmocka_unit_test(test_stroke_spacing),

@@ -309,8 +309,8 @@ static void test_pick_on_the_smooth_surface(void **state)
             st_hit p, t;
             st_trace_pick(m, ST_SURFACE_SMOOTH, o, d, &p);
             st_trace_ray(m, NULL, &(st_trace_opts){.method = ST_METHOD_EXACT}, o, d, &t);
-            assert_int_equal(p.hit, t.hit);
-            if (p.hit)
+            assert_int_equal(p.hit && !p.floor, t.hit); /* a trace's miss is a pick on the floor */
+            if (t.hit)
                 assert_true(st_hit_agree(&p, &t));
             /* climbing from below a solid point (just past the hit along the
              * ray, so that a hit on a texel's face is inside that texel): it is

@@ -337,9 +337,29 @@ static void test_pick(void **state)
         st_trace_pick(m, ST_SURFACE_COLUMNS, o, d, &a);
         st_trace_ray(m, NULL, &(st_trace_opts){.method = ST_METHOD_EXACT, .surface = ST_SURFACE_COLUMNS},
                      o, d, &b);
-        assert_int_equal(a.hit, b.hit);
-        if (a.hit)
+        /* where the trace misses (pinned: h = 0 is a miss), the pick is on
+         * the floor, where the ray reaches h = 0 inside the map */
+        assert_int_equal(a.hit && !a.floor, b.hit);
+        if (b.hit)
             assert_true(fabsf(a.x - b.x) < 1e-4f && fabsf(a.y - b.y) < 1e-4f);
+        float tf = o[2] / -d[2], fx = o[0] + tf * d[0], fy = o[1] + tf * d[1];
+        bool inside = fx >= 0.0f && fy >= 0.0f && fx < 50.0f && fy < 40.0f;
+        if (!b.hit && a.floor != inside && fabsf(fx) > 1e-3f && fabsf(fy) > 1e-3f &&
+            fabsf(fx - 50.0f) > 1e-3f && fabsf(fy - 40.0f) > 1e-3f)
+            fail_msg("ray %d: the floor at (%g,%g) is %s the map, picked %d", k, fx, fy,
+                     inside ? "inside" : "outside", a.floor);
+        if (a.floor)
+            assert_true(a.h == 0.0f && fabsf(a.x - fx) < 1e-3f && fabsf(a.y - fy) < 1e-3f);
+    }
+    st_map_destroy(&m);
+    /* an empty map: every descending ray from the top picks the floor */
+    assert_int_equal(st_map_create(16, 12, &m), ST_OK);
+    for (int s = 0; s < 2; s++) {
+        float o[3] = {3.25f, 4.5f, 1.0f}, d[3] = {0.5f, 0.25f, -0.25f};
+        st_hit a;
+        st_trace_pick(m, (st_surface)s, o, d, &a);
+        assert_true(a.hit && a.floor && a.h == 0.0f);
+        assert_true(fabsf(a.x - 5.25f) < 1e-5f && fabsf(a.y - 5.5f) < 1e-5f);
     }
     st_map_destroy(&m);
     /* a bridge [0.6,0.8] over nothing: a ray from below, climbing, meets 0.6 */

@@ -252,4 +252,13 @@ int st_gpu_doc_sync(st_gpu_doc *gd);
 /* Stops listening to the document and frees the GPU objects. */
 void st_gpu_doc_destroy(st_gpu_doc **gd);
 
+/* The relief for an engine's own renderer: writes DIR/strata_relief.vert and
+ * .frag (the renderer's own shaders, one self-contained GLSL 330 file each),
+ * the textures they read as float32 EXR (the gap pyramid's atlas; the leaf
+ * texels for the smooth model, the normal maps for the columns), the
+ * uniforms of the map (strata_relief.uniforms) and a README on binding
+ * them; DIR is created when missing. Errors: ST_ERR_IO, ST_ERR_LIMIT (no
+ * atlas fits this GPU), ST_ERR_NOMEM, ST_ERR_UNSUPPORTED. */
+int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir);
+
 #endif

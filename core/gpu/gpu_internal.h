@@ -104,6 +104,10 @@ int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n);
  * uniforms (u_atlas/u_off or u_lv, u_lsize, u_levels, u_map, u_leaf). */
 void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
 
+/* The #defines that pick the search's variant for `p` (atlas channels,
+ * surface model, leaf channels). */
+void st_gpu_search_defines(const st_gpu_pyramid *p, char *out, size_t n);
+
 /* The search program `vert`+`frag` in the variant that suits `p`. */
 int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[8],
                           unsigned *out);

@@ -8,25 +8,38 @@
 #include "gpu/shader.h"
 #include "result.h"
 
-int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[8],
-                          unsigned *out)
+/* The program variant of a pyramid: 0..3 (no atlas; an atlas of 4, 2 or 1
+ * channels), +4 for the smooth model. */
+static int search_variant(const st_gpu_pyramid *p)
 {
-    (void)g;
     int v = !p->atlas ? 0 : p->channels == 4 ? 1 : p->channels == 2 ? 2 : 3;
-    bool smooth = p->desc.surface == ST_SURFACE_SMOOTH;
+    return p->desc.surface == ST_SURFACE_SMOOTH ? v + 4 : v;
+}
+
+void st_gpu_search_defines(const st_gpu_pyramid *p, char *out, size_t n)
+{
     static const char *const defines[4] = {
         "#define ST_CHANNELS 4\n", "#define ST_ATLAS 1\n#define ST_CHANNELS 4\n",
         "#define ST_ATLAS 1\n#define ST_CHANNELS 2\n", "#define ST_ATLAS 1\n#define ST_CHANNELS 1\n"};
     /* the leaf reads the map in the atlas's channels (all four without one) */
-    static const char *const leaf[4] = {"", "#define ST_LEAF_CHANNELS 4\n",
+    static const char *const leaf[4] = {"#define ST_LEAF_CHANNELS 4\n",
+                                        "#define ST_LEAF_CHANNELS 4\n",
                                         "#define ST_LEAF_CHANNELS 2\n",
                                         "#define ST_LEAF_CHANNELS 1\n"};
-    if (smooth)
-        v += 4;
+    int v = search_variant(p);
+    bool smooth = v >= 4;
+    snprintf(out, n, "%s%s%s", defines[v % 4], smooth ? "#define ST_SMOOTH 1\n" : "",
+             smooth ? leaf[v % 4] : "");
+}
+
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[8],
+                          unsigned *out)
+{
+    (void)g;
+    int v = search_variant(p);
     if (!progs[v]) {
         char def[256];
-        snprintf(def, sizeof def, "%s%s%s", defines[v % 4], smooth ? "#define ST_SMOOTH 1\n" : "",
-                 smooth ? (v % 4 ? leaf[v % 4] : "#define ST_LEAF_CHANNELS 4\n") : "");
+        st_gpu_search_defines(p, def, sizeof def);
         int rc = st_shader_program("rect.vert", frag, def, &progs[v]);
         if (rc)
             return rc;

@@ -40,14 +40,9 @@ static char *load_source(const char *name)
     return NULL;
 }
 
-/* Loads a shader made of one or more files joined by '+': each file's own
- * #version line is dropped, and one "#version 330 core" line comes first,
- * followed by `defines`. */
-static int compile(const char *names, GLenum type, const char *defines, GLuint *out)
+int st_shader_source(const char *names, const char *defines, char **out)
 {
-    const char *parts[11];
-    char *owned[8] = {0};
-    int n = 0, rc = ST_OK;
+    *out = NULL;
     /* the constants the shaders share with the C code, from the C code */
     char common[256];
     snprintf(common, sizeof common,
@@ -55,36 +50,53 @@ static int compile(const char *names, GLenum type, const char *defines, GLuint *
              "#define ST_METHOD_MAXMIN_NAIVE %d\n#define ST_METHOD_RELIEF %d\n",
              ST_LEVELS, ST_METHOD_MAXMIN, ST_METHOD_MAXMIN_PAPER, ST_METHOD_MAXMIN_NAIVE,
              ST_METHOD_RELIEF);
-    parts[n++] = "#version 330 core\n";
-    parts[n++] = common;
-    parts[n++] = defines ? defines : "";
+    const char *head = "#version 330 core\n";
+    if (!defines)
+        defines = "";
+    char *src[8] = {0};
+    const char *body[8];
+    size_t len = strlen(head) + strlen(common) + strlen(defines) + 1;
+    int k = 0, rc = ST_OK;
     char list[256];
     snprintf(list, sizeof list, "%s", names);
-    int k = 0;
     for (char *name = strtok(list, "+"); name && k < 8; name = strtok(NULL, "+")) {
-        char *src = load_source(name);
-        if (!src) {
+        if (!(src[k] = load_source(name))) {
             rc = ST_ERR_NOFILE;
             break;
         }
-        owned[k++] = src;
-        const char *body = src;
-        if (!strncmp(src, "#version", 8)) {
-            const char *nl = strchr(src, '\n');
-            body = nl ? nl + 1 : src + strlen(src);
+        body[k] = src[k];
+        if (!strncmp(src[k], "#version", 8)) { /* each file's own #version line goes */
+            const char *nl = strchr(src[k], '\n');
+            body[k] = nl ? nl + 1 : src[k] + strlen(src[k]);
         }
-        parts[n++] = body;
+        len += strlen(body[k]);
+        k++;
     }
-    GLuint sh = 0;
-    if (!rc) {
-        sh = glCreateShader(type);
-        glShaderSource(sh, n, parts, NULL);
-        glCompileShader(sh);
+    char *all = rc ? NULL : st_malloc(len);
+    if (!rc && !all)
+        rc = st_fail(ST_ERR_NOMEM, "out of memory");
+    if (all) {
+        snprintf(all, len, "%s%s%s", head, common, defines);
+        for (int i = 0; i < k; i++)
+            strcat(all, body[i]);
     }
     for (int i = 0; i < k; i++)
-        free(owned[i]);
+        free(src[i]);
+    *out = all;
+    return rc;
+}
+
+static int compile(const char *names, GLenum type, const char *defines, GLuint *out)
+{
+    char *all;
+    int rc = st_shader_source(names, defines, &all);
     if (rc)
         return rc;
+    GLuint sh = glCreateShader(type);
+    const char *parts[1] = {all};
+    glShaderSource(sh, 1, parts, NULL);
+    glCompileShader(sh);
+    free(all);
     GLint ok = 0;
     glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
     if (!ok) {

@@ -22,4 +22,10 @@ extern const st_embedded_shader st_embedded_shaders[];
  * that order. Returns the program name in *out. */
 int st_shader_program(const char *vert, const char *frag, const char *defines, unsigned *out);
 
+/* The whole source a shader compiles from, as one malloc'ed string: the
+ * "#version 330 core" line, the constants shared with the C code, `defines`
+ * (may be NULL), then the files of `names` ('+'-joined) without their own
+ * #version lines. Needs no GL context. Errors: ST_ERR_NOFILE, ST_ERR_NOMEM. */
+int st_shader_source(const char *names, const char *defines, char **out);
+
 #endif

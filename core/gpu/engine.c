@@ -1,0 +1,237 @@
+/* engine.c: the relief for an engine's own renderer (strata export --shader
+ * glsl). It writes the renderer's own fragment shader as one self-contained
+ * GLSL 330 file, the textures it reads exactly as the renderer binds them
+ * (read back from the GPU, stored as float32 EXR), a list of the uniforms
+ * that belong to the map, and a README on binding them. An engine that
+ * follows it draws what `strata render` draws. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <glad/gl.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "alloc.h"
+#include "gpu/gpu_internal.h"
+#include "gpu/shader.h"
+#include "io.h"
+#include "result.h"
+
+/* Texture units of the exported program (any would do; these are fixed so
+ * that the uniform list can name them). */
+enum { UNIT_ATLAS = 0, UNIT_LEAF = 1, UNIT_NX = 2, UNIT_NY = 3, UNIT_UNUSED = 4 };
+
+static const char *const channel_names[4] = {"R", "G", "B", "A"};
+
+/* Writes attachment `i` of a render target, as the GPU holds it, to an EXR
+ * with the target's channels. */
+static int write_target(st_gpu_target *t, int i, const char *path)
+{
+    int nch = t->format == ST_GPU_R32F ? 1 : t->format == ST_GPU_RG32F ? 2 : 4;
+    st_image img;
+    int rc = st_image_alloc(&img, t->w, t->h, nch);
+    if (rc)
+        return rc;
+    for (int c = 0; c < nch; c++)
+        snprintf(img.names[c], sizeof img.names[c], "%s", channel_names[c]);
+    rc = st_gpu_target_read(t, i, img.px);
+    if (!rc)
+        rc = st_exr_write(path, &img, ST_EXR_FLOAT);
+    st_image_free(&img);
+    return rc;
+}
+
+/* Appends printf output to a growing text. */
+typedef struct text {
+    char *s;
+    size_t n, cap;
+    bool failed;
+} text;
+
+static void say(text *t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+static void say(text *t, const char *fmt, ...)
+{
+    for (;;) {
+        va_list ap;
+        va_start(ap, fmt);
+        size_t room = t->cap - t->n;
+        int k = t->s ? vsnprintf(t->s + t->n, room, fmt, ap) : -1;
+        va_end(ap);
+        if (k >= 0 && (size_t)k < room) {
+            t->n += (size_t)k;
+            return;
+        }
+        size_t cap = t->cap ? t->cap * 2 : 8192;
+        char *s = st_realloc(t->s, cap);
+        if (!s) {
+            t->failed = true;
+            return;
+        }
+        t->s = s;
+        t->cap = cap;
+    }
+}
+
+static void say_ivec2s(text *t, const char *name, const int *x, const int *y)
+{
+    say(t, "ivec2[%d] %s", ST_LEVELS, name);
+    for (int k = 0; k < ST_LEVELS; k++)
+        say(t, " %d %d", x[k], y[k]);
+    say(t, "\n");
+}
+
+/* The uniforms that belong to the map and the look; one per line:
+ * TYPE NAME VALUE... (a sampler's value is its unit and its file). */
+static void uniform_list(text *t, const st_gpu_pyramid *p, const st_map *m, bool smooth)
+{
+    int ox[ST_LEVELS], oy[ST_LEVELS], lw[ST_LEVELS], lh[ST_LEVELS];
+    for (int k = 0; k < ST_LEVELS; k++) {
+        int kk = k < p->levels ? k : 0;
+        ox[k] = p->ax[kk], oy[k] = p->ay[kk], lw[k] = p->w[kk], lh[k] = p->h[kk];
+    }
+    st_trace_opts o = {.method = ST_METHOD_MAXMIN};
+    say(t, "# strata relief shader: the uniforms of this map. TYPE NAME VALUE...\n"
+           "# A sampler's value is its texture unit and the file to load into it.\n");
+    say(t, "sampler2D u_atlas %d strata_atlas.exr\n", UNIT_ATLAS);
+    say_ivec2s(t, "u_off", ox, oy);
+    say_ivec2s(t, "u_lsize", lw, lh);
+    say(t, "int u_levels %d\n", p->levels);
+    say(t, "ivec2 u_map %d %d\n", m->w, m->h);
+    if (smooth)
+        say(t, "sampler2D u_leaf %d strata_leaf.exr\n", UNIT_LEAF);
+    else
+        say(t, "sampler2D u_nx %d strata_nx.exr\nsampler2D u_ny %d strata_ny.exr\n", UNIT_NX,
+            UNIT_NY);
+    say(t, "sampler2D u_inv %d -\n", UNIT_UNUSED);
+    say(t, "float u_depth %.9g\n", m->depth);
+    say(t, "int u_method %d\nint u_cap %d\nint u_linear %d\nint u_binary %d\n", (int)o.method,
+        ST_TRACE_DEFAULT_CAP, st_trace_linear(&o), st_trace_binary(&o));
+    say(t, "int u_view 0\nint u_shadows 1\nint u_layer 0\nint u_inv_shift 0\n");
+    say(t, "float u_iter_scale %.9g\n", 8.0 * p->levels);
+    say(t, "vec4 u_cursor 0 0 0 0\nvec3 u_cursor_rgb 1 0.9 0.2\n");
+}
+
+static void readme(text *t, const st_gpu_pyramid *p, const st_map *m, bool smooth)
+{
+    say(t, "# The strata relief shader\n\n"
+           "Written by `strata export --shader glsl` for a %dx%d map (%s surface, %d pyramid "
+           "levels, an atlas of %d channel%s). The files:\n\n",
+        m->w, m->h, smooth ? "smooth" : "columns", p->levels, p->channels,
+        p->channels == 1 ? "" : "s");
+    say(t, "- `strata_relief.vert`, `strata_relief.frag`: GLSL 330 core, self-contained. The\n"
+           "  fragment shader is strata's own renderer: the exact Max-Min search on the gap\n"
+           "  pyramid, shading, shadows and the floor.\n"
+           "- `strata_atlas.exr`: every level of the gap pyramid in one float texture, level k\n"
+           "  at offset `u_off[k]`.\n");
+    if (smooth)
+        say(t, "- `strata_leaf.exr`: the map's texels, read by the search's leaf test.\n");
+    else
+        say(t, "- `strata_nx.exr`, `strata_ny.exr`: the x and y of the normals of the four "
+               "surfaces.\n");
+    say(t, "- `strata_relief.uniforms`: every uniform that belongs to the map, with its value.\n\n"
+           "## Textures\n\n"
+           "Load each EXR as a float texture with as many channels as the file has (R32F, "
+           "RG32F or RGBA32F),\nnearest filtering, no mipmaps. **Upload the rows in file "
+           "order, without a vertical flip**: the\nfile's first row is texel row 0 "
+           "(`texelFetch(t, ivec2(x, 0), 0)`). Bind each to the unit its\nuniform line names "
+           "and set the sampler uniform to that unit. `u_inv` is read only by a debug\nview; "
+           "leave its unit empty.\n\n"
+           "## Uniforms of the map\n\n"
+           "Set every line of `strata_relief.uniforms` as written (`ivec2[%d]` is an array of "
+           "%d ivec2).\n\n"
+           "## Uniforms of the frame\n\n"
+           "The shader works in map space: texel (x, y) covers [x, x+1] x [y, y+1], and height "
+           "h is at z = h * u_depth,\nso the relief fills the box [0, W] x [0, H] x [0, "
+           "u_depth]. Per frame, set:\n\n"
+           "- `u_size` (vertex shader) and `u_res`: the viewport's width and height in pixels;\n"
+           "- `u_origin`: the viewport's lower-left corner in window pixels (`gl_FragCoord` is "
+           "measured from it);\n"
+           "- `u_cam`: the eye in map space; `u_fwd`, `u_right`, `u_up`: the camera's unit "
+           "forward, right and up vectors\n  (right = normalize(cross(fwd, z)), up = "
+           "cross(right, fwd) for a camera that keeps z up);\n"
+           "- `u_tan`: the tangent of half the vertical field of view (strata uses 22.5 "
+           "degrees);\n"
+           "- `u_light`: the unit vector toward the light, in map space.\n\n"
+           "## Drawing\n\n"
+           "Draw two triangles covering the viewport: attribute 0 (`a_pos`, vec2) runs over "
+           "(0,0) .. (width,height)\nin pixels. The output `o` is sRGB-encoded colour; its alpha "
+           "is 1 on the relief, 0.5 on the floor\n(h = 0 inside the map) and 0 where the ray "
+           "leaves the volume, for the engine to blend or discard.\nThe shader writes no depth.\n",
+        ST_LEVELS, ST_LEVELS);
+}
+
+int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+        return st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
+    bool smooth = surface == ST_SURFACE_SMOOTH;
+    st_gpu_pyramid *p = NULL;
+    st_gpu_normals *n = NULL;
+    char *vert = NULL, *frag = NULL, file[4096], defines[256];
+    text uni = {0}, doc = {0};
+    int rc = st_gpu_pyramid_create(
+        g, m, &(st_gpu_pyramid_desc){.surface = surface, .reduce = ST_REDUCE_GAP, .display = true},
+        &p);
+    if (!rc && !p->atlas)
+        rc = st_fail(ST_ERR_LIMIT, "a %dx%d map does not fit one atlas texture on this GPU",
+                     m->w, m->h);
+    if (!rc) {
+        snprintf(file, sizeof file, "%s/strata_atlas.exr", dir);
+        rc = write_target(p->atlas, 0, file);
+    }
+    if (!rc && smooth) {
+        snprintf(file, sizeof file, "%s/strata_leaf.exr", dir);
+        rc = write_target(p->leaf ? p->leaf : p->map, 0, file);
+    }
+    if (!rc && !smooth)
+        rc = st_gpu_normals_create(g, p, m->depth, &n);
+    for (int i = 0; i < 2 && !rc && n; i++) {
+        snprintf(file, sizeof file, "%s/strata_n%c.exr", dir, i ? 'y' : 'x');
+        rc = write_target(n->t, i, file);
+    }
+    if (!rc) {
+        st_gpu_search_defines(p, defines, sizeof defines);
+        rc = st_shader_source("rect.vert", NULL, &vert);
+    }
+    if (!rc)
+        rc = st_shader_source("search.glsl+render.frag", defines, &frag);
+    if (!rc) {
+        uniform_list(&uni, p, m, smooth);
+        readme(&doc, p, m, smooth);
+        if (uni.failed || doc.failed)
+            rc = st_fail(ST_ERR_NOMEM, "out of memory");
+    }
+    const char *names[4] = {"strata_relief.vert", "strata_relief.frag", "strata_relief.uniforms",
+                            "README.md"};
+    /* the fragment shader says where it comes from (comments may precede
+     * the #version line) */
+    char *framed = NULL;
+    if (!rc) {
+        static const char head[] = "// The strata relief shader (strata export --shader glsl): the "
+                                   "renderer's own search and shading,\n// self-contained GLSL 330 "
+                                   "core. README.md beside it says how to bind its textures and "
+                                   "uniforms.\n";
+        framed = st_malloc(sizeof head + strlen(frag));
+        if (!framed)
+            rc = st_fail(ST_ERR_NOMEM, "out of memory");
+        else
+            snprintf(framed, sizeof head + strlen(frag), "%s%s", head, frag);
+    }
+    const char *texts[4] = {vert, framed, uni.s, doc.s};
+    for (int i = 0; i < 4 && !rc; i++) {
+        snprintf(file, sizeof file, "%s/%s", dir, names[i]);
+        rc = st_text_write(file, texts[i]);
+    }
+    free(vert);
+    free(frag);
+    free(framed);
+    free(uni.s);
+    free(doc.s);
+    st_gpu_normals_destroy(&n);
+    st_gpu_pyramid_destroy(&p);
+    return rc;
+}
