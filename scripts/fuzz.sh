@@ -8,9 +8,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-${FUZZ_SECONDS:-60}}
 CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTRATA_FUZZ=ON >/dev/null
-cmake --build build-fuzz -j"$(nproc)" --target fuzz_exr fuzz_image fuzz_script fuzz_preset fuzz_args fuzz_cli
+cmake --build build-fuzz -j"$(nproc)" --target fuzz_exr fuzz_image fuzz_import fuzz_script fuzz_preset fuzz_args fuzz_cli
 status=0
-for t in exr image script preset args cli; do
+for t in exr image import script preset args cli; do
   work=$(mktemp -d)
   cp tests/fuzz/corpus/$t/* "$work"/
   mkdir -p build-fuzz/artifacts/$t

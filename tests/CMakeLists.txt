@@ -16,6 +16,9 @@ strata_test(test_trace strata_core)
 strata_test(test_io strata_core)
 strata_test(test_import strata_core)
 target_include_directories(test_import PRIVATE ${STB_INCLUDE_DIR})
+# the real files beside the project, when they are there (the test skips otherwise)
+target_compile_definitions(test_import PRIVATE
+  STRATA_REAL_DATA="${CMAKE_SOURCE_DIR}/../shared/data/real")
 strata_test(test_writers strata_core)
 strata_test(test_normals strata_core)
 strata_test(test_sculpt strata_core)
@@ -104,7 +107,7 @@ set_tests_properties(bench_soak PROPERTIES TIMEOUT 600)
 # Fuzz targets. With STRATA_FUZZ (clang) they are libFuzzer binaries that
 # scripts/fuzz.sh runs for a bounded time; in every other build the same
 # targets replay the seed corpus and the regression inputs under ctest.
-foreach(t exr image script preset args cli)
+foreach(t exr image import script preset args cli)
   set(srcs fuzz/fuzz_${t}.c fuzz/fuzz_util.c)
 
   if(STRATA_FUZZ)

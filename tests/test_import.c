@@ -18,6 +18,7 @@
 
 #include <cmocka.h>
 
+#include "stb_image.h"
 #include "stb_image_write.h"
 
 #include "export.h"
@@ -815,6 +816,82 @@ static void test_magic_and_bad_files(void **state)
     }
 }
 
+/* ---- files nobody here wrote (../shared/data/real; skipped without it) ---- */
+
+static bool real_path(const char *name, char *out, size_t n)
+{
+    snprintf(out, n, "%s/%s", STRATA_REAL_DATA, name);
+    struct stat sb;
+    return stat(out, &sb) == 0;
+}
+
+static void test_real_files(void **state)
+{
+    (void)state;
+    char p[1024];
+    if (!real_path("README.md", p, sizeof p)) {
+        print_message("skipped: no real files at %s\n", STRATA_REAL_DATA);
+        skip();
+    }
+    /* normal + height TGAs (two uncompressed, one RLE): four layers with a
+     * note, then --channel A gives alpha as stb decodes it, texel for texel */
+    const char *nh[3] = {"saint_NM_height.tga", "stones_NM_height.tga", "rockwall_NH.tga"};
+    for (int i = 0; i < 3; i++) {
+        assert_true(real_path(nh[i], p, sizeof p));
+        st_load_info info;
+        st_map *m = load(p, NULL, &info);
+        assert_non_null(strstr(info.how, "add --channel A"));
+        st_map_destroy(&m);
+        st_load_opts o = {.channel = "A"};
+        m = load(p, &o, &info);
+        assert_int_equal(info.canonicalized, 0);
+        int w, h, comp;
+        unsigned char *px = stbi_load(p, &w, &h, &comp, 4);
+        assert_non_null(px);
+        float *want = malloc(sizeof(float) * (size_t)w * h);
+        for (int k = 0; k < w * h; k++)
+            want[k] = code_to_h(px[k * 4 + 3], 255);
+        expect_heights(m, want, 0.0f);
+        free(want);
+        stbi_image_free(px);
+        print_message("%s: %s\n", nh[i], info.how);
+        st_map_destroy(&m);
+    }
+    st_load_info info;
+    assert_true(real_path("MultiResolution_ColorCodedLevels.exr", p, sizeof p));
+    st_map *m = load(p, NULL, &info);
+    assert_true(m->w == 512 && m->h == 512);
+    assert_non_null(strstr(info.how, "level 0 of 10 mipmap levels"));
+    st_map_destroy(&m);
+    assert_true(real_path("TestImages_stripes.exr", p, sizeof p));
+    m = load(p, NULL, &info);
+    assert_true(m->w == 100 && m->h == 50);
+    st_map_destroy(&m);
+    /* a data window inside a larger display window; colour over 1 */
+    assert_true(real_path("DisplayWindow_t08.exr", p, sizeof p));
+    assert_int_equal(st_map_load(p, NULL, &m, NULL), ST_ERR_VALUE);
+    st_load_opts norm = {.normalize = true};
+    m = load(p, &norm, &info);
+    assert_true(m->w == 400 && m->h == 300 && m->units.set);
+    assert_non_null(strstr(info.how, "display window"));
+    st_map_destroy(&m);
+    /* luminance with subsampled chroma: Y is read, RY and BY are named */
+    assert_true(real_path("Chromaticities_Rec709_YC.exr", p, sizeof p));
+    m = load(p, &norm, &info);
+    assert_non_null(strstr(info.how, "skipped channels BY (subsampled), RY (subsampled)"));
+    st_map_destroy(&m);
+    st_load_opts ry = {.channel = "RY", .normalize = true};
+    assert_int_equal(st_map_load(p, &ry, &m, NULL), ST_ERR_FORMAT);
+    /* damaged headers: refused, one line each */
+    const char *damaged[3] = {"damaged/memory_DOS_1.exr", "damaged/null_deref.exr",
+                              "damaged/oom.exr"};
+    for (int i = 0; i < 3; i++) {
+        assert_true(real_path(damaged[i], p, sizeof p));
+        assert_true(st_map_load(p, NULL, &m, NULL) != ST_OK);
+        assert_null(strchr(st_error_detail(), '\n'));
+    }
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -843,6 +920,7 @@ int main(void)
         cmocka_unit_test(test_normalize_and_source_units),
         cmocka_unit_test(test_output_round_trips),
         cmocka_unit_test(test_magic_and_bad_files),
+        cmocka_unit_test(test_real_files),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
