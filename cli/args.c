@@ -1,5 +1,6 @@
 #include "args.h"
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -71,12 +72,13 @@ static int parse_value(const st_opt *o, const char *v)
     case ST_OPT_VEC3: {
         char fields[3][64];
         float *out = o->out, tmp[3];
+        const char *form = o->form ? o->form : "X,Y,Z";
         if (split(v, fields, 3) != 3)
-            return st_fail(ST_ERR_ARG, "%s: '%s' is not three finite numbers X,Y,Z", o->name, v);
+            return st_fail(ST_ERR_ARG, "%s: '%s' is not three finite numbers %s", o->name, v, form);
         for (int i = 0; i < 3; i++)
             if (!st_parse_float_in(fields[i], -1e30f, 1e30f, false, &tmp[i]))
-                return st_fail(ST_ERR_ARG, "%s: '%s' is not three finite numbers X,Y,Z", o->name,
-                               v);
+                return st_fail(ST_ERR_ARG, "%s: '%s' is not three finite numbers %s", o->name, v,
+                               form);
         memcpy(out, tmp, sizeof tmp);
         return ST_OK;
     }
@@ -149,6 +151,41 @@ int st_opts_parse(int argc, char **argv, const st_opt *opts, const char **positi
     return ST_OK;
 }
 
+/* Notes and warnings wait for the command's end: printed when it succeeds,
+ * dropped when it fails, so that a failure is one line. */
+static char *notes;
+static size_t notes_len;
+
+void st_cmd_note(const char *cmd, const char *kind, const char *fmt, ...)
+{
+    char line[1200];
+    int k = snprintf(line, sizeof line, "strata %s: %s: ", cmd, kind);
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line + k, sizeof line - (size_t)k, fmt, ap);
+    va_end(ap);
+    size_t n = strlen(line);
+    char *grown = realloc(notes, notes_len + n + 2);
+    if (!grown) {
+        fprintf(stderr, "%s\n", line); /* no room to wait: say it now */
+        return;
+    }
+    notes = grown;
+    memcpy(notes + notes_len, line, n);
+    notes[notes_len + n] = '\n';
+    notes_len += n + 1;
+    notes[notes_len] = '\0';
+}
+
+void st_cmd_notes_flush(bool print)
+{
+    if (print && notes_len)
+        fputs(notes, stderr);
+    free(notes);
+    notes = NULL;
+    notes_len = 0;
+}
+
 int st_cmd_error(const char *cmd)
 {
     const char *d = st_error_detail();
@@ -166,7 +203,7 @@ int st_cmd_load_map(const char *cmd, const char *path, const st_load_opts *opts,
     if (rc)
         return rc;
     if (info->how[0])
-        fprintf(stderr, "strata %s: note: %s\n", cmd, info->how);
+        st_cmd_note(cmd, "note", "%s", info->how);
     return ST_OK;
 }
 
@@ -192,7 +229,7 @@ static const char *warn_cmd = "sculpt";
 
 static void warn_preset(const char *msg)
 {
-    fprintf(stderr, "strata %s: warning: skipped a preset: %s\n", warn_cmd, msg);
+    st_cmd_note(warn_cmd, "warning", "skipped a preset: %s", msg);
 }
 
 int st_cmd_load_presets(const char *cmd, const char *dir, st_presets *out)

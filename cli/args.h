@@ -40,6 +40,7 @@ typedef struct st_opt {
     int *count;                    /* INTS */
     int (*fn)(const char *opt, const char *value, void *out); /* FN: ST_OK or ST_ERR_ARG */
     bool *given;                   /* set true when the option appears (may be NULL) */
+    const char *form;              /* VEC3: the value's form in messages ("X,Y,Z" if NULL) */
 } st_opt;
 
 /* One entry of a table: ST_OPT("--size", ST_OPT_INT, &size, .lo = 1, .hi = 64). */
@@ -66,11 +67,18 @@ typedef struct st_opt {
  * repeat: the last value holds. Errors: ST_ERR_ARG. */
 int st_opts_parse(int argc, char **argv, const st_opt *opts, const char **positional);
 
+/* Queues "strata CMD: KIND: ..." (a note or a warning) for the end of the
+ * command: st_cli_main prints the queue when the command succeeds and drops
+ * it when it fails, so that a failure says one line. */
+void st_cmd_note(const char *cmd, const char *kind, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+void st_cmd_notes_flush(bool print);
+
 /* Prints "strata CMD: DETAIL" as one line on stderr and returns 1. */
 int st_cmd_error(const char *cmd);
 
-/* Loads a map for a command, printing the import's line (how it read the
- * file) on stderr as a note. `info` may be NULL. */
+/* Loads a map for a command, queueing the import's line (how it read the
+ * file) as a note. `info` may be NULL. */
 int st_cmd_load_map(const char *cmd, const char *path, const st_load_opts *opts, st_map **out,
                     st_load_info *info);
 

@@ -1,3 +1,4 @@
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,16 +14,21 @@
 
 static const char *const rgba_names[4] = {"R", "G", "B", "A"};
 
-static void warn_precision(const char *cmd, const char *file, bool half)
+/* The rounding a file's samples bring, as a warning at the command's end.
+ * `largest` is the largest magnitude written (1 for heights). */
+static void warn_precision(const char *cmd, const char *file, bool half, double largest)
 {
     char eb[8];
     const char *ext = st_path_ext(file, eb);
-    if (!strcmp(ext, "exr") && half)
-        fprintf(stderr, "strata %s: warning: '%s' stores half floats: heights in [0.5,1] are "
-                "rounded to steps of 2^-11 (0.000488)\n", cmd, file);
-    else if (!strcmp(ext, "tga"))
-        fprintf(stderr, "strata %s: warning: '%s' stores 8 bits: values are rounded to steps of "
-                "1/255 (0.0039)\n", cmd, file);
+    if (!strcmp(ext, "exr") && half) {
+        /* a half float near v has 10 bits after its leading one */
+        double step = ldexp(1.0, (int)floor(log2(largest > 0.0 ? largest : 1.0)) - 10);
+        st_cmd_note(cmd, "warning", "'%s' stores half floats: values near %g are rounded to steps "
+                    "of %g", file, largest, step);
+    } else if (!strcmp(ext, "tga")) {
+        st_cmd_note(cmd, "warning", "'%s' stores 8 bits: values are rounded to steps of 1/255 "
+                    "(0.0039)", file);
+    }
 }
 
 /* Takes "--shader KIND DIR" out of argv (the option table has one value per
@@ -82,29 +88,40 @@ int st_cmd_export(int argc, char **argv)
         return st_cmd_error(cmd);
     float *nx = NULL, *ny = NULL;
     int rc = st_export_normals(m, (st_normal_conv)conv, &nx, &ny);
+    double largest = 1.0; /* the largest value a height file holds */
+    if (units == 1 && m->units.set)
+        largest = fmax(fabs(m->units.at0), fabs(m->units.at1));
     if (!rc && hfile) {
-        warn_precision(cmd, hfile, half);
         size_t dropped = 0;
         rc = st_export_height(hfile, m, half, units == 1, &dropped);
+        if (!rc) {
+            warn_precision(cmd, hfile, half, largest);
+            printf("wrote %s\n", hfile);
+        }
         if (!rc && dropped)
-            fprintf(stderr, "strata %s: note: '%s' holds one height per texel, the top surface; "
-                    "%zu texels have more layers (--layers writes each)\n", cmd, hfile, dropped);
+            st_cmd_note(cmd, "note", "'%s' holds one height per texel, the top surface; %zu "
+                        "texels have more layers (--layers writes each)", hfile, dropped);
     }
-    if (!rc && nxfile) {
-        warn_precision(cmd, nxfile, half);
-        rc = st_write_by_extension(nxfile, m->w, m->h, 4, nx, rgba_names, half, true);
-    }
-    if (!rc && nyfile) {
-        warn_precision(cmd, nyfile, half);
-        rc = st_write_by_extension(nyfile, m->w, m->h, 4, ny, rgba_names, half, true);
+    const char *nfiles[2] = {nxfile, nyfile};
+    float *nmaps[2] = {nx, ny};
+    for (int i = 0; i < 2 && !rc; i++) {
+        if (!nfiles[i])
+            continue;
+        rc = st_write_by_extension(nfiles[i], m->w, m->h, 4, nmaps[i], rgba_names, half, true);
+        if (!rc) {
+            warn_precision(cmd, nfiles[i], half, 1.0);
+            printf("wrote %s\n", nfiles[i]);
+        }
     }
     if (!rc && prefix) {
-        st_map_stats s;
-        st_map_stats_compute(m, &s);
-        rc = st_export_layers(prefix, m, nx, ny, 2 * s.blocks, units == 1);
-        if (!rc)
-            printf("wrote %d layer height and normal files with prefix %s\n", 2 * s.blocks,
-                   prefix);
+        int surfaces = st_export_surfaces(m);
+        rc = st_export_layers(prefix, m, nx, ny, surfaces, units == 1);
+        if (!rc && surfaces == 0)
+            printf("the map is empty: no layer files\n");
+        else if (!rc)
+            printf("wrote %s_layer0.png .. %s_layer%d_normal.png: %d surface%s, a 16-bit height "
+                   "and an RGB normal each\n", prefix, prefix, surfaces - 1, surfaces,
+                   surfaces == 1 ? "" : "s");
     }
     if (!rc && shader) {
         st_gl_context ctx;
@@ -123,6 +140,5 @@ int st_cmd_export(int argc, char **argv)
     st_map_destroy(&m);
     if (rc)
         return st_cmd_error(cmd);
-    printf("exported %s\n", path);
     return 0;
 }

@@ -44,7 +44,7 @@ int st_cmd_render(int argc, char **argv)
         ST_OPT("-o", ST_OPT_STR, &outp),
         ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = st_method_names),
         ST_OPT("--size", ST_OPT_SIZE, size, .lo = 1, .hi = 8192),
-        ST_OPT("--camera", ST_OPT_VEC3, cam, .given = &have_camera),
+        ST_OPT("--camera", ST_OPT_VEC3, cam, .given = &have_camera, .form = "YAW,PITCH,DIST"),
         ST_OPT("--light", ST_OPT_FN, light, .fn = parse_light, .given = &have_light),
         ST_OPT("--view", ST_OPT_CHOICE, &view, .choices = views),
         ST_OPTS_SURFACE(&surface),
@@ -80,8 +80,12 @@ int st_cmd_render(int argc, char **argv)
         rp.light_el = light[1];
     }
     char eb[8];
-    if (!path || !outp || strcmp(st_path_ext(outp, eb), "png")) {
+    if (!path || !outp) {
         st_fail(ST_ERR_ARG, "needs a MAP and -o IMAGE.png");
+        return st_cmd_error(cmd);
+    }
+    if (strcmp(st_path_ext(outp, eb), "png")) {
+        st_fail(ST_ERR_ARG, "-o '%s': renders are written as PNG (name it .png)", outp);
         return st_cmd_error(cmd);
     }
     if (rp.opts.method == ST_METHOD_EXACT) {

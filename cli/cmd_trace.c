@@ -21,7 +21,7 @@ int st_cmd_trace(int argc, char **argv)
     int surface = ST_SURFACE_SMOOTH;
     st_load_opts lo = {0};
     const st_opt opts[] = {
-        ST_OPT("--dir", ST_OPT_VEC3, dir, .given = &have_dir),
+        ST_OPT("--dir", ST_OPT_VEC3, dir, .given = &have_dir, .form = "DX,DY,DZ"),
         ST_OPT("--grid", ST_OPT_SIZE, grid, .lo = 1, .hi = ST_MAX_DIM),
         ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = st_method_names),
         ST_OPT("--linear", ST_OPT_INT, &linear, .lo = 1, .hi = 100000),

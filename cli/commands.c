@@ -2,6 +2,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "args.h"
 #include "commands.h"
 
 static const char usage[] =
@@ -33,8 +34,10 @@ static const char usage[] =
     "  strata bench brushes [--size N] [--radius R[,R...]] [--seconds S] [--brushes DIR]\n"
     "  strata bench soak [--strokes N] [--size WxH] [--seed S]   GPU pyramids checked after\n"
     "               every random stroke, undo and redo\n"
-    "  MAP is an EXR document; .png and .tga maps are imported (add --depth-map\n"
-    "  when the file stores depth = 1 - height, Policarpo's convention).\n";
+    "  MAP is an EXR document; .png, .tga, .bmp, .jpg, .tif and RAW16 .r16/.raw maps\n"
+    "  are imported, and one line says how. Every command that reads a map takes\n"
+    "  --channel NAME (one channel as a height field), --normalize (map the file's\n"
+    "  range onto [0,1]), --depth-map (depth = 1 - height) and --size WxH for RAW16.\n";
 
 int st_cli_main(int argc, char **argv)
 {
@@ -55,14 +58,23 @@ int st_cli_main(int argc, char **argv)
         fputs(usage, stdout);
         return 0;
     }
-    if (argc < 2)
-        return st_cmd_edit(0, argv + 1);
+    if (argc < 2) {
+        int rc = st_cmd_edit(0, argv + 1);
+        st_cmd_notes_flush(rc == 0);
+        return rc;
+    }
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
-        if (!strcmp(argv[1], cmds[i].name))
-            return cmds[i].fn(argc - 2, argv + 2);
+        if (!strcmp(argv[1], cmds[i].name)) {
+            int rc = cmds[i].fn(argc - 2, argv + 2);
+            st_cmd_notes_flush(rc == 0);
+            return rc;
+        }
     /* strata MAP [options] and strata --replay ...: the editor */
-    if (argv[1][0] == '-' || strchr(argv[1], '.'))
-        return st_cmd_edit(argc - 1, argv + 1);
+    if (argv[1][0] == '-' || strchr(argv[1], '.')) {
+        int rc = st_cmd_edit(argc - 1, argv + 1);
+        st_cmd_notes_flush(rc == 0);
+        return rc;
+    }
     fprintf(stderr, "strata: unknown command '%s' (try 'strata --help')\n", argv[1]);
     return 1;
 }

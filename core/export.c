@@ -63,26 +63,52 @@ int st_export_height(const char *path, const st_map *m, bool half, bool source_u
 {
     char eb[8];
     const char *ext = st_path_ext(path, eb);
-    bool raw = !strcmp(ext, "r16") || !strcmp(ext, "raw");
-    size_t texels = (size_t)m->w * (size_t)m->h, n = texels * (raw ? 1 : 4);
+    bool raw = !strcmp(ext, "r16") || !strcmp(ext, "raw"), exr = !strcmp(ext, "exr");
+    /* a classic height field is one grey channel in the image formats: the
+     * image a viewer or a terrain tool expects (and what import reads back
+     * as one height field) */
+    st_map_stats stats;
+    st_map_stats_compute(m, &stats);
+    int nch = raw || (!exr && stats.heightfield) ? 1 : 4;
+    size_t texels = (size_t)m->w * (size_t)m->h, n = texels * (size_t)nch;
     *dropped = 0;
-    float *v = st_malloc(n * sizeof(float));
-    if (!v)
-        return st_fail(ST_ERR_NOMEM, "out of memory");
+    st_image img;
+    int rc = st_image_alloc(&img, m->w, m->h, nch);
+    if (rc)
+        return rc;
+    float *v = img.px;
     for (size_t i = 0; i < texels; i++) {
         const float *t = m->px + i * 4;
-        if (!raw) {
+        if (nch == 4) {
             memcpy(v + i * 4, t, 4 * sizeof(float));
             continue;
         }
         v[i] = t[ST_R]; /* the top surface */
         *dropped += t[ST_G] > 0.0f || t[ST_B] > 0.0f;
     }
-    int rc = source_units ? st_units_from_heights(m, path, v, n) : ST_OK;
-    if (!rc)
-        rc = st_write_by_extension(path, m->w, m->h, raw ? 1 : 4, v, rgba_names, half, false);
-    free(v);
+    rc = source_units ? st_units_from_heights(m, path, v, n) : ST_OK;
+    if (!rc && exr) {
+        /* heights keep what they mean: the depth, and the source units */
+        for (int c = 0; c < 4; c++)
+            snprintf(img.names[c], sizeof img.names[c], "%s", rgba_names[c]);
+        img.depth = m->depth;
+        if (!source_units)
+            img.units = m->units;
+        rc = st_exr_write(path, &img, half ? ST_EXR_HALF : ST_EXR_FLOAT);
+    } else if (!rc) {
+        static const char *const grey[1] = {"Y"};
+        rc = st_write_by_extension(path, m->w, m->h, nch, v, nch == 1 ? grey : rgba_names, half,
+                                   false);
+    }
+    st_image_free(&img);
     return rc;
+}
+
+int st_export_surfaces(const st_map *m)
+{
+    st_map_stats s;
+    st_map_stats_compute(m, &s);
+    return s.heightfield ? s.blocks : 2 * s.blocks; /* a height field's bottom is the floor */
 }
 
 int st_export_layers(const char *prefix, const st_map *m, const float *nx, const float *ny,
@@ -139,7 +165,7 @@ int st_export_all(const st_map *m, const char *prefix, st_normal_conv conv)
     if (!rc) {
         st_map_stats s;
         st_map_stats_compute(m, &s);
-        rc = st_export_layers(prefix, m, nx, ny, 2 * s.blocks, false);
+        rc = st_export_layers(prefix, m, nx, ny, st_export_surfaces(m), false);
     }
     free(nx);
     free(ny);

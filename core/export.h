@@ -12,9 +12,11 @@
 int st_export_normals(const st_map *m, st_normal_conv conv, float **nx, float **ny);
 
 /* Writes the heights to `path` by its extension: R,G,B,A as EXR (float32,
- * or half), PNG16 or TGA8; RAW16 (.r16, .raw) holds one height per texel,
- * the top surface R, and *dropped counts the texels whose other layers it
- * left out. With `source_units` the values are those of the imported file
+ * or half; with the depth and, unless `source_units`, the source units as
+ * attributes), PNG16 or TGA8 (one grey channel for a classic height field);
+ * RAW16 (.r16, .raw) holds one height per texel, the top surface R, and
+ * *dropped counts the texels whose other layers it left out. With
+ * `source_units` the values are those of the imported file
  * (st_units_from_heights). */
 int st_export_height(const char *path, const st_map *m, bool half, bool source_units,
                      size_t *dropped);
@@ -25,6 +27,10 @@ int st_export_height(const char *path, const st_map *m, bool half, bool source_u
  * Errors: ST_ERR_ARG when the map keeps no units, or they do not fit the
  * file's codes. */
 int st_units_from_heights(const st_map *m, const char *path, float *v, size_t n);
+
+/* The surfaces worth a file each: two per block in use, one for a classic
+ * height field (whose bottom is always the floor). */
+int st_export_surfaces(const st_map *m);
 
 /* PREFIX_layerN.png (16-bit height) and PREFIX_layerN_normal.png (16-bit RGB)
  * for the first `surfaces` surfaces; heights in source units when asked. */

@@ -70,6 +70,30 @@ static const char *truncated(const unsigned char *b, size_t n)
     return NULL;
 }
 
+/* stb_image's reason, in words a user can act on. */
+static const char *stb_reason(void)
+{
+    static const struct {
+        const char *stb, *says;
+    } words[] = {
+        {"outofdata", "the file ends early (truncated or damaged)"},
+        {"unknown image type", "not a PNG, TGA, BMP or JPEG that can be read (unknown or damaged header)"},
+        {"zlib corrupt", "its compressed data is damaged"},
+        {"bad png sig", "not a PNG (bad signature)"},
+        {"no IDAT", "the PNG has no image data"},
+        {"outofmem", "out of memory"},
+        {"too large", "the image is too large"},
+        {"not enough pixels", "the file ends before its pixels do (truncated)"},
+        {"no SOI", "not a JPEG (no start marker)"},
+        {"no SOF", "the JPEG has no frame header"},
+    };
+    const char *r = stbi_failure_reason();
+    for (size_t i = 0; r && i < sizeof words / sizeof words[0]; i++)
+        if (!strcmp(r, words[i].stb))
+            return words[i].says;
+    return r ? r : "unreadable";
+}
+
 static int read_all(const char *path, unsigned char **out, size_t *n)
 {
     *out = NULL;
@@ -113,7 +137,7 @@ int st_stb_read(const char *path, st_image *out)
     void *data = NULL;
     /* the header alone first: the size is checked before any pixel memory */
     if (!stbi_info_from_memory(bytes, len, &w, &h, &comp)) {
-        rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %s", path, stbi_failure_reason());
+        rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %s", path, stb_reason());
     } else if (w < 1 || h < 1 || w > ST_MAX_DIM || h > ST_MAX_DIM) {
         rc = st_fail(ST_ERR_LIMIT, "cannot read '%s': size %dx%d is outside 1x1 .. %dx%d", path,
                      w, h, ST_MAX_DIM, ST_MAX_DIM);
@@ -125,7 +149,7 @@ int st_stb_read(const char *path, st_image *out)
         data = is16 ? (void *)stbi_load_16_from_memory(bytes, len, &w, &h, &comp, 0)
                     : (void *)stbi_load_from_memory(bytes, len, &w, &h, &comp, 0);
         if (!data)
-            rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %s", path, stbi_failure_reason());
+            rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %s", path, stb_reason());
     }
     free(bytes);
     if (!rc)

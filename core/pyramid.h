@@ -72,6 +72,7 @@ typedef struct st_rebuild_info {
     size_t tiles;          /* dirty tiles of level 0 */
     size_t texels_reduced; /* texels recomputed at levels >= 1 */
     int levels_changed;    /* highest level whose values changed (0: none above 0) */
+    st_rect bounds;        /* st_doc_rebuild: the texels rebuilt, as one rectangle */
 } st_rebuild_info;
 
 /* Brings `p` up to date with its map `m` over the rectangles rects[k]: for a

@@ -305,14 +305,14 @@ static void on_cursor(GLFWwindow *w, double x, double y)
     e->last_x = x;
     e->last_y = y;
     if (e->orbiting) {
-        e->rp.yaw -= (float)dx * 0.4f;
+        e->rp.yaw += (float)dx * 0.4f;
         e->rp.pitch = fminf(fmaxf(e->rp.pitch + (float)dy * 0.3f, -80.0f), 89.5f);
         } else if (e->panning) {
         float s = (float)(e->doc->map->w > e->doc->map->h ? e->doc->map->w : e->doc->map->h) *
                   e->rp.dist * 0.002f;
         float yaw = e->rp.yaw * 3.14159265f / 180.0f;
-        e->rp.pan[0] += (float)(dx * sinf(yaw) - dy * cosf(yaw)) * s;
-        e->rp.pan[1] += (float)(-dx * cosf(yaw) - dy * sinf(yaw)) * s;
+        e->rp.pan[0] += (float)(-dx * sinf(yaw) - dy * cosf(yaw)) * s;
+        e->rp.pan[1] += (float)(dx * cosf(yaw) - dy * sinf(yaw)) * s;
         }
     float p[3];
     int surface;
@@ -373,11 +373,11 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         e->rp.opts.surface = e->rp.opts.surface == ST_SURFACE_SMOOTH ? ST_SURFACE_COLUMNS
                                                                      : ST_SURFACE_SMOOTH;
     } else if (key == GLFW_KEY_KP_1) {
-        e->rp.yaw = -90.0f, e->rp.pitch = 5.0f; /* front */
+        e->rp.yaw = 90.0f, e->rp.pitch = 5.0f; /* front: the image's bottom edge */
     } else if (key == GLFW_KEY_KP_3) {
         e->rp.yaw = 0.0f, e->rp.pitch = 5.0f; /* right */
     } else if (key == GLFW_KEY_KP_7) {
-        e->rp.yaw = -90.0f, e->rp.pitch = 89.5f; /* top */
+        e->rp.yaw = 90.0f, e->rp.pitch = 89.5f; /* top: as the image reads */
     } else if (key == GLFW_KEY_LEFT || key == GLFW_KEY_RIGHT) {
         e->rp.light_az += key == GLFW_KEY_LEFT ? -10.0f : 10.0f;
     } else if (key == GLFW_KEY_UP || key == GLFW_KEY_DOWN) {
@@ -767,6 +767,7 @@ int st_cmd_edit(int argc, char **argv)
             rc = st_scene_create("default", 512, 512, &m);
         }
     }
+    st_cmd_notes_flush(!rc); /* the import's line now, before the window opens */
     if (!rc)
         rc = st_doc_create(m, ST_DOC_PYR(surface, ST_REDUCE_GAP), ST_HISTORY_DEFAULT_CAP, &e.doc);
     if (rc) {

@@ -8,9 +8,9 @@ uniform sampler2D u_inv;      // one level of the paper pyramid (view 2)
 uniform int u_inv_shift;
 uniform vec2 u_res, u_origin;
 uniform vec4 u_cursor; // brush cursor: x, y, h (texture space), radius in texels (0: none)
-uniform vec3 u_cam, u_right, u_up, u_fwd;
+uniform vec3 u_cam, u_right, u_up, u_fwd; // the eye and its unit axes, in map space
 uniform float u_tan, u_depth;
-uniform vec3 u_light; // toward the light, world space, normalized
+uniform vec3 u_light; // toward the light, in map space (x, y in texels, z = height * u_depth), normalized
 uniform int u_view, u_shadows;
 uniform int u_layer;       // view 4: the surface whose height is shown
 uniform vec3 u_cursor_rgb; // the brush ring's colour (it tells the target layer)

@@ -269,7 +269,8 @@ check '[[ $rt_bad -eq 0 ]]'
 
 # ---- export ----
 ok "$S" export doc.exr --height h.exr --normals-x nx.exr --normals-y ny.exr
-has 'exported doc.exr'
+has '^wrote h.exr$'
+has '^wrote ny.exr$'
 ok "$X" size nx.exr
 has '^128x96 A B G R$'
 ok "$S" export doc.exr --normals-y ny-dx.exr --normals dx
@@ -289,11 +290,19 @@ errhas 'ny.tga.*8 bits'
 ok "$S" export doc.exr --height half.exr --half
 errhas 'half floats'
 ok "$S" export doc.exr --layers lay
-has 'wrote 4 layer'
+has 'lay_layer3_normal.png: 4 surfaces'
 check '[[ -f lay_layer0.png && -f lay_layer3_normal.png ]]'
-ok "$S" export single.exr --layers one
-has 'wrote 2 layer'
-check '[[ -f one_layer1.png && ! -e one_layer2.png ]]'
+# a classic height field: its one surface (the bottom is the floor), and a grey PNG16
+ok "$S" export single.exr --layers one --height one-h.png
+has 'one_layer0_normal.png: 1 surface,'
+check '[[ -f one_layer0.png && ! -e one_layer1.png ]]'
+ok "$S" info one-h.png
+errhas '16-bit grey\) as one height field$'
+ok "$S" new --scene empty --size 8x8 -o nothing.exr
+ok "$S" export nothing.exr --layers none
+has 'the map is empty'
+# a failure says one line, even after an import's note
+bad "$S" export seams16.png --height x.exr --units source
 # the engine export: shader, textures, uniforms, README
 ok "$S" export doc.exr --shader glsl eng
 has 'wrote the smooth relief shader'

@@ -302,6 +302,47 @@ static void test_floor_is_ground(void **state)
     st_map_destroy(&m);
 }
 
+/* Seen from above (the top view), the map reads as its image does, not
+ * mirrored: a block at the image's top-left is at the render's top-left,
+ * one at its bottom-left at the render's bottom-left. And from the front
+ * (the image's bottom edge), x runs to the right. */
+static void test_render_is_not_mirrored(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_map_create(64, 64, &m), ST_OK);
+    for (int y = 4; y < 20; y++)
+        for (int x = 4; x < 20; x++)
+            st_map_texel(m, x, y)[ST_R] = 0.5f; /* top-left */
+    for (int y = 44; y < 60; y++)
+        for (int x = 4; x < 12; x++)
+            st_map_texel(m, x, y)[ST_R] = 0.5f; /* bottom-left, narrower */
+    st_render_params rp = {.width = 64, .height = 64, .yaw = 90.0f, .pitch = 89.9f, .dist = 1.3f,
+                           .light_az = 30.0f, .light_el = 50.0f};
+    for (int sf = 0; sf < 2; sf++) {
+        rp.opts.surface = (st_surface)sf;
+        unsigned char *px = render(m, ST_METHOD_MAXMIN, rp);
+        size_t q[4] = {0}; /* solid pixels: top-left, top-right, bottom-left, bottom-right */
+        for (int y = 0; y < 64; y++)
+            for (int x = 0; x < 64; x++)
+                q[(y >= 32) * 2 + (x >= 32)] += px[((size_t)y * 64 + x) * 4 + 3] == 255;
+        print_message("%s from above: solid %zu %zu / %zu %zu\n", st_surface_name((st_surface)sf),
+                      q[0], q[1], q[2], q[3]);
+        assert_true(q[0] > 100 && q[2] > 30 && q[0] > 1.5 * q[2]);
+        assert_true(q[1] == 0 && q[3] == 0);
+        free(px);
+    }
+    /* the camera's frame: right is +x from the front, up is -y (row 0) from above */
+    float cam[3], right[3], up[3], fwd[3];
+    rp.pitch = 5.0f;
+    st_camera_basis(m, &rp, cam, right, up, fwd);
+    assert_true(right[0] > 0.99f && up[2] > 0.99f);
+    rp.pitch = 89.9f;
+    st_camera_basis(m, &rp, cam, right, up, fwd);
+    assert_true(right[0] > 0.99f && up[1] < -0.99f);
+    st_map_destroy(&m);
+}
+
 static void test_render_hits_solid_and_background(void **state)
 {
     (void)state;
@@ -311,7 +352,7 @@ static void test_render_hits_solid_and_background(void **state)
     for (int y = 0; y < 64; y++)
         for (int x = 0; x < 32; x++)
             st_map_texel(m, x, y)[ST_R] = 0.3f + 0.004f * (float)(x + y);
-    st_render_params rp = {.width = 96, .height = 96, .yaw = -90.0f, .pitch = 89.5f, .dist = 1.6f,
+    st_render_params rp = {.width = 96, .height = 96, .yaw = 90.0f, .pitch = 89.5f, .dist = 1.6f,
                            .light_az = 30.0f, .light_el = 50.0f, .shadows = true};
     for (int k = 0; k < 8; k++) {
         int mi = k % 4;
@@ -333,7 +374,7 @@ static void test_render_hits_solid_and_background(void **state)
                     right_bg += c[3] > 0 && c[3] < 255; /* the floor */
                 }
             }
-        /* looking straight down from +y with x to the right of the image */
+        /* looking straight down, the map as its image reads: x to the right */
         if (left_hit * 100 < left * 99 || right_bg * 100 < right * 99)
             fail_msg("%s %s: left %zu of %zu hit, right %zu of %zu floor",
                      st_surface_name(rp.opts.surface), st_method_name((st_method)mi), left_hit, left,
@@ -642,6 +683,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_channels_widen_after_carving),
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_floor_is_ground),
+        cmocka_unit_test(test_render_is_not_mirrored),
         cmocka_unit_test(test_render_shows_naive_holes),
         cmocka_unit_test(test_gl_state_survives_every_call),
         cmocka_unit_test(test_tilted_plane_is_smooth),

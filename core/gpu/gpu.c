@@ -199,17 +199,22 @@ double st_gpu_timer_end(st_gpu *g, st_gpu_timer *t, bool *timed)
     return ms;
 }
 
-int st_gpu_draw_bands(st_gpu *g, int w, int h, double *gpu_ms)
+int st_gpu_draw_region(st_gpu *g, st_rect r, double *gpu_ms)
 {
     st_gpu_timer t;
     if (gpu_ms)
         st_gpu_timer_begin(g, &t);
     int rc = ST_OK;
-    for (int y = 0; y < h && !rc; y += 128) {
-        st_rect band = {0, y, w, y + 128 < h ? y + 128 : h};
+    for (int y = r.y0; y < r.y1 && !rc; y += 128) {
+        st_rect band = {r.x0, y, r.x1, y + 128 < r.y1 ? y + 128 : r.y1};
         rc = st_gpu_draw_rects(g, &band, 1);
     }
     if (gpu_ms)
         *gpu_ms = st_gpu_timer_end(g, &t, NULL);
     return rc;
+}
+
+int st_gpu_draw_bands(st_gpu *g, int w, int h, double *gpu_ms)
+{
+    return st_gpu_draw_region(g, (st_rect){0, 0, w, h}, gpu_ms);
 }

@@ -195,6 +195,7 @@ typedef struct st_render_params {
     float cursor[4];         /* brush cursor: x, y, h in texture space and radius (0: none) */
     float cursor_rgb[3];     /* its colour (black: the default yellow) */
     int layer;               /* surface shown by ST_VIEW_HEIGHT */
+    st_rect region;          /* the pixels to draw (GL's bottom-left origin); empty: all */
 } st_render_params;
 
 /* The default view, the one place it is written down: a width x height
@@ -215,7 +216,8 @@ void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float 
  * reduction; `paper` (may be NULL unless the view is ST_VIEW_INVERSIONS) the
  * paper pyramid. `normals` (may be NULL: they are then computed on the GPU for
  * this frame) are the map's normal maps. Writes width*height RGBA8,
- * top row first; alpha is 255 where a ray hit solid and 0 on background.
+ * top row first; alpha is 255 where a ray hit solid, 128 on the floor (h = 0
+ * inside the map) and 0 elsewhere.
  * `gpu_ms` (may be NULL) gets the GPU time of the frame. */
 int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                   st_gpu_normals *normals, const st_render_params *rp, unsigned char *rgba,
@@ -251,6 +253,48 @@ int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out);
 int st_gpu_doc_sync(st_gpu_doc *gd);
 /* Stops listening to the document and frees the GPU objects. */
 void st_gpu_doc_destroy(st_gpu_doc **gd);
+
+/* ---- frames whose cost follows what changed (frame.c) ---- */
+
+typedef struct st_frame st_frame;
+
+typedef struct st_frame_info {
+    bool drawn;     /* anything was rendered by this update */
+    int level;      /* the resolution shown: 0 full, 1 half, 2 quarter (-1: none yet) */
+    st_rect pixels; /* the last region rendered, in that level's pixels (GL origin) */
+    bool complete;  /* full resolution, nothing left to refine or redraw */
+} st_frame_info;
+
+int st_frame_create(st_gpu *g, st_frame **out);
+void st_frame_destroy(st_frame **f);
+
+/* The map changed over `texels` since the last update (accumulated). */
+void st_frame_map_changed(st_frame *f, st_rect texels);
+
+/* Brings the view up to date, doing as little as the changes need: a new
+ * view (anything in rp but the cursor differs from the last update) is drawn
+ * at a quarter of the pixels at once; each later update refines it, band by
+ * band while `budget_ms` lasts, to half and then full resolution. A changed
+ * map or cursor redraws, on the level shown, only the pixels it can reach
+ * (st_frame_reach). Nothing changed and nothing to refine: nothing is drawn.
+ * `p`, `paper` and `n` as for st_gpu_render_draw. */
+int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                    st_gpu_normals *n, const st_render_params *rp, double budget_ms,
+                    st_frame_info *info);
+
+/* Copies the image shown onto the bound draw framebuffer at (x, y), scaled
+ * to the view's size. */
+void st_frame_present(st_frame *f, int x, int y);
+
+/* Reads the full-resolution image (bottom row first); ST_ERR_ARG until the
+ * frame has one. */
+int st_frame_read(st_frame *f, unsigned char *rgba);
+
+/* The pixels of view `rp` (GL origin) that a change of the map over `texels`
+ * can reach: the projected columns, grown by two texels, and with `shadows`
+ * their shadow volume toward the light down to the floor; the whole view
+ * when any of it is behind the eye; empty for an empty rect. */
+st_rect st_frame_reach(const st_map *m, const st_render_params *rp, st_rect texels, bool shadows);
 
 /* The relief for an engine's own renderer: writes DIR/strata_relief.vert and
  * .frag (the renderer's own shaders, one self-contained GLSL 330 file each),

@@ -94,6 +94,8 @@ double st_gpu_timer_end(st_gpu *g, st_gpu_timer *t, bool *timed);
 /* Draws a w x h target in bands of 128 rows (short draws for GPU watchdogs)
  * with the bound program, timing them into *gpu_ms when it is not NULL. */
 int st_gpu_draw_bands(st_gpu *g, int w, int h, double *gpu_ms);
+/* The same over the pixels of `r` only. */
+int st_gpu_draw_region(st_gpu *g, st_rect r, double *gpu_ms);
 
 /* Draws rectangles (texel coordinates of the bound framebuffer) with the
  * bound program, as two triangles each, in one call. Errors: ST_ERR_NOMEM. */

@@ -53,11 +53,14 @@ void st_camera_basis(const st_map *m, const st_render_params *rp, float cam[3], 
     for (int i = 0; i < 3; i++)
         fwd[i] = c[i] - cam[i];
     normalize3(fwd);
-    cross3(fwd, zup, right);
+    /* The map's frame is left-handed: x along a row, y down the rows (as an
+     * image shows them), z up. Right = z x fwd keeps a view from above the
+     * way the image reads (not mirrored). */
+    cross3(zup, fwd, right);
     if (fabsf(right[0]) + fabsf(right[1]) + fabsf(right[2]) < 1e-6f)
         right[0] = 1.0f; /* straight down */
     normalize3(right);
-    cross3(right, fwd, up);
+    cross3(fwd, right, up);
 }
 
 void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float py, float ro[3],
@@ -160,7 +163,10 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     glUniform1i(glGetUniformLocation(prog, "u_shadows"), rp->shadows);
     glUniform1f(glGetUniformLocation(prog, "u_iter_scale"), 8.0f * (float)p->levels);
     glViewport(vx, vy, rp->width, rp->height);
-    rc = st_gpu_draw_bands(g, rp->width, rp->height, gpu_ms);
+    st_rect all = {0, 0, rp->width, rp->height};
+    rc = st_gpu_draw_region(g, st_rect_empty(rp->region) ? all
+                                                         : st_rect_clip(rp->region, rp->width, rp->height),
+                            gpu_ms);
     st_gpu_normals_destroy(&own);
     return rc;
 }

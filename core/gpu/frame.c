@@ -1,0 +1,275 @@
+/* frame.c: a view whose cost follows what changed.
+ *
+ * The frame keeps the image of the view at three resolutions (full, half,
+ * quarter). A new view (the camera, the light, the method, the view mode,
+ * the size: anything but the brush cursor) is drawn at a quarter of the
+ * pixels at once, then refined, band by band as the time budget allows, to
+ * half and full. At full resolution a change of the map is drawn again only
+ * over the pixels it can reach: the projection of the changed columns (grown
+ * by the texels whose surface or normal reads them) and of their shadow
+ * volume toward the light; the search is exact, so no other pixel can
+ * change. A moved cursor redraws its old and new rings. Nothing changed:
+ * nothing is drawn. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "alloc.h"
+#include "gpu/gpu_internal.h"
+#include "result.h"
+
+#define FRAME_LEVELS 3 /* full, half, quarter */
+#define BAND 64        /* rows drawn at a time while refining */
+
+struct st_frame {
+    st_gpu *gpu;
+    st_render_params rp; /* the view the images show */
+    bool have_view;
+    st_gpu_target *img[FRAME_LEVELS];
+    int w[FRAME_LEVELS], h[FRAME_LEVELS];
+    int shown;       /* the finest complete level, or -1 */
+    int refining;    /* the level being drawn band by band, or -1 */
+    int next_row;    /* its next band */
+    st_rect pending; /* texels changed since the last update (empty: none) */
+};
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+}
+
+int st_frame_create(st_gpu *g, st_frame **out)
+{
+    st_frame *f = st_calloc(1, sizeof *f);
+    if (!f)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    f->gpu = g;
+    f->shown = f->refining = -1;
+    *out = f;
+    return ST_OK;
+}
+
+void st_frame_destroy(st_frame **fp)
+{
+    if (!fp || !*fp)
+        return;
+    for (int l = 0; l < FRAME_LEVELS; l++)
+        st_gpu_target_destroy(&(*fp)->img[l]);
+    free(*fp);
+    *fp = NULL;
+}
+
+static st_rect rect_union(st_rect a, st_rect b)
+{
+    if (st_rect_empty(a))
+        return b;
+    if (st_rect_empty(b))
+        return a;
+    return (st_rect){a.x0 < b.x0 ? a.x0 : b.x0, a.y0 < b.y0 ? a.y0 : b.y0,
+                     a.x1 > b.x1 ? a.x1 : b.x1, a.y1 > b.y1 ? a.y1 : b.y1};
+}
+
+void st_frame_map_changed(st_frame *f, st_rect texels)
+{
+    f->pending = rect_union(f->pending, texels);
+}
+
+/* Everything that decides the image but the cursor. */
+static bool same_view(const st_render_params *a, const st_render_params *b)
+{
+    return a->width == b->width && a->height == b->height && a->yaw == b->yaw &&
+           a->pitch == b->pitch && a->dist == b->dist && a->light_az == b->light_az &&
+           a->light_el == b->light_el && a->view == b->view && a->inv_level == b->inv_level &&
+           a->shadows == b->shadows && a->opts.method == b->opts.method &&
+           a->opts.surface == b->opts.surface && a->opts.linear == b->opts.linear &&
+           a->opts.binary == b->opts.binary && a->opts.max_iter == b->opts.max_iter &&
+           !memcmp(a->pan, b->pan, sizeof a->pan) && a->layer == b->layer;
+}
+
+static bool same_cursor(const st_render_params *a, const st_render_params *b)
+{
+    return !memcmp(a->cursor, b->cursor, sizeof a->cursor) &&
+           !memcmp(a->cursor_rgb, b->cursor_rgb, sizeof a->cursor_rgb);
+}
+
+/* Grows `r` (GL pixels) to cover the projection of world point p; false
+ * when p is behind the eye (then the whole view is reached). */
+static bool project(const float cam[3], const float right[3], const float up[3],
+                    const float fwd[3], float tan_half, float aspect, int w, int h,
+                    const float p[3], float bounds[4])
+{
+    float v[3] = {p[0] - cam[0], p[1] - cam[1], p[2] - cam[2]};
+    float z = v[0] * fwd[0] + v[1] * fwd[1] + v[2] * fwd[2];
+    if (z <= 1e-3f)
+        return false;
+    float x = (v[0] * right[0] + v[1] * right[1] + v[2] * right[2]) / (z * tan_half * aspect);
+    float y = (v[0] * up[0] + v[1] * up[1] + v[2] * up[2]) / (z * tan_half);
+    float px = (x + 1.0f) * 0.5f * (float)w, py = (y + 1.0f) * 0.5f * (float)h;
+    bounds[0] = fminf(bounds[0], px);
+    bounds[1] = fminf(bounds[1], py);
+    bounds[2] = fmaxf(bounds[2], px);
+    bounds[3] = fmaxf(bounds[3], py);
+    return true;
+}
+
+st_rect st_frame_reach(const st_map *m, const st_render_params *rp, st_rect texels, bool shadows)
+{
+    st_rect all = {0, 0, rp->width, rp->height}, none = {0, 0, 0, 0};
+    if (st_rect_empty(texels))
+        return none;
+    float cam[3], right[3], up[3], fwd[3];
+    st_camera_basis(m, rp, cam, right, up, fwd);
+    const float deg = 3.14159265f / 180.0f, tan_half = tanf(22.5f * deg);
+    float aspect = (float)rp->width / (float)rp->height;
+    float light[3] = {cosf(rp->light_el * deg) * cosf(rp->light_az * deg),
+                      cosf(rp->light_el * deg) * sinf(rp->light_az * deg), sinf(rp->light_el * deg)};
+    /* the columns, grown by the two texels around a change whose smooth
+     * patches and normals read it */
+    float lo[3] = {(float)texels.x0 - 2.0f, (float)texels.y0 - 2.0f, 0.0f};
+    float hi[3] = {(float)texels.x1 + 2.0f, (float)texels.y1 + 2.0f, m->depth};
+    float b[4] = {INFINITY, INFINITY, -INFINITY, -INFINITY};
+    for (int k = 0; k < 8; k++) {
+        float p[3] = {k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]};
+        if (!project(cam, right, up, fwd, tan_half, aspect, rp->width, rp->height, p, b))
+            return all;
+        /* the shadow volume: every point whose ray to the light crosses the
+         * columns, down to the floor */
+        if (shadows && (k & 4) && light[2] > 1e-3f) {
+            float s = p[2] / light[2];
+            float q[3] = {p[0] - s * light[0], p[1] - s * light[1], 0.0f};
+            if (!project(cam, right, up, fwd, tan_half, aspect, rp->width, rp->height, q, b))
+                return all;
+        }
+    }
+    st_rect r = {(int)floorf(b[0]) - 2, (int)floorf(b[1]) - 2, (int)ceilf(b[2]) + 2,
+                 (int)ceilf(b[3]) + 2};
+    return st_rect_clip(r, rp->width, rp->height);
+}
+
+/* The texels a cursor's ring can colour. */
+static st_rect cursor_texels(const st_render_params *rp)
+{
+    if (rp->cursor[3] <= 0.0f)
+        return (st_rect){0, 0, 0, 0};
+    float r = rp->cursor[3] + fmaxf(1.0f, rp->cursor[3] * 0.05f) + 1.0f;
+    return (st_rect){(int)floorf(rp->cursor[0] - r), (int)floorf(rp->cursor[1] - r),
+                     (int)ceilf(rp->cursor[0] + r), (int)ceilf(rp->cursor[1] + r)};
+}
+
+static int make_targets(st_frame *f, int w, int h)
+{
+    for (int l = 0; l < FRAME_LEVELS; l++) {
+        int lw = (w + (1 << l) - 1) >> l, lh = (h + (1 << l) - 1) >> l;
+        if (f->img[l] && f->w[l] == lw && f->h[l] == lh)
+            continue;
+        st_gpu_target_destroy(&f->img[l]);
+        int rc = st_gpu_target_create(f->gpu, &(st_gpu_target_desc){.width = lw, .height = lh},
+                                      &f->img[l]);
+        if (rc)
+            return rc;
+        f->w[l] = lw;
+        f->h[l] = lh;
+    }
+    return ST_OK;
+}
+
+/* Draws `region` (pixels of level l) of the view at level l. */
+static int draw_level(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                      st_gpu_normals *n, const st_render_params *rp, int l, st_rect region)
+{
+    st_render_params r = *rp;
+    r.width = f->w[l];
+    r.height = f->h[l];
+    r.region = region;
+    return st_gpu_render_draw(f->gpu, m, p, paper, n, &r, f->img[l], 0, 0, NULL);
+}
+
+/* A pixel rect of the full view at level l, rounded outward. */
+static st_rect at_level(st_rect r, int l)
+{
+    int s = 1 << l;
+    return (st_rect){r.x0 / s, r.y0 / s, (r.x1 + s - 1) / s, (r.y1 + s - 1) / s};
+}
+
+int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                    st_gpu_normals *n, const st_render_params *rp, double budget_ms,
+                    st_frame_info *info)
+{
+    memset(info, 0, sizeof *info);
+    if (rp->width < 1 || rp->height < 1)
+        return st_fail(ST_ERR_ARG, "a frame of %dx%d pixels", rp->width, rp->height);
+    int rc = make_targets(f, rp->width, rp->height);
+    if (rc)
+        return rc;
+    double t0 = now_ms();
+    bool local = rp->view == ST_VIEW_SHADED || rp->view == ST_VIEW_LAYERS ||
+                 rp->view == ST_VIEW_HEIGHT;
+    bool new_view = !f->have_view || !same_view(rp, &f->rp) ||
+                    (!local && !st_rect_empty(f->pending));
+    if (new_view) {
+        /* at once, at a quarter of the pixels; then refined */
+        rc = draw_level(f, m, p, paper, n, rp, FRAME_LEVELS - 1, (st_rect){0, 0, 0, 0});
+        f->rp = *rp;
+        f->have_view = !rc;
+        f->shown = rc ? -1 : FRAME_LEVELS - 1;
+        f->refining = FRAME_LEVELS - 2;
+        f->next_row = 0;
+        f->pending = (st_rect){0, 0, 0, 0};
+        info->drawn = true;
+        info->pixels = (st_rect){0, 0, f->w[FRAME_LEVELS - 1], f->h[FRAME_LEVELS - 1]};
+    } else {
+        /* what the map and the cursor changed, on the level shown */
+        st_rect reach = st_frame_reach(m, rp, f->pending, rp->shadows);
+        if (!same_cursor(rp, &f->rp)) {
+            reach = rect_union(reach, st_frame_reach(m, rp, cursor_texels(&f->rp), false));
+            reach = rect_union(reach, st_frame_reach(m, rp, cursor_texels(rp), false));
+        }
+        f->rp = *rp;
+        if (!st_rect_empty(reach)) {
+            st_rect r = at_level(reach, f->shown);
+            rc = draw_level(f, m, p, paper, n, rp, f->shown, r);
+            info->drawn = true;
+            info->pixels = r;
+            /* the level being refined has bands drawn before the change */
+            if (f->refining >= 0)
+                f->next_row = 0;
+        }
+        f->pending = (st_rect){0, 0, 0, 0};
+    }
+    /* refine while the budget lasts */
+    while (!rc && f->refining >= 0) {
+        int l = f->refining;
+        if (info->drawn && now_ms() - t0 >= budget_ms)
+            break;
+        st_rect band = {0, f->next_row, f->w[l], f->next_row + BAND};
+        rc = draw_level(f, m, p, paper, n, rp, l, band);
+        st_gpu_finish(f->gpu); /* the budget counts the drawing itself */
+        info->drawn = true;
+        f->next_row += BAND;
+        if (f->next_row >= f->h[l]) {
+            f->shown = l;
+            f->refining = l - 1;
+            f->next_row = 0;
+        }
+    }
+    info->level = f->shown;
+    info->complete = f->shown == 0 && f->refining < 0;
+    return rc;
+}
+
+void st_frame_present(st_frame *f, int x, int y)
+{
+    if (f->shown >= 0)
+        st_gpu_target_blit(f->img[f->shown], x, y, f->rp.width, f->rp.height);
+}
+
+int st_frame_read(st_frame *f, unsigned char *rgba)
+{
+    if (f->shown != 0)
+        return st_fail(ST_ERR_ARG, "the frame is not at full resolution yet");
+    return st_gpu_target_read(f->img[0], 0, rgba);
+}
