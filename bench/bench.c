@@ -409,70 +409,149 @@ static int bench_methods(int argc, char **argv)
 
 /* Frame times of the editor's view: the renderer at full and half
  * resolution, still and while painting (a dab, its rebuild, the frame). */
+/* One frame of the editor's: the frame brought up to date and presented
+ * (into a target the size of the view), and finished. Returns its ms. */
+static double frame_step(st_gpu *g, st_frame *f, st_gpu_doc *gd, const st_doc *d,
+                         const st_render_params *rp, st_gpu_target *screen, st_frame_info *fi,
+                         int *rc)
+{
+    double t0 = now_s();
+    st_gpu_pyramid *p = gd->pyr[rp->opts.surface][ST_REDUCE_GAP];
+    *rc = st_frame_update(f, d->map, p, NULL, gd->normals, rp, 12.0, fi);
+    if (!*rc) {
+        st_gpu_target_bind(screen);
+        st_frame_present(f, 0, 0);
+        st_gpu_finish(g);
+    }
+    return (now_s() - t0) * 1e3;
+}
+
+/* Frame times of the editor's view by map and view size: DIR/frames.csv.
+ * A still frame (nothing changed); painting (a radius-32 dab, its rebuild
+ * and the frame, which redraws what the dab can reach), beside the whole
+ * view redrawn at half and at full resolution for every dab as before; the
+ * slowest dab's time from input to presented pixels; orbiting (the camera
+ * moves every frame, drawn at a quarter of the pixels); and the time from the
+ * last orbit step to the full-resolution frame. */
 int st_bench_frames(int argc, char **argv)
 {
     const char *cmd = "bench frames";
-    int maps[8] = {1024, 4096}, views[8] = {512, 1024}, nm = 2, nv = 2;
+    int maps[8] = {1024, 4096}, views[8] = {512, 1024}, nm = 2, nv = 2,
+        surface = ST_SURFACE_SMOOTH;
     bench_env be = {.dir = "bench"};
-    if (bench_args(argc, argv, "--map", maps, &nm, "--view", views, &nv, &be))
+    const st_opt opts[] = {
+        ST_OPT("--map", ST_OPT_INTS, maps, .lo = 16, .hi = ST_MAX_DIM, .max = 8, .count = &nm),
+        ST_OPT("--view", ST_OPT_INTS, views, .lo = 16, .hi = 4096, .max = 8, .count = &nv),
+        ST_OPTS_SURFACE(&surface),
+        ST_OPT("-o", ST_OPT_STR, &be.dir),
+        ST_OPT("--backend", ST_OPT_STR, &be.backend),
+        {0}};
+    if (st_opts_parse(argc, argv, opts, NULL))
         return st_cmd_error(cmd);
     int rc = bench_open(cmd, "frames.csv", &be);
     st_gpu *g = be.g;
     FILE *csv = be.csv;
     const st_brush *raise = be.raise;
     if (!rc) {
-        fprintf(csv, "map,view,still_ms,still_fps,painting_ms,painting_fps,half_res_painting_ms\n");
-        printf("# %s; default scene, maxmin with shadows; painting = a radius-32 dab, its rebuild "
-               "and the frame\n", st_gpu_get_info(g)->renderer);
-        printf("%6s %6s %10s %10s %12s %12s %14s\n", "map", "view", "still_ms", "still_fps",
-               "painting_ms", "painting_fps", "half_res_ms");
+        fprintf(csv, "map,view,surface,still_ms,still_fps,painting_ms,painting_fps,"
+                     "half_res_painting_ms,full_redraw_painting_ms,dab_latency_ms,orbit_ms,"
+                     "orbit_fps,full_res_after_ms,orbit_scale\n");
+        printf("# %s; default scene, %s surface, maxmin with shadows; painting = a radius-32 dab, "
+               "its rebuild and the frame\n", st_gpu_get_info(g)->renderer,
+               st_surface_name((st_surface)surface));
+        printf("%6s %6s %9s %11s %12s %10s %10s %11s %9s %10s %12s %5s\n", "map", "view",
+               "still_ms", "painting_ms", "painting_fps", "half_ms", "full_ms", "latency_ms",
+               "orbit_ms", "orbit_fps", "to_full_ms", "orbit");
     }
     for (int mi = 0; mi < nm && !rc; mi++) {
         st_map *m = NULL;
         st_doc *d = NULL;
         rc = st_scene_create("default", maps[mi], maps[mi], &m);
         if (!rc)
-            rc = st_doc_create(m, ST_DOC_SMOOTH_GAP, ST_HISTORY_DEFAULT_CAP, &d);
+            rc = st_doc_create(m, ST_DOC_PYR(surface, ST_REDUCE_GAP), ST_HISTORY_DEFAULT_CAP, &d);
         st_gpu_doc *gd = NULL;
         if (!rc)
             rc = st_gpu_doc_create(g, d, &gd);
         for (int vi = 0; vi < nv && !rc; vi++) {
             int vs = views[vi];
-            st_gpu_target *target = NULL;
-            rc = st_gpu_target_create(g, &(st_gpu_target_desc){.width = vs, .height = vs}, &target);
+            st_gpu_target *screen = NULL, *half = NULL;
+            st_frame *f = NULL;
+            rc = st_gpu_target_create(g, &(st_gpu_target_desc){.width = vs, .height = vs}, &screen);
+            if (!rc)
+                rc = st_gpu_target_create(
+                    g, &(st_gpu_target_desc){.width = vs / 2, .height = vs / 2}, &half);
+            if (!rc)
+                rc = st_frame_create(g, &f);
             st_render_params rp = st_render_default(vs, vs);
-            double ms[3] = {0, 0, 0};
-            for (int mode = 0; mode < 3 && !rc; mode++) {
+            rp.opts.surface = (st_surface)surface;
+            st_frame_info fi = {0};
+            /* settle: the first frames compile shaders and refine to full */
+            for (int k = 0; k < 200 && !rc && !fi.complete; k++)
+                frame_step(g, f, gd, d, &rp, screen, &fi, &rc);
+            double still = 0, paint = 0, latency = 0, old[2] = {0, 0}, orbit = 0, to_full = 0;
+            const int frames = 8;
+            for (int k = 0; k < frames && !rc; k++)
+                still += frame_step(g, f, gd, d, &rp, screen, &fi, &rc) / frames;
+            st_brush b = *raise;
+            b.radius = 32.0f;
+            for (int k = 0; k < frames && !rc; k++) {
+                double t0 = now_s();
+                float pt[2] = {maps[mi] * (0.3f + 0.05f * k), maps[mi] * 0.5f};
+                st_rebuild_info info;
+                rc = st_doc_stroke(d, &b, 0, pt, 1);
+                if (!rc)
+                    rc = st_doc_rebuild(d, &info);
+                if (!rc)
+                    st_frame_map_changed(f, info.bounds);
+                if (!rc)
+                    frame_step(g, f, gd, d, &rp, screen, &fi, &rc);
+                double ms = (now_s() - t0) * 1e3;
+                paint += ms / frames;
+                latency = ms > latency ? ms : latency;
+            }
+            /* as before: every dab redraws the whole view, at half or full size */
+            for (int mode = 0; mode < 2 && !rc; mode++) {
                 st_render_params r = rp;
-                if (mode == 2) {
-                    r.width = vs / 2;
-                    r.height = vs / 2;
-                }
-                st_brush b = *raise;
-                b.radius = 32.0f;
-                for (int f = 0; f < 6 && !rc; f++) {
+                r.width = r.height = mode ? vs : vs / 2;
+                for (int k = 0; k < frames && !rc; k++) {
                     double t0 = now_s();
-                    if (mode > 0) {
-                        float pt[2] = {maps[mi] * (0.3f + 0.05f * f), maps[mi] * 0.5f};
-                        rc = st_doc_stroke(d, &b, 0, pt, 1);
-                        if (!rc)
-                            rc = st_doc_rebuild(d, NULL);
-                    }
+                    float pt[2] = {maps[mi] * (0.32f + 0.05f * k), maps[mi] * 0.45f};
+                    rc = st_doc_stroke(d, &b, 0, pt, 1);
                     if (!rc)
-                        rc = st_gpu_render_draw(g, d->map, gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], NULL,
-                                                gd->normals, &r, target, 0, 0, NULL);
+                        rc = st_doc_rebuild(d, NULL);
+                    if (!rc)
+                        rc = st_gpu_render_draw(g, d->map, gd->pyr[surface][ST_REDUCE_GAP], NULL,
+                                                gd->normals, &r, mode ? screen : half, 0, 0, NULL);
                     st_gpu_finish(g);
-                    if (f >= 1) /* the first frame compiles shaders */
-                        ms[mode] += (now_s() - t0) * 1e3 / 5.0;
+                    old[mode] += (now_s() - t0) * 1e3 / frames;
                 }
             }
-            st_gpu_target_destroy(&target);
+            st_frame_invalidate(f); /* the old redraws drew past the frame's back */
+            fi.complete = false;
+            for (int k = 0; k < 200 && !rc && !fi.complete; k++)
+                frame_step(g, f, gd, d, &rp, screen, &fi, &rc);
+            int orbit_level = 0;
+            for (int k = 0; k < frames && !rc; k++) {
+                rp.yaw += 3.0f;
+                orbit += frame_step(g, f, gd, d, &rp, screen, &fi, &rc) / frames;
+                orbit_level = fi.level;
+            }
+            for (int k = 0; k < 400 && !rc && !fi.complete; k++)
+                to_full += frame_step(g, f, gd, d, &rp, screen, &fi, &rc);
+            if (!rc && !fi.complete)
+                rc = st_fail(ST_ERR_UNSUPPORTED, "the frame did not reach full resolution");
+            st_frame_destroy(&f);
+            st_gpu_target_destroy(&screen);
+            st_gpu_target_destroy(&half);
             if (rc)
                 break;
-            fprintf(csv, "%d,%d,%.2f,%.1f,%.2f,%.1f,%.2f\n", maps[mi], vs, ms[0], 1e3 / ms[0],
-                    ms[1], 1e3 / ms[1], ms[2]);
-            printf("%6d %6d %10.2f %10.1f %12.2f %12.1f %14.2f\n", maps[mi], vs, ms[0],
-                   1e3 / ms[0], ms[1], 1e3 / ms[1], ms[2]);
+            fprintf(csv, "%d,%d,%s,%.3f,%.1f,%.2f,%.1f,%.2f,%.2f,%.2f,%.2f,%.1f,%.1f,%d\n",
+                    maps[mi], vs, st_surface_name((st_surface)surface), still, 1e3 / still, paint,
+                    1e3 / paint, old[0], old[1], latency, orbit, 1e3 / orbit, to_full,
+                    1 << orbit_level);
+            printf("%6d %6d %9.3f %11.2f %12.1f %10.2f %10.2f %11.2f %9.2f %10.1f %12.1f  1/%d\n",
+                   maps[mi], vs, still, paint, 1e3 / paint, old[0], old[1], latency, orbit,
+                   1e3 / orbit, to_full, 1 << orbit_level);
             fflush(stdout);
         }
         st_gpu_doc_destroy(&gd);

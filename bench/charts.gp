@@ -87,11 +87,18 @@ do for [ext in 'png svg'] {
 do for [ext in 'png svg'] {
   eval terminal(ext)
   set output 'frame_vs_map.'.ext
-  set title 'Editor frame time against map size, maxmin with shadows ('.machine.')'
+  set title 'Editor frames against map size, maxmin with shadows ('.machine.')'
   set xlabel 'map size (texels per side, log)'
-  set ylabel 'frame time (ms)'
+  set ylabel 'frame time (ms, log)'
   set logscale x 2
-  plot for [v in views] 'frames.csv' using ($2 == v+0 ? $1 : 1/0):3 smooth unique with linespoints lw 2 pt 7 title v.' x '.v.' view, still', \
-       for [v in views] 'frames.csv' using ($2 == v+0 ? $1 : 1/0):5 smooth unique with linespoints lw 1 dt 2 pt 6 title v.' x '.v.' view, painting'
+  set logscale y
+  # the rows go map by map, the views inside: view i is every nv-th row after the header
+  nv = words(views)
+  set key inside top left font ',9'
+  plot for [i=1:nv] 'frames.csv' every nv::i using 1:6 with linespoints lw 2 pt 7 title word(views,i).' view, painting (redraws what a dab reaches)', \
+       for [i=1:nv] 'frames.csv' every nv::i using 1:9 with linespoints lw 1 dt 2 pt 6 title word(views,i).' view, painting, whole view redrawn', \
+       for [i=1:nv] 'frames.csv' every nv::i using 1:11 with linespoints lw 1 dt 3 pt 4 title word(views,i).' view, orbiting (reduced resolution)'
+  set key outside right top font ''
+  unset logscale y
   unset logscale x
 }

@@ -96,12 +96,16 @@ typedef struct editor {
     bool typing;       /* the typed path is up: open, or save as (typing_save) */
     bool typing_save;
     char typed[1024];
-    st_gpu_target *half; /* the half-resolution target used while dragging */
+    st_frame *frame;      /* the view, redrawn where and as far as something changed */
+    bool redraw;          /* input arrived or the panel changed: present and swap */
+    double dab_t;         /* when the oldest dab not yet on screen was made (0: none) */
+    double dab_latency_ms; /* from the last dab's input to the swap that showed it */
 } editor;
 
 static void set_message(editor *e, const char *what, const char *arg)
 {
     snprintf(e->message, sizeof e->message, "%s %.600s", what, arg);
+    e->redraw = true;
 }
 
 /* Where a map read from `path` is saved: the file itself when it is a
@@ -266,12 +270,14 @@ static void on_scroll(GLFWwindow *w, double dx, double dy)
 {
     (void)dx;
     editor *e = glfwGetWindowUserPointer(w);
+    e->redraw = true;
     e->rp.dist = fminf(fmaxf(e->rp.dist * powf(0.9f, (float)dy), 0.1f), 20.0f);
 }
 
 static void on_button(GLFWwindow *w, int button, int action, int mods)
 {
     editor *e = glfwGetWindowUserPointer(w);
+    e->redraw = true;
     glfwGetCursorPos(w, &e->last_x, &e->last_y);
     if (button == GLFW_MOUSE_BUTTON_MIDDLE) {
         e->orbiting = action == GLFW_PRESS && !(mods & GLFW_MOD_SHIFT);
@@ -287,6 +293,8 @@ static void on_button(GLFWwindow *w, int button, int action, int mods)
                 st_doc_stroke_begin(e->doc, &b, e->layer == ST_LAYER_AUTO ? surface : e->layer);
                 st_doc_stroke_point(e->doc, p[0], p[1]);
                 e->painting = true;
+                if (e->dab_t == 0.0)
+                    e->dab_t = now_s();
                 e->dirty = true;
             }
         } else if (action == GLFW_RELEASE && e->painting) {
@@ -301,6 +309,7 @@ static void on_button(GLFWwindow *w, int button, int action, int mods)
 static void on_cursor(GLFWwindow *w, double x, double y)
 {
     editor *e = glfwGetWindowUserPointer(w);
+    e->redraw = true;
     double dx = x - e->last_x, dy = y - e->last_y;
     e->last_x = x;
     e->last_y = y;
@@ -321,8 +330,11 @@ static void on_cursor(GLFWwindow *w, double x, double y)
         e->cursor[1] = p[1];
         e->cursor[2] = p[2];
         e->cursor[3] = e->radius;
-        if (e->painting)
+        if (e->painting) {
             st_doc_stroke_point(e->doc, p[0], p[1]);
+            if (e->dab_t == 0.0)
+                e->dab_t = now_s();
+        }
     } else {
         e->cursor[3] = 0.0f;
     }
@@ -334,6 +346,7 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
     if (action == GLFW_RELEASE)
         return;
     editor *e = glfwGetWindowUserPointer(w);
+    e->redraw = true;
     bool ctrl = mods & GLFW_MOD_CONTROL, shift = mods & GLFW_MOD_SHIFT;
     if (e->typing) {
         size_t n = strlen(e->typed);
@@ -388,9 +401,16 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
     }
 }
 
+static void on_refresh(GLFWwindow *w)
+{
+    editor *e = glfwGetWindowUserPointer(w);
+    e->redraw = true; /* uncovered or resized: the window needs its pixels again */
+}
+
 static void on_char(GLFWwindow *w, unsigned int cp)
 {
     editor *e = glfwGetWindowUserPointer(w);
+    e->redraw = true;
     size_t n = strlen(e->typed);
     if (e->typing && cp >= 32 && cp < 127 && n + 1 < sizeof e->typed) {
         e->typed[n] = (char)cp;
@@ -429,6 +449,7 @@ static void open_document(editor *e, const char *path)
     save_path_for(path, info.native, e->save_path, sizeof e->save_path);
     e->dirty = false;
     frame_map(e);
+    st_frame_invalidate(e->frame);
     if (info.how[0]) {
         char msg[640];
         snprintf(msg, sizeof msg, "%.500s; saves go to %.100s", info.how, e->save_path);
@@ -604,6 +625,9 @@ static void draw_panel(editor *e, int fw, int fh)
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
     snprintf(line, sizeof line, "rebuild: %zu tiles, %.2f ms", e->last_rebuild.tiles, e->last_rebuild_ms);
+    st_ui_text(e->ui, 10, y, line, fg);
+    y += 16;
+    snprintf(line, sizeof line, "dab to pixels: %.1f ms", e->dab_latency_ms);
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
     snprintf(line, sizeof line, "%.1f iterations per ray", e->mean_iters);
@@ -807,6 +831,8 @@ int st_cmd_edit(int argc, char **argv)
         rc = st_gpu_doc_create(e.gpu, e.doc, &e.gdoc);
     if (!rc)
         rc = st_ui_create(&e.ui);
+    if (!rc)
+        rc = st_frame_create(e.gpu, &e.frame);
     if (rc) {
         fprintf(stderr, "strata edit: %s\n", st_error_detail());
         goto done;
@@ -817,6 +843,7 @@ int st_cmd_edit(int argc, char **argv)
     glfwSetCursorPosCallback(e.win, on_cursor);
     glfwSetKeyCallback(e.win, on_key);
     glfwSetCharCallback(e.win, on_char);
+    glfwSetWindowRefreshCallback(e.win, on_refresh);
     glfwSwapInterval(0);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
@@ -839,9 +866,15 @@ int st_cmd_edit(int argc, char **argv)
     int fps_frames = 0;
     view_key last_view;
     memset(&last_view, 0, sizeof last_view);
+    bool idle = false; /* the last pass drew nothing and has nothing left to do */
+    e.redraw = true;
     while (!rc) {
         e.clicked = false;
-        glfwPollEvents();
+        /* an idle editor waits for input (waking for autosave and signals) */
+        if (idle)
+            glfwWaitEventsTimeout(0.25);
+        else
+            glfwPollEvents();
         if (got_signal) {
             if (e.dirty && autosave(&e) == ST_OK) {
                 fprintf(stderr, "strata edit: stopped by signal %d; recovery file at %s\n",
@@ -890,6 +923,8 @@ int st_cmd_edit(int argc, char **argv)
         if (!rrc && info.tiles) {
             e.last_rebuild = info;
             e.last_rebuild_ms = (now_s() - r0) * 1e3;
+            st_frame_map_changed(e.frame, info.bounds);
+            e.redraw = true;
         }
         if (rrc && !e.rebuild_failing) { /* the tiles stay dirty: the next frame tries again */
             fprintf(stderr, "strata edit: rebuild failed: %s\n", st_error_detail());
@@ -905,13 +940,11 @@ int st_cmd_edit(int argc, char **argv)
         int fw, fh;
         glfwGetFramebufferSize(e.win, &fw, &fh);
         int vw = fw - PANEL_W, vh = fh;
-        bool interacting = e.orbiting || e.panning || e.painting;
-        glBindFramebuffer(GL_FRAMEBUFFER, 0);
-        glViewport(0, 0, fw, fh);
-        glClearColor(0.1f, 0.1f, 0.12f, 1.0f);
-        glClear(GL_COLOR_BUFFER_BIT);
+        st_frame_info fi = {.complete = true};
         if (vw > 8 && vh > 8) {
             st_render_params rp = e.rp;
+            rp.width = vw;
+            rp.height = vh;
             memcpy(rp.cursor, e.cursor, sizeof rp.cursor);
             /* the ring's colour tells the target layer: auto yellow, 0..3 */
             static const float ring[5][3] = {{1.0f, 0.9f, 0.2f}, {1.0f, 0.3f, 0.25f},
@@ -921,34 +954,16 @@ int st_cmd_edit(int argc, char **argv)
             int red = st_method_reduce(rp.opts.method);
             st_gpu_pyramid *const *pyr = e.gdoc->pyr[rp.opts.surface];
             st_gpu_pyramid *p = pyr[red >= 0 ? red : ST_REDUCE_GAP];
-            /* while dragging, a quarter of the pixels, scaled up; still frames in full */
-            int div = interacting ? 2 : 1;
-            rp.width = vw / div;
-            rp.height = vh / div;
-            if (div == 1) {
-                rc = st_gpu_render_draw(e.gpu, e.doc->map, p, pyr[ST_REDUCE_PAPER],
-                                        e.gdoc->normals, &rp, NULL, PANEL_W, 0, NULL);
-            } else {
-                int hw = 0, hh = 0;
-                if (e.half)
-                    st_gpu_target_size(e.half, &hw, &hh);
-                if (hw != rp.width || hh != rp.height) {
-                    /* made once per viewport size, kept while the size holds */
-                    st_gpu_target_destroy(&e.half);
-                    rc = st_gpu_target_create(
-                        e.gpu, &(st_gpu_target_desc){.width = rp.width, .height = rp.height}, &e.half);
-                }
-                if (!rc)
-                    rc = st_gpu_render_draw(e.gpu, e.doc->map, p, pyr[ST_REDUCE_PAPER],
-                                            e.gdoc->normals, &rp, e.half, 0, 0, NULL);
-                if (!rc)
-                    st_gpu_target_blit(e.half, PANEL_W, 0, vw, vh);
-            }
+            /* what changed, and only that: a new view at a quarter of the
+             * pixels then refined, a dab over the pixels it can reach */
+            rc = st_frame_update(e.frame, e.doc->map, p, pyr[ST_REDUCE_PAPER], e.gdoc->normals, &rp,
+                                 12.0, &fi);
             if (rc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 break;
             }
-            /* the mean iterations change with the camera, the method and the map */
+            /* the mean iterations change with the camera, the method and the
+             * map: measured once the view has settled */
             view_key key;
             memset(&key, 0, sizeof key); /* padding too: the keys are compared bytewise */
             key.yaw = e.rp.yaw;
@@ -960,25 +975,41 @@ int st_cmd_edit(int argc, char **argv)
             key.vw = vw;
             key.vh = vh;
             key.doc = e.doc;
-            if (memcmp(&key, &last_view, sizeof key)) {
+            if (fi.complete && !e.painting && memcmp(&key, &last_view, sizeof key)) {
                 measure_iterations(&e, vw, vh);
                 last_view = key;
+                e.redraw = true;
             }
         }
-        draw_panel(&e, fw, fh);
         bool replay_done = next_cmd >= script.n;
-        if (replay_done && !interacting)
-            full_frames_after_replay++;
-        if (shot && full_frames_after_replay == 1) {
-            if (write_screenshot(&e, shot) == ST_OK)
-                printf("strata edit: wrote %s\n", shot);
-            else {
-                fprintf(stderr, "strata edit: %s\n", st_error_detail());
-                rc = 1;
+        bool present = fi.drawn || e.redraw || (shot && replay_done && fi.complete);
+        idle = !present && fi.complete && replay_done && !e.painting;
+        if (present) {
+            e.redraw = false;
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            glViewport(0, 0, fw, fh);
+            glClearColor(0.1f, 0.1f, 0.12f, 1.0f);
+            glClear(GL_COLOR_BUFFER_BIT);
+            if (vw > 8 && vh > 8)
+                st_frame_present(e.frame, PANEL_W, 0);
+            draw_panel(&e, fw, fh);
+            if (replay_done && fi.complete)
+                full_frames_after_replay++;
+            if (shot && full_frames_after_replay == 1) {
+                if (write_screenshot(&e, shot) == ST_OK)
+                    printf("strata edit: wrote %s\n", shot);
+                else {
+                    fprintf(stderr, "strata edit: %s\n", st_error_detail());
+                    rc = 1;
+                }
             }
+            glfwSwapBuffers(e.win);
+            if (e.dab_t > 0.0 && fi.drawn) {
+                e.dab_latency_ms = (now_s() - e.dab_t) * 1e3;
+                e.dab_t = 0.0;
+            }
+            fps_frames += fi.drawn; /* the frames rendered, not the panel's redraws */
         }
-        glfwSwapBuffers(e.win);
-        fps_frames++;
         double t = now_s();
         if (t - fps_t > 0.5) {
             e.fps = fps_frames / (t - fps_t);
@@ -1010,7 +1041,7 @@ int st_cmd_edit(int argc, char **argv)
 done:
     if ((!e.dirty || e.quit_asked) && rc == 0 && e.wrote_recovery)
         remove(rec); /* this session's own recovery file: nothing is lost on a clean exit */
-    st_gpu_target_destroy(&e.half);
+    st_frame_destroy(&e.frame);
     st_ui_destroy(&e.ui);
     st_gpu_doc_destroy(&e.gdoc);
     st_doc_destroy(&e.doc);

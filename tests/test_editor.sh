@@ -183,6 +183,15 @@ ZEN
     check 'wait_for "saved $T/typed.exr" ed.txt'
     kill -TERM $ed_pid; wait $ed_pid
     check 'cmp -s typed.exr other.exr'
+    # an idle editor costs nothing: once the view is complete it waits for
+    # input (CPU seconds over 3 idle seconds, from /proc)
+    session STRATA_DIALOG=none
+    sleep 4
+    cpu() { awk '{ print $14 + $15 }' /proc/$ed_pid/stat; }
+    c0=$(cpu); sleep 3; c1=$(cpu)
+    ticks=$(getconf CLK_TCK)
+    check "[[ \$(( (c1 - c0) * 100 / ticks )) -lt 30 ]]" # under 0.3 s of CPU in 3 s
+    kill -TERM $ed_pid; wait $ed_pid
     # an import opened in the editor is saved beside it, never over it
     "$S" export other.exr --height other16.png >/dev/null
     cp other16.png other16-before.png

@@ -343,6 +343,97 @@ static void test_render_is_not_mirrored(void **state)
     st_map_destroy(&m);
 }
 
+/* A frame whose cost follows what changed must show what a full render
+ * shows: random strokes, undos, cursor moves and views, each followed by
+ * updates until the frame is complete, against st_gpu_render of the same
+ * view, pixel for pixel. And it must do little: nothing when nothing
+ * changed, a small region for a small dab. */
+static void test_frame_follows_changes(void **state)
+{
+    (void)state;
+    static const char *const kinds[] = {"raise", "lower", "add", "carve", "smooth", "flatten"};
+    rng r = {4242};
+    size_t regions = 0, region_px = 0, all_px = 0, checks = 0;
+    for (int trial = 0; trial < 4; trial++) {
+        st_surface surface = (st_surface)(trial % 2);
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(trial < 2 ? "default" : "seams", 96, 80, &m), ST_OK);
+        st_doc *d = NULL;
+        assert_int_equal(st_doc_create(m, ST_DOC_PYR(surface, ST_REDUCE_GAP), (size_t)64 << 20, &d),
+                         ST_OK);
+        st_gpu_doc *gd = NULL;
+        assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
+        st_frame *f = NULL;
+        assert_int_equal(st_frame_create(gpu, &f), ST_OK);
+        st_render_params rp = st_render_default(120, 90);
+        rp.opts.surface = surface;
+        rp.yaw = 20.0f + 70.0f * (float)trial;
+        rp.light_el = 20.0f + 10.0f * (float)trial;
+        size_t n = (size_t)rp.width * rp.height;
+        unsigned char *got = malloc(n * 4), *want = malloc(n * 4);
+        for (int step = 0; step < 14; step++) {
+            int op = rng_int(&r, 0, 9);
+            st_rebuild_info info = {0};
+            if (op <= 5) {
+                st_brush b = *st_presets_find(&presets, kinds[rng_int(&r, 0, 5)]);
+                b.radius = 2.0f + 8.0f * rng_f(&r);
+                b.height = 0.2f + 0.6f * rng_f(&r);
+                float pts[4] = {rng_f(&r) * 96, rng_f(&r) * 80, rng_f(&r) * 96, rng_f(&r) * 80};
+                assert_int_equal(st_doc_stroke(d, &b, 0, pts, 1 + (op & 1)), ST_OK);
+            } else if (op == 6) {
+                st_doc_undo(d);
+            } else if (op == 7) {
+                rp.cursor[0] = rng_f(&r) * 96, rp.cursor[1] = rng_f(&r) * 80;
+                rp.cursor[3] = 3.0f + 6.0f * rng_f(&r);
+            } else if (op == 8) {
+                rp.yaw += 15.0f;
+            }
+            assert_int_equal(st_doc_rebuild(d, &info), ST_OK);
+            if (info.tiles)
+                st_frame_map_changed(f, info.bounds);
+            st_gpu_pyramid *p = gd->pyr[surface][ST_REDUCE_GAP];
+            st_frame_info fi;
+            int updates = 0;
+            do {
+                assert_int_equal(st_frame_update(f, d->map, p, NULL, gd->normals, &rp, 5.0, &fi),
+                                 ST_OK);
+                if (updates == 0 && fi.drawn && fi.level == 0 && !st_rect_empty(fi.pixels)) {
+                    regions++;
+                    region_px += (size_t)(fi.pixels.x1 - fi.pixels.x0) *
+                                 (size_t)(fi.pixels.y1 - fi.pixels.y0);
+                    all_px += n;
+                }
+                updates++;
+            } while (!fi.complete && updates < 100);
+            assert_true(fi.complete);
+            /* complete and unchanged: nothing more to draw */
+            assert_int_equal(st_frame_update(f, d->map, p, NULL, gd->normals, &rp, 5.0, &fi), ST_OK);
+            assert_false(fi.drawn);
+            assert_int_equal(st_frame_read(f, got), ST_OK);
+            assert_int_equal(st_gpu_render(gpu, d->map, p, NULL, gd->normals, &rp, want, NULL), ST_OK);
+            /* st_frame_read is bottom row first, st_gpu_render top row first */
+            size_t differ = 0;
+            for (int y = 0; y < rp.height; y++)
+                differ += memcmp(got + (size_t)y * rp.width * 4,
+                                 want + (size_t)(rp.height - 1 - y) * rp.width * 4,
+                                 (size_t)rp.width * 4) != 0;
+            if (differ)
+                fail_msg("%s trial %d step %d (op %d): %zu rows differ from a full render",
+                         st_surface_name(surface), trial, step, op, differ);
+            checks++;
+        }
+        free(got);
+        free(want);
+        st_frame_destroy(&f);
+        st_gpu_doc_destroy(&gd);
+        st_doc_destroy(&d);
+    }
+    print_message("%zu frames identical to a full render; %zu partial redraws covered %.1f%% of "
+                  "their views\n", checks, regions, 100.0 * (double)region_px / (double)(all_px ? all_px : 1));
+    assert_true(regions > 10);
+    assert_true(region_px * 2 < all_px); /* a dab's redraw is well under half the view */
+}
+
 static void test_render_hits_solid_and_background(void **state)
 {
     (void)state;
@@ -684,6 +775,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_floor_is_ground),
         cmocka_unit_test(test_render_is_not_mirrored),
+        cmocka_unit_test(test_frame_follows_changes),
         cmocka_unit_test(test_render_shows_naive_holes),
         cmocka_unit_test(test_gl_state_survives_every_call),
         cmocka_unit_test(test_tilted_plane_is_smooth),

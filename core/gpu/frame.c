@@ -1,15 +1,17 @@
 /* frame.c: a view whose cost follows what changed.
  *
- * The frame keeps the image of the view at three resolutions (full, half,
- * quarter). A new view (the camera, the light, the method, the view mode,
- * the size: anything but the brush cursor) is drawn at a quarter of the
- * pixels at once, then refined, band by band as the time budget allows, to
- * half and full. At full resolution a change of the map is drawn again only
- * over the pixels it can reach: the projection of the changed columns (grown
- * by the texels whose surface or normal reads them) and of their shadow
- * volume toward the light; the search is exact, so no other pixel can
- * change. A moved cursor redraws its old and new rings. Nothing changed:
- * nothing is drawn. */
+ * The frame keeps the image of the view at full resolution and at a half,
+ * a quarter and an eighth of it. A new view (the camera, the light, the
+ * method, the view mode, the size: anything but the brush cursor) is drawn
+ * at once at the finest of the reduced resolutions that the last ones say
+ * fits the motion budget, and shown; later updates then draw the full
+ * resolution band by band, as the time budget allows, and until it is
+ * complete the finished bands are shown over the reduced image. A change of
+ * the map is drawn again only over the pixels it can reach: the projection
+ * of the changed columns (grown by the texels whose surface or normal reads
+ * them) and of their shadow volume toward the light; the search is exact, so
+ * no other pixel can change. A moved cursor redraws its old and new rings.
+ * Nothing changed: nothing is drawn. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
@@ -20,8 +22,9 @@
 #include "gpu/gpu_internal.h"
 #include "result.h"
 
-#define FRAME_LEVELS 3 /* full, half, quarter */
-#define BAND 64        /* rows drawn at a time while refining */
+#define FRAME_LEVELS 4   /* full, half, quarter, eighth */
+#define BAND 32          /* full-resolution rows drawn at a time while refining */
+#define MOTION_MS 25.0   /* what a new view may take, drawn at once */
 
 struct st_frame {
     st_gpu *gpu;
@@ -29,9 +32,9 @@ struct st_frame {
     bool have_view;
     st_gpu_target *img[FRAME_LEVELS];
     int w[FRAME_LEVELS], h[FRAME_LEVELS];
-    int shown;       /* the finest complete level, or -1 */
-    int refining;    /* the level being drawn band by band, or -1 */
-    int next_row;    /* its next band */
+    int shown;       /* the complete level shown (0 once refined), or -1 */
+    int next_row;    /* full-resolution rows done while refining (refined: h[0]) */
+    double ns_per_px; /* what a new view cost per pixel, lately (0: not known yet) */
     st_rect pending; /* texels changed since the last update (empty: none) */
 };
 
@@ -48,7 +51,7 @@ int st_frame_create(st_gpu *g, st_frame **out)
     if (!f)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     f->gpu = g;
-    f->shown = f->refining = -1;
+    f->shown = -1;
     *out = f;
     return ST_OK;
 }
@@ -72,6 +75,8 @@ static st_rect rect_union(st_rect a, st_rect b)
     return (st_rect){a.x0 < b.x0 ? a.x0 : b.x0, a.y0 < b.y0 ? a.y0 : b.y0,
                      a.x1 > b.x1 ? a.x1 : b.x1, a.y1 > b.y1 ? a.y1 : b.y1};
 }
+
+void st_frame_invalidate(st_frame *f) { f->have_view = false; }
 
 void st_frame_map_changed(st_frame *f, st_rect texels)
 {
@@ -195,6 +200,18 @@ static st_rect at_level(st_rect r, int l)
     return (st_rect){r.x0 / s, r.y0 / s, (r.x1 + s - 1) / s, (r.y1 + s - 1) / s};
 }
 
+/* The level a new view is drawn at: the finest reduced one whose cost, at
+ * the lately measured cost per pixel, fits the motion budget. */
+static int motion_level(const st_frame *f)
+{
+    if (f->ns_per_px <= 0.0)
+        return 2;
+    for (int l = 1; l < FRAME_LEVELS - 1; l++)
+        if ((double)f->w[l] * f->h[l] * f->ns_per_px * 1e-6 <= MOTION_MS)
+            return l;
+    return FRAME_LEVELS - 1;
+}
+
 int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                     st_gpu_normals *n, const st_render_params *rp, double budget_ms,
                     st_frame_info *info)
@@ -210,19 +227,25 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
                  rp->view == ST_VIEW_HEIGHT;
     bool new_view = !f->have_view || !same_view(rp, &f->rp) ||
                     (!local && !st_rect_empty(f->pending));
+    bool refining = f->have_view && f->next_row < f->h[0];
     if (new_view) {
-        /* at once, at a quarter of the pixels; then refined */
-        rc = draw_level(f, m, p, paper, n, rp, FRAME_LEVELS - 1, (st_rect){0, 0, 0, 0});
+        /* at once, at a reduced resolution; then refined */
+        int l = motion_level(f);
+        rc = draw_level(f, m, p, paper, n, rp, l, (st_rect){0, 0, 0, 0});
+        st_gpu_finish(f->gpu);
+        double ms = now_ms() - t0, px = (double)f->w[l] * f->h[l];
+        f->ns_per_px = f->ns_per_px > 0.0 ? 0.5 * f->ns_per_px + 0.5 * ms * 1e6 / px : ms * 1e6 / px;
         f->rp = *rp;
         f->have_view = !rc;
-        f->shown = rc ? -1 : FRAME_LEVELS - 1;
-        f->refining = FRAME_LEVELS - 2;
+        f->shown = rc ? -1 : l;
         f->next_row = 0;
         f->pending = (st_rect){0, 0, 0, 0};
         info->drawn = true;
-        info->pixels = (st_rect){0, 0, f->w[FRAME_LEVELS - 1], f->h[FRAME_LEVELS - 1]};
+        info->pixels = (st_rect){0, 0, f->w[l], f->h[l]};
+        refining = true;
     } else {
-        /* what the map and the cursor changed, on the level shown */
+        /* what the map and the cursor changed: on the level shown, and while
+         * refining on the full resolution too */
         st_rect reach = st_frame_reach(m, rp, f->pending, rp->shadows);
         if (!same_cursor(rp, &f->rp)) {
             reach = rect_union(reach, st_frame_reach(m, rp, cursor_texels(&f->rp), false));
@@ -232,39 +255,40 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
         if (!st_rect_empty(reach)) {
             st_rect r = at_level(reach, f->shown);
             rc = draw_level(f, m, p, paper, n, rp, f->shown, r);
+            if (!rc && refining)
+                rc = draw_level(f, m, p, paper, n, rp, 0, reach);
             info->drawn = true;
             info->pixels = r;
-            /* the level being refined has bands drawn before the change */
-            if (f->refining >= 0)
-                f->next_row = 0;
         }
         f->pending = (st_rect){0, 0, 0, 0};
     }
-    /* refine while the budget lasts */
-    while (!rc && f->refining >= 0) {
-        int l = f->refining;
+    /* refine the full resolution while the budget lasts */
+    while (!rc && refining) {
         if (info->drawn && now_ms() - t0 >= budget_ms)
             break;
-        st_rect band = {0, f->next_row, f->w[l], f->next_row + BAND};
-        rc = draw_level(f, m, p, paper, n, rp, l, band);
+        st_rect band = {0, f->next_row, f->w[0], f->next_row + BAND};
+        rc = draw_level(f, m, p, paper, n, rp, 0, band);
         st_gpu_finish(f->gpu); /* the budget counts the drawing itself */
         info->drawn = true;
         f->next_row += BAND;
-        if (f->next_row >= f->h[l]) {
-            f->shown = l;
-            f->refining = l - 1;
-            f->next_row = 0;
+        if (f->next_row >= f->h[0]) {
+            f->next_row = f->h[0];
+            f->shown = 0;
+            refining = false;
         }
     }
     info->level = f->shown;
-    info->complete = f->shown == 0 && f->refining < 0;
+    info->complete = f->shown == 0;
     return rc;
 }
 
 void st_frame_present(st_frame *f, int x, int y)
 {
-    if (f->shown >= 0)
-        st_gpu_target_blit(f->img[f->shown], x, y, f->rp.width, f->rp.height);
+    if (f->shown < 0)
+        return;
+    st_gpu_target_blit(f->img[f->shown], x, y, f->rp.width, f->rp.height);
+    if (f->shown > 0 && f->next_row > 0) /* the full-resolution bands done so far */
+        st_gpu_target_blit_part(f->img[0], (st_rect){0, 0, f->w[0], f->next_row}, x, y);
 }
 
 int st_frame_read(st_frame *f, unsigned char *rgba)

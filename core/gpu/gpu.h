@@ -80,6 +80,11 @@ void st_gpu_target_size(const st_gpu_target *t, int *w, int *h);
 /* Reads attachment `i` back: w*h*4 bytes (RGBA8) or floats (RGBA32F), or
  * w*h*2 / w*h floats for RG32F / R32F, bottom row first as GL stores it. */
 int st_gpu_target_read(st_gpu_target *t, int i, void *out);
+/* Copies the pixels `src` of the target, unscaled, onto the bound draw
+ * framebuffer with the target's corner at (x, y). */
+void st_gpu_target_blit_part(st_gpu_target *t, st_rect src, int x, int y);
+/* Makes the target the draw framebuffer, with a viewport over all of it. */
+void st_gpu_target_bind(st_gpu_target *t);
 /* Copies the target onto the bound draw framebuffer's rectangle (x, y, w, h),
  * filtered linearly (the editor's reduced-resolution frames). */
 void st_gpu_target_blit(st_gpu_target *t, int x, int y, int w, int h);
@@ -260,7 +265,7 @@ typedef struct st_frame st_frame;
 
 typedef struct st_frame_info {
     bool drawn;     /* anything was rendered by this update */
-    int level;      /* the resolution shown: 0 full, 1 half, 2 quarter (-1: none yet) */
+    int level;      /* the resolution shown: 0 full, 1 half, 2 quarter, 3 eighth (-1: none yet) */
     st_rect pixels; /* the last region rendered, in that level's pixels (GL origin) */
     bool complete;  /* full resolution, nothing left to refine or redraw */
 } st_frame_info;
@@ -268,16 +273,20 @@ typedef struct st_frame_info {
 int st_frame_create(st_gpu *g, st_frame **out);
 void st_frame_destroy(st_frame **f);
 
+/* Everything changed (another document): the next update starts anew. */
+void st_frame_invalidate(st_frame *f);
+
 /* The map changed over `texels` since the last update (accumulated). */
 void st_frame_map_changed(st_frame *f, st_rect texels);
 
 /* Brings the view up to date, doing as little as the changes need: a new
  * view (anything in rp but the cursor differs from the last update) is drawn
- * at a quarter of the pixels at once; each later update refines it, band by
- * band while `budget_ms` lasts, to half and then full resolution. A changed
- * map or cursor redraws, on the level shown, only the pixels it can reach
- * (st_frame_reach). Nothing changed and nothing to refine: nothing is drawn.
- * `p`, `paper` and `n` as for st_gpu_render_draw. */
+ * at once at a half, a quarter or an eighth of the resolution, the finest
+ * that the last new views say takes 25 ms or less; each later update draws
+ * the full resolution band by band while `budget_ms` lasts (the bands done
+ * are shown over the reduced image). A changed map or cursor redraws only
+ * the pixels it can reach (st_frame_reach). Nothing changed and nothing to
+ * refine: nothing is drawn. `p`, `paper` and `n` as for st_gpu_render_draw. */
 int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                     st_gpu_normals *n, const st_render_params *rp, double budget_ms,
                     st_frame_info *info);

@@ -116,3 +116,20 @@ void st_gpu_target_blit(st_gpu_target *t, int x, int y, int w, int h)
     glBlitFramebuffer(0, 0, t->w, t->h, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, (GLuint)read_fb);
 }
+
+void st_gpu_target_bind(st_gpu_target *t)
+{
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, t->fbo);
+    glViewport(0, 0, t->w, t->h);
+}
+
+void st_gpu_target_blit_part(st_gpu_target *t, st_rect src, int x, int y)
+{
+    GLint read_fb;
+    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read_fb);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glBlitFramebuffer(src.x0, src.y0, src.x1, src.y1, x + src.x0, y + src.y0, x + src.x1,
+                      y + src.y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, (GLuint)read_fb);
+}
