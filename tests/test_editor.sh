@@ -149,13 +149,24 @@ ZEN
     "$S" new --scene seams --size 96x96 -o other.exr >/dev/null
     # waits up to 20 s for a line in a file
     wait_for() { for _ in $(seq 200); do grep -q "$1" "$2" 2>/dev/null && return 0; sleep 0.1; done; return 1; }
-    session() { # session ENV...: the editor on d.exr, its window focused
-        env "$@" "$S" d.exr >ed.txt 2>&1 &
-        ed_pid=$!
-        wid=$(timeout 20 xdotool search --sync --name '^strata' | head -1)
-        [[ -n $wid ]] && xdotool windowfocus --sync "$wid"
+    # the editor's window once it is mapped, focused (a window found before
+    # it is viewable refuses the focus, so this tries again for up to 20 s)
+    focus_editor() {
+        for _ in $(seq 100); do
+            wid=$(xdotool search --onlyvisible --name '^strata' 2>/dev/null | head -1)
+            [[ -n $wid ]] && xdotool windowfocus --sync "$wid" 2>/dev/null && return 0
+            sleep 0.2
+        done
+        return 1
     }
-    session PATH="$T/bin:$PATH"
+    session() { # session MAP ENV...: the editor on MAP, its window focused
+        local map=$1
+        shift
+        env "$@" "$S" "$map" >ed.txt 2>&1 &
+        ed_pid=$!
+        focus_editor
+    }
+    session d.exr PATH="$T/bin:$PATH"
     xdotool key ctrl+o
     check 'wait_for "opened $T/other.exr" ed.txt'
     xdotool key ctrl+shift+s
@@ -165,13 +176,13 @@ ZEN
     check '[[ $(grep -c -- "--file-selection" dialog.log) -eq 2 && $(grep -c -- "--save --confirm-overwrite" dialog.log) -eq 1 ]]'
     # a cancelled dialog changes nothing
     printf '#!/bin/sh\nexit 1\n' >bin/zenity
-    session PATH="$T/bin:$PATH"
+    session d.exr PATH="$T/bin:$PATH"
     xdotool key ctrl+shift+s
     sleep 1
     kill -TERM $ed_pid; wait $ed_pid
     check '! grep -q "strata edit: saved" ed.txt'
     # no dialog: the panel's typed path
-    session STRATA_DIALOG=none
+    session d.exr STRATA_DIALOG=none
     xdotool key ctrl+o
     xdotool type --delay 5 "$T/other.exr"
     xdotool key Return
@@ -185,7 +196,7 @@ ZEN
     check 'cmp -s typed.exr other.exr'
     # an idle editor costs nothing: once the view is complete it waits for
     # input (CPU seconds over 3 idle seconds, from /proc)
-    session STRATA_DIALOG=none
+    session d.exr STRATA_DIALOG=none
     sleep 4
     cpu() { awk '{ print $14 + $15 }' /proc/$ed_pid/stat; }
     c0=$(cpu); sleep 3; c1=$(cpu)
@@ -195,10 +206,7 @@ ZEN
     # an import opened in the editor is saved beside it, never over it
     "$S" export other.exr --height other16.png >/dev/null
     cp other16.png other16-before.png
-    env STRATA_DIALOG=none "$S" other16.png >ed.txt 2>&1 &
-    ed_pid=$!
-    wid=$(timeout 20 xdotool search --sync --name '^strata' | head -1)
-    [[ -n $wid ]] && xdotool windowfocus --sync "$wid"
+    session other16.png STRATA_DIALOG=none
     xdotool key ctrl+s
     check 'wait_for "saved other16.exr" ed.txt && [[ -s other16.exr ]]'
     kill -TERM $ed_pid; wait $ed_pid
