@@ -36,6 +36,7 @@ if(STRATA_UBSAN)
 endif()
 
 find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
 pkg_check_modules(EXR REQUIRED IMPORTED_TARGET OpenEXR)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 pkg_check_modules(TIFF REQUIRED IMPORTED_TARGET libtiff-4)
@@ -70,6 +71,7 @@ add_custom_command(
 # The CPU core: no GL anywhere in it.
 add_library(strata_core STATIC
   core/result.c
+  core/progress.c
   core/alloc.c
   core/parse.c
   core/map.c
@@ -102,7 +104,7 @@ target_compile_definitions(strata_core PRIVATE STRATA_SOURCE_BRUSHES="${CMAKE_SO
 target_include_directories(strata_core PRIVATE ${STB_INCLUDE_DIR} ${EXR_INCLUDE_DIRS})
 # Only OpenEXRCore is used; the C++ libraries pkg-config lists are not linked.
 find_library(EXRCORE_LIBRARY NAMES OpenEXRCore OpenEXRCore-3_1 REQUIRED)
-target_link_libraries(strata_core PUBLIC ${EXRCORE_LIBRARY} PkgConfig::PNG PkgConfig::TIFF ${STB_LIBRARY} ${M_LIBRARY})
+target_link_libraries(strata_core PUBLIC Threads::Threads ${EXRCORE_LIBRARY} PkgConfig::PNG PkgConfig::TIFF ${STB_LIBRARY} ${M_LIBRARY})
 
 # The GPU half: GL 3.3 core through glad, the embedded shaders, and the GPU
 # mirror of a document. It never creates a context (glue/ does).
@@ -143,7 +145,7 @@ add_library(strata_args STATIC cli/args.c)
 target_include_directories(strata_args PUBLIC cli)
 target_link_libraries(strata_args PUBLIC strata_headless)
 
-add_library(strata_bench STATIC bench/bench.c bench/report.c bench/soak.c)
+add_library(strata_bench STATIC bench/bench.c bench/report.c bench/soak.c bench/scale.c)
 target_link_libraries(strata_bench PRIVATE strata_args)
 target_compile_definitions(strata_bench PRIVATE STRATA_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
 

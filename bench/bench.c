@@ -116,6 +116,18 @@ FILE *st_bench_csv_open(const char *dir, const char *name, char *path, size_t n)
     return f;
 }
 
+int st_bench_gnuplot(const char *dir, const char *script, const char *vars)
+{
+    char cmd[8192];
+    int n = snprintf(cmd, sizeof cmd, "cd '%s' && gnuplot -e \"%s\" '%s/%s' 2>gnuplot.log", dir,
+                     vars, STRATA_BENCH_DIR, script);
+    if (n < 0 || (size_t)n >= sizeof cmd || strchr(dir, '\''))
+        return st_fail(ST_ERR_ARG, "the output folder '%s' cannot be passed to gnuplot", dir);
+    if (system(cmd) != 0)
+        return st_fail(ST_ERR_IO, "gnuplot failed (see %s/gnuplot.log)", dir);
+    return ST_OK;
+}
+
 int st_bench_csv_close(FILE *f, const char *path, int rc)
 {
     if (!f)
@@ -569,6 +581,8 @@ int st_cmd_bench(int argc, char **argv)
         return bench_brushes(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "rebuild"))
         return st_bench_rebuild(argc - 1, argv + 1);
+    if (argc >= 1 && !strcmp(argv[0], "scale"))
+        return st_bench_scale(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "soak"))
         return st_bench_soak(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "methods"))

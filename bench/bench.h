@@ -14,6 +14,13 @@ FILE *st_bench_csv_open(const char *dir, const char *name, char *path, size_t n)
  * ST_ERR_IO naming `path`; returns `rc` when it is already an error. */
 int st_bench_csv_close(FILE *f, const char *path, int rc);
 
+/* Runs bench/SCRIPT with gnuplot in `dir`, after the gnuplot statements
+ * `vars` (its errors go to dir/gnuplot.log). */
+int st_bench_gnuplot(const char *dir, const char *script, const char *vars);
+
+/* What big maps cost in time and memory (scale.csv, compression.csv). */
+int st_bench_scale(int argc, char **argv);
+
 /* The sub-benchmarks the report runs. */
 int st_bench_rebuild(int argc, char **argv);
 int st_bench_frames(int argc, char **argv);

@@ -96,16 +96,12 @@ static void measure(const st_map *m, const st_pyramid *p, const st_trace_opts *o
 static int gnuplot(const char *dir, const char *machine, const char *els, const char *sizes,
                    const char *views)
 {
-    char cmd[8192];
-    int n = snprintf(cmd, sizeof cmd,
-                     "cd '%s' && gnuplot -e \"machine='%s'; els='%s'; sizes='%s'; views='%s'\" "
-                     "'%s/charts.gp' 2>gnuplot.log",
-                     dir, machine, els, sizes, views, STRATA_BENCH_DIR);
-    if (n < 0 || (size_t)n >= sizeof cmd || strchr(dir, '\''))
-        return st_fail(ST_ERR_ARG, "the output folder '%s' cannot be passed to gnuplot", dir);
-    if (system(cmd) != 0)
-        return st_fail(ST_ERR_IO, "gnuplot failed (see %s/gnuplot.log)", dir);
-    return ST_OK;
+    char vars[6144];
+    int n = snprintf(vars, sizeof vars, "machine='%s'; els='%s'; sizes='%s'; views='%s'", machine,
+                     els, sizes, views);
+    if (n < 0 || (size_t)n >= sizeof vars)
+        return st_fail(ST_ERR_ARG, "the chart settings are too long for gnuplot");
+    return st_bench_gnuplot(dir, "charts.gp", vars);
 }
 
 /* The sums the summary charts average over scenes, by surface model,

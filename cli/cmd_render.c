@@ -8,6 +8,7 @@
 #include "gpu/gpu.h"
 #include "io.h"
 #include "parse.h"
+#include "progress.h"
 #include "result.h"
 
 /* "AZ,EL" with 0 < EL <= 90 degrees. */
@@ -124,8 +125,10 @@ int st_cmd_render(int argc, char **argv)
                 &paper);
     }
     double ms = 0.0;
+    st_progress_begin("rendering");
     if (!rc)
         rc = st_gpu_render(g, m, p, paper, NULL, &rp, px, &ms);
+    st_progress_end(!rc);
     if (!rc)
         rc = st_png_write_rgb8(outp, rp.width, rp.height, px, false);
     if (!rc) {

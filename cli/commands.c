@@ -1,9 +1,12 @@
 /* The command table of the strata binary. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "args.h"
 #include "commands.h"
+#include "progress.h"
 
 static const char usage[] =
     "usage:\n"
@@ -32,12 +35,58 @@ static const char usage[] =
     "  strata bench frames [--map N[,N]] [--view N[,N]] [-o DIR]\n"
     "  (--gpu commands and render take --backend osmesa|egl, or $STRATA_GL)\n"
     "  strata bench brushes [--size N] [--radius R[,R...]] [--seconds S] [--brushes DIR]\n"
+    "  strata bench scale [--size N[,N...]] [--no-compression] [-o DIR]   time and peak\n"
+    "               memory of commands on big maps, and of every EXR compression\n"
     "  strata bench soak [--strokes N] [--size WxH] [--seed S]   GPU pyramids checked after\n"
     "               every random stroke, undo and redo\n"
     "  MAP is an EXR document; .png, .tga, .bmp, .jpg, .tif and RAW16 .r16/.raw maps\n"
     "  are imported, and one line says how. Every command that reads a map takes\n"
     "  --channel NAME (one channel as a height field), --normalize (map the file's\n"
     "  range onto [0,1]), --depth-map (depth = 1 - height) and --size WxH for RAW16.\n";
+
+/* Progress on the terminal: a stage that runs over a second shows its
+ * percentage on one line of stderr, rewritten in place, and ends with its
+ * time. STRATA_PROGRESS=lines prints every stage's time as a line instead
+ * (for logs and measurements), =off nothing; without a terminal nothing is
+ * shown by default. */
+typedef struct term_progress {
+    const char *cmd;
+    bool lines, live, shown;
+    double last;
+} term_progress;
+
+static void on_progress(void *user, st_progress_event ev, const char *what, double done,
+                        double seconds)
+{
+    term_progress *t = user;
+    if (t->lines) {
+        if (ev == ST_PROGRESS_END)
+            fprintf(stderr, "strata %s: %s: %s%.3f s\n", t->cmd, what, done < 0 ? "failed after "
+                    : "", seconds);
+        return;
+    }
+    if (ev == ST_PROGRESS_BEGIN) {
+        t->shown = false;
+        t->last = 0.0;
+    } else if (ev == ST_PROGRESS_STEP && seconds >= 1.0 && seconds - t->last >= 0.1) {
+        fprintf(stderr, "\rstrata %s: %s %3.0f%%\x1b[K", t->cmd, what, 100.0 * done);
+        t->shown = true;
+        t->last = seconds;
+    } else if (ev == ST_PROGRESS_END && (t->shown || seconds >= 1.0)) {
+        fprintf(stderr, "\rstrata %s: %s: %s in %.1f s\x1b[K\n", t->cmd, what,
+                done < 0 ? "failed" : "done", seconds);
+    }
+}
+
+static void progress_start(term_progress *t, const char *cmd)
+{
+    const char *mode = getenv("STRATA_PROGRESS");
+    *t = (term_progress){.cmd = cmd};
+    t->lines = mode && !strcmp(mode, "lines");
+    t->live = !t->lines && !(mode && !strcmp(mode, "off")) && isatty(2);
+    if (t->lines || t->live)
+        st_progress_hook(on_progress, t);
+}
 
 int st_cli_main(int argc, char **argv)
 {
@@ -58,6 +107,12 @@ int st_cli_main(int argc, char **argv)
         fputs(usage, stdout);
         return 0;
     }
+    const char *name = "edit"; /* what progress lines are headed with */
+    for (size_t i = 0; argc >= 2 && i < sizeof cmds / sizeof cmds[0]; i++)
+        if (!strcmp(argv[1], cmds[i].name))
+            name = cmds[i].name;
+    term_progress tp;
+    progress_start(&tp, name);
     if (argc < 2) {
         int rc = st_cmd_edit(0, argv + 1);
         st_cmd_notes_flush(rc == 0);

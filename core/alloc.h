@@ -8,7 +8,10 @@
  * NULL (once), and tests then check that every failure is reported, leaks
  * nothing, and leaves maps and files unchanged or wholly new. OpenEXR's
  * allocations are routed here too; stb's and the GL driver's are not.
- * The counter is not thread-safe: the injection is for single-threaded tests.
+ * The counter is atomic (big files are read and written on several threads),
+ * but which thread meets the n-th allocation there is not fixed: the
+ * injection tests use maps small enough to be read on one.
+ * Allocations of 64 MiB or more ask the kernel for transparent huge pages.
  */
 #ifndef ST_ALLOC_H
 #define ST_ALLOC_H

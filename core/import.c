@@ -14,6 +14,7 @@
 #include <strings.h>
 
 #include "io.h"
+#include "progress.h"
 #include "result.h"
 
 typedef enum file_format { F_UNKNOWN, F_EXR, F_PNG, F_TGA, F_BMP, F_JPEG, F_TIFF, F_RAW16 } file_format;
@@ -76,7 +77,8 @@ static file_format format_of(const char *path)
 static int read_file(const char *path, file_format f, const st_load_opts *o, st_image *img)
 {
     switch (f) {
-    case F_EXR: return o->channel ? st_exr_read_channel(path, o->channel, img) : st_exr_read(path, img);
+    case F_EXR: return o->channel ? st_exr_read_channel(path, o->channel, img)
+                                : st_exr_read_layers(path, img);
     case F_PNG:
     case F_TGA:
     case F_BMP:
@@ -433,21 +435,32 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
         return rc;
     file_format f = format_of(path);
     st_image img;
+    st_progress_begin("reading %s", path);
     rc = read_file(path, f, opts, &img);
+    st_progress_end(!rc);
     if (rc)
         return rc;
     info->format = format_ids[f];
     choice ch = {0};
     rc = opts->channel ? choose_named(path, &img, f == F_EXR, opts->channel, &ch)
                        : choose_detect(path, &img, &ch);
-    if (!rc)
+    /* four channels in layer order are the map's texels as they are */
+    bool as_is = !rc && !ch.single && img.nch == 4 && ch.src[0] == 0 && ch.src[1] == 1 &&
+                 ch.src[2] == 2 && ch.src[3] == 3;
+    if (as_is) {
+        rc = st_map_adopt(img.w, img.h, img.px, out);
+        if (!rc)
+            img.px = NULL;
+    } else if (!rc) {
         rc = st_map_create(img.w, img.h, out);
+    }
     if (rc) {
         st_image_free(&img);
         return rc;
     }
     info->single_channel = ch.single;
-    fill(*out, &img, &ch);
+    if (!as_is)
+        fill(*out, &img, &ch);
     rc = make_heights(path, *out, &img, &ch, opts, info);
     if (rc) {
         st_image_free(&img);

@@ -79,6 +79,15 @@ typedef enum st_exr_type { ST_EXR_FLOAT = 0, ST_EXR_HALF = 1 } st_exr_type;
  * channel it can read), ST_ERR_LIMIT, ST_ERR_NOMEM. */
 int st_exr_read(const char *path, st_image *out);
 
+/* As st_exr_read, but a file whose channels are exactly R, G, B and A gives
+ * them in that order (the map's layer order) rather than the file's. */
+int st_exr_read_layers(const char *path, st_image *out);
+
+/* EXR reads of images of a megatexel or more decode their chunks on up to n
+ * threads (0, the default: the processors online, at most 8; 1: the calling
+ * thread only). */
+void st_exr_set_threads(int n);
+
 /* Reads one channel: the exact name, else the one name that matches it
  * ignoring case. Errors as st_exr_read; ST_ERR_FORMAT names the channels
  * the file has when none matches, or why the one asked for cannot be read. */
@@ -93,6 +102,20 @@ int st_exr_read_channel(const char *path, const char *name, st_image *out);
  * Errors: ST_ERR_IO (the detail says why; the target is unchanged),
  * ST_ERR_NOMEM. */
 int st_exr_write(const char *path, const st_image *img, st_exr_type type);
+
+/* The compressions strata writes (st_exr_write uses the native one); any
+ * OpenEXR reader opens each. bench scale measures them. */
+typedef enum st_exr_compression {
+    ST_EXR_ZIP,
+    ST_EXR_ZIPS,
+    ST_EXR_PIZ,
+    ST_EXR_RLE,
+    ST_EXR_NONE,
+    ST_EXR_COMPRESSIONS
+} st_exr_compression;
+#define ST_EXR_NATIVE_COMPRESSION ST_EXR_ZIP
+int st_exr_write_with(const char *path, const st_image *img, st_exr_type type,
+                      st_exr_compression compression);
 
 /* Reads `path` chunk by chunk and compares it with `img` as st_exr_write
  * would have stored it: the same size and channel names, and every value's

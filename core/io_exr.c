@@ -1,3 +1,4 @@
+#define _POSIX_C_SOURCE 200809L
 /* EXR through OpenEXRCore: the only place strata talks to OpenEXR.
  *
  * Reading and the check of every save share one chunk walk: each chunk of
@@ -7,24 +8,31 @@
  * check. */
 #include <math.h>
 #include <openexr.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <unistd.h>
 
 #include "afile.h"
 #include "io.h"
 #include "alloc.h"
+#include "progress.h"
 #include "result.h"
 
 /* OpenEXR reports errors through a callback; keep the last message so the
  * user sees the library's reason next to ours. */
 static char exr_msg[256];
+static pthread_mutex_t exr_msg_lock = PTHREAD_MUTEX_INITIALIZER; /* chunk walks are threaded */
 
 static void on_exr_error(exr_const_context_t ctxt, exr_result_t code, const char *msg)
 {
     (void)ctxt;
+    pthread_mutex_lock(&exr_msg_lock);
     snprintf(exr_msg, sizeof exr_msg, "%s", msg ? msg : exr_get_error_code_as_string(code));
+    pthread_mutex_unlock(&exr_msg_lock);
 }
 
 static int exr_fail(int rc, const char *path, const char *what, exr_result_t er)
@@ -280,43 +288,126 @@ static exr_result_t decode_chunk(exr_in *in, chunk_walk *cw, exr_chunk_info_t *c
     return EXR_ERR_SUCCESS;
 }
 
+/* The chunk walk runs on several threads for big images: each worker has its
+ * own decode pipeline and scratch and takes the next chunk from a shared
+ * counter; visitors write disjoint texels. The calling thread is worker 0
+ * and the only one that reports progress. */
+typedef struct walk_job {
+    exr_in *in;
+    bool native;
+    chunk_visitor visit;
+    void *user;
+    int32_t y0;             /* data window origin (scanline files) */
+    int ntx;                /* tiles per row (tiled files) */
+    int n;                  /* chunks */
+    atomic_int next, done;  /* chunks taken, chunks finished */
+    atomic_bool stop;
+} walk_job;
+
+typedef struct walk_worker {
+    walk_job *job;
+    bool main;
+    exr_result_t er;
+    int vrc;
+} walk_worker;
+
+static void *walk_worker_run(void *arg)
+{
+    walk_worker *w = arg;
+    walk_job *j = w->job;
+    exr_in *in = j->in;
+    chunk_walk cw = {.dec = EXR_DECODE_PIPELINE_INITIALIZER, .first = true};
+    while (!atomic_load(&j->stop)) {
+        int i = atomic_fetch_add(&j->next, 1);
+        if (i >= j->n)
+            break;
+        exr_chunk_info_t ci;
+        int x_off = 0, y_off;
+        exr_result_t er;
+        if (in->storage == EXR_STORAGE_SCANLINE) {
+            er = exr_read_scanline_chunk_info(in->ctx, 0, j->y0 + i * in->lpc, &ci);
+            y_off = (int)(ci.start_y - j->y0);
+        } else {
+            int tx = i % j->ntx, ty = i / j->ntx;
+            er = exr_read_tile_chunk_info(in->ctx, 0, tx, ty, 0, 0, &ci);
+            x_off = tx * in->tw;
+            y_off = ty * in->th;
+        }
+        if (!er)
+            er = decode_chunk(in, &cw, &ci, x_off, y_off, j->native, j->visit, j->user, &w->vrc);
+        if (er || w->vrc) {
+            w->er = er;
+            atomic_store(&j->stop, true);
+            break;
+        }
+        int done = atomic_fetch_add(&j->done, 1) + 1;
+        if (w->main)
+            st_progress_step((double)done / j->n);
+    }
+    free(cw.scratch);
+    exr_decoding_destroy(in->ctx, &cw.dec);
+    return NULL;
+}
+
+static atomic_int max_threads; /* 0: the processors online */
+
+void st_exr_set_threads(int n) { atomic_store(&max_threads, n < 0 ? 0 : n); }
+
+/* Threads for a walk of n chunks over w x h texels: one for small images,
+ * up to the processors online (at most 8) for big ones. */
+static int walk_threads(int n, int w, int h)
+{
+    int most = atomic_load(&max_threads);
+    if (n < 16 || (int64_t)w * h < (1 << 20) || most == 1)
+        return 1;
+    if (most > 1 && most < n)
+        n = most;
+    long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    int t = cpus < 1 ? 1 : cpus > 8 ? 8 : (int)cpus;
+    return t < n ? t : n;
+}
+
 /* Visits every chunk of level 0. A visitor's non-zero result stops the walk
  * and is returned; a decode failure is ST_ERR_FORMAT or ST_ERR_NOMEM. */
 static int walk_chunks(exr_in *in, bool native, chunk_visitor visit, void *user)
 {
-    chunk_walk cw = {.dec = EXR_DECODE_PIPELINE_INITIALIZER, .first = true};
-    int rc = ST_OK, vrc = ST_OK;
-    exr_result_t er = EXR_ERR_SUCCESS;
     exr_attr_box2i_t dw;
     exr_get_data_window(in->ctx, 0, &dw);
+    walk_job j = {.in = in, .native = native, .visit = visit, .user = user, .y0 = dw.min.y};
     if (in->storage == EXR_STORAGE_SCANLINE) {
-        for (int64_t y = dw.min.y; y <= dw.max.y && !er && !vrc; y += in->lpc) {
-            exr_chunk_info_t ci;
-            er = exr_read_scanline_chunk_info(in->ctx, 0, (int)y, &ci);
-            if (!er)
-                er = decode_chunk(in, &cw, &ci, 0, (int)(ci.start_y - dw.min.y), native, visit,
-                                  user, &vrc);
-        }
+        j.n = (int)((in->h + in->lpc - 1) / in->lpc);
     } else {
-        int nty = (in->h + in->th - 1) / in->th, ntx = (in->w + in->tw - 1) / in->tw;
-        for (int ty = 0; ty < nty && !er && !vrc; ty++)
-            for (int tx = 0; tx < ntx && !er && !vrc; tx++) {
-                exr_chunk_info_t ci;
-                er = exr_read_tile_chunk_info(in->ctx, 0, tx, ty, 0, 0, &ci);
-                if (!er)
-                    er = decode_chunk(in, &cw, &ci, tx * in->tw, ty * in->th, native, visit, user,
-                                      &vrc);
-            }
+        j.ntx = (in->w + in->tw - 1) / in->tw;
+        j.n = j.ntx * ((in->h + in->th - 1) / in->th);
+    }
+    atomic_init(&j.next, 0);
+    atomic_init(&j.done, 0);
+    atomic_init(&j.stop, false);
+    walk_worker workers[8] = {{0}};
+    pthread_t tid[8];
+    bool started[8] = {false};
+    int nt = walk_threads(j.n, in->w, in->h);
+    for (int t = 0; t < nt; t++)
+        workers[t] = (walk_worker){.job = &j, .main = t == 0};
+    for (int t = 1; t < nt; t++)
+        started[t] = pthread_create(&tid[t], NULL, walk_worker_run, &workers[t]) == 0;
+    walk_worker_run(&workers[0]); /* the others pick up what a failed start leaves */
+    for (int t = 1; t < nt; t++)
+        if (started[t])
+            pthread_join(tid[t], NULL);
+    exr_result_t er = EXR_ERR_SUCCESS;
+    int vrc = ST_OK;
+    for (int t = 0; t < nt; t++) {
+        if (!er)
+            er = workers[t].er;
+        if (!vrc)
+            vrc = workers[t].vrc;
     }
     if (er == EXR_ERR_OUT_OF_MEMORY)
-        rc = st_fail(ST_ERR_NOMEM, "cannot read '%s': out of memory", in->path);
-    else if (er)
-        rc = exr_fail(ST_ERR_FORMAT, in->path, "corrupt or truncated pixel data", er);
-    else
-        rc = vrc;
-    free(cw.scratch);
-    exr_decoding_destroy(in->ctx, &cw.dec);
-    return rc;
+        return st_fail(ST_ERR_NOMEM, "cannot read '%s': out of memory", in->path);
+    if (er)
+        return exr_fail(ST_ERR_FORMAT, in->path, "corrupt or truncated pixel data", er);
+    return vrc;
 }
 
 /* ---- reading ---- */
@@ -406,8 +497,9 @@ static void note_skipped(exr_in *in, const char *only, st_image *out)
     }
 }
 
-/* Reads the channels to keep (`only`, or every readable one). */
-static int exr_read(const char *path, const char *only, st_image *out)
+/* Reads the channels to keep (`only`, or every readable one), in file
+ * order, or with R, G, B, A in layer order when `layers`. */
+static int exr_read(const char *path, const char *only, bool layers, st_image *out)
 {
     memset(out, 0, sizeof *out);
     exr_in in;
@@ -438,6 +530,17 @@ static int exr_read(const char *path, const char *only, st_image *out)
     }
     for (int c = 0; c < EXR_MAX_CHANNELS; c++)
         r.map[c] = c < chl->num_channels && !in.skip[c] ? nch++ : -1;
+    /* R, G, B and A (which the file lists as A, B, G, R) come in layer
+     * order, so that a strata map is read straight into its texels */
+    static const char *const rgba[4] = {"R", "G", "B", "A"};
+    int at[4] = {-1, -1, -1, -1};
+    for (int c = 0; c < chl->num_channels && nch == 4 && layers; c++)
+        for (int k = 0; k < 4; k++)
+            if (r.map[c] >= 0 && !strcmp(chl->entries[c].name.str, rgba[k]))
+                at[k] = c;
+    if (nch == 4 && at[0] >= 0 && at[1] >= 0 && at[2] >= 0 && at[3] >= 0)
+        for (int k = 0; k < 4; k++)
+            r.map[at[k]] = k;
     if (nch == 0) {
         rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': no channel is full-resolution half or "
                      "float (it has %s)", path, names);
@@ -486,11 +589,13 @@ done:
     return rc;
 }
 
-int st_exr_read(const char *path, st_image *out) { return exr_read(path, NULL, out); }
+int st_exr_read(const char *path, st_image *out) { return exr_read(path, NULL, false, out); }
+
+int st_exr_read_layers(const char *path, st_image *out) { return exr_read(path, NULL, true, out); }
 
 int st_exr_read_channel(const char *path, const char *name, st_image *out)
 {
-    return exr_read(path, name, out);
+    return exr_read(path, name, false, out);
 }
 
 /* ---- the check of what was written ---- */
@@ -556,7 +661,9 @@ int st_exr_verify(const char *path, const st_image *img, st_exr_type type)
             goto done;
         }
     }
+    st_progress_begin("checking what was written");
     rc = walk_chunks(&in, true, compare_chunk, &v);
+    st_progress_end(!rc);
     if (rc == ST_ERR_IO && v.bad_channel)
         rc = st_fail(ST_ERR_IO, "the file read back differs from what was written (texel (%d,%d) "
                      "channel %s)", v.bad_x, v.bad_y, v.bad_channel);
@@ -580,9 +687,9 @@ static int64_t write_cb(exr_const_context_t ctxt, void *user, const void *buf, u
 
 /* chunks that would have been stored compressed under their raw size (for
  * tests) */
-static size_t raw_chunks;
+static atomic_size_t raw_chunks; /* atomic: written beside threaded reads */
 
-size_t st_exr_raw_chunks(void) { return raw_chunks; }
+size_t st_exr_raw_chunks(void) { return atomic_load(&raw_chunks); }
 
 /* The compress step: the library's own, then the raw bytes wherever the
  * compressed chunk is not smaller. A reader takes a chunk whose stored size
@@ -597,7 +704,7 @@ static exr_result_t compress_or_store(exr_encode_pipeline_t *enc)
         memcmp(enc->compressed_buffer, enc->packed_buffer, enc->packed_bytes)) {
         memcpy(enc->compressed_buffer, enc->packed_buffer, enc->packed_bytes);
         enc->compressed_bytes = enc->packed_bytes;
-        raw_chunks++;
+        atomic_fetch_add(&raw_chunks, 1);
     }
     return er;
 }
@@ -623,8 +730,20 @@ static int check_written(const char *tmp, void *user)
     return st_exr_verify(tmp, c->img, c->type);
 }
 
+static const exr_compression_t compressions[] = {EXR_COMPRESSION_ZIP, EXR_COMPRESSION_ZIPS,
+                                                  EXR_COMPRESSION_PIZ, EXR_COMPRESSION_RLE,
+                                                  EXR_COMPRESSION_NONE}; /* by st_exr_compression */
+
 int st_exr_write(const char *path, const st_image *img, st_exr_type type)
 {
+    return st_exr_write_with(path, img, type, ST_EXR_NATIVE_COMPRESSION);
+}
+
+int st_exr_write_with(const char *path, const st_image *img, st_exr_type type,
+                      st_exr_compression compression)
+{
+    if ((unsigned)compression >= sizeof compressions / sizeof compressions[0])
+        return st_fail(ST_ERR_ARG, "cannot write '%s': unknown compression", path);
     st_afile f;
     int rc = st_afile_open(&f, path);
     if (rc)
@@ -642,11 +761,13 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
     bool first = true, half = type == ST_EXR_HALF;
     uint16_t *hbuf = NULL;
     int part = 0;
+    st_progress_begin("writing %s", path);
     exr_result_t er = exr_start_write(&ctx, path, EXR_WRITE_FILE_DIRECTLY, &init);
     if (!er)
         er = exr_add_part(ctx, NULL, EXR_STORAGE_SCANLINE, &part);
     if (!er)
-        er = exr_initialize_required_attr_simple(ctx, part, img->w, img->h, EXR_COMPRESSION_ZIP);
+        er = exr_initialize_required_attr_simple(ctx, part, img->w, img->h,
+                                                 compressions[compression]);
     for (int c = 0; c < img->nch && !er; c++)
         er = exr_add_channel(ctx, part, img->names[c], half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT,
                              EXR_PERCEPTUALLY_LINEAR, 1, 1);
@@ -702,6 +823,7 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
         }
         if (!er)
             er = exr_encoding_run(ctx, part, &enc);
+        st_progress_step((double)(y + ci.height) / img->h);
     }
     if (ctx)
         exr_encoding_destroy(ctx, &enc);
@@ -709,6 +831,7 @@ int st_exr_write(const char *path, const st_image *img, st_exr_type type)
     exr_result_t fin = exr_finish(&ctx);
     if (!er)
         er = fin;
+    st_progress_end(!er && !f.failed);
     if (er || f.failed) {
         int failed = f.failed;
         st_afile_abort(&f);

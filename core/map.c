@@ -30,15 +30,27 @@ int st_map_create(int w, int h, st_map **out)
     int rc = st_map_bytes(w, h, &bytes);
     if (rc)
         return rc;
+    float *px = st_calloc(1, bytes);
+    if (!px)
+        return st_fail(ST_ERR_NOMEM, "out of memory for a %dx%d map (%zu MiB)", w, h,
+                       bytes >> 20);
+    rc = st_map_adopt(w, h, px, out);
+    if (rc)
+        free(px);
+    return rc;
+}
+
+int st_map_adopt(int w, int h, float *px, st_map **out)
+{
+    *out = NULL;
+    size_t bytes;
+    int rc = st_map_bytes(w, h, &bytes);
+    if (rc)
+        return rc;
     st_map *m = st_calloc(1, sizeof *m);
     if (!m)
         return st_fail(ST_ERR_NOMEM, "out of memory for a map header");
-    m->px = st_calloc(1, bytes);
-    if (!m->px) {
-        st_map_destroy(&m);
-        return st_fail(ST_ERR_NOMEM, "out of memory for a %dx%d map (%zu MiB)", w, h,
-                       bytes >> 20);
-    }
+    m->px = px;
     m->w = w;
     m->h = h;
     m->depth = st_map_default_depth(w, h);

@@ -69,6 +69,11 @@ int st_map_bytes(int w, int h, size_t *bytes);
  * The caller owns *out and frees it with st_map_destroy. */
 int st_map_create(int w, int h, st_map **out);
 
+/* A map that takes over px (w * h * 4 floats from st_malloc, in RGBA texel
+ * order) without copying it; on success the map frees it, on failure the
+ * caller still owns it. Errors: ST_ERR_LIMIT, ST_ERR_NOMEM. */
+int st_map_adopt(int w, int h, float *px, st_map **out);
+
 /* Frees the map and sets *m to NULL; accepts NULL and *m == NULL. */
 void st_map_destroy(st_map **m);
 

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "alloc.h"
+#include "progress.h"
 #include "result.h"
 
 int st_pyramid_level_count(int w, int h)
@@ -85,10 +86,12 @@ int st_pyramid_create_for(const st_map *m, st_surface surface, st_reduce reduce,
     p->surface = surface;
     p->levels = st_pyramid_level_count(m->w, m->h);
     p->lv[0] = (st_level){m->w, m->h, m->px};
+    st_progress_begin("building the %s pyramid", reduce == ST_REDUCE_GAP ? "gap" : "paper");
     if (surface == ST_SURFACE_SMOOTH) {
         p->lv[0].px = st_malloc((size_t)m->w * (size_t)m->h * 4 * sizeof(float));
         if (!p->lv[0].px) {
             st_pyramid_destroy(&p);
+            st_progress_end(0);
             return st_fail(ST_ERR_NOMEM, "out of memory for the footprint bounds (%dx%d)", m->w,
                            m->h);
         }
@@ -99,10 +102,13 @@ int st_pyramid_create_for(const st_map *m, st_surface surface, st_reduce reduce,
         p->lv[k] = (st_level){w, h, st_malloc((size_t)w * (size_t)h * 4 * sizeof(float))};
         if (!p->lv[k].px) {
             st_pyramid_destroy(&p);
+            st_progress_end(0);
             return st_fail(ST_ERR_NOMEM, "out of memory for pyramid level %d (%dx%d)", k, w, h);
         }
         reduce_rect(reduce, &p->lv[k - 1], &p->lv[k], (st_rect){0, 0, w, h});
+        st_progress_step(1.0 - 1.0 / (double)(1 << (2 * k))); /* level k ends 1 - 4^-k of it */
     }
+    st_progress_end(1);
     *out = p;
     return ST_OK;
 }

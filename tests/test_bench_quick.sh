@@ -24,5 +24,13 @@ check "awk -F, '\$5 ~ /^maxmin(-paper)?\$/ && (\$8 > 0 || \$9 > 0) { exit 1 }' $
 check "awk -F, '\$5 == \"maxmin-naive\" && \$8 > 0 { f = 1 } END { exit !f }' $T/accuracy.csv"
 check "awk -F, '\$5 ~ /^relief/ && \$8 > 1 { f = 1 } END { exit !f }' $T/accuracy.csv"
 check "awk -F, '\$1 == \"smooth\" { s = 1 } \$1 == \"columns\" { c = 1 } END { exit !(s && c) }' $T/accuracy.csv"
+# bench scale: a row per size, kind and command, a compression table, a chart
+check '"$S" bench scale --size 64,96 -o "$T/scale" >"$T/scale.txt" 2>&1'
+check "[[ \$(wc -l <$T/scale/scale.csv) -eq 17 ]]"
+check "awk -F, 'NR > 1 && (\$4 <= 0 || \$5 <= 0) { exit 1 }' $T/scale/scale.csv"
+check "[[ \$(cut -d, -f3 $T/scale/scale.csv | sort -u | tr '\\n' ' ') == 'command decode-1-thread info render sculpt ' ]]"
+check "[[ \$(wc -l <$T/scale/compression.csv) -eq 6 ]]"
+check "[[ \$(stat -c %s $T/scale/scale.png) -gt 5000 && -s $T/scale/scale.svg ]]"
+check "[[ ! -e $T/scale/scale-map.exr ]]"
 echo "$pass passed, $failed failed"
 [[ $failed -eq 0 ]]

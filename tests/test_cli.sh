@@ -104,6 +104,21 @@ errhas "^strata info: note: read 'seams16.png' \(PNG, 67x45, 16-bit RGBA\) as fo
 check '[[ $(wc -l <err.txt) -eq 1 ]]'
 ok "$S" info seams.exr
 check '[[ ! -s err.txt ]]'
+# progress: nothing without a terminal, each stage's time with
+# STRATA_PROGRESS=lines, and a failed stage says so
+ok env STRATA_PROGRESS=lines "$S" info seams.exr
+errhas '^strata info: reading seams.exr: [0-9.]+ s$'
+errhas '^strata info: building the paper pyramid: [0-9.]+ s$'
+ok env STRATA_PROGRESS=lines "$S" sculpt seams.exr --script /dev/null -o seams-p.exr
+errhas '^strata sculpt: writing seams-p.exr: [0-9.]+ s$'
+errhas '^strata sculpt: checking what was written: [0-9.]+ s$'
+check 'cmp -s seams.exr seams-p.exr'
+ok env STRATA_PROGRESS=off "$S" info seams.exr
+check '[[ ! -s err.txt ]]'
+head -c 300 seams.exr >cut.exr
+STRATA_PROGRESS=lines "$S" info cut.exr >out.txt 2>err.txt
+errhas '^strata info: reading cut.exr: failed after [0-9.]+ s$'
+errhas '^strata info: cannot read'
 # --channel: one channel as a single height field
 ok "$S" info seams.exr --channel G
 errhas 'from channel G'

@@ -440,6 +440,74 @@ static int setup(void **state)
     return 0;
 }
 
+/* Big images are read on several threads: every layout reads the same bits
+ * on 1, on the default number and on more threads than there are chunks'
+ * processors, and a 4-channel strata map comes straight into its texels. */
+static void test_threaded_reads(void **state)
+{
+    (void)state;
+    rng r = {77};
+    static const char *const rgba[] = {"R", "G", "B", "A"};
+    static const char *const other[] = {"height", "Z", "Y"};
+    const int sz[][2] = {{1100, 1000}, {1024, 1031}, {1601, 701}};
+    for (int i = 0; i < 3; i++) {
+        int w = sz[i][0], h = sz[i][1], nch = i == 2 ? 3 : 4;
+        bool tiled = i != 1, half = i == 2;
+        size_t n = (size_t)w * h * nch;
+        float *px = malloc(n * sizeof *px);
+        assert_non_null(px);
+        for (size_t k = 0; k < n; k++)
+            px[k] = rng_u32(&r) % 3 ? rng_f(&r) : 0.0f;
+        write_test_exr(path("big.exr"), w, h, nch, nch == 4 ? rgba : other, px, tiled, half, 0, 0);
+        st_image one, many;
+        st_exr_set_threads(1);
+        assert_int_equal(st_exr_read(path("big.exr"), &one), ST_OK);
+        for (int t = 0; t < 2; t++) {
+            st_exr_set_threads(t == 0 ? 0 : 7);
+            assert_int_equal(st_exr_read(path("big.exr"), &many), ST_OK);
+            assert_int_equal(many.nch, one.nch);
+            assert_int_equal(memcmp(many.px, one.px, n * sizeof(float)), 0);
+            st_image_free(&many);
+        }
+        /* float files read exactly what was written (st_exr_read_layers puts
+         * R, G, B, A in that order; the file lists them A, B, G, R) */
+        if (nch == 4) {
+            st_image_free(&one);
+            assert_int_equal(st_exr_read_layers(path("big.exr"), &one), ST_OK);
+            assert_string_equal(one.names[0], "R");
+            assert_string_equal(one.names[3], "A");
+        }
+        for (size_t k = 0; k < (size_t)w * h && !half; k++)
+            for (int c = 0; c < nch; c++)
+                if (memcmp(&one.px[k * nch + c], &px[k * nch + c], 4))
+                    fail_msg("%dx%d: texel %zu channel %d differs", w, h, k, c);
+        st_image_free(&one);
+        /* a file cut short fails in one error, on any number of threads */
+        FILE *f = fopen(path("big.exr"), "r+");
+        assert_non_null(f);
+        fseek(f, 0, SEEK_END);
+        long len = ftell(f);
+        fclose(f);
+        assert_int_equal(truncate(path("big.exr"), len * 2 / 3), 0);
+        for (int t = 0; t < 2; t++) {
+            st_exr_set_threads(t == 0 ? 1 : 0);
+            assert_int_equal(st_exr_read(path("big.exr"), &many), ST_ERR_FORMAT);
+            assert_non_null(strstr(st_error_detail(), "big.exr"));
+        }
+        free(px);
+    }
+    st_exr_set_threads(0);
+    /* a strata map round-trips through the direct read */
+    st_map *m = random_map(&r, 1030, 1040, 2), *back = NULL;
+    assert_int_equal(st_map_save(path("bigmap.exr"), m), ST_OK);
+    st_load_info info;
+    assert_int_equal(st_map_load(path("bigmap.exr"), NULL, &back, &info), ST_OK);
+    assert_true(info.native);
+    assert_int_equal(memcmp(back->px, m->px, (size_t)m->w * m->h * 16), 0);
+    st_map_destroy(&back);
+    st_map_destroy(&m);
+}
+
 static int teardown(void **state)
 {
     (void)state;
@@ -452,6 +520,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exr_round_trip_exact),
+        cmocka_unit_test(test_threaded_reads),
         cmocka_unit_test(test_png16_and_tga8_round_trips),
         cmocka_unit_test(test_import_layouts),
         cmocka_unit_test(test_canonicalize_on_import_reports_count),

@@ -112,6 +112,43 @@ static void test_exr_writer_round_trips(void **state)
     assert_true(no_temporaries());
 }
 
+/* Every compression strata can write, at small and odd sizes and at a size
+ * read on several threads, float and half. */
+static void test_every_compression(void **state)
+{
+    (void)state;
+    rng r = {99};
+    for (int c = 0; c < ST_EXR_COMPRESSIONS; c++)
+        for (int it = 0; it < 40; it++) {
+            bool big = it == 0;
+            int w = big ? 1031 : rng_int(&r, 1, 64), h = big ? 1029 : rng_int(&r, 1, 64);
+            int nch = big ? 4 : rng_int(&r, 1, 4);
+            bool half = rng_u32(&r) % 2;
+            st_image img, back;
+            random_image(&r, &img, w, h, nch);
+            assert_int_equal(st_exr_write_with(path("c.exr"), &img, half ? ST_EXR_HALF : ST_EXR_FLOAT,
+                                               (st_exr_compression)c), ST_OK);
+            assert_int_equal(st_exr_read(path("c.exr"), &back), ST_OK);
+            assert_int_equal(back.nch, nch);
+            for (int k = 0; k < nch; k++) {
+                int bc = channel(&back, img.names[k]);
+                assert_true(bc >= 0);
+                for (size_t i = 0; i < (size_t)w * h; i++) {
+                    float want = img.px[i * nch + k], got = back.px[i * nch + bc];
+                    if (half)
+                        want = st_half_to_float(st_half_from_float(want));
+                    if (bits_of(got) != bits_of(want))
+                        fail_msg("compression %d, %dx%dx%d: texel %zu differs", c, w, h, nch, i);
+                }
+            }
+            st_image_free(&back);
+            st_image_free(&img);
+        }
+    assert_int_equal(st_exr_write_with(path("c.exr"), &(st_image){0}, ST_EXR_FLOAT,
+                                       ST_EXR_COMPRESSIONS), ST_ERR_ARG);
+    assert_true(no_temporaries());
+}
+
 /* The native document (what save and `sculpt -o` write) and the pyramid dump. */
 static void test_map_and_pyramid_round_trips(void **state)
 {
@@ -315,6 +352,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_half_conversion),
         cmocka_unit_test(test_exr_writer_round_trips),
+        cmocka_unit_test(test_every_compression),
         cmocka_unit_test(test_map_and_pyramid_round_trips),
         cmocka_unit_test(test_png_and_tga_round_trips),
         cmocka_unit_test(test_save_check),

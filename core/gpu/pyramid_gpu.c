@@ -8,6 +8,7 @@
 #include "gpu/gpu_internal.h"
 #include "gpu/shader.h"
 #include "alloc.h"
+#include "progress.h"
 #include "result.h"
 
 void st_gpu_pyramid_destroy(st_gpu_pyramid **pp)
@@ -336,7 +337,11 @@ int st_gpu_pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc 
                        g->info.max_texture_size);
     st_gpu_binds b;
     st_gpu_binds_save(&b);
+    st_progress_begin("building the pyramid on the GPU");
     int rc = pyramid_create(g, m, d ? d : &def, out);
+    if (!rc)
+        glFinish(); /* the stage's time is the GPU's */
+    st_progress_end(!rc);
     st_gpu_binds_restore(&b);
     return rc;
 }
