@@ -443,7 +443,7 @@ static double frame_step(st_gpu *g, st_frame *f, st_gpu_doc *gd, const st_doc *d
  * and the frame, which redraws what the dab can reach), beside the whole
  * view redrawn at half and at full resolution for every dab as before; the
  * slowest dab's time from input to presented pixels; orbiting (the camera
- * moves every frame, drawn at a quarter of the pixels); and the time from the
+ * moves every frame, drawn at the reduced resolution the frame picks); and the time from the
  * last orbit step to the full-resolution frame. */
 int st_bench_frames(int argc, char **argv)
 {

@@ -297,11 +297,13 @@ int st_cmd_bench_report(int argc, char **argv)
     /* rebuild scaling and frame times, with the subcommands' own code */
     const char *sizes = quick ? "256,512,1024" : "512,1024,2048,4096";
     const char *views = quick ? "256,512" : "512,1024";
+    /* on the backend the rest of the report used */
+    int nb = backend ? 8 : 6;
     char *rb[] = {"--size", (char *)sizes, "--radius", quick ? "8,32,128" : "8,16,32,64,128,256",
-                  "-o", (char *)dir, NULL};
+                  "-o", (char *)dir, "--backend", (char *)backend, NULL};
     char *fr[] = {"--map", quick ? "256,1024" : "512,1024,2048,4096", "--view", (char *)views,
-                  "-o", (char *)dir, NULL};
-    if (st_bench_rebuild(6, rb) || st_bench_frames(6, fr))
+                  "-o", (char *)dir, "--backend", (char *)backend, NULL};
+    if (st_bench_rebuild(nb, rb) || st_bench_frames(nb, fr))
         return 1;
     char els_list[64] = "", sizes_list[64], views_list[64];
     for (int i = 0; i < nel; i++)

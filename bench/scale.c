@@ -87,7 +87,7 @@ static int compressions(const char *dir, const st_map *m, const char *log)
     FILE *csv = st_bench_csv_open(dir, "compression.csv", path, sizeof path);
     if (!csv)
         return ST_ERR_IO;
-    fprintf(csv, "compression,size,bytes,mib_raw_per_mib,write_s,decode_1thread_s,decode_s,"
+    fprintf(csv, "compression,size,bytes,ratio,write_s,decode_1thread_s,decode_s,"
                  "decode_1thread_mib_s,decode_mib_s\n");
     printf("%-5s %12s %7s %8s %10s %9s %12s %10s\n", "comp", "bytes", "ratio", "write_s",
            "decode1_s", "decode_s", "decode1_MB/s", "decode_MB/s");

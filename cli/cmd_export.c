@@ -86,8 +86,9 @@ int st_cmd_export(int argc, char **argv)
     st_map *m = NULL;
     if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);
-    float *nx = NULL, *ny = NULL;
-    int rc = st_export_normals(m, (st_normal_conv)conv, &nx, &ny);
+    float *nx = NULL, *ny = NULL; /* only when a file takes them */
+    int rc = nxfile || nyfile || prefix ? st_export_normals(m, (st_normal_conv)conv, &nx, &ny)
+                                        : ST_OK;
     double largest = 1.0; /* the largest value a height file holds */
     if (units == 1 && m->units.set)
         largest = fmax(fabs(m->units.at0), fabs(m->units.at1));

@@ -125,10 +125,11 @@ int st_cmd_render(int argc, char **argv)
                 &paper);
     }
     double ms = 0.0;
-    st_progress_begin("rendering");
-    if (!rc)
+    if (!rc) {
+        st_progress_begin("rendering");
         rc = st_gpu_render(g, m, p, paper, NULL, &rp, px, &ms);
-    st_progress_end(!rc);
+        st_progress_end(!rc);
+    }
     if (!rc)
         rc = st_png_write_rgb8(outp, rp.width, rp.height, px, false);
     if (!rc) {

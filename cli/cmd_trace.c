@@ -67,7 +67,9 @@ int st_cmd_trace(int argc, char **argv)
     if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);
     int reduce = st_method_reduce(topts.method);
-    if (reduce >= 0 && st_pyramid_create_for(m, topts.surface, (st_reduce)reduce, &p)) {
+    /* the CPU's pyramid: for the CPU's trace, or the comparison with it */
+    if (reduce >= 0 && (!gpu || compare) &&
+        st_pyramid_create_for(m, topts.surface, (st_reduce)reduce, &p)) {
         st_map_destroy(&m);
         return st_cmd_error(cmd);
     }

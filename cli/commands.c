@@ -51,7 +51,7 @@ static const char usage[] =
  * shown by default. */
 typedef struct term_progress {
     const char *cmd;
-    bool lines, live, shown;
+    bool lines, shown;
     double last;
 } term_progress;
 
@@ -83,8 +83,8 @@ static void progress_start(term_progress *t, const char *cmd)
     const char *mode = getenv("STRATA_PROGRESS");
     *t = (term_progress){.cmd = cmd};
     t->lines = mode && !strcmp(mode, "lines");
-    t->live = !t->lines && !(mode && !strcmp(mode, "off")) && isatty(2);
-    if (t->lines || t->live)
+    bool live = !t->lines && !(mode && !strcmp(mode, "off")) && isatty(2);
+    if (t->lines || live)
         st_progress_hook(on_progress, t);
 }
 
@@ -107,29 +107,27 @@ int st_cli_main(int argc, char **argv)
         fputs(usage, stdout);
         return 0;
     }
-    const char *name = "edit"; /* what progress lines are headed with */
-    for (size_t i = 0; argc >= 2 && i < sizeof cmds / sizeof cmds[0]; i++)
-        if (!strcmp(argv[1], cmds[i].name))
+    /* the command, its arguments, and the name progress lines are headed with */
+    int (*fn)(int, char **) = NULL;
+    int skip = 2;
+    const char *name = "edit";
+    for (size_t i = 0; argc >= 2 && i < sizeof cmds / sizeof cmds[0] && !fn; i++)
+        if (!strcmp(argv[1], cmds[i].name)) {
+            fn = cmds[i].fn;
             name = cmds[i].name;
+        }
+    if (!fn && (argc < 2 || argv[1][0] == '-' || strchr(argv[1], '.'))) {
+        fn = st_cmd_edit; /* strata, strata MAP [options], strata --replay ... */
+        skip = argc < 2 ? argc : 1;
+    }
+    if (!fn) {
+        fprintf(stderr, "strata: unknown command '%s' (try 'strata --help')\n", argv[1]);
+        return 1;
+    }
     term_progress tp;
     progress_start(&tp, name);
-    if (argc < 2) {
-        int rc = st_cmd_edit(0, argv + 1);
-        st_cmd_notes_flush(rc == 0);
-        return rc;
-    }
-    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
-        if (!strcmp(argv[1], cmds[i].name)) {
-            int rc = cmds[i].fn(argc - 2, argv + 2);
-            st_cmd_notes_flush(rc == 0);
-            return rc;
-        }
-    /* strata MAP [options] and strata --replay ...: the editor */
-    if (argv[1][0] == '-' || strchr(argv[1], '.')) {
-        int rc = st_cmd_edit(argc - 1, argv + 1);
-        st_cmd_notes_flush(rc == 0);
-        return rc;
-    }
-    fprintf(stderr, "strata: unknown command '%s' (try 'strata --help')\n", argv[1]);
-    return 1;
+    int rc = fn(argc - skip, argv + skip);
+    st_cmd_notes_flush(rc == 0);
+    st_progress_hook(NULL, NULL); /* tp ends here */
+    return rc;
 }

@@ -236,17 +236,22 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
     return ST_OK;
 }
 
+int st_doc_apply(st_doc *d, const st_script_cmd *c)
+{
+    if (c->op == ST_OP_STROKE)
+        return st_doc_stroke(d, &c->brush, c->layer, c->pts, c->npts);
+    if (c->op == ST_OP_UNDO)
+        st_doc_undo(d);
+    else
+        st_doc_redo(d);
+    return ST_OK;
+}
+
 int st_doc_run_script(st_doc *d, const st_script *s, bool check)
 {
     for (int i = 0; i < s->n; i++) {
         const st_script_cmd *c = &s->cmds[i];
-        int rc = ST_OK;
-        if (c->op == ST_OP_STROKE)
-            rc = st_doc_stroke(d, &c->brush, c->layer, c->pts, c->npts);
-        else if (c->op == ST_OP_UNDO)
-            st_doc_undo(d);
-        else
-            st_doc_redo(d);
+        int rc = st_doc_apply(d, c);
         if (!rc)
             rc = st_doc_rebuild(d, NULL);
         for (int k = 0; k < 4 && check && !rc; k++) {

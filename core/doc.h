@@ -119,6 +119,10 @@ bool st_doc_redo(st_doc *d);
  * then stay dirty). `info` may be NULL. */
 int st_doc_rebuild(st_doc *d, st_rebuild_info *info);
 
+/* Applies one script command: a stroke (its result is st_doc_stroke's), an
+ * undo or a redo (nothing when there is none). Does not rebuild. */
+int st_doc_apply(st_doc *d, const st_script_cmd *c);
+
 /* Runs a parsed script command by command, rebuilding after each. When
  * `check` is set, compares every kept pyramid (and, through the listener,
  * its mirror) with a full rebuild after each command, and fails with

@@ -67,9 +67,14 @@ int st_export_height(const char *path, const st_map *m, bool half, bool source_u
     /* a classic height field is one grey channel in the image formats: the
      * image a viewer or a terrain tool expects (and what import reads back
      * as one height field) */
-    st_map_stats stats;
-    st_map_stats_compute(m, &stats);
-    int nch = raw || (!exr && stats.heightfield) ? 1 : 4;
+    int nch = 4;
+    if (raw) {
+        nch = 1;
+    } else if (!exr) {
+        st_map_stats stats;
+        st_map_stats_compute(m, &stats);
+        nch = stats.heightfield ? 1 : 4;
+    }
     size_t texels = (size_t)m->w * (size_t)m->h, n = texels * (size_t)nch;
     *dropped = 0;
     st_image img;
@@ -162,11 +167,8 @@ int st_export_all(const st_map *m, const char *prefix, st_normal_conv conv)
         snprintf(file, sizeof file, "%s.ny.exr", prefix);
         rc = st_write_by_extension(file, m->w, m->h, 4, ny, rgba_names, false, true);
     }
-    if (!rc) {
-        st_map_stats s;
-        st_map_stats_compute(m, &s);
+    if (!rc)
         rc = st_export_layers(prefix, m, nx, ny, st_export_surfaces(m), false);
-    }
     free(nx);
     free(ny);
     return rc;

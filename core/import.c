@@ -165,14 +165,19 @@ static bool all_one(const st_image *img, int c)
  * filter and quantize them, so most (not all) are near unit length. */
 static bool unit_normals(const st_image *img, int r, int g, int b)
 {
-    size_t n = (size_t)img->w * (size_t)img->h, unit = 0, up = 0;
-    for (size_t i = 0; i < n; i++) {
+    /* at least 80 % unit length and 95 % facing up; the scan stops as soon
+     * as either can no longer hold (at once, for a height map) */
+    size_t n = (size_t)img->w * (size_t)img->h, not_unit = 0, down = 0;
+    double most_not_unit = 0.2 * (double)n, most_down = 0.05 * (double)n;
+    for (size_t i = 0; i < n && n >= 4; i++) {
         const float *s = img->px + i * (size_t)img->nch;
         float x = 2.0f * s[r] - 1.0f, y = 2.0f * s[g] - 1.0f, z = 2.0f * s[b] - 1.0f;
-        unit += fabsf(sqrtf(x * x + y * y + z * z) - 1.0f) < 0.2f;
-        up += z > 0.0f;
+        not_unit += !(fabsf(sqrtf(x * x + y * y + z * z) - 1.0f) < 0.2f);
+        down += !(z > 0.0f);
+        if ((double)not_unit > most_not_unit || (double)down > most_down)
+            return false;
     }
-    return n >= 4 && (double)unit >= 0.8 * (double)n && (double)up >= 0.95 * (double)n;
+    return n >= 4;
 }
 
 /* --channel NAME. EXR files were read with that channel alone; an image's
@@ -359,6 +364,8 @@ static int make_heights(const char *path, st_map *m, const st_image *img, const 
                        "(--normalize maps that range onto [0,1])", path, r.lo * unit, r.hi * unit);
     size_t n = (size_t)m->w * (size_t)m->h;
     int used = ch->single ? 1 : 4;
+    if (!r.nodata && !o->normalize && !o->depth_convention)
+        n = 0; /* the values are the heights */
     for (size_t i = 0; i < n; i++)
         for (int c = 0; c < used; c++) {
             float *v = &m->px[i * 4 + (size_t)c];

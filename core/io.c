@@ -107,15 +107,20 @@ int st_write_by_extension(const char *path, int w, int h, int n, const float *px
                        ".tga, .r16 or .raw)", path);
     if (raw && n != 1)
         return st_fail(ST_ERR_ARG, "cannot write '%s': RAW16 holds one channel, not %d", path, n);
-    st_image img;
-    int rc = st_image_alloc(&img, w, h, n);
-    if (rc)
-        return rc;
-    size_t count = (size_t)w * (size_t)h * (size_t)n;
-    for (size_t i = 0; i < count; i++)
-        img.px[i] = encode_signed ? 0.5f + 0.5f * px[i] : px[i];
-    rc = png ? st_png_write(path, &img, 16) : raw ? st_raw16_write(path, &img) : st_tga_write(path, &img);
-    st_image_free(&img);
+    /* the values as they are, or signed ones moved into [0,1] in a copy */
+    st_image img = {.w = w, .h = h, .nch = n, .px = (float *)px};
+    if (encode_signed) {
+        int rc = st_image_alloc(&img, w, h, n);
+        if (rc)
+            return rc;
+        size_t count = (size_t)w * (size_t)h * (size_t)n;
+        for (size_t i = 0; i < count; i++)
+            img.px[i] = 0.5f + 0.5f * px[i];
+    }
+    int rc = png ? st_png_write(path, &img, 16) : raw ? st_raw16_write(path, &img)
+                                                : st_tga_write(path, &img);
+    if (encode_signed)
+        st_image_free(&img);
     return rc;
 }
 

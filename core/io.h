@@ -83,8 +83,8 @@ int st_exr_read(const char *path, st_image *out);
  * them in that order (the map's layer order) rather than the file's. */
 int st_exr_read_layers(const char *path, st_image *out);
 
-/* EXR reads of images of a megatexel or more decode their chunks on up to n
- * threads (0, the default: the processors online, at most 8; 1: the calling
+/* EXR reads of images of a megatexel or more decode their chunks on n
+ * threads, at most 8 (0, the default: the processors online; 1: the calling
  * thread only). */
 void st_exr_set_threads(int n);
 

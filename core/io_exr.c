@@ -349,22 +349,27 @@ static void *walk_worker_run(void *arg)
     return NULL;
 }
 
-static atomic_int max_threads; /* 0: the processors online */
+#define WALK_THREADS 8 /* the most threads a walk uses */
 
-void st_exr_set_threads(int n) { atomic_store(&max_threads, n < 0 ? 0 : n); }
+static atomic_int asked_threads; /* 0: the processors online */
 
-/* Threads for a walk of n chunks over w x h texels: one for small images,
- * up to the processors online (at most 8) for big ones. */
+void st_exr_set_threads(int n)
+{
+    atomic_store(&asked_threads, n < 0 ? 0 : n > WALK_THREADS ? WALK_THREADS : n);
+}
+
+/* Threads for a walk of n chunks over w x h texels: one for small images;
+ * for big ones the number asked for, or the processors online, at most
+ * WALK_THREADS and at most one per chunk. */
 static int walk_threads(int n, int w, int h)
 {
-    int most = atomic_load(&max_threads);
-    if (n < 16 || (int64_t)w * h < (1 << 20) || most == 1)
+    if (n < 16 || (int64_t)w * h < (1 << 20))
         return 1;
-    if (most > 1 && most < n)
-        n = most;
-    long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-    int t = cpus < 1 ? 1 : cpus > 8 ? 8 : (int)cpus;
-    return t < n ? t : n;
+    long t = atomic_load(&asked_threads);
+    if (t == 0)
+        t = sysconf(_SC_NPROCESSORS_ONLN);
+    t = t < 1 ? 1 : t > WALK_THREADS ? WALK_THREADS : t;
+    return t < n ? (int)t : n;
 }
 
 /* Visits every chunk of level 0. A visitor's non-zero result stops the walk
@@ -383,9 +388,9 @@ static int walk_chunks(exr_in *in, bool native, chunk_visitor visit, void *user)
     atomic_init(&j.next, 0);
     atomic_init(&j.done, 0);
     atomic_init(&j.stop, false);
-    walk_worker workers[8] = {{0}};
-    pthread_t tid[8];
-    bool started[8] = {false};
+    walk_worker workers[WALK_THREADS] = {{0}};
+    pthread_t tid[WALK_THREADS];
+    bool started[WALK_THREADS] = {false};
     int nt = walk_threads(j.n, in->w, in->h);
     for (int t = 0; t < nt; t++)
         workers[t] = (walk_worker){.job = &j, .main = t == 0};
@@ -604,7 +609,8 @@ typedef struct verify_ctx {
     const st_image *img;
     st_exr_type type;
     int map[ST_IMAGE_MAX_CHANNELS]; /* file channel -> image channel */
-    int bad_x, bad_y;
+    pthread_mutex_t lock; /* chunks are compared on several threads: the first */
+    int bad_x, bad_y;     /* difference found is the one reported */
     const char *bad_channel;
 } verify_ctx;
 
@@ -631,9 +637,13 @@ static int compare_chunk(void *user, const exr_chunk *c)
                     same = v->type == ST_EXR_FLOAT && got == w;
                 }
                 if (!same) {
-                    v->bad_x = c->x + x;
-                    v->bad_y = c->y + y;
-                    v->bad_channel = img->names[sc];
+                    pthread_mutex_lock(&v->lock);
+                    if (!v->bad_channel) {
+                        v->bad_x = c->x + x;
+                        v->bad_y = c->y + y;
+                        v->bad_channel = img->names[sc];
+                    }
+                    pthread_mutex_unlock(&v->lock);
                     return ST_ERR_IO;
                 }
             }
@@ -647,7 +657,7 @@ int st_exr_verify(const char *path, const st_image *img, st_exr_type type)
     int rc = exr_in_open(path, &in);
     if (rc)
         return st_fail(ST_ERR_IO, "the file read back is unreadable: %s", st_error_detail());
-    verify_ctx v = {.img = img, .type = type};
+    verify_ctx v = {.img = img, .type = type, .lock = PTHREAD_MUTEX_INITIALIZER};
     if (in.w != img->w || in.h != img->h || in.chl->num_channels != img->nch) {
         rc = st_fail(ST_ERR_IO, "the file read back is %dx%d with %d channels, not %dx%d with %d",
                      in.w, in.h, in.chl->num_channels, img->w, img->h, img->nch);

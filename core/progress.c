@@ -17,6 +17,8 @@ void st_progress_hook(st_progress_fn fn, void *user)
     hook_user = user;
 }
 
+bool st_progress_shown(void) { return hook != NULL; }
+
 double st_seconds(void)
 {
     struct timespec ts;

@@ -11,6 +11,8 @@
 #ifndef ST_PROGRESS_H
 #define ST_PROGRESS_H
 
+#include <stdbool.h>
+
 typedef enum st_progress_event {
     ST_PROGRESS_BEGIN, /* `what` started; done is 0 */
     ST_PROGRESS_STEP,  /* done in (0, 1) of `what` */
@@ -29,6 +31,10 @@ void st_progress_begin(const char *fmt, ...) __attribute__((format(printf, 1, 2)
 void st_progress_step(double done);
 /* ok false: the stage failed. */
 void st_progress_end(int ok);
+
+/* Whether a hook is installed: work done only so that a stage's time is
+ * true (waiting for the GPU, say) is skipped without one. */
+bool st_progress_shown(void);
 
 /* Seconds on the monotonic clock. */
 double st_seconds(void);

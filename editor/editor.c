@@ -809,9 +809,10 @@ int st_cmd_edit(int argc, char **argv)
         snprintf(e.message, sizeof e.message, "imported; saves go to %.600s", e.save_path);
     glfwSetErrorCallback(on_glfw_error);
     if (!glfwInit()) {
-        if (replay)
-            st_doc_run_script(e.doc, &script, false);
-        rc = headless_view(cmd, e.doc, (st_surface)surface, shot);
+        if (replay && st_doc_run_script(e.doc, &script, false))
+            rc = st_cmd_error(cmd);
+        if (!rc)
+            rc = headless_view(cmd, e.doc, (st_surface)surface, shot);
         if (!rc && save_to && st_map_save(save_to, e.doc->map))
             rc = st_cmd_error(cmd);
         st_doc_destroy(&e.doc);
@@ -892,12 +893,9 @@ int st_cmd_edit(int argc, char **argv)
         /* one script line per frame, through the live pipeline */
         if (next_cmd < script.n) {
             const st_script_cmd *c = &script.cmds[next_cmd++];
+            int arc = st_doc_apply(e.doc, c);
             if (c->op == ST_OP_STROKE)
-                stroke_done(&e, st_doc_stroke(e.doc, &c->brush, c->layer, c->pts, c->npts), 0);
-            else if (c->op == ST_OP_UNDO)
-                st_doc_undo(e.doc);
-            else
-                st_doc_redo(e.doc);
+                stroke_done(&e, arc, 0);
             e.dirty = true;
             if (next_cmd == script.n)
                 printf("strata edit: replay done (%d lines)\n", script.n), fflush(stdout);

@@ -113,14 +113,7 @@ static stage session(bool record, int *line)
         goto done;
     }
     for (int i = 0; i < script.n; i++) {
-        const st_script_cmd *c = &script.cmds[i];
-        int rc = ST_OK;
-        if (c->op == ST_OP_STROKE)
-            rc = st_doc_stroke(d, &c->brush, c->layer, c->pts, c->npts);
-        else if (c->op == ST_OP_UNDO)
-            st_doc_undo(d);
-        else
-            st_doc_redo(d);
+        int rc = st_doc_apply(d, &script.cmds[i]);
         if (rc) {
             /* the stroke was refused: the map is as it was before it */
             assert_int_equal(rc, ST_ERR_NOMEM);

@@ -441,8 +441,8 @@ static int setup(void **state)
 }
 
 /* Big images are read on several threads: every layout reads the same bits
- * on 1, on the default number and on more threads than there are chunks'
- * processors, and a 4-channel strata map comes straight into its texels. */
+ * on 1 thread, on the default number and on 7 (whatever the processors), and
+ * a 4-channel strata map comes straight into its texels. */
 static void test_threaded_reads(void **state)
 {
     (void)state;

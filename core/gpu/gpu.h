@@ -144,11 +144,13 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
 int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out);
 
 /* Reads every level back and compares it with `ref` (a CPU pyramid of the
- * same map, surface model and reduction), bit for bit. ST_ERR_VALUE names the
- * first differing level and texel. */
+ * same map, surface model and reduction), bit for bit, and the search atlas
+ * with the channels it keeps of them. ST_ERR_VALUE names the first differing
+ * level and texel. */
 int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref);
 
-/* The same against a CPU full rebuild of `m`. */
+/* The same against a CPU full rebuild of `m`, and for the smooth model also
+ * the map texels its leaf test reads. */
 int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m);
 
 /* ---- the search ---- */

@@ -339,8 +339,8 @@ int st_gpu_pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc 
     st_gpu_binds_save(&b);
     st_progress_begin("building the pyramid on the GPU");
     int rc = pyramid_create(g, m, d ? d : &def, out);
-    if (!rc)
-        glFinish(); /* the stage's time is the GPU's */
+    if (!rc && st_progress_shown())
+        glFinish(); /* the stage's time is then the GPU's */
     st_progress_end(!rc);
     st_gpu_binds_restore(&b);
     return rc;
@@ -423,6 +423,49 @@ int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
     return st_gpu_target_read(p->lv[k], 0, out);
 }
 
+/* What atlas.frag keeps of texel t in c channels: R alone, or R and the
+ * hull's bottom (the first c floats of `out` count). */
+static void compacted(const float *t, int c, float out[4])
+{
+    memcpy(out, t, 4 * sizeof(float));
+    if (c == 2)
+        out[1] = t[2] > t[3] ? t[3] : t[1];
+}
+
+/* Compares texels [ox, ox+w) x [oy, oy+h) of a c-channel image `got` that is
+ * `stride` texels wide with the RGBA texels `ref` as the search sees them. */
+static int compare_compacted(const char *what, int k, const float *got, int stride, int ox,
+                             int oy, int w, int h, int c, const float *ref)
+{
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            float want[4];
+            compacted(ref + ((size_t)y * (size_t)w + (size_t)x) * 4, c, want);
+            const float *g = got + ((size_t)(oy + y) * (size_t)stride + (size_t)(ox + x)) * (size_t)c;
+            if (memcmp(g, want, (size_t)c * sizeof(float)))
+                return st_fail(ST_ERR_VALUE, "%s level %d texel (%d,%d): the GPU holds %g,%g in "
+                               "%d channels, the full CPU rebuild %g,%g", what, k, x, y, g[0],
+                               c > 1 ? g[1] : 0.0f, c, want[0], c > 1 ? want[1] : 0.0f);
+        }
+    return ST_OK;
+}
+
+/* The search atlas against `ref`, level by level. */
+static int compare_atlas(st_gpu_pyramid *p, const st_pyramid *ref, const char *what)
+{
+    float *buf = st_malloc((size_t)p->aw * (size_t)p->ah * (size_t)p->channels * sizeof(float));
+    if (!buf)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    char atlas[96];
+    snprintf(atlas, sizeof atlas, "%s atlas", what);
+    int rc = st_gpu_target_read(p->atlas, 0, buf);
+    for (int k = 0; k < p->levels && !rc; k++)
+        rc = compare_compacted(atlas, k, buf, p->aw, p->ax[k], p->ay[k], p->w[k], p->h[k],
+                               p->channels, ref->lv[k].px);
+    free(buf);
+    return rc;
+}
+
 int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
 {
     float *buf = st_malloc((size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float));
@@ -438,6 +481,24 @@ int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
             rc = st_level_compare(what, k, p->w[k], p->h[k], buf, ref->lv[k].px);
     }
     free(buf);
+    if (!rc && p->atlas)
+        rc = compare_atlas(p, ref, what);
+    return rc;
+}
+
+/* The smooth model's map texels, which the leaf test reads: the map copy,
+ * or the leaf's compacted copy of it. */
+static int compare_leaf(st_gpu_pyramid *p, const st_map *m)
+{
+    st_gpu_target *t = p->leaf ? p->leaf : p->map;
+    int c = p->leaf ? p->channels : 4;
+    float *buf = st_malloc((size_t)m->w * (size_t)m->h * (size_t)c * sizeof(float));
+    if (!buf)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    int rc = st_gpu_target_read(t, 0, buf);
+    if (!rc)
+        rc = compare_compacted("the GPU leaf's map", 0, buf, m->w, 0, 0, m->w, m->h, c, m->px);
+    free(buf);
     return rc;
 }
 
@@ -447,6 +508,8 @@ int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m)
     int rc = st_pyramid_create_for(m, p->desc.surface, p->desc.reduce, &ref);
     if (!rc)
         rc = st_gpu_pyramid_compare(p, ref);
+    if (!rc && p->map)
+        rc = compare_leaf(p, m);
     st_pyramid_destroy(&ref);
     return rc;
 }
