@@ -117,6 +117,7 @@ ok env STRATA_PROGRESS=off "$S" info seams.exr
 check '[[ ! -s err.txt ]]'
 head -c 300 seams.exr >cut.exr
 STRATA_PROGRESS=lines "$S" info cut.exr >out.txt 2>err.txt
+check "[[ $? -eq 1 ]]"
 errhas '^strata info: reading cut.exr: failed after [0-9.]+ s$'
 errhas '^strata info: cannot read'
 # --channel: one channel as a single height field
@@ -466,7 +467,7 @@ check 'grep -q "^seams,smooth,maxmin,.*,100.000,0,0," bm/methods.csv'
 ok "$S" bench frames --map 64 --view 32 -o bf
 check '[[ $(wc -l <bf/frames.csv) -eq 2 ]]'
 check 'head -1 bf/frames.csv | grep -q "^map,view,surface,still_ms,still_fps,painting_ms,painting_fps,half_res_painting_ms,full_redraw_painting_ms,dab_latency_ms,orbit_ms,orbit_fps,full_res_after_ms,orbit_scale$"'
-check 'awk -F, "NR == 2 && \$3 == \"smooth\" && \$6 > 0 && \$11 > 0 && \$13 >= 0 && (\$14 == 1 || \$14 == 2 || \$14 == 4 || \$14 == 8) { ok = 1 } END { exit !ok }" bf/frames.csv'
+check 'awk -F, "NR == 2 && \$3 == \"smooth\" && \$6 > 0 && \$11 > 0 && (\$14 == 1 ? \$13 == 0 : \$13 > 0) && (\$14 == 1 || \$14 == 2 || \$14 == 4 || \$14 == 8) { ok = 1 } END { exit !ok }" bf/frames.csv'
 ok "$S" bench frames --map 64 --view 32 --surface columns -o bfc
 check 'awk -F, "NR == 2 && \$3 == \"columns\" { ok = 1 } END { exit !ok }" bfc/frames.csv'
 bad "$S" bench rebuild --size 8

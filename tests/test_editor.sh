@@ -166,7 +166,7 @@ ZEN
         ed_pid=$!
         focus_editor
     }
-    session d.exr PATH="$T/bin:$PATH"
+    check 'session d.exr PATH="$T/bin:$PATH"'
     xdotool key ctrl+o
     check 'wait_for "opened $T/other.exr" ed.txt'
     xdotool key ctrl+shift+s
@@ -174,15 +174,16 @@ ZEN
     kill -TERM $ed_pid; wait $ed_pid
     check 'cmp -s chosen.exr other.exr'
     check '[[ $(grep -c -- "--file-selection" dialog.log) -eq 2 && $(grep -c -- "--save --confirm-overwrite" dialog.log) -eq 1 ]]'
-    # a cancelled dialog changes nothing
-    printf '#!/bin/sh\nexit 1\n' >bin/zenity
-    session d.exr PATH="$T/bin:$PATH"
+    # a cancelled dialog changes nothing (the stand-in says it was asked)
+    printf '#!/bin/sh\necho cancelled >>"%s/dialog.log"\nexit 1\n' "$T" >bin/zenity
+    check 'session d.exr PATH="$T/bin:$PATH"'
     xdotool key ctrl+shift+s
-    sleep 1
+    check 'wait_for "^cancelled$" dialog.log'
+    sleep 0.5
     kill -TERM $ed_pid; wait $ed_pid
     check '! grep -q "strata edit: saved" ed.txt'
     # no dialog: the panel's typed path
-    session d.exr STRATA_DIALOG=none
+    check 'session d.exr STRATA_DIALOG=none'
     xdotool key ctrl+o
     xdotool type --delay 5 "$T/other.exr"
     xdotool key Return
@@ -196,17 +197,19 @@ ZEN
     check 'cmp -s typed.exr other.exr'
     # an idle editor costs nothing: once the view is complete it waits for
     # input (CPU seconds over 3 idle seconds, from /proc)
-    session d.exr STRATA_DIALOG=none
+    check 'session d.exr STRATA_DIALOG=none'
     sleep 4
     cpu() { awk '{ print $14 + $15 }' /proc/$ed_pid/stat; }
     c0=$(cpu); sleep 3; c1=$(cpu)
     ticks=$(getconf CLK_TCK)
-    check "[[ \$(( (c1 - c0) * 100 / ticks )) -lt 30 ]]" # under 0.3 s of CPU in 3 s
+    # the editor is still there, and under 0.3 s of CPU in 3 s
+    check "kill -0 $ed_pid && [[ -n \$c0 && -n \$c1 ]]"
+    check "[[ \$(( (c1 - c0) * 100 / ticks )) -lt 30 ]]"
     kill -TERM $ed_pid; wait $ed_pid
     # an import opened in the editor is saved beside it, never over it
     "$S" export other.exr --height other16.png >/dev/null
     cp other16.png other16-before.png
-    session other16.png STRATA_DIALOG=none
+    check 'session other16.png STRATA_DIALOG=none'
     xdotool key ctrl+s
     check 'wait_for "saved other16.exr" ed.txt && [[ -s other16.exr ]]'
     kill -TERM $ed_pid; wait $ed_pid

@@ -258,8 +258,9 @@ static void test_exported_shader_draws_what_strata_renders(void **state)
         assert_int_equal(st_gpu_render(gpu, m, p, NULL, NULL, &rp, want, NULL), ST_OK);
         st_gpu_pyramid_destroy(&p);
         unsigned char *got = engine_draw(m, &rp);
-        size_t off = 0, solid = 0;
+        size_t off = 0, solid = 0, differ = 0;
         for (size_t i = 0; i < n; i++) {
+            differ += memcmp(got + i * 4, want + i * 4, 4) != 0;
             int worst = 0;
             for (int c = 0; c < 4; c++)
                 worst = abs((int)got[i * 4 + c] - (int)want[i * 4 + c]) > worst
@@ -268,10 +269,12 @@ static void test_exported_shader_draws_what_strata_renders(void **state)
             off += worst > 1;
             solid += want[i * 4 + 3] == 255;
         }
-        print_message("%s %s: %zu of %zu pixels beyond 1 LSB (%zu on solid)\n", scenes[k / 2],
-                      st_surface_name(surface), off, n, solid);
+        print_message("%s %s: %zu of %zu pixels differ, %zu beyond 1 LSB (%zu on solid)\n",
+                      scenes[k / 2], st_surface_name(surface), differ, n, off, solid);
         assert_true(solid > n / 10);
         assert_true(off * 1000 <= n);
+        /* the same shader source and uniforms on the same driver: the same bits */
+        assert_int_equal(differ, 0);
         free(want);
         free(got);
         st_map_destroy(&m);
@@ -292,7 +295,9 @@ static void test_export_folder(void **state)
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         snprintf(path, sizeof path, "%s/%s", out, files[i]);
         char *s = slurp(path);
-        assert_true(strlen(s) > 0);
+        bool exr = strstr(files[i], ".exr") != NULL;
+        /* text files say something; EXR files start with the format's magic */
+        assert_true(exr ? !memcmp(s, "\x76\x2f\x31\x01", 4) : strlen(s) > 0);
         if (i == 1) {
             assert_true(!strncmp(s, "#version 330 core\n", 18) || strstr(s, "\n#version 330 core\n"));
             assert_null(strstr(s, "#include"));

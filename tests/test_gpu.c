@@ -543,7 +543,31 @@ static void test_channels_widen_after_carving(void **state)
             same += st_hit_agree(&g, &cpu[i]) && g.iters == cpu[i].iters;
         }
         assert_true(same * 1000 >= (size_t)gw * gh * 999);
+        /* the atlas holds exactly what the search needs, before and after */
+        assert_int_equal(st_gpu_pyramid_check(gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], d->map),
+                         ST_OK);
     }
+    /* one block off the floor, drawn for display: a 2-channel atlas (R and the
+     * hull's bottom) on both surface models, both reductions */
+    st_map *lifted = NULL;
+    assert_int_equal(st_map_clone(d->map, &lifted), ST_OK);
+    for (int y = 0; y < lifted->h; y++)
+        for (int x = 0; x < lifted->w; x++) {
+            float *t = st_map_texel(lifted, x, y);
+            t[ST_R] = 0.3f + 0.5f * (float)((x * 7 + y * 3) % 11) / 11.0f;
+            t[ST_G] = 0.05f + 0.2f * (float)((x + y) % 5) / 5.0f;
+            t[ST_B] = t[ST_A] = 0.0f;
+        }
+    for (int k = 0; k < 4; k++) {
+        st_gpu_pyramid *p = NULL;
+        st_gpu_pyramid_desc pd = {.surface = (st_surface)(k / 2), .reduce = (st_reduce)(k % 2),
+                                  .display = true};
+        assert_int_equal(st_gpu_pyramid_create(gpu, lifted, &pd, &p), ST_OK);
+        assert_int_equal(gpu_channels(p), 2);
+        assert_int_equal(st_gpu_pyramid_check(p, lifted), ST_OK);
+        st_gpu_pyramid_destroy(&p);
+    }
+    st_map_destroy(&lifted);
     free(hits);
     free(cpu);
     st_gpu_doc_destroy(&gd);
@@ -604,7 +628,7 @@ static void test_tilted_plane_is_smooth(void **state)
 /* The GL state a caller has set up, as gpu.h's contract lists it. */
 typedef struct gl_state {
     GLint draw_fb, read_fb, program, active, viewport[4], vao, array_buffer, pack, unpack;
-    GLint tex[8];
+    GLint tex[20]; /* every unit a public call may use (ST_GPU_UNITS) */
     GLboolean blend, scissor, depth;
 } gl_state;
 
@@ -615,8 +639,8 @@ static void read_state(gl_state *s)
     glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &s->read_fb);
     glGetIntegerv(GL_CURRENT_PROGRAM, &s->program);
     glGetIntegerv(GL_ACTIVE_TEXTURE, &s->active);
-    for (int i = 0; i < 8; i++) {
-        glActiveTexture(GL_TEXTURE0 + (GLenum)i * 2); /* units 0, 2, ..., 14 */
+    for (int i = 0; i < 20; i++) {
+        glActiveTexture(GL_TEXTURE0 + (GLenum)i);
         glGetIntegerv(GL_TEXTURE_BINDING_2D, &s->tex[i]);
     }
     glActiveTexture((GLenum)s->active);
@@ -638,7 +662,7 @@ static void assert_state(const gl_state *want, const char *after)
         fail_msg("%s changed the caller's GL state (draw fb %d/%d, program %d/%d, unit %d/%d, "
                  "unit 2 texture %d/%d, viewport x %d/%d, vao %d/%d, pack %d/%d, blend %d/%d)",
                  after, now.draw_fb, want->draw_fb, now.program, want->program, now.active,
-                 want->active, now.tex[1], want->tex[1], now.viewport[0], want->viewport[0],
+                 want->active, now.tex[2], want->tex[2], now.viewport[0], want->viewport[0],
                  now.vao, want->vao, now.pack, want->pack, now.blend, want->blend);
 }
 
@@ -682,7 +706,7 @@ static void test_gl_state_survives_every_call(void **state)
     glUseProgram(prog);
     gl_state want;
     read_state(&want);
-    assert_int_equal(want.tex[1], (GLint)tex[1]);
+    assert_int_equal(want.tex[2], (GLint)tex[1]);
 
     st_map *m = NULL;
     assert_int_equal(st_scene_create("seams", 40, 30, &m), ST_OK);

@@ -211,6 +211,19 @@ static void test_dirty_rect_rebuild(void **state)
                         bound += (size_t)(rects[k].r[j].x1 - rects[k].r[j].x0) *
                                  (size_t)(rects[k].r[j].y1 - rects[k].r[j].y0);
                 assert_true(info.texels_reduced <= bound);
+                /* and is bounded by the edit itself: the tiles d touches, and
+                 * above them the nodes over those tiles, level by level */
+                int ts = tiles.size;
+                int x0 = d.x0 / ts * ts, y0 = d.y0 / ts * ts;
+                int x1 = (d.x1 + ts - 1) / ts * ts, y1 = (d.y1 + ts - 1) / ts * ts;
+                size_t from_edit = 0;
+                for (int k = 1; k < inc->levels; k++) {
+                    int s = 1 << k, lw = inc->lv[k].w, lh = inc->lv[k].h;
+                    int ax1 = (x1 + s - 1) / s, ay1 = (y1 + s - 1) / s;
+                    from_edit += (size_t)((ax1 < lw ? ax1 : lw) - x0 / s) *
+                                 (size_t)((ay1 < lh ? ay1 : lh) - y0 / s);
+                }
+                assert_true(info.texels_reduced <= from_edit);
                 assert_int_equal(st_pyramid_check(inc, m), ST_OK);
                 st_tiles_clear(&tiles);
             }

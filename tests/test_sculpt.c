@@ -191,10 +191,10 @@ static void test_sculpt_from_nothing(void **state)
     for (int y = 0; y < 20; y++)
         for (int x = 0; x < 30; x++) {
             const float *t = st_map_texel(m, x, y);
-            double w = st_brush_weight(&b, x + 0.5f - 15.0f, y + 0.5f - 10.0f);
-            double want = w > 0.0 ? 0.25 * w : 0.0;
-            if (want > 0.0 ? fabs(t[ST_R] - want) > 2e-7 || t[ST_G] != 0.0f
-                           : st_texel_layers(t) != 0)
+            double want = 0.25 * falloff_reference(b.falloff, x + 0.5 - 15.0, y + 0.5 - 10.0, 6.0);
+            bool grown = fabs(t[ST_R] - want) <= 2e-7 && t[ST_G] == 0.0f;
+            bool empty = st_texel_layers(t) == 0; /* what a weight within float of 0 leaves */
+            if (!(want > 2e-7 ? grown : empty || grown))
                 fail_msg("(%d,%d): (%g,%g,%g,%g), expected [0, %g]", x, y, t[0], t[1], t[2], t[3],
                          want);
         }

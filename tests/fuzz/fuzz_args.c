@@ -48,7 +48,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st_opts_parse(argc, argv, opts, &positional) == ST_OK) {
         /* what the table promised */
         if (i < -5 || i > 100 || !(f >= 0.0f && f <= 1.0f) || count < 0 || count > 8 ||
-            choice < 0 || choice >= ST_METHOD_COUNT || (wh[0] && (wh[0] < 1 || wh[1] > 16384)))
+            choice < 0 || choice >= ST_METHOD_COUNT || (wh[0] && (wh[0] < 1 || wh[0] > 16384 || wh[1] < 1 || wh[1] > 16384)))
             abort();
         for (int k = 0; k < count; k++)
             if (list[k] < 1 || list[k] > 4096)
