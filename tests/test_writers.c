@@ -16,6 +16,8 @@
 #include <cmocka.h>
 
 #include "afile.h"
+#include "export.h"
+#include "intervals.h"
 #include "io.h"
 #include "pyramid.h"
 #include "result.h"
@@ -60,12 +62,27 @@ static void random_image(rng *r, st_image *img, int w, int h, int nch)
         img->px[i] = random_value(r, kind);
 }
 
-static int channel(const st_image *img, const char *name)
+/* `back` holds every channel of `img` by name, bit for bit (as halves
+ * round them when `half`). */
+static void expect_read_back(const st_image *img, const st_image *back, bool half,
+                             const char *label)
 {
-    for (int c = 0; c < img->nch; c++)
-        if (!strcmp(img->names[c], name))
-            return c;
-    return -1;
+    int w = img->w, h = img->h, nch = img->nch;
+    assert_int_equal(back->w, w);
+    assert_int_equal(back->h, h);
+    assert_int_equal(back->nch, nch);
+    for (int c = 0; c < nch; c++) {
+        int bc = st_image_channel(back, img->names[c]);
+        assert_true(bc >= 0);
+        for (size_t i = 0; i < (size_t)w * h; i++) {
+            float want = img->px[i * nch + c], got = back->px[i * nch + bc];
+            if (half)
+                want = st_half_to_float(st_half_from_float(want));
+            if (bits_of(got) != bits_of(want))
+                fail_msg("%s %dx%dx%d %s: texel %zu channel %s reads %.9g, wrote %.9g", label, w,
+                         h, nch, half ? "half" : "float", i, img->names[c], got, want);
+        }
+    }
 }
 
 /* The EXR writer in float and half against the reader, and against the
@@ -84,22 +101,8 @@ static void test_exr_writer_round_trips(void **state)
         assert_int_equal(st_exr_write(path("w.exr"), &img, half ? ST_EXR_HALF : ST_EXR_FLOAT),
                          ST_OK);
         assert_int_equal(st_exr_read(path("w.exr"), &back), ST_OK);
-        assert_int_equal(back.w, w);
-        assert_int_equal(back.h, h);
-        assert_int_equal(back.nch, nch);
         assert_int_equal(back.bits, half ? 16 : 32);
-        for (int c = 0; c < nch; c++) {
-            int bc = channel(&back, img.names[c]);
-            assert_true(bc >= 0);
-            for (size_t i = 0; i < (size_t)w * h; i++) {
-                float want = img.px[i * nch + c], got = back.px[i * nch + bc];
-                if (half)
-                    want = st_half_to_float(st_half_from_float(want));
-                if (bits_of(got) != bits_of(want))
-                    fail_msg("%dx%dx%d %s: texel %zu channel %s reads %.9g, wrote %.9g", w, h, nch,
-                             half ? "half" : "float", i, img.names[c], got, want);
-            }
-        }
+        expect_read_back(&img, &back, half, "native");
         st_image_free(&back);
         st_image_free(&img);
         files++;
@@ -129,18 +132,9 @@ static void test_every_compression(void **state)
             assert_int_equal(st_exr_write_with(path("c.exr"), &img, half ? ST_EXR_HALF : ST_EXR_FLOAT,
                                                (st_exr_compression)c), ST_OK);
             assert_int_equal(st_exr_read(path("c.exr"), &back), ST_OK);
-            assert_int_equal(back.nch, nch);
-            for (int k = 0; k < nch; k++) {
-                int bc = channel(&back, img.names[k]);
-                assert_true(bc >= 0);
-                for (size_t i = 0; i < (size_t)w * h; i++) {
-                    float want = img.px[i * nch + k], got = back.px[i * nch + bc];
-                    if (half)
-                        want = st_half_to_float(st_half_from_float(want));
-                    if (bits_of(got) != bits_of(want))
-                        fail_msg("compression %d, %dx%dx%d: texel %zu differs", c, w, h, nch, i);
-                }
-            }
+            char label[32];
+            snprintf(label, sizeof label, "compression %d", c);
+            expect_read_back(&img, &back, half, label);
             st_image_free(&back);
             st_image_free(&img);
         }
@@ -181,8 +175,8 @@ static void test_map_and_pyramid_round_trips(void **state)
                 assert_int_equal(st_exr_read(path(name), &img), ST_OK);
                 assert_int_equal(img.w, p->lv[k].w);
                 assert_int_equal(img.h, p->lv[k].h);
-                int ch[4] = {channel(&img, "R"), channel(&img, "G"), channel(&img, "B"),
-                             channel(&img, "A")};
+                int ch[4] = {st_image_channel(&img, "R"), st_image_channel(&img, "G"), st_image_channel(&img, "B"),
+                             st_image_channel(&img, "A")};
                 for (size_t i = 0; i < (size_t)img.w * img.h; i++)
                     for (int c = 0; c < 4; c++)
                         assert_int_equal(bits_of(img.px[i * 4 + ch[c]]),
@@ -246,6 +240,90 @@ static void test_png_and_tga_round_trips(void **state)
                 }
         st_image_free(&back);
         free(px);
+    }
+    assert_true(no_temporaries());
+}
+
+/* 16-bit codes of values in [0,1], as every 16-bit writer rounds them. */
+static long code16(float v) { return lroundf((v < 0.0f ? 0.0f : v > 1.0f ? 1.0f : v) * 65535.0f); }
+
+/* The other writers, over the same sizes: RAW16, signed values (normal
+ * maps) moved into [0,1], text, and the per-surface layer files. */
+static void test_raw16_signed_text_and_layer_round_trips(void **state)
+{
+    (void)state;
+    rng r = {17};
+    for (int it = 0; it < 200; it++) {
+        int w = rng_int(&r, 1, 64), h = rng_int(&r, 1, 64);
+        st_image img, back;
+        random_image(&r, &img, w, h, 1);
+        assert_int_equal(st_raw16_write(path("w.r16"), &img), ST_OK);
+        assert_int_equal(st_raw16_read(path("w.r16"), w, h, &back), ST_OK);
+        for (size_t i = 0; i < (size_t)w * h; i++)
+            if (code16(back.px[i]) != code16(img.px[i]))
+                fail_msg("raw16 %dx%d: sample %zu reads %ld, wrote %ld", w, h, i,
+                         code16(back.px[i]), code16(img.px[i]));
+        st_image_free(&back);
+        st_image_free(&img);
+    }
+    for (int it = 0; it < 100; it++) {
+        int w = rng_int(&r, 1, 64), h = rng_int(&r, 1, 64), nch = rng_int(&r, 1, 4);
+        float *v = malloc((size_t)w * h * nch * sizeof *v);
+        for (size_t i = 0; i < (size_t)w * h * nch; i++)
+            v[i] = 2.0f * rng_f(&r) - 1.0f;
+        static const char *const names[4] = {"R", "G", "B", "A"};
+        assert_int_equal(st_write_by_extension(path("n.png"), w, h, nch, v, names, false, true),
+                         ST_OK);
+        st_image back;
+        assert_int_equal(st_stb_read(path("n.png"), &back), ST_OK);
+        assert_int_equal(back.nch, nch);
+        for (size_t i = 0; i < (size_t)w * h * nch; i++)
+            if (code16(back.px[i]) != code16(0.5f + 0.5f * v[i]))
+                fail_msg("signed %dx%dx%d: sample %zu reads %ld, wrote %g", w, h, nch, i,
+                         code16(back.px[i]), v[i]);
+        st_image_free(&back);
+        free(v);
+    }
+    for (int it = 0; it < 100; it++) {
+        size_t n = (size_t)rng_int(&r, 0, 5000);
+        char *text = malloc(n + 1);
+        for (size_t i = 0; i < n; i++)
+            text[i] = (char)rng_int(&r, 1, 255);
+        text[n] = '\0';
+        assert_int_equal(st_text_write(path("t.txt"), text), ST_OK);
+        size_t got_n = 0;
+        unsigned char *got = test_read_bytes(path("t.txt"), &got_n);
+        assert_non_null(got);
+        assert_int_equal(got_n, n);
+        assert_int_equal(memcmp(got, text, n), 0);
+        free(got);
+        free(text);
+    }
+    for (int it = 0; it < 30; it++) {
+        int w = rng_int(&r, 1, 64), h = rng_int(&r, 1, 64);
+        st_map *m = random_map(&r, w, h, 2);
+        float *nx = NULL, *ny = NULL;
+        assert_int_equal(st_export_normals(m, ST_NORMALS_GL, &nx, &ny), ST_OK);
+        int surfaces = st_export_surfaces(m);
+        assert_int_equal(st_export_layers(path("lay"), m, nx, ny, surfaces, false), ST_OK);
+        for (int s = 0; s < surfaces; s++) {
+            char name[32];
+            snprintf(name, sizeof name, "lay_layer%d.png", s);
+            st_image back;
+            assert_int_equal(st_stb_read(path(name), &back), ST_OK);
+            assert_int_equal(back.nch, 1);
+            for (size_t i = 0; i < (size_t)w * h; i++) {
+                const float *t = m->px + i * 4;
+                float want = st_surface_present(t, s) ? t[s] : 0.0f;
+                if (code16(back.px[i]) != code16(want))
+                    fail_msg("layer %d of %dx%d: texel %zu reads %ld, holds %g", s, w, h, i,
+                             code16(back.px[i]), want);
+            }
+            st_image_free(&back);
+        }
+        free(nx);
+        free(ny);
+        st_map_destroy(&m);
     }
     assert_true(no_temporaries());
 }
@@ -342,9 +420,7 @@ static int setup(void **state)
 static int teardown(void **state)
 {
     (void)state;
-    char cmd[400];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return test_rmtree(dir);
 }
 
 int main(void)
@@ -355,6 +431,7 @@ int main(void)
         cmocka_unit_test(test_every_compression),
         cmocka_unit_test(test_map_and_pyramid_round_trips),
         cmocka_unit_test(test_png_and_tga_round_trips),
+        cmocka_unit_test(test_raw16_signed_text_and_layer_round_trips),
         cmocka_unit_test(test_save_check),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
