@@ -1,12 +1,10 @@
 /* strata bench: measurements that are reported, not asserted. */
-#define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 
 #include "args.h"
 #include "bench.h"
@@ -14,15 +12,9 @@
 #include "doc.h"
 #include "gpu/gpu.h"
 #include "result.h"
+#include "progress.h"
 #include "scenes.h"
 #include "stroke.h"
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Dabs per second, undo bytes per stroke and the CPU rebuild per stroke, for
  * each required preset at each radius, on the default scene. */
@@ -83,11 +75,11 @@ static int bench_brushes(int argc, char **argv)
                 float len = sqrtf(dx * dx + dy * dy) + 1e-6f;
                 pts[2] = pts[0] + dx / len * 4.0f * r;
                 pts[3] = pts[1] + dy / len * 4.0f * r;
-                double t0 = now_s();
+                double t0 = st_seconds();
                 st_doc_stroke(d, &b, 0, pts, 2);
-                double t1 = now_s();
+                double t1 = st_seconds();
                 st_doc_rebuild(d, NULL);
-                rebuild += now_s() - t1;
+                rebuild += st_seconds() - t1;
                 el += t1 - t0;
                 bytes += st_history_last_step_bytes(d->hist);
                 strokes++;
@@ -427,7 +419,7 @@ static double frame_step(st_gpu *g, st_frame *f, st_gpu_doc *gd, const st_doc *d
                          const st_render_params *rp, st_gpu_target *screen, st_frame_info *fi,
                          int *rc)
 {
-    double t0 = now_s();
+    double t0 = st_seconds();
     st_gpu_pyramid *p = gd->pyr[rp->opts.surface][ST_REDUCE_GAP];
     *rc = st_frame_update(f, d->map, p, NULL, gd->normals, rp, 12.0, fi);
     if (!*rc) {
@@ -435,7 +427,7 @@ static double frame_step(st_gpu *g, st_frame *f, st_gpu_doc *gd, const st_doc *d
         st_frame_present(f, 0, 0);
         st_gpu_finish(g);
     }
-    return (now_s() - t0) * 1e3;
+    return (st_seconds() - t0) * 1e3;
 }
 
 /* Frame times of the editor's view by map and view size: DIR/frames.csv.
@@ -507,7 +499,7 @@ int st_bench_frames(int argc, char **argv)
             st_brush b = *raise;
             b.radius = 32.0f;
             for (int k = 0; k < frames && !rc; k++) {
-                double t0 = now_s();
+                double t0 = st_seconds();
                 float pt[2] = {maps[mi] * (0.3f + 0.05f * k), maps[mi] * 0.5f};
                 st_rebuild_info info;
                 rc = st_doc_stroke(d, &b, 0, pt, 1);
@@ -517,7 +509,7 @@ int st_bench_frames(int argc, char **argv)
                     st_frame_map_changed(f, info.bounds);
                 if (!rc)
                     frame_step(g, f, gd, d, &rp, screen, &fi, &rc);
-                double ms = (now_s() - t0) * 1e3;
+                double ms = (st_seconds() - t0) * 1e3;
                 paint += ms / frames;
                 latency = ms > latency ? ms : latency;
             }
@@ -526,7 +518,7 @@ int st_bench_frames(int argc, char **argv)
                 st_render_params r = rp;
                 r.width = r.height = mode ? vs : vs / 2;
                 for (int k = 0; k < frames && !rc; k++) {
-                    double t0 = now_s();
+                    double t0 = st_seconds();
                     float pt[2] = {maps[mi] * (0.32f + 0.05f * k), maps[mi] * 0.45f};
                     rc = st_doc_stroke(d, &b, 0, pt, 1);
                     if (!rc)
@@ -535,7 +527,7 @@ int st_bench_frames(int argc, char **argv)
                         rc = st_gpu_render_draw(g, d->map, gd->pyr[surface][ST_REDUCE_GAP], NULL,
                                                 gd->normals, &r, mode ? screen : half, 0, 0, NULL);
                     st_gpu_finish(g);
-                    old[mode] += (now_s() - t0) * 1e3 / frames;
+                    old[mode] += (st_seconds() - t0) * 1e3 / frames;
                 }
             }
             st_frame_invalidate(f); /* the old redraws drew past the frame's back */

@@ -3,16 +3,15 @@
  * pyramids must equal the CPU's, and the CPU's a full rebuild, bit for bit,
  * for both reductions of both surface models. A soak, not a benchmark: it prints what it did and
  * fails at the first difference. */
-#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "args.h"
 #include "bench.h"
 #include "doc.h"
 #include "gpu/gpu.h"
+#include "progress.h"
 #include "result.h"
 #include "scenes.h"
 
@@ -73,8 +72,7 @@ int st_bench_soak(int argc, char **argv)
         rc = st_gpu_doc_create(g, d, &gd);
     unsigned s = (unsigned)seed * 2654435761u + 1u;
     size_t done = 0, undos = 0, redos = 0, made = 0, removed = 0;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double t0 = st_seconds();
     int w = size[0], h = size[1], big = w > h ? w : h;
     for (int i = 0; i < strokes && !rc; i++) {
         unsigned op = next(&s) % 100;
@@ -120,14 +118,13 @@ int st_bench_soak(int argc, char **argv)
             fflush(stdout);
         }
     }
-    clock_gettime(CLOCK_MONOTONIC, &t1);
     if (!rc)
         printf("soak: %dx%d map, seed %d: %zu strokes, %zu undos, %zu redos; texels 2->4 layers "
                "%zu, 4->2 %zu; %zu GPU reduce passes; both reductions of both surface models "
                "bit-exact on the GPU after every step (%s, %.1f s)\n",
                w, h, seed, done, undos, redos, made, removed, gd->passes,
                st_gpu_get_info(g)->renderer,
-               (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
+               st_seconds() - t0);
     st_gpu_doc_destroy(&gd);
     st_doc_destroy(&d);
     st_map_destroy(&m);

@@ -197,12 +197,9 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
         if (rc)
             return rc;
         st_doc_update u = {d->rects, {{-1, -1}, {-1, -1}}};
-        for (int i = 0; i < d->rects[0].n; i++) {
-            st_rect r = d->rects[0].r[i], *b = &total.bounds;
-            *b = i == 0 ? r
-                        : (st_rect){r.x0 < b->x0 ? r.x0 : b->x0, r.y0 < b->y0 ? r.y0 : b->y0,
-                                    r.x1 > b->x1 ? r.x1 : b->x1, r.y1 > b->y1 ? r.y1 : b->y1};
-        }
+        for (int i = 0; i < d->rects[0].n; i++)
+            total.bounds = st_rect_union(i == 0 ? (st_rect){0, 0, 0, 0} : total.bounds,
+                                         d->rects[0].r[i]);
         for (int s = 0; s < 2; s++)
             for (int r = 0; r < 2; r++) {
                 st_pyramid *p = d->pyr[s][r];

@@ -104,14 +104,6 @@ typedef struct choice {
     char hint[200];   /* advice for the user, or "" */
 } choice;
 
-static int channel_named(const st_image *img, const char *name)
-{
-    for (int c = 0; c < img->nch; c++)
-        if (!strcmp(img->names[c], name))
-            return c;
-    return -1;
-}
-
 static void channel_list(const st_image *img, char *buf, size_t n)
 {
     buf[0] = '\0';
@@ -191,17 +183,17 @@ static int choose_named(const char *path, const st_image *img, bool exr, const c
         snprintf(ch->how, sizeof ch->how, "as one height field from channel %s", img->names[0]);
         return ST_OK;
     }
-    int y = channel_named(img, "Y"), r = channel_named(img, "R"), a = channel_named(img, "A");
+    int y = st_image_channel(img, "Y"), r = st_image_channel(img, "R"), a = st_image_channel(img, "A");
     char upper[4] = "";
     if (strlen(name) == 1)
         upper[0] = (char)(name[0] & ~0x20);
-    int g = channel_named(img, "G"), b = channel_named(img, "B");
+    int g = st_image_channel(img, "G"), b = st_image_channel(img, "B");
     const int missing = -2;
     ch->ch = missing;
     if (upper[0] == 'A' && a >= 0)
         ch->ch = a;
     else if (upper[0] == 'R' || upper[0] == 'G' || upper[0] == 'B') {
-        int c = channel_named(img, upper);
+        int c = st_image_channel(img, upper);
         ch->ch = y >= 0 ? y : c >= 0 ? c : missing;
     } else if (upper[0] == 'Y' && y >= 0)
         ch->ch = y;
@@ -227,8 +219,8 @@ static int choose_named(const char *path, const st_image *img, bool exr, const c
 /* No --channel: what the image looks like decides. */
 static int choose_detect(const char *path, const st_image *img, choice *ch)
 {
-    int r = channel_named(img, "R"), g = channel_named(img, "G"), b = channel_named(img, "B"),
-        a = channel_named(img, "A"), y = channel_named(img, "Y");
+    int r = st_image_channel(img, "R"), g = st_image_channel(img, "G"), b = st_image_channel(img, "B"),
+        a = st_image_channel(img, "A"), y = st_image_channel(img, "Y");
     bool rgb = r >= 0 && g >= 0 && b >= 0;
     const char *alpha = a >= 0 && !all_one(img, a) ? ", its alpha ignored" : "";
     /* grey: R = G = B everywhere, unless the texels are already canonical

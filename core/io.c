@@ -40,6 +40,14 @@ void st_image_name_layout(st_image *img)
     }
 }
 
+int st_image_channel(const st_image *img, const char *name)
+{
+    for (int c = 0; c < img->nch; c++)
+        if (!strcmp(img->names[c], name))
+            return c;
+    return -1;
+}
+
 void st_image_free(st_image *img)
 {
     if (!img)

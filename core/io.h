@@ -54,6 +54,9 @@ typedef struct st_image {
 
 void st_image_free(st_image *img);
 
+/* The index of the channel called `name`, or -1. */
+int st_image_channel(const st_image *img, const char *name);
+
 /* Names the four channels of an image R, G, B, A. */
 void st_image_name_rgba(st_image *img);
 

@@ -41,14 +41,6 @@ static int exr_fail(int rc, const char *path, const char *what, exr_result_t er)
     return st_fail(rc, "cannot read '%s': %s (%s)", path, what, why);
 }
 
-static int find_channel(const st_image *img, const char *name)
-{
-    for (int c = 0; c < img->nch; c++)
-        if (!strcmp(img->names[c], name))
-            return c;
-    return -1;
-}
-
 /* ---- half floats ---- */
 
 uint16_t st_half_from_float(float f)
@@ -664,7 +656,7 @@ int st_exr_verify(const char *path, const st_image *img, st_exr_type type)
         goto done;
     }
     for (int c = 0; c < img->nch; c++) {
-        v.map[c] = find_channel(img, in.chl->entries[c].name.str);
+        v.map[c] = st_image_channel(img, in.chl->entries[c].name.str);
         if (v.map[c] < 0) {
             rc = st_fail(ST_ERR_IO, "the file read back has a channel '%s' that was not written",
                          in.chl->entries[c].name.str);
@@ -809,7 +801,7 @@ int st_exr_write_with(const char *path, const st_image *img, st_exr_type type,
             chunk_to_half(img, y, ci.height, hbuf);
         for (int c = 0; c < enc.channel_count && !er; c++) {
             exr_coding_channel_info_t *ch = &enc.channels[c];
-            int idx = find_channel(img, ch->channel_name);
+            int idx = st_image_channel(img, ch->channel_name);
             if (idx < 0)
                 idx = 0;
             size_t es = half ? 2 : 4;

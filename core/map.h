@@ -33,6 +33,17 @@ static inline st_rect st_rect_clip(st_rect r, int w, int h)
     return r;
 }
 
+/* The smallest rectangle holding a and b (an empty one adds nothing). */
+static inline st_rect st_rect_union(st_rect a, st_rect b)
+{
+    if (st_rect_empty(a))
+        return b;
+    if (st_rect_empty(b))
+        return a;
+    return (st_rect){a.x0 < b.x0 ? a.x0 : b.x0, a.y0 < b.y0 ? a.y0 : b.y0,
+                     a.x1 > b.x1 ? a.x1 : b.x1, a.y1 > b.y1 ? a.y1 : b.y1};
+}
+
 /* r grown by n texels on every side, then clipped to [0,w) x [0,h). */
 static inline st_rect st_rect_grow(st_rect r, int n, int w, int h)
 {

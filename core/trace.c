@@ -178,8 +178,7 @@ static bool relief_inside(const st_map *m, st_surface surface, float x, float y,
     float u = x - q.ox, v = y - q.oy, f[4];
     for (int c = 0; c < 4; c++)
         f[c] = q.a[c] + q.b[c] * u + q.c[c] * v + q.e[c] * u * v;
-    return (f[ST_R] > f[ST_G] && h <= f[ST_R] && h >= f[ST_G]) ||
-           (f[ST_B] > f[ST_A] && h <= f[ST_B] && h >= f[ST_A]);
+    return st_texel_inside(f, h);
 }
 
 static void set_hit(st_hit *out, const float o[3], const float d[3], float t)

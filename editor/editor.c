@@ -12,7 +12,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 
 #include "args.h"
 #include "commands.h"
@@ -23,6 +22,7 @@
 #include "gpu/gpu.h"
 #include "io.h"
 #include "result.h"
+#include "progress.h"
 #include "scenes.h"
 #include "ui.h"
 
@@ -30,13 +30,6 @@
 
 static volatile sig_atomic_t got_signal;
 static void on_signal(int sig) { got_signal = sig; }
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Where the recovery file lives: $STRATA_RECOVERY, else
  * ${XDG_CACHE_HOME:-$HOME/.cache}/strata/recovery.exr. */
@@ -150,7 +143,7 @@ static int save_map(editor *e, const char *path)
  * reported once, on stderr and in the panel, not at every attempt. */
 static int autosave(editor *e)
 {
-    e->last_autosave = now_s();
+    e->last_autosave = st_seconds();
     if (!e->dirty)
         return ST_OK;
     int rc = st_map_save(recovery_path(), e->doc->map);
@@ -294,7 +287,7 @@ static void on_button(GLFWwindow *w, int button, int action, int mods)
                 st_doc_stroke_point(e->doc, p[0], p[1]);
                 e->painting = true;
                 if (e->dab_t == 0.0)
-                    e->dab_t = now_s();
+                    e->dab_t = st_seconds();
                 e->dirty = true;
             }
         } else if (action == GLFW_RELEASE && e->painting) {
@@ -333,7 +326,7 @@ static void on_cursor(GLFWwindow *w, double x, double y)
         if (e->painting) {
             st_doc_stroke_point(e->doc, p[0], p[1]);
             if (e->dab_t == 0.0)
-                e->dab_t = now_s();
+                e->dab_t = st_seconds();
         }
     } else {
         e->cursor[3] = 0.0f;
@@ -859,11 +852,11 @@ int st_cmd_edit(int argc, char **argv)
     e.strength = e.presets.b[e.preset].strength;
     e.height = e.presets.b[e.preset].height;
     e.layer = ST_LAYER_AUTO;
-    e.last_autosave = now_s();
+    e.last_autosave = st_seconds();
     e.autosave_every = autosave_s;
     e.title_dirty = !e.dirty; /* the first frame sets the title */
     int next_cmd = 0, full_frames_after_replay = 0;
-    double fps_t = now_s();
+    double fps_t = st_seconds();
     int fps_frames = 0;
     view_key last_view;
     memset(&last_view, 0, sizeof last_view);
@@ -915,12 +908,12 @@ int st_cmd_edit(int argc, char **argv)
                 e.rp.view = ST_VIEW_SHADED;
             }
         }
-        double r0 = now_s();
+        double r0 = st_seconds();
         st_rebuild_info info;
         int rrc = st_doc_rebuild(e.doc, &info);
         if (!rrc && info.tiles) {
             e.last_rebuild = info;
-            e.last_rebuild_ms = (now_s() - r0) * 1e3;
+            e.last_rebuild_ms = (st_seconds() - r0) * 1e3;
             st_frame_map_changed(e.frame, info.bounds);
             e.redraw = true;
         }
@@ -1003,12 +996,12 @@ int st_cmd_edit(int argc, char **argv)
             }
             glfwSwapBuffers(e.win);
             if (e.dab_t > 0.0 && fi.drawn) {
-                e.dab_latency_ms = (now_s() - e.dab_t) * 1e3;
+                e.dab_latency_ms = (st_seconds() - e.dab_t) * 1e3;
                 e.dab_t = 0.0;
             }
             fps_frames += fi.drawn; /* the frames rendered, not the panel's redraws */
         }
-        double t = now_s();
+        double t = st_seconds();
         if (t - fps_t > 0.5) {
             e.fps = fps_frames / (t - fps_t);
             fps_t = t;

@@ -48,19 +48,6 @@ static float states[MAX_STATES][W * H * 4];
 static unsigned char *old_file;
 static size_t old_file_n;
 
-static size_t read_file(const char *p, unsigned char **out)
-{
-    FILE *f = fopen(p, "rb");
-    assert_non_null(f);
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    *out = malloc((size_t)n);
-    assert_int_equal(fread(*out, 1, (size_t)n, f), (size_t)n);
-    fclose(f);
-    return (size_t)n;
-}
-
 static bool same_map(const st_map *m, int state)
 {
     return !memcmp(m->px, states[state], sizeof states[state]);
@@ -137,7 +124,7 @@ static stage session(bool record, int *line)
     if (st_map_save(out, d->map)) {
         /* the old file is there, whole, and nothing else */
         unsigned char *now;
-        size_t n = read_file(out, &now);
+        size_t n = read_bytes(out, &now);
         assert_int_equal(n, old_file_n);
         assert_int_equal(memcmp(now, old_file, n), 0);
         free(now);
@@ -166,7 +153,7 @@ done:
         assert_int_equal(st_map_load(out, NULL, &back, NULL), ST_OK);
         bool is_new = d && !memcmp(back->px, d->map->px, sizeof states[0]);
         unsigned char *now;
-        size_t n = read_file(out, &now);
+        size_t n = read_bytes(out, &now);
         bool is_old = n == old_file_n && !memcmp(now, old_file, n);
         free(now);
         assert_true(failed == DONE ? is_new : is_old);
@@ -235,7 +222,7 @@ static int setup(void **state)
     st_map_canonicalize(m);
     rc = rc ? rc : st_map_save(test_path(dir, "out.exr"), m);
     st_map_destroy(&m);
-    old_file_n = read_file(test_path(dir, "out.exr"), &old_file);
+    old_file_n = read_bytes(test_path(dir, "out.exr"), &old_file);
     return rc ? -1 : 0;
 }
 
@@ -247,9 +234,7 @@ static int teardown(void **state)
     st_presets_free(&presets);
     st_gpu_destroy(&gpu);
     st_gl_context_destroy(&ctx);
-    char cmd[400];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return test_rmtree(dir);
 }
 
 int main(void)

@@ -331,9 +331,7 @@ static int teardown(void **state)
     (void)state;
     st_gpu_destroy(&gpu);
     st_gl_context_destroy(&ctx);
-    char cmd[400];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return test_rmtree(dir);
 }
 
 int main(void)

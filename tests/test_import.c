@@ -30,27 +30,6 @@ static char dir[256];
 
 static const char *path(const char *name) { return test_path(dir, name); }
 
-static void write_bytes(const char *p, const void *data, size_t n)
-{
-    FILE *f = fopen(p, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(data, 1, n, f), n);
-    fclose(f);
-}
-
-static size_t read_bytes(const char *p, unsigned char **out)
-{
-    FILE *f = fopen(p, "rb");
-    assert_non_null(f);
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    *out = malloc((size_t)n + 1);
-    assert_int_equal(fread(*out, 1, (size_t)n, f), (size_t)n);
-    fclose(f);
-    return (size_t)n;
-}
-
 /* Loads and expects success; returns the map and fills info. */
 static st_map *load(const char *p, const st_load_opts *o, st_load_info *info)
 {
@@ -902,9 +881,7 @@ static int setup(void **state)
 static int teardown(void **state)
 {
     (void)state;
-    char cmd[400];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return test_rmtree(dir);
 }
 
 int main(void)

@@ -28,27 +28,6 @@ static char dir[256];
 
 static const char *path(const char *name) { return test_path(dir, name); }
 
-static void write_bytes(const char *p, const void *data, size_t n)
-{
-    FILE *f = fopen(p, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(data, 1, n, f), n);
-    fclose(f);
-}
-
-static size_t read_bytes(const char *p, unsigned char **out)
-{
-    FILE *f = fopen(p, "rb");
-    assert_non_null(f);
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    *out = malloc((size_t)n);
-    assert_int_equal(fread(*out, 1, (size_t)n, f), (size_t)n);
-    fclose(f);
-    return (size_t)n;
-}
-
 static bool no_temporaries(void) { return test_no_temporaries(dir); }
 
 /* Writes an EXR through OpenEXRCore directly, in the layouts strata must read:
@@ -511,9 +490,7 @@ static void test_threaded_reads(void **state)
 static int teardown(void **state)
 {
     (void)state;
-    char cmd[400];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return test_rmtree(dir);
 }
 
 int main(void)

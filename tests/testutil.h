@@ -3,6 +3,7 @@
 #define ST_TESTUTIL_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "map.h"
@@ -27,5 +28,31 @@ const char *test_path(const char *dir, const char *name);
 
 /* True when DIR holds no temporary file of an atomic save (".tmp-"). */
 bool test_no_temporaries(const char *dir);
+
+/* Writes n bytes to PATH; false on any failure. */
+bool test_write_bytes(const char *path, const void *data, size_t n);
+
+/* The whole file, malloc'd with a NUL after its last byte, its size in *n;
+ * NULL on any failure. */
+unsigned char *test_read_bytes(const char *path, size_t *n);
+
+/* Removes DIR and everything below it (a teardown); 0 on success. */
+int test_rmtree(const char *dir);
+
+#ifdef cmocka_unit_test
+/* In cmocka tests: the same, failing the test on an error. */
+static inline void write_bytes(const char *path, const void *data, size_t n)
+{
+    assert_true(test_write_bytes(path, data, n));
+}
+
+static inline size_t read_bytes(const char *path, unsigned char **out)
+{
+    size_t n = 0;
+    *out = test_read_bytes(path, &n);
+    assert_non_null(*out);
+    return n;
+}
+#endif
 
 #endif

@@ -12,14 +12,13 @@
  * them) and of their shadow volume toward the light; the search is exact, so
  * no other pixel can change. A moved cursor redraws its old and new rings.
  * Nothing changed: nothing is drawn. */
-#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "alloc.h"
 #include "gpu/gpu_internal.h"
+#include "progress.h"
 #include "result.h"
 
 #define FRAME_LEVELS 4   /* full, half, quarter, eighth */
@@ -37,13 +36,6 @@ struct st_frame {
     double ns_per_px; /* what a new view cost per pixel, lately (0: not known yet) */
     st_rect pending; /* texels changed since the last update (empty: none) */
 };
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
-}
 
 int st_frame_create(st_gpu *g, st_frame **out)
 {
@@ -66,21 +58,11 @@ void st_frame_destroy(st_frame **fp)
     *fp = NULL;
 }
 
-static st_rect rect_union(st_rect a, st_rect b)
-{
-    if (st_rect_empty(a))
-        return b;
-    if (st_rect_empty(b))
-        return a;
-    return (st_rect){a.x0 < b.x0 ? a.x0 : b.x0, a.y0 < b.y0 ? a.y0 : b.y0,
-                     a.x1 > b.x1 ? a.x1 : b.x1, a.y1 > b.y1 ? a.y1 : b.y1};
-}
-
 void st_frame_invalidate(st_frame *f) { f->have_view = false; }
 
 void st_frame_map_changed(st_frame *f, st_rect texels)
 {
-    f->pending = rect_union(f->pending, texels);
+    f->pending = st_rect_union(f->pending, texels);
 }
 
 /* Everything that decides the image but the cursor. */
@@ -222,7 +204,7 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
     int rc = make_targets(f, rp->width, rp->height);
     if (rc)
         return rc;
-    double t0 = now_ms();
+    double t0 = (1e3 * st_seconds());
     bool local = rp->view == ST_VIEW_SHADED || rp->view == ST_VIEW_LAYERS ||
                  rp->view == ST_VIEW_HEIGHT;
     bool new_view = !f->have_view || !same_view(rp, &f->rp) ||
@@ -233,7 +215,7 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
         int l = motion_level(f);
         rc = draw_level(f, m, p, paper, n, rp, l, (st_rect){0, 0, 0, 0});
         st_gpu_finish(f->gpu);
-        double ms = now_ms() - t0, px = (double)f->w[l] * f->h[l];
+        double ms = (1e3 * st_seconds()) - t0, px = (double)f->w[l] * f->h[l];
         f->ns_per_px = f->ns_per_px > 0.0 ? 0.5 * f->ns_per_px + 0.5 * ms * 1e6 / px : ms * 1e6 / px;
         f->rp = *rp;
         f->have_view = !rc;
@@ -248,8 +230,8 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
          * refining on the full resolution too */
         st_rect reach = st_frame_reach(m, rp, f->pending, rp->shadows);
         if (!same_cursor(rp, &f->rp)) {
-            reach = rect_union(reach, st_frame_reach(m, rp, cursor_texels(&f->rp), false));
-            reach = rect_union(reach, st_frame_reach(m, rp, cursor_texels(rp), false));
+            reach = st_rect_union(reach, st_frame_reach(m, rp, cursor_texels(&f->rp), false));
+            reach = st_rect_union(reach, st_frame_reach(m, rp, cursor_texels(rp), false));
         }
         f->rp = *rp;
         if (!st_rect_empty(reach)) {
@@ -264,7 +246,7 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
     }
     /* refine the full resolution while the budget lasts */
     while (!rc && refining) {
-        if (info->drawn && now_ms() - t0 >= budget_ms)
+        if (info->drawn && (1e3 * st_seconds()) - t0 >= budget_ms)
             break;
         st_rect band = {0, f->next_row, f->w[0], f->next_row + BAND};
         rc = draw_level(f, m, p, paper, n, rp, 0, band);

@@ -1,13 +1,12 @@
 /* The st_gpu itself: loading GL through the caller's context, the state a
  * public call saves and restores, drawing rectangles, and timing. */
-#define _POSIX_C_SOURCE 200809L
 #include <glad/gl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "gpu/gpu_internal.h"
+#include "progress.h"
 #include "alloc.h"
 #include "result.h"
 
@@ -15,13 +14,6 @@ static GLADapiproc load_proc(void *user, const char *name)
 {
     st_gl_context *c = user;
     return (GLADapiproc)c->get_proc(c->impl, name);
-}
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e3 + 1e-6 * (double)ts.tv_nsec;
 }
 
 int st_gpu_create(st_gl_context *ctx, st_gpu **out)
@@ -177,7 +169,7 @@ void st_gpu_timer_begin(st_gpu *g, st_gpu_timer *t)
         glGenQueries(1, &t->query);
         glBeginQuery(GL_TIME_ELAPSED, t->query);
     }
-    t->t0 = now_ms();
+    t->t0 = (1e3 * st_seconds());
 }
 
 double st_gpu_timer_end(st_gpu *g, st_gpu_timer *t, bool *timed)
@@ -192,7 +184,7 @@ double st_gpu_timer_end(st_gpu *g, st_gpu_timer *t, bool *timed)
         ms = (double)ns * 1e-6;
     } else {
         glFinish();
-        ms = now_ms() - t->t0;
+        ms = (1e3 * st_seconds()) - t->t0;
     }
     if (timed)
         *timed = g->info.timer_queries;

@@ -235,16 +235,19 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
     st_gpu *g = p->gpu;
     GLuint prog;
     int rc = reduce_program(g, p->desc.reduce, &prog);
+    GLint u_src = rc ? -1 : glGetUniformLocation(prog, "u_src"),
+          u_size = rc ? -1 : glGetUniformLocation(prog, "u_size"),
+          u_src_size = rc ? -1 : glGetUniformLocation(prog, "u_src_size");
     for (int k = 1; k <= top && k < p->levels && !rc; k++) {
         st_rect whole = {0, 0, p->w[k], p->h[k]};
         const st_rect *r = rects ? rects[k].r : &whole;
         int n = rects ? rects[k].n : 1;
         if (n == 0)
             continue;
-        glUseProgram(prog);
-        glUniform1i(glGetUniformLocation(prog, "u_src"), 0);
-        glUniform2f(glGetUniformLocation(prog, "u_size"), (float)p->w[k], (float)p->h[k]);
-        glUniform2i(glGetUniformLocation(prog, "u_src_size"), p->w[k - 1], p->h[k - 1]);
+        glUseProgram(prog); /* again each level: the atlas copy uses its own */
+        glUniform1i(u_src, 0);
+        glUniform2f(u_size, (float)p->w[k], (float)p->h[k]);
+        glUniform2i(u_src_size, p->w[k - 1], p->h[k - 1]);
         glBindFramebuffer(GL_FRAMEBUFFER, p->lv[k]->fbo);
         glViewport(0, 0, p->w[k], p->h[k]);
         glActiveTexture(GL_TEXTURE0);
