@@ -320,102 +320,92 @@ static void trace_relief(const st_map *m, st_surface surface, int n_lin, int n_b
     out->iters = it;
 }
 
-/* The exact column walk, in double precision, from a point at any height in
- * [0,1] in any direction: every column the ray crosses, each tested against
- * its blocks. The ray ends at h = 0, at h = 1 when it climbs, or at the map's
- * edge. It is the reference for the trace (from h = 1, descending) and the
- * editor's picking. */
-static void walk_exact(const st_map *m, int cap, const float of[3], const float df[3], st_hit *out)
+/* The exact walks, in double precision, from a point at any height in [0,1]
+ * in any direction: every cell the ray crosses (a texel's column, or a
+ * quarter of a texel under the smooth model), each tested exactly. The ray
+ * ends at h = 0, at h = 1 when it climbs, or at the map's edge. They are the
+ * reference for the trace (from h = 1, descending) and the editor's picking.
+ *
+ * A cell test gets the ray (o, d), the cell, and the part [t, tlim] of the
+ * ray inside it; it returns the first time in that part where the ray is in
+ * solid, or -1. */
+typedef double (*cell_test)(const st_map *m, int cx, int cy, const double o[3],
+                            const double d[3], double t, double tlim);
+
+/* A column: its blocks as closed intervals. */
+static double column_test(const st_map *m, int cx, int cy, const double o[3], const double d[3],
+                          double t, double tlim)
 {
-    const double ox = of[0], oy = of[1], oh = of[2], dx = df[0], dy = df[1], dz = df[2];
-    double tmx = dx > 0 ? (m->w - ox) / dx : dx < 0 ? -ox / dx : INFINITY;
-    double tmy = dy > 0 ? (m->h - oy) / dy : dy < 0 ? -oy / dy : INFINITY;
-    double tmz = dz < 0 ? oh / -dz : dz > 0 ? (1.0 - oh) / dz : INFINITY;
-    const double tend = fmin(tmz, fmin(tmx, tmy));
-    int cx = (int)floor(ox), cy = (int)floor(oy), it = 0;
-    double t = 0.0;
-    while (it < cap) {
-        it++;
-        out->fetches++;
-        const float *n = st_map_texel_c(m, cx, cy);
-        double tx = dx > 0 ? (cx + 1 - ox) / dx : dx < 0 ? (cx - ox) / dx : INFINITY;
-        double ty = dy > 0 ? (cy + 1 - oy) / dy : dy < 0 ? (cy - oy) / dy : INFINITY;
-        double tcell = fmin(tx, ty), tlim = fmin(tcell, tend), h = oh + t * dz, tc = INFINITY;
-        st_interval b[2];
-        int nb = st_texel_blocks(n, b);
-        for (int i = 0; i < nb; i++) {
-            if (h >= b[i].lo && h <= b[i].hi)
-                tc = fmin(tc, t);
-            else if (h > b[i].hi && dz < 0)
-                tc = fmin(tc, (oh - b[i].hi) / -dz);
-            else if (h < b[i].lo && dz > 0)
-                tc = fmin(tc, (b[i].lo - oh) / dz);
-        }
-        if (tc <= tlim) {
-            t = fmax(t, tc);
-            out->hit = true;
-            out->t = (float)t;
-            out->x = (float)(ox + t * dx);
-            out->y = (float)(oy + t * dy);
-            out->h = (float)(oh + t * dz);
-            out->iters = it;
-            return;
-        }
-        if (tcell >= tend)
-            break;
-        t = tcell;
-        if (tx <= ty) cx += dx > 0 ? 1 : -1;
-        if (ty <= tx) cy += dy > 0 ? 1 : -1;
-        if (cx < 0 || cy < 0 || cx >= m->w || cy >= m->h)
-            break;
+    const float *n = st_map_texel_c(m, cx, cy);
+    double h = o[2] + t * d[2], tc = INFINITY;
+    st_interval b[2];
+    int nb = st_texel_blocks(n, b);
+    for (int i = 0; i < nb; i++) {
+        if (h >= b[i].lo && h <= b[i].hi)
+            tc = fmin(tc, t);
+        else if (h > b[i].hi && d[2] < 0)
+            tc = fmin(tc, (o[2] - b[i].hi) / -d[2]);
+        else if (h < b[i].lo && d[2] > 0)
+            tc = fmin(tc, (b[i].lo - o[2]) / d[2]);
     }
-    out->iters = it;
-    out->capped = it >= cap;
+    return tc <= tlim ? fmax(t, tc) : -1.0;
 }
 
-/* The exact walk of the smooth model, in double: every quarter of a texel
- * the ray crosses, each one a fixed patch, solved as quadratics. Same
- * endings as walk_exact. */
-static void walk_smooth(const st_map *m, int cap, const float of[3], const float df[3],
-                        st_hit *out)
+/* A quarter of the smooth model: one fixed patch, solved as quadratics. */
+static double quarter_test(const st_map *m, int qx, int qy, const double o[3], const double d[3],
+                           double t, double tlim)
 {
-    const double ox = of[0], oy = of[1], oh = of[2], dx = df[0], dy = df[1], dz = df[2];
-    double tmx = dx > 0 ? (m->w - ox) / dx : dx < 0 ? -ox / dx : INFINITY;
-    double tmy = dy > 0 ? (m->h - oy) / dy : dy < 0 ? -oy / dy : INFINITY;
-    double tmz = dz < 0 ? oh / -dz : dz > 0 ? (1.0 - oh) / dz : INFINITY;
+    st_patch_d q;
+    st_smooth_patch_d(m, qx >> 1, qy >> 1, qx & 1, qy & 1, &q);
+    int surf;
+    double s = st_leaf_first_d(&q, o[0] + t * d[0] - q.ox, o[1] + t * d[1] - q.oy, o[2] + t * d[2],
+                               d[0], d[1], d[2], tlim - t, &surf);
+    return s >= 0.0 ? t + s : -1.0;
+}
+
+/* Walks the cells of `surface` (1 per texel side, or 2 for the quarters)
+ * with its test. A cap of 2 (W + H) + 16 cells only guards: a ray crosses at
+ * most per * (W + H) + 1. */
+static void walk_exact(const st_map *m, st_surface surface, const float of[3], const float df[3],
+                       st_hit *out)
+{
+    const int per = surface == ST_SURFACE_SMOOTH ? 2 : 1, cap = 2 * (m->w + m->h) + 16;
+    const int fetches = surface == ST_SURFACE_SMOOTH ? 4 : 1;
+    const cell_test test = surface == ST_SURFACE_SMOOTH ? quarter_test : column_test;
+    const double o[3] = {of[0], of[1], of[2]}, d[3] = {df[0], df[1], df[2]};
+    const double size = 1.0 / per; /* a cell's side, in texels (exact) */
+    double tmx = d[0] > 0 ? (m->w - o[0]) / d[0] : d[0] < 0 ? -o[0] / d[0] : INFINITY;
+    double tmy = d[1] > 0 ? (m->h - o[1]) / d[1] : d[1] < 0 ? -o[1] / d[1] : INFINITY;
+    double tmz = d[2] < 0 ? o[2] / -d[2] : d[2] > 0 ? (1.0 - o[2]) / d[2] : INFINITY;
     const double tend = fmin(tmz, fmin(tmx, tmy));
-    /* the grid of quarters: cells half a texel wide */
-    int qx = (int)floor(2.0 * ox), qy = (int)floor(2.0 * oy), it = 0;
-    if (qx > 2 * m->w - 1) qx = 2 * m->w - 1;
-    if (qy > 2 * m->h - 1) qy = 2 * m->h - 1;
+    int cx = (int)floor(per * o[0]), cy = (int)floor(per * o[1]), it = 0;
+    if (cx > per * m->w - 1) cx = per * m->w - 1;
+    if (cy > per * m->h - 1) cy = per * m->h - 1;
     double t = 0.0;
     while (it < cap) {
         it++;
-        out->fetches += 4;
-        double tx = dx > 0 ? (0.5 * (qx + 1) - ox) / dx : dx < 0 ? (0.5 * qx - ox) / dx : INFINITY;
-        double ty = dy > 0 ? (0.5 * (qy + 1) - oy) / dy : dy < 0 ? (0.5 * qy - oy) / dy : INFINITY;
+        out->fetches += fetches;
+        double tx = d[0] > 0 ? (size * (cx + 1) - o[0]) / d[0]
+                    : d[0] < 0 ? (size * cx - o[0]) / d[0] : INFINITY;
+        double ty = d[1] > 0 ? (size * (cy + 1) - o[1]) / d[1]
+                    : d[1] < 0 ? (size * cy - o[1]) / d[1] : INFINITY;
         double tcell = fmin(tx, ty), tlim = fmin(tcell, tend);
-        st_patch_d q;
-        st_smooth_patch_d(m, qx >> 1, qy >> 1, qx & 1, qy & 1, &q);
-        int surf;
-        double s = st_leaf_first_d(&q, ox + t * dx - q.ox, oy + t * dy - q.oy, oh + t * dz, dx, dy,
-                                   dz, tlim - t, &surf);
-        if (s >= 0.0) {
-            t += s;
+        double th = test(m, cx, cy, o, d, t, tlim);
+        if (th >= 0.0) {
             out->hit = true;
-            out->t = (float)t;
-            out->x = (float)(ox + t * dx);
-            out->y = (float)(oy + t * dy);
-            out->h = (float)(oh + t * dz);
+            out->t = (float)th;
+            out->x = (float)(o[0] + th * d[0]);
+            out->y = (float)(o[1] + th * d[1]);
+            out->h = (float)(o[2] + th * d[2]);
             out->iters = it;
             return;
         }
         if (tcell >= tend)
             break;
         t = tcell;
-        if (tx <= ty) qx += dx > 0 ? 1 : -1;
-        if (ty <= tx) qy += dy > 0 ? 1 : -1;
-        if (qx < 0 || qy < 0 || qx >= 2 * m->w || qy >= 2 * m->h)
+        if (tx <= ty) cx += d[0] > 0 ? 1 : -1;
+        if (ty <= tx) cy += d[1] > 0 ? 1 : -1;
+        if (cx < 0 || cy < 0 || cx >= per * m->w || cy >= per * m->h)
             break;
     }
     out->iters = it;
@@ -429,10 +419,7 @@ void st_trace_pick(const st_map *m, st_surface surface, const float of[3], const
     out->x = out->y = out->h = -1.0f;
     if (!(of[0] >= 0 && of[0] < m->w && of[1] >= 0 && of[1] < m->h && of[2] >= 0 && of[2] <= 1))
         return;
-    if (surface == ST_SURFACE_SMOOTH)
-        walk_smooth(m, 2 * (m->w + m->h) + 16, of, df, out);
-    else
-        walk_exact(m, m->w + m->h + 16, of, df, out);
+    walk_exact(m, surface, of, df, out);
     if (!out->hit && df[2] < 0.0f) {
         double t = (double)of[2] / -(double)df[2];
         double x = (double)of[0] + t * df[0], y = (double)of[1] + t * df[1];
@@ -458,15 +445,9 @@ void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts 
         return;
     int cap = opts->max_iter > 0 ? opts->max_iter : ST_TRACE_DEFAULT_CAP;
     switch (opts->method) {
-    case ST_METHOD_EXACT: {
-        /* the walk visits at most W + H + 1 columns; its cap only guards */
-        int exact_cap = 2 * (map->w + map->h) + 16;
-        if (opts->surface == ST_SURFACE_SMOOTH)
-            walk_smooth(map, cap > exact_cap ? cap : exact_cap, org, dir, out);
-        else
-            walk_exact(map, cap > exact_cap ? cap : exact_cap, org, dir, out);
+    case ST_METHOD_EXACT:
+        walk_exact(map, opts->surface, org, dir, out); /* its own cap only guards */
         break;
-    }
     case ST_METHOD_RELIEF:
         trace_relief(map, opts->surface, st_trace_linear(opts), st_trace_binary(opts), org, dir,
                      out);
