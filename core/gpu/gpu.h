@@ -76,7 +76,6 @@ typedef struct st_gpu_target st_gpu_target;
  * once here. Errors: ST_ERR_LIMIT, ST_ERR_UNSUPPORTED, ST_ERR_NOMEM. */
 int st_gpu_target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target **out);
 void st_gpu_target_destroy(st_gpu_target **t);
-void st_gpu_target_size(const st_gpu_target *t, int *w, int *h);
 /* Reads attachment `i` back: w*h*4 bytes (RGBA8) or floats (RGBA32F), or
  * w*h*2 / w*h floats for RG32F / R32F, bottom row first as GL stores it. */
 int st_gpu_target_read(st_gpu_target *t, int i, void *out);

@@ -31,7 +31,6 @@ struct st_gpu {
 };
 
 struct st_gpu_target {
-    st_gpu *gpu;
     int w, h, attachments;
     st_gpu_format format;
     unsigned tex[2], fbo;

@@ -24,7 +24,6 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
     st_gpu_target *t = st_calloc(1, sizeof *t);
     if (!t)
         return st_fail(ST_ERR_NOMEM, "out of memory");
-    t->gpu = g;
     t->w = d->width;
     t->h = d->height;
     t->attachments = n;
@@ -80,12 +79,6 @@ void st_gpu_target_destroy(st_gpu_target **tp)
     glDeleteTextures(t->attachments, t->tex);
     free(t);
     *tp = NULL;
-}
-
-void st_gpu_target_size(const st_gpu_target *t, int *w, int *h)
-{
-    *w = t->w;
-    *h = t->h;
 }
 
 int st_gpu_target_read(st_gpu_target *t, int i, void *out)
