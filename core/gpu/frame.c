@@ -237,8 +237,11 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
         if (!st_rect_empty(reach)) {
             st_rect r = at_level(reach, f->shown);
             rc = draw_level(f, m, p, paper, n, rp, f->shown, r);
-            if (!rc && refining)
-                rc = draw_level(f, m, p, paper, n, rp, 0, reach);
+            /* at full resolution only the bands already drawn: the rest is
+             * drawn, as it now is, when refining reaches it */
+            st_rect done = st_rect_clip(reach, f->w[0], f->next_row);
+            if (!rc && refining && !st_rect_empty(done))
+                rc = draw_level(f, m, p, paper, n, rp, 0, done);
             info->drawn = true;
             info->pixels = r;
         }
