@@ -116,11 +116,10 @@ void st_smooth_patch_d(const st_map *m, int i, int j, int qx, int qy, st_patch_d
     q->oy = f.oy;
     memcpy(q->col, f.col, sizeof q->col);
     /* the coefficients from the taps themselves, in double */
-    int i0 = qx ? i : i - 1, j0 = qy ? j : j - 1;
-    int x0 = i0 < 0 ? 0 : i0, x1 = i0 + 1 > m->w - 1 ? m->w - 1 : i0 + 1;
-    int y0 = j0 < 0 ? 0 : j0, y1 = j0 + 1 > m->h - 1 ? m->h - 1 : j0 + 1;
-    const float *t00 = st_map_texel_c(m, x0, y0), *t10 = st_map_texel_c(m, x1, y0),
-                *t01 = st_map_texel_c(m, x0, y1), *t11 = st_map_texel_c(m, x1, y1);
+    const float *t[4];
+    int i0, j0;
+    st_smooth_taps(m, i, j, qx, qy, t, &i0, &j0);
+    const float *t00 = t[0], *t10 = t[1], *t01 = t[2], *t11 = t[3];
     for (int c = 0; c < 4; c++) {
         q->a[c] = t00[c];
         q->b[c] = (double)t10[c] - t00[c];

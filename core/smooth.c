@@ -11,10 +11,8 @@ const char *st_surface_name(st_surface s) { return s == ST_SURFACE_COLUMNS ? "co
 
 static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
 
-/* The four taps of quarter (qx, qy) of texel (i, j): 00, 10, 01, 11, and the
- * unclamped index of tap 00. */
-static void taps(const st_map *m, int i, int j, int qx, int qy, const float *t[4], int *i0,
-                 int *j0)
+void st_smooth_taps(const st_map *m, int i, int j, int qx, int qy, const float *t[4], int *i0,
+                    int *j0)
 {
     *i0 = qx ? i : i - 1;
     *j0 = qy ? j : j - 1;
@@ -40,7 +38,7 @@ void st_smooth_patch(const st_map *m, int i, int j, int qx, int qy, st_patch *ou
 {
     const float *t[4];
     int i0, j0;
-    taps(m, i, j, qx, qy, t, &i0, &j0);
+    st_smooth_taps(m, i, j, qx, qy, t, &i0, &j0);
     memset(out, 0, sizeof *out);
     out->ox = (float)i0 + 0.5f;
     out->oy = (float)j0 + 0.5f;
@@ -64,7 +62,7 @@ void st_smooth_bound(const st_map *m, int i, int j, float out[4])
         for (int qx = 0; qx < 2; qx++) {
             const float *t[4];
             int i0, j0;
-            taps(m, i, j, qx, qy, t, &i0, &j0);
+            st_smooth_taps(m, i, j, qx, qy, t, &i0, &j0);
             int blocks = shared_blocks(t);
             if (blocks < 0) {
                 n += st_texel_blocks(st_map_texel_c(m, i, j), iv + n);
@@ -103,7 +101,7 @@ int st_smooth_solid_at(const st_map *m, double x, double y, double lo[2], double
     int qx = x - i >= 0.5, qy = y - j >= 0.5;
     const float *t[4];
     int i0, j0;
-    taps(m, i, j, qx, qy, t, &i0, &j0);
+    st_smooth_taps(m, i, j, qx, qy, t, &i0, &j0);
     int blocks = shared_blocks(t);
     if (blocks < 0) {
         st_interval iv[2];

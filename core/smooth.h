@@ -47,6 +47,11 @@ typedef struct st_patch {
  * operation for operation as the shaders compute them. */
 void st_smooth_patch(const st_map *m, int i, int j, int qx, int qy, st_patch *out);
 
+/* The four taps of quarter (qx, qy) of texel (i, j), clamped to the map:
+ * t[0..3] = 00, 10, 01, 11, and the unclamped index (*i0, *j0) of tap 00. */
+void st_smooth_taps(const st_map *m, int i, int j, int qx, int qy, const float *t[4], int *i0,
+                    int *j0);
+
 /* The footprint bound of texel (i, j), exact in float32. */
 void st_smooth_bound(const st_map *m, int i, int j, float out[4]);
 
