@@ -670,7 +670,7 @@ static void test_output_round_trips(void **state)
     const float tol[] = {0.0f, 1.0f / 2048.0f, 0.5f / 65535.0f, 0.5f / 255.0f, 0.5f / 65535.0f,
                          0.5f / 65535.0f};
     for (int trial = 0; trial < 60; trial++) {
-        int k = trial % 6, w = rng_int(&r, 1, 67), h = rng_int(&r, 1, 33);
+        int k = trial % 6, w = rng_int(&r, 1, 67), h = rng_int(&r, 1, 64);
         st_map *m = random_map(&r, w, h, trial % 3);
         char name[32];
         snprintf(name, sizeof name, "out.%s", exts[k]);
@@ -687,9 +687,10 @@ static void test_output_round_trips(void **state)
             lost += k >= 4 && (a[ST_G] > 0.0f || a[ST_B] > 0.0f);
             int used = k >= 4 ? 1 : 4;
             for (int c = 0; c < used; c++) {
-                /* the integer formats may merge blocks the rounding made touch */
+                /* the 4-channel integer formats may merge blocks the rounding
+                 * made touch; the one-channel ones keep the top surface always */
                 float want = a[c], got = b[c];
-                if (k >= 2 && st_texel_layers(b) != st_texel_layers(a))
+                if (k >= 2 && k < 4 && st_texel_layers(b) != st_texel_layers(a))
                     continue;
                 if (fabsf(want - got) > tol[k] * (k == 1 ? fmaxf(1.0f, 2.0f * want) : 1.0f))
                     fail_msg("%s %dx%d texel %d channel %d: wrote %.9g, read %.9g", name, w, h, i,
