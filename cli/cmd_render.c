@@ -105,25 +105,29 @@ int st_cmd_render(int argc, char **argv)
     int rc = px ? ST_OK : st_fail(ST_ERR_NOMEM, "out of memory");
     if (!rc)
         rc = st_cmd_gpu_open(backend, &ctx, &g);
-    if (!rc)
-        rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){
-                                               .surface = rp.opts.surface,
-                                               .reduce = red >= 0 ? (st_reduce)red : ST_REDUCE_GAP,
-                                               .display = !full, .full = full},
-                                   &p);
-    st_gpu_pyramid_info pi = {0};
-    if (!rc)
-        st_gpu_pyramid_get_info(p, &pi);
+    /* the inversions view also needs the paper pyramid: it is built first,
+     * while the map's texels are still here */
     if (!rc && rp.view == ST_VIEW_INVERSIONS) {
-        if (rp.inv_level >= pi.levels)
-            rc = st_fail(ST_ERR_ARG, "--level: the map has levels 0..%d", pi.levels - 1);
-        else if (red == ST_REDUCE_PAPER)
-            paper = p;
-        else
+        int levels = st_pyramid_level_count(m->w, m->h);
+        if (rp.inv_level >= levels)
+            rc = st_fail(ST_ERR_ARG, "--level: the map has levels 0..%d", levels - 1);
+        else if (red != ST_REDUCE_PAPER)
             rc = st_gpu_pyramid_create(
                 g, m, &(st_gpu_pyramid_desc){.surface = rp.opts.surface, .reduce = ST_REDUCE_PAPER},
                 &paper);
     }
+    /* the render reads only the map's size and depth after this */
+    if (!rc)
+        rc = st_gpu_pyramid_create_releasing(
+            g, m, &(st_gpu_pyramid_desc){.surface = rp.opts.surface,
+                                         .reduce = red >= 0 ? (st_reduce)red : ST_REDUCE_GAP,
+                                         .display = !full, .full = full},
+            &p);
+    if (!rc && rp.view == ST_VIEW_INVERSIONS && red == ST_REDUCE_PAPER)
+        paper = p;
+    st_gpu_pyramid_info pi = {0};
+    if (!rc)
+        st_gpu_pyramid_get_info(p, &pi);
     double ms = 0.0;
     if (!rc) {
         st_progress_begin("rendering");

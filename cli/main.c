@@ -1,4 +1,41 @@
 /* strata: one binary; the command table is in commands.c. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
 #include "commands.h"
 
-int main(int argc, char **argv) { return st_cli_main(argc, argv); }
+/* A big map's textures live in the GL driver's memory (all of it, with a
+ * software rasterizer), which it allocates with malloc and fills once. Faulting
+ * that memory in by 4 KiB pages costs about twice as long as by huge pages:
+ * on the development machine, building an 8192x8192 map's pyramid took 15.7 s
+ * one way and 8.5 s the other. glibc advises huge pages for its own big
+ * blocks only when the glibc.malloc.hugetlb tunable is set, and tunables are
+ * read when a process starts, so strata starts itself again once with it set.
+ * STRATA_HUGEPAGES=0 keeps the process as it is. Other C libraries, and a
+ * failed exec, simply go on. */
+static void huge_pages(char **argv)
+{
+#if defined(__linux__) && defined(__GLIBC__)
+    const char *off = getenv("STRATA_HUGEPAGES"), *tun = getenv("GLIBC_TUNABLES");
+    if ((off && !strcmp(off, "0")) || (tun && strstr(tun, "glibc.malloc.hugetlb")))
+        return;
+    char value[1024];
+    int n = snprintf(value, sizeof value, "%s%sglibc.malloc.hugetlb=1", tun ? tun : "",
+                     tun && *tun ? ":" : "");
+    if (n < 0 || (size_t)n >= sizeof value || setenv("GLIBC_TUNABLES", value, 1))
+        return;
+    execv("/proc/self/exe", argv);
+    /* still here: the tunable stays set for children, which is harmless */
+#else
+    (void)argv;
+#endif
+}
+
+int main(int argc, char **argv)
+{
+    huge_pages(argv);
+    return st_cli_main(argc, argv);
+}

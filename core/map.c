@@ -59,6 +59,12 @@ int st_map_adopt(int w, int h, float *px, st_map **out)
     return ST_OK;
 }
 
+void st_map_release_texels(st_map *m)
+{
+    free(m->px);
+    m->px = NULL;
+}
+
 void st_map_destroy(st_map **m)
 {
     if (!m || !*m)

@@ -80,6 +80,11 @@ int st_map_bytes(int w, int h, size_t *bytes);
  * The caller owns *out and frees it with st_map_destroy. */
 int st_map_create(int w, int h, st_map **out);
 
+/* Frees the texels of `m` and leaves px NULL: what is left (the size, depth,
+ * tile size and units) describes a map whose texels now live elsewhere (on
+ * the GPU). Only st_map_destroy may follow on the texels' side. */
+void st_map_release_texels(st_map *m);
+
 /* A map that takes over px (w * h * 4 floats from st_malloc, in RGBA texel
  * order) without copying it; on success the map frees it, on failure the
  * caller still owns it. Errors: ST_ERR_LIMIT, ST_ERR_NOMEM. */

@@ -43,6 +43,13 @@ static int gpu_channels(const st_gpu_pyramid *p)
     return info.channels;
 }
 
+static int gpu_store(const st_gpu_pyramid *p)
+{
+    st_gpu_pyramid_info info;
+    st_gpu_pyramid_get_info(p, &info);
+    return info.store;
+}
+
 static void test_full_build_matches_cpu(void **state)
 {
     (void)state;
@@ -54,6 +61,10 @@ static void test_full_build_matches_cpu(void **state)
                 assert_int_equal(st_scene_create(st_scene_names[s], sizes[i][0], sizes[i][1], &m),
                                  ST_OK);
                 st_gpu_pyramid *p = make_pyramid(m, (st_surface)(k / 2), (st_reduce)(k % 2));
+                /* the height fields' level textures hold R alone */
+                st_map_stats stats;
+                st_map_stats_compute(m, &stats);
+                assert_int_equal(gpu_store(p), stats.heightfield ? 1 : 4);
                 if (st_gpu_pyramid_check(p, m))
                     fail_msg("%s %dx%d: %s", st_scene_names[s], sizes[i][0], sizes[i][1],
                              st_error_detail());
@@ -513,10 +524,13 @@ static void test_channels_widen_after_carving(void **state)
     st_map *m = NULL;
     assert_int_equal(st_scene_create("single", 120, 90, &m), ST_OK);
     st_doc *d = NULL;
-    assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP, (size_t)64 << 20, &d), ST_OK);
+    assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_GAP, (size_t)64 << 20, &d),
+                     ST_OK);
     st_gpu_doc *gd = NULL;
     assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
     assert_int_equal(gpu_channels(gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), 1); /* the document's pyramids have atlases */
+    for (int sf = 0; sf < 2; sf++)
+        assert_int_equal(gpu_store(gd->pyr[sf][ST_REDUCE_GAP]), 1);
     const int gw = 60, gh = 45;
     float *hits = malloc(sizeof(float) * 4 * gw * gh);
     st_hit *cpu = malloc(sizeof *cpu * gw * gh);
@@ -530,7 +544,12 @@ static void test_channels_widen_after_carving(void **state)
             assert_int_equal(st_doc_stroke(d, &b, 0, pts, 2), ST_OK);
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
             assert_int_equal(gpu_channels(gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), 4);
+            /* the level textures are made again in 4 channels, on both models */
+            for (int sf = 0; sf < 2; sf++)
+                assert_int_equal(gpu_store(gd->pyr[sf][ST_REDUCE_GAP]), 4);
         }
+        if (st_gpu_pyramid_check(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], d->map))
+            fail_msg("smooth, pass %d: %s", pass, st_error_detail());
         st_trace_opts o = {.method = ST_METHOD_MAXMIN, .surface = ST_SURFACE_COLUMNS};
         assert_int_equal(st_gpu_trace_grid(gpu, gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], &o, dir, gw, gh, hits,
                                            NULL, NULL),

@@ -109,6 +109,7 @@ typedef struct st_gpu_pyramid_info {
     int levels;
     bool atlas;   /* the search reads one atlas texture */
     int channels; /* channels the search reads */
+    int store;    /* channels each level texture holds: 1 for a classic height field, else 4 */
 } st_gpu_pyramid_info;
 
 typedef struct st_gpu_rebuild_info {
@@ -123,6 +124,11 @@ typedef struct st_gpu_rebuild_info {
  * (`d` may be NULL: the defaults). */
 int st_gpu_pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d,
                           st_gpu_pyramid **out);
+/* The same, for a caller that has no more use for the map's texels: they
+ * are freed as soon as they are on the GPU (st_map_release_texels; `m` keeps
+ * its size and depth), which lowers the peak by one copy of the map. */
+int st_gpu_pyramid_create_releasing(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d,
+                                    st_gpu_pyramid **out);
 void st_gpu_pyramid_destroy(st_gpu_pyramid **p);
 void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out);
 

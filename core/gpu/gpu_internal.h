@@ -41,8 +41,8 @@ struct st_gpu_pyramid {
     st_gpu_pyramid_desc desc;
     int levels;
     int w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
-    st_gpu_target *lv[ST_MAX_LEVELS]; /* one RGBA32F texture and FBO per level */
-    /* the smooth model: the map itself (RGBA32F, where uploads go and the
+    st_gpu_target *lv[ST_MAX_LEVELS]; /* one texture and FBO per level, in `store` channels */
+    /* the smooth model: the map itself (in `store` channels, where uploads go and the
      * bound pass reads), and the map in the atlas's channels for the leaf
      * test (NULL when that is 4: the leaf then reads `map`) */
     st_gpu_target *map, *leaf;
@@ -60,6 +60,10 @@ struct st_gpu_pyramid {
      * so it is used only where the descriptor allows it. A stroke that needs
      * more channels widens the atlas. */
     int channels;
+    /* The level textures and the map copy store 1 channel (R32F, read as
+     * (R, 0, 0, 0)) while every texel of the map is (R, 0, 0, 0), else 4.
+     * A stroke that breaks that form makes every texture again in 4. */
+    int store;
 };
 
 struct st_gpu_normals {

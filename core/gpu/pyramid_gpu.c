@@ -30,6 +30,7 @@ void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out)
     out->levels = p->levels;
     out->atlas = p->atlas != NULL;
     out->channels = p->atlas ? p->channels : 4;
+    out->store = p->store;
 }
 
 static int reduce_program(st_gpu *g, st_reduce r, GLuint *out)
@@ -151,7 +152,7 @@ static int bounds_pass(st_gpu_pyramid *p, const st_rect *r, int n)
 /* The leaf's copy of the map, in the atlas's channels (none for 4). */
 static int make_leaf(st_gpu_pyramid *p)
 {
-    if (!p->map || !p->atlas || p->channels == 4)
+    if (!p->map || !p->atlas || p->channels == 4 || p->store == p->channels)
         return ST_OK;
     static const st_gpu_format formats[3] = {0, ST_GPU_R32F, ST_GPU_RG32F};
     st_gpu_target_desc d = {.width = p->w[0], .height = p->h[0], .format = formats[p->channels]};
@@ -285,7 +286,65 @@ static int channels_needed(const st_map *m, st_rect r, const st_gpu_pyramid_desc
     return need;
 }
 
-static int pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d,
+/* The channels the level textures (and the smooth model's map copy) store
+ * for the texels of rect r: 1 when each is (R, 0, 0, 0), as a classic height
+ * field's are (both reductions and the footprint bounds then keep that form
+ * at every level, and the 1-channel textures read back as it), else 4. */
+static int store_needed(const st_map *m, st_rect r, const st_gpu_pyramid_desc *d)
+{
+    if (d->full)
+        return 4;
+    static const float zero[3] = {0.0f, 0.0f, 0.0f};
+    for (int y = r.y0; y < r.y1; y++)
+        for (int x = r.x0; x < r.x1; x++)
+            if (memcmp(st_map_texel_c(m, x, y) + 1, zero, sizeof zero))
+                return 4;
+    return 1;
+}
+
+/* Creates the level textures not made yet and, for the smooth model, the
+ * map copy, in the channels p->store. */
+static int make_levels(st_gpu_pyramid *p)
+{
+    st_gpu_format f = p->store == 1 ? ST_GPU_R32F : ST_GPU_RGBA32F;
+    int rc = ST_OK;
+    if (p->desc.surface == ST_SURFACE_SMOOTH && !p->map)
+        rc = st_gpu_target_create(
+            p->gpu, &(st_gpu_target_desc){.width = p->w[0], .height = p->h[0], .format = f},
+            &p->map);
+    for (int k = 0; k < p->levels && !rc; k++)
+        if (!p->lv[k])
+            rc = st_gpu_target_create(
+                p->gpu, &(st_gpu_target_desc){.width = p->w[k], .height = p->h[k], .format = f},
+                &p->lv[k]);
+    return rc;
+}
+
+static void drop_textures(st_gpu_pyramid *p)
+{
+    for (int k = 0; k < p->levels; k++)
+        st_gpu_target_destroy(&p->lv[k]);
+    st_gpu_target_destroy(&p->map);
+    st_gpu_target_destroy(&p->atlas);
+    st_gpu_target_destroy(&p->leaf);
+}
+
+/* Everything from the map's texels up: level 0 (or the bounds), the atlas,
+ * and the levels above. */
+static int build_from_level0(st_gpu_pyramid *p, st_gpu_rebuild_info *info)
+{
+    int rc = p->map ? bounds_pass(p, NULL, 0) : ST_OK;
+    if (!rc)
+        rc = copy_to_atlas(p, 0, NULL, 0);
+    if (!rc)
+        rc = reduce_levels(p, NULL, p->levels - 1, info);
+    return rc;
+}
+
+/* The texture the map's texels are uploaded into is made and filled first,
+ * so that `release` can free the CPU copy before the other textures exist:
+ * the peak holds the map once on each side, not once plus every level. */
+static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bool release,
                           st_gpu_pyramid **out)
 {
     st_gpu_pyramid *p = st_calloc(1, sizeof *p);
@@ -293,35 +352,31 @@ static int pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc 
         return st_fail(ST_ERR_NOMEM, "out of memory");
     p->gpu = g;
     p->desc = *d;
-    p->channels = channels_needed(m, (st_rect){0, 0, m->w, m->h}, d);
+    st_rect whole = {0, 0, m->w, m->h};
+    p->channels = channels_needed(m, whole, d);
+    p->store = p->channels == 1 ? store_needed(m, whole, d) : 4;
     p->levels = st_pyramid_level_count(m->w, m->h);
-    int w = m->w, h = m->h, rc = ST_OK;
-    for (int k = 0; k < p->levels && !rc; k++) {
+    for (int k = 0, w = m->w, h = m->h; k < p->levels; k++, w = (w + 1) / 2, h = (h + 1) / 2) {
         p->w[k] = w;
         p->h[k] = h;
-        st_gpu_target_desc td = {.width = w, .height = h, .format = ST_GPU_RGBA32F};
-        rc = st_gpu_target_create(g, &td, &p->lv[k]);
-        w = (w + 1) / 2;
-        h = (h + 1) / 2;
     }
-    if (!rc && d->surface == ST_SURFACE_SMOOTH)
-        rc = st_gpu_target_create(
-            g, &(st_gpu_target_desc){.width = m->w, .height = m->h, .format = ST_GPU_RGBA32F},
-            &p->map);
+    st_gpu_format f = p->store == 1 ? ST_GPU_R32F : ST_GPU_RGBA32F;
+    int rc = st_gpu_target_create(
+        g, &(st_gpu_target_desc){.width = m->w, .height = m->h, .format = f},
+        d->surface == ST_SURFACE_SMOOTH ? &p->map : &p->lv[0]);
+    if (!rc) {
+        upload_rect(p, m, whole);
+        if (release)
+            st_map_release_texels(m);
+        rc = make_levels(p);
+    }
     if (!rc)
         rc = make_atlas(p);
     if (!rc)
         rc = make_leaf(p);
     st_gpu_rebuild_info info = {0};
-    if (!rc) {
-        upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
-        if (p->map)
-            rc = bounds_pass(p, NULL, 0);
-    }
     if (!rc)
-        rc = copy_to_atlas(p, 0, NULL, 0);
-    if (!rc)
-        rc = reduce_levels(p, NULL, p->levels - 1, &info);
+        rc = build_from_level0(p, &info);
     if (rc) {
         st_gpu_pyramid_destroy(&p);
         return rc;
@@ -330,8 +385,8 @@ static int pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc 
     return ST_OK;
 }
 
-int st_gpu_pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d,
-                          st_gpu_pyramid **out)
+static int pyramid_create_top(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bool release,
+                              st_gpu_pyramid **out)
 {
     *out = NULL;
     st_gpu_pyramid_desc def = {0};
@@ -341,12 +396,24 @@ int st_gpu_pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc 
     st_gpu_binds b;
     st_gpu_binds_save(&b);
     st_progress_begin("building the pyramid on the GPU");
-    int rc = pyramid_create(g, m, d ? d : &def, out);
+    int rc = pyramid_create(g, m, d ? d : &def, release, out);
     if (!rc && st_progress_shown())
         glFinish(); /* the stage's time is then the GPU's */
     st_progress_end(!rc);
     st_gpu_binds_restore(&b);
     return rc;
+}
+
+int st_gpu_pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d,
+                          st_gpu_pyramid **out)
+{
+    return pyramid_create_top(g, (st_map *)m, d, false, out); /* m is only read */
+}
+
+int st_gpu_pyramid_create_releasing(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d,
+                                    st_gpu_pyramid **out)
+{
+    return pyramid_create_top(g, m, d, true, out);
 }
 
 static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
@@ -363,6 +430,24 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
             widen = true;
         }
     }
+    /* texels that are no longer (R, 0, 0, 0) need 4-channel level textures:
+     * every texture is made again and the whole pyramid rebuilt */
+    for (int i = 0; i < rects[0].n && p->store < 4; i++)
+        if (store_needed(m, rects[0].r[i], &p->desc) > p->store) {
+            drop_textures(p);
+            p->store = 4;
+            int rc = make_levels(p);
+            if (!rc)
+                rc = make_atlas(p);
+            if (!rc)
+                rc = make_leaf(p);
+            if (!rc) {
+                upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
+                rc = build_from_level0(p, info);
+            }
+            info->tiles_uploaded = 1;
+            return rc;
+        }
     widen = widen && p->atlas;
     int rc = ST_OK;
     if (widen) {
@@ -409,21 +494,33 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
     st_gpu_timer timer;
     st_gpu_timer_begin(p->gpu, &timer);
     upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
-    int rc = p->map ? bounds_pass(p, NULL, 0) : ST_OK;
-    if (!rc)
-        rc = copy_to_atlas(p, 0, NULL, 0);
-    if (!rc)
-        rc = reduce_levels(p, NULL, p->levels - 1, info);
+    int rc = build_from_level0(p, info);
     info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
     st_gpu_binds_restore(&b);
     return rc;
+}
+
+/* Reads a level texture (or the map copy) as RGBA texels: one that stores R
+ * alone is read into the front of `out` and spread, from the back, into
+ * (R, 0, 0, 0). */
+static int read_texels(st_gpu_target *t, float *out)
+{
+    int rc = st_gpu_target_read(t, 0, out);
+    if (rc || t->format != ST_GPU_R32F)
+        return rc;
+    for (size_t i = (size_t)t->w * (size_t)t->h; i-- > 0;) {
+        float r = out[i];
+        out[4 * i] = r;
+        out[4 * i + 1] = out[4 * i + 2] = out[4 * i + 3] = 0.0f;
+    }
+    return ST_OK;
 }
 
 int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
 {
     if (k < 0 || k >= p->levels)
         return st_fail(ST_ERR_ARG, "the pyramid has no level %d", k);
-    return st_gpu_target_read(p->lv[k], 0, out);
+    return read_texels(p->lv[k], out);
 }
 
 /* What atlas.frag keeps of texel t in c channels: R alone, or R and the
@@ -495,10 +592,10 @@ static int compare_leaf(st_gpu_pyramid *p, const st_map *m)
 {
     st_gpu_target *t = p->leaf ? p->leaf : p->map;
     int c = p->leaf ? p->channels : 4;
-    float *buf = st_malloc((size_t)m->w * (size_t)m->h * (size_t)c * sizeof(float));
+    float *buf = st_malloc((size_t)m->w * (size_t)m->h * 4 * sizeof(float));
     if (!buf)
         return st_fail(ST_ERR_NOMEM, "out of memory");
-    int rc = st_gpu_target_read(t, 0, buf);
+    int rc = p->leaf ? st_gpu_target_read(t, 0, buf) : read_texels(t, buf);
     if (!rc)
         rc = compare_compacted("the GPU leaf's map", 0, buf, m->w, 0, 0, m->w, m->h, c, m->px);
     free(buf);

@@ -40,6 +40,14 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+        /* fewer than four channels read as a canonical texel: the absent ones
+         * are 0 (the default would make alpha 1) */
+        if (t->format == ST_GPU_R32F || t->format == ST_GPU_RG32F) {
+            static const GLint swz[2][4] = {{GL_RED, GL_GREEN, GL_ZERO, GL_ZERO},
+                                            {GL_RED, GL_ZERO, GL_ZERO, GL_ZERO}};
+            glTexParameteriv(GL_TEXTURE_2D, GL_TEXTURE_SWIZZLE_RGBA,
+                             swz[t->format == ST_GPU_R32F]);
+        }
         glTexImage2D(GL_TEXTURE_2D, 0, (GLint)internal_formats[t->format], t->w, t->h, 0,
                      layouts[t->format], types[t->format], NULL);
         glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + (GLenum)i, GL_TEXTURE_2D,
