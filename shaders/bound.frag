@@ -3,26 +3,24 @@
 // st_smooth_bound (core/smooth.c): for each quarter of the texel, the blocks
 // its four taps share, each as [min of the bottoms, max of the tops], or the
 // texel's own blocks where the taps disagree; then the cover rule.
-uniform sampler2D u_src; // the map
 uniform ivec2 u_map;
-layout(location = 0) out vec4 o;
 
 int blocks_of(vec4 t) { return t.x > t.y ? (t.z > t.w ? 2 : 1) : 0; }
 
 void main()
 {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    vec4 own = texelFetch(u_src, p, 0);
+    vec4 own = src_texel(p);
     float lo[8], hi[8];
     int n = 0;
     for (int qy = 0; qy < 2; qy++)
         for (int qx = 0; qx < 2; qx++) {
             ivec2 c0 = p + ivec2(qx - 1, qy - 1);
             vec4 t[4];
-            t[0] = texelFetch(u_src, clamp(c0, ivec2(0), u_map - 1), 0);
-            t[1] = texelFetch(u_src, clamp(c0 + ivec2(1, 0), ivec2(0), u_map - 1), 0);
-            t[2] = texelFetch(u_src, clamp(c0 + ivec2(0, 1), ivec2(0), u_map - 1), 0);
-            t[3] = texelFetch(u_src, clamp(c0 + ivec2(1, 1), ivec2(0), u_map - 1), 0);
+            t[0] = src_texel(clamp(c0, ivec2(0), u_map - 1));
+            t[1] = src_texel(clamp(c0 + ivec2(1, 0), ivec2(0), u_map - 1));
+            t[2] = src_texel(clamp(c0 + ivec2(0, 1), ivec2(0), u_map - 1));
+            t[3] = src_texel(clamp(c0 + ivec2(1, 1), ivec2(0), u_map - 1));
             int b = blocks_of(t[0]);
             bool shared = blocks_of(t[1]) == b && blocks_of(t[2]) == b && blocks_of(t[3]) == b;
             if (!shared) {
@@ -49,5 +47,5 @@ void main()
                 n++;
             }
         }
-    o = cover(lo, hi, n);
+    emit(cover(lo, hi, n));
 }

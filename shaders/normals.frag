@@ -3,7 +3,6 @@
 // differences of the matching surface (same kind, closest height) of each
 // neighbour, one-sided where a neighbour has none, scaled by the relief depth.
 // Writes the paper's two maps at once: NX (x of R,G,B,A) and NY (y).
-uniform sampler2D u_src; // level 0
 uniform ivec2 u_map;
 uniform float u_depth;
 layout(location = 0) out vec4 o_nx;
@@ -32,9 +31,9 @@ float slope(ivec2 p, ivec2 ax, bool top, float v)
     bool has_lo = false, has_hi = false;
     ivec2 a = p - ax, b = p + ax;
     if (a.x >= 0 && a.y >= 0)
-        has_lo = match(texelFetch(u_src, a, 0), top, v, lo);
+        has_lo = match(src_texel(a), top, v, lo);
     if (b.x < u_map.x && b.y < u_map.y)
-        has_hi = match(texelFetch(u_src, b, 0), top, v, hi);
+        has_hi = match(src_texel(b), top, v, hi);
     if (has_lo && has_hi)
         return 0.5 * (hi - lo);
     if (has_hi)
@@ -47,7 +46,7 @@ float slope(ivec2 p, ivec2 ax, bool top, float v)
 void main()
 {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    vec4 t = texelFetch(u_src, p, 0);
+    vec4 t = src_texel(p);
     vec4 nx = vec4(0.0), ny = vec4(0.0);
     for (int s = 0; s < 4; s++) {
         if (!present(t, s))

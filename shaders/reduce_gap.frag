@@ -1,9 +1,7 @@
 #version 330 core
 // The gap reduction: the tightest canonical cover of the children's blocks by
 // at most two intervals (cover.glsl, the twin of st_cover_intervals).
-uniform sampler2D u_src; // level k-1
 uniform ivec2 u_src_size;
-layout(location = 0) out vec4 o;
 void main()
 {
     ivec2 p = ivec2(gl_FragCoord.xy);
@@ -14,7 +12,7 @@ void main()
             ivec2 c = 2 * p + ivec2(i, j);
             if (c.x >= u_src_size.x || c.y >= u_src_size.y)
                 continue;
-            vec4 t = texelFetch(u_src, c, 0);
+            vec4 t = src_texel(c);
             if (t.x > t.y) {
                 lo[n] = t.y;
                 hi[n] = t.x;
@@ -26,5 +24,5 @@ void main()
                 }
             }
         }
-    o = cover(lo, hi, n);
+    emit(cover(lo, hi, n));
 }

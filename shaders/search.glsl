@@ -15,6 +15,9 @@ uniform sampler2D u_atlas; // every level in one texture, level k at u_off[k]
 uniform ivec2 u_off[ST_LEVELS];
 #else
 uniform sampler2D u_lv[ST_LEVELS]; // one texture per level; GLSL 3.30 indexes them by constants only
+#ifdef ST_PLANES
+uniform sampler2D u_lv0_p[3]; // level 0's G, B, A planes (R in u_lv[0]), planes.glsl
+#endif
 #endif
 uniform ivec2 u_lsize[ST_LEVELS];
 uniform int u_levels;
@@ -41,7 +44,13 @@ vec4 fetch(int k, ivec2 p)
 #endif
 #else
     switch (k) {
+#ifdef ST_PLANES
+    case 0:
+        return vec4(texelFetch(u_lv[0], p, 0).x, texelFetch(u_lv0_p[0], p, 0).x,
+                    texelFetch(u_lv0_p[1], p, 0).x, texelFetch(u_lv0_p[2], p, 0).x);
+#else
     case 0: return texelFetch(u_lv[0], p, 0);
+#endif
     case 1: return texelFetch(u_lv[1], p, 0);
     case 2: return texelFetch(u_lv[2], p, 0);
     case 3: return texelFetch(u_lv[3], p, 0);
@@ -137,10 +146,19 @@ int g_surf = -1; // the surface the smooth leaf hit: 0..3 as R, G, B, A; -1 a wa
 
 #ifdef ST_SMOOTH
 uniform sampler2D u_leaf; // the map's texels
+#ifdef ST_PLANES
+uniform sampler2D u_leaf_p[3]; // their G, B, A planes (R in u_leaf)
+#endif
 
 vec4 leaf_texel(ivec2 p)
 {
-    vec4 t = texelFetch(u_leaf, clamp(p, ivec2(0), u_map - 1), 0);
+    ivec2 c = clamp(p, ivec2(0), u_map - 1);
+#ifdef ST_PLANES
+    vec4 t = vec4(texelFetch(u_leaf, c, 0).x, texelFetch(u_leaf_p[0], c, 0).x,
+                  texelFetch(u_leaf_p[1], c, 0).x, texelFetch(u_leaf_p[2], c, 0).x);
+#else
+    vec4 t = texelFetch(u_leaf, c, 0);
+#endif
 #if ST_LEAF_CHANNELS == 1
     return vec4(t.x, 0.0, 0.0, 0.0);
 #elif ST_LEAF_CHANNELS == 2

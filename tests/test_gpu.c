@@ -26,6 +26,7 @@ static st_gl_context ctx;
 static st_gpu *gpu;
 static st_presets presets;
 static bool no_atlas; /* --no-atlas: every pyramid searches its level textures */
+static bool planes;   /* --planes: every 4-channel level 0 is kept in planes */
 
 static st_gpu_pyramid *make_pyramid(const st_map *m, st_surface surface, st_reduce reduce)
 {
@@ -47,6 +48,9 @@ static int gpu_store(const st_gpu_pyramid *p)
 {
     st_gpu_pyramid_info info;
     st_gpu_pyramid_get_info(p, &info);
+    /* planes are made where asked, and never with an atlas */
+    assert_int_equal(info.planes, planes && info.store == 4 ? 4 : 1);
+    assert_false(info.planes > 1 && info.atlas);
     return info.store;
 }
 
@@ -582,7 +586,8 @@ static void test_channels_widen_after_carving(void **state)
         st_gpu_pyramid_desc pd = {.surface = (st_surface)(k / 2), .reduce = (st_reduce)(k % 2),
                                   .display = true};
         assert_int_equal(st_gpu_pyramid_create(gpu, lifted, &pd, &p), ST_OK);
-        assert_int_equal(gpu_channels(p), 2);
+        assert_int_equal(gpu_store(p), 4);
+        assert_int_equal(gpu_channels(p), planes ? 4 : 2); /* planes: no atlas, 4 channels */
         assert_int_equal(st_gpu_pyramid_check(p, lifted), ST_OK);
         st_gpu_pyramid_destroy(&p);
     }
@@ -647,7 +652,7 @@ static void test_tilted_plane_is_smooth(void **state)
 /* The GL state a caller has set up, as gpu.h's contract lists it. */
 typedef struct gl_state {
     GLint draw_fb, read_fb, program, active, viewport[4], vao, array_buffer, pack, unpack;
-    GLint tex[20]; /* every unit a public call may use (ST_GPU_UNITS) */
+    GLint tex[25]; /* every unit a public call may use (ST_GPU_UNITS) */
     GLboolean blend, scissor, depth;
 } gl_state;
 
@@ -658,7 +663,7 @@ static void read_state(gl_state *s)
     glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &s->read_fb);
     glGetIntegerv(GL_CURRENT_PROGRAM, &s->program);
     glGetIntegerv(GL_ACTIVE_TEXTURE, &s->active);
-    for (int i = 0; i < 20; i++) {
+    for (int i = 0; i < 25; i++) {
         glActiveTexture(GL_TEXTURE0 + (GLenum)i);
         glGetIntegerv(GL_TEXTURE_BINDING_2D, &s->tex[i]);
     }
@@ -793,8 +798,10 @@ static int setup(void **state)
         fprintf(stderr, "no GL context: %s\n", st_error_detail());
         return -1;
     }
+    if (planes)
+        st_gpu_set_texture_limit(gpu, 1);
     print_message("GL: %s, %s%s\n", st_gpu_get_info(gpu)->renderer, st_gpu_get_info(gpu)->version,
-                  no_atlas ? " (no atlas)" : "");
+                  no_atlas ? " (no atlas)" : planes ? " (level 0 in planes)" : "");
     return st_presets_load_dir(st_presets_default_dir(), &presets, NULL) == ST_OK ? 0 : -1;
 }
 
@@ -810,6 +817,7 @@ static int teardown(void **state)
 int main(int argc, char **argv)
 {
     no_atlas = argc > 1 && !strcmp(argv[1], "--no-atlas");
+    planes = argc > 1 && !strcmp(argv[1], "--planes");
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_full_build_matches_cpu),
         cmocka_unit_test(test_incremental_rebuild_after_every_stroke),

@@ -57,16 +57,18 @@ void st_gpu_destroy(st_gpu **gp)
     if (!gp || !*gp)
         return;
     st_gpu *g = *gp;
-    for (int r = 0; r < 2; r++)
-        if (g->prog_reduce[r])
-            glDeleteProgram(g->prog_reduce[r]);
-    if (g->prog_normals)
-        glDeleteProgram(g->prog_normals);
+    for (int i = 0; i < 2; i++) {
+        for (int r = 0; r < 2; r++)
+            if (g->prog_reduce[r][i])
+                glDeleteProgram(g->prog_reduce[r][i]);
+        if (g->prog_normals[i])
+            glDeleteProgram(g->prog_normals[i]);
+        if (g->prog_bound[i])
+            glDeleteProgram(g->prog_bound[i]);
+    }
     if (g->prog_atlas)
         glDeleteProgram(g->prog_atlas);
-    if (g->prog_bound)
-        glDeleteProgram(g->prog_bound);
-    for (int i = 0; i < 8; i++) {
+    for (int i = 0; i < ST_SEARCH_VARIANTS; i++) {
         if (g->prog_trace[i])
             glDeleteProgram(g->prog_trace[i]);
         if (g->prog_render[i])
@@ -80,6 +82,30 @@ void st_gpu_destroy(st_gpu **gp)
 }
 
 const st_gpu_info *st_gpu_get_info(const st_gpu *g) { return &g->info; }
+
+void st_gpu_set_texture_limit(st_gpu *g, size_t bytes) { g->texture_limit = bytes; }
+
+const char *st_gpu_plane_defines(const st_gpu_target *src, const st_gpu_target *dst)
+{
+    static const char *const defs[4] = {"", "#define ST_SRC_PLANES 1\n",
+                                        "#define ST_OUT_PLANES 1\n",
+                                        "#define ST_SRC_PLANES 1\n#define ST_OUT_PLANES 1\n"};
+    return defs[(src && src->planes > 1) + 2 * (dst && dst->planes > 1)];
+}
+
+void st_gpu_bind_planes(const st_gpu_target *t, unsigned prog, const char *name, int unit)
+{
+    if (t->planes < 2)
+        return;
+    GLint units[3];
+    for (int c = 0; c < 3; c++) {
+        units[c] = unit + c;
+        glActiveTexture(GL_TEXTURE0 + (GLenum)(unit + c));
+        glBindTexture(GL_TEXTURE_2D, t->tex[1 + c]);
+    }
+    glUniform1iv(glGetUniformLocation(prog, name), 3, units);
+    glActiveTexture(GL_TEXTURE0);
+}
 
 void st_gpu_finish(st_gpu *g)
 {

@@ -19,7 +19,7 @@
  *
  * GL state contract: every public call leaves the caller's framebuffer
  * bindings, program, viewport, active texture unit, the textures bound on
- * units 0..19, the vertex array and array buffer, the pixel pack and unpack
+ * units 0..24, the vertex array and array buffer, the pixel pack and unpack
  * alignments, and the blend, depth and scissor tests as it found them, so a
  * caller can interleave rebuilds, traces and renders with its own drawing.
  *
@@ -47,6 +47,12 @@ typedef struct st_gpu_info {
     int max_texture_size;
 } st_gpu_info;
 
+/* Level-0 textures (and the smooth model's map copy) of more than `bytes` are
+ * made as four R32F planes rather than one RGBA32F texture; 0, the default,
+ * splits only those the driver refuses in one piece. For tests, and for
+ * drivers that accept textures they cannot hold. */
+void st_gpu_set_texture_limit(st_gpu *g, size_t bytes);
+
 /* `ctx` must be current and outlive the st_gpu. */
 int st_gpu_create(st_gl_context *ctx, st_gpu **out);
 void st_gpu_destroy(st_gpu **g);
@@ -68,6 +74,10 @@ typedef struct st_gpu_target_desc {
     int width, height;
     st_gpu_format format;
     int attachments; /* 1 or 2 colour textures of the same format */
+    /* RGBA32F with one attachment only: 4 keeps it as four R32F textures
+     * ("planes", R G B A, drawn as four outputs), for a texture too big for
+     * the driver in one piece */
+    int planes;
 } st_gpu_target_desc;
 
 typedef struct st_gpu_target st_gpu_target;
@@ -76,8 +86,9 @@ typedef struct st_gpu_target st_gpu_target;
  * once here. Errors: ST_ERR_LIMIT, ST_ERR_UNSUPPORTED, ST_ERR_NOMEM. */
 int st_gpu_target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target **out);
 void st_gpu_target_destroy(st_gpu_target **t);
-/* Reads attachment `i` back: w*h*4 bytes (RGBA8) or floats (RGBA32F), or
- * w*h*2 / w*h floats for RG32F / R32F, bottom row first as GL stores it. */
+/* Reads attachment `i` back: w*h*4 bytes (RGBA8) or floats (RGBA32F, planes
+ * put together), or w*h*2 / w*h floats for RG32F / R32F, bottom row first as
+ * GL stores it. */
 int st_gpu_target_read(st_gpu_target *t, int i, void *out);
 /* Copies the pixels `src` of the target, unscaled, onto the bound draw
  * framebuffer with the target's corner at (x, y). */
@@ -110,6 +121,7 @@ typedef struct st_gpu_pyramid_info {
     bool atlas;   /* the search reads one atlas texture */
     int channels; /* channels the search reads */
     int store;    /* channels each level texture holds: 1 for a classic height field, else 4 */
+    int planes;   /* 4 when level 0 is kept as four R32F textures, else 1 */
 } st_gpu_pyramid_info;
 
 typedef struct st_gpu_rebuild_info {

@@ -9,7 +9,7 @@
 #include "gpu/gpu.h"
 
 /* Texture units a public call may touch, and therefore saves and restores. */
-#define ST_GPU_UNITS 20
+#define ST_GPU_UNITS 25
 
 /* Levels of the largest map (16384 x 16384): the size of the shaders' level
  * arrays, passed to them as the define ST_LEVELS. */
@@ -17,14 +17,26 @@
 _Static_assert(ST_LEVELS <= ST_MAX_LEVELS && (1 << (ST_LEVELS - 1)) == ST_MAX_DIM,
                "the shaders' level arrays hold the levels of the largest map");
 
+#define ST_SEARCH_VARIANTS 16
+
+/* Units of a planed texture's G, B, A planes: level 0's and the map copy's
+ * for the search (after the pyramid, the leaf, the normals and the inversion
+ * level), and a pass's source's (after its own unit 0). */
+#define ST_UNIT_LV0_PLANES (ST_LEVELS + 4)
+#define ST_UNIT_LEAF_PLANES (ST_LEVELS + 7)
+#define ST_UNIT_SRC_PLANES 1
+
 struct st_gpu {
     st_gl_context *ctx;
     st_gpu_info info;
-    unsigned prog_reduce[2]; /* by st_reduce; 0 until first used */
+    /* by st_reduce and by whether the level read is in planes; 0 until used */
+    unsigned prog_reduce[2][2];
     /* search variants: [0] level textures, [1] atlas RGBA, [2] atlas RG, [3] atlas R,
-     * and [4..7] the same for the smooth model */
-    unsigned prog_trace[8], prog_render[8];
-    unsigned prog_normals, prog_atlas, prog_bound;
+     * [4..7] the same for the smooth model, and [8..15] those with level 0
+     * (and the map copy) in planes */
+    unsigned prog_trace[ST_SEARCH_VARIANTS], prog_render[ST_SEARCH_VARIANTS];
+    unsigned prog_normals[2], prog_bound[2], prog_atlas; /* [planes > 1] */
+    size_t texture_limit; /* level-0 textures over this many bytes are made in planes */
     unsigned vao, vbo;
     float *verts;
     size_t verts_cap;
@@ -32,8 +44,9 @@ struct st_gpu {
 
 struct st_gpu_target {
     int w, h, attachments;
+    int planes; /* 1, or 4: tex[0..3] are R32F planes of one RGBA32F texture */
     st_gpu_format format;
-    unsigned tex[2], fbo;
+    unsigned tex[4], fbo;
 };
 
 struct st_gpu_pyramid {
@@ -64,6 +77,10 @@ struct st_gpu_pyramid {
      * (R, 0, 0, 0)) while every texel of the map is (R, 0, 0, 0), else 4.
      * A stroke that breaks that form makes every texture again in 4. */
     int store;
+    /* 4 when level 0 and the map copy are each kept as four R32F planes (a
+     * map too big for the driver's textures in one piece); there is then no
+     * atlas */
+    int planes;
 };
 
 struct st_gpu_normals {
@@ -108,13 +125,21 @@ int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n);
  * leaf's map texels on unit ST_LEVELS for the smooth model) and sets its
  * uniforms (u_atlas/u_off or u_lv, u_lsize, u_levels, u_map, u_leaf). */
 void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
+/* Binds the G, B, A planes of a planed target on units unit..unit+2 and sets
+ * the sampler array `name` to them; nothing for a target in one piece.
+ * Leaves unit 0 active. */
+void st_gpu_bind_planes(const st_gpu_target *t, unsigned prog, const char *name, int unit);
+/* The defines of a pass reading `src` and writing `dst` (either may be NULL):
+ * ST_SRC_PLANES, ST_OUT_PLANES. */
+const char *st_gpu_plane_defines(const st_gpu_target *src, const st_gpu_target *dst);
 
 /* The #defines that pick the search's variant for `p` (atlas channels,
  * surface model, leaf channels). */
 void st_gpu_search_defines(const st_gpu_pyramid *p, char *out, size_t n);
 
 /* The search program `vert`+`frag` in the variant that suits `p`. */
-int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[8],
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag,
+                          unsigned progs[ST_SEARCH_VARIANTS],
                           unsigned *out);
 
 /* The uniforms of the search that come from the trace options. */

@@ -1,5 +1,6 @@
 /* The paper's two normal maps on the GPU, the twin of core/normals.c. */
 #include <glad/gl.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "gpu/gpu_internal.h"
@@ -19,13 +20,18 @@ void st_gpu_normals_destroy(st_gpu_normals **np)
 static int run(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth, const st_rect *r,
                int count)
 {
-    if (!g->prog_normals) {
-        int rc = st_shader_program("rect.vert", "normals.frag", NULL, &g->prog_normals);
+    unsigned *cached = &g->prog_normals[p->lv[0]->planes > 1];
+    if (!*cached) {
+        char def[128];
+        snprintf(def, sizeof def, "#define ST_OWN_OUTPUTS 1\n%s",
+                 st_gpu_plane_defines(p->lv[0], NULL));
+        int rc = st_shader_program("rect.vert", "planes.glsl+normals.frag", def, cached);
         if (rc)
             return rc;
     }
-    GLuint prog = g->prog_normals;
+    GLuint prog = *cached;
     glUseProgram(prog);
+    st_gpu_bind_planes(p->lv[0], prog, "u_src_p", ST_UNIT_SRC_PLANES);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, p->lv[0]->tex[0]);
     glUniform1i(glGetUniformLocation(prog, "u_src"), 0);

@@ -31,32 +31,58 @@ void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out)
     out->atlas = p->atlas != NULL;
     out->channels = p->atlas ? p->channels : 4;
     out->store = p->store;
+    out->planes = p->planes;
 }
 
-static int reduce_program(st_gpu *g, st_reduce r, GLuint *out)
+/* The reduction's program for a level read in `planes`. */
+static int reduce_program(st_gpu *g, st_reduce r, const st_gpu_target *src, GLuint *out)
 {
-    if (!g->prog_reduce[r]) {
-        int rc = st_shader_program("rect.vert", r == ST_REDUCE_GAP ? "cover.glsl+reduce_gap.frag"
-                                                                   : "reduce_paper.frag",
-                                   NULL, &g->prog_reduce[r]);
+    unsigned *prog = &g->prog_reduce[r][src->planes > 1];
+    if (!*prog) {
+        int rc = st_shader_program("rect.vert",
+                                   r == ST_REDUCE_GAP ? "planes.glsl+cover.glsl+reduce_gap.frag"
+                                                      : "planes.glsl+reduce_paper.frag",
+                                   st_gpu_plane_defines(src, NULL), prog);
         if (rc)
             return rc;
     }
-    *out = g->prog_reduce[r];
+    *out = *prog;
     return ST_OK;
 }
 
 /* Uploads texels of the map: into level 0 (columns), or into the map copy
- * the bounds are computed from (smooth). */
-static void upload_rect(st_gpu_pyramid *p, const st_map *m, st_rect r)
+ * the bounds are computed from (smooth). Planes are filled a band of rows at
+ * a time, through one buffer. */
+static int upload_rect(st_gpu_pyramid *p, const st_map *m, st_rect r)
 {
-    glBindTexture(GL_TEXTURE_2D, (p->map ? p->map : p->lv[0])->tex[0]);
+    st_gpu_target *t = p->map ? p->map : p->lv[0];
+    int w = r.x1 - r.x0, rows = 64;
+    float *band = t->planes > 1 ? st_malloc((size_t)w * (size_t)rows * sizeof *band) : NULL;
+    if (t->planes > 1 && !band)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    glPixelStorei(GL_UNPACK_ROW_LENGTH, m->w);
-    glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, GL_RGBA, GL_FLOAT,
-                    st_map_texel_c(m, r.x0, r.y0));
-    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    if (!band) {
+        glBindTexture(GL_TEXTURE_2D, t->tex[0]);
+        glPixelStorei(GL_UNPACK_ROW_LENGTH, m->w);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, w, r.y1 - r.y0, GL_RGBA, GL_FLOAT,
+                        st_map_texel_c(m, r.x0, r.y0));
+        glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    }
+    for (int y0 = r.y0; band && y0 < r.y1; y0 += rows) {
+        int n = r.y1 - y0 < rows ? r.y1 - y0 : rows;
+        for (int c = 0; c < 4; c++) {
+            for (int y = 0; y < n; y++) {
+                const float *src = st_map_texel_c(m, r.x0, y0 + y) + c;
+                for (int x = 0; x < w; x++)
+                    band[(size_t)y * (size_t)w + (size_t)x] = src[4 * x];
+            }
+            glBindTexture(GL_TEXTURE_2D, t->tex[c]);
+            glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, y0, w, n, GL_RED, GL_FLOAT, band);
+        }
+    }
+    free(band);
     glBindTexture(GL_TEXTURE_2D, 0);
+    return ST_OK;
 }
 
 /* Draws atlas.frag (the texels of `src` in the channels the search needs)
@@ -131,17 +157,20 @@ static int bounds_pass(st_gpu_pyramid *p, const st_rect *r, int n)
         r = &whole;
         n = 1;
     }
-    if (!g->prog_bound) {
-        int rc = st_shader_program("rect.vert", "cover.glsl+bound.frag", NULL, &g->prog_bound);
+    unsigned *prog = &g->prog_bound[p->planes > 1];
+    if (!*prog) {
+        int rc = st_shader_program("rect.vert", "planes.glsl+cover.glsl+bound.frag",
+                                   st_gpu_plane_defines(p->map, p->lv[0]), prog);
         if (rc)
             return rc;
     }
-    glUseProgram(g->prog_bound);
+    glUseProgram(*prog);
+    st_gpu_bind_planes(p->map, *prog, "u_src_p", ST_UNIT_SRC_PLANES);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, p->map->tex[0]);
-    glUniform1i(glGetUniformLocation(g->prog_bound, "u_src"), 0);
-    glUniform2i(glGetUniformLocation(g->prog_bound, "u_map"), p->w[0], p->h[0]);
-    glUniform2f(glGetUniformLocation(g->prog_bound, "u_size"), (float)p->w[0], (float)p->h[0]);
+    glUniform1i(glGetUniformLocation(*prog, "u_src"), 0);
+    glUniform2i(glGetUniformLocation(*prog, "u_map"), p->w[0], p->h[0]);
+    glUniform2f(glGetUniformLocation(*prog, "u_size"), (float)p->w[0], (float)p->h[0]);
     glBindFramebuffer(GL_FRAMEBUFFER, p->lv[0]->fbo);
     glViewport(0, 0, p->w[0], p->h[0]);
     int rc = st_gpu_draw_rects(g, r, n);
@@ -164,7 +193,7 @@ static int make_leaf(st_gpu_pyramid *p)
  * descriptor asks) there is no atlas, and the search reads the levels. */
 static int make_atlas(st_gpu_pyramid *p)
 {
-    if (p->desc.no_atlas)
+    if (p->desc.no_atlas || p->planes > 1)
         return ST_OK;
     int max = p->gpu->info.max_texture_size, col_h = 0, row_w = 0;
     for (int k = 1; k < p->levels; k++) {
@@ -210,7 +239,9 @@ void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog)
         glActiveTexture(GL_TEXTURE0 + ST_LEVELS);
         glBindTexture(GL_TEXTURE_2D, (p->leaf ? p->leaf : p->map)->tex[0]);
         glUniform1i(glGetUniformLocation(prog, "u_leaf"), ST_LEVELS);
+        st_gpu_bind_planes(p->map, prog, "u_leaf_p", ST_UNIT_LEAF_PLANES);
     }
+    st_gpu_bind_planes(p->lv[0], prog, "u_lv0_p", ST_UNIT_LV0_PLANES);
     if (p->atlas) {
         glActiveTexture(GL_TEXTURE0);
         glBindTexture(GL_TEXTURE_2D, p->atlas->tex[0]);
@@ -234,24 +265,24 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
                          st_gpu_rebuild_info *info)
 {
     st_gpu *g = p->gpu;
-    GLuint prog;
-    int rc = reduce_program(g, p->desc.reduce, &prog);
-    GLint u_src = rc ? -1 : glGetUniformLocation(prog, "u_src"),
-          u_size = rc ? -1 : glGetUniformLocation(prog, "u_size"),
-          u_src_size = rc ? -1 : glGetUniformLocation(prog, "u_src_size");
+    int rc = ST_OK;
     for (int k = 1; k <= top && k < p->levels && !rc; k++) {
         st_rect whole = {0, 0, p->w[k], p->h[k]};
         const st_rect *r = rects ? rects[k].r : &whole;
         int n = rects ? rects[k].n : 1;
         if (n == 0)
             continue;
-        glUseProgram(prog); /* again each level: the atlas copy uses its own */
-        glUniform1i(u_src, 0);
-        glUniform2f(u_size, (float)p->w[k], (float)p->h[k]);
-        glUniform2i(u_src_size, p->w[k - 1], p->h[k - 1]);
+        GLuint prog; /* again each level: the atlas copy uses its own */
+        rc = reduce_program(g, p->desc.reduce, p->lv[k - 1], &prog);
+        if (rc)
+            break;
+        glUseProgram(prog);
+        glUniform1i(glGetUniformLocation(prog, "u_src"), 0);
+        glUniform2f(glGetUniformLocation(prog, "u_size"), (float)p->w[k], (float)p->h[k]);
+        glUniform2i(glGetUniformLocation(prog, "u_src_size"), p->w[k - 1], p->h[k - 1]);
         glBindFramebuffer(GL_FRAMEBUFFER, p->lv[k]->fbo);
         glViewport(0, 0, p->w[k], p->h[k]);
-        glActiveTexture(GL_TEXTURE0);
+        st_gpu_bind_planes(p->lv[k - 1], prog, "u_src_p", ST_UNIT_SRC_PLANES);
         glBindTexture(GL_TEXTURE_2D, p->lv[k - 1]->tex[0]);
         rc = st_gpu_draw_rects(g, r, n);
         if (!rc)
@@ -304,19 +335,41 @@ static int store_needed(const st_map *m, st_rect r, const st_gpu_pyramid_desc *d
 
 /* Creates the level textures not made yet and, for the smooth model, the
  * map copy, in the channels p->store. */
+static int make_level(st_gpu_pyramid *p, int k, st_gpu_target **slot)
+{
+    st_gpu_target_desc d = {.width = p->w[k], .height = p->h[k],
+                            .format = p->store == 1 ? ST_GPU_R32F : ST_GPU_RGBA32F,
+                            .planes = k == 0 ? p->planes : 1};
+    int rc = st_gpu_target_create(p->gpu, &d, slot);
+    /* the first level-0 texture decides for both: what the driver refuses in
+     * one piece is made in planes */
+    if ((rc == ST_ERR_NOMEM || rc == ST_ERR_UNSUPPORTED) && k == 0 && p->store == 4 &&
+        p->planes == 1 && !p->lv[0] && !p->map) {
+        p->planes = d.planes = 4;
+        rc = st_gpu_target_create(p->gpu, &d, slot);
+    }
+    return rc;
+}
+
+/* Planes for 4-channel level-0 textures past the limit (0: none), before
+ * the first is made. */
+static void choose_planes(st_gpu_pyramid *p)
+{
+    size_t bytes = (size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float);
+    size_t limit = p->gpu->texture_limit;
+    p->planes = p->store == 4 && limit && bytes > limit ? 4 : 1;
+}
+
 static int make_levels(st_gpu_pyramid *p)
 {
-    st_gpu_format f = p->store == 1 ? ST_GPU_R32F : ST_GPU_RGBA32F;
+    if (!p->lv[0] && !p->map)
+        choose_planes(p);
     int rc = ST_OK;
     if (p->desc.surface == ST_SURFACE_SMOOTH && !p->map)
-        rc = st_gpu_target_create(
-            p->gpu, &(st_gpu_target_desc){.width = p->w[0], .height = p->h[0], .format = f},
-            &p->map);
+        rc = make_level(p, 0, &p->map);
     for (int k = 0; k < p->levels && !rc; k++)
         if (!p->lv[k])
-            rc = st_gpu_target_create(
-                p->gpu, &(st_gpu_target_desc){.width = p->w[k], .height = p->h[k], .format = f},
-                &p->lv[k]);
+            rc = make_level(p, k, &p->lv[k]);
     return rc;
 }
 
@@ -360,12 +413,12 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
         p->w[k] = w;
         p->h[k] = h;
     }
-    st_gpu_format f = p->store == 1 ? ST_GPU_R32F : ST_GPU_RGBA32F;
-    int rc = st_gpu_target_create(
-        g, &(st_gpu_target_desc){.width = m->w, .height = m->h, .format = f},
-        d->surface == ST_SURFACE_SMOOTH ? &p->map : &p->lv[0]);
+    /* the texture the texels go to first: the map copy, or level 0 */
+    choose_planes(p);
+    int rc = make_level(p, 0, d->surface == ST_SURFACE_SMOOTH ? &p->map : &p->lv[0]);
+    if (!rc)
+        rc = upload_rect(p, m, whole);
     if (!rc) {
-        upload_rect(p, m, whole);
         if (release)
             st_map_release_texels(m);
         rc = make_levels(p);
@@ -441,10 +494,10 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
                 rc = make_atlas(p);
             if (!rc)
                 rc = make_leaf(p);
-            if (!rc) {
-                upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
+            if (!rc)
+                rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
+            if (!rc)
                 rc = build_from_level0(p, info);
-            }
             info->tiles_uploaded = 1;
             return rc;
         }
@@ -459,8 +512,8 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
     }
     st_gpu_timer timer;
     st_gpu_timer_begin(p->gpu, &timer);
-    for (int i = 0; i < rects[0].n; i++)
-        upload_rect(p, m, rects[0].r[i]);
+    for (int i = 0; i < rects[0].n && !rc; i++)
+        rc = upload_rect(p, m, rects[0].r[i]);
     if (!rc && p->map && rects[0].n)
         rc = bounds_pass(p, rects[0].r, rects[0].n);
     if (!rc)
@@ -493,8 +546,9 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
     st_gpu_binds_save(&b);
     st_gpu_timer timer;
     st_gpu_timer_begin(p->gpu, &timer);
-    upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
-    int rc = build_from_level0(p, info);
+    int rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
+    if (!rc)
+        rc = build_from_level0(p, info);
     info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
     st_gpu_binds_restore(&b);
     return rc;

@@ -9,11 +9,11 @@
 #include "result.h"
 
 /* The program variant of a pyramid: 0..3 (no atlas; an atlas of 4, 2 or 1
- * channels), +4 for the smooth model. */
+ * channels), +4 for the smooth model, +8 with level 0 in planes. */
 static int search_variant(const st_gpu_pyramid *p)
 {
     int v = !p->atlas ? 0 : p->channels == 4 ? 1 : p->channels == 2 ? 2 : 3;
-    return p->desc.surface == ST_SURFACE_SMOOTH ? v + 4 : v;
+    return v + (p->desc.surface == ST_SURFACE_SMOOTH ? 4 : 0) + (p->planes > 1 ? 8 : 0);
 }
 
 void st_gpu_search_defines(const st_gpu_pyramid *p, char *out, size_t n)
@@ -27,12 +27,13 @@ void st_gpu_search_defines(const st_gpu_pyramid *p, char *out, size_t n)
                                         "#define ST_LEAF_CHANNELS 2\n",
                                         "#define ST_LEAF_CHANNELS 1\n"};
     int v = search_variant(p);
-    bool smooth = v >= 4;
-    snprintf(out, n, "%s%s%s", defines[v % 4], smooth ? "#define ST_SMOOTH 1\n" : "",
-             smooth ? leaf[v % 4] : "");
+    bool smooth = v & 4;
+    snprintf(out, n, "%s%s%s%s", defines[v % 4], smooth ? "#define ST_SMOOTH 1\n" : "",
+             smooth ? leaf[v % 4] : "", v & 8 ? "#define ST_PLANES 1\n" : "");
 }
 
-int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag, unsigned progs[8],
+int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag,
+                          unsigned progs[ST_SEARCH_VARIANTS],
                           unsigned *out)
 {
     (void)g;

@@ -14,10 +14,11 @@ static const char *const format_names[] = {"RGBA8", "RGBA32F", "RG32F", "R32F"};
 static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target **out)
 {
     *out = NULL;
-    int n = d->attachments ? d->attachments : 1;
-    if (d->width < 1 || d->height < 1 || n > 2 || (unsigned)d->format > ST_GPU_R32F)
-        return st_fail(ST_ERR_ARG, "a render target of %dx%d with %d attachments", d->width,
-                       d->height, n);
+    int n = d->attachments ? d->attachments : 1, planes = d->planes ? d->planes : 1;
+    if (d->width < 1 || d->height < 1 || n > 2 || (unsigned)d->format > ST_GPU_R32F ||
+        (planes != 1 && (planes != 4 || n != 1 || d->format != ST_GPU_RGBA32F)))
+        return st_fail(ST_ERR_ARG, "a render target of %dx%d with %d attachments in %d planes",
+                       d->width, d->height, n, planes);
     if (d->width > g->info.max_texture_size || d->height > g->info.max_texture_size)
         return st_fail(ST_ERR_LIMIT, "a %dx%d %s texture is over this GPU's texture size (%d)",
                        d->width, d->height, format_names[d->format], g->info.max_texture_size);
@@ -27,7 +28,11 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
     t->w = d->width;
     t->h = d->height;
     t->attachments = n;
+    t->planes = planes;
     t->format = d->format;
+    /* each plane is an R32F texture of its own, drawn as one more output */
+    st_gpu_format tf = planes > 1 ? ST_GPU_R32F : t->format;
+    n *= planes;
     while (glGetError() != GL_NO_ERROR) {
     }
     glGenTextures(n, t->tex);
@@ -42,26 +47,26 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
         /* fewer than four channels read as a canonical texel: the absent ones
          * are 0 (the default would make alpha 1) */
-        if (t->format == ST_GPU_R32F || t->format == ST_GPU_RG32F) {
+        if (tf == ST_GPU_R32F || tf == ST_GPU_RG32F) {
             static const GLint swz[2][4] = {{GL_RED, GL_GREEN, GL_ZERO, GL_ZERO},
                                             {GL_RED, GL_ZERO, GL_ZERO, GL_ZERO}};
-            glTexParameteriv(GL_TEXTURE_2D, GL_TEXTURE_SWIZZLE_RGBA,
-                             swz[t->format == ST_GPU_R32F]);
+            glTexParameteriv(GL_TEXTURE_2D, GL_TEXTURE_SWIZZLE_RGBA, swz[tf == ST_GPU_R32F]);
         }
-        glTexImage2D(GL_TEXTURE_2D, 0, (GLint)internal_formats[t->format], t->w, t->h, 0,
-                     layouts[t->format], types[t->format], NULL);
+        glTexImage2D(GL_TEXTURE_2D, 0, (GLint)internal_formats[tf], t->w, t->h, 0, layouts[tf],
+                     types[tf], NULL);
         glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + (GLenum)i, GL_TEXTURE_2D,
                                t->tex[i], 0);
     }
-    static const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    static const GLenum bufs[4] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
+                                   GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3};
     glDrawBuffers(n, bufs);
     GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     GLenum err = glGetError();
     if (status != GL_FRAMEBUFFER_COMPLETE || err == GL_OUT_OF_MEMORY) {
         st_gpu_target_destroy(&t);
         return st_fail(err == GL_OUT_OF_MEMORY ? ST_ERR_NOMEM : ST_ERR_UNSUPPORTED,
-                       "the GPU cannot render into a %dx%d %s texture (%s)", d->width, d->height,
-                       format_names[d->format],
+                       "the GPU cannot render into a %dx%d %s texture%s (%s)", d->width,
+                       d->height, format_names[d->format], planes > 1 ? " in 4 planes" : "",
                        err == GL_OUT_OF_MEMORY ? "out of GPU memory" : "incomplete framebuffer");
     }
     *out = t;
@@ -84,21 +89,46 @@ void st_gpu_target_destroy(st_gpu_target **tp)
     st_gpu_target *t = *tp;
     if (t->fbo)
         glDeleteFramebuffers(1, &t->fbo);
-    glDeleteTextures(t->attachments, t->tex);
+    glDeleteTextures(t->attachments * t->planes, t->tex);
     free(t);
     *tp = NULL;
 }
 
+/* Reads the planes of t into the RGBA texels `out`, a band of rows at a time
+ * through one buffer. */
+static void read_planes(st_gpu_target *t, float *out, float *band, int rows)
+{
+    for (int y0 = 0; y0 < t->h; y0 += rows) {
+        int n = t->h - y0 < rows ? t->h - y0 : rows;
+        for (int c = 0; c < 4; c++) {
+            glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)c);
+            glReadPixels(0, y0, t->w, n, GL_RED, GL_FLOAT, band);
+            float *o = out + (size_t)y0 * (size_t)t->w * 4 + (size_t)c;
+            for (size_t k = 0; k < (size_t)n * (size_t)t->w; k++)
+                o[4 * k] = band[k];
+        }
+    }
+}
+
 int st_gpu_target_read(st_gpu_target *t, int i, void *out)
 {
+    int rows = t->h < 256 ? t->h : 256;
+    float *band = t->planes > 1 ? st_malloc((size_t)rows * (size_t)t->w * sizeof *band) : NULL;
+    if (t->planes > 1 && !band)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
     st_gpu_binds b;
     st_gpu_binds_save(&b);
     while (glGetError() != GL_NO_ERROR) {
     }
     glBindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo);
-    glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)i);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, t->w, t->h, layouts[t->format], types[t->format], out);
+    if (band) {
+        read_planes(t, out, band, rows);
+        free(band);
+    } else {
+        glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)i);
+        glReadPixels(0, 0, t->w, t->h, layouts[t->format], types[t->format], out);
+    }
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     int rc = glGetError() == GL_NO_ERROR
                  ? ST_OK
