@@ -17,6 +17,12 @@ void st_progress_hook(st_progress_fn fn, void *user)
     hook_user = user;
 }
 
+void st_progress_current(st_progress_fn *fn, void **user)
+{
+    *fn = hook;
+    *user = hook_user;
+}
+
 bool st_progress_shown(void) { return hook != NULL; }
 
 double st_seconds(void)

@@ -25,6 +25,8 @@ typedef void (*st_progress_fn)(void *user, st_progress_event ev, const char *wha
 
 /* Installs the hook (NULL removes it). */
 void st_progress_hook(st_progress_fn fn, void *user);
+/* The hook installed now (NULL if none), for a front end that chains to it. */
+void st_progress_current(st_progress_fn *fn, void **user);
 
 /* printf-style stage name, at most 160 bytes. */
 void st_progress_begin(const char *fmt, ...) __attribute__((format(printf, 1, 2)));

@@ -705,6 +705,85 @@ static int write_screenshot(editor *e, const char *path)
     return rc;
 }
 
+/* While a map opens, the window shows the stage and how far it has come:
+ * a progress hook, chained to the one the command line installed. */
+typedef struct loading {
+    editor *e;
+    const char *name;
+    st_progress_fn prev;
+    void *prev_user;
+    double last;
+    bool on;
+} loading;
+
+static void draw_loading(editor *e, const char *name, const char *what, double done)
+{
+    /* the stage may be GPU work of the same context: what is changed here is
+     * put back */
+    GLint fb, vp[4], prog, vao, buf;
+    GLfloat clear[4];
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &fb);
+    glGetIntegerv(GL_VIEWPORT, vp);
+    glGetIntegerv(GL_CURRENT_PROGRAM, &prog);
+    glGetIntegerv(GL_VERTEX_ARRAY_BINDING, &vao);
+    glGetIntegerv(GL_ARRAY_BUFFER_BINDING, &buf);
+    glGetFloatv(GL_COLOR_CLEAR_VALUE, clear);
+    int fw, fh;
+    glfwGetFramebufferSize(e->win, &fw, &fh);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glViewport(0, 0, fw, fh);
+    glClearColor(0.16f, 0.17f, 0.19f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    static const float text[4] = {0.9f, 0.9f, 0.9f, 1.0f}, track[4] = {0.3f, 0.3f, 0.33f, 1.0f},
+                       bar[4] = {0.85f, 0.7f, 0.3f, 1.0f};
+    float x = 0.2f * (float)fw, w = 0.6f * (float)fw, y = 0.5f * (float)fh;
+    char line[512];
+    snprintf(line, sizeof line, "opening %.400s", name);
+    st_ui_begin(e->ui, fw, fh, -1.0f, -1.0f, false, false);
+    st_ui_text(e->ui, x, y - 40.0f, line, text);
+    st_ui_text(e->ui, x, y - 20.0f, what, text);
+    st_ui_rect(e->ui, x, y, w, 10.0f, track);
+    st_ui_rect(e->ui, x, y, w * (float)(done < 0.0 ? 0.0 : done > 1.0 ? 1.0 : done), 10.0f, bar);
+    st_ui_end(e->ui);
+    glfwSwapBuffers(e->win);
+    glfwPollEvents(); /* the window stays alive; the input callbacks come later */
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, (GLuint)fb);
+    glViewport(vp[0], vp[1], vp[2], vp[3]);
+    glUseProgram((GLuint)prog);
+    glBindVertexArray((GLuint)vao);
+    glBindBuffer(GL_ARRAY_BUFFER, (GLuint)buf);
+    glClearColor(clear[0], clear[1], clear[2], clear[3]);
+}
+
+static void on_loading(void *user, st_progress_event ev, const char *what, double done,
+                       double seconds)
+{
+    loading *l = user;
+    if (l->prev)
+        l->prev(l->prev_user, ev, what, done, seconds);
+    double now = st_seconds();
+    if (ev == ST_PROGRESS_STEP && now - l->last < 0.05)
+        return; /* at most 20 frames a second of it */
+    l->last = now;
+    draw_loading(l->e, l->name, what, ev == ST_PROGRESS_BEGIN ? 0.0 : ev == ST_PROGRESS_END ? 1.0
+                                                                                             : done);
+}
+
+static void loading_begin(loading *l)
+{
+    st_progress_current(&l->prev, &l->prev_user);
+    st_progress_hook(on_loading, l);
+    l->on = true;
+    draw_loading(l->e, l->name, "", 0.0);
+}
+
+static void loading_end(loading *l)
+{
+    if (l->on)
+        st_progress_hook(l->prev, l->prev_user);
+    l->on = false;
+}
+
 /* No display: render the map headlessly and say where the image is. */
 static int headless_view(const char *cmd, st_doc *d, st_surface surface, const char *shot)
 {
@@ -772,6 +851,25 @@ int st_cmd_edit(int argc, char **argv)
     const char *rec = recovery_path();
     struct stat sb;
     bool has_recovery = stat(rec, &sb) == 0;
+    /* With a display the window opens first and shows how far opening the
+     * map has come (reading it, building its pyramids) until the first frame. */
+    glfwSetErrorCallback(on_glfw_error);
+    bool display = !rc && glfwInit();
+    loading ld = {.e = &e, .name = recover ? "the recovery file" : path ? path : "the default scene"};
+    if (display) {
+        /* the title starts with "strata" once the editor takes input */
+        char title[600];
+        snprintf(title, sizeof title, "opening %.400s - strata", ld.name);
+        rc = st_glfw_window_create(ww, wh, title, 1, &e.win);
+        if (!rc) {
+            st_glfw_context_wrap(e.win, &e.ctx);
+            rc = st_gpu_create(&e.ctx, &e.gpu);
+        }
+        if (!rc)
+            rc = st_ui_create(&e.ui);
+        if (!rc)
+            loading_begin(&ld);
+    }
     if (!rc) {
         if (recover) {
             if (!has_recovery)
@@ -784,13 +882,15 @@ int st_cmd_edit(int argc, char **argv)
             rc = st_scene_create("default", 512, 512, &m);
         }
     }
-    st_cmd_notes_flush(!rc); /* the import's line now, before the window opens */
+    st_cmd_notes_flush(!rc); /* the import's line now */
     if (!rc)
         rc = st_doc_create(m, ST_DOC_PYR(surface, ST_REDUCE_GAP), ST_HISTORY_DEFAULT_CAP, &e.doc);
+    else
+        st_map_destroy(&m);
     if (rc) {
-        st_script_free(&script);
-        st_presets_free(&e.presets);
-        return st_cmd_error(cmd);
+        loading_end(&ld);
+        rc = st_cmd_error(cmd);
+        goto done;
     }
     if (save_to)
         snprintf(e.save_path, sizeof e.save_path, "%s", save_to);
@@ -800,33 +900,22 @@ int st_cmd_edit(int argc, char **argv)
         snprintf(e.save_path, sizeof e.save_path, "untitled.exr");
     if (info.how[0] && !save_to && path)
         snprintf(e.message, sizeof e.message, "imported; saves go to %.600s", e.save_path);
-    glfwSetErrorCallback(on_glfw_error);
-    if (!glfwInit()) {
+    if (!display) {
         if (replay && st_doc_run_script(e.doc, &script, false))
             rc = st_cmd_error(cmd);
         if (!rc)
             rc = headless_view(cmd, e.doc, (st_surface)surface, shot);
         if (!rc && save_to && st_map_save(save_to, e.doc->map))
             rc = st_cmd_error(cmd);
-        st_doc_destroy(&e.doc);
-        st_script_free(&script);
-        st_presets_free(&e.presets);
-        return rc;
+        goto done;
     }
     if (has_recovery && !recover)
         printf("strata: a recovery file from an earlier session is at %s; "
                "'strata edit --recover' opens it\n", rec);
-    rc = st_glfw_window_create(ww, wh, "strata", 1, &e.win);
-    if (!rc) {
-        st_glfw_context_wrap(e.win, &e.ctx);
-        rc = st_gpu_create(&e.ctx, &e.gpu);
-    }
-    if (!rc)
-        rc = st_gpu_doc_create(e.gpu, e.doc, &e.gdoc);
-    if (!rc)
-        rc = st_ui_create(&e.ui);
+    rc = st_gpu_doc_create(e.gpu, e.doc, &e.gdoc);
     if (!rc)
         rc = st_frame_create(e.gpu, &e.frame);
+    loading_end(&ld);
     if (rc) {
         fprintf(stderr, "strata edit: %s\n", st_error_detail());
         goto done;
