@@ -22,8 +22,14 @@ int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
     for (int s = 0; s < 2 && !rc; s++)
         for (int r = 0; r < 2 && !rc; r++) {
             d->unheard[s][r] = -1;
-            if (pyramids & ST_DOC_PYR(s, r))
+            if (!(pyramids & ST_DOC_PYR(s, r)))
+                continue;
+            if (pyramids & ST_DOC_UNBUILT) {
+                rc = st_pyramid_alloc_for(map, (st_surface)s, (st_reduce)r, &d->pyr[s][r]);
+                d->unbuilt |= ST_DOC_PYR(s, r);
+            } else {
                 rc = st_pyramid_create_for(map, (st_surface)s, (st_reduce)r, &d->pyr[s][r]);
+            }
         }
     /* a texel's footprint bound reads its neighbours: an edit dirties a
      * one-texel border too */
@@ -34,6 +40,15 @@ int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
     }
     *out = d;
     return ST_OK;
+}
+
+void st_doc_build_pyramids(st_doc *d)
+{
+    for (int s = 0; s < 2; s++)
+        for (int r = 0; r < 2; r++)
+            if (d->unbuilt & ST_DOC_PYR(s, r))
+                st_pyramid_build(d->pyr[s][r], d->map);
+    d->unbuilt = 0;
 }
 
 void st_doc_destroy(st_doc **dp)
@@ -82,6 +97,7 @@ int st_doc_want(st_doc *d, unsigned pyramids)
                 d->unheard[s][r] = -1;
             } else if (!(pyramids & ST_DOC_PYR(s, r))) {
                 st_pyramid_destroy(&d->pyr[s][r]);
+                d->unbuilt &= ~ST_DOC_PYR(s, r);
             }
         }
     d->dirty.grow = (pyramids & (ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER)) ? 1 : 0;
@@ -95,6 +111,7 @@ void st_doc_listen(st_doc *d, const st_doc_listener *l)
 
 int st_doc_stroke_begin(st_doc *d, const st_brush *b, int layer)
 {
+    st_doc_build_pyramids(d); /* before the map changes */
     if (d->in_stroke)
         st_doc_stroke_end(d, NULL);
     st_brush_free(&d->brush);
@@ -172,6 +189,7 @@ int st_doc_stroke(st_doc *d, const st_brush *b, int layer, const float *pts, int
 
 bool st_doc_undo(st_doc *d)
 {
+    st_doc_build_pyramids(d); /* before the map changes */
     if (d->in_stroke)
         st_doc_stroke_end(d, NULL);
     bool done = st_history_undo(d->hist, d->map, &d->dirty);
@@ -181,6 +199,7 @@ bool st_doc_undo(st_doc *d)
 
 bool st_doc_redo(st_doc *d)
 {
+    st_doc_build_pyramids(d); /* before the map changes */
     if (d->in_stroke)
         st_doc_stroke_end(d, NULL);
     bool done = st_history_redo(d->hist, d->map, &d->dirty);
@@ -190,6 +209,7 @@ bool st_doc_redo(st_doc *d)
 
 int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
 {
+    st_doc_build_pyramids(d); /* before the map changes */
     st_rebuild_info total = {.tiles = d->dirty.count};
     if (d->dirty.count) {
         int levels = st_pyramid_level_count(d->map->w, d->map->h);

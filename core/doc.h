@@ -46,6 +46,12 @@ typedef struct st_sculpt_stats {
 #define ST_DOC_COLUMNS_GAP ST_DOC_PYR(ST_SURFACE_COLUMNS, ST_REDUCE_GAP)
 #define ST_DOC_COLUMNS_PAPER ST_DOC_PYR(ST_SURFACE_COLUMNS, ST_REDUCE_PAPER)
 
+/* With st_doc_create: the pyramids are allocated, not built. Whoever can
+ * build them faster fills them (st_gpu_doc_create reads the GPU's back);
+ * st_doc_build_pyramids builds what is left on the CPU, and every call that
+ * edits or rebuilds does so first. */
+#define ST_DOC_UNBUILT (1u << 4)
+
 typedef struct st_doc st_doc;
 
 /* What one rebuild changed. */
@@ -67,6 +73,7 @@ typedef struct st_doc_listener {
 struct st_doc {
     st_map *map;
     st_pyramid *pyr[2][2]; /* [st_surface][st_reduce]; NULL when not kept */
+    unsigned unbuilt;      /* ST_DOC_PYR bits of pyramids allocated but not built yet */
     st_tiles dirty;        /* tiles changed since the last rebuild (with the border
                             * the smooth bounds need, when smooth pyramids are kept) */
     st_history *hist;
@@ -91,6 +98,9 @@ void st_doc_destroy(st_doc **d);
  * missing ones from the map as it is, frees the others. Errors: ST_ERR_NOMEM
  * (the pyramids kept before are kept). */
 int st_doc_want(st_doc *d, unsigned pyramids);
+
+/* Builds on the CPU the pyramids still unbuilt (ST_DOC_UNBUILT). */
+void st_doc_build_pyramids(st_doc *d);
 
 /* The ST_DOC_PYR bits of the pyramids kept. */
 unsigned st_doc_pyramids(const st_doc *d);

@@ -75,8 +75,8 @@ size_t st_pyramid_reduce_rect(st_pyramid *p, int k, st_rect r, bool *changed)
     return (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0);
 }
 
-int st_pyramid_create_for(const st_map *m, st_surface surface, st_reduce reduce,
-                          st_pyramid **out)
+int st_pyramid_alloc_for(const st_map *m, st_surface surface, st_reduce reduce,
+                         st_pyramid **out)
 {
     *out = NULL;
     st_pyramid *p = st_calloc(1, sizeof *p);
@@ -86,31 +86,45 @@ int st_pyramid_create_for(const st_map *m, st_surface surface, st_reduce reduce,
     p->surface = surface;
     p->levels = st_pyramid_level_count(m->w, m->h);
     p->lv[0] = (st_level){m->w, m->h, m->px};
-    st_progress_begin("building the %s pyramid", reduce == ST_REDUCE_GAP ? "gap" : "paper");
     if (surface == ST_SURFACE_SMOOTH) {
         p->lv[0].px = st_malloc((size_t)m->w * (size_t)m->h * 4 * sizeof(float));
         if (!p->lv[0].px) {
             st_pyramid_destroy(&p);
-            st_progress_end(0);
             return st_fail(ST_ERR_NOMEM, "out of memory for the footprint bounds (%dx%d)", m->w,
                            m->h);
         }
-        st_smooth_bounds_rect(m, (st_rect){0, 0, m->w, m->h}, p->lv[0].px);
     }
     for (int k = 1; k < p->levels; k++) {
         int w = (p->lv[k - 1].w + 1) / 2, h = (p->lv[k - 1].h + 1) / 2;
         p->lv[k] = (st_level){w, h, st_malloc((size_t)w * (size_t)h * 4 * sizeof(float))};
         if (!p->lv[k].px) {
             st_pyramid_destroy(&p);
-            st_progress_end(0);
             return st_fail(ST_ERR_NOMEM, "out of memory for pyramid level %d (%dx%d)", k, w, h);
         }
-        reduce_rect(reduce, &p->lv[k - 1], &p->lv[k], (st_rect){0, 0, w, h});
+    }
+    *out = p;
+    return ST_OK;
+}
+
+void st_pyramid_build(st_pyramid *p, const st_map *m)
+{
+    st_progress_begin("building the %s pyramid", p->reduce == ST_REDUCE_GAP ? "gap" : "paper");
+    if (p->surface == ST_SURFACE_SMOOTH)
+        st_smooth_bounds_rect(m, (st_rect){0, 0, m->w, m->h}, p->lv[0].px);
+    for (int k = 1; k < p->levels; k++) {
+        reduce_rect(p->reduce, &p->lv[k - 1], &p->lv[k], (st_rect){0, 0, p->lv[k].w, p->lv[k].h});
         st_progress_step(1.0 - 1.0 / (double)(1 << (2 * k))); /* level k ends 1 - 4^-k of it */
     }
     st_progress_end(1);
-    *out = p;
-    return ST_OK;
+}
+
+int st_pyramid_create_for(const st_map *m, st_surface surface, st_reduce reduce,
+                          st_pyramid **out)
+{
+    int rc = st_pyramid_alloc_for(m, surface, reduce, out);
+    if (!rc)
+        st_pyramid_build(*out, m);
+    return rc;
 }
 
 int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out)

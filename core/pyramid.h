@@ -48,6 +48,14 @@ int st_pyramid_level_count(int w, int h);
 int st_pyramid_create_for(const st_map *m, st_surface surface, st_reduce reduce,
                           st_pyramid **out);
 
+/* The same in two steps: the levels of `m`'s pyramid allocated (level 0 of
+ * the column model is the map's own texels), their contents undefined, for
+ * a caller that fills them another way (read back from the GPU); and the
+ * build of every level from the map. Errors: ST_ERR_NOMEM. */
+int st_pyramid_alloc_for(const st_map *m, st_surface surface, st_reduce reduce,
+                         st_pyramid **out);
+void st_pyramid_build(st_pyramid *p, const st_map *m);
+
 /* The map's own pyramid: the column model's. */
 int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out);
 

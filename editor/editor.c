@@ -884,7 +884,8 @@ int st_cmd_edit(int argc, char **argv)
     }
     st_cmd_notes_flush(!rc); /* the import's line now */
     if (!rc)
-        rc = st_doc_create(m, ST_DOC_PYR(surface, ST_REDUCE_GAP), ST_HISTORY_DEFAULT_CAP, &e.doc);
+        rc = st_doc_create(m, ST_DOC_PYR(surface, ST_REDUCE_GAP) | (display ? ST_DOC_UNBUILT : 0),
+                           ST_HISTORY_DEFAULT_CAP, &e.doc);
     else
         st_map_destroy(&m);
     if (rc) {
@@ -912,9 +913,12 @@ int st_cmd_edit(int argc, char **argv)
     if (has_recovery && !recover)
         printf("strata: a recovery file from an earlier session is at %s; "
                "'strata edit --recover' opens it\n", rec);
+    /* the pyramids are built once, on the GPU, and read back for the CPU */
     rc = st_gpu_doc_create(e.gpu, e.doc, &e.gdoc);
     if (!rc)
         rc = st_frame_create(e.gpu, &e.frame);
+    if (!rc)
+        st_doc_build_pyramids(e.doc); /* nothing left, unless the GPU could not */
     loading_end(&ld);
     if (rc) {
         fprintf(stderr, "strata edit: %s\n", st_error_detail());

@@ -520,6 +520,47 @@ static void test_render_shows_naive_holes(void **state)
     st_map_destroy(&m);
 }
 
+/* A document whose pyramids are built once, on the GPU, and read back for
+ * the CPU: the same bits as the CPU's own build, on every scene and every
+ * pyramid, and still after strokes and their incremental rebuilds. */
+static void test_doc_pyramids_read_back_from_gpu(void **state)
+{
+    (void)state;
+    for (int s = 0; st_scene_names[s]; s++)
+        for (int k = 0; k < 4; k++) {
+            st_surface sf = (st_surface)(k / 2);
+            st_reduce r = (st_reduce)(k % 2);
+            st_map *m = NULL;
+            assert_int_equal(st_scene_create(st_scene_names[s], 77, 50, &m), ST_OK);
+            st_doc *d = NULL;
+            assert_int_equal(st_doc_create(m, ST_DOC_PYR(sf, r) | ST_DOC_UNBUILT, (size_t)16 << 20,
+                                           &d),
+                             ST_OK);
+            assert_int_equal(d->unbuilt, ST_DOC_PYR(sf, r));
+            st_gpu_doc *gd = NULL;
+            assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
+            assert_int_equal(d->unbuilt, 0);
+            for (int pass = 0; pass < 2; pass++) {
+                if (pass == 1) { /* a stroke that adds a block, then its rebuild */
+                    st_brush b = *st_presets_find(&presets, "carve");
+                    b.radius = 6.0f;
+                    float pts[4] = {5, 5, 60, 40};
+                    assert_int_equal(st_doc_stroke(d, &b, 0, pts, 2), ST_OK);
+                    assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+                }
+                st_pyramid *ref = NULL;
+                assert_int_equal(st_pyramid_create_for(d->map, sf, r, &ref), ST_OK);
+                if (st_pyramid_compare(d->pyr[sf][r], ref))
+                    fail_msg("%s, %s %s, pass %d: %s", st_scene_names[s], st_surface_name(sf),
+                             st_reduce_name(r), pass, st_error_detail());
+                assert_int_equal(st_gpu_pyramid_check(gd->pyr[sf][r], d->map), ST_OK);
+                st_pyramid_destroy(&ref);
+            }
+            st_gpu_doc_destroy(&gd);
+            st_doc_destroy(&d);
+        }
+}
+
 /* A height field searched through one channel, then carved into two blocks:
  * the atlas widens and the GPU search still matches the CPU. */
 static void test_channels_widen_after_carving(void **state)
@@ -823,6 +864,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_incremental_rebuild_after_every_stroke),
         cmocka_unit_test(test_trace_matches_cpu),
         cmocka_unit_test(test_channels_widen_after_carving),
+        cmocka_unit_test(test_doc_pyramids_read_back_from_gpu),
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_floor_is_ground),
         cmocka_unit_test(test_render_is_not_mirrored),

@@ -473,6 +473,42 @@ static void test_history_cap_and_redo(void **state)
     st_doc_destroy(&d);
 }
 
+/* Pyramids left unbuilt (for the GPU to fill) are built on the CPU by the
+ * first call that edits, before the map changes: a stroke on such a document
+ * ends with the pyramids a full rebuild makes, every one of the four. */
+static void test_unbuilt_pyramids_are_built_before_an_edit(void **state)
+{
+    (void)state;
+    unsigned all = ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
+                   ST_DOC_SMOOTH_PAPER;
+    for (int first = 0; first < 3; first++) { /* a stroke, an undo, a rebuild first */
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create("weave", 70, 45, &m), ST_OK);
+        st_doc *d = NULL;
+        assert_int_equal(st_doc_create(m, all | ST_DOC_UNBUILT, (size_t)16 << 20, &d), ST_OK);
+        assert_int_equal(d->unbuilt, all);
+        if (first == 0) {
+            float pts[4] = {4, 4, 60, 30};
+            assert_int_equal(st_doc_stroke(d, preset("raise"), 0, pts, 2), ST_OK);
+        } else if (first == 1) {
+            assert_false(st_doc_undo(d)); /* nothing to take back, but it builds */
+        }
+        assert_int_equal(d->unbuilt, first == 2 ? all : 0u);
+        assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+        assert_int_equal(d->unbuilt, 0u);
+        for (int k = 0; k < 4; k++) {
+            st_pyramid *ref = NULL;
+            assert_int_equal(st_pyramid_create_for(d->map, (st_surface)(k / 2), (st_reduce)(k % 2),
+                                                   &ref),
+                             ST_OK);
+            if (st_pyramid_compare(d->pyr[k / 2][k % 2], ref))
+                fail_msg("%d: %s", first, st_error_detail());
+            st_pyramid_destroy(&ref);
+        }
+        st_doc_destroy(&d);
+    }
+}
+
 static void test_level_rects_cover_ancestors(void **state)
 {
     (void)state;
@@ -544,6 +580,7 @@ int main(void)
         cmocka_unit_test(test_bad_presets),
         cmocka_unit_test(test_history_cap_and_redo),
         cmocka_unit_test(test_level_rects_cover_ancestors),
+        cmocka_unit_test(test_unbuilt_pyramids_are_built_before_an_edit),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

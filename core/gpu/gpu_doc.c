@@ -3,6 +3,7 @@
 
 #include "gpu/gpu_internal.h"
 #include "alloc.h"
+#include "progress.h"
 #include "result.h"
 
 static int on_rebuilt(void *user, const st_doc *d, const st_doc_update *u)
@@ -32,6 +33,19 @@ static int on_check(void *user, const st_doc *d, const st_pyramid *full)
     return p ? st_gpu_pyramid_compare(p, full) : ST_OK;
 }
 
+/* The document's unbuilt CPU pyramid, read back from the GPU's (bit for
+ * bit the same: the tests compare the two). Level 0 of the column model is
+ * the map itself. */
+static int fill_cpu_pyramid(st_gpu_pyramid *gp, st_pyramid *p)
+{
+    st_progress_begin("reading the pyramid back from the GPU");
+    int rc = ST_OK;
+    for (int k = p->surface == ST_SURFACE_COLUMNS ? 1 : 0; k < p->levels && !rc; k++)
+        rc = st_gpu_pyramid_read(gp, k, p->lv[k].px);
+    st_progress_end(!rc);
+    return rc;
+}
+
 int st_gpu_doc_sync(st_gpu_doc *gd)
 {
     st_doc *d = gd->doc;
@@ -42,6 +56,10 @@ int st_gpu_doc_sync(st_gpu_doc *gd)
             st_gpu_pyramid_desc desc = {.surface = (st_surface)sf, .reduce = (st_reduce)r,
                                         .display = true};
             rc = st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[sf][r]);
+            if (!rc && (d->unbuilt & ST_DOC_PYR(sf, r)))
+                rc = fill_cpu_pyramid(gd->pyr[sf][r], d->pyr[sf][r]);
+            if (!rc)
+                d->unbuilt &= ~ST_DOC_PYR(sf, r);
         } else if (!d->pyr[sf][r] && gd->pyr[sf][r]) {
             st_gpu_pyramid_destroy(&gd->pyr[sf][r]);
         }
