@@ -257,8 +257,8 @@ int st_bench_rebuild(int argc, char **argv)
 
 /* Trace and render time of one method: the best of 3 after a warm-up run
  * (the first run compiles the shader variant). */
-static int time_method(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_normals *nrm,
-                       const st_trace_opts *o, const float dir[3], int size, float *hits,
+static int time_method(st_gpu *g, const st_map *m, st_gpu_pyramid *p, const st_trace_opts *o,
+                       const float dir[3], int size, float *hits,
                        unsigned char *img, st_trace_stats *s, double *trace_ms, double *render_ms)
 {
     int rc = ST_OK;
@@ -271,7 +271,7 @@ static int time_method(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_nor
     st_render_params rp = st_render_default(size, size);
     rp.opts = *o;
     for (int rep = 0; rep < 4 && !rc; rep++) {
-        rc = st_gpu_render(g, m, p, NULL, nrm, &rp, img, &t);
+        rc = st_gpu_render(g, m, p, NULL, &rp, img, &t);
         if (rep == 1 || (rep > 1 && t < *render_ms))
             *render_ms = t;
     }
@@ -348,7 +348,7 @@ static int bench_methods(int argc, char **argv)
                 st_gpu_pyramid *p = gp[red >= 0 ? red : 0];
                 st_trace_stats s;
                 double trace_ms = 0.0, render_ms = 0.0;
-                rc = time_method(g, m, p, NULL, &o, dir3, size, hits, img, &s, &trace_ms,
+                rc = time_method(g, m, p, &o, dir3, size, hits, img, &s, &trace_ms,
                                  &render_ms);
                 if (rc)
                     break;
@@ -389,7 +389,7 @@ static int bench_methods(int argc, char **argv)
         st_trace_stats s;
         double trace_ms = 0.0, render_ms = 0.0;
         if (!rc)
-            rc = time_method(g, m, p, NULL, &o, dir3, size, hits, img, &s, &trace_ms, &render_ms);
+            rc = time_method(g, m, p, &o, dir3, size, hits, img, &s, &trace_ms, &render_ms);
         if (!rc) {
             const char *label = variant ? "maxmin-4ch" : "maxmin-1ch";
             double mean = s.iters_sum / (double)s.rays;
@@ -421,7 +421,7 @@ static double frame_step(st_gpu *g, st_frame *f, st_gpu_doc *gd, const st_doc *d
 {
     double t0 = st_seconds();
     st_gpu_pyramid *p = gd->pyr[rp->opts.surface][ST_REDUCE_GAP];
-    *rc = st_frame_update(f, d->map, p, NULL, gd->normals, rp, 12.0, fi);
+    *rc = st_frame_update(f, d->map, p, NULL, rp, 12.0, fi);
     if (!*rc) {
         st_gpu_target_bind(screen);
         st_frame_present(f, 0, 0);
@@ -525,7 +525,7 @@ int st_bench_frames(int argc, char **argv)
                         rc = st_doc_rebuild(d, NULL);
                     if (!rc)
                         rc = st_gpu_render_draw(g, d->map, gd->pyr[surface][ST_REDUCE_GAP], NULL,
-                                                gd->normals, &r, mode ? screen : half, 0, 0, NULL);
+                                                &r, mode ? screen : half, 0, 0, NULL);
                     st_gpu_finish(g);
                     old[mode] += (st_seconds() - t0) * 1e3 / frames;
                 }

@@ -131,7 +131,7 @@ int st_cmd_render(int argc, char **argv)
     double ms = 0.0;
     if (!rc) {
         st_progress_begin("rendering");
-        rc = st_gpu_render(g, m, p, paper, NULL, &rp, px, &ms);
+        rc = st_gpu_render(g, m, p, paper, &rp, px, &ms);
         st_progress_end(!rc);
     }
     if (!rc)

@@ -88,6 +88,11 @@ const char *st_path_ext(const char *path, char buf[8])
 
 int st_map_save(const char *path, const st_map *m)
 {
+    return st_map_save_with(path, m, ST_EXR_NATIVE_COMPRESSION);
+}
+
+int st_map_save_with(const char *path, const st_map *m, st_exr_compression compression)
+{
     char eb[8];
     if (strcmp(st_path_ext(path, eb), "exr"))
         return st_fail(ST_ERR_ARG, "cannot save '%s': a strata document is an .exr file (export "
@@ -95,7 +100,7 @@ int st_map_save(const char *path, const st_map *m)
     st_image img = {.w = m->w, .h = m->h, .nch = 4, .px = m->px, .depth = m->depth,
                     .tile_size = m->tile_size, .units = m->units};
     st_image_name_rgba(&img); /* the EXR stores them alphabetically */
-    return st_exr_write(path, &img, ST_EXR_FLOAT);
+    return st_exr_write_with(path, &img, ST_EXR_FLOAT, compression);
 }
 
 int st_write_by_extension(const char *path, int w, int h, int n, const float *px,

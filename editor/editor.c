@@ -146,7 +146,8 @@ static int autosave(editor *e)
     e->last_autosave = st_seconds();
     if (!e->dirty)
         return ST_OK;
-    int rc = st_map_save(recovery_path(), e->doc->map);
+    /* for speed: the editor waits for it */
+    int rc = st_map_save_with(recovery_path(), e->doc->map, ST_EXR_RLE);
     if (rc && !e->autosave_failing) {
         fprintf(stderr, "strata edit: autosave failed: %s\n", st_error_detail());
         set_message(e, "autosave failed:", st_error_detail());
@@ -799,7 +800,7 @@ static int headless_view(const char *cmd, st_doc *d, st_surface surface, const c
         rc = st_gpu_pyramid_create(
             g, d->map, &(st_gpu_pyramid_desc){.surface = surface, .display = true}, &p);
     if (!rc)
-        rc = st_gpu_render(g, d->map, p, NULL, NULL, &rp, px, NULL);
+        rc = st_gpu_render(g, d->map, p, NULL, &rp, px, NULL);
     if (!rc)
         rc = st_png_write_rgb8(out, rp.width, rp.height, px, false);
     if (!rc)
@@ -1040,7 +1041,7 @@ int st_cmd_edit(int argc, char **argv)
             st_gpu_pyramid *p = pyr[red >= 0 ? red : ST_REDUCE_GAP];
             /* what changed, and only that: a new view at a quarter of the
              * pixels then refined, a dab over the pixels it can reach */
-            rc = st_frame_update(e.frame, e.doc->map, p, pyr[ST_REDUCE_PAPER], e.gdoc->normals, &rp,
+            rc = st_frame_update(e.frame, e.doc->map, p, pyr[ST_REDUCE_PAPER], &rp,
                                  12.0, &fi);
             if (rc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());

@@ -1,9 +1,10 @@
 // The relief volume seen by a perspective camera: the box [0,W] x [0,H] x
 // [0,D] (D = relief depth in texels), searched with the chosen method, shaded
-// from the paper's two normal maps with a directional light and a shadow ray.
+// with a directional light and a shadow ray: the column model with the
+// normal of the surface hit (normals.glsl, the texels the search reads), the
+// smooth model with its patch's own.
 // Views: 0 shaded, 1 iterations heat map, 2 inverted texels of one level of
 // the paper pyramid, 3 layer count. Alpha is 1 where a ray hit solid.
-uniform sampler2D u_nx, u_ny; // normal maps: x and y of the four surfaces
 uniform sampler2D u_inv;      // one level of the paper pyramid (view 2)
 uniform int u_inv_shift;
 uniform vec2 u_res, u_origin;
@@ -16,6 +17,8 @@ uniform int u_layer;       // view 4: the surface whose height is shown
 uniform vec3 u_cursor_rgb; // the brush ring's colour (it tells the target layer)
 uniform float u_iter_scale;
 layout(location = 0) out vec4 o;
+
+vec4 level0_texel(ivec2 p) { return fetch(0, p); }
 
 // The normal of a wall hit at q: the box's own faces first (rays enter the
 // volume there), else the face of the nearest grid line (texel edges, or
@@ -228,7 +231,8 @@ void main()
     }
     block = (n.x > n.y && q.z >= n.y - 1e-4) ? 0 : 1;
     if (s >= 0) {
-        float nx = texelFetch(u_nx, c, 0)[s], ny = texelFetch(u_ny, c, 0)[s];
+        vec2 nxy = texel_normal(c, n, s, u_map, u_depth);
+        float nx = nxy.x, ny = nxy.y;
         float nz = sqrt(max(0.0, 1.0 - nx * nx - ny * ny));
         N = vec3(nx, ny, (s == 0 || s == 2) ? nz : -nz);
         block = s / 2;
@@ -239,7 +243,8 @@ void main()
         // top's smooth normal; a tall wall keeps the wall's.
         int top = block == 0 ? 0 : 2;
         float below = ((block == 0 ? n.x : n.z) - q.z) * u_depth;
-        float tnx = texelFetch(u_nx, c, 0)[top], tny = texelFetch(u_ny, c, 0)[top];
+        vec2 tn = texel_normal(c, n, top, u_map, u_depth);
+        float tnx = tn.x, tny = tn.y;
         vec3 Nt = vec3(tnx, tny, sqrt(max(0.0, 1.0 - tnx * tnx - tny * tny)));
         N = normalize(mix(Nt, N, clamp((below - 1.0) / 2.0, 0.0, 1.0)));
     }

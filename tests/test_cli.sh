@@ -325,7 +325,9 @@ has 'wrote the smooth relief shader'
 check '[[ -s eng/strata_relief.frag && -s eng/strata_relief.vert && -s eng/strata_atlas.exr && -s eng/strata_leaf.exr && -s eng/README.md ]]'
 check 'grep -q "^#version 330 core$" eng/strata_relief.frag && grep -q "^int u_levels 8$" eng/strata_relief.uniforms'
 ok "$S" export doc.exr --shader glsl engc --surface columns --height engc-h.exr
-check '[[ -s engc/strata_nx.exr && -s engc/strata_ny.exr && -s engc-h.exr ]]'
+# the column model computes its normals where rays hit: no normal maps to bind
+check '[[ -s engc/strata_atlas.exr && ! -e engc/strata_nx.exr && ! -e engc/strata_leaf.exr && -s engc-h.exr ]]'
+check '! grep -q "u_nx" engc/strata_relief.uniforms engc/strata_relief.frag'
 bad "$S" export doc.exr --shader hlsl eng
 bad "$S" export doc.exr --shader glsl
 bad "$S" export doc.exr --shader glsl eng --shader glsl eng2
@@ -381,7 +383,7 @@ if [[ -n ${SHADERS:-} ]]; then
     cp "$SHADERS"/* broken-shaders/
     echo "this is not GLSL;" >>broken-shaders/render.frag
     bad env STRATA_SHADER_DIR="$T/broken-shaders" "$S" render seams.exr -o broken.png --size 32x32
-    errhas 'shader search.glsl\+render.frag does not compile: .+'
+    errhas 'shader search.glsl\+normals.glsl\+render.frag does not compile: .+'
     bad env STRATA_SHADER_DIR="$T/nowhere" "$S" render seams.exr -o broken.png --size 32x32
     errhas 'cannot read shader'
 fi

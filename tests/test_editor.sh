@@ -108,7 +108,7 @@ fi
 # error says so
 run "$S" d.exr --replay r.strokes --save nosuch/dir/doc.exr --quit
 check '[[ $? -eq 1 ]] && grep -q "No such file" err.txt && grep -q "changes are in the recovery file" err.txt'
-check 'cmp -s "$STRATA_RECOVERY" sculpted.exr'
+check '"$X" same sculpted.exr "$STRATA_RECOVERY"'
 rm -f "$STRATA_RECOVERY"
 
 # an autosave that keeps failing is reported once, on stderr and in the panel
@@ -129,7 +129,7 @@ wait $pid
 code=$?
 check '[[ $code -eq 143 ]]'
 check 'grep -q "recovery file at" term.txt'
-check 'cmp -s "$STRATA_RECOVERY" sculpted.exr'
+check '"$X" same sculpted.exr "$STRATA_RECOVERY"'
 check 'run "$S" d.exr --screenshot b0.png --quit'
 check 'grep -q "a recovery file from an earlier session" out.txt'
 check 'run "$S" --recover --screenshot b1.png --quit'

@@ -255,7 +255,7 @@ static void test_exported_shader_draws_what_strata_renders(void **state)
                          ST_OK);
         size_t n = (size_t)rp.width * rp.height;
         unsigned char *want = malloc(n * 4);
-        assert_int_equal(st_gpu_render(gpu, m, p, NULL, NULL, &rp, want, NULL), ST_OK);
+        assert_int_equal(st_gpu_render(gpu, m, p, NULL, &rp, want, NULL), ST_OK);
         st_gpu_pyramid_destroy(&p);
         unsigned char *got = engine_draw(m, &rp);
         size_t off = 0, solid = 0, differ = 0;
@@ -291,7 +291,7 @@ static void test_export_folder(void **state)
     snprintf(out, sizeof out, "%s/cols", dir);
     assert_int_equal(st_gpu_export_glsl(gpu, m, ST_SURFACE_COLUMNS, out), ST_OK);
     const char *files[] = {"strata_relief.vert", "strata_relief.frag", "strata_relief.uniforms",
-                           "README.md", "strata_atlas.exr", "strata_nx.exr", "strata_ny.exr"};
+                           "README.md", "strata_atlas.exr"};
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         snprintf(path, sizeof path, "%s/%s", out, files[i]);
         char *s = slurp(path);

@@ -77,14 +77,20 @@ static void test_full_build_matches_cpu(void **state)
             }
 }
 
-/* The GPU normal maps, incrementally rebuilt, agree with the CPU's (export's)
- * to float rounding. */
+/* The normals the renderer computes where a ray hits (normals.glsl), written
+ * out as the paper's two maps from the incrementally rebuilt column pyramid,
+ * agree with the CPU's (export's) to float rounding. */
 static void check_normals(const st_doc *d, const st_gpu_doc *gd)
 {
     size_t n = (size_t)d->map->w * d->map->h * 4;
     float *gx = malloc(n * sizeof(float)), *gy = malloc(n * sizeof(float));
     float *cx = malloc(n * sizeof(float)), *cy = malloc(n * sizeof(float));
-    assert_int_equal(st_gpu_normals_read(gd->normals, gx, gy), ST_OK);
+    st_gpu_normals *gn = NULL;
+    assert_int_equal(st_gpu_normals_create(gpu, gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP],
+                                           d->map->depth, &gn),
+                     ST_OK);
+    assert_int_equal(st_gpu_normals_read(gn, gx, gy), ST_OK);
+    st_gpu_normals_destroy(&gn);
     st_normals_compute(d->map, (st_rect){0, 0, d->map->w, d->map->h}, cx, cy);
     float worst = 0.0f;
     for (size_t i = 0; i < n; i++)
@@ -227,7 +233,7 @@ static unsigned char *render(st_map *m, st_method method, st_render_params rp)
     st_gpu_pyramid *p = make_pyramid(m, rp.opts.surface, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP);
     unsigned char *px = malloc((size_t)rp.width * rp.height * 4);
     rp.opts.method = method;
-    if (st_gpu_render(gpu, m, p, NULL, NULL, &rp, px, NULL))
+    if (st_gpu_render(gpu, m, p, NULL, &rp, px, NULL))
         fail_msg("render: %s", st_error_detail());
     st_gpu_pyramid_destroy(&p);
     return px;
@@ -410,7 +416,7 @@ static void test_frame_follows_changes(void **state)
             st_frame_info fi;
             int updates = 0;
             do {
-                assert_int_equal(st_frame_update(f, d->map, p, NULL, gd->normals, &rp, 5.0, &fi),
+                assert_int_equal(st_frame_update(f, d->map, p, NULL, &rp, 5.0, &fi),
                                  ST_OK);
                 if (updates == 0 && fi.drawn && fi.level == 0 && !st_rect_empty(fi.pixels)) {
                     regions++;
@@ -422,10 +428,10 @@ static void test_frame_follows_changes(void **state)
             } while (!fi.complete && updates < 100);
             assert_true(fi.complete);
             /* complete and unchanged: nothing more to draw */
-            assert_int_equal(st_frame_update(f, d->map, p, NULL, gd->normals, &rp, 5.0, &fi), ST_OK);
+            assert_int_equal(st_frame_update(f, d->map, p, NULL, &rp, 5.0, &fi), ST_OK);
             assert_false(fi.drawn);
             assert_int_equal(st_frame_read(f, got), ST_OK);
-            assert_int_equal(st_gpu_render(gpu, d->map, p, NULL, gd->normals, &rp, want, NULL), ST_OK);
+            assert_int_equal(st_gpu_render(gpu, d->map, p, NULL, &rp, want, NULL), ST_OK);
             /* st_frame_read is bottom row first, st_gpu_render top row first */
             size_t differ = 0;
             for (int y = 0; y < rp.height; y++)
@@ -779,7 +785,7 @@ static void test_gl_state_survives_every_call(void **state)
     assert_state(&want, "st_gpu_pyramid_create");
     st_render_params rp = st_render_default(32, 24);
     unsigned char px[32 * 24 * 4];
-    assert_int_equal(st_gpu_render(gpu, m, p, NULL, NULL, &rp, px, NULL), ST_OK);
+    assert_int_equal(st_gpu_render(gpu, m, p, NULL, &rp, px, NULL), ST_OK);
     assert_state(&want, "st_gpu_render");
     float hits[16 * 16 * 4], dir[3] = {0.6f, 0.5f, -0.1f};
     assert_int_equal(st_gpu_trace_grid(gpu, p, &rp.opts, dir, 16, 16, hits, NULL, NULL), ST_OK);
@@ -799,7 +805,7 @@ static void test_gl_state_survives_every_call(void **state)
     rp.view = ST_VIEW_INVERSIONS;
     assert_int_equal(st_gpu_render_draw(gpu, d->map, gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP],
                                         gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_PAPER],
-                                        gd->normals, &rp, NULL, 0, 0, NULL),
+                                        &rp, NULL, 0, 0, NULL),
                      ST_OK);
     assert_state(&want, "st_gpu_render_draw");
     float *lv = malloc(40 * 30 * 16);

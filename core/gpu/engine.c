@@ -22,7 +22,7 @@
 
 /* Texture units of the exported program (any would do; these are fixed so
  * that the uniform list can name them). */
-enum { UNIT_ATLAS = 0, UNIT_LEAF = 1, UNIT_NX = 2, UNIT_NY = 3, UNIT_UNUSED = 4 };
+enum { UNIT_ATLAS = 0, UNIT_LEAF = 1, UNIT_UNUSED = 2 };
 
 static const char *const channel_names[4] = {"R", "G", "B", "A"};
 
@@ -103,9 +103,6 @@ static void uniform_list(text *t, const st_gpu_pyramid *p, const st_map *m, bool
     say(t, "ivec2 u_map %d %d\n", m->w, m->h);
     if (smooth)
         say(t, "sampler2D u_leaf %d strata_leaf.exr\n", UNIT_LEAF);
-    else
-        say(t, "sampler2D u_nx %d strata_nx.exr\nsampler2D u_ny %d strata_ny.exr\n", UNIT_NX,
-            UNIT_NY);
     say(t, "sampler2D u_inv %d -\n", UNIT_UNUSED);
     say(t, "float u_depth %.9g\n", m->depth);
     say(t, "int u_method %d\nint u_cap %d\nint u_linear %d\nint u_binary %d\n", (int)o.method,
@@ -130,8 +127,8 @@ static void readme(text *t, const st_gpu_pyramid *p, const st_map *m, bool smoot
     if (smooth)
         say(t, "- `strata_leaf.exr`: the map's texels, read by the search's leaf test.\n");
     else
-        say(t, "- `strata_nx.exr`, `strata_ny.exr`: the x and y of the normals of the four "
-               "surfaces.\n");
+        say(t, "  The column model's normals are computed where a ray hits, from level 0 of the\n"
+               "  atlas: no normal maps to bind.\n");
     say(t, "- `strata_relief.uniforms`: every uniform that belongs to the map, with its value.\n\n"
            "## Textures\n\n"
            "Load each EXR as a float texture with as many channels as the file has (R32F, "
@@ -193,7 +190,6 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
         return st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
     bool smooth = surface == ST_SURFACE_SMOOTH;
     st_gpu_pyramid *p = NULL;
-    st_gpu_normals *n = NULL;
     char *vert = NULL, *frag = NULL, file[4096], defines[256];
     text uni = {0}, doc = {0};
     int rc = st_gpu_pyramid_create(
@@ -210,18 +206,12 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
         snprintf(file, sizeof file, "%s/strata_leaf.exr", dir);
         rc = write_target(p->leaf ? p->leaf : p->map, 0, file);
     }
-    if (!rc && !smooth)
-        rc = st_gpu_normals_create(g, p, m->depth, &n);
-    for (int i = 0; i < 2 && !rc && n; i++) {
-        snprintf(file, sizeof file, "%s/strata_n%c.exr", dir, i ? 'y' : 'x');
-        rc = write_target(n->t, i, file);
-    }
     if (!rc) {
         st_gpu_search_defines(p, defines, sizeof defines);
         rc = st_shader_source("rect.vert", NULL, &vert);
     }
     if (!rc)
-        rc = st_shader_source("search.glsl+render.frag", defines, &frag);
+        rc = st_shader_source("search.glsl+normals.glsl+render.frag", defines, &frag);
     if (!rc) {
         uniform_list(&uni, p, m, smooth);
         readme(&doc, p, m, smooth);
@@ -254,7 +244,6 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     free(framed);
     free(uni.s);
     free(doc.s);
-    st_gpu_normals_destroy(&n);
     st_gpu_pyramid_destroy(&p);
     return rc;
 }

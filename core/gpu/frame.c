@@ -166,13 +166,13 @@ static int make_targets(st_frame *f, int w, int h)
 
 /* Draws `region` (pixels of level l) of the view at level l. */
 static int draw_level(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                      st_gpu_normals *n, const st_render_params *rp, int l, st_rect region)
+                      const st_render_params *rp, int l, st_rect region)
 {
     st_render_params r = *rp;
     r.width = f->w[l];
     r.height = f->h[l];
     r.region = region;
-    return st_gpu_render_draw(f->gpu, m, p, paper, n, &r, f->img[l], 0, 0, NULL);
+    return st_gpu_render_draw(f->gpu, m, p, paper, &r, f->img[l], 0, 0, NULL);
 }
 
 /* A pixel rect of the full view at level l, rounded outward. */
@@ -195,8 +195,7 @@ static int motion_level(const st_frame *f)
 }
 
 int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                    st_gpu_normals *n, const st_render_params *rp, double budget_ms,
-                    st_frame_info *info)
+                    const st_render_params *rp, double budget_ms, st_frame_info *info)
 {
     memset(info, 0, sizeof *info);
     if (rp->width < 1 || rp->height < 1)
@@ -213,7 +212,7 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
     if (new_view) {
         /* at once, at a reduced resolution; then refined */
         int l = motion_level(f);
-        rc = draw_level(f, m, p, paper, n, rp, l, (st_rect){0, 0, 0, 0});
+        rc = draw_level(f, m, p, paper, rp, l, (st_rect){0, 0, 0, 0});
         st_gpu_finish(f->gpu);
         double ms = (1e3 * st_seconds()) - t0, px = (double)f->w[l] * f->h[l];
         f->ns_per_px = f->ns_per_px > 0.0 ? 0.5 * f->ns_per_px + 0.5 * ms * 1e6 / px : ms * 1e6 / px;
@@ -236,12 +235,12 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
         f->rp = *rp;
         if (!st_rect_empty(reach)) {
             st_rect r = at_level(reach, f->shown);
-            rc = draw_level(f, m, p, paper, n, rp, f->shown, r);
+            rc = draw_level(f, m, p, paper, rp, f->shown, r);
             /* at full resolution only the bands already drawn: the rest is
              * drawn, as it now is, when refining reaches it */
             st_rect done = st_rect_clip(reach, f->w[0], f->next_row);
             if (!rc && refining && !st_rect_empty(done))
-                rc = draw_level(f, m, p, paper, n, rp, 0, done);
+                rc = draw_level(f, m, p, paper, rp, 0, done);
             info->drawn = true;
             info->pixels = r;
         }
@@ -252,7 +251,7 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
         if (info->drawn && (1e3 * st_seconds()) - t0 >= budget_ms)
             break;
         st_rect band = {0, f->next_row, f->w[0], f->next_row + BAND};
-        rc = draw_level(f, m, p, paper, n, rp, 0, band);
+        rc = draw_level(f, m, p, paper, rp, 0, band);
         st_gpu_finish(f->gpu); /* the budget counts the drawing itself */
         info->drawn = true;
         f->next_row += BAND;

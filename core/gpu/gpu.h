@@ -182,17 +182,14 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
 /* ---- normals ---- */
 
 /* The paper's two normal maps on the GPU (NX and NY, RGBA32F), computed
- * from level 0 of a pyramid by one pass with two render targets. */
+ * from level 0 of a pyramid by one pass with two render targets, with the
+ * code the renderer runs where a ray hits (shaders/normals.glsl): the way
+ * that code is checked against core/normals.c. */
 typedef struct st_gpu_normals st_gpu_normals;
 
 /* Computes both maps for the whole map. `depth` is the map's relief depth. */
 int st_gpu_normals_create(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_normals **out);
 void st_gpu_normals_destroy(st_gpu_normals **n);
-
-/* Recomputes the texels of the level-0 rectangles grown by one texel (a
- * texel's normal reads its four neighbours). */
-int st_gpu_normals_update(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth,
-                          const st_level_rects *level0);
 
 /* Reads both maps back (w*h*4 floats each). */
 int st_gpu_normals_read(st_gpu_normals *n, float *nx, float *ny);
@@ -238,35 +235,31 @@ void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float 
 
 /* Renders the map's relief volume. `p` is the pyramid of the method's
  * reduction; `paper` (may be NULL unless the view is ST_VIEW_INVERSIONS) the
- * paper pyramid. `normals` (may be NULL: they are then computed on the GPU for
- * this frame) are the map's normal maps. Writes width*height RGBA8,
+ * paper pyramid. The column model's normals are computed where rays hit,
+ * from the texels of level 0 (no normal maps). Writes width*height RGBA8,
  * top row first; alpha is 255 where a ray hit solid, 128 on the floor (h = 0
  * inside the map) and 0 elsewhere.
  * `gpu_ms` (may be NULL) gets the GPU time of the frame. */
 int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                  st_gpu_normals *normals, const st_render_params *rp, unsigned char *rgba,
-                  double *gpu_ms);
+                  const st_render_params *rp, unsigned char *rgba, double *gpu_ms);
 
 /* Draws the view into `target` (NULL: the bound draw framebuffer) at
  * (vx, vy), rp->width x rp->height pixels. */
 int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                       st_gpu_normals *normals, const st_render_params *rp,
-                       st_gpu_target *target, int vx, int vy, double *gpu_ms);
+                       const st_render_params *rp, st_gpu_target *target, int vx, int vy,
+                       double *gpu_ms);
 
 /* ---- the GPU mirror of a document ---- */
 
-/* A GPU pyramid beside each pyramid the document keeps, and the GPU normal
- * maps. It listens to the document (doc.h): every st_doc_rebuild uploads the
- * dirty tiles, reduces the dirty rectangles on the GPU (skipping the levels
- * the CPU update found unchanged) and recomputes the normals of the dirty
- * tiles plus a one-texel border; --check compares it with the full rebuild.
+/* A GPU pyramid beside each pyramid the document keeps. It listens to the
+ * document (doc.h): every st_doc_rebuild uploads the dirty tiles and reduces
+ * the dirty rectangles on the GPU (skipping the levels the CPU update found
+ * unchanged); --check compares it with the full rebuild.
  * The document must outlive it. */
 typedef struct st_gpu_doc {
     st_gpu *gpu;
     st_doc *doc;
     st_gpu_pyramid *pyr[2][2]; /* [st_surface][st_reduce]; NULL where the document keeps none */
-    st_gpu_normals *normals;    /* when the document keeps a column pyramid */
-    st_gpu_pyramid *normals_src; /* the column pyramid the normals read */
     size_t passes;          /* reduce passes drawn */
     double gpu_ms;          /* GPU rebuild time, summed */
 } st_gpu_doc;
@@ -305,10 +298,9 @@ void st_frame_map_changed(st_frame *f, st_rect texels);
  * the full resolution band by band while `budget_ms` lasts (the bands done
  * are shown over the reduced image). A changed map or cursor redraws only
  * the pixels it can reach (st_frame_reach). Nothing changed and nothing to
- * refine: nothing is drawn. `p`, `paper` and `n` as for st_gpu_render_draw. */
+ * refine: nothing is drawn. `p` and `paper` as for st_gpu_render_draw. */
 int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                    st_gpu_normals *n, const st_render_params *rp, double budget_ms,
-                    st_frame_info *info);
+                    const st_render_params *rp, double budget_ms, st_frame_info *info);
 
 /* Copies the image shown onto the bound draw framebuffer at (x, y), scaled
  * to the view's size. */

@@ -19,9 +19,6 @@ static int on_rebuilt(void *user, const st_doc *d, const st_doc_update *u)
         gd->passes += (size_t)gi.passes;
         gd->gpu_ms += gi.gpu_ms;
     }
-    if (!rc && gd->normals)
-        rc = st_gpu_normals_update(gd->gpu, gd->normals, gd->normals_src, d->map->depth,
-                                   &u->rects[0]);
     return rc;
 }
 
@@ -64,15 +61,6 @@ int st_gpu_doc_sync(st_gpu_doc *gd)
             st_gpu_pyramid_destroy(&gd->pyr[sf][r]);
         }
     }
-    /* the normal maps read level 0 of a column pyramid (the map itself) */
-    st_gpu_pyramid *src = gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]
-                              ? gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]
-                              : gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_PAPER];
-    if (src != gd->normals_src)
-        st_gpu_normals_destroy(&gd->normals);
-    gd->normals_src = src;
-    if (!rc && src && !gd->normals)
-        rc = st_gpu_normals_create(gd->gpu, src, d->map->depth, &gd->normals);
     return rc;
 }
 
@@ -103,7 +91,6 @@ void st_gpu_doc_destroy(st_gpu_doc **gdp)
         st_doc_listen(gd->doc, NULL);
     for (int k = 0; k < 4; k++)
         st_gpu_pyramid_destroy(&gd->pyr[k / 2][k % 2]);
-    st_gpu_normals_destroy(&gd->normals);
     free(gd);
     *gdp = NULL;
 }

@@ -1,4 +1,6 @@
-/* The paper's two normal maps on the GPU, the twin of core/normals.c. */
+/* The paper's two normal maps on the GPU, the twin of core/normals.c: the
+ * normals.glsl the renderer evaluates where rays hit, written out for every
+ * texel, so that it can be compared with the CPU's. */
 #include <glad/gl.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -25,7 +27,7 @@ static int run(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth, con
         char def[128];
         snprintf(def, sizeof def, "#define ST_OWN_OUTPUTS 1\n%s",
                  st_gpu_plane_defines(p->lv[0], NULL));
-        int rc = st_shader_program("rect.vert", "planes.glsl+normals.frag", def, cached);
+        int rc = st_shader_program("rect.vert", "planes.glsl+normals.glsl+normals.frag", def, cached);
         if (rc)
             return rc;
     }
@@ -64,25 +66,6 @@ int st_gpu_normals_create(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_norm
     }
     *out = n;
     return ST_OK;
-}
-
-int st_gpu_normals_update(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth,
-                          const st_level_rects *level0)
-{
-    if (!level0->n)
-        return ST_OK;
-    st_rect *grown = st_malloc((size_t)level0->n * sizeof *grown);
-    if (!grown)
-        return st_fail(ST_ERR_NOMEM, "out of memory");
-    for (int i = 0; i < level0->n; i++)
-        grown[i] = st_rect_grow(level0->r[i], 1, n->t->w, n->t->h);
-    /* grown rectangles may overlap; drawing a texel twice writes the same value */
-    st_gpu_binds b;
-    st_gpu_binds_save(&b);
-    int rc = run(g, n, p, depth, grown, level0->n);
-    st_gpu_binds_restore(&b);
-    free(grown);
-    return rc;
 }
 
 int st_gpu_normals_read(st_gpu_normals *n, float *nx, float *ny)

@@ -98,45 +98,28 @@ static int check_params(st_gpu *g, st_gpu_pyramid *p, st_gpu_pyramid *paper,
 }
 
 static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                       st_gpu_normals *normals, const st_render_params *rp,
-                       st_gpu_target *target, int vx, int vy, double *gpu_ms)
+                       const st_render_params *rp, st_gpu_target *target, int vx, int vy,
+                       double *gpu_ms)
 {
     GLuint prog;
     if (rp->view == ST_VIEW_INVERSIONS && paper->lv[rp->inv_level]->planes > 1)
         return st_fail(ST_ERR_UNSUPPORTED, "the inversions view reads a level in one texture; "
                        "level %d of this map is too big for this GPU in one piece (try --level 1)",
                        rp->inv_level);
-    int rc = st_gpu_search_program(g, p, "search.glsl+render.frag", g->prog_render, &prog);
+    int rc = st_gpu_search_program(g, p, "search.glsl+normals.glsl+render.frag", g->prog_render, &prog);
     if (rc)
         return rc;
-    /* the column model shades from the normal maps; the smooth model from
-     * each patch's own normal, computed where it is hit */
-    bool smooth = p->desc.surface == ST_SURFACE_SMOOTH;
-    st_gpu_normals *own = NULL;
-    if (!normals && !smooth) {
-        rc = st_gpu_normals_create(g, p, m->depth, &own);
-        if (rc)
-            return rc;
-        normals = own;
-    }
     if (target)
         glBindFramebuffer(GL_FRAMEBUFFER, target->fbo);
     glUseProgram(prog);
     /* the pyramid on units 0..ST_LEVELS-1 (and the leaf's map on ST_LEVELS),
-     * then normals and the inversion level */
+     * then the inversion level; the column model's normals are computed
+     * where rays hit (normals.glsl), the smooth model's from its patches */
     st_gpu_bind_pyramid(p, prog);
-    if (normals) {
-        glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 1);
-        glBindTexture(GL_TEXTURE_2D, normals->t->tex[0]);
-        glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 2);
-        glBindTexture(GL_TEXTURE_2D, normals->t->tex[1]);
-    }
     if (rp->view == ST_VIEW_INVERSIONS) {
         glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 3);
         glBindTexture(GL_TEXTURE_2D, paper->lv[rp->inv_level]->tex[0]);
     }
-    glUniform1i(glGetUniformLocation(prog, "u_nx"), ST_LEVELS + 1);
-    glUniform1i(glGetUniformLocation(prog, "u_ny"), ST_LEVELS + 2);
     glUniform1i(glGetUniformLocation(prog, "u_inv"), ST_LEVELS + 3);
     glUniform1i(glGetUniformLocation(prog, "u_inv_shift"), rp->inv_level);
     st_gpu_set_search_uniforms(prog, &rp->opts);
@@ -171,27 +154,25 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     rc = st_gpu_draw_region(g, st_rect_empty(rp->region) ? all
                                                          : st_rect_clip(rp->region, rp->width, rp->height),
                             gpu_ms);
-    st_gpu_normals_destroy(&own);
     return rc;
 }
 
 int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                       st_gpu_normals *normals, const st_render_params *rp,
-                       st_gpu_target *target, int vx, int vy, double *gpu_ms)
+                       const st_render_params *rp, st_gpu_target *target, int vx, int vy,
+                       double *gpu_ms)
 {
     int rc = check_params(g, p, paper, rp);
     if (rc)
         return rc;
     st_gpu_binds b;
     st_gpu_binds_save(&b);
-    rc = render_draw(g, m, p, paper, normals, rp, target, vx, vy, gpu_ms);
+    rc = render_draw(g, m, p, paper, rp, target, vx, vy, gpu_ms);
     st_gpu_binds_restore(&b);
     return rc;
 }
 
 int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                  st_gpu_normals *normals, const st_render_params *rp, unsigned char *rgba,
-                  double *gpu_ms)
+                  const st_render_params *rp, unsigned char *rgba, double *gpu_ms)
 {
     int rc = check_params(g, p, paper, rp);
     if (rc)
@@ -203,7 +184,7 @@ int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid 
     st_gpu_target_desc d = {.width = rp->width, .height = rp->height};
     rc = st_gpu_target_create(g, &d, &t);
     if (!rc)
-        rc = st_gpu_render_draw(g, m, p, paper, normals, rp, t, 0, 0, gpu_ms);
+        rc = st_gpu_render_draw(g, m, p, paper, rp, t, 0, 0, gpu_ms);
     if (!rc)
         rc = st_gpu_target_read(t, 0, rgba);
     if (!rc) {
