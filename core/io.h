@@ -86,9 +86,9 @@ int st_exr_read(const char *path, st_image *out);
  * them in that order (the map's layer order) rather than the file's. */
 int st_exr_read_layers(const char *path, st_image *out);
 
-/* EXR reads of images of a megatexel or more decode their chunks on n
- * threads, at most 8 (0, the default: the processors online; 1: the calling
- * thread only). */
+/* EXR reads and writes of images of a megatexel or more decode (encode)
+ * their chunks on n threads, at most 8 (0, the default: the processors
+ * online; 1: the calling thread only). A threaded write is the same bytes. */
 void st_exr_set_threads(int n);
 
 /* Reads one channel: the exact name, else the one name that matches it

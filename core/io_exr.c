@@ -697,10 +697,39 @@ size_t st_exr_raw_chunks(void) { return atomic_load(&raw_chunks); }
  * compressed chunk is not smaller. A reader takes a chunk whose stored size
  * equals its raw size as uncompressed; OpenEXRCore 3.1 stores the compressed
  * bytes when the two sizes are equal, and that chunk reads back as garbage. */
+typedef struct enc_worker enc_worker;
+static exr_result_t compress_or_store(exr_encode_pipeline_t *enc);
+static exr_result_t wait_turn(exr_encode_pipeline_t *enc);
+
+/* A threaded write: chunks are taken in order by whichever thread is free,
+ * packed (under the context's lock) and compressed (outside it, on every
+ * thread at once), and each waits for its turn to be written, so that the
+ * file is the same bytes as a write on one thread. */
+typedef struct enc_job {
+    exr_context_t ctx;
+    int part, lpc, n;
+    const st_image *img;
+    bool half;
+    atomic_int next;
+    pthread_mutex_t lock;
+    pthread_cond_t turn;
+    int written;     /* chunks written, in order (under lock) */
+    exr_result_t er; /* the first failure (under lock): every thread stops */
+} enc_job;
+
+struct enc_worker {
+    enc_job *job;
+    exr_encode_pipeline_t enc;
+    exr_result_t (*library)(exr_encode_pipeline_t *); /* the library's compress step */
+    uint16_t *hbuf;
+    int chunk; /* the chunk in the pipeline */
+    bool main, started;
+};
+
 static exr_result_t compress_or_store(exr_encode_pipeline_t *enc)
 {
-    exr_result_t (*library)(exr_encode_pipeline_t *) = *(exr_result_t(**)(exr_encode_pipeline_t *))
-                                                            enc->encoding_user_data;
+    exr_result_t (*library)(exr_encode_pipeline_t *) =
+        ((enc_worker *)enc->encoding_user_data)->library;
     exr_result_t er = library(enc);
     if (er == EXR_ERR_SUCCESS && enc->compressed_bytes >= enc->packed_bytes &&
         memcmp(enc->compressed_buffer, enc->packed_buffer, enc->packed_bytes)) {
@@ -719,6 +748,134 @@ static void chunk_to_half(const st_image *img, int y0, int lines, uint16_t *out)
     const float *src = img->px + (size_t)y0 * (size_t)img->w * (size_t)img->nch;
     for (size_t i = 0; i < n; i++)
         out[i] = st_half_from_float(src[i]);
+}
+
+/* Waits until every chunk before this worker's is written (or a chunk
+ * failed): the pipeline's step between compressing and writing. */
+static exr_result_t wait_turn(exr_encode_pipeline_t *enc)
+{
+    enc_worker *w = enc->encoding_user_data;
+    enc_job *j = w->job;
+    pthread_mutex_lock(&j->lock);
+    while (j->written != w->chunk && !j->er)
+        pthread_cond_wait(&j->turn, &j->lock);
+    exr_result_t er = j->er ? EXR_ERR_UNKNOWN : EXR_ERR_SUCCESS;
+    pthread_mutex_unlock(&j->lock);
+    return er;
+}
+
+/* Sets up the pipeline of chunk ci: the channels' source (the image, or its
+ * halves), and on its first chunk the library's routines with ours in the
+ * compress and wait steps. */
+static exr_result_t encode_setup(enc_worker *w, const exr_chunk_info_t *ci, int y)
+{
+    enc_job *j = w->job;
+    const st_image *img = j->img;
+    bool first = !w->started;
+    exr_result_t er = first ? exr_encoding_initialize(j->ctx, j->part, ci, &w->enc)
+                            : exr_encoding_update(j->ctx, j->part, ci, &w->enc);
+    if (!er && j->half)
+        chunk_to_half(img, y, ci->height, w->hbuf);
+    for (int c = 0; c < w->enc.channel_count && !er; c++) {
+        exr_coding_channel_info_t *ch = &w->enc.channels[c];
+        int idx = st_image_channel(img, ch->channel_name);
+        if (idx < 0)
+            idx = 0;
+        size_t es = j->half ? 2 : 4;
+        ch->encode_from_ptr =
+            j->half ? (const uint8_t *)(w->hbuf + idx)
+                    : (const uint8_t *)(img->px + (size_t)y * (size_t)img->w * (size_t)img->nch +
+                                        (size_t)idx);
+        ch->user_pixel_stride = (int32_t)(es * (size_t)img->nch);
+        ch->user_line_stride = (int32_t)(es * (size_t)img->nch * (size_t)img->w);
+        ch->user_data_type = j->half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
+        ch->user_bytes_per_element = (int16_t)es;
+    }
+    if (!er && first) {
+        er = exr_encoding_choose_default_routines(j->ctx, j->part, &w->enc);
+        w->enc.encoding_user_data = w;
+        w->enc.yield_until_ready_fn = wait_turn;
+        if (!er && w->enc.compress_fn) {
+            w->library = w->enc.compress_fn;
+            w->enc.compress_fn = compress_or_store;
+        }
+        w->started = true;
+    }
+    return er;
+}
+
+static void *encode_worker_run(void *arg)
+{
+    enc_worker *w = arg;
+    enc_job *j = w->job;
+    for (;;) {
+        int c = atomic_fetch_add(&j->next, 1);
+        if (c >= j->n)
+            break;
+        int y = c * j->lpc;
+        exr_chunk_info_t ci;
+        exr_result_t er = exr_write_scanline_chunk_info(j->ctx, j->part, y, &ci);
+        w->chunk = c;
+        if (!er)
+            er = encode_setup(w, &ci, y);
+        if (!er)
+            er = exr_encoding_run(j->ctx, j->part, &w->enc);
+        pthread_mutex_lock(&j->lock);
+        if (er && !j->er)
+            j->er = er;
+        else if (!er)
+            j->written++;
+        int written = j->written;
+        bool stop = j->er != EXR_ERR_SUCCESS;
+        pthread_cond_broadcast(&j->turn);
+        pthread_mutex_unlock(&j->lock);
+        if (w->main)
+            st_progress_step((double)written / j->n);
+        if (stop)
+            break;
+    }
+    if (w->started)
+        exr_encoding_destroy(j->ctx, &w->enc);
+    return NULL;
+}
+
+/* Encodes and writes every chunk of the image, on walk_threads threads. */
+static exr_result_t encode_chunks(exr_context_t ctx, int part, const st_image *img, bool half,
+                                  int lpc)
+{
+    enc_job j = {.ctx = ctx, .part = part, .lpc = lpc, .n = (img->h + lpc - 1) / lpc,
+                 .img = img, .half = half};
+    atomic_init(&j.next, 0);
+    pthread_mutex_init(&j.lock, NULL);
+    pthread_cond_init(&j.turn, NULL);
+    enc_worker w[WALK_THREADS];
+    pthread_t tid[WALK_THREADS];
+    bool started[WALK_THREADS] = {false};
+    int nt = walk_threads(j.n, img->w, img->h);
+    exr_result_t er = EXR_ERR_SUCCESS;
+    for (int t = 0; t < nt; t++) {
+        w[t] = (enc_worker){.job = &j, .enc = EXR_ENCODE_PIPELINE_INITIALIZER, .main = t == 0};
+        if (half) {
+            w[t].hbuf = st_malloc((size_t)lpc * (size_t)img->w * (size_t)img->nch *
+                                  sizeof *w[t].hbuf);
+            if (!w[t].hbuf)
+                er = EXR_ERR_OUT_OF_MEMORY;
+        }
+    }
+    for (int t = 1; t < nt && !er; t++)
+        started[t] = pthread_create(&tid[t], NULL, encode_worker_run, &w[t]) == 0;
+    if (!er)
+        encode_worker_run(&w[0]); /* the others take what a failed start leaves */
+    for (int t = 1; t < nt; t++)
+        if (started[t])
+            pthread_join(tid[t], NULL);
+    for (int t = 0; t < nt; t++)
+        free(w[t].hbuf);
+    if (!er)
+        er = j.er;
+    pthread_cond_destroy(&j.turn);
+    pthread_mutex_destroy(&j.lock);
+    return er;
 }
 
 typedef struct check_args {
@@ -758,10 +915,7 @@ int st_exr_write_with(const char *path, const st_image *img, st_exr_type type,
     init.free_fn = free;
     exr_msg[0] = '\0';
     exr_context_t ctx = NULL;
-    exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
-    exr_result_t (*library_compress)(exr_encode_pipeline_t *) = NULL;
-    bool first = true, half = type == ST_EXR_HALF;
-    uint16_t *hbuf = NULL;
+    bool half = type == ST_EXR_HALF;
     int part = 0;
     st_progress_begin("writing %s", path);
     exr_result_t er = exr_start_write(&ctx, path, EXR_WRITE_FILE_DIRECTLY, &init);
@@ -786,50 +940,8 @@ int st_exr_write_with(const char *path, const st_image *img, st_exr_type type,
     int32_t lpc = 1;
     if (!er)
         er = exr_get_scanlines_per_chunk(ctx, part, &lpc);
-    if (!er && half) {
-        hbuf = st_malloc((size_t)lpc * (size_t)img->w * (size_t)img->nch * sizeof *hbuf);
-        if (!hbuf)
-            er = EXR_ERR_OUT_OF_MEMORY;
-    }
-    for (int y = 0; y < img->h && !er; y += lpc) {
-        exr_chunk_info_t ci;
-        er = exr_write_scanline_chunk_info(ctx, part, y, &ci);
-        if (!er)
-            er = first ? exr_encoding_initialize(ctx, part, &ci, &enc)
-                       : exr_encoding_update(ctx, part, &ci, &enc);
-        if (!er && half)
-            chunk_to_half(img, y, ci.height, hbuf);
-        for (int c = 0; c < enc.channel_count && !er; c++) {
-            exr_coding_channel_info_t *ch = &enc.channels[c];
-            int idx = st_image_channel(img, ch->channel_name);
-            if (idx < 0)
-                idx = 0;
-            size_t es = half ? 2 : 4;
-            ch->encode_from_ptr =
-                half ? (const uint8_t *)(hbuf + idx)
-                     : (const uint8_t *)(img->px + (size_t)y * (size_t)img->w * (size_t)img->nch +
-                                         (size_t)idx);
-            ch->user_pixel_stride = (int32_t)(es * (size_t)img->nch);
-            ch->user_line_stride = (int32_t)(es * (size_t)img->nch * (size_t)img->w);
-            ch->user_data_type = half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
-            ch->user_bytes_per_element = (int16_t)es;
-        }
-        if (!er && first) {
-            er = exr_encoding_choose_default_routines(ctx, part, &enc);
-            if (!er && enc.compress_fn) {
-                library_compress = enc.compress_fn;
-                enc.encoding_user_data = &library_compress;
-                enc.compress_fn = compress_or_store;
-            }
-            first = false;
-        }
-        if (!er)
-            er = exr_encoding_run(ctx, part, &enc);
-        st_progress_step((double)(y + ci.height) / img->h);
-    }
-    if (ctx)
-        exr_encoding_destroy(ctx, &enc);
-    free(hbuf);
+    if (!er)
+        er = encode_chunks(ctx, part, img, half, lpc);
     exr_result_t fin = exr_finish(&ctx);
     if (!er)
         er = fin;

@@ -143,6 +143,41 @@ static void test_every_compression(void **state)
     assert_true(no_temporaries());
 }
 
+/* Big images are encoded on several threads and written in order: the file
+ * is the same bytes as the one the calling thread alone writes, in every
+ * compression, float and half, at odd sizes, with 2, 3 and 8 threads. */
+static void test_threaded_writes_are_the_same_bytes(void **state)
+{
+    (void)state;
+    rng r = {4242};
+    for (int c = 0; c < ST_EXR_COMPRESSIONS; c++) {
+        int w = 1024 + rng_int(&r, 0, 40), h = 1024 + rng_int(&r, 0, 40);
+        bool half = c % 2;
+        st_image img;
+        random_image(&r, &img, w, h, 4);
+        st_exr_type type = half ? ST_EXR_HALF : ST_EXR_FLOAT;
+        st_exr_set_threads(1);
+        assert_int_equal(st_exr_write_with(path("t1.exr"), &img, type, (st_exr_compression)c),
+                         ST_OK);
+        size_t n1 = 0, nt = 0;
+        unsigned char *one = test_read_bytes(path("t1.exr"), &n1);
+        for (int t = 0; t < 3; t++) {
+            st_exr_set_threads(t == 0 ? 2 : t == 1 ? 3 : 8);
+            assert_int_equal(st_exr_write_with(path("tn.exr"), &img, type, (st_exr_compression)c),
+                             ST_OK);
+            unsigned char *many = test_read_bytes(path("tn.exr"), &nt);
+            if (nt != n1 || memcmp(one, many, n1))
+                fail_msg("compression %d, %dx%d %s: %zu bytes on one thread, %zu on several, "
+                         "not the same", c, w, h, half ? "half" : "float", n1, nt);
+            free(many);
+        }
+        free(one);
+        st_image_free(&img);
+    }
+    st_exr_set_threads(0);
+    assert_true(no_temporaries());
+}
+
 /* The native document (what save and `sculpt -o` write) and the pyramid dump. */
 static void test_map_and_pyramid_round_trips(void **state)
 {
@@ -429,6 +464,7 @@ int main(void)
         cmocka_unit_test(test_half_conversion),
         cmocka_unit_test(test_exr_writer_round_trips),
         cmocka_unit_test(test_every_compression),
+        cmocka_unit_test(test_threaded_writes_are_the_same_bytes),
         cmocka_unit_test(test_map_and_pyramid_round_trips),
         cmocka_unit_test(test_png_and_tga_round_trips),
         cmocka_unit_test(test_raw16_signed_text_and_layer_round_trips),
