@@ -29,7 +29,7 @@ void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out)
 {
     out->levels = p->levels;
     out->atlas = p->atlas != NULL;
-    out->channels = p->atlas ? p->channels : 4;
+    out->channels = p->atlas ? p->channels : p->store; /* without an atlas: the level textures */
     out->store = p->store;
     out->planes = p->planes;
 }
