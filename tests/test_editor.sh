@@ -164,7 +164,9 @@ ZEN
         shift
         env "$@" "$S" "$map" >ed.txt 2>&1 &
         ed_pid=$!
-        focus_editor
+        # no window: say what the editor said (and how it ended, if it did)
+        focus_editor || { echo "editor output:"; cat ed.txt; kill -0 $ed_pid 2>/dev/null ||
+            { wait $ed_pid; echo "editor exited with $?"; }; return 1; }
     }
     check 'session d.exr PATH="$T/bin:$PATH"'
     xdotool key ctrl+o
