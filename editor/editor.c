@@ -91,6 +91,7 @@ typedef struct editor {
     char typed[1024];
     st_frame *frame;      /* the view, redrawn where and as far as something changed */
     bool redraw;          /* input arrived or the panel changed: present and swap */
+    bool opened;          /* past opening: progress drawn mid-work polls no input */
     double dab_t;         /* when the oldest dab not yet on screen was made (0: none) */
     double dab_latency_ms; /* from the last dab's input to the swap that showed it */
 } editor;
@@ -707,17 +708,20 @@ static int write_screenshot(editor *e, const char *path)
 }
 
 /* While a map opens, the window shows the stage and how far it has come:
- * a progress hook, chained to the one the command line installed. */
+ * a progress hook, chained to the one the command line installed. After
+ * that, work that goes on for over half a second (a save of a big map) shows
+ * its stage and progress over the view the same way, until it ends. */
 typedef struct loading {
     editor *e;
     const char *name;
     st_progress_fn prev;
     void *prev_user;
     double last;
-    bool on;
+    bool on, opening, shown;
 } loading;
 
-static void draw_loading(editor *e, const char *name, const char *what, double done)
+/* `header` above the stage's name; NULL for none. */
+static void draw_loading(editor *e, const char *header, const char *what, double done)
 {
     /* the stage may be GPU work of the same context: what is changed here is
      * put back */
@@ -738,16 +742,18 @@ static void draw_loading(editor *e, const char *name, const char *what, double d
     static const float text[4] = {0.9f, 0.9f, 0.9f, 1.0f}, track[4] = {0.3f, 0.3f, 0.33f, 1.0f},
                        bar[4] = {0.85f, 0.7f, 0.3f, 1.0f};
     float x = 0.2f * (float)fw, w = 0.6f * (float)fw, y = 0.5f * (float)fh;
-    char line[512];
-    snprintf(line, sizeof line, "opening %.400s", name);
     st_ui_begin(e->ui, fw, fh, -1.0f, -1.0f, false, false);
-    st_ui_text(e->ui, x, y - 40.0f, line, text);
+    if (header)
+        st_ui_text(e->ui, x, y - 40.0f, header, text);
     st_ui_text(e->ui, x, y - 20.0f, what, text);
     st_ui_rect(e->ui, x, y, w, 10.0f, track);
     st_ui_rect(e->ui, x, y, w * (float)(done < 0.0 ? 0.0 : done > 1.0 ? 1.0 : done), 10.0f, bar);
     st_ui_end(e->ui);
     glfwSwapBuffers(e->win);
-    glfwPollEvents(); /* the window stays alive; the input callbacks come later */
+    /* while opening, the window stays alive (the input callbacks come later);
+     * later, input waits until the work is done */
+    if (!e->opened)
+        glfwPollEvents();
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, (GLuint)fb);
     glViewport(vp[0], vp[1], vp[2], vp[3]);
     glUseProgram((GLuint)prog);
@@ -763,19 +769,32 @@ static void on_loading(void *user, st_progress_event ev, const char *what, doubl
     if (l->prev)
         l->prev(l->prev_user, ev, what, done, seconds);
     double now = st_seconds();
+    if (!l->opening) {
+        if (ev == ST_PROGRESS_BEGIN)
+            l->shown = false;
+        if (ev == ST_PROGRESS_END && l->shown)
+            l->e->redraw = true; /* the view again, over the progress */
+        if (ev != ST_PROGRESS_STEP || seconds < 0.5)
+            return;
+    }
     if (ev == ST_PROGRESS_STEP && now - l->last < 0.05)
         return; /* at most 20 frames a second of it */
     l->last = now;
-    draw_loading(l->e, l->name, what, ev == ST_PROGRESS_BEGIN ? 0.0 : ev == ST_PROGRESS_END ? 1.0
-                                                                                             : done);
+    l->shown = true;
+    char header[512];
+    snprintf(header, sizeof header, "opening %.400s", l->name);
+    draw_loading(l->e, l->opening ? header : NULL, what,
+                 ev == ST_PROGRESS_BEGIN ? 0.0 : ev == ST_PROGRESS_END ? 1.0 : done);
 }
 
 static void loading_begin(loading *l)
 {
     st_progress_current(&l->prev, &l->prev_user);
     st_progress_hook(on_loading, l);
-    l->on = true;
-    draw_loading(l->e, l->name, "", 0.0);
+    l->on = l->opening = true;
+    char header[512];
+    snprintf(header, sizeof header, "opening %.400s", l->name);
+    draw_loading(l->e, header, "", 0.0);
 }
 
 static void loading_end(loading *l)
@@ -920,7 +939,8 @@ int st_cmd_edit(int argc, char **argv)
         rc = st_frame_create(e.gpu, &e.frame);
     if (!rc)
         st_doc_build_pyramids(e.doc); /* nothing left, unless the GPU could not */
-    loading_end(&ld);
+    ld.opening = false; /* from now on, only long work shows */
+    e.opened = true;   /* the hook polls no input (the callbacks follow) */
     if (rc) {
         fprintf(stderr, "strata edit: %s\n", st_error_detail());
         goto done;
@@ -1124,6 +1144,7 @@ int st_cmd_edit(int argc, char **argv)
         }
     }
 done:
+    loading_end(&ld);
     if ((!e.dirty || e.quit_asked) && rc == 0 && e.wrote_recovery)
         remove(rec); /* this session's own recovery file: nothing is lost on a clean exit */
     st_frame_destroy(&e.frame);
