@@ -83,7 +83,10 @@ int st_doc_want(st_doc *d, unsigned pyramids)
     for (int s = 0; s < 2; s++)
         for (int r = 0; r < 2; r++)
             if ((pyramids & ST_DOC_PYR(s, r)) && !d->pyr[s][r]) {
-                int rc = st_pyramid_create_for(d->map, (st_surface)s, (st_reduce)r, &made[s][r]);
+                int rc = pyramids & ST_DOC_UNBUILT
+                             ? st_pyramid_alloc_for(d->map, (st_surface)s, (st_reduce)r, &made[s][r])
+                             : st_pyramid_create_for(d->map, (st_surface)s, (st_reduce)r,
+                                                     &made[s][r]);
                 if (rc) {
                     for (int k = 0; k < 4; k++)
                         st_pyramid_destroy(&made[k / 2][k % 2]);
@@ -95,6 +98,8 @@ int st_doc_want(st_doc *d, unsigned pyramids)
             if (made[s][r]) {
                 d->pyr[s][r] = made[s][r];
                 d->unheard[s][r] = -1;
+                if (pyramids & ST_DOC_UNBUILT)
+                    d->unbuilt |= ST_DOC_PYR(s, r);
             } else if (!(pyramids & ST_DOC_PYR(s, r))) {
                 st_pyramid_destroy(&d->pyr[s][r]);
                 d->unbuilt &= ~ST_DOC_PYR(s, r);

@@ -95,8 +95,9 @@ int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
 void st_doc_destroy(st_doc **d);
 
 /* Keeps exactly the pyramids of `pyramids` (ST_DOC_PYR bits): builds the
- * missing ones from the map as it is, frees the others. Errors: ST_ERR_NOMEM
- * (the pyramids kept before are kept). */
+ * missing ones from the map as it is (with ST_DOC_UNBUILT: allocates them
+ * for st_gpu_doc_sync to fill), frees the others. Errors: ST_ERR_NOMEM (the
+ * pyramids kept before are kept). */
 int st_doc_want(st_doc *d, unsigned pyramids);
 
 /* Builds on the CPU the pyramids still unbuilt (ST_DOC_UNBUILT). */

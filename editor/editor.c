@@ -431,12 +431,13 @@ static void open_document(editor *e, const char *path)
     st_gpu_doc *gd = NULL;
     st_load_info info;
     if (st_map_load(path, &e->load, &m, &info) ||
-        st_doc_create(m, wanted_pyramids(e), ST_HISTORY_DEFAULT_CAP, &d) ||
-        st_gpu_doc_create(e->gpu, d, &gd)) {
+        st_doc_create(m, wanted_pyramids(e) | ST_DOC_UNBUILT, ST_HISTORY_DEFAULT_CAP, &d) ||
+        st_gpu_doc_create(e->gpu, d, &gd)) { /* built on the GPU, read back */
         set_message(e, "open failed:", st_error_detail());
         st_doc_destroy(&d);
         return;
     }
+    st_doc_build_pyramids(d); /* nothing left, unless the GPU could not */
     st_gpu_doc_destroy(&e->gdoc);
     st_doc_destroy(&e->doc);
     e->doc = d;
@@ -1011,9 +1012,10 @@ int st_cmd_edit(int argc, char **argv)
          * inversions view switched on builds its pyramids, and off frees them) */
         unsigned want = wanted_pyramids(&e);
         if (want != st_doc_pyramids(e.doc)) {
-            int wrc = st_doc_want(e.doc, want);
+            int wrc = st_doc_want(e.doc, want | ST_DOC_UNBUILT); /* filled by the GPU */
             if (!wrc)
                 wrc = st_gpu_doc_sync(e.gdoc);
+            st_doc_build_pyramids(e.doc); /* what the GPU did not fill */
             if (wrc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 set_message(&e, "", st_error_detail());

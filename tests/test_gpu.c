@@ -562,6 +562,23 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
                 assert_int_equal(st_gpu_pyramid_check(gd->pyr[sf][r], d->map), ST_OK);
                 st_pyramid_destroy(&ref);
             }
+            /* the other three pyramids asked for later (a view switched on):
+             * allocated, filled by the GPU mirror's sync */
+            unsigned all = ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
+                           ST_DOC_SMOOTH_PAPER;
+            assert_int_equal(st_doc_want(d, all | ST_DOC_UNBUILT), ST_OK);
+            assert_int_equal(d->unbuilt, all & ~ST_DOC_PYR(sf, r));
+            assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
+            assert_int_equal(d->unbuilt, 0);
+            for (int q = 0; q < 4; q++) {
+                st_pyramid *ref = NULL;
+                assert_int_equal(
+                    st_pyramid_create_for(d->map, (st_surface)(q / 2), (st_reduce)(q % 2), &ref),
+                    ST_OK);
+                if (st_pyramid_compare(d->pyr[q / 2][q % 2], ref))
+                    fail_msg("%s, wanted later %d: %s", st_scene_names[s], q, st_error_detail());
+                st_pyramid_destroy(&ref);
+            }
             st_gpu_doc_destroy(&gd);
             st_doc_destroy(&d);
         }
