@@ -21,7 +21,8 @@ static const char usage[] =
     "               [--max-iter N] [--compare] [--surface smooth|columns] -o HITS.exr\n"
     "      methods: maxmin (default), maxmin-paper, maxmin-naive, relief, exact\n"
     "  strata export MAP [--height FILE] [--normals-x FILE] [--normals-y FILE]\n"
-    "               [--layers PREFIX] [--normals gl|dx] [--half]\n"
+    "               [--layers PREFIX] [--normals gl|dx] [--half] [--units source]\n"
+    "               [--shader glsl DIR]\n"
     "  strata sculpt MAP --script STROKES [--reduce gap|paper] [--surface columns|smooth]\n"
     "               [--check] -o OUT.exr\n"
     "               [--pyramid-out DIR] [--brushes DIR] [--undo-cap MIB]\n"
@@ -42,7 +43,9 @@ static const char usage[] =
     "  MAP is an EXR document; .png, .tga, .bmp, .jpg, .tif and RAW16 .r16/.raw maps\n"
     "  are imported, and one line says how. Every command that reads a map takes\n"
     "  --channel NAME (one channel as a height field), --normalize (map the file's\n"
-    "  range onto [0,1]), --depth-map (depth = 1 - height) and --size WxH for RAW16.\n";
+    "  range onto [0,1]), --depth-map (depth = 1 - height) and --size WxH for RAW16.\n"
+    "  STRATA_PROGRESS=lines prints every long stage's time, =off none;\n"
+    "  STRATA_HUGEPAGES=0 keeps glibc's huge-page tunable off (USER_GUIDE, Big maps).\n";
 
 /* Progress on the terminal: a stage that runs over a second shows its
  * percentage on one line of stderr, rewritten in place, and ends with its
@@ -124,6 +127,11 @@ int st_cli_main(int argc, char **argv)
         fprintf(stderr, "strata: unknown command '%s' (try 'strata --help')\n", argv[1]);
         return 1;
     }
+    for (int i = skip; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) { /* strata CMD --help */
+            fputs(usage, stdout);
+            return 0;
+        }
     term_progress tp;
     progress_start(&tp, name);
     int rc = fn(argc - skip, argv + skip);

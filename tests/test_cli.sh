@@ -37,6 +37,13 @@ check() { if eval "$1"; then pass=$((pass + 1)); else note_fail "$1"; fi; }
 # ---- global ----
 ok "$S" --help
 has 'strata new'
+# every command's --help is the usage too, and does nothing else
+for c in new info render sculpt export "bench scale"; do
+    ok "$S" $c --help
+    has "strata $c"
+done
+ok "$S" new --scene default -h -o never.exr
+check '[[ ! -e never.exr ]]'
 # with no display, the editor renders its scene headlessly and says where
 ok env -u DISPLAY -u WAYLAND_DISPLAY "$S" --quit
 has 'no display: rendered the map headlessly to strata-view.png'
