@@ -125,6 +125,13 @@ int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n);
  * leaf's map texels on unit ST_LEVELS for the smooth model) and sets its
  * uniforms (u_atlas/u_off or u_lv, u_lsize, u_levels, u_map, u_leaf). */
 void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
+/* Texels as the shaders see them, RGBA floats, whatever the target stores
+ * (4 channels, fewer, or planes): uploads rect r from `src` (the texel at
+ * r's corner, `stride` texels a row; channels the target lacks are
+ * dropped), and reads the whole target (absent channels read as 0). Leave
+ * texture unit 0's binding changed. */
+int st_gpu_target_upload_rgba(st_gpu_target *t, st_rect r, const float *src, int stride);
+int st_gpu_target_read_rgba(st_gpu_target *t, float *out);
 /* Binds the G, B, A planes of a planed target on units unit..unit+2 and sets
  * the sampler array `name` to them; nothing for a target in one piece.
  * Leaves unit 0 active. */

@@ -51,38 +51,11 @@ static int reduce_program(st_gpu *g, st_reduce r, const st_gpu_target *src, GLui
 }
 
 /* Uploads texels of the map: into level 0 (columns), or into the map copy
- * the bounds are computed from (smooth). Planes are filled a band of rows at
- * a time, through one buffer. */
+ * the bounds are computed from (smooth). */
 static int upload_rect(st_gpu_pyramid *p, const st_map *m, st_rect r)
 {
-    st_gpu_target *t = p->map ? p->map : p->lv[0];
-    int w = r.x1 - r.x0, rows = 64;
-    float *band = t->planes > 1 ? st_malloc((size_t)w * (size_t)rows * sizeof *band) : NULL;
-    if (t->planes > 1 && !band)
-        return st_fail(ST_ERR_NOMEM, "out of memory");
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    if (!band) {
-        glBindTexture(GL_TEXTURE_2D, t->tex[0]);
-        glPixelStorei(GL_UNPACK_ROW_LENGTH, m->w);
-        glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, w, r.y1 - r.y0, GL_RGBA, GL_FLOAT,
-                        st_map_texel_c(m, r.x0, r.y0));
-        glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
-    }
-    for (int y0 = r.y0; band && y0 < r.y1; y0 += rows) {
-        int n = r.y1 - y0 < rows ? r.y1 - y0 : rows;
-        for (int c = 0; c < 4; c++) {
-            for (int y = 0; y < n; y++) {
-                const float *src = st_map_texel_c(m, r.x0, y0 + y) + c;
-                for (int x = 0; x < w; x++)
-                    band[(size_t)y * (size_t)w + (size_t)x] = src[4 * x];
-            }
-            glBindTexture(GL_TEXTURE_2D, t->tex[c]);
-            glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, y0, w, n, GL_RED, GL_FLOAT, band);
-        }
-    }
-    free(band);
-    glBindTexture(GL_TEXTURE_2D, 0);
-    return ST_OK;
+    return st_gpu_target_upload_rgba(p->map ? p->map : p->lv[0], r, st_map_texel_c(m, r.x0, r.y0),
+                                     m->w);
 }
 
 /* Draws atlas.frag (the texels of `src` in the channels the search needs)
@@ -294,43 +267,41 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
     return rc;
 }
 
-/* The channels the search needs for the texels of rect r. */
-static int channels_needed(const st_map *m, st_rect r, const st_gpu_pyramid_desc *d)
+/* What the texels of rect r need, found in one pass over them: the
+ * channels the search reads (`channels`), and the channels the level
+ * textures and the smooth model's map copy store (`store`): 1 when every
+ * texel is (R, 0, 0, 0), as a classic height field's are (both reductions and
+ * the footprint bounds then keep that form at every level, and 1-channel
+ * textures read back as it), else 4. */
+typedef struct texel_needs {
+    int channels, store;
+} texel_needs;
+
+static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_desc *d)
 {
+    const texel_needs all = {4, 4};
     if (d->full)
-        return 4;
+        return all;
+    static const float zero[3] = {0.0f, 0.0f, 0.0f};
     int need = 1;
+    bool r_only = true;
     for (int y = r.y0; y < r.y1; y++)
         for (int x = r.x0; x < r.x1; x++) {
             const float *t = st_map_texel_c(m, x, y);
             if (t[ST_B] > t[ST_A])
-                return 4;
+                return all;
             if (t[ST_G] > 0.0f)
                 need = 2;
+            if (r_only && memcmp(t + 1, zero, sizeof zero))
+                r_only = false;
         }
     /* the gap pyramid of one-block texels can have two blocks, and so can the
      * footprint bounds of one-block texels; the hull (2 channels) is used only
      * where the descriptor allows it */
     if (need == 2 && (d->reduce == ST_REDUCE_GAP || d->surface == ST_SURFACE_SMOOTH) &&
         !d->display)
-        return 4;
-    return need;
-}
-
-/* The channels the level textures (and the smooth model's map copy) store
- * for the texels of rect r: 1 when each is (R, 0, 0, 0), as a classic height
- * field's are (both reductions and the footprint bounds then keep that form
- * at every level, and the 1-channel textures read back as it), else 4. */
-static int store_needed(const st_map *m, st_rect r, const st_gpu_pyramid_desc *d)
-{
-    if (d->full)
-        return 4;
-    static const float zero[3] = {0.0f, 0.0f, 0.0f};
-    for (int y = r.y0; y < r.y1; y++)
-        for (int x = r.x0; x < r.x1; x++)
-            if (memcmp(st_map_texel_c(m, x, y) + 1, zero, sizeof zero))
-                return 4;
-    return 1;
+        need = 4;
+    return (texel_needs){need, need == 1 && r_only ? 1 : 4};
 }
 
 /* Creates the level textures not made yet and, for the smooth model, the
@@ -373,6 +344,17 @@ static int make_levels(st_gpu_pyramid *p)
     return rc;
 }
 
+/* The textures not made yet: levels (and map copy), atlas, leaf copy. */
+static int make_textures(st_gpu_pyramid *p)
+{
+    int rc = make_levels(p);
+    if (!rc)
+        rc = make_atlas(p);
+    if (!rc)
+        rc = make_leaf(p);
+    return rc;
+}
+
 static void drop_textures(st_gpu_pyramid *p)
 {
     for (int k = 0; k < p->levels; k++)
@@ -406,8 +388,9 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
     p->gpu = g;
     p->desc = *d;
     st_rect whole = {0, 0, m->w, m->h};
-    p->channels = channels_needed(m, whole, d);
-    p->store = p->channels == 1 ? store_needed(m, whole, d) : 4;
+    texel_needs need = texels_need(m, whole, d);
+    p->channels = need.channels;
+    p->store = need.store;
     p->levels = st_pyramid_level_count(m->w, m->h);
     for (int k = 0, w = m->w, h = m->h; k < p->levels; k++, w = (w + 1) / 2, h = (h + 1) / 2) {
         p->w[k] = w;
@@ -421,12 +404,8 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
     if (!rc) {
         if (release)
             st_map_release_texels(m);
-        rc = make_levels(p);
+        rc = make_textures(p);
     }
-    if (!rc)
-        rc = make_atlas(p);
-    if (!rc)
-        rc = make_leaf(p);
     st_gpu_rebuild_info info = {0};
     if (!rc)
         rc = build_from_level0(p, &info);
@@ -474,36 +453,25 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
                           st_gpu_rebuild_info *info)
 {
     /* a stroke that made two blocks (or lifted a height field off the floor)
-     * widens the atlas, and the whole pyramid is copied into it once */
-    bool widen = false;
-    for (int i = 0; i < rects[0].n && p->channels < 4; i++) {
-        int need = channels_needed(m, rects[0].r[i], &p->desc);
-        if (need > p->channels) {
-            p->channels = need == 2 ? 2 : 4;
+     * widens the atlas, and the whole pyramid is copied into it once; texels
+     * that are no longer (R, 0, 0, 0) need 4-channel level textures: every
+     * texture is made again and the whole pyramid rebuilt */
+    bool widen = false, remake = false;
+    for (int i = 0; i < rects[0].n && (p->channels < 4 || p->store < 4); i++) {
+        texel_needs need = texels_need(m, rects[0].r[i], &p->desc);
+        if (need.channels > p->channels) {
+            p->channels = need.channels == 2 ? 2 : 4;
             widen = true;
         }
+        remake = remake || need.store > p->store;
     }
-    /* texels that are no longer (R, 0, 0, 0) need 4-channel level textures:
-     * every texture is made again and the whole pyramid rebuilt */
-    for (int i = 0; i < rects[0].n && p->store < 4; i++)
-        if (store_needed(m, rects[0].r[i], &p->desc) > p->store) {
-            drop_textures(p);
-            p->store = 4;
-            int rc = make_levels(p);
-            if (!rc)
-                rc = make_atlas(p);
-            if (!rc)
-                rc = make_leaf(p);
-            if (!rc)
-                rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
-            if (!rc)
-                rc = build_from_level0(p, info);
-            info->tiles_uploaded = 1;
-            return rc;
-        }
-    widen = widen && p->atlas;
+    widen = widen && p->atlas && !remake;
     int rc = ST_OK;
-    if (widen) {
+    if (remake) {
+        drop_textures(p);
+        p->store = 4;
+        rc = make_textures(p);
+    } else if (widen) {
         st_gpu_target_destroy(&p->atlas);
         st_gpu_target_destroy(&p->leaf);
         rc = make_atlas(p);
@@ -512,17 +480,24 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
     }
     st_gpu_timer timer;
     st_gpu_timer_begin(p->gpu, &timer);
-    for (int i = 0; i < rects[0].n && !rc; i++)
-        rc = upload_rect(p, m, rects[0].r[i]);
-    if (!rc && p->map && rects[0].n)
-        rc = bounds_pass(p, rects[0].r, rects[0].n);
-    if (!rc)
-        rc = copy_to_atlas(p, 0, widen ? NULL : rects[0].r, rects[0].n);
+    if (remake) {
+        if (!rc)
+            rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
+        if (!rc)
+            rc = build_from_level0(p, info);
+    } else {
+        for (int i = 0; i < rects[0].n && !rc; i++)
+            rc = upload_rect(p, m, rects[0].r[i]);
+        if (!rc && p->map && rects[0].n)
+            rc = bounds_pass(p, rects[0].r, rects[0].n);
+        if (!rc)
+            rc = copy_to_atlas(p, 0, widen ? NULL : rects[0].r, rects[0].n);
+        if (!rc)
+            rc = reduce_levels(p, rects, top, info);
+        for (int k = 1; k < p->levels && widen && !rc; k++)
+            rc = copy_to_atlas(p, k, NULL, 0);
+    }
     info->tiles_uploaded = (size_t)rects[0].n;
-    if (!rc)
-        rc = reduce_levels(p, rects, top, info);
-    for (int k = 1; k < p->levels && widen && !rc; k++)
-        rc = copy_to_atlas(p, k, NULL, 0);
     info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
     return rc;
 }
@@ -554,27 +529,11 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
     return rc;
 }
 
-/* Reads a level texture (or the map copy) as RGBA texels: one that stores R
- * alone is read into the front of `out` and spread, from the back, into
- * (R, 0, 0, 0). */
-static int read_texels(st_gpu_target *t, float *out)
-{
-    int rc = st_gpu_target_read(t, 0, out);
-    if (rc || t->format != ST_GPU_R32F)
-        return rc;
-    for (size_t i = (size_t)t->w * (size_t)t->h; i-- > 0;) {
-        float r = out[i];
-        out[4 * i] = r;
-        out[4 * i + 1] = out[4 * i + 2] = out[4 * i + 3] = 0.0f;
-    }
-    return ST_OK;
-}
-
 int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
 {
     if (k < 0 || k >= p->levels)
         return st_fail(ST_ERR_ARG, "the pyramid has no level %d", k);
-    return read_texels(p->lv[k], out);
+    return st_gpu_target_read_rgba(p->lv[k], out);
 }
 
 /* What atlas.frag keeps of texel t in c channels: R alone, or R and the
@@ -649,7 +608,7 @@ static int compare_leaf(st_gpu_pyramid *p, const st_map *m)
     float *buf = st_malloc((size_t)m->w * (size_t)m->h * 4 * sizeof(float));
     if (!buf)
         return st_fail(ST_ERR_NOMEM, "out of memory");
-    int rc = p->leaf ? st_gpu_target_read(t, 0, buf) : read_texels(t, buf);
+    int rc = p->leaf ? st_gpu_target_read(t, 0, buf) : st_gpu_target_read_rgba(t, buf);
     if (!rc)
         rc = compare_compacted("the GPU leaf's map", 0, buf, m->w, 0, 0, m->w, m->h, c, m->px);
     free(buf);

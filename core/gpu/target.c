@@ -1,6 +1,7 @@
 /* Render targets: a texture (or two) and a framebuffer, checked once. */
 #include <glad/gl.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "gpu/gpu_internal.h"
 #include "alloc.h"
@@ -108,6 +109,64 @@ static void read_planes(st_gpu_target *t, float *out, float *band, int rows)
                 o[4 * k] = band[k];
         }
     }
+}
+
+/* Writes rect r of the RGBA texels `src` (`stride` texels a row, starting
+ * at r's corner) into the planes of t, a band of rows at a time through one
+ * buffer. */
+static int upload_planes(st_gpu_target *t, st_rect r, const float *src, int stride)
+{
+    int w = r.x1 - r.x0, rows = 64;
+    float *band = st_malloc((size_t)w * (size_t)rows * sizeof *band);
+    if (!band)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    for (int y0 = r.y0; y0 < r.y1; y0 += rows) {
+        int n = r.y1 - y0 < rows ? r.y1 - y0 : rows;
+        for (int c = 0; c < 4; c++) {
+            for (int y = 0; y < n; y++) {
+                const float *row = src + (size_t)(y0 - r.y0 + y) * (size_t)stride * 4 + (size_t)c;
+                for (int x = 0; x < w; x++)
+                    band[(size_t)y * (size_t)w + (size_t)x] = row[4 * x];
+            }
+            glBindTexture(GL_TEXTURE_2D, t->tex[c]);
+            glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, y0, w, n, GL_RED, GL_FLOAT, band);
+        }
+    }
+    free(band);
+    return ST_OK;
+}
+
+int st_gpu_target_upload_rgba(st_gpu_target *t, st_rect r, const float *src, int stride)
+{
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    int rc = ST_OK;
+    if (t->planes > 1) {
+        rc = upload_planes(t, r, src, stride);
+    } else {
+        /* GL keeps the channels the texture has and drops the others */
+        glBindTexture(GL_TEXTURE_2D, t->tex[0]);
+        glPixelStorei(GL_UNPACK_ROW_LENGTH, stride);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, GL_RGBA, GL_FLOAT,
+                        src);
+        glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    }
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return rc;
+}
+
+int st_gpu_target_read_rgba(st_gpu_target *t, float *out)
+{
+    int rc = st_gpu_target_read(t, 0, out);
+    int c = t->format == ST_GPU_R32F ? 1 : t->format == ST_GPU_RG32F ? 2 : 4;
+    if (rc || c == 4)
+        return rc;
+    /* read into the front of `out`; spread from the back, absent channels 0 */
+    for (size_t i = (size_t)t->w * (size_t)t->h; i-- > 0;) {
+        float v[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+        memcpy(v, out + i * (size_t)c, (size_t)c * sizeof(float));
+        memcpy(out + 4 * i, v, sizeof v);
+    }
+    return ST_OK;
 }
 
 int st_gpu_target_read(st_gpu_target *t, int i, void *out)
