@@ -19,21 +19,11 @@ int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
     int rc = st_tiles_init(&d->dirty, map->w, map->h, map->tile_size);
     if (!rc)
         rc = st_history_create(map, map->tile_size, undo_cap, &d->hist);
-    for (int s = 0; s < 2 && !rc; s++)
-        for (int r = 0; r < 2 && !rc; r++) {
+    for (int s = 0; s < 2; s++)
+        for (int r = 0; r < 2; r++)
             d->unheard[s][r] = -1;
-            if (!(pyramids & ST_DOC_PYR(s, r)))
-                continue;
-            if (pyramids & ST_DOC_UNBUILT) {
-                rc = st_pyramid_alloc_for(map, (st_surface)s, (st_reduce)r, &d->pyr[s][r]);
-                d->unbuilt |= ST_DOC_PYR(s, r);
-            } else {
-                rc = st_pyramid_create_for(map, (st_surface)s, (st_reduce)r, &d->pyr[s][r]);
-            }
-        }
-    /* a texel's footprint bound reads its neighbours: an edit dirties a
-     * one-texel border too */
-    d->dirty.grow = (pyramids & (ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER)) ? 1 : 0;
+    if (!rc)
+        rc = st_doc_want(d, pyramids);
     if (rc) {
         st_doc_destroy(&d);
         return rc;
@@ -105,6 +95,8 @@ int st_doc_want(st_doc *d, unsigned pyramids)
                 d->unbuilt &= ~ST_DOC_PYR(s, r);
             }
         }
+    /* a texel's footprint bound reads its neighbours: an edit dirties a
+     * one-texel border too */
     d->dirty.grow = (pyramids & (ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER)) ? 1 : 0;
     return ST_OK;
 }
