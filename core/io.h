@@ -90,6 +90,8 @@ int st_exr_read_layers(const char *path, st_image *out);
  * their chunks on n threads, at most 8 (0, the default: the processors
  * online; 1: the calling thread only). A threaded write is the same bytes. */
 void st_exr_set_threads(int n);
+/* The threads the last EXR write encoded on (for tests). */
+int st_exr_write_threads(void);
 
 /* Reads one channel: the exact name, else the one name that matches it
  * ignoring case. Errors as st_exr_read; ST_ERR_FORMAT names the channels

@@ -839,6 +839,10 @@ static void *encode_worker_run(void *arg)
     return NULL;
 }
 
+static atomic_int write_threads; /* of the last write */
+
+int st_exr_write_threads(void) { return atomic_load(&write_threads); }
+
 /* Encodes and writes every chunk of the image, on walk_threads threads. */
 static exr_result_t encode_chunks(exr_context_t ctx, int part, const st_image *img, bool half,
                                   int lpc)
@@ -852,6 +856,7 @@ static exr_result_t encode_chunks(exr_context_t ctx, int part, const st_image *i
     pthread_t tid[WALK_THREADS];
     bool started[WALK_THREADS] = {false};
     int nt = walk_threads(j.n, img->w, img->h);
+    atomic_store(&write_threads, nt);
     exr_result_t er = EXR_ERR_SUCCESS;
     for (int t = 0; t < nt; t++) {
         w[t] = (enc_worker){.job = &j, .enc = EXR_ENCODE_PIPELINE_INITIALIZER, .main = t == 0};

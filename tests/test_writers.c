@@ -159,17 +159,23 @@ static void test_threaded_writes_are_the_same_bytes(void **state)
         st_exr_set_threads(1);
         assert_int_equal(st_exr_write_with(path("t1.exr"), &img, type, (st_exr_compression)c),
                          ST_OK);
+        assert_int_equal(st_exr_write_threads(), 1);
         size_t n1 = 0, nt = 0;
         unsigned char *one = test_read_bytes(path("t1.exr"), &n1);
         for (int t = 0; t < 3; t++) {
             st_exr_set_threads(t == 0 ? 2 : t == 1 ? 3 : 8);
             assert_int_equal(st_exr_write_with(path("tn.exr"), &img, type, (st_exr_compression)c),
                              ST_OK);
+            assert_int_equal(st_exr_write_threads(), t == 0 ? 2 : t == 1 ? 3 : 8);
             unsigned char *many = test_read_bytes(path("tn.exr"), &nt);
             if (nt != n1 || memcmp(one, many, n1))
                 fail_msg("compression %d, %dx%d %s: %zu bytes on one thread, %zu on several, "
                          "not the same", c, w, h, half ? "half" : "float", n1, nt);
             free(many);
+            st_image back;
+            assert_int_equal(st_exr_read(path("tn.exr"), &back), ST_OK);
+            expect_read_back(&img, &back, half, "threaded");
+            st_image_free(&back);
         }
         free(one);
         st_image_free(&img);
@@ -189,7 +195,10 @@ static void test_map_and_pyramid_round_trips(void **state)
         st_map *m = random_map(&r, w, h, rng_int(&r, 0, 2)), *back = NULL;
         m->depth = 1.0f + 50.0f * rng_f(&r);
         m->tile_size = 8 << rng_int(&r, 0, 3);
-        assert_int_equal(st_map_save(path("m.exr"), m), ST_OK);
+        /* the native compression, and each other one (the recovery file's RLE) */
+        st_exr_compression c = it % 2 ? ST_EXR_NATIVE_COMPRESSION
+                                       : (st_exr_compression)(it / 2 % ST_EXR_COMPRESSIONS);
+        assert_int_equal(st_map_save_with(path("m.exr"), m, c), ST_OK);
         st_load_info info;
         assert_int_equal(st_map_load(path("m.exr"), NULL, &back, &info), ST_OK);
         assert_int_equal(info.canonicalized, 0);
