@@ -45,7 +45,8 @@ static const char usage[] =
     "  --channel NAME (one channel as a height field), --normalize (map the file's\n"
     "  range onto [0,1]), --depth-map (depth = 1 - height) and --size WxH for RAW16.\n"
     "  STRATA_PROGRESS=lines prints every long stage's time, =off none;\n"
-    "  STRATA_HUGEPAGES=0 keeps glibc's huge-page tunable off (USER_GUIDE, Big maps).\n";
+    "  STRATA_HUGEPAGES=0|1: glibc's huge-page tunable never, or for every command\n"
+    "  (by default for a command naming a file of 32 MiB or more; USER_GUIDE, Big maps).\n";
 
 /* Progress on the terminal: a stage that runs over a second shows its
  * percentage on one line of stderr, rewritten in place, and ends with its
