@@ -219,7 +219,7 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
  * tile size and source units as attributes. Atomic. */
 int st_map_save(const char *path, const st_map *m);
 /* The same in another compression: the editor's recovery file is written
- * with RLE, which writes an 8192 x 8192 map about 4 times as fast as ZIP
+ * with RLE, which wrote an 8192 x 8192 map about 4 times as fast as ZIP on one thread
  * (docs/BENCHMARKS.md) for a file a quarter bigger. */
 int st_map_save_with(const char *path, const st_map *m, st_exr_compression compression);
 
