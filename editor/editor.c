@@ -10,6 +10,7 @@
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -831,10 +832,32 @@ static int headless_view(const char *cmd, st_doc *d, st_surface surface, const c
     return rc ? st_cmd_error(cmd) : 0;
 }
 
+static char glfw_msg[256]; /* GLFW's last error, reported where a call fails */
+
 static void on_glfw_error(int code, const char *msg)
 {
     (void)code;
-    (void)msg; /* reported where a call fails */
+    snprintf(glfw_msg, sizeof glfw_msg, "%s", msg ? msg : "unknown error");
+}
+
+/* GLFW, when there is a display to open. A display that is named but cannot
+ * be opened is tried a few times (a busy X server can refuse a connection
+ * for a moment) and then said on stderr: the map is rendered headlessly
+ * then, but nobody should think that was asked for. */
+static bool open_display(void)
+{
+    const char *x = getenv("DISPLAY"), *wl = getenv("WAYLAND_DISPLAY");
+    bool named = (x && *x) || (wl && *wl);
+    for (int attempt = 0; attempt < (named ? 5 : 1); attempt++) {
+        if (attempt)
+            nanosleep(&(struct timespec){.tv_nsec = 200 * 1000 * 1000}, NULL);
+        if (glfwInit())
+            return true;
+    }
+    if (named)
+        fprintf(stderr, "strata edit: cannot open the display (%s); rendering headlessly\n",
+                glfw_msg);
+    return false;
 }
 
 int st_cmd_edit(int argc, char **argv)
@@ -875,7 +898,7 @@ int st_cmd_edit(int argc, char **argv)
     /* With a display the window opens first and shows how far opening the
      * map has come (reading it, building its pyramids) until the first frame. */
     glfwSetErrorCallback(on_glfw_error);
-    bool display = !rc && glfwInit();
+    bool display = !rc && open_display();
     loading ld = {.e = &e, .name = recover ? "the recovery file" : path ? path : "the default scene"};
     if (display) {
         /* the title starts with "strata" once the editor takes input */
