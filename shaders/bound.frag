@@ -10,42 +10,32 @@ int blocks_of(vec4 t) { return t.x > t.y ? (t.z > t.w ? 2 : 1) : 0; }
 void main()
 {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    vec4 own = src_texel(p);
+    // the 3x3 texels around p, clamped to the map: quarter (qx, qy) has the
+    // taps t[3 * (qy + j) + qx + i], i, j in {0, 1}; t[4] is the texel itself
+    vec4 t[9];
+    int b[9];
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 3; i++) {
+            t[3 * j + i] = src_texel(clamp(p + ivec2(i - 1, j - 1), ivec2(0), u_map - 1));
+            b[3 * j + i] = blocks_of(t[3 * j + i]);
+        }
+    // quarter q gives slots 2q (block 1) and 2q + 1 (block 2). Taps that share
+    // their blocks give the channel-wise min of the bottoms and max of the
+    // tops, where a block they all lack stays (0, 0), an empty slot.
     float lo[8], hi[8];
-    int n = 0;
     for (int qy = 0; qy < 2; qy++)
         for (int qx = 0; qx < 2; qx++) {
-            ivec2 c0 = p + ivec2(qx - 1, qy - 1);
-            vec4 t[4];
-            t[0] = src_texel(clamp(c0, ivec2(0), u_map - 1));
-            t[1] = src_texel(clamp(c0 + ivec2(1, 0), ivec2(0), u_map - 1));
-            t[2] = src_texel(clamp(c0 + ivec2(0, 1), ivec2(0), u_map - 1));
-            t[3] = src_texel(clamp(c0 + ivec2(1, 1), ivec2(0), u_map - 1));
-            int b = blocks_of(t[0]);
-            bool shared = blocks_of(t[1]) == b && blocks_of(t[2]) == b && blocks_of(t[3]) == b;
-            if (!shared) {
-                if (own.x > own.y) {
-                    lo[n] = own.y;
-                    hi[n] = own.x;
-                    n++;
-                    if (own.z > own.w) {
-                        lo[n] = own.w;
-                        hi[n] = own.z;
-                        n++;
-                    }
-                }
-                continue;
-            }
-            if (b >= 1) {
-                lo[n] = min(min(t[0].y, t[1].y), min(t[2].y, t[3].y));
-                hi[n] = max(max(t[0].x, t[1].x), max(t[2].x, t[3].x));
-                n++;
-            }
-            if (b == 2) {
-                lo[n] = min(min(t[0].w, t[1].w), min(t[2].w, t[3].w));
-                hi[n] = max(max(t[0].z, t[1].z), max(t[2].z, t[3].z));
-                n++;
-            }
+            int c = 3 * qy + qx;
+            bool shared = b[c + 1] == b[c] && b[c + 3] == b[c] && b[c + 4] == b[c];
+            vec4 l = min(min(t[c], t[c + 1]), min(t[c + 3], t[c + 4]));
+            vec4 h = max(max(t[c], t[c + 1]), max(t[c + 3], t[c + 4]));
+            if (!shared)
+                l = h = t[4];
+            int s = 2 * (2 * qy + qx);
+            lo[s] = l.y;
+            hi[s] = h.x;
+            lo[s + 1] = l.w;
+            hi[s + 1] = h.z;
         }
-    emit(cover(lo, hi, n));
+    emit(cover(lo, hi));
 }

@@ -77,6 +77,40 @@ static void test_full_build_matches_cpu(void **state)
             }
 }
 
+/* Heights on a grid of eighths: children and footprints then meet every
+ * tie the cover rule settles (equal gaps, blocks that touch, equal bottoms),
+ * which random floats almost never give. */
+static void test_quantized_maps_match_cpu(void **state)
+{
+    (void)state;
+    rng r = {777};
+    const int sizes[][2] = {{2, 2}, {7, 5}, {64, 48}, {129, 67}};
+    size_t texels = 0;
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
+        st_map *m = NULL;
+        assert_int_equal(st_map_create(sizes[i][0], sizes[i][1], &m), ST_OK);
+        for (int y = 0; y < m->h; y++)
+            for (int x = 0; x < m->w; x++) {
+                st_interval iv[3];
+                int n = rng_int(&r, 0, 3);
+                for (int k = 0; k < n; k++) {
+                    float a = (float)rng_int(&r, 0, 8) / 8.0f, b = (float)rng_int(&r, 0, 8) / 8.0f;
+                    iv[k] = (st_interval){fminf(a, b), fmaxf(a, b)};
+                }
+                st_cover_intervals(iv, n, st_map_texel(m, x, y));
+            }
+        texels += (size_t)m->w * (size_t)m->h;
+        for (int k = 0; k < 4; k++) {
+            st_gpu_pyramid *p = make_pyramid(m, (st_surface)(k / 2), (st_reduce)(k % 2));
+            if (st_gpu_pyramid_check(p, m))
+                fail_msg("%dx%d, pyramid %d: %s", m->w, m->h, k, st_error_detail());
+            st_gpu_pyramid_destroy(&p);
+        }
+        st_map_destroy(&m);
+    }
+    print_message("%zu quantized texels, every level bit-exact\n", texels);
+}
+
 /* The normals the renderer computes where a ray hits (normals.glsl), written
  * out as the paper's two maps from the incrementally rebuilt column pyramid,
  * agree with the CPU's (export's) to float rounding. */
@@ -884,6 +918,7 @@ int main(int argc, char **argv)
     planes = argc > 1 && !strcmp(argv[1], "--planes");
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_full_build_matches_cpu),
+        cmocka_unit_test(test_quantized_maps_match_cpu),
         cmocka_unit_test(test_incremental_rebuild_after_every_stroke),
         cmocka_unit_test(test_trace_matches_cpu),
         cmocka_unit_test(test_channels_widen_after_carving),
