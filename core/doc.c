@@ -34,6 +34,8 @@ int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
 
 void st_doc_build_pyramids(st_doc *d)
 {
+    if (d->unbuilt && d->listener.fill)
+        d->listener.fill(d->listener.user, d); /* what it could not fill is built below */
     for (int s = 0; s < 2; s++)
         for (int r = 0; r < 2; r++)
             if (d->unbuilt & ST_DOC_PYR(s, r))
@@ -206,9 +208,9 @@ bool st_doc_redo(st_doc *d)
 
 int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
 {
-    st_doc_build_pyramids(d); /* before the map changes */
     st_rebuild_info total = {.tiles = d->dirty.count};
     if (d->dirty.count) {
+        st_doc_build_pyramids(d); /* the updates below start from them */
         int levels = st_pyramid_level_count(d->map->w, d->map->h);
         int rc = st_tiles_level_rects(&d->dirty, levels, d->rects);
         if (rc)

@@ -46,10 +46,11 @@ typedef struct st_sculpt_stats {
 #define ST_DOC_COLUMNS_GAP ST_DOC_PYR(ST_SURFACE_COLUMNS, ST_REDUCE_GAP)
 #define ST_DOC_COLUMNS_PAPER ST_DOC_PYR(ST_SURFACE_COLUMNS, ST_REDUCE_PAPER)
 
-/* With st_doc_create: the pyramids are allocated, not built. Whoever can
- * build them faster fills them (st_gpu_doc_create reads the GPU's back);
- * st_doc_build_pyramids builds what is left on the CPU, and every call that
- * edits or rebuilds does so first. */
+/* With st_doc_create: the pyramids are allocated, not built, until the CPU
+ * needs them. st_doc_build_pyramids then asks the listener to fill them (the
+ * GPU mirror reads its pyramids back) and builds what is left on the CPU;
+ * every call that edits does so first, and so does a rebuild with tiles to
+ * reduce. A document only viewed never fills them. */
 #define ST_DOC_UNBUILT (1u << 4)
 
 typedef struct st_doc st_doc;
@@ -67,6 +68,9 @@ typedef struct st_doc_listener {
     int (*rebuilt)(void *user, const st_doc *d, const st_doc_update *u);
     /* compare the mirror of the pyramid `full` is a full rebuild of with it */
     int (*check)(void *user, const st_doc *d, const st_pyramid *full);
+    /* fill the unbuilt pyramids it can (the map is as it was when they were
+     * asked for), clearing their bits in d->unbuilt */
+    int (*fill)(void *user, st_doc *d);
     void *user;
 } st_doc_listener;
 
@@ -100,7 +104,8 @@ void st_doc_destroy(st_doc **d);
  * pyramids kept before are kept). */
 int st_doc_want(st_doc *d, unsigned pyramids);
 
-/* Builds on the CPU the pyramids still unbuilt (ST_DOC_UNBUILT). */
+/* Makes the pyramids still unbuilt (ST_DOC_UNBUILT): the listener fills
+ * what it can, the CPU builds the rest (also what a failed fill left). */
 void st_doc_build_pyramids(st_doc *d);
 
 /* The ST_DOC_PYR bits of the pyramids kept. */

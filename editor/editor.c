@@ -86,6 +86,8 @@ typedef struct editor {
     st_rebuild_info last_rebuild;
     double last_rebuild_ms, fps;
     double mean_iters;
+    bool measured;        /* mean_iters is measured, for this document */
+    bool shown;           /* a complete frame of this document is on screen */
     float cursor[4];
     bool typing;       /* the typed path is up: open, or save as (typing_save) */
     bool typing_save;
@@ -433,12 +435,12 @@ static void open_document(editor *e, const char *path)
     st_load_info info;
     if (st_map_load(path, &e->load, &m, &info) ||
         st_doc_create(m, wanted_pyramids(e) | ST_DOC_UNBUILT, ST_HISTORY_DEFAULT_CAP, &d) ||
-        st_gpu_doc_create(e->gpu, d, &gd)) { /* built on the GPU, read back */
+        st_gpu_doc_create(e->gpu, d, &gd)) { /* built on the GPU, read back when needed */
         set_message(e, "open failed:", st_error_detail());
         st_doc_destroy(&d);
         return;
     }
-    st_doc_build_pyramids(d); /* nothing left, unless the GPU could not */
+    e->shown = e->measured = false;
     st_gpu_doc_destroy(&e->gdoc);
     st_doc_destroy(&e->doc);
     e->doc = d;
@@ -627,7 +629,10 @@ static void draw_panel(editor *e, int fw, int fh)
     snprintf(line, sizeof line, "dab to pixels: %.1f ms", e->dab_latency_ms);
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
-    snprintf(line, sizeof line, "%.1f iterations per ray", e->mean_iters);
+    if (e->measured)
+        snprintf(line, sizeof line, "%.1f iterations per ray", e->mean_iters);
+    else
+        snprintf(line, sizeof line, "iterations per ray: measuring");
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
     snprintf(line, sizeof line, "gaps closed: %zu", s->gaps_closed);
@@ -666,6 +671,8 @@ static void measure_iterations(editor *e, int vw, int vh)
 {
     const st_map *m = e->doc->map;
     int red = st_method_reduce(e->rp.opts.method);
+    if (red >= 0)
+        st_doc_build_pyramids(e->doc); /* the first time, read back from the GPU */
     const st_pyramid *p = red >= 0 ? e->doc->pyr[e->rp.opts.surface][red] : NULL;
     if (red >= 0 && !p)
         return;
@@ -691,6 +698,7 @@ static void measure_iterations(editor *e, int vw, int vh)
             n++;
         }
     e->mean_iters = n ? sum / n : 0.0;
+    e->measured = true;
 }
 
 static int write_screenshot(editor *e, const char *path)
@@ -957,12 +965,11 @@ int st_cmd_edit(int argc, char **argv)
     if (has_recovery && !recover)
         printf("strata: a recovery file from an earlier session is at %s; "
                "'strata edit --recover' opens it\n", rec);
-    /* the pyramids are built once, on the GPU, and read back for the CPU */
+    /* the pyramids are built once, on the GPU, and read back when the CPU
+     * first needs them: after the first frame, or never if nothing does */
     rc = st_gpu_doc_create(e.gpu, e.doc, &e.gdoc);
     if (!rc)
         rc = st_frame_create(e.gpu, &e.frame);
-    if (!rc)
-        st_doc_build_pyramids(e.doc); /* nothing left, unless the GPU could not */
     ld.opening = false; /* from now on, only long work shows */
     e.opened = true;   /* the hook polls no input (the callbacks follow) */
     if (rc) {
@@ -1037,8 +1044,7 @@ int st_cmd_edit(int argc, char **argv)
         if (want != st_doc_pyramids(e.doc)) {
             int wrc = st_doc_want(e.doc, want | ST_DOC_UNBUILT); /* filled by the GPU */
             if (!wrc)
-                wrc = st_gpu_doc_sync(e.gdoc);
-            st_doc_build_pyramids(e.doc); /* what the GPU did not fill */
+                wrc = st_gpu_doc_sync(e.gdoc); /* what it did not make, the CPU builds */
             if (wrc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 set_message(&e, "", st_error_detail());
@@ -1105,7 +1111,7 @@ int st_cmd_edit(int argc, char **argv)
             key.vw = vw;
             key.vh = vh;
             key.doc = e.doc;
-            if (fi.complete && !e.painting && memcmp(&key, &last_view, sizeof key)) {
+            if (fi.complete && e.shown && !e.painting && memcmp(&key, &last_view, sizeof key)) {
                 measure_iterations(&e, vw, vh);
                 last_view = key;
                 e.redraw = true;
@@ -1134,6 +1140,7 @@ int st_cmd_edit(int argc, char **argv)
                 }
             }
             glfwSwapBuffers(e.win);
+            e.shown |= fi.complete;
             if (e.dab_t > 0.0 && fi.drawn) {
                 e.dab_latency_ms = (st_seconds() - e.dab_t) * 1e3;
                 e.dab_t = 0.0;

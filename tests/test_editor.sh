@@ -59,11 +59,17 @@ check '[[ $("$X" pngdiff a0.png a2.png $PANEL) -eq 0 ]]'
 
 # the column model is another surface: the same map looks different
 check 'run "$S" d.exr --surface columns --screenshot a0c.png --quit'
-# opening builds the pyramid once, on the GPU, and reads it back for the CPU
-# (the stages through the progress hook the window chains to)
+# opening builds the pyramid once, on the GPU (the stages through the
+# progress hook the window chains to); a first frame, only looked at, needs no
+# CPU copy of it
 check 'run env STRATA_PROGRESS=lines "$S" d.exr --screenshot a0p.png --quit'
-check 'grep -q "edit: building the pyramid on the GPU" err.txt && grep -q "edit: reading the pyramid back from the GPU" err.txt'
+check 'grep -q "edit: building the pyramid on the GPU" err.txt'
+check '! grep -q "reading the pyramid back" err.txt && ! grep -q "building the gap pyramid" err.txt'
+# the first edit reads it back, once, and the CPU never builds it
+check 'run env STRATA_PROGRESS=lines "$S" d.exr --replay r.strokes --screenshot a1p.png --quit'
+check '[[ $(grep -c "edit: reading the pyramid back from the GPU" err.txt) -eq 1 ]]'
 check '! grep -q "building the gap pyramid" err.txt'
+check '[[ $("$X" pngdiff a1.png a1p.png $PANEL) -eq 0 ]]'
 check '[[ $("$X" pngdiff a0.png a0c.png $PANEL) -gt 1000 ]]'
 run "$S" d.exr --surface voxels --quit
 check '[[ $? -eq 1 && $(wc -l <err.txt) -eq 1 ]] && grep -q "smooth or columns" err.txt'

@@ -18,6 +18,7 @@
 #include "gpu/gpu.h"
 #include "headless.h"
 #include "normals.h"
+#include "progress.h"
 #include "result.h"
 #include "scenes.h"
 #include "testutil.h"
@@ -560,9 +561,29 @@ static void test_render_shows_naive_holes(void **state)
     st_map_destroy(&m);
 }
 
-/* A document whose pyramids are built once, on the GPU, and read back for
- * the CPU: the same bits as the CPU's own build, on every scene and every
- * pyramid, and still after strokes and their incremental rebuilds. */
+/* Stages reported through the progress hook. */
+typedef struct stages {
+    int read_back, cpu_builds;
+} stages;
+static stages stages_seen;
+
+static void count_stages(void *user, st_progress_event ev, const char *what, double done,
+                         double seconds)
+{
+    (void)done;
+    (void)seconds;
+    stages *s = user;
+    if (ev != ST_PROGRESS_BEGIN)
+        return;
+    s->read_back += strcmp(what, "reading the pyramid back from the GPU") == 0;
+    s->cpu_builds += strncmp(what, "building the gap", 16) == 0 ||
+                     strncmp(what, "building the paper", 18) == 0;
+}
+
+/* A document whose pyramids are built once, on the GPU, and read back when
+ * the CPU first needs them: the same bits as the CPU's own build, on every
+ * scene and every pyramid, and still after strokes and their incremental
+ * rebuilds. */
 static void test_doc_pyramids_read_back_from_gpu(void **state)
 {
     (void)state;
@@ -579,7 +600,16 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
             assert_int_equal(d->unbuilt, ST_DOC_PYR(sf, r));
             st_gpu_doc *gd = NULL;
             assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
+            /* nothing read back until the CPU needs the pyramid, then read
+             * back, never built on the CPU */
+            stages_seen = (stages){0};
+            st_progress_hook(count_stages, &stages_seen);
+            assert_int_equal(st_doc_rebuild(d, NULL), ST_OK); /* nothing to reduce */
+            assert_int_equal(d->unbuilt, ST_DOC_PYR(sf, r));
+            st_doc_build_pyramids(d);
             assert_int_equal(d->unbuilt, 0);
+            assert_int_equal(stages_seen.read_back, 1);
+            assert_int_equal(stages_seen.cpu_builds, 0);
             for (int pass = 0; pass < 2; pass++) {
                 if (pass == 1) { /* a stroke that adds a block, then its rebuild */
                     st_brush b = *st_presets_find(&presets, "carve");
@@ -600,10 +630,19 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
              * allocated, filled by the GPU mirror's sync */
             unsigned all = ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
                            ST_DOC_SMOOTH_PAPER;
+            stages_seen = (stages){0}; /* the references above were built on the CPU */
             assert_int_equal(st_doc_want(d, all | ST_DOC_UNBUILT), ST_OK);
             assert_int_equal(d->unbuilt, all & ~ST_DOC_PYR(sf, r));
             assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
+            assert_int_equal(d->unbuilt, all & ~ST_DOC_PYR(sf, r));
+            float pts[2] = {30, 20}; /* an edit reads them back first */
+            assert_int_equal(st_doc_stroke(d, st_presets_find(&presets, "raise"), 0, pts, 1),
+                             ST_OK);
             assert_int_equal(d->unbuilt, 0);
+            assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+            assert_int_equal(stages_seen.read_back, 3);
+            assert_int_equal(stages_seen.cpu_builds, 0);
+            st_progress_hook(NULL, NULL);
             for (int q = 0; q < 4; q++) {
                 st_pyramid *ref = NULL;
                 assert_int_equal(

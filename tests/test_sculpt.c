@@ -474,8 +474,9 @@ static void test_history_cap_and_redo(void **state)
 }
 
 /* Pyramids left unbuilt (for the GPU to fill) are built on the CPU by the
- * first call that edits, before the map changes: a stroke on such a document
- * ends with the pyramids a full rebuild makes, every one of the four. */
+ * first call that edits, before the map changes, or when asked: a stroke on
+ * such a document ends with the pyramids a full rebuild makes, every one of
+ * the four. */
 static void test_unbuilt_pyramids_are_built_before_an_edit(void **state)
 {
     (void)state;
@@ -494,7 +495,10 @@ static void test_unbuilt_pyramids_are_built_before_an_edit(void **state)
             assert_false(st_doc_undo(d)); /* nothing to take back, but it builds */
         }
         assert_int_equal(d->unbuilt, first == 2 ? all : 0u);
+        /* a rebuild with nothing to reduce needs no pyramid */
         assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+        assert_int_equal(d->unbuilt, first == 2 ? all : 0u);
+        st_doc_build_pyramids(d); /* no listener to fill them: the CPU builds */
         assert_int_equal(d->unbuilt, 0u);
         for (int k = 0; k < 4; k++) {
             st_pyramid *ref = NULL;

@@ -266,7 +266,9 @@ typedef struct st_gpu_doc {
 
 int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out);
 /* Follows the document's set of pyramids after st_doc_want: builds the GPU
- * copies of new ones, frees those of pyramids it dropped. */
+ * copies of new ones, frees those of pyramids it dropped. The document's
+ * unbuilt pyramids are read back from these copies when the CPU first needs
+ * them (st_doc_build_pyramids). */
 int st_gpu_doc_sync(st_gpu_doc *gd);
 /* Stops listening to the document and frees the GPU objects. */
 void st_gpu_doc_destroy(st_gpu_doc **gd);

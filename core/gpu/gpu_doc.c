@@ -43,6 +43,25 @@ static int fill_cpu_pyramid(st_gpu_pyramid *gp, st_pyramid *p)
     return rc;
 }
 
+/* The listener's fill: every unbuilt pyramid with a GPU twin. The map has
+ * not changed since the twin was made (edits fill first), and the twin only
+ * changes when a rebuild follows an edit, so the twin is what the CPU would
+ * build. */
+static int on_fill(void *user, st_doc *d)
+{
+    st_gpu_doc *gd = user;
+    int rc = ST_OK;
+    for (int k = 0; k < 4 && !rc; k++) {
+        int sf = k / 2, r = k % 2;
+        if (!(d->unbuilt & ST_DOC_PYR(sf, r)) || !gd->pyr[sf][r])
+            continue;
+        rc = fill_cpu_pyramid(gd->pyr[sf][r], d->pyr[sf][r]);
+        if (!rc)
+            d->unbuilt &= ~ST_DOC_PYR(sf, r);
+    }
+    return rc;
+}
+
 int st_gpu_doc_sync(st_gpu_doc *gd)
 {
     st_doc *d = gd->doc;
@@ -53,10 +72,6 @@ int st_gpu_doc_sync(st_gpu_doc *gd)
             st_gpu_pyramid_desc desc = {.surface = (st_surface)sf, .reduce = (st_reduce)r,
                                         .display = true};
             rc = st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[sf][r]);
-            if (!rc && (d->unbuilt & ST_DOC_PYR(sf, r)))
-                rc = fill_cpu_pyramid(gd->pyr[sf][r], d->pyr[sf][r]);
-            if (!rc)
-                d->unbuilt &= ~ST_DOC_PYR(sf, r);
         } else if (!d->pyr[sf][r] && gd->pyr[sf][r]) {
             st_gpu_pyramid_destroy(&gd->pyr[sf][r]);
         }
@@ -77,7 +92,7 @@ int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out)
         st_gpu_doc_destroy(&gd);
         return rc;
     }
-    st_doc_listen(d, &(st_doc_listener){on_rebuilt, on_check, gd});
+    st_doc_listen(d, &(st_doc_listener){on_rebuilt, on_check, on_fill, gd});
     *out = gd;
     return ST_OK;
 }
