@@ -3,6 +3,7 @@
 #include <assert.h>
 #include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 static void sort_by_lo(st_interval *v, int n)
@@ -76,22 +77,25 @@ int st_texel_blocks(const float t[4], st_interval out[2])
     return n;
 }
 
-static bool is_pos_zero(float v) { return v == 0.0f && !signbit(v); }
-
+/* On the bits: the heights a canonical texel may hold are +0 and the normal
+ * floats in (0, 1], whose bit patterns are 0 and [FLT_MIN's, 1's] and order
+ * as the values do; -0, negatives, denormals, NaN and infinities fall
+ * outside. A load tests every texel of a map, so this is a hot loop. */
 bool st_texel_is_canonical(const float t[4])
 {
+    uint32_t u[4];
+    memcpy(u, t, sizeof u);
+    const uint32_t min_bits = 0x00800000u, one_bits = 0x3f800000u;
     for (int i = 0; i < 4; i++)
-        if (!(t[i] >= 0.0f && t[i] <= 1.0f) || (t[i] == 0.0f && !is_pos_zero(t[i])) ||
-            (t[i] > 0.0f && t[i] < FLT_MIN))
+        if (u[i] != 0 && u[i] - min_bits > one_bits - min_bits)
             return false;
-    if (!(t[ST_R] >= t[ST_G] && t[ST_G] >= t[ST_B] && t[ST_B] >= t[ST_A]))
+    if (!(u[ST_R] >= u[ST_G] && u[ST_G] >= u[ST_B] && u[ST_B] >= u[ST_A]))
         return false;
-    if (!st_block1(t))
-        return is_pos_zero(t[ST_R]) && is_pos_zero(t[ST_G]) && is_pos_zero(t[ST_B]) &&
-               is_pos_zero(t[ST_A]);
-    if (!st_block2(t))
-        return is_pos_zero(t[ST_B]) && is_pos_zero(t[ST_A]);
-    return t[ST_G] > t[ST_B];
+    if (u[ST_R] == u[ST_G]) /* block 1 empty: all (0,0) */
+        return (u[ST_R] | u[ST_G] | u[ST_B] | u[ST_A]) == 0;
+    if (u[ST_B] == u[ST_A]) /* block 2 empty: (0,0) */
+        return (u[ST_B] | u[ST_A]) == 0;
+    return u[ST_G] > u[ST_B];
 }
 
 bool st_texel_canonicalize(float t[4])

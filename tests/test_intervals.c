@@ -1,5 +1,7 @@
 /* The canonical texel model and the cover rule (DESIGN section 1). */
+#include <float.h>
 #include <math.h>
+#include <stdlib.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -84,14 +86,27 @@ static void test_cover_properties(void **state)
     }
 }
 
+static int descending(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x < y) - (x > y);
+}
+
 static void test_canonicalize(void **state)
 {
     (void)state;
     rng r = {99};
+    int canonical_before = 0;
     for (int trial = 0; trial < 100000; trial++) {
         float t[4];
+        /* the edges too: zeros of both signs, denormals, 1 and just past
+         * it, and equal heights (empty and touching blocks) */
+        static const float edge[] = {0.0f, -0.0f, 1.0f, 1.0000001f, 1e-40f, FLT_MIN, 0.5f, 0.25f};
+        bool edges = trial % 2 == 1;
         for (int c = 0; c < 4; c++)
-            t[c] = rng_f(&r) * 1.4f - 0.2f;
+            t[c] = edges ? edge[rng_int(&r, 0, 7)] : rng_f(&r) * 1.4f - 0.2f;
+        if (edges && rng_u32(&r) % 2)
+            qsort(t, 4, sizeof t[0], descending); /* ordered: canonical more often */
         if (rng_u32(&r) % 8 == 0)
             t[rng_int(&r, 0, 3)] = -0.0f;
         float before[4];
@@ -99,12 +114,14 @@ static void test_canonicalize(void **state)
         bool changed = st_texel_canonicalize(t);
         assert_true(st_texel_is_canonical(t));
         assert_int_equal(changed, memcmp(before, t, sizeof t) != 0);
-        if (st_texel_is_canonical(before))
-            assert_false(changed);
+        /* canonical exactly when canonicalizing changes nothing */
+        assert_int_equal(st_texel_is_canonical(before), !changed);
+        canonical_before += !changed;
         float again[4];
         memcpy(again, t, sizeof t);
         assert_false(st_texel_canonicalize(again)); /* idempotent */
     }
+    assert_true(canonical_before > 1000); /* both sides of the property were met */
     /* reversed block 1 is empty, so block 2 moves up */
     float t[4] = {0.2f, 0.5f, 0.4f, 0.1f};
     assert_true(st_texel_canonicalize(t));
