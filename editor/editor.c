@@ -1092,8 +1092,10 @@ int st_cmd_edit(int argc, char **argv)
             st_gpu_pyramid *p = pyr[red >= 0 ? red : ST_REDUCE_GAP];
             /* what changed, and only that: a new view at a quarter of the
              * pixels then refined, a dab over the pixels it can reach */
+            /* the first frame of a document is drawn whole, in one update:
+             * nothing waits for input yet, and bands cost a swap each */
             rc = st_frame_update(e.frame, e.doc->map, p, pyr[ST_REDUCE_PAPER], &rp,
-                                 12.0, &fi);
+                                 e.shown ? 12.0 : 1e9, &fi);
             if (rc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 break;
