@@ -320,6 +320,16 @@ static range value_range(const st_map *m, const st_image *img, const choice *ch)
     range r = {INFINITY, -INFINITY, 0};
     size_t n = (size_t)m->w * (size_t)m->h;
     int used = ch->single ? 1 : 4;
+    if (used == 4) { /* no no-data: one plain pass over every float */
+        float lo = INFINITY, hi = -INFINITY;
+        for (size_t i = 0; i < n * 4; i++) {
+            lo = m->px[i] < lo ? m->px[i] : lo;
+            hi = m->px[i] > hi ? m->px[i] : hi;
+        }
+        r.lo = lo;
+        r.hi = hi;
+        return r;
+    }
     for (size_t i = 0; i < n; i++)
         for (int c = 0; c < used; c++) {
             float v = m->px[i * 4 + (size_t)c];

@@ -77,26 +77,7 @@ int st_texel_blocks(const float t[4], st_interval out[2])
     return n;
 }
 
-/* On the bits: the heights a canonical texel may hold are +0 and the normal
- * floats in (0, 1], whose bit patterns are 0 and [FLT_MIN's, 1's] and order
- * as the values do; -0, negatives, denormals, NaN and infinities fall
- * outside. A load tests every texel of a map, so this is a hot loop. */
-bool st_texel_is_canonical(const float t[4])
-{
-    uint32_t u[4];
-    memcpy(u, t, sizeof u);
-    const uint32_t min_bits = 0x00800000u, one_bits = 0x3f800000u;
-    for (int i = 0; i < 4; i++)
-        if (u[i] != 0 && u[i] - min_bits > one_bits - min_bits)
-            return false;
-    if (!(u[ST_R] >= u[ST_G] && u[ST_G] >= u[ST_B] && u[ST_B] >= u[ST_A]))
-        return false;
-    if (u[ST_R] == u[ST_G]) /* block 1 empty: all (0,0) */
-        return (u[ST_R] | u[ST_G] | u[ST_B] | u[ST_A]) == 0;
-    if (u[ST_B] == u[ST_A]) /* block 2 empty: (0,0) */
-        return (u[ST_B] | u[ST_A]) == 0;
-    return u[ST_G] > u[ST_B];
-}
+bool st_texel_is_canonical(const float t[4]) { return st_texel_canonical_bits(t) != 0; }
 
 bool st_texel_canonicalize(float t[4])
 {

@@ -12,6 +12,8 @@
 #define ST_INTERVALS_H
 
 #include <stdbool.h>
+#include <stdint.h>
+#include <string.h>
 
 enum { ST_R = 0, ST_G = 1, ST_B = 2, ST_A = 3 };
 
@@ -48,6 +50,27 @@ int st_texel_blocks(const float t[4], st_interval out[2]);
  * in [0,1], order, empty blocks stored as (0,0) with +0, real gap), and holds
  * no denormal values (they are stored as 0). */
 bool st_texel_is_canonical(const float t[4]);
+
+/* st_texel_is_canonical (1 or 0) on the bits and without branches, for the
+ * loops over whole maps, which the compiler can then vectorize. The heights
+ * a canonical texel may hold are +0 and the normal floats in (0, 1], whose
+ * bit patterns are 0 and [FLT_MIN's, 1's] and order as the values do; -0,
+ * negatives, denormals, NaN and infinities fall outside. */
+static inline uint32_t st_texel_canonical_bits(const float t[4])
+{
+    const uint32_t min_bits = 0x00800000u, one_bits = 0x3f800000u;
+    uint32_t u[4];
+    memcpy(u, t, sizeof u);
+    uint32_t height = 1;
+    for (int c = 0; c < 4; c++)
+        height &= (u[c] == 0) | (u[c] - min_bits <= one_bits - min_bits);
+    uint32_t ordered = (u[ST_R] >= u[ST_G]) & (u[ST_G] >= u[ST_B]) & (u[ST_B] >= u[ST_A]);
+    /* block 1 empty: all (0,0); else block 2 empty: (0,0); else a real gap */
+    uint32_t blocks = u[ST_R] == u[ST_G] ? (u[ST_R] | u[ST_G] | u[ST_B] | u[ST_A]) == 0
+                      : u[ST_B] == u[ST_A] ? (u[ST_B] | u[ST_A]) == 0
+                                     : u[ST_G] > u[ST_B];
+    return height & ordered & blocks;
+}
 
 /* Canonicalizes any four finite floats: values are clamped to [0,1] (denormals
  * become 0), [G,R] and [A,B] are read as intervals (empty when top <= bottom)

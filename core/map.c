@@ -2,6 +2,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "alloc.h"
@@ -86,9 +87,24 @@ int st_map_clone(const st_map *m, st_map **out)
     return ST_OK;
 }
 
+/* Whether every float is finite: a pass without branches, which the
+ * compiler can vectorize (a load runs it over every height). */
+static bool all_finite(const float *v, size_t n)
+{
+    uint32_t bad = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t u;
+        memcpy(&u, v + i, sizeof u);
+        bad |= (u & 0x7f800000u) == 0x7f800000u; /* exponent all ones: NaN or infinite */
+    }
+    return bad == 0;
+}
+
 int st_map_check_finite(const st_map *m)
 {
     size_t n = (size_t)m->w * (size_t)m->h;
+    if (all_finite(m->px, n * 4))
+        return ST_OK;
     for (size_t i = 0; i < n; i++)
         for (int c = 0; c < 4; c++)
             if (!isfinite(m->px[i * 4 + c]))
@@ -114,9 +130,20 @@ int st_map_validate(const st_map *m)
     return ST_OK;
 }
 
+/* Whether every texel is canonical, in a pass without branches. */
+static bool all_canonical(const float *px, size_t n)
+{
+    uint32_t good = 1;
+    for (size_t i = 0; i < n; i++)
+        good &= st_texel_canonical_bits(px + i * 4);
+    return good != 0;
+}
+
 size_t st_map_canonicalize(st_map *m)
 {
     size_t n = (size_t)m->w * (size_t)m->h, changed = 0;
+    if (all_canonical(m->px, n))
+        return 0;
     for (size_t i = 0; i < n; i++) /* canonical texels stay as they are, and test faster */
         if (!st_texel_is_canonical(m->px + i * 4))
             changed += st_texel_canonicalize(m->px + i * 4);
