@@ -34,8 +34,11 @@ int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
 
 void st_doc_build_pyramids(st_doc *d)
 {
-    if (d->unbuilt && d->listener.fill)
-        d->listener.fill(d->listener.user, d); /* what it could not fill is built below */
+    if (d->unbuilt && d->listener.fill) {
+        unsigned filled = 0; /* what it could not fill, even on an error, is built below */
+        d->listener.fill(d->listener.user, d, &filled);
+        d->unbuilt &= ~filled;
+    }
     for (int s = 0; s < 2; s++)
         for (int r = 0; r < 2; r++)
             if (d->unbuilt & ST_DOC_PYR(s, r))

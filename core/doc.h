@@ -69,8 +69,8 @@ typedef struct st_doc_listener {
     /* compare the mirror of the pyramid `full` is a full rebuild of with it */
     int (*check)(void *user, const st_doc *d, const st_pyramid *full);
     /* fill the unbuilt pyramids it can (the map is as it was when they were
-     * asked for), clearing their bits in d->unbuilt */
-    int (*fill)(void *user, st_doc *d);
+     * asked for) and say which in *filled (ST_DOC_PYR bits) */
+    int (*fill)(void *user, const st_doc *d, unsigned *filled);
     void *user;
 } st_doc_listener;
 

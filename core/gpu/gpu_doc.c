@@ -47,7 +47,7 @@ static int fill_cpu_pyramid(st_gpu_pyramid *gp, st_pyramid *p)
  * not changed since the twin was made (edits fill first), and the twin only
  * changes when a rebuild follows an edit, so the twin is what the CPU would
  * build. */
-static int on_fill(void *user, st_doc *d)
+static int on_fill(void *user, const st_doc *d, unsigned *filled)
 {
     st_gpu_doc *gd = user;
     int rc = ST_OK;
@@ -57,7 +57,7 @@ static int on_fill(void *user, st_doc *d)
             continue;
         rc = fill_cpu_pyramid(gd->pyr[sf][r], d->pyr[sf][r]);
         if (!rc)
-            d->unbuilt &= ~ST_DOC_PYR(sf, r);
+            *filled |= ST_DOC_PYR(sf, r);
     }
     return rc;
 }
