@@ -23,11 +23,13 @@ int st_cmd_info(int argc, char **argv)
         return st_cmd_error(cmd);
     st_map_stats s;
     st_map_stats_compute(m, &s);
-    st_pyramid *p = NULL;
-    if (st_pyramid_create(m, ST_REDUCE_PAPER, &p)) {
+    /* counted level by level, row by row: the pyramid itself is not kept */
+    size_t inv[ST_MAX_LEVELS];
+    if (st_pyramid_count_inversions(m, ST_REDUCE_PAPER, inv)) {
         st_map_destroy(&m);
         return st_cmd_error(cmd);
     }
+    int levels = st_pyramid_level_count(m->w, m->h);
     printf("map: %s\n", path);
     printf("size: %dx%d\n", m->w, m->h);
     printf("depth: %g texels per height unit\n", m->depth);
@@ -35,12 +37,10 @@ int st_cmd_info(int argc, char **argv)
         printf("source units: height 0 is %.17g, height 1 is %.17g\n", m->units.at0, m->units.at1);
     printf("texels: 0-layer %zu, 2-layer %zu, 4-layer %zu\n", s.layers0, s.layers2, s.layers4);
     printf("blocks: %d%s\n", s.blocks, s.heightfield && s.blocks ? " (a classic height field)" : "");
-    printf("levels: %d\n", p->levels);
+    printf("levels: %d\n", levels);
     printf("inversions per level (paper reduction; gap has none):\n");
-    for (int k = 0; k < p->levels; k++)
-        printf("  level %2d  %5dx%-5d  %zu\n", k, p->lv[k].w, p->lv[k].h,
-               st_pyramid_inversions(p, k));
-    st_pyramid_destroy(&p);
+    for (int k = 0, w = m->w, h = m->h; k < levels; k++, w = (w + 1) / 2, h = (h + 1) / 2)
+        printf("  level %2d  %5dx%-5d  %zu\n", k, w, h, inv[k]);
     st_map_destroy(&m);
     return 0;
 }

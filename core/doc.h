@@ -50,7 +50,7 @@ typedef struct st_sculpt_stats {
  * needs them. st_doc_build_pyramids then asks the listener to fill them (the
  * GPU mirror reads its pyramids back) and builds what is left on the CPU;
  * every call that edits does so first, and so does a rebuild with tiles to
- * reduce. A document only viewed never fills them. */
+ * reduce. Until something on the CPU reads them, they are never filled. */
 #define ST_DOC_UNBUILT (1u << 4)
 
 typedef struct st_doc st_doc;
@@ -61,15 +61,19 @@ typedef struct st_doc_update {
     int levels_changed[2][2];    /* [surface][reduce]: highest level that changed, or -1 */
 } st_doc_update;
 
-/* Callbacks of whoever mirrors the document; either may be NULL. A non-zero
- * result is the error of the rebuild or check that called it. */
+/* Callbacks of whoever mirrors the document; any may be NULL. A non-zero
+ * result of `rebuilt` or `check` is the error of the rebuild or check that
+ * called it; a failed `fill` costs only time (the CPU builds what it did not
+ * fill). */
 typedef struct st_doc_listener {
     /* after the CPU pyramids are up to date, before the dirty tiles clear */
     int (*rebuilt)(void *user, const st_doc *d, const st_doc_update *u);
     /* compare the mirror of the pyramid `full` is a full rebuild of with it */
     int (*check)(void *user, const st_doc *d, const st_pyramid *full);
-    /* fill the unbuilt pyramids it can (the map is as it was when they were
-     * asked for) and say which in *filled (ST_DOC_PYR bits) */
+    /* fill the unbuilt pyramids it can, each with the pyramid of the map as
+     * it was when the mirror's copy was made (every change since is in the
+     * dirty tiles, which the next rebuild reduces), and say which in
+     * *filled (ST_DOC_PYR bits) */
     int (*fill)(void *user, const st_doc *d, unsigned *filled);
     void *user;
 } st_doc_listener;
@@ -99,8 +103,8 @@ int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
 void st_doc_destroy(st_doc **d);
 
 /* Keeps exactly the pyramids of `pyramids` (ST_DOC_PYR bits): builds the
- * missing ones from the map as it is (with ST_DOC_UNBUILT: allocates them
- * for st_gpu_doc_sync to fill), frees the others. Errors: ST_ERR_NOMEM (the
+ * missing ones from the map as it is (with ST_DOC_UNBUILT: only allocates
+ * them, for st_doc_build_pyramids to fill when needed), frees the others. Errors: ST_ERR_NOMEM (the
  * pyramids kept before are kept). */
 int st_doc_want(st_doc *d, unsigned pyramids);
 

@@ -158,6 +158,85 @@ size_t st_pyramid_inversions(const st_pyramid *p, int k)
     return n;
 }
 
+static size_t row_inversions(const float *row, int w)
+{
+    size_t n = 0;
+    for (int x = 0; x < w; x++)
+        n += row[x * 4 + ST_B] > row[x * 4 + ST_G];
+    return n;
+}
+
+/* The rows in flight: even[k] holds level k's last even row until its odd
+ * row comes, out[k] the row of level k just reduced. */
+typedef struct row_stream {
+    st_reduce reduce;
+    int levels, w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
+    const float *even[ST_MAX_LEVELS];
+    float *even_buf[ST_MAX_LEVELS], *out[ST_MAX_LEVELS];
+    size_t *counts;
+} row_stream;
+
+/* Row y of level k has come: counted, then reduced into level k + 1 once it
+ * has its pair (or is the last row, alone). */
+static void push_row(row_stream *s, int k, const float *row, int y)
+{
+    s->counts[k] += row_inversions(row, s->w[k]);
+    if (k + 1 >= s->levels)
+        return;
+    if (y % 2 == 0 && y + 1 < s->h[k]) {
+        if (k > 0) { /* out[k] is overwritten by the next row of level k */
+            memcpy(s->even_buf[k], row, (size_t)s->w[k] * 4 * sizeof(float));
+            row = s->even_buf[k];
+        }
+        s->even[k] = row;
+        return;
+    }
+    const float *rows[2] = {y % 2 ? s->even[k] : row, y % 2 ? row : NULL};
+    float *dst = s->out[k + 1];
+    for (int x = 0; x < s->w[k + 1]; x++) {
+        const float *child[4];
+        int n = 0;
+        for (int j = 0; j < 2; j++)
+            for (int i = 0; i < 2; i++)
+                if (rows[j] && 2 * x + i < s->w[k])
+                    child[n++] = rows[j] + (size_t)(2 * x + i) * 4;
+        st_reduce_texel(s->reduce, child, n, dst + (size_t)x * 4);
+    }
+    push_row(s, k + 1, dst, y / 2);
+}
+
+int st_pyramid_count_inversions(const st_map *m, st_reduce reduce, size_t counts[ST_MAX_LEVELS])
+{
+    row_stream s = {.reduce = reduce, .levels = st_pyramid_level_count(m->w, m->h),
+                    .counts = counts};
+    int rc = ST_OK;
+    for (int k = 0; k < s.levels; k++) {
+        s.w[k] = k ? (s.w[k - 1] + 1) / 2 : m->w;
+        s.h[k] = k ? (s.h[k - 1] + 1) / 2 : m->h;
+        counts[k] = 0;
+        if (k == 0)
+            continue;
+        s.even_buf[k] = st_malloc((size_t)s.w[k] * 4 * sizeof(float));
+        s.out[k] = st_malloc((size_t)s.w[k] * 4 * sizeof(float));
+        if (!s.even_buf[k] || !s.out[k])
+            rc = st_fail(ST_ERR_NOMEM, "out of memory for the rows of level %d", k);
+    }
+    if (!rc) {
+        st_progress_begin("counting the inversions of the %s pyramid", st_reduce_name(reduce));
+        for (int y = 0; y < m->h; y++) {
+            push_row(&s, 0, m->px + (size_t)y * (size_t)m->w * 4, y);
+            if (y % 256 == 255)
+                st_progress_step((double)(y + 1) / m->h);
+        }
+        st_progress_end(1);
+    }
+    for (int k = 1; k < s.levels; k++) {
+        free(s.even_buf[k]);
+        free(s.out[k]);
+    }
+    return rc;
+}
+
 const char *const st_reduce_names[] = {"gap", "paper", NULL};
 
 const char *st_reduce_name(st_reduce r) { return r == ST_REDUCE_PAPER ? "paper" : "gap"; }

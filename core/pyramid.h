@@ -100,6 +100,14 @@ size_t st_pyramid_reduce_rect(st_pyramid *p, int k, st_rect r, bool *changed);
 /* Texels of level k with B > G (only the paper reduction produces them). */
 size_t st_pyramid_inversions(const st_pyramid *p, int k);
 
+/* st_pyramid_inversions of every level of the column-model pyramid of `m`
+ * with reduction `reduce`, into counts[k] (k < st_pyramid_level_count),
+ * without keeping the pyramid: the levels are reduced row by row, and each
+ * holds two rows at most (about 1 MiB at 16384 x 16384 where the pyramid
+ * would take 1.3 GiB). Errors: ST_ERR_NOMEM. */
+int st_pyramid_count_inversions(const st_map *m, st_reduce reduce,
+                                size_t counts[ST_MAX_LEVELS]);
+
 static inline const float *st_level_texel(const st_level *l, int x, int y)
 {
     return l->px + ((size_t)y * (size_t)l->w + (size_t)x) * 4;

@@ -115,7 +115,7 @@ check '[[ ! -s err.txt ]]'
 # STRATA_PROGRESS=lines, and a failed stage says so
 ok env STRATA_PROGRESS=lines "$S" info seams.exr
 errhas '^strata info: reading seams.exr: [0-9.]+ s$'
-errhas '^strata info: building the paper pyramid: [0-9.]+ s$'
+errhas '^strata info: counting the inversions of the paper pyramid: [0-9.]+ s$'
 ok env STRATA_PROGRESS=lines "$S" sculpt seams.exr --script /dev/null -o seams-p.exr
 errhas '^strata sculpt: writing seams-p.exr: [0-9.]+ s$'
 errhas '^strata sculpt: checking what was written: [0-9.]+ s$'

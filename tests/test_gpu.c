@@ -627,7 +627,8 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
                 st_pyramid_destroy(&ref);
             }
             /* the other three pyramids asked for later (a view switched on):
-             * allocated, filled by the GPU mirror's sync */
+             * allocated, made on the GPU by the mirror's sync, read back at
+             * the next edit */
             unsigned all = ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
                            ST_DOC_SMOOTH_PAPER;
             stages_seen = (stages){0}; /* the references above were built on the CPU */
@@ -655,6 +656,53 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
             st_gpu_doc_destroy(&gd);
             st_doc_destroy(&d);
         }
+}
+
+/* What the mirror cannot fill, the CPU builds; pyramids asked for in the
+ * middle of a stroke are filled from twins made then, and the next rebuild
+ * brings every one up to the map, on both sides. */
+static void test_fill_leaves_the_rest_to_the_cpu(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("weave", 90, 70, &m), ST_OK);
+    st_doc *d = NULL;
+    assert_int_equal(st_doc_create(m, ST_DOC_SMOOTH_GAP | ST_DOC_UNBUILT, (size_t)16 << 20, &d),
+                     ST_OK);
+    st_gpu_doc *gd = NULL;
+    assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
+    st_brush b = *st_presets_find(&presets, "carve");
+    b.radius = 5.0f;
+    assert_int_equal(st_doc_stroke_begin(d, &b, 0), ST_OK); /* reads the smooth gap back */
+    st_doc_stroke_point(d, 10, 10);
+    st_doc_stroke_point(d, 50, 30);
+    unsigned all = ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
+                   ST_DOC_SMOOTH_PAPER;
+    assert_int_equal(st_doc_want(d, all | ST_DOC_UNBUILT), ST_OK); /* a view, mid-stroke */
+    assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
+    st_gpu_pyramid_destroy(&gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_PAPER]); /* one twin lost */
+    st_doc_stroke_point(d, 80, 60);
+    assert_int_equal(st_doc_stroke_end(d, NULL), ST_OK);
+    stages_seen = (stages){0};
+    st_progress_hook(count_stages, &stages_seen);
+    assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+    st_progress_hook(NULL, NULL);
+    assert_int_equal(d->unbuilt, 0);
+    assert_int_equal(stages_seen.read_back, 2);
+    assert_int_equal(stages_seen.cpu_builds, 1);
+    for (int k = 0; k < 4; k++) {
+        st_pyramid *ref = NULL;
+        assert_int_equal(st_pyramid_create_for(d->map, (st_surface)(k / 2), (st_reduce)(k % 2),
+                                               &ref),
+                         ST_OK);
+        if (st_pyramid_compare(d->pyr[k / 2][k % 2], ref))
+            fail_msg("pyramid %d: %s", k, st_error_detail());
+        st_pyramid_destroy(&ref);
+        if (gd->pyr[k / 2][k % 2] && st_gpu_pyramid_check(gd->pyr[k / 2][k % 2], d->map))
+            fail_msg("GPU pyramid %d: %s", k, st_error_detail());
+    }
+    st_gpu_doc_destroy(&gd);
+    st_doc_destroy(&d);
 }
 
 /* A height field searched through one channel, then carved into two blocks:
@@ -962,6 +1010,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_trace_matches_cpu),
         cmocka_unit_test(test_channels_widen_after_carving),
         cmocka_unit_test(test_doc_pyramids_read_back_from_gpu),
+        cmocka_unit_test(test_fill_leaves_the_rest_to_the_cpu),
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_floor_is_ground),
         cmocka_unit_test(test_render_is_not_mirrored),

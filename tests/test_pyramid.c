@@ -161,6 +161,40 @@ static void test_paper_inverts_on_seams(void **state)
     st_map_destroy(&m);
 }
 
+/* Inversions counted row by row (info's path, no pyramid kept) equal the
+ * full pyramid's, level by level, on random maps and seams of odd sizes. */
+static void test_streamed_inversions(void **state)
+{
+    (void)state;
+    rng r = {7};
+    const int dims[][2] = {{1, 1}, {1, 9}, {13, 1}, {2, 3}, {5, 7}, {64, 64}, {77, 50}, {129, 33}};
+    size_t total = 0;
+    for (size_t i = 0; i < sizeof dims / sizeof dims[0]; i++)
+        for (int kind = 0; kind < 4; kind++) {
+            st_map *m = NULL;
+            if (kind == 3)
+                assert_int_equal(st_scene_create("seams", dims[i][0], dims[i][1], &m), ST_OK);
+            else
+                m = random_map(&r, dims[i][0], dims[i][1], kind);
+            for (int red = 0; red < 2; red++) {
+                st_pyramid *p = NULL;
+                assert_int_equal(st_pyramid_create(m, (st_reduce)red, &p), ST_OK);
+                size_t got[ST_MAX_LEVELS];
+                assert_int_equal(st_pyramid_count_inversions(m, (st_reduce)red, got), ST_OK);
+                for (int k = 0; k < p->levels; k++) {
+                    if (got[k] != st_pyramid_inversions(p, k))
+                        fail_msg("%dx%d kind %d %s, level %d: %zu counted, %zu in the pyramid",
+                                 m->w, m->h, kind, st_reduce_name((st_reduce)red), k, got[k],
+                                 st_pyramid_inversions(p, k));
+                    total += got[k];
+                }
+                st_pyramid_destroy(&p);
+            }
+            st_map_destroy(&m);
+        }
+    assert_true(total > 100); /* the paper pyramids did invert */
+}
+
 /* The production path of an edit: mark the dirty tiles, make the per-level
  * rectangles, update the levels. After every random edit (making and
  * removing 4-layer texels) the pyramid equals a full rebuild, and the work
@@ -269,6 +303,7 @@ int main(void)
         cmocka_unit_test(test_bounds_on_random_maps),
         cmocka_unit_test(test_scenes_pyramids),
         cmocka_unit_test(test_paper_inverts_on_seams),
+        cmocka_unit_test(test_streamed_inversions),
         cmocka_unit_test(test_dirty_rect_rebuild),
         cmocka_unit_test(test_small_update_is_local),
     };

@@ -43,10 +43,12 @@ static int fill_cpu_pyramid(st_gpu_pyramid *gp, st_pyramid *p)
     return rc;
 }
 
-/* The listener's fill: every unbuilt pyramid with a GPU twin. The map has
- * not changed since the twin was made (edits fill first), and the twin only
- * changes when a rebuild follows an edit, so the twin is what the CPU would
- * build. */
+/* The listener's fill: every unbuilt pyramid with a GPU twin. A twin is
+ * made from the map as it is, beside a CPU pyramid that exists from then on
+ * (sync frees twins before it makes any), and follows every rebuild: so it
+ * is the pyramid of the map as of the last rebuild, or of its making if that
+ * came later, and every change since is in the dirty tiles, which the next
+ * rebuild reduces on both sides. */
 static int on_fill(void *user, const st_doc *d, unsigned *filled)
 {
     st_gpu_doc *gd = user;
@@ -65,6 +67,12 @@ static int on_fill(void *user, const st_doc *d, unsigned *filled)
 int st_gpu_doc_sync(st_gpu_doc *gd)
 {
     st_doc *d = gd->doc;
+    /* first free the twins of pyramids the document dropped: a make that
+     * fails below must not leave one, unfollowed, for a pyramid asked for
+     * again later */
+    for (int k = 0; k < 4; k++)
+        if (!d->pyr[k / 2][k % 2])
+            st_gpu_pyramid_destroy(&gd->pyr[k / 2][k % 2]);
     int rc = ST_OK;
     for (int k = 0; k < 4 && !rc; k++) {
         int sf = k / 2, r = k % 2;
@@ -72,8 +80,6 @@ int st_gpu_doc_sync(st_gpu_doc *gd)
             st_gpu_pyramid_desc desc = {.surface = (st_surface)sf, .reduce = (st_reduce)r,
                                         .display = true};
             rc = st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[sf][r]);
-        } else if (!d->pyr[sf][r] && gd->pyr[sf][r]) {
-            st_gpu_pyramid_destroy(&gd->pyr[sf][r]);
         }
     }
     return rc;
