@@ -87,6 +87,7 @@ typedef struct editor {
     double last_rebuild_ms, fps;
     double mean_iters;
     bool measured;        /* mean_iters is measured, for this document */
+    bool previewed;       /* a frame of this document is on screen */
     bool shown;           /* a complete frame of this document is on screen */
     float cursor[4];
     bool typing;       /* the typed path is up: open, or save as (typing_save) */
@@ -440,7 +441,7 @@ static void open_document(editor *e, const char *path)
         st_doc_destroy(&d);
         return;
     }
-    e->shown = e->measured = false;
+    e->previewed = e->shown = e->measured = false;
     st_gpu_doc_destroy(&e->gdoc);
     st_doc_destroy(&e->doc);
     e->doc = d;
@@ -1092,10 +1093,11 @@ int st_cmd_edit(int argc, char **argv)
             st_gpu_pyramid *p = pyr[red >= 0 ? red : ST_REDUCE_GAP];
             /* what changed, and only that: a new view at a quarter of the
              * pixels then refined, a dab over the pixels it can reach */
-            /* the first frame of a document is drawn whole, in one update:
-             * nothing waits for input yet, and bands cost a swap each */
+            /* a document's first frame is the quick reduced one; the next
+             * finishes it whole, in one update: nothing waits for input yet,
+             * and bands would cost a swap each */
             rc = st_frame_update(e.frame, e.doc->map, p, pyr[ST_REDUCE_PAPER], &rp,
-                                 e.shown ? 12.0 : 1e9, &fi);
+                                 e.shown || !e.previewed ? 12.0 : 1e9, &fi);
             if (rc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 break;
@@ -1142,6 +1144,7 @@ int st_cmd_edit(int argc, char **argv)
                 }
             }
             glfwSwapBuffers(e.win);
+            e.previewed = true;
             e.shown |= fi.complete;
             if (e.dab_t > 0.0 && fi.drawn) {
                 e.dab_latency_ms = (st_seconds() - e.dab_t) * 1e3;
