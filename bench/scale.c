@@ -150,6 +150,10 @@ int st_bench_scale(int argc, char **argv)
     int rc = sf && fclose(sf) == 0 ? ST_OK
                                    : st_fail(ST_ERR_IO, "cannot write '%s': %s", script,
                                              strerror(errno));
+    const char *dpy = getenv("DISPLAY");
+    bool display = dpy && dpy[0];
+    if (!display)
+        printf("no DISPLAY: the editor is not measured\n");
     fprintf(csv, "size,layers,command,wall_s,peak_rss_mib\n");
     printf("%6s %6s %-16s %8s %10s\n", "size", "layers", "command", "wall_s", "peak_MiB");
     st_map *largest = NULL;
@@ -170,12 +174,16 @@ int st_bench_scale(int argc, char **argv)
             char *info[] = {"info", map, NULL};
             char *render[] = {"render", map, "-o", png, NULL};
             char *sculpt[] = {"sculpt", map, "--script", script, "-o", exr, NULL};
+            /* the editor, where there is a display: opening the map to its
+             * finished first frame, the screenshot of it, and exit */
+            char *edit[] = {"edit", map, "--screenshot", png, "--quit", NULL};
             struct {
                 const char *name;
                 char **args;
             } runs[] = {{"decode-1-thread", decode1}, {"info", info}, {"render", render},
-                        {"sculpt", sculpt}};
-            for (size_t r = 0; r < sizeof runs / sizeof runs[0] && !rc; r++) {
+                        {"sculpt", sculpt}, {"edit", edit}};
+            size_t nruns = sizeof runs / sizeof runs[0] - (display ? 0 : 1);
+            for (size_t r = 0; r < nruns && !rc; r++) {
                 double wall, mib;
                 rc = run_child(log, runs[r].args, &wall, &mib);
                 if (!rc) {

@@ -15,14 +15,14 @@ do for [ext in 'png svg'] {
   set logscale y
   set xlabel 'map size (texels per side, log)'
   set ylabel 'wall time (s, log)'
-  plot for [c in 'decode-1-thread info render sculpt'] 'scale.csv' \
+  plot for [c in 'decode-1-thread info render sculpt edit'] 'scale.csv' \
          using (row(4, c) ? $1 : NaN):4 with linespoints lw 2 pt 7 title c.', 4 layers', \
-       for [c in 'decode-1-thread render'] 'scale.csv' \
+       for [c in 'decode-1-thread render edit'] 'scale.csv' \
          using (row(1, c) ? $1 : NaN):4 with linespoints lw 1 dt 2 pt 6 title c.', height field'
   set ylabel 'peak resident memory (MiB, log)'
-  plot for [c in 'decode-1-thread info render sculpt'] 'scale.csv' \
+  plot for [c in 'decode-1-thread info render sculpt edit'] 'scale.csv' \
          using (row(4, c) ? $1 : NaN):5 with linespoints lw 2 pt 7 title c.', 4 layers', \
-       for [c in 'decode-1-thread render'] 'scale.csv' \
+       for [c in 'decode-1-thread render edit'] 'scale.csv' \
          using (row(1, c) ? $1 : NaN):5 with linespoints lw 1 dt 2 pt 6 title c.', height field'
   unset multiplot
   unset logscale x

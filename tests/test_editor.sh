@@ -57,6 +57,11 @@ check '[[ $("$X" pngdiff a0.png a1.png $PANEL) -gt 1000 ]]'
 check 'run "$S" d.exr --replay ru.strokes --screenshot a2.png --quit'
 check '[[ $("$X" pngdiff a0.png a2.png $PANEL) -eq 0 ]]'
 
+# bench scale measures the editor too where there is a display: a row per
+# kind, opening to the finished first frame
+check 'run "$S" bench scale --size 64 --no-compression -o bs'
+check '[[ $(grep -c "^64,[14],edit," bs/scale.csv) -eq 2 ]] && ! grep -q "no DISPLAY" out.txt'
+
 # the column model is another surface: the same map looks different
 check 'run "$S" d.exr --surface columns --screenshot a0c.png --quit'
 # opening builds the pyramid once, on the GPU (the stages through the
