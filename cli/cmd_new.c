@@ -1,6 +1,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "afile.h"
 #include "args.h"
 #include "commands.h"
 #include "io.h"
@@ -30,6 +31,8 @@ int st_cmd_new(int argc, char **argv)
         st_fail(ST_ERR_ARG, "-o '%s': a map document is an .exr file (use export for others)", outp);
         return st_cmd_error(cmd);
     }
+    if (st_afile_can_write(outp)) /* before the work, not after it */
+        return st_cmd_error(cmd);
     st_map *m = NULL;
     if (st_scene_create(scene, w, h, &m))
         return st_cmd_error(cmd);

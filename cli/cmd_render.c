@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "afile.h"
 #include "args.h"
 #include "commands.h"
 #include "export.h"
@@ -94,6 +95,8 @@ int st_cmd_render(int argc, char **argv)
                 "GPU methods");
         return st_cmd_error(cmd);
     }
+    if (st_afile_can_write(outp)) /* before the work, not after it */
+        return st_cmd_error(cmd);
     st_map *m = NULL;
     if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);

@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "afile.h"
 #include "args.h"
 #include "commands.h"
 #include "doc.h"
@@ -41,6 +42,8 @@ int st_cmd_sculpt(int argc, char **argv)
         st_fail(ST_ERR_ARG, "-o '%s': a map document is an .exr file", outp);
         return st_cmd_error(cmd);
     }
+    if (st_afile_can_write(outp)) /* before the work, not after it */
+        return st_cmd_error(cmd);
     st_presets presets = {0};
     st_script script = {0};
     st_map *m = NULL;

@@ -142,3 +142,12 @@ int st_afile_commit_checked(st_afile *f, int (*check)(const char *tmp, void *use
 }
 
 int st_afile_commit(st_afile *f) { return st_afile_commit_checked(f, NULL, NULL); }
+
+int st_afile_can_write(const char *path)
+{
+    st_afile f;
+    int rc = st_afile_open(&f, path);
+    if (!rc)
+        st_afile_abort(&f);
+    return rc;
+}

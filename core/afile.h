@@ -44,6 +44,10 @@ int st_afile_commit(st_afile *f);
  * detail says why, and that the old file is unchanged). */
 int st_afile_commit_checked(st_afile *f, int (*check)(const char *tmp, void *user), void *user);
 
+/* Whether `path` can be written, found before any work: makes the temporary
+ * file a write would make, then removes it. Errors as st_afile_open. */
+int st_afile_can_write(const char *path);
+
 /* Abandons the write: closes and removes the temporary file. Safe to call on a
  * released or zeroed st_afile. */
 void st_afile_abort(st_afile *f);

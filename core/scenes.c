@@ -4,6 +4,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "progress.h"
 #include "result.h"
 #include "stb_perlin.h"
 
@@ -209,11 +210,16 @@ int st_scene_create(const char *name, int w, int h, st_map **out)
     int rc = st_map_create(w, h, out);
     if (rc)
         return rc;
-    for (int y = 0; y < h; y++)
+    st_progress_begin("making the %s scene", name);
+    for (int y = 0; y < h; y++) {
         for (int x = 0; x < w; x++) {
             column c = {.n = 0};
             scene_fns[which](&c, x, y, w, h);
             st_cover_intervals(c.iv, c.n, st_map_texel(*out, x, y));
         }
+        if (y % 256 == 255)
+            st_progress_step((double)(y + 1) / h);
+    }
+    st_progress_end(1);
     return ST_OK;
 }

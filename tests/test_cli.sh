@@ -116,6 +116,13 @@ check '[[ ! -s err.txt ]]'
 ok env STRATA_PROGRESS=lines "$S" info seams.exr
 errhas '^strata info: reading seams.exr: [0-9.]+ s$'
 errhas '^strata info: counting the inversions of the paper pyramid: [0-9.]+ s$'
+# an output that cannot be written is refused before any work (no stage
+# begins: the one line is the error)
+for c in "render seams.exr -o nodir/x.png" "sculpt seams.exr --script /dev/null -o nodir/x.exr" \
+         "new --scene default --size 64x64 -o nodir/x.exr"; do
+    bad env STRATA_PROGRESS=lines "$S" $c
+    errhas "cannot write 'nodir/x\.(png|exr)': No such file or directory"
+done
 ok env STRATA_PROGRESS=lines "$S" sculpt seams.exr --script /dev/null -o seams-p.exr
 errhas '^strata sculpt: writing seams-p.exr: [0-9.]+ s$'
 errhas '^strata sculpt: checking what was written: [0-9.]+ s$'

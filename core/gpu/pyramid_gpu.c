@@ -364,11 +364,24 @@ static void drop_textures(st_gpu_pyramid *p)
     st_gpu_target_destroy(&p->leaf);
 }
 
+/* A step of the build's progress stage, which then waits for the GPU to
+ * get there; nothing without a progress hook. The fractions are rough
+ * shares of an 8192 x 8192 build on llvmpipe. */
+static void build_step(double done)
+{
+    if (st_progress_shown()) {
+        glFinish();
+        st_progress_step(done);
+    }
+}
+
 /* Everything from the map's texels up: level 0 (or the bounds), the atlas,
  * and the levels above. */
-static int build_from_level0(st_gpu_pyramid *p, st_gpu_rebuild_info *info)
+static int build_from_level0(st_gpu_pyramid *p, st_gpu_rebuild_info *info, bool steps)
 {
     int rc = p->map ? bounds_pass(p, NULL, 0) : ST_OK;
+    if (steps)
+        build_step(0.85);
     if (!rc)
         rc = copy_to_atlas(p, 0, NULL, 0);
     if (!rc)
@@ -401,14 +414,16 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
     int rc = make_level(p, 0, d->surface == ST_SURFACE_SMOOTH ? &p->map : &p->lv[0]);
     if (!rc)
         rc = upload_rect(p, m, whole);
+    build_step(0.4);
     if (!rc) {
         if (release)
             st_map_release_texels(m);
         rc = make_textures(p);
     }
+    build_step(0.6);
     st_gpu_rebuild_info info = {0};
     if (!rc)
-        rc = build_from_level0(p, &info);
+        rc = build_from_level0(p, &info, true);
     if (rc) {
         st_gpu_pyramid_destroy(&p);
         return rc;
@@ -484,7 +499,7 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
         if (!rc)
             rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
         if (!rc)
-            rc = build_from_level0(p, info);
+            rc = build_from_level0(p, info, false);
     } else {
         for (int i = 0; i < rects[0].n && !rc; i++)
             rc = upload_rect(p, m, rects[0].r[i]);
@@ -523,7 +538,7 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
     st_gpu_timer_begin(p->gpu, &timer);
     int rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
     if (!rc)
-        rc = build_from_level0(p, info);
+        rc = build_from_level0(p, info, false);
     info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
     st_gpu_binds_restore(&b);
     return rc;
