@@ -79,6 +79,7 @@ int st_cmd_sculpt(int argc, char **argv)
     }
     if (!rc) {
         const st_sculpt_stats *s = &d->stats;
+        printf("wrote %s\n", outp);
         printf("strokes %zu, dabs %zu, dirty tiles %zu, texels reduced %zu, gaps closed %zu, "
                "undo %zu, redo %zu\n",
                s->strokes, s->dabs, s->dirty_tiles, s->texels_reduced, s->gaps_closed, s->undos,

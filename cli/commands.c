@@ -34,13 +34,13 @@ static const char usage[] =
     "  strata bench rebuild [--size N[,N...]] [--radius R[,R...]] [-o DIR]\n"
     "  strata bench methods [--size N] [-o DIR]\n"
     "  strata bench frames [--map N[,N]] [--view N[,N]] [-o DIR]\n"
-    "  (--gpu commands and render take --backend osmesa|egl, or $STRATA_GL)\n"
     "  strata bench brushes [--size N] [--radius R[,R...]] [--seconds S] [--brushes DIR]\n"
     "  strata bench scale [--size N[,N...]] [--no-compression] [-o DIR]   time and peak\n"
     "               memory of commands on big maps (the editor too, with a display),\n"
     "               and of every EXR compression\n"
     "  strata bench soak [--strokes N] [--size WxH] [--seed S]   GPU pyramids checked after\n"
     "               every random stroke, undo and redo\n"
+    "  (--gpu commands and render take --backend osmesa|egl, or $STRATA_GL)\n"
     "  MAP is an EXR document; .png, .tga, .bmp, .jpg, .tif and RAW16 .r16/.raw maps\n"
     "  are imported, and one line says how. Every command that reads a map takes\n"
     "  --channel NAME (one channel as a height field), --normalize (map the file's\n"
@@ -48,6 +48,29 @@ static const char usage[] =
     "  STRATA_PROGRESS=lines prints every long stage's time, =off none;\n"
     "  STRATA_HUGEPAGES=0|1: glibc's huge-page tunable never, or for every command\n"
     "  (by default for a command naming a file of 32 MiB or more; USER_GUIDE, Big maps).\n";
+
+/* The usage of one command (`sub` narrows bench to one of its kinds): its
+ * lines and their continuations, then the notes that hold for every
+ * command. */
+static void print_usage_of(const char *name, const char *sub)
+{
+    char head[64];
+    snprintf(head, sizeof head, "  strata %s%s%s", strcmp(name, "edit") ? name : "[edit]",
+             sub ? " " : "", sub ? sub : "");
+    size_t hn = strlen(head);
+    bool in = false;
+    for (const char *p = usage; *p;) {
+        const char *e = strchr(p, '\n');
+        size_t n = e ? (size_t)(e - p) + 1 : strlen(p);
+        if (!strncmp(p, "  strata ", 9)) /* a command's first line */
+            in = !strncmp(p, head, hn) && (p[hn] == ' ' || p[hn] == '\n');
+        else if (strncmp(p, "    ", 4)) /* "usage:" and the notes, not a continuation */
+            in = true;
+        if (in)
+            fwrite(p, 1, n, stdout);
+        p += n;
+    }
+}
 
 /* Progress on the terminal: a stage that runs over a second shows its
  * percentage on one line of stderr, rewritten in place, and ends with its
@@ -131,7 +154,8 @@ int st_cli_main(int argc, char **argv)
     }
     for (int i = skip; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) { /* strata CMD --help */
-            fputs(usage, stdout);
+            bool kind = fn == st_cmd_bench && skip < argc && argv[skip][0] != '-';
+            print_usage_of(name, kind ? argv[skip] : NULL);
             return 0;
         }
     term_progress tp;

@@ -41,6 +41,7 @@ has 'strata new'
 for c in new info render sculpt export "bench scale"; do
     ok "$S" $c --help
     has "strata $c"
+    check '! grep -q "strata trace" out.txt' # that command's usage alone
 done
 ok "$S" new --scene default -h -o never.exr
 check '[[ ! -e never.exr ]]'
