@@ -644,18 +644,22 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
             assert_int_equal(stages_seen.read_back, 3);
             assert_int_equal(stages_seen.cpu_builds, 0);
             st_progress_hook(NULL, NULL);
-            for (int q = 0; q < 4; q++) {
-                st_pyramid *ref = NULL;
-                assert_int_equal(
-                    st_pyramid_create_for(d->map, (st_surface)(q / 2), (st_reduce)(q % 2), &ref),
-                    ST_OK);
-                if (st_pyramid_compare(d->pyr[q / 2][q % 2], ref))
-                    fail_msg("%s, wanted later %d: %s", st_scene_names[s], q, st_error_detail());
-                st_pyramid_destroy(&ref);
-            }
+            int q = doc_pyramid_differing(d);
+            if (q >= 0)
+                fail_msg("%s, wanted later %d: %s", st_scene_names[s], q, st_error_detail());
             st_gpu_doc_destroy(&gd);
             st_doc_destroy(&d);
         }
+}
+
+/* A document of a scene with the pyramids asked for, and its GPU mirror. */
+static void open_doc(const char *scene, int w, int h, unsigned pyramids, st_doc **d,
+                     st_gpu_doc **gd)
+{
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create(scene, w, h, &m), ST_OK);
+    assert_int_equal(st_doc_create(m, pyramids, (size_t)64 << 20, d), ST_OK);
+    assert_int_equal(st_gpu_doc_create(gpu, *d, gd), ST_OK);
 }
 
 /* What the mirror cannot fill, the CPU builds; pyramids asked for in the
@@ -664,13 +668,9 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
 static void test_fill_leaves_the_rest_to_the_cpu(void **state)
 {
     (void)state;
-    st_map *m = NULL;
-    assert_int_equal(st_scene_create("weave", 90, 70, &m), ST_OK);
     st_doc *d = NULL;
-    assert_int_equal(st_doc_create(m, ST_DOC_SMOOTH_GAP | ST_DOC_UNBUILT, (size_t)16 << 20, &d),
-                     ST_OK);
     st_gpu_doc *gd = NULL;
-    assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
+    open_doc("weave", 90, 70, ST_DOC_SMOOTH_GAP | ST_DOC_UNBUILT, &d, &gd);
     st_brush b = *st_presets_find(&presets, "carve");
     b.radius = 5.0f;
     assert_int_equal(st_doc_stroke_begin(d, &b, 0), ST_OK); /* reads the smooth gap back */
@@ -690,17 +690,12 @@ static void test_fill_leaves_the_rest_to_the_cpu(void **state)
     assert_int_equal(d->unbuilt, 0);
     assert_int_equal(stages_seen.read_back, 2);
     assert_int_equal(stages_seen.cpu_builds, 1);
-    for (int k = 0; k < 4; k++) {
-        st_pyramid *ref = NULL;
-        assert_int_equal(st_pyramid_create_for(d->map, (st_surface)(k / 2), (st_reduce)(k % 2),
-                                               &ref),
-                         ST_OK);
-        if (st_pyramid_compare(d->pyr[k / 2][k % 2], ref))
-            fail_msg("pyramid %d: %s", k, st_error_detail());
-        st_pyramid_destroy(&ref);
+    int differ = doc_pyramid_differing(d);
+    if (differ >= 0)
+        fail_msg("pyramid %d: %s", differ, st_error_detail());
+    for (int k = 0; k < 4; k++)
         if (gd->pyr[k / 2][k % 2] && st_gpu_pyramid_check(gd->pyr[k / 2][k % 2], d->map))
             fail_msg("GPU pyramid %d: %s", k, st_error_detail());
-    }
     st_gpu_doc_destroy(&gd);
     st_doc_destroy(&d);
 }
@@ -710,13 +705,9 @@ static void test_fill_leaves_the_rest_to_the_cpu(void **state)
 static void test_channels_widen_after_carving(void **state)
 {
     (void)state;
-    st_map *m = NULL;
-    assert_int_equal(st_scene_create("single", 120, 90, &m), ST_OK);
     st_doc *d = NULL;
-    assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_GAP, (size_t)64 << 20, &d),
-                     ST_OK);
     st_gpu_doc *gd = NULL;
-    assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
+    open_doc("single", 120, 90, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_GAP, &d, &gd);
     assert_int_equal(gpu_channels(gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), 1); /* the document's pyramids have atlases */
     for (int sf = 0; sf < 2; sf++)
         assert_int_equal(gpu_store(gd->pyr[sf][ST_REDUCE_GAP]), 1);

@@ -500,15 +500,9 @@ static void test_unbuilt_pyramids_are_built_before_an_edit(void **state)
         assert_int_equal(d->unbuilt, first == 2 ? all : 0u);
         st_doc_build_pyramids(d); /* no listener to fill them: the CPU builds */
         assert_int_equal(d->unbuilt, 0u);
-        for (int k = 0; k < 4; k++) {
-            st_pyramid *ref = NULL;
-            assert_int_equal(st_pyramid_create_for(d->map, (st_surface)(k / 2), (st_reduce)(k % 2),
-                                                   &ref),
-                             ST_OK);
-            if (st_pyramid_compare(d->pyr[k / 2][k % 2], ref))
-                fail_msg("%d: %s", first, st_error_detail());
-            st_pyramid_destroy(&ref);
-        }
+        int k = doc_pyramid_differing(d);
+        if (k >= 0)
+            fail_msg("%d, pyramid %d: %s", first, k, st_error_detail());
         st_doc_destroy(&d);
     }
 }

@@ -136,3 +136,20 @@ int test_rmtree(const char *dir)
 {
     return nftw(dir, remove_one, 16, FTW_DEPTH | FTW_PHYS) == 0 ? 0 : -1;
 }
+
+int doc_pyramid_differing(const st_doc *d)
+{
+    for (int k = 0; k < 4; k++) {
+        const st_pyramid *p = d->pyr[k / 2][k % 2];
+        if (!p)
+            continue;
+        st_pyramid *ref = NULL;
+        if (st_pyramid_create_for(d->map, p->surface, p->reduce, &ref))
+            return k;
+        int rc = st_pyramid_compare(p, ref);
+        st_pyramid_destroy(&ref);
+        if (rc)
+            return k;
+    }
+    return -1;
+}

@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "doc.h"
 #include "map.h"
 
 typedef struct rng {
@@ -19,6 +20,11 @@ int rng_int(rng *r, int lo, int hi); /* [lo,hi] */
 /* A random canonical map: kind 0 = independent texels, 1 = smooth blobs with
  * seams between 2- and 4-layer regions, 2 = a mix of both. */
 st_map *random_map(rng *r, int w, int h, int kind);
+
+/* The first pyramid the document keeps (k = 2 * surface + reduce) that
+ * differs from a full build from its map, st_error_detail saying where; -1
+ * when every one equals its full build. */
+int doc_pyramid_differing(const st_doc *d);
 
 /* Makes a temporary directory for a test; returns its path (static buffer). */
 const char *test_tmpdir(const char *name);
