@@ -144,9 +144,8 @@ size_t st_map_canonicalize(st_map *m)
     size_t n = (size_t)m->w * (size_t)m->h, changed = 0;
     if (all_canonical(m->px, n))
         return 0;
-    for (size_t i = 0; i < n; i++) /* canonical texels stay as they are, and test faster */
-        if (!st_texel_is_canonical(m->px + i * 4))
-            changed += st_texel_canonicalize(m->px + i * 4);
+    for (size_t i = 0; i < n; i++)
+        changed += st_texel_canonicalize(m->px + i * 4);
     return changed;
 }
 

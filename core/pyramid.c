@@ -149,60 +149,43 @@ st_rect st_rect_parent(st_rect r)
     return (st_rect){r.x0 / 2, r.y0 / 2, (r.x1 + 1) / 2, (r.y1 + 1) / 2};
 }
 
+/* Of n texels, those with B > G. */
+static size_t texels_inverted(const float *px, size_t n)
+{
+    size_t count = 0;
+    for (size_t i = 0; i < n; i++)
+        count += px[i * 4 + ST_B] > px[i * 4 + ST_G];
+    return count;
+}
+
 size_t st_pyramid_inversions(const st_pyramid *p, int k)
 {
-    const st_level *l = &p->lv[k];
-    size_t n = 0, count = (size_t)l->w * (size_t)l->h;
-    for (size_t i = 0; i < count; i++)
-        n += l->px[i * 4 + ST_B] > l->px[i * 4 + ST_G];
-    return n;
+    return texels_inverted(p->lv[k].px, (size_t)p->lv[k].w * (size_t)p->lv[k].h);
 }
 
-static size_t row_inversions(const float *row, int w)
-{
-    size_t n = 0;
-    for (int x = 0; x < w; x++)
-        n += row[x * 4 + ST_B] > row[x * 4 + ST_G];
-    return n;
-}
-
-/* The rows in flight: even[k] holds level k's last even row until its odd
- * row comes, out[k] the row of level k just reduced. */
+/* The rows in flight: lv[k] (k >= 1) is a buffer of level k's two rows of
+ * the pair being filled, row y of the level at row y % 2. */
 typedef struct row_stream {
     st_reduce reduce;
-    int levels, w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
-    const float *even[ST_MAX_LEVELS];
-    float *even_buf[ST_MAX_LEVELS], *out[ST_MAX_LEVELS];
+    int levels, h[ST_MAX_LEVELS];
+    st_level lv[ST_MAX_LEVELS];
     size_t *counts;
 } row_stream;
 
-/* Row y of level k has come: counted, then reduced into level k + 1 once it
- * has its pair (or is the last row, alone). */
-static void push_row(row_stream *s, int k, const float *row, int y)
+/* Row y of level k, at `row`, has come: counted, then reduced into level
+ * k + 1 once it has its pair (or is the last row, alone). `row` - y % 2 rows
+ * is where the pair starts. */
+static void push_row(row_stream *s, int k, float *row, int y)
 {
-    s->counts[k] += row_inversions(row, s->w[k]);
-    if (k + 1 >= s->levels)
+    int w = s->lv[k].w;
+    s->counts[k] += texels_inverted(row, (size_t)w);
+    if (k + 1 >= s->levels || (y % 2 == 0 && y + 1 < s->h[k]))
         return;
-    if (y % 2 == 0 && y + 1 < s->h[k]) {
-        if (k > 0) { /* out[k] is overwritten by the next row of level k */
-            memcpy(s->even_buf[k], row, (size_t)s->w[k] * 4 * sizeof(float));
-            row = s->even_buf[k];
-        }
-        s->even[k] = row;
-        return;
-    }
-    const float *rows[2] = {y % 2 ? s->even[k] : row, y % 2 ? row : NULL};
-    float *dst = s->out[k + 1];
-    for (int x = 0; x < s->w[k + 1]; x++) {
-        const float *child[4];
-        int n = 0;
-        for (int j = 0; j < 2; j++)
-            for (int i = 0; i < 2; i++)
-                if (rows[j] && 2 * x + i < s->w[k])
-                    child[n++] = rows[j] + (size_t)(2 * x + i) * 4;
-        st_reduce_texel(s->reduce, child, n, dst + (size_t)x * 4);
-    }
-    push_row(s, k + 1, dst, y / 2);
+    const st_level pair = {w, y % 2 + 1, row - (size_t)(y % 2) * (size_t)w * 4};
+    st_level *up = &s->lv[k + 1];
+    st_level dst = {up->w, 1, up->px + (size_t)(y / 2 % 2) * (size_t)up->w * 4};
+    reduce_rect(s->reduce, &pair, &dst, (st_rect){0, 0, up->w, 1});
+    push_row(s, k + 1, dst.px, y / 2);
 }
 
 int st_pyramid_count_inversions(const st_map *m, st_reduce reduce, size_t counts[ST_MAX_LEVELS])
@@ -211,14 +194,11 @@ int st_pyramid_count_inversions(const st_map *m, st_reduce reduce, size_t counts
                     .counts = counts};
     int rc = ST_OK;
     for (int k = 0; k < s.levels; k++) {
-        s.w[k] = k ? (s.w[k - 1] + 1) / 2 : m->w;
+        s.lv[k].w = k ? (s.lv[k - 1].w + 1) / 2 : m->w;
         s.h[k] = k ? (s.h[k - 1] + 1) / 2 : m->h;
+        s.lv[k].h = 2;
         counts[k] = 0;
-        if (k == 0)
-            continue;
-        s.even_buf[k] = st_malloc((size_t)s.w[k] * 4 * sizeof(float));
-        s.out[k] = st_malloc((size_t)s.w[k] * 4 * sizeof(float));
-        if (!s.even_buf[k] || !s.out[k])
+        if (k > 0 && !(s.lv[k].px = st_malloc((size_t)s.lv[k].w * 2 * 4 * sizeof(float))))
             rc = st_fail(ST_ERR_NOMEM, "out of memory for the rows of level %d", k);
     }
     if (!rc) {
@@ -230,10 +210,8 @@ int st_pyramid_count_inversions(const st_map *m, st_reduce reduce, size_t counts
         }
         st_progress_end(1);
     }
-    for (int k = 1; k < s.levels; k++) {
-        free(s.even_buf[k]);
-        free(s.out[k]);
-    }
+    for (int k = 1; k < s.levels; k++)
+        free(s.lv[k].px);
     return rc;
 }
 
