@@ -45,8 +45,8 @@ int st_cmd_pyramid(int argc, char **argv)
                                        &(st_gpu_pyramid_desc){.surface = (st_surface)surface,
                                                               .reduce = (st_reduce)reduce},
                                        &gp);
-        for (int k = surface == ST_SURFACE_SMOOTH ? 0 : 1; k < p->levels && !rc; k++)
-            rc = st_gpu_pyramid_read(gp, k, p->lv[k].px);
+        if (!rc)
+            rc = st_gpu_pyramid_read_all(gp, p);
         if (!rc)
             printf("built on the GPU: %s\n", st_gpu_get_info(g)->renderer);
         st_gpu_pyramid_destroy(&gp);

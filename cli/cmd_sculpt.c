@@ -72,8 +72,8 @@ int st_cmd_sculpt(int argc, char **argv)
     if (!rc && pyr_dir) {
         /* with --gpu, what the GPU's incremental rebuild left, read back */
         st_pyramid *p = d->pyr[surface][reduce];
-        for (int k = surface == ST_SURFACE_SMOOTH ? 0 : 1; k < p->levels && !rc && gpu; k++)
-            rc = st_gpu_pyramid_read(gd->pyr[surface][reduce], k, p->lv[k].px);
+        if (gpu)
+            rc = st_gpu_pyramid_read_all(gd->pyr[surface][reduce], p);
         if (!rc)
             rc = st_pyramid_save_dir(p, pyr_dir);
     }

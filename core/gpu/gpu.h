@@ -159,6 +159,9 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
 
 /* Reads level k back (w*h*4 floats). */
 int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out);
+/* Every level the CPU pyramid `out` stores (all but level 0, the map, in
+ * the column model), read back into it; `out` has the GPU pyramid's sizes. */
+int st_gpu_pyramid_read_all(st_gpu_pyramid *p, st_pyramid *out);
 
 /* Reads every level back and compares it with `ref` (a CPU pyramid of the
  * same map, surface model and reduction), bit for bit, and the search atlas

@@ -36,9 +36,7 @@ static int on_check(void *user, const st_doc *d, const st_pyramid *full)
 static int fill_cpu_pyramid(st_gpu_pyramid *gp, st_pyramid *p)
 {
     st_progress_begin("reading the pyramid back from the GPU");
-    int rc = ST_OK;
-    for (int k = p->surface == ST_SURFACE_COLUMNS ? 1 : 0; k < p->levels && !rc; k++)
-        rc = st_gpu_pyramid_read(gp, k, p->lv[k].px);
+    int rc = st_gpu_pyramid_read_all(gp, p);
     st_progress_end(!rc);
     return rc;
 }

@@ -544,6 +544,14 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
     return rc;
 }
 
+int st_gpu_pyramid_read_all(st_gpu_pyramid *p, st_pyramid *out)
+{
+    int rc = ST_OK;
+    for (int k = out->surface == ST_SURFACE_COLUMNS ? 1 : 0; k < out->levels && !rc; k++)
+        rc = st_gpu_pyramid_read(p, k, out->lv[k].px);
+    return rc;
+}
+
 int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
 {
     if (k < 0 || k >= p->levels)
