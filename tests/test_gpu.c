@@ -16,6 +16,7 @@
 
 #include "doc.h"
 #include "gpu/gpu.h"
+#include "gpu/gpu_internal.h"
 #include "headless.h"
 #include "normals.h"
 #include "progress.h"
@@ -76,6 +77,55 @@ static void test_full_build_matches_cpu(void **state)
                 st_gpu_pyramid_destroy(&p);
                 st_map_destroy(&m);
             }
+}
+
+/* The texture transfers under every pyramid: random floats uploaded as two
+ * sub-rectangles of a larger source (the row stride the map's texels have)
+ * come back bit for bit from every format, in the channels it keeps, the
+ * others as 0; in planes too, over sizes that leave partial bands. */
+static void test_target_transfers_round_trip(void **state)
+{
+    (void)state;
+    rng r = {31};
+    const int sizes[][2] = {{1, 1}, {37, 300}, {301, 203}, {5, 513}};
+    const struct {
+        st_gpu_format format;
+        int planes, channels;
+    } kinds[] = {{ST_GPU_R32F, 1, 1}, {ST_GPU_RG32F, 1, 2}, {ST_GPU_RGBA32F, 1, 4},
+                 {ST_GPU_RGBA32F, 4, 4}};
+    for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++)
+        for (size_t ki = 0; ki < sizeof kinds / sizeof kinds[0]; ki++) {
+            int w = sizes[si][0], h = sizes[si][1], sw = w + 3; /* the source is wider */
+            float *src = malloc(sizeof(float) * 4 * (size_t)sw * (size_t)h);
+            float *back = malloc(sizeof(float) * 4 * (size_t)w * (size_t)h);
+            for (size_t i = 0; i < 4 * (size_t)sw * (size_t)h; i++)
+                src[i] = rng_f(&r) * 3.0f - 1.0f;
+            st_gpu_target *t = NULL;
+            st_gpu_target_desc d = {.width = w, .height = h, .format = kinds[ki].format,
+                                    .planes = kinds[ki].planes};
+            assert_int_equal(st_gpu_target_create(gpu, &d, &t), ST_OK);
+            int split = h / 2;
+            assert_int_equal(st_gpu_target_upload_rgba(t, (st_rect){0, 0, w, split}, src, sw),
+                             ST_OK);
+            assert_int_equal(st_gpu_target_upload_rgba(t, (st_rect){0, split, w, h},
+                                                       src + (size_t)split * (size_t)sw * 4, sw),
+                             ST_OK);
+            assert_int_equal(st_gpu_target_read_rgba(t, back), ST_OK);
+            for (int y = 0; y < h; y++)
+                for (int x = 0; x < w; x++)
+                    for (int c = 0; c < 4; c++) {
+                        float want = c < kinds[ki].channels
+                                         ? src[((size_t)y * (size_t)sw + (size_t)x) * 4 + (size_t)c]
+                                         : 0.0f;
+                        float got = back[((size_t)y * (size_t)w + (size_t)x) * 4 + (size_t)c];
+                        if (memcmp(&want, &got, sizeof got))
+                            fail_msg("%dx%d, kind %zu: texel (%d,%d) channel %d: %g, not %g", w, h,
+                                     ki, x, y, c, got, want);
+                    }
+            st_gpu_target_destroy(&t);
+            free(src);
+            free(back);
+        }
 }
 
 /* Heights on a grid of eighths: children and footprints then meet every
@@ -996,6 +1046,7 @@ int main(int argc, char **argv)
     planes = argc > 1 && !strcmp(argv[1], "--planes");
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_full_build_matches_cpu),
+        cmocka_unit_test(test_target_transfers_round_trip),
         cmocka_unit_test(test_quantized_maps_match_cpu),
         cmocka_unit_test(test_incremental_rebuild_after_every_stroke),
         cmocka_unit_test(test_trace_matches_cpu),
