@@ -150,9 +150,9 @@ static void test_threaded_writes_are_the_same_bytes(void **state)
 {
     (void)state;
     rng r = {4242};
-    for (int c = 0; c < ST_EXR_COMPRESSIONS; c++) {
-        int w = 1024 + rng_int(&r, 0, 40), h = 1024 + rng_int(&r, 0, 40);
-        bool half = c % 2;
+    for (int k = 0; k < 2 * ST_EXR_COMPRESSIONS; k++) {
+        int c = k / 2, w = 1025 + 2 * rng_int(&r, 0, 20), h = 1025 + 2 * rng_int(&r, 0, 20);
+        bool half = k % 2;
         st_image img;
         random_image(&r, &img, w, h, 4);
         st_exr_type type = half ? ST_EXR_HALF : ST_EXR_FLOAT;
