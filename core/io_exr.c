@@ -693,14 +693,6 @@ static atomic_size_t raw_chunks; /* atomic: written beside threaded reads */
 
 size_t st_exr_raw_chunks(void) { return atomic_load(&raw_chunks); }
 
-/* The compress step: the library's own, then the raw bytes wherever the
- * compressed chunk is not smaller. A reader takes a chunk whose stored size
- * equals its raw size as uncompressed; OpenEXRCore 3.1 stores the compressed
- * bytes when the two sizes are equal, and that chunk reads back as garbage. */
-typedef struct enc_worker enc_worker;
-static exr_result_t compress_or_store(exr_encode_pipeline_t *enc);
-static exr_result_t wait_turn(exr_encode_pipeline_t *enc);
-
 /* A threaded write: chunks are taken in order by whichever thread is free,
  * packed (under the context's lock) and compressed (outside it, on every
  * thread at once), and each waits for its turn to be written, so that the
@@ -717,15 +709,19 @@ typedef struct enc_job {
     exr_result_t er; /* the first failure (under lock): every thread stops */
 } enc_job;
 
-struct enc_worker {
+typedef struct enc_worker {
     enc_job *job;
     exr_encode_pipeline_t enc;
     exr_result_t (*library)(exr_encode_pipeline_t *); /* the library's compress step */
     uint16_t *hbuf;
     int chunk; /* the chunk in the pipeline */
     bool main, started;
-};
+} enc_worker;
 
+/* The compress step: the library's own, then the raw bytes wherever the
+ * compressed chunk is not smaller. A reader takes a chunk whose stored size
+ * equals its raw size as uncompressed; OpenEXRCore 3.1 stores the compressed
+ * bytes when the two sizes are equal, and that chunk reads back as garbage. */
 static exr_result_t compress_or_store(exr_encode_pipeline_t *enc)
 {
     exr_result_t (*library)(exr_encode_pipeline_t *) =

@@ -8,9 +8,6 @@
 
 #include "gpu/gpu.h"
 
-/* Texture units a public call may touch, and therefore saves and restores. */
-#define ST_GPU_UNITS 25
-
 /* Levels of the largest map (16384 x 16384): the size of the shaders' level
  * arrays, passed to them as the define ST_LEVELS. */
 #define ST_LEVELS 15
@@ -25,6 +22,10 @@ _Static_assert(ST_LEVELS <= ST_MAX_LEVELS && (1 << (ST_LEVELS - 1)) == ST_MAX_DI
 #define ST_UNIT_LV0_PLANES (ST_LEVELS + 4)
 #define ST_UNIT_LEAF_PLANES (ST_LEVELS + 7)
 #define ST_UNIT_SRC_PLANES 1
+
+/* Texture units a public call may touch, and therefore saves and restores:
+ * up to the leaf's last plane. */
+#define ST_GPU_UNITS (ST_UNIT_LEAF_PLANES + 3)
 
 struct st_gpu {
     st_gl_context *ctx;
