@@ -731,18 +731,19 @@ typedef struct loading {
     bool on, opening, shown;
 } loading;
 
-/* `header` above the stage's name; NULL for none. */
-static void draw_loading(editor *e, const char *header, const char *what, double done)
+/* One frame of the progress screen: `header` above the stage's name (NULL
+ * for none), and a bar. */
+typedef struct loading_frame {
+    editor *e;
+    const char *header, *what;
+    double done;
+} loading_frame;
+
+static void draw_loading_frame(void *user)
 {
-    /* the stage may be GPU work of the same context: what is changed here is
-     * put back */
-    GLint fb, vp[4], prog, vao, buf;
+    const loading_frame *f = user;
+    editor *e = f->e;
     GLfloat clear[4];
-    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &fb);
-    glGetIntegerv(GL_VIEWPORT, vp);
-    glGetIntegerv(GL_CURRENT_PROGRAM, &prog);
-    glGetIntegerv(GL_VERTEX_ARRAY_BINDING, &vao);
-    glGetIntegerv(GL_ARRAY_BUFFER_BINDING, &buf);
     glGetFloatv(GL_COLOR_CLEAR_VALUE, clear);
     int fw, fh;
     glfwGetFramebufferSize(e->win, &fw, &fh);
@@ -753,24 +754,28 @@ static void draw_loading(editor *e, const char *header, const char *what, double
     static const float text[4] = {0.9f, 0.9f, 0.9f, 1.0f}, track[4] = {0.3f, 0.3f, 0.33f, 1.0f},
                        bar[4] = {0.85f, 0.7f, 0.3f, 1.0f};
     float x = 0.2f * (float)fw, w = 0.6f * (float)fw, y = 0.5f * (float)fh;
+    double done = f->done < 0.0 ? 0.0 : f->done > 1.0 ? 1.0 : f->done;
     st_ui_begin(e->ui, fw, fh, -1.0f, -1.0f, false, false);
-    if (header)
-        st_ui_text(e->ui, x, y - 40.0f, header, text);
-    st_ui_text(e->ui, x, y - 20.0f, what, text);
+    if (f->header)
+        st_ui_text(e->ui, x, y - 40.0f, f->header, text);
+    st_ui_text(e->ui, x, y - 20.0f, f->what, text);
     st_ui_rect(e->ui, x, y, w, 10.0f, track);
-    st_ui_rect(e->ui, x, y, w * (float)(done < 0.0 ? 0.0 : done > 1.0 ? 1.0 : done), 10.0f, bar);
+    st_ui_rect(e->ui, x, y, w * (float)done, 10.0f, bar);
     st_ui_end(e->ui);
     glfwSwapBuffers(e->win);
     /* while opening, the window stays alive (the input callbacks come later);
      * later, input waits until the work is done */
     if (!e->opened)
         glfwPollEvents();
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, (GLuint)fb);
-    glViewport(vp[0], vp[1], vp[2], vp[3]);
-    glUseProgram((GLuint)prog);
-    glBindVertexArray((GLuint)vao);
-    glBindBuffer(GL_ARRAY_BUFFER, (GLuint)buf);
     glClearColor(clear[0], clear[1], clear[2], clear[3]);
+}
+
+/* The stage may be GPU work of the same context: the GL state it had is
+ * put back after the frame. */
+static void draw_loading(editor *e, const char *header, const char *what, double done)
+{
+    loading_frame f = {e, header, what, done};
+    st_gpu_preserving(draw_loading_frame, &f);
 }
 
 static void on_loading(void *user, st_progress_event ev, const char *what, double done,

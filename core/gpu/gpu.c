@@ -236,3 +236,11 @@ int st_gpu_draw_bands(st_gpu *g, int w, int h, double *gpu_ms)
 {
     return st_gpu_draw_region(g, (st_rect){0, 0, w, h}, gpu_ms);
 }
+
+void st_gpu_preserving(void (*fn)(void *user), void *user)
+{
+    st_gpu_binds b;
+    st_gpu_binds_save(&b);
+    fn(user);
+    st_gpu_binds_restore(&b);
+}

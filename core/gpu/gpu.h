@@ -56,6 +56,11 @@ void st_gpu_set_texture_limit(st_gpu *g, size_t bytes);
 /* `ctx` must be current and outlive the st_gpu. */
 int st_gpu_create(st_gl_context *ctx, st_gpu **out);
 void st_gpu_destroy(st_gpu **g);
+
+/* Runs fn(user) and then puts back the state of the contract above, for
+ * drawing of the caller's own in the middle of GPU work (a progress hook
+ * that draws while a pyramid is being built). */
+void st_gpu_preserving(void (*fn)(void *user), void *user);
 const st_gpu_info *st_gpu_get_info(const st_gpu *g);
 /* Waits until the GPU has finished everything drawn so far (for timing). */
 void st_gpu_finish(st_gpu *g);
