@@ -444,6 +444,7 @@ static void test_bad_presets(void **state)
     assert_int_equal(g->shape, ST_SHAPE_BOX);
     assert_true(g->radius == 5.0f);
     st_presets_free(&p);
+    assert_int_equal(test_rmtree(dir), 0);
     assert_int_equal(st_presets_load_dir("/nonexistent/brushes", &p, on_warn), ST_ERR_NOFILE);
 }
 
