@@ -32,18 +32,63 @@ int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
     return ST_OK;
 }
 
-void st_doc_build_pyramids(st_doc *d)
+/* Level 0 of a column pyramid is the map's own texel array. */
+static void point_level0(st_doc *d)
+{
+    for (int r = 0; r < 2; r++)
+        if (d->pyr[ST_SURFACE_COLUMNS][r])
+            d->pyr[ST_SURFACE_COLUMNS][r]->lv[0].px = d->map->px;
+}
+
+void st_doc_texels_released(st_doc *d)
+{
+    point_level0(d);
+}
+
+bool st_doc_texels_away(const st_doc *d) { return d->map->px == NULL; }
+
+int st_doc_texels(st_doc *d)
+{
+    if (d->map->px)
+        return ST_OK;
+    if (!d->listener.fill_map)
+        return st_fail(ST_ERR_UNSUPPORTED, "the map's texels went with the GPU copy that held them");
+    size_t bytes;
+    int rc = st_map_bytes(d->map->w, d->map->h, &bytes);
+    if (rc)
+        return rc;
+    float *px = st_malloc(bytes);
+    if (!px)
+        return st_fail(ST_ERR_NOMEM, "out of memory bringing the %dx%d map back from the GPU",
+                       d->map->w, d->map->h);
+    rc = d->listener.fill_map(d->listener.user, d, px);
+    if (rc) {
+        free(px);
+        return rc;
+    }
+    d->map->px = px;
+    point_level0(d);
+    return ST_OK;
+}
+
+int st_doc_build_pyramids(st_doc *d)
 {
     if (d->unbuilt && d->listener.fill) {
         unsigned filled = 0; /* what it could not fill, even on an error, is built below */
         d->listener.fill(d->listener.user, d, &filled);
         d->unbuilt &= ~filled;
     }
+    if (!d->unbuilt)
+        return ST_OK;
+    int rc = st_doc_texels(d);
+    if (rc)
+        return rc;
     for (int s = 0; s < 2; s++)
         for (int r = 0; r < 2; r++)
             if (d->unbuilt & ST_DOC_PYR(s, r))
                 st_pyramid_build(d->pyr[s][r], d->map);
     d->unbuilt = 0;
+    return ST_OK;
 }
 
 void st_doc_destroy(st_doc **dp)
@@ -75,6 +120,15 @@ unsigned st_doc_pyramids(const st_doc *d)
 int st_doc_want(st_doc *d, unsigned pyramids)
 {
     st_pyramid *made[2][2] = {{NULL, NULL}, {NULL, NULL}};
+    bool building = false; /* a pyramid built now reads the texels */
+    for (int k = 0; k < 4; k++)
+        building |= (pyramids & ST_DOC_PYR(k / 2, k % 2)) && !d->pyr[k / 2][k % 2] &&
+                    !(pyramids & ST_DOC_UNBUILT);
+    if (building) {
+        int rc = st_doc_texels(d);
+        if (rc)
+            return rc;
+    }
     for (int s = 0; s < 2; s++)
         for (int r = 0; r < 2; r++)
             if ((pyramids & ST_DOC_PYR(s, r)) && !d->pyr[s][r]) {
@@ -113,11 +167,19 @@ void st_doc_listen(st_doc *d, const st_doc_listener *l)
 
 int st_doc_stroke_begin(st_doc *d, const st_brush *b, int layer)
 {
-    st_doc_build_pyramids(d); /* before the map changes */
+    int rc = st_doc_build_pyramids(d); /* before the map changes */
+    if (!rc)
+        rc = st_doc_texels(d);
+    if (rc) {
+        char why[256];
+        snprintf(why, sizeof why, "%s", st_error_detail());
+        d->stats.refused++;
+        return st_fail(rc, "the stroke was refused and nothing changed: %s", why);
+    }
     if (d->in_stroke)
         st_doc_stroke_end(d, NULL);
     st_brush_free(&d->brush);
-    int rc = st_brush_copy(&d->brush, b);
+    rc = st_brush_copy(&d->brush, b);
     if (rc)
         return rc;
     d->layer = layer < 0 || layer > 3 ? 0 : layer;
@@ -191,9 +253,11 @@ int st_doc_stroke(st_doc *d, const st_brush *b, int layer, const float *pts, int
 
 bool st_doc_undo(st_doc *d)
 {
-    st_doc_build_pyramids(d); /* before the map changes */
     if (d->in_stroke)
         st_doc_stroke_end(d, NULL);
+    /* before the map changes; with nothing to undo, the texels may stay away */
+    if (!st_history_undo_count(d->hist) || st_doc_build_pyramids(d) || st_doc_texels(d))
+        return false;
     bool done = st_history_undo(d->hist, d->map, &d->dirty);
     d->stats.undos += done;
     return done;
@@ -201,9 +265,11 @@ bool st_doc_undo(st_doc *d)
 
 bool st_doc_redo(st_doc *d)
 {
-    st_doc_build_pyramids(d); /* before the map changes */
     if (d->in_stroke)
         st_doc_stroke_end(d, NULL);
+    /* before the map changes; with nothing to redo, the texels may stay away */
+    if (!st_history_redo_count(d->hist) || st_doc_build_pyramids(d) || st_doc_texels(d))
+        return false;
     bool done = st_history_redo(d->hist, d->map, &d->dirty);
     d->stats.redos += done;
     return done;
@@ -213,9 +279,13 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
 {
     st_rebuild_info total = {.tiles = d->dirty.count};
     if (d->dirty.count) {
-        st_doc_build_pyramids(d); /* the updates below start from them */
+        /* the updates below start from them; dirty tiles come from edits,
+         * which brought the texels back */
+        int rc = st_doc_build_pyramids(d);
+        if (rc)
+            return rc;
         int levels = st_pyramid_level_count(d->map->w, d->map->h);
-        int rc = st_tiles_level_rects(&d->dirty, levels, d->rects);
+        rc = st_tiles_level_rects(&d->dirty, levels, d->rects);
         if (rc)
             return rc;
         st_doc_update u = {d->rects, {{-1, -1}, {-1, -1}}};
@@ -273,6 +343,8 @@ int st_doc_run_script(st_doc *d, const st_script *s, bool check)
         int rc = st_doc_apply(d, c);
         if (!rc)
             rc = st_doc_rebuild(d, NULL);
+        if (!rc && check)
+            rc = st_doc_texels(d); /* the full rebuilds read them */
         for (int k = 0; k < 4 && check && !rc; k++) {
             const st_pyramid *p = d->pyr[k / 2][k % 2];
             if (!p)

@@ -75,6 +75,10 @@ typedef struct st_doc_listener {
      * dirty tiles, which the next rebuild reduces), and say which in
      * *filled (ST_DOC_PYR bits) */
     int (*fill)(void *user, const st_doc *d, unsigned *filled);
+    /* fill px (w * h * 4 floats) with the map's texels while they live only
+     * in the mirror (st_doc_texels_released): nothing has edited them since
+     * the mirror's copy was made */
+    int (*fill_map)(void *user, const st_doc *d, float *px);
     void *user;
 } st_doc_listener;
 
@@ -109,8 +113,28 @@ void st_doc_destroy(st_doc **d);
 int st_doc_want(st_doc *d, unsigned pyramids);
 
 /* Makes the pyramids still unbuilt (ST_DOC_UNBUILT): the listener fills
- * what it can, the CPU builds the rest (also what a failed fill left). */
-void st_doc_build_pyramids(st_doc *d);
+ * what it can, the CPU builds the rest (also what a failed fill left).
+ * Errors: those of st_doc_texels, when the CPU must build and the texels
+ * cannot come back (what is not built stays unbuilt). */
+int st_doc_build_pyramids(st_doc *d);
+
+/* The map's texels were freed (st_map_release_texels) once the listener's
+ * mirror held them: the document forgets every pointer to them until
+ * st_doc_texels brings them back. Only for a document with a listener that
+ * has fill_map, and no stroke or dirty tile: nothing is then unsaved that the
+ * mirror alone holds, since every edit brings the texels back first. */
+void st_doc_texels_released(st_doc *d);
+
+/* Whether the map's texels live only in the listener's mirror. */
+bool st_doc_texels_away(const st_doc *d);
+
+/* Brings the map's texels back from the mirror when they are away (ST_OK at
+ * once when they are here). Every call of the document that reads or edits
+ * the map does so first; whoever else reads d->map's texels (saving,
+ * picking, tracing) calls it before. Errors: ST_ERR_NOMEM, ST_ERR_STATE (no
+ * listener fills them), or the fill's error; the texels then stay in the
+ * mirror, and a later call tries again. */
+int st_doc_texels(st_doc *d);
 
 /* The ST_DOC_PYR bits of the pyramids kept. */
 unsigned st_doc_pyramids(const st_doc *d);

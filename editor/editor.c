@@ -127,9 +127,22 @@ static void save_path_for(const char *path, bool native, char *out, size_t n)
     }
 }
 
+/* The map's texels, for the CPU: read back from the GPU the first time
+ * (the editor lets them go once they are there, until something on the CPU
+ * reads them). A failure is said in the panel; the texels stay on the GPU. */
+static int texels(editor *e)
+{
+    int rc = st_doc_texels(e->doc);
+    if (rc)
+        set_message(e, "GPU read-back failed:", st_error_detail());
+    return rc;
+}
+
 static int save_map(editor *e, const char *path)
 {
-    int rc = st_map_save(path, e->doc->map);
+    int rc = st_doc_texels(e->doc);
+    if (!rc)
+        rc = st_map_save(path, e->doc->map);
     if (rc) {
         /* the document stays dirty; the panel keeps saying why until a save works */
         fprintf(stderr, "strata edit: %s\n", st_error_detail());
@@ -151,8 +164,11 @@ static int autosave(editor *e)
     e->last_autosave = st_seconds();
     if (!e->dirty)
         return ST_OK;
-    /* for speed: the editor waits for it */
-    int rc = st_map_save_with(recovery_path(), e->doc->map, ST_EXR_RLE);
+    /* for speed: the editor waits for it (a dirty document's texels are
+     * here: its edits brought them back) */
+    int rc = st_doc_texels(e->doc);
+    if (!rc)
+        rc = st_map_save_with(recovery_path(), e->doc->map, ST_EXR_RLE);
     if (rc && !e->autosave_failing) {
         fprintf(stderr, "strata edit: autosave failed: %s\n", st_error_detail());
         set_message(e, "autosave failed:", st_error_detail());
@@ -211,7 +227,7 @@ static bool pick(editor *e, double mx, double my, float out[3], int *surface)
     st_render_params rp = e->rp;
     rp.width = fw - PANEL_W;
     rp.height = fh;
-    if (px < 0 || rp.width <= 0)
+    if (px < 0 || rp.width <= 0 || texels(e))
         return false;
     const st_map *m = e->doc->map;
     float ro[3], rd[3];
@@ -289,7 +305,12 @@ static void on_button(GLFWwindow *w, int button, int action, int mods)
             int surface;
             if (pick(e, e->last_x, e->last_y, p, &surface)) {
                 st_brush b = current_brush(e);
-                st_doc_stroke_begin(e->doc, &b, e->layer == ST_LAYER_AUTO ? surface : e->layer);
+                int rc = st_doc_stroke_begin(e->doc, &b,
+                                             e->layer == ST_LAYER_AUTO ? surface : e->layer);
+                if (rc) {
+                    stroke_done(e, rc, 0);
+                    return;
+                }
                 st_doc_stroke_point(e->doc, p[0], p[1]);
                 e->painting = true;
                 if (e->dab_t == 0.0)
@@ -436,7 +457,7 @@ static void open_document(editor *e, const char *path)
     st_load_info info;
     if (st_map_load(path, &e->load, &m, &info) ||
         st_doc_create(m, wanted_pyramids(e) | ST_DOC_UNBUILT, ST_HISTORY_DEFAULT_CAP, &d) ||
-        st_gpu_doc_create(e->gpu, d, &gd)) { /* built on the GPU, read back when needed */
+        st_gpu_doc_create_releasing(e->gpu, d, &gd)) { /* built on the GPU, read back when needed */
         set_message(e, "open failed:", st_error_detail());
         st_doc_destroy(&d);
         return;
@@ -612,7 +633,7 @@ static void draw_panel(editor *e, int fw, int fh)
         char *dot = strrchr(prefix, '.');
         if (dot && !strchr(dot, '/'))
             *dot = '\0';
-        if (st_export_all(e->doc->map, prefix, ST_NORMALS_GL) == ST_OK)
+        if (texels(e) == ST_OK && st_export_all(e->doc->map, prefix, ST_NORMALS_GL) == ST_OK)
             set_message(e, "exported", prefix);
         else
             set_message(e, "export failed:", st_error_detail());
@@ -672,8 +693,9 @@ static void measure_iterations(editor *e, int vw, int vh)
 {
     const st_map *m = e->doc->map;
     int red = st_method_reduce(e->rp.opts.method);
-    if (red >= 0)
-        st_doc_build_pyramids(e->doc); /* the first time, read back from the GPU */
+    /* the first time, the pyramid and the texels come back from the GPU */
+    if ((red >= 0 && st_doc_build_pyramids(e->doc)) || texels(e))
+        return;
     const st_pyramid *p = red >= 0 ? e->doc->pyr[e->rp.opts.surface][red] : NULL;
     if (red >= 0 && !p)
         return;
@@ -972,8 +994,9 @@ int st_cmd_edit(int argc, char **argv)
         printf("strata: a recovery file from an earlier session is at %s; "
                "'strata edit --recover' opens it\n", rec);
     /* the pyramids are built once, on the GPU, and read back when the CPU
-     * first needs them: after the first frame, or never if nothing does */
-    rc = st_gpu_doc_create(e.gpu, e.doc, &e.gdoc);
+     * first needs them: after the first frame, or never if nothing does; so
+     * are the map's texels, when nothing has edited them yet */
+    rc = st_gpu_doc_create_releasing(e.gpu, e.doc, &e.gdoc);
     if (!rc)
         rc = st_frame_create(e.gpu, &e.frame);
     ld.opening = false; /* from now on, only long work shows */

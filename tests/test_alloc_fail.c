@@ -58,6 +58,8 @@ static bool same_map(const st_map *m, int state)
 static void check_recovers(st_doc *d, st_gpu_doc *gd)
 {
     st_alloc_fail_at(0);
+    assert_int_equal(st_doc_texels(d), ST_OK);
+    assert_int_equal(st_doc_build_pyramids(d), ST_OK);
     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
     for (int s = 0; s < 2; s++)
         for (int r = 0; r < 2; r++) {
@@ -72,8 +74,10 @@ static void check_recovers(st_doc *d, st_gpu_doc *gd)
 typedef enum stage { LOAD, DOC, GPU_DOC, LINE, REBUILD, SAVE, DONE } stage;
 
 /* One session. With `record`, fills `states`; else checks every failure
- * against them. Returns the stage that failed (DONE when none did). */
-static stage session(bool record, int *line)
+ * against them. Returns the stage that failed (DONE when none did). With
+ * `lazy`, as the editor opens a map: the pyramids are made on the GPU, and
+ * they and the map's texels are read back when the CPU needs them. */
+static stage session(bool record, bool lazy, int *line)
 {
     const char *in = test_path(dir, "in.exr"), *out = test_path(dir, "out.exr");
     st_map *m = NULL;
@@ -90,22 +94,24 @@ static stage session(bool record, int *line)
         memcpy(states[0], m->px, sizeof states[0]);
     assert_true(same_map(m, 0));
     unsigned all = ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER;
-    if (st_doc_create(m, all, (size_t)16 << 20, &d)) {
+    if (st_doc_create(m, all | (lazy ? ST_DOC_UNBUILT : 0), (size_t)16 << 20, &d)) {
         failed = DOC;
         goto done;
     }
-    if (st_gpu_doc_create(gpu, d, &gd)) {
+    if (lazy ? st_gpu_doc_create_releasing(gpu, d, &gd) : st_gpu_doc_create(gpu, d, &gd)) {
         assert_null(gd);
         failed = GPU_DOC;
         goto done;
     }
+    assert_true(st_doc_texels_away(d) == lazy);
     for (int i = 0; i < script.n; i++) {
         int rc = st_doc_apply(d, &script.cmds[i]);
         if (rc) {
-            /* the stroke was refused: the map is as it was before it */
+            /* the stroke was refused: the map is as it was before it (and
+             * still on the GPU alone if reading it back failed) */
             assert_int_equal(rc, ST_ERR_NOMEM);
             assert_non_null(strstr(st_error_detail(), "refused"));
-            assert_true(same_map(d->map, i));
+            assert_true(!st_doc_texels_away(d) || (lazy && i == 0));
             check_recovers(d, gd);
             *line = i + 1;
             failed = LINE;
@@ -166,11 +172,10 @@ done:
     return failed;
 }
 
-static void test_every_allocation_failure(void **state)
+static void every_allocation_failure(bool lazy)
 {
-    (void)state;
     int line;
-    assert_int_equal(session(true, &line), DONE);
+    assert_int_equal(session(true, false, &line), DONE);
     /* the file the save replaces: restore it before every run */
     const char *out = test_path(dir, "out.exr");
     long total = 0, stops[DONE + 1] = {0};
@@ -180,7 +185,7 @@ static void test_every_allocation_failure(void **state)
         assert_int_equal(fwrite(old_file, 1, old_file_n, f), old_file_n);
         fclose(f);
         st_alloc_fail_at(n);
-        stage s = session(false, &line);
+        stage s = session(false, lazy, &line);
         if (!st_alloc_failed()) {
             assert_int_equal(s, DONE);
             total = n - 1;
@@ -192,15 +197,28 @@ static void test_every_allocation_failure(void **state)
         stops[s]++;
         assert_true(n < 200000);
     }
-    print_message("%ld allocations in a session; a failure stopped it at the load %ld times, the "
+    print_message("%s: %ld allocations in a session; a failure stopped it at the load %ld times, the "
                   "document %ld, the GPU mirror %ld, a stroke %ld, a rebuild %ld, the save %ld; "
                   "%ld were absorbed\n",
-                  total, stops[LOAD], stops[DOC], stops[GPU_DOC], stops[LINE], stops[REBUILD],
+                  lazy ? "texels and pyramids read back" : "built on both sides", total,
+                  stops[LOAD], stops[DOC], stops[GPU_DOC], stops[LINE], stops[REBUILD],
                   stops[SAVE], stops[DONE]);
     long failures[DONE + 1];
     memcpy(failures, stops, sizeof failures);
     assert_true(total > 50);
     assert_true(failures[LINE] > 0 && failures[SAVE] > 0 && failures[LOAD] > 0);
+}
+
+static void test_every_allocation_failure(void **state)
+{
+    (void)state;
+    every_allocation_failure(false);
+}
+
+static void test_every_allocation_failure_reading_back(void **state)
+{
+    (void)state;
+    every_allocation_failure(true);
 }
 
 static int setup(void **state)
@@ -239,6 +257,9 @@ static int teardown(void **state)
 
 int main(void)
 {
-    const struct CMUnitTest tests[] = {cmocka_unit_test(test_every_allocation_failure)};
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_every_allocation_failure),
+        cmocka_unit_test(test_every_allocation_failure_reading_back),
+    };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

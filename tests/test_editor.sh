@@ -70,11 +70,22 @@ check 'run "$S" d.exr --surface columns --screenshot a0c.png --quit'
 check 'run env STRATA_PROGRESS=lines "$S" d.exr --screenshot a0p.png --quit'
 check 'grep -q "edit: building the pyramid on the GPU" err.txt'
 check '! grep -q "reading the pyramid back" err.txt && ! grep -q "building the gap pyramid" err.txt'
-# the first edit reads it back, once, and the CPU never builds it
+# nor of the map's texels: they are on the GPU only, until the CPU reads them
+check '! grep -q "reading the map back" err.txt'
+# the first edit reads them back, once, and the CPU never builds the pyramid
 check 'run env STRATA_PROGRESS=lines "$S" d.exr --replay r.strokes --screenshot a1p.png --quit'
 check '[[ $(grep -c "edit: reading the pyramid back from the GPU" err.txt) -eq 1 ]]'
+check '[[ $(grep -c "edit: reading the map back from the GPU" err.txt) -eq 1 ]]'
 check '! grep -q "building the gap pyramid" err.txt'
 check '[[ $("$X" pngdiff a1.png a1p.png $PANEL) -eq 0 ]]'
+# a save with no edit reads the map back whole: a 4-layer map from RGBA
+# textures, a height field from its one channel, at odd sizes
+"$S" new --scene single --size 301x203 -o hf.exr >/dev/null
+for f in d hf; do
+    check "run env STRATA_PROGRESS=lines \"\$S\" $f.exr --save $f-again.exr --quit"
+    check '[[ $(grep -c "edit: reading the map back from the GPU" err.txt) -eq 1 ]]'
+    check "\"\$X\" same $f.exr $f-again.exr"
+done
 check '[[ $("$X" pngdiff a0.png a0c.png $PANEL) -gt 1000 ]]'
 run "$S" d.exr --surface voxels --quit
 check '[[ $? -eq 1 && $(wc -l <err.txt) -eq 1 ]] && grep -q "smooth or columns" err.txt'

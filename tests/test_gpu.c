@@ -613,7 +613,7 @@ static void test_render_shows_naive_holes(void **state)
 
 /* Stages reported through the progress hook. */
 typedef struct stages {
-    int read_back, cpu_builds;
+    int read_back, map_back, cpu_builds;
 } stages;
 static stages stages_seen;
 
@@ -626,6 +626,7 @@ static void count_stages(void *user, st_progress_event ev, const char *what, dou
     if (ev != ST_PROGRESS_BEGIN)
         return;
     s->read_back += strcmp(what, "reading the pyramid back from the GPU") == 0;
+    s->map_back += strcmp(what, "reading the map back from the GPU") == 0;
     s->cpu_builds += strncmp(what, "building the gap", 16) == 0 ||
                      strncmp(what, "building the paper", 18) == 0;
 }
@@ -700,6 +701,128 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
             st_gpu_doc_destroy(&gd);
             st_doc_destroy(&d);
         }
+}
+
+/* The map of a document that lets its texels go (st_gpu_doc_create_releasing)
+ * comes back from the GPU bit for bit, only when something reads or edits
+ * it: height fields (kept in one channel on the GPU), maps of one block (in
+ * four, with block 2 empty), and of two, at odd sizes, in both surface
+ * models. A stroke after it ends where the same stroke ends on a document
+ * that never let go, on the CPU and on the GPU. */
+static void test_doc_texels_come_back_from_gpu(void **state)
+{
+    (void)state;
+    rng rg = {4242};
+    for (int trial = 0; trial < 6; trial++) {
+        int w = 2 * rng_int(&rg, 10, 60) + 1, h = 2 * rng_int(&rg, 5, 40) + 1;
+        int kind = trial % 3; /* height field, one block, two blocks */
+        st_surface sf = (st_surface)(trial / 3);
+        st_map *m = NULL;
+        if (kind == 0) {
+            assert_int_equal(st_scene_create("single", w, h, &m), ST_OK);
+        } else {
+            m = random_map(&rg, w, h, 2);
+            assert_non_null(m);
+            for (size_t i = 0; kind == 1 && i < (size_t)w * (size_t)h; i++)
+                m->px[4 * i + 2] = m->px[4 * i + 3] = 0.0f; /* block 2 gone */
+        }
+        st_map *m2 = NULL;
+        assert_int_equal(st_map_clone(m, &m2), ST_OK);
+        st_doc *d = NULL, *kept = NULL;
+        unsigned want = ST_DOC_PYR(sf, ST_REDUCE_GAP);
+        assert_int_equal(st_doc_create(m, want | ST_DOC_UNBUILT, (size_t)16 << 20, &d), ST_OK);
+        assert_int_equal(st_doc_create(m2, want, (size_t)16 << 20, &kept), ST_OK);
+        st_gpu_doc *gd = NULL;
+        stages_seen = (stages){0};
+        st_progress_hook(count_stages, &stages_seen);
+        assert_int_equal(st_gpu_doc_create_releasing(gpu, d, &gd), ST_OK);
+        assert_true(st_doc_texels_away(d));
+        assert_null(d->map->px);
+        if (sf == ST_SURFACE_COLUMNS)
+            assert_null(d->pyr[sf][ST_REDUCE_GAP]->lv[0].px);
+        /* what reads neither the map nor the pyramid lets them stay away */
+        assert_false(st_doc_undo(d));
+        assert_false(st_doc_redo(d));
+        assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+        assert_true(st_doc_texels_away(d));
+        /* the pyramid comes back from the GPU without the texels */
+        assert_int_equal(st_doc_build_pyramids(d), ST_OK);
+        assert_true(st_doc_texels_away(d));
+        assert_int_equal(stages_seen.map_back, 0);
+        assert_int_equal(stages_seen.cpu_builds, 0);
+        /* then the texels, once */
+        assert_int_equal(st_doc_texels(d), ST_OK);
+        assert_int_equal(st_doc_texels(d), ST_OK);
+        assert_int_equal(stages_seen.map_back, 1);
+        st_progress_hook(NULL, NULL);
+        assert_false(st_doc_texels_away(d));
+        if (memcmp(d->map->px, kept->map->px, (size_t)w * (size_t)h * 4 * sizeof(float)))
+            fail_msg("trial %d (%dx%d, kind %d): the map came back changed", trial, w, h, kind);
+        if (sf == ST_SURFACE_COLUMNS)
+            assert_ptr_equal(d->pyr[sf][ST_REDUCE_GAP]->lv[0].px, d->map->px);
+        assert_int_equal(st_pyramid_compare(d->pyr[sf][ST_REDUCE_GAP], kept->pyr[sf][ST_REDUCE_GAP]),
+                         ST_OK);
+        /* a stroke that adds a block, on both documents */
+        st_brush b = *st_presets_find(&presets, "add");
+        b.radius = 4.0f;
+        b.height = 0.8f;
+        float pts[4] = {2, 2, (float)w - 3, (float)h - 3};
+        assert_int_equal(st_doc_stroke(d, &b, 0, pts, 2), ST_OK);
+        assert_int_equal(st_doc_stroke(kept, &b, 0, pts, 2), ST_OK);
+        assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+        assert_int_equal(st_doc_rebuild(kept, NULL), ST_OK);
+        if (memcmp(d->map->px, kept->map->px, (size_t)w * (size_t)h * 4 * sizeof(float)))
+            fail_msg("trial %d: the stroke ends elsewhere", trial);
+        int q = doc_pyramid_differing(d);
+        if (q >= 0)
+            fail_msg("trial %d, pyramid %d: %s", trial, q, st_error_detail());
+        assert_int_equal(st_gpu_pyramid_check(gd->pyr[sf][ST_REDUCE_GAP], d->map), ST_OK);
+        st_gpu_doc_destroy(&gd);
+        st_doc_destroy(&d);
+        st_doc_destroy(&kept);
+    }
+}
+
+/* Twins come and go with the pyramids a view asks for; texels that only
+ * the twins hold come back before the last of those goes. A document with
+ * an edit keeps its texels. */
+static void test_doc_texels_survive_a_change_of_pyramids(void **state)
+{
+    (void)state;
+    for (int sf = 0; sf < 2; sf++) {
+        st_map *m = NULL, *ref = NULL;
+        assert_int_equal(st_scene_create("seams", 61, 43, &m), ST_OK);
+        assert_int_equal(st_map_clone(m, &ref), ST_OK);
+        st_doc *d = NULL;
+        assert_int_equal(st_doc_create(m, ST_DOC_PYR(sf, ST_REDUCE_GAP) | ST_DOC_UNBUILT,
+                                       (size_t)16 << 20, &d),
+                         ST_OK);
+        st_gpu_doc *gd = NULL;
+        assert_int_equal(st_gpu_doc_create_releasing(gpu, d, &gd), ST_OK);
+        assert_true(st_doc_texels_away(d));
+        /* the other surface model only: its twin is made of the texels, and
+         * the only twin that held them goes */
+        unsigned other = ST_DOC_PYR(1 - sf, ST_REDUCE_GAP);
+        assert_int_equal(st_doc_want(d, other | ST_DOC_UNBUILT), ST_OK);
+        assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
+        assert_false(st_doc_texels_away(d));
+        assert_null(gd->pyr[sf][ST_REDUCE_GAP]);
+        assert_int_equal(memcmp(d->map->px, ref->px, 61 * 43 * 4 * sizeof(float)), 0);
+        assert_int_equal(st_doc_build_pyramids(d), ST_OK);
+        int q = doc_pyramid_differing(d);
+        if (q >= 0)
+            fail_msg("surface %d, pyramid %d: %s", sf, q, st_error_detail());
+        /* with an edit, a new mirror lets nothing go */
+        st_gpu_doc_destroy(&gd);
+        float pts[2] = {30, 20};
+        assert_int_equal(st_doc_stroke(d, st_presets_find(&presets, "raise"), 0, pts, 1), ST_OK);
+        assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+        assert_int_equal(st_gpu_doc_create_releasing(gpu, d, &gd), ST_OK);
+        assert_false(st_doc_texels_away(d));
+        st_gpu_doc_destroy(&gd);
+        st_doc_destroy(&d);
+        st_map_destroy(&ref);
+    }
 }
 
 /* A document of a scene with the pyramids asked for, and its GPU mirror. */
@@ -1053,6 +1176,8 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_channels_widen_after_carving),
         cmocka_unit_test(test_doc_pyramids_read_back_from_gpu),
         cmocka_unit_test(test_fill_leaves_the_rest_to_the_cpu),
+        cmocka_unit_test(test_doc_texels_come_back_from_gpu),
+        cmocka_unit_test(test_doc_texels_survive_a_change_of_pyramids),
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_floor_is_ground),
         cmocka_unit_test(test_render_is_not_mirrored),

@@ -477,13 +477,14 @@ static void test_history_cap_and_redo(void **state)
 /* Pyramids left unbuilt (for the GPU to fill) are built on the CPU by the
  * first call that edits, before the map changes, or when asked: a stroke on
  * such a document ends with the pyramids a full rebuild makes, every one of
- * the four. */
+ * the four. An undo with nothing to take back edits nothing, and builds
+ * nothing. */
 static void test_unbuilt_pyramids_are_built_before_an_edit(void **state)
 {
     (void)state;
     unsigned all = ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
                    ST_DOC_SMOOTH_PAPER;
-    for (int first = 0; first < 3; first++) { /* a stroke, an undo, a rebuild first */
+    for (int first = 0; first < 3; first++) { /* a stroke, an undo and a redo, a rebuild first */
         st_map *m = NULL;
         assert_int_equal(st_scene_create("weave", 70, 45, &m), ST_OK);
         st_doc *d = NULL;
@@ -493,13 +494,15 @@ static void test_unbuilt_pyramids_are_built_before_an_edit(void **state)
             float pts[4] = {4, 4, 60, 30};
             assert_int_equal(st_doc_stroke(d, preset("raise"), 0, pts, 2), ST_OK);
         } else if (first == 1) {
-            assert_false(st_doc_undo(d)); /* nothing to take back, but it builds */
+            assert_false(st_doc_undo(d));
+            assert_false(st_doc_redo(d));
         }
-        assert_int_equal(d->unbuilt, first == 2 ? all : 0u);
+        assert_int_equal(d->unbuilt, first == 0 ? 0u : all);
         /* a rebuild with nothing to reduce needs no pyramid */
         assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-        assert_int_equal(d->unbuilt, first == 2 ? all : 0u);
-        st_doc_build_pyramids(d); /* no listener to fill them: the CPU builds */
+        assert_int_equal(d->unbuilt, first == 0 ? 0u : all);
+        /* no listener to fill them: the CPU builds */
+        assert_int_equal(st_doc_build_pyramids(d), ST_OK);
         assert_int_equal(d->unbuilt, 0u);
         int k = doc_pyramid_differing(d);
         if (k >= 0)

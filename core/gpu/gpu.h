@@ -273,10 +273,18 @@ typedef struct st_gpu_doc {
 } st_gpu_doc;
 
 int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out);
+/* The same, for a document with no edits yet (a map just opened): the map's
+ * texels are freed as soon as they are on the GPU, and read back from it
+ * when the CPU first needs them (st_doc_texels), so that until then the map
+ * is held once, not twice. A document with edits keeps its texels. If the
+ * mirror goes while they are away, they go with it: destroy the document
+ * too, or call st_doc_texels first. */
+int st_gpu_doc_create_releasing(st_gpu *g, st_doc *d, st_gpu_doc **out);
 /* Follows the document's set of pyramids after st_doc_want: builds the GPU
  * copies of new ones, frees those of pyramids it dropped. The document's
  * unbuilt pyramids are read back from these copies when the CPU first needs
- * them (st_doc_build_pyramids). */
+ * them (st_doc_build_pyramids). Texels that are away come back first when a
+ * copy is made or freed. */
 int st_gpu_doc_sync(st_gpu_doc *gd);
 /* Stops listening to the document and frees the GPU objects. */
 void st_gpu_doc_destroy(st_gpu_doc **gd);

@@ -62,28 +62,64 @@ static int on_fill(void *user, const st_doc *d, unsigned *filled)
     return rc;
 }
 
-int st_gpu_doc_sync(st_gpu_doc *gd)
+/* The listener's fill_map: every twin holds the map, the column model's as
+ * its level 0, the smooth model's as its copy of the map. */
+static int on_fill_map(void *user, const st_doc *d, float *px)
+{
+    (void)d;
+    st_gpu_doc *gd = user;
+    for (int k = 0; k < 4; k++) {
+        st_gpu_pyramid *p = gd->pyr[k / 2][k % 2];
+        if (!p)
+            continue;
+        st_progress_begin("reading the map back from the GPU");
+        int rc = st_gpu_target_read_rgba(p->map ? p->map : p->lv[0], px);
+        st_progress_end(!rc);
+        return rc;
+    }
+    return st_fail(ST_ERR_UNSUPPORTED, "the GPU holds no copy of the map");
+}
+
+/* With `release`, the last twin made frees the map's texels once they are
+ * on the GPU (the document then reads them back when it needs them). */
+static int sync(st_gpu_doc *gd, bool release)
 {
     st_doc *d = gd->doc;
+    bool change = false, making = false;
+    for (int k = 0; k < 4; k++) {
+        change |= !d->pyr[k / 2][k % 2] != !gd->pyr[k / 2][k % 2];
+        making |= d->pyr[k / 2][k % 2] && !gd->pyr[k / 2][k % 2];
+    }
+    /* texels that live only in the twins come back before any twin goes,
+     * and before a new one is made of them */
+    int rc = change ? st_doc_texels(d) : ST_OK;
+    if (rc)
+        return rc;
     /* first free the twins of pyramids the document dropped: a make that
      * fails below must not leave one, unfollowed, for a pyramid asked for
      * again later */
     for (int k = 0; k < 4; k++)
         if (!d->pyr[k / 2][k % 2])
             st_gpu_pyramid_destroy(&gd->pyr[k / 2][k % 2]);
-    int rc = ST_OK;
-    for (int k = 0; k < 4 && !rc; k++) {
+    for (int k = 0; k < 4 && !rc && making; k++) {
         int sf = k / 2, r = k % 2;
-        if (d->pyr[sf][r] && !gd->pyr[sf][r]) {
-            st_gpu_pyramid_desc desc = {.surface = (st_surface)sf, .reduce = (st_reduce)r,
-                                        .display = true};
-            rc = st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[sf][r]);
-        }
+        if (!d->pyr[sf][r] || gd->pyr[sf][r])
+            continue;
+        bool last = true;
+        for (int j = k + 1; j < 4; j++)
+            last &= !(d->pyr[j / 2][j % 2] && !gd->pyr[j / 2][j % 2]);
+        st_gpu_pyramid_desc desc = {.surface = (st_surface)sf, .reduce = (st_reduce)r,
+                                    .display = true};
+        rc = release && last
+                 ? st_gpu_pyramid_create_releasing(gd->gpu, d->map, &desc, &gd->pyr[sf][r])
+                 : st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[sf][r]);
     }
     return rc;
 }
 
-int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out)
+int st_gpu_doc_sync(st_gpu_doc *gd) { return sync(gd, false); }
+
+static int doc_create(st_gpu *g, st_doc *d, bool release, st_gpu_doc **out)
 {
     *out = NULL;
     st_gpu_doc *gd = st_calloc(1, sizeof *gd);
@@ -91,14 +127,29 @@ int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     gd->gpu = g;
     gd->doc = d;
-    int rc = st_gpu_doc_sync(gd);
+    /* texels can be let go only where nothing but the file holds unsaved */
+    release &= !d->in_stroke && !d->dirty.count && !st_history_undo_count(d->hist) &&
+               !st_history_redo_count(d->hist) && !st_doc_texels_away(d);
+    int rc = sync(gd, release);
+    if (st_doc_texels_away(d))
+        st_doc_texels_released(d); /* also on failure: no pointer to them stays */
     if (rc) {
         st_gpu_doc_destroy(&gd);
         return rc;
     }
-    st_doc_listen(d, &(st_doc_listener){on_rebuilt, on_check, on_fill, gd});
+    st_doc_listen(d, &(st_doc_listener){on_rebuilt, on_check, on_fill, on_fill_map, gd});
     *out = gd;
     return ST_OK;
+}
+
+int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out)
+{
+    return doc_create(g, d, false, out);
+}
+
+int st_gpu_doc_create_releasing(st_gpu *g, st_doc *d, st_gpu_doc **out)
+{
+    return doc_create(g, d, true, out);
 }
 
 void st_gpu_doc_destroy(st_gpu_doc **gdp)
