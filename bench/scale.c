@@ -59,6 +59,21 @@ static int run_child(const char *log, char *const args[], double *wall_s, double
     return ST_OK;
 }
 
+/* Whether `log` says `what` after its first `from` bytes (what a child wrote). */
+static bool log_says(const char *log, long from, const char *what)
+{
+    FILE *f = fopen(log, "r");
+    if (!f)
+        return false;
+    bool says = false;
+    char line[1024];
+    if (fseek(f, from > 0 ? from : 0, SEEK_SET) == 0)
+        while (!says && fgets(line, sizeof line, f))
+            says = strstr(line, what) != NULL;
+    fclose(f);
+    return says;
+}
+
 /* The decode baseline (strata bench scale --decode FILE [--threads N]):
  * reads the EXR and does nothing else. */
 static int decode_only(const char *path, int threads)
@@ -185,7 +200,13 @@ int st_bench_scale(int argc, char **argv)
             size_t nruns = sizeof runs / sizeof runs[0] - (display ? 0 : 1);
             for (size_t r = 0; r < nruns && !rc; r++) {
                 double wall, mib;
+                long from = file_bytes(log);
                 rc = run_child(log, runs[r].args, &wall, &mib);
+                /* an editor that cannot open its window renders headlessly
+                 * instead: its row would time that */
+                if (!rc && runs[r].args == edit && log_says(log, from, "no display:"))
+                    rc = st_fail(ST_ERR_IO, "the editor could not open a window on DISPLAY=%.100s "
+                                 "(see %s)", dpy, log);
                 if (!rc) {
                     fprintf(csv, "%d,%d,%s,%.3f,%.1f\n", sizes[si], kinds[ki].layers,
                             runs[r].name, wall, mib);
