@@ -75,7 +75,10 @@ int st_doc_build_pyramids(st_doc *d)
 {
     if (d->unbuilt && d->listener.fill) {
         unsigned filled = 0; /* what it could not fill, even on an error, is built below */
-        d->listener.fill(d->listener.user, d, &filled);
+        if (d->listener.fill(d->listener.user, d, &filled)) {
+            d->stats.fills_failed++;
+            snprintf(d->fill_error, sizeof d->fill_error, "%s", st_error_detail());
+        }
         d->unbuilt &= ~filled;
     }
     if (!d->unbuilt)

@@ -37,6 +37,8 @@ typedef struct st_sculpt_stats {
     size_t texels_reduced;  /* summed over rebuilds, per pyramid kept */
     size_t gaps_closed;     /* texels where the three-block rule closed a gap */
     size_t dropped_steps;   /* undo steps the memory cap dropped */
+    size_t fills_failed;    /* fills of unbuilt pyramids that failed (the CPU built
+                             * them instead); the last one's detail is fill_error */
 } st_sculpt_stats;
 
 /* Which pyramids a document keeps: a set of these bits. */
@@ -90,6 +92,7 @@ struct st_doc {
                             * the smooth bounds need, when smooth pyramids are kept) */
     st_history *hist;
     st_sculpt_stats stats;
+    char fill_error[256];
     st_doc_listener listener;
     int unheard[2][2];  /* highest changed level the listener has not taken */
     /* stroke in progress */

@@ -65,6 +65,7 @@ typedef struct editor {
     st_ui *ui;
     st_doc *doc;
     st_gpu_doc *gdoc;   /* the document's GPU mirror */
+    size_t fills_told;  /* the document's failed read-backs said so far */
     st_presets presets;
     char save_path[4096];
     st_render_params rp;
@@ -463,6 +464,7 @@ static void open_document(editor *e, const char *path)
         return;
     }
     e->previewed = e->shown = e->measured = false;
+    e->fills_told = 0;
     st_gpu_doc_destroy(&e->gdoc);
     st_doc_destroy(&e->doc);
     e->doc = d;
@@ -1096,6 +1098,12 @@ int st_cmd_edit(int argc, char **argv)
             set_message(&e, "rebuild failed:", st_error_detail());
         }
         e.rebuild_failing = rrc != ST_OK;
+        if (e.doc->stats.fills_failed != e.fills_told) { /* only time was lost: said once */
+            e.fills_told = e.doc->stats.fills_failed;
+            fprintf(stderr, "strata edit: the pyramid could not be read back from the GPU (%s); "
+                            "the CPU built it\n", e.doc->fill_error);
+            set_message(&e, "GPU read-back failed; the CPU built the pyramid:", e.doc->fill_error);
+        }
         if (e.title_dirty != e.dirty) {
             char title[4200];
             snprintf(title, sizeof title, "strata - %s%s", e.save_path, e.dirty ? " *" : "");

@@ -511,6 +511,40 @@ static void test_unbuilt_pyramids_are_built_before_an_edit(void **state)
     }
 }
 
+/* A listener whose fill fills one pyramid with garbage, says so, and fails. */
+static int failing_fill(void *user, const st_doc *d, unsigned *filled)
+{
+    (void)user;
+    st_pyramid *p = d->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP];
+    memset(p->lv[1].px, 0x7f, (size_t)p->lv[1].w * (size_t)p->lv[1].h * 4 * sizeof(float));
+    *filled = 0;
+    return st_fail(ST_ERR_UNSUPPORTED, "no read-back today");
+}
+
+/* A fill that fails costs only time: the CPU builds what it did not fill,
+ * and the document counts the failure and keeps its detail, for the editor
+ * to say. */
+static void test_failed_fill_is_counted_and_built(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("seams", 53, 37, &m), ST_OK);
+    st_doc *d = NULL;
+    assert_int_equal(st_doc_create(m, ST_DOC_SMOOTH_GAP | ST_DOC_UNBUILT, (size_t)16 << 20, &d),
+                     ST_OK);
+    st_doc_listen(d, &(st_doc_listener){.fill = failing_fill});
+    assert_int_equal(st_doc_build_pyramids(d), ST_OK);
+    assert_int_equal(d->stats.fills_failed, 1);
+    assert_non_null(strstr(d->fill_error, "no read-back today"));
+    assert_int_equal(d->unbuilt, 0u);
+    int k = doc_pyramid_differing(d);
+    if (k >= 0)
+        fail_msg("pyramid %d: %s", k, st_error_detail());
+    assert_int_equal(st_doc_build_pyramids(d), ST_OK); /* nothing left to fill */
+    assert_int_equal(d->stats.fills_failed, 1);
+    st_doc_destroy(&d);
+}
+
 static void test_level_rects_cover_ancestors(void **state)
 {
     (void)state;
@@ -583,6 +617,7 @@ int main(void)
         cmocka_unit_test(test_history_cap_and_redo),
         cmocka_unit_test(test_level_rects_cover_ancestors),
         cmocka_unit_test(test_unbuilt_pyramids_are_built_before_an_edit),
+        cmocka_unit_test(test_failed_fill_is_counted_and_built),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
