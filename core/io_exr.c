@@ -364,6 +364,23 @@ static int walk_threads(int n, int w, int h)
     return t < n ? (int)t : n;
 }
 
+/* Runs fn on workers [0, nt) of an array of `size`-byte workers: worker 0
+ * on the calling thread, the others on threads of their own, and returns
+ * when all are done. The workers take their work from a shared counter, so
+ * worker 0 also does what a thread that failed to start leaves. */
+static void run_workers(void *(*fn)(void *), void *workers, size_t size, int nt)
+{
+    pthread_t tid[WALK_THREADS];
+    bool started[WALK_THREADS] = {false};
+    char *wk = workers;
+    for (int t = 1; t < nt && t < WALK_THREADS; t++)
+        started[t] = pthread_create(&tid[t], NULL, fn, wk + (size_t)t * size) == 0;
+    fn(wk);
+    for (int t = 1; t < nt && t < WALK_THREADS; t++)
+        if (started[t])
+            pthread_join(tid[t], NULL);
+}
+
 /* Visits every chunk of level 0. A visitor's non-zero result stops the walk
  * and is returned; a decode failure is ST_ERR_FORMAT or ST_ERR_NOMEM. */
 static int walk_chunks(exr_in *in, bool native, chunk_visitor visit, void *user)
@@ -381,17 +398,10 @@ static int walk_chunks(exr_in *in, bool native, chunk_visitor visit, void *user)
     atomic_init(&j.done, 0);
     atomic_init(&j.stop, false);
     walk_worker workers[WALK_THREADS] = {{0}};
-    pthread_t tid[WALK_THREADS];
-    bool started[WALK_THREADS] = {false};
     int nt = walk_threads(j.n, in->w, in->h);
     for (int t = 0; t < nt; t++)
         workers[t] = (walk_worker){.job = &j, .main = t == 0};
-    for (int t = 1; t < nt; t++)
-        started[t] = pthread_create(&tid[t], NULL, walk_worker_run, &workers[t]) == 0;
-    walk_worker_run(&workers[0]); /* the others pick up what a failed start leaves */
-    for (int t = 1; t < nt; t++)
-        if (started[t])
-            pthread_join(tid[t], NULL);
+    run_workers(walk_worker_run, workers, sizeof workers[0], nt);
     exr_result_t er = EXR_ERR_SUCCESS;
     int vrc = ST_OK;
     for (int t = 0; t < nt; t++) {
@@ -849,8 +859,6 @@ static exr_result_t encode_chunks(exr_context_t ctx, int part, const st_image *i
     pthread_mutex_init(&j.lock, NULL);
     pthread_cond_init(&j.turn, NULL);
     enc_worker w[WALK_THREADS];
-    pthread_t tid[WALK_THREADS];
-    bool started[WALK_THREADS] = {false};
     int nt = walk_threads(j.n, img->w, img->h);
     atomic_store(&write_threads, nt);
     exr_result_t er = EXR_ERR_SUCCESS;
@@ -863,13 +871,8 @@ static exr_result_t encode_chunks(exr_context_t ctx, int part, const st_image *i
                 er = EXR_ERR_OUT_OF_MEMORY;
         }
     }
-    for (int t = 1; t < nt && !er; t++)
-        started[t] = pthread_create(&tid[t], NULL, encode_worker_run, &w[t]) == 0;
     if (!er)
-        encode_worker_run(&w[0]); /* the others take what a failed start leaves */
-    for (int t = 1; t < nt; t++)
-        if (started[t])
-            pthread_join(tid[t], NULL);
+        run_workers(encode_worker_run, w, sizeof w[0], nt);
     for (int t = 0; t < nt; t++)
         free(w[t].hbuf);
     if (!er)
