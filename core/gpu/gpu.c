@@ -59,8 +59,8 @@ void st_gpu_destroy(st_gpu **gp)
     st_gpu *g = *gp;
     for (int i = 0; i < 2; i++) {
         for (int r = 0; r < 2; r++)
-            if (g->prog_reduce[r][i])
-                glDeleteProgram(g->prog_reduce[r][i]);
+            if (g->reduce[r][i].prog)
+                glDeleteProgram(g->reduce[r][i].prog);
         if (g->prog_normals[i])
             glDeleteProgram(g->prog_normals[i]);
         if (g->prog_bound[i])

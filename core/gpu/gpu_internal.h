@@ -30,8 +30,12 @@ _Static_assert(ST_LEVELS <= ST_MAX_LEVELS && (1 << (ST_LEVELS - 1)) == ST_MAX_DI
 struct st_gpu {
     st_gl_context *ctx;
     st_gpu_info info;
-    /* by st_reduce and by whether the level read is in planes; 0 until used */
-    unsigned prog_reduce[2][2];
+    /* by st_reduce and by whether the level read is in planes; 0 until used,
+     * with the locations of the uniforms every pass sets */
+    struct {
+        unsigned prog;
+        int size, src_size;
+    } reduce[2][2];
     /* search variants: [0] level textures, [1] atlas RGBA, [2] atlas RG, [3] atlas R,
      * [4..7] the same for the smooth model, and [8..15] those with level 0
      * (and the map copy) in planes */

@@ -35,9 +35,12 @@ void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out)
 }
 
 /* The reduction's program for a level read in `planes`. */
-static int reduce_program(st_gpu *g, st_reduce r, const st_gpu_target *src, GLuint *out)
+/* The reduce program for reading `src`, made the first time it is asked
+ * for, in use, with its sampler set. */
+static int use_reduce_program(st_gpu *g, st_reduce r, const st_gpu_target *src, GLuint *out)
 {
-    unsigned *prog = &g->prog_reduce[r][src->planes > 1];
+    unsigned planes = src->planes > 1;
+    unsigned *prog = &g->reduce[r][planes].prog;
     if (!*prog) {
         int rc = st_shader_program("rect.vert",
                                    r == ST_REDUCE_GAP ? "planes.glsl+cover.glsl+reduce_gap.frag"
@@ -45,7 +48,12 @@ static int reduce_program(st_gpu *g, st_reduce r, const st_gpu_target *src, GLui
                                    st_gpu_plane_defines(src, NULL), prog);
         if (rc)
             return rc;
+        g->reduce[r][planes].size = glGetUniformLocation(*prog, "u_size");
+        g->reduce[r][planes].src_size = glGetUniformLocation(*prog, "u_src_size");
+        glUseProgram(*prog);
+        glUniform1i(glGetUniformLocation(*prog, "u_src"), 0); /* kept by the program */
     }
+    glUseProgram(*prog);
     *out = *prog;
     return ST_OK;
 }
@@ -246,13 +254,12 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
         if (n == 0)
             continue;
         GLuint prog; /* again each level: the atlas copy uses its own */
-        rc = reduce_program(g, p->desc.reduce, p->lv[k - 1], &prog);
+        rc = use_reduce_program(g, p->desc.reduce, p->lv[k - 1], &prog);
         if (rc)
             break;
-        glUseProgram(prog);
-        glUniform1i(glGetUniformLocation(prog, "u_src"), 0);
-        glUniform2f(glGetUniformLocation(prog, "u_size"), (float)p->w[k], (float)p->h[k]);
-        glUniform2i(glGetUniformLocation(prog, "u_src_size"), p->w[k - 1], p->h[k - 1]);
+        unsigned planes = p->lv[k - 1]->planes > 1;
+        glUniform2f(g->reduce[p->desc.reduce][planes].size, (float)p->w[k], (float)p->h[k]);
+        glUniform2i(g->reduce[p->desc.reduce][planes].src_size, p->w[k - 1], p->h[k - 1]);
         glBindFramebuffer(GL_FRAMEBUFFER, p->lv[k]->fbo);
         glViewport(0, 0, p->w[k], p->h[k]);
         st_gpu_bind_planes(p->lv[k - 1], prog, "u_src_p", ST_UNIT_SRC_PLANES);
