@@ -748,7 +748,7 @@ static int write_screenshot(editor *e, const char *path)
  * its stage and progress over the view the same way, until it ends. */
 typedef struct loading {
     editor *e;
-    const char *name;
+    char header[512]; /* "opening NAME" */
     st_progress_fn prev;
     void *prev_user;
     double last;
@@ -821,9 +821,7 @@ static void on_loading(void *user, st_progress_event ev, const char *what, doubl
         return; /* at most 20 frames a second of it */
     l->last = now;
     l->shown = true;
-    char header[512];
-    snprintf(header, sizeof header, "opening %.400s", l->name);
-    draw_loading(l->e, l->opening ? header : NULL, what,
+    draw_loading(l->e, l->opening ? l->header : NULL, what,
                  ev == ST_PROGRESS_BEGIN ? 0.0 : ev == ST_PROGRESS_END ? 1.0 : done);
 }
 
@@ -832,9 +830,7 @@ static void loading_begin(loading *l)
     st_progress_current(&l->prev, &l->prev_user);
     st_progress_hook(on_loading, l);
     l->on = l->opening = true;
-    char header[512];
-    snprintf(header, sizeof header, "opening %.400s", l->name);
-    draw_loading(l->e, header, "", 0.0);
+    draw_loading(l->e, l->header, "", 0.0);
 }
 
 static void loading_end(loading *l)
@@ -937,11 +933,13 @@ int st_cmd_edit(int argc, char **argv)
      * map has come (reading it, building its pyramids) until the first frame. */
     glfwSetErrorCallback(on_glfw_error);
     bool display = !rc && open_display();
-    loading ld = {.e = &e, .name = recover ? "the recovery file" : path ? path : "the default scene"};
+    loading ld = {.e = &e};
+    snprintf(ld.header, sizeof ld.header, "opening %.400s",
+             recover ? "the recovery file" : path ? path : "the default scene");
     if (display) {
         /* the title starts with "strata" once the editor takes input */
         char title[600];
-        snprintf(title, sizeof title, "opening %.400s - strata", ld.name);
+        snprintf(title, sizeof title, "%s - strata", ld.header);
         rc = st_glfw_window_create(ww, wh, title, 1, &e.win);
         if (!rc) {
             st_glfw_context_wrap(e.win, &e.ctx);
