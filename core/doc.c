@@ -40,7 +40,7 @@ static void point_level0(st_doc *d)
             d->pyr[ST_SURFACE_COLUMNS][r]->lv[0].px = d->map->px;
 }
 
-void st_doc_texels_released(st_doc *d)
+void st_doc_texels_moved(st_doc *d)
 {
     point_level0(d);
 }
@@ -123,11 +123,17 @@ unsigned st_doc_pyramids(const st_doc *d)
 int st_doc_want(st_doc *d, unsigned pyramids)
 {
     st_pyramid *made[2][2] = {{NULL, NULL}, {NULL, NULL}};
-    bool building = false; /* a pyramid built now reads the texels */
-    for (int k = 0; k < 4; k++)
-        building |= (pyramids & ST_DOC_PYR(k / 2, k % 2)) && !d->pyr[k / 2][k % 2] &&
-                    !(pyramids & ST_DOC_UNBUILT);
-    if (building) {
+    /* Texels that are away come back first, so that a failure changes
+     * nothing, when a pyramid is added (built now, or made by the mirror
+     * from the texels) or when none is left (the mirror's last copy of them
+     * would go with it); dropping some of several needs none of them. */
+    bool adding = false, kept = false;
+    for (int k = 0; k < 4; k++) {
+        bool wanted = (pyramids & ST_DOC_PYR(k / 2, k % 2)) != 0;
+        adding |= wanted && !d->pyr[k / 2][k % 2];
+        kept |= wanted;
+    }
+    if (adding || !kept) {
         int rc = st_doc_texels(d);
         if (rc)
             return rc;

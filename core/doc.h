@@ -1,7 +1,9 @@
 /* doc.h: the editing pipeline shared by the editor, --replay and `sculpt`.
  *
  * A document owns the CPU master map, the dirty tiles, the incremental CPU
- * pyramids (gap and/or paper, as asked) and the undo history. Strokes edit
+ * pyramids (gap and/or paper, as asked) and the undo history. Until the
+ * first edit, the map's texels may live only in the GPU mirror
+ * (st_gpu_doc_create_releasing); st_doc_texels brings them back. Strokes edit
  * the map dab by dab and mark the tiles they touch; st_doc_rebuild brings the
  * pyramids up to date over those tiles only, and clears them.
  *
@@ -78,7 +80,7 @@ typedef struct st_doc_listener {
      * *filled (ST_DOC_PYR bits) */
     int (*fill)(void *user, const st_doc *d, unsigned *filled);
     /* fill px (w * h * 4 floats) with the map's texels while they live only
-     * in the mirror (st_doc_texels_released): nothing has edited them since
+     * in the mirror (st_doc_texels_moved): nothing has edited them since
      * the mirror's copy was made */
     int (*fill_map)(void *user, const st_doc *d, float *px);
     void *user;
@@ -121,12 +123,14 @@ int st_doc_want(st_doc *d, unsigned pyramids);
  * cannot come back (what is not built stays unbuilt). */
 int st_doc_build_pyramids(st_doc *d);
 
-/* The map's texels were freed (st_map_release_texels) once the listener's
- * mirror held them: the document forgets every pointer to them until
- * st_doc_texels brings them back. Only for a document with a listener that
- * has fill_map, and no stroke or dirty tile: nothing is then unsaved that the
- * mirror alone holds, since every edit brings the texels back first. */
-void st_doc_texels_released(st_doc *d);
+/* The map's texel array was freed (st_map_release_texels, once a mirror
+ * held the texels) or replaced behind the document's back: what aliases it
+ * (a column pyramid's level 0) follows map->px, NULL included. While px is
+ * NULL, st_doc_texels brings the texels back through the listener's
+ * fill_map. Only for a document with no edits (no stroke, dirty tile, undo
+ * or redo step): nothing is then unsaved that the mirror alone holds, since
+ * every edit brings the texels back first. */
+void st_doc_texels_moved(st_doc *d);
 
 /* Whether the map's texels live only in the listener's mirror. */
 bool st_doc_texels_away(const st_doc *d);
@@ -134,9 +138,10 @@ bool st_doc_texels_away(const st_doc *d);
 /* Brings the map's texels back from the mirror when they are away (ST_OK at
  * once when they are here). Every call of the document that reads or edits
  * the map does so first; whoever else reads d->map's texels (saving,
- * picking, tracing) calls it before. Errors: ST_ERR_NOMEM, ST_ERR_STATE (no
- * listener fills them), or the fill's error; the texels then stay in the
- * mirror, and a later call tries again. */
+ * picking, tracing) calls it before. Errors: ST_ERR_NOMEM,
+ * ST_ERR_UNSUPPORTED (no listener fills them: the mirror that held them is
+ * gone), or the fill's error; the texels then stay in the mirror, and a
+ * later call tries again. */
 int st_doc_texels(st_doc *d);
 
 /* The ST_DOC_PYR bits of the pyramids kept. */

@@ -66,6 +66,7 @@ typedef struct editor {
     st_doc *doc;
     st_gpu_doc *gdoc;   /* the document's GPU mirror */
     size_t fills_told;  /* the document's failed read-backs said so far */
+    double texels_failed_at; /* when bringing the texels back last failed (0: never) */
     st_presets presets;
     char save_path[4096];
     st_render_params rp;
@@ -134,9 +135,20 @@ static void save_path_for(const char *path, bool native, char *out, size_t n)
 static int texels(editor *e)
 {
     int rc = st_doc_texels(e->doc);
+    e->texels_failed_at = rc ? st_seconds() : 0.0;
     if (rc)
         set_message(e, "GPU read-back failed:", st_error_detail());
     return rc;
+}
+
+/* The same for what happens without being asked (picking under the moving
+ * cursor, the iterations measure): after a failure, tried again only some
+ * seconds later, not at every event. */
+static int texels_unasked(editor *e)
+{
+    if (e->texels_failed_at > 0.0 && st_seconds() - e->texels_failed_at < 5.0)
+        return st_fail(ST_ERR_NOMEM, "the map's texels are still on the GPU only");
+    return texels(e);
 }
 
 static int save_map(editor *e, const char *path)
@@ -228,7 +240,7 @@ static bool pick(editor *e, double mx, double my, float out[3], int *surface)
     st_render_params rp = e->rp;
     rp.width = fw - PANEL_W;
     rp.height = fh;
-    if (px < 0 || rp.width <= 0 || texels(e))
+    if (px < 0 || rp.width <= 0 || texels_unasked(e))
         return false;
     const st_map *m = e->doc->map;
     float ro[3], rd[3];
@@ -696,7 +708,11 @@ static void measure_iterations(editor *e, int vw, int vh)
     const st_map *m = e->doc->map;
     int red = st_method_reduce(e->rp.opts.method);
     /* the first time, the pyramid and the texels come back from the GPU */
-    if ((red >= 0 && st_doc_build_pyramids(e->doc)) || texels(e))
+    if (red >= 0 && st_doc_build_pyramids(e->doc)) {
+        set_message(e, "cannot measure the iterations:", st_error_detail());
+        return;
+    }
+    if (texels_unasked(e))
         return;
     const st_pyramid *p = red >= 0 ? e->doc->pyr[e->rp.opts.surface][red] : NULL;
     if (red >= 0 && !p)
@@ -1077,8 +1093,12 @@ int st_cmd_edit(int argc, char **argv)
             if (wrc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 set_message(&e, "", st_error_detail());
-                e.rp.opts = (st_trace_opts){.method = ST_METHOD_MAXMIN,
-                                            .surface = e.rp.opts.surface};
+                /* back to a view that a pyramid on the GPU can draw: this
+                 * surface model's gap pyramid, else the other's */
+                st_surface sf = e.rp.opts.surface;
+                if (!e.gdoc->pyr[sf][ST_REDUCE_GAP] && e.gdoc->pyr[1 - sf][ST_REDUCE_GAP])
+                    sf = (st_surface)(1 - sf);
+                e.rp.opts = (st_trace_opts){.method = ST_METHOD_MAXMIN, .surface = sf};
                 e.rp.view = ST_VIEW_SHADED;
             }
         }
@@ -1130,8 +1150,11 @@ int st_cmd_edit(int argc, char **argv)
             /* a document's first frame is the quick reduced one; the next
              * finishes it whole, in one update: nothing waits for input yet,
              * and bands would cost a swap each */
-            rc = st_frame_update(e.frame, e.doc->map, p, pyr[ST_REDUCE_PAPER], &rp,
-                                 e.shown || !e.previewed ? 12.0 : 1e9, &fi);
+            /* no twin to draw from (the GPU could make none): the view waits,
+             * the work is kept, and the next frame asks again */
+            rc = p ? st_frame_update(e.frame, e.doc->map, p, pyr[ST_REDUCE_PAPER], &rp,
+                                     e.shown || !e.previewed ? 12.0 : 1e9, &fi)
+                   : ST_OK;
             if (rc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 break;

@@ -100,6 +100,9 @@ static stage session(bool record, bool lazy, int *line)
     }
     if (lazy ? st_gpu_doc_create_releasing(gpu, d, &gd) : st_gpu_doc_create(gpu, d, &gd)) {
         assert_null(gd);
+        /* texels let go before the failure were read back: the map is whole */
+        assert_false(st_doc_texels_away(d));
+        assert_true(same_map(d->map, 0));
         failed = GPU_DOC;
         goto done;
     }
@@ -111,8 +114,12 @@ static stage session(bool record, bool lazy, int *line)
              * still on the GPU alone if reading it back failed) */
             assert_int_equal(rc, ST_ERR_NOMEM);
             assert_non_null(strstr(st_error_detail(), "refused"));
-            assert_true(!st_doc_texels_away(d) || (lazy && i == 0));
+            if (st_doc_texels_away(d))
+                assert_true(lazy && i == 0); /* reading them back failed */
+            else
+                assert_true(same_map(d->map, i));
             check_recovers(d, gd);
+            assert_true(same_map(d->map, i));
             *line = i + 1;
             failed = LINE;
             goto done;

@@ -545,6 +545,69 @@ static void test_failed_fill_is_counted_and_built(void **state)
     st_doc_destroy(&d);
 }
 
+/* A mirror that holds the texels, and fails to give them back while told to. */
+typedef struct holder {
+    const st_map *copy;
+    bool fail;
+    int fills;
+} holder;
+
+static int hold_fill_map(void *user, const st_doc *d, float *px)
+{
+    holder *h = user;
+    h->fills++;
+    if (h->fail)
+        return st_fail(ST_ERR_NOMEM, "no room today");
+    memcpy(px, h->copy->px, (size_t)d->map->w * (size_t)d->map->h * 4 * sizeof(float));
+    return ST_OK;
+}
+
+/* While the texels are away and cannot come back, nothing that needs them
+ * changes anything: a pyramid added, every pyramid dropped, a stroke. What
+ * needs none of them goes on: dropping one of two pyramids, an undo with
+ * nothing to take back. Once they can come back, they do, whole, once. */
+static void test_texels_away_until_they_can_come_back(void **state)
+{
+    (void)state;
+    st_map *m = NULL, *copy = NULL;
+    assert_int_equal(st_scene_create("seams", 45, 31, &m), ST_OK);
+    assert_int_equal(st_map_clone(m, &copy), ST_OK);
+    st_doc *d = NULL;
+    unsigned two = ST_DOC_SMOOTH_GAP | ST_DOC_COLUMNS_GAP;
+    assert_int_equal(st_doc_create(m, two, (size_t)16 << 20, &d), ST_OK);
+    holder h = {.copy = copy, .fail = true};
+    st_doc_listen(d, &(st_doc_listener){.fill_map = hold_fill_map, .user = &h});
+    st_map_release_texels(d->map);
+    st_doc_texels_moved(d);
+    assert_true(st_doc_texels_away(d));
+    assert_null(d->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]->lv[0].px);
+    unsigned all = two | ST_DOC_SMOOTH_PAPER | ST_DOC_COLUMNS_PAPER;
+    assert_int_equal(st_doc_want(d, all | ST_DOC_UNBUILT), ST_ERR_NOMEM);
+    assert_int_equal(st_doc_want(d, 0), ST_ERR_NOMEM);
+    assert_int_equal(st_doc_pyramids(d), two);
+    float pt[2] = {20, 15};
+    int rc = st_doc_stroke(d, preset("raise"), 0, pt, 1);
+    assert_int_equal(rc, ST_ERR_NOMEM);
+    assert_non_null(strstr(st_error_detail(), "refused"));
+    assert_non_null(strstr(st_error_detail(), "no room today"));
+    assert_false(st_doc_undo(d));
+    assert_int_equal(st_doc_want(d, ST_DOC_SMOOTH_GAP), ST_OK);
+    assert_true(st_doc_texels_away(d));
+    assert_int_equal(h.fills, 3);
+    h.fail = false;
+    assert_int_equal(st_doc_stroke(d, preset("raise"), 0, pt, 1), ST_OK);
+    assert_int_equal(h.fills, 4);
+    assert_true(st_doc_undo(d));
+    assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+    assert_int_equal(memcmp(d->map->px, copy->px, 45 * 31 * 4 * sizeof(float)), 0);
+    int k = doc_pyramid_differing(d);
+    if (k >= 0)
+        fail_msg("pyramid %d: %s", k, st_error_detail());
+    assert_int_equal(h.fills, 4);
+    st_doc_destroy(&d);
+    st_map_destroy(&copy);
+}
+
 static void test_level_rects_cover_ancestors(void **state)
 {
     (void)state;
@@ -618,6 +681,7 @@ int main(void)
         cmocka_unit_test(test_level_rects_cover_ancestors),
         cmocka_unit_test(test_unbuilt_pyramids_are_built_before_an_edit),
         cmocka_unit_test(test_failed_fill_is_counted_and_built),
+        cmocka_unit_test(test_texels_away_until_they_can_come_back),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -143,7 +143,8 @@ int st_gpu_pyramid_create(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc 
                           st_gpu_pyramid **out);
 /* The same, for a caller that has no more use for the map's texels: they
  * are freed as soon as they are on the GPU (st_map_release_texels; `m` keeps
- * its size and depth), which lowers the peak by one copy of the map. */
+ * its size and depth), which lowers the peak by one copy of the map. A
+ * failure after that reads them back into `m` where memory allows. */
 int st_gpu_pyramid_create_releasing(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d,
                                     st_gpu_pyramid **out);
 void st_gpu_pyramid_destroy(st_gpu_pyramid **p);
@@ -276,9 +277,11 @@ int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out);
 /* The same, for a document with no edits yet (a map just opened): the map's
  * texels are freed as soon as they are on the GPU, and read back from it
  * when the CPU first needs them (st_doc_texels), so that until then the map
- * is held once, not twice. A document with edits keeps its texels. If the
- * mirror goes while they are away, they go with it: destroy the document
- * too, or call st_doc_texels first. */
+ * is held once, not twice. A document with edits keeps its texels. On a
+ * failure after the texels were freed, they are read back from the GPU
+ * before its textures go, where memory allows; else the document has none
+ * left and must be destroyed. If the mirror goes while they are away, they
+ * go with it: destroy the document too, or call st_doc_texels first. */
 int st_gpu_doc_create_releasing(st_gpu *g, st_doc *d, st_gpu_doc **out);
 /* Follows the document's set of pyramids after st_doc_want: builds the GPU
  * copies of new ones, frees those of pyramids it dropped. The document's

@@ -85,14 +85,16 @@ static int on_fill_map(void *user, const st_doc *d, float *px)
 static int sync(st_gpu_doc *gd, bool release)
 {
     st_doc *d = gd->doc;
-    bool change = false, making = false;
+    bool making = false, staying = false;
     for (int k = 0; k < 4; k++) {
-        change |= !d->pyr[k / 2][k % 2] != !gd->pyr[k / 2][k % 2];
         making |= d->pyr[k / 2][k % 2] && !gd->pyr[k / 2][k % 2];
+        staying |= d->pyr[k / 2][k % 2] && gd->pyr[k / 2][k % 2];
     }
-    /* texels that live only in the twins come back before any twin goes,
-     * and before a new one is made of them */
-    int rc = change ? st_doc_texels(d) : ST_OK;
+    /* texels that live only in the twins come back before a new twin is
+     * made of them, and before the last twin that holds them goes; when
+     * they cannot, nothing changes (st_doc_want brought them back already
+     * where it added or dropped every pyramid) */
+    int rc = making || !staying ? st_doc_texels(d) : ST_OK;
     if (rc)
         return rc;
     /* first free the twins of pyramids the document dropped: a make that
@@ -131,8 +133,8 @@ static int doc_create(st_gpu *g, st_doc *d, bool release, st_gpu_doc **out)
     release &= !d->in_stroke && !d->dirty.count && !st_history_undo_count(d->hist) &&
                !st_history_redo_count(d->hist) && !st_doc_texels_away(d);
     int rc = sync(gd, release);
-    if (st_doc_texels_away(d))
-        st_doc_texels_released(d); /* also on failure: no pointer to them stays */
+    if (release)
+        st_doc_texels_moved(d); /* freed, or on a failure read back anew */
     if (rc) {
         st_gpu_doc_destroy(&gd);
         return rc;

@@ -396,6 +396,22 @@ static int build_from_level0(st_gpu_pyramid *p, st_gpu_rebuild_info *info, bool 
     return rc;
 }
 
+/* After a failure past the release: the texels back from the texture they
+ * were uploaded to, where memory allows (the error reported stays the
+ * first one). */
+static void restore_texels(st_gpu_pyramid *p, st_map *m)
+{
+    char why[512];
+    snprintf(why, sizeof why, "%s", st_error_detail());
+    size_t bytes;
+    float *px = st_map_bytes(m->w, m->h, &bytes) ? NULL : st_malloc(bytes);
+    if (px && st_gpu_target_read_rgba(p->map ? p->map : p->lv[0], px) == ST_OK)
+        m->px = px;
+    else
+        free(px);
+    st_fail(ST_OK, "%s", why);
+}
+
 /* The texture the map's texels are uploaded into is made and filled first,
  * so that `release` can free the CPU copy before the other textures exist:
  * the peak holds the map once on each side, not once plus every level. */
@@ -432,6 +448,8 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
     if (!rc)
         rc = build_from_level0(p, &info, true);
     if (rc) {
+        if (!m->px)
+            restore_texels(p, m);
         st_gpu_pyramid_destroy(&p);
         return rc;
     }
