@@ -288,9 +288,11 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
 {
     st_rebuild_info total = {.tiles = d->dirty.count};
     if (d->dirty.count) {
-        /* the updates below start from them; dirty tiles come from edits,
-         * which brought the texels back */
+        /* the updates below start from them (dirty tiles come from edits,
+         * which brought the texels back: the second call returns at once) */
         int rc = st_doc_build_pyramids(d);
+        if (!rc)
+            rc = st_doc_texels(d);
         if (rc)
             return rc;
         int levels = st_pyramid_level_count(d->map->w, d->map->h);

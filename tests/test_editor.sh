@@ -63,7 +63,7 @@ check 'run "$S" bench scale --size 64 --no-compression -o bs'
 check '[[ $(grep -c "^64,[14],edit," bs/scale.csv) -eq 2 ]] && ! grep -q "no DISPLAY" out.txt'
 # and refuses to time, as the editor, the headless render of an editor that
 # could not open its window
-run env DISPLAY=:12345 "$S" bench scale --size 64 --no-compression -o bs-dead
+run env -u WAYLAND_DISPLAY DISPLAY=:12345 "$S" bench scale --size 64 --no-compression -o bs-dead
 check '[[ $? -eq 1 && $(wc -l <err.txt) -eq 1 ]] && grep -q "could not open a window" err.txt'
 
 # the column model is another surface: the same map looks different
