@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "alloc.h"
+#include "progress.h"
 #include "result.h"
 
 int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
@@ -47,39 +48,137 @@ void st_doc_texels_moved(st_doc *d)
 
 bool st_doc_texels_away(const st_doc *d) { return d->map->px == NULL; }
 
+/* Rows of a band: about 4 MiB of RGBA floats, or the budget when that is
+ * less, at least one row. */
+static int band_rows(int w, size_t budget)
+{
+    size_t bytes = budget < ((size_t)4 << 20) ? budget : ((size_t)4 << 20);
+    size_t n = bytes / ((size_t)w * 4 * sizeof(float));
+    return n < 1 ? 1 : n > (size_t)ST_MAX_DIM ? ST_MAX_DIM : (int)n;
+}
+
+/* The first level a CPU pyramid stores: the column model's level 0 is the
+ * map itself. */
+static int first_level(const st_pyramid *p) { return p->surface == ST_SURFACE_COLUMNS ? 1 : 0; }
+
+/* How far the fill of pyramid (s, r) has come, as a fraction of its texels. */
+static double pyramid_filled(const st_doc *d, int s, int r)
+{
+    const st_pyramid *p = d->pyr[s][r];
+    double all = 0.0, done = 0.0;
+    for (int k = first_level(p); k < p->levels; k++) {
+        double n = (double)p->lv[k].w * p->lv[k].h;
+        all += n;
+        done += k < d->fill_level[s][r] ? n
+                : k == d->fill_level[s][r] ? (double)p->lv[k].w * d->fill_row[s][r] : 0.0;
+    }
+    return all > 0.0 ? done / all : 1.0;
+}
+
+/* Goes on with the fill of the unbuilt pyramid (s, r) for about `budget`
+ * bytes; *done once it has every level. */
+static int fill_pyramid(st_doc *d, int s, int r, size_t budget, bool steps, bool *done)
+{
+    st_pyramid *p = d->pyr[s][r];
+    int *k = &d->fill_level[s][r], *row = &d->fill_row[s][r];
+    if (*k < first_level(p))
+        *k = first_level(p);
+    size_t spent = 0;
+    while (*k < p->levels && spent < budget) {
+        st_level *L = &p->lv[*k];
+        int n = band_rows(L->w, budget);
+        n = n < L->h - *row ? n : L->h - *row;
+        int rc = d->listener.fill_rows(d->listener.user, d, ST_DOC_PYR(s, r), *k, *row, *row + n,
+                                       L->px + (size_t)*row * (size_t)L->w * 4);
+        if (rc)
+            return rc;
+        spent += (size_t)n * (size_t)L->w * 4 * sizeof(float);
+        *row += n;
+        if (*row >= L->h) {
+            ++*k;
+            *row = 0;
+        }
+        if (steps)
+            st_progress_step(pyramid_filled(d, s, r));
+    }
+    *done = *k >= p->levels;
+    return ST_OK;
+}
+
+/* Goes on bringing the texels back for about `budget` bytes; *done once
+ * they are all here (map->px is set then, not before). */
+static int fill_texels(st_doc *d, size_t budget, bool steps, bool *done)
+{
+    st_map *m = d->map;
+    if (!d->back_px) {
+        size_t bytes;
+        int rc = st_map_bytes(m->w, m->h, &bytes);
+        if (rc)
+            return rc;
+        d->back_px = st_malloc(bytes);
+        if (!d->back_px)
+            return st_fail(ST_ERR_NOMEM, "out of memory bringing the %dx%d map back from the GPU",
+                           m->w, m->h);
+        d->back_rows = 0;
+    }
+    size_t spent = 0;
+    while (d->back_rows < m->h && spent < budget) {
+        int n = band_rows(m->w, budget), y0 = d->back_rows;
+        n = n < m->h - y0 ? n : m->h - y0;
+        int rc = d->listener.fill_rows(d->listener.user, d, ST_DOC_MAP, 0, y0, y0 + n,
+                                       d->back_px + (size_t)y0 * (size_t)m->w * 4);
+        if (rc)
+            return rc;
+        spent += (size_t)n * (size_t)m->w * 4 * sizeof(float);
+        d->back_rows += n;
+        if (steps)
+            st_progress_step((double)d->back_rows / m->h);
+    }
+    *done = d->back_rows >= m->h;
+    if (*done) {
+        m->px = d->back_px;
+        d->back_px = NULL;
+        point_level0(d);
+    }
+    return ST_OK;
+}
+
+static bool holds(const st_doc *d, unsigned which)
+{
+    return d->listener.fill_rows && d->listener.holds &&
+           d->listener.holds(d->listener.user, d, which);
+}
+
 int st_doc_texels(st_doc *d)
 {
     if (d->map->px)
         return ST_OK;
-    if (!d->listener.fill_map)
+    if (!holds(d, ST_DOC_MAP))
         return st_fail(ST_ERR_UNSUPPORTED, "the map's texels went with the GPU copy that held them");
-    size_t bytes;
-    int rc = st_map_bytes(d->map->w, d->map->h, &bytes);
-    if (rc)
-        return rc;
-    float *px = st_malloc(bytes);
-    if (!px)
-        return st_fail(ST_ERR_NOMEM, "out of memory bringing the %dx%d map back from the GPU",
-                       d->map->w, d->map->h);
-    rc = d->listener.fill_map(d->listener.user, d, px);
-    if (rc) {
-        free(px);
-        return rc;
-    }
-    d->map->px = px;
-    point_level0(d);
-    return ST_OK;
+    st_progress_begin("reading the map back from the GPU");
+    bool done = false;
+    int rc = fill_texels(d, SIZE_MAX, true, &done);
+    st_progress_end(!rc);
+    return rc; /* on an error, the rows read so far stay for the next try */
 }
 
 int st_doc_build_pyramids(st_doc *d)
 {
-    if (d->unbuilt && d->listener.fill) {
-        unsigned filled = 0; /* what it could not fill, even on an error, is built below */
-        if (d->listener.fill(d->listener.user, d, &filled)) {
+    for (int k = 0; k < 4 && d->unbuilt; k++) {
+        int s = k / 2, r = k % 2;
+        if (!(d->unbuilt & ST_DOC_PYR(s, r)) || !holds(d, ST_DOC_PYR(s, r)))
+            continue;
+        st_progress_begin("reading the pyramid back from the GPU");
+        bool done = false;
+        int rc = fill_pyramid(d, s, r, SIZE_MAX, true, &done);
+        st_progress_end(!rc);
+        if (rc) { /* what it could not fill is built below */
             d->stats.fills_failed++;
             snprintf(d->fill_error, sizeof d->fill_error, "%s", st_error_detail());
+            d->fill_level[s][r] = d->fill_row[s][r] = 0;
+        } else {
+            d->unbuilt &= ~ST_DOC_PYR(s, r);
         }
-        d->unbuilt &= ~filled;
     }
     if (!d->unbuilt)
         return ST_OK;
@@ -88,10 +187,33 @@ int st_doc_build_pyramids(st_doc *d)
         return rc;
     for (int s = 0; s < 2; s++)
         for (int r = 0; r < 2; r++)
-            if (d->unbuilt & ST_DOC_PYR(s, r))
+            if (d->unbuilt & ST_DOC_PYR(s, r)) {
                 st_pyramid_build(d->pyr[s][r], d->map);
+                d->fill_level[s][r] = d->fill_row[s][r] = 0;
+            }
     d->unbuilt = 0;
     return ST_OK;
+}
+
+bool st_doc_fill_some(st_doc *d, size_t budget)
+{
+    bool done = true;
+    if (!d->map->px) {
+        if (!holds(d, ST_DOC_MAP) || fill_texels(d, budget, false, &done))
+            return true; /* st_doc_texels tries again when asked */
+        return false;    /* the rest of them, or the pyramids, next time */
+    }
+    for (int k = 0; k < 4; k++) {
+        int s = k / 2, r = k % 2;
+        if (!(d->unbuilt & ST_DOC_PYR(s, r)) || !holds(d, ST_DOC_PYR(s, r)))
+            continue;
+        if (fill_pyramid(d, s, r, budget, false, &done))
+            return true; /* the next st_doc_build_pyramids starts it again */
+        if (done)
+            d->unbuilt &= ~ST_DOC_PYR(s, r);
+        return false;
+    }
+    return true;
 }
 
 void st_doc_destroy(st_doc **dp)
@@ -107,6 +229,7 @@ void st_doc_destroy(st_doc **dp)
     st_level_rects_free(d->rects);
     st_brush_free(&d->brush);
     st_map_destroy(&d->map);
+    free(d->back_px);
     free(d);
     *dp = NULL;
 }
@@ -156,6 +279,7 @@ int st_doc_want(st_doc *d, unsigned pyramids)
             if (made[s][r]) {
                 d->pyr[s][r] = made[s][r];
                 d->unheard[s][r] = -1;
+                d->fill_level[s][r] = d->fill_row[s][r] = 0;
                 if (pyramids & ST_DOC_UNBUILT)
                     d->unbuilt |= ST_DOC_PYR(s, r);
             } else if (!(pyramids & ST_DOC_PYR(s, r))) {

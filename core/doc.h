@@ -65,24 +65,29 @@ typedef struct st_doc_update {
     int levels_changed[2][2];    /* [surface][reduce]: highest level that changed, or -1 */
 } st_doc_update;
 
+/* With st_doc_listener.fill_rows: the map's texels, beside the ST_DOC_PYR bits. */
+#define ST_DOC_MAP (1u << 5)
+
 /* Callbacks of whoever mirrors the document; any may be NULL. A non-zero
  * result of `rebuilt` or `check` is the error of the rebuild or check that
- * called it; a failed `fill` costs only time (the CPU builds what it did not
- * fill). */
+ * called it; a failed fill of a pyramid costs only time (the CPU builds what
+ * was not filled). */
 typedef struct st_doc_listener {
     /* after the CPU pyramids are up to date, before the dirty tiles clear */
     int (*rebuilt)(void *user, const st_doc *d, const st_doc_update *u);
     /* compare the mirror of the pyramid `full` is a full rebuild of with it */
     int (*check)(void *user, const st_doc *d, const st_pyramid *full);
-    /* fill the unbuilt pyramids it can, each with the pyramid of the map as
-     * it was when the mirror's copy was made (every change since is in the
-     * dirty tiles, which the next rebuild reduces), and say which in
-     * *filled (ST_DOC_PYR bits) */
-    int (*fill)(void *user, const st_doc *d, unsigned *filled);
-    /* fill px (w * h * 4 floats) with the map's texels while they live only
-     * in the mirror (st_doc_texels_moved): nothing has edited them since
-     * the mirror's copy was made */
-    int (*fill_map)(void *user, const st_doc *d, float *px);
+    /* whether the mirror holds a copy of `which` (an ST_DOC_PYR bit, or
+     * ST_DOC_MAP) to fill from */
+    bool (*holds)(void *user, const st_doc *d, unsigned which);
+    /* fill rows [y0, y1) of level `level` of `which` (of the map itself for
+     * ST_DOC_MAP), RGBA floats into dst, from the mirror's copy: for an
+     * unbuilt pyramid, the pyramid of the map as it was when that copy was
+     * made (every change since is in the dirty tiles, which the next rebuild
+     * reduces); for the map while its texels live only in the mirror
+     * (st_doc_texels_moved), the map, which nothing has edited since */
+    int (*fill_rows)(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
+                     float *dst);
     void *user;
 } st_doc_listener;
 
@@ -95,6 +100,12 @@ struct st_doc {
     st_history *hist;
     st_sculpt_stats stats;
     char fill_error[256];
+    /* fills in progress (st_doc_fill_some): the level and row each unbuilt
+     * pyramid's has come to, and the texels being brought back (rows
+     * [0, back_rows) of back_px) while map->px is still NULL */
+    int fill_level[2][2], fill_row[2][2];
+    float *back_px;
+    int back_rows;
     st_doc_listener listener;
     int unheard[2][2];  /* highest changed level the listener has not taken */
     /* stroke in progress */
@@ -127,12 +138,13 @@ int st_doc_build_pyramids(st_doc *d);
  * held the texels) or replaced behind the document's back: what aliases it
  * (a column pyramid's level 0) follows map->px, NULL included. While px is
  * NULL, st_doc_texels brings the texels back through the listener's
- * fill_map. Only for a document with no edits (no stroke, dirty tile, undo
+ * fill_rows. Only for a document with no edits (no stroke, dirty tile, undo
  * or redo step): nothing is then unsaved that the mirror alone holds, since
  * every edit brings the texels back first. */
 void st_doc_texels_moved(st_doc *d);
 
-/* Whether the map's texels live only in the listener's mirror. */
+/* Whether the map's texels live only in the listener's mirror (also while
+ * st_doc_fill_some is bringing them back). */
 bool st_doc_texels_away(const st_doc *d);
 
 /* Brings the map's texels back from the mirror when they are away (ST_OK at
@@ -143,6 +155,15 @@ bool st_doc_texels_away(const st_doc *d);
  * gone), or the fill's error; the texels then stay in the mirror, and a
  * later call tries again. */
 int st_doc_texels(st_doc *d);
+
+/* Brings back, for about `budget` bytes, part of what lives only in the
+ * mirror: the map's texels first, then the unbuilt pyramids, level by level,
+ * in bands of rows. For a caller with idle time (the editor between frames),
+ * so that the work that needs it all finds it done, or only the rest to
+ * bring. Returns true when nothing is left to bring back this way (also
+ * when a band could not be filled: st_doc_texels and st_doc_build_pyramids
+ * then do the rest, when asked). Reports no progress. */
+bool st_doc_fill_some(st_doc *d, size_t budget);
 
 /* The ST_DOC_PYR bits of the pyramids kept. */
 unsigned st_doc_pyramids(const st_doc *d);

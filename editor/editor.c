@@ -58,6 +58,11 @@ static const char *recovery_path(void)
     return path;
 }
 
+/* What one pass between frames brings back from the GPU, at most: 16 MiB
+ * (on llvmpipe here, 36 ms a pass on average and 53 ms at worst, on maps
+ * of 8192 and 16384 texels a side). */
+#define FILL_BUDGET ((size_t)16 << 20)
+
 typedef struct editor {
     GLFWwindow *win;
     st_gl_context ctx;
@@ -91,6 +96,7 @@ typedef struct editor {
     bool measured;        /* mean_iters is measured, for this document */
     bool previewed;       /* a frame of this document is on screen */
     bool shown;           /* a complete frame of this document is on screen */
+    bool filled;          /* nothing of it is left on the GPU alone to bring back */
     float cursor[4];
     bool typing;       /* the typed path is up: open, or save as (typing_save) */
     bool typing_save;
@@ -475,7 +481,7 @@ static void open_document(editor *e, const char *path)
         st_doc_destroy(&d);
         return;
     }
-    e->previewed = e->shown = e->measured = false;
+    e->previewed = e->shown = e->measured = e->filled = false;
     e->fills_told = 0;
     st_gpu_doc_destroy(&e->gdoc);
     st_doc_destroy(&e->doc);
@@ -1172,15 +1178,24 @@ int st_cmd_edit(int argc, char **argv)
             key.vw = vw;
             key.vh = vh;
             key.doc = e.doc;
-            if (fi.complete && e.shown && !e.painting && memcmp(&key, &last_view, sizeof key)) {
+            if (fi.complete && e.shown && !e.painting && e.filled &&
+                memcmp(&key, &last_view, sizeof key)) {
                 measure_iterations(&e, vw, vh);
                 last_view = key;
                 e.redraw = true;
             }
         }
         bool replay_done = next_cmd >= script.n;
+        /* Once a frame is on screen, what lives only on the GPU (the map's
+         * texels, the pyramids) comes back between frames, a band of rows
+         * at a time, instead of all at once when the CPU first needs it:
+         * the window keeps taking input meanwhile. The iterations measure
+         * waits for it; an edit, a pick or a save before the end brings the
+         * rest at once. */
+        if (!e.filled && e.shown && fi.complete && !e.painting && replay_done)
+            e.filled = st_doc_fill_some(e.doc, FILL_BUDGET);
         bool present = fi.drawn || e.redraw || (shot && replay_done && fi.complete);
-        idle = !present && fi.complete && replay_done && !e.painting;
+        idle = !present && fi.complete && replay_done && !e.painting && e.filled;
         if (present) {
             e.redraw = false;
             glBindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -783,6 +783,61 @@ static void test_doc_texels_come_back_from_gpu(void **state)
     }
 }
 
+/* What lives only on the GPU comes back in bands of rows, a few at a time
+ * (st_doc_fill_some, as the editor does between frames): the texels first,
+ * then each pyramid, level by level. Whether the bands run to the end, or a
+ * read-back that cannot wait (an edit, the measure) brings the rest, the CPU
+ * ends with the bits of a full read-back; the bands report no stage, and
+ * nothing is built on the CPU. */
+static void test_doc_fills_in_bands(void **state)
+{
+    (void)state;
+    rng rg = {777};
+    for (int trial = 0; trial < 10; trial++) {
+        int w = rng_int(&rg, 20, 260), h = rng_int(&rg, 20, 180);
+        st_surface sf = (st_surface)(trial % 2);
+        st_map *m = random_map(&rg, w, h, 2), *ref = NULL;
+        assert_non_null(m);
+        assert_int_equal(st_map_clone(m, &ref), ST_OK);
+        st_doc *d = NULL;
+        unsigned two = ST_DOC_PYR(sf, ST_REDUCE_GAP) | ST_DOC_PYR(sf, ST_REDUCE_PAPER);
+        assert_int_equal(st_doc_create(m, two | ST_DOC_UNBUILT, (size_t)16 << 20, &d), ST_OK);
+        st_gpu_doc *gd = NULL;
+        assert_int_equal(st_gpu_doc_create_releasing(gpu, d, &gd), ST_OK);
+        assert_true(st_doc_texels_away(d));
+        stages_seen = (stages){0};
+        st_progress_hook(count_stages, &stages_seen);
+        size_t budget = (size_t)w * 16 * (size_t)rng_int(&rg, 1, 30); /* a few rows a call */
+        int calls = rng_int(&rg, 0, 60), made = 0;
+        bool done = false;
+        while (!done && made < calls) {
+            done = st_doc_fill_some(d, budget);
+            made++;
+        }
+        assert_int_equal(stages_seen.map_back + stages_seen.read_back, 0);
+        /* what is left comes back whole, when it is needed */
+        bool left_texels = st_doc_texels_away(d), left_pyramids = d->unbuilt != 0;
+        assert_true(!done || (!left_texels && !left_pyramids));
+        assert_int_equal(st_doc_build_pyramids(d), ST_OK);
+        assert_int_equal(st_doc_texels(d), ST_OK);
+        assert_int_equal(stages_seen.map_back, left_texels ? 1 : 0);
+        assert_int_equal(stages_seen.cpu_builds, 0);
+        assert_true(st_doc_fill_some(d, budget));
+        st_progress_hook(NULL, NULL);
+        if (memcmp(d->map->px, ref->px, (size_t)w * (size_t)h * 4 * sizeof(float)))
+            fail_msg("trial %d (%dx%d, %d calls): the map came back changed", trial, w, h, made);
+        int q = doc_pyramid_differing(d);
+        if (q >= 0)
+            fail_msg("trial %d (%dx%d, %d calls), pyramid %d: %s", trial, w, h, made, q,
+                     st_error_detail());
+        if (sf == ST_SURFACE_COLUMNS)
+            assert_ptr_equal(d->pyr[sf][ST_REDUCE_GAP]->lv[0].px, d->map->px);
+        st_gpu_doc_destroy(&gd);
+        st_doc_destroy(&d);
+        st_map_destroy(&ref);
+    }
+}
+
 /* Twins come and go with the pyramids a view asks for; texels that only
  * the twins hold come back before the last of those goes. A document with
  * an edit keeps its texels. */
@@ -1178,6 +1233,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_fill_leaves_the_rest_to_the_cpu),
         cmocka_unit_test(test_doc_texels_come_back_from_gpu),
         cmocka_unit_test(test_doc_texels_survive_a_change_of_pyramids),
+        cmocka_unit_test(test_doc_fills_in_bands),
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_floor_is_ground),
         cmocka_unit_test(test_render_is_not_mirrored),

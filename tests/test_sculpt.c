@@ -511,14 +511,25 @@ static void test_unbuilt_pyramids_are_built_before_an_edit(void **state)
     }
 }
 
-/* A listener whose fill fills one pyramid with garbage, says so, and fails. */
-static int failing_fill(void *user, const st_doc *d, unsigned *filled)
+/* A listener that says it holds the pyramid, fills its level 0 with
+ * garbage, and fails at level 1. */
+static bool holds_all(void *user, const st_doc *d, unsigned which)
 {
     (void)user;
-    st_pyramid *p = d->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP];
-    memset(p->lv[1].px, 0x7f, (size_t)p->lv[1].w * (size_t)p->lv[1].h * 4 * sizeof(float));
-    *filled = 0;
-    return st_fail(ST_ERR_UNSUPPORTED, "no read-back today");
+    (void)d;
+    (void)which;
+    return true;
+}
+
+static int failing_fill(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
+                        float *dst)
+{
+    (void)user;
+    (void)which;
+    if (level > 0)
+        return st_fail(ST_ERR_UNSUPPORTED, "no read-back today");
+    memset(dst, 0x7f, (size_t)d->map->w * (size_t)(y1 - y0) * 4 * sizeof(float));
+    return ST_OK;
 }
 
 /* A fill that fails costs only time: the CPU builds what it did not fill,
@@ -532,7 +543,7 @@ static void test_failed_fill_is_counted_and_built(void **state)
     st_doc *d = NULL;
     assert_int_equal(st_doc_create(m, ST_DOC_SMOOTH_GAP | ST_DOC_UNBUILT, (size_t)16 << 20, &d),
                      ST_OK);
-    st_doc_listen(d, &(st_doc_listener){.fill = failing_fill});
+    st_doc_listen(d, &(st_doc_listener){.holds = holds_all, .fill_rows = failing_fill});
     assert_int_equal(st_doc_build_pyramids(d), ST_OK);
     assert_int_equal(d->stats.fills_failed, 1);
     assert_non_null(strstr(d->fill_error, "no read-back today"));
@@ -552,13 +563,24 @@ typedef struct holder {
     int fills;
 } holder;
 
-static int hold_fill_map(void *user, const st_doc *d, float *px)
+static bool holds_map(void *user, const st_doc *d, unsigned which)
+{
+    (void)user;
+    (void)d;
+    return which == ST_DOC_MAP;
+}
+
+static int hold_fill_rows(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
+                          float *dst)
 {
     holder *h = user;
     h->fills++;
+    assert_int_equal(which, ST_DOC_MAP);
+    assert_int_equal(level, 0);
     if (h->fail)
         return st_fail(ST_ERR_NOMEM, "no room today");
-    memcpy(px, h->copy->px, (size_t)d->map->w * (size_t)d->map->h * 4 * sizeof(float));
+    size_t row = (size_t)d->map->w * 4;
+    memcpy(dst, h->copy->px + (size_t)y0 * row, (size_t)(y1 - y0) * row * sizeof(float));
     return ST_OK;
 }
 
@@ -576,7 +598,7 @@ static void test_texels_away_until_they_can_come_back(void **state)
     unsigned two = ST_DOC_SMOOTH_GAP | ST_DOC_COLUMNS_GAP;
     assert_int_equal(st_doc_create(m, two, (size_t)16 << 20, &d), ST_OK);
     holder h = {.copy = copy, .fail = true};
-    st_doc_listen(d, &(st_doc_listener){.fill_map = hold_fill_map, .user = &h});
+    st_doc_listen(d, &(st_doc_listener){.holds = holds_map, .fill_rows = hold_fill_rows, .user = &h});
     st_map_release_texels(d->map);
     st_doc_texels_moved(d);
     assert_true(st_doc_texels_away(d));

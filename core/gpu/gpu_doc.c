@@ -30,54 +30,42 @@ static int on_check(void *user, const st_doc *d, const st_pyramid *full)
     return p ? st_gpu_pyramid_compare(p, full) : ST_OK;
 }
 
-/* The document's unbuilt CPU pyramid, read back from the GPU's (bit for
- * bit the same: the tests compare the two). Level 0 of the column model is
- * the map itself. */
-static int fill_cpu_pyramid(st_gpu_pyramid *gp, st_pyramid *p)
+/* The twin that holds `which` (an ST_DOC_PYR bit, or ST_DOC_MAP: any twin,
+ * since each holds the map), or NULL. */
+static st_gpu_pyramid *holder(st_gpu_doc *gd, unsigned which)
 {
-    st_progress_begin("reading the pyramid back from the GPU");
-    int rc = st_gpu_pyramid_read_all(gp, p);
-    st_progress_end(!rc);
-    return rc;
+    for (int k = 0; k < 4; k++)
+        if (gd->pyr[k / 2][k % 2] && (which == ST_DOC_MAP || which == ST_DOC_PYR(k / 2, k % 2)))
+            return gd->pyr[k / 2][k % 2];
+    return NULL;
 }
 
-/* The listener's fill: every unbuilt pyramid with a GPU twin. A twin is
- * made from the map as it is, beside a CPU pyramid that exists from then on
- * (sync frees twins before it makes any), and follows every rebuild: so it
- * is the pyramid of the map as of the last rebuild, or of its making if that
- * came later, and every change since is in the dirty tiles, which the next
- * rebuild reduces on both sides. */
-static int on_fill(void *user, const st_doc *d, unsigned *filled)
-{
-    st_gpu_doc *gd = user;
-    int rc = ST_OK;
-    for (int k = 0; k < 4 && !rc; k++) {
-        int sf = k / 2, r = k % 2;
-        if (!(d->unbuilt & ST_DOC_PYR(sf, r)) || !gd->pyr[sf][r])
-            continue;
-        rc = fill_cpu_pyramid(gd->pyr[sf][r], d->pyr[sf][r]);
-        if (!rc)
-            *filled |= ST_DOC_PYR(sf, r);
-    }
-    return rc;
-}
-
-/* The listener's fill_map: every twin holds the map, the column model's as
- * its level 0, the smooth model's as its copy of the map. */
-static int on_fill_map(void *user, const st_doc *d, float *px)
+static bool on_holds(void *user, const st_doc *d, unsigned which)
 {
     (void)d;
-    st_gpu_doc *gd = user;
-    for (int k = 0; k < 4; k++) {
-        st_gpu_pyramid *p = gd->pyr[k / 2][k % 2];
-        if (!p)
-            continue;
-        st_progress_begin("reading the map back from the GPU");
-        int rc = st_gpu_target_read_rgba(p->map ? p->map : p->lv[0], px);
-        st_progress_end(!rc);
-        return rc;
-    }
-    return st_fail(ST_ERR_UNSUPPORTED, "the GPU holds no copy of the map");
+    return holder(user, which) != NULL;
+}
+
+/* The listener's fill, from the twin of a pyramid, or from any twin for the
+ * map (the column model's level 0, the smooth model's copy of the map): the
+ * same bits as the CPU's own (the tests compare them). A twin is made from
+ * the map as it is, beside a CPU pyramid that exists from then on (sync
+ * frees twins before it makes any), and follows every rebuild: so it is the
+ * pyramid of the map as of the last rebuild, or of its making if that came
+ * later, and every change since is in the dirty tiles, which the next
+ * rebuild reduces on both sides. */
+static int on_fill_rows(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
+                        float *dst)
+{
+    (void)d;
+    st_gpu_pyramid *p = holder(user, which);
+    if (!p)
+        return st_fail(ST_ERR_UNSUPPORTED, "the GPU holds no copy to read back");
+    st_gpu_target *t = which == ST_DOC_MAP ? (p->map ? p->map : p->lv[0])
+                       : level >= 0 && level < p->levels ? p->lv[level] : NULL;
+    if (!t)
+        return st_fail(ST_ERR_ARG, "the GPU pyramid has no level %d", level);
+    return st_gpu_target_read_rgba_rows(t, y0, y1, dst);
 }
 
 /* With `release`, the last twin made frees the map's texels once they are
@@ -139,7 +127,7 @@ static int doc_create(st_gpu *g, st_doc *d, bool release, st_gpu_doc **out)
         st_gpu_doc_destroy(&gd);
         return rc;
     }
-    st_doc_listen(d, &(st_doc_listener){on_rebuilt, on_check, on_fill, on_fill_map, gd});
+    st_doc_listen(d, &(st_doc_listener){on_rebuilt, on_check, on_holds, on_fill_rows, gd});
     *out = gd;
     return ST_OK;
 }

@@ -137,6 +137,8 @@ void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
  * texture unit 0's binding changed. */
 int st_gpu_target_upload_rgba(st_gpu_target *t, st_rect r, const float *src, int stride);
 int st_gpu_target_read_rgba(st_gpu_target *t, float *out);
+/* Rows [y0, y1) only, row y0 first, the same way. */
+int st_gpu_target_read_rgba_rows(st_gpu_target *t, int y0, int y1, float *out);
 /* Binds the G, B, A planes of a planed target on units unit..unit+2 and sets
  * the sampler array `name` to them; nothing for a target in one piece.
  * Leaves unit 0 active. */

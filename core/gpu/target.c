@@ -97,14 +97,16 @@ void st_gpu_target_destroy(st_gpu_target **tp)
 
 /* Reads the planes of t into the RGBA texels `out`, a band of rows at a time
  * through one buffer. */
-static void read_planes(st_gpu_target *t, float *out, float *band, int rows)
+/* Rows [ya, yb) of the planes of t, interleaved into RGBA `out` (row ya
+ * first), a band of `rows` rows at a time through `band`. */
+static void read_planes(st_gpu_target *t, int ya, int yb, float *out, float *band, int rows)
 {
-    for (int y0 = 0; y0 < t->h; y0 += rows) {
-        int n = t->h - y0 < rows ? t->h - y0 : rows;
+    for (int y0 = ya; y0 < yb; y0 += rows) {
+        int n = yb - y0 < rows ? yb - y0 : rows;
         for (int c = 0; c < 4; c++) {
             glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)c);
             glReadPixels(0, y0, t->w, n, GL_RED, GL_FLOAT, band);
-            float *o = out + (size_t)y0 * (size_t)t->w * 4 + (size_t)c;
+            float *o = out + (size_t)(y0 - ya) * (size_t)t->w * 4 + (size_t)c;
             for (size_t k = 0; k < (size_t)n * (size_t)t->w; k++)
                 o[4 * k] = band[k];
         }
@@ -154,14 +156,18 @@ int st_gpu_target_upload_rgba(st_gpu_target *t, st_rect r, const float *src, int
     return rc;
 }
 
-int st_gpu_target_read_rgba(st_gpu_target *t, float *out)
+static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out);
+
+int st_gpu_target_read_rgba_rows(st_gpu_target *t, int y0, int y1, float *out)
 {
-    int rc = st_gpu_target_read(t, 0, out);
+    if (y0 < 0 || y1 > t->h || y0 > y1)
+        return st_fail(ST_ERR_ARG, "rows %d to %d of a target of %d", y0, y1, t->h);
+    int rc = read_rows(t, 0, y0, y1, out);
     int c = t->format == ST_GPU_R32F ? 1 : t->format == ST_GPU_RG32F ? 2 : 4;
     if (rc || c == 4)
         return rc;
     /* read into the front of `out`; spread from the back, absent channels 0 */
-    for (size_t i = (size_t)t->w * (size_t)t->h; i-- > 0;) {
+    for (size_t i = (size_t)t->w * (size_t)(y1 - y0); i-- > 0;) {
         float v[4] = {0.0f, 0.0f, 0.0f, 0.0f};
         memcpy(v, out + i * (size_t)c, (size_t)c * sizeof(float));
         memcpy(out + 4 * i, v, sizeof v);
@@ -169,9 +175,16 @@ int st_gpu_target_read_rgba(st_gpu_target *t, float *out)
     return ST_OK;
 }
 
-int st_gpu_target_read(st_gpu_target *t, int i, void *out)
+int st_gpu_target_read_rgba(st_gpu_target *t, float *out)
 {
-    int rows = t->h < 256 ? t->h : 256;
+    return st_gpu_target_read_rgba_rows(t, 0, t->h, out);
+}
+
+int st_gpu_target_read(st_gpu_target *t, int i, void *out) { return read_rows(t, i, 0, t->h, out); }
+
+static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out)
+{
+    int rows = y1 - y0 < 256 ? (y1 - y0 > 0 ? y1 - y0 : 1) : 256;
     float *band = t->planes > 1 ? st_malloc((size_t)rows * (size_t)t->w * sizeof *band) : NULL;
     if (t->planes > 1 && !band)
         return st_fail(ST_ERR_NOMEM, "out of memory");
@@ -182,11 +195,11 @@ int st_gpu_target_read(st_gpu_target *t, int i, void *out)
     glBindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     if (band) {
-        read_planes(t, out, band, rows);
+        read_planes(t, y0, y1, out, band, rows);
         free(band);
-    } else {
+    } else if (y1 > y0) {
         glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)i);
-        glReadPixels(0, 0, t->w, t->h, layouts[t->format], types[t->format], out);
+        glReadPixels(0, y0, t->w, y1 - y0, layouts[t->format], types[t->format], out);
     }
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     int rc = glGetError() == GL_NO_ERROR
