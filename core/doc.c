@@ -44,6 +44,9 @@ static void point_level0(st_doc *d)
 void st_doc_texels_moved(st_doc *d)
 {
     point_level0(d);
+    free(d->back_px); /* rows brought back of the texels as they were */
+    d->back_px = NULL;
+    d->back_rows = 0;
 }
 
 bool st_doc_texels_away(const st_doc *d) { return d->map->px == NULL; }
@@ -200,15 +203,21 @@ bool st_doc_fill_some(st_doc *d, size_t budget)
     bool done = true;
     if (!d->map->px) {
         if (!holds(d, ST_DOC_MAP) || fill_texels(d, budget, false, &done))
-            return true; /* st_doc_texels tries again when asked */
+            return true; /* st_doc_texels goes on from the failed band when asked */
         return false;    /* the rest of them, or the pyramids, next time */
     }
     for (int k = 0; k < 4; k++) {
         int s = k / 2, r = k % 2;
         if (!(d->unbuilt & ST_DOC_PYR(s, r)) || !holds(d, ST_DOC_PYR(s, r)))
             continue;
-        if (fill_pyramid(d, s, r, budget, false, &done))
-            return true; /* the next st_doc_build_pyramids starts it again */
+        if (fill_pyramid(d, s, r, budget, false, &done)) {
+            /* said as a failed fill; st_doc_build_pyramids goes on from the
+             * failed band (the twins cannot have changed since), and builds
+             * on the CPU what it cannot fill */
+            d->stats.fills_failed++;
+            snprintf(d->fill_error, sizeof d->fill_error, "%s", st_error_detail());
+            return true;
+        }
         if (done)
             d->unbuilt &= ~ST_DOC_PYR(s, r);
         return false;

@@ -54,7 +54,8 @@ typedef struct st_sculpt_stats {
  * needs them. st_doc_build_pyramids then asks the listener to fill them (the
  * GPU mirror reads its pyramids back) and builds what is left on the CPU;
  * every call that edits does so first, and so does a rebuild with tiles to
- * reduce. Until something on the CPU reads them, they are never filled. */
+ * reduce. Until then, only st_doc_fill_some fills them, a band at a time,
+ * for a caller with idle time. */
 #define ST_DOC_UNBUILT (1u << 4)
 
 typedef struct st_doc st_doc;

@@ -236,7 +236,7 @@ static st_brush current_brush(editor *e)
 
 /* Picks the mouse ray against the map exactly; returns the hit and the
  * surface under it (the closest one to the hit height). */
-static bool pick(editor *e, double mx, double my, float out[3], int *surface)
+static bool pick(editor *e, double mx, double my, bool asked, float out[3], int *surface)
 {
     int fw, fh, ww, wh;
     glfwGetFramebufferSize(e->win, &fw, &fh);
@@ -246,7 +246,7 @@ static bool pick(editor *e, double mx, double my, float out[3], int *surface)
     st_render_params rp = e->rp;
     rp.width = fw - PANEL_W;
     rp.height = fh;
-    if (px < 0 || rp.width <= 0 || texels_unasked(e))
+    if (px < 0 || rp.width <= 0 || (asked ? texels(e) : texels_unasked(e)))
         return false;
     const st_map *m = e->doc->map;
     float ro[3], rd[3];
@@ -322,7 +322,7 @@ static void on_button(GLFWwindow *w, int button, int action, int mods)
         if (action == GLFW_PRESS && e->last_x > PANEL_W) {
             float p[3];
             int surface;
-            if (pick(e, e->last_x, e->last_y, p, &surface)) {
+            if (pick(e, e->last_x, e->last_y, true, p, &surface)) {
                 st_brush b = current_brush(e);
                 int rc = st_doc_stroke_begin(e->doc, &b,
                                              e->layer == ST_LAYER_AUTO ? surface : e->layer);
@@ -364,7 +364,10 @@ static void on_cursor(GLFWwindow *w, double x, double y)
         }
     float p[3];
     int surface;
-    if (x > PANEL_W && pick(e, x, y, p, &surface)) {
+    /* while the texels are still coming back between frames, the cursor
+     * shows no ring rather than wait for the rest of them (a click does) */
+    bool coming = !e->filled && st_doc_texels_away(e->doc);
+    if (x > PANEL_W && !coming && pick(e, x, y, e->painting, p, &surface)) {
         e->cursor[0] = p[0];
         e->cursor[1] = p[1];
         e->cursor[2] = p[2];
@@ -1096,6 +1099,8 @@ int st_cmd_edit(int argc, char **argv)
             int wrc = st_doc_want(e.doc, want | ST_DOC_UNBUILT); /* filled by the GPU */
             if (!wrc)
                 wrc = st_gpu_doc_sync(e.gdoc); /* what it did not make, the CPU builds */
+            if (!wrc)
+                e.filled = false; /* the new pyramids come back between frames too */
             if (wrc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 set_message(&e, "", st_error_detail());

@@ -793,10 +793,14 @@ static void test_doc_fills_in_bands(void **state)
 {
     (void)state;
     rng rg = {777};
-    for (int trial = 0; trial < 10; trial++) {
+    for (int trial = 0; trial < 12; trial++) {
         int w = rng_int(&rg, 20, 260), h = rng_int(&rg, 20, 180);
         st_surface sf = (st_surface)(trial % 2);
-        st_map *m = random_map(&rg, w, h, 2), *ref = NULL;
+        st_map *m = NULL, *ref = NULL;
+        if (trial % 3 == 2) /* a height field: one channel on the GPU */
+            assert_int_equal(st_scene_create("single", w, h, &m), ST_OK);
+        else
+            m = random_map(&rg, w, h, 2);
         assert_non_null(m);
         assert_int_equal(st_map_clone(m, &ref), ST_OK);
         st_doc *d = NULL;
@@ -808,19 +812,27 @@ static void test_doc_fills_in_bands(void **state)
         stages_seen = (stages){0};
         st_progress_hook(count_stages, &stages_seen);
         size_t budget = (size_t)w * 16 * (size_t)rng_int(&rg, 1, 30); /* a few rows a call */
-        int calls = rng_int(&rg, 0, 60), made = 0;
+        /* every third trial runs the bands to their end, which must come:
+         * each call that says there is more has read a band */
+        int calls = trial % 3 == 0 ? 1 << 20 : rng_int(&rg, 1, 60), made = 0;
         bool done = false;
         while (!done && made < calls) {
             done = st_doc_fill_some(d, budget);
             made++;
         }
+        assert_true(done || trial % 3 != 0);
         assert_int_equal(stages_seen.map_back + stages_seen.read_back, 0);
-        /* what is left comes back whole, when it is needed */
-        bool left_texels = st_doc_texels_away(d), left_pyramids = d->unbuilt != 0;
+        assert_int_equal(d->stats.fills_failed, 0);
+        /* what is left comes back whole, when it is needed: each pyramid
+         * left in a stage of its own */
+        bool left_texels = st_doc_texels_away(d);
+        int left_pyramids = !!(d->unbuilt & ST_DOC_PYR(sf, ST_REDUCE_GAP)) +
+                            !!(d->unbuilt & ST_DOC_PYR(sf, ST_REDUCE_PAPER));
         assert_true(!done || (!left_texels && !left_pyramids));
         assert_int_equal(st_doc_build_pyramids(d), ST_OK);
         assert_int_equal(st_doc_texels(d), ST_OK);
         assert_int_equal(stages_seen.map_back, left_texels ? 1 : 0);
+        assert_int_equal(stages_seen.read_back, left_pyramids);
         assert_int_equal(stages_seen.cpu_builds, 0);
         assert_true(st_doc_fill_some(d, budget));
         st_progress_hook(NULL, NULL);

@@ -95,8 +95,6 @@ void st_gpu_target_destroy(st_gpu_target **tp)
     *tp = NULL;
 }
 
-/* Reads the planes of t into the RGBA texels `out`, a band of rows at a time
- * through one buffer. */
 /* Rows [ya, yb) of the planes of t, interleaved into RGBA `out` (row ya
  * first), a band of `rows` rows at a time through `band`. */
 static void read_planes(st_gpu_target *t, int ya, int yb, float *out, float *band, int rows)
