@@ -8,6 +8,7 @@
  * asked, and become canonical texels. Every step adds to the one line that
  * tells the user how the file was read. */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -307,6 +308,7 @@ static void fill(st_map *m, const st_image *img, const choice *ch)
 typedef struct range {
     double lo, hi;
     size_t nodata;
+    bool finite; /* no NaN or infinite value among the heights */
 } range;
 
 static bool is_nodata(const st_image *img, const choice *ch, float v)
@@ -317,19 +319,27 @@ static bool is_nodata(const st_image *img, const choice *ch, float v)
 /* The range of the values that are heights (no-data texels excluded). */
 static range value_range(const st_map *m, const st_image *img, const choice *ch)
 {
-    range r = {INFINITY, -INFINITY, 0};
+    range r = {INFINITY, -INFINITY, 0, true};
     size_t n = (size_t)m->w * (size_t)m->h;
     int used = ch->single ? 1 : 4;
-    if (used == 4) { /* no no-data: one plain pass over every float */
+    if (used == 4) {
+        /* no no-data: one pass without branches over every float, which
+         * also finds any NaN or infinity (an exponent of all ones) */
         float lo = INFINITY, hi = -INFINITY;
+        uint32_t bad = 0;
         for (size_t i = 0; i < n * 4; i++) {
+            uint32_t u;
+            memcpy(&u, &m->px[i], sizeof u);
+            bad |= (u & 0x7f800000u) == 0x7f800000u;
             lo = m->px[i] < lo ? m->px[i] : lo;
             hi = m->px[i] > hi ? m->px[i] : hi;
         }
         r.lo = lo;
         r.hi = hi;
+        r.finite = bad == 0;
         return r;
     }
+    r.finite = st_map_check_finite(m) == ST_OK;
     for (size_t i = 0; i < n; i++)
         for (int c = 0; c < used; c++) {
             float v = m->px[i * 4 + (size_t)c];
@@ -347,13 +357,13 @@ static range value_range(const st_map *m, const st_image *img, const choice *ch)
 static int make_heights(const char *path, st_map *m, const st_image *img, const choice *ch,
                         const st_load_opts *o, st_load_info *info)
 {
-    int rc = st_map_check_finite(m);
+    range r = value_range(m, img, ch);
+    int rc = r.finite ? ST_OK : st_map_check_finite(m); /* the detail names the texel */
     if (rc) {
         char why[256];
         snprintf(why, sizeof why, "%s", st_error_detail());
         return st_fail(rc, "cannot read '%s': %s", path, why);
     }
-    range r = value_range(m, img, ch);
     info->nodata = r.nodata;
     if (r.lo > r.hi)
         r.lo = r.hi = 0.0; /* every texel is no-data */
