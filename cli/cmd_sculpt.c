@@ -54,7 +54,11 @@ int st_cmd_sculpt(int argc, char **argv)
     if (!rc)
         rc = st_cmd_load_map(cmd, path, &lo, &m, NULL);
     if (!rc) {
-        rc = st_doc_create(m, ST_DOC_PYR(surface, reduce), (size_t)cap_mib << 20, &d);
+        /* the pyramid is built when the first stroke needs it (with --gpu,
+         * read back from the GPU's), or for --pyramid-out: a script
+         * without strokes builds none */
+        rc = st_doc_create(m, ST_DOC_PYR(surface, reduce) | ST_DOC_UNBUILT,
+                           (size_t)cap_mib << 20, &d);
         m = NULL; /* the document owns it now */
     }
     st_gl_context ctx = {0};
@@ -74,6 +78,8 @@ int st_cmd_sculpt(int argc, char **argv)
         st_pyramid *p = d->pyr[surface][reduce];
         if (gpu)
             rc = st_gpu_pyramid_read_all(gd->pyr[surface][reduce], p);
+        else
+            rc = st_doc_build_pyramids(d);
         if (!rc)
             rc = st_pyramid_save_dir(p, pyr_dir);
     }

@@ -488,6 +488,8 @@ int st_doc_run_script(st_doc *d, const st_script *s, bool check)
         if (!rc)
             rc = st_doc_rebuild(d, NULL);
         if (!rc && check)
+            rc = st_doc_build_pyramids(d); /* a script may not have built them yet */
+        if (!rc && check)
             rc = st_doc_texels(d); /* the full rebuilds read them */
         for (int k = 0; k < 4 && check && !rc; k++) {
             const st_pyramid *p = d->pyr[k / 2][k % 2];

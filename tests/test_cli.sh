@@ -432,6 +432,16 @@ for red in gap paper; do
     check "for f in fspyr-$red/*.exr; do cmp -s \"\$f\" \"sspyr-$red/\${f#fspyr-$red/}\" || exit 1; done"
 done
 check '! cmp -s fspyr-gap/level_00.exr fpyr/level_00.exr'
+# a script without strokes builds no pyramid until --pyramid-out asks for
+# it: then the same files as `pyramid`, on the CPU and read back from the GPU
+: >none.strokes
+ok env STRATA_PROGRESS=lines "$S" sculpt seams.exr --script none.strokes -o none.exr
+check '! grep -q "building the" err.txt'
+for g in "" --gpu; do
+    ok "$S" sculpt seams.exr --script none.strokes $g --surface smooth -o none.exr --pyramid-out npyr$g
+    ok "$S" pyramid seams.exr --surface smooth -o nfpyr
+    check "for f in nfpyr/*.exr; do cmp -s \"\$f\" \"npyr$g/\${f#nfpyr/}\" || exit 1; done"
+done
 check 'cmp -s ss.exr sculpted.exr'
 bad "$S" pyramid sculpted.exr --surface bumpy -o never
 ok "$S" info sculpted.exr
