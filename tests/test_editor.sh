@@ -239,6 +239,23 @@ ZEN
     check "kill -0 $ed_pid && [[ -n \$c0 && -n \$c1 ]]"
     check "[[ \$(( (c1 - c0) * 100 / ticks )) -lt 30 ]]"
     kill -TERM $ed_pid; wait $ed_pid
+    # after the first frame, the texels and the pyramid come back between
+    # frames: a stroke made once they are back reads nothing more back (no
+    # stage), and what it changed is saved
+    "$S" new --scene default --size 1024x1024 -o big.exr >/dev/null
+    cp big.exr big-before.exr
+    check 'session big.exr STRATA_DIALOG=none STRATA_PROGRESS=lines'
+    sleep 4
+    xdotool mousemove --window "$wid" 700 450 mousedown 1
+    for x in 710 730 750 770 790; do xdotool mousemove --window "$wid" $x 450; sleep 0.05; done
+    xdotool mouseup 1
+    sleep 0.5
+    xdotool key ctrl+s
+    check 'wait_for "saved big.exr" ed.txt'
+    kill -TERM $ed_pid; wait $ed_pid
+    check 'grep -q "building the pyramid on the GPU" ed.txt'
+    check '! grep -q "reading the map back\|reading the pyramid back\|building the gap" ed.txt'
+    check '! cmp -s big.exr big-before.exr'
     # an import opened in the editor is saved beside it, never over it
     "$S" export other.exr --height other16.png >/dev/null
     cp other16.png other16-before.png
