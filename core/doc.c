@@ -64,18 +64,38 @@ static int band_rows(int w, size_t budget)
  * map itself. */
 static int first_level(const st_pyramid *p) { return p->surface == ST_SURFACE_COLUMNS ? 1 : 0; }
 
-/* How far the fill of pyramid (s, r) has come, as a fraction of its texels. */
-static double pyramid_filled(const st_doc *d, int s, int r)
+/* The fraction of pyramid p's stored texels that come before row `row` of
+ * level k, in the order a fill reads them. */
+static double pyramid_fraction(const st_pyramid *p, int k, int row)
 {
-    const st_pyramid *p = d->pyr[s][r];
     double all = 0.0, done = 0.0;
-    for (int k = first_level(p); k < p->levels; k++) {
-        double n = (double)p->lv[k].w * p->lv[k].h;
+    for (int j = first_level(p); j < p->levels; j++) {
+        double n = (double)p->lv[j].w * p->lv[j].h;
         all += n;
-        done += k < d->fill_level[s][r] ? n
-                : k == d->fill_level[s][r] ? (double)p->lv[k].w * d->fill_row[s][r] : 0.0;
+        done += j < k ? n : j == k ? (double)p->lv[j].w * row : 0.0;
     }
     return all > 0.0 ? done / all : 1.0;
+}
+
+/* Reads bands of level `k` of `which` (w x h texels into px) from row *row
+ * on, until the level is done or *spent reaches the budget. With a
+ * progress range [lo, hi] (lo >= 0), each band steps the stage through it. */
+static int fill_level_rows(st_doc *d, unsigned which, int k, int w, int h, float *px, int *row,
+                           size_t budget, size_t *spent, double lo, double hi)
+{
+    while (*row < h && *spent < budget) {
+        int n = band_rows(w, budget);
+        n = n < h - *row ? n : h - *row;
+        int rc = d->listener.fill_rows(d->listener.user, d, which, k, *row, *row + n,
+                                       px + (size_t)*row * (size_t)w * 4);
+        if (rc)
+            return rc;
+        *spent += (size_t)n * (size_t)w * 4 * sizeof(float);
+        *row += n;
+        if (lo >= 0.0)
+            st_progress_step(lo + (hi - lo) * (double)*row / h);
+    }
+    return ST_OK;
 }
 
 /* Goes on with the fill of the unbuilt pyramid (s, r) for about `budget`
@@ -89,20 +109,16 @@ static int fill_pyramid(st_doc *d, int s, int r, size_t budget, bool steps, bool
     size_t spent = 0;
     while (*k < p->levels && spent < budget) {
         st_level *L = &p->lv[*k];
-        int n = band_rows(L->w, budget);
-        n = n < L->h - *row ? n : L->h - *row;
-        int rc = d->listener.fill_rows(d->listener.user, d, ST_DOC_PYR(s, r), *k, *row, *row + n,
-                                       L->px + (size_t)*row * (size_t)L->w * 4);
+        /* the level's share of the stage */
+        double lo = steps ? pyramid_fraction(p, *k, 0) : -1.0, hi = pyramid_fraction(p, *k, L->h);
+        int rc = fill_level_rows(d, ST_DOC_PYR(s, r), *k, L->w, L->h, L->px, row, budget, &spent,
+                                 lo, hi);
         if (rc)
             return rc;
-        spent += (size_t)n * (size_t)L->w * 4 * sizeof(float);
-        *row += n;
         if (*row >= L->h) {
             ++*k;
             *row = 0;
         }
-        if (steps)
-            st_progress_step(pyramid_filled(d, s, r));
     }
     *done = *k >= p->levels;
     return ST_OK;
@@ -125,18 +141,10 @@ static int fill_texels(st_doc *d, size_t budget, bool steps, bool *done)
         d->back_rows = 0;
     }
     size_t spent = 0;
-    while (d->back_rows < m->h && spent < budget) {
-        int n = band_rows(m->w, budget), y0 = d->back_rows;
-        n = n < m->h - y0 ? n : m->h - y0;
-        int rc = d->listener.fill_rows(d->listener.user, d, ST_DOC_MAP, 0, y0, y0 + n,
-                                       d->back_px + (size_t)y0 * (size_t)m->w * 4);
-        if (rc)
-            return rc;
-        spent += (size_t)n * (size_t)m->w * 4 * sizeof(float);
-        d->back_rows += n;
-        if (steps)
-            st_progress_step((double)d->back_rows / m->h);
-    }
+    int rc = fill_level_rows(d, ST_DOC_MAP, 0, m->w, m->h, d->back_px, &d->back_rows, budget,
+                             &spent, steps ? 0.0 : -1.0, 1.0);
+    if (rc)
+        return rc;
     *done = d->back_rows >= m->h;
     if (*done) {
         m->px = d->back_px;
@@ -144,6 +152,13 @@ static int fill_texels(st_doc *d, size_t budget, bool steps, bool *done)
         point_level0(d);
     }
     return ST_OK;
+}
+
+/* A fill of a pyramid failed: counted, its detail kept (the editor says it). */
+static void fill_failed(st_doc *d)
+{
+    d->stats.fills_failed++;
+    snprintf(d->fill_error, sizeof d->fill_error, "%s", st_error_detail());
 }
 
 static bool holds(const st_doc *d, unsigned which)
@@ -176,8 +191,7 @@ int st_doc_build_pyramids(st_doc *d)
         int rc = fill_pyramid(d, s, r, SIZE_MAX, true, &done);
         st_progress_end(!rc);
         if (rc) { /* what it could not fill is built below */
-            d->stats.fills_failed++;
-            snprintf(d->fill_error, sizeof d->fill_error, "%s", st_error_detail());
+            fill_failed(d);
             d->fill_level[s][r] = d->fill_row[s][r] = 0;
         } else {
             d->unbuilt &= ~ST_DOC_PYR(s, r);
@@ -214,8 +228,7 @@ bool st_doc_fill_some(st_doc *d, size_t budget)
             /* said as a failed fill; st_doc_build_pyramids goes on from the
              * failed band (the twins cannot have changed since), and builds
              * on the CPU what it cannot fill */
-            d->stats.fills_failed++;
-            snprintf(d->fill_error, sizeof d->fill_error, "%s", st_error_detail());
+            fill_failed(d);
             return true;
         }
         if (done)
@@ -307,11 +320,17 @@ void st_doc_listen(st_doc *d, const st_doc_listener *l)
     d->listener = l ? *l : (st_doc_listener){0};
 }
 
+/* What the CPU needs before it changes or reads the whole map: every kept
+ * pyramid built and the texels here. */
+static int all_here(st_doc *d)
+{
+    int rc = st_doc_build_pyramids(d);
+    return rc ? rc : st_doc_texels(d);
+}
+
 int st_doc_stroke_begin(st_doc *d, const st_brush *b, int layer)
 {
-    int rc = st_doc_build_pyramids(d); /* before the map changes */
-    if (!rc)
-        rc = st_doc_texels(d);
+    int rc = all_here(d); /* before the map changes */
     if (rc) {
         char why[256];
         snprintf(why, sizeof why, "%s", st_error_detail());
@@ -398,7 +417,7 @@ bool st_doc_undo(st_doc *d)
     if (d->in_stroke)
         st_doc_stroke_end(d, NULL);
     /* before the map changes; with nothing to undo, the texels may stay away */
-    if (!st_history_undo_count(d->hist) || st_doc_build_pyramids(d) || st_doc_texels(d))
+    if (!st_history_undo_count(d->hist) || all_here(d))
         return false;
     bool done = st_history_undo(d->hist, d->map, &d->dirty);
     d->stats.undos += done;
@@ -410,7 +429,7 @@ bool st_doc_redo(st_doc *d)
     if (d->in_stroke)
         st_doc_stroke_end(d, NULL);
     /* before the map changes; with nothing to redo, the texels may stay away */
-    if (!st_history_redo_count(d->hist) || st_doc_build_pyramids(d) || st_doc_texels(d))
+    if (!st_history_redo_count(d->hist) || all_here(d))
         return false;
     bool done = st_history_redo(d->hist, d->map, &d->dirty);
     d->stats.redos += done;
@@ -422,10 +441,8 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
     st_rebuild_info total = {.tiles = d->dirty.count};
     if (d->dirty.count) {
         /* the updates below start from them (dirty tiles come from edits,
-         * which brought the texels back: the second call returns at once) */
-        int rc = st_doc_build_pyramids(d);
-        if (!rc)
-            rc = st_doc_texels(d);
+         * which brought the texels back already) */
+        int rc = all_here(d);
         if (rc)
             return rc;
         int levels = st_pyramid_level_count(d->map->w, d->map->h);
@@ -488,9 +505,7 @@ int st_doc_run_script(st_doc *d, const st_script *s, bool check)
         if (!rc)
             rc = st_doc_rebuild(d, NULL);
         if (!rc && check)
-            rc = st_doc_build_pyramids(d); /* a script may not have built them yet */
-        if (!rc && check)
-            rc = st_doc_texels(d); /* the full rebuilds read them */
+            rc = all_here(d); /* a script may not have built them; the full rebuilds read the map */
         for (int k = 0; k < 4 && check && !rc; k++) {
             const st_pyramid *p = d->pyr[k / 2][k % 2];
             if (!p)
