@@ -61,7 +61,7 @@ static int on_fill_rows(void *user, const st_doc *d, unsigned which, int level, 
     st_gpu_pyramid *p = holder(user, which);
     if (!p)
         return st_fail(ST_ERR_UNSUPPORTED, "the GPU holds no copy to read back");
-    st_gpu_target *t = which == ST_DOC_MAP ? (p->map ? p->map : p->lv[0])
+    st_gpu_target *t = which == ST_DOC_MAP ? st_gpu_pyramid_texels(p)
                        : level >= 0 && level < p->levels ? p->lv[level] : NULL;
     if (!t)
         return st_fail(ST_ERR_ARG, "the GPU pyramid has no level %d", level);

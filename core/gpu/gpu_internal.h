@@ -136,6 +136,12 @@ void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
  * dropped), and reads the whole target (absent channels read as 0). Leave
  * texture unit 0's binding changed. */
 int st_gpu_target_upload_rgba(st_gpu_target *t, st_rect r, const float *src, int stride);
+/* The texture that holds p's copy of the map's texels: the smooth model's
+ * map copy, or the column model's level 0. */
+static inline st_gpu_target *st_gpu_pyramid_texels(const st_gpu_pyramid *p)
+{
+    return p->map ? p->map : p->lv[0];
+}
 int st_gpu_target_read_rgba(st_gpu_target *t, float *out);
 /* Rows [y0, y1) only, row y0 first, the same way. */
 int st_gpu_target_read_rgba_rows(st_gpu_target *t, int y0, int y1, float *out);

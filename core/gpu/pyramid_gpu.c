@@ -62,7 +62,7 @@ static int use_reduce_program(st_gpu *g, st_reduce r, const st_gpu_target *src, 
  * the bounds are computed from (smooth). */
 static int upload_rect(st_gpu_pyramid *p, const st_map *m, st_rect r)
 {
-    return st_gpu_target_upload_rgba(p->map ? p->map : p->lv[0], r, st_map_texel_c(m, r.x0, r.y0),
+    return st_gpu_target_upload_rgba(st_gpu_pyramid_texels(p), r, st_map_texel_c(m, r.x0, r.y0),
                                      m->w);
 }
 
@@ -405,7 +405,7 @@ static void restore_texels(st_gpu_pyramid *p, st_map *m)
     snprintf(why, sizeof why, "%s", st_error_detail());
     size_t bytes;
     float *px = st_map_bytes(m->w, m->h, &bytes) ? NULL : st_malloc(bytes);
-    if (px && st_gpu_target_read_rgba(p->map ? p->map : p->lv[0], px) == ST_OK)
+    if (px && st_gpu_target_read_rgba(st_gpu_pyramid_texels(p), px) == ST_OK)
         m->px = px;
     else
         free(px);
