@@ -59,7 +59,7 @@ static const char *recovery_path(void)
 }
 
 /* What one pass between frames brings back from the GPU, at most: 16 MiB
- * (on llvmpipe here, 36 ms a pass on average and 53 ms at worst, on maps
+ * (on llvmpipe here, 36 to 38 ms a pass on average and 53 ms at worst, on maps
  * of 8192 and 16384 texels a side). */
 #define FILL_BUDGET ((size_t)16 << 20)
 
