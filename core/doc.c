@@ -51,6 +51,13 @@ void st_doc_texels_moved(st_doc *d)
 
 bool st_doc_texels_away(const st_doc *d) { return d->map->px == NULL; }
 
+bool st_doc_unedited(const st_doc *d)
+{
+    /* by the counts, not the history, whose cap may have dropped every step */
+    return !d->in_stroke && !d->dirty.count && !d->stats.dabs && !d->stats.undos &&
+           !d->stats.redos;
+}
+
 /* Rows of a band: about 4 MiB of RGBA floats, or the budget when that is
  * less, at least one row. */
 static int band_rows(int w, size_t budget)

@@ -139,10 +139,15 @@ int st_doc_build_pyramids(st_doc *d);
  * held the texels) or replaced behind the document's back: what aliases it
  * (a column pyramid's level 0) follows map->px, NULL included. While px is
  * NULL, st_doc_texels brings the texels back through the listener's
- * fill_rows. Only for a document with no edits (no stroke, dirty tile, undo
- * or redo step): nothing is then unsaved that the mirror alone holds, since
+ * fill_rows. Only for a document with no edits (st_doc_unedited): nothing
+ * is then unsaved that the mirror alone holds, since
  * every edit brings the texels back first. */
 void st_doc_texels_moved(st_doc *d);
+
+/* Whether nothing has edited the map since the document was made: no dab,
+ * undo or redo, no stroke in progress and no dirty tile. Only such a
+ * document's texels may be let go (st_doc_texels_moved). */
+bool st_doc_unedited(const st_doc *d);
 
 /* Whether the map's texels live only in the listener's mirror (also while
  * st_doc_fill_some is bringing them back). */

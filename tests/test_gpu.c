@@ -888,6 +888,21 @@ static void test_doc_texels_survive_a_change_of_pyramids(void **state)
         assert_false(st_doc_texels_away(d));
         st_gpu_doc_destroy(&gd);
         st_doc_destroy(&d);
+        /* nor with an edit whose undo step the cap dropped */
+        st_map *m2 = NULL;
+        assert_int_equal(st_map_clone(ref, &m2), ST_OK);
+        assert_int_equal(st_doc_create(m2, ST_DOC_PYR(sf, ST_REDUCE_GAP), 1, &d), ST_OK);
+        size_t dropped = 0;
+        assert_int_equal(st_doc_stroke_begin(d, st_presets_find(&presets, "raise"), 0), ST_OK);
+        st_doc_stroke_point(d, 30, 20);
+        assert_int_equal(st_doc_stroke_end(d, &dropped), ST_OK);
+        assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+        assert_int_equal(st_history_undo_count(d->hist), 0);
+        assert_true(dropped > 0);
+        assert_int_equal(st_gpu_doc_create_releasing(gpu, d, &gd), ST_OK);
+        assert_false(st_doc_texels_away(d));
+        st_gpu_doc_destroy(&gd);
+        st_doc_destroy(&d);
         st_map_destroy(&ref);
     }
 }

@@ -73,9 +73,10 @@ static int on_fill_rows(void *user, const st_doc *d, unsigned which, int level, 
 static int sync(st_gpu_doc *gd, bool release)
 {
     st_doc *d = gd->doc;
-    bool making = false, staying = false;
+    int making = 0;
+    bool staying = false;
     for (int k = 0; k < 4; k++) {
-        making |= d->pyr[k / 2][k % 2] && !gd->pyr[k / 2][k % 2];
+        making += d->pyr[k / 2][k % 2] && !gd->pyr[k / 2][k % 2];
         staying |= d->pyr[k / 2][k % 2] && gd->pyr[k / 2][k % 2];
     }
     /* texels that live only in the twins come back before a new twin is
@@ -91,16 +92,13 @@ static int sync(st_gpu_doc *gd, bool release)
     for (int k = 0; k < 4; k++)
         if (!d->pyr[k / 2][k % 2])
             st_gpu_pyramid_destroy(&gd->pyr[k / 2][k % 2]);
-    for (int k = 0; k < 4 && !rc && making; k++) {
+    for (int k = 0; k < 4 && !rc; k++) {
         int sf = k / 2, r = k % 2;
         if (!d->pyr[sf][r] || gd->pyr[sf][r])
             continue;
-        bool last = true;
-        for (int j = k + 1; j < 4; j++)
-            last &= !(d->pyr[j / 2][j % 2] && !gd->pyr[j / 2][j % 2]);
         st_gpu_pyramid_desc desc = {.surface = (st_surface)sf, .reduce = (st_reduce)r,
                                     .display = true};
-        rc = release && last
+        rc = release && --making == 0 /* the last one made */
                  ? st_gpu_pyramid_create_releasing(gd->gpu, d->map, &desc, &gd->pyr[sf][r])
                  : st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[sf][r]);
     }
@@ -117,9 +115,7 @@ static int doc_create(st_gpu *g, st_doc *d, bool release, st_gpu_doc **out)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     gd->gpu = g;
     gd->doc = d;
-    /* texels can be let go only where nothing but the file holds unsaved */
-    release &= !d->in_stroke && !d->dirty.count && !st_history_undo_count(d->hist) &&
-               !st_history_redo_count(d->hist) && !st_doc_texels_away(d);
+    release &= st_doc_unedited(d) && !st_doc_texels_away(d);
     int rc = sync(gd, release);
     if (release)
         st_doc_texels_moved(d); /* freed, or on a failure read back anew */
