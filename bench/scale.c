@@ -106,8 +106,8 @@ static int compressions(const char *dir, const st_map *m, const char *log)
                  "decode_1thread_mib_s,decode_mib_s\n");
     printf("%-5s %12s %7s %8s %10s %9s %12s %10s\n", "comp", "bytes", "ratio", "write_s",
            "decode1_s", "decode_s", "decode1_MB/s", "decode_MB/s");
-    st_image img = {.w = m->w, .h = m->h, .nch = 4, .px = m->px, .depth = m->depth,
-                    .tile_size = m->tile_size};
+    st_image img = {.w = m->w, .h = m->h, .nch = m->ch, .pad = 4 - m->ch, .px = m->px,
+                    .depth = m->depth, .tile_size = m->tile_size};
     st_image_name_rgba(&img);
     double raw = (double)m->w * m->h * 16.0;
     int rc = ST_OK;

@@ -28,7 +28,10 @@ static void count_seams(const st_map *before, const st_map *after, size_t *made,
 {
     size_t n = (size_t)after->w * (size_t)after->h;
     for (size_t i = 0; i < n; i++) {
-        int a = st_texel_layers(before->px + 4 * i), b = st_texel_layers(after->px + 4 * i);
+        float t[4], u[4];
+        st_texels_get(before->px, before->ch, i, t);
+        st_texels_get(after->px, after->ch, i, u);
+        int a = st_texel_layers(t), b = st_texel_layers(u);
         *made += a == 2 && b == 4;
         *removed += a == 4 && b == 2;
     }
@@ -112,7 +115,10 @@ int st_bench_soak(int argc, char **argv)
             break;
         }
         count_seams(prev, d->map, &made, &removed);
-        memcpy(prev->px, d->map->px, (size_t)w * (size_t)h * 4 * sizeof(float));
+        st_map_destroy(&prev);
+        rc = st_map_clone(d->map, &prev);
+        if (rc)
+            break;
         if ((i + 1) % 1000 == 0) {
             printf("soak: %d steps, GPU and CPU pyramids equal after every one\n", i + 1);
             fflush(stdout);

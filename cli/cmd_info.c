@@ -37,6 +37,9 @@ int st_cmd_info(int argc, char **argv)
         printf("source units: height 0 is %.17g, height 1 is %.17g\n", m->units.at0, m->units.at1);
     printf("texels: 0-layer %zu, 2-layer %zu, 4-layer %zu\n", s.layers0, s.layers2, s.layers4);
     printf("blocks: %d%s\n", s.blocks, s.heightfield && s.blocks ? " (a classic height field)" : "");
+    static const char *const stored[5] = {"", "R", "R, G", "", "R, G, B, A"};
+    printf("memory: %d channel%s a texel (%s), %.1f MiB\n", m->ch, m->ch == 1 ? "" : "s",
+           stored[m->ch], (double)m->w * m->h * m->ch * sizeof(float) / 1048576.0);
     printf("levels: %d\n", levels);
     printf("inversions per level (paper reduction; gap has none):\n");
     for (int k = 0, w = m->w, h = m->h; k < levels; k++, w = (w + 1) / 2, h = (h + 1) / 2)

@@ -302,8 +302,85 @@ static float neighbourhood_mean(const float *snap, st_rect sr, int x, int y, int
     return n ? sum / (float)n : v;
 }
 
+/* What one dab needs to decide a texel's new value. */
+typedef struct dab {
+    const st_brush *b;
+    int layer;
+    float cx, cy, depth, noise_freq, noise_z;
+    const float *snap; /* the texels of sr before the dab (smoothing) */
+    st_rect sr;
+} dab;
+
+/* The dab's new value of texel (x, y), t on entry: whether the dab touches
+ * it at all, and the number of gaps its cover closed in *closed. */
+static bool dab_texel(const dab *d, int x, int y, float t[4], int *closed)
+{
+    const st_brush *b = d->b;
+    float dx = (float)x + 0.5f - d->cx, dy = (float)y + 0.5f - d->cy;
+    st_interval iv[4];
+    int n = st_texel_blocks(t, iv);
+    if (st_brush_is_volume(b->kind)) {
+        float e = volume_extent(b, dx, dy, d->depth);
+        if (e <= 0.0f)
+            return false;
+        float lo = clamp01(b->height - e), hi = clamp01(b->height + e);
+        if (b->kind == ST_BRUSH_ADD) {
+            iv[n++] = (st_interval){lo, hi};
+        } else {
+            int k = 0;
+            st_interval cut[4];
+            for (int i = 0; i < n; i++) {
+                if (iv[i].hi <= lo || iv[i].lo >= hi) {
+                    cut[k++] = iv[i];
+                    continue;
+                }
+                if (iv[i].lo < lo)
+                    cut[k++] = (st_interval){iv[i].lo, lo};
+                if (iv[i].hi > hi)
+                    cut[k++] = (st_interval){hi, iv[i].hi};
+            }
+            memcpy(iv, cut, sizeof cut);
+            n = k;
+        }
+    } else {
+        float w = st_brush_weight(b, dx, dy);
+        if (w <= 0.0f)
+            return false;
+        int layer = d->layer;
+        if (!st_surface_present(t, layer)) {
+            /* an empty texel's top is the floor: a brush that can
+             * raise it grows a block from 0 */
+            if (layer != 0 || n != 0 || b->kind == ST_BRUSH_LOWER)
+                return false;
+            iv[n++] = (st_interval){0.0f, 0.0f};
+        }
+        float v = t[layer], nv = v, a = b->strength * w;
+        switch (b->kind) {
+        case ST_BRUSH_RAISE: nv = v + a; break;
+        case ST_BRUSH_LOWER: nv = v - a; break;
+        case ST_BRUSH_FLATTEN: nv = v + a * (b->height - v); break;
+        case ST_BRUSH_SET: nv = v + fminf(1.0f, w) * (b->height - v); break;
+        case ST_BRUSH_NOISE:
+            nv = v + a * stb_perlin_noise3((float)x * d->noise_freq, (float)y * d->noise_freq,
+                                           d->noise_z, 0, 0, 0);
+            break;
+        case ST_BRUSH_SMOOTH: nv = v + a * (neighbourhood_mean(d->snap, d->sr, x, y, layer, v) - v); break;
+        default: break;
+        }
+        nv = clamp01(nv);
+        /* surface s is an end of block s/2: tops are the his */
+        st_interval *blk = &iv[layer / 2];
+        if (layer % 2 == 0)
+            blk->hi = nv;
+        else
+            blk->lo = nv;
+    }
+    *closed = st_cover_intervals(iv, n, t);
+    return true;
+}
+
 int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, unsigned seed,
-                 int (*before)(void *user, st_rect r), void *user, st_dab_result *out)
+                 int (*before)(void *user, st_rect r, int ch), void *user, st_dab_result *out)
 {
     memset(out, 0, sizeof *out);
     float r = b->radius;
@@ -312,93 +389,48 @@ int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, un
                                 m->w, m->h);
     if (st_rect_empty(rect))
         return ST_OK;
+    dab d = {.b = b, .layer = layer, .cx = cx, .cy = cy, .depth = m->depth,
+             .noise_freq = 1.0f / fmaxf(2.0f, r * 0.35f),
+             .noise_z = (float)(seed % 4096u) * 0.618f,
+             .sr = st_rect_grow(rect, 1, m->w, m->h)};
     /* smoothing reads the texels as they were before the dab */
     float *snap = NULL;
-    st_rect sr = st_rect_grow(rect, 1, m->w, m->h);
     if (b->kind == ST_BRUSH_SMOOTH) {
-        size_t rw = (size_t)(sr.x1 - sr.x0);
-        snap = st_malloc(rw * (size_t)(sr.y1 - sr.y0) * 4 * sizeof(float));
+        size_t rw = (size_t)(d.sr.x1 - d.sr.x0);
+        snap = st_malloc(rw * (size_t)(d.sr.y1 - d.sr.y0) * 4 * sizeof(float));
         if (!snap)
             return st_fail(ST_ERR_NOMEM, "out of memory for a smoothing dab");
-        for (int y = sr.y0; y < sr.y1; y++)
-            memcpy(snap + (size_t)(y - sr.y0) * rw * 4, st_map_texel(m, sr.x0, y),
-                   rw * 4 * sizeof(float));
+        for (int y = d.sr.y0; y < d.sr.y1; y++)
+            for (int x = d.sr.x0; x < d.sr.x1; x++)
+                st_map_get(m, x, y, snap + ((size_t)(y - d.sr.y0) * rw + (size_t)(x - d.sr.x0)) * 4);
+        d.snap = snap;
     }
-    if (before) {
-        int rc = before(user, rect);
-        if (rc) {
-            free(snap);
-            return rc;
+    /* a map in fewer than four channels: the channels the dab's texels
+     * need, found before any of them changes */
+    int ch = m->ch, closed;
+    for (int y = rect.y0; y < rect.y1 && ch < 4; y++)
+        for (int x = rect.x0; x < rect.x1 && ch < 4; x++) {
+            float t[4];
+            st_map_get(m, x, y, t);
+            if (dab_texel(&d, x, y, t, &closed) && st_texel_channels(t) > ch)
+                ch = st_texel_channels(t);
         }
+    int rc = before ? before(user, rect, ch) : ST_OK;
+    if (!rc)
+        rc = st_map_fit(m, ch);
+    if (rc) {
+        free(snap);
+        return rc;
     }
     out->rect = rect;
-    const bool volume = st_brush_is_volume(b->kind);
-    const float noise_freq = 1.0f / fmaxf(2.0f, r * 0.35f);
-    const float noise_z = (float)(seed % 4096u) * 0.618f;
     for (int y = rect.y0; y < rect.y1; y++)
         for (int x = rect.x0; x < rect.x1; x++) {
-            float dx = (float)x + 0.5f - cx, dy = (float)y + 0.5f - cy;
-            float *t = st_map_texel(m, x, y);
-            float old[4];
+            float t[4], old[4];
+            st_map_get(m, x, y, t);
             memcpy(old, t, sizeof old);
-            st_interval iv[4];
-            int n = st_texel_blocks(t, iv);
-            if (volume) {
-                float e = volume_extent(b, dx, dy, m->depth);
-                if (e <= 0.0f)
-                    continue;
-                float lo = clamp01(b->height - e), hi = clamp01(b->height + e);
-                if (b->kind == ST_BRUSH_ADD) {
-                    iv[n++] = (st_interval){lo, hi};
-                } else {
-                    int k = 0;
-                    st_interval cut[4];
-                    for (int i = 0; i < n; i++) {
-                        if (iv[i].hi <= lo || iv[i].lo >= hi) {
-                            cut[k++] = iv[i];
-                            continue;
-                        }
-                        if (iv[i].lo < lo)
-                            cut[k++] = (st_interval){iv[i].lo, lo};
-                        if (iv[i].hi > hi)
-                            cut[k++] = (st_interval){hi, iv[i].hi};
-                    }
-                    memcpy(iv, cut, sizeof cut);
-                    n = k;
-                }
-            } else {
-                float w = st_brush_weight(b, dx, dy);
-                if (w <= 0.0f)
-                    continue;
-                if (!st_surface_present(t, layer)) {
-                    /* an empty texel's top is the floor: a brush that can
-                     * raise it grows a block from 0 */
-                    if (layer != 0 || n != 0 || b->kind == ST_BRUSH_LOWER)
-                        continue;
-                    iv[n++] = (st_interval){0.0f, 0.0f};
-                }
-                float v = t[layer], nv = v, a = b->strength * w;
-                switch (b->kind) {
-                case ST_BRUSH_RAISE: nv = v + a; break;
-                case ST_BRUSH_LOWER: nv = v - a; break;
-                case ST_BRUSH_FLATTEN: nv = v + a * (b->height - v); break;
-                case ST_BRUSH_SET: nv = v + fminf(1.0f, w) * (b->height - v); break;
-                case ST_BRUSH_NOISE:
-                    nv = v + a * stb_perlin_noise3((float)x * noise_freq, (float)y * noise_freq,
-                                                   noise_z, 0, 0, 0);
-                    break;
-                case ST_BRUSH_SMOOTH: nv = v + a * (neighbourhood_mean(snap, sr, x, y, layer, v) - v); break;
-                default: break;
-                }
-                nv = clamp01(nv);
-                /* surface s is an end of block s/2: tops are the his */
-                st_interval *blk = &iv[layer / 2];
-                if (layer % 2 == 0)
-                    blk->hi = nv;
-                else
-                    blk->lo = nv;
-            }
-            int closed = st_cover_intervals(iv, n, t);
+            if (!dab_texel(&d, x, y, t, &closed))
+                continue;
+            st_map_put(m, x, y, t);
             out->gaps_closed += closed > 0;
             out->changed += memcmp(old, t, sizeof old) != 0;
         }

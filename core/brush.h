@@ -107,11 +107,14 @@ typedef struct st_dab_result {
  * (0..3) for surface brushes. On an empty texel, surface 0 is the floor:
  * every surface brush but lower grows a block [0, h] there, so an empty map
  * can be sculpted from nothing. `seed` varies the noise brush from dab to dab.
- * `before` (may be NULL) is called with the dab's rectangle before any texel
- * changes (for undo); a non-zero result refuses the dab and is returned.
+ * `before` (may be NULL) is called with the dab's rectangle and the channels
+ * the map will store afterwards (more than m->ch when the dab adds a block,
+ * or lifts a height field's bottom), before any texel changes (for undo,
+ * and to widen what follows the map); a non-zero result refuses the dab and
+ * is returned. The map then widens itself (st_map_fit): its texels move.
  * Errors: ST_ERR_NOMEM, or what `before` returned; the map is then
  * unchanged and out->changed is 0. */
 int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, unsigned seed,
-                 int (*before)(void *user, st_rect r), void *user, st_dab_result *out);
+                 int (*before)(void *user, st_rect r, int ch), void *user, st_dab_result *out);
 
 #endif

@@ -38,7 +38,7 @@ static void point_level0(st_doc *d)
 {
     for (int r = 0; r < 2; r++)
         if (d->pyr[ST_SURFACE_COLUMNS][r])
-            d->pyr[ST_SURFACE_COLUMNS][r]->lv[0].px = d->map->px;
+            st_pyramid_repoint(d->pyr[ST_SURFACE_COLUMNS][r], d->map);
 }
 
 void st_doc_texels_moved(st_doc *d)
@@ -58,12 +58,12 @@ bool st_doc_unedited(const st_doc *d)
            !d->stats.redos;
 }
 
-/* Rows of a band: about 4 MiB of RGBA floats, or the budget when that is
- * less, at least one row. */
-static int band_rows(int w, size_t budget)
+/* Rows of a band: about 4 MiB of floats in ch channels, or the budget when
+ * that is less, at least one row. */
+static int band_rows(int w, int ch, size_t budget)
 {
     size_t bytes = budget < ((size_t)4 << 20) ? budget : ((size_t)4 << 20);
-    size_t n = bytes / ((size_t)w * 4 * sizeof(float));
+    size_t n = bytes / ((size_t)w * (size_t)ch * sizeof(float));
     return n < 1 ? 1 : n > (size_t)ST_MAX_DIM ? ST_MAX_DIM : (int)n;
 }
 
@@ -84,23 +84,25 @@ static double pyramid_fraction(const st_pyramid *p, int k, int row)
     return all > 0.0 ? done / all : 1.0;
 }
 
-/* Reads bands of level `k` of `which` (w x h texels into px) from row *row
- * on, until the level is done or *spent reaches the budget. With a
- * progress range [lo, hi] (lo >= 0), each band steps the stage through it. */
-static int fill_level_rows(st_doc *d, unsigned which, int k, int w, int h, float *px, int *row,
-                           size_t budget, size_t *spent, double lo, double hi)
+/* Reads bands of level `k` of `which` (w x h texels of ch channels into px)
+ * from row *row on, until the level is done or *spent reaches the budget.
+ * With a progress range [lo, hi] (lo >= 0), each band steps the stage
+ * through it. */
+static int fill_level_rows(st_doc *d, unsigned which, int k, st_level L, int *row, size_t budget,
+                           size_t *spent, double lo, double hi)
 {
-    while (*row < h && *spent < budget) {
-        int n = band_rows(w, budget);
-        n = n < h - *row ? n : h - *row;
+    size_t row_bytes = (size_t)L.w * (size_t)L.ch * sizeof(float);
+    while (*row < L.h && *spent < budget) {
+        int n = band_rows(L.w, L.ch, budget);
+        n = n < L.h - *row ? n : L.h - *row;
         int rc = d->listener.fill_rows(d->listener.user, d, which, k, *row, *row + n,
-                                       px + (size_t)*row * (size_t)w * 4);
+                                       L.px + (size_t)*row * (size_t)L.w * (size_t)L.ch, L.ch);
         if (rc)
             return rc;
-        *spent += (size_t)n * (size_t)w * 4 * sizeof(float);
+        *spent += (size_t)n * row_bytes;
         *row += n;
         if (lo >= 0.0)
-            st_progress_step(lo + (hi - lo) * (double)*row / h);
+            st_progress_step(lo + (hi - lo) * (double)*row / L.h);
     }
     return ST_OK;
 }
@@ -118,8 +120,7 @@ static int fill_pyramid(st_doc *d, int s, int r, size_t budget, bool steps, bool
         st_level *L = &p->lv[*k];
         /* the level's share of the stage */
         double lo = steps ? pyramid_fraction(p, *k, 0) : -1.0, hi = pyramid_fraction(p, *k, L->h);
-        int rc = fill_level_rows(d, ST_DOC_PYR(s, r), *k, L->w, L->h, L->px, row, budget, &spent,
-                                 lo, hi);
+        int rc = fill_level_rows(d, ST_DOC_PYR(s, r), *k, *L, row, budget, &spent, lo, hi);
         if (rc)
             return rc;
         if (*row >= L->h) {
@@ -138,7 +139,7 @@ static int fill_texels(st_doc *d, size_t budget, bool steps, bool *done)
     st_map *m = d->map;
     if (!d->back_px) {
         size_t bytes;
-        int rc = st_map_bytes(m->w, m->h, &bytes);
+        int rc = st_map_bytes(m->w, m->h, m->ch, &bytes);
         if (rc)
             return rc;
         d->back_px = st_malloc(bytes);
@@ -148,8 +149,8 @@ static int fill_texels(st_doc *d, size_t budget, bool steps, bool *done)
         d->back_rows = 0;
     }
     size_t spent = 0;
-    int rc = fill_level_rows(d, ST_DOC_MAP, 0, m->w, m->h, d->back_px, &d->back_rows, budget,
-                             &spent, steps ? 0.0 : -1.0, 1.0);
+    int rc = fill_level_rows(d, ST_DOC_MAP, 0, (st_level){m->w, m->h, m->ch, d->back_px},
+                             &d->back_rows, budget, &spent, steps ? 0.0 : -1.0, 1.0);
     if (rc)
         return rc;
     *done = d->back_rows >= m->h;
@@ -359,10 +360,16 @@ int st_doc_stroke_begin(st_doc *d, const st_brush *b, int layer)
     return ST_OK;
 }
 
-static int save_before(void *user, st_rect r)
+/* Before a dab: its tiles into the history, and the pyramids widened first
+ * when the map is about to (st_pyramid_widen). */
+static int save_before(void *user, st_rect r, int ch)
 {
     st_doc *d = user;
-    return st_history_touch(d->hist, d->map, r);
+    int rc = st_history_touch(d->hist, d->map, r);
+    for (int i = 0; i < 4 && !rc && ch > d->map->ch; i++)
+        if (d->pyr[i / 2][i % 2])
+            rc = st_pyramid_widen(d->pyr[i / 2][i % 2], ch);
+    return rc;
 }
 
 static void place_dab(void *user, float x, float y)
@@ -373,6 +380,7 @@ static void place_dab(void *user, float x, float y)
     st_dab_result res;
     d->stroke_rc = st_brush_dab(d->map, &d->brush, d->layer, x, y, (unsigned)d->stats.dabs,
                                 save_before, d, &res);
+    point_level0(d); /* a dab that widened the map moved its texels */
     d->stats.dabs++;
     d->stats.gaps_closed += res.gaps_closed;
     if (res.changed)

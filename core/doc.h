@@ -82,13 +82,14 @@ typedef struct st_doc_listener {
      * ST_DOC_MAP) to fill from */
     bool (*holds)(void *user, const st_doc *d, unsigned which);
     /* fill rows [y0, y1) of level `level` of `which` (of the map itself for
-     * ST_DOC_MAP), RGBA floats into dst, from the mirror's copy: for an
+     * ST_DOC_MAP), `ch` floats a texel into dst (map.h: the first ch of R,
+     * G, B, A; the CPU level's channels), from the mirror's copy: for an
      * unbuilt pyramid, the pyramid of the map as it was when that copy was
      * made (every change since is in the dirty tiles, which the next rebuild
      * reduces); for the map while its texels live only in the mirror
      * (st_doc_texels_moved), the map, which nothing has edited since */
     int (*fill_rows)(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
-                     float *dst);
+                     float *dst, int ch);
     void *user;
 } st_doc_listener;
 

@@ -83,7 +83,8 @@ int st_export_height(const char *path, const st_map *m, bool half, bool source_u
         return rc;
     float *v = img.px;
     for (size_t i = 0; i < texels; i++) {
-        const float *t = m->px + i * 4;
+        float t[4];
+        st_texels_get(m->px, m->ch, i, t);
         if (nch == 4) {
             memcpy(v + i * 4, t, 4 * sizeof(float));
             continue;
@@ -126,7 +127,8 @@ int st_export_layers(const char *prefix, const st_map *m, const float *nx, const
     static const char *const n_names[3] = {"R", "G", "B"};
     for (int s = 0; s < surfaces && !rc; s++) {
         for (size_t i = 0; i < n; i++) {
-            const float *t = m->px + i * 4;
+            float t[4];
+            st_texels_get(m->px, m->ch, i, t);
             bool present = st_surface_present(t, s);
             hbuf[i] = present ? t[s] : 0.0f;
             float x = present ? nx[i * 4 + s] : 0.0f, y = present ? ny[i * 4 + s] : 0.0f;
@@ -157,7 +159,7 @@ int st_export_all(const st_map *m, const char *prefix, st_normal_conv conv)
     char file[4096];
     if (!rc) {
         snprintf(file, sizeof file, "%s.height.exr", prefix);
-        rc = st_write_by_extension(file, m->w, m->h, 4, m->px, rgba_names, false, false);
+        rc = st_map_write_rgba(file, m, ST_EXR_FLOAT, ST_EXR_NATIVE_COMPRESSION, false);
     }
     if (!rc) {
         snprintf(file, sizeof file, "%s.nx.exr", prefix);

@@ -34,20 +34,25 @@ static size_t tile_floats(const st_tiles *g, int tile)
     return (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0) * 4;
 }
 
+/* A tile's image holds four floats a texel, whatever the map stores: the
+ * map only widens while it has a history (st_map_fit), so every image fits
+ * the map it is pasted back into. */
 static void copy_tile(const st_tiles *g, int tile, const st_map *m, float *dst)
 {
     st_rect r = st_tiles_rect(g, tile % g->tw, tile / g->tw);
-    size_t row = (size_t)(r.x1 - r.x0) * 4;
     for (int y = r.y0; y < r.y1; y++)
-        memcpy(dst + (size_t)(y - r.y0) * row, st_map_texel_c(m, r.x0, y), row * sizeof(float));
+        for (int x = r.x0; x < r.x1; x++)
+            st_map_get(m, x, y, dst + ((size_t)(y - r.y0) * (size_t)(r.x1 - r.x0) +
+                                       (size_t)(x - r.x0)) * 4);
 }
 
 static void paste_tile(const st_tiles *g, int tile, st_map *m, const float *src)
 {
     st_rect r = st_tiles_rect(g, tile % g->tw, tile / g->tw);
-    size_t row = (size_t)(r.x1 - r.x0) * 4;
     for (int y = r.y0; y < r.y1; y++)
-        memcpy(st_map_texel(m, r.x0, y), src + (size_t)(y - r.y0) * row, row * sizeof(float));
+        for (int x = r.x0; x < r.x1; x++)
+            st_map_put(m, x, y, src + ((size_t)(y - r.y0) * (size_t)(r.x1 - r.x0) +
+                                       (size_t)(x - r.x0)) * 4);
 }
 
 static void free_step(step *s)

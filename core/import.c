@@ -288,15 +288,15 @@ static void line_add(char *line, size_t n, const char *fmt, const char *arg)
         snprintf(line + len, n - len, fmt, arg);
 }
 
-/* Fills the map's texels with the chosen values (still unchecked). */
+/* Fills the map's texels with the chosen values (still unchecked): one
+ * channel for a single height field, else four. */
 static void fill(st_map *m, const st_image *img, const choice *ch)
 {
     size_t n = (size_t)m->w * (size_t)m->h;
     for (size_t i = 0; i < n; i++) {
-        float *t = m->px + i * 4;
+        float *t = m->px + i * (size_t)m->ch;
         if (ch->single) {
             t[ST_R] = value_at(img, ch, i);
-            t[ST_G] = t[ST_B] = t[ST_A] = 0.0f;
         } else {
             const float *s = img->px + i * (size_t)img->nch;
             for (int c = 0; c < 4; c++)
@@ -321,13 +321,13 @@ static range value_range(const st_map *m, const st_image *img, const choice *ch)
 {
     range r = {INFINITY, -INFINITY, 0, true};
     size_t n = (size_t)m->w * (size_t)m->h;
-    int used = ch->single ? 1 : 4;
-    if (used == 4) {
+    int used = m->ch;
+    if (!ch->single) {
         /* no no-data: one pass without branches over every float, which
          * also finds any NaN or infinity (an exponent of all ones) */
         float lo = INFINITY, hi = -INFINITY;
         uint32_t bad = 0;
-        for (size_t i = 0; i < n * 4; i++) {
+        for (size_t i = 0; i < n * (size_t)used; i++) {
             uint32_t u;
             memcpy(&u, &m->px[i], sizeof u);
             bad |= (u & 0x7f800000u) == 0x7f800000u;
@@ -342,7 +342,7 @@ static range value_range(const st_map *m, const st_image *img, const choice *ch)
     r.finite = st_map_check_finite(m) == ST_OK;
     for (size_t i = 0; i < n; i++)
         for (int c = 0; c < used; c++) {
-            float v = m->px[i * 4 + (size_t)c];
+            float v = m->px[i * (size_t)used + (size_t)c];
             if (is_nodata(img, ch, v)) {
                 r.nodata++;
                 continue;
@@ -375,12 +375,12 @@ static int make_heights(const char *path, st_map *m, const st_image *img, const 
         return st_fail(ST_ERR_VALUE, "cannot read '%s': its heights span [%g, %g], outside [0,1] "
                        "(--normalize maps that range onto [0,1])", path, r.lo * unit, r.hi * unit);
     size_t n = (size_t)m->w * (size_t)m->h;
-    int used = ch->single ? 1 : 4;
+    int used = m->ch;
     if (!r.nodata && !o->normalize && !o->depth_convention)
         n = 0; /* the values are the heights */
     for (size_t i = 0; i < n; i++)
         for (int c = 0; c < used; c++) {
-            float *v = &m->px[i * 4 + (size_t)c];
+            float *v = &m->px[i * (size_t)used + (size_t)c];
             if (is_nodata(img, ch, *v)) {
                 *v = 0.0f; /* floor */
                 continue;
@@ -467,11 +467,11 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
     bool as_is = !rc && !ch.single && img.nch == 4 && ch.src[0] == 0 && ch.src[1] == 1 &&
                  ch.src[2] == 2 && ch.src[3] == 3;
     if (as_is) {
-        rc = st_map_adopt(img.w, img.h, img.px, out);
+        rc = st_map_adopt(img.w, img.h, 4, img.px, out);
         if (!rc)
             img.px = NULL;
     } else if (!rc) {
-        rc = st_map_create(img.w, img.h, out);
+        rc = st_map_create_ch(img.w, img.h, ch.single ? 1 : 4, out);
     }
     if (rc) {
         st_image_free(&img);
@@ -491,6 +491,7 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
     if (img.tile_size >= 8 && img.tile_size <= 4096)
         (*out)->tile_size = img.tile_size;
     info->canonicalized = st_map_canonicalize(*out);
+    st_map_narrow(*out); /* stored in the channels its texels need */
     info->native = f == F_EXR && !ch.single && img.nch == 4 && !opts->normalize &&
                    !opts->depth_convention && !img.note[0];
     if (!info->native || info->canonicalized)

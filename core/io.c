@@ -42,7 +42,7 @@ void st_image_name_layout(st_image *img)
 
 int st_image_channel(const st_image *img, const char *name)
 {
-    for (int c = 0; c < img->nch; c++)
+    for (int c = 0; c < img->nch + img->pad; c++)
         if (!strcmp(img->names[c], name))
             return c;
     return -1;
@@ -97,10 +97,21 @@ int st_map_save_with(const char *path, const st_map *m, st_exr_compression compr
     if (strcmp(st_path_ext(path, eb), "exr"))
         return st_fail(ST_ERR_ARG, "cannot save '%s': a strata document is an .exr file (export "
                        "writes the other formats)", path);
-    st_image img = {.w = m->w, .h = m->h, .nch = 4, .px = m->px, .depth = m->depth,
-                    .tile_size = m->tile_size, .units = m->units};
+    return st_map_write_rgba(path, m, ST_EXR_FLOAT, compression, true);
+}
+
+int st_map_write_rgba(const char *path, const st_map *m, st_exr_type type,
+                      st_exr_compression compression, bool native)
+{
+    /* the channels the map does not store are written as the zeros they are */
+    st_image img = {.w = m->w, .h = m->h, .nch = m->ch, .pad = 4 - m->ch, .px = m->px};
+    if (native) {
+        img.depth = m->depth;
+        img.tile_size = m->tile_size;
+        img.units = m->units;
+    }
     st_image_name_rgba(&img); /* the EXR stores them alphabetically */
-    return st_exr_write_with(path, &img, ST_EXR_FLOAT, compression);
+    return st_exr_write_with(path, &img, type, compression);
 }
 
 int st_write_by_extension(const char *path, int w, int h, int n, const float *px,
@@ -144,7 +155,8 @@ int st_pyramid_save_dir(const st_pyramid *p, const char *dir)
     for (int k = 0; k < p->levels; k++) {
         char file[4096];
         snprintf(file, sizeof file, "%s/level_%02d.exr", dir, k);
-        st_image img = {.w = p->lv[k].w, .h = p->lv[k].h, .nch = 4, .px = p->lv[k].px};
+        st_image img = {.w = p->lv[k].w, .h = p->lv[k].h, .nch = p->lv[k].ch,
+                        .pad = 4 - p->lv[k].ch, .px = p->lv[k].px}; /* RGBA, pinned */
         st_image_name_rgba(&img);
         int rc = st_exr_write(file, &img, ST_EXR_FLOAT);
         if (rc)

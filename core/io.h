@@ -38,6 +38,9 @@
 typedef struct st_image {
     int w, h, nch;
     float *px; /* w * h * nch */
+    /* writers: `pad` more channels, names[nch .. nch+pad), all +0 (a map
+     * that stores fewer channels than the RGBA it is written as) */
+    int pad;
     char names[ST_IMAGE_MAX_CHANNELS][32];
     int bits;      /* source bits per sample for PNG/TGA (8 or 16); 32/16 for EXR */
     float depth;   /* EXR attribute strataDepth, or 0 when absent */
@@ -222,6 +225,12 @@ int st_map_save(const char *path, const st_map *m);
  * with RLE, which wrote an 8192 x 8192 map about 4 times as fast as ZIP on one thread
  * (docs/BENCHMARKS.md) for a file a quarter bigger. */
 int st_map_save_with(const char *path, const st_map *m, st_exr_compression compression);
+
+/* The map as an RGBA EXR whatever channels it stores (those it does not are
+ * written as their zeros, without a copy of the map), with the document's
+ * attributes when `native`. Atomic and read back. */
+int st_map_write_rgba(const char *path, const st_map *m, st_exr_type type,
+                      st_exr_compression compression, bool native);
 
 /* Writes `n` floats per texel of a w x h buffer as one image file chosen by
  * extension: .exr (float32, or half when `half`), .png (16-bit), .tga

@@ -620,13 +620,14 @@ static int compare_chunk(void *user, const exr_chunk *c)
 {
     verify_ctx *v = user;
     const st_image *img = v->img;
-    for (int k = 0; k < img->nch; k++) {
+    for (int k = 0; k < img->nch + img->pad; k++) {
         int sc = v->map[k];
         for (int y = 0; y < c->h; y++)
             for (int x = 0; x < c->w; x++) {
                 size_t i = (size_t)y * (size_t)c->w + (size_t)x;
-                float want = img->px[((size_t)(c->y + y) * (size_t)img->w + (size_t)(c->x + x)) *
-                                         (size_t)img->nch + (size_t)sc];
+                float want = sc >= img->nch ? 0.0f /* padding */
+                             : img->px[((size_t)(c->y + y) * (size_t)img->w +
+                                        (size_t)(c->x + x)) * (size_t)img->nch + (size_t)sc];
                 bool same;
                 if (c->size[k] == 2) {
                     uint16_t got;
@@ -660,12 +661,13 @@ int st_exr_verify(const char *path, const st_image *img, st_exr_type type)
     if (rc)
         return st_fail(ST_ERR_IO, "the file read back is unreadable: %s", st_error_detail());
     verify_ctx v = {.img = img, .type = type, .lock = PTHREAD_MUTEX_INITIALIZER};
-    if (in.w != img->w || in.h != img->h || in.chl->num_channels != img->nch) {
+    int nch = img->nch + img->pad;
+    if (in.w != img->w || in.h != img->h || in.chl->num_channels != nch) {
         rc = st_fail(ST_ERR_IO, "the file read back is %dx%d with %d channels, not %dx%d with %d",
-                     in.w, in.h, in.chl->num_channels, img->w, img->h, img->nch);
+                     in.w, in.h, in.chl->num_channels, img->w, img->h, nch);
         goto done;
     }
-    for (int c = 0; c < img->nch; c++) {
+    for (int c = 0; c < nch; c++) {
         v.map[c] = st_image_channel(img, in.chl->entries[c].name.str);
         if (v.map[c] < 0) {
             rc = st_fail(ST_ERR_IO, "the file read back has a channel '%s' that was not written",
@@ -724,6 +726,7 @@ typedef struct enc_worker {
     exr_encode_pipeline_t enc;
     exr_result_t (*library)(exr_encode_pipeline_t *); /* the library's compress step */
     uint16_t *hbuf;
+    float *zeros; /* a chunk of +0 (also half +0) for the padding channels */
     int chunk; /* the chunk in the pipeline */
     bool main, started;
 } enc_worker;
@@ -788,12 +791,15 @@ static exr_result_t encode_setup(enc_worker *w, const exr_chunk_info_t *ci, int 
         if (idx < 0)
             idx = 0;
         size_t es = j->half ? 2 : 4;
+        bool pad = idx >= img->nch;
+        size_t stride = pad ? 1 : (size_t)img->nch;
         ch->encode_from_ptr =
-            j->half ? (const uint8_t *)(w->hbuf + idx)
-                    : (const uint8_t *)(img->px + (size_t)y * (size_t)img->w * (size_t)img->nch +
-                                        (size_t)idx);
-        ch->user_pixel_stride = (int32_t)(es * (size_t)img->nch);
-        ch->user_line_stride = (int32_t)(es * (size_t)img->nch * (size_t)img->w);
+            pad       ? (const uint8_t *)w->zeros
+            : j->half ? (const uint8_t *)(w->hbuf + idx)
+                      : (const uint8_t *)(img->px + (size_t)y * (size_t)img->w * (size_t)img->nch +
+                                          (size_t)idx);
+        ch->user_pixel_stride = (int32_t)(es * stride);
+        ch->user_line_stride = (int32_t)(es * stride * (size_t)img->w);
         ch->user_data_type = j->half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
         ch->user_bytes_per_element = (int16_t)es;
     }
@@ -864,6 +870,8 @@ static exr_result_t encode_chunks(exr_context_t ctx, int part, const st_image *i
     exr_result_t er = EXR_ERR_SUCCESS;
     for (int t = 0; t < nt; t++) {
         w[t] = (enc_worker){.job = &j, .enc = EXR_ENCODE_PIPELINE_INITIALIZER, .main = t == 0};
+        if (img->pad && !(w[t].zeros = st_calloc((size_t)lpc * (size_t)img->w, sizeof(float))))
+            er = EXR_ERR_OUT_OF_MEMORY;
         if (half) {
             w[t].hbuf = st_malloc((size_t)lpc * (size_t)img->w * (size_t)img->nch *
                                   sizeof *w[t].hbuf);
@@ -873,8 +881,10 @@ static exr_result_t encode_chunks(exr_context_t ctx, int part, const st_image *i
     }
     if (!er)
         run_workers(encode_worker_run, w, sizeof w[0], nt);
-    for (int t = 0; t < nt; t++)
+    for (int t = 0; t < nt; t++) {
         free(w[t].hbuf);
+        free(w[t].zeros);
+    }
     if (!er)
         er = j.er;
     pthread_cond_destroy(&j.turn);
@@ -928,7 +938,7 @@ int st_exr_write_with(const char *path, const st_image *img, st_exr_type type,
     if (!er)
         er = exr_initialize_required_attr_simple(ctx, part, img->w, img->h,
                                                  compressions[compression]);
-    for (int c = 0; c < img->nch && !er; c++)
+    for (int c = 0; c < img->nch + img->pad && !er; c++)
         er = exr_add_channel(ctx, part, img->names[c], half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT,
                              EXR_PERCEPTUALLY_LINEAR, 1, 1);
     if (!er && img->depth > 0.0f)

@@ -116,7 +116,7 @@ void st_smooth_patch_d(const st_map *m, int i, int j, int qx, int qy, st_patch_d
     q->oy = f.oy;
     memcpy(q->col, f.col, sizeof q->col);
     /* the coefficients from the taps themselves, in double */
-    const float *t[4];
+    float t[4][4];
     int i0, j0;
     st_smooth_taps(m, i, j, qx, qy, t, &i0, &j0);
     const float *t00 = t[0], *t10 = t[1], *t01 = t[2], *t11 = t[3];

@@ -8,7 +8,7 @@
 #include "alloc.h"
 #include "result.h"
 
-int st_map_bytes(int w, int h, size_t *bytes)
+int st_map_bytes(int w, int h, int ch, size_t *bytes)
 {
     if (w < 1 || h < 1 || w > ST_MAX_DIM || h > ST_MAX_DIM)
         return st_fail(ST_ERR_LIMIT, "map size %dx%d is outside 1x1 .. %dx%d", w, h,
@@ -18,40 +18,43 @@ int st_map_bytes(int w, int h, size_t *bytes)
     size_t n = (size_t)w * (size_t)h;
     if (n > SIZE_MAX / (4 * sizeof(float)))
         return st_fail(ST_ERR_LIMIT, "map size %dx%d overflows memory sizes", w, h);
-    *bytes = n * 4 * sizeof(float);
+    *bytes = n * (size_t)ch * sizeof(float);
     return ST_OK;
 }
 
 float st_map_default_depth(int w, int h) { return (float)(w > h ? w : h) / 8.0f; }
 
-int st_map_create(int w, int h, st_map **out)
+int st_map_create(int w, int h, st_map **out) { return st_map_create_ch(w, h, 4, out); }
+
+int st_map_create_ch(int w, int h, int ch, st_map **out)
 {
     *out = NULL;
     size_t bytes;
-    int rc = st_map_bytes(w, h, &bytes);
+    int rc = st_map_bytes(w, h, ch, &bytes);
     if (rc)
         return rc;
     float *px = st_calloc(1, bytes);
     if (!px)
         return st_fail(ST_ERR_NOMEM, "out of memory for a %dx%d map (%zu MiB)", w, h,
                        bytes >> 20);
-    rc = st_map_adopt(w, h, px, out);
+    rc = st_map_adopt(w, h, ch, px, out);
     if (rc)
         free(px);
     return rc;
 }
 
-int st_map_adopt(int w, int h, float *px, st_map **out)
+int st_map_adopt(int w, int h, int ch, float *px, st_map **out)
 {
     *out = NULL;
     size_t bytes;
-    int rc = st_map_bytes(w, h, &bytes);
+    int rc = st_map_bytes(w, h, ch, &bytes);
     if (rc)
         return rc;
     st_map *m = st_calloc(1, sizeof *m);
     if (!m)
         return st_fail(ST_ERR_NOMEM, "out of memory for a map header");
     m->px = px;
+    m->ch = ch;
     m->w = w;
     m->h = h;
     m->depth = st_map_default_depth(w, h);
@@ -77,13 +80,78 @@ void st_map_destroy(st_map **m)
 
 int st_map_clone(const st_map *m, st_map **out)
 {
-    int rc = st_map_create(m->w, m->h, out);
+    int rc = st_map_create_ch(m->w, m->h, m->ch, out);
     if (rc)
         return rc;
-    memcpy((*out)->px, m->px, (size_t)m->w * (size_t)m->h * 4 * sizeof(float));
+    memcpy((*out)->px, m->px, (size_t)m->w * (size_t)m->h * (size_t)m->ch * sizeof(float));
     (*out)->depth = m->depth;
     (*out)->tile_size = m->tile_size;
     (*out)->units = m->units;
+    return ST_OK;
+}
+
+void st_texels_convert(float *px, size_t n, int from, int to)
+{
+    if (to < from) {
+        /* front to back: each texel lands at or before where it was */
+        for (size_t i = 0; i < n; i++)
+            for (int c = 0; c < to; c++)
+                px[i * (size_t)to + (size_t)c] = px[i * (size_t)from + (size_t)c];
+    } else if (to > from) {
+        /* back to front: each texel lands at or after where it was */
+        for (size_t i = n; i-- > 0;) {
+            float v[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+            memcpy(v, px + i * (size_t)from, (size_t)from * sizeof(float));
+            memcpy(px + i * (size_t)to, v, (size_t)to * sizeof(float));
+        }
+    }
+}
+
+int st_map_channels_needed(const st_map *m)
+{
+    size_t n = (size_t)m->w * (size_t)m->h;
+    if (m->ch == 1)
+        return 1;
+    /* the bits of the channels beyond R and beyond G, or-ed over the map */
+    uint32_t g = 0, ba = 0;
+    for (size_t i = 0; i < n; i++) {
+        const float *t = m->px + i * (size_t)m->ch;
+        uint32_t u[4] = {0, 0, 0, 0};
+        memcpy(u, t, (size_t)m->ch * sizeof(float));
+        g |= u[ST_G];
+        ba |= u[ST_B] | u[ST_A];
+    }
+    return ba ? 4 : g ? 2 : 1;
+}
+
+void st_map_narrow(st_map *m)
+{
+    int ch = st_map_channels_needed(m);
+    if (ch >= m->ch)
+        return;
+    size_t n = (size_t)m->w * (size_t)m->h;
+    st_texels_convert(m->px, n, m->ch, ch);
+    float *px = realloc(m->px, n * (size_t)ch * sizeof(float));
+    if (px)
+        m->px = px; /* a failed shrink keeps the larger block */
+    m->ch = ch;
+}
+
+int st_map_fit(st_map *m, int ch)
+{
+    if (ch <= m->ch)
+        return ST_OK;
+    size_t bytes;
+    int rc = st_map_bytes(m->w, m->h, ch, &bytes);
+    if (rc)
+        return rc;
+    float *px = st_realloc(m->px, bytes);
+    if (!px)
+        return st_fail(ST_ERR_NOMEM, "out of memory for a %dx%d map in %d channels (%zu MiB)",
+                       m->w, m->h, ch, bytes >> 20);
+    st_texels_convert(px, (size_t)m->w * (size_t)m->h, m->ch, ch);
+    m->px = px;
+    m->ch = ch;
     return ST_OK;
 }
 
@@ -103,14 +171,16 @@ static bool all_finite(const float *v, size_t n)
 int st_map_check_finite(const st_map *m)
 {
     size_t n = (size_t)m->w * (size_t)m->h;
-    if (all_finite(m->px, n * 4))
+    if (all_finite(m->px, n * (size_t)m->ch))
         return ST_OK;
     for (size_t i = 0; i < n; i++)
-        for (int c = 0; c < 4; c++)
-            if (!isfinite(m->px[i * 4 + c]))
+        for (int c = 0; c < m->ch; c++) {
+            float v = m->px[i * (size_t)m->ch + (size_t)c];
+            if (!isfinite(v))
                 return st_fail(ST_ERR_VALUE, "height %s at texel (%zu,%zu) channel %c",
-                               isnan(m->px[i * 4 + c]) ? "NaN" : "infinite",
-                               i % (size_t)m->w, i / (size_t)m->w, "RGBA"[c]);
+                               isnan(v) ? "NaN" : "infinite", i % (size_t)m->w, i / (size_t)m->w,
+                               "RGBA"[c]);
+        }
     return ST_OK;
 }
 
@@ -121,7 +191,8 @@ int st_map_validate(const st_map *m)
         return rc;
     size_t n = (size_t)m->w * (size_t)m->h;
     for (size_t i = 0; i < n; i++) {
-        const float *t = m->px + i * 4;
+        float t[4];
+        st_texels_get(m->px, m->ch, i, t);
         if (!st_texel_is_canonical(t))
             return st_fail(ST_ERR_NONCANONICAL,
                            "texel (%zu,%zu) = (%g,%g,%g,%g) is not canonical",
@@ -131,21 +202,37 @@ int st_map_validate(const st_map *m)
 }
 
 /* Whether every texel is canonical, in a pass without branches. */
-static bool all_canonical(const float *px, size_t n)
+static bool all_canonical(const st_map *m, size_t n)
 {
     uint32_t good = 1;
-    for (size_t i = 0; i < n; i++)
-        good &= st_texel_canonical_bits(px + i * 4);
+    if (m->ch == 4) {
+        for (size_t i = 0; i < n; i++)
+            good &= st_texel_canonical_bits(m->px + i * 4);
+        return good != 0;
+    }
+    for (size_t i = 0; i < n; i++) {
+        float t[4];
+        st_texels_get(m->px, m->ch, i, t);
+        good &= st_texel_canonical_bits(t);
+    }
     return good != 0;
 }
 
 size_t st_map_canonicalize(st_map *m)
 {
     size_t n = (size_t)m->w * (size_t)m->h, changed = 0;
-    if (all_canonical(m->px, n))
+    if (all_canonical(m, n))
         return 0;
-    for (size_t i = 0; i < n; i++)
-        changed += st_texel_canonicalize(m->px + i * 4);
+    for (size_t i = 0; i < n; i++) {
+        float t[4];
+        st_texels_get(m->px, m->ch, i, t);
+        /* a texel in fewer channels canonicalizes into as few: [0,h]
+         * stays [0,h'] and one block stays one */
+        if (st_texel_canonicalize(t)) {
+            changed++;
+            st_texels_put(m->px, m->ch, i, t);
+        }
+    }
     return changed;
 }
 
@@ -155,7 +242,8 @@ void st_map_stats_compute(const st_map *m, st_map_stats *s)
     s->heightfield = true;
     size_t n = (size_t)m->w * (size_t)m->h;
     for (size_t i = 0; i < n; i++) {
-        const float *t = m->px + i * 4;
+        float t[4];
+        st_texels_get(m->px, m->ch, i, t);
         int layers = st_texel_layers(t);
         if (layers == 0)
             s->layers0++;

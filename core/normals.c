@@ -14,10 +14,15 @@ static float slope(const st_map *m, int x, int y, int ax, int ay, bool top, floa
     float lo = v, hi = v;
     bool has_lo = false, has_hi = false;
     int x0 = x - ax, y0 = y - ay, x1 = x + ax, y1 = y + ay;
-    if (x0 >= 0 && y0 >= 0)
-        has_lo = st_texel_match_surface(st_map_texel_c(m, x0, y0), top, v, &lo);
-    if (x1 < m->w && y1 < m->h)
-        has_hi = st_texel_match_surface(st_map_texel_c(m, x1, y1), top, v, &hi);
+    float t[4];
+    if (x0 >= 0 && y0 >= 0) {
+        st_map_get(m, x0, y0, t);
+        has_lo = st_texel_match_surface(t, top, v, &lo);
+    }
+    if (x1 < m->w && y1 < m->h) {
+        st_map_get(m, x1, y1, t);
+        has_hi = st_texel_match_surface(t, top, v, &hi);
+    }
     if (has_lo && has_hi)
         return 0.5f * (hi - lo);
     if (has_hi)
@@ -31,7 +36,8 @@ void st_normals_compute(const st_map *m, st_rect r, float *nx, float *ny)
 {
     for (int y = r.y0; y < r.y1; y++)
         for (int x = r.x0; x < r.x1; x++) {
-            const float *t = st_map_texel_c(m, x, y);
+            float t[4];
+            st_map_get(m, x, y, t);
             size_t at = ((size_t)y * (size_t)m->w + (size_t)x) * 4;
             for (int s = 0; s < 4; s++) {
                 if (!st_surface_present(t, s)) {

@@ -48,18 +48,19 @@ static bool reduce_rect(st_reduce reduce, const st_level *src, st_level *dst, st
     bool changed = false;
     for (int y = r.y0; y < r.y1; y++) {
         for (int x = r.x0; x < r.x1; x++) {
-            const float *child[4];
+            float c[4][4], was[4], v[4];
+            const float *child[4] = {c[0], c[1], c[2], c[3]};
             int n = 0;
             for (int j = 0; j < 2; j++)
                 for (int i = 0; i < 2; i++) {
                     int cx = 2 * x + i, cy = 2 * y + j;
                     if (cx < src->w && cy < src->h)
-                        child[n++] = st_level_texel(src, cx, cy);
+                        st_level_get(src, cx, cy, c[n++]);
                 }
-            float *out = dst->px + ((size_t)y * dst->w + x) * 4, v[4];
             st_reduce_texel(reduce, child, n, v);
-            changed |= memcmp(v, out, sizeof v) != 0;
-            memcpy(out, v, sizeof v);
+            st_level_get(dst, x, y, was);
+            changed |= memcmp(v, was, sizeof v) != 0;
+            st_level_put(dst, x, y, v);
         }
     }
     return changed;
@@ -85,9 +86,11 @@ int st_pyramid_alloc_for(const st_map *m, st_surface surface, st_reduce reduce,
     p->reduce = reduce;
     p->surface = surface;
     p->levels = st_pyramid_level_count(m->w, m->h);
-    p->lv[0] = (st_level){m->w, m->h, m->px};
+    int ch = st_pyramid_channels_for(m->ch);
+    p->lv[0] = (st_level){m->w, m->h, m->ch, m->px};
     if (surface == ST_SURFACE_SMOOTH) {
-        p->lv[0].px = st_malloc((size_t)m->w * (size_t)m->h * 4 * sizeof(float));
+        p->lv[0].ch = ch;
+        p->lv[0].px = st_malloc((size_t)m->w * (size_t)m->h * (size_t)ch * sizeof(float));
         if (!p->lv[0].px) {
             st_pyramid_destroy(&p);
             return st_fail(ST_ERR_NOMEM, "out of memory for the footprint bounds (%dx%d)", m->w,
@@ -96,7 +99,7 @@ int st_pyramid_alloc_for(const st_map *m, st_surface surface, st_reduce reduce,
     }
     for (int k = 1; k < p->levels; k++) {
         int w = (p->lv[k - 1].w + 1) / 2, h = (p->lv[k - 1].h + 1) / 2;
-        p->lv[k] = (st_level){w, h, st_malloc((size_t)w * (size_t)h * 4 * sizeof(float))};
+        p->lv[k] = (st_level){w, h, ch, st_malloc((size_t)w * (size_t)h * (size_t)ch * sizeof(float))};
         if (!p->lv[k].px) {
             st_pyramid_destroy(&p);
             return st_fail(ST_ERR_NOMEM, "out of memory for pyramid level %d (%dx%d)", k, w, h);
@@ -110,7 +113,7 @@ void st_pyramid_build(st_pyramid *p, const st_map *m)
 {
     st_progress_begin("building the %s pyramid", p->reduce == ST_REDUCE_GAP ? "gap" : "paper");
     if (p->surface == ST_SURFACE_SMOOTH)
-        st_smooth_bounds_rect(m, (st_rect){0, 0, m->w, m->h}, p->lv[0].px);
+        st_smooth_bounds_rect(m, (st_rect){0, 0, m->w, m->h}, p->lv[0].px, p->lv[0].ch);
     for (int k = 1; k < p->levels; k++) {
         reduce_rect(p->reduce, &p->lv[k - 1], &p->lv[k], (st_rect){0, 0, p->lv[k].w, p->lv[k].h});
         st_progress_step(1.0 - 1.0 / (double)(1 << (2 * k))); /* level k ends 1 - 4^-k of it */
@@ -132,6 +135,33 @@ int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out)
     return st_pyramid_create_for(m, ST_SURFACE_COLUMNS, reduce, out);
 }
 
+int st_pyramid_widen(st_pyramid *p, int map_ch)
+{
+    int ch = st_pyramid_channels_for(map_ch);
+    for (int k = p->surface == ST_SURFACE_SMOOTH ? 0 : 1; k < p->levels; k++) {
+        st_level *l = &p->lv[k];
+        if (l->ch >= ch)
+            continue;
+        size_t n = (size_t)l->w * (size_t)l->h;
+        float *px = st_realloc(l->px, n * (size_t)ch * sizeof(float));
+        if (!px)
+            return st_fail(ST_ERR_NOMEM, "out of memory for pyramid level %d in %d channels", k,
+                           ch);
+        st_texels_convert(px, n, l->ch, ch);
+        l->px = px;
+        l->ch = ch;
+    }
+    return ST_OK;
+}
+
+void st_pyramid_repoint(st_pyramid *p, const st_map *m)
+{
+    if (p->surface == ST_SURFACE_COLUMNS) {
+        p->lv[0].px = m->px;
+        p->lv[0].ch = m->ch;
+    }
+}
+
 void st_pyramid_destroy(st_pyramid **p)
 {
     if (!p || !*p)
@@ -149,18 +179,18 @@ st_rect st_rect_parent(st_rect r)
     return (st_rect){r.x0 / 2, r.y0 / 2, (r.x1 + 1) / 2, (r.y1 + 1) / 2};
 }
 
-/* Of n texels, those with B > G. */
-static size_t texels_inverted(const float *px, size_t n)
+/* Of n texels of ch channels, those with B > G (none without B). */
+static size_t texels_inverted(const float *px, int ch, size_t n)
 {
     size_t count = 0;
-    for (size_t i = 0; i < n; i++)
+    for (size_t i = 0; ch == 4 && i < n; i++)
         count += px[i * 4 + ST_B] > px[i * 4 + ST_G];
     return count;
 }
 
 size_t st_pyramid_inversions(const st_pyramid *p, int k)
 {
-    return texels_inverted(p->lv[k].px, (size_t)p->lv[k].w * (size_t)p->lv[k].h);
+    return texels_inverted(p->lv[k].px, p->lv[k].ch, (size_t)p->lv[k].w * (size_t)p->lv[k].h);
 }
 
 /* The rows in flight: lv[k] (k >= 1) is a buffer of level k's two rows of
@@ -177,13 +207,13 @@ typedef struct row_stream {
  * is where the pair starts. */
 static void push_row(row_stream *s, int k, float *row, int y)
 {
-    int w = s->lv[k].w;
-    s->counts[k] += texels_inverted(row, (size_t)w);
+    int w = s->lv[k].w, ch = s->lv[k].ch;
+    s->counts[k] += texels_inverted(row, ch, (size_t)w);
     if (k + 1 >= s->levels || (y % 2 == 0 && y + 1 < s->h[k]))
         return;
-    const st_level pair = {w, y % 2 + 1, row - (size_t)(y % 2) * (size_t)w * 4};
+    const st_level pair = {w, y % 2 + 1, ch, row - (size_t)(y % 2) * (size_t)w * (size_t)ch};
     st_level *up = &s->lv[k + 1];
-    st_level dst = {up->w, 1, up->px + (size_t)(y / 2 % 2) * (size_t)up->w * 4};
+    st_level dst = {up->w, 1, up->ch, up->px + (size_t)(y / 2 % 2) * (size_t)up->w * (size_t)up->ch};
     reduce_rect(s->reduce, &pair, &dst, (st_rect){0, 0, up->w, 1});
     push_row(s, k + 1, dst.px, y / 2);
 }
@@ -197,14 +227,16 @@ int st_pyramid_count_inversions(const st_map *m, st_reduce reduce, size_t counts
         s.lv[k].w = k ? (s.lv[k - 1].w + 1) / 2 : m->w;
         s.h[k] = k ? (s.h[k - 1] + 1) / 2 : m->h;
         s.lv[k].h = 2;
+        s.lv[k].ch = k ? st_pyramid_channels_for(m->ch) : m->ch;
         counts[k] = 0;
-        if (k > 0 && !(s.lv[k].px = st_malloc((size_t)s.lv[k].w * 2 * 4 * sizeof(float))))
+        if (k > 0 && !(s.lv[k].px = st_malloc((size_t)s.lv[k].w * 2 * (size_t)s.lv[k].ch *
+                                               sizeof(float))))
             rc = st_fail(ST_ERR_NOMEM, "out of memory for the rows of level %d", k);
     }
     if (!rc) {
         st_progress_begin("counting the inversions of the %s pyramid", st_reduce_name(reduce));
         for (int y = 0; y < m->h; y++) {
-            push_row(&s, 0, m->px + (size_t)y * (size_t)m->w * 4, y);
+            push_row(&s, 0, m->px + (size_t)y * (size_t)m->w * (size_t)m->ch, y);
             if (y % 256 == 255)
                 st_progress_step((double)(y + 1) / m->h);
         }
@@ -230,18 +262,21 @@ int st_reduce_parse(const char *name, st_reduce *out)
     return ST_OK;
 }
 
-int st_level_compare(const char *what, int k, int w, int h, const float *got, const float *ref)
+int st_level_compare(const char *what, int k, int w, int h, const float *got, int got_ch,
+                     const float *ref, int ref_ch)
 {
     size_t n = (size_t)w * (size_t)h;
-    for (size_t i = 0; i < n; i++)
-        if (memcmp(got + i * 4, ref + i * 4, 4 * sizeof(float))) {
-            const float *a = got + i * 4, *b = ref + i * 4;
+    for (size_t i = 0; i < n; i++) {
+        float a[4], b[4];
+        st_texels_get(got, got_ch, i, a);
+        st_texels_get(ref, ref_ch, i, b);
+        if (memcmp(a, b, sizeof a))
             return st_fail(ST_ERR_VALUE,
                            "%s level %d texel (%zu,%zu) is (%g,%g,%g,%g), the full CPU rebuild has "
                            "(%g,%g,%g,%g)",
                            what, k, i % (size_t)w, i / (size_t)w, a[0], a[1], a[2], a[3], b[0],
                            b[1], b[2], b[3]);
-        }
+    }
     return ST_OK;
 }
 
@@ -251,7 +286,8 @@ int st_pyramid_compare(const st_pyramid *p, const st_pyramid *ref)
     snprintf(what, sizeof what, "the incremental %s %s pyramid's", st_surface_name(p->surface),
              st_reduce_name(p->reduce));
     for (int k = p->surface == ST_SURFACE_SMOOTH ? 0 : 1; k < p->levels; k++) {
-        int rc = st_level_compare(what, k, p->lv[k].w, p->lv[k].h, p->lv[k].px, ref->lv[k].px);
+        int rc = st_level_compare(what, k, p->lv[k].w, p->lv[k].h, p->lv[k].px, p->lv[k].ch,
+                                  ref->lv[k].px, ref->lv[k].ch);
         if (rc)
             return rc;
     }
@@ -274,7 +310,7 @@ void st_pyramid_update_levels(st_pyramid *p, const st_map *m,
     if (p->surface == ST_SURFACE_SMOOTH) {
         bool changed = false;
         for (int i = 0; i < rects[0].n; i++)
-            changed |= st_smooth_bounds_rect(m, rects[0].r[i], p->lv[0].px);
+            changed |= st_smooth_bounds_rect(m, rects[0].r[i], p->lv[0].px, p->lv[0].ch);
         if (!changed)
             return; /* the bounds held: nothing above them can change */
     }

@@ -17,6 +17,11 @@
  * Ownership: the map the pyramid was built on must outlive it and keep its
  * size; a column pyramid borrows its level 0 from the map (no copy), a smooth
  * one owns its bounds. Levels >= 1 are owned by the pyramid. Not thread-safe.
+ *
+ * Channels: the levels a pyramid owns store 1 channel over a map that stores
+ * 1 (a height field's every bound and reduction is [0,h] again), else 4 (two
+ * one-block children can reduce to two blocks). A map that widens needs
+ * st_pyramid_widen first and st_pyramid_repoint after.
  */
 #ifndef ST_PYRAMID_H
 #define ST_PYRAMID_H
@@ -30,7 +35,8 @@ typedef enum st_reduce { ST_REDUCE_GAP = 0, ST_REDUCE_PAPER = 1 } st_reduce;
 
 typedef struct st_level {
     int w, h;
-    float *px; /* w * h * 4 floats */
+    int ch;    /* channels stored a texel (map.h): the map's at a column level 0 */
+    float *px; /* w * h * ch floats */
 } st_level;
 
 typedef struct st_pyramid {
@@ -58,6 +64,19 @@ void st_pyramid_build(st_pyramid *p, const st_map *m);
 
 /* The map's own pyramid: the column model's. */
 int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out);
+
+/* The channels the owned levels of a pyramid over a map storing map_ch
+ * channels store. */
+static inline int st_pyramid_channels_for(int map_ch) { return map_ch == 1 ? 1 : 4; }
+
+/* Widens the owned levels for a map about to store map_ch channels (levels
+ * already wide enough are left). Errors: ST_ERR_NOMEM; the levels widened
+ * so far stay wider, which costs memory only. */
+int st_pyramid_widen(st_pyramid *p, int map_ch);
+
+/* Points a column pyramid's level 0 at the map's texels again (after they
+ * moved or widened); nothing for a smooth one. */
+void st_pyramid_repoint(st_pyramid *p, const st_map *m);
 
 /* Frees the owned levels and sets *p to NULL; accepts NULL. */
 void st_pyramid_destroy(st_pyramid **p);
@@ -108,14 +127,21 @@ size_t st_pyramid_inversions(const st_pyramid *p, int k);
 int st_pyramid_count_inversions(const st_map *m, st_reduce reduce,
                                 size_t counts[ST_MAX_LEVELS]);
 
-static inline const float *st_level_texel(const st_level *l, int x, int y)
+/* Texel (x, y) of a level as four heights, and the other way. */
+static inline void st_level_get(const st_level *l, int x, int y, float out[4])
 {
-    return l->px + ((size_t)y * (size_t)l->w + (size_t)x) * 4;
+    st_texels_get(l->px, l->ch, (size_t)y * (size_t)l->w + (size_t)x, out);
+}
+static inline void st_level_put(st_level *l, int x, int y, const float v[4])
+{
+    st_texels_put(l->px, l->ch, (size_t)y * (size_t)l->w + (size_t)x, v);
 }
 
-/* Compares w x h texels bit for bit. ST_OK when equal; else ST_ERR_VALUE, the
- * detail naming `what`, the level and the first differing texel. */
-int st_level_compare(const char *what, int k, int w, int h, const float *got, const float *ref);
+/* Compares w x h texels bit for bit, as four heights each (got stores
+ * got_ch channels a texel, ref ref_ch). ST_OK when equal; else ST_ERR_VALUE,
+ * the detail naming `what`, the level and the first differing texel. */
+int st_level_compare(const char *what, int k, int w, int h, const float *got, int got_ch,
+                     const float *ref, int ref_ch);
 
 /* Compares two pyramids of the same map, bit for bit: levels 1.., and level
  * 0 too when it is the bounds of the smooth model. */

@@ -207,19 +207,26 @@ int st_scene_create(const char *name, int w, int h, st_map **out)
                        "unknown scene '%s' (expected default, arches, weave, seams, single, "
                        "empty, thin or random)",
                        name);
-    int rc = st_map_create(w, h, out);
+    /* in one channel, widened at the first texel that needs more */
+    int rc = st_map_create_ch(w, h, 1, out);
     if (rc)
         return rc;
     st_progress_begin("making the %s scene", name);
-    for (int y = 0; y < h; y++) {
-        for (int x = 0; x < w; x++) {
+    for (int y = 0; y < h && !rc; y++) {
+        for (int x = 0; x < w && !rc; x++) {
             column c = {.n = 0};
+            float t[4];
             scene_fns[which](&c, x, y, w, h);
-            st_cover_intervals(c.iv, c.n, st_map_texel(*out, x, y));
+            st_cover_intervals(c.iv, c.n, t);
+            rc = st_map_fit(*out, st_texel_channels(t));
+            if (!rc)
+                st_map_put(*out, x, y, t);
         }
         if (y % 256 == 255)
             st_progress_step((double)(y + 1) / h);
     }
-    st_progress_end(1);
-    return ST_OK;
+    st_progress_end(!rc);
+    if (rc)
+        st_map_destroy(out);
+    return rc;
 }

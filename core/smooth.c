@@ -11,21 +11,21 @@ const char *st_surface_name(st_surface s) { return s == ST_SURFACE_COLUMNS ? "co
 
 static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
 
-void st_smooth_taps(const st_map *m, int i, int j, int qx, int qy, const float *t[4], int *i0,
+void st_smooth_taps(const st_map *m, int i, int j, int qx, int qy, float t[4][4], int *i0,
                     int *j0)
 {
     *i0 = qx ? i : i - 1;
     *j0 = qy ? j : j - 1;
     int x0 = clampi(*i0, 0, m->w - 1), x1 = clampi(*i0 + 1, 0, m->w - 1);
     int y0 = clampi(*j0, 0, m->h - 1), y1 = clampi(*j0 + 1, 0, m->h - 1);
-    t[0] = st_map_texel_c(m, x0, y0);
-    t[1] = st_map_texel_c(m, x1, y0);
-    t[2] = st_map_texel_c(m, x0, y1);
-    t[3] = st_map_texel_c(m, x1, y1);
+    st_map_get(m, x0, y0, t[0]);
+    st_map_get(m, x1, y0, t[1]);
+    st_map_get(m, x0, y1, t[2]);
+    st_map_get(m, x1, y1, t[3]);
 }
 
 /* The block count the four taps share, or -1. */
-static int shared_blocks(const float *const t[4])
+static int shared_blocks(float t[4][4])
 {
     int n = st_texel_layers(t[0]) / 2;
     for (int k = 1; k < 4; k++)
@@ -36,14 +36,14 @@ static int shared_blocks(const float *const t[4])
 
 void st_smooth_patch(const st_map *m, int i, int j, int qx, int qy, st_patch *out)
 {
-    const float *t[4];
+    float t[4][4];
     int i0, j0;
     st_smooth_taps(m, i, j, qx, qy, t, &i0, &j0);
     memset(out, 0, sizeof *out);
     out->ox = (float)i0 + 0.5f;
     out->oy = (float)j0 + 0.5f;
     out->blocks = shared_blocks(t);
-    memcpy(out->col, st_map_texel_c(m, i, j), sizeof out->col);
+    st_map_get(m, i, j, out->col);
     for (int c = 0; c < 4; c++) {
         out->a[c] = t[0][c];
         out->b[c] = t[1][c] - t[0][c];
@@ -58,14 +58,16 @@ void st_smooth_bound(const st_map *m, int i, int j, float out[4])
 {
     st_interval iv[8];
     int n = 0;
+    float col[4];
+    st_map_get(m, i, j, col);
     for (int qy = 0; qy < 2; qy++)
         for (int qx = 0; qx < 2; qx++) {
-            const float *t[4];
+            float t[4][4];
             int i0, j0;
             st_smooth_taps(m, i, j, qx, qy, t, &i0, &j0);
             int blocks = shared_blocks(t);
             if (blocks < 0) {
-                n += st_texel_blocks(st_map_texel_c(m, i, j), iv + n);
+                n += st_texel_blocks(col, iv + n);
                 continue;
             }
             /* block b is [G, R] or [A, B]: its bottom channel is 2b+1, its top 2b */
@@ -81,16 +83,18 @@ void st_smooth_bound(const st_map *m, int i, int j, float out[4])
     st_cover_intervals(iv, n, out);
 }
 
-bool st_smooth_bounds_rect(const st_map *m, st_rect r, float *bounds)
+bool st_smooth_bounds_rect(const st_map *m, st_rect r, float *bounds, int ch)
 {
     bool changed = false;
     r = st_rect_clip(r, m->w, m->h);
     for (int y = r.y0; y < r.y1; y++)
         for (int x = r.x0; x < r.x1; x++) {
-            float v[4], *dst = bounds + ((size_t)y * (size_t)m->w + (size_t)x) * 4;
+            size_t i = (size_t)y * (size_t)m->w + (size_t)x;
+            float v[4], was[4];
             st_smooth_bound(m, x, y, v);
-            changed |= memcmp(v, dst, sizeof v) != 0;
-            memcpy(dst, v, sizeof v);
+            st_texels_get(bounds, ch, i, was);
+            changed |= memcmp(v, was, sizeof v) != 0;
+            st_texels_put(bounds, ch, i, v);
         }
     return changed;
 }
@@ -99,13 +103,15 @@ int st_smooth_solid_at(const st_map *m, double x, double y, double lo[2], double
 {
     int i = clampi((int)floor(x), 0, m->w - 1), j = clampi((int)floor(y), 0, m->h - 1);
     int qx = x - i >= 0.5, qy = y - j >= 0.5;
-    const float *t[4];
+    float t[4][4];
     int i0, j0;
     st_smooth_taps(m, i, j, qx, qy, t, &i0, &j0);
     int blocks = shared_blocks(t);
     if (blocks < 0) {
         st_interval iv[2];
-        int n = st_texel_blocks(st_map_texel_c(m, i, j), iv);
+        float col[4];
+        st_map_get(m, i, j, col);
+        int n = st_texel_blocks(col, iv);
         for (int k = 0; k < n; k++) {
             lo[n - 1 - k] = iv[k].lo; /* st_texel_blocks gives the top block first */
             hi[n - 1 - k] = iv[k].hi;

@@ -49,15 +49,16 @@ void st_smooth_patch(const st_map *m, int i, int j, int qx, int qy, st_patch *ou
 
 /* The four taps of quarter (qx, qy) of texel (i, j), clamped to the map:
  * t[0..3] = 00, 10, 01, 11, and the unclamped index (*i0, *j0) of tap 00. */
-void st_smooth_taps(const st_map *m, int i, int j, int qx, int qy, const float *t[4], int *i0,
+void st_smooth_taps(const st_map *m, int i, int j, int qx, int qy, float t[4][4], int *i0,
                     int *j0);
 
 /* The footprint bound of texel (i, j), exact in float32. */
 void st_smooth_bound(const st_map *m, int i, int j, float out[4]);
 
-/* Writes the footprint bounds of the texels of rect r into `bounds` (a w x h
- * x 4 level, row-major, like the map), and returns whether any changed. */
-bool st_smooth_bounds_rect(const st_map *m, st_rect r, float *bounds);
+/* Writes the footprint bounds of the texels of rect r into `bounds` (w x h
+ * texels of `ch` channels, row-major, like the map; ch holds them: 1 when
+ * the map stores 1, else 4), and returns whether any changed. */
+bool st_smooth_bounds_rect(const st_map *m, st_rect r, float *bounds, int ch);
 
 /* The solid at the point (x, y), x in [0, W), y in [0, H), evaluated in
  * double: up to two closed intervals, lowest first. Returns how many. */

@@ -171,8 +171,11 @@ static bool relief_inside(const st_map *m, st_surface surface, float x, float y,
     int cx = (int)x, cy = (int)y;
     if (cx >= m->w) cx = m->w - 1;
     if (cy >= m->h) cy = m->h - 1;
-    if (surface == ST_SURFACE_COLUMNS)
-        return st_texel_inside(st_map_texel_c(m, cx, cy), h);
+    if (surface == ST_SURFACE_COLUMNS) {
+        float t[4];
+        st_map_get(m, cx, cy, t);
+        return st_texel_inside(t, h);
+    }
     st_patch q;
     st_smooth_patch(m, cx, cy, x - (float)cx >= 0.5f, y - (float)cy >= 0.5f, &q);
     float u = x - q.ox, v = y - q.oy, f[4];
@@ -221,7 +224,8 @@ static void trace_pyramid(const st_map *m, const st_pyramid *p, st_method method
         it++;
         out->fetches++;
         const st_level *L = &p->lv[k];
-        const float *n = st_level_texel(L, nx, ny);
+        float n[4];
+        st_level_get(L, nx, ny, n);
         const float s = (float)(1 << k);
         const float tx = axis_exit(ox, dx, nx, s), ty = axis_exit(oy, dy, ny, s);
         const float tcell = fminf(tx, ty);
@@ -336,7 +340,8 @@ typedef double (*cell_test)(const st_map *m, int cx, int cy, const double o[3],
 static double column_test(const st_map *m, int cx, int cy, const double o[3], const double d[3],
                           double t, double tlim)
 {
-    const float *n = st_map_texel_c(m, cx, cy);
+    float n[4];
+    st_map_get(m, cx, cy, n);
     double h = o[2] + t * d[2], tc = INFINITY;
     st_interval b[2];
     int nb = st_texel_blocks(n, b);

@@ -275,7 +275,8 @@ static bool pick(editor *e, double mx, double my, bool asked, float out[3], int 
     out[1] = h.y;
     out[2] = h.h;
     int cx = (int)fminf(fmaxf(h.x, 0.0f), (float)m->w - 1), cy = (int)fminf(fmaxf(h.y, 0.0f), (float)m->h - 1);
-    const float *t = st_map_texel_c(m, cx, cy);
+    float t[4];
+    st_map_get(m, cx, cy, t);
     int best = 0;
     float bd = 2.0f;
     for (int s = 0; s < 4; s++)

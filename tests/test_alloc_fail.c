@@ -43,14 +43,28 @@ static const char script_text[] = "stroke raise radius=4 : 3,3 15,9\n"
                                   "undo\n";
 
 /* The states of the map the session goes through without failures: [0] as
- * loaded, [k] after script line k. */
+ * loaded, [k] after script line k, four floats a texel whatever the map
+ * stores. */
 static float states[MAX_STATES][W * H * 4];
 static unsigned char *old_file;
 static size_t old_file_n;
+static const char *input = "in.exr"; /* the map the session loads */
+
+static void record_state(const st_map *m, int state)
+{
+    for (size_t i = 0; i < (size_t)W * H; i++)
+        st_texels_get(m->px, m->ch, i, states[state] + 4 * i);
+}
 
 static bool same_map(const st_map *m, int state)
 {
-    return !memcmp(m->px, states[state], sizeof states[state]);
+    for (size_t i = 0; i < (size_t)W * H; i++) {
+        float t[4];
+        st_texels_get(m->px, m->ch, i, t);
+        if (memcmp(t, states[state] + 4 * i, sizeof t))
+            return false;
+    }
+    return true;
 }
 
 /* After a failed rebuild the document recovers on the next one: the CPU and
@@ -79,7 +93,7 @@ typedef enum stage { LOAD, DOC, GPU_DOC, LINE, REBUILD, SAVE, DONE } stage;
  * they and the map's texels are read back when the CPU needs them. */
 static stage session(bool record, bool lazy, int *line)
 {
-    const char *in = test_path(dir, "in.exr"), *out = test_path(dir, "out.exr");
+    const char *in = test_path(dir, input), *out = test_path(dir, "out.exr");
     st_map *m = NULL;
     st_doc *d = NULL;
     st_gpu_doc *gd = NULL;
@@ -90,8 +104,10 @@ static stage session(bool record, bool lazy, int *line)
         failed = LOAD;
         goto done;
     }
-    if (record)
-        memcpy(states[0], m->px, sizeof states[0]);
+    if (record) {
+        record_state(m, 0);
+        assert_int_equal(m->ch, strcmp(input, "hf.exr") ? 4 : 1); /* as stored when loaded */
+    }
     assert_true(same_map(m, 0));
     unsigned all = ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER;
     if (st_doc_create(m, all | (lazy ? ST_DOC_UNBUILT : 0), (size_t)16 << 20, &d)) {
@@ -125,7 +141,7 @@ static stage session(bool record, bool lazy, int *line)
             goto done;
         }
         if (record)
-            memcpy(states[i + 1], d->map->px, sizeof states[i + 1]);
+            record_state(d->map, i + 1);
         assert_true(same_map(d->map, i + 1));
         if (st_doc_rebuild(d, NULL)) {
             check_recovers(d, gd);
@@ -152,6 +168,8 @@ done:
          * pyramids are right, and the history takes the map back to the
          * loaded one and forth again, whole */
         check_recovers(d, gd);
+        if (record)
+            assert_int_equal(d->map->ch, 4); /* the add stroke widened a height field */
         int steps = st_history_undo_count(d->hist);
         for (int i = 0; i < steps; i++)
             assert_true(st_doc_undo(d));
@@ -164,7 +182,7 @@ done:
         /* what is on disk is one whole map: the old one or the new one */
         st_map *back = NULL;
         assert_int_equal(st_map_load(out, NULL, &back, NULL), ST_OK);
-        bool is_new = d && !memcmp(back->px, d->map->px, sizeof states[0]);
+        bool is_new = d && tu_same_texels(back, d->map);
         unsigned char *now;
         size_t n = read_bytes(out, &now);
         bool is_old = n == old_file_n && !memcmp(now, old_file, n);
@@ -179,8 +197,9 @@ done:
     return failed;
 }
 
-static void every_allocation_failure(bool lazy)
+static void every_allocation_failure(bool lazy, const char *map)
 {
+    input = map;
     int line;
     assert_int_equal(session(true, false, &line), DONE);
     /* the file the save replaces: restore it before every run */
@@ -204,10 +223,10 @@ static void every_allocation_failure(bool lazy)
         stops[s]++;
         assert_true(n < 200000);
     }
-    print_message("%s: %ld allocations in a session; a failure stopped it at the load %ld times, the "
+    print_message("%s, %s: %ld allocations in a session; a failure stopped it at the load %ld times, the "
                   "document %ld, the GPU mirror %ld, a stroke %ld, a rebuild %ld, the save %ld; "
                   "%ld were absorbed\n",
-                  lazy ? "texels and pyramids read back" : "built on both sides", total,
+                  map, lazy ? "texels and pyramids read back" : "built on both sides", total,
                   stops[LOAD], stops[DOC], stops[GPU_DOC], stops[LINE], stops[REBUILD],
                   stops[SAVE], stops[DONE]);
     long failures[DONE + 1];
@@ -219,13 +238,22 @@ static void every_allocation_failure(bool lazy)
 static void test_every_allocation_failure(void **state)
 {
     (void)state;
-    every_allocation_failure(false);
+    every_allocation_failure(false, "in.exr");
 }
 
 static void test_every_allocation_failure_reading_back(void **state)
 {
     (void)state;
-    every_allocation_failure(true);
+    every_allocation_failure(true, "in.exr");
+}
+
+/* A height field, stored in one channel: the add stroke widens the map, the
+ * pyramids and the GPU copies, and every allocation of that can fail too. */
+static void test_every_allocation_failure_widening(void **state)
+{
+    (void)state;
+    every_allocation_failure(false, "hf.exr");
+    every_allocation_failure(true, "hf.exr");
 }
 
 static int setup(void **state)
@@ -241,6 +269,13 @@ static int setup(void **state)
     st_map *m = random_map(&r, W, H, 1);
     m->tile_size = 8;
     int rc = st_map_save(test_path(dir, "in.exr"), m);
+    /* its tops alone: a height field */
+    st_map *hf = NULL;
+    rc = rc ? rc : st_map_clone(m, &hf);
+    for (size_t i = 0; !rc && i < (size_t)W * H; i++)
+        hf->px[i * 4 + 1] = hf->px[i * 4 + 2] = hf->px[i * 4 + 3] = 0.0f;
+    rc = rc ? rc : st_map_save(test_path(dir, "hf.exr"), hf);
+    st_map_destroy(&hf);
     /* the old file of the save: another map */
     for (size_t i = 0; i < (size_t)W * H; i++)
         m->px[i * 4] *= 0.5f;
@@ -267,6 +302,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_every_allocation_failure),
         cmocka_unit_test(test_every_allocation_failure_reading_back),
+        cmocka_unit_test(test_every_allocation_failure_widening),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

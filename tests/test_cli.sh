@@ -76,8 +76,10 @@ has '^size: 67x45$'
 has '^levels: 8$'
 has 'texels: 0-layer [0-9]+, 2-layer [0-9]+, 4-layer [0-9]+'
 has 'level  1 +34x23 +[1-9]'
+has '^memory: 4 channels a texel \(R, G, B, A\), 0\.0 MiB$'
 ok "$S" info single.exr
 has 'blocks: 1 \(a classic height field\)'
+has '^memory: 1 channel a texel \(R\), 0\.0 MiB$'
 ok "$S" info empty.exr
 has 'texels: 0-layer 3015, 2-layer 0, 4-layer 0'
 ok "$S" info doc.exr
@@ -139,6 +141,7 @@ errhas '^strata info: cannot read'
 ok "$S" info seams.exr --channel G
 errhas 'from channel G'
 has '^blocks: 1 \(a classic height field\)$'
+has '^memory: 1 channel a texel \(R\), [0-9.]+ MiB$'
 bad "$S" info seams.exr --channel Q
 errhas 'no channel Q \(it has A, B, G, R\)'
 ok "$S" export seams.exr --layers lay
@@ -503,9 +506,10 @@ bad "$S" bench brushes --radius 0
 bad "$S" bench --bogus
 
 # ---- out of memory is an error line, not a crash (not under ASan, which
-# needs its address space) ----
+# needs its address space): the default scene's two blocks need the four
+# channels of 4 GiB, over the limit, as soon as its first one appears ----
 if ! ldd "$S" | grep -q libasan; then
-    (ulimit -v 2000000; "$S" new --scene empty --size 16384x16384 -o big.exr) >out.txt 2>err.txt
+    (ulimit -v 2000000; "$S" new --scene default --size 16384x16384 -o big.exr) >out.txt 2>err.txt
     check '[[ $? -eq 1 && $(wc -l <err.txt) -eq 1 ]] && grep -q "out of memory" err.txt'
     check '[[ ! -e big.exr ]]'
 fi

@@ -80,52 +80,71 @@ static void test_full_build_matches_cpu(void **state)
 }
 
 /* The texture transfers under every pyramid: random floats uploaded as two
- * sub-rectangles of a larger source (the row stride the map's texels have)
- * come back bit for bit from every format, in the channels it keeps, the
- * others as 0; in planes too, over sizes that leave partial bands. */
+ * sub-rectangles of a larger source (the row stride the map's texels have),
+ * in 1, 2 or 4 channels a texel (as a map stores them), come back bit for
+ * bit from every format in 1, 2 or 4 channels: those both the source and the
+ * texture keep, the others as 0; in planes too, over sizes that leave
+ * partial bands. */
 static void test_target_transfers_round_trip(void **state)
 {
     (void)state;
     rng r = {31};
     const int sizes[][2] = {{1, 1}, {37, 300}, {301, 203}, {5, 513}};
+    const int chans[3] = {1, 2, 4};
     const struct {
         st_gpu_format format;
         int planes, channels;
     } kinds[] = {{ST_GPU_R32F, 1, 1}, {ST_GPU_RG32F, 1, 2}, {ST_GPU_RGBA32F, 1, 4},
                  {ST_GPU_RGBA32F, 4, 4}};
     for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++)
-        for (size_t ki = 0; ki < sizeof kinds / sizeof kinds[0]; ki++) {
-            int w = sizes[si][0], h = sizes[si][1], sw = w + 3; /* the source is wider */
-            float *src = malloc(sizeof(float) * 4 * (size_t)sw * (size_t)h);
-            float *back = malloc(sizeof(float) * 4 * (size_t)w * (size_t)h);
-            for (size_t i = 0; i < 4 * (size_t)sw * (size_t)h; i++)
-                src[i] = rng_f(&r) * 3.0f - 1.0f;
-            st_gpu_target *t = NULL;
-            st_gpu_target_desc d = {.width = w, .height = h, .format = kinds[ki].format,
-                                    .planes = kinds[ki].planes};
-            assert_int_equal(st_gpu_target_create(gpu, &d, &t), ST_OK);
-            int split = h / 2;
-            assert_int_equal(st_gpu_target_upload_rgba(t, (st_rect){0, 0, w, split}, src, sw),
-                             ST_OK);
-            assert_int_equal(st_gpu_target_upload_rgba(t, (st_rect){0, split, w, h},
-                                                       src + (size_t)split * (size_t)sw * 4, sw),
-                             ST_OK);
-            assert_int_equal(st_gpu_target_read_rgba(t, back), ST_OK);
-            for (int y = 0; y < h; y++)
-                for (int x = 0; x < w; x++)
-                    for (int c = 0; c < 4; c++) {
-                        float want = c < kinds[ki].channels
-                                         ? src[((size_t)y * (size_t)sw + (size_t)x) * 4 + (size_t)c]
-                                         : 0.0f;
-                        float got = back[((size_t)y * (size_t)w + (size_t)x) * 4 + (size_t)c];
-                        if (memcmp(&want, &got, sizeof got))
-                            fail_msg("%dx%d, kind %zu: texel (%d,%d) channel %d: %g, not %g", w, h,
-                                     ki, x, y, c, got, want);
-                    }
-            st_gpu_target_destroy(&t);
-            free(src);
-            free(back);
-        }
+        for (size_t ki = 0; ki < sizeof kinds / sizeof kinds[0]; ki++)
+            for (int sc = 0; sc < 3; sc++)
+                for (int rc = 0; rc < 3; rc++) {
+                    int w = sizes[si][0], h = sizes[si][1], sw = w + 3; /* the source is wider */
+                    int sch = chans[sc], rch = chans[rc];
+                    float *src = malloc(sizeof(float) * (size_t)sch * (size_t)sw * (size_t)h);
+                    float *back = malloc(sizeof(float) * (size_t)rch * (size_t)w * (size_t)h);
+                    for (size_t i = 0; i < (size_t)sch * (size_t)sw * (size_t)h; i++)
+                        src[i] = rng_f(&r) * 3.0f - 1.0f;
+                    st_gpu_target *t = NULL;
+                    st_gpu_target_desc d = {.width = w, .height = h, .format = kinds[ki].format,
+                                            .planes = kinds[ki].planes};
+                    assert_int_equal(st_gpu_target_create(gpu, &d, &t), ST_OK);
+                    int split = h / 2;
+                    assert_int_equal(
+                        st_gpu_target_upload(t, (st_rect){0, 0, w, split}, src, sw, sch), ST_OK);
+                    assert_int_equal(st_gpu_target_upload(t, (st_rect){0, split, w, h},
+                                                          src + (size_t)split * (size_t)sw *
+                                                                    (size_t)sch,
+                                                          sw, sch),
+                                     ST_OK);
+                    /* in two reads, the second one from the middle */
+                    assert_int_equal(st_gpu_target_read_rows(t, 0, split, back, rch), ST_OK);
+                    assert_int_equal(st_gpu_target_read_rows(t, split, h,
+                                                             back + (size_t)split * (size_t)w *
+                                                                        (size_t)rch,
+                                                             rch),
+                                     ST_OK);
+                    for (int y = 0; y < h; y++)
+                        for (int x = 0; x < w; x++)
+                            for (int c = 0; c < rch; c++) {
+                                float want =
+                                    c < kinds[ki].channels && c < sch
+                                        ? src[((size_t)y * (size_t)sw + (size_t)x) * (size_t)sch +
+                                              (size_t)c]
+                                        : 0.0f;
+                                float got =
+                                    back[((size_t)y * (size_t)w + (size_t)x) * (size_t)rch +
+                                         (size_t)c];
+                                if (memcmp(&want, &got, sizeof got))
+                                    fail_msg("%dx%d, kind %zu, %d channels up, %d down: texel "
+                                             "(%d,%d) channel %d: %g, not %g",
+                                             w, h, ki, sch, rch, x, y, c, got, want);
+                            }
+                    st_gpu_target_destroy(&t);
+                    free(src);
+                    free(back);
+                }
 }
 
 /* Heights on a grid of eighths: children and footprints then meet every
@@ -148,7 +167,7 @@ static void test_quantized_maps_match_cpu(void **state)
                     float a = (float)rng_int(&r, 0, 8) / 8.0f, b = (float)rng_int(&r, 0, 8) / 8.0f;
                     iv[k] = (st_interval){fminf(a, b), fmaxf(a, b)};
                 }
-                st_cover_intervals(iv, n, st_map_texel(m, x, y));
+                st_cover_intervals(iv, n, tu_texel(m, x, y));
             }
         texels += (size_t)m->w * (size_t)m->h;
         for (int k = 0; k < 4; k++) {
@@ -348,7 +367,7 @@ static void test_floor_is_ground(void **state)
     assert_int_equal(st_map_create(64, 64, &m), ST_OK);
     for (int y = 26; y < 38; y++)
         for (int x = 26; x < 38; x++)
-            st_map_texel(m, x, y)[ST_R] = 1.0f;
+            tu_texel(m, x, y)[ST_R] = 1.0f;
     st_render_params rp = {.width = 128, .height = 128, .yaw = -90.0f, .pitch = 89.5f, .dist = 1.4f,
                            .light_az = 30.0f, .light_el = 25.0f, .shadows = true};
     const float deg = 3.14159265f / 180.0f, top = m->depth, e = 1.5f;
@@ -419,10 +438,10 @@ static void test_render_is_not_mirrored(void **state)
     assert_int_equal(st_map_create(64, 64, &m), ST_OK);
     for (int y = 4; y < 20; y++)
         for (int x = 4; x < 20; x++)
-            st_map_texel(m, x, y)[ST_R] = 0.5f; /* top-left */
+            tu_texel(m, x, y)[ST_R] = 0.5f; /* top-left */
     for (int y = 44; y < 60; y++)
         for (int x = 4; x < 12; x++)
-            st_map_texel(m, x, y)[ST_R] = 0.5f; /* bottom-left, narrower */
+            tu_texel(m, x, y)[ST_R] = 0.5f; /* bottom-left, narrower */
     st_render_params rp = {.width = 64, .height = 64, .yaw = 90.0f, .pitch = 89.9f, .dist = 1.3f,
                            .light_az = 30.0f, .light_el = 50.0f};
     for (int sf = 0; sf < 2; sf++) {
@@ -548,7 +567,7 @@ static void test_render_hits_solid_and_background(void **state)
     assert_int_equal(st_map_create(64, 64, &m), ST_OK);
     for (int y = 0; y < 64; y++)
         for (int x = 0; x < 32; x++)
-            st_map_texel(m, x, y)[ST_R] = 0.3f + 0.004f * (float)(x + y);
+            tu_texel(m, x, y)[ST_R] = 0.3f + 0.004f * (float)(x + y);
     st_render_params rp = {.width = 96, .height = 96, .yaw = 90.0f, .pitch = 89.5f, .dist = 1.6f,
                            .light_az = 30.0f, .light_el = 50.0f, .shadows = true};
     for (int k = 0; k < 8; k++) {
@@ -725,6 +744,8 @@ static void test_doc_texels_come_back_from_gpu(void **state)
             assert_non_null(m);
             for (size_t i = 0; kind == 1 && i < (size_t)w * (size_t)h; i++)
                 m->px[4 * i + 2] = m->px[4 * i + 3] = 0.0f; /* block 2 gone */
+            st_map_narrow(m); /* stored in two channels, as a load would */
+            assert_int_equal(m->ch, kind == 1 ? 2 : 4);
         }
         st_map *m2 = NULL;
         assert_int_equal(st_map_clone(m, &m2), ST_OK);
@@ -756,7 +777,8 @@ static void test_doc_texels_come_back_from_gpu(void **state)
         assert_int_equal(stages_seen.map_back, 1);
         st_progress_hook(NULL, NULL);
         assert_false(st_doc_texels_away(d));
-        if (memcmp(d->map->px, kept->map->px, (size_t)w * (size_t)h * 4 * sizeof(float)))
+        assert_int_equal(d->map->ch, kept->map->ch);
+        if (!tu_same_texels(d->map, kept->map))
             fail_msg("trial %d (%dx%d, kind %d): the map came back changed", trial, w, h, kind);
         if (sf == ST_SURFACE_COLUMNS)
             assert_ptr_equal(d->pyr[sf][ST_REDUCE_GAP]->lv[0].px, d->map->px);
@@ -769,6 +791,8 @@ static void test_doc_texels_come_back_from_gpu(void **state)
         float pts[4] = {2, 2, (float)w - 3, (float)h - 3};
         assert_int_equal(st_doc_stroke(d, &b, 0, pts, 2), ST_OK);
         assert_int_equal(st_doc_stroke(kept, &b, 0, pts, 2), ST_OK);
+        assert_int_equal(d->map->ch, 4); /* the stroke widened both maps alike */
+        assert_int_equal(kept->map->ch, 4);
         assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
         assert_int_equal(st_doc_rebuild(kept, NULL), ST_OK);
         if (memcmp(d->map->px, kept->map->px, (size_t)w * (size_t)h * 4 * sizeof(float)))
@@ -836,7 +860,8 @@ static void test_doc_fills_in_bands(void **state)
         assert_int_equal(stages_seen.cpu_builds, 0);
         assert_true(st_doc_fill_some(d, budget));
         st_progress_hook(NULL, NULL);
-        if (memcmp(d->map->px, ref->px, (size_t)w * (size_t)h * 4 * sizeof(float)))
+        assert_int_equal(d->map->ch, ref->ch);
+        if (!tu_same_texels(d->map, ref))
             fail_msg("trial %d (%dx%d, %d calls): the map came back changed", trial, w, h, made);
         int q = doc_pyramid_differing(d);
         if (q >= 0)
@@ -1007,7 +1032,7 @@ static void test_channels_widen_after_carving(void **state)
     assert_int_equal(st_map_clone(d->map, &lifted), ST_OK);
     for (int y = 0; y < lifted->h; y++)
         for (int x = 0; x < lifted->w; x++) {
-            float *t = st_map_texel(lifted, x, y);
+            float *t = tu_texel(lifted, x, y);
             t[ST_R] = 0.3f + 0.5f * (float)((x * 7 + y * 3) % 11) / 11.0f;
             t[ST_G] = 0.05f + 0.2f * (float)((x + y) % 5) / 5.0f;
             t[ST_B] = t[ST_A] = 0.0f;
@@ -1040,7 +1065,7 @@ static double ramp_steps(st_surface surface, size_t *count)
     assert_int_equal(st_map_create(128, 128, &m), ST_OK);
     for (int y = 0; y < 128; y++)
         for (int x = 0; x < 128; x++)
-            st_map_texel(m, x, y)[ST_R] = 0.1f + 0.4f * ((float)x + (float)y + 1.0f) / 128.0f;
+            tu_texel(m, x, y)[ST_R] = 0.1f + 0.4f * ((float)x + (float)y + 1.0f) / 128.0f;
     m->depth = 48.0f; /* a slope of 0.15 to 0.3 texel per texel in the world */
     st_render_params rp = st_render_default(512, 384);
     rp.opts.surface = surface;
@@ -1193,7 +1218,7 @@ static void test_gl_state_survives_every_call(void **state)
                      ST_OK);
     assert_state(&want, "st_gpu_render_draw");
     float *lv = malloc(40 * 30 * 16);
-    assert_int_equal(st_gpu_pyramid_read(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], 0, lv), ST_OK);
+    assert_int_equal(st_gpu_pyramid_read(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], 0, lv, 4), ST_OK);
     free(lv);
     assert_state(&want, "st_gpu_pyramid_read");
     st_gpu_target *t = NULL;

@@ -46,7 +46,8 @@ static st_map *load(const char *p, const st_load_opts *o, st_load_info *info)
 static void expect_heights(const st_map *m, const float *h, float tol)
 {
     for (int i = 0; i < m->w * m->h; i++) {
-        const float *t = m->px + (size_t)i * 4;
+        float t[4];
+        st_texels_get(m->px, m->ch, (size_t)i, t);
         float want = h[i];
         bool ok = want <= 0.0f ? st_texel_layers(t) == 0
                                : fabsf(t[ST_R] - want) <= tol && t[ST_G] == 0.0f && t[ST_B] == 0.0f;
@@ -213,7 +214,7 @@ static void test_normal_height_tga(void **state)
     assert_non_null(strstr(st_error_detail(), "unit normals"));
     st_load_opts o = {.channel = "B"};
     m = load(path("n.png"), &o, NULL);
-    assert_float_equal(st_map_texel(m, 0, 0)[ST_R], code_to_h(rgb[2], 255), 0.0f);
+    assert_float_equal(m->px[ST_R], code_to_h(rgb[2], 255), 0.0f);
     st_map_destroy(&m);
 }
 
@@ -683,7 +684,9 @@ static void test_output_round_trips(void **state)
         assert_int_equal(back->h, h);
         size_t lost = 0;
         for (int i = 0; i < w * h; i++) {
-            const float *a = m->px + (size_t)i * 4, *b = back->px + (size_t)i * 4;
+            float a[4], b[4];
+            st_texels_get(m->px, m->ch, (size_t)i, a);
+            st_texels_get(back->px, back->ch, (size_t)i, b);
             lost += k >= 4 && (a[ST_G] > 0.0f || a[ST_B] > 0.0f);
             int used = k >= 4 ? 1 : 4;
             for (int c = 0; c < used; c++) {

@@ -148,30 +148,30 @@ static void test_map_stats_and_validate(void **state)
     assert_int_equal(st_map_create(3, 2, &m), ST_OK);
     float one[4] = {0.5f, 0.0f, 0.0f, 0.0f}, floating[4] = {0.9f, 0.6f, 0.0f, 0.0f},
           two[4] = {0.9f, 0.6f, 0.3f, 0.0f};
-    memcpy(st_map_texel(m, 0, 0), one, sizeof one);
-    memcpy(st_map_texel(m, 1, 0), one, sizeof one);
+    memcpy(tu_texel(m, 0, 0), one, sizeof one);
+    memcpy(tu_texel(m, 1, 0), one, sizeof one);
     st_map_stats s;
     st_map_stats_compute(m, &s);
     assert_int_equal(s.layers0, 4);
     assert_int_equal(s.layers2, 2);
     assert_int_equal(s.blocks, 1);
     assert_true(s.heightfield);
-    memcpy(st_map_texel(m, 2, 0), floating, sizeof floating);
+    memcpy(tu_texel(m, 2, 0), floating, sizeof floating);
     st_map_stats_compute(m, &s);
     assert_false(s.heightfield);
     assert_int_equal(s.blocks, 1);
-    memcpy(st_map_texel(m, 0, 1), two, sizeof two);
+    memcpy(tu_texel(m, 0, 1), two, sizeof two);
     st_map_stats_compute(m, &s);
     assert_int_equal(s.layers4, 1);
     assert_int_equal(s.blocks, 2);
     assert_int_equal(st_map_validate(m), ST_OK);
 
-    st_map_texel(m, 1, 1)[ST_B] = 0.7f; /* B > G on an empty block 1 */
+    tu_texel(m, 1, 1)[ST_B] = 0.7f; /* B > G on an empty block 1 */
     assert_int_equal(st_map_validate(m), ST_ERR_NONCANONICAL);
     assert_non_null(strstr(st_error_detail(), "(1,1)"));
     assert_int_equal(st_map_canonicalize(m), 1);
     assert_int_equal(st_map_validate(m), ST_OK);
-    st_map_texel(m, 2, 1)[ST_A] = NAN;
+    tu_texel(m, 2, 1)[ST_A] = NAN;
     assert_int_equal(st_map_validate(m), ST_ERR_VALUE);
     assert_non_null(strstr(st_error_detail(), "NaN"));
     st_map_destroy(&m);
@@ -188,8 +188,10 @@ static void test_map_limits(void **state)
     assert_int_equal(st_map_create(-3, 1, &m), ST_ERR_LIMIT);
     assert_null(m);
     size_t b;
-    assert_int_equal(st_map_bytes(ST_MAX_DIM, ST_MAX_DIM, &b), ST_OK);
+    assert_int_equal(st_map_bytes(ST_MAX_DIM, ST_MAX_DIM, 4, &b), ST_OK);
     assert_true(b == (size_t)ST_MAX_DIM * ST_MAX_DIM * 16);
+    assert_int_equal(st_map_bytes(ST_MAX_DIM, ST_MAX_DIM, 1, &b), ST_OK);
+    assert_true(b == (size_t)ST_MAX_DIM * ST_MAX_DIM * 4);
 }
 
 int main(void)

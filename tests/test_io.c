@@ -112,7 +112,7 @@ static void test_exr_round_trip_exact(void **state)
         assert_int_equal(back->h, m->h);
         assert_int_equal(info.canonicalized, 0);
         assert_false(info.single_channel);
-        assert_int_equal(memcmp(back->px, m->px, (size_t)m->w * m->h * 16), 0);
+        assert_true(tu_same_texels(back, m));
         assert_true(back->depth == 12.5f);
         assert_int_equal(back->tile_size, 64);
         st_map_destroy(&back);
@@ -178,10 +178,11 @@ static void test_import_layouts(void **state)
                 float t[4];
                 memcpy(t, rgba + i * 4, sizeof t);
                 st_texel_canonicalize(t);
-                if (memcmp(t, m->px + i * 4, sizeof t))
+                float g[4];
+                st_texels_get(m->px, m->ch, (size_t)i, g);
+                if (memcmp(t, g, sizeof t))
                     fail_msg("tiled %d half %d texel %d: (%g,%g,%g,%g) read as (%g,%g,%g,%g)", tiled,
-                             half, i, t[0], t[1], t[2], t[3], m->px[i * 4], m->px[i * 4 + 1],
-                             m->px[i * 4 + 2], m->px[i * 4 + 3]);
+                             half, i, t[0], t[1], t[2], t[3], g[0], g[1], g[2], g[3]);
             }
             st_map_destroy(&m);
         }
@@ -192,7 +193,8 @@ static void test_import_layouts(void **state)
         assert_int_equal(st_map_load(path("one.exr"), NULL, &m, &info), ST_OK);
         assert_true(info.single_channel);
         for (int i = 0; i < w * h; i++) {
-            const float *t = m->px + i * 4;
+            float t[4];
+            st_texels_get(m->px, m->ch, (size_t)i, t);
             if (y1[i] > 0.0f)
                 assert_true(t[ST_R] == y1[i] && t[ST_G] == 0.0f && t[ST_B] == 0.0f);
             else
@@ -238,10 +240,11 @@ static void test_canonicalize_on_import_reports_count(void **state)
     st_image_free(&img);
     st_load_opts opts = {.depth_convention = true};
     assert_int_equal(st_map_load(path("pol.tga"), &opts, &m, &info), ST_OK);
-    const float *t = st_map_texel(m, 0, 0);
+    float t[4];
+    st_map_get(m, 0, 0, t);
     assert_true(fabsf(t[ST_R] - 0.8f) < 0.003f && fabsf(t[ST_G] - 0.6f) < 0.003f);
     assert_true(fabsf(t[ST_B] - 0.4f) < 0.003f && fabsf(t[ST_A] - 0.2f) < 0.003f);
-    t = st_map_texel(m, 1, 0);
+    st_map_get(m, 1, 0, t);
     assert_true(t[ST_R] == 1.0f && t[ST_G] == 0.0f && st_texel_layers(t) == 2);
     st_map_destroy(&m);
 }
@@ -320,11 +323,11 @@ static void test_bad_files(void **state)
     assert_int_equal(st_map_load(path("huge.png"), NULL, &m, NULL), ST_ERR_LIMIT);
 
     /* NaN and infinite heights */
-    st_map_texel(good, 5, 6)[ST_G] = NAN;
+    tu_texel(good, 5, 6)[ST_G] = NAN;
     assert_int_equal(st_map_save(path("nan.exr"), good), ST_OK);
     assert_int_equal(st_map_load(path("nan.exr"), NULL, &m, NULL), ST_ERR_VALUE);
     assert_non_null(strstr(st_error_detail(), "(5,6)"));
-    st_map_texel(good, 5, 6)[ST_G] = INFINITY;
+    tu_texel(good, 5, 6)[ST_G] = INFINITY;
     assert_int_equal(st_map_save(path("inf.exr"), good), ST_OK);
     assert_int_equal(st_map_load(path("inf.exr"), NULL, &m, NULL), ST_ERR_VALUE);
     st_map_destroy(&good);
@@ -395,8 +398,7 @@ static void test_sigkill_during_save(void **state)
         waitpid(pid, &status, 0);
         st_map *m = NULL;
         assert_int_equal(st_map_load(doc, NULL, &m, NULL), ST_OK);
-        size_t bytes = (size_t)400 * 300 * 16;
-        bool is_a = !memcmp(m->px, a->px, bytes), is_b = !memcmp(m->px, b->px, bytes);
+        bool is_a = tu_same_texels(m, a), is_b = tu_same_texels(m, b);
         assert_true(is_a || is_b);
         saw_a += is_a;
         saw_b += is_b;
@@ -482,7 +484,7 @@ static void test_threaded_reads(void **state)
     st_load_info info;
     assert_int_equal(st_map_load(path("bigmap.exr"), NULL, &back, &info), ST_OK);
     assert_true(info.native);
-    assert_int_equal(memcmp(back->px, m->px, (size_t)m->w * m->h * 16), 0);
+    assert_true(tu_same_texels(back, m));
     st_map_destroy(&back);
     st_map_destroy(&m);
 }

@@ -28,7 +28,7 @@ static nmaps compute(const st_map *m)
 
 static void set(st_map *m, int x, int y, float r, float g, float b, float a)
 {
-    float *t = st_map_texel(m, x, y);
+    float *t = tu_texel(m, x, y);
     t[0] = r, t[1] = g, t[2] = b, t[3] = a;
 }
 

@@ -69,7 +69,9 @@ static void check_pyramid(const st_map *m)
         double sum_g = 0.0, sum_p = 0.0;
         for (int y = 0; y < gl->h; y++)
             for (int x = 0; x < gl->w; x++) {
-                const float *gn = st_level_texel(gl, x, y), *pn = st_level_texel(pl, x, y);
+                float gn[4], pn[4];
+                st_level_get(gl, x, y, gn);
+                st_level_get(pl, x, y, pn);
                 assert_true(st_texel_is_canonical(gn)); /* gap: never inverted */
                 float lg = union_length(gn[ST_G], gn[ST_R], gn[ST_A], gn[ST_B]);
                 float lp = union_length(pn[ST_G], pn[ST_R], pn[ST_A], pn[ST_B]);
@@ -93,10 +95,13 @@ static void check_pyramid(const st_map *m)
     for (int y = 0; y < m->h; y++)
         for (int x = 0; x < m->w; x++) {
             st_interval lb[2];
-            int nb = st_texel_blocks(st_map_texel_c(m, x, y), lb);
+            float t[4];
+            st_map_get(m, x, y, t);
+            int nb = st_texel_blocks(t, lb);
             for (int k = 1; k < g->levels; k++) {
-                const float *gn = st_level_texel(&g->lv[k], x >> k, y >> k);
-                const float *pn = st_level_texel(&p->lv[k], x >> k, y >> k);
+                float gn[4], pn[4];
+                st_level_get(&g->lv[k], x >> k, y >> k, gn);
+                st_level_get(&p->lv[k], x >> k, y >> k, pn);
                 for (int i = 0; i < nb; i++) {
                     bool in_gap = (st_block1(gn) && lb[i].lo >= gn[ST_G] && lb[i].hi <= gn[ST_R]) ||
                                   (st_block2(gn) && lb[i].lo >= gn[ST_A] && lb[i].hi <= gn[ST_B]);
@@ -105,7 +110,6 @@ static void check_pyramid(const st_map *m)
                                              pn[ST_B]));
                 }
                 /* the paper's channel bounds hold channel by channel */
-                const float *t = st_map_texel_c(m, x, y);
                 assert_true(t[ST_R] <= pn[ST_R] && t[ST_G] >= pn[ST_G]);
                 assert_true(t[ST_B] <= pn[ST_B] && t[ST_A] >= pn[ST_A]);
             }
@@ -225,7 +229,7 @@ static void test_dirty_rect_rebuild(void **state)
                     for (int x = d.x0; x < d.x1; x++) {
                         if (rng_u32(&r) % 3)
                             continue;
-                        float *t = st_map_texel(m, x, y);
+                        float *t = tu_texel(m, x, y);
                         st_interval iv[2] = {{0.0f, rng_f(&r) * 0.5f},
                                              {0.6f, 0.6f + rng_f(&r) * 0.4f}};
                         st_cover_intervals(iv, rng_int(&r, 0, 2), t);
@@ -279,7 +283,7 @@ static void test_small_update_is_local(void **state)
     assert_int_equal(st_scene_create("default", 1024, 1024, &m), ST_OK);
     st_pyramid *p = NULL;
     assert_int_equal(st_pyramid_create(m, ST_REDUCE_GAP, &p), ST_OK);
-    st_map_texel(m, 500, 600)[ST_R] = 1.0f;
+    tu_texel(m, 500, 600)[ST_R] = 1.0f;
     st_tiles tiles;
     assert_int_equal(st_tiles_init(&tiles, m->w, m->h, 8), ST_OK);
     st_tiles_mark(&tiles, (st_rect){500, 600, 501, 601});
@@ -289,7 +293,7 @@ static void test_small_update_is_local(void **state)
     st_pyramid_update_levels(p, m, rects, &info);
     assert_int_equal(info.texels_reduced, 16 + 4 + 1 + (size_t)(p->levels - 4));
     assert_int_equal(info.levels_changed, p->levels - 1);
-    assert_true(st_level_texel(&p->lv[p->levels - 1], 0, 0)[ST_R] == 1.0f);
+    assert_true(tu_level_texel(&p->lv[p->levels - 1], 0, 0)[ST_R] == 1.0f);
     assert_int_equal(st_pyramid_check(p, m), ST_OK);
     st_level_rects_free(rects);
     st_tiles_free(&tiles);

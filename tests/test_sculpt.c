@@ -120,6 +120,93 @@ static void test_random_strokes_with_undo(void **state)
     assert_true(two_to_four > 100 && four_to_two > 100 && gaps_closed > 100);
 }
 
+/* A map stored in fewer channels (a height field in one, one block in two)
+ * sculpts exactly as the same map in four: random strokes, undos and redos
+ * leave the same texels and the same pyramids, bit for bit, on both. The
+ * narrow map widens when a stroke needs it (a block added, a bottom
+ * lifted), and never narrows under its history. */
+static void test_narrow_maps_sculpt_as_wide_ones(void **state)
+{
+    (void)state;
+    static const char *const kinds[] = {"raise", "lower", "smooth", "flatten", "set",
+                                        "noise", "add",   "carve",  "add-box", "carve-box"};
+    rng r = {2024};
+    unsigned all = ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
+                   ST_DOC_SMOOTH_PAPER;
+    int widened[5] = {0};
+    for (int trial = 0; trial < 12; trial++) {
+        int w = rng_int(&r, 1, 70), h = rng_int(&r, 1, 50), kind = trial % 2; /* hf, one block */
+        st_map *m = random_map(&r, w, h, 1), *wide = NULL;
+        for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
+            m->px[4 * i + 2] = m->px[4 * i + 3] = 0.0f;
+            if (kind == 0)
+                m->px[4 * i + 1] = 0.0f;
+        }
+        st_map_canonicalize(m);
+        assert_int_equal(st_map_clone(m, &wide), ST_OK);
+        st_map_narrow(m);
+        assert_int_equal(m->ch, st_map_channels_needed(wide));
+        assert_true(m->ch <= (kind == 0 ? 1 : 2));
+        assert_true(tu_same_texels(m, wide));
+        st_doc *d = NULL, *dw = NULL;
+        assert_int_equal(st_doc_create(m, all, (size_t)64 << 20, &d), ST_OK);
+        assert_int_equal(st_doc_create(wide, all, (size_t)64 << 20, &dw), ST_OK);
+        int most = d->map->ch, first = most;
+        for (int step = 0; step < 25; step++) {
+            int op = rng_int(&r, 0, 9);
+            if (op == 0) {
+                assert_true(st_doc_undo(d) == st_doc_undo(dw));
+            } else if (op == 1) {
+                assert_true(st_doc_redo(d) == st_doc_redo(dw));
+            } else {
+                /* mostly the brushes that keep a height field one; now and
+                 * then one that adds a block or lifts a bottom */
+                st_brush b = *preset(kinds[rng_int(&r, 0, op < 8 ? 5 : 9)]);
+                b.radius = 1.0f + rng_f(&r) * (float)(w > h ? w : h) * 0.3f;
+                b.height = rng_f(&r);
+                int layer = op < 8 ? 0 : rng_int(&r, 0, 3);
+                float pts[8];
+                int n = rng_int(&r, 1, 4);
+                for (int i = 0; i < n; i++) {
+                    pts[2 * i] = rng_f(&r) * (w + 10) - 5;
+                    pts[2 * i + 1] = rng_f(&r) * (h + 10) - 5;
+                }
+                assert_int_equal(st_doc_stroke(d, &b, layer, pts, n), ST_OK);
+                assert_int_equal(st_doc_stroke(dw, &b, layer, pts, n), ST_OK);
+            }
+            /* wide enough, never narrower than before, and widened by
+             * strokes only (a later dab of a stroke may take back what an
+             * earlier one needed the channels for) */
+            assert_true(d->map->ch >= st_map_channels_needed(d->map));
+            assert_true(d->map->ch >= most);
+            assert_true(d->map->ch == most || op > 1);
+            most = d->map->ch;
+            assert_int_equal(dw->map->ch, 4);
+            if (!tu_same_texels(d->map, dw->map))
+                fail_msg("trial %d step %d: the %d-channel map differs from the 4-channel one",
+                         trial, step, d->map->ch);
+            assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+            assert_int_equal(st_doc_rebuild(dw, NULL), ST_OK);
+            for (int k = 0; k < 4; k++) {
+                st_pyramid *p = d->pyr[k / 2][k % 2];
+                /* level 0 is the map itself (columns) or stored as the map allows */
+                assert_int_equal(p->lv[0].ch, k / 2 == ST_SURFACE_COLUMNS
+                                                  ? d->map->ch
+                                                  : st_pyramid_channels_for(d->map->ch));
+                if (st_pyramid_compare(p, dw->pyr[k / 2][k % 2]) ||
+                    st_pyramid_check(p, d->map))
+                    fail_msg("trial %d step %d pyramid %d: %s", trial, step, k,
+                             st_error_detail());
+            }
+        }
+        widened[first] += most > first;
+        st_doc_destroy(&d);
+        st_doc_destroy(&dw);
+    }
+    /* the strokes did widen maps of both kinds */
+    assert_true(widened[1] > 0 && widened[2] > 0);
+}
+
 /* The falloff curves as brush.h documents them, written apart from brush.c:
  * u is the distance over the radius; nothing at or beyond it. */
 static double falloff_reference(int f, double dx, double dy, double r)
@@ -153,11 +240,11 @@ static void test_raise_lifts_by_strength_times_falloff(void **state)
         for (int y = 0; y < 30; y++)
             for (int x = 0; x < 40; x++) {
                 double w = falloff_reference(f, x + 0.5 - 20.0, y + 0.5 - 15.0, 9.0);
-                double got = st_map_texel(c, x, y)[ST_R];
+                double got = tu_texel(c, x, y)[ST_R];
                 if (fabs(got - (0.3 + 0.2 * w)) > 2e-7)
                     fail_msg("falloff %d at (%d,%d): %.9g, expected %.9g", f, x, y, got,
                              0.3 + 0.2 * w);
-                assert_true(st_map_texel(c, x, y)[ST_G] == 0.0f);
+                assert_true(tu_texel(c, x, y)[ST_G] == 0.0f);
             }
         st_map_destroy(&c);
     }
@@ -190,7 +277,7 @@ static void test_sculpt_from_nothing(void **state)
     assert_true(res.changed > 0);
     for (int y = 0; y < 20; y++)
         for (int x = 0; x < 30; x++) {
-            const float *t = st_map_texel(m, x, y);
+            const float *t = tu_texel(m, x, y);
             double want = 0.25 * falloff_reference(b.falloff, x + 0.5 - 15.0, y + 0.5 - 10.0, 6.0);
             bool grown = fabs(t[ST_R] - want) <= 2e-7 && t[ST_G] == 0.0f;
             bool empty = st_texel_layers(t) == 0; /* what a weight within float of 0 leaves */
@@ -237,7 +324,7 @@ static void test_flatten_converges_and_smooth_lowers_variance(void **state)
     st_dab_result res;
     for (int i = 0; i < 60; i++) {
         st_brush_dab(m, &fl, 0, 32.0f, 32.0f, 0, NULL, NULL, &res);
-        float err = fabsf(st_map_texel(m, 32, 32)[ST_R] - 0.45f);
+        float err = fabsf(tu_texel(m, 32, 32)[ST_R] - 0.45f);
         assert_true(err <= prev);
         prev = err;
     }
@@ -251,7 +338,7 @@ static void test_flatten_converges_and_smooth_lowers_variance(void **state)
         int n = 0;
         for (int y = 26; y < 38; y++)
             for (int x = 26; x < 38; x++) {
-                double v = st_map_texel(s, x, y)[ST_R];
+                double v = tu_texel(s, x, y)[ST_R];
                 sum += v;
                 sum2 += v * v;
                 n++;
@@ -278,13 +365,13 @@ static void test_volume_brushes(void **state)
     cv.height = 0.4f;
     st_dab_result res;
     st_brush_dab(m, &cv, 0, 16.0f, 16.0f, 0, NULL, NULL, &res);
-    const float *t = st_map_texel(m, 16, 16);
+    const float *t = tu_texel(m, 16, 16);
     assert_int_equal(st_texel_layers(t), 4);
     assert_true(t[ST_B] < 0.4f && t[ST_G] > 0.4f);
     assert_true(fabsf((t[ST_G] - t[ST_B]) - 2.0f * sqrtf(36.0f - 0.5f) / 40.0f) < 1e-5f);
     assert_false(st_texel_inside(t, 0.4f));
     assert_true(st_texel_inside(t, 0.79f) && st_texel_inside(t, 0.01f));
-    assert_int_equal(st_texel_layers(st_map_texel(m, 2, 2)), 2); /* untouched outside */
+    assert_int_equal(st_texel_layers(tu_texel(m, 2, 2)), 2); /* untouched outside */
     assert_int_equal(res.gaps_closed, 0);
     st_map_destroy(&m);
 
@@ -295,7 +382,7 @@ static void test_volume_brushes(void **state)
     ad.radius = 6.0f;
     ad.height = 0.6f;
     st_brush_dab(m, &ad, 0, 16.0f, 16.0f, 0, NULL, NULL, &res);
-    t = st_map_texel(m, 16, 16);
+    t = tu_texel(m, 16, 16);
     assert_int_equal(st_texel_layers(t), 4);
     assert_true(t[ST_G] < 0.6f && t[ST_R] > 0.6f && t[ST_B] == 0.2f && t[ST_A] == 0.0f);
     assert_int_equal(res.gaps_closed, 0);
@@ -305,7 +392,7 @@ static void test_volume_brushes(void **state)
     ad.height = top1 + 0.12f + 0.04f;
     ad.radius = 1.6f; /* a small sphere: 0.04 of half height */
     st_brush_dab(m, &ad, 0, 16.5f, 16.5f, 0, NULL, NULL, &res);
-    t = st_map_texel(m, 16, 16);
+    t = tu_texel(m, 16, 16);
     assert_true(res.gaps_closed >= 1);
     assert_int_equal(st_texel_layers(t), 4);
     /* the gap above the floating block (0.12) was smaller than g1: it closed */
@@ -522,13 +609,13 @@ static bool holds_all(void *user, const st_doc *d, unsigned which)
 }
 
 static int failing_fill(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
-                        float *dst)
+                        float *dst, int ch)
 {
     (void)user;
     (void)which;
     if (level > 0)
         return st_fail(ST_ERR_UNSUPPORTED, "no read-back today");
-    memset(dst, 0x7f, (size_t)d->map->w * (size_t)(y1 - y0) * 4 * sizeof(float));
+    memset(dst, 0x7f, (size_t)d->map->w * (size_t)(y1 - y0) * (size_t)ch * sizeof(float));
     return ST_OK;
 }
 
@@ -571,7 +658,7 @@ static bool holds_map(void *user, const st_doc *d, unsigned which)
 }
 
 static int hold_fill_rows(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
-                          float *dst)
+                          float *dst, int ch)
 {
     holder *h = user;
     h->fills++;
@@ -579,7 +666,8 @@ static int hold_fill_rows(void *user, const st_doc *d, unsigned which, int level
     assert_int_equal(level, 0);
     if (h->fail)
         return st_fail(ST_ERR_NOMEM, "no room today");
-    size_t row = (size_t)d->map->w * 4;
+    assert_int_equal(ch, h->copy->ch);
+    size_t row = (size_t)d->map->w * (size_t)ch;
     memcpy(dst, h->copy->px + (size_t)y0 * row, (size_t)(y1 - y0) * row * sizeof(float));
     return ST_OK;
 }
@@ -692,6 +780,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_random_strokes_with_undo),
+        cmocka_unit_test(test_narrow_maps_sculpt_as_wide_ones),
         cmocka_unit_test(test_raise_lifts_by_strength_times_falloff),
         cmocka_unit_test(test_sculpt_from_nothing),
         cmocka_unit_test(test_flatten_converges_and_smooth_lowers_variance),

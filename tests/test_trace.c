@@ -94,7 +94,7 @@ static bool on_solid(const st_map *m, float x, float y, float h)
             int cx = (int)floorf(x + dx * 1e-4f), cy = (int)floorf(y + dy * 1e-4f);
             if (cx < 0 || cy < 0 || cx >= m->w || cy >= m->h)
                 continue;
-            const float *t = st_map_texel_c(m, cx, cy);
+            const float *t = tu_texel_c(m, cx, cy);
             if (st_texel_inside(t, h + 1e-5f) || st_texel_inside(t, h - 1e-5f) ||
                 st_texel_inside(t, h))
                 return true;
@@ -124,7 +124,7 @@ static void test_exact_against_dense_march(void **state)
                 double x = o[0] + t * d[0], y = o[1] + t * d[1], h = 1.0 + t * d[2];
                 if (x < 0 || y < 0 || x >= m->w || y >= m->h)
                     break;
-                if (st_texel_inside(st_map_texel_c(m, (int)x, (int)y), (float)h)) {
+                if (st_texel_inside(tu_texel_c(m, (int)x, (int)y), (float)h)) {
                     ts = t;
                     break;
                 }

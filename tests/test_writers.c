@@ -184,6 +184,18 @@ static void test_threaded_writes_are_the_same_bytes(void **state)
     assert_true(no_temporaries());
 }
 
+static void expect_same_files(const char *a, const char *b, const char *what)
+{
+    size_t na = 0, nb = 0;
+    unsigned char *x = test_read_bytes(a, &na), *y = test_read_bytes(b, &nb);
+    assert_non_null(x);
+    assert_non_null(y);
+    if (na != nb || memcmp(x, y, na))
+        fail_msg("%s: %zu bytes, not the %zu of the same map in four channels", what, na, nb);
+    free(x);
+    free(y);
+}
+
 /* The native document (what save and `sculpt -o` write) and the pyramid dump. */
 static void test_map_and_pyramid_round_trips(void **state)
 {
@@ -195,16 +207,37 @@ static void test_map_and_pyramid_round_trips(void **state)
         st_map *m = random_map(&r, w, h, rng_int(&r, 0, 2)), *back = NULL;
         m->depth = 1.0f + 50.0f * rng_f(&r);
         m->tile_size = 8 << rng_int(&r, 0, 3);
+        /* two in three: one block, or a height field, in fewer channels */
+        int keep = it % 3 == 0 ? 4 : it % 3 == 1 ? 2 : 1;
+        for (size_t i = 0; keep < 4 && i < (size_t)w * (size_t)h; i++)
+            for (int c = keep; c < 4; c++)
+                m->px[4 * i + (size_t)c] = 0.0f;
+        st_map_canonicalize(m);
+        st_map *wide = NULL;
+        assert_int_equal(st_map_clone(m, &wide), ST_OK);
+        st_map_narrow(m);
+        assert_true(m->ch <= keep);
         /* the native compression, and each other one (the recovery file's RLE) */
         st_exr_compression c = it % 2 ? ST_EXR_NATIVE_COMPRESSION
                                        : (st_exr_compression)(it / 2 % ST_EXR_COMPRESSIONS);
         assert_int_equal(st_map_save_with(path("m.exr"), m, c), ST_OK);
+        /* a map in fewer channels writes the bytes of the same map in four
+         * (the channels it leaves out are written as their zeros), in
+         * float and in half */
+        assert_int_equal(st_map_save_with(path("w.exr"), wide, c), ST_OK);
+        expect_same_files(path("m.exr"), path("w.exr"), "a narrow map's file");
+        if (it % 7 == 0) {
+            assert_int_equal(st_map_write_rgba(path("mh.exr"), m, ST_EXR_HALF, c, false), ST_OK);
+            assert_int_equal(st_map_write_rgba(path("wh.exr"), wide, ST_EXR_HALF, c, false), ST_OK);
+            expect_same_files(path("mh.exr"), path("wh.exr"), "a narrow map's half file");
+        }
         st_load_info info;
         assert_int_equal(st_map_load(path("m.exr"), NULL, &back, &info), ST_OK);
         assert_int_equal(info.canonicalized, 0);
         assert_int_equal(back->w, w);
         assert_int_equal(back->h, h);
-        assert_int_equal(memcmp(back->px, m->px, (size_t)w * h * 16), 0);
+        assert_int_equal(back->ch, m->ch); /* loaded in the channels it needs */
+        assert_true(tu_same_texels(back, m));
         assert_true(back->depth == m->depth);
         assert_int_equal(back->tile_size, m->tile_size);
         st_map_destroy(&back);
@@ -221,14 +254,28 @@ static void test_map_and_pyramid_round_trips(void **state)
                 assert_int_equal(img.h, p->lv[k].h);
                 int ch[4] = {st_image_channel(&img, "R"), st_image_channel(&img, "G"), st_image_channel(&img, "B"),
                              st_image_channel(&img, "A")};
-                for (size_t i = 0; i < (size_t)img.w * img.h; i++)
+                for (size_t i = 0; i < (size_t)img.w * img.h; i++) {
+                    float t[4];
+                    st_texels_get(p->lv[k].px, p->lv[k].ch, i, t);
                     for (int c = 0; c < 4; c++)
-                        assert_int_equal(bits_of(img.px[i * 4 + ch[c]]),
-                                         bits_of(p->lv[k].px[i * 4 + c]));
+                        assert_int_equal(bits_of(img.px[i * 4 + ch[c]]), bits_of(t[c]));
+                }
                 st_image_free(&img);
             }
+            /* and the pyramid of the narrow map dumps as the wide one's */
+            st_pyramid *pw = NULL;
+            assert_int_equal(st_pyramid_create(wide, (st_reduce)(it / 5 % 2), &pw), ST_OK);
+            assert_int_equal(st_pyramid_save_dir(pw, path("pyrw")), ST_OK);
+            for (int k = 0; k < p->levels; k++) {
+                char a[64], b[64];
+                snprintf(a, sizeof a, "pyr/level_%02d.exr", k);
+                snprintf(b, sizeof b, "pyrw/level_%02d.exr", k);
+                expect_same_files(path(a), path(b), "a narrow map's pyramid level");
+            }
+            st_pyramid_destroy(&pw);
             st_pyramid_destroy(&p);
         }
+        st_map_destroy(&wide);
         st_map_destroy(&m);
     }
     print_message("%zu equal-size chunks stored raw in maps and pyramid dumps\n",

@@ -40,7 +40,7 @@ st_map *random_map(rng *r, int w, int h, int kind)
     float fx = 1.0f + 5.0f * rng_f(r), fy = 1.0f + 5.0f * rng_f(r), ph = 6.28f * rng_f(r);
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
-            float *t = st_map_texel(m, x, y);
+            float *t = tu_texel(m, x, y);
             int k = kind == 2 ? (int)(rng_u32(r) % 4 == 0 ? 0 : 1) : kind;
             if (k == 0) {
                 random_texel(r, t);
@@ -152,4 +152,18 @@ int doc_pyramid_differing(const st_doc *d)
             return k;
     }
     return -1;
+}
+
+bool tu_same_texels(const st_map *a, const st_map *b)
+{
+    if (a->w != b->w || a->h != b->h)
+        return false;
+    for (size_t i = 0; i < (size_t)a->w * (size_t)a->h; i++) {
+        float s[4], t[4];
+        st_texels_get(a->px, a->ch, i, s);
+        st_texels_get(b->px, b->ch, i, t);
+        if (memcmp(s, t, sizeof s))
+            return false;
+    }
+    return true;
 }

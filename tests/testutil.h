@@ -8,6 +8,7 @@
 
 #include "doc.h"
 #include "map.h"
+#include "pyramid.h"
 
 typedef struct rng {
     uint64_t s;
@@ -20,6 +21,27 @@ int rng_int(rng *r, int lo, int hi); /* [lo,hi] */
 /* A random canonical map: kind 0 = independent texels, 1 = smooth blobs with
  * seams between 2- and 4-layer regions, 2 = a mix of both. */
 st_map *random_map(rng *r, int w, int h, int kind);
+
+/* Texel (x, y) of a map, or of a pyramid level, that stores four channels
+ * (the tests' own maps, made by st_map_create); NULL for one stored in fewer,
+ * which the test must read with st_map_get. */
+static inline float *tu_texel(st_map *m, int x, int y)
+{
+    return m->ch == 4 ? m->px + ((size_t)y * (size_t)m->w + (size_t)x) * 4 : NULL;
+}
+static inline const float *tu_texel_c(const st_map *m, int x, int y)
+{
+    return m->ch == 4 ? m->px + ((size_t)y * (size_t)m->w + (size_t)x) * 4 : NULL;
+}
+
+static inline const float *tu_level_texel(const st_level *l, int x, int y)
+{
+    return l->ch == 4 ? l->px + ((size_t)y * (size_t)l->w + (size_t)x) * 4 : NULL;
+}
+
+/* Whether two maps of one size hold the same texels, bit for bit, whatever
+ * channels each stores. */
+bool tu_same_texels(const st_map *a, const st_map *b);
 
 /* The first pyramid the document keeps (k = 2 * surface + reduce) that
  * differs from a full build from its map, st_error_detail saying where; -1

@@ -163,8 +163,8 @@ int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
  * incremental one is measured against. */
 int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebuild_info *info);
 
-/* Reads level k back (w*h*4 floats). */
-int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out);
+/* Reads level k back (w*h*ch floats: the first ch of R, G, B, A). */
+int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out, int ch);
 /* Every level the CPU pyramid `out` stores (all but level 0, the map, in
  * the column model), read back into it; `out` has the GPU pyramid's sizes. */
 int st_gpu_pyramid_read_all(st_gpu_pyramid *p, st_pyramid *out);

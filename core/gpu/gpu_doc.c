@@ -55,7 +55,7 @@ static bool on_holds(void *user, const st_doc *d, unsigned which)
  * later, and every change since is in the dirty tiles, which the next
  * rebuild reduces on both sides. */
 static int on_fill_rows(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
-                        float *dst)
+                        float *dst, int ch)
 {
     (void)d;
     st_gpu_pyramid *p = holder(user, which);
@@ -65,7 +65,7 @@ static int on_fill_rows(void *user, const st_doc *d, unsigned which, int level, 
                        : level >= 0 && level < p->levels ? p->lv[level] : NULL;
     if (!t)
         return st_fail(ST_ERR_ARG, "the GPU pyramid has no level %d", level);
-    return st_gpu_target_read_rgba_rows(t, y0, y1, dst);
+    return st_gpu_target_read_rows(t, y0, y1, dst, ch);
 }
 
 /* With `release`, the last twin made frees the map's texels once they are

@@ -130,21 +130,23 @@ int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n);
  * leaf's map texels on unit ST_LEVELS for the smooth model) and sets its
  * uniforms (u_atlas/u_off or u_lv, u_lsize, u_levels, u_map, u_leaf). */
 void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
-/* Texels as the shaders see them, RGBA floats, whatever the target stores
- * (4 channels, fewer, or planes): uploads rect r from `src` (the texel at
- * r's corner, `stride` texels a row; channels the target lacks are
- * dropped), and reads the whole target (absent channels read as 0). Leave
- * texture unit 0's binding changed. */
-int st_gpu_target_upload_rgba(st_gpu_target *t, st_rect r, const float *src, int stride);
+/* Texels as the shaders see them, whatever the target stores (4 channels,
+ * fewer, or planes), and `ch` float channels a texel on the CPU's side (the
+ * first ch of R, G, B, A, as map.h stores them): uploads rect r from `src`
+ * (the texel at r's corner, `stride` texels a row; channels the target lacks
+ * are dropped, those src lacks are 0), and reads rows back (absent channels
+ * read as 0). Leave texture unit 0's binding changed. */
+int st_gpu_target_upload(st_gpu_target *t, st_rect r, const float *src, int stride, int ch);
 /* The texture that holds p's copy of the map's texels: the smooth model's
  * map copy, or the column model's level 0. */
 static inline st_gpu_target *st_gpu_pyramid_texels(const st_gpu_pyramid *p)
 {
     return p->map ? p->map : p->lv[0];
 }
+/* Rows [y0, y1), row y0 first, into ch channels a texel; and the whole
+ * target in four. */
+int st_gpu_target_read_rows(st_gpu_target *t, int y0, int y1, float *out, int ch);
 int st_gpu_target_read_rgba(st_gpu_target *t, float *out);
-/* Rows [y0, y1) only, row y0 first, the same way. */
-int st_gpu_target_read_rgba_rows(st_gpu_target *t, int y0, int y1, float *out);
 /* Binds the G, B, A planes of a planed target on units unit..unit+2 and sets
  * the sampler array `name` to them; nothing for a target in one piece.
  * Leaves unit 0 active. */

@@ -62,8 +62,9 @@ static int use_reduce_program(st_gpu *g, st_reduce r, const st_gpu_target *src, 
  * the bounds are computed from (smooth). */
 static int upload_rect(st_gpu_pyramid *p, const st_map *m, st_rect r)
 {
-    return st_gpu_target_upload_rgba(st_gpu_pyramid_texels(p), r, st_map_texel_c(m, r.x0, r.y0),
-                                     m->w);
+    return st_gpu_target_upload(st_gpu_pyramid_texels(p), r,
+                                m->px + ((size_t)r.y0 * (size_t)m->w + (size_t)r.x0) * (size_t)m->ch,
+                                m->w, m->ch);
 }
 
 /* Draws atlas.frag (the texels of `src` in the channels the search needs)
@@ -289,12 +290,15 @@ static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_
     const texel_needs all = {4, 4};
     if (d->full)
         return all;
+    if (m->ch == 1)
+        return (texel_needs){1, 1}; /* the map stores what is (R, 0, 0, 0) in one channel */
     static const float zero[3] = {0.0f, 0.0f, 0.0f};
     int need = 1;
     bool r_only = true;
     for (int y = r.y0; y < r.y1; y++)
         for (int x = r.x0; x < r.x1; x++) {
-            const float *t = st_map_texel_c(m, x, y);
+            float t[4];
+            st_map_get(m, x, y, t);
             if (t[ST_B] > t[ST_A])
                 return all;
             if (t[ST_G] > 0.0f)
@@ -404,8 +408,9 @@ static void restore_texels(st_gpu_pyramid *p, st_map *m)
     char why[512];
     snprintf(why, sizeof why, "%s", st_error_detail());
     size_t bytes;
-    float *px = st_map_bytes(m->w, m->h, &bytes) ? NULL : st_malloc(bytes);
-    if (px && st_gpu_target_read_rgba(st_gpu_pyramid_texels(p), px) == ST_OK)
+    st_gpu_target *t = st_gpu_pyramid_texels(p);
+    float *px = st_map_bytes(m->w, m->h, m->ch, &bytes) ? NULL : st_malloc(bytes);
+    if (px && st_gpu_target_read_rows(t, 0, t->h, px, m->ch) == ST_OK)
         m->px = px;
     else
         free(px);
@@ -495,8 +500,11 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
     /* a stroke that made two blocks (or lifted a height field off the floor)
      * widens the atlas, and the whole pyramid is copied into it once; texels
      * that are no longer (R, 0, 0, 0) need 4-channel level textures: every
-     * texture is made again and the whole pyramid rebuilt */
-    bool widen = false, remake = false;
+     * texture is made again and the whole pyramid rebuilt; so too after a
+     * remake that failed, which left textures missing */
+    bool widen = false;
+    bool remake = !p->lv[0] || !p->lv[p->levels - 1] ||
+                  (p->desc.surface == ST_SURFACE_SMOOTH && !p->map);
     for (int i = 0; i < rects[0].n && (p->channels < 4 || p->store < 4); i++) {
         texel_needs need = texels_need(m, rects[0].r[i], &p->desc);
         if (need.channels > p->channels) {
@@ -573,15 +581,15 @@ int st_gpu_pyramid_read_all(st_gpu_pyramid *p, st_pyramid *out)
 {
     int rc = ST_OK;
     for (int k = out->surface == ST_SURFACE_COLUMNS ? 1 : 0; k < out->levels && !rc; k++)
-        rc = st_gpu_pyramid_read(p, k, out->lv[k].px);
+        rc = st_gpu_pyramid_read(p, k, out->lv[k].px, out->lv[k].ch);
     return rc;
 }
 
-int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out)
+int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out, int ch)
 {
     if (k < 0 || k >= p->levels)
         return st_fail(ST_ERR_ARG, "the pyramid has no level %d", k);
-    return st_gpu_target_read_rgba(p->lv[k], out);
+    return st_gpu_target_read_rows(p->lv[k], 0, p->h[k], out, ch);
 }
 
 /* What atlas.frag keeps of texel t in c channels: R alone, or R and the
@@ -594,14 +602,16 @@ static void compacted(const float *t, int c, float out[4])
 }
 
 /* Compares texels [ox, ox+w) x [oy, oy+h) of a c-channel image `got` that is
- * `stride` texels wide with the RGBA texels `ref` as the search sees them. */
+ * `stride` texels wide with the texels `ref` (ref_ch channels each) as the
+ * search sees them. */
 static int compare_compacted(const char *what, int k, const float *got, int stride, int ox,
-                             int oy, int w, int h, int c, const float *ref)
+                             int oy, int w, int h, int c, const float *ref, int ref_ch)
 {
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
-            float want[4];
-            compacted(ref + ((size_t)y * (size_t)w + (size_t)x) * 4, c, want);
+            float t[4], want[4];
+            st_texels_get(ref, ref_ch, (size_t)y * (size_t)w + (size_t)x, t);
+            compacted(t, c, want);
             const float *g = got + ((size_t)(oy + y) * (size_t)stride + (size_t)(ox + x)) * (size_t)c;
             if (memcmp(g, want, (size_t)c * sizeof(float)))
                 return st_fail(ST_ERR_VALUE, "%s level %d texel (%d,%d): the GPU holds %g,%g in "
@@ -622,7 +632,7 @@ static int compare_atlas(st_gpu_pyramid *p, const st_pyramid *ref, const char *w
     int rc = st_gpu_target_read(p->atlas, 0, buf);
     for (int k = 0; k < p->levels && !rc; k++)
         rc = compare_compacted(atlas, k, buf, p->aw, p->ax[k], p->ay[k], p->w[k], p->h[k],
-                               p->channels, ref->lv[k].px);
+                               p->channels, ref->lv[k].px, ref->lv[k].ch);
     free(buf);
     return rc;
 }
@@ -637,9 +647,10 @@ int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
              st_reduce_name(p->desc.reduce));
     int rc = ST_OK;
     for (int k = 0; k < p->levels && !rc; k++) {
-        rc = st_gpu_pyramid_read(p, k, buf);
+        rc = st_gpu_pyramid_read(p, k, buf, 4);
         if (!rc)
-            rc = st_level_compare(what, k, p->w[k], p->h[k], buf, ref->lv[k].px);
+            rc = st_level_compare(what, k, p->w[k], p->h[k], buf, 4, ref->lv[k].px,
+                                  ref->lv[k].ch);
     }
     free(buf);
     if (!rc && p->atlas)
@@ -658,7 +669,8 @@ static int compare_leaf(st_gpu_pyramid *p, const st_map *m)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     int rc = p->leaf ? st_gpu_target_read(t, 0, buf) : st_gpu_target_read_rgba(t, buf);
     if (!rc)
-        rc = compare_compacted("the GPU leaf's map", 0, buf, m->w, 0, 0, m->w, m->h, c, m->px);
+        rc = compare_compacted("the GPU leaf's map", 0, buf, m->w, 0, 0, m->w, m->h, c, m->px,
+                               m->ch);
     free(buf);
     return rc;
 }

@@ -95,92 +95,109 @@ void st_gpu_target_destroy(st_gpu_target **tp)
     *tp = NULL;
 }
 
-/* Rows [ya, yb) of the planes of t, interleaved into RGBA `out` (row ya
- * first), a band of `rows` rows at a time through `band`. */
-static void read_planes(st_gpu_target *t, int ya, int yb, float *out, float *band, int rows)
+/* The float channels of a target's texture (4 for planes: four of them). */
+static int target_channels(const st_gpu_target *t)
+{
+    return t->format == ST_GPU_R32F ? 1 : t->format == ST_GPU_RG32F ? 2 : 4;
+}
+
+static const GLenum float_layouts[5] = {0, GL_RED, GL_RG, 0, GL_RGBA};
+
+/* Rows [ya, yb) of the first ch planes of t, interleaved into `out` (ch
+ * floats a texel, row ya first), a band of `rows` rows at a time through
+ * `band`. */
+static void read_planes(st_gpu_target *t, int ya, int yb, float *out, int ch, float *band,
+                        int rows)
 {
     for (int y0 = ya; y0 < yb; y0 += rows) {
         int n = yb - y0 < rows ? yb - y0 : rows;
-        for (int c = 0; c < 4; c++) {
+        for (int c = 0; c < ch; c++) {
             glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)c);
             glReadPixels(0, y0, t->w, n, GL_RED, GL_FLOAT, band);
-            float *o = out + (size_t)(y0 - ya) * (size_t)t->w * 4 + (size_t)c;
+            float *o = out + (size_t)(y0 - ya) * (size_t)t->w * (size_t)ch + (size_t)c;
             for (size_t k = 0; k < (size_t)n * (size_t)t->w; k++)
-                o[4 * k] = band[k];
+                o[(size_t)ch * k] = band[k];
         }
     }
 }
 
-/* Writes rect r of the RGBA texels `src` (`stride` texels a row, starting
- * at r's corner) into the planes of t, a band of rows at a time through one
- * buffer. */
-static int upload_planes(st_gpu_target *t, st_rect r, const float *src, int stride)
+/* Writes rect r of `src` (ch floats a texel, `stride` texels a row, from r's
+ * corner) into t in tc channels (the planes, or a texture that stores more
+ * than ch), a band of rows at a time through one buffer; absent channels
+ * are 0. */
+static int upload_bands(st_gpu_target *t, st_rect r, const float *src, int stride, int ch)
 {
-    int w = r.x1 - r.x0, rows = 64;
-    float *band = st_malloc((size_t)w * (size_t)rows * sizeof *band);
+    int w = r.x1 - r.x0, rows = 64, tc = t->planes > 1 ? 1 : target_channels(t);
+    float *band = st_malloc((size_t)w * (size_t)rows * (size_t)tc * sizeof *band);
     if (!band)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     for (int y0 = r.y0; y0 < r.y1; y0 += rows) {
         int n = r.y1 - y0 < rows ? r.y1 - y0 : rows;
-        for (int c = 0; c < 4; c++) {
+        for (int p = 0; p < t->planes; p++) {
             for (int y = 0; y < n; y++) {
-                const float *row = src + (size_t)(y0 - r.y0 + y) * (size_t)stride * 4 + (size_t)c;
-                for (int x = 0; x < w; x++)
-                    band[(size_t)y * (size_t)w + (size_t)x] = row[4 * x];
+                const float *row = src + (size_t)(y0 - r.y0 + y) * (size_t)stride * (size_t)ch;
+                float *o = band + (size_t)y * (size_t)w * (size_t)tc;
+                for (int x = 0; x < w; x++) {
+                    float v[4];
+                    st_texels_get(row, ch, (size_t)x, v);
+                    for (int c = 0; c < tc; c++)
+                        o[(size_t)x * (size_t)tc + (size_t)c] = v[t->planes > 1 ? p : c];
+                }
             }
-            glBindTexture(GL_TEXTURE_2D, t->tex[c]);
-            glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, y0, w, n, GL_RED, GL_FLOAT, band);
+            glBindTexture(GL_TEXTURE_2D, t->tex[p]);
+            glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, y0, w, n, float_layouts[tc], GL_FLOAT, band);
         }
     }
     free(band);
     return ST_OK;
 }
 
-int st_gpu_target_upload_rgba(st_gpu_target *t, st_rect r, const float *src, int stride)
+int st_gpu_target_upload(st_gpu_target *t, st_rect r, const float *src, int stride, int ch)
 {
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     int rc = ST_OK;
-    if (t->planes > 1) {
-        rc = upload_planes(t, r, src, stride);
+    if (t->planes > 1 || ch < target_channels(t)) {
+        rc = upload_bands(t, r, src, stride, ch);
     } else {
         /* GL keeps the channels the texture has and drops the others */
         glBindTexture(GL_TEXTURE_2D, t->tex[0]);
         glPixelStorei(GL_UNPACK_ROW_LENGTH, stride);
-        glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, GL_RGBA, GL_FLOAT,
-                        src);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, float_layouts[ch],
+                        GL_FLOAT, src);
         glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
     }
     glBindTexture(GL_TEXTURE_2D, 0);
     return rc;
 }
 
-static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out);
+static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out, int ch);
 
-int st_gpu_target_read_rgba_rows(st_gpu_target *t, int y0, int y1, float *out)
+int st_gpu_target_read_rows(st_gpu_target *t, int y0, int y1, float *out, int ch)
 {
     if (y0 < 0 || y1 > t->h || y0 > y1)
         return st_fail(ST_ERR_ARG, "rows %d to %d of a target of %d", y0, y1, t->h);
-    int rc = read_rows(t, 0, y0, y1, out);
-    int c = t->format == ST_GPU_R32F ? 1 : t->format == ST_GPU_RG32F ? 2 : 4;
-    if (rc || c == 4)
+    int c = t->planes > 1 ? 4 : target_channels(t);
+    int rc = read_rows(t, 0, y0, y1, out, ch < c ? ch : c);
+    if (rc || c >= ch)
         return rc;
     /* read into the front of `out`; spread from the back, absent channels 0 */
-    for (size_t i = (size_t)t->w * (size_t)(y1 - y0); i-- > 0;) {
-        float v[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-        memcpy(v, out + i * (size_t)c, (size_t)c * sizeof(float));
-        memcpy(out + 4 * i, v, sizeof v);
-    }
+    st_texels_convert(out, (size_t)t->w * (size_t)(y1 - y0), c, ch);
     return ST_OK;
 }
 
 int st_gpu_target_read_rgba(st_gpu_target *t, float *out)
 {
-    return st_gpu_target_read_rgba_rows(t, 0, t->h, out);
+    return st_gpu_target_read_rows(t, 0, t->h, out, 4);
 }
 
-int st_gpu_target_read(st_gpu_target *t, int i, void *out) { return read_rows(t, i, 0, t->h, out); }
+int st_gpu_target_read(st_gpu_target *t, int i, void *out)
+{
+    return read_rows(t, i, 0, t->h, out, 0);
+}
 
-static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out)
+/* Rows [y0, y1) of attachment i: in ch float channels (fewer than the
+ * target's, or as many), or as the target stores them for ch = 0. */
+static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out, int ch)
 {
     int rows = y1 - y0 < 256 ? (y1 - y0 > 0 ? y1 - y0 : 1) : 256;
     float *band = t->planes > 1 ? st_malloc((size_t)rows * (size_t)t->w * sizeof *band) : NULL;
@@ -193,11 +210,12 @@ static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out)
     glBindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     if (band) {
-        read_planes(t, y0, y1, out, band, rows);
+        read_planes(t, y0, y1, out, ch ? ch : 4, band, rows);
         free(band);
     } else if (y1 > y0) {
         glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)i);
-        glReadPixels(0, y0, t->w, y1 - y0, layouts[t->format], types[t->format], out);
+        glReadPixels(0, y0, t->w, y1 - y0, ch ? float_layouts[ch] : layouts[t->format],
+                     types[t->format], out);
     }
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     int rc = glGetError() == GL_NO_ERROR
