@@ -78,8 +78,11 @@ static file_format format_of(const char *path)
 static int read_file(const char *path, file_format f, const st_load_opts *o, st_image *img)
 {
     switch (f) {
+    /* a map's file, read into the channels it says its texels need, where
+     * the values go in as they are */
     case F_EXR: return o->channel ? st_exr_read_channel(path, o->channel, img)
-                                : st_exr_read_layers(path, img);
+                       : !o->normalize && !o->depth_convention ? st_exr_read_map(path, img)
+                                                               : st_exr_read_layers(path, img);
     case F_PNG:
     case F_TGA:
     case F_BMP:
@@ -460,14 +463,17 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
     if (rc)
         return rc;
     info->format = format_ids[f];
-    choice ch = {0};
-    rc = opts->channel ? choose_named(path, &img, f == F_EXR, opts->channel, &ch)
-                       : choose_detect(path, &img, &ch);
+    choice ch = {.src = {0, 1, 2, 3}};
+    if (img.pad) /* R, G, B, A, read into the channels that are not all +0 */
+        snprintf(ch.how, sizeof ch.how, "as four layers R,G,B,A");
+    else
+        rc = opts->channel ? choose_named(path, &img, f == F_EXR, opts->channel, &ch)
+                           : choose_detect(path, &img, &ch);
     /* four channels in layer order are the map's texels as they are */
-    bool as_is = !rc && !ch.single && img.nch == 4 && ch.src[0] == 0 && ch.src[1] == 1 &&
-                 ch.src[2] == 2 && ch.src[3] == 3;
+    bool as_is = !rc && !ch.single && img.nch + img.pad == 4 && ch.src[0] == 0 &&
+                 ch.src[1] == 1 && ch.src[2] == 2 && ch.src[3] == 3;
     if (as_is) {
-        rc = st_map_adopt(img.w, img.h, 4, img.px, out);
+        rc = st_map_adopt(img.w, img.h, img.nch, img.px, out);
         if (!rc)
             img.px = NULL;
     } else if (!rc) {
@@ -492,7 +498,7 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
         (*out)->tile_size = img.tile_size;
     info->canonicalized = st_map_canonicalize(*out);
     st_map_narrow(*out); /* stored in the channels its texels need */
-    info->native = f == F_EXR && !ch.single && img.nch == 4 && !opts->normalize &&
+    info->native = f == F_EXR && !ch.single && img.nch + img.pad == 4 && !opts->normalize &&
                    !opts->depth_convention && !img.note[0];
     if (!info->native || info->canonicalized)
         tell(path, &img, f, &ch, opts, *out, info);

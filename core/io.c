@@ -109,6 +109,7 @@ int st_map_write_rgba(const char *path, const st_map *m, st_exr_type type,
         img.depth = m->depth;
         img.tile_size = m->tile_size;
         img.units = m->units;
+        img.need = st_map_channels_needed(m); /* by the texels, not by how they are stored */
     }
     st_image_name_rgba(&img); /* the EXR stores them alphabetically */
     return st_exr_write_with(path, &img, type, compression);

@@ -39,8 +39,12 @@ typedef struct st_image {
     int w, h, nch;
     float *px; /* w * h * nch */
     /* writers: `pad` more channels, names[nch .. nch+pad), all +0 (a map
-     * that stores fewer channels than the RGBA it is written as) */
+     * that stores fewer channels than the RGBA it is written as); readers
+     * (st_exr_read_map): the channels of an RGBA file left out, all +0 */
     int pad;
+    /* writers: the EXR attribute strataChannels (0: none), the channels a
+     * map's texels need (1, 2 or 4), which lets st_exr_read_map read fewer */
+    int need;
     char names[ST_IMAGE_MAX_CHANNELS][32];
     int bits;      /* source bits per sample for PNG/TGA (8 or 16); 32/16 for EXR */
     float depth;   /* EXR attribute strataDepth, or 0 when absent */
@@ -88,6 +92,12 @@ int st_exr_read(const char *path, st_image *out);
 /* As st_exr_read, but a file whose channels are exactly R, G, B and A gives
  * them in that order (the map's layer order) rather than the file's. */
 int st_exr_read_layers(const char *path, st_image *out);
+
+/* st_exr_read_layers for a map: a file of R, G, B, A whose strataChannels
+ * says its texels need 1 or 2 channels is read into those (out->nch), the
+ * others checked to be +0 (out->pad of them); a file that says wrong is read
+ * whole. */
+int st_exr_read_map(const char *path, st_image *out);
 
 /* EXR reads and writes of images of a megatexel or more decode (encode)
  * their chunks on n threads, at most 8 (0, the default: the processors

@@ -419,10 +419,25 @@ static int walk_chunks(exr_in *in, bool native, chunk_visitor visit, void *user)
 
 /* ---- reading ---- */
 
+#define ZERO_CHANNEL (-2) /* read_into.map: a channel the image leaves out, all +0 */
+
 typedef struct read_into {
     st_image *img;
     int map[EXR_MAX_CHANNELS]; /* file channel -> image channel, -1 when skipped */
+    atomic_bool not_zero;      /* a ZERO_CHANNEL held something else */
 } read_into;
+
+/* Whether n floats are all +0, in a pass without branches. */
+static bool all_zero_bits(const float *v, size_t n)
+{
+    uint32_t any = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t u;
+        memcpy(&u, v + i, sizeof u);
+        any |= u;
+    }
+    return any == 0;
+}
 
 static int interleave(void *user, const exr_chunk *c)
 {
@@ -430,6 +445,11 @@ static int interleave(void *user, const exr_chunk *c)
     st_image *img = r->img;
     for (int k = 0; k < EXR_MAX_CHANNELS; k++) {
         int dst_c = r->map[k];
+        if (dst_c == ZERO_CHANNEL && c->size[k] &&
+            !all_zero_bits((const float *)(c->planes + c->off[k]), (size_t)c->w * (size_t)c->h)) {
+            atomic_store(&r->not_zero, true);
+            return ST_ERR_VALUE; /* stops the walk: exr_read reads every channel again */
+        }
         if (dst_c < 0 || !c->size[k])
             continue;
         const float *src = (const float *)(c->planes + c->off[k]);
@@ -505,8 +525,11 @@ static void note_skipped(exr_in *in, const char *only, st_image *out)
 }
 
 /* Reads the channels to keep (`only`, or every readable one), in file
- * order, or with R, G, B, A in layer order when `layers`. */
-static int exr_read(const char *path, const char *only, bool layers, st_image *out)
+ * order, or with R, G, B, A in layer order when `layers`. With `narrow` too,
+ * a file of R, G, B, A that says (strataChannels) its texels need only R, or
+ * R and G, is read into those, its other channels checked to be +0 and
+ * counted in out->pad; where one is not, the file is read again whole. */
+static int exr_read(const char *path, const char *only, bool layers, bool narrow, st_image *out)
 {
     memset(out, 0, sizeof *out);
     exr_in in;
@@ -545,9 +568,18 @@ static int exr_read(const char *path, const char *only, bool layers, st_image *o
         for (int k = 0; k < 4; k++)
             if (r.map[c] >= 0 && !strcmp(chl->entries[c].name.str, rgba[k]))
                 at[k] = c;
-    if (nch == 4 && at[0] >= 0 && at[1] >= 0 && at[2] >= 0 && at[3] >= 0)
+    bool rgba_layers = nch == 4 && at[0] >= 0 && at[1] >= 0 && at[2] >= 0 && at[3] >= 0;
+    if (rgba_layers)
         for (int k = 0; k < 4; k++)
             r.map[at[k]] = k;
+    int32_t need = 4;
+    if (rgba_layers && narrow &&
+        exr_attr_get_int(in.ctx, 0, "strataChannels", &need) == EXR_ERR_SUCCESS &&
+        (need == 1 || need == 2)) {
+        for (int k = need; k < 4; k++)
+            r.map[at[k]] = ZERO_CHANNEL;
+        nch = need;
+    }
     if (nch == 0) {
         rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': no channel is full-resolution half or "
                      "float (it has %s)", path, names);
@@ -561,6 +593,7 @@ static int exr_read(const char *path, const char *only, bool layers, st_image *o
     rc = st_image_alloc(out, in.w, in.h, nch);
     if (rc)
         goto done;
+    out->pad = rgba_layers ? 4 - nch : 0;
     bool half = false, full = false;
     for (int c = 0; c < chl->num_channels; c++) {
         if (r.map[c] < 0)
@@ -588,21 +621,29 @@ static int exr_read(const char *path, const char *only, bool layers, st_image *o
         exr_attr_get_double(in.ctx, 0, "strataSourceAt1", &d1) == EXR_ERR_SUCCESS &&
         isfinite(d0) && isfinite(d1) && d0 != d1)
         out->units = (st_units){true, d0, d1};
+    atomic_init(&r.not_zero, false);
     rc = walk_chunks(&in, false, interleave, &r);
 done:
     exr_in_close(&in);
     if (rc)
         st_image_free(out);
+    if (rc && atomic_load(&r.not_zero)) /* the file's word was wrong */
+        return exr_read(path, only, layers, false, out);
     return rc;
 }
 
-int st_exr_read(const char *path, st_image *out) { return exr_read(path, NULL, false, out); }
+int st_exr_read(const char *path, st_image *out) { return exr_read(path, NULL, false, false, out); }
 
-int st_exr_read_layers(const char *path, st_image *out) { return exr_read(path, NULL, true, out); }
+int st_exr_read_layers(const char *path, st_image *out)
+{
+    return exr_read(path, NULL, true, false, out);
+}
+
+int st_exr_read_map(const char *path, st_image *out) { return exr_read(path, NULL, true, true, out); }
 
 int st_exr_read_channel(const char *path, const char *name, st_image *out)
 {
-    return exr_read(path, name, false, out);
+    return exr_read(path, name, false, false, out);
 }
 
 /* ---- the check of what was written ---- */
@@ -949,6 +990,8 @@ int st_exr_write_with(const char *path, const st_image *img, st_exr_type type,
         er = exr_attr_set_double(ctx, part, "strataSourceAt0", img->units.at0);
     if (!er && img->units.set)
         er = exr_attr_set_double(ctx, part, "strataSourceAt1", img->units.at1);
+    if (!er && img->need)
+        er = exr_attr_set_int(ctx, part, "strataChannels", img->need);
     if (!er)
         er = exr_write_header(ctx);
     int32_t lpc = 1;

@@ -109,18 +109,19 @@ void st_texels_convert(float *px, size_t n, int from, int to)
 
 int st_map_channels_needed(const st_map *m)
 {
-    size_t n = (size_t)m->w * (size_t)m->h;
     if (m->ch == 1)
         return 1;
-    /* the bits of the channels beyond R and beyond G, or-ed over the map */
+    /* the bits of the channels beyond R and beyond G, or-ed over the map a
+     * row at a time, until a row shows that all four are needed */
     uint32_t g = 0, ba = 0;
-    for (size_t i = 0; i < n; i++) {
-        const float *t = m->px + i * (size_t)m->ch;
-        uint32_t u[4] = {0, 0, 0, 0};
-        memcpy(u, t, (size_t)m->ch * sizeof(float));
-        g |= u[ST_G];
-        ba |= u[ST_B] | u[ST_A];
-    }
+    for (size_t y = 0; y < (size_t)m->h && !ba; y++)
+        for (size_t i = y * (size_t)m->w; i < (y + 1) * (size_t)m->w; i++) {
+            const float *t = m->px + i * (size_t)m->ch;
+            uint32_t u[4] = {0, 0, 0, 0};
+            memcpy(u, t, (size_t)m->ch * sizeof(float));
+            g |= u[ST_G];
+            ba |= u[ST_B] | u[ST_A];
+        }
     return ba ? 4 : g ? 2 : 1;
 }
 

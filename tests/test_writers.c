@@ -283,6 +283,59 @@ static void test_map_and_pyramid_round_trips(void **state)
     assert_true(no_temporaries());
 }
 
+/* A map's file says the channels its texels need (strataChannels), and a
+ * load reads only those: a height field into one, one block into two. A
+ * file that says too few (written by hand, or damaged) is read whole, with
+ * every value, wherever its first texel that says otherwise sits. */
+static void test_map_files_say_their_channels(void **state)
+{
+    (void)state;
+    rng r = {99};
+    for (int it = 0; it < 60; it++) {
+        int w = rng_int(&r, 1, 300), h = rng_int(&r, 1, 90), keep = it % 3 == 0 ? 1 : it % 3 == 1 ? 2 : 4;
+        st_map *m = random_map(&r, w, h, 2);
+        for (size_t i = 0; keep < 4 && i < (size_t)w * (size_t)h; i++)
+            for (int c = keep; c < 4; c++)
+                m->px[4 * i + (size_t)c] = 0.0f;
+        st_map_canonicalize(m);
+        int need = st_map_channels_needed(m);
+        /* saved from four channels: the file says what the texels need */
+        assert_int_equal(st_map_save(path("n.exr"), m), ST_OK);
+        st_image img;
+        assert_int_equal(st_exr_read_map(path("n.exr"), &img), ST_OK);
+        assert_int_equal(img.nch, need);
+        assert_int_equal(img.pad, 4 - need);
+        st_image_free(&img);
+        st_map *back = NULL;
+        st_load_info info;
+        assert_int_equal(st_map_load(path("n.exr"), NULL, &back, &info), ST_OK);
+        assert_int_equal(back->ch, need);
+        assert_true(info.native);
+        assert_true(tu_same_texels(back, m));
+        st_map_destroy(&back);
+        /* a file that says fewer channels than one of its texels needs */
+        if (need < 4) {
+            size_t at = (size_t)rng_int(&r, 0, w * h - 1);
+            float *t = m->px + 4 * at;
+            st_interval iv[2] = {{0.05f, 0.1f}, {0.5f, 0.9f}};
+            st_cover_intervals(iv, 2, t); /* two blocks, and a bottom off the floor */
+            st_image lie = {.w = w, .h = h, .nch = 4, .px = m->px, .need = need};
+            st_image_name_rgba(&lie);
+            assert_int_equal(st_exr_write(path("lie.exr"), &lie, ST_EXR_FLOAT), ST_OK);
+            assert_int_equal(st_exr_read_map(path("lie.exr"), &img), ST_OK);
+            assert_int_equal(img.nch, 4);
+            assert_int_equal(img.pad, 0);
+            st_image_free(&img);
+            assert_int_equal(st_map_load(path("lie.exr"), NULL, &back, &info), ST_OK);
+            assert_int_equal(back->ch, 4);
+            assert_true(tu_same_texels(back, m));
+            st_map_destroy(&back);
+        }
+        st_map_destroy(&m);
+    }
+    assert_true(no_temporaries());
+}
+
 /* PNG at 8 and 16 bits and TGA at 8: the samples read back are the rounded
  * values, exactly. */
 static void test_png_and_tga_round_trips(void **state)
@@ -522,6 +575,7 @@ int main(void)
         cmocka_unit_test(test_every_compression),
         cmocka_unit_test(test_threaded_writes_are_the_same_bytes),
         cmocka_unit_test(test_map_and_pyramid_round_trips),
+        cmocka_unit_test(test_map_files_say_their_channels),
         cmocka_unit_test(test_png_and_tga_round_trips),
         cmocka_unit_test(test_raw16_signed_text_and_layer_round_trips),
         cmocka_unit_test(test_save_check),
