@@ -9,5 +9,9 @@ layout(location = 0) out vec4 o;
 void main()
 {
     vec4 t = texelFetch(u_src, ivec2(gl_FragCoord.xy) - u_off, 0);
+#ifdef ST_ATLAS_ALL
+    o = t; // all four channels: a level texture that stores fewer, read as four
+#else
     o = vec4(t.x, t.z > t.w ? t.w : t.y, 0.0, 0.0);
+#endif
 }

@@ -56,6 +56,13 @@ static int gpu_store(const st_gpu_pyramid *p)
     return info.store;
 }
 
+static int gpu_texels(const st_gpu_pyramid *p)
+{
+    st_gpu_pyramid_info info;
+    st_gpu_pyramid_get_info(p, &info);
+    return info.texels;
+}
+
 static void test_full_build_matches_cpu(void **state)
 {
     (void)state;
@@ -1037,17 +1044,44 @@ static void test_channels_widen_after_carving(void **state)
             t[ST_G] = 0.05f + 0.2f * (float)((x + y) % 5) / 5.0f;
             t[ST_B] = t[ST_A] = 0.0f;
         }
-    for (int k = 0; k < 4; k++) {
+    st_map_narrow(lifted);
+    assert_int_equal(lifted->ch, 2);
+    for (int k = 0; k < 8; k++) {
         st_gpu_pyramid *p = NULL;
-        st_gpu_pyramid_desc pd = {.surface = (st_surface)(k / 2), .reduce = (st_reduce)(k % 2),
-                                  .display = true};
+        st_gpu_pyramid_desc pd = {.surface = (st_surface)(k / 2 % 2), .reduce = (st_reduce)(k % 2),
+                                  .display = k < 4};
         assert_int_equal(st_gpu_pyramid_create(gpu, lifted, &pd, &p), ST_OK);
         assert_int_equal(gpu_store(p), 4);
-        assert_int_equal(gpu_channels(p), planes ? 4 : 2); /* planes: no atlas, 4 channels */
-        assert_int_equal(st_gpu_pyramid_check(p, lifted), ST_OK);
+        if (pd.display) /* planes: no atlas, 4 channels */
+            assert_int_equal(gpu_channels(p), planes ? 4 : 2);
+        /* the texels go to a 2-channel texture (R, G), beside 4-channel levels */
+        assert_int_equal(gpu_texels(p), planes ? 4 : 2);
+        if (st_gpu_pyramid_check(p, lifted))
+            fail_msg("one block, pyramid %d: %s", k, st_error_detail());
         st_gpu_pyramid_destroy(&p);
     }
-    st_map_destroy(&lifted);
+    /* and a second block added to it makes them 4 channels, exactly */
+    st_doc *ld = NULL;
+    st_gpu_doc *lgd = NULL;
+    assert_int_equal(st_doc_create(lifted, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_PAPER,
+                                   (size_t)64 << 20, &ld), ST_OK);
+    assert_int_equal(st_gpu_doc_create(gpu, ld, &lgd), ST_OK);
+    assert_int_equal(gpu_texels(lgd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), planes ? 4 : 2);
+    st_brush add = *st_presets_find(&presets, "add");
+    add.radius = 4.0f;
+    add.height = 0.95f;
+    float apts[4] = {20, 20, 60, 40};
+    assert_int_equal(st_doc_stroke(ld, &add, 0, apts, 2), ST_OK);
+    assert_int_equal(st_doc_rebuild(ld, NULL), ST_OK);
+    assert_int_equal(ld->map->ch, 4);
+    for (int sf = 0; sf < 2; sf++) {
+        st_gpu_pyramid *p = lgd->pyr[sf][sf == ST_SURFACE_COLUMNS ? ST_REDUCE_GAP : ST_REDUCE_PAPER];
+        assert_int_equal(gpu_texels(p), 4);
+        if (st_gpu_pyramid_check(p, ld->map))
+            fail_msg("one block widened, surface %d: %s", sf, st_error_detail());
+    }
+    st_gpu_doc_destroy(&lgd);
+    st_doc_destroy(&ld);
     free(hits);
     free(cpu);
     st_gpu_doc_destroy(&gd);

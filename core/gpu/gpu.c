@@ -66,8 +66,9 @@ void st_gpu_destroy(st_gpu **gp)
         if (g->prog_bound[i])
             glDeleteProgram(g->prog_bound[i]);
     }
-    if (g->prog_atlas)
-        glDeleteProgram(g->prog_atlas);
+    for (int i = 0; i < 2; i++)
+        if (g->prog_atlas[i])
+            glDeleteProgram(g->prog_atlas[i]);
     for (int i = 0; i < ST_SEARCH_VARIANTS; i++) {
         if (g->prog_trace[i])
             glDeleteProgram(g->prog_trace[i]);

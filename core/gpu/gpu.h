@@ -126,6 +126,7 @@ typedef struct st_gpu_pyramid_info {
     bool atlas;   /* the search reads one atlas texture */
     int channels; /* channels the search reads */
     int store;    /* channels each level texture holds: 1 for a classic height field, else 4 */
+    int texels;   /* channels of the texture the map's texels go to: as store, or 2 for one block */
     int planes;   /* 4 when level 0 is kept as four R32F textures, else 1 */
 } st_gpu_pyramid_info;
 

@@ -40,7 +40,8 @@ struct st_gpu {
      * [4..7] the same for the smooth model, and [8..15] those with level 0
      * (and the map copy) in planes */
     unsigned prog_trace[ST_SEARCH_VARIANTS], prog_render[ST_SEARCH_VARIANTS];
-    unsigned prog_normals[2], prog_bound[2], prog_atlas; /* [planes > 1] */
+    unsigned prog_normals[2], prog_bound[2]; /* [planes > 1] */
+    unsigned prog_atlas[2];                  /* [every channel as it is] */
     size_t texture_limit; /* level-0 textures over this many bytes are made in planes */
     unsigned vao, vbo;
     float *verts;
@@ -82,6 +83,11 @@ struct st_gpu_pyramid {
      * (R, 0, 0, 0)) while every texel of the map is (R, 0, 0, 0), else 4.
      * A stroke that breaks that form makes every texture again in 4. */
     int store;
+    /* The texture the map's texels go to (level 0 of the column model, the
+     * smooth model's map copy) stores as few: 1 channel as `store` does, 2
+     * (RG32F) while every texel is one block (B, A +0), else 4. A stroke
+     * that adds a second block makes every texture again. 4 with planes. */
+    int texels;
     /* 4 when level 0 and the map copy are each kept as four R32F planes (a
      * map too big for the driver's textures in one piece); there is then no
      * atlas */

@@ -31,6 +31,7 @@ void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out)
     out->atlas = p->atlas != NULL;
     out->channels = p->atlas ? p->channels : p->store; /* without an atlas: the level textures */
     out->store = p->store;
+    out->texels = p->texels;
     out->planes = p->planes;
 }
 
@@ -67,14 +68,17 @@ static int upload_rect(st_gpu_pyramid *p, const st_map *m, st_rect r)
                                 m->w, m->ch);
 }
 
-/* Draws atlas.frag (the texels of `src` in the channels the search needs)
- * over rects of `src`, moved by (ox, oy), into `dst`. */
+/* Draws atlas.frag (the texels of `src` in the channels the search needs,
+ * or with `all` every channel) over rects of `src`, moved by (ox, oy), into
+ * `dst`. */
 static int compact(st_gpu_pyramid *p, st_gpu_target *src, st_gpu_target *dst, int ox, int oy,
-                   const st_rect *r, int n)
+                   const st_rect *r, int n, bool all)
 {
     st_gpu *g = p->gpu;
-    if (!g->prog_atlas) {
-        int rc = st_shader_program("rect.vert", "atlas.frag", NULL, &g->prog_atlas);
+    unsigned *prog = &g->prog_atlas[all];
+    if (!*prog) {
+        int rc = st_shader_program("rect.vert", "atlas.frag", all ? "#define ST_ATLAS_ALL 1\n" : NULL,
+                                   prog);
         if (rc)
             return rc;
     }
@@ -83,12 +87,12 @@ static int compact(st_gpu_pyramid *p, st_gpu_target *src, st_gpu_target *dst, in
         return st_fail(ST_ERR_NOMEM, "out of memory");
     for (int i = 0; i < n; i++)
         moved[i] = (st_rect){r[i].x0 + ox, r[i].y0 + oy, r[i].x1 + ox, r[i].y1 + oy};
-    glUseProgram(g->prog_atlas);
+    glUseProgram(*prog);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, src->tex[0]);
-    glUniform1i(glGetUniformLocation(g->prog_atlas, "u_src"), 0);
-    glUniform2i(glGetUniformLocation(g->prog_atlas, "u_off"), ox, oy);
-    glUniform2f(glGetUniformLocation(g->prog_atlas, "u_size"), (float)dst->w, (float)dst->h);
+    glUniform1i(glGetUniformLocation(*prog, "u_src"), 0);
+    glUniform2i(glGetUniformLocation(*prog, "u_off"), ox, oy);
+    glUniform2f(glGetUniformLocation(*prog, "u_size"), (float)dst->w, (float)dst->h);
     glBindFramebuffer(GL_FRAMEBUFFER, dst->fbo);
     glViewport(0, 0, dst->w, dst->h);
     int rc = st_gpu_draw_rects(g, moved, n);
@@ -98,8 +102,9 @@ static int compact(st_gpu_pyramid *p, st_gpu_target *src, st_gpu_target *dst, in
 }
 
 /* Copies rects of level k (or all of it) from its texture into the atlas:
- * a plain copy for 4 channels, a pass of atlas.frag for fewer; at level 0 of
- * a smooth pyramid also the map into the leaf's copy. Leaves the program,
+ * a plain copy for 4 channels from a 4-channel texture, a pass of atlas.frag
+ * otherwise (a copy would make an absent alpha 1); at level 0 of a smooth
+ * pyramid also the map into the leaf's copy. Leaves the program,
  * framebuffer and texture bindings changed (callers restore them). */
 static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
 {
@@ -109,13 +114,13 @@ static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
         n = 1;
     }
     if (k == 0 && p->leaf) {
-        int rc = compact(p, p->map, p->leaf, 0, 0, r, n);
+        int rc = compact(p, p->map, p->leaf, 0, 0, r, n, false);
         if (rc)
             return rc;
     }
     if (!p->atlas)
         return ST_OK;
-    if (p->channels == 4) {
+    if (p->channels == 4 && p->lv[k]->format == ST_GPU_RGBA32F) {
         glBindFramebuffer(GL_READ_FRAMEBUFFER, p->lv[k]->fbo);
         glReadBuffer(GL_COLOR_ATTACHMENT0);
         glActiveTexture(GL_TEXTURE0);
@@ -126,7 +131,7 @@ static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
         glBindTexture(GL_TEXTURE_2D, 0);
         return ST_OK;
     }
-    return compact(p, p->lv[k], p->atlas, p->ax[k], p->ay[k], r, n);
+    return compact(p, p->lv[k], p->atlas, p->ax[k], p->ay[k], r, n, p->channels == 4);
 }
 
 /* The smooth model's level 0: the footprint bounds of rects (or the whole
@@ -160,10 +165,11 @@ static int bounds_pass(st_gpu_pyramid *p, const st_rect *r, int n)
     return rc;
 }
 
-/* The leaf's copy of the map, in the atlas's channels (none for 4). */
+/* The leaf's copy of the map, in the atlas's channels (none for 4, nor
+ * where the map copy holds them already). */
 static int make_leaf(st_gpu_pyramid *p)
 {
-    if (!p->map || !p->atlas || p->channels == 4 || p->store == p->channels)
+    if (!p->map || !p->atlas || p->channels == 4 || p->texels == p->channels)
         return ST_OK;
     static const st_gpu_format formats[3] = {0, ST_GPU_R32F, ST_GPU_RG32F};
     st_gpu_target_desc d = {.width = p->w[0], .height = p->h[0], .format = formats[p->channels]};
@@ -280,18 +286,20 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
  * textures and the smooth model's map copy store (`store`): 1 when every
  * texel is (R, 0, 0, 0), as a classic height field's are (both reductions and
  * the footprint bounds then keep that form at every level, and 1-channel
- * textures read back as it), else 4. */
+ * textures read back as it), else 4; and the channels of the texture the
+ * texels themselves go to (`texels`): as store, or 2 where no texel has a
+ * second block (a canonical map then holds B = A = +0). */
 typedef struct texel_needs {
-    int channels, store;
+    int channels, store, texels;
 } texel_needs;
 
 static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_desc *d)
 {
-    const texel_needs all = {4, 4};
+    const texel_needs all = {4, 4, 4};
     if (d->full)
         return all;
     if (m->ch == 1)
-        return (texel_needs){1, 1}; /* the map stores what is (R, 0, 0, 0) in one channel */
+        return (texel_needs){1, 1, 1}; /* the map stores what is (R, 0, 0, 0) in one channel */
     static const float zero[3] = {0.0f, 0.0f, 0.0f};
     int need = 1;
     bool r_only = true;
@@ -312,34 +320,42 @@ static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_
     if (need == 2 && (d->reduce == ST_REDUCE_GAP || d->surface == ST_SURFACE_SMOOTH) &&
         !d->display)
         need = 4;
-    return (texel_needs){need, need == 1 && r_only ? 1 : 4};
+    bool r_only_all = need == 1 && r_only;
+    return (texel_needs){need, r_only_all ? 1 : 4, r_only_all ? 1 : 2};
 }
 
 /* Creates the level textures not made yet and, for the smooth model, the
- * map copy, in the channels p->store. */
+ * map copy: the texture the texels go to in p->texels channels, the others
+ * in p->store. */
 static int make_level(st_gpu_pyramid *p, int k, st_gpu_target **slot)
 {
-    st_gpu_target_desc d = {.width = p->w[k], .height = p->h[k],
-                            .format = p->store == 1 ? ST_GPU_R32F : ST_GPU_RGBA32F,
-                            .planes = k == 0 ? p->planes : 1};
+    static const st_gpu_format formats[5] = {0, ST_GPU_R32F, ST_GPU_RG32F, 0, ST_GPU_RGBA32F};
+    bool texels = slot == &p->map || (slot == &p->lv[0] && p->desc.surface == ST_SURFACE_COLUMNS);
+    int ch = texels ? p->texels : p->store;
+    st_gpu_target_desc d = {.width = p->w[k], .height = p->h[k], .format = formats[ch],
+                            .planes = k == 0 && ch == 4 ? p->planes : 1};
     int rc = st_gpu_target_create(p->gpu, &d, slot);
     /* the first level-0 texture decides for both: what the driver refuses in
-     * one piece is made in planes */
+     * one piece is made in planes, which hold all four channels */
     if ((rc == ST_ERR_NOMEM || rc == ST_ERR_UNSUPPORTED) && k == 0 && p->store == 4 &&
         p->planes == 1 && !p->lv[0] && !p->map) {
         p->planes = d.planes = 4;
+        p->texels = 4;
+        d.format = ST_GPU_RGBA32F;
         rc = st_gpu_target_create(p->gpu, &d, slot);
     }
     return rc;
 }
 
 /* Planes for 4-channel level-0 textures past the limit (0: none), before
- * the first is made. */
+ * the first is made; the texels then go to planes too. */
 static void choose_planes(st_gpu_pyramid *p)
 {
     size_t bytes = (size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float);
     size_t limit = p->gpu->texture_limit;
     p->planes = p->store == 4 && limit && bytes > limit ? 4 : 1;
+    if (p->planes > 1)
+        p->texels = 4;
 }
 
 static int make_levels(st_gpu_pyramid *p)
@@ -432,6 +448,7 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
     texel_needs need = texels_need(m, whole, d);
     p->channels = need.channels;
     p->store = need.store;
+    p->texels = need.texels;
     p->levels = st_pyramid_level_count(m->w, m->h);
     for (int k = 0, w = m->w, h = m->h; k < p->levels; k++, w = (w + 1) / 2, h = (h + 1) / 2) {
         p->w[k] = w;
@@ -505,19 +522,22 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
     bool widen = false;
     bool remake = !p->lv[0] || !p->lv[p->levels - 1] ||
                   (p->desc.surface == ST_SURFACE_SMOOTH && !p->map);
-    for (int i = 0; i < rects[0].n && (p->channels < 4 || p->store < 4); i++) {
+    int texels = p->texels;
+    for (int i = 0; i < rects[0].n && (p->channels < 4 || p->texels < 4); i++) {
         texel_needs need = texels_need(m, rects[0].r[i], &p->desc);
         if (need.channels > p->channels) {
             p->channels = need.channels == 2 ? 2 : 4;
             widen = true;
         }
-        remake = remake || need.store > p->store;
+        remake = remake || need.store > p->store || need.texels > p->texels;
+        texels = need.texels > texels ? need.texels : texels;
     }
     widen = widen && p->atlas && !remake;
     int rc = ST_OK;
     if (remake) {
         drop_textures(p);
         p->store = 4;
+        p->texels = texels > 2 ? 4 : 2;
         rc = make_textures(p);
     } else if (widen) {
         st_gpu_target_destroy(&p->atlas);
