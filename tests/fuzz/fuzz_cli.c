@@ -82,7 +82,7 @@ static int setup(void)
     st_image img = {.w = m->w, .h = m->h, .nch = 1};
     float *px = malloc((size_t)m->w * m->h * sizeof(float));
     for (int i = 0; i < m->w * m->h; i++)
-        px[i] = m->px[i * 4];
+        px[i] = m->px[(size_t)i * (size_t)m->ch]; /* R */
     img.px = px;
     int rc = st_png_write("b.png", &img, 8);
     free(px);

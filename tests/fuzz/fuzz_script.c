@@ -46,8 +46,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         while (st_doc_undo(d)) {
         }
         /* (unless the memory cap dropped the oldest steps) */
-        if (!d->stats.dropped_steps && memcmp(d->map->px, start->px, (size_t)37 * 29 * 16))
-            abort();
+        for (size_t i = 0; !d->stats.dropped_steps && i < (size_t)37 * 29; i++) {
+            float a[4], b[4]; /* a stroke may have widened the map: by value */
+            st_texels_get(d->map->px, d->map->ch, i, a);
+            st_texels_get(start->px, start->ch, i, b);
+            if (memcmp(a, b, sizeof a))
+                abort();
+        }
         st_doc_destroy(&d);
         st_script_free(&s);
     }
