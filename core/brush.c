@@ -406,9 +406,13 @@ int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, un
         d.snap = snap;
     }
     /* a map in fewer than four channels: the channels the dab's texels
-     * need, found before any of them changes */
+     * need, found before any of them changes. A surface brush moves one end
+     * of a block it finds (or grows [0, h] from the floor with layer 0), so
+     * only a bottom it lifts (layer 1) can need more than the map stores;
+     * a volume brush can add a block anywhere. */
     int ch = m->ch, closed;
-    for (int y = rect.y0; y < rect.y1 && ch < 4; y++)
+    bool may_widen = st_brush_is_volume(b->kind) || (layer == 1 && m->ch == 1);
+    for (int y = rect.y0; y < rect.y1 && ch < 4 && may_widen; y++)
         for (int x = rect.x0; x < rect.x1 && ch < 4; x++) {
             float t[4];
             st_map_get(m, x, y, t);

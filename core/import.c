@@ -111,7 +111,7 @@ typedef struct choice {
 static void channel_list(const st_image *img, char *buf, size_t n)
 {
     buf[0] = '\0';
-    for (int c = 0; c < img->nch; c++) {
+    for (int c = 0; c < img->nch + img->pad; c++) {
         size_t len = strlen(buf);
         snprintf(buf + len, n - len, "%s%s", c ? "," : "", img->names[c]);
     }

@@ -54,6 +54,7 @@ void st_image_free(st_image *img)
         return;
     free(img->px);
     img->px = NULL;
+    img->pad = 0;
     img->w = img->h = img->nch = 0;
 }
 

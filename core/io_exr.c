@@ -596,9 +596,15 @@ static int exr_read(const char *path, const char *only, bool layers, bool narrow
     out->pad = rgba_layers ? 4 - nch : 0;
     bool half = false, full = false;
     for (int c = 0; c < chl->num_channels; c++) {
-        if (r.map[c] < 0)
+        /* a channel left out is named too, after the kept ones: layer k of
+         * R, G, B, A is names[k] either way */
+        int name = r.map[c];
+        for (int k = 0; k < 4 && name == ZERO_CHANNEL; k++)
+            if (at[k] == c)
+                name = k;
+        if (name < 0)
             continue;
-        snprintf(out->names[r.map[c]], sizeof out->names[0], "%s", chl->entries[c].name.str);
+        snprintf(out->names[name], sizeof out->names[0], "%s", chl->entries[c].name.str);
         if (chl->entries[c].pixel_type == EXR_PIXEL_HALF)
             half = true;
         else

@@ -731,8 +731,8 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
 
 /* The map of a document that lets its texels go (st_gpu_doc_create_releasing)
  * comes back from the GPU bit for bit, only when something reads or edits
- * it: height fields (kept in one channel on the GPU), maps of one block (in
- * four, with block 2 empty), and of two, at odd sizes, in both surface
+ * it: height fields (one channel on the CPU and the GPU), maps of one block
+ * (two: R, G, and RG32F texels on the GPU), and of two, at odd sizes, in both surface
  * models. A stroke after it ends where the same stroke ends on a document
  * that never let go, on the CPU and on the GPU. */
 static void test_doc_texels_come_back_from_gpu(void **state)
@@ -987,6 +987,18 @@ static void test_fill_leaves_the_rest_to_the_cpu(void **state)
     st_doc_destroy(&d);
 }
 
+/* One stroke of a preset from one point to another on layer 0, then the
+ * rebuild. */
+static void stroke_and_rebuild(st_doc *d, const char *preset, float radius, float height,
+                               const float pts[4])
+{
+    st_brush b = *st_presets_find(&presets, preset);
+    b.radius = radius;
+    b.height = height;
+    assert_int_equal(st_doc_stroke(d, &b, 0, pts, 2), ST_OK);
+    assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+}
+
 /* A height field searched through one channel, then carved into two blocks:
  * the atlas widens and the GPU search still matches the CPU. */
 static void test_channels_widen_after_carving(void **state)
@@ -1004,12 +1016,7 @@ static void test_channels_widen_after_carving(void **state)
     const float dir[3] = {0.7f, 0.5f, -0.05f};
     for (int pass = 0; pass < 2; pass++) {
         if (pass == 1) {
-            st_brush b = *st_presets_find(&presets, "carve");
-            b.radius = 10.0f;
-            b.height = 0.12f;
-            float pts[4] = {10, 10, 100, 70};
-            assert_int_equal(st_doc_stroke(d, &b, 0, pts, 2), ST_OK);
-            assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+            stroke_and_rebuild(d, "carve", 10.0f, 0.12f, (const float[4]){10, 10, 100, 70});
             assert_int_equal(gpu_channels(gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), 4);
             /* the level textures are made again in 4 channels, on both models */
             for (int sf = 0; sf < 2; sf++)
@@ -1067,12 +1074,7 @@ static void test_channels_widen_after_carving(void **state)
                                    (size_t)64 << 20, &ld), ST_OK);
     assert_int_equal(st_gpu_doc_create(gpu, ld, &lgd), ST_OK);
     assert_int_equal(gpu_texels(lgd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), planes ? 4 : 2);
-    st_brush add = *st_presets_find(&presets, "add");
-    add.radius = 4.0f;
-    add.height = 0.95f;
-    float apts[4] = {20, 20, 60, 40};
-    assert_int_equal(st_doc_stroke(ld, &add, 0, apts, 2), ST_OK);
-    assert_int_equal(st_doc_rebuild(ld, NULL), ST_OK);
+    stroke_and_rebuild(ld, "add", 4.0f, 0.95f, (const float[4]){20, 20, 60, 40});
     assert_int_equal(ld->map->ch, 4);
     for (int sf = 0; sf < 2; sf++) {
         st_gpu_pyramid *p = lgd->pyr[sf][sf == ST_SURFACE_COLUMNS ? ST_REDUCE_GAP : ST_REDUCE_PAPER];

@@ -205,6 +205,34 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
     }
     /* the strokes did widen maps of both kinds */
     assert_true(widened[1] > 0 && widened[2] > 0);
+    /* each way a stroke widens a height field, on its own: a surface brush
+     * that lifts the bottom (layer 1) makes it one block, a volume brush
+     * that adds a block above makes it two */
+    st_map *m = NULL, *wide = NULL;
+    assert_int_equal(st_scene_create("single", 40, 30, &m), ST_OK);
+    assert_int_equal(m->ch, 1);
+    assert_int_equal(st_map_clone(m, &wide), ST_OK);
+    assert_int_equal(st_map_fit(wide, 4), ST_OK);
+    st_doc *d = NULL, *dw = NULL;
+    assert_int_equal(st_doc_create(m, all, (size_t)16 << 20, &d), ST_OK);
+    assert_int_equal(st_doc_create(wide, all, (size_t)16 << 20, &dw), ST_OK);
+    const char *const ways[2] = {"raise", "add"};
+    for (int i = 0; i < 2; i++) {
+        st_brush b = *preset(ways[i]);
+        b.radius = 6.0f;
+        b.height = 0.97f;
+        float pts[4] = {8, 8, 30, 20};
+        assert_int_equal(st_doc_stroke(d, &b, i == 0 ? 1 : 0, pts, 2), ST_OK);
+        assert_int_equal(st_doc_stroke(dw, &b, i == 0 ? 1 : 0, pts, 2), ST_OK);
+        assert_int_equal(d->map->ch, i == 0 ? 2 : 4);
+        assert_int_equal(st_map_channels_needed(d->map), i == 0 ? 2 : 4);
+        assert_true(tu_same_texels(d->map, dw->map));
+        assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+        for (int k = 0; k < 4; k++)
+            assert_int_equal(st_pyramid_check(d->pyr[k / 2][k % 2], d->map), ST_OK);
+    }
+    st_doc_destroy(&d);
+    st_doc_destroy(&dw);
 }
 
 /* The falloff curves as brush.h documents them, written apart from brush.c:

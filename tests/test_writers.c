@@ -21,6 +21,7 @@
 #include "io.h"
 #include "pyramid.h"
 #include "result.h"
+#include "scenes.h"
 #include "testutil.h"
 
 static char dir[256];
@@ -305,6 +306,9 @@ static void test_map_files_say_their_channels(void **state)
         assert_int_equal(st_exr_read_map(path("n.exr"), &img), ST_OK);
         assert_int_equal(img.nch, need);
         assert_int_equal(img.pad, 4 - need);
+        static const char *const rgba[4] = {"R", "G", "B", "A"};
+        for (int c = 0; c < 4; c++) /* the channels left out are named, in layer order */
+            assert_string_equal(img.names[c], rgba[c]);
         st_image_free(&img);
         st_map *back = NULL;
         st_load_info info;
@@ -333,6 +337,51 @@ static void test_map_files_say_their_channels(void **state)
         }
         st_map_destroy(&m);
     }
+    /* big enough for several threads, in float and half: a file whose one
+     * texel that says otherwise sits near its end is read whole, as the
+     * plain read of every channel gives it */
+    st_map *big = NULL;
+    assert_int_equal(st_scene_create("single", 1100, 1000, &big), ST_OK);
+    assert_int_equal(st_map_fit(big, 4), ST_OK);
+    float t[4];
+    st_interval iv[2] = {{0.05f, 0.1f}, {0.5f, 0.9f}};
+    st_cover_intervals(iv, 2, t);
+    st_map_put(big, 1000, 997, t);
+    for (int half = 0; half < 2; half++) {
+        st_image lie = {.w = big->w, .h = big->h, .nch = 4, .px = big->px, .need = 1};
+        st_image_name_rgba(&lie);
+        assert_int_equal(st_exr_write(path("big.exr"), &lie, half ? ST_EXR_HALF : ST_EXR_FLOAT),
+                         ST_OK);
+        st_image a, b;
+        assert_int_equal(st_exr_read_map(path("big.exr"), &a), ST_OK);
+        assert_int_equal(st_exr_read_layers(path("big.exr"), &b), ST_OK);
+        assert_int_equal(a.nch, 4);
+        assert_int_equal(a.pad, 0);
+        assert_int_equal(memcmp(a.px, b.px, (size_t)big->w * big->h * 4 * sizeof(float)), 0);
+        assert_string_equal(a.sample, half ? "half" : "float32");
+        st_image_free(&a);
+        st_image_free(&b);
+        /* and without the texel, the file is read into one channel */
+        st_map *hf = NULL;
+        assert_int_equal(st_scene_create("single", 1100, 1000, &hf), ST_OK);
+        lie.nch = 1;
+        lie.pad = 3;
+        lie.px = hf->px;
+        assert_int_equal(st_exr_write(path("big.exr"), &lie, half ? ST_EXR_HALF : ST_EXR_FLOAT),
+                         ST_OK);
+        assert_int_equal(st_exr_read_map(path("big.exr"), &a), ST_OK);
+        assert_int_equal(a.nch, 1);
+        assert_string_equal(a.sample, half ? "half" : "float32");
+        for (size_t i = 0; i < (size_t)hf->w * hf->h; i++)
+            if (half ? a.px[i] != st_half_to_float(st_half_from_float(hf->px[i]))
+                     : memcmp(&a.px[i], &hf->px[i], sizeof(float)))
+                fail_msg("texel %zu: %g read as %g", i, hf->px[i], a.px[i]);
+        st_image_free(&a);
+        st_map_destroy(&hf);
+        lie.nch = 4;
+        lie.pad = 0;
+    }
+    st_map_destroy(&big);
     assert_true(no_temporaries());
 }
 

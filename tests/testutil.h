@@ -5,6 +5,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
 
 #include "doc.h"
 #include "map.h"
@@ -22,21 +24,34 @@ int rng_int(rng *r, int lo, int hi); /* [lo,hi] */
  * seams between 2- and 4-layer regions, 2 = a mix of both. */
 st_map *random_map(rng *r, int w, int h, int kind);
 
+/* Stops the test (cmocka reports the abort) where a test reaches into the
+ * texels of an array stored in fewer than four channels. */
+static inline void tu_need_four(int ch)
+{
+    if (ch != 4) {
+        fprintf(stderr, "a test reads a %d-channel array as four: use st_map_get\n", ch);
+        abort();
+    }
+}
+
 /* Texel (x, y) of a map, or of a pyramid level, that stores four channels
- * (the tests' own maps, made by st_map_create); NULL for one stored in fewer,
- * which the test must read with st_map_get. */
+ * (the tests' own maps, made by st_map_create); one stored in fewer must be
+ * read with st_map_get. */
 static inline float *tu_texel(st_map *m, int x, int y)
 {
-    return m->ch == 4 ? m->px + ((size_t)y * (size_t)m->w + (size_t)x) * 4 : NULL;
+    tu_need_four(m->ch);
+    return m->px + ((size_t)y * (size_t)m->w + (size_t)x) * 4;
 }
 static inline const float *tu_texel_c(const st_map *m, int x, int y)
 {
-    return m->ch == 4 ? m->px + ((size_t)y * (size_t)m->w + (size_t)x) * 4 : NULL;
+    tu_need_four(m->ch);
+    return m->px + ((size_t)y * (size_t)m->w + (size_t)x) * 4;
 }
 
 static inline const float *tu_level_texel(const st_level *l, int x, int y)
 {
-    return l->ch == 4 ? l->px + ((size_t)y * (size_t)l->w + (size_t)x) * 4 : NULL;
+    tu_need_four(l->ch);
+    return l->px + ((size_t)y * (size_t)l->w + (size_t)x) * 4;
 }
 
 /* Whether two maps of one size hold the same texels, bit for bit, whatever

@@ -204,7 +204,7 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     }
     if (!rc && smooth) {
         snprintf(file, sizeof file, "%s/strata_leaf.exr", dir);
-        rc = write_target(p->leaf ? p->leaf : p->map, 0, file);
+        rc = write_target(p->map, 0, file);
     }
     if (!rc) {
         st_gpu_search_defines(p, defines, sizeof defines);

@@ -111,8 +111,8 @@ typedef struct st_gpu_pyramid st_gpu_pyramid;
 /* Zero fields mean the defaults: the smooth model's pyramid of footprint
  * bounds, the gap reduction, an atlas in as few channels as the map allows,
  * exact for every method. A smooth pyramid also keeps the map's texels for
- * the search's leaf test (in the same few channels), and computes its bounds
- * on the GPU from them. */
+ * the search's leaf test (in as few channels as they need), and computes its
+ * bounds on the GPU from them. */
 typedef struct st_gpu_pyramid_desc {
     st_surface surface;
     st_reduce reduce;

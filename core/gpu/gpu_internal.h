@@ -41,7 +41,7 @@ struct st_gpu {
      * (and the map copy) in planes */
     unsigned prog_trace[ST_SEARCH_VARIANTS], prog_render[ST_SEARCH_VARIANTS];
     unsigned prog_normals[2], prog_bound[2]; /* [planes > 1] */
-    unsigned prog_atlas[2];                  /* [every channel as it is] */
+    unsigned prog_atlas[2]; /* atlas.frag: [0] the channels the search needs, [1] all four */
     size_t texture_limit; /* level-0 textures over this many bytes are made in planes */
     unsigned vao, vbo;
     float *verts;
@@ -61,10 +61,10 @@ struct st_gpu_pyramid {
     int levels;
     int w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
     st_gpu_target *lv[ST_MAX_LEVELS]; /* one texture and FBO per level, in `store` channels */
-    /* the smooth model: the map itself (in `store` channels, where uploads go and the
-     * bound pass reads), and the map in the atlas's channels for the leaf
-     * test (NULL when that is 4: the leaf then reads `map`) */
-    st_gpu_target *map, *leaf;
+    /* the smooth model: the map itself (in `texels` channels), where uploads go
+     * and which the bound pass and the search's leaf test read; it holds the
+     * atlas's channels or more (R for a height field, R and G for one block) */
+    st_gpu_target *map;
     /* For the search, every level is also copied into one texture, so that a
      * fetch is one texelFetch at a per-level offset rather than a switch over
      * the level samplers. Maps too large for it (both sides over 2/3 of the

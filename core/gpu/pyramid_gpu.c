@@ -20,7 +20,6 @@ void st_gpu_pyramid_destroy(st_gpu_pyramid **pp)
         st_gpu_target_destroy(&p->lv[k]);
     st_gpu_target_destroy(&p->atlas);
     st_gpu_target_destroy(&p->map);
-    st_gpu_target_destroy(&p->leaf);
     free(p);
     *pp = NULL;
 }
@@ -103,8 +102,7 @@ static int compact(st_gpu_pyramid *p, st_gpu_target *src, st_gpu_target *dst, in
 
 /* Copies rects of level k (or all of it) from its texture into the atlas:
  * a plain copy for 4 channels from a 4-channel texture, a pass of atlas.frag
- * otherwise (a copy would make an absent alpha 1); at level 0 of a smooth
- * pyramid also the map into the leaf's copy. Leaves the program,
+ * otherwise (a copy would make an absent alpha 1). Leaves the program,
  * framebuffer and texture bindings changed (callers restore them). */
 static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
 {
@@ -112,11 +110,6 @@ static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
     if (!r) {
         r = &whole;
         n = 1;
-    }
-    if (k == 0 && p->leaf) {
-        int rc = compact(p, p->map, p->leaf, 0, 0, r, n, false);
-        if (rc)
-            return rc;
     }
     if (!p->atlas)
         return ST_OK;
@@ -163,17 +156,6 @@ static int bounds_pass(st_gpu_pyramid *p, const st_rect *r, int n)
     int rc = st_gpu_draw_rects(g, r, n);
     glBindTexture(GL_TEXTURE_2D, 0);
     return rc;
-}
-
-/* The leaf's copy of the map, in the atlas's channels (none for 4, nor
- * where the map copy holds them already). */
-static int make_leaf(st_gpu_pyramid *p)
-{
-    if (!p->map || !p->atlas || p->channels == 4 || p->texels == p->channels)
-        return ST_OK;
-    static const st_gpu_format formats[3] = {0, ST_GPU_R32F, ST_GPU_RG32F};
-    st_gpu_target_desc d = {.width = p->w[0], .height = p->h[0], .format = formats[p->channels]};
-    return st_gpu_target_create(p->gpu, &d, &p->leaf);
 }
 
 /* Level 0 at the origin and the others in a column to its right, or in a row
@@ -225,7 +207,7 @@ void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog)
     }
     if (p->map) {
         glActiveTexture(GL_TEXTURE0 + ST_LEVELS);
-        glBindTexture(GL_TEXTURE_2D, (p->leaf ? p->leaf : p->map)->tex[0]);
+        glBindTexture(GL_TEXTURE_2D, p->map->tex[0]);
         glUniform1i(glGetUniformLocation(prog, "u_leaf"), ST_LEVELS);
         st_gpu_bind_planes(p->map, prog, "u_leaf_p", ST_UNIT_LEAF_PLANES);
     }
@@ -298,30 +280,25 @@ static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_
     const texel_needs all = {4, 4, 4};
     if (d->full)
         return all;
-    if (m->ch == 1)
-        return (texel_needs){1, 1, 1}; /* the map stores what is (R, 0, 0, 0) in one channel */
-    static const float zero[3] = {0.0f, 0.0f, 0.0f};
-    int need = 1;
-    bool r_only = true;
-    for (int y = r.y0; y < r.y1; y++)
-        for (int x = r.x0; x < r.x1; x++) {
+    /* the channels the texels need (map.h), up to what the map stores */
+    int c = 1;
+    for (int y = r.y0; y < r.y1 && c < m->ch; y++)
+        for (int x = r.x0; x < r.x1 && c < m->ch; x++) {
             float t[4];
             st_map_get(m, x, y, t);
-            if (t[ST_B] > t[ST_A])
-                return all;
-            if (t[ST_G] > 0.0f)
-                need = 2;
-            if (r_only && memcmp(t + 1, zero, sizeof zero))
-                r_only = false;
+            int n = st_texel_channels(t);
+            c = n > c ? n : c;
         }
+    if (c == 4)
+        return all;
     /* the gap pyramid of one-block texels can have two blocks, and so can the
      * footprint bounds of one-block texels; the hull (2 channels) is used only
      * where the descriptor allows it */
-    if (need == 2 && (d->reduce == ST_REDUCE_GAP || d->surface == ST_SURFACE_SMOOTH) &&
-        !d->display)
-        need = 4;
-    bool r_only_all = need == 1 && r_only;
-    return (texel_needs){need, r_only_all ? 1 : 4, r_only_all ? 1 : 2};
+    int need = c == 2 && (d->reduce == ST_REDUCE_GAP || d->surface == ST_SURFACE_SMOOTH) &&
+                       !d->display
+                   ? 4
+                   : c;
+    return (texel_needs){need, c == 1 ? 1 : 4, c};
 }
 
 /* Creates the level textures not made yet and, for the smooth model, the
@@ -371,14 +348,12 @@ static int make_levels(st_gpu_pyramid *p)
     return rc;
 }
 
-/* The textures not made yet: levels (and map copy), atlas, leaf copy. */
+/* The textures not made yet: levels (and map copy), atlas. */
 static int make_textures(st_gpu_pyramid *p)
 {
     int rc = make_levels(p);
     if (!rc)
         rc = make_atlas(p);
-    if (!rc)
-        rc = make_leaf(p);
     return rc;
 }
 
@@ -388,7 +363,6 @@ static void drop_textures(st_gpu_pyramid *p)
         st_gpu_target_destroy(&p->lv[k]);
     st_gpu_target_destroy(&p->map);
     st_gpu_target_destroy(&p->atlas);
-    st_gpu_target_destroy(&p->leaf);
 }
 
 /* A step of the build's progress stage, which then waits for the GPU to
@@ -514,37 +488,24 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
                           const st_level_rects rects[ST_MAX_LEVELS], int top,
                           st_gpu_rebuild_info *info)
 {
-    /* a stroke that made two blocks (or lifted a height field off the floor)
-     * widens the atlas, and the whole pyramid is copied into it once; texels
-     * that are no longer (R, 0, 0, 0) need 4-channel level textures: every
-     * texture is made again and the whole pyramid rebuilt; so too after a
-     * remake that failed, which left textures missing */
-    bool widen = false;
+    /* texels that need more channels than the textures hold (a stroke that
+     * lifted a height field's bottom or added a second block), or textures
+     * missing after a remake that failed: every texture is made again for
+     * the map as it is and the whole pyramid rebuilt */
     bool remake = !p->lv[0] || !p->lv[p->levels - 1] ||
                   (p->desc.surface == ST_SURFACE_SMOOTH && !p->map);
-    int texels = p->texels;
-    for (int i = 0; i < rects[0].n && (p->channels < 4 || p->texels < 4); i++) {
+    for (int i = 0; i < rects[0].n && !remake && p->texels < 4; i++) {
         texel_needs need = texels_need(m, rects[0].r[i], &p->desc);
-        if (need.channels > p->channels) {
-            p->channels = need.channels == 2 ? 2 : 4;
-            widen = true;
-        }
-        remake = remake || need.store > p->store || need.texels > p->texels;
-        texels = need.texels > texels ? need.texels : texels;
+        remake = need.channels > p->channels || need.store > p->store || need.texels > p->texels;
     }
-    widen = widen && p->atlas && !remake;
     int rc = ST_OK;
     if (remake) {
         drop_textures(p);
-        p->store = 4;
-        p->texels = texels > 2 ? 4 : 2;
+        texel_needs need = texels_need(m, (st_rect){0, 0, m->w, m->h}, &p->desc);
+        p->channels = need.channels;
+        p->store = need.store;
+        p->texels = need.texels;
         rc = make_textures(p);
-    } else if (widen) {
-        st_gpu_target_destroy(&p->atlas);
-        st_gpu_target_destroy(&p->leaf);
-        rc = make_atlas(p);
-        if (!rc)
-            rc = make_leaf(p);
     }
     st_gpu_timer timer;
     st_gpu_timer_begin(p->gpu, &timer);
@@ -559,11 +520,9 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
         if (!rc && p->map && rects[0].n)
             rc = bounds_pass(p, rects[0].r, rects[0].n);
         if (!rc)
-            rc = copy_to_atlas(p, 0, widen ? NULL : rects[0].r, rects[0].n);
+            rc = copy_to_atlas(p, 0, rects[0].r, rects[0].n);
         if (!rc)
             rc = reduce_levels(p, rects, top, info);
-        for (int k = 1; k < p->levels && widen && !rc; k++)
-            rc = copy_to_atlas(p, k, NULL, 0);
     }
     info->tiles_uploaded = (size_t)rects[0].n;
     info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
@@ -678,19 +637,16 @@ int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
     return rc;
 }
 
-/* The smooth model's map texels, which the leaf test reads: the map copy,
- * or the leaf's compacted copy of it. */
-static int compare_leaf(st_gpu_pyramid *p, const st_map *m)
+/* The smooth model's map copy, which the bound pass and the leaf test read,
+ * against the map. */
+static int compare_map_copy(st_gpu_pyramid *p, const st_map *m)
 {
-    st_gpu_target *t = p->leaf ? p->leaf : p->map;
-    int c = p->leaf ? p->channels : 4;
     float *buf = st_malloc((size_t)m->w * (size_t)m->h * 4 * sizeof(float));
     if (!buf)
         return st_fail(ST_ERR_NOMEM, "out of memory");
-    int rc = p->leaf ? st_gpu_target_read(t, 0, buf) : st_gpu_target_read_rgba(t, buf);
+    int rc = st_gpu_target_read_rgba(p->map, buf);
     if (!rc)
-        rc = compare_compacted("the GPU leaf's map", 0, buf, m->w, 0, 0, m->w, m->h, c, m->px,
-                               m->ch);
+        rc = st_level_compare("the GPU map copy of the", 0, m->w, m->h, buf, 4, m->px, m->ch);
     free(buf);
     return rc;
 }
@@ -702,7 +658,7 @@ int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m)
     if (!rc)
         rc = st_gpu_pyramid_compare(p, ref);
     if (!rc && p->map)
-        rc = compare_leaf(p, m);
+        rc = compare_map_copy(p, m);
     st_pyramid_destroy(&ref);
     return rc;
 }
