@@ -6,9 +6,13 @@
 #include "alloc.h"
 #include "result.h"
 
+/* A tile's images before and after a stroke, each in the channels the map
+ * stored when it was taken (map.h): the map only widens while it has a
+ * history (st_map_fit), so every image fits the map it is pasted back into. */
 typedef struct tile_image {
-    int tile;     /* index in the tile grid */
+    int tile; /* index in the tile grid */
     float *before, *after;
+    int ch_before, ch_after;
 } tile_image;
 
 typedef struct step {
@@ -28,31 +32,50 @@ struct st_history {
     size_t last_bytes;
 };
 
-static size_t tile_floats(const st_tiles *g, int tile)
+/* Texels of a tile. */
+static size_t tile_texels(const st_tiles *g, int tile)
 {
     st_rect r = st_tiles_rect(g, tile % g->tw, tile / g->tw);
-    return (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0) * 4;
+    return (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0);
 }
 
-/* A tile's image holds four floats a texel, whatever the map stores: the
- * map only widens while it has a history (st_map_fit), so every image fits
- * the map it is pasted back into. */
+/* The tile's texels, in the map's channels. */
 static void copy_tile(const st_tiles *g, int tile, const st_map *m, float *dst)
 {
     st_rect r = st_tiles_rect(g, tile % g->tw, tile / g->tw);
+    size_t row = (size_t)(r.x1 - r.x0) * (size_t)m->ch;
     for (int y = r.y0; y < r.y1; y++)
-        for (int x = r.x0; x < r.x1; x++)
-            st_map_get(m, x, y, dst + ((size_t)(y - r.y0) * (size_t)(r.x1 - r.x0) +
-                                       (size_t)(x - r.x0)) * 4);
+        memcpy(dst + (size_t)(y - r.y0) * row,
+               m->px + ((size_t)y * (size_t)m->w + (size_t)r.x0) * (size_t)m->ch,
+               row * sizeof(float));
 }
 
-static void paste_tile(const st_tiles *g, int tile, st_map *m, const float *src)
+/* An image of the tile in ch <= m->ch channels back into the map. */
+static void paste_tile(const st_tiles *g, int tile, st_map *m, const float *src, int ch)
 {
     st_rect r = st_tiles_rect(g, tile % g->tw, tile / g->tw);
+    size_t w = (size_t)(r.x1 - r.x0);
     for (int y = r.y0; y < r.y1; y++)
-        for (int x = r.x0; x < r.x1; x++)
-            st_map_put(m, x, y, src + ((size_t)(y - r.y0) * (size_t)(r.x1 - r.x0) +
-                                       (size_t)(x - r.x0)) * 4);
+        for (int x = r.x0; x < r.x1; x++) {
+            float t[4];
+            st_texels_get(src, ch, (size_t)(y - r.y0) * w + (size_t)(x - r.x0), t);
+            st_map_put(m, x, y, t);
+        }
+}
+
+/* Whether two images of n texels hold the same heights. */
+static bool same_image(const float *a, int ach, const float *b, int bch, size_t n)
+{
+    if (ach == bch)
+        return !memcmp(a, b, n * (size_t)ach * sizeof(float));
+    for (size_t i = 0; i < n; i++) {
+        float s[4], t[4];
+        st_texels_get(a, ach, i, s);
+        st_texels_get(b, bch, i, t);
+        if (memcmp(s, t, sizeof s))
+            return false;
+    }
+    return true;
 }
 
 static void free_step(step *s)
@@ -133,11 +156,11 @@ int st_history_touch(st_history *h, const st_map *m, st_rect r)
                 h->cur.tiles = nt;
                 h->cur_alloc = na;
             }
-            float *before = st_malloc(tile_floats(g, tile) * sizeof(float));
+            float *before = st_malloc(tile_texels(g, tile) * (size_t)m->ch * sizeof(float));
             if (!before)
                 return st_fail(ST_ERR_NOMEM, "out of memory for undo");
             copy_tile(g, tile, m, before);
-            h->cur.tiles[h->cur.n++] = (tile_image){tile, before, NULL};
+            h->cur.tiles[h->cur.n++] = (tile_image){tile, before, NULL, m->ch, 0};
             g->dirty[tile] = 1;
         }
     return ST_OK;
@@ -155,7 +178,8 @@ int st_history_end(st_history *h, const st_map *m, size_t *dropped)
     float **after = s->n ? st_calloc((size_t)s->n, sizeof *after) : NULL;
     bool ok = !s->n || after;
     for (int i = 0; i < s->n && ok; i++)
-        ok = (after[i] = st_malloc(tile_floats(&h->grid, s->tiles[i].tile) * sizeof(float))) != NULL;
+        ok = (after[i] = st_malloc(tile_texels(&h->grid, s->tiles[i].tile) * (size_t)m->ch *
+                                   sizeof(float))) != NULL;
     if (ok && h->count == h->alloc) {
         int na = h->alloc ? h->alloc * 2 : 32;
         step *ns = st_realloc(h->steps, (size_t)na * sizeof *ns);
@@ -175,16 +199,18 @@ int st_history_end(st_history *h, const st_map *m, size_t *dropped)
     /* keep only the tiles the stroke really changed */
     int k = 0;
     for (int i = 0; i < s->n; i++) {
-        size_t nf = tile_floats(&h->grid, s->tiles[i].tile);
-        copy_tile(&h->grid, s->tiles[i].tile, m, after[i]);
-        if (!memcmp(after[i], s->tiles[i].before, nf * sizeof(float))) {
+        tile_image *t = &s->tiles[i];
+        size_t n = tile_texels(&h->grid, t->tile);
+        copy_tile(&h->grid, t->tile, m, after[i]);
+        if (same_image(after[i], m->ch, t->before, t->ch_before, n)) {
             free(after[i]);
-            free(s->tiles[i].before);
+            free(t->before);
             continue;
         }
-        s->tiles[k] = s->tiles[i];
-        s->tiles[k].after = after[i];
-        s->bytes += 2 * nf * sizeof(float);
+        t->after = after[i];
+        t->ch_after = m->ch;
+        s->bytes += n * (size_t)(t->ch_before + t->ch_after) * sizeof(float);
+        s->tiles[k] = *t;
         k++;
     }
     free(after);
@@ -221,7 +247,7 @@ void st_history_abort(st_history *h, st_map *m, st_tiles *dirty)
         return;
     for (int i = 0; i < h->cur.n; i++) {
         int tile = h->cur.tiles[i].tile;
-        paste_tile(&h->grid, tile, m, h->cur.tiles[i].before);
+        paste_tile(&h->grid, tile, m, h->cur.tiles[i].before, h->cur.tiles[i].ch_before);
         if (dirty)
             st_tiles_mark(dirty, st_tiles_rect(&h->grid, tile % h->grid.tw, tile / h->grid.tw));
     }
@@ -234,7 +260,8 @@ static void apply(st_history *h, const step *s, st_map *m, st_tiles *dirty, bool
 {
     for (int i = 0; i < s->n; i++) {
         int tile = s->tiles[i].tile;
-        paste_tile(&h->grid, tile, m, undo ? s->tiles[i].before : s->tiles[i].after);
+        const tile_image *t = &s->tiles[i];
+        paste_tile(&h->grid, tile, m, undo ? t->before : t->after, undo ? t->ch_before : t->ch_after);
         if (dirty)
             st_tiles_mark(dirty, st_tiles_rect(&h->grid, tile % h->grid.tw, tile / h->grid.tw));
     }

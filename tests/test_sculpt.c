@@ -587,6 +587,31 @@ static void test_history_cap_and_redo(void **state)
     assert_int_equal(st_history_redo_count(d->hist), 0); /* a new stroke clears redo */
     assert_false(st_doc_redo(d));
     st_doc_destroy(&d);
+    /* undo images are kept in the channels the map stores: a height field's
+     * in one, a step that widened it in one before and two after */
+    m = flat_map(256, 256, 0.3f);
+    st_map_narrow(m);
+    assert_int_equal(m->ch, 1);
+    assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP, (size_t)300 << 10, &d), ST_OK);
+    float at[2] = {32.0f, 32.0f};
+    assert_int_equal(st_doc_stroke(d, &b, 0, at, 1), ST_OK);
+    assert_int_equal(st_history_last_step_bytes(d->hist), 4 * 2 * 32 * 32 * 4);
+    assert_int_equal(st_doc_stroke(d, &b, 1, at, 1), ST_OK); /* lifts the bottom */
+    assert_int_equal(d->map->ch, 2);
+    assert_int_equal(st_history_last_step_bytes(d->hist), 4 * (1 + 2) * 32 * 32 * 4);
+    float t[4];
+    st_map_get(d->map, 32, 32, t);
+    assert_true(t[ST_G] > 0.0f);
+    assert_true(st_doc_undo(d)); /* back into the widened map, exactly */
+    st_map_get(d->map, 32, 32, t);
+    assert_true(t[ST_G] == 0.0f && t[ST_R] > 0.3f);
+    assert_true(st_doc_undo(d));
+    st_map_get(d->map, 32, 32, t);
+    assert_true(t[ST_G] == 0.0f && t[ST_R] == 0.3f);
+    assert_true(st_doc_redo(d) && st_doc_redo(d));
+    st_map_get(d->map, 32, 32, t);
+    assert_true(t[ST_G] > 0.0f);
+    st_doc_destroy(&d);
 }
 
 /* Pyramids left unbuilt (for the GPU to fill) are built on the CPU by the
