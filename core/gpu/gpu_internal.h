@@ -60,7 +60,7 @@ struct st_gpu_pyramid {
     st_gpu_pyramid_desc desc;
     int levels;
     int w[ST_MAX_LEVELS], h[ST_MAX_LEVELS];
-    st_gpu_target *lv[ST_MAX_LEVELS]; /* one texture and FBO per level, in `store` channels */
+    st_gpu_target *lv[ST_MAX_LEVELS]; /* one texture and FBO per level (st_gpu_pyramid_store) */
     /* the smooth model: the map itself (in `texels` channels), where uploads go
      * and which the bound pass and the search's leaf test read; it holds the
      * atlas's channels or more (R for a height field, R and G for one block) */
@@ -77,22 +77,26 @@ struct st_gpu_pyramid {
      * one-block node of the paper pyramid; for the gap pyramid of a one-block
      * map, 2 channels hold the node's hull, which is exact but not tightest,
      * so it is used only where the descriptor allows it. A stroke that needs
-     * more channels widens the atlas. */
+     * more channels makes every texture again. */
     int channels;
-    /* The level textures and the map copy store 1 channel (R32F, read as
-     * (R, 0, 0, 0)) while every texel of the map is (R, 0, 0, 0), else 4.
-     * A stroke that breaks that form makes every texture again in 4. */
-    int store;
-    /* The texture the map's texels go to (level 0 of the column model, the
-     * smooth model's map copy) stores as few: 1 channel as `store` does, 2
-     * (RG32F) while every texel is one block (B, A +0), else 4. A stroke
-     * that adds a second block makes every texture again. 4 with planes. */
+    /* The channels of the texture the map's texels go to (level 0 of the
+     * column model, the smooth model's map copy): 1 (R32F, read as
+     * (R, 0, 0, 0)) while every texel is (R, 0, 0, 0), 2 (RG32F) while every
+     * texel is one block (B, A +0), else 4; 4 with planes. The other level
+     * textures store as st_gpu_pyramid_store says. A stroke that needs more
+     * makes every texture again. */
     int texels;
     /* 4 when level 0 and the map copy are each kept as four R32F planes (a
      * map too big for the driver's textures in one piece); there is then no
      * atlas */
     int planes;
 };
+
+/* The channels the level textures store: 1 over a classic height field
+ * (both reductions and the footprint bounds keep (R, 0, 0, 0) at every
+ * level, and 1-channel textures read back as it), else 4 (one-block texels
+ * can reduce to two blocks). */
+static inline int st_gpu_pyramid_store(const st_gpu_pyramid *p) { return p->texels == 1 ? 1 : 4; }
 
 struct st_gpu_normals {
     st_gpu_target *t; /* two attachments: NX, NY */

@@ -28,8 +28,8 @@ void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out)
 {
     out->levels = p->levels;
     out->atlas = p->atlas != NULL;
-    out->channels = p->atlas ? p->channels : p->store; /* without an atlas: the level textures */
-    out->store = p->store;
+    out->store = st_gpu_pyramid_store(p);
+    out->channels = p->atlas ? p->channels : out->store; /* without an atlas: the level textures */
     out->texels = p->texels;
     out->planes = p->planes;
 }
@@ -67,13 +67,15 @@ static int upload_rect(st_gpu_pyramid *p, const st_map *m, st_rect r)
                                 m->w, m->ch);
 }
 
-/* Draws atlas.frag (the texels of `src` in the channels the search needs,
- * or with `all` every channel) over rects of `src`, moved by (ox, oy), into
- * `dst`. */
-static int compact(st_gpu_pyramid *p, st_gpu_target *src, st_gpu_target *dst, int ox, int oy,
-                   const st_rect *r, int n, bool all)
+/* Draws atlas.frag over rects of level k into its place in the atlas: the
+ * texels in the channels the search needs, or all four for a 4-channel
+ * atlas. */
+static int compact(st_gpu_pyramid *p, int k, const st_rect *r, int n)
 {
     st_gpu *g = p->gpu;
+    st_gpu_target *src = p->lv[k], *dst = p->atlas;
+    int ox = p->ax[k], oy = p->ay[k];
+    bool all = p->channels == 4;
     unsigned *prog = &g->prog_atlas[all];
     if (!*prog) {
         int rc = st_shader_program("rect.vert", "atlas.frag", all ? "#define ST_ATLAS_ALL 1\n" : NULL,
@@ -124,7 +126,7 @@ static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
         glBindTexture(GL_TEXTURE_2D, 0);
         return ST_OK;
     }
-    return compact(p, p->lv[k], p->atlas, p->ax[k], p->ay[k], r, n, p->channels == 4);
+    return compact(p, k, r, n);
 }
 
 /* The smooth model's level 0: the footprint bounds of rects (or the whole
@@ -264,20 +266,15 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
 }
 
 /* What the texels of rect r need, found in one pass over them: the
- * channels the search reads (`channels`), and the channels the level
- * textures and the smooth model's map copy store (`store`): 1 when every
- * texel is (R, 0, 0, 0), as a classic height field's are (both reductions and
- * the footprint bounds then keep that form at every level, and 1-channel
- * textures read back as it), else 4; and the channels of the texture the
- * texels themselves go to (`texels`): as store, or 2 where no texel has a
- * second block (a canonical map then holds B = A = +0). */
+ * channels the search reads (`channels`) and those of the texture the texels
+ * go to (`texels`, st_gpu_pyramid.texels). */
 typedef struct texel_needs {
-    int channels, store, texels;
+    int channels, texels;
 } texel_needs;
 
 static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_desc *d)
 {
-    const texel_needs all = {4, 4, 4};
+    const texel_needs all = {4, 4};
     if (d->full)
         return all;
     /* the channels the texels need (map.h), up to what the map stores */
@@ -298,23 +295,23 @@ static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_
                        !d->display
                    ? 4
                    : c;
-    return (texel_needs){need, c == 1 ? 1 : 4, c};
+    return (texel_needs){need, c};
 }
 
 /* Creates the level textures not made yet and, for the smooth model, the
  * map copy: the texture the texels go to in p->texels channels, the others
- * in p->store. */
+ * in st_gpu_pyramid_store's. */
 static int make_level(st_gpu_pyramid *p, int k, st_gpu_target **slot)
 {
     static const st_gpu_format formats[5] = {0, ST_GPU_R32F, ST_GPU_RG32F, 0, ST_GPU_RGBA32F};
     bool texels = slot == &p->map || (slot == &p->lv[0] && p->desc.surface == ST_SURFACE_COLUMNS);
-    int ch = texels ? p->texels : p->store;
+    int ch = texels ? p->texels : st_gpu_pyramid_store(p);
     st_gpu_target_desc d = {.width = p->w[k], .height = p->h[k], .format = formats[ch],
                             .planes = k == 0 && ch == 4 ? p->planes : 1};
     int rc = st_gpu_target_create(p->gpu, &d, slot);
     /* the first level-0 texture decides for both: what the driver refuses in
      * one piece is made in planes, which hold all four channels */
-    if ((rc == ST_ERR_NOMEM || rc == ST_ERR_UNSUPPORTED) && k == 0 && p->store == 4 &&
+    if ((rc == ST_ERR_NOMEM || rc == ST_ERR_UNSUPPORTED) && k == 0 && p->texels > 1 &&
         p->planes == 1 && !p->lv[0] && !p->map) {
         p->planes = d.planes = 4;
         p->texels = 4;
@@ -330,7 +327,7 @@ static void choose_planes(st_gpu_pyramid *p)
 {
     size_t bytes = (size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float);
     size_t limit = p->gpu->texture_limit;
-    p->planes = p->store == 4 && limit && bytes > limit ? 4 : 1;
+    p->planes = st_gpu_pyramid_store(p) == 4 && limit && bytes > limit ? 4 : 1;
     if (p->planes > 1)
         p->texels = 4;
 }
@@ -421,7 +418,6 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
     st_rect whole = {0, 0, m->w, m->h};
     texel_needs need = texels_need(m, whole, d);
     p->channels = need.channels;
-    p->store = need.store;
     p->texels = need.texels;
     p->levels = st_pyramid_level_count(m->w, m->h);
     for (int k = 0, w = m->w, h = m->h; k < p->levels; k++, w = (w + 1) / 2, h = (h + 1) / 2) {
@@ -496,15 +492,14 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
                   (p->desc.surface == ST_SURFACE_SMOOTH && !p->map);
     for (int i = 0; i < rects[0].n && !remake && p->texels < 4; i++) {
         texel_needs need = texels_need(m, rects[0].r[i], &p->desc);
-        remake = need.channels > p->channels || need.store > p->store || need.texels > p->texels;
+        remake = need.channels > p->channels || need.texels > p->texels;
     }
     int rc = ST_OK;
     if (remake) {
         drop_textures(p);
         texel_needs need = texels_need(m, (st_rect){0, 0, m->w, m->h}, &p->desc);
         p->channels = need.channels;
-        p->store = need.store;
-        p->texels = need.texels;
+            p->texels = need.texels;
         rc = make_textures(p);
     }
     st_gpu_timer timer;
