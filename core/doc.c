@@ -175,6 +175,14 @@ static bool holds(const st_doc *d, unsigned which)
            d->listener.holds(d->listener.user, d, which);
 }
 
+/* Whether pyramid k (2 * surface + reduce) is unbuilt and the mirror holds
+ * a copy to fill it from. */
+static bool fillable(const st_doc *d, int k)
+{
+    unsigned bit = ST_DOC_PYR(k / 2, k % 2);
+    return (d->unbuilt & bit) && holds(d, bit);
+}
+
 int st_doc_texels(st_doc *d)
 {
     if (d->map->px)
@@ -192,7 +200,7 @@ int st_doc_build_pyramids(st_doc *d)
 {
     for (int k = 0; k < 4 && d->unbuilt; k++) {
         int s = k / 2, r = k % 2;
-        if (!(d->unbuilt & ST_DOC_PYR(s, r)) || !holds(d, ST_DOC_PYR(s, r)))
+        if (!fillable(d, k))
             continue;
         st_progress_begin("reading the pyramid back from the GPU");
         bool done = false;
@@ -230,7 +238,7 @@ bool st_doc_fill_some(st_doc *d, size_t budget)
     }
     for (int k = 0; k < 4; k++) {
         int s = k / 2, r = k % 2;
-        if (!(d->unbuilt & ST_DOC_PYR(s, r)) || !holds(d, ST_DOC_PYR(s, r)))
+        if (!fillable(d, k))
             continue;
         if (fill_pyramid(d, s, r, budget, false, &done)) {
             /* said as a failed fill; st_doc_build_pyramids goes on from the

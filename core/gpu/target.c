@@ -101,7 +101,7 @@ static int target_channels(const st_gpu_target *t)
     return t->format == ST_GPU_R32F ? 1 : t->format == ST_GPU_RG32F ? 2 : 4;
 }
 
-static const GLenum float_layouts[5] = {0, GL_RED, GL_RG, 0, GL_RGBA};
+static const GLenum channel_layouts[5] = {0, GL_RED, GL_RG, 0, GL_RGBA}; /* by channels */
 
 /* Rows [ya, yb) of the first ch planes of t, interleaved into `out` (ch
  * floats a texel, row ya first), a band of `rows` rows at a time through
@@ -145,7 +145,7 @@ static int upload_bands(st_gpu_target *t, st_rect r, const float *src, int strid
                 }
             }
             glBindTexture(GL_TEXTURE_2D, t->tex[p]);
-            glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, y0, w, n, float_layouts[tc], GL_FLOAT, band);
+            glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, y0, w, n, channel_layouts[tc], GL_FLOAT, band);
         }
     }
     free(band);
@@ -162,7 +162,7 @@ int st_gpu_target_upload(st_gpu_target *t, st_rect r, const float *src, int stri
         /* GL keeps the channels the texture has and drops the others */
         glBindTexture(GL_TEXTURE_2D, t->tex[0]);
         glPixelStorei(GL_UNPACK_ROW_LENGTH, stride);
-        glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, float_layouts[ch],
+        glTexSubImage2D(GL_TEXTURE_2D, 0, r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0, channel_layouts[ch],
                         GL_FLOAT, src);
         glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
     }
@@ -192,11 +192,11 @@ int st_gpu_target_read_rgba(st_gpu_target *t, float *out)
 
 int st_gpu_target_read(st_gpu_target *t, int i, void *out)
 {
-    return read_rows(t, i, 0, t->h, out, 0);
+    return read_rows(t, i, 0, t->h, out, t->planes > 1 ? 4 : target_channels(t));
 }
 
-/* Rows [y0, y1) of attachment i: in ch float channels (fewer than the
- * target's, or as many), or as the target stores them for ch = 0. */
+/* Rows [y0, y1) of attachment i in its first ch channels (1, 2 or 4; at most
+ * the target's), in the target's type: float, or bytes for RGBA8. */
 static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out, int ch)
 {
     int rows = y1 - y0 < 256 ? (y1 - y0 > 0 ? y1 - y0 : 1) : 256;
@@ -210,12 +210,11 @@ static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out, int ch)
     glBindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     if (band) {
-        read_planes(t, y0, y1, out, ch ? ch : 4, band, rows);
+        read_planes(t, y0, y1, out, ch, band, rows);
         free(band);
     } else if (y1 > y0) {
         glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)i);
-        glReadPixels(0, y0, t->w, y1 - y0, ch ? float_layouts[ch] : layouts[t->format],
-                     types[t->format], out);
+        glReadPixels(0, y0, t->w, y1 - y0, channel_layouts[ch], types[t->format], out);
     }
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     int rc = glGetError() == GL_NO_ERROR
