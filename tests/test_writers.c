@@ -385,6 +385,41 @@ static void test_map_files_say_their_channels(void **state)
     assert_true(no_temporaries());
 }
 
+/* The editor's export button (st_export_all) writes the height as RGBA,
+ * whatever channels the map stores: read back, it holds the map's texels bit
+ * for bit, at odd sizes, and says nothing of the channels (strataChannels is
+ * the document's), so every channel is read. */
+static void test_export_all_writes_the_texels(void **state)
+{
+    (void)state;
+    rng r = {515};
+    for (int it = 0; it < 12; it++) {
+        int w = rng_int(&r, 1, 90), h = rng_int(&r, 1, 70), keep = it % 3 == 0 ? 1 : it % 3 == 1 ? 2 : 4;
+        st_map *m = random_map(&r, w, h, 2);
+        for (size_t i = 0; keep < 4 && i < (size_t)w * (size_t)h; i++)
+            for (int c = keep; c < 4; c++)
+                m->px[4 * i + (size_t)c] = 0.0f;
+        st_map_canonicalize(m);
+        st_map_narrow(m);
+        assert_int_equal(st_export_all(m, path("ex"), ST_NORMALS_GL), ST_OK);
+        st_image img;
+        assert_int_equal(st_exr_read_map(path("ex.height.exr"), &img), ST_OK);
+        assert_int_equal(img.nch, 4);
+        assert_int_equal(img.pad, 0);
+        assert_int_equal(img.w, w);
+        assert_int_equal(img.h, h);
+        for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
+            float t[4];
+            st_texels_get(m->px, m->ch, i, t);
+            if (memcmp(t, img.px + 4 * i, sizeof t))
+                fail_msg("%dx%d in %d channels: texel %zu written wrong", w, h, m->ch, i);
+        }
+        st_image_free(&img);
+        st_map_destroy(&m);
+    }
+    assert_true(no_temporaries());
+}
+
 /* PNG at 8 and 16 bits and TGA at 8: the samples read back are the rounded
  * values, exactly. */
 static void test_png_and_tga_round_trips(void **state)
@@ -625,6 +660,7 @@ int main(void)
         cmocka_unit_test(test_threaded_writes_are_the_same_bytes),
         cmocka_unit_test(test_map_and_pyramid_round_trips),
         cmocka_unit_test(test_map_files_say_their_channels),
+        cmocka_unit_test(test_export_all_writes_the_texels),
         cmocka_unit_test(test_png_and_tga_round_trips),
         cmocka_unit_test(test_raw16_signed_text_and_layer_round_trips),
         cmocka_unit_test(test_save_check),
