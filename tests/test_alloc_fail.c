@@ -272,8 +272,8 @@ static int setup(void **state)
     /* its tops alone: a height field */
     st_map *hf = NULL;
     rc = rc ? rc : st_map_clone(m, &hf);
-    for (size_t i = 0; !rc && i < (size_t)W * H; i++)
-        hf->px[i * 4 + 1] = hf->px[i * 4 + 2] = hf->px[i * 4 + 3] = 0.0f;
+    if (!rc)
+        tu_keep_channels(hf, 1);
     rc = rc ? rc : st_map_save(test_path(dir, "hf.exr"), hf);
     st_map_destroy(&hf);
     /* the old file of the save: another map */

@@ -749,8 +749,8 @@ static void test_doc_texels_come_back_from_gpu(void **state)
         } else {
             m = random_map(&rg, w, h, 2);
             assert_non_null(m);
-            for (size_t i = 0; kind == 1 && i < (size_t)w * (size_t)h; i++)
-                m->px[4 * i + 2] = m->px[4 * i + 3] = 0.0f; /* block 2 gone */
+            if (kind == 1)
+                tu_keep_channels(m, 2); /* block 2 gone */
             st_map_narrow(m); /* stored in two channels, as a load would */
             assert_int_equal(m->ch, kind == 1 ? 2 : 4);
         }

@@ -137,12 +137,7 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
     for (int trial = 0; trial < 12; trial++) {
         int w = rng_int(&r, 1, 70), h = rng_int(&r, 1, 50), kind = trial % 2; /* hf, one block */
         st_map *m = random_map(&r, w, h, 1), *wide = NULL;
-        for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
-            m->px[4 * i + 2] = m->px[4 * i + 3] = 0.0f;
-            if (kind == 0)
-                m->px[4 * i + 1] = 0.0f;
-        }
-        st_map_canonicalize(m);
+        tu_keep_channels(m, kind == 0 ? 1 : 2);
         assert_int_equal(st_map_clone(m, &wide), ST_OK);
         st_map_narrow(m);
         assert_int_equal(m->ch, st_map_channels_needed(wide));

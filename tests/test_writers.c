@@ -210,10 +210,7 @@ static void test_map_and_pyramid_round_trips(void **state)
         m->tile_size = 8 << rng_int(&r, 0, 3);
         /* two in three: one block, or a height field, in fewer channels */
         int keep = it % 3 == 0 ? 4 : it % 3 == 1 ? 2 : 1;
-        for (size_t i = 0; keep < 4 && i < (size_t)w * (size_t)h; i++)
-            for (int c = keep; c < 4; c++)
-                m->px[4 * i + (size_t)c] = 0.0f;
-        st_map_canonicalize(m);
+        tu_keep_channels(m, keep);
         st_map *wide = NULL;
         assert_int_equal(st_map_clone(m, &wide), ST_OK);
         st_map_narrow(m);
@@ -295,10 +292,7 @@ static void test_map_files_say_their_channels(void **state)
     for (int it = 0; it < 60; it++) {
         int w = rng_int(&r, 1, 300), h = rng_int(&r, 1, 90), keep = it % 3 == 0 ? 1 : it % 3 == 1 ? 2 : 4;
         st_map *m = random_map(&r, w, h, 2);
-        for (size_t i = 0; keep < 4 && i < (size_t)w * (size_t)h; i++)
-            for (int c = keep; c < 4; c++)
-                m->px[4 * i + (size_t)c] = 0.0f;
-        st_map_canonicalize(m);
+        tu_keep_channels(m, keep);
         int need = st_map_channels_needed(m);
         /* saved from four channels: the file says what the texels need */
         assert_int_equal(st_map_save(path("n.exr"), m), ST_OK);
@@ -396,10 +390,7 @@ static void test_export_all_writes_the_texels(void **state)
     for (int it = 0; it < 12; it++) {
         int w = rng_int(&r, 1, 90), h = rng_int(&r, 1, 70), keep = it % 3 == 0 ? 1 : it % 3 == 1 ? 2 : 4;
         st_map *m = random_map(&r, w, h, 2);
-        for (size_t i = 0; keep < 4 && i < (size_t)w * (size_t)h; i++)
-            for (int c = keep; c < 4; c++)
-                m->px[4 * i + (size_t)c] = 0.0f;
-        st_map_canonicalize(m);
+        tu_keep_channels(m, keep);
         st_map_narrow(m);
         assert_int_equal(st_export_all(m, path("ex"), ST_NORMALS_GL), ST_OK);
         st_image img;

@@ -167,3 +167,12 @@ bool tu_same_texels(const st_map *a, const st_map *b)
     }
     return true;
 }
+
+void tu_keep_channels(st_map *m, int keep)
+{
+    tu_need_four(m->ch);
+    for (size_t i = 0; keep < 4 && i < (size_t)m->w * (size_t)m->h; i++)
+        for (int c = keep; c < 4; c++)
+            m->px[4 * i + (size_t)c] = 0.0f;
+    st_map_canonicalize(m);
+}

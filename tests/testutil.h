@@ -54,6 +54,11 @@ static inline const float *tu_level_texel(const st_level *l, int x, int y)
     return l->px + ((size_t)y * (size_t)l->w + (size_t)x) * 4;
 }
 
+/* Makes a map stored in four channels one whose texels need at most `keep`
+ * (1: a height field, 2: one block, 4: anything): the channels from keep on
+ * become +0, and the texels are canonicalized again. */
+void tu_keep_channels(st_map *m, int keep);
+
 /* Whether two maps of one size hold the same texels, bit for bit, whatever
  * channels each stores. */
 bool tu_same_texels(const st_map *a, const st_map *b);
