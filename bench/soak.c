@@ -106,7 +106,7 @@ int st_bench_soak(int argc, char **argv)
         for (int k = 0; k < 4 && !rc; k++) {
             rc = st_pyramid_check(d->pyr[k / 2][k % 2], d->map);
             if (!rc)
-                rc = st_gpu_pyramid_compare(gd->pyr[k / 2][k % 2], d->pyr[k / 2][k % 2]);
+                rc = st_gpu_pyramid_compare(gd->pyr[k / 2][k % 2], d->pyr[k / 2][k % 2], d->map);
         }
         if (rc) {
             char why[512];

@@ -1,4 +1,5 @@
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "args.h"
@@ -34,6 +35,7 @@ int st_cmd_pyramid(int argc, char **argv)
         return st_cmd_error(cmd);
     }
     int rc = ST_OK;
+    float *bounds = NULL; /* with --gpu, the GPU's footprint bounds */
     if (gpu) {
         /* build it on the GPU and read every level back over the CPU one */
         st_gl_context ctx;
@@ -46,14 +48,15 @@ int st_cmd_pyramid(int argc, char **argv)
                                                               .reduce = (st_reduce)reduce},
                                        &gp);
         if (!rc)
-            rc = st_gpu_pyramid_read_all(gp, p);
+            rc = st_gpu_pyramid_read_all(gp, p, &bounds);
         if (!rc)
             printf("built on the GPU: %s\n", st_gpu_get_info(g)->renderer);
         st_gpu_pyramid_destroy(&gp);
         st_cmd_gpu_close(&ctx, &g);
     }
     if (!rc)
-        rc = st_pyramid_save_dir(p, dir);
+        rc = st_pyramid_save_dir(p, m, bounds, dir);
+    free(bounds);
     if (!rc)
         printf("wrote %d levels (%s reduction%s) to %s\n", p->levels,
                st_reduce_name((st_reduce)reduce),

@@ -76,12 +76,14 @@ int st_cmd_sculpt(int argc, char **argv)
     if (!rc && pyr_dir) {
         /* with --gpu, what the GPU's incremental rebuild left, read back */
         st_pyramid *p = d->pyr[surface][reduce];
+        float *bounds = NULL; /* the GPU's footprint bounds, with --gpu */
         if (gpu)
-            rc = st_gpu_pyramid_read_all(gd->pyr[surface][reduce], p);
+            rc = st_gpu_pyramid_read_all(gd->pyr[surface][reduce], p, &bounds);
         else
             rc = st_doc_build_pyramids(d);
         if (!rc)
-            rc = st_pyramid_save_dir(p, pyr_dir);
+            rc = st_pyramid_save_dir(p, d->map, bounds, pyr_dir);
+        free(bounds);
     }
     if (!rc) {
         const st_sculpt_stats *s = &d->stats;

@@ -67,16 +67,12 @@ static int band_rows(int w, int ch, size_t budget)
     return n < 1 ? 1 : n > (size_t)ST_MAX_DIM ? ST_MAX_DIM : (int)n;
 }
 
-/* The first level a CPU pyramid stores: the column model's level 0 is the
- * map itself. */
-static int first_level(const st_pyramid *p) { return p->surface == ST_SURFACE_COLUMNS ? 1 : 0; }
-
 /* The fraction of pyramid p's stored texels that come before row `row` of
  * level k, in the order a fill reads them. */
 static double pyramid_fraction(const st_pyramid *p, int k, int row)
 {
     double all = 0.0, done = 0.0;
-    for (int j = first_level(p); j < p->levels; j++) {
+    for (int j = 1; j < p->levels; j++) { /* level 0 is the map, or computed from it */
         double n = (double)p->lv[j].w * p->lv[j].h;
         all += n;
         done += j < k ? n : j == k ? (double)p->lv[j].w * row : 0.0;
@@ -113,8 +109,8 @@ static int fill_pyramid(st_doc *d, int s, int r, size_t budget, bool steps, bool
 {
     st_pyramid *p = d->pyr[s][r];
     int *k = &d->fill_level[s][r], *row = &d->fill_row[s][r];
-    if (*k < first_level(p))
-        *k = first_level(p);
+    if (*k < 1)
+        *k = 1; /* the first level a CPU pyramid stores */
     size_t spent = 0;
     while (*k < p->levels && spent < budget) {
         st_level *L = &p->lv[*k];

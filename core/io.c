@@ -150,21 +150,33 @@ int st_write_by_extension(const char *path, int w, int h, int n, const float *px
     return rc;
 }
 
-int st_pyramid_save_dir(const st_pyramid *p, const char *dir)
+int st_pyramid_save_dir(const st_pyramid *p, const st_map *m, const float *bounds,
+                        const char *dir)
 {
     if (mkdir(dir, 0777) != 0 && errno != EEXIST)
         return st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
-    for (int k = 0; k < p->levels; k++) {
-        char file[4096];
-        snprintf(file, sizeof file, "%s/level_%02d.exr", dir, k);
-        st_image img = {.w = p->lv[k].w, .h = p->lv[k].h, .nch = p->lv[k].ch,
-                        .pad = 4 - p->lv[k].ch, .px = p->lv[k].px}; /* RGBA, pinned */
-        st_image_name_rgba(&img);
-        int rc = st_exr_write(file, &img, ST_EXR_FLOAT);
+    /* the bounds, which the pyramid does not store, for the write */
+    st_image made = {0};
+    const st_level *L0 = &p->lv[0];
+    if (!L0->px && !bounds) {
+        int rc = st_image_alloc(&made, L0->w, L0->h, L0->ch);
         if (rc)
             return rc;
+        st_smooth_bounds_rows(m, 0, L0->h, made.px, L0->ch);
+        bounds = made.px;
     }
-    return ST_OK;
+    int rc = ST_OK;
+    for (int k = 0; k < p->levels && !rc; k++) {
+        char file[4096];
+        snprintf(file, sizeof file, "%s/level_%02d.exr", dir, k);
+        const st_level *L = &p->lv[k];
+        st_image img = {.w = L->w, .h = L->h, .nch = L->ch, .pad = 4 - L->ch,
+                        .px = L->px ? L->px : (float *)bounds}; /* RGBA, pinned */
+        st_image_name_rgba(&img);
+        rc = st_exr_write(file, &img, ST_EXR_FLOAT);
+    }
+    st_image_free(&made);
+    return rc;
 }
 
 static int text_check(const char *tmp, void *user)

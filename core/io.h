@@ -252,9 +252,13 @@ int st_write_by_extension(const char *path, int w, int h, int n, const float *px
 
 struct st_pyramid;
 
-/* Writes DIR/level_00.exr .. one RGBA float32 EXR per level, creating DIR
- * when it does not exist. Errors: ST_ERR_IO. */
-int st_pyramid_save_dir(const struct st_pyramid *p, const char *dir);
+/* Writes DIR/level_00.exr .. one RGBA float32 EXR per level of p, a
+ * pyramid of m, creating DIR when it does not exist. The smooth model's
+ * level 0 is `bounds` where given (the footprint bounds read back from a
+ * GPU, in the level's channels), else computed from the map for the write.
+ * Errors: ST_ERR_IO, ST_ERR_NOMEM. */
+int st_pyramid_save_dir(const struct st_pyramid *p, const st_map *m, const float *bounds,
+                        const char *dir);
 
 /* Writes a text file atomically, read back and compared before it replaces
  * the target. Errors: ST_ERR_IO, ST_ERR_NOMEM. */

@@ -43,7 +43,18 @@ void st_reduce_texel(st_reduce reduce, const float *const child[4], int n, float
     st_cover_intervals(iv, m, out);
 }
 
-static bool reduce_rect(st_reduce reduce, const st_level *src, st_level *dst, st_rect r)
+/* Texel (x, y) of level `src`, computed from the map m when the level is
+ * not stored (the footprint bounds). */
+static void source_texel(const st_map *m, const st_level *src, int x, int y, float out[4])
+{
+    if (src->px)
+        st_level_get(src, x, y, out);
+    else
+        st_smooth_bound(m, x, y, out);
+}
+
+static bool reduce_rect(st_reduce reduce, const st_map *m, const st_level *src, st_level *dst,
+                        st_rect r)
 {
     bool changed = false;
     for (int y = r.y0; y < r.y1; y++) {
@@ -55,7 +66,7 @@ static bool reduce_rect(st_reduce reduce, const st_level *src, st_level *dst, st
                 for (int i = 0; i < 2; i++) {
                     int cx = 2 * x + i, cy = 2 * y + j;
                     if (cx < src->w && cy < src->h)
-                        st_level_get(src, cx, cy, c[n++]);
+                        source_texel(m, src, cx, cy, c[n++]);
                 }
             st_reduce_texel(reduce, child, n, v);
             st_level_get(dst, x, y, was);
@@ -66,12 +77,17 @@ static bool reduce_rect(st_reduce reduce, const st_level *src, st_level *dst, st
     return changed;
 }
 
-size_t st_pyramid_reduce_rect(st_pyramid *p, int k, st_rect r, bool *changed)
+void st_pyramid_get(const st_pyramid *p, const st_map *m, int k, int x, int y, float out[4])
+{
+    source_texel(m, &p->lv[k], x, y, out);
+}
+
+size_t st_pyramid_reduce_rect(st_pyramid *p, const st_map *m, int k, st_rect r, bool *changed)
 {
     r = st_rect_clip(r, p->lv[k].w, p->lv[k].h);
     if (st_rect_empty(r))
         return 0;
-    if (reduce_rect(p->reduce, &p->lv[k - 1], &p->lv[k], r))
+    if (reduce_rect(p->reduce, m, &p->lv[k - 1], &p->lv[k], r))
         *changed = true;
     return (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0);
 }
@@ -87,16 +103,9 @@ int st_pyramid_alloc_for(const st_map *m, st_surface surface, st_reduce reduce,
     p->surface = surface;
     p->levels = st_pyramid_level_count(m->w, m->h);
     int ch = st_pyramid_channels_for(m->ch);
-    p->lv[0] = (st_level){m->w, m->h, m->ch, m->px};
-    if (surface == ST_SURFACE_SMOOTH) {
-        p->lv[0].ch = ch;
-        p->lv[0].px = st_malloc((size_t)m->w * (size_t)m->h * (size_t)ch * sizeof(float));
-        if (!p->lv[0].px) {
-            st_pyramid_destroy(&p);
-            return st_fail(ST_ERR_NOMEM, "out of memory for the footprint bounds (%dx%d)", m->w,
-                           m->h);
-        }
-    }
+    /* the smooth model's bounds are computed where they are read */
+    p->lv[0] = surface == ST_SURFACE_SMOOTH ? (st_level){m->w, m->h, ch, NULL}
+                                            : (st_level){m->w, m->h, m->ch, m->px};
     for (int k = 1; k < p->levels; k++) {
         int w = (p->lv[k - 1].w + 1) / 2, h = (p->lv[k - 1].h + 1) / 2;
         p->lv[k] = (st_level){w, h, ch, st_malloc((size_t)w * (size_t)h * (size_t)ch * sizeof(float))};
@@ -112,10 +121,9 @@ int st_pyramid_alloc_for(const st_map *m, st_surface surface, st_reduce reduce,
 void st_pyramid_build(st_pyramid *p, const st_map *m)
 {
     st_progress_begin("building the %s pyramid", p->reduce == ST_REDUCE_GAP ? "gap" : "paper");
-    if (p->surface == ST_SURFACE_SMOOTH)
-        st_smooth_bounds_rect(m, (st_rect){0, 0, m->w, m->h}, p->lv[0].px, p->lv[0].ch);
     for (int k = 1; k < p->levels; k++) {
-        reduce_rect(p->reduce, &p->lv[k - 1], &p->lv[k], (st_rect){0, 0, p->lv[k].w, p->lv[k].h});
+        reduce_rect(p->reduce, m, &p->lv[k - 1], &p->lv[k],
+                    (st_rect){0, 0, p->lv[k].w, p->lv[k].h});
         st_progress_step(1.0 - 1.0 / (double)(1 << (2 * k))); /* level k ends 1 - 4^-k of it */
     }
     st_progress_end(1);
@@ -138,7 +146,9 @@ int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out)
 int st_pyramid_widen(st_pyramid *p, int map_ch)
 {
     int ch = st_pyramid_channels_for(map_ch);
-    for (int k = p->surface == ST_SURFACE_SMOOTH ? 0 : 1; k < p->levels; k++) {
+    if (p->surface == ST_SURFACE_SMOOTH && p->lv[0].ch < ch)
+        p->lv[0].ch = ch; /* the bounds, computed, come in as many */
+    for (int k = 1; k < p->levels; k++) {
         st_level *l = &p->lv[k];
         if (l->ch >= ch)
             continue;
@@ -166,8 +176,6 @@ void st_pyramid_destroy(st_pyramid **p)
 {
     if (!p || !*p)
         return;
-    if ((*p)->surface == ST_SURFACE_SMOOTH)
-        free((*p)->lv[0].px);
     for (int k = 1; k < ST_MAX_LEVELS; k++)
         free((*p)->lv[k].px);
     free(*p);
@@ -190,6 +198,8 @@ static size_t texels_inverted(const float *px, int ch, size_t n)
 
 size_t st_pyramid_inversions(const st_pyramid *p, int k)
 {
+    if (!p->lv[k].px)
+        return 0; /* the footprint bounds: canonical texels, never inverted */
     return texels_inverted(p->lv[k].px, p->lv[k].ch, (size_t)p->lv[k].w * (size_t)p->lv[k].h);
 }
 
@@ -214,7 +224,7 @@ static void push_row(row_stream *s, int k, float *row, int y)
     const st_level pair = {w, y % 2 + 1, ch, row - (size_t)(y % 2) * (size_t)w * (size_t)ch};
     st_level *up = &s->lv[k + 1];
     st_level dst = {up->w, 1, up->ch, up->px + (size_t)(y / 2 % 2) * (size_t)up->w * (size_t)up->ch};
-    reduce_rect(s->reduce, &pair, &dst, (st_rect){0, 0, up->w, 1});
+    reduce_rect(s->reduce, NULL, &pair, &dst, (st_rect){0, 0, up->w, 1});
     push_row(s, k + 1, dst.px, y / 2);
 }
 
@@ -285,7 +295,7 @@ int st_pyramid_compare(const st_pyramid *p, const st_pyramid *ref)
     char what[64];
     snprintf(what, sizeof what, "the incremental %s %s pyramid's", st_surface_name(p->surface),
              st_reduce_name(p->reduce));
-    for (int k = p->surface == ST_SURFACE_SMOOTH ? 0 : 1; k < p->levels; k++) {
+    for (int k = 1; k < p->levels; k++) {
         int rc = st_level_compare(what, k, p->lv[k].w, p->lv[k].h, p->lv[k].px, p->lv[k].ch,
                                   ref->lv[k].px, ref->lv[k].ch);
         if (rc)
@@ -307,17 +317,12 @@ void st_pyramid_update_levels(st_pyramid *p, const st_map *m,
 {
     info->texels_reduced = 0;
     info->levels_changed = 0;
-    if (p->surface == ST_SURFACE_SMOOTH) {
-        bool changed = false;
-        for (int i = 0; i < rects[0].n; i++)
-            changed |= st_smooth_bounds_rect(m, rects[0].r[i], p->lv[0].px, p->lv[0].ch);
-        if (!changed)
-            return; /* the bounds held: nothing above them can change */
-    }
+    /* level 0 is the map, or bounds computed from it: level 1 is the first
+     * that can keep its bits */
     for (int k = 1; k < p->levels; k++) {
         bool changed = false;
         for (int i = 0; i < rects[k].n; i++)
-            info->texels_reduced += st_pyramid_reduce_rect(p, k, rects[k].r[i], &changed);
+            info->texels_reduced += st_pyramid_reduce_rect(p, m, k, rects[k].r[i], &changed);
         if (!changed)
             break;
         info->levels_changed = k;

@@ -12,11 +12,14 @@
  *
  * A pyramid belongs to a surface model (smooth.h). For the column model,
  * level 0 is the map itself; for the smooth model it is the map's footprint
- * bounds, and the levels above reduce those.
+ * bounds, and the levels above reduce those. The bounds are not stored:
+ * each is computed from the map where it is read (st_pyramid_get; its
+ * level's px is NULL), which costs a level the size of the map in four
+ * channels less (4 GiB at 16384 x 16384) for a few more taps per read.
  *
  * Ownership: the map the pyramid was built on must outlive it and keep its
- * size; a column pyramid borrows its level 0 from the map (no copy), a smooth
- * one owns its bounds. Levels >= 1 are owned by the pyramid. Not thread-safe.
+ * size; a column pyramid borrows its level 0 from the map (no copy). Levels
+ * >= 1 are owned by the pyramid. Not thread-safe.
  *
  * Channels: the levels a pyramid owns store 1 channel over a map that stores
  * 1 (a height field's every bound and reduction is [0,h] again), else 4 (two
@@ -35,8 +38,8 @@ typedef enum st_reduce { ST_REDUCE_GAP = 0, ST_REDUCE_PAPER = 1 } st_reduce;
 
 typedef struct st_level {
     int w, h;
-    int ch;    /* channels stored a texel (map.h): the map's at a column level 0 */
-    float *px; /* w * h * ch floats */
+    int ch;    /* channels a texel (map.h): the map's at a column level 0 */
+    float *px; /* w * h * ch floats; NULL for the smooth model's level 0 */
 } st_level;
 
 typedef struct st_pyramid {
@@ -81,6 +84,10 @@ void st_pyramid_repoint(st_pyramid *p, const st_map *m);
 /* Frees the owned levels and sets *p to NULL; accepts NULL. */
 void st_pyramid_destroy(st_pyramid **p);
 
+/* Texel (x, y) of level k of p, a pyramid of m: stored, or for level 0
+ * of the smooth model computed from the map. */
+void st_pyramid_get(const st_pyramid *p, const st_map *m, int k, int x, int y, float out[4]);
+
 /* Reduces one texel of level k+1 from up to four children. */
 void st_reduce_texel(st_reduce reduce, const float *const child[4], int n, float out[4]);
 
@@ -102,21 +109,22 @@ typedef struct st_rebuild_info {
     st_rect bounds;        /* st_doc_rebuild: the texels rebuilt, as one rectangle */
 } st_rebuild_info;
 
-/* Brings `p` up to date with its map `m` over the rectangles rects[k]: for a
- * smooth pyramid the bounds of rects[0] first (which must already include the
- * one-texel border of what changed), then levels >= 1. A level whose
+/* Brings `p` up to date with its map `m` over the rectangles rects[k],
+ * levels >= 1 (for a smooth pyramid, rects[0] must already include the
+ * one-texel border of what changed, and rects[1] its parents). A level whose
  * recomputed texels all kept their bits leaves the levels above it
  * untouched: they cannot change. Work follows the dirty area, not the map
  * size. Fills info's texels_reduced and levels_changed. */
 void st_pyramid_update_levels(st_pyramid *p, const st_map *m,
                               const st_level_rects rects[ST_MAX_LEVELS], st_rebuild_info *info);
 
-/* Recomputes the texels of rect r of level k (k >= 1) from level k-1, and
- * sets *changed when any of them changed its bits (it is never cleared).
- * Returns the number of texels reduced. */
-size_t st_pyramid_reduce_rect(st_pyramid *p, int k, st_rect r, bool *changed);
+/* Recomputes the texels of rect r of level k (k >= 1) from level k-1 (of
+ * map m), and sets *changed when any of them changed its bits (it is never
+ * cleared). Returns the number of texels reduced. */
+size_t st_pyramid_reduce_rect(st_pyramid *p, const st_map *m, int k, st_rect r, bool *changed);
 
-/* Texels of level k with B > G (only the paper reduction produces them). */
+/* Texels of level k with B > G (only the paper reduction produces them;
+ * never at the smooth model's level 0). */
 size_t st_pyramid_inversions(const st_pyramid *p, int k);
 
 /* st_pyramid_inversions of every level of the column-model pyramid of `m`
@@ -143,8 +151,8 @@ static inline void st_level_put(st_level *l, int x, int y, const float v[4])
 int st_level_compare(const char *what, int k, int w, int h, const float *got, int got_ch,
                      const float *ref, int ref_ch);
 
-/* Compares two pyramids of the same map, bit for bit: levels 1.., and level
- * 0 too when it is the bounds of the smooth model. */
+/* Compares two pyramids of the same map, bit for bit: levels 1.. (level 0
+ * is the map, or the bounds computed from it). */
 int st_pyramid_compare(const st_pyramid *p, const st_pyramid *ref);
 
 /* Compares a pyramid with a fresh full rebuild of the map. ST_OK when equal

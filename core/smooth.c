@@ -83,20 +83,14 @@ void st_smooth_bound(const st_map *m, int i, int j, float out[4])
     st_cover_intervals(iv, n, out);
 }
 
-bool st_smooth_bounds_rect(const st_map *m, st_rect r, float *bounds, int ch)
+void st_smooth_bounds_rows(const st_map *m, int y0, int y1, float *dst, int ch)
 {
-    bool changed = false;
-    r = st_rect_clip(r, m->w, m->h);
-    for (int y = r.y0; y < r.y1; y++)
-        for (int x = r.x0; x < r.x1; x++) {
-            size_t i = (size_t)y * (size_t)m->w + (size_t)x;
-            float v[4], was[4];
+    for (int y = y0; y < y1; y++)
+        for (int x = 0; x < m->w; x++) {
+            float v[4];
             st_smooth_bound(m, x, y, v);
-            st_texels_get(bounds, ch, i, was);
-            changed |= memcmp(v, was, sizeof v) != 0;
-            st_texels_put(bounds, ch, i, v);
+            st_texels_put(dst, ch, (size_t)(y - y0) * (size_t)m->w + (size_t)x, v);
         }
-    return changed;
 }
 
 int st_smooth_solid_at(const st_map *m, double x, double y, double lo[2], double hi[2])

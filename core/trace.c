@@ -225,7 +225,7 @@ static void trace_pyramid(const st_map *m, const st_pyramid *p, st_method method
         out->fetches++;
         const st_level *L = &p->lv[k];
         float n[4];
-        st_level_get(L, nx, ny, n);
+        st_pyramid_get(p, m, k, nx, ny, n); /* level 0 of the smooth model: computed */
         const float s = (float)(1 << k);
         const float tx = axis_exit(ox, dx, nx, s), ty = axis_exit(oy, dy, ny, s);
         const float tcell = fminf(tx, ty);

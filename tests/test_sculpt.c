@@ -184,10 +184,12 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
             assert_int_equal(st_doc_rebuild(dw, NULL), ST_OK);
             for (int k = 0; k < 4; k++) {
                 st_pyramid *p = d->pyr[k / 2][k % 2];
-                /* level 0 is the map itself (columns) or stored as the map allows */
+                /* level 0 is the map itself (columns), or bounds computed in
+                 * the channels the map allows and never stored (smooth) */
                 assert_int_equal(p->lv[0].ch, k / 2 == ST_SURFACE_COLUMNS
                                                   ? d->map->ch
                                                   : st_pyramid_channels_for(d->map->ch));
+                assert_ptr_equal(p->lv[0].px, k / 2 == ST_SURFACE_COLUMNS ? d->map->px : NULL);
                 if (st_pyramid_compare(p, dw->pyr[k / 2][k % 2]) ||
                     st_pyramid_check(p, d->map))
                     fail_msg("trial %d step %d pyramid %d: %s", trial, step, k,

@@ -240,9 +240,12 @@ static void test_map_and_pyramid_round_trips(void **state)
         assert_int_equal(back->tile_size, m->tile_size);
         st_map_destroy(&back);
         if (it % 5 == 0) {
+            /* both models: the smooth one's level 0, the bounds, is computed for the dump */
+            st_surface sf = (st_surface)(it / 10 % 2);
+            st_reduce red = (st_reduce)(it / 5 % 2);
             st_pyramid *p = NULL;
-            assert_int_equal(st_pyramid_create(m, (st_reduce)(it / 5 % 2), &p), ST_OK);
-            assert_int_equal(st_pyramid_save_dir(p, path("pyr")), ST_OK);
+            assert_int_equal(st_pyramid_create_for(m, sf, red, &p), ST_OK);
+            assert_int_equal(st_pyramid_save_dir(p, m, NULL, path("pyr")), ST_OK);
             for (int k = 0; k < p->levels; k++) {
                 char name[64];
                 snprintf(name, sizeof name, "pyr/level_%02d.exr", k);
@@ -254,7 +257,7 @@ static void test_map_and_pyramid_round_trips(void **state)
                              st_image_channel(&img, "A")};
                 for (size_t i = 0; i < (size_t)img.w * img.h; i++) {
                     float t[4];
-                    st_texels_get(p->lv[k].px, p->lv[k].ch, i, t);
+                    st_pyramid_get(p, m, k, (int)(i % (size_t)img.w), (int)(i / (size_t)img.w), t);
                     for (int c = 0; c < 4; c++)
                         assert_int_equal(bits_of(img.px[i * 4 + ch[c]]), bits_of(t[c]));
                 }
@@ -262,8 +265,8 @@ static void test_map_and_pyramid_round_trips(void **state)
             }
             /* and the pyramid of the narrow map dumps as the wide one's */
             st_pyramid *pw = NULL;
-            assert_int_equal(st_pyramid_create(wide, (st_reduce)(it / 5 % 2), &pw), ST_OK);
-            assert_int_equal(st_pyramid_save_dir(pw, path("pyrw")), ST_OK);
+            assert_int_equal(st_pyramid_create_for(wide, sf, red, &pw), ST_OK);
+            assert_int_equal(st_pyramid_save_dir(pw, wide, NULL, path("pyrw")), ST_OK);
             for (int k = 0; k < p->levels; k++) {
                 char a[64], b[64];
                 snprintf(a, sizeof a, "pyr/level_%02d.exr", k);

@@ -166,15 +166,20 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
 
 /* Reads level k back (w*h*ch floats: the first ch of R, G, B, A). */
 int st_gpu_pyramid_read(st_gpu_pyramid *p, int k, float *out, int ch);
-/* Every level the CPU pyramid `out` stores (all but level 0, the map, in
- * the column model), read back into it; `out` has the GPU pyramid's sizes. */
-int st_gpu_pyramid_read_all(st_gpu_pyramid *p, st_pyramid *out);
+/* Every level the CPU pyramid `out` stores (levels >= 1: level 0 is the
+ * map, or the footprint bounds the CPU computes from it), read back into
+ * it; `out` has the GPU pyramid's sizes. With `bounds`, the smooth model's
+ * level 0 is read back too, into a new array of out->lv[0].ch channels a
+ * texel that the caller frees (NULL for the column model). Errors:
+ * ST_ERR_NOMEM, those of the read. */
+int st_gpu_pyramid_read_all(st_gpu_pyramid *p, st_pyramid *out, float **bounds);
 
-/* Reads every level back and compares it with `ref` (a CPU pyramid of the
- * same map, surface model and reduction), bit for bit, and the search atlas
- * with the channels it keeps of them. ST_ERR_VALUE names the first differing
- * level and texel. */
-int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref);
+/* Reads every level back and compares it with `ref` (a CPU pyramid of m,
+ * with the same surface model and reduction), bit for bit, and the search
+ * atlas with the channels it keeps of them; the smooth model's level 0 with
+ * the bounds computed from m. ST_ERR_VALUE names the first differing level
+ * and texel. */
+int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref, const st_map *m);
 
 /* The same against a CPU full rebuild of `m`, and for the smooth model also
  * the map texels its leaf test reads. */

@@ -24,10 +24,9 @@ static int on_rebuilt(void *user, const st_doc *d, const st_doc_update *u)
 
 static int on_check(void *user, const st_doc *d, const st_pyramid *full)
 {
-    (void)d;
     st_gpu_doc *gd = user;
     st_gpu_pyramid *p = gd->pyr[full->surface][full->reduce];
-    return p ? st_gpu_pyramid_compare(p, full) : ST_OK;
+    return p ? st_gpu_pyramid_compare(p, full, d->map) : ST_OK;
 }
 
 /* The twin that holds `which` (an ST_DOC_PYR bit, or ST_DOC_MAP: any twin,

@@ -551,11 +551,24 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
     return rc;
 }
 
-int st_gpu_pyramid_read_all(st_gpu_pyramid *p, st_pyramid *out)
+int st_gpu_pyramid_read_all(st_gpu_pyramid *p, st_pyramid *out, float **bounds)
 {
     int rc = ST_OK;
-    for (int k = out->surface == ST_SURFACE_COLUMNS ? 1 : 0; k < out->levels && !rc; k++)
+    for (int k = 1; k < out->levels && !rc; k++)
         rc = st_gpu_pyramid_read(p, k, out->lv[k].px, out->lv[k].ch);
+    if (!bounds)
+        return rc;
+    *bounds = NULL;
+    const st_level *L = &out->lv[0];
+    if (!rc && out->surface == ST_SURFACE_SMOOTH) {
+        *bounds = st_malloc((size_t)L->w * (size_t)L->h * (size_t)L->ch * sizeof(float));
+        rc = *bounds ? st_gpu_pyramid_read(p, 0, *bounds, L->ch)
+                     : st_fail(ST_ERR_NOMEM, "out of memory for the footprint bounds");
+        if (rc) {
+            free(*bounds);
+            *bounds = NULL;
+        }
+    }
     return rc;
 }
 
@@ -595,8 +608,16 @@ static int compare_compacted(const char *what, int k, const float *got, int stri
     return ST_OK;
 }
 
+/* The texels of level k of the reference: ref's own, or at level 0 of the
+ * smooth model `bounds`. */
+static const float *ref_texels(const st_pyramid *ref, int k, const float *bounds)
+{
+    return ref->lv[k].px ? ref->lv[k].px : bounds;
+}
+
 /* The search atlas against `ref`, level by level. */
-static int compare_atlas(st_gpu_pyramid *p, const st_pyramid *ref, const char *what)
+static int compare_atlas(st_gpu_pyramid *p, const st_pyramid *ref, const float *bounds,
+                         const char *what)
 {
     float *buf = st_malloc((size_t)p->aw * (size_t)p->ah * (size_t)p->channels * sizeof(float));
     if (!buf)
@@ -606,16 +627,25 @@ static int compare_atlas(st_gpu_pyramid *p, const st_pyramid *ref, const char *w
     int rc = st_gpu_target_read(p->atlas, 0, buf);
     for (int k = 0; k < p->levels && !rc; k++)
         rc = compare_compacted(atlas, k, buf, p->aw, p->ax[k], p->ay[k], p->w[k], p->h[k],
-                               p->channels, ref->lv[k].px, ref->lv[k].ch);
+                               p->channels, ref_texels(ref, k, bounds), ref->lv[k].ch);
     free(buf);
     return rc;
 }
 
-int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
+int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref, const st_map *m)
 {
-    float *buf = st_malloc((size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float));
-    if (!buf)
+    size_t n = (size_t)p->w[0] * (size_t)p->h[0];
+    const st_level *L0 = &ref->lv[0];
+    /* the footprint bounds, which the CPU pyramid computes where it reads them */
+    float *buf = st_malloc(n * 4 * sizeof(float));
+    float *bounds = L0->px ? NULL : st_malloc(n * (size_t)L0->ch * sizeof(float));
+    if (!buf || (!L0->px && !bounds)) {
+        free(buf);
+        free(bounds);
         return st_fail(ST_ERR_NOMEM, "out of memory");
+    }
+    if (bounds)
+        st_smooth_bounds_rows(m, 0, L0->h, bounds, L0->ch);
     char what[64];
     snprintf(what, sizeof what, "the GPU %s %s pyramid's", st_surface_name(p->desc.surface),
              st_reduce_name(p->desc.reduce));
@@ -623,12 +653,13 @@ int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref)
     for (int k = 0; k < p->levels && !rc; k++) {
         rc = st_gpu_pyramid_read(p, k, buf, 4);
         if (!rc)
-            rc = st_level_compare(what, k, p->w[k], p->h[k], buf, 4, ref->lv[k].px,
+            rc = st_level_compare(what, k, p->w[k], p->h[k], buf, 4, ref_texels(ref, k, bounds),
                                   ref->lv[k].ch);
     }
     free(buf);
     if (!rc && p->atlas)
-        rc = compare_atlas(p, ref, what);
+        rc = compare_atlas(p, ref, bounds, what);
+    free(bounds);
     return rc;
 }
 
@@ -651,7 +682,7 @@ int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m)
     st_pyramid *ref = NULL;
     int rc = st_pyramid_create_for(m, p->desc.surface, p->desc.reduce, &ref);
     if (!rc)
-        rc = st_gpu_pyramid_compare(p, ref);
+        rc = st_gpu_pyramid_compare(p, ref, m);
     if (!rc && p->map)
         rc = compare_map_copy(p, m);
     st_pyramid_destroy(&ref);
