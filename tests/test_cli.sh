@@ -427,7 +427,8 @@ ok "$S" sculpt seams.exr --script good.strokes --reduce paper --check -o sculpte
 ok "$S" pyramid sculpted.exr --reduce paper -o fppyr
 check 'for f in fppyr/*.exr; do cmp -s "$f" "sppyr/${f#fppyr/}" || exit 1; done'
 check 'cmp -s sculpted.exr sculpted-paper.exr'
-# the smooth model's pyramid: footprint bounds at level 0, kept incrementally
+# the smooth model's pyramid: footprint bounds at level 0 (computed from the
+# map on the CPU, read back with --gpu), the levels above kept incrementally
 for red in gap paper; do
     ok "$S" sculpt seams.exr --script good.strokes --surface smooth --reduce $red --check -o ss.exr --pyramid-out sspyr-$red
     has "check: the incremental smooth $red pyramid equalled a full rebuild"
