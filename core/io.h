@@ -38,9 +38,11 @@
 typedef struct st_image {
     int w, h, nch;
     float *px; /* w * h * nch */
-    /* writers: `pad` more channels, names[nch .. nch+pad), all +0 (a map
-     * that stores fewer channels than the RGBA it is written as); readers
-     * (st_exr_read_map): the channels of an RGBA file left out, all +0 */
+    /* `pad` more channels after the nch that px holds: named
+     * names[nch .. nch+pad), all +0, and not stored. A writer writes them
+     * as zeros (a map that stores fewer channels than the RGBA it is
+     * written as); st_exr_read_map leaves them out of px where the file's
+     * strataChannels says they are zero, and checks that they are. */
     int pad;
     /* writers: the EXR attribute strataChannels (0: none), the channels a
      * map's texels need (1, 2 or 4), which lets st_exr_read_map read fewer */
