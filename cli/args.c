@@ -4,9 +4,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
+#include "afile.h"
 #include "gpu/gpu.h"
 #include "headless.h"
+#include "io.h"
 #include "parse.h"
 #include "result.h"
 #include "stroke.h"
@@ -230,6 +233,28 @@ static const char *warn_cmd = "sculpt";
 static void warn_preset(const char *msg)
 {
     st_cmd_note(warn_cmd, "warning", "skipped a preset: %s", msg);
+}
+
+bool st_cmd_same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    if (!strcmp(a, b))
+        return true;
+    return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev &&
+           sa.st_ino == sb.st_ino;
+}
+
+int st_cmd_check_output(const char *opt, const char *path, const char *ext, const char *what,
+                        const char *const *inputs)
+{
+    char eb[8];
+    if (strcmp(st_path_ext(path, eb), ext))
+        return st_fail(ST_ERR_ARG, "%s '%s': %s is an .%s file", opt, path, what, ext);
+    for (int i = 0; inputs && inputs[i]; i++)
+        if (st_cmd_same_file(path, inputs[i]))
+            return st_fail(ST_ERR_ARG, "%s '%s' is the input '%s': it would be written over", opt,
+                           path, inputs[i]);
+    return st_afile_can_write(path);
 }
 
 int st_cmd_load_presets(const char *cmd, const char *dir, st_presets *out)

@@ -91,6 +91,17 @@ struct st_gpu;
 int st_cmd_gpu_open(const char *backend, struct st_gl_context *ctx, struct st_gpu **gpu);
 void st_cmd_gpu_close(struct st_gl_context *ctx, struct st_gpu **gpu);
 
+/* Whether two paths name one file: the same string, or one existing file
+ * under two names. */
+bool st_cmd_same_file(const char *a, const char *b);
+
+/* Checks an output file before the work that makes it: its extension is
+ * `ext` (`what` says what such a file is, for the error), it is none of
+ * the NULL-terminated `inputs` (the same file under any name), and it can
+ * be written. Errors: ST_ERR_ARG, those of st_afile_can_write. */
+int st_cmd_check_output(const char *opt, const char *path, const char *ext, const char *what,
+                        const char *const *inputs);
+
 struct st_presets;
 /* Loads the brush presets from `dir` (NULL: the default folder), warning on
  * stderr about each bad one. */

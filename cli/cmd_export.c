@@ -1,7 +1,9 @@
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "args.h"
 #include "commands.h"
@@ -54,6 +56,21 @@ static int take_shader(int *argc, char **argv, const char **kind, const char **d
     return ST_OK;
 }
 
+/* The folder of a --layers PREFIX (out/ of out/default), made when it is
+ * missing, as --shader makes its own. */
+static int make_prefix_dir(const char *prefix)
+{
+    const char *slash = strrchr(prefix, '/');
+    if (!slash || slash == prefix)
+        return ST_OK;
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%.*s", (int)(slash - prefix), prefix);
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+        return st_fail(ST_ERR_IO, "--layers: cannot create the folder '%s': %s", dir,
+                       strerror(errno));
+    return ST_OK;
+}
+
 int st_cmd_export(int argc, char **argv)
 {
     const char *cmd = "export", *path = NULL, *hfile = NULL, *nxfile = NULL, *nyfile = NULL,
@@ -82,6 +99,21 @@ int st_cmd_export(int argc, char **argv)
         st_fail(ST_ERR_ARG, "needs a MAP and at least one of --height, --normals-x, --normals-y, "
                 "--layers, --shader glsl DIR");
         return st_cmd_error(cmd);
+    }
+    /* no file written twice, and none over the map it is made from */
+    const char *names[3] = {"--height", "--normals-x", "--normals-y"};
+    const char *files[3] = {hfile, nxfile, nyfile};
+    for (int i = 0; i < 3; i++) {
+        if (files[i] && st_cmd_same_file(files[i], path)) {
+            st_fail(ST_ERR_ARG, "%s '%s' is the input map: it would be written over", names[i],
+                    files[i]);
+            return st_cmd_error(cmd);
+        }
+        for (int j = 0; j < i; j++)
+            if (files[i] && files[j] && st_cmd_same_file(files[i], files[j])) {
+                st_fail(ST_ERR_ARG, "%s and %s both name '%s'", names[j], names[i], files[i]);
+                return st_cmd_error(cmd);
+            }
     }
     st_map *m = NULL;
     if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
@@ -116,7 +148,9 @@ int st_cmd_export(int argc, char **argv)
     }
     if (!rc && prefix) {
         int surfaces = st_export_surfaces(m);
-        rc = st_export_layers(prefix, m, nx, ny, surfaces, units == 1);
+        rc = make_prefix_dir(prefix);
+        if (!rc)
+            rc = st_export_layers(prefix, m, nx, ny, surfaces, units == 1);
         if (!rc && surfaces == 0)
             printf("the map is empty: no layer files\n");
         else if (!rc)
@@ -132,9 +166,13 @@ int st_cmd_export(int argc, char **argv)
             rc = st_gpu_export_glsl(g, m, (st_surface)surface, shader_dir);
             st_cmd_gpu_close(&ctx, &g);
         }
+        size_t len = strlen(shader_dir);
+        while (len > 1 && shader_dir[len - 1] == '/')
+            len--; /* engine/ says engine/, not engine// */
         if (!rc)
-            printf("wrote the %s relief shader, its textures and uniforms to %s/ (README.md says "
-                   "how to bind them)\n", st_surface_name((st_surface)surface), shader_dir);
+            printf("wrote the %s relief shader, its textures and uniforms to %.*s/ (README.md "
+                   "says how to bind them)\n", st_surface_name((st_surface)surface), (int)len,
+                   shader_dir);
     }
     free(nx);
     free(ny);

@@ -26,13 +26,8 @@ int st_cmd_new(int argc, char **argv)
         return st_cmd_error(cmd);
     }
     int w = size[0], h = size[1];
-    char eb[8];
-    if (strcmp(st_path_ext(outp, eb), "exr")) {
-        st_fail(ST_ERR_ARG, "-o '%s': a map document is an .exr file (use export for others)", outp);
-        return st_cmd_error(cmd);
-    }
-    if (st_afile_can_write(outp)) /* before the work, not after it */
-        return st_cmd_error(cmd);
+    if (st_cmd_check_output("-o", outp, "exr", "a map document", NULL))
+        return st_cmd_error(cmd); /* before the work, not after it */
     st_map *m = NULL;
     if (st_scene_create(scene, w, h, &m))
         return st_cmd_error(cmd);

@@ -37,13 +37,8 @@ int st_cmd_sculpt(int argc, char **argv)
         st_fail(ST_ERR_ARG, "needs MAP, --script STROKES and -o OUT.exr");
         return st_cmd_error(cmd);
     }
-    char eb[8];
-    if (strcmp(st_path_ext(outp, eb), "exr")) {
-        st_fail(ST_ERR_ARG, "-o '%s': a map document is an .exr file", outp);
-        return st_cmd_error(cmd);
-    }
-    if (st_afile_can_write(outp)) /* before the work, not after it */
-        return st_cmd_error(cmd);
+    if (st_cmd_check_output("-o", outp, "exr", "a map document", NULL))
+        return st_cmd_error(cmd); /* before the work, not after it */
     st_presets presets = {0};
     st_script script = {0};
     st_map *m = NULL;

@@ -61,6 +61,8 @@ int st_cmd_trace(int argc, char **argv)
         st_fail(ST_ERR_ARG, "--gpu: the exact walk runs in double precision, on the CPU only");
         return st_cmd_error(cmd);
     }
+    if (st_cmd_check_output("-o", outp, "exr", "the hits file", (const char *const[]){path, NULL}))
+        return st_cmd_error(cmd); /* before the work, not after it */
 
     st_map *m = NULL;
     st_pyramid *p = NULL;

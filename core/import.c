@@ -75,14 +75,44 @@ static file_format format_of(const char *path)
     return by_magic != F_UNKNOWN ? by_magic : by_ext;
 }
 
-static int read_file(const char *path, file_format f, const st_load_opts *o, st_image *img)
+/* An EXR asked for --channel Y without one: its R, G, B when it has them
+ * (the luminance, as for the other formats), read whole into img. */
+static bool exr_luminance(const char *path, const char *channel, st_image *img)
 {
+    if (strcmp(channel, "Y") && strcmp(channel, "y"))
+        return false;
+    if (st_exr_read_layers(path, img))
+        return false;
+    if (st_image_channel(img, "R") >= 0 && st_image_channel(img, "G") >= 0 &&
+        st_image_channel(img, "B") >= 0)
+        return true;
+    st_image_free(img);
+    return false;
+}
+
+/* Reads the file; *named is set when img holds only the EXR channel
+ * --channel names. */
+static int read_file(const char *path, file_format f, const st_load_opts *o, st_image *img,
+                     bool *named)
+{
+    *named = false;
     switch (f) {
     /* a map's file, read into the channels it says its texels need, where
      * the values go in as they are */
-    case F_EXR: return o->channel ? st_exr_read_channel(path, o->channel, img)
-                       : !o->normalize && !o->depth_convention ? st_exr_read_map(path, img)
-                                                               : st_exr_read_layers(path, img);
+    case F_EXR:
+        if (o->channel) {
+            int rc = st_exr_read_channel(path, o->channel, img);
+            if (rc != ST_ERR_FORMAT) {
+                *named = rc == ST_OK;
+                return rc;
+            }
+            char why[512];
+            snprintf(why, sizeof why, "%s", st_error_detail());
+            return exr_luminance(path, o->channel, img) ? ST_OK
+                                                        : st_fail(ST_ERR_FORMAT, "%s", why);
+        }
+        return !o->normalize && !o->depth_convention ? st_exr_read_map(path, img)
+                                                     : st_exr_read_layers(path, img);
     case F_PNG:
     case F_TGA:
     case F_BMP:
@@ -176,13 +206,14 @@ static bool unit_normals(const st_image *img, int r, int g, int b)
     return n >= 4;
 }
 
-/* --channel NAME. EXR files were read with that channel alone; an image's
- * R, G, B, A and Y are found by its layout. */
-static int choose_named(const char *path, const st_image *img, bool exr, const char *name,
+/* --channel NAME. An EXR read with that channel alone (`named`) gives it;
+ * an image's R, G, B, A and Y (an EXR's too, read whole for a Y it lacks)
+ * are found by its layout. */
+static int choose_named(const char *path, const st_image *img, bool named, const char *name,
                         choice *ch)
 {
     ch->single = true;
-    if (exr) {
+    if (named) {
         ch->ch = 0;
         snprintf(ch->how, sizeof ch->how, "as one height field from channel %s", img->names[0]);
         return ST_OK;
@@ -457,8 +488,9 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
         return rc;
     file_format f = format_of(path);
     st_image img;
+    bool named;
     st_progress_begin("reading %s", path);
-    rc = read_file(path, f, opts, &img);
+    rc = read_file(path, f, opts, &img, &named);
     st_progress_end(!rc);
     if (rc)
         return rc;
@@ -467,7 +499,7 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
     if (img.pad) /* R, G, B, A, read into the channels that are not all +0 */
         snprintf(ch.how, sizeof ch.how, "as four layers R,G,B,A");
     else
-        rc = opts->channel ? choose_named(path, &img, f == F_EXR, opts->channel, &ch)
+        rc = opts->channel ? choose_named(path, &img, named, opts->channel, &ch)
                            : choose_detect(path, &img, &ch);
     /* four channels in layer order are the map's texels as they are */
     bool as_is = !rc && !ch.single && img.nch + img.pad == 4 && ch.src[0] == 0 &&

@@ -91,7 +91,12 @@ static const char *stb_reason(void)
     for (size_t i = 0; r && i < sizeof words / sizeof words[0]; i++)
         if (!strcmp(r, words[i].stb))
             return words[i].says;
-    return r ? r : "unreadable";
+    /* a PNG cut inside a chunk's type: stb names the chunk it read, as much
+     * of it as came before a zero byte ("IE", "XXXX PNG chunk not known");
+     * some cut files fail with no reason at all */
+    if (!r || strlen(r) < 5 || strstr(r, "PNG chunk not known"))
+        return "the file is damaged or cut short";
+    return r;
 }
 
 static int read_all(const char *path, unsigned char **out, size_t *n)

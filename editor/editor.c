@@ -176,6 +176,28 @@ static int save_map(editor *e, const char *path)
     return ST_OK;
 }
 
+static int autosave(editor *e);
+
+/* The editor whose unsaved changes an exit from under the session must
+ * keep: Xlib ends the process with exit(1) when the display goes away (the
+ * X server stops, the window is destroyed behind the editor's back), and
+ * exit runs the atexit handlers. Set while the session runs. */
+static editor *live_editor;
+
+static void keep_changes_at_exit(void)
+{
+    editor *e = live_editor;
+    live_editor = NULL;
+    if (!e || !e->dirty)
+        return;
+    if (autosave(e) == ST_OK)
+        fprintf(stderr, "strata edit: lost the display; the unsaved changes are in the recovery "
+                "file %s\n", recovery_path());
+    else
+        fprintf(stderr, "strata edit: lost the display, and the unsaved changes could not be "
+                "kept: %s\n", st_error_detail());
+}
+
 /* Writes the recovery file when there are unsaved changes. A failure is
  * reported once, on stderr and in the panel, not at every attempt. */
 static int autosave(editor *e)
@@ -922,7 +944,8 @@ static bool open_display(void)
 
 int st_cmd_edit(int argc, char **argv)
 {
-    const char *cmd = "edit", *path = NULL, *replay = NULL, *shot = NULL, *save_to = NULL;
+    const char *cmd = "edit", *path = NULL, *replay = NULL, *shot = NULL, *save_to = NULL,
+               *brush_dir = NULL;
     bool quit = false, recover = false;
     int win[2] = {1280, 800};
     float autosave_s = 60.0f;
@@ -934,6 +957,7 @@ int st_cmd_edit(int argc, char **argv)
         ST_OPT("--save", ST_OPT_STR, &save_to),
         ST_OPT("--quit", ST_OPT_FLAG, &quit),
         ST_OPT("--recover", ST_OPT_FLAG, &recover),
+        ST_OPT("--brushes", ST_OPT_STR, &brush_dir),
         ST_OPT("--window", ST_OPT_SIZE, win, .lo = 1, .hi = 8192),
         ST_OPT("--autosave", ST_OPT_FLOAT, &autosave_s, .lo = 0.0, .hi = 86400.0),
         ST_OPTS_SURFACE(&surface),
@@ -942,12 +966,19 @@ int st_cmd_edit(int argc, char **argv)
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
+    /* a save to another format is refused before the session, not after it
+     * (whether the file can be written is its own question at save time) */
+    char eb[8];
+    if (save_to && strcmp(st_path_ext(save_to, eb), "exr")) {
+        st_fail(ST_ERR_ARG, "--save '%s': a map document is an .exr file", save_to);
+        return st_cmd_error(cmd);
+    }
     int ww = win[0], wh = win[1];
     editor e = {.load = load};
     st_load_info info = {.native = true};
     st_script script = {0};
     st_map *m = NULL;
-    int rc = st_cmd_load_presets(cmd, NULL, &e.presets);
+    int rc = st_cmd_load_presets(cmd, brush_dir, &e.presets);
     if (!rc && e.presets.n == 0)
         rc = st_fail(ST_ERR_NOFILE, "no brush presets in %s", st_presets_default_dir());
     if (!rc && replay)
@@ -1041,6 +1072,10 @@ int st_cmd_edit(int argc, char **argv)
     glfwSwapInterval(0);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
+    static bool at_exit_set;
+    if (!at_exit_set)
+        at_exit_set = atexit(keep_changes_at_exit) == 0;
+    live_editor = &e;
     e.rp = st_render_default(0, 0);
     e.rp.opts.surface = (st_surface)surface;
     e.preset = 0;
@@ -1242,7 +1277,7 @@ int st_cmd_edit(int argc, char **argv)
             if (save_to && save_map(&e, save_to) != ST_OK) {
                 /* nothing is lost: the changes go to the recovery file */
                 rc = 1;
-                if (autosave(&e) == ST_OK)
+                if (e.dirty && autosave(&e) == ST_OK)
                     fprintf(stderr, "strata edit: the changes are in the recovery file %s\n", rec);
             }
             break;
@@ -1259,6 +1294,7 @@ int st_cmd_edit(int argc, char **argv)
         }
     }
 done:
+    live_editor = NULL;
     loading_end(&ld);
     if ((!e.dirty || e.quit_asked) && rc == 0 && e.wrote_recovery)
         remove(rec); /* this session's own recovery file: nothing is lost on a clean exit */

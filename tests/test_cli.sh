@@ -145,6 +145,16 @@ has '^memory: 1 channel a texel \(R\), [0-9.]+ MiB$'
 bad "$S" info seams.exr --channel Q
 errhas 'no channel Q \(it has A, B, G, R\)'
 ok "$S" export seams.exr --layers lay
+# no export file written twice, or over the map it is made from
+cp seams.exr victim.exr
+cp seams.exr victim-before.exr
+ln -sf victim.exr victim-link.exr
+bad "$S" export victim.exr --height victim.exr
+errhas "is the input map"
+bad "$S" export victim.exr --height victim-link.exr
+bad "$S" export seams.exr --height twice.exr --normals-x twice.exr
+errhas "--height and --normals-x both name 'twice.exr'"
+check 'cmp -s victim.exr victim-before.exr && [[ ! -e twice.exr ]]'
 ok "$S" info lay_layer0.png
 errhas '16-bit grey\) as one height field$'
 bad "$S" info lay_layer0.png --channel A
@@ -276,6 +286,14 @@ bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 --method relief --linear 0 -o h
 bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 -o no/such/h.exr
 bad "$S" trace seams.exr --dir 1,0,-1 -o h.exr
 bad "$S" trace truncated.exr --dir 1,0,-1 --grid 8x8 -o h.exr
+# the hits file is an EXR, and never written over the map it traces
+bad "$S" trace victim.exr --dir 1,0,-1 --grid 8x8 -o victim.exr
+errhas "is the input 'victim.exr'"
+bad "$S" trace victim.exr --dir 1,0,-1 --grid 8x8 -o victim-link.exr
+check 'cmp -s victim.exr victim-before.exr'
+bad "$S" trace seams.exr --dir 1,0,-1 --grid 8x8 -o h.png
+errhas "the hits file is an .exr file"
+check '[[ ! -e h.png ]]'
 ok "$S" trace seams.exr --dir 1,0.3,-0.02 --grid 48x32 --gpu --compare -o gh.exr
 has 'against the CPU maxmin: hits agree on 100.000%, iterations equal on 100.000%'
 ok "$S" trace seams.exr --dir 1,0.3,-0.02 --grid 48x32 --gpu --method relief --linear 12 --binary 3 -o gh.exr

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The editor in a real GLFW window under Xvfb: screenshots with real content,
 # replays through the live pipeline, undo, save and reload, failed saves, and
-# the recovery file after SIGTERM.
+# the recovery file after SIGTERM and after the display goes away.
 set -u
 S=${1:?usage: test_editor.sh path/to/strata}
 X=${EXRTOOL:?EXRTOOL must name the exrtool helper}
@@ -141,6 +141,24 @@ run "$S" d.exr --replay r.strokes --save nosuch/dir/doc.exr --quit
 check '[[ $? -eq 1 ]] && grep -q "No such file" err.txt && grep -q "changes are in the recovery file" err.txt'
 check '"$X" same sculpted.exr "$STRATA_RECOVERY"'
 rm -f "$STRATA_RECOVERY"
+# with nothing unsaved, a failed save claims no recovery file
+run "$S" d.exr --save nosuch/dir/doc.exr --quit
+check '[[ $? -eq 1 ]] && grep -q "No such file" err.txt && ! grep -q "recovery file" err.txt'
+check '[[ ! -e "$STRATA_RECOVERY" ]]'
+# a save to another format is refused before the session opens
+run "$S" d.exr --replay r.strokes --save doc.png --quit
+check '[[ $? -eq 1 && $(wc -l <err.txt) -eq 1 ]] && grep -q "a map document is an .exr file" err.txt'
+check '[[ ! -e doc.png && ! -e "$STRATA_RECOVERY" ]]'
+
+# --brushes DIR: the editor's presets (and its replay's) come from there
+mkdir -p mybrushes
+cp "$(dirname "$0")/../brushes/raise.brush" mybrushes/mine.brush
+echo "stroke mine radius=12 : 40,40 90,60" >mine.strokes
+run "$S" d.exr --replay mine.strokes --quit
+check '[[ $? -eq 1 ]] && grep -q "mine" err.txt'
+check 'run "$S" d.exr --brushes mybrushes --replay mine.strokes --save mine.exr --quit'
+check '"$S" sculpt d.exr --brushes mybrushes --script mine.strokes -o mine-sculpted.exr >/dev/null'
+check '"$X" same mine.exr mine-sculpted.exr && ! "$X" same mine.exr d.exr'
 
 # an autosave that keeps failing is reported once, on stderr and in the panel
 # (warning colour), however often it is tried
@@ -165,6 +183,27 @@ check 'run "$S" d.exr --screenshot b0.png --quit'
 check 'grep -q "a recovery file from an earlier session" out.txt'
 check 'run "$S" --recover --screenshot b1.png --quit'
 check '[[ $("$X" pngdiff a1.png b1.png $PANEL) -eq 0 ]]'
+
+# the display going away (its X server stops): Xlib ends the process from
+# inside the session, and the unsaved changes still go to the recovery file
+mv "$STRATA_RECOVERY" "$T/recovery-term.exr"
+for n in $(seq 121 150); do
+    if [[ ! -e /tmp/.X$n-lock ]]; then LOST_NUM=$n; break; fi
+done
+Xvfb :$LOST_NUM -screen 0 800x600x24 -ac -nolisten tcp >/dev/null 2>&1 &
+lost_pid=$!
+for _ in $(seq 50); do [[ -e /tmp/.X11-unix/X$LOST_NUM ]] && break; sleep 0.1; done
+DISPLAY=:$LOST_NUM "$S" d.exr --replay r.strokes >lost.txt 2>&1 &
+pid=$!
+for _ in $(seq 300); do grep -q "replay done" lost.txt 2>/dev/null && break; sleep 0.1; done
+sleep 0.5
+kill $lost_pid
+wait $lost_pid 2>/dev/null
+wait $pid
+code=$?
+check '[[ $code -eq 1 ]]'
+check 'grep -q "lost the display; the unsaved changes are in the recovery file" lost.txt'
+check '"$X" same sculpted.exr "$STRATA_RECOVERY"'
 
 # the open and save buttons (Ctrl+O, Ctrl+Shift+S): the desktop's dialog where
 # there is one (here a stand-in zenity on PATH that answers with a path), the

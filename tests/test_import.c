@@ -562,6 +562,28 @@ static void test_exr_channels(void **state)
     o.channel = "depth";
     assert_int_equal(st_map_load(path("named.exr"), &o, &m, NULL), ST_ERR_FORMAT);
     assert_non_null(strstr(st_error_detail(), "it has Y, height, mask"));
+    /* --channel Y of a colour EXR without a Y: its luminance, as for images */
+    assert_int_equal(st_image_alloc(&img, w, h, 3), ST_OK);
+    for (int c = 0; c < 3; c++)
+        snprintf(img.names[c], sizeof img.names[c], "%c", "BGR"[c]);
+    float lum[21 * 13];
+    for (int i = 0; i < w * h; i++) {
+        float r = want[i], g = 0.5f * want[i], bl = want[(i * 7) % (w * h)];
+        img.px[i * 3] = bl;
+        img.px[i * 3 + 1] = g;
+        img.px[i * 3 + 2] = r;
+        lum[i] = 0.2126f * r + 0.7152f * g + 0.0722f * bl;
+    }
+    assert_int_equal(st_exr_write(path("colour.exr"), &img, ST_EXR_FLOAT), ST_OK);
+    st_image_free(&img);
+    o.channel = "Y";
+    m = load(path("colour.exr"), &o, &info);
+    assert_non_null(strstr(info.how, "luminance"));
+    expect_heights(m, lum, 0.0f);
+    st_map_destroy(&m);
+    o.channel = "A";
+    assert_int_equal(st_map_load(path("colour.exr"), &o, &m, NULL), ST_ERR_FORMAT);
+    assert_non_null(strstr(st_error_detail(), "no channel A"));
     /* images know R, G, B, A and Y only, and A only with an alpha */
     st_image grey;
     assert_int_equal(st_image_alloc(&grey, 2, 2, 1), ST_OK);
@@ -766,6 +788,40 @@ static void test_magic_and_bad_files(void **state)
         assert_null(m);
         assert_true(strlen(st_error_detail()) > 0 && !strchr(st_error_detail(), '\n'));
     }
+    /* every file cut short (all of a small PNG's lengths, and the last bytes
+     * and a spread of the others) is refused with a reason after its name,
+     * or, cut only after its pixels (a PNG's end chunk), read as the whole */
+    const struct {
+        const char *name;
+        const unsigned char *data;
+        size_t n;
+    } whole[] = {{"cut.png", png, n}, {"cut.jpg", jpg, njpg}, {"cut.bmp", bmp, nbmp},
+                 {"cut.tga", tga, ntga}};
+    size_t cuts = 0, whole_read = 0;
+    for (size_t i = 0; i < sizeof whole / sizeof whole[0]; i++)
+        for (size_t len = 0; len < whole[i].n; len++) {
+            if (i > 0 && len + 40 < whole[i].n && len % 13)
+                continue;
+            write_bytes(path(whole[i].name), whole[i].data, len);
+            if (st_map_load(path(whole[i].name), NULL, &m, NULL) == ST_OK) {
+                write_bytes(path(whole[i].name), whole[i].data, whole[i].n);
+                st_map *all = load(path(whole[i].name), NULL, NULL);
+                if (!tu_same_texels(m, all))
+                    fail_msg("%s cut to %zu of %zu bytes was read, and differs", whole[i].name,
+                             len, whole[i].n);
+                st_map_destroy(&all);
+                st_map_destroy(&m);
+                whole_read++;
+                continue;
+            }
+            const char *why = strrchr(st_error_detail(), ':');
+            if (!why || strlen(why) < 8 || strchr(st_error_detail(), '\n'))
+                fail_msg("%s cut to %zu bytes: '%s' gives no reason", whole[i].name, len,
+                         st_error_detail());
+            cuts++;
+        }
+    print_message("%zu files cut short refused with a reason, %zu cut after their pixels read "
+                  "whole\n", cuts, whole_read);
     free(png);
     free(jpg);
     free(bmp);
