@@ -145,6 +145,8 @@ has '^memory: 1 channel a texel \(R\), [0-9.]+ MiB$'
 bad "$S" info seams.exr --channel Q
 errhas 'no channel Q \(it has A, B, G, R\)'
 ok "$S" export seams.exr --layers lay
+ok "$S" export seams.exr --layers laydir/lay
+check '[[ -f laydir/lay_layer0.png ]] && cmp -s laydir/lay_layer0.png lay_layer0.png'
 # no export file written twice, or over the map it is made from
 cp seams.exr victim.exr
 cp seams.exr victim-before.exr
