@@ -87,11 +87,18 @@ int st_cmd_sculpt(int argc, char **argv)
                "undo %zu, redo %zu\n",
                s->strokes, s->dabs, s->dirty_tiles, s->texels_reduced, s->gaps_closed, s->undos,
                s->redos);
-        printf("undo history: %d steps, %.2f MiB", st_history_undo_count(d->hist),
-               (double)st_history_bytes(d->hist) / (1 << 20));
+        printf("undo history: %d steps", st_history_undo_count(d->hist));
+        if (st_history_redo_count(d->hist))
+            printf(" and %d to redo", st_history_redo_count(d->hist));
+        printf(", %.2f MiB", (double)st_history_bytes(d->hist) / (1 << 20));
         if (s->dropped_steps)
             printf(" (the %d MiB cap dropped the %zu oldest)", cap_mib, s->dropped_steps);
         printf("\n");
+        if (s->idle_lines)
+            st_cmd_note(cmd, "warning", "%zu undo or redo line%s had nothing to undo or redo "
+                        "(the first: line %d)%s", s->idle_lines, s->idle_lines == 1 ? "" : "s",
+                        s->first_idle_line,
+                        s->dropped_steps ? "; the undo cap dropped steps (--undo-cap MIB)" : "");
         if (gpu)
             printf("gpu: %s, %zu reduce passes, %.2f ms\n", st_gpu_get_info(g)->renderer, gd->passes,
                    gd->gpu_ms);

@@ -520,7 +520,13 @@ int st_doc_run_script(st_doc *d, const st_script *s, bool check)
 {
     for (int i = 0; i < s->n; i++) {
         const st_script_cmd *c = &s->cmds[i];
+        size_t steps = d->stats.undos + d->stats.redos;
         int rc = st_doc_apply(d, c);
+        if (!rc && c->op != ST_OP_STROKE && d->stats.undos + d->stats.redos == steps) {
+            d->stats.idle_lines++;
+            if (!d->stats.first_idle_line)
+                d->stats.first_idle_line = c->line;
+        }
         if (!rc)
             rc = st_doc_rebuild(d, NULL);
         if (!rc && check)

@@ -41,6 +41,9 @@ typedef struct st_sculpt_stats {
     size_t dropped_steps;   /* undo steps the memory cap dropped */
     size_t fills_failed;    /* fills of unbuilt pyramids that failed (the CPU built
                              * them instead); the last one's detail is fill_error */
+    size_t idle_lines;      /* st_doc_run_script: undo and redo lines with nothing
+                             * to undo or redo (a step the cap dropped, say) */
+    int first_idle_line;    /* the first of them (0: none) */
 } st_sculpt_stats;
 
 /* Which pyramids a document keeps: a set of these bits. */

@@ -458,7 +458,11 @@ static void tell(const char *path, const st_image *img, file_format f, const cho
         line_add(line, n, "%s", part);
     }
     if (o->depth_convention)
-        line_add(line, n, "%s", "; depth map: height = 1 - depth");
+        line_add(line, n, "%s", img->tile_size > 0
+                                    ? "; depth map: height = 1 - depth, though a strata "
+                                      "document holds heights (without --depth-map it reads "
+                                      "as saved)"
+                                    : "; depth map: height = 1 - depth");
     if (info->nodata) {
         snprintf(part, sizeof part, "; %zu no-data texels (GDAL_NODATA %g) read as floor",
                  info->nodata, img->nodata * (img->unit > 1.0 ? img->unit : 1.0));

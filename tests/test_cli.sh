@@ -105,6 +105,8 @@ ok "$S" info seams16.png
 has '^size: 67x45$'
 ok "$S" export seams.exr --height seams8.tga
 ok "$S" info seams8.tga --depth-map
+ok "$S" info seams.exr --depth-map
+errhas "though a strata document holds heights"
 echo "not a png" >bad.png
 bad "$S" info bad.png
 bad "$S" info doc.jpg
@@ -477,6 +479,14 @@ check '[[ ! -e never.exr ]]'
 printf 'stroke nosuch : 1,1\n' >bad2.strokes
 bad "$S" sculpt seams.exr --script bad2.strokes -o never.exr
 errhas "no brush preset named 'nosuch'"
+# undo lines with nothing to undo (the cap dropped the step) are said, once
+printf 'stroke add radius=100 : 100,100 150,150\nundo\nundo\nredo\n' >idle.strokes
+ok "$S" sculpt seams.exr --script idle.strokes --undo-cap 0 -o idle.exr
+errhas "3 undo or redo lines had nothing to undo or redo \\(the first: line 2\\); the undo cap dropped"
+printf 'stroke raise : 10,10\nundo\n' >redoable.strokes
+ok "$S" sculpt seams.exr --script redoable.strokes -o redoable.exr
+has "undo history: 0 steps and 1 to redo"
+check '! grep -q "nothing to undo" err.txt'
 bad "$S" sculpt seams.exr --script missing.strokes -o never.exr
 bad "$S" sculpt missing.exr --script good.strokes -o never.exr
 bad "$S" sculpt seams.exr --script good.strokes -o never.png
