@@ -19,6 +19,7 @@ typedef struct step {
     int n;
     tile_image *tiles;
     size_t bytes;
+    unsigned long id; /* the state the step leads to (st_history_state) */
 } step;
 
 struct st_history {
@@ -30,6 +31,9 @@ struct st_history {
     step cur;
     int cur_alloc;
     size_t last_bytes;
+    /* states: the next id, and the state below steps[0] (0: the map the
+     * history began with, else the last step the cap dropped) */
+    unsigned long next_id, base_id;
 };
 
 /* Texels of a tile. */
@@ -85,7 +89,7 @@ static void free_step(step *s)
         free(s->tiles[i].after);
     }
     free(s->tiles);
-    *s = (step){0, NULL, 0};
+    *s = (step){0, NULL, 0, 0};
 }
 
 int st_history_create(const st_map *m, int tile_size, size_t cap, st_history **out)
@@ -216,7 +220,8 @@ int st_history_end(st_history *h, const st_map *m, size_t *dropped)
     free(after);
     s->n = k;
     step done = *s;
-    h->cur = (step){0, NULL, 0};
+    done.id = ++h->next_id;
+    h->cur = (step){0, NULL, 0, 0};
     h->cur_alloc = 0;
     if (!k) {
         free_step(&done);
@@ -230,6 +235,7 @@ int st_history_end(st_history *h, const st_map *m, size_t *dropped)
     size_t n_drop = 0;
     while (h->bytes > h->cap && h->count > 0) {
         h->bytes -= h->steps[0].bytes;
+        h->base_id = h->steps[0].id; /* undoing all that is left gets there */
         free_step(&h->steps[0]);
         memmove(h->steps, h->steps + 1, (size_t)(h->count - 1) * sizeof *h->steps);
         h->count--;
@@ -287,5 +293,9 @@ bool st_history_redo(st_history *h, st_map *m, st_tiles *dirty)
 
 size_t st_history_bytes(const st_history *h) { return h->bytes; }
 int st_history_undo_count(const st_history *h) { return h->done; }
+unsigned long st_history_state(const st_history *h)
+{
+    return h->done ? h->steps[h->done - 1].id : h->base_id;
+}
 int st_history_redo_count(const st_history *h) { return h->count - h->done; }
 size_t st_history_last_step_bytes(const st_history *h) { return h->last_bytes; }

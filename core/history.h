@@ -51,6 +51,13 @@ void st_history_abort(st_history *h, st_map *m, st_tiles *dirty);
 bool st_history_undo(st_history *h, st_map *m, st_tiles *dirty);
 bool st_history_redo(st_history *h, st_map *m, st_tiles *dirty);
 
+/* The map's state as the history knows it: an id that changes with every
+ * step recorded, undone or redone, and comes back when undo or redo returns
+ * to a state (a save remembers it, to tell unsaved changes from none). A
+ * state whose way back the cap dropped, or that a new stroke cut off from
+ * the redo list, never comes back. 0: the map the history began with. */
+unsigned long st_history_state(const st_history *h);
+
 size_t st_history_bytes(const st_history *h);
 int st_history_undo_count(const st_history *h);
 int st_history_redo_count(const st_history *h);

@@ -82,6 +82,7 @@ typedef struct editor {
     double last_x, last_y;
     bool clicked;
     bool dirty;         /* changes since the last save */
+    unsigned long saved_state; /* the history's state (st_history_state) saved last */
     bool quit_asked;
     double last_autosave, autosave_every; /* seconds; 0: never */
     bool wrote_recovery; /* this session's autosave made the recovery file */
@@ -169,6 +170,7 @@ static int save_map(editor *e, const char *path)
         return rc;
     }
     e->dirty = false;
+    e->saved_state = st_history_state(e->doc->hist);
     e->save_error[0] = '\0';
     set_message(e, "saved", path);
     printf("strata edit: saved %s\n", path);
@@ -222,8 +224,17 @@ static int autosave(editor *e)
 }
 
 /* Reports a stroke the document refused (out of memory): nothing changed. */
+/* Whether the map differs from what was saved last, as the history tells
+ * it: undo and redo back to the saved state leave nothing unsaved, and a
+ * stroke that changed nothing (or was refused) changes nothing. */
+static void note_changes(editor *e)
+{
+    e->dirty = st_history_state(e->doc->hist) != e->saved_state;
+}
+
 static void stroke_done(editor *e, int rc, size_t dropped)
 {
+    note_changes(e);
     if (rc) {
         fprintf(stderr, "strata edit: %s\n", st_error_detail());
         set_message(e, "", st_error_detail());
@@ -434,7 +445,7 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         ask_for_file(e, true);
     } else if (ctrl && key == GLFW_KEY_Z) {
         if (shift ? st_doc_redo(e->doc) : st_doc_undo(e->doc))
-            e->dirty = true;
+            note_changes(e);
     } else if (ctrl && key == GLFW_KEY_S) {
         save_map(e, e->save_path);
     } else if (key == GLFW_KEY_LEFT_BRACKET) {
@@ -515,6 +526,7 @@ static void open_document(editor *e, const char *path)
     e->gdoc = gd;
     save_path_for(path, info.native, e->save_path, sizeof e->save_path);
     e->dirty = false;
+    e->saved_state = st_history_state(d->hist);
     frame_map(e);
     st_frame_invalidate(e->frame);
     if (info.how[0]) {
@@ -1124,7 +1136,8 @@ int st_cmd_edit(int argc, char **argv)
             int arc = st_doc_apply(e.doc, c);
             if (c->op == ST_OP_STROKE)
                 stroke_done(&e, arc, 0);
-            e.dirty = true;
+            else
+                note_changes(&e);
             if (next_cmd == script.n)
                 printf("strata edit: replay done (%d lines)\n", script.n), fflush(stdout);
         }

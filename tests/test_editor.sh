@@ -205,6 +205,18 @@ check '[[ $code -eq 1 ]]'
 check 'grep -q "lost the display; the unsaved changes are in the recovery file" lost.txt'
 check '"$X" same sculpted.exr "$STRATA_RECOVERY"'
 
+# strokes undone leave nothing unsaved: the next signal writes no recovery
+mv "$STRATA_RECOVERY" "$T/recovery-lost.exr"
+"$S" d.exr --replay ru.strokes >undone.txt 2>&1 &
+pid=$!
+for _ in $(seq 300); do grep -q "replay done" undone.txt 2>/dev/null && break; sleep 0.1; done
+sleep 0.5
+kill -TERM $pid
+wait $pid
+check 'grep -q "stopped by signal 15; nothing unsaved" undone.txt'
+check '[[ ! -e "$STRATA_RECOVERY" ]]'
+mv "$T/recovery-lost.exr" "$STRATA_RECOVERY"
+
 # the open and save buttons (Ctrl+O, Ctrl+Shift+S): the desktop's dialog where
 # there is one (here a stand-in zenity on PATH that answers with a path), the
 # typed path otherwise; real key presses through XTEST

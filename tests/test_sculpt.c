@@ -611,6 +611,76 @@ static void test_history_cap_and_redo(void **state)
     st_doc_destroy(&d);
 }
 
+/* The history's state id tells unsaved changes from none: over random
+ * strokes, undos and redos (with a cap that drops steps), whenever the id
+ * is one seen before, the map is the one it was then; and a stroke that
+ * changed the map gives an id never seen. */
+static void test_history_state_follows_the_map(void **state)
+{
+    (void)state;
+    rng r = {2024};
+    const int w = 96, h = 64;
+    enum { MAXSEEN = 256 };
+    unsigned long ids[MAXSEEN];
+    float *maps[MAXSEEN];
+    int seen = 0;
+    size_t returns = 0, drops = 0;
+    for (int trial = 0; trial < 6; trial++) {
+        st_map *m = flat_map(w, h, 0.3f);
+        st_doc *d = NULL;
+        /* about three strokes' worth: old steps fall off */
+        assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP, (size_t)(trial % 2 ? 400 : 64) << 10, &d),
+                         ST_OK);
+        seen = 0;
+        for (int step = 0; step < 40; step++) {
+            int op = rng_int(&r, 0, 5);
+            unsigned long before = st_history_state(d->hist);
+            bool changed_map = false;
+            if (op <= 1) {
+                if (op == 0 ? st_doc_undo(d) : st_doc_redo(d))
+                    assert_true(st_history_state(d->hist) != before);
+                else
+                    assert_true(st_history_state(d->hist) == before);
+            } else {
+                st_brush b = *preset(op == 5 ? "smooth" : "raise");
+                b.radius = 2.0f + rng_f(&r) * 10.0f;
+                float pt[2] = {rng_f(&r) * (w + 8) - 4, rng_f(&r) * (h + 8) - 4};
+                float *was = malloc(map_bytes(d->map));
+                memcpy(was, d->map->px, map_bytes(d->map));
+                size_t dropped0 = d->stats.dropped_steps;
+                assert_int_equal(st_doc_stroke(d, &b, 0, pt, 1), ST_OK);
+                drops += d->stats.dropped_steps - dropped0;
+                changed_map = memcmp(was, d->map->px, map_bytes(d->map)) != 0;
+                free(was);
+                /* a stroke that changed the map leads somewhere new; one
+                 * that changed nothing stays */
+                if (!changed_map)
+                    assert_true(st_history_state(d->hist) == before);
+            }
+            unsigned long now = st_history_state(d->hist);
+            int k = 0;
+            while (k < seen && ids[k] != now)
+                k++;
+            if (k < seen) {
+                assert_false(changed_map);
+                if (memcmp(maps[k], d->map->px, map_bytes(d->map)))
+                    fail_msg("trial %d step %d: state %lu came back with another map", trial,
+                             step, now);
+                returns += now != before;
+            } else if (seen < MAXSEEN) {
+                ids[seen] = now;
+                maps[seen] = malloc(map_bytes(d->map));
+                memcpy(maps[seen++], d->map->px, map_bytes(d->map));
+            }
+        }
+        for (int k = 0; k < seen; k++)
+            free(maps[k]);
+        st_doc_destroy(&d);
+    }
+    print_message("states came back %zu times; the cap dropped %zu steps\n", returns, drops);
+    assert_true(returns > 20 && drops > 5);
+}
+
 /* Pyramids left unbuilt (for the GPU to fill) are built on the CPU by the
  * first call that edits, before the map changes, or when asked: a stroke on
  * such a document ends with the pyramids a full rebuild makes, every one of
@@ -839,6 +909,7 @@ int main(void)
         cmocka_unit_test(test_bad_scripts),
         cmocka_unit_test(test_bad_presets),
         cmocka_unit_test(test_history_cap_and_redo),
+        cmocka_unit_test(test_history_state_follows_the_map),
         cmocka_unit_test(test_level_rects_cover_ancestors),
         cmocka_unit_test(test_unbuilt_pyramids_are_built_before_an_edit),
         cmocka_unit_test(test_failed_fill_is_counted_and_built),
