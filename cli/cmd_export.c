@@ -100,6 +100,21 @@ int st_cmd_export(int argc, char **argv)
                 "--layers, --shader glsl DIR");
         return st_cmd_error(cmd);
     }
+    if (prefix && (!prefix[0] || prefix[strlen(prefix) - 1] == '/')) {
+        st_fail(ST_ERR_ARG, "--layers '%s': the prefix needs a name (out/rock writes "
+                "out/rock_layer0.png ..)", prefix);
+        return st_cmd_error(cmd);
+    }
+    char eb[8];
+    bool any_exr = false;
+    for (int i = 0; i < 3; i++) {
+        const char *f = i == 0 ? hfile : i == 1 ? nxfile : nyfile;
+        any_exr |= f && !strcmp(st_path_ext(f, eb), "exr");
+    }
+    if (half && !any_exr) {
+        st_fail(ST_ERR_ARG, "--half applies to EXR files, and this export writes none");
+        return st_cmd_error(cmd);
+    }
     /* no file written twice, and none over the map it is made from */
     const char *names[3] = {"--height", "--normals-x", "--normals-y"};
     const char *files[3] = {hfile, nxfile, nyfile};

@@ -40,11 +40,14 @@ int st_cmd_render(int argc, char **argv)
     st_render_params rp = st_render_default(512, 512);
     rp.opts.linear = rp.opts.binary = 0; /* set only by --linear and --binary */
     st_load_opts lo = {0};
+    /* every method but the last, exact, which runs on the CPU only */
+    static const char *const methods[] = {"maxmin", "maxmin-paper", "maxmin-naive", "relief",
+                                          NULL};
     static const char *const views[] = {"shaded", "iterations", "inversions", "layers", "height",
                                         NULL}; /* st_view order */
     const st_opt opts[] = {
         ST_OPT("-o", ST_OPT_STR, &outp),
-        ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = st_method_names),
+        ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = methods),
         ST_OPT("--size", ST_OPT_SIZE, size, .lo = 1, .hi = 8192),
         ST_OPT("--camera", ST_OPT_VEC3, cam, .given = &have_camera, .form = "YAW,PITCH,DIST"),
         ST_OPT("--light", ST_OPT_FN, light, .fn = parse_light, .given = &have_light),
@@ -90,9 +93,8 @@ int st_cmd_render(int argc, char **argv)
         st_fail(ST_ERR_ARG, "-o '%s': renders are written as PNG (name it .png)", outp);
         return st_cmd_error(cmd);
     }
-    if (rp.opts.method == ST_METHOD_EXACT) {
-        st_fail(ST_ERR_ARG, "--method exact: the exact walk runs on the CPU only; render uses the "
-                "GPU methods");
+    if ((rp.opts.linear || rp.opts.binary) && rp.opts.method != ST_METHOD_RELIEF) {
+        st_fail(ST_ERR_ARG, "--linear and --binary apply to --method relief only");
         return st_cmd_error(cmd);
     }
     if (st_afile_can_write(outp)) /* before the work, not after it */

@@ -113,6 +113,9 @@ static void progress_start(term_progress *t, const char *cmd)
     const char *mode = getenv("STRATA_PROGRESS");
     *t = (term_progress){.cmd = cmd};
     t->lines = mode && !strcmp(mode, "lines");
+    if (mode && mode[0] && !t->lines && strcmp(mode, "off"))
+        fprintf(stderr, "strata %s: warning: STRATA_PROGRESS=%s is not 'lines' or 'off'; "
+                "progress shows on a terminal only\n", cmd, mode);
     bool live = !t->lines && !(mode && !strcmp(mode, "off")) && isatty(2);
     if (t->lines || live)
         st_progress_hook(on_progress, t);

@@ -285,7 +285,7 @@ int st_script_load(const char *path, const st_presets *presets, st_script *out)
             break;
     }
     if (!rc && ferror(f))
-        rc = st_fail(ST_ERR_IO, "cannot read script '%s'", path);
+        rc = st_fail(ST_ERR_IO, "cannot read script '%s': %s", path, strerror(errno));
     fclose(f);
     if (!rc && memchr(text, '\0', n))
         rc = st_fail(ST_ERR_FORMAT, "script '%s' is not a text file", path);

@@ -985,6 +985,11 @@ int st_cmd_edit(int argc, char **argv)
         st_fail(ST_ERR_ARG, "--save '%s': a map document is an .exr file", save_to);
         return st_cmd_error(cmd);
     }
+    if (shot && strcmp(st_path_ext(shot, eb), "png")) {
+        st_fail(ST_ERR_ARG, "--screenshot '%s': screenshots are written as PNG (name it .png)",
+                shot);
+        return st_cmd_error(cmd);
+    }
     int ww = win[0], wh = win[1];
     editor e = {.load = load};
     st_load_info info = {.native = true};

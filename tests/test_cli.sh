@@ -345,6 +345,16 @@ ok "$S" export doc.exr --height h.png --normals-x nx.png --normals-y ny.tga
 errhas 'ny.tga.*8 bits'
 ok "$S" export doc.exr --height half.exr --half
 errhas 'half floats'
+bad "$S" export doc.exr --height half.png --half
+errhas "applies to EXR files"
+bad "$S" export doc.exr --layers ''
+bad "$S" export doc.exr --layers somedir/
+check '[[ ! -e _layer0.png && ! -e somedir ]]'
+STRATA_PROGRESS=bogus "$S" info doc.exr >out.txt 2>err.txt
+check '[[ $? -eq 0 ]] && grep -q "STRATA_PROGRESS=bogus is not" err.txt'
+mkdir -p a-folder
+bad "$S" sculpt doc.exr --script a-folder -o never.exr
+errhas "Is a directory"
 ok "$S" export doc.exr --layers lay
 has 'lay_layer3_normal.png: 4 surfaces'
 check '[[ -f lay_layer0.png && -f lay_layer3_normal.png ]]'
@@ -405,6 +415,9 @@ for v in shaded iterations inversions layers height; do
 done
 ok "$S" render seams.exr -o relief.png --size 40x40 --method relief --linear 16 --binary 4 --no-shadows --light 10,80
 bad "$S" render seams.exr -o x.png --method exact
+check '! grep -q "exact" <<<"$(sed "s/.exact. is not//" err.txt)"'
+bad "$S" render seams.exr -o x.png --linear 5
+errhas "apply to --method relief only"
 ok "$S" render seams.exr -o hl.png --size 40x40 --view height --layer 2
 bad "$S" render seams.exr -o x.png --view height --layer 5
 bad "$S" render seams.exr -o x.png --view xray

@@ -150,6 +150,9 @@ run "$S" d.exr --replay r.strokes --save doc.png --quit
 check '[[ $? -eq 1 && $(wc -l <err.txt) -eq 1 ]] && grep -q "a map document is an .exr file" err.txt'
 check '[[ ! -e doc.png && ! -e "$STRATA_RECOVERY" ]]'
 
+run "$S" d.exr --screenshot shot.jpg --quit
+check '[[ $? -eq 1 && $(wc -l <err.txt) -eq 1 && ! -e shot.jpg ]] && grep -q "written as PNG" err.txt'
+
 # --brushes DIR: the editor's presets (and its replay's) come from there
 mkdir -p mybrushes
 cp "$(dirname "$0")/../brushes/raise.brush" mybrushes/mine.brush
