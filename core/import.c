@@ -406,8 +406,9 @@ static int make_heights(const char *path, st_map *m, const st_image *img, const 
         return st_fail(ST_ERR_VALUE, "cannot read '%s' with --normalize: every height is %g, so "
                        "there is no range to map onto [0,1]", path, r.lo * unit);
     if (!o->normalize && (r.lo < 0.0 || r.hi > 1.0))
-        return st_fail(ST_ERR_VALUE, "cannot read '%s': its heights span [%g, %g], outside [0,1] "
-                       "(--normalize maps that range onto [0,1])", path, r.lo * unit, r.hi * unit);
+        return st_fail(ST_ERR_VALUE, "cannot read '%s' %s: its heights span [%g, %g], outside "
+                       "[0,1] (--normalize maps that range onto [0,1])", path, ch->how,
+                       r.lo * unit, r.hi * unit);
     size_t n = (size_t)m->w * (size_t)m->h;
     int used = m->ch;
     if (!r.nodata && !o->normalize && !o->depth_convention)

@@ -350,6 +350,8 @@ errhas "applies to EXR files"
 bad "$S" export doc.exr --layers ''
 bad "$S" export doc.exr --layers somedir/
 check '[[ ! -e _layer0.png && ! -e somedir ]]'
+ok "$S" info doc.exr --size 30x20
+errhas "a RAW16 size .* does not apply to 'doc.exr'"
 STRATA_PROGRESS=bogus "$S" info doc.exr >out.txt 2>err.txt
 check '[[ $? -eq 0 ]] && grep -q "STRATA_PROGRESS=bogus is not" err.txt'
 mkdir -p a-folder
