@@ -150,6 +150,11 @@ int st_stb_read(const char *path, st_image *out)
         rc = st_fail(ST_ERR_FORMAT, "cannot read '%s': %s", path, cut);
     }
     int is16 = !rc && stbi_is_16_bit_from_memory(bytes, len);
+    /* a grey PNG of 1, 2 or 4 bits, which stb widens to 8 (code x 255 /
+     * (2^bits - 1), the same height): said as the file has it */
+    int png_bits = nbytes > 25 && !memcmp(bytes, "\x89PNG", 4) && bytes[25] == 0 && bytes[24] < 8
+                       ? bytes[24]
+                       : 0;
     if (!rc) {
         data = is16 ? (void *)stbi_load_16_from_memory(bytes, len, &w, &h, &comp, 0)
                     : (void *)stbi_load_from_memory(bytes, len, &w, &h, &comp, 0);
@@ -165,7 +170,7 @@ int st_stb_read(const char *path, st_image *out)
     }
     out->bits = is16 ? 16 : 8;
     out->unit = is16 ? 65535.0 : 255.0;
-    snprintf(out->sample, sizeof out->sample, "%d-bit", out->bits);
+    snprintf(out->sample, sizeof out->sample, "%d-bit", png_bits ? png_bits : out->bits);
     st_image_name_layout(out);
     size_t n = (size_t)w * (size_t)h * (size_t)comp;
     if (is16) {

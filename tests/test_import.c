@@ -61,6 +61,95 @@ static float code_to_h(unsigned code, unsigned max) { return (float)code / (floa
 
 /* ---- PNG: grey, grey + alpha, RGB, RGBA at 8 and 16 bits ---- */
 
+/* ---- a grey PNG of fewer than 8 bits, made by hand (stb writes 8 and 16) ---- */
+
+static uint32_t crc32_of(const unsigned char *b, size_t n)
+{
+    uint32_t c = 0xffffffffu;
+    for (size_t i = 0; i < n; i++) {
+        c ^= b[i];
+        for (int k = 0; k < 8; k++)
+            c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
+    }
+    return c ^ 0xffffffffu;
+}
+
+static size_t put_be32(unsigned char *p, uint32_t v)
+{
+    p[0] = (unsigned char)(v >> 24), p[1] = (unsigned char)(v >> 16);
+    p[2] = (unsigned char)(v >> 8), p[3] = (unsigned char)v;
+    return 4;
+}
+
+/* A chunk at out: length, type, data, CRC. Returns its size. */
+static size_t put_chunk(unsigned char *out, const char *type, const unsigned char *d, size_t n)
+{
+    size_t at = put_be32(out, (uint32_t)n);
+    memcpy(out + at, type, 4);
+    memcpy(out + at + 4, d, n);
+    at += 4 + n;
+    return at + put_be32(out + at, crc32_of(out + 4, n + 4));
+}
+
+/* A w x h grey PNG of `bits` (1, 2 or 4) bits holding codes[], its pixel
+ * data in one stored zlib block. Returns its size in out. */
+static size_t make_low_bit_png(unsigned char *out, int w, int h, int bits, const int *codes)
+{
+    unsigned char raw[512] = {0}, z[600];
+    size_t row = ((size_t)w * (size_t)bits + 7) / 8 + 1, n = row * (size_t)h;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            size_t bit = (size_t)x * (size_t)bits;
+            raw[(size_t)y * row + 1 + bit / 8] |=
+                (unsigned char)(codes[y * w + x] << (8 - bits - (int)(bit % 8)));
+        }
+    uint32_t a = 1, b2 = 0;
+    for (size_t i = 0; i < n; i++)
+        a = (a + raw[i]) % 65521u, b2 = (b2 + a) % 65521u;
+    size_t zn = 0;
+    z[zn++] = 0x78, z[zn++] = 0x01, z[zn++] = 0x01;
+    z[zn++] = (unsigned char)n, z[zn++] = (unsigned char)(n >> 8);
+    z[zn++] = (unsigned char)~n, z[zn++] = (unsigned char)(~n >> 8);
+    memcpy(z + zn, raw, n);
+    zn += n;
+    zn += put_be32(z + zn, (b2 << 16) | a);
+    unsigned char ihdr[13] = {0};
+    put_be32(ihdr, (uint32_t)w);
+    put_be32(ihdr + 4, (uint32_t)h);
+    ihdr[8] = (unsigned char)bits; /* colour type 0: grey */
+    memcpy(out, "\x89PNG\r\n\x1a\n", 8);
+    size_t at = 8;
+    at += put_chunk(out + at, "IHDR", ihdr, sizeof ihdr);
+    at += put_chunk(out + at, "IDAT", z, zn);
+    return at + put_chunk(out + at, "IEND", NULL, 0);
+}
+
+/* 1-, 2- and 4-bit grey: said as the file has it, each code read as
+ * code / (2^bits - 1). */
+static void test_png_low_bit_grey(void **state)
+{
+    (void)state;
+    rng r = {4};
+    for (int bits = 1; bits <= 4; bits *= 2) {
+        int w = 7, h = 5, codes[35];
+        float want[35];
+        for (int i = 0; i < w * h; i++) {
+            codes[i] = rng_int(&r, 0, (1 << bits) - 1);
+            want[i] = (float)codes[i] / (float)((1 << bits) - 1);
+        }
+        unsigned char file[1024];
+        write_bytes(path("low.png"), file, make_low_bit_png(file, w, h, bits, codes));
+        st_load_info info;
+        st_map *m = load(path("low.png"), NULL, &info);
+        char said[32];
+        snprintf(said, sizeof said, "%d-bit grey", bits);
+        if (!strstr(info.how, said))
+            fail_msg("%d-bit PNG: '%s'", bits, info.how);
+        expect_heights(m, want, 1e-6f);
+        st_map_destroy(&m);
+    }
+}
+
 static void test_png_grey_layouts(void **state)
 {
     (void)state;
@@ -948,6 +1037,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_png_grey_layouts),
+        cmocka_unit_test(test_png_low_bit_grey),
         cmocka_unit_test(test_normal_height_tga),
         cmocka_unit_test(test_png16_dem_with_zeros),
         cmocka_unit_test(test_bmp_and_jpeg),
