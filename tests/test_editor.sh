@@ -171,11 +171,20 @@ run env STRATA_RECOVERY="$T/nosuch/recovery.exr" "$S" d.exr --replay many.stroke
 check '[[ $? -eq 0 && $(grep -c "autosave failed" err.txt) -eq 1 ]]'
 check '[[ $("$X" pngcount f0.png 0 $PANEL 255 191 76) -gt 40 ]]'
 
+# Starts the editor on d.exr replaying $1 in the background, its output in
+# $2 (any further words go before the command: an environment, say), and
+# waits until the replay is done; $pid is the editor's.
+replay_in_background() {
+    local strokes=$1 log=$2
+    shift 2
+    "$@" "$S" d.exr --replay "$strokes" >"$log" 2>&1 &
+    pid=$!
+    for _ in $(seq 300); do grep -q "replay done" "$log" 2>/dev/null && break; sleep 0.1; done
+    sleep 0.5
+}
+
 # SIGTERM: the recovery file holds the edited map, and --recover opens it
-"$S" d.exr --replay r.strokes >term.txt 2>&1 &
-pid=$!
-for _ in $(seq 300); do grep -q "replay done" term.txt 2>/dev/null && break; sleep 0.1; done
-sleep 0.5
+replay_in_background r.strokes term.txt
 kill -TERM $pid
 wait $pid
 code=$?
@@ -196,10 +205,7 @@ done
 Xvfb :$LOST_NUM -screen 0 800x600x24 -ac -nolisten tcp >/dev/null 2>&1 &
 lost_pid=$!
 for _ in $(seq 50); do [[ -e /tmp/.X11-unix/X$LOST_NUM ]] && break; sleep 0.1; done
-DISPLAY=:$LOST_NUM "$S" d.exr --replay r.strokes >lost.txt 2>&1 &
-pid=$!
-for _ in $(seq 300); do grep -q "replay done" lost.txt 2>/dev/null && break; sleep 0.1; done
-sleep 0.5
+replay_in_background r.strokes lost.txt env DISPLAY=:$LOST_NUM
 kill $lost_pid
 wait $lost_pid 2>/dev/null
 wait $pid
@@ -210,10 +216,7 @@ check '"$X" same sculpted.exr "$STRATA_RECOVERY"'
 
 # strokes undone leave nothing unsaved: the next signal writes no recovery
 mv "$STRATA_RECOVERY" "$T/recovery-lost.exr"
-"$S" d.exr --replay ru.strokes >undone.txt 2>&1 &
-pid=$!
-for _ in $(seq 300); do grep -q "replay done" undone.txt 2>/dev/null && break; sleep 0.1; done
-sleep 0.5
+replay_in_background ru.strokes undone.txt
 kill -TERM $pid
 wait $pid
 check 'grep -q "stopped by signal 15; nothing unsaved" undone.txt'
