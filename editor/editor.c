@@ -6,6 +6,7 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -568,20 +569,21 @@ static void ask_for_file(editor *e, bool save)
     }
 }
 
-/* Text in the panel's width, broken at spaces; returns the y under it. */
+/* Text in the panel's width, broken at spaces (a word wider than the
+ * panel where it must be); returns the y under it. */
 static float panel_text(st_ui *ui, float y, const char *text, const float rgba[4])
 {
-    const size_t cols = (PANEL_W - 16) / 6; /* stb_easy_font's glyphs are 6 pixels apart */
-    char line[64];
+    const float room = (float)(PANEL_W - 16);
+    char line[256];
     while (*text) {
-        size_t n = strlen(text);
-        if (n > cols) {
-            n = cols;
-            for (size_t i = cols; i > cols / 2; i--)
-                if (text[i] == ' ') {
-                    n = i;
-                    break;
-                }
+        size_t n = strlen(text), fit = 1;
+        while (fit < n && fit < sizeof line - 1 && st_ui_text_width(text, fit + 1) <= room)
+            fit++;
+        if (fit < n) {
+            size_t at = fit;
+            while (at > fit / 2 && text[at] != ' ')
+                at--;
+            n = text[at] == ' ' ? at : fit;
         }
         snprintf(line, sizeof line, "%.*s", (int)n, text);
         st_ui_text(ui, 10, y, line, rgba);
@@ -1055,6 +1057,15 @@ int st_cmd_edit(int argc, char **argv)
         snprintf(e.save_path, sizeof e.save_path, "untitled.exr");
     if (info.how[0] && !save_to && path)
         snprintf(e.message, sizeof e.message, "imported; saves go to %.600s", e.save_path);
+    if (recover) {
+        /* the recovered changes are unsaved until a save: marked, asked
+         * about on close, and the recovery file is this session's own (a
+         * save, or quitting without one when asked, lets it go) */
+        e.saved_state = ULONG_MAX;
+        e.dirty = e.wrote_recovery = true;
+        snprintf(e.message, sizeof e.message, "recovered, not saved yet: Ctrl+S saves to %.500s",
+                 e.save_path);
+    }
     if (!display) {
         if (replay && st_doc_run_script(e.doc, &script, false))
             rc = st_cmd_error(cmd);
@@ -1304,8 +1315,8 @@ int st_cmd_edit(int argc, char **argv)
             if (e.dirty && !e.quit_asked) {
                 e.quit_asked = true;
                 glfwSetWindowShouldClose(e.win, GLFW_FALSE);
-                snprintf(e.message, sizeof e.message,
-                         "unsaved changes: Ctrl+S saves, Q or close quits");
+                /* shown now (set_message asks for a redraw), not at the next input */
+                set_message(&e, "unsaved changes:", "Ctrl+S saves, Q or close quits");
             } else {
                 break;
             }

@@ -2,6 +2,7 @@
 
 #include <glad/gl.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -116,6 +117,13 @@ void st_ui_text(st_ui *ui, float x, float y, const char *text, const float rgba[
         const float *c = (const float *)(buf + (size_t)q * 64 + 32);
         quad(ui, x + a[0] * 1.5f, y + a[1] * 1.5f, x + c[0] * 1.5f, y + c[1] * 1.5f, rgba);
     }
+}
+
+float st_ui_text_width(const char *text, size_t n)
+{
+    char copy[512];
+    snprintf(copy, sizeof copy, "%.*s", (int)(n < sizeof copy - 1 ? n : sizeof copy - 1), text);
+    return (float)stb_easy_font_width(copy) * 1.5f; /* drawn at scale 1.5 */
 }
 
 bool st_ui_row(st_ui *ui, float x, float y, float w, const char *text, bool on)

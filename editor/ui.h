@@ -6,6 +6,7 @@
 #define ST_UI_H
 
 #include <stdbool.h>
+#include <stddef.h>
 
 typedef struct st_ui st_ui;
 
@@ -17,6 +18,8 @@ void st_ui_destroy(st_ui **ui);
 void st_ui_begin(st_ui *ui, int w, int h, float mx, float my, bool clicked, bool down);
 void st_ui_rect(st_ui *ui, float x, float y, float w, float h, const float rgba[4]);
 void st_ui_text(st_ui *ui, float x, float y, const char *text, const float rgba[4]);
+/* The width in pixels st_ui_text draws the first n characters of text in. */
+float st_ui_text_width(const char *text, size_t n);
 /* A text row that can be clicked; returns true when it was clicked this frame.
  * `on` draws it highlighted. */
 bool st_ui_row(st_ui *ui, float x, float y, float w, const char *text, bool on);

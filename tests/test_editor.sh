@@ -223,6 +223,14 @@ check 'grep -q "stopped by signal 15; nothing unsaved" undone.txt'
 check '[[ ! -e "$STRATA_RECOVERY" ]]'
 mv "$T/recovery-lost.exr" "$STRATA_RECOVERY"
 
+# a recovered document is unsaved until it is saved: the recovery file
+# stays after a session that did not save it, and goes with the save
+check 'run "$S" --recover --screenshot r0.png --quit'
+check '[[ -e "$STRATA_RECOVERY" ]]'
+check 'run "$S" --recover --save recovered.exr --quit'
+check '"$X" same sculpted.exr recovered.exr && [[ ! -e "$STRATA_RECOVERY" ]]'
+cp "$T/recovery-term.exr" "$STRATA_RECOVERY"
+
 # the open and save buttons (Ctrl+O, Ctrl+Shift+S): the desktop's dialog where
 # there is one (here a stand-in zenity on PATH that answers with a path), the
 # typed path otherwise; real key presses through XTEST
@@ -321,6 +329,30 @@ ZEN
     check 'wait_for "saved other16.exr" ed.txt && [[ -s other16.exr ]]'
     kill -TERM $ed_pid; wait $ed_pid
     check 'cmp -s other16.png other16-before.png'
+    # the title's mark: a recovered document is unsaved; a stroke marks the
+    # document, and undoing it back to what was saved clears the mark
+    title_ends() { # title_ends PATTERN: waits up to 10 s for the title to match
+        for _ in $(seq 100); do
+            xdotool getwindowname "$wid" 2>/dev/null | grep -q -- "$1" && return 0
+            sleep 0.1
+        done
+        return 1
+    }
+    cp "$T/recovery-term.exr" "$STRATA_RECOVERY"
+    check 'session --recover STRATA_DIALOG=none'
+    check 'title_ends "untitled.exr \*$"'
+    kill -TERM $ed_pid; wait $ed_pid
+    check 'session d.exr STRATA_DIALOG=none'
+    check 'title_ends "d.exr$"'
+    sleep 1
+    xdotool mousemove --window "$wid" 700 450 mousedown 1
+    for x in 710 730 750 770 790; do xdotool mousemove --window "$wid" $x 450; sleep 0.05; done
+    xdotool mouseup 1
+    check 'title_ends "d.exr \*$"'
+    xdotool key ctrl+z
+    check 'title_ends "d.exr$"'
+    kill -TERM $ed_pid; wait $ed_pid
+    check 'grep -q "nothing unsaved" ed.txt'
     rm -f "$STRATA_RECOVERY"
 else
     note_fail "xdotool is missing (scripts/setup.sh installs it)"
