@@ -570,7 +570,8 @@ static void ask_for_file(editor *e, bool save)
 }
 
 /* Text in the panel's width, broken at spaces (a word wider than the
- * panel where it must be); returns the y under it. */
+ * panel where it must be); returns the y under it. With no ui, only
+ * measures. */
 static float panel_text(st_ui *ui, float y, const char *text, const float rgba[4])
 {
     const float room = (float)(PANEL_W - 16);
@@ -586,7 +587,8 @@ static float panel_text(st_ui *ui, float y, const char *text, const float rgba[4
             n = text[at] == ' ' ? at : fit;
         }
         snprintf(line, sizeof line, "%.*s", (int)n, text);
-        st_ui_text(ui, 10, y, line, rgba);
+        if (ui)
+            st_ui_text(ui, 10, y, line, rgba);
         y += 14;
         text += n;
         while (*text == ' ')
@@ -724,6 +726,15 @@ static void draw_panel(editor *e, int fw, int fh)
              st_history_redo_count(e->doc->hist));
     st_ui_text(e->ui, 10, y, line, fg);
     y += 22;
+    /* what the user must read (a question, an error, the path typed) stays
+     * in the window when the panel is taller than it: over the rows above */
+    float need = e->typing ? 32.0f
+                           : (e->save_error[0] ? panel_text(NULL, 0, e->save_error, warn) + 4 : 0) +
+                                 (e->message[0] ? panel_text(NULL, 0, e->message, dim) : 0);
+    if (y + need + 4 > (float)fh) {
+        y = fmaxf((float)fh - need - 4, 0.0f);
+        st_ui_rect(e->ui, 0, y - 6, PANEL_W, (float)fh - y + 6, bg);
+    }
     if (e->typing) {
         snprintf(line, sizeof line, "%s: %.200s_", e->typing_save ? "save as" : "open", e->typed);
         st_ui_text(e->ui, 10, y, line, warn);
