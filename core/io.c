@@ -158,7 +158,8 @@ int st_pyramid_save_dir(const st_pyramid *p, const st_map *m, const float *bound
     /* the bounds, which the pyramid does not store, for the write */
     st_image made = {0};
     const st_level *L0 = &p->lv[0];
-    if (!L0->px && !bounds) {
+    bool smooth = p->surface == ST_SURFACE_SMOOTH;
+    if (smooth && !bounds) {
         int rc = st_image_alloc(&made, L0->w, L0->h, L0->ch);
         if (rc)
             return rc;
@@ -171,7 +172,7 @@ int st_pyramid_save_dir(const st_pyramid *p, const st_map *m, const float *bound
         snprintf(file, sizeof file, "%s/level_%02d.exr", dir, k);
         const st_level *L = &p->lv[k];
         st_image img = {.w = L->w, .h = L->h, .nch = L->ch, .pad = 4 - L->ch,
-                        .px = L->px ? L->px : (float *)bounds}; /* RGBA, pinned */
+                        .px = k == 0 && smooth ? (float *)bounds : L->px}; /* RGBA, pinned */
         st_image_name_rgba(&img);
         rc = st_exr_write(file, &img, ST_EXR_FLOAT);
     }

@@ -43,18 +43,25 @@ void st_reduce_texel(st_reduce reduce, const float *const child[4], int n, float
     st_cover_intervals(iv, m, out);
 }
 
-/* Texel (x, y) of level `src`, computed from the map m when the level is
- * not stored (the footprint bounds). */
+/* Texel (x, y) of level `src`: with a map m, src is the smooth model's
+ * level 0, the footprint bounds, computed from m; else stored. */
 static void source_texel(const st_map *m, const st_level *src, int x, int y, float out[4])
 {
-    if (src->px)
-        st_level_get(src, x, y, out);
-    else
+    if (m)
         st_smooth_bound(m, x, y, out);
+    else
+        st_level_get(src, x, y, out);
 }
 
-static bool reduce_rect(st_reduce reduce, const st_map *m, const st_level *src, st_level *dst,
-                        st_rect r)
+/* The map whose bounds level k of p is (NULL: level k is stored). */
+static const st_map *bounds_of(const st_pyramid *p, int k, const st_map *m)
+{
+    return k == 0 && p->surface == ST_SURFACE_SMOOTH ? m : NULL;
+}
+
+/* Reduces rect r of dst from src (the bounds of bounds_map when given). */
+static bool reduce_rect(st_reduce reduce, const st_map *bounds_map, const st_level *src,
+                        st_level *dst, st_rect r)
 {
     bool changed = false;
     for (int y = r.y0; y < r.y1; y++) {
@@ -66,7 +73,7 @@ static bool reduce_rect(st_reduce reduce, const st_map *m, const st_level *src, 
                 for (int i = 0; i < 2; i++) {
                     int cx = 2 * x + i, cy = 2 * y + j;
                     if (cx < src->w && cy < src->h)
-                        source_texel(m, src, cx, cy, c[n++]);
+                        source_texel(bounds_map, src, cx, cy, c[n++]);
                 }
             st_reduce_texel(reduce, child, n, v);
             st_level_get(dst, x, y, was);
@@ -79,7 +86,7 @@ static bool reduce_rect(st_reduce reduce, const st_map *m, const st_level *src, 
 
 void st_pyramid_get(const st_pyramid *p, const st_map *m, int k, int x, int y, float out[4])
 {
-    source_texel(m, &p->lv[k], x, y, out);
+    source_texel(bounds_of(p, k, m), &p->lv[k], x, y, out);
 }
 
 size_t st_pyramid_reduce_rect(st_pyramid *p, const st_map *m, int k, st_rect r, bool *changed)
@@ -87,7 +94,7 @@ size_t st_pyramid_reduce_rect(st_pyramid *p, const st_map *m, int k, st_rect r, 
     r = st_rect_clip(r, p->lv[k].w, p->lv[k].h);
     if (st_rect_empty(r))
         return 0;
-    if (reduce_rect(p->reduce, m, &p->lv[k - 1], &p->lv[k], r))
+    if (reduce_rect(p->reduce, bounds_of(p, k - 1, m), &p->lv[k - 1], &p->lv[k], r))
         *changed = true;
     return (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0);
 }
@@ -122,7 +129,7 @@ void st_pyramid_build(st_pyramid *p, const st_map *m)
 {
     st_progress_begin("building the %s pyramid", p->reduce == ST_REDUCE_GAP ? "gap" : "paper");
     for (int k = 1; k < p->levels; k++) {
-        reduce_rect(p->reduce, m, &p->lv[k - 1], &p->lv[k],
+        reduce_rect(p->reduce, bounds_of(p, k - 1, m), &p->lv[k - 1], &p->lv[k],
                     (st_rect){0, 0, p->lv[k].w, p->lv[k].h});
         st_progress_step(1.0 - 1.0 / (double)(1 << (2 * k))); /* level k ends 1 - 4^-k of it */
     }
@@ -198,7 +205,7 @@ static size_t texels_inverted(const float *px, int ch, size_t n)
 
 size_t st_pyramid_inversions(const st_pyramid *p, int k)
 {
-    if (!p->lv[k].px)
+    if (k == 0 && p->surface == ST_SURFACE_SMOOTH)
         return 0; /* the footprint bounds: canonical texels, never inverted */
     return texels_inverted(p->lv[k].px, p->lv[k].ch, (size_t)p->lv[k].w * (size_t)p->lv[k].h);
 }

@@ -39,7 +39,8 @@ typedef enum st_reduce { ST_REDUCE_GAP = 0, ST_REDUCE_PAPER = 1 } st_reduce;
 typedef struct st_level {
     int w, h;
     int ch;    /* channels a texel (map.h): the map's at a column level 0 */
-    float *px; /* w * h * ch floats; NULL for the smooth model's level 0 */
+    float *px; /* w * h * ch floats; NULL for the smooth model's level 0,
+                * which is computed (st_pyramid_get) */
 } st_level;
 
 typedef struct st_pyramid {

@@ -612,7 +612,7 @@ static int compare_compacted(const char *what, int k, const float *got, int stri
  * smooth model `bounds`. */
 static const float *ref_texels(const st_pyramid *ref, int k, const float *bounds)
 {
-    return ref->lv[k].px ? ref->lv[k].px : bounds;
+    return k == 0 && ref->surface == ST_SURFACE_SMOOTH ? bounds : ref->lv[k].px;
 }
 
 /* The search atlas against `ref`, level by level. */
@@ -638,8 +638,9 @@ int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref, const st_ma
     const st_level *L0 = &ref->lv[0];
     /* the footprint bounds, which the CPU pyramid computes where it reads them */
     float *buf = st_malloc(n * 4 * sizeof(float));
-    float *bounds = L0->px ? NULL : st_malloc(n * (size_t)L0->ch * sizeof(float));
-    if (!buf || (!L0->px && !bounds)) {
+    bool smooth = ref->surface == ST_SURFACE_SMOOTH;
+    float *bounds = smooth ? st_malloc(n * (size_t)L0->ch * sizeof(float)) : NULL;
+    if (!buf || (smooth && !bounds)) {
         free(buf);
         free(bounds);
         return st_fail(ST_ERR_NOMEM, "out of memory");
