@@ -208,8 +208,8 @@ int st_cmd_load_map(const char *cmd, const char *path, const st_load_opts *opts,
     if (info->how[0])
         st_cmd_note(cmd, "note", "%s", info->how);
     if (opts && opts->raw_size[0] && strcmp(info->format, "raw16"))
-        st_cmd_note(cmd, "warning", "a RAW16 size (--raw-size, or --size) does not apply to '%s', which "
-                    "holds its own", path);
+        st_cmd_note(cmd, "warning", "a RAW16 size (--raw-size, or --size) does not apply to "
+                    "'%s', which holds its own", path);
     return ST_OK;
 }
 
