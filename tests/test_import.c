@@ -86,7 +86,8 @@ static size_t put_chunk(unsigned char *out, const char *type, const unsigned cha
 {
     size_t at = put_be32(out, (uint32_t)n);
     memcpy(out + at, type, 4);
-    memcpy(out + at + 4, d, n);
+    if (n)
+        memcpy(out + at + 4, d, n);
     at += 4 + n;
     return at + put_be32(out + at, crc32_of(out + 4, n + 4));
 }
