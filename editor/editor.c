@@ -112,7 +112,7 @@ typedef struct editor {
 
 static void set_message(editor *e, const char *what, const char *arg)
 {
-    snprintf(e->message, sizeof e->message, "%s %.600s", what, arg);
+    snprintf(e->message, sizeof e->message, "%.60s %.570s", what, arg);
     e->redraw = true;
 }
 
@@ -179,7 +179,8 @@ static int save_map(editor *e, const char *path)
     return ST_OK;
 }
 
-static int autosave(editor *e);
+static int write_recovery(editor *e, const char *failed);
+static int autosave(editor *e) { return write_recovery(e, "autosave failed"); }
 
 /* The editor whose unsaved changes an exit from under the session must
  * keep: Xlib ends the process with exit(1) when the display goes away (the
@@ -202,8 +203,9 @@ static void keep_changes_at_exit(void)
 }
 
 /* Writes the recovery file when there are unsaved changes. A failure is
- * reported once, on stderr and in the panel, not at every attempt. */
-static int autosave(editor *e)
+ * reported once (as `failed`: what was tried), on stderr and in the panel,
+ * not at every attempt. */
+static int write_recovery(editor *e, const char *failed)
 {
     e->last_autosave = st_seconds();
     if (!e->dirty)
@@ -214,8 +216,10 @@ static int autosave(editor *e)
     if (!rc)
         rc = st_map_save_with(recovery_path(), e->doc->map, ST_EXR_RLE);
     if (rc && !e->autosave_failing) {
-        fprintf(stderr, "strata edit: autosave failed: %s\n", st_error_detail());
-        set_message(e, "autosave failed:", st_error_detail());
+        fprintf(stderr, "strata edit: %s: %s\n", failed, st_error_detail());
+        char what[96];
+        snprintf(what, sizeof what, "%s:", failed);
+        set_message(e, what, st_error_detail());
     } else if (!rc && e->autosave_failing) {
         set_message(e, "autosave works again:", recovery_path());
     }
@@ -1317,7 +1321,8 @@ int st_cmd_edit(int argc, char **argv)
             if (save_to && save_map(&e, save_to) != ST_OK) {
                 /* nothing is lost: the changes go to the recovery file */
                 rc = 1;
-                if (e.dirty && autosave(&e) == ST_OK)
+                if (e.dirty &&
+                    write_recovery(&e, "nor could the changes go to the recovery file") == ST_OK)
                     fprintf(stderr, "strata edit: the changes are in the recovery file %s\n", rec);
             }
             break;

@@ -141,6 +141,12 @@ run "$S" d.exr --replay r.strokes --save nosuch/dir/doc.exr --quit
 check '[[ $? -eq 1 ]] && grep -q "No such file" err.txt && grep -q "changes are in the recovery file" err.txt'
 check '"$X" same sculpted.exr "$STRATA_RECOVERY"'
 rm -f "$STRATA_RECOVERY"
+# and when the recovery file cannot be written either, it says that (not
+# that an autosave failed)
+run env STRATA_RECOVERY="$T/nosuch/recovery.exr" "$S" d.exr --replay r.strokes \
+    --save nosuch/dir/doc.exr --quit
+check '[[ $? -eq 1 ]] && grep -q "nor could the changes go to the recovery file" err.txt'
+check '! grep -q "autosave" err.txt'
 # with nothing unsaved, a failed save claims no recovery file
 run "$S" d.exr --save nosuch/dir/doc.exr --quit
 check '[[ $? -eq 1 ]] && grep -q "No such file" err.txt && ! grep -q "recovery file" err.txt'
