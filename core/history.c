@@ -54,12 +54,17 @@ static void copy_tile(const st_tiles *g, int tile, const st_map *m, float *dst)
                row * sizeof(float));
 }
 
-/* An image of the tile in ch <= m->ch channels back into the map. */
+/* An image of the tile in ch <= m->ch channels back into the map: row by
+ * row where the map stores as many (every image but a step's before-images
+ * from before the map widened). */
 static void paste_tile(const st_tiles *g, int tile, st_map *m, const float *src, int ch)
 {
     st_rect r = st_tiles_rect(g, tile % g->tw, tile / g->tw);
     size_t w = (size_t)(r.x1 - r.x0);
-    for (int y = r.y0; y < r.y1; y++)
+    for (int y = r.y0; y < r.y1 && ch == m->ch; y++)
+        memcpy(m->px + ((size_t)y * (size_t)m->w + (size_t)r.x0) * (size_t)ch,
+               src + (size_t)(y - r.y0) * w * (size_t)ch, w * (size_t)ch * sizeof(float));
+    for (int y = r.y0; y < r.y1 && ch != m->ch; y++)
         for (int x = r.x0; x < r.x1; x++) {
             float t[4];
             st_texels_get(src, ch, (size_t)(y - r.y0) * w + (size_t)(x - r.x0), t);
