@@ -163,7 +163,7 @@ int st_pyramid_save_dir(const st_pyramid *p, const st_map *m, const float *bound
         int rc = st_image_alloc(&made, L0->w, L0->h, L0->ch);
         if (rc)
             return rc;
-        st_smooth_bounds_rows(m, 0, L0->h, made.px, L0->ch);
+        st_smooth_bounds(m, made.px, L0->ch);
         bounds = made.px;
     }
     int rc = ST_OK;

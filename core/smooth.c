@@ -83,13 +83,13 @@ void st_smooth_bound(const st_map *m, int i, int j, float out[4])
     st_cover_intervals(iv, n, out);
 }
 
-void st_smooth_bounds_rows(const st_map *m, int y0, int y1, float *dst, int ch)
+void st_smooth_bounds(const st_map *m, float *dst, int ch)
 {
-    for (int y = y0; y < y1; y++)
+    for (int y = 0; y < m->h; y++)
         for (int x = 0; x < m->w; x++) {
             float v[4];
             st_smooth_bound(m, x, y, v);
-            st_texels_put(dst, ch, (size_t)(y - y0) * (size_t)m->w + (size_t)x, v);
+            st_texels_put(dst, ch, (size_t)y * (size_t)m->w + (size_t)x, v);
         }
 }
 

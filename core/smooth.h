@@ -55,10 +55,10 @@ void st_smooth_taps(const st_map *m, int i, int j, int qx, int qy, float t[4][4]
 /* The footprint bound of texel (i, j), exact in float32. */
 void st_smooth_bound(const st_map *m, int i, int j, float out[4]);
 
-/* Writes the footprint bounds of rows [y0, y1) into dst, row y0 first, as
- * the map's width in texels of `ch` channels each (ch holds them: 1 when
- * the map stores 1, else 4). */
-void st_smooth_bounds_rows(const st_map *m, int y0, int y1, float *dst, int ch);
+/* Writes every texel's footprint bound into dst, w x h texels of `ch`
+ * channels, row-major like the map (ch holds them: 1 when the map stores 1,
+ * else 4). */
+void st_smooth_bounds(const st_map *m, float *dst, int ch);
 
 /* The solid at the point (x, y), x in [0, W), y in [0, H), evaluated in
  * double: up to two closed intervals, lowest first. Returns how many. */

@@ -499,7 +499,7 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
         drop_textures(p);
         texel_needs need = texels_need(m, (st_rect){0, 0, m->w, m->h}, &p->desc);
         p->channels = need.channels;
-            p->texels = need.texels;
+        p->texels = need.texels;
         rc = make_textures(p);
     }
     st_gpu_timer timer;
@@ -646,7 +646,7 @@ int st_gpu_pyramid_compare(st_gpu_pyramid *p, const st_pyramid *ref, const st_ma
         return st_fail(ST_ERR_NOMEM, "out of memory");
     }
     if (bounds)
-        st_smooth_bounds_rows(m, 0, L0->h, bounds, L0->ch);
+        st_smooth_bounds(m, bounds, L0->ch);
     char what[64];
     snprintf(what, sizeof what, "the GPU %s %s pyramid's", st_surface_name(p->desc.surface),
              st_reduce_name(p->desc.reduce));
