@@ -81,6 +81,32 @@ static void test_full_build_matches_cpu(void **state)
                 if (st_gpu_pyramid_check(p, m))
                     fail_msg("%s %dx%d: %s", st_scene_names[s], sizes[i][0], sizes[i][1],
                              st_error_detail());
+                /* read back over a CPU pyramid, with the smooth model's bounds,
+                 * which the CPU computes and does not keep (the dumps' level 0) */
+                st_pyramid *back = NULL, *ref = NULL;
+                assert_int_equal(st_pyramid_alloc_for(m, (st_surface)(k / 2), (st_reduce)(k % 2), &back),
+                                 ST_OK);
+                assert_int_equal(st_pyramid_create_for(m, (st_surface)(k / 2), (st_reduce)(k % 2), &ref),
+                                 ST_OK);
+                float *bounds = (float *)&back; /* must be set */
+                assert_int_equal(st_gpu_pyramid_read_all(p, back, &bounds), ST_OK);
+                assert_int_equal(st_pyramid_compare(back, ref), ST_OK);
+                if (k / 2 == ST_SURFACE_SMOOTH) {
+                    int ch = back->lv[0].ch;
+                    float *want = malloc((size_t)m->w * m->h * (size_t)ch * sizeof(float));
+                    assert_non_null(want);
+                    assert_non_null(bounds);
+                    st_smooth_bounds(m, want, ch);
+                    if (st_level_compare("read-back bounds", 0, m->w, m->h, bounds, ch, want, ch))
+                        fail_msg("%s %dx%d: %s", st_scene_names[s], sizes[i][0], sizes[i][1],
+                                 st_error_detail());
+                    free(want);
+                } else {
+                    assert_null(bounds);
+                }
+                free(bounds);
+                st_pyramid_destroy(&back);
+                st_pyramid_destroy(&ref);
                 st_gpu_pyramid_destroy(&p);
                 st_map_destroy(&m);
             }
