@@ -284,6 +284,16 @@ static void test_map_and_pyramid_round_trips(void **state)
     assert_true(no_temporaries());
 }
 
+/* A random map of up to max_w x max_h texels that needs at most 1, 2 or 4
+ * channels (a height field, one block, anything) as `it` goes round. */
+static st_map *random_kept(rng *r, int it, int max_w, int max_h)
+{
+    int w = rng_int(r, 1, max_w), h = rng_int(r, 1, max_h);
+    st_map *m = random_map(r, w, h, 2);
+    tu_keep_channels(m, it % 3 == 0 ? 1 : it % 3 == 1 ? 2 : 4);
+    return m;
+}
+
 /* A map's file says the channels its texels need (strataChannels), and a
  * load reads only those: a height field into one, one block into two. A
  * file that says too few (written by hand, or damaged) is read whole, with
@@ -293,9 +303,8 @@ static void test_map_files_say_their_channels(void **state)
     (void)state;
     rng r = {99};
     for (int it = 0; it < 60; it++) {
-        int w = rng_int(&r, 1, 300), h = rng_int(&r, 1, 90), keep = it % 3 == 0 ? 1 : it % 3 == 1 ? 2 : 4;
-        st_map *m = random_map(&r, w, h, 2);
-        tu_keep_channels(m, keep);
+        st_map *m = random_kept(&r, it, 300, 90);
+        int w = m->w, h = m->h;
         int need = st_map_channels_needed(m);
         /* saved from four channels: the file says what the texels need */
         assert_int_equal(st_map_save(path("n.exr"), m), ST_OK);
@@ -391,9 +400,8 @@ static void test_export_all_writes_the_texels(void **state)
     (void)state;
     rng r = {515};
     for (int it = 0; it < 12; it++) {
-        int w = rng_int(&r, 1, 90), h = rng_int(&r, 1, 70), keep = it % 3 == 0 ? 1 : it % 3 == 1 ? 2 : 4;
-        st_map *m = random_map(&r, w, h, 2);
-        tu_keep_channels(m, keep);
+        st_map *m = random_kept(&r, it, 90, 70);
+        int w = m->w, h = m->h;
         st_map_narrow(m);
         assert_int_equal(st_export_all(m, path("ex"), ST_NORMALS_GL), ST_OK);
         st_image img;
