@@ -86,7 +86,8 @@ typedef struct editor {
     unsigned long saved_state; /* the history's state (st_history_state) saved last */
     bool quit_asked;
     double last_autosave, autosave_every; /* seconds; 0: never */
-    bool wrote_recovery; /* this session's autosave made the recovery file */
+    bool wrote_recovery; /* the recovery file is this session's: its autosave made
+                          * it, or the session recovered from it */
     bool autosave_failing, rebuild_failing; /* reported once, until they work again */
     char save_error[256]; /* why the last save failed, until one succeeds */
     bool title_dirty;     /* the window title shows unsaved changes */
