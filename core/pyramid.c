@@ -84,11 +84,6 @@ static bool reduce_rect(st_reduce reduce, const st_map *bounds_map, const st_lev
     return changed;
 }
 
-void st_pyramid_get(const st_pyramid *p, const st_map *m, int k, int x, int y, float out[4])
-{
-    source_texel(bounds_of(p, k, m), &p->lv[k], x, y, out);
-}
-
 size_t st_pyramid_reduce_rect(st_pyramid *p, const st_map *m, int k, st_rect r, bool *changed)
 {
     r = st_rect_clip(r, p->lv[k].w, p->lv[k].h);

@@ -85,9 +85,6 @@ void st_pyramid_repoint(st_pyramid *p, const st_map *m);
 /* Frees the owned levels and sets *p to NULL; accepts NULL. */
 void st_pyramid_destroy(st_pyramid **p);
 
-/* Texel (x, y) of level k of p, a pyramid of m: stored, or for level 0
- * of the smooth model computed from the map. */
-void st_pyramid_get(const st_pyramid *p, const st_map *m, int k, int x, int y, float out[4]);
 
 /* Reduces one texel of level k+1 from up to four children. */
 void st_reduce_texel(st_reduce reduce, const float *const child[4], int n, float out[4]);
@@ -144,6 +141,18 @@ static inline void st_level_get(const st_level *l, int x, int y, float out[4])
 static inline void st_level_put(st_level *l, int x, int y, const float v[4])
 {
     st_texels_put(l->px, l->ch, (size_t)y * (size_t)l->w + (size_t)x, v);
+}
+
+/* Texel (x, y) of level k of p, a pyramid of m: stored, or for level 0
+ * of the smooth model computed from the map (inline: the trace's every
+ * step reads one). */
+static inline void st_pyramid_get(const st_pyramid *p, const st_map *m, int k, int x, int y,
+                                  float out[4])
+{
+    if (k == 0 && p->surface == ST_SURFACE_SMOOTH)
+        st_smooth_bound(m, x, y, out);
+    else
+        st_level_get(&p->lv[k], x, y, out);
 }
 
 /* Compares w x h texels bit for bit, as four heights each (got stores
