@@ -40,6 +40,13 @@ static inline st_rect st_rect_clip(st_rect r, int w, int h)
     return r;
 }
 
+/* The texels a and b share; may come out empty. */
+static inline st_rect st_rect_meet(st_rect a, st_rect b)
+{
+    return (st_rect){a.x0 > b.x0 ? a.x0 : b.x0, a.y0 > b.y0 ? a.y0 : b.y0,
+                     a.x1 < b.x1 ? a.x1 : b.x1, a.y1 < b.y1 ? a.y1 : b.y1};
+}
+
 /* The smallest rectangle holding a and b (an empty one adds nothing). */
 static inline st_rect st_rect_union(st_rect a, st_rect b)
 {

@@ -4,12 +4,13 @@
 // its four taps share, each as [min of the bottoms, max of the tops], or the
 // texel's own blocks where the taps disagree; then the cover rule.
 uniform ivec2 u_map;
+uniform ivec2 u_origin; // the corner of the page drawn (src.glsl)
 
 int blocks_of(vec4 t) { return t.x > t.y ? (t.z > t.w ? 2 : 1) : 0; }
 
 void main()
 {
-    ivec2 p = ivec2(gl_FragCoord.xy);
+    ivec2 p = ivec2(gl_FragCoord.xy) + u_origin;
     // the 3x3 texels around p, clamped to the map: quarter (qx, qy) has the
     // taps t[3 * (qy + j) + qx + i], i, j in {0, 1}; t[4] is the texel itself
     vec4 t[9];

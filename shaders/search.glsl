@@ -1,7 +1,8 @@
 // The ray search in the column model (DESIGN section 3), the GPU twin of
 // core/trace.c: the same loop, the same float expressions in the same order,
 // so that CPU and GPU can be compared ray by ray. Shared by raysearch.frag and
-// render.frag (the loader puts it after the #version line).
+// render.frag (the loader puts it after the #version line, and pages.glsl
+// before it).
 //   u_method: ST_METHOD_MAXMIN (gap pyramid), ST_METHOD_MAXMIN_PAPER,
 //   ST_METHOD_MAXMIN_NAIVE (paper pyramid), ST_METHOD_RELIEF (level 0 only);
 //   the loader defines these and ST_LEVELS from the C code.
@@ -15,8 +16,9 @@ uniform sampler2D u_atlas; // every level in one texture, level k at u_off[k]
 uniform ivec2 u_off[ST_LEVELS];
 #else
 uniform sampler2D u_lv[ST_LEVELS]; // one texture per level; GLSL 3.30 indexes them by constants only
-#ifdef ST_PLANES
-uniform sampler2D u_lv0_p[3]; // level 0's G, B, A planes (R in u_lv[0]), planes.glsl
+#ifdef ST_LV0_PAGES
+uniform sampler2D u_lv0_p[3]; // level 0's pages after the first (in u_lv[0]), pages.glsl
+uniform ivec2 u_lv0_split;
 #endif
 #endif
 uniform ivec2 u_lsize[ST_LEVELS];
@@ -44,10 +46,8 @@ vec4 fetch(int k, ivec2 p)
 #endif
 #else
     switch (k) {
-#ifdef ST_PLANES
-    case 0:
-        return vec4(texelFetch(u_lv[0], p, 0).x, texelFetch(u_lv0_p[0], p, 0).x,
-                    texelFetch(u_lv0_p[1], p, 0).x, texelFetch(u_lv0_p[2], p, 0).x);
+#ifdef ST_LV0_PAGES
+    case 0: return paged_texel(u_lv[0], u_lv0_p[0], u_lv0_p[1], u_lv0_p[2], u_lv0_split, p);
 #else
     case 0: return texelFetch(u_lv[0], p, 0);
 #endif
@@ -146,16 +146,16 @@ int g_surf = -1; // the surface the smooth leaf hit: 0..3 as R, G, B, A; -1 a wa
 
 #ifdef ST_SMOOTH
 uniform sampler2D u_leaf; // the map's texels
-#ifdef ST_PLANES
-uniform sampler2D u_leaf_p[3]; // their G, B, A planes (R in u_leaf)
+#ifdef ST_LEAF_PAGES
+uniform sampler2D u_leaf_p[3]; // their pages after the first (in u_leaf), pages.glsl
+uniform ivec2 u_leaf_split;
 #endif
 
 vec4 leaf_texel(ivec2 p)
 {
     ivec2 c = clamp(p, ivec2(0), u_map - 1);
-#ifdef ST_PLANES
-    vec4 t = vec4(texelFetch(u_leaf, c, 0).x, texelFetch(u_leaf_p[0], c, 0).x,
-                  texelFetch(u_leaf_p[1], c, 0).x, texelFetch(u_leaf_p[2], c, 0).x);
+#ifdef ST_LEAF_PAGES
+    vec4 t = paged_texel(u_leaf, u_leaf_p[0], u_leaf_p[1], u_leaf_p[2], u_leaf_split, c);
 #else
     vec4 t = texelFetch(u_leaf, c, 0);
 #endif

@@ -79,8 +79,8 @@ set_tests_properties(test_cli PROPERTIES ENVIRONMENT
 # The GPU search without the level atlas (the path of the largest maps).
 add_test(NAME test_gpu_no_atlas COMMAND test_gpu --no-atlas)
 set_tests_properties(test_gpu_no_atlas PROPERTIES TIMEOUT 600)
-add_test(NAME test_gpu_planes COMMAND test_gpu --planes)
-set_tests_properties(test_gpu_planes PROPERTIES TIMEOUT 600)
+add_test(NAME test_gpu_pages COMMAND test_gpu --pages)
+set_tests_properties(test_gpu_pages PROPERTIES TIMEOUT 600)
 
 # The editor's context backend: a real GLFW window under a virtual X display.
 find_program(XVFB_RUN xvfb-run REQUIRED)

@@ -438,7 +438,7 @@ if [[ -n ${SHADERS:-} ]]; then
     cp "$SHADERS"/* broken-shaders/
     echo "this is not GLSL;" >>broken-shaders/render.frag
     bad env STRATA_SHADER_DIR="$T/broken-shaders" "$S" render seams.exr -o broken.png --size 32x32
-    errhas 'shader search.glsl\+normals.glsl\+render.frag does not compile: .+'
+    errhas 'shader pages.glsl\+search.glsl\+normals.glsl\+render.frag does not compile: .+'
     bad env STRATA_SHADER_DIR="$T/nowhere" "$S" render seams.exr -o broken.png --size 32x32
     errhas 'cannot read shader'
 fi

@@ -28,7 +28,7 @@ static st_gl_context ctx;
 static st_gpu *gpu;
 static st_presets presets;
 static bool no_atlas; /* --no-atlas: every pyramid searches its level textures */
-static bool planes;   /* --planes: every 4-channel level 0 is kept in planes */
+static bool pages;    /* --pages: every level-0 texture (and map copy) is kept in pages */
 
 static st_gpu_pyramid *make_pyramid(const st_map *m, st_surface surface, st_reduce reduce)
 {
@@ -50,9 +50,10 @@ static int gpu_store(const st_gpu_pyramid *p)
 {
     st_gpu_pyramid_info info;
     st_gpu_pyramid_get_info(p, &info);
-    /* planes are made where asked, and never with an atlas */
-    assert_int_equal(info.planes, planes && info.store == 4 ? 4 : 1);
-    assert_false(info.planes > 1 && info.atlas);
+    /* pages are made where asked, and never with an atlas */
+    assert_int_equal(info.pages, pages ? 4 : 1);
+    assert_int_equal(info.texel_pages, pages ? 4 : 1);
+    assert_false(info.pages > 1 && info.atlas);
     return info.store;
 }
 
@@ -116,8 +117,8 @@ static void test_full_build_matches_cpu(void **state)
  * sub-rectangles of a larger source (the row stride the map's texels have),
  * in 1, 2 or 4 channels a texel (as a map stores them), come back bit for
  * bit from every format in 1, 2 or 4 channels: those both the source and the
- * texture keep, the others as 0; in planes too, over sizes that leave
- * partial bands. */
+ * texture keep, the others as 0; in pages too (split where the uploads
+ * and reads are not), over sizes that leave partial bands. */
 static void test_target_transfers_round_trip(void **state)
 {
     (void)state;
@@ -126,9 +127,9 @@ static void test_target_transfers_round_trip(void **state)
     const int chans[3] = {1, 2, 4};
     const struct {
         st_gpu_format format;
-        int planes, channels;
+        int pages, channels;
     } kinds[] = {{ST_GPU_R32F, 1, 1}, {ST_GPU_RG32F, 1, 2}, {ST_GPU_RGBA32F, 1, 4},
-                 {ST_GPU_RGBA32F, 4, 4}};
+                 {ST_GPU_R32F, 4, 1}, {ST_GPU_RG32F, 4, 2}, {ST_GPU_RGBA32F, 4, 4}};
     for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++)
         for (size_t ki = 0; ki < sizeof kinds / sizeof kinds[0]; ki++)
             for (int sc = 0; sc < 3; sc++)
@@ -141,7 +142,7 @@ static void test_target_transfers_round_trip(void **state)
                         src[i] = rng_f(&r) * 3.0f - 1.0f;
                     st_gpu_target *t = NULL;
                     st_gpu_target_desc d = {.width = w, .height = h, .format = kinds[ki].format,
-                                            .planes = kinds[ki].planes};
+                                            .pages = kinds[ki].pages};
                     assert_int_equal(st_gpu_target_create(gpu, &d, &t), ST_OK);
                     int split = h / 2;
                     assert_int_equal(
@@ -294,6 +295,25 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
     assert_true(passes > 0);
 }
 
+/* How many of n GPU hits (the trace grid's floats) agree with the CPU's;
+ * *same_it gets how many took as many iterations, and *hit (may be NULL)
+ * grows by the rays that hit. */
+static size_t agreement(const float *hits, const st_hit *cpu, size_t n, size_t *same_it,
+                        size_t *hit)
+{
+    size_t same_hit = 0;
+    *same_it = 0;
+    for (size_t i = 0; i < n; i++) {
+        const float *px = hits + i * 4;
+        st_hit g = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2], .iters = (int)px[3]};
+        same_hit += st_hit_agree(&g, &cpu[i]);
+        *same_it += g.iters == cpu[i].iters;
+        if (hit)
+            *hit += g.hit;
+    }
+    return same_hit;
+}
+
 static void test_trace_matches_cpu(void **state)
 {
     (void)state;
@@ -335,14 +355,7 @@ static void test_trace_matches_cpu(void **state)
                                                    NULL),
                                  ST_OK);
                 st_trace_grid(m, cp[red], &o, dirs[di], gw, gh, NULL, cpu, NULL);
-                size_t n = (size_t)gw * gh, same_hit = 0, same_it = 0;
-                for (size_t i = 0; i < n; i++) {
-                    const float *px = hits + i * 4;
-                    st_hit g = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2],
-                                .iters = (int)px[3]};
-                    same_hit += st_hit_agree(&g, &cpu[i]);
-                    same_it += g.iters == cpu[i].iters;
-                }
+                size_t n = (size_t)gw * gh, same_it, same_hit = agreement(hits, cpu, n, &same_it, NULL);
                 if (same_hit * 1000 < n * 999 || same_it * 100 < n * 99)
                     fail_msg("%s %s %s dir %zu: hits agree %zu of %zu, iterations %zu", scenes[si],
                              st_surface_name(o.surface), st_method_name(o.method), di, same_hit, n,
@@ -362,6 +375,90 @@ static void test_trace_matches_cpu(void **state)
                   "rays, iterations on %zu\n", agree, rays, agree_it);
     free(hits);
     free(cpu);
+}
+
+/* A GPU whose largest texture is 64 texels wide, as an older GPU's is
+ * smaller than the maps it is given: level 0 and the map copy of a map wider
+ * or taller than that go to pages, which build bit for bit as the CPU's
+ * pyramid and trace as the CPU does; a map more than twice as wide is
+ * refused with a reason. */
+static void test_pages_past_the_texture_size(void **state)
+{
+    (void)state;
+    st_gpu_set_texture_size(gpu, 64);
+    const struct {
+        const char *scene;
+        int w, h;
+    } maps[] = {{"default", 100, 90}, {"seams", 127, 128}, {"single", 65, 3}, {"random", 3, 70}};
+    const float dirs[][3] = {{0.8f, 0.6f, -0.5f}, {-0.3f, 0.9f, -0.02f}};
+    const int gw = 48, gh = 40;
+    float *hits = malloc(sizeof(float) * 4 * gw * gh);
+    st_hit *cpu = malloc(sizeof *cpu * gw * gh);
+    for (size_t i = 0; i < sizeof maps / sizeof maps[0]; i++) {
+        st_map *m = NULL;
+        size_t hit = 0;
+        assert_int_equal(st_scene_create(maps[i].scene, maps[i].w, maps[i].h, &m), ST_OK);
+        if (i == 3) { /* one block a texel: 2-channel texels in pages */
+            for (int k = 0; k < m->w * m->h; k++)
+                m->px[k * 4 + ST_B] = m->px[k * 4 + ST_A] = 0.0f;
+            st_map_narrow(m);
+            assert_int_equal(m->ch, 2);
+        }
+        for (int sf = 0; sf < 2; sf++)
+            for (int r = 0; r < 2; r++) {
+                st_gpu_pyramid *gp = make_pyramid(m, (st_surface)sf, (st_reduce)r);
+                st_gpu_pyramid_info info;
+                st_gpu_pyramid_get_info(gp, &info);
+                assert_int_equal(info.pages, 4);
+                assert_int_equal(info.texel_pages, 4);
+                assert_false(info.atlas);
+                if (st_gpu_pyramid_check(gp, m))
+                    fail_msg("%s %dx%d in pages: %s", maps[i].scene, m->w, m->h,
+                             st_error_detail());
+                st_pyramid *cp = NULL;
+                assert_int_equal(st_pyramid_create_for(m, (st_surface)sf, (st_reduce)r, &cp),
+                                 ST_OK);
+                for (size_t di = 0; di < 2; di++) {
+                    st_trace_opts o = {.method = r == ST_REDUCE_GAP ? ST_METHOD_MAXMIN
+                                                                    : ST_METHOD_MAXMIN_PAPER,
+                                       .surface = (st_surface)sf};
+                    st_trace_stats gs;
+                    assert_int_equal(st_gpu_trace_grid(gpu, gp, &o, dirs[di], gw, gh, hits, &gs,
+                                                       NULL),
+                                     ST_OK);
+                    st_trace_grid(m, cp, &o, dirs[di], gw, gh, NULL, cpu, NULL);
+                    size_t n = (size_t)gw * gh, same_it,
+                           same_hit = agreement(hits, cpu, n, &same_it, &hit);
+                    if (same_hit * 1000 < n * 999 || same_it * 100 < n * 99)
+                        fail_msg("%s %dx%d %s in pages, dir %zu: hits agree %zu of %zu, "
+                                 "iterations %zu", maps[i].scene, m->w, m->h,
+                                 st_method_name(o.method), di, same_hit, n, same_it);
+                }
+                st_pyramid_destroy(&cp);
+                st_gpu_pyramid_destroy(&gp);
+            }
+        if (!hit)
+            fail_msg("%s %dx%d: no ray hit the map", maps[i].scene, maps[i].w, maps[i].h);
+        st_map_destroy(&m);
+    }
+    /* more than twice the largest texture: level 1 would not fit either */
+    st_map *wide = NULL;
+    assert_int_equal(st_map_create(129, 10, &wide), ST_OK);
+    st_gpu_pyramid *p = NULL;
+    assert_int_equal(st_gpu_pyramid_create(gpu, wide, NULL, &p), ST_ERR_LIMIT);
+    assert_null(p);
+    assert_non_null(strstr(st_error_detail(), "over twice this GPU's texture size (64)"));
+    st_map_destroy(&wide);
+    free(hits);
+    free(cpu);
+}
+
+/* The driver's largest texture again, whatever a test left. */
+static int driver_texture_size(void **state)
+{
+    (void)state;
+    st_gpu_set_texture_size(gpu, 0);
+    return 0;
 }
 
 static unsigned char *render(st_map *m, st_method method, st_render_params rp)
@@ -1085,10 +1182,11 @@ static void test_channels_widen_after_carving(void **state)
                                   .display = k < 4};
         assert_int_equal(st_gpu_pyramid_create(gpu, lifted, &pd, &p), ST_OK);
         assert_int_equal(gpu_store(p), 4);
-        if (pd.display) /* planes: no atlas, 4 channels */
-            assert_int_equal(gpu_channels(p), planes ? 4 : 2);
-        /* the texels go to a 2-channel texture (R, G), beside 4-channel levels */
-        assert_int_equal(gpu_texels(p), planes ? 4 : 2);
+        if (pd.display) /* pages: no atlas, 4 channels */
+            assert_int_equal(gpu_channels(p), pages ? 4 : 2);
+        /* the texels go to a 2-channel texture (R, G), beside 4-channel
+         * levels, in pages too */
+        assert_int_equal(gpu_texels(p), 2);
         if (st_gpu_pyramid_check(p, lifted))
             fail_msg("one block, pyramid %d: %s", k, st_error_detail());
         st_gpu_pyramid_destroy(&p);
@@ -1099,7 +1197,7 @@ static void test_channels_widen_after_carving(void **state)
     assert_int_equal(st_doc_create(lifted, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_PAPER,
                                    (size_t)64 << 20, &ld), ST_OK);
     assert_int_equal(st_gpu_doc_create(gpu, ld, &lgd), ST_OK);
-    assert_int_equal(gpu_texels(lgd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), planes ? 4 : 2);
+    assert_int_equal(gpu_texels(lgd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), 2);
     stroke_and_rebuild(ld, "add", 4.0f, 0.95f, (const float[4]){20, 20, 60, 40});
     assert_int_equal(ld->map->ch, 4);
     for (int sf = 0; sf < 2; sf++) {
@@ -1316,10 +1414,10 @@ static int setup(void **state)
         fprintf(stderr, "no GL context: %s\n", st_error_detail());
         return -1;
     }
-    if (planes)
+    if (pages)
         st_gpu_set_texture_limit(gpu, 1);
     print_message("GL: %s, %s%s\n", st_gpu_get_info(gpu)->renderer, st_gpu_get_info(gpu)->version,
-                  no_atlas ? " (no atlas)" : planes ? " (level 0 in planes)" : "");
+                  no_atlas ? " (no atlas)" : pages ? " (level 0 in pages)" : "");
     return st_presets_load_dir(st_presets_default_dir(), &presets, NULL) == ST_OK ? 0 : -1;
 }
 
@@ -1335,13 +1433,14 @@ static int teardown(void **state)
 int main(int argc, char **argv)
 {
     no_atlas = argc > 1 && !strcmp(argv[1], "--no-atlas");
-    planes = argc > 1 && !strcmp(argv[1], "--planes");
+    pages = argc > 1 && !strcmp(argv[1], "--pages");
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_full_build_matches_cpu),
         cmocka_unit_test(test_target_transfers_round_trip),
         cmocka_unit_test(test_quantized_maps_match_cpu),
         cmocka_unit_test(test_incremental_rebuild_after_every_stroke),
         cmocka_unit_test(test_trace_matches_cpu),
+        cmocka_unit_test_teardown(test_pages_past_the_texture_size, driver_texture_size),
         cmocka_unit_test(test_channels_widen_after_carving),
         cmocka_unit_test(test_doc_pyramids_read_back_from_gpu),
         cmocka_unit_test(test_fill_leaves_the_rest_to_the_cpu),

@@ -86,25 +86,28 @@ const st_gpu_info *st_gpu_get_info(const st_gpu *g) { return &g->info; }
 
 void st_gpu_set_texture_limit(st_gpu *g, size_t bytes) { g->texture_limit = bytes; }
 
-const char *st_gpu_plane_defines(const st_gpu_target *src, const st_gpu_target *dst)
+void st_gpu_set_texture_size(st_gpu *g, int size)
 {
-    static const char *const defs[4] = {"", "#define ST_SRC_PLANES 1\n",
-                                        "#define ST_OUT_PLANES 1\n",
-                                        "#define ST_SRC_PLANES 1\n#define ST_OUT_PLANES 1\n"};
-    return defs[(src && src->planes > 1) + 2 * (dst && dst->planes > 1)];
+    GLint max = 0;
+    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max);
+    g->info.max_texture_size = size > 0 && size < max ? size : max;
 }
 
-void st_gpu_bind_planes(const st_gpu_target *t, unsigned prog, const char *name, int unit)
+void st_gpu_bind_pages(const st_gpu_target *t, unsigned prog, const char *name, int unit)
 {
-    if (t->planes < 2)
+    if (t->pages < 2)
         return;
     GLint units[3];
-    for (int c = 0; c < 3; c++) {
-        units[c] = unit + c;
-        glActiveTexture(GL_TEXTURE0 + (GLenum)(unit + c));
-        glBindTexture(GL_TEXTURE_2D, t->tex[1 + c]);
+    for (int i = 0; i < 3; i++) {
+        units[i] = unit + i;
+        glActiveTexture(GL_TEXTURE0 + (GLenum)(unit + i));
+        glBindTexture(GL_TEXTURE_2D, t->tex[1 + i]);
     }
-    glUniform1iv(glGetUniformLocation(prog, name), 3, units);
+    char u[64];
+    snprintf(u, sizeof u, "%s_p", name);
+    glUniform1iv(glGetUniformLocation(prog, u), 3, units);
+    snprintf(u, sizeof u, "%s_split", name);
+    glUniform2i(glGetUniformLocation(prog, u), t->sx, t->sy);
     glActiveTexture(GL_TEXTURE0);
 }
 

@@ -48,10 +48,15 @@ typedef struct st_gpu_info {
 } st_gpu_info;
 
 /* Level-0 textures (and the smooth model's map copy) of more than `bytes` are
- * made as four R32F planes rather than one RGBA32F texture; 0, the default,
- * splits only those the driver refuses in one piece. For tests, and for
- * drivers that accept textures they cannot hold. */
+ * made in four pages (2 x 2 textures, each a quarter of the map) rather than
+ * one; 0, the default, splits only those the driver refuses in one piece.
+ * For tests, and for drivers that accept textures they cannot hold. */
 void st_gpu_set_texture_limit(st_gpu *g, size_t bytes);
+/* Makes the GPU's largest texture side `size` where that is less than the
+ * driver's, as on an older GPU (0: the driver's). A map's level 0 (and map
+ * copy) wider or taller than it is made in pages; a map more than twice as
+ * wide or tall is refused. For tests. */
+void st_gpu_set_texture_size(st_gpu *g, int size);
 
 /* `ctx` must be current and outlive the st_gpu. */
 int st_gpu_create(st_gl_context *ctx, st_gpu **out);
@@ -79,10 +84,11 @@ typedef struct st_gpu_target_desc {
     int width, height;
     st_gpu_format format;
     int attachments; /* 1 or 2 colour textures of the same format */
-    /* RGBA32F with one attachment only: 4 keeps it as four R32F textures
-     * ("planes", R G B A, drawn as four outputs), for a texture too big for
-     * the driver in one piece */
-    int planes;
+    /* one attachment only: 4 keeps it in pages, 2 x 2 textures that split
+     * it at the middle of each side (the first page of a side has the extra
+     * texel of an odd one), for a texture too big for the driver in one
+     * piece */
+    int pages;
 } st_gpu_target_desc;
 
 typedef struct st_gpu_target st_gpu_target;
@@ -91,7 +97,7 @@ typedef struct st_gpu_target st_gpu_target;
  * once here. Errors: ST_ERR_LIMIT, ST_ERR_UNSUPPORTED, ST_ERR_NOMEM. */
 int st_gpu_target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target **out);
 void st_gpu_target_destroy(st_gpu_target **t);
-/* Reads attachment `i` back: w*h*4 bytes (RGBA8) or floats (RGBA32F, planes
+/* Reads attachment `i` back: w*h*4 bytes (RGBA8) or floats (RGBA32F, pages
  * put together), or w*h*2 / w*h floats for RG32F / R32F, bottom row first as
  * GL stores it. */
 int st_gpu_target_read(st_gpu_target *t, int i, void *out);
@@ -127,7 +133,8 @@ typedef struct st_gpu_pyramid_info {
     int channels; /* channels the search reads */
     int store;    /* channels each level texture holds: 1 for a classic height field, else 4 */
     int texels;   /* channels of the texture the map's texels go to: as store, or 2 for one block */
-    int planes;   /* 4 when level 0 is kept as four R32F textures, else 1 */
+    int pages;    /* 4 when level 0 is kept in pages, else 1 */
+    int texel_pages; /* the same for the texture the map's texels go to */
 } st_gpu_pyramid_info;
 
 typedef struct st_gpu_rebuild_info {

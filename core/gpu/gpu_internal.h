@@ -14,35 +14,35 @@
 _Static_assert(ST_LEVELS <= ST_MAX_LEVELS && (1 << (ST_LEVELS - 1)) == ST_MAX_DIM,
                "the shaders' level arrays hold the levels of the largest map");
 
-#define ST_SEARCH_VARIANTS 16
+#define ST_SEARCH_VARIANTS 32
 
-/* Units of a planed texture's G, B, A planes: level 0's and the map copy's
- * for the search (after the pyramid, the leaf, the normals and the inversion
- * level), and a pass's source's (after its own unit 0). */
-#define ST_UNIT_LV0_PLANES (ST_LEVELS + 4)
-#define ST_UNIT_LEAF_PLANES (ST_LEVELS + 7)
-#define ST_UNIT_SRC_PLANES 1
+/* Units of a paged texture's pages after its first: level 0's and the map
+ * copy's for the search (after the pyramid, the leaf, the normals and the
+ * inversion level), and a pass's source's (after its own unit 0). */
+#define ST_UNIT_LV0_PAGES (ST_LEVELS + 4)
+#define ST_UNIT_LEAF_PAGES (ST_LEVELS + 7)
+#define ST_UNIT_SRC_PAGES 1
 
 /* Texture units a public call may touch, and therefore saves and restores:
- * up to the leaf's last plane. */
-#define ST_GPU_UNITS (ST_UNIT_LEAF_PLANES + 3)
+ * up to the leaf's last page. */
+#define ST_GPU_UNITS (ST_UNIT_LEAF_PAGES + 3)
 
 struct st_gpu {
     st_gl_context *ctx;
     st_gpu_info info;
-    /* by st_reduce and by whether the level read is in planes; 0 until used,
+    /* by st_reduce and by whether the level read is in pages; 0 until used,
      * with the locations of the uniforms every pass sets */
     struct {
         unsigned prog;
         int size, src_size;
     } reduce[2][2];
     /* search variants: [0] level textures, [1] atlas RGBA, [2] atlas RG, [3] atlas R,
-     * [4..7] the same for the smooth model, and [8..15] those with level 0
-     * (and the map copy) in planes */
+     * [4..7] the same for the smooth model, +8 with level 0 in pages, +16
+     * with the smooth model's map copy in pages */
     unsigned prog_trace[ST_SEARCH_VARIANTS], prog_render[ST_SEARCH_VARIANTS];
-    unsigned prog_normals[2], prog_bound[2]; /* [planes > 1] */
+    unsigned prog_normals[2], prog_bound[2]; /* [source in pages] */
     unsigned prog_atlas[2]; /* atlas.frag: [0] the channels the search needs, [1] all four */
-    size_t texture_limit; /* level-0 textures over this many bytes are made in planes */
+    size_t texture_limit; /* level-0 textures over this many bytes are made in pages */
     unsigned vao, vbo;
     float *verts;
     size_t verts_cap;
@@ -50,9 +50,13 @@ struct st_gpu {
 
 struct st_gpu_target {
     int w, h, attachments;
-    int planes; /* 1, or 4: tex[0..3] are R32F planes of one RGBA32F texture */
+    /* 1, or 4 in pages: page i, texture tex[i] drawn through fbo[i], holds
+     * st_gpu_page_rect(i) (a page that would be empty has neither); in one
+     * piece, tex[0] and tex[1] are the attachments of fbo[0] */
+    int pages;
+    int sx, sy; /* where the pages split: page (1, 0) starts at x = sx, (0, 1) at y = sy */
     st_gpu_format format;
-    unsigned tex[4], fbo;
+    unsigned tex[4], fbo[4];
 };
 
 struct st_gpu_pyramid {
@@ -82,14 +86,13 @@ struct st_gpu_pyramid {
     /* The channels of the texture the map's texels go to (level 0 of the
      * column model, the smooth model's map copy): 1 (R32F, read as
      * (R, 0, 0, 0)) while every texel is (R, 0, 0, 0), 2 (RG32F) while every
-     * texel is one block (B, A +0), else 4; 4 with planes. The other level
+     * texel is one block (B, A +0), else 4. The other level
      * textures store as st_gpu_pyramid_store says. A stroke that needs more
      * makes every texture again. */
     int texels;
-    /* 4 when level 0 and the map copy are each kept as four R32F planes (a
-     * map too big for the driver's textures in one piece); there is then no
-     * atlas */
-    int planes;
+    /* Level 0 and the map copy are each kept in pages (st_gpu_target) where
+     * the driver refuses them in one piece (or the texture limit says so);
+     * with level 0 in pages there is no atlas. */
 };
 
 /* The channels the level textures store: 1 over a classic height field
@@ -141,7 +144,7 @@ int st_gpu_draw_rects(st_gpu *g, const st_rect *r, int n);
  * uniforms (u_atlas/u_off or u_lv, u_lsize, u_levels, u_map, u_leaf). */
 void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog);
 /* Texels as the shaders see them, whatever the target stores (4 channels,
- * fewer, or planes), and `ch` float channels a texel on the CPU's side (the
+ * or fewer, in one piece or in pages), and `ch` float channels a texel on the CPU's side (the
  * first ch of R, G, B, A, as map.h stores them): uploads rect r from `src`
  * (the texel at r's corner, `stride` texels a row; channels the target lacks
  * are dropped, those src lacks are 0), and reads rows back (absent channels
@@ -157,13 +160,25 @@ static inline st_gpu_target *st_gpu_pyramid_texels(const st_gpu_pyramid *p)
  * target in four. */
 int st_gpu_target_read_rows(st_gpu_target *t, int y0, int y1, float *out, int ch);
 int st_gpu_target_read_rgba(st_gpu_target *t, float *out);
-/* Binds the G, B, A planes of a planed target on units unit..unit+2 and sets
- * the sampler array `name` to them; nothing for a target in one piece.
- * Leaves unit 0 active. */
-void st_gpu_bind_planes(const st_gpu_target *t, unsigned prog, const char *name, int unit);
-/* The defines of a pass reading `src` and writing `dst` (either may be NULL):
- * ST_SRC_PLANES, ST_OUT_PLANES. */
-const char *st_gpu_plane_defines(const st_gpu_target *src, const st_gpu_target *dst);
+/* The texels page i of t holds, in t's coordinates (empty for a page that
+ * is not there). */
+st_rect st_gpu_page_rect(const st_gpu_target *t, int i);
+/* For a paged target: binds pages 1..3 on units unit..unit+2 and sets the
+ * sampler array `name`_p to them and `name`_split to where the pages split
+ * (pages.glsl; page 0 is bound by the caller); nothing for a target in one
+ * piece. Leaves unit 0 active. */
+void st_gpu_bind_pages(const st_gpu_target *t, unsigned prog, const char *name, int unit);
+/* The defines of a pass that reads `src` (src.glsl): ST_SRC_PAGES or none. */
+static inline const char *st_gpu_src_defines(const st_gpu_target *src)
+{
+    return src->pages > 1 ? "#define ST_SRC_PAGES 1\n" : NULL;
+}
+/* Draws rects, in t's texel coordinates, into t with the bound program, page
+ * by page: each page's framebuffer and a viewport over it, with the page's
+ * size in the vec2 uniform at size_loc and its corner in the ivec2 at
+ * origin_loc (the pass adds it to gl_FragCoord). */
+int st_gpu_target_draw_rects(st_gpu *g, st_gpu_target *t, const st_rect *r, int n, int size_loc,
+                             int origin_loc);
 
 /* The #defines that pick the search's variant for `p` (atlas channels,
  * surface model, leaf channels). */

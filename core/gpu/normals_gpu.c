@@ -22,25 +22,26 @@ void st_gpu_normals_destroy(st_gpu_normals **np)
 static int run(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth, const st_rect *r,
                int count)
 {
-    unsigned *cached = &g->prog_normals[p->lv[0]->planes > 1];
+    unsigned *cached = &g->prog_normals[p->lv[0]->pages > 1];
     if (!*cached) {
+        const char *src = st_gpu_src_defines(p->lv[0]);
         char def[128];
-        snprintf(def, sizeof def, "#define ST_OWN_OUTPUTS 1\n%s",
-                 st_gpu_plane_defines(p->lv[0], NULL));
-        int rc = st_shader_program("rect.vert", "planes.glsl+normals.glsl+normals.frag", def, cached);
+        snprintf(def, sizeof def, "#define ST_OWN_OUTPUTS 1\n%s", src ? src : "");
+        int rc = st_shader_program("rect.vert", "pages.glsl+src.glsl+normals.glsl+normals.frag",
+                                   def, cached);
         if (rc)
             return rc;
     }
     GLuint prog = *cached;
     glUseProgram(prog);
-    st_gpu_bind_planes(p->lv[0], prog, "u_src_p", ST_UNIT_SRC_PLANES);
+    st_gpu_bind_pages(p->lv[0], prog, "u_src", ST_UNIT_SRC_PAGES);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, p->lv[0]->tex[0]);
     glUniform1i(glGetUniformLocation(prog, "u_src"), 0);
     glUniform2i(glGetUniformLocation(prog, "u_map"), n->t->w, n->t->h);
     glUniform1f(glGetUniformLocation(prog, "u_depth"), depth);
     glUniform2f(glGetUniformLocation(prog, "u_size"), (float)n->t->w, (float)n->t->h);
-    glBindFramebuffer(GL_FRAMEBUFFER, n->t->fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, n->t->fbo[0]);
     glViewport(0, 0, n->t->w, n->t->h);
     return st_gpu_draw_rects(g, r, count);
 }

@@ -31,25 +31,27 @@ void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out)
     out->store = st_gpu_pyramid_store(p);
     out->channels = p->atlas ? p->channels : out->store; /* without an atlas: the level textures */
     out->texels = p->texels;
-    out->planes = p->planes;
+    out->pages = p->lv[0] ? p->lv[0]->pages : 1;
+    st_gpu_target *t = st_gpu_pyramid_texels(p);
+    out->texel_pages = t ? t->pages : 1;
 }
 
-/* The reduction's program for a level read in `planes`. */
 /* The reduce program for reading `src`, made the first time it is asked
  * for, in use, with its sampler set. */
 static int use_reduce_program(st_gpu *g, st_reduce r, const st_gpu_target *src, GLuint *out)
 {
-    unsigned planes = src->planes > 1;
-    unsigned *prog = &g->reduce[r][planes].prog;
+    unsigned paged = src->pages > 1;
+    unsigned *prog = &g->reduce[r][paged].prog;
     if (!*prog) {
-        int rc = st_shader_program("rect.vert",
-                                   r == ST_REDUCE_GAP ? "planes.glsl+cover.glsl+reduce_gap.frag"
-                                                      : "planes.glsl+reduce_paper.frag",
-                                   st_gpu_plane_defines(src, NULL), prog);
+        int rc = st_shader_program(
+            "rect.vert",
+            r == ST_REDUCE_GAP ? "pages.glsl+src.glsl+cover.glsl+reduce_gap.frag"
+                               : "pages.glsl+src.glsl+reduce_paper.frag",
+            st_gpu_src_defines(src), prog);
         if (rc)
             return rc;
-        g->reduce[r][planes].size = glGetUniformLocation(*prog, "u_size");
-        g->reduce[r][planes].src_size = glGetUniformLocation(*prog, "u_src_size");
+        g->reduce[r][paged].size = glGetUniformLocation(*prog, "u_size");
+        g->reduce[r][paged].src_size = glGetUniformLocation(*prog, "u_src_size");
         glUseProgram(*prog);
         glUniform1i(glGetUniformLocation(*prog, "u_src"), 0); /* kept by the program */
     }
@@ -94,7 +96,7 @@ static int compact(st_gpu_pyramid *p, int k, const st_rect *r, int n)
     glUniform1i(glGetUniformLocation(*prog, "u_src"), 0);
     glUniform2i(glGetUniformLocation(*prog, "u_off"), ox, oy);
     glUniform2f(glGetUniformLocation(*prog, "u_size"), (float)dst->w, (float)dst->h);
-    glBindFramebuffer(GL_FRAMEBUFFER, dst->fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, dst->fbo[0]);
     glViewport(0, 0, dst->w, dst->h);
     int rc = st_gpu_draw_rects(g, moved, n);
     free(moved);
@@ -116,7 +118,7 @@ static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
     if (!p->atlas)
         return ST_OK;
     if (p->channels == 4 && p->lv[k]->format == ST_GPU_RGBA32F) {
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, p->lv[k]->fbo);
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, p->lv[k]->fbo[0]);
         glReadBuffer(GL_COLOR_ATTACHMENT0);
         glActiveTexture(GL_TEXTURE0);
         glBindTexture(GL_TEXTURE_2D, p->atlas->tex[0]);
@@ -130,7 +132,8 @@ static int copy_to_atlas(st_gpu_pyramid *p, int k, const st_rect *r, int n)
 }
 
 /* The smooth model's level 0: the footprint bounds of rects (or the whole
- * map), computed by bound.frag from the map copy. */
+ * map), computed by bound.frag from the map copy, page by page where level 0
+ * is in pages. */
 static int bounds_pass(st_gpu_pyramid *p, const st_rect *r, int n)
 {
     st_gpu *g = p->gpu;
@@ -139,23 +142,21 @@ static int bounds_pass(st_gpu_pyramid *p, const st_rect *r, int n)
         r = &whole;
         n = 1;
     }
-    unsigned *prog = &g->prog_bound[p->planes > 1];
+    unsigned *prog = &g->prog_bound[p->map->pages > 1];
     if (!*prog) {
-        int rc = st_shader_program("rect.vert", "planes.glsl+cover.glsl+bound.frag",
-                                   st_gpu_plane_defines(p->map, p->lv[0]), prog);
+        int rc = st_shader_program("rect.vert", "pages.glsl+src.glsl+cover.glsl+bound.frag",
+                                   st_gpu_src_defines(p->map), prog);
         if (rc)
             return rc;
     }
     glUseProgram(*prog);
-    st_gpu_bind_planes(p->map, *prog, "u_src_p", ST_UNIT_SRC_PLANES);
+    st_gpu_bind_pages(p->map, *prog, "u_src", ST_UNIT_SRC_PAGES);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, p->map->tex[0]);
     glUniform1i(glGetUniformLocation(*prog, "u_src"), 0);
     glUniform2i(glGetUniformLocation(*prog, "u_map"), p->w[0], p->h[0]);
-    glUniform2f(glGetUniformLocation(*prog, "u_size"), (float)p->w[0], (float)p->h[0]);
-    glBindFramebuffer(GL_FRAMEBUFFER, p->lv[0]->fbo);
-    glViewport(0, 0, p->w[0], p->h[0]);
-    int rc = st_gpu_draw_rects(g, r, n);
+    int rc = st_gpu_target_draw_rects(g, p->lv[0], r, n, glGetUniformLocation(*prog, "u_size"),
+                                      glGetUniformLocation(*prog, "u_origin"));
     glBindTexture(GL_TEXTURE_2D, 0);
     return rc;
 }
@@ -165,7 +166,7 @@ static int bounds_pass(st_gpu_pyramid *p, const st_rect *r, int n)
  * descriptor asks) there is no atlas, and the search reads the levels. */
 static int make_atlas(st_gpu_pyramid *p)
 {
-    if (p->desc.no_atlas || p->planes > 1)
+    if (p->desc.no_atlas || p->lv[0]->pages > 1)
         return ST_OK;
     int max = p->gpu->info.max_texture_size, col_h = 0, row_w = 0;
     for (int k = 1; k < p->levels; k++) {
@@ -211,9 +212,9 @@ void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog)
         glActiveTexture(GL_TEXTURE0 + ST_LEVELS);
         glBindTexture(GL_TEXTURE_2D, p->map->tex[0]);
         glUniform1i(glGetUniformLocation(prog, "u_leaf"), ST_LEVELS);
-        st_gpu_bind_planes(p->map, prog, "u_leaf_p", ST_UNIT_LEAF_PLANES);
+        st_gpu_bind_pages(p->map, prog, "u_leaf", ST_UNIT_LEAF_PAGES);
     }
-    st_gpu_bind_planes(p->lv[0], prog, "u_lv0_p", ST_UNIT_LV0_PLANES);
+    st_gpu_bind_pages(p->lv[0], prog, "u_lv0", ST_UNIT_LV0_PAGES);
     if (p->atlas) {
         glActiveTexture(GL_TEXTURE0);
         glBindTexture(GL_TEXTURE_2D, p->atlas->tex[0]);
@@ -248,12 +249,12 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
         rc = use_reduce_program(g, p->desc.reduce, p->lv[k - 1], &prog);
         if (rc)
             break;
-        unsigned planes = p->lv[k - 1]->planes > 1;
-        glUniform2f(g->reduce[p->desc.reduce][planes].size, (float)p->w[k], (float)p->h[k]);
-        glUniform2i(g->reduce[p->desc.reduce][planes].src_size, p->w[k - 1], p->h[k - 1]);
-        glBindFramebuffer(GL_FRAMEBUFFER, p->lv[k]->fbo);
+        unsigned paged = p->lv[k - 1]->pages > 1;
+        glUniform2f(g->reduce[p->desc.reduce][paged].size, (float)p->w[k], (float)p->h[k]);
+        glUniform2i(g->reduce[p->desc.reduce][paged].src_size, p->w[k - 1], p->h[k - 1]);
+        glBindFramebuffer(GL_FRAMEBUFFER, p->lv[k]->fbo[0]);
         glViewport(0, 0, p->w[k], p->h[k]);
-        st_gpu_bind_planes(p->lv[k - 1], prog, "u_src_p", ST_UNIT_SRC_PLANES);
+        st_gpu_bind_pages(p->lv[k - 1], prog, "u_src", ST_UNIT_SRC_PAGES);
         glBindTexture(GL_TEXTURE_2D, p->lv[k - 1]->tex[0]);
         rc = st_gpu_draw_rects(g, r, n);
         if (!rc)
@@ -306,36 +307,24 @@ static int make_level(st_gpu_pyramid *p, int k, st_gpu_target **slot)
     static const st_gpu_format formats[5] = {0, ST_GPU_R32F, ST_GPU_RG32F, 0, ST_GPU_RGBA32F};
     bool texels = slot == &p->map || (slot == &p->lv[0] && p->desc.surface == ST_SURFACE_COLUMNS);
     int ch = texels ? p->texels : st_gpu_pyramid_store(p);
+    size_t bytes = (size_t)p->w[k] * (size_t)p->h[k] * (size_t)ch * sizeof(float);
+    size_t limit = p->gpu->texture_limit;
+    int max = p->gpu->info.max_texture_size;
+    bool big = (limit && bytes > limit) || p->w[k] > max || p->h[k] > max;
     st_gpu_target_desc d = {.width = p->w[k], .height = p->h[k], .format = formats[ch],
-                            .planes = k == 0 && ch == 4 ? p->planes : 1};
+                            .pages = k == 0 && big ? 4 : 1};
     int rc = st_gpu_target_create(p->gpu, &d, slot);
-    /* the first level-0 texture decides for both: what the driver refuses in
-     * one piece is made in planes, which hold all four channels */
-    if ((rc == ST_ERR_NOMEM || rc == ST_ERR_UNSUPPORTED) && k == 0 && p->texels > 1 &&
-        p->planes == 1 && !p->lv[0] && !p->map) {
-        p->planes = d.planes = 4;
-        p->texels = 4;
-        d.format = ST_GPU_RGBA32F;
+    /* a level-0 texture the driver refuses in one piece is made in pages
+     * (the levels above are a quarter of it or less) */
+    if ((rc == ST_ERR_NOMEM || rc == ST_ERR_UNSUPPORTED) && k == 0 && d.pages == 1) {
+        d.pages = 4;
         rc = st_gpu_target_create(p->gpu, &d, slot);
     }
     return rc;
 }
 
-/* Planes for 4-channel level-0 textures past the limit (0: none), before
- * the first is made; the texels then go to planes too. */
-static void choose_planes(st_gpu_pyramid *p)
-{
-    size_t bytes = (size_t)p->w[0] * (size_t)p->h[0] * 4 * sizeof(float);
-    size_t limit = p->gpu->texture_limit;
-    p->planes = st_gpu_pyramid_store(p) == 4 && limit && bytes > limit ? 4 : 1;
-    if (p->planes > 1)
-        p->texels = 4;
-}
-
 static int make_levels(st_gpu_pyramid *p)
 {
-    if (!p->lv[0] && !p->map)
-        choose_planes(p);
     int rc = ST_OK;
     if (p->desc.surface == ST_SURFACE_SMOOTH && !p->map)
         rc = make_level(p, 0, &p->map);
@@ -425,7 +414,6 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
         p->h[k] = h;
     }
     /* the texture the texels go to first: the map copy, or level 0 */
-    choose_planes(p);
     int rc = make_level(p, 0, d->surface == ST_SURFACE_SMOOTH ? &p->map : &p->lv[0]);
     if (!rc)
         rc = upload_rect(p, m, whole);
@@ -454,9 +442,11 @@ static int pyramid_create_top(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d
 {
     *out = NULL;
     st_gpu_pyramid_desc def = {0};
-    if (m->w > g->info.max_texture_size || m->h > g->info.max_texture_size)
-        return st_fail(ST_ERR_LIMIT, "a %dx%d map is over this GPU's texture size (%d)", m->w, m->h,
-                       g->info.max_texture_size);
+    /* level 0 can be paged; level 1 is one texture */
+    int max = g->info.max_texture_size;
+    if ((m->w + 1) / 2 > max || (m->h + 1) / 2 > max)
+        return st_fail(ST_ERR_LIMIT, "a %dx%d map is over twice this GPU's texture size (%d)",
+                       m->w, m->h, max);
     st_gpu_binds b;
     st_gpu_binds_save(&b);
     st_progress_begin("building the pyramid on the GPU");

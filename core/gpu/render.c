@@ -102,15 +102,15 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
                        double *gpu_ms)
 {
     GLuint prog;
-    if (rp->view == ST_VIEW_INVERSIONS && paper->lv[rp->inv_level]->planes > 1)
+    if (rp->view == ST_VIEW_INVERSIONS && paper->lv[rp->inv_level]->pages > 1)
         return st_fail(ST_ERR_UNSUPPORTED, "the inversions view reads a level in one texture; "
                        "level %d of this map is too big for this GPU in one piece (try --level 1)",
                        rp->inv_level);
-    int rc = st_gpu_search_program(g, p, "search.glsl+normals.glsl+render.frag", g->prog_render, &prog);
+    int rc = st_gpu_search_program(g, p, "pages.glsl+search.glsl+normals.glsl+render.frag", g->prog_render, &prog);
     if (rc)
         return rc;
     if (target)
-        glBindFramebuffer(GL_FRAMEBUFFER, target->fbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, target->fbo[0]);
     glUseProgram(prog);
     /* the pyramid on units 0..ST_LEVELS-1 (and the leaf's map on ST_LEVELS),
      * then the inversion level; the column model's normals are computed

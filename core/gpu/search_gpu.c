@@ -9,11 +9,13 @@
 #include "result.h"
 
 /* The program variant of a pyramid: 0..3 (no atlas; an atlas of 4, 2 or 1
- * channels), +4 for the smooth model, +8 with level 0 in planes. */
+ * channels), +4 for the smooth model, +8 with level 0 in pages, +16 with the
+ * smooth model's map copy in pages. */
 static int search_variant(const st_gpu_pyramid *p)
 {
     int v = !p->atlas ? 0 : p->channels == 4 ? 1 : p->channels == 2 ? 2 : 3;
-    return v + (p->desc.surface == ST_SURFACE_SMOOTH ? 4 : 0) + (p->planes > 1 ? 8 : 0);
+    return v + (p->desc.surface == ST_SURFACE_SMOOTH ? 4 : 0) + (p->lv[0]->pages > 1 ? 8 : 0) +
+           (p->map && p->map->pages > 1 ? 16 : 0);
 }
 
 void st_gpu_search_defines(const st_gpu_pyramid *p, char *out, size_t n)
@@ -28,8 +30,9 @@ void st_gpu_search_defines(const st_gpu_pyramid *p, char *out, size_t n)
                                         "#define ST_LEAF_CHANNELS 1\n"};
     int v = search_variant(p);
     bool smooth = v & 4;
-    snprintf(out, n, "%s%s%s%s", defines[v % 4], smooth ? "#define ST_SMOOTH 1\n" : "",
-             smooth ? leaf[v % 4] : "", v & 8 ? "#define ST_PLANES 1\n" : "");
+    snprintf(out, n, "%s%s%s%s%s", defines[v % 4], smooth ? "#define ST_SMOOTH 1\n" : "",
+             smooth ? leaf[v % 4] : "", v & 8 ? "#define ST_LV0_PAGES 1\n" : "",
+             v & 16 ? "#define ST_LEAF_PAGES 1\n" : "");
 }
 
 int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag,
@@ -62,13 +65,13 @@ static int trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
                       int gw, int gh, float *hits, double *gpu_ms)
 {
     GLuint prog;
-    int rc = st_gpu_search_program(g, p, "search.glsl+raysearch.frag", g->prog_trace, &prog);
+    int rc = st_gpu_search_program(g, p, "pages.glsl+search.glsl+raysearch.frag", g->prog_trace, &prog);
     st_gpu_target *t = NULL;
     st_gpu_target_desc d = {.width = gw, .height = gh, .format = ST_GPU_RGBA32F};
     if (!rc)
         rc = st_gpu_target_create(g, &d, &t);
     if (!rc) {
-        glBindFramebuffer(GL_FRAMEBUFFER, t->fbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, t->fbo[0]);
         glUseProgram(prog);
         st_gpu_bind_pyramid(p, prog);
         glUniform2i(glGetUniformLocation(prog, "u_grid"), gw, gh);
