@@ -377,26 +377,49 @@ static int bench_methods(int argc, char **argv)
         }
         st_map_destroy(&m);
     }
-    /* model no more than the scene needs: a height field through 1 channel
-     * against the same search through 4 */
-    for (int variant = 0; variant < 2 && !rc; variant++) {
+    /* the same search in other storage, side by side: a height field
+     * through 1 channel against 4 (model no more than the scene needs), and
+     * the level textures with level 0 and the map copy in one piece against
+     * pages (the storage of maps too big for the driver in one piece) */
+    static const struct {
+        const char *scene, *label;
+        st_gpu_pyramid_desc d;
+        bool pages;
+    } variants[] = {{"single", "maxmin-1ch", {0}, false},
+                    {"single", "maxmin-4ch", {.full = true}, false},
+                    {"default", "maxmin-levels", {.no_atlas = true}, false},
+                    {"default", "maxmin-pages", {.no_atlas = true}, true}};
+    for (size_t vi = 0; vi < sizeof variants / sizeof variants[0] && !rc; vi++) {
         st_map *m = NULL;
         st_gpu_pyramid *p = NULL;
-        rc = st_scene_create("single", size, size, &m);
+        rc = st_scene_create(variants[vi].scene, size, size, &m);
+        st_gpu_set_texture_limit(g, variants[vi].pages ? 1 : 0);
+        st_gpu_rebuild_info bi = {0};
         if (!rc)
-            rc = st_gpu_pyramid_create(g, m, &(st_gpu_pyramid_desc){.full = variant}, &p);
+            rc = st_gpu_pyramid_create(g, m, &variants[vi].d, &p);
+        if (!rc) /* the build's passes again, timed, now that the programs exist */
+            rc = st_gpu_pyramid_rebuild_full(p, m, &bi);
+        st_gpu_set_texture_limit(g, 0);
         st_trace_opts o = {.method = ST_METHOD_MAXMIN};
         st_trace_stats s;
         double trace_ms = 0.0, render_ms = 0.0;
         if (!rc)
             rc = time_method(g, m, p, &o, dir3, size, hits, img, &s, &trace_ms, &render_ms);
         if (!rc) {
-            const char *label = variant ? "maxmin-4ch" : "maxmin-1ch";
-            double mean = s.iters_sum / (double)s.rays;
-            fprintf(csv, "single,smooth,%s,%.3f,%.3f,%.3f,%d,,,,\n", label, trace_ms, render_ms,
-                    mean, s.iters_max);
-            printf("%-8s %-8s %-13s %9.2f %10.2f %10.2f %6d\n", "single", "smooth", label,
-                   trace_ms, render_ms, mean, s.iters_max);
+            st_trace_opts eo = {.method = ST_METHOD_EXACT};
+            st_trace_grid(m, NULL, &eo, dir3, size, size, NULL, ref, NULL);
+            size_t agree = 0;
+            for (size_t i = 0; i < n; i++) {
+                const float *px = hits + i * 4;
+                st_hit h = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2]};
+                agree += st_hit_agree(&h, &ref[i]);
+            }
+            double mean = s.iters_sum / (double)s.rays, pct = 100.0 * (double)agree / (double)n;
+            fprintf(csv, "%s,smooth,%s,%.3f,%.3f,%.3f,%d,%.3f,,,\n", variants[vi].scene,
+                    variants[vi].label, trace_ms, render_ms, mean, s.iters_max, pct);
+            printf("%-8s %-8s %-13s %9.2f %10.2f %10.2f %6d %9.3f   (full rebuild %.2f ms)\n",
+                   variants[vi].scene, "smooth", variants[vi].label, trace_ms, render_ms, mean,
+                   s.iters_max, pct, bi.gpu_ms);
         }
         st_gpu_pyramid_destroy(&p);
         st_map_destroy(&m);

@@ -536,8 +536,11 @@ check '[[ $(head -1 rb/rebuild.csv) == size,radius,full_ms,incremental_ms,dirty_
 check '[[ $(wc -l <rb/rebuild.csv) -eq 5 ]]'
 check 'awk -F, "NR > 1 && (\$3 <= 0 || \$4 <= 0 || \$5 < 1) { exit 1 }" rb/rebuild.csv'
 ok "$S" bench methods --size 32 -o bm
-# 4 scenes x 2 surface models x 6 methods, the 1- and 4-channel rows, a header
-check '[[ $(wc -l <bm/methods.csv) -eq 51 ]]'
+# 4 scenes x 2 surface models x 6 methods, the 1- and 4-channel rows, level 0
+# in one piece and in pages, a header
+check '[[ $(wc -l <bm/methods.csv) -eq 53 ]]'
+# pages change where texels are kept, not what the search does
+check 'awk -F, "\$3 == \"maxmin-levels\" { l = \$6 \",\" \$7 \",\" \$8 } \$3 == \"maxmin-pages\" { p = \$6 \",\" \$7 \",\" \$8 } END { exit !(l != \"\" && l == p) }" bm/methods.csv'
 check 'grep -q "^seams,columns,maxmin,.*,100.000,0,0,1.000$" bm/methods.csv'
 check 'grep -q "^seams,smooth,maxmin,.*,100.000,0,0," bm/methods.csv'
 ok "$S" bench frames --map 64 --view 32 -o bf
