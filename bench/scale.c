@@ -1,5 +1,6 @@
 /* strata bench scale: what big maps cost. For each size and kind of map
- * (a height field, and the 4-layer default scene) it writes the map, then
+ * (a height field, the same lifted into one floating block a texel, and the
+ * 4-layer default scene) it writes the map, then
  * runs strata's own commands on it as child processes and records their
  * wall time and peak resident memory (scale.csv); beside them a plain
  * single-threaded decode of the same file, the floor any reader pays. For
@@ -22,6 +23,16 @@
 #include "progress.h"
 #include "result.h"
 #include "scenes.h"
+
+/* The height field lifted off the floor: each column [0, h] becomes the
+ * block [h / 4, h], one block a texel in two channels. */
+static int lift(st_map *m)
+{
+    int rc = st_map_fit(m, 2);
+    for (size_t i = 0; !rc && i < (size_t)m->w * (size_t)m->h; i++)
+        m->px[2 * i + 1] = 0.25f * m->px[2 * i];
+    return rc;
+}
 
 /* Runs this program with args (NULL-terminated, args[0] is the command),
  * its output to `log`; the wall seconds and peak RSS in MiB come back. */
@@ -175,11 +186,13 @@ int st_bench_scale(int argc, char **argv)
     static const struct {
         const char *scene;
         int layers;
-    } kinds[] = {{"single", 1}, {"default", 4}};
+    } kinds[] = {{"single", 1}, {"single", 2}, {"default", 4}};
     for (int si = 0; si < ns && !rc; si++)
-        for (int ki = 0; ki < 2 && !rc; ki++) {
+        for (int ki = 0; ki < 3 && !rc; ki++) {
             st_map *m = NULL;
             rc = st_scene_create(kinds[ki].scene, sizes[si], sizes[si], &m);
+            if (!rc && kinds[ki].layers == 2)
+                rc = lift(m);
             if (!rc)
                 rc = st_map_save(map, m);
             char png[4200], exr[4200];

@@ -18,12 +18,16 @@ do for [ext in 'png svg'] {
   plot for [c in 'decode-1-thread info render sculpt edit'] 'scale.csv' \
          using (row(4, c) ? $1 : NaN):4 with linespoints lw 2 pt 7 title c.', 4 layers', \
        for [c in 'decode-1-thread render edit'] 'scale.csv' \
-         using (row(1, c) ? $1 : NaN):4 with linespoints lw 1 dt 2 pt 6 title c.', height field'
+         using (row(1, c) ? $1 : NaN):4 with linespoints lw 1 dt 2 pt 6 title c.', height field', \
+       for [c in 'render edit'] 'scale.csv' \
+         using (row(2, c) ? $1 : NaN):4 with linespoints lw 1 dt 3 pt 4 title c.', one block'
   set ylabel 'peak resident memory (MiB, log)'
   plot for [c in 'decode-1-thread info render sculpt edit'] 'scale.csv' \
          using (row(4, c) ? $1 : NaN):5 with linespoints lw 2 pt 7 title c.', 4 layers', \
        for [c in 'decode-1-thread render edit'] 'scale.csv' \
-         using (row(1, c) ? $1 : NaN):5 with linespoints lw 1 dt 2 pt 6 title c.', height field'
+         using (row(1, c) ? $1 : NaN):5 with linespoints lw 1 dt 2 pt 6 title c.', height field', \
+       for [c in 'render edit'] 'scale.csv' \
+         using (row(2, c) ? $1 : NaN):5 with linespoints lw 1 dt 3 pt 4 title c.', one block'
   unset multiplot
   unset logscale x
   unset logscale y

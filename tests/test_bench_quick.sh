@@ -27,7 +27,8 @@ check "awk -F, '\$1 == \"smooth\" { s = 1 } \$1 == \"columns\" { c = 1 } END { e
 # bench scale: a row per size, kind and command, a compression table, a chart
 check 'env -u DISPLAY "$S" bench scale --size 64,96 -o "$T/scale" >"$T/scale.txt" 2>&1'
 check 'grep -q "no DISPLAY: the editor is not measured" "$T/scale.txt"'
-check "[[ \$(wc -l <$T/scale/scale.csv) -eq 17 ]]"
+check "[[ \$(wc -l <$T/scale/scale.csv) -eq 25 ]]"
+check "[[ \$(cut -d, -f2 $T/scale/scale.csv | sort -u | tr '\\n' ' ') == '1 2 4 layers ' ]]"
 check "awk -F, 'NR > 1 && (\$4 <= 0 || \$5 <= 0) { exit 1 }' $T/scale/scale.csv"
 check "[[ \$(cut -d, -f3 $T/scale/scale.csv | sort -u | tr '\\n' ' ') == 'command decode-1-thread info render sculpt ' ]]"
 check "[[ \$(wc -l <$T/scale/compression.csv) -eq 6 ]]"

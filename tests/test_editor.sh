@@ -60,7 +60,7 @@ check '[[ $("$X" pngdiff a0.png a2.png $PANEL) -eq 0 ]]'
 # bench scale measures the editor too where there is a display: a row per
 # kind, opening to the finished first frame
 check 'run "$S" bench scale --size 64 --no-compression -o bs'
-check '[[ $(grep -c "^64,[14],edit," bs/scale.csv) -eq 2 ]] && ! grep -q "no DISPLAY" out.txt'
+check '[[ $(grep -c "^64,[124],edit," bs/scale.csv) -eq 3 ]] && ! grep -q "no DISPLAY" out.txt'
 # and refuses to time, as the editor, the headless render of an editor that
 # could not open its window
 run env -u WAYLAND_DISPLAY DISPLAY=:12345 "$S" bench scale --size 64 --no-compression -o bs-dead
