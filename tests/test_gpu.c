@@ -118,7 +118,8 @@ static void test_full_build_matches_cpu(void **state)
  * in 1, 2 or 4 channels a texel (as a map stores them), come back bit for
  * bit from every format in 1, 2 or 4 channels: those both the source and the
  * texture keep, the others as 0; in pages too (split where the uploads
- * and reads are not), over sizes that leave partial bands. */
+ * and reads are not, one upload starting inside the left pages), over sizes
+ * that leave partial bands. */
 static void test_target_transfers_round_trip(void **state)
 {
     (void)state;
@@ -144,14 +145,18 @@ static void test_target_transfers_round_trip(void **state)
                     st_gpu_target_desc d = {.width = w, .height = h, .format = kinds[ki].format,
                                             .pages = kinds[ki].pages};
                     assert_int_equal(st_gpu_target_create(gpu, &d, &t), ST_OK);
-                    int split = h / 2;
-                    assert_int_equal(
-                        st_gpu_target_upload(t, (st_rect){0, 0, w, split}, src, sw, sch), ST_OK);
-                    assert_int_equal(st_gpu_target_upload(t, (st_rect){0, split, w, h},
-                                                          src + (size_t)split * (size_t)sw *
-                                                                    (size_t)sch,
-                                                          sw, sch),
-                                     ST_OK);
+                    /* the top rows whole; the others in two pieces side by
+                     * side, the right one from column cx on (across the
+                     * pages' split, which is at neither) */
+                    int split = h / 2, cx = w / 3;
+                    const st_rect up[3] = {{0, 0, w, split}, {0, split, cx, h}, {cx, split, w, h}};
+                    for (int u = 0; u < 3; u++)
+                        assert_int_equal(
+                            st_gpu_target_upload(t, up[u],
+                                                 src + ((size_t)up[u].y0 * (size_t)sw +
+                                                        (size_t)up[u].x0) * (size_t)sch,
+                                                 sw, sch),
+                            ST_OK);
                     /* in two reads, the second one from the middle */
                     assert_int_equal(st_gpu_target_read_rows(t, 0, split, back, rch), ST_OK);
                     assert_int_equal(st_gpu_target_read_rows(t, split, h,
@@ -380,7 +385,8 @@ static void test_trace_matches_cpu(void **state)
 /* A GPU whose largest texture is 64 texels wide, as an older GPU's is
  * smaller than the maps it is given: level 0 and the map copy of a map wider
  * or taller than that go to pages, which build bit for bit as the CPU's
- * pyramid and trace as the CPU does; a map more than twice as wide is
+ * pyramid and trace as the CPU does; so does a pyramid with level 0 in
+ * pages and its map copy in one piece; a map more than twice as wide is
  * refused with a reason. */
 static void test_pages_past_the_texture_size(void **state)
 {
@@ -441,6 +447,39 @@ static void test_pages_past_the_texture_size(void **state)
             fail_msg("%s %dx%d: no ray hit the map", maps[i].scene, maps[i].w, maps[i].h);
         st_map_destroy(&m);
     }
+    /* a limit between the two textures' bytes: a one-block map's bounds
+     * (16 bytes a texel) in pages, its map copy (8) in one piece */
+    st_gpu_set_texture_size(gpu, 0);
+    rng rr = {5};
+    st_map *ob = random_map(&rr, 77, 45, 0);
+    for (int k = 0; k < ob->w * ob->h; k++)
+        ob->px[k * 4 + ST_B] = ob->px[k * 4 + ST_A] = 0.0f;
+    st_map_narrow(ob);
+    st_gpu_set_texture_limit(gpu, (size_t)12 * 77 * 45);
+    for (int r = 0; r < 2; r++) {
+        st_gpu_pyramid *gp = make_pyramid(ob, ST_SURFACE_SMOOTH, (st_reduce)r);
+        st_gpu_pyramid_info info;
+        st_gpu_pyramid_get_info(gp, &info);
+        assert_int_equal(info.pages, 4);
+        assert_int_equal(info.texel_pages, 1);
+        if (st_gpu_pyramid_check(gp, ob))
+            fail_msg("one block, bounds in pages, map copy whole: %s", st_error_detail());
+        st_pyramid *cp = NULL;
+        assert_int_equal(st_pyramid_create_for(ob, ST_SURFACE_SMOOTH, (st_reduce)r, &cp), ST_OK);
+        st_trace_opts o = {.method = r == ST_REDUCE_GAP ? ST_METHOD_MAXMIN : ST_METHOD_MAXMIN_PAPER,
+                           .surface = ST_SURFACE_SMOOTH};
+        st_trace_stats gs;
+        assert_int_equal(st_gpu_trace_grid(gpu, gp, &o, dirs[1], gw, gh, hits, &gs, NULL), ST_OK);
+        st_trace_grid(ob, cp, &o, dirs[1], gw, gh, NULL, cpu, NULL);
+        size_t n = (size_t)gw * gh, same_it, hit = 0, same_hit = agreement(hits, cpu, n, &same_it, &hit);
+        if (same_hit * 1000 < n * 999 || same_it * 100 < n * 99 || !hit)
+            fail_msg("one block, bounds in pages: hits agree %zu of %zu (%zu hit), iterations %zu",
+                     same_hit, n, hit, same_it);
+        st_pyramid_destroy(&cp);
+        st_gpu_pyramid_destroy(&gp);
+    }
+    st_map_destroy(&ob);
+    st_gpu_set_texture_size(gpu, 64);
     /* more than twice the largest texture: level 1 would not fit either */
     st_map *wide = NULL;
     assert_int_equal(st_map_create(129, 10, &wide), ST_OK);
@@ -453,11 +492,13 @@ static void test_pages_past_the_texture_size(void **state)
     free(cpu);
 }
 
-/* The driver's largest texture again, whatever a test left. */
+/* The driver's largest texture and the run's texture limit again,
+ * whatever a test left. */
 static int driver_texture_size(void **state)
 {
     (void)state;
     st_gpu_set_texture_size(gpu, 0);
+    st_gpu_set_texture_limit(gpu, pages ? 1 : 0);
     return 0;
 }
 

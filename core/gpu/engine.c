@@ -195,8 +195,14 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     int rc = st_gpu_pyramid_create(
         g, m, &(st_gpu_pyramid_desc){.surface = surface, .reduce = ST_REDUCE_GAP, .display = true},
         &p);
+    /* the engine's shader reads one atlas and one texture of texels, as
+     * they are written: a map copy in pages would need the search's paged
+     * variant */
     if (!rc && !p->atlas)
         rc = st_fail(ST_ERR_LIMIT, "a %dx%d map does not fit one atlas texture on this GPU",
+                     m->w, m->h);
+    if (!rc && p->map && p->map->pages > 1)
+        rc = st_fail(ST_ERR_LIMIT, "a %dx%d map's texels do not fit one texture on this GPU",
                      m->w, m->h);
     if (!rc) {
         snprintf(file, sizeof file, "%s/strata_atlas.exr", dir);

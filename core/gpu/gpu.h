@@ -101,6 +101,8 @@ void st_gpu_target_destroy(st_gpu_target **t);
  * put together), or w*h*2 / w*h floats for RG32F / R32F, bottom row first as
  * GL stores it. */
 int st_gpu_target_read(st_gpu_target *t, int i, void *out);
+/* The three calls below act on a target in one piece (a paged target's
+ * first page only): renders and frames, never pages. */
 /* Copies the pixels `src` of the target, unscaled, onto the bound draw
  * framebuffer with the target's corner at (x, y). */
 void st_gpu_target_blit_part(st_gpu_target *t, st_rect src, int x, int y);

@@ -82,12 +82,15 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
         status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
         err = glGetError();
     }
-    if (status != GL_FRAMEBUFFER_COMPLETE || err == GL_OUT_OF_MEMORY) {
+    /* any error leaves pages unmade: the target is not made either */
+    if (status != GL_FRAMEBUFFER_COMPLETE || err != GL_NO_ERROR) {
         st_gpu_target_destroy(&t);
         return st_fail(err == GL_OUT_OF_MEMORY ? ST_ERR_NOMEM : ST_ERR_UNSUPPORTED,
                        "the GPU cannot render into a %dx%d %s texture%s (%s)", d->width,
                        d->height, format_names[d->format], pages > 1 ? " in 4 pages" : "",
-                       err == GL_OUT_OF_MEMORY ? "out of GPU memory" : "incomplete framebuffer");
+                       err == GL_OUT_OF_MEMORY       ? "out of GPU memory"
+                       : status != GL_FRAMEBUFFER_COMPLETE ? "incomplete framebuffer"
+                                                           : "a GL error");
     }
     *out = t;
     return ST_OK;
@@ -157,7 +160,10 @@ static int upload_bands(unsigned tex, int x, int y, st_rect r, const float *src,
 
 int st_gpu_target_upload(st_gpu_target *t, st_rect r, const float *src, int stride, int ch)
 {
+    GLint row_length;
+    glGetIntegerv(GL_UNPACK_ROW_LENGTH, &row_length);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
     int rc = ST_OK, tc = target_channels(t);
     for (int i = 0; i < t->pages && !rc; i++) {
         /* the part of r on page i, from its own corner of src */
@@ -178,6 +184,7 @@ int st_gpu_target_upload(st_gpu_target *t, st_rect r, const float *src, int stri
                         GL_FLOAT, from);
         glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
     }
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, row_length);
     glBindTexture(GL_TEXTURE_2D, 0);
     return rc;
 }
@@ -217,6 +224,8 @@ static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out, int ch)
     st_gpu_binds_save(&b);
     while (glGetError() != GL_NO_ERROR) {
     }
+    GLint row_length;
+    glGetIntegerv(GL_PACK_ROW_LENGTH, &row_length);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glPixelStorei(GL_PACK_ROW_LENGTH, t->w);
     for (int pg = 0; pg < t->pages; pg++) {
@@ -231,7 +240,7 @@ static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out, int ch)
                      types[t->format], o);
         glReadBuffer(GL_COLOR_ATTACHMENT0);
     }
-    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+    glPixelStorei(GL_PACK_ROW_LENGTH, row_length);
     int rc = glGetError() == GL_NO_ERROR
                  ? ST_OK
                  : st_fail(ST_ERR_UNSUPPORTED, "reading back a %dx%d render target failed", t->w,
