@@ -386,8 +386,9 @@ static void test_trace_matches_cpu(void **state)
  * smaller than the maps it is given: level 0 and the map copy of a map wider
  * or taller than that go to pages, which build bit for bit as the CPU's
  * pyramid and trace as the CPU does; so does a pyramid with level 0 in
- * pages and its map copy in one piece; a map more than twice as wide is
- * refused with a reason. */
+ * pages and its map copy in one piece; the inversions view, which reads
+ * one texture, refuses level 0 in pages and shows level 1; a map more than
+ * twice as wide is refused with a reason. */
 static void test_pages_past_the_texture_size(void **state)
 {
     (void)state;
@@ -445,6 +446,30 @@ static void test_pages_past_the_texture_size(void **state)
             }
         if (!hit)
             fail_msg("%s %dx%d: no ray hit the map", maps[i].scene, maps[i].w, maps[i].h);
+        st_map_destroy(&m);
+    }
+    /* the inversions view reads one texture: level 0 in pages, which never
+     * holds inversions, is refused with that reason; level 1 is shown */
+    {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create("seams", 100, 90, &m), ST_OK);
+        st_gpu_pyramid *gp = make_pyramid(m, ST_SURFACE_SMOOTH, ST_REDUCE_GAP);
+        st_gpu_pyramid *paper = make_pyramid(m, ST_SURFACE_SMOOTH, ST_REDUCE_PAPER);
+        st_render_params rp = st_render_default(64, 48);
+        rp.view = ST_VIEW_INVERSIONS;
+        rp.inv_level = 0;
+        unsigned char *img = malloc((size_t)64 * 48 * 4);
+        assert_int_equal(st_gpu_render(gpu, m, gp, paper, &rp, img, NULL), ST_ERR_UNSUPPORTED);
+        assert_non_null(strstr(st_error_detail(), "level 0 never holds inversions"));
+        rp.inv_level = 1;
+        assert_int_equal(st_gpu_render(gpu, m, gp, paper, &rp, img, NULL), ST_OK);
+        size_t red = 0;
+        for (size_t k = 0; k < (size_t)64 * 48 * 4; k += 4)
+            red += img[k] > 200 && img[k + 1] < 120 && img[k + 2] < 120;
+        assert_true(red > 0);
+        free(img);
+        st_gpu_pyramid_destroy(&gp);
+        st_gpu_pyramid_destroy(&paper);
         st_map_destroy(&m);
     }
     /* a limit between the two textures' bytes: a one-block map's bounds
@@ -1309,6 +1334,7 @@ static void test_tilted_plane_is_smooth(void **state)
 /* The GL state a caller has set up, as gpu.h's contract lists it. */
 typedef struct gl_state {
     GLint draw_fb, read_fb, program, active, viewport[4], vao, array_buffer, pack, unpack;
+    GLint pack_len, unpack_len;
     GLint tex[25]; /* every unit a public call may use (ST_GPU_UNITS) */
     GLboolean blend, scissor, depth;
 } gl_state;
@@ -1330,6 +1356,8 @@ static void read_state(gl_state *s)
     glGetIntegerv(GL_ARRAY_BUFFER_BINDING, &s->array_buffer);
     glGetIntegerv(GL_PACK_ALIGNMENT, &s->pack);
     glGetIntegerv(GL_UNPACK_ALIGNMENT, &s->unpack);
+    glGetIntegerv(GL_PACK_ROW_LENGTH, &s->pack_len);
+    glGetIntegerv(GL_UNPACK_ROW_LENGTH, &s->unpack_len);
     s->blend = glIsEnabled(GL_BLEND);
     s->scissor = glIsEnabled(GL_SCISSOR_TEST);
     s->depth = glIsEnabled(GL_DEPTH_TEST);
@@ -1371,6 +1399,8 @@ static void test_gl_state_survives_every_call(void **state)
     glViewport(3, 4, 5, 6);
     glPixelStorei(GL_PACK_ALIGNMENT, 2);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 8);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 7);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 9);
     glEnable(GL_BLEND);
     glEnable(GL_SCISSOR_TEST);
     /* a program of the caller's own: link a trivial one so that it is valid */

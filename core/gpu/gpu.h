@@ -20,8 +20,9 @@
  * GL state contract: every public call leaves the caller's framebuffer
  * bindings, program, viewport, active texture unit, the textures bound on
  * units 0..24, the vertex array and array buffer, the pixel pack and unpack
- * alignments, and the blend, depth and scissor tests as it found them, so a
- * caller can interleave rebuilds, traces and renders with its own drawing.
+ * alignments and row lengths, and the blend, depth and scissor tests as it
+ * found them, so a caller can interleave rebuilds, traces and renders with
+ * its own drawing.
  *
  * Errors: ST_ERR_UNSUPPORTED (the driver lacks something, an incomplete
  * framebuffer, a shader that does not compile), ST_ERR_LIMIT (over the GPU's

@@ -103,10 +103,11 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
 {
     GLuint prog;
     if (rp->view == ST_VIEW_INVERSIONS && paper->lv[rp->inv_level]->pages > 1)
-        return st_fail(ST_ERR_UNSUPPORTED, "the inversions view reads a level in one texture; "
-                       "level %d of this map is too big for this GPU in one piece (try --level 1)",
-                       rp->inv_level);
-    int rc = st_gpu_search_program(g, p, "pages.glsl+search.glsl+normals.glsl+render.frag", g->prog_render, &prog);
+        return st_fail(ST_ERR_UNSUPPORTED, "the inversions view reads a level in one texture, "
+                       "and level %d of this map is in pages on this GPU; level 0 never holds "
+                       "inversions (try --level 1)", rp->inv_level);
+    int rc = st_gpu_search_program(g, p, "pages.glsl+search.glsl+normals.glsl+render.frag",
+                                   g->prog_render, &prog);
     if (rc)
         return rc;
     if (target)
