@@ -6,7 +6,7 @@
 // Views: 0 shaded, 1 iterations heat map, 2 inverted texels of one level of
 // the paper pyramid, 3 layer count. Alpha is 1 where a ray hit solid.
 uniform sampler2D u_inv;      // one level of the paper pyramid (view 2)
-uniform int u_inv_shift;
+uniform int u_inv_shift;     // its level; -1: level 0 in pages, which never inverts
 uniform vec2 u_res, u_origin;
 uniform vec4 u_cursor; // brush cursor: x, y, h (texture space), radius in texels (0: none)
 uniform vec3 u_cam, u_right, u_up, u_fwd; // the eye and its unit axes, in map space
@@ -299,7 +299,7 @@ void main()
         col = has ? heat(n[u_layer]) * (0.45 + 0.55 * diffuse) : vec3(0.18) * (0.5 + 0.5 * diffuse);
     }
     if (u_view == 2) {
-        vec4 inv = texelFetch(u_inv, c >> u_inv_shift, 0);
+        vec4 inv = u_inv_shift < 0 ? vec4(0.0) : texelFetch(u_inv, c >> u_inv_shift, 0);
         float g = 0.3 + 0.6 * diffuse;
         col = inv.z > inv.y ? vec3(0.95, 0.15, 0.1) * (0.5 + 0.5 * diffuse) : vec3(g);
     }

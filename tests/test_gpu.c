@@ -386,9 +386,9 @@ static void test_trace_matches_cpu(void **state)
  * smaller than the maps it is given: level 0 and the map copy of a map wider
  * or taller than that go to pages, which build bit for bit as the CPU's
  * pyramid and trace as the CPU does; so does a pyramid with level 0 in
- * pages and its map copy in one piece; the inversions view, which reads
- * one texture, refuses level 0 in pages and shows level 1; a map more than
- * twice as wide is refused with a reason. */
+ * pages and its map copy in one piece; the inversions view shows level 0 in
+ * pages as in one piece; a map more than twice as wide is refused with a
+ * reason. */
 static void test_pages_past_the_texture_size(void **state)
 {
     (void)state;
@@ -448,29 +448,46 @@ static void test_pages_past_the_texture_size(void **state)
             fail_msg("%s %dx%d: no ray hit the map", maps[i].scene, maps[i].w, maps[i].h);
         st_map_destroy(&m);
     }
-    /* the inversions view reads one texture: level 0 in pages, which never
-     * holds inversions, is refused with that reason; level 1 is shown */
+    /* the inversions view of level 0 in pages reads nothing, since texels
+     * and footprint bounds never invert: the image is the one the view
+     * draws reading level 0 in one piece, on every scene and both models */
     {
-        st_map *m = NULL;
-        assert_int_equal(st_scene_create("seams", 100, 90, &m), ST_OK);
-        st_gpu_pyramid *gp = make_pyramid(m, ST_SURFACE_SMOOTH, ST_REDUCE_GAP);
-        st_gpu_pyramid *paper = make_pyramid(m, ST_SURFACE_SMOOTH, ST_REDUCE_PAPER);
+        const char *scenes[] = {"seams", "default", "random", "weave"};
         st_render_params rp = st_render_default(64, 48);
         rp.view = ST_VIEW_INVERSIONS;
-        rp.inv_level = 0;
-        unsigned char *img = malloc((size_t)64 * 48 * 4);
-        assert_int_equal(st_gpu_render(gpu, m, gp, paper, &rp, img, NULL), ST_ERR_UNSUPPORTED);
-        assert_non_null(strstr(st_error_detail(), "level 0 never holds inversions"));
-        rp.inv_level = 1;
-        assert_int_equal(st_gpu_render(gpu, m, gp, paper, &rp, img, NULL), ST_OK);
-        size_t red = 0;
-        for (size_t k = 0; k < (size_t)64 * 48 * 4; k += 4)
-            red += img[k] > 200 && img[k + 1] < 120 && img[k + 2] < 120;
+        size_t bytes = (size_t)rp.width * (size_t)rp.height * 4, red = 0;
+        unsigned char *img[2] = {malloc(bytes), malloc(bytes)};
+        for (size_t si = 0; si < 4; si++)
+            for (int sf = 0; sf < 2; sf++) {
+                st_map *m = NULL;
+                assert_int_equal(st_scene_create(scenes[si], 100, 90, &m), ST_OK);
+                rp.opts.surface = (st_surface)sf;
+                for (rp.inv_level = 0; rp.inv_level < 2; rp.inv_level++)
+                    for (int v = 0; v < 2; v++) { /* [0] level 0 in pages, [1] in one piece */
+                        st_gpu_set_texture_size(gpu, v ? 0 : 64);
+                        st_gpu_set_texture_limit(gpu, v ? 0 : 1);
+                        st_gpu_pyramid *gp = make_pyramid(m, (st_surface)sf, ST_REDUCE_GAP);
+                        st_gpu_pyramid *paper = make_pyramid(m, (st_surface)sf, ST_REDUCE_PAPER);
+                        st_gpu_pyramid_info info;
+                        st_gpu_pyramid_get_info(paper, &info);
+                        assert_int_equal(info.pages, v ? 1 : 4);
+                        if (st_gpu_render(gpu, m, gp, paper, &rp, img[v], NULL))
+                            fail_msg("inversions view: %s", st_error_detail());
+                        st_gpu_pyramid_destroy(&gp);
+                        st_gpu_pyramid_destroy(&paper);
+                        if (v && memcmp(img[0], img[1], bytes))
+                            fail_msg("%s %s inversions view of level %d: in pages and in one "
+                                     "piece differ", scenes[si], st_surface_name(rp.opts.surface),
+                                     rp.inv_level);
+                    }
+                /* level 1 (the last drawn) shows inversions: red */
+                for (size_t k = 0; k < bytes; k += 4)
+                    red += img[1][k] > 200 && img[1][k + 1] < 120 && img[1][k + 2] < 120;
+                st_map_destroy(&m);
+            }
         assert_true(red > 0);
-        free(img);
-        st_gpu_pyramid_destroy(&gp);
-        st_gpu_pyramid_destroy(&paper);
-        st_map_destroy(&m);
+        free(img[0]);
+        free(img[1]);
     }
     /* a limit between the two textures' bytes: a one-block map's bounds
      * (16 bytes a texel) in pages, its map copy (8) in one piece */

@@ -102,10 +102,6 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
                        double *gpu_ms)
 {
     GLuint prog;
-    if (rp->view == ST_VIEW_INVERSIONS && paper->lv[rp->inv_level]->pages > 1)
-        return st_fail(ST_ERR_UNSUPPORTED, "the inversions view reads a level in one texture, "
-                       "and level %d of this map is in pages on this GPU; level 0 never holds "
-                       "inversions (try --level 1)", rp->inv_level);
     int rc = st_gpu_search_program(g, p, "pages.glsl+search.glsl+normals.glsl+render.frag",
                                    g->prog_render, &prog);
     if (rc)
@@ -117,12 +113,16 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
      * then the inversion level; the column model's normals are computed
      * where rays hit (normals.glsl), the smooth model's from its patches */
     st_gpu_bind_pyramid(p, prog);
-    if (rp->view == ST_VIEW_INVERSIONS) {
+    /* the view reads the level in one texture; a level in pages can only be
+     * level 0, whose texels (or footprint bounds) are canonical and never
+     * invert, so nothing is read for it (u_inv_shift -1) */
+    bool inv = rp->view == ST_VIEW_INVERSIONS && paper->lv[rp->inv_level]->pages == 1;
+    if (inv) {
         glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 3);
         glBindTexture(GL_TEXTURE_2D, paper->lv[rp->inv_level]->tex[0]);
     }
     glUniform1i(glGetUniformLocation(prog, "u_inv"), ST_LEVELS + 3);
-    glUniform1i(glGetUniformLocation(prog, "u_inv_shift"), rp->inv_level);
+    glUniform1i(glGetUniformLocation(prog, "u_inv_shift"), inv ? rp->inv_level : -1);
     st_gpu_set_search_uniforms(prog, &rp->opts);
     /* the rectangle drawn covers the viewport; the fragment shader measures
      * its pixels from the viewport's corner */
