@@ -72,6 +72,19 @@ static bool same_map(const st_map *m, int state)
 static void check_recovers(st_doc *d, st_gpu_doc *gd)
 {
     st_alloc_fail_at(0);
+    /* before that, the GPU pyramids draw, or say why not (textures that a
+     * failed update could not make again), and never crash */
+    for (int s = 0; gd && s < 2; s++) {
+        st_gpu_pyramid *p = gd->pyr[s][ST_REDUCE_GAP], *paper = gd->pyr[s][ST_REDUCE_PAPER];
+        if (!p || !paper)
+            continue;
+        st_render_params rp = st_render_default(16, 12);
+        rp.opts.surface = (st_surface)s;
+        rp.view = ST_VIEW_INVERSIONS;
+        unsigned char px[16 * 12 * 4];
+        int rc = st_gpu_render(gpu, d->map, p, paper, &rp, px, NULL);
+        assert_true(rc == ST_OK || (rc == ST_ERR_NOMEM && strstr(st_error_detail(), "missing")));
+    }
     assert_int_equal(st_doc_texels(d), ST_OK);
     assert_int_equal(st_doc_build_pyramids(d), ST_OK);
     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);

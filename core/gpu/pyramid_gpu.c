@@ -499,6 +499,10 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
             rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
         if (!rc)
             rc = build_from_level0(p, info, false);
+        /* textures made but not filled would pass for built: without them
+         * the next update makes them again and builds them whole */
+        if (rc)
+            drop_textures(p);
     } else {
         for (int i = 0; i < rects[0].n && !rc; i++)
             rc = upload_rect(p, m, rects[0].r[i]);

@@ -102,6 +102,9 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
                        double *gpu_ms)
 {
     GLuint prog;
+    if (rp->view == ST_VIEW_INVERSIONS && !paper->lv[rp->inv_level])
+        return st_fail(ST_ERR_NOMEM, "the GPU paper pyramid's textures are missing: making them "
+                       "again failed (out of memory)");
     int rc = st_gpu_search_program(g, p, "pages.glsl+search.glsl+normals.glsl+render.frag",
                                    g->prog_render, &prog);
     if (rc)

@@ -40,6 +40,11 @@ int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag,
                           unsigned *out)
 {
     (void)g;
+    /* an update that failed to make the textures again leaves them
+     * missing until the next one */
+    if (!p->lv[0] || !p->lv[p->levels - 1] || (p->desc.surface == ST_SURFACE_SMOOTH && !p->map))
+        return st_fail(ST_ERR_NOMEM, "the GPU pyramid's textures are missing: making them again "
+                       "failed (out of memory)");
     int v = search_variant(p);
     if (!progs[v]) {
         char def[256];
