@@ -278,6 +278,23 @@ static int time_method(st_gpu *g, const st_map *m, st_gpu_pyramid *p, const st_t
     return rc;
 }
 
+/* How many of n GPU hits (the trace grid's floats) agree with the exact
+ * reference; *see gets the rays that see through solid, *sky those that
+ * cover sky. */
+static size_t agreement(const float *hits, const st_hit *ref, size_t n, size_t *see, size_t *sky)
+{
+    size_t agree = 0;
+    *see = *sky = 0;
+    for (size_t i = 0; i < n; i++) {
+        const float *px = hits + i * 4;
+        st_hit h = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2]};
+        agree += st_hit_agree(&h, &ref[i]);
+        *see += ref[i].hit && !h.hit;
+        *sky += !ref[i].hit && h.hit;
+    }
+    return agree;
+}
+
 /* Trace and render time per method on the GPU, beside iterations and exact
  * agreement: DIR/methods.csv. */
 static int bench_methods(int argc, char **argv)
@@ -352,14 +369,7 @@ static int bench_methods(int argc, char **argv)
                                  &render_ms);
                 if (rc)
                     break;
-                size_t agree = 0, see = 0, sky = 0;
-                for (size_t i = 0; i < n; i++) {
-                    const float *px = hits + i * 4;
-                    st_hit h = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2]};
-                    agree += st_hit_agree(&h, &ref[i]);
-                    see += ref[i].hit && !h.hit;
-                    sky += !ref[i].hit && h.hit;
-                }
+                size_t see, sky, agree = agreement(hits, ref, n, &see, &sky);
                 if (sf == ST_SURFACE_COLUMNS)
                     col_render[mi] = render_ms;
                 double ratio = render_ms / col_render[mi];
@@ -408,12 +418,7 @@ static int bench_methods(int argc, char **argv)
         if (!rc) {
             st_trace_opts eo = {.method = ST_METHOD_EXACT};
             st_trace_grid(m, NULL, &eo, dir3, size, size, NULL, ref, NULL);
-            size_t agree = 0;
-            for (size_t i = 0; i < n; i++) {
-                const float *px = hits + i * 4;
-                st_hit h = {.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2]};
-                agree += st_hit_agree(&h, &ref[i]);
-            }
+            size_t see, sky, agree = agreement(hits, ref, n, &see, &sky);
             double mean = s.iters_sum / (double)s.rays, pct = 100.0 * (double)agree / (double)n;
             fprintf(csv, "%s,smooth,%s,%.3f,%.3f,%.3f,%d,%.3f,,,\n", variants[vi].scene,
                     variants[vi].label, trace_ms, render_ms, mean, s.iters_max, pct);
