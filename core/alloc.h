@@ -11,7 +11,10 @@
  * The counter is atomic (big files are read and written on several threads),
  * but which thread meets the n-th allocation there is not fixed: the
  * injection tests use maps small enough to be read on one.
- * Allocations of 64 MiB or more ask the kernel for transparent huge pages.
+ * Allocations of 64 MiB or more ask the kernel for transparent huge pages,
+ * and are refused (NULL) when they do not fit in st_memory_free(): the
+ * kernel would grant them and then stop the process when their pages are
+ * touched, where a refusal is an error the caller reports.
  */
 #ifndef ST_ALLOC_H
 #define ST_ALLOC_H
@@ -22,6 +25,18 @@ void *st_malloc(size_t n);
 void *st_calloc(size_t count, size_t size);
 void *st_realloc(void *p, size_t n);
 char *st_strdup(const char *s);
+
+/* Memory free for strata, in bytes: the system's estimate of what can be
+ * allocated without swapping (MemAvailable) less a reserve of 256 MiB for
+ * everything else, or STRATA_MEMORY_FREE_MIB mebibytes where that is set
+ * and less (to keep strata to less than the machine has, and for tests);
+ * SIZE_MAX where neither is known. Read anew on every call. */
+size_t st_memory_free(void);
+/* ST_OK when `bytes` more fit in st_memory_free(); else ST_ERR_NOMEM with
+ * the detail "<what> needs 9.3 GiB of memory, and 6.4 GiB is free". */
+int st_memory_check(size_t bytes, const char *what);
+/* `bytes` in words: "512 KiB", "81.0 MiB", "9.31 GiB". */
+void st_memory_words(size_t bytes, char *out, size_t n);
 
 /* n >= 1: the n-th allocation from now fails, and the count starts again;
  * 0: nothing fails from now (the count and st_alloc_failed stay). Does

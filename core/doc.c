@@ -277,6 +277,39 @@ unsigned st_doc_pyramids(const st_doc *d)
     return mask;
 }
 
+/* ST_OK when the pyramids `pyramids` adds fit in free memory, with what
+ * their mirror takes and what is allocated but not filled yet (pyramids
+ * unbuilt, texels away), which free memory does not show. */
+static int memory_for(const st_doc *d, unsigned pyramids)
+{
+    size_t map_bytes = 0, need = 0;
+    st_map_bytes(d->map->w, d->map->h, d->map->ch, &map_bytes);
+    if (st_doc_texels_away(d))
+        need += map_bytes - (size_t)d->back_rows * (size_t)d->map->w * (size_t)d->map->ch *
+                                sizeof(float);
+    size_t level_bytes = st_pyramid_bytes_for(d->map->w, d->map->h, d->map->ch);
+    int adds = 0, last = 0;
+    for (int k = 0; k < 4; k++) {
+        unsigned bit = ST_DOC_PYR(k / 2, k % 2);
+        if ((pyramids & bit) && !d->pyr[k / 2][k % 2]) {
+            need += level_bytes;
+            if (d->listener.host_bytes)
+                need += d->listener.host_bytes(d->listener.user, d, bit);
+            adds++;
+            last = k;
+        } else if ((pyramids & bit) && (d->unbuilt & bit)) {
+            need += level_bytes; /* allocated, not filled: not yet taken */
+        }
+    }
+    char what[96];
+    if (adds == 1)
+        snprintf(what, sizeof what, "the %s pyramid of the %s model", last % 2 ? "paper" : "gap",
+                 st_surface_name((st_surface)(last / 2)));
+    else
+        snprintf(what, sizeof what, "%d more pyramids", adds);
+    return st_memory_check(need, what);
+}
+
 int st_doc_want(st_doc *d, unsigned pyramids)
 {
     st_pyramid *made[2][2] = {{NULL, NULL}, {NULL, NULL}};
@@ -290,15 +323,15 @@ int st_doc_want(st_doc *d, unsigned pyramids)
         adding |= wanted && !d->pyr[k / 2][k % 2];
         kept |= wanted;
     }
-    if (adding || !kept) {
-        int rc = st_doc_texels(d);
-        if (rc)
-            return rc;
-    }
+    int rc = adding ? memory_for(d, pyramids) : ST_OK;
+    if (!rc && (adding || !kept))
+        rc = st_doc_texels(d);
+    if (rc)
+        return rc;
     for (int s = 0; s < 2; s++)
         for (int r = 0; r < 2; r++)
             if ((pyramids & ST_DOC_PYR(s, r)) && !d->pyr[s][r]) {
-                int rc = pyramids & ST_DOC_UNBUILT
+                rc = pyramids & ST_DOC_UNBUILT
                              ? st_pyramid_alloc_for(d->map, (st_surface)s, (st_reduce)r, &made[s][r])
                              : st_pyramid_create_for(d->map, (st_surface)s, (st_reduce)r,
                                                      &made[s][r]);

@@ -67,7 +67,7 @@ int st_image_alloc(st_image *img, int w, int h, int nch)
     size_t n = (size_t)w * (size_t)h * (size_t)nch;
     img->px = st_calloc(n, sizeof(float));
     if (!img->px)
-        return st_fail(ST_ERR_NOMEM, "out of memory for a %dx%d image", w, h);
+        return st_fail(ST_ERR_NOMEM, "out of memory for %s %dx%d image", st_a(w), w, h);
     img->w = w;
     img->h = h;
     img->nch = nch;

@@ -29,8 +29,8 @@ int st_raw16_read(const char *path, int w, int h, st_image *out)
             return st_fail(ST_ERR_LIMIT, "cannot read '%s': size %dx%d is outside 1x1 .. %dx%d",
                            path, w, h, ST_MAX_DIM, ST_MAX_DIM);
         if (bytes != want)
-            return st_fail(ST_ERR_FORMAT, "cannot read '%s': it is %llu bytes, and a %dx%d RAW16 "
-                           "map is %llu", path, (unsigned long long)bytes, w, h,
+            return st_fail(ST_ERR_FORMAT, "cannot read '%s': it is %llu bytes, and %s %dx%d RAW16 "
+                           "map is %llu", path, (unsigned long long)bytes, st_a(w), w, h,
                            (unsigned long long)want);
     } else {
         uint64_t n = bytes / 2, side = (uint64_t)sqrt((double)n);

@@ -35,7 +35,7 @@ int st_map_create_ch(int w, int h, int ch, st_map **out)
         return rc;
     float *px = st_calloc(1, bytes);
     if (!px)
-        return st_fail(ST_ERR_NOMEM, "out of memory for a %dx%d map (%zu MiB)", w, h,
+        return st_fail(ST_ERR_NOMEM, "out of memory for %s %dx%d map (%zu MiB)", st_a(w), w, h,
                        bytes >> 20);
     rc = st_map_adopt(w, h, ch, px, out);
     if (rc)
@@ -148,8 +148,8 @@ int st_map_fit(st_map *m, int ch)
         return rc;
     float *px = st_realloc(m->px, bytes);
     if (!px)
-        return st_fail(ST_ERR_NOMEM, "out of memory for a %dx%d map in %d channels (%zu MiB)",
-                       m->w, m->h, ch, bytes >> 20);
+        return st_fail(ST_ERR_NOMEM, "out of memory for %s %dx%d map in %d channels (%zu MiB)",
+                       st_a(m->w), m->w, m->h, ch, bytes >> 20);
     st_texels_convert(px, (size_t)m->w * (size_t)m->h, m->ch, ch);
     m->px = px;
     m->ch = ch;

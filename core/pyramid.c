@@ -94,6 +94,17 @@ size_t st_pyramid_reduce_rect(st_pyramid *p, const st_map *m, int k, st_rect r, 
     return (size_t)(r.x1 - r.x0) * (size_t)(r.y1 - r.y0);
 }
 
+size_t st_pyramid_bytes_for(int w, int h, int map_ch)
+{
+    size_t bytes = 0;
+    for (int k = 1, n = st_pyramid_level_count(w, h); k < n; k++) {
+        w = (w + 1) / 2;
+        h = (h + 1) / 2;
+        bytes += (size_t)w * (size_t)h * (size_t)st_pyramid_channels_for(map_ch) * sizeof(float);
+    }
+    return bytes;
+}
+
 int st_pyramid_alloc_for(const st_map *m, st_surface surface, st_reduce reduce,
                          st_pyramid **out)
 {

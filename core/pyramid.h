@@ -73,6 +73,11 @@ int st_pyramid_create(const st_map *m, st_reduce reduce, st_pyramid **out);
  * channels store. */
 static inline int st_pyramid_channels_for(int map_ch) { return map_ch == 1 ? 1 : 4; }
 
+/* The bytes of the levels a pyramid owns over a w x h map storing map_ch
+ * channels (st_pyramid_alloc_for's allocations); the same for both
+ * surface models and reductions. */
+size_t st_pyramid_bytes_for(int w, int h, int map_ch);
+
 /* Widens the owned levels for a map about to store map_ch channels (levels
  * already wide enough are left). Errors: ST_ERR_NOMEM; the levels widened
  * so far stay wider, which costs memory only. */

@@ -29,3 +29,15 @@ int st_fail(int result, const char *fmt, ...)
 const char *st_error_detail(void) { return detail; }
 
 void st_error_clear(void) { detail[0] = '\0'; }
+
+const char *st_a(long long n)
+{
+    if (n < 0)
+        return "a";
+    while (n >= 1000)
+        n /= 1000; /* the words begin with the leading group: "eleven thousand" */
+    long long lead = n;
+    while (lead >= 10)
+        lead /= 10;
+    return lead == 8 || n == 11 || n == 18 ? "an" : "a";
+}

@@ -40,6 +40,9 @@ int st_fail(int result, const char *fmt, ...) __attribute__((format(printf, 2, 3
 
 /* The detail of the last st_fail(), or "" if none. Valid until the next call. */
 const char *st_error_detail(void);
+/* "a" or "an", as English reads the number n after it: "an 8192x8192
+ * map", "an 11x5 map", "a 16384x16384 map". */
+const char *st_a(long long n);
 void st_error_clear(void);
 
 #endif

@@ -113,7 +113,7 @@ typedef struct editor {
 
 static void set_message(editor *e, const char *what, const char *arg)
 {
-    snprintf(e->message, sizeof e->message, "%.60s %.570s", what, arg);
+    snprintf(e->message, sizeof e->message, "%.60s%s%.570s", what, what[0] ? " " : "", arg);
     e->redraw = true;
 }
 

@@ -563,6 +563,16 @@ if ! ldd "$S" | grep -q libasan; then
     check '[[ ! -e big.exr ]]'
 fi
 
+# ---- what does not fit in free memory is refused before it is made
+# (STRATA_MEMORY_FREE_MIB stands for the machine's free memory): a map of
+# 1 GiB in 100 MiB, and the pyramid's textures with none free ----
+bad env STRATA_MEMORY_FREE_MIB=100 "$S" new --scene default --size 8192x8192 -o big.exr
+errhas 'out of memory for an 8192x8192 map'
+check '[[ ! -e big.exr ]]'
+bad env STRATA_MEMORY_FREE_MIB=0 "$S" render doc.exr -o nomem.png
+errhas 'the gap pyramid of the smooth model on the GPU .*needs .* of memory, and 0 KiB is free'
+check '[[ ! -e nomem.png ]]'
+
 # ---- every command against every kind of bad map file ----
 for f in missing.exr garbage.exr empty-file.exr truncated.exr nan.exr huge.exr bad.png; do
     bad "$S" info $f

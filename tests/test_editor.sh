@@ -327,6 +327,27 @@ ZEN
     check 'grep -q "building the pyramid on the GPU" ed.txt'
     check '! grep -q "reading the map back\|reading the pyramid back\|building the gap" ed.txt'
     check '! cmp -s big.exr big-before.exr'
+    # a pyramid that does not fit in free memory is refused, with what it
+    # needs, and the editor goes on with the surface it had: on this
+    # 1024 x 1024 4-layer map the column model's pyramid fits in 60 MiB and
+    # the smooth model's does not (M switches to it)
+    cp big-before.exr mem.exr
+    env STRATA_MEMORY_FREE_MIB=60 STRATA_DIALOG=none "$S" mem.exr --surface columns >ed.txt 2>&1 &
+    ed_pid=$!
+    check 'focus_editor'
+    xdotool key m
+    check 'wait_for "the gap pyramid of the smooth model needs [0-9.]* MiB of memory, and 60.0 MiB is free" ed.txt'
+    sleep 0.5
+    xdotool mousemove --window "$wid" 700 450 mousedown 1
+    for x in 710 730 750; do xdotool mousemove --window "$wid" $x 450; sleep 0.05; done
+    xdotool mouseup 1
+    sleep 0.5
+    xdotool key ctrl+s
+    check 'wait_for "saved mem.exr" ed.txt'
+    check "kill -0 $ed_pid"
+    kill -TERM $ed_pid; wait $ed_pid
+    check '! cmp -s mem.exr big-before.exr'
+    check '[[ $(grep -c "needs" ed.txt) -eq 1 ]]'
     # an import opened in the editor is saved beside it, never over it
     "$S" export other.exr --height other16.png >/dev/null
     cp other16.png other16-before.png

@@ -1,6 +1,7 @@
 /* The GPU pyramid on a real GL 3.3 core context (OSMesa's llvmpipe in CI):
  * built and incrementally rebuilt by render-to-texture, and compared with the
  * CPU reference bit for bit. */
+#define _POSIX_C_SOURCE 200809L /* setenv */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -1145,6 +1146,135 @@ static void test_doc_texels_survive_a_change_of_pyramids(void **state)
     }
 }
 
+/* llvmpipe keeps textures in system memory: what a GPU pyramid will take of
+ * it is what its textures take, for random maps of each depth, both models
+ * and reductions, with and without an atlas, whole and in pages. */
+static void test_host_bytes_are_the_textures(void **state)
+{
+    (void)state;
+    assert_true(st_gpu_get_info(gpu)->host_memory);
+    rng r = {77};
+    for (int it = 0; it < 24; it++) {
+        int w = rng_int(&r, 1, 128), h = rng_int(&r, 1, 128), keep = (int[]){1, 2, 4}[it % 3];
+        st_map *m = random_map(&r, w, h, 2);
+        tu_keep_channels(m, keep);
+        st_map_narrow(m);
+        bool small = it % 4 == 3;
+        if (small)
+            st_gpu_set_texture_size(gpu, 64);
+        st_gpu_pyramid_desc d = {.surface = (st_surface)(it % 2), .reduce = (st_reduce)(it / 2 % 2),
+                                 .display = it % 5 == 0, .no_atlas = it % 7 == 0 || no_atlas};
+        st_gpu_pyramid *p = NULL;
+        size_t est = st_gpu_pyramid_host_bytes(gpu, m, &d);
+        int rc = st_gpu_pyramid_create(gpu, m, &d, &p);
+        st_gpu_set_texture_size(gpu, 0);
+        if (rc)
+            fail_msg("%dx%d: %s", w, h, st_error_detail());
+        st_gpu_pyramid_info info;
+        st_gpu_pyramid_get_info(p, &info);
+        /* the estimate takes every channel the map stores as needed */
+        if (info.texels == m->ch)
+            assert_int_equal(est, st_gpu_pyramid_bytes(p));
+        else
+            assert_true(est > st_gpu_pyramid_bytes(p));
+        /* the textures: the map copy or level 0 in the texels' channels,
+         * the other levels in the store's, and the atlas */
+        size_t sum = 0;
+        for (int k = 0, lw = w, lh = h; k < info.levels; k++, lw = (lw + 1) / 2, lh = (lh + 1) / 2)
+            sum += (size_t)lw * lh * sizeof(float) *
+                   (size_t)(k == 0 && d.surface == ST_SURFACE_COLUMNS ? info.texels : info.store);
+        if (d.surface == ST_SURFACE_SMOOTH)
+            sum += (size_t)w * h * sizeof(float) * (size_t)info.texels;
+        if (info.atlas)
+            assert_true(st_gpu_pyramid_bytes(p) > sum);
+        else
+            assert_int_equal(st_gpu_pyramid_bytes(p), sum);
+        st_gpu_pyramid_destroy(&p);
+        st_map_destroy(&m);
+    }
+}
+
+/* STRATA_MEMORY_FREE_MIB as the memory free: a pyramid whose textures do
+ * not fit is refused before anything is made, with what it needs; one
+ * that fits is made. */
+static void test_pyramid_refused_past_free_memory(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("default", 700, 600, &m), ST_OK);
+    st_gpu_pyramid_desc d = {.surface = ST_SURFACE_SMOOTH};
+    size_t need = st_gpu_pyramid_host_bytes(gpu, m, &d);
+    assert_true(need > ((size_t)8 << 20));
+    char mib[32];
+    snprintf(mib, sizeof mib, "%zu", need / ((size_t)1 << 20));
+    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    st_gpu_pyramid *p = NULL;
+    assert_int_equal(st_gpu_pyramid_create(gpu, m, &d, &p), ST_ERR_NOMEM);
+    assert_null(p);
+    assert_non_null(strstr(st_error_detail(), "the gap pyramid of the smooth model on the GPU"));
+    assert_non_null(strstr(st_error_detail(), "is free"));
+    snprintf(mib, sizeof mib, "%zu", need / ((size_t)1 << 20) + 1);
+    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    assert_int_equal(st_gpu_pyramid_create(gpu, m, &d, &p), ST_OK);
+    st_gpu_pyramid_destroy(&p);
+    /* the releasing create keeps the texels when it refuses */
+    snprintf(mib, sizeof mib, "%zu", need / ((size_t)1 << 20) - 1);
+    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    assert_int_equal(st_gpu_pyramid_create_releasing(gpu, m, &d, &p), ST_ERR_NOMEM);
+    assert_non_null(m->px);
+    unsetenv("STRATA_MEMORY_FREE_MIB");
+    st_map_destroy(&m);
+}
+
+/* A document refuses a pyramid that does not fit with its GPU mirror and
+ * the texels that must come back for it, and then changes nothing: the
+ * pyramids it keeps, its mirror and its texels away stay as they were. */
+static void test_doc_refuses_what_does_not_fit(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("default", 640, 512, &m), ST_OK);
+    size_t map_bytes = (size_t)m->w * m->h * (size_t)m->ch * sizeof(float);
+    size_t cpu = st_pyramid_bytes_for(m->w, m->h, m->ch);
+    st_gpu_pyramid_desc twin = {.surface = ST_SURFACE_SMOOTH, .reduce = ST_REDUCE_PAPER,
+                                .display = true};
+    size_t gpu_need = st_gpu_pyramid_host_bytes(gpu, m, &twin);
+    st_doc *d = NULL;
+    assert_int_equal(st_doc_create(m, ST_DOC_SMOOTH_GAP | ST_DOC_UNBUILT, (size_t)16 << 20, &d),
+                     ST_OK);
+    st_gpu_doc *gd = NULL;
+    assert_int_equal(st_gpu_doc_create_releasing(gpu, d, &gd), ST_OK);
+    assert_true(st_doc_texels_away(d));
+    /* the paper pyramid needs its own levels and its twin's textures, and
+     * the texels back; the unbuilt gap pyramid's levels are not filled yet */
+    size_t need = cpu + gpu_need + map_bytes + cpu;
+    char mib[32];
+    snprintf(mib, sizeof mib, "%zu", (need - 1) >> 20);
+    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    assert_int_equal(st_doc_want(d, ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_UNBUILT),
+                     ST_ERR_NOMEM);
+    assert_non_null(strstr(st_error_detail(), "the paper pyramid of the smooth model needs"));
+    assert_int_equal(st_doc_pyramids(d), ST_DOC_SMOOTH_GAP);
+    assert_true(st_doc_texels_away(d));
+    assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
+    assert_non_null(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP]);
+    assert_null(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_PAPER]);
+    /* with a mebibyte more, it is made */
+    snprintf(mib, sizeof mib, "%zu", (need >> 20) + 1);
+    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    assert_int_equal(st_doc_want(d, ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_UNBUILT),
+                     ST_OK);
+    assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
+    unsetenv("STRATA_MEMORY_FREE_MIB");
+    assert_non_null(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_PAPER]);
+    assert_int_equal(st_doc_build_pyramids(d), ST_OK);
+    int q = doc_pyramid_differing(d);
+    if (q >= 0)
+        fail_msg("pyramid %d: %s", q, st_error_detail());
+    st_gpu_doc_destroy(&gd);
+    st_doc_destroy(&d);
+}
+
 /* A document of a scene with the pyramids asked for, and its GPU mirror. */
 static void open_doc(const char *scene, int w, int h, unsigned pyramids, st_doc **d,
                      st_gpu_doc **gd)
@@ -1535,6 +1665,9 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_doc_texels_come_back_from_gpu),
         cmocka_unit_test(test_doc_texels_survive_a_change_of_pyramids),
         cmocka_unit_test(test_doc_fills_in_bands),
+        cmocka_unit_test_teardown(test_host_bytes_are_the_textures, driver_texture_size),
+        cmocka_unit_test(test_pyramid_refused_past_free_memory),
+        cmocka_unit_test(test_doc_refuses_what_does_not_fit),
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_floor_is_ground),
         cmocka_unit_test(test_render_is_not_mirrored),

@@ -1,4 +1,5 @@
 /* The Max-Min pyramid on the CPU (DESIGN section 2). */
+#define _POSIX_C_SOURCE 200809L /* setenv */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -9,6 +10,7 @@
 
 #include <cmocka.h>
 
+#include "alloc.h"
 #include "pyramid.h"
 #include "tiles.h"
 #include "result.h"
@@ -301,6 +303,69 @@ static void test_small_update_is_local(void **state)
     st_map_destroy(&m);
 }
 
+/* What a pyramid will take is what its levels take, for every size, depth,
+ * model and reduction. */
+static void test_bytes_for_are_the_levels(void **state)
+{
+    (void)state;
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++)
+        for (int keep = 1; keep <= 4; keep *= 2) {
+            int w = sizes[i][0], h = sizes[i][1];
+            st_map *m = NULL;
+            assert_int_equal(st_map_create(w, h, &m), ST_OK);
+            tu_keep_channels(m, keep);
+            st_map_narrow(m);
+            for (int k = 0; k < 4; k++) {
+                st_pyramid *p = NULL;
+                assert_int_equal(st_pyramid_alloc_for(m, (st_surface)(k / 2), (st_reduce)(k % 2), &p),
+                                 ST_OK);
+                size_t sum = 0;
+                for (int l = 1; l < p->levels; l++)
+                    sum += (size_t)p->lv[l].w * p->lv[l].h * (size_t)p->lv[l].ch * sizeof(float);
+                assert_int_equal(st_pyramid_bytes_for(w, h, m->ch), sum);
+                st_pyramid_destroy(&p);
+            }
+            st_map_destroy(&m);
+        }
+}
+
+/* A big allocation that does not fit in free memory is refused (the kernel
+ * would grant it and stop the process when it is touched); free memory as
+ * STRATA_MEMORY_FREE_MIB says. A small one is never refused. */
+static void test_big_allocations_need_free_memory(void **state)
+{
+    (void)state;
+    const size_t big = (size_t)96 << 20;
+    void *p = st_malloc(big);
+    assert_non_null(p);
+    free(p);
+    setenv("STRATA_MEMORY_FREE_MIB", "95", 1);
+    assert_int_equal(st_memory_free(), (size_t)95 << 20);
+    assert_null(st_malloc(big));
+    assert_null(st_calloc(big / 16, 16));
+    assert_null(st_calloc(SIZE_MAX / 2, 4)); /* a product that wraps */
+    p = st_malloc(1 << 20);
+    assert_non_null(p);
+    assert_null(st_realloc(p, big));
+    free(p);
+    assert_int_equal(st_memory_check((size_t)95 << 20, "this"), ST_OK);
+    assert_int_equal(st_memory_check(((size_t)95 << 20) + 1, "this"), ST_ERR_NOMEM);
+    assert_string_equal(st_error_detail(), "this needs 95.0 MiB of memory, and 95.0 MiB is free");
+    setenv("STRATA_MEMORY_FREE_MIB", "97", 1);
+    p = st_calloc(big / 16, 16);
+    assert_non_null(p);
+    free(p);
+    /* a knob that is not a number is ignored */
+    setenv("STRATA_MEMORY_FREE_MIB", "lots", 1);
+    assert_true(st_memory_free() > ((size_t)95 << 20));
+    unsetenv("STRATA_MEMORY_FREE_MIB");
+    char w[32];
+    st_memory_words((size_t)5 << 30, w, sizeof w);
+    assert_string_equal(w, "5.00 GiB");
+    st_memory_words(1500, w, sizeof w);
+    assert_string_equal(w, "2 KiB");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -310,6 +375,8 @@ int main(void)
         cmocka_unit_test(test_streamed_inversions),
         cmocka_unit_test(test_dirty_rect_rebuild),
         cmocka_unit_test(test_small_update_is_local),
+        cmocka_unit_test(test_bytes_for_are_the_levels),
+        cmocka_unit_test(test_big_allocations_need_free_memory),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

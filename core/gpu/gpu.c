@@ -34,6 +34,7 @@ int st_gpu_create(st_gl_context *ctx, st_gpu **out)
     snprintf(g->info.renderer, sizeof g->info.renderer, "%s", (const char *)glGetString(GL_RENDERER));
     snprintf(g->info.version, sizeof g->info.version, "%s", (const char *)glGetString(GL_VERSION));
     glGetIntegerv(GL_MAX_TEXTURE_SIZE, &g->info.max_texture_size);
+    g->info.host_memory = strstr(g->info.renderer, "llvmpipe") || strstr(g->info.renderer, "softpipe");
     GLint bits = 0;
     glGetQueryiv(GL_TIME_ELAPSED, GL_QUERY_COUNTER_BITS, &bits);
     g->info.timer_queries = bits > 0;

@@ -46,6 +46,11 @@ typedef struct st_gpu_info {
     char renderer[160], version[160];
     bool timer_queries;
     int max_texture_size;
+    /* textures live in system memory (a software renderer: llvmpipe,
+     * softpipe): their bytes are checked against free memory before they
+     * are made (alloc.h, st_memory_free), as the driver would grant them
+     * and the kernel then stop the process */
+    bool host_memory;
 } st_gpu_info;
 
 /* Level-0 textures (and the smooth model's map copy) of more than `bytes` are
@@ -98,6 +103,8 @@ typedef struct st_gpu_target st_gpu_target;
  * once here. Errors: ST_ERR_LIMIT, ST_ERR_UNSUPPORTED, ST_ERR_NOMEM. */
 int st_gpu_target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target **out);
 void st_gpu_target_destroy(st_gpu_target **t);
+/* The bytes of a target's textures (0 for NULL). */
+size_t st_gpu_target_bytes(const st_gpu_target *t);
 /* Reads attachment `i` back: w*h*4 bytes (RGBA8) or floats (RGBA32F, pages
  * put together), or w*h*2 / w*h floats for RG32F / R32F, bottom row first as
  * GL stores it. */
@@ -160,6 +167,13 @@ int st_gpu_pyramid_create_releasing(st_gpu *g, st_map *m, const st_gpu_pyramid_d
                                     st_gpu_pyramid **out);
 void st_gpu_pyramid_destroy(st_gpu_pyramid **p);
 void st_gpu_pyramid_get_info(const st_gpu_pyramid *p, st_gpu_pyramid_info *out);
+/* The bytes of the pyramid's textures. */
+size_t st_gpu_pyramid_bytes(const st_gpu_pyramid *p);
+/* Of system memory, the most that st_gpu_pyramid_create would take over m
+ * for its textures: 0 on a GPU with memory of its own, else their bytes as
+ * if every texel needed every channel the map stores (its texels may be
+ * released). */
+size_t st_gpu_pyramid_host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d);
 
 /* Uploads the level-0 rectangles rects[0] from `m` (for a smooth pyramid:
  * into its copy of the map, then the bounds of rects[0] are recomputed; the

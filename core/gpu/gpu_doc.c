@@ -67,6 +67,24 @@ static int on_fill_rows(void *user, const st_doc *d, unsigned which, int level, 
     return st_gpu_target_read_rows(t, y0, y1, dst, ch);
 }
 
+/* The twin of pyramid k (2 * surface + reduce). */
+static st_gpu_pyramid_desc twin_desc(int k)
+{
+    return (st_gpu_pyramid_desc){.surface = (st_surface)(k / 2), .reduce = (st_reduce)(k % 2),
+                                 .display = true};
+}
+
+static size_t on_host_bytes(void *user, const st_doc *d, unsigned which)
+{
+    st_gpu_doc *gd = user;
+    for (int k = 0; k < 4; k++)
+        if (which == ST_DOC_PYR(k / 2, k % 2)) {
+            st_gpu_pyramid_desc desc = twin_desc(k);
+            return st_gpu_pyramid_host_bytes(gd->gpu, d->map, &desc);
+        }
+    return 0;
+}
+
 /* With `release`, the last twin made frees the map's texels once they are
  * on the GPU (the document then reads them back when it needs them). */
 static int sync(st_gpu_doc *gd, bool release)
@@ -95,8 +113,7 @@ static int sync(st_gpu_doc *gd, bool release)
         int sf = k / 2, r = k % 2;
         if (!d->pyr[sf][r] || gd->pyr[sf][r])
             continue;
-        st_gpu_pyramid_desc desc = {.surface = (st_surface)sf, .reduce = (st_reduce)r,
-                                    .display = true};
+        st_gpu_pyramid_desc desc = twin_desc(k);
         rc = release && --making == 0 /* the last one made */
                  ? st_gpu_pyramid_create_releasing(gd->gpu, d->map, &desc, &gd->pyr[sf][r])
                  : st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[sf][r]);
@@ -122,7 +139,7 @@ static int doc_create(st_gpu *g, st_doc *d, bool release, st_gpu_doc **out)
         st_gpu_doc_destroy(&gd);
         return rc;
     }
-    st_doc_listen(d, &(st_doc_listener){on_rebuilt, on_check, on_holds, on_fill_rows, gd});
+    st_doc_listen(d, &(st_doc_listener){on_rebuilt, on_check, on_holds, on_fill_rows, on_host_bytes, gd});
     *out = gd;
     return ST_OK;
 }

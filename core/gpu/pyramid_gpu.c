@@ -161,13 +161,11 @@ static int bounds_pass(st_gpu_pyramid *p, const st_rect *r, int n)
     return rc;
 }
 
-/* Level 0 at the origin and the others in a column to its right, or in a row
- * under it, whichever fits the GPU's texture size. Without room (or when the
- * descriptor asks) there is no atlas, and the search reads the levels. */
-static int make_atlas(st_gpu_pyramid *p)
+/* The atlas's place for each level: level 0 at the origin and the others
+ * in a column to its right, or in a row under it, whichever fits the GPU's
+ * texture size; false without room for either. */
+static bool atlas_layout(st_gpu_pyramid *p)
 {
-    if (p->desc.no_atlas || p->lv[0]->pages > 1)
-        return ST_OK;
     int max = p->gpu->info.max_texture_size, col_h = 0, row_w = 0;
     for (int k = 1; k < p->levels; k++) {
         col_h += p->h[k];
@@ -177,7 +175,7 @@ static int make_atlas(st_gpu_pyramid *p)
     bool column = p->w[0] + w1 <= max && (col_h > p->h[0] ? col_h : p->h[0]) <= max;
     bool row = !column && p->h[0] + h1 <= max && (row_w > p->w[0] ? row_w : p->w[0]) <= max;
     if (!column && !row)
-        return ST_OK;
+        return false;
     int at = 0;
     for (int k = 0; k < p->levels; k++) {
         p->ax[k] = k == 0 ? 0 : column ? p->w[0] : at;
@@ -187,6 +185,15 @@ static int make_atlas(st_gpu_pyramid *p)
     }
     p->aw = column ? p->w[0] + w1 : (row_w > p->w[0] ? row_w : p->w[0]);
     p->ah = column ? (col_h > p->h[0] ? col_h : p->h[0]) : p->h[0] + h1;
+    return true;
+}
+
+/* Without room, when the descriptor asks or with level 0 in pages, there is
+ * no atlas, and the search reads the levels. */
+static int make_atlas(st_gpu_pyramid *p)
+{
+    if (p->desc.no_atlas || p->lv[0]->pages > 1 || !atlas_layout(p))
+        return ST_OK;
     static const st_gpu_format formats[5] = {0, ST_GPU_R32F, ST_GPU_RG32F, 0, ST_GPU_RGBA32F};
     st_gpu_target_desc d = {.width = p->aw, .height = p->ah, .format = formats[p->channels]};
     int rc = st_gpu_target_create(p->gpu, &d, &p->atlas);
@@ -273,21 +280,11 @@ typedef struct texel_needs {
     int channels, texels;
 } texel_needs;
 
-static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_desc *d)
+/* The needs of texels that take c channels (map.h). */
+static texel_needs needs_of(int c, const st_gpu_pyramid_desc *d)
 {
     const texel_needs all = {4, 4};
-    if (d->full)
-        return all;
-    /* the channels the texels need (map.h), up to what the map stores */
-    int c = 1;
-    for (int y = r.y0; y < r.y1 && c < m->ch; y++)
-        for (int x = r.x0; x < r.x1 && c < m->ch; x++) {
-            float t[4];
-            st_map_get(m, x, y, t);
-            int n = st_texel_channels(t);
-            c = n > c ? n : c;
-        }
-    if (c == 4)
+    if (d->full || c == 4)
         return all;
     /* the gap pyramid of one-block texels can have two blocks, and so can the
      * footprint bounds of one-block texels; the hull (2 channels) is used only
@@ -299,18 +296,46 @@ static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_
     return (texel_needs){need, c};
 }
 
+static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_desc *d)
+{
+    if (d->full)
+        return needs_of(4, d);
+    /* the channels the texels need (map.h), up to what the map stores */
+    int c = 1;
+    for (int y = r.y0; y < r.y1 && c < m->ch; y++)
+        for (int x = r.x0; x < r.x1 && c < m->ch; x++) {
+            float t[4];
+            st_map_get(m, x, y, t);
+            int n = st_texel_channels(t);
+            c = n > c ? n : c;
+        }
+    return needs_of(c, d);
+}
+
 /* Creates the level textures not made yet and, for the smooth model, the
  * map copy: the texture the texels go to in p->texels channels, the others
  * in st_gpu_pyramid_store's. */
+static size_t level_bytes(const st_gpu_pyramid *p, int k, int ch)
+{
+    return (size_t)p->w[k] * (size_t)p->h[k] * (size_t)ch * sizeof(float);
+}
+
+/* Whether level k (or the map copy) in ch channels is made in pages from
+ * the start: over the texture limit, or wider or taller than the GPU's
+ * largest texture. */
+static bool starts_in_pages(const st_gpu_pyramid *p, int k, int ch)
+{
+    size_t limit = p->gpu->texture_limit;
+    int max = p->gpu->info.max_texture_size;
+    return (limit && level_bytes(p, k, ch) > limit) || p->w[k] > max || p->h[k] > max;
+}
+
 static int make_level(st_gpu_pyramid *p, int k, st_gpu_target **slot)
 {
     static const st_gpu_format formats[5] = {0, ST_GPU_R32F, ST_GPU_RG32F, 0, ST_GPU_RGBA32F};
     bool texels = slot == &p->map || (slot == &p->lv[0] && p->desc.surface == ST_SURFACE_COLUMNS);
     int ch = texels ? p->texels : st_gpu_pyramid_store(p);
-    size_t bytes = (size_t)p->w[k] * (size_t)p->h[k] * (size_t)ch * sizeof(float);
-    size_t limit = p->gpu->texture_limit;
-    int max = p->gpu->info.max_texture_size;
-    bool big = (limit && bytes > limit) || p->w[k] > max || p->h[k] > max;
+    bool big = starts_in_pages(p, k, ch);
     st_gpu_target_desc d = {.width = p->w[k], .height = p->h[k], .format = formats[ch],
                             .pages = k == 0 && big ? 4 : 1};
     int rc = st_gpu_target_create(p->gpu, &d, slot);
@@ -393,6 +418,44 @@ static void restore_texels(st_gpu_pyramid *p, st_map *m)
     st_fail(ST_OK, "%s", why);
 }
 
+/* The pyramid's shape over m: its levels' sizes and channels. */
+static void plan(st_gpu_pyramid *p, const st_map *m, texel_needs need)
+{
+    p->channels = need.channels;
+    p->texels = need.texels;
+    p->levels = st_pyramid_level_count(m->w, m->h);
+    for (int k = 0, w = m->w, h = m->h; k < p->levels; k++, w = (w + 1) / 2, h = (h + 1) / 2) {
+        p->w[k] = w;
+        p->h[k] = h;
+    }
+}
+
+size_t st_gpu_pyramid_bytes(const st_gpu_pyramid *p)
+{
+    size_t bytes = st_gpu_target_bytes(p->map) + st_gpu_target_bytes(p->atlas);
+    for (int k = 0; k < p->levels; k++)
+        bytes += st_gpu_target_bytes(p->lv[k]);
+    return bytes;
+}
+
+size_t st_gpu_pyramid_host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d)
+{
+    if (!g->info.host_memory)
+        return 0;
+    st_gpu_pyramid p = {.gpu = g};
+    if (d)
+        p.desc = *d;
+    plan(&p, m, needs_of(m->ch, &p.desc)); /* what the map stores: the most its texels need */
+    int store = st_gpu_pyramid_store(&p);
+    bool columns = p.desc.surface == ST_SURFACE_COLUMNS;
+    size_t bytes = columns ? 0 : level_bytes(&p, 0, p.texels); /* the map copy */
+    for (int k = 0; k < p.levels; k++)
+        bytes += level_bytes(&p, k, k == 0 && columns ? p.texels : store);
+    if (!p.desc.no_atlas && !starts_in_pages(&p, 0, columns ? p.texels : store) && atlas_layout(&p))
+        bytes += (size_t)p.aw * (size_t)p.ah * (size_t)p.channels * sizeof(float);
+    return bytes;
+}
+
 /* The texture the map's texels are uploaded into is made and filled first,
  * so that `release` can free the CPU copy before the other textures exist:
  * the peak holds the map once on each side, not once plus every level. */
@@ -405,14 +468,7 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
     p->gpu = g;
     p->desc = *d;
     st_rect whole = {0, 0, m->w, m->h};
-    texel_needs need = texels_need(m, whole, d);
-    p->channels = need.channels;
-    p->texels = need.texels;
-    p->levels = st_pyramid_level_count(m->w, m->h);
-    for (int k = 0, w = m->w, h = m->h; k < p->levels; k++, w = (w + 1) / 2, h = (h + 1) / 2) {
-        p->w[k] = w;
-        p->h[k] = h;
-    }
+    plan(p, m, texels_need(m, whole, d));
     /* the texture the texels go to first: the map copy, or level 0 */
     int rc = make_level(p, 0, d->surface == ST_SURFACE_SMOOTH ? &p->map : &p->lv[0]);
     if (!rc)
@@ -445,12 +501,19 @@ static int pyramid_create_top(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d
     /* level 0 can be paged; level 1 is one texture */
     int max = g->info.max_texture_size;
     if ((m->w + 1) / 2 > max || (m->h + 1) / 2 > max)
-        return st_fail(ST_ERR_LIMIT, "a %dx%d map is over twice this GPU's texture size (%d)",
-                       m->w, m->h, max);
+        return st_fail(ST_ERR_LIMIT, "%s %dx%d map is over twice this GPU's texture size (%d)",
+                       st_a(m->w), m->w, m->h, max);
+    const st_gpu_pyramid_desc *desc = d ? d : &def;
+    char what[96];
+    snprintf(what, sizeof what, g->info.host_memory ? "the %s pyramid of the %s model on the GPU (software, in system memory)" : "the %s pyramid of the %s model on the GPU",
+             desc->reduce == ST_REDUCE_GAP ? "gap" : "paper", st_surface_name(desc->surface));
+    int rc = st_memory_check(st_gpu_pyramid_host_bytes(g, m, desc), what);
+    if (rc)
+        return rc;
     st_gpu_binds b;
     st_gpu_binds_save(&b);
     st_progress_begin("building the pyramid on the GPU");
-    int rc = pyramid_create(g, m, d ? d : &def, release, out);
+    rc = pyramid_create(g, m, desc, release, out);
     if (!rc && st_progress_shown())
         glFinish(); /* the stage's time is then the GPU's */
     st_progress_end(!rc);

@@ -92,7 +92,7 @@ static int check_params(st_gpu *g, st_gpu_pyramid *p, st_gpu_pyramid *paper,
         return st_fail(ST_ERR_ARG, "the inversions view needs a paper pyramid level in 0..%d",
                        paper ? paper->levels - 1 : 0);
     if (rp->width > g->info.max_texture_size || rp->height > g->info.max_texture_size)
-        return st_fail(ST_ERR_LIMIT, "a %dx%d image is over this GPU's texture size", rp->width,
+        return st_fail(ST_ERR_LIMIT, "%s %dx%d image is over this GPU's texture size", st_a(rp->width), rp->width,
                        rp->height);
     return ST_OK;
 }

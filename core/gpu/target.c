@@ -1,5 +1,6 @@
 /* Render targets: a texture (or two) and a framebuffer, checked once. */
 #include <glad/gl.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -11,6 +12,7 @@ static const GLenum internal_formats[] = {GL_RGBA8, GL_RGBA32F, GL_RG32F, GL_R32
 static const GLenum layouts[] = {GL_RGBA, GL_RGBA, GL_RG, GL_RED};
 static const GLenum types[] = {GL_UNSIGNED_BYTE, GL_FLOAT, GL_FLOAT, GL_FLOAT};
 static const char *const format_names[] = {"RGBA8", "RGBA32F", "RG32F", "R32F"};
+static const size_t texel_bytes[] = {4, 16, 8, 4};
 
 st_rect st_gpu_page_rect(const st_gpu_target *t, int i)
 {
@@ -51,8 +53,13 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
                        d->width, d->height, n, pages);
     int sx = pages > 1 ? (d->width + 1) / 2 : d->width, sy = pages > 1 ? (d->height + 1) / 2 : d->height;
     if (sx > g->info.max_texture_size || sy > g->info.max_texture_size)
-        return st_fail(ST_ERR_LIMIT, "a %dx%d %s texture is over this GPU's texture size (%d)",
-                       d->width, d->height, format_names[d->format], g->info.max_texture_size);
+        return st_fail(ST_ERR_LIMIT, "%s %dx%d %s texture is over this GPU's texture size (%d)",
+                       st_a(d->width), d->width, d->height, format_names[d->format], g->info.max_texture_size);
+    char what[96];
+    snprintf(what, sizeof what, "%s %dx%d %s texture", st_a(d->width), d->width, d->height, format_names[d->format]);
+    if (g->info.host_memory &&
+        st_memory_check((size_t)d->width * (size_t)d->height * texel_bytes[d->format] * (size_t)n, what))
+        return ST_ERR_NOMEM;
     st_gpu_target *t = st_calloc(1, sizeof *t);
     if (!t)
         return st_fail(ST_ERR_NOMEM, "out of memory");
@@ -86,7 +93,7 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
     if (status != GL_FRAMEBUFFER_COMPLETE || err != GL_NO_ERROR) {
         st_gpu_target_destroy(&t);
         return st_fail(err == GL_OUT_OF_MEMORY ? ST_ERR_NOMEM : ST_ERR_UNSUPPORTED,
-                       "the GPU cannot render into a %dx%d %s texture%s (%s)", d->width,
+                       "the GPU cannot render into %s %dx%d %s texture%s (%s)", st_a(d->width), d->width,
                        d->height, format_names[d->format], pages > 1 ? " in 4 pages" : "",
                        err == GL_OUT_OF_MEMORY       ? "out of GPU memory"
                        : status != GL_FRAMEBUFFER_COMPLETE ? "incomplete framebuffer"
@@ -124,6 +131,13 @@ void st_gpu_target_destroy(st_gpu_target **tp)
 static int target_channels(const st_gpu_target *t)
 {
     return t->format == ST_GPU_R32F ? 1 : t->format == ST_GPU_RG32F ? 2 : 4;
+}
+
+size_t st_gpu_target_bytes(const st_gpu_target *t)
+{
+    if (!t)
+        return 0;
+    return (size_t)t->w * (size_t)t->h * texel_bytes[t->format] * (size_t)t->attachments;
 }
 
 static const GLenum channel_layouts[5] = {0, GL_RED, GL_RG, 0, GL_RGBA}; /* by channels */
