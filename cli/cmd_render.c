@@ -33,7 +33,8 @@ bad:
 int st_cmd_render(int argc, char **argv)
 {
     const char *cmd = "render", *path = NULL, *outp = NULL, *backend = NULL;
-    bool full = false, no_shadows = false, have_camera = false, have_light = false;
+    bool full = false, no_shadows = false, have_camera = false, have_light = false,
+         have_level = false, have_layer = false;
     float cam[3] = {0, 0, 0}, light[2] = {0, 0};
     int size[2] = {512, 512}, method = ST_METHOD_MAXMIN, view = ST_VIEW_SHADED;
     int surface = ST_SURFACE_SMOOTH;
@@ -53,8 +54,9 @@ int st_cmd_render(int argc, char **argv)
         ST_OPT("--light", ST_OPT_FN, light, .fn = parse_light, .given = &have_light),
         ST_OPT("--view", ST_OPT_CHOICE, &view, .choices = views),
         ST_OPTS_SURFACE(&surface),
-        ST_OPT("--layer", ST_OPT_INT, &rp.layer, .lo = 0, .hi = 3),
-        ST_OPT("--level", ST_OPT_INT, &rp.inv_level, .lo = 0, .hi = ST_MAX_LEVELS - 1),
+        ST_OPT("--layer", ST_OPT_INT, &rp.layer, .lo = 0, .hi = 3, .given = &have_layer),
+        ST_OPT("--level", ST_OPT_INT, &rp.inv_level, .lo = 0, .hi = ST_MAX_LEVELS - 1,
+               .given = &have_level),
         ST_OPT("--linear", ST_OPT_INT, &rp.opts.linear, .lo = 1, .hi = 100000),
         ST_OPT("--binary", ST_OPT_INT, &rp.opts.binary, .lo = 1, .hi = 64),
         ST_OPT("--four-channels", ST_OPT_FLAG, &full), /* measures the saving */
@@ -95,6 +97,13 @@ int st_cmd_render(int argc, char **argv)
     }
     if ((rp.opts.linear || rp.opts.binary) && rp.opts.method != ST_METHOD_RELIEF) {
         st_fail(ST_ERR_ARG, "--linear and --binary apply to --method relief only");
+        return st_cmd_error(cmd);
+    }
+    const char *stray = have_level && rp.view != ST_VIEW_INVERSIONS ? "--level applies to --view inversions"
+                        : have_layer && rp.view != ST_VIEW_HEIGHT   ? "--layer applies to --view height"
+                                                                    : NULL;
+    if (stray) {
+        st_fail(ST_ERR_ARG, "%s only", stray);
         return st_cmd_error(cmd);
     }
     if (st_afile_can_write(outp)) /* before the work, not after it */

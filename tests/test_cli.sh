@@ -426,6 +426,11 @@ bad "$S" render seams.exr -o x.png --view xray
 bad "$S" render seams.exr -o x.png --camera 0,95,1
 bad "$S" render seams.exr -o x.png --light 0,-5
 bad "$S" render seams.exr -o x.png --view inversions --level 12
+# a level or a surface for a view that shows neither is a mistake, said
+bad "$S" render seams.exr -o x.png --level 2
+errhas "^strata render: --level applies to --view inversions only$"
+bad "$S" render seams.exr -o x.png --view inversions --layer 1
+errhas "^strata render: --layer applies to --view height only$"
 bad "$S" render seams.exr -o x.jpg
 bad "$S" render seams.exr -o no/such/x.png
 bad "$S" render garbage.exr -o x.png
