@@ -133,9 +133,28 @@ int st_cmd_export(int argc, char **argv)
     st_map *m = NULL;
     if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);
+    /* the shader first: where the GPU cannot hold its textures, nothing is
+     * written */
+    int rc = ST_OK;
+    if (shader) {
+        st_gl_context ctx;
+        st_gpu *g = NULL;
+        rc = st_cmd_gpu_open(backend, &ctx, &g);
+        if (!rc) {
+            rc = st_gpu_export_glsl(g, m, (st_surface)surface, shader_dir);
+            st_cmd_gpu_close(&ctx, &g);
+        }
+        size_t len = strlen(shader_dir);
+        while (len > 1 && shader_dir[len - 1] == '/')
+            len--; /* engine/ says engine/, not engine// */
+        if (!rc)
+            printf("wrote the %s relief shader, its textures and uniforms to %.*s/ (README.md "
+                   "says how to bind them)\n", st_surface_name((st_surface)surface), (int)len,
+                   shader_dir);
+    }
     float *nx = NULL, *ny = NULL; /* only when a file takes them */
-    int rc = nxfile || nyfile || prefix ? st_export_normals(m, (st_normal_conv)conv, &nx, &ny)
-                                        : ST_OK;
+    if (!rc && (nxfile || nyfile || prefix))
+        rc = st_export_normals(m, (st_normal_conv)conv, &nx, &ny);
     double largest = 1.0; /* the largest value a height file holds */
     if (units == 1 && m->units.set)
         largest = fmax(fabs(m->units.at0), fabs(m->units.at1));
@@ -172,22 +191,6 @@ int st_cmd_export(int argc, char **argv)
             printf("wrote %s_layer0.png .. %s_layer%d_normal.png: %d surface%s, a 16-bit height "
                    "and an RGB normal each\n", prefix, prefix, surfaces - 1, surfaces,
                    surfaces == 1 ? "" : "s");
-    }
-    if (!rc && shader) {
-        st_gl_context ctx;
-        st_gpu *g = NULL;
-        rc = st_cmd_gpu_open(backend, &ctx, &g);
-        if (!rc) {
-            rc = st_gpu_export_glsl(g, m, (st_surface)surface, shader_dir);
-            st_cmd_gpu_close(&ctx, &g);
-        }
-        size_t len = strlen(shader_dir);
-        while (len > 1 && shader_dir[len - 1] == '/')
-            len--; /* engine/ says engine/, not engine// */
-        if (!rc)
-            printf("wrote the %s relief shader, its textures and uniforms to %.*s/ (README.md "
-                   "says how to bind them)\n", st_surface_name((st_surface)surface), (int)len,
-                   shader_dir);
     }
     free(nx);
     free(ny);

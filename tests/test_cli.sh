@@ -384,6 +384,11 @@ bad "$S" export doc.exr --shader hlsl eng
 bad "$S" export doc.exr --shader glsl
 bad "$S" export doc.exr --shader glsl eng --shader glsl eng2
 bad "$S" export doc.exr --shader glsl afile/sub
+# textures that do not fit: nothing written, no folder made, not even the
+# height file asked for beside the shader
+bad env STRATA_MEMORY_FREE_MIB=0 "$S" export doc.exr --height engn-h.exr --shader glsl engn
+errhas 'is free'
+check '[[ ! -e engn && ! -e engn-h.exr ]]'
 bad "$S" export doc.exr
 bad "$S" export doc.exr --height h.bmp
 bad "$S" export doc.exr --normals up --height h.exr

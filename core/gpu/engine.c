@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "alloc.h"
 #include "gpu/gpu_internal.h"
@@ -186,8 +187,6 @@ static void readme(text *t, const st_gpu_pyramid *p, const st_map *m, bool smoot
 
 int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir)
 {
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
-        return st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
     bool smooth = surface == ST_SURFACE_SMOOTH;
     st_gpu_pyramid *p = NULL;
     char *vert = NULL, *frag = NULL, file[4096], defines[256];
@@ -199,11 +198,18 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
      * they are written: a map copy in pages would need the search's paged
      * variant */
     if (!rc && !p->atlas)
-        rc = st_fail(ST_ERR_LIMIT, "a %dx%d map does not fit one atlas texture on this GPU",
-                     m->w, m->h);
+        rc = st_fail(ST_ERR_LIMIT, "%s %dx%d map does not fit one atlas texture on this GPU",
+                     st_a(m->w), m->w, m->h);
     if (!rc && p->map && p->map->pages > 1)
-        rc = st_fail(ST_ERR_LIMIT, "a %dx%d map's texels do not fit one texture on this GPU",
-                     m->w, m->h);
+        rc = st_fail(ST_ERR_LIMIT, "%s %dx%d map's texels do not fit one texture on this GPU",
+                     st_a(m->w), m->w, m->h);
+    /* the folder is made once the textures are known to fit, and goes
+     * again, with what was written in it, when the export fails */
+    bool made_dir = false;
+    if (!rc && mkdir(dir, 0777) == 0)
+        made_dir = true;
+    else if (!rc && errno != EEXIST)
+        rc = st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
     if (!rc) {
         snprintf(file, sizeof file, "%s/strata_atlas.exr", dir);
         rc = write_target(p->atlas, 0, file);
@@ -244,6 +250,15 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     for (int i = 0; i < 4 && !rc; i++) {
         snprintf(file, sizeof file, "%s/%s", dir, names[i]);
         rc = st_text_write(file, texts[i]);
+    }
+    if (rc && made_dir) {
+        const char *all[6] = {"strata_atlas.exr", "strata_leaf.exr", names[0], names[1], names[2],
+                              names[3]};
+        for (int i = 0; i < 6; i++) {
+            snprintf(file, sizeof file, "%s/%s", dir, all[i]);
+            remove(file);
+        }
+        rmdir(dir);
     }
     free(vert);
     free(frag);
