@@ -135,7 +135,7 @@ int st_cmd_render(int argc, char **argv)
         rc = st_gpu_pyramid_create_releasing(
             g, m, &(st_gpu_pyramid_desc){.surface = rp.opts.surface,
                                          .reduce = red >= 0 ? (st_reduce)red : ST_REDUCE_GAP,
-                                         .display = !full, .full = full},
+                                         .display = !full, .full = full, .share = paper},
             &p);
     if (!rc && rp.view == ST_VIEW_INVERSIONS && red == ST_REDUCE_PAPER)
         paper = p;

@@ -1238,13 +1238,19 @@ static void test_doc_refuses_what_does_not_fit(void **state)
     size_t cpu = st_pyramid_bytes_for(m->w, m->h, m->ch);
     st_gpu_pyramid_desc twin = {.surface = ST_SURFACE_SMOOTH, .reduce = ST_REDUCE_PAPER,
                                 .display = true};
-    size_t gpu_need = st_gpu_pyramid_host_bytes(gpu, m, &twin);
+    size_t alone = st_gpu_pyramid_host_bytes(gpu, m, &twin);
     st_doc *d = NULL;
     assert_int_equal(st_doc_create(m, ST_DOC_SMOOTH_GAP | ST_DOC_UNBUILT, (size_t)16 << 20, &d),
                      ST_OK);
     st_gpu_doc *gd = NULL;
     assert_int_equal(st_gpu_doc_create_releasing(gpu, d, &gd), ST_OK);
     assert_true(st_doc_texels_away(d));
+    /* beside the gap pyramid's twin, the paper pyramid's shares its map
+     * copy and level 0 */
+    twin.share = gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP];
+    size_t gpu_need = st_gpu_pyramid_host_bytes(gpu, m, &twin);
+    assert_int_equal(alone - gpu_need, st_gpu_target_bytes(twin.share->map) +
+                                           st_gpu_target_bytes(twin.share->lv[0]));
     /* the paper pyramid needs its own levels and its twin's textures, and
      * the texels back; the unbuilt gap pyramid's levels are not filled yet */
     size_t need = cpu + gpu_need + map_bytes + cpu;
@@ -1284,6 +1290,97 @@ static void open_doc(const char *scene, int w, int h, unsigned pyramids, st_doc 
     assert_int_equal(st_doc_create(m, pyramids, (size_t)64 << 20, d), ST_OK);
     assert_int_equal(st_gpu_doc_create(gpu, *d, gd), ST_OK);
 }
+
+/* Whether the two reductions' pyramids of surface sf share level 0 and the
+ * map copy, as one texture each with two owners. */
+static bool twins_share(const st_gpu_doc *gd, int sf)
+{
+    const st_gpu_pyramid *a = gd->pyr[sf][ST_REDUCE_GAP], *b = gd->pyr[sf][ST_REDUCE_PAPER];
+    return a->lv[0] == b->lv[0] && a->lv[0]->sharers == 1 && a->map == b->map &&
+           (!a->map || a->map->sharers == 1);
+}
+
+/* The gap and the paper pyramid of one surface model share level 0 and the
+ * map copy on the GPU: random strokes that widen a height field to one
+ * block and then two, undo, and either pyramid dropped and made again, keep
+ * both bit for bit equal to the CPU's, and sharing again once both are
+ * remade in the new channels. */
+static void test_reductions_share_level0(void **state)
+{
+    (void)state;
+    static const char *const kinds[] = {"raise", "add", "carve", "smooth", "add-box", "lower"};
+    rng r = {909};
+    for (int sf = 0; sf < 2; sf++) {
+        unsigned both = ST_DOC_PYR(sf, ST_REDUCE_GAP) | ST_DOC_PYR(sf, ST_REDUCE_PAPER);
+        st_doc *d = NULL;
+        st_gpu_doc *gd = NULL;
+        open_doc("single", 83, 61, both, &d, &gd);
+        assert_int_equal(d->map->ch, 1);
+        assert_true(twins_share(gd, sf));
+        int shared_after_widening = 0;
+        for (int step = 0; step < 24; step++) {
+            int op = rng_int(&r, 0, 9);
+            if (op == 0) {
+                st_doc_undo(d);
+            } else if (op == 1) {
+                /* one reduction dropped and made again beside the other */
+                unsigned keep = ST_DOC_PYR(sf, rng_int(&r, 0, 1));
+                assert_int_equal(st_doc_want(d, keep), ST_OK);
+                assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
+                assert_int_equal(st_gpu_pyramid_check(gd->pyr[sf][keep == ST_DOC_PYR(sf, 0) ? 0 : 1],
+                                                      d->map),
+                                 ST_OK);
+                assert_int_equal(st_doc_want(d, both), ST_OK);
+                assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
+                assert_true(twins_share(gd, sf));
+            } else {
+                st_brush b = *st_presets_find(&presets, kinds[rng_int(&r, 0, 5)]);
+                b.radius = 3.0f + 12.0f * rng_f(&r);
+                b.height = b.kind == ST_BRUSH_CARVE ? 0.05f + 0.3f * rng_f(&r) : rng_f(&r);
+                float pts[4] = {rng_f(&r) * 83, rng_f(&r) * 61, rng_f(&r) * 83, rng_f(&r) * 61};
+                int ch = d->map->ch;
+                assert_int_equal(st_doc_stroke(d, &b, rng_int(&r, 0, 3), pts, 2), ST_OK);
+                assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+                if (d->map->ch > ch)
+                    shared_after_widening += twins_share(gd, sf);
+            }
+            assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+            for (int red = 0; red < 2; red++)
+                if (st_gpu_pyramid_check(gd->pyr[sf][red], d->map))
+                    fail_msg("surface %d, step %d, reduction %d: %s", sf, step, red,
+                             st_error_detail());
+        }
+        assert_true(shared_after_widening > 0);
+        st_gpu_doc_destroy(&gd);
+        st_doc_destroy(&d);
+    }
+    /* on their own: the pyramid shared with goes first, and the other still
+     * searches as the CPU does */
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("seams", 70, 50, &m), ST_OK);
+    for (int sf = 0; sf < 2; sf++) {
+        st_gpu_pyramid *paper = NULL, *gap = NULL;
+        st_gpu_pyramid_desc pd = {.surface = (st_surface)sf, .reduce = ST_REDUCE_PAPER};
+        assert_int_equal(st_gpu_pyramid_create(gpu, m, &pd, &paper), ST_OK);
+        st_gpu_pyramid_desc gdsc = {.surface = (st_surface)sf, .share = paper};
+        size_t est = st_gpu_pyramid_host_bytes(gpu, m, &gdsc);
+        assert_int_equal(st_gpu_pyramid_create(gpu, m, &gdsc, &gap), ST_OK);
+        assert_ptr_equal(gap->lv[0], paper->lv[0]);
+        assert_int_equal(est, st_gpu_pyramid_bytes(gap) - st_gpu_target_bytes(gap->lv[0]) -
+                                  st_gpu_target_bytes(gap->map));
+        st_gpu_pyramid_destroy(&paper);
+        assert_null(gap->partner);
+        assert_int_equal(gap->lv[0]->sharers, 0);
+        assert_int_equal(st_gpu_pyramid_check(gap, m), ST_OK);
+        st_pyramid *cpu_gap = NULL;
+        assert_int_equal(st_pyramid_create_for(m, (st_surface)sf, ST_REDUCE_GAP, &cpu_gap), ST_OK);
+        assert_int_equal(st_gpu_pyramid_compare(gap, cpu_gap, m), ST_OK);
+        st_pyramid_destroy(&cpu_gap);
+        st_gpu_pyramid_destroy(&gap);
+    }
+    st_map_destroy(&m);
+}
+
 
 /* What the mirror cannot fill, the CPU builds; pyramids asked for in the
  * middle of a stroke are filled from twins made then, and the next rebuild
@@ -1668,6 +1765,7 @@ int main(int argc, char **argv)
         cmocka_unit_test_teardown(test_host_bytes_are_the_textures, driver_texture_size),
         cmocka_unit_test(test_pyramid_refused_past_free_memory),
         cmocka_unit_test(test_doc_refuses_what_does_not_fit),
+        cmocka_unit_test(test_reductions_share_level0),
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_floor_is_ground),
         cmocka_unit_test(test_render_is_not_mirrored),

@@ -135,6 +135,12 @@ typedef struct st_gpu_pyramid_desc {
     bool display;   /* the search may use the one-block hull (2 channels) for the gap pyramid */
     bool full;      /* always 4 channels (to measure the saving) */
     bool no_atlas;  /* search the level textures directly (the path of the largest maps) */
+    /* a pyramid of the other reduction over the same map and surface model,
+     * kept up to date beside this one: the two share level 0 and the map
+     * copy where their formats agree (the texels are not uploaded again, nor
+     * the footprint bounds computed again); NULL: none. Either may be
+     * destroyed first. */
+    st_gpu_pyramid *share;
 } st_gpu_pyramid_desc;
 
 typedef struct st_gpu_pyramid_info {

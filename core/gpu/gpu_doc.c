@@ -67,11 +67,12 @@ static int on_fill_rows(void *user, const st_doc *d, unsigned which, int level, 
     return st_gpu_target_read_rows(t, y0, y1, dst, ch);
 }
 
-/* The twin of pyramid k (2 * surface + reduce). */
-static st_gpu_pyramid_desc twin_desc(int k)
+/* The twin of pyramid k (2 * surface + reduce): it shares level 0 and the
+ * map copy with the twin of the other reduction, where there is one. */
+static st_gpu_pyramid_desc twin_desc(const st_gpu_doc *gd, int k)
 {
     return (st_gpu_pyramid_desc){.surface = (st_surface)(k / 2), .reduce = (st_reduce)(k % 2),
-                                 .display = true};
+                                 .display = true, .share = gd->pyr[k / 2][1 - k % 2]};
 }
 
 static size_t on_host_bytes(void *user, const st_doc *d, unsigned which)
@@ -79,7 +80,7 @@ static size_t on_host_bytes(void *user, const st_doc *d, unsigned which)
     st_gpu_doc *gd = user;
     for (int k = 0; k < 4; k++)
         if (which == ST_DOC_PYR(k / 2, k % 2)) {
-            st_gpu_pyramid_desc desc = twin_desc(k);
+            st_gpu_pyramid_desc desc = twin_desc(gd, k);
             return st_gpu_pyramid_host_bytes(gd->gpu, d->map, &desc);
         }
     return 0;
@@ -113,7 +114,7 @@ static int sync(st_gpu_doc *gd, bool release)
         int sf = k / 2, r = k % 2;
         if (!d->pyr[sf][r] || gd->pyr[sf][r])
             continue;
-        st_gpu_pyramid_desc desc = twin_desc(k);
+        st_gpu_pyramid_desc desc = twin_desc(gd, k);
         rc = release && --making == 0 /* the last one made */
                  ? st_gpu_pyramid_create_releasing(gd->gpu, d->map, &desc, &gd->pyr[sf][r])
                  : st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[sf][r]);

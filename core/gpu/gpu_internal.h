@@ -57,7 +57,12 @@ struct st_gpu_target {
     int sx, sy; /* where the pages split: page (1, 0) starts at x = sx, (0, 1) at y = sy */
     st_gpu_format format;
     unsigned tex[4], fbo[4];
+    int sharers; /* owners besides the first (st_gpu_target_share) */
 };
+
+/* One more owner of t (a pyramid sharing another's level 0): each owner
+ * calls st_gpu_target_destroy, and the last one frees it. */
+st_gpu_target *st_gpu_target_share(st_gpu_target *t);
 
 struct st_gpu_pyramid {
     st_gpu *gpu;
@@ -90,6 +95,13 @@ struct st_gpu_pyramid {
      * textures store as st_gpu_pyramid_store says. A stroke that needs more
      * makes every texture again. */
     int texels;
+    /* The pyramid of the other reduction over the same map and surface model
+     * (NULL if none), linked both ways: level 0 and the map copy hold the
+     * same texels for both reductions (the map, its footprint bounds), so
+     * where their formats agree the two pyramids share those textures
+     * (st_gpu_target_share) rather than hold them twice. Each writes them on
+     * its updates, with the same values. */
+    st_gpu_pyramid *partner;
     /* Level 0 and the map copy are each kept in pages (st_gpu_target) where
      * the driver refuses them in one piece (or the texture limit says so);
      * with level 0 in pages there is no atlas. */

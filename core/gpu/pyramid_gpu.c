@@ -11,11 +11,16 @@
 #include "progress.h"
 #include "result.h"
 
+/* The format of a texture of 1, 2 or 4 channels. */
+static const st_gpu_format texture_formats[5] = {0, ST_GPU_R32F, ST_GPU_RG32F, 0, ST_GPU_RGBA32F};
+
 void st_gpu_pyramid_destroy(st_gpu_pyramid **pp)
 {
     if (!pp || !*pp)
         return;
     st_gpu_pyramid *p = *pp;
+    if (p->partner)
+        p->partner->partner = NULL;
     for (int k = 0; k < p->levels; k++)
         st_gpu_target_destroy(&p->lv[k]);
     st_gpu_target_destroy(&p->atlas);
@@ -194,8 +199,7 @@ static int make_atlas(st_gpu_pyramid *p)
 {
     if (p->desc.no_atlas || p->lv[0]->pages > 1 || !atlas_layout(p))
         return ST_OK;
-    static const st_gpu_format formats[5] = {0, ST_GPU_R32F, ST_GPU_RG32F, 0, ST_GPU_RGBA32F};
-    st_gpu_target_desc d = {.width = p->aw, .height = p->ah, .format = formats[p->channels]};
+    st_gpu_target_desc d = {.width = p->aw, .height = p->ah, .format = texture_formats[p->channels]};
     int rc = st_gpu_target_create(p->gpu, &d, &p->atlas);
     if (rc == ST_ERR_NOMEM || rc == ST_ERR_UNSUPPORTED) {
         p->atlas = NULL; /* too big for this GPU: search the level textures */
@@ -330,13 +334,34 @@ static bool starts_in_pages(const st_gpu_pyramid *p, int k, int ch)
     return (limit && level_bytes(p, k, ch) > limit) || p->w[k] > max || p->h[k] > max;
 }
 
+/* Whether q can be the partner of a pyramid of d over m. */
+static bool can_partner(const st_gpu_pyramid *q, const st_gpu_pyramid_desc *d, const st_map *m)
+{
+    return q && !q->partner && q->desc.surface == d->surface && q->w[0] == m->w &&
+           q->h[0] == m->h;
+}
+
+/* The partner's texture that `slot` (level 0 or the map copy of p) can
+ * share: the same texels in the same format; NULL if none. */
+static st_gpu_target *shareable(const st_gpu_pyramid *p, st_gpu_target *const *slot,
+                                st_gpu_format f)
+{
+    const st_gpu_pyramid *q = p->partner;
+    st_gpu_target *t = !q ? NULL : slot == &p->map ? q->map : slot == &p->lv[0] ? q->lv[0] : NULL;
+    return t && t->format == f ? t : NULL;
+}
+
 static int make_level(st_gpu_pyramid *p, int k, st_gpu_target **slot)
 {
-    static const st_gpu_format formats[5] = {0, ST_GPU_R32F, ST_GPU_RG32F, 0, ST_GPU_RGBA32F};
     bool texels = slot == &p->map || (slot == &p->lv[0] && p->desc.surface == ST_SURFACE_COLUMNS);
     int ch = texels ? p->texels : st_gpu_pyramid_store(p);
+    st_gpu_target *same = shareable(p, slot, texture_formats[ch]);
+    if (same) {
+        *slot = st_gpu_target_share(same);
+        return ST_OK;
+    }
     bool big = starts_in_pages(p, k, ch);
-    st_gpu_target_desc d = {.width = p->w[k], .height = p->h[k], .format = formats[ch],
+    st_gpu_target_desc d = {.width = p->w[k], .height = p->h[k], .format = texture_formats[ch],
                             .pages = k == 0 && big ? 4 : 1};
     int rc = st_gpu_target_create(p->gpu, &d, slot);
     /* a level-0 texture the driver refuses in one piece is made in pages
@@ -389,9 +414,10 @@ static void build_step(double done)
 
 /* Everything from the map's texels up: level 0 (or the bounds), the atlas,
  * and the levels above. */
-static int build_from_level0(st_gpu_pyramid *p, st_gpu_rebuild_info *info, bool steps)
+static int build_from_level0(st_gpu_pyramid *p, st_gpu_rebuild_info *info, bool steps,
+                             bool bounds)
 {
-    int rc = p->map ? bounds_pass(p, NULL, 0) : ST_OK;
+    int rc = p->map && bounds ? bounds_pass(p, NULL, 0) : ST_OK;
     if (steps)
         build_step(0.85);
     if (!rc)
@@ -448,8 +474,13 @@ size_t st_gpu_pyramid_host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyrami
     plan(&p, m, needs_of(m->ch, &p.desc)); /* what the map stores: the most its texels need */
     int store = st_gpu_pyramid_store(&p);
     bool columns = p.desc.surface == ST_SURFACE_COLUMNS;
-    size_t bytes = columns ? 0 : level_bytes(&p, 0, p.texels); /* the map copy */
-    for (int k = 0; k < p.levels; k++)
+    /* what the pyramid to share with holds in the same format is not made */
+    if (can_partner(p.desc.share, &p.desc, m))
+        p.partner = p.desc.share; /* one way: p is not made */
+    bool map_shared = shareable(&p, &p.map, texture_formats[p.texels]);
+    bool lv0_shared = shareable(&p, &p.lv[0], texture_formats[columns ? p.texels : store]);
+    size_t bytes = columns || map_shared ? 0 : level_bytes(&p, 0, p.texels); /* the map copy */
+    for (int k = lv0_shared ? 1 : 0; k < p.levels; k++)
         bytes += level_bytes(&p, k, k == 0 && columns ? p.texels : store);
     if (!p.desc.no_atlas && !starts_in_pages(&p, 0, columns ? p.texels : store) && atlas_layout(&p))
         bytes += (size_t)p.aw * (size_t)p.ah * (size_t)p.channels * sizeof(float);
@@ -469,9 +500,18 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
     p->desc = *d;
     st_rect whole = {0, 0, m->w, m->h};
     plan(p, m, texels_need(m, whole, d));
-    /* the texture the texels go to first: the map copy, or level 0 */
-    int rc = make_level(p, 0, d->surface == ST_SURFACE_SMOOTH ? &p->map : &p->lv[0]);
-    if (!rc)
+    p->desc.share = NULL;
+    if (can_partner(d->share, d, m)) {
+        p->partner = d->share;
+        d->share->partner = p;
+    }
+    /* the texture the texels go to first: the map copy, or level 0; one
+     * shared with the partner holds them already, and so does a level 0
+     * shared beside it (the footprint bounds) */
+    st_gpu_target **first = d->surface == ST_SURFACE_SMOOTH ? &p->map : &p->lv[0];
+    int rc = make_level(p, 0, first);
+    bool uploaded = !rc && (*first)->sharers > 0;
+    if (!rc && !uploaded)
         rc = upload_rect(p, m, whole);
     build_step(0.4);
     if (!rc) {
@@ -482,7 +522,7 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
     build_step(0.6);
     st_gpu_rebuild_info info = {0};
     if (!rc)
-        rc = build_from_level0(p, &info, true);
+        rc = build_from_level0(p, &info, true, !uploaded || p->lv[0]->sharers == 0);
     if (rc) {
         if (!m->px)
             restore_texels(p, m);
@@ -561,7 +601,7 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
         if (!rc)
             rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
         if (!rc)
-            rc = build_from_level0(p, info, false);
+            rc = build_from_level0(p, info, false, true);
         /* textures made but not filled would pass for built: without them
          * the next update makes them again and builds them whole */
         if (rc)
@@ -602,7 +642,7 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
     st_gpu_timer_begin(p->gpu, &timer);
     int rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
     if (!rc)
-        rc = build_from_level0(p, info, false);
+        rc = build_from_level0(p, info, false, true);
     info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
     st_gpu_binds_restore(&b);
     return rc;

@@ -112,11 +112,22 @@ int st_gpu_target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
     return rc;
 }
 
+st_gpu_target *st_gpu_target_share(st_gpu_target *t)
+{
+    t->sharers++;
+    return t;
+}
+
 void st_gpu_target_destroy(st_gpu_target **tp)
 {
     if (!tp || !*tp)
         return;
     st_gpu_target *t = *tp;
+    if (t->sharers > 0) {
+        t->sharers--;
+        *tp = NULL;
+        return;
+    }
     for (int i = 0; i < 4; i++) {
         if (t->fbo[i])
             glDeleteFramebuffers(1, &t->fbo[i]);
