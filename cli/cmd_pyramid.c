@@ -30,7 +30,11 @@ int st_cmd_pyramid(int argc, char **argv)
     }
     st_map *m = NULL;
     st_pyramid *p = NULL;
-    if (st_cmd_load_map(cmd, path, &lo, &m, NULL) || st_pyramid_create_for(m, (st_surface)surface, (st_reduce)reduce, &p)) {
+    /* with --gpu the levels are read back from the GPU: the CPU allocates
+     * them and builds nothing */
+    if (st_cmd_load_map(cmd, path, &lo, &m, NULL) ||
+        (gpu ? st_pyramid_alloc_for : st_pyramid_create_for)(m, (st_surface)surface,
+                                                              (st_reduce)reduce, &p)) {
         st_map_destroy(&m);
         return st_cmd_error(cmd);
     }
