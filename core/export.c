@@ -1,5 +1,6 @@
 /* export.c: what `strata export` and the editor's export button write. */
 #include "export.h"
+#include "progress.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,10 +21,17 @@ int st_export_normals(const st_map *m, st_normal_conv conv, float **nx_out, floa
         free(ny);
         return st_fail(ST_ERR_NOMEM, "out of memory for normal maps");
     }
-    st_normals_compute(m, (st_rect){0, 0, m->w, m->h}, nx, ny);
-    if (conv == ST_NORMALS_GL)
-        for (size_t i = 0; i < n * 4; i++)
-            ny[i] = -ny[i];
+    /* in bands of rows, for the progress of a big map */
+    st_progress_begin("computing the normal maps");
+    for (int y0 = 0; y0 < m->h; y0 += 256) {
+        int y1 = y0 + 256 < m->h ? y0 + 256 : m->h;
+        st_normals_compute(m, (st_rect){0, y0, m->w, y1}, nx, ny);
+        if (conv == ST_NORMALS_GL)
+            for (size_t i = (size_t)y0 * (size_t)m->w * 4; i < (size_t)y1 * (size_t)m->w * 4; i++)
+                ny[i] = -ny[i];
+        st_progress_step((double)y1 / (double)m->h);
+    }
+    st_progress_end(1);
     *nx_out = nx;
     *ny_out = ny;
     return ST_OK;
