@@ -77,6 +77,10 @@ typedef struct editor {
     char save_path[4096];
     st_render_params rp;
     int preset;         /* index into presets */
+    /* the panel's rows scroll (the wheel over the panel) when the window is
+     * shorter than they are: how far down they are scrolled, and their
+     * height (with what the bottom of the panel says) at the last frame */
+    float panel_scroll, panel_h;
     float radius, strength, height;
     int layer;          /* ST_LAYER_AUTO or 0..3 */
     bool painting, orbiting, panning;
@@ -345,7 +349,12 @@ static void on_scroll(GLFWwindow *w, double dx, double dy)
     (void)dx;
     editor *e = glfwGetWindowUserPointer(w);
     e->redraw = true;
-    e->rp.dist = fminf(fmaxf(e->rp.dist * powf(0.9f, (float)dy), 0.1f), 20.0f);
+    double mx, my;
+    glfwGetCursorPos(w, &mx, &my);
+    if (mx <= PANEL_W) /* clamped to the rows' height where the panel is drawn */
+        e->panel_scroll = fmaxf(e->panel_scroll - 40.0f * (float)dy, 0.0f);
+    else
+        e->rp.dist = fminf(fmaxf(e->rp.dist * powf(0.9f, (float)dy), 0.1f), 20.0f);
 }
 
 static void on_button(GLFWwindow *w, int button, int action, int mods)
@@ -614,7 +623,9 @@ static void draw_panel(editor *e, int fw, int fh)
     st_ui_begin(e->ui, fw, fh, (float)mx * scale, (float)my * scale, e->clicked,
                 glfwGetMouseButton(e->win, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS);
     st_ui_rect(e->ui, 0, 0, PANEL_W, (float)fh, bg);
-    float y = 12;
+    /* rows that do not fit scroll: at most until the last is in the window */
+    e->panel_scroll = fminf(e->panel_scroll, fmaxf(e->panel_h - (float)fh, 0.0f));
+    float y = 12 - e->panel_scroll;
     char line[256];
     st_ui_text(e->ui, 10, y, "BRUSH", dim);
     y += 20;
@@ -736,9 +747,15 @@ static void draw_panel(editor *e, int fw, int fh)
     float need = e->typing ? 32.0f
                            : (e->save_error[0] ? panel_text(NULL, 0, e->save_error, warn) + 4 : 0) +
                                  (e->message[0] ? panel_text(NULL, 0, e->message, dim) : 0);
+    e->panel_h = y + e->panel_scroll + need + 4;
     if (y + need + 4 > (float)fh) {
         y = fmaxf((float)fh - need - 4, 0.0f);
         st_ui_rect(e->ui, 0, y - 6, PANEL_W, (float)fh - y + 6, bg);
+    }
+    if (e->panel_h > (float)fh) { /* where the rows are, of all of them */
+        static const float bar[4] = {0.40f, 0.43f, 0.48f, 1.0f};
+        float len = (float)fh * (float)fh / e->panel_h;
+        st_ui_rect(e->ui, PANEL_W - 4, e->panel_scroll / e->panel_h * (float)fh, 3, len, bar);
     }
     if (e->typing) {
         snprintf(line, sizeof line, "%s: %.200s_", e->typing_save ? "save as" : "open", e->typed);

@@ -348,6 +348,22 @@ ZEN
     kill -TERM $ed_pid; wait $ed_pid
     check '! cmp -s mem.exr big-before.exr'
     check '[[ $(grep -c "needs" ed.txt) -eq 1 ]]'
+    # a window shorter than the panel: the wheel over the panel scrolls its
+    # rows (not the view) down to the last, where the save button works (at
+    # the bottom, its row is 134 px above the window's lower edge; unscrolled,
+    # that point is the surface row)
+    cp d.exr short.exr
+    env STRATA_DIALOG=none "$S" short.exr --window 1000x420 >ed.txt 2>&1 &
+    ed_pid=$!
+    check 'focus_editor'
+    xdotool mousemove --window "$wid" 100 200
+    for _ in $(seq 15); do xdotool click 5; done
+    sleep 0.5
+    xdotool mousemove --window "$wid" 30 290 click 1
+    sleep 0.5
+    xdotool key Return
+    check 'wait_for "saved short.exr" ed.txt'
+    kill -TERM $ed_pid; wait $ed_pid
     # an import opened in the editor is saved beside it, never over it
     "$S" export other.exr --height other16.png >/dev/null
     cp other16.png other16-before.png
