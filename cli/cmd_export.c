@@ -71,6 +71,30 @@ static int make_prefix_dir(const char *prefix)
     return ST_OK;
 }
 
+/* Before the work: the folder of --shader is one, or can be made in a
+ * folder there is (the export makes it only once its textures fit). */
+static int shader_dir_usable(const char *dir)
+{
+    struct stat sb;
+    if (stat(dir, &sb) == 0)
+        return S_ISDIR(sb.st_mode) ? ST_OK
+                                   : st_fail(ST_ERR_IO, "--shader: '%s' is not a folder", dir);
+    char parent[4096];
+    snprintf(parent, sizeof parent, "%s", dir);
+    size_t n = strlen(parent);
+    while (n > 1 && parent[n - 1] == '/')
+        parent[--n] = '\0';
+    char *slash = strrchr(parent, '/');
+    if (!slash)
+        snprintf(parent, sizeof parent, ".");
+    else
+        slash[slash == parent ? 1 : 0] = '\0';
+    if (stat(parent, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return st_fail(ST_ERR_IO, "--shader: cannot create the folder '%s': '%s' is not a folder",
+                       dir, parent);
+    return ST_OK;
+}
+
 int st_cmd_export(int argc, char **argv)
 {
     const char *cmd = "export", *path = NULL, *hfile = NULL, *nxfile = NULL, *nyfile = NULL,
@@ -130,6 +154,8 @@ int st_cmd_export(int argc, char **argv)
                 return st_cmd_error(cmd);
             }
     }
+    if (shader && shader_dir_usable(shader_dir))
+        return st_cmd_error(cmd);
     st_map *m = NULL;
     if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);

@@ -384,6 +384,7 @@ bad "$S" export doc.exr --shader hlsl eng
 bad "$S" export doc.exr --shader glsl
 bad "$S" export doc.exr --shader glsl eng --shader glsl eng2
 bad "$S" export doc.exr --shader glsl afile/sub
+errhas "^strata export: --shader: cannot create the folder 'afile/sub': 'afile' is not a folder$"
 # textures that do not fit: nothing written, no folder made, not even the
 # height file asked for beside the shader
 bad env STRATA_MEMORY_FREE_MIB=0 "$S" export doc.exr --height engn-h.exr --shader glsl engn
