@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc.h"
 #include "afile.h"
 #include "args.h"
 #include "commands.h"
@@ -114,7 +115,7 @@ int st_cmd_render(int argc, char **argv)
     st_gl_context ctx = {0};
     st_gpu *g = NULL;
     st_gpu_pyramid *p = NULL, *paper = NULL;
-    unsigned char *px = malloc((size_t)rp.width * (size_t)rp.height * 4);
+    unsigned char *px = st_malloc((size_t)rp.width * (size_t)rp.height * 4);
     int red = st_method_reduce(rp.opts.method);
     int rc = px ? ST_OK : st_fail(ST_ERR_NOMEM, "out of memory");
     if (!rc)
@@ -135,7 +136,8 @@ int st_cmd_render(int argc, char **argv)
         rc = st_gpu_pyramid_create_releasing(
             g, m, &(st_gpu_pyramid_desc){.surface = rp.opts.surface,
                                          .reduce = red >= 0 ? (st_reduce)red : ST_REDUCE_GAP,
-                                         .display = !full, .full = full, .share = paper},
+                                         .display = !full, .full = full, .share = paper,
+                                         .share_current = true},
             &p);
     if (!rc && rp.view == ST_VIEW_INVERSIONS && red == ST_REDUCE_PAPER)
         paper = p;

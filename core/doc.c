@@ -288,25 +288,27 @@ static int memory_for(const st_doc *d, unsigned pyramids)
         need += map_bytes - (size_t)d->back_rows * (size_t)d->map->w * (size_t)d->map->ch *
                                 sizeof(float);
     size_t level_bytes = st_pyramid_bytes_for(d->map->w, d->map->h, d->map->ch);
+    unsigned adding = 0;
     int adds = 0, last = 0;
     for (int k = 0; k < 4; k++) {
         unsigned bit = ST_DOC_PYR(k / 2, k % 2);
         if ((pyramids & bit) && !d->pyr[k / 2][k % 2]) {
             need += level_bytes;
-            if (d->listener.host_bytes)
-                need += d->listener.host_bytes(d->listener.user, d, bit);
+            adding |= bit;
             adds++;
             last = k;
         } else if ((pyramids & bit) && (d->unbuilt & bit)) {
             need += level_bytes; /* allocated, not filled: not yet taken */
         }
     }
+    if (d->listener.host_bytes)
+        need += d->listener.host_bytes(d->listener.user, d, adding);
     char what[96];
     if (adds == 1)
         snprintf(what, sizeof what, "the %s pyramid of the %s model", last % 2 ? "paper" : "gap",
                  st_surface_name((st_surface)(last / 2)));
     else
-        snprintf(what, sizeof what, "%d more pyramids", adds);
+        snprintf(what, sizeof what, "adding %d pyramids", adds);
     return st_memory_check(need, what);
 }
 

@@ -93,10 +93,10 @@ typedef struct st_doc_listener {
      * (st_doc_texels_moved), the map, which nothing has edited since */
     int (*fill_rows)(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
                      float *dst, int ch);
-    /* the bytes of system memory the mirror will take to follow `which`
-     * (an ST_DOC_PYR bit) once the document adds it: st_doc_want refuses
-     * a pyramid that does not fit with its mirror */
-    size_t (*host_bytes)(void *user, const st_doc *d, unsigned which);
+    /* the bytes of system memory the mirror will take to follow the
+     * pyramids `adding` (ST_DOC_PYR bits) once the document adds them:
+     * st_doc_want refuses pyramids that do not fit with their mirror */
+    size_t (*host_bytes)(void *user, const st_doc *d, unsigned adding);
     void *user;
 } st_doc_listener;
 

@@ -31,6 +31,10 @@ static st_presets presets;
 static bool no_atlas; /* --no-atlas: every pyramid searches its level textures */
 static bool pages;    /* --pages: every level-0 texture (and map copy) is kept in pages */
 
+static bool twins_share(const st_gpu_doc *gd, int sf);
+static void stroke_and_rebuild(st_doc *d, const char *preset, float radius, float height,
+                               const float pts[4]);
+
 static st_gpu_pyramid *make_pyramid(const st_map *m, st_surface surface, st_reduce reduce)
 {
     st_gpu_pyramid *p = NULL;
@@ -1152,7 +1156,10 @@ static void test_doc_texels_survive_a_change_of_pyramids(void **state)
 static void test_host_bytes_are_the_textures(void **state)
 {
     (void)state;
-    assert_true(st_gpu_get_info(gpu)->host_memory);
+    if (!st_gpu_get_info(gpu)->host_memory) {
+        print_message("skipped: this GPU keeps its textures in memory of its own\n");
+        skip();
+    }
     rng r = {77};
     for (int it = 0; it < 24; it++) {
         int w = rng_int(&r, 1, 128), h = rng_int(&r, 1, 128), keep = (int[]){1, 2, 4}[it % 3];
@@ -1200,6 +1207,10 @@ static void test_host_bytes_are_the_textures(void **state)
 static void test_pyramid_refused_past_free_memory(void **state)
 {
     (void)state;
+    if (!st_gpu_get_info(gpu)->host_memory) {
+        print_message("skipped: this GPU keeps its textures in memory of its own\n");
+        skip();
+    }
     st_map *m = NULL;
     assert_int_equal(st_scene_create("default", 700, 600, &m), ST_OK);
     st_gpu_pyramid_desc d = {.surface = ST_SURFACE_SMOOTH};
@@ -1232,6 +1243,10 @@ static void test_pyramid_refused_past_free_memory(void **state)
 static void test_doc_refuses_what_does_not_fit(void **state)
 {
     (void)state;
+    if (!st_gpu_get_info(gpu)->host_memory) {
+        print_message("skipped: this GPU keeps its textures in memory of its own\n");
+        skip();
+    }
     st_map *m = NULL;
     assert_int_equal(st_scene_create("default", 640, 512, &m), ST_OK);
     size_t map_bytes = (size_t)m->w * m->h * (size_t)m->ch * sizeof(float);
@@ -1277,6 +1292,26 @@ static void test_doc_refuses_what_does_not_fit(void **state)
     int q = doc_pyramid_differing(d);
     if (q >= 0)
         fail_msg("pyramid %d: %s", q, st_error_detail());
+    /* both reductions of the other model at once: the paper twin is counted
+     * as sharing with the gap twin made just before it */
+    st_gpu_pyramid_desc cg = {.surface = ST_SURFACE_COLUMNS, .display = true};
+    st_gpu_pyramid_desc cp = {.surface = ST_SURFACE_COLUMNS, .reduce = ST_REDUCE_PAPER,
+                              .display = true};
+    size_t pair = 2 * cpu + st_gpu_pyramid_host_bytes(gpu, d->map, &cg) +
+                  st_gpu_pyramid_host_bytes_above(gpu, d->map, &cp);
+    assert_true(st_gpu_pyramid_host_bytes_above(gpu, d->map, &cp) <
+                st_gpu_pyramid_host_bytes(gpu, d->map, &cp));
+    unsigned all = ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER;
+    snprintf(mib, sizeof mib, "%zu", (pair - 1) >> 20);
+    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    assert_int_equal(st_doc_want(d, all), ST_ERR_NOMEM);
+    assert_non_null(strstr(st_error_detail(), "adding 2 pyramids needs"));
+    snprintf(mib, sizeof mib, "%zu", (pair >> 20) + 1);
+    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    assert_int_equal(st_doc_want(d, all), ST_OK);
+    assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
+    unsetenv("STRATA_MEMORY_FREE_MIB");
+    assert_true(twins_share(gd, ST_SURFACE_COLUMNS));
     st_gpu_doc_destroy(&gd);
     st_doc_destroy(&d);
 }
@@ -1354,6 +1389,47 @@ static void test_reductions_share_level0(void **state)
         st_gpu_doc_destroy(&gd);
         st_doc_destroy(&d);
     }
+    /* a pyramid added after a stroke but before the rebuild that takes it,
+     * built by the CPU from the map as it is now: its twin is too (the gap
+     * twin it shares with is behind the map), and the rebuild after leaves
+     * both equal to the CPU's */
+    for (int sf = 0; sf < 2; sf++) {
+        st_doc *d = NULL;
+        st_gpu_doc *gd = NULL;
+        open_doc("seams", 64, 48, ST_DOC_PYR(sf, ST_REDUCE_GAP), &d, &gd);
+        stroke_and_rebuild(d, "raise", 8.0f, 0.5f, (const float[4]){10, 10, 50, 30});
+        float pts[2] = {20, 20};
+        assert_int_equal(st_doc_stroke(d, st_presets_find(&presets, "raise"), 0, pts, 1), ST_OK);
+        assert_int_equal(st_doc_want(d, ST_DOC_PYR(sf, 0) | ST_DOC_PYR(sf, 1)), ST_OK);
+        assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
+        assert_true(twins_share(gd, sf));
+        assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+        for (int red = 0; red < 2; red++)
+            if (st_gpu_pyramid_check(gd->pyr[sf][red], d->map))
+                fail_msg("surface %d, reduction %d after a pending stroke: %s", sf, red,
+                         st_error_detail());
+        st_gpu_doc_destroy(&gd);
+        st_doc_destroy(&d);
+    }
+    /* a map stored in four channels whose texels need one, beside a pyramid
+     * in four: nothing is shared, and the estimate says so */
+    for (int sf = 0; sf < 2; sf++) {
+        st_map *wide = NULL;
+        assert_int_equal(st_scene_create("single", 90, 70, &wide), ST_OK);
+        assert_int_equal(st_map_fit(wide, 4), ST_OK);
+        st_gpu_pyramid *q = NULL, *p = NULL;
+        st_gpu_pyramid_desc qd = {.surface = (st_surface)sf, .reduce = ST_REDUCE_PAPER, .full = true,
+                                  .no_atlas = true};
+        assert_int_equal(st_gpu_pyramid_create(gpu, wide, &qd, &q), ST_OK);
+        st_gpu_pyramid_desc pd = {.surface = (st_surface)sf, .share = q, .no_atlas = true};
+        size_t est = st_gpu_pyramid_host_bytes(gpu, wide, &pd);
+        assert_int_equal(st_gpu_pyramid_create(gpu, wide, &pd, &p), ST_OK);
+        assert_true(p->lv[0] != q->lv[0]);
+        assert_true(est >= st_gpu_pyramid_bytes(p) || !st_gpu_get_info(gpu)->host_memory);
+        st_gpu_pyramid_destroy(&p);
+        st_gpu_pyramid_destroy(&q);
+        st_map_destroy(&wide);
+    }
     /* on their own: the pyramid shared with goes first, and the other still
      * searches as the CPU does */
     st_map *m = NULL;
@@ -1362,12 +1438,14 @@ static void test_reductions_share_level0(void **state)
         st_gpu_pyramid *paper = NULL, *gap = NULL;
         st_gpu_pyramid_desc pd = {.surface = (st_surface)sf, .reduce = ST_REDUCE_PAPER};
         assert_int_equal(st_gpu_pyramid_create(gpu, m, &pd, &paper), ST_OK);
-        st_gpu_pyramid_desc gdsc = {.surface = (st_surface)sf, .share = paper};
+        st_gpu_pyramid_desc gdsc = {.surface = (st_surface)sf, .share = paper,
+                                    .share_current = true};
         size_t est = st_gpu_pyramid_host_bytes(gpu, m, &gdsc);
         assert_int_equal(st_gpu_pyramid_create(gpu, m, &gdsc, &gap), ST_OK);
         assert_ptr_equal(gap->lv[0], paper->lv[0]);
-        assert_int_equal(est, st_gpu_pyramid_bytes(gap) - st_gpu_target_bytes(gap->lv[0]) -
-                                  st_gpu_target_bytes(gap->map));
+        if (st_gpu_get_info(gpu)->host_memory)
+            assert_int_equal(est, st_gpu_pyramid_bytes(gap) - st_gpu_target_bytes(gap->lv[0]) -
+                                      st_gpu_target_bytes(gap->map));
         st_gpu_pyramid_destroy(&paper);
         assert_null(gap->partner);
         assert_int_equal(gap->lv[0]->sharers, 0);

@@ -137,10 +137,13 @@ typedef struct st_gpu_pyramid_desc {
     bool no_atlas;  /* search the level textures directly (the path of the largest maps) */
     /* a pyramid of the other reduction over the same map and surface model,
      * kept up to date beside this one: the two share level 0 and the map
-     * copy where their formats agree (the texels are not uploaded again, nor
-     * the footprint bounds computed again); NULL: none. Either may be
-     * destroyed first. */
+     * copy where their formats agree; NULL: none. Either may be destroyed
+     * first. */
     st_gpu_pyramid *share;
+    /* `share` holds the map as it is now (nothing changed since it was made
+     * or last updated): the shared textures are not written again, nor the
+     * footprint bounds computed again. Without it they are, from the map. */
+    bool share_current;
 } st_gpu_pyramid_desc;
 
 typedef struct st_gpu_pyramid_info {
@@ -180,6 +183,9 @@ size_t st_gpu_pyramid_bytes(const st_gpu_pyramid *p);
  * if every texel needed every channel the map stores (its texels may be
  * released). */
 size_t st_gpu_pyramid_host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d);
+/* The same for a pyramid that will share level 0 and the map copy with a
+ * partner made before it (d->share is not made yet): its levels above. */
+size_t st_gpu_pyramid_host_bytes_above(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d);
 
 /* Uploads the level-0 rectangles rects[0] from `m` (for a smooth pyramid:
  * into its copy of the map, then the bounds of rects[0] are recomputed; the

@@ -68,22 +68,29 @@ static int on_fill_rows(void *user, const st_doc *d, unsigned which, int level, 
 }
 
 /* The twin of pyramid k (2 * surface + reduce): it shares level 0 and the
- * map copy with the twin of the other reduction, where there is one. */
+ * map copy with the twin of the other reduction, where there is one (which
+ * holds the map as it is when no tile is dirty). */
 static st_gpu_pyramid_desc twin_desc(const st_gpu_doc *gd, int k)
 {
     return (st_gpu_pyramid_desc){.surface = (st_surface)(k / 2), .reduce = (st_reduce)(k % 2),
-                                 .display = true, .share = gd->pyr[k / 2][1 - k % 2]};
+                                 .display = true, .share = gd->pyr[k / 2][1 - k % 2],
+                                 .share_current = gd->doc->dirty.count == 0};
 }
 
-static size_t on_host_bytes(void *user, const st_doc *d, unsigned which)
+static size_t on_host_bytes(void *user, const st_doc *d, unsigned adding)
 {
     st_gpu_doc *gd = user;
-    for (int k = 0; k < 4; k++)
-        if (which == ST_DOC_PYR(k / 2, k % 2)) {
-            st_gpu_pyramid_desc desc = twin_desc(gd, k);
-            return st_gpu_pyramid_host_bytes(gd->gpu, d->map, &desc);
-        }
-    return 0;
+    size_t bytes = 0;
+    for (int k = 0; k < 4; k++) {
+        if (!(adding & ST_DOC_PYR(k / 2, k % 2)))
+            continue;
+        st_gpu_pyramid_desc desc = twin_desc(gd, k);
+        /* the paper twin made beside a gap twin made just before it */
+        bool after_partner = k % 2 == 1 && (adding & ST_DOC_PYR(k / 2, 0));
+        bytes += after_partner ? st_gpu_pyramid_host_bytes_above(gd->gpu, d->map, &desc)
+                               : st_gpu_pyramid_host_bytes(gd->gpu, d->map, &desc);
+    }
+    return bytes;
 }
 
 /* With `release`, the last twin made frees the map's texels once they are

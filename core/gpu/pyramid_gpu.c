@@ -464,27 +464,60 @@ size_t st_gpu_pyramid_bytes(const st_gpu_pyramid *p)
     return bytes;
 }
 
-size_t st_gpu_pyramid_host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d)
+/* The bytes of the textures p would make over m for texels that take c
+ * channels, without level 0 and the map copy where p's partner holds them
+ * in the same format, or, with `above`, wherever (a partner made first
+ * will hold them). */
+static size_t planned_bytes(st_gpu_pyramid *p, const st_map *m, int c, bool above)
+{
+    plan(p, m, needs_of(c, &p->desc));
+    int store = st_gpu_pyramid_store(p);
+    bool columns = p->desc.surface == ST_SURFACE_COLUMNS;
+    bool map_shared = above || shareable(p, &p->map, texture_formats[p->texels]);
+    bool lv0_shared = above || shareable(p, &p->lv[0], texture_formats[columns ? p->texels : store]);
+    size_t bytes = columns || map_shared ? 0 : level_bytes(p, 0, p->texels); /* the map copy */
+    for (int k = lv0_shared ? 1 : 0; k < p->levels; k++)
+        bytes += level_bytes(p, k, k == 0 && columns ? p->texels : store);
+    if (!p->desc.no_atlas && !starts_in_pages(p, 0, columns ? p->texels : store) && atlas_layout(p))
+        bytes += (size_t)p->aw * (size_t)p->ah * (size_t)p->channels * sizeof(float);
+    return bytes;
+}
+
+static size_t host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d, bool above)
 {
     if (!g->info.host_memory)
         return 0;
     st_gpu_pyramid p = {.gpu = g};
     if (d)
         p.desc = *d;
-    plan(&p, m, needs_of(m->ch, &p.desc)); /* what the map stores: the most its texels need */
-    int store = st_gpu_pyramid_store(&p);
-    bool columns = p.desc.surface == ST_SURFACE_COLUMNS;
-    /* what the pyramid to share with holds in the same format is not made */
     if (can_partner(p.desc.share, &p.desc, m))
         p.partner = p.desc.share; /* one way: p is not made */
-    bool map_shared = shareable(&p, &p.map, texture_formats[p.texels]);
-    bool lv0_shared = shareable(&p, &p.lv[0], texture_formats[columns ? p.texels : store]);
-    size_t bytes = columns || map_shared ? 0 : level_bytes(&p, 0, p.texels); /* the map copy */
-    for (int k = lv0_shared ? 1 : 0; k < p.levels; k++)
-        bytes += level_bytes(&p, k, k == 0 && columns ? p.texels : store);
-    if (!p.desc.no_atlas && !starts_in_pages(&p, 0, columns ? p.texels : store) && atlas_layout(&p))
-        bytes += (size_t)p.aw * (size_t)p.ah * (size_t)p.channels * sizeof(float);
-    return bytes;
+    /* the texels may need fewer channels than the map stores (a map stays
+     * wide after an undo), and then share nothing with a wider partner: the
+     * channels they need, read from the map; while its texels are on the
+     * GPU only (nothing has edited it since), the partner's, which was made
+     * of it; else the most over every count they may need */
+    int lo = 1, hi = m->ch;
+    if (m->px)
+        lo = hi = st_map_channels_needed(m);
+    else if (p.partner)
+        lo = hi = p.partner->texels;
+    size_t most = 0;
+    for (int c = lo; c <= hi; c *= 2) {
+        size_t b = planned_bytes(&p, m, c, above);
+        most = b > most ? b : most;
+    }
+    return most;
+}
+
+size_t st_gpu_pyramid_host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d)
+{
+    return host_bytes(g, m, d, false);
+}
+
+size_t st_gpu_pyramid_host_bytes_above(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d)
+{
+    return host_bytes(g, m, d, true);
 }
 
 /* The texture the map's texels are uploaded into is made and filled first,
@@ -506,11 +539,13 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
         d->share->partner = p;
     }
     /* the texture the texels go to first: the map copy, or level 0; one
-     * shared with the partner holds them already, and so does a level 0
-     * shared beside it (the footprint bounds) */
+     * shared with a partner that holds the map as it is now holds them
+     * already, and so does a level 0 shared beside it (the footprint
+     * bounds); a partner behind the map gets them written anew, which its
+     * own next update does again over what changed */
     st_gpu_target **first = d->surface == ST_SURFACE_SMOOTH ? &p->map : &p->lv[0];
     int rc = make_level(p, 0, first);
-    bool uploaded = !rc && (*first)->sharers > 0;
+    bool uploaded = !rc && d->share_current && (*first)->sharers > 0;
     if (!rc && !uploaded)
         rc = upload_rect(p, m, whole);
     build_step(0.4);
