@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc.h"
 #include "args.h"
 #include "gpu/gpu.h"
 #include "commands.h"
@@ -77,7 +78,7 @@ int st_cmd_trace(int argc, char **argv)
     }
     size_t n = (size_t)gw * (size_t)gh;
     st_image img;
-    st_hit *each = compare ? malloc(n * sizeof *each) : NULL;
+    st_hit *each = compare ? st_malloc(n * sizeof *each) : NULL;
     if (st_image_alloc(&img, gw, gh, 4) || (compare && !each)) {
         st_fail(ST_ERR_NOMEM, "out of memory for %zu rays", n);
         free(each);
@@ -110,7 +111,7 @@ int st_cmd_trace(int argc, char **argv)
         st_cmd_gpu_close(&ctx, &g);
         if (!rc && compare) {
             /* the same method on the CPU, ray by ray */
-            st_hit *cpu = malloc(n * sizeof *cpu);
+            st_hit *cpu = st_malloc(n * sizeof *cpu);
             if (!cpu)
                 rc = st_fail(ST_ERR_NOMEM, "out of memory");
             else {

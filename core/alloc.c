@@ -49,12 +49,11 @@ int st_alloc_failed(void) { return 0; }
  * pages: where the kernel pays for every page touched the first time (on
  * virtual machines, markedly), a 4 KiB page per fault makes filling a
  * 1 GiB map take seconds. Advice only: it changes no content. */
-#define BIG_BYTES ((size_t)64 << 20)
 
 static void *advise_big(void *p, size_t n)
 {
 #ifdef MADV_HUGEPAGE
-    if (p && n >= BIG_BYTES) {
+    if (p && n >= ST_BIG_BYTES) {
         const uintptr_t huge = (uintptr_t)2 << 20;
         uintptr_t a = ((uintptr_t)p + huge - 1) & ~(huge - 1), e = ((uintptr_t)p + n) & ~(huge - 1);
         if (e > a)
@@ -123,7 +122,7 @@ int st_memory_check(size_t bytes, const char *what)
 }
 
 /* A big allocation that would not fit is refused before the kernel grants it. */
-static int refuse(size_t n) { return n >= BIG_BYTES && n > st_memory_free(); }
+static int refuse(size_t n) { return n >= ST_BIG_BYTES && n > st_memory_free(); }
 
 void *st_malloc(size_t n) { return inject() || refuse(n) ? NULL : advise_big(malloc(n), n); }
 void *st_calloc(size_t count_, size_t size)

@@ -26,11 +26,17 @@ void *st_calloc(size_t count, size_t size);
 void *st_realloc(void *p, size_t n);
 char *st_strdup(const char *s);
 
+/* Buffers of this many bytes or more are big: they ask for huge pages,
+ * and are checked against free memory before they are made. */
+#define ST_BIG_BYTES ((size_t)64 << 20)
+
 /* Memory free for strata, in bytes: the system's estimate of what can be
  * allocated without swapping (MemAvailable) less a reserve of 256 MiB for
  * everything else, or STRATA_MEMORY_FREE_MIB mebibytes where that is set
- * and less (to keep strata to less than the machine has, and for tests);
- * SIZE_MAX where neither is known. Read anew on every call. */
+ * and less (for tests, and to try what a smaller machine would refuse:
+ * every check compares its own request with it, so it is not a budget
+ * for all of strata's memory); SIZE_MAX where neither is known. Read anew
+ * on every call. */
 size_t st_memory_free(void);
 /* ST_OK when `bytes` more fit in st_memory_free(); else ST_ERR_NOMEM with
  * the detail "<what> needs 9.3 GiB of memory, and 6.4 GiB is free". */

@@ -15,6 +15,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "alloc.h"
 #include "args.h"
 #include "commands.h"
 #include "doc.h"
@@ -825,7 +826,7 @@ static int write_screenshot(editor *e, const char *path)
 {
     int fw, fh;
     glfwGetFramebufferSize(e->win, &fw, &fh);
-    unsigned char *px = malloc((size_t)fw * fh * 4);
+    unsigned char *px = st_malloc((size_t)fw * fh * 4);
     if (!px)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
@@ -942,7 +943,7 @@ static int headless_view(const char *cmd, st_doc *d, st_surface surface, const c
     st_gl_context ctx;
     st_gpu *g = NULL;
     st_gpu_pyramid *p = NULL;
-    unsigned char *px = malloc(1024 * 768 * 4);
+    unsigned char *px = st_malloc(1024 * 768 * 4);
     st_render_params rp = st_render_default(1024, 768);
     rp.opts.surface = surface;
     int rc = px ? st_cmd_gpu_open(NULL, &ctx, &g) : st_fail(ST_ERR_NOMEM, "out of memory");

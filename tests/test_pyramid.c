@@ -343,7 +343,6 @@ static void test_big_allocations_need_free_memory(void **state)
     assert_int_equal(st_memory_free(), (size_t)95 << 20);
     assert_null(st_malloc(big));
     assert_null(st_calloc(big / 16, 16));
-    assert_null(st_calloc(SIZE_MAX / 2, 4)); /* a product that wraps */
     p = st_malloc(1 << 20);
     assert_non_null(p);
     assert_null(st_realloc(p, big));

@@ -55,10 +55,13 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
     if (sx > g->info.max_texture_size || sy > g->info.max_texture_size)
         return st_fail(ST_ERR_LIMIT, "%s %dx%d %s texture is over this GPU's texture size (%d)",
                        st_a(d->width), d->width, d->height, format_names[d->format], g->info.max_texture_size);
+    /* a big texture of a software renderer is system memory: checked as a
+     * big buffer is */
+    size_t bytes = (size_t)d->width * (size_t)d->height * texel_bytes[d->format] * (size_t)n;
     char what[96];
-    snprintf(what, sizeof what, "%s %dx%d %s texture", st_a(d->width), d->width, d->height, format_names[d->format]);
-    if (g->info.host_memory &&
-        st_memory_check((size_t)d->width * (size_t)d->height * texel_bytes[d->format] * (size_t)n, what))
+    snprintf(what, sizeof what, "%s %dx%d %s texture", st_a(d->width), d->width, d->height,
+             format_names[d->format]);
+    if (g->info.host_memory && bytes >= ST_BIG_BYTES && st_memory_check(bytes, what))
         return ST_ERR_NOMEM;
     st_gpu_target *t = st_calloc(1, sizeof *t);
     if (!t)
