@@ -82,6 +82,11 @@ typedef struct editor {
      * shorter than they are: how far down they are scrolled, and their
      * height (with what the bottom of the panel says) at the last frame */
     float panel_scroll, panel_h;
+    /* the last view whose pyramids were all there: a view whose pyramids
+     * cannot be made (memory) goes back to it */
+    st_trace_opts drawn_opts;
+    st_view drawn_view;
+    bool drawn;
     float radius, strength, height;
     int layer;          /* ST_LAYER_AUTO or 0..3 */
     bool painting, orbiting, panning;
@@ -1203,14 +1208,31 @@ int st_cmd_edit(int argc, char **argv)
             if (wrc) {
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 set_message(&e, "", st_error_detail());
-                /* back to a view that a pyramid on the GPU can draw: this
-                 * surface model's gap pyramid, else the other's */
+                /* back to the view before, where its pyramids are all on the
+                 * GPU still (a refusal changes none); else to one that a
+                 * pyramid there can draw: this surface model's gap pyramid,
+                 * else the other's */
                 st_surface sf = e.rp.opts.surface;
-                if (!e.gdoc->pyr[sf][ST_REDUCE_GAP] && e.gdoc->pyr[1 - sf][ST_REDUCE_GAP])
-                    sf = (st_surface)(1 - sf);
-                e.rp.opts = (st_trace_opts){.method = ST_METHOD_MAXMIN, .surface = sf};
-                e.rp.view = ST_VIEW_SHADED;
+                if (e.drawn) {
+                    e.rp.opts = e.drawn_opts;
+                    e.rp.view = e.drawn_view;
+                }
+                unsigned back = wanted_pyramids(&e);
+                for (int k = 0; k < 4 && e.drawn; k++)
+                    if ((back & ST_DOC_PYR(k / 2, k % 2)) && !e.gdoc->pyr[k / 2][k % 2])
+                        e.drawn = false;
+                if (!e.drawn) {
+                    if (!e.gdoc->pyr[sf][ST_REDUCE_GAP] && e.gdoc->pyr[1 - sf][ST_REDUCE_GAP])
+                        sf = (st_surface)(1 - sf);
+                    e.rp.opts = (st_trace_opts){.method = ST_METHOD_MAXMIN, .surface = sf};
+                    e.rp.view = ST_VIEW_SHADED;
+                }
             }
+        }
+        if (wanted_pyramids(&e) == st_doc_pyramids(e.doc)) {
+            e.drawn_opts = e.rp.opts;
+            e.drawn_view = e.rp.view;
+            e.drawn = true;
         }
         double r0 = st_seconds();
         st_rebuild_info info;
