@@ -316,9 +316,6 @@ static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_
     return needs_of(c, d);
 }
 
-/* Creates the level textures not made yet and, for the smooth model, the
- * map copy: the texture the texels go to in p->texels channels, the others
- * in st_gpu_pyramid_store's. */
 static size_t level_bytes(const st_gpu_pyramid *p, int k, int ch)
 {
     return (size_t)p->w[k] * (size_t)p->h[k] * (size_t)ch * sizeof(float);
@@ -351,6 +348,9 @@ static st_gpu_target *shareable(const st_gpu_pyramid *p, st_gpu_target *const *s
     return t && t->format == f ? t : NULL;
 }
 
+/* Creates level k's texture in *slot (or the smooth model's map copy), or
+ * shares the partner's where it can: the texture the texels go to in
+ * p->texels channels, the others in st_gpu_pyramid_store's. */
 static int make_level(st_gpu_pyramid *p, int k, st_gpu_target **slot)
 {
     bool texels = slot == &p->map || (slot == &p->lv[0] && p->desc.surface == ST_SURFACE_COLUMNS);
@@ -373,6 +373,7 @@ static int make_level(st_gpu_pyramid *p, int k, st_gpu_target **slot)
     return rc;
 }
 
+/* The level textures not made yet and, for the smooth model, the map copy. */
 static int make_levels(st_gpu_pyramid *p)
 {
     int rc = ST_OK;
