@@ -94,7 +94,10 @@ typedef struct editor {
     bool clicked;
     bool dirty;         /* changes since the last save */
     unsigned long saved_state; /* the history's state (st_history_state) saved last */
+    /* closing with unsaved changes asks first: asked for the history's
+     * state asked_state; a change or a save since asks again */
     bool quit_asked;
+    unsigned long asked_state;
     double last_autosave, autosave_every; /* seconds; 0: never */
     bool wrote_recovery; /* the recovery file is this session's: its autosave made
                           * it, or the session recovered from it */
@@ -181,13 +184,20 @@ static int save_map(editor *e, const char *path)
         snprintf(e->save_error, sizeof e->save_error, "not saved: %.230s", st_error_detail());
         return rc;
     }
-    e->dirty = false;
+    e->dirty = e->quit_asked = false;
     e->saved_state = st_history_state(e->doc->hist);
     e->save_error[0] = '\0';
+    e->title_dirty = !e->dirty; /* the title names the file saved to */
     set_message(e, "saved", path);
     printf("strata edit: saved %s\n", path);
     fflush(stdout);
     return ST_OK;
+}
+
+/* Whether quitting now was asked about and answered for these changes. */
+static bool quit_confirmed(const editor *e)
+{
+    return e->quit_asked && st_history_state(e->doc->hist) == e->asked_state;
 }
 
 static int write_recovery(editor *e, const char *failed);
@@ -460,7 +470,9 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         }
         return;
     }
-    if (ctrl && key == GLFW_KEY_O) {
+    if (ctrl && key == GLFW_KEY_Q) {
+        glfwSetWindowShouldClose(w, GLFW_TRUE); /* as closing the window: asks first when unsaved */
+    } else if (ctrl && key == GLFW_KEY_O) {
         ask_for_file(e, false);
     } else if (ctrl && shift && key == GLFW_KEY_S) {
         ask_for_file(e, true);
@@ -492,7 +504,7 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         e->rp.light_az += key == GLFW_KEY_LEFT ? -10.0f : 10.0f;
     } else if (key == GLFW_KEY_UP || key == GLFW_KEY_DOWN) {
         e->rp.light_el = fminf(fmaxf(e->rp.light_el + (key == GLFW_KEY_UP ? 5.0f : -5.0f), 5.0f), 90.0f);
-    } else if (key == GLFW_KEY_Q && e->quit_asked) {
+    } else if (key == GLFW_KEY_Q && !ctrl && quit_confirmed(e)) {
         e->dirty = false;
         glfwSetWindowShouldClose(w, GLFW_TRUE);
     }
@@ -546,8 +558,9 @@ static void open_document(editor *e, const char *path)
     e->doc = d;
     e->gdoc = gd;
     save_path_for(path, info.native, e->save_path, sizeof e->save_path);
-    e->dirty = false;
+    e->dirty = e->quit_asked = false;
     e->saved_state = st_history_state(d->hist);
+    e->title_dirty = !e->dirty; /* the title names the file opened */
     frame_map(e);
     st_frame_invalidate(e->frame);
     if (info.how[0]) {
@@ -1369,11 +1382,12 @@ int st_cmd_edit(int argc, char **argv)
             break;
         }
         if (glfwWindowShouldClose(e.win)) {
-            if (e.dirty && !e.quit_asked) {
+            if (e.dirty && !quit_confirmed(&e)) {
                 e.quit_asked = true;
+                e.asked_state = st_history_state(e.doc->hist);
                 glfwSetWindowShouldClose(e.win, GLFW_FALSE);
                 /* shown now (set_message asks for a redraw), not at the next input */
-                set_message(&e, "unsaved changes:", "Ctrl+S saves, Q or close quits");
+                set_message(&e, "unsaved changes:", "Ctrl+S saves, Q or close quits without them");
             } else {
                 break;
             }
@@ -1382,7 +1396,7 @@ int st_cmd_edit(int argc, char **argv)
 done:
     live_editor = NULL;
     loading_end(&ld);
-    if ((!e.dirty || e.quit_asked) && rc == 0 && e.wrote_recovery)
+    if ((!e.dirty || (e.doc && quit_confirmed(&e))) && rc == 0 && e.wrote_recovery)
         remove(rec); /* this session's own recovery file: nothing is lost on a clean exit */
     st_frame_destroy(&e.frame);
     st_ui_destroy(&e.ui);

@@ -396,6 +396,35 @@ ZEN
     check 'title_ends "d.exr$"'
     kill -TERM $ed_pid; wait $ed_pid
     check 'grep -q "nothing unsaved" ed.txt'
+    # quitting with unsaved changes asks first (Ctrl+Q, as closing the
+    # window); the answer is for those changes: after a save and a new
+    # stroke, Q alone quits nothing, and the question comes again
+    paint() {
+        xdotool mousemove --window "$wid" 700 450 mousedown 1
+        for x in 710 730 750; do xdotool mousemove --window "$wid" $x 450; sleep 0.05; done
+        xdotool mouseup 1
+    }
+    cp d.exr asked.exr
+    check 'session asked.exr STRATA_DIALOG=none'
+    sleep 1
+    paint
+    check 'title_ends "asked.exr \*$"'
+    xdotool key ctrl+q
+    sleep 0.5
+    check "kill -0 $ed_pid"
+    xdotool key ctrl+s
+    check 'wait_for "saved asked.exr" ed.txt'
+    paint
+    check 'title_ends "asked.exr \*$"'
+    xdotool key q
+    sleep 1
+    check "kill -0 $ed_pid"
+    xdotool key ctrl+q
+    sleep 0.5
+    check "kill -0 $ed_pid"
+    xdotool key q
+    wait $ed_pid
+    check '[[ $? -eq 0 ]]'
     rm -f "$STRATA_RECOVERY"
 else
     note_fail "xdotool is missing (scripts/setup.sh installs it)"
