@@ -117,6 +117,8 @@ typedef struct editor {
     bool typing;       /* the typed path is up: open, or save as (typing_save) */
     bool typing_save;
     char typed[1024];
+    bool typed_given;  /* typed holds the name offered (save as), which the
+                        * first character typed replaces and Backspace edits */
     st_frame *frame;      /* the view, redrawn where and as far as something changed */
     bool redraw;          /* input arrived or the panel changed: present and swap */
     bool opened;          /* past opening: progress drawn mid-work polls no input */
@@ -457,6 +459,8 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
     bool ctrl = mods & GLFW_MOD_CONTROL, shift = mods & GLFW_MOD_SHIFT;
     if (e->typing) {
         size_t n = strlen(e->typed);
+        if (key == GLFW_KEY_BACKSPACE)
+            e->typed_given = false; /* editing the name offered */
         if (key == GLFW_KEY_ESCAPE)
             e->typing = false;
         else if (key == GLFW_KEY_BACKSPACE && n)
@@ -520,6 +524,10 @@ static void on_char(GLFWwindow *w, unsigned int cp)
 {
     editor *e = glfwGetWindowUserPointer(w);
     e->redraw = true;
+    if (e->typing && e->typed_given && cp >= 32 && cp < 127) {
+        e->typed[0] = '\0'; /* a new name instead of the one offered */
+        e->typed_given = false;
+    }
     size_t n = strlen(e->typed);
     if (e->typing && cp >= 32 && cp < 127 && n + 1 < sizeof e->typed) {
         e->typed[n] = (char)cp;
@@ -599,6 +607,7 @@ static void ask_for_file(editor *e, bool save)
         e->typing = true;
         e->typing_save = save;
         snprintf(e->typed, sizeof e->typed, "%.1000s", save ? e->save_path : "");
+        e->typed_given = save;
     }
 }
 
@@ -779,8 +788,9 @@ static void draw_panel(editor *e, int fw, int fh)
     if (e->typing) {
         snprintf(line, sizeof line, "%s: %.200s_", e->typing_save ? "save as" : "open", e->typed);
         st_ui_text(e->ui, 10, y, line, warn);
-        st_ui_text(e->ui, 10, y + 16, e->typing_save ? "Enter saves, Esc cancels"
-                                                     : "Enter opens, Esc cancels", dim);
+        st_ui_text(e->ui, 10, y + 16, !e->typing_save ? "Enter opens, Esc cancels"
+                                      : e->typed_given ? "typing replaces, Enter saves"
+                                                       : "Enter saves, Esc cancels", dim);
     } else {
         if (e->save_error[0])
             y = panel_text(e->ui, y, e->save_error, warn) + 4;

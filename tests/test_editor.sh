@@ -297,8 +297,13 @@ ZEN
     xdotool type --delay 5 "$T/typed"
     xdotool key Return
     check 'wait_for "saved $T/typed.exr" ed.txt'
+    # the name offered is replaced by what is typed, not added to
+    xdotool key ctrl+shift+s
+    xdotool type --delay 5 "fresh"
+    xdotool key Return
+    check 'wait_for "saved fresh.exr" ed.txt'
     kill -TERM $ed_pid; wait $ed_pid
-    check 'cmp -s typed.exr other.exr'
+    check 'cmp -s typed.exr other.exr && cmp -s fresh.exr other.exr'
     # an idle editor costs nothing: once the view is complete it waits for
     # input (CPU seconds over 3 idle seconds, from /proc)
     check 'session d.exr STRATA_DIALOG=none'
