@@ -5,6 +5,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "afile.h"
 #include "args.h"
 #include "commands.h"
 #include "export.h"
@@ -156,6 +157,27 @@ int st_cmd_export(int argc, char **argv)
     }
     if (shader && shader_dir_usable(shader_dir))
         return st_cmd_error(cmd);
+    /* nor over the files of --shader, nor over the map with them */
+    for (int k = 0; shader && st_gpu_export_glsl_files[k]; k++) {
+        char f[4200];
+        size_t len = strlen(shader_dir);
+        while (len > 1 && shader_dir[len - 1] == '/')
+            len--;
+        snprintf(f, sizeof f, "%.*s/%s", (int)len, shader_dir, st_gpu_export_glsl_files[k]);
+        for (int i = 0; i < 3; i++)
+            if (files[i] && st_cmd_same_file(files[i], f)) {
+                st_fail(ST_ERR_ARG, "%s '%s' is a file --shader writes", names[i], files[i]);
+                return st_cmd_error(cmd);
+            }
+        if (st_cmd_same_file(path, f)) {
+            st_fail(ST_ERR_ARG, "--shader would write over the input map '%s'", path);
+            return st_cmd_error(cmd);
+        }
+    }
+    /* every file can be written, before the first is */
+    for (int i = 0; i < 3; i++)
+        if (files[i] && st_afile_can_write(files[i]))
+            return st_cmd_error(cmd);
     st_map *m = NULL;
     if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);

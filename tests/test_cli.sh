@@ -385,6 +385,16 @@ bad "$S" export doc.exr --shader glsl
 bad "$S" export doc.exr --shader glsl eng --shader glsl eng2
 bad "$S" export doc.exr --shader glsl afile/sub
 errhas "^strata export: --shader: cannot create the folder 'afile/sub': 'afile' is not a folder$"
+# no file of the shader written over by another output, nor the map by the
+# shader, and nothing written when another output cannot be
+bad "$S" export doc.exr --shader glsl engw/ --height engw/strata_atlas.exr
+errhas "is a file --shader writes"
+mkdir -p engm && cp doc.exr engm/strata_leaf.exr
+bad "$S" export engm/strata_leaf.exr --shader glsl engm
+errhas "would write over the input map"
+check 'cmp -s engm/strata_leaf.exr doc.exr'
+bad "$S" export doc.exr --shader glsl engx --height no/such/h.exr
+check '[[ ! -e engx && ! -e engw ]]'
 # textures that do not fit: nothing written, no folder made, not even the
 # height file asked for beside the shader
 bad env STRATA_MEMORY_FREE_MIB=0 "$S" export doc.exr --height engn-h.exr --shader glsl engn

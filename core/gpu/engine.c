@@ -185,6 +185,10 @@ static void readme(text *t, const st_gpu_pyramid *p, const st_map *m, bool smoot
         ST_LEVELS, ST_LEVELS, m->w, m->h, m->depth);
 }
 
+const char *const st_gpu_export_glsl_files[] = {"strata_atlas.exr",   "strata_leaf.exr",
+                                                "strata_relief.vert", "strata_relief.frag",
+                                                "strata_relief.uniforms", "README.md", NULL};
+
 int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir)
 {
     bool smooth = surface == ST_SURFACE_SMOOTH;
@@ -252,10 +256,8 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
         rc = st_text_write(file, texts[i]);
     }
     if (rc && made_dir) {
-        const char *all[6] = {"strata_atlas.exr", "strata_leaf.exr", names[0], names[1], names[2],
-                              names[3]};
-        for (int i = 0; i < 6; i++) {
-            snprintf(file, sizeof file, "%s/%s", dir, all[i]);
+        for (int i = 0; st_gpu_export_glsl_files[i]; i++) {
+            snprintf(file, sizeof file, "%s/%s", dir, st_gpu_export_glsl_files[i]);
             remove(file);
         }
         rmdir(dir);

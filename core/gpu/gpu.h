@@ -387,5 +387,7 @@ st_rect st_frame_reach(const st_map *m, const st_render_params *rp, st_rect texe
  * them; DIR is created when missing. Errors: ST_ERR_IO, ST_ERR_LIMIT (no
  * atlas fits this GPU), ST_ERR_NOMEM, ST_ERR_UNSUPPORTED. */
 int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir);
+/* The names of the files st_gpu_export_glsl may write in DIR, NULL last. */
+extern const char *const st_gpu_export_glsl_files[];
 
 #endif
