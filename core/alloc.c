@@ -121,6 +121,13 @@ int st_memory_check(size_t bytes, const char *what)
     return st_fail(ST_ERR_NOMEM, "%s needs %s of memory, and %s is free", what, need, have);
 }
 
+int st_memory_fail(size_t bytes, const char *what)
+{
+    if (bytes >= ST_BIG_BYTES && st_memory_check(bytes, what))
+        return ST_ERR_NOMEM;
+    return st_fail(ST_ERR_NOMEM, "out of memory for %s", what);
+}
+
 /* A big allocation that would not fit is refused before the kernel grants it. */
 static int refuse(size_t n) { return n >= ST_BIG_BYTES && n > st_memory_free(); }
 

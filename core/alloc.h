@@ -41,6 +41,10 @@ size_t st_memory_free(void);
 /* ST_OK when `bytes` more fit in st_memory_free(); else ST_ERR_NOMEM with
  * the detail "<what> needs 9.3 GiB of memory, and 6.4 GiB is free". */
 int st_memory_check(size_t bytes, const char *what);
+/* The error of an allocation of `bytes` for `what` that failed: the
+ * detail of st_memory_check where it did not fit in free memory, else "out
+ * of memory for <what>". Returns ST_ERR_NOMEM. */
+int st_memory_fail(size_t bytes, const char *what);
 /* `bytes` in words: "512 KiB", "81.0 MiB", "9.31 GiB". */
 void st_memory_words(size_t bytes, char *out, size_t n);
 

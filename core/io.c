@@ -66,8 +66,12 @@ int st_image_alloc(st_image *img, int w, int h, int nch)
         return st_fail(ST_ERR_LIMIT, "image size %dx%dx%d is outside the limits", w, h, nch);
     size_t n = (size_t)w * (size_t)h * (size_t)nch;
     img->px = st_calloc(n, sizeof(float));
-    if (!img->px)
-        return st_fail(ST_ERR_NOMEM, "out of memory for %s %dx%d image", st_a(w), w, h);
+    if (!img->px) {
+        char what[80];
+        snprintf(what, sizeof what, "%s %dx%d image in %d channel%s", st_a(w), w, h, nch,
+                 nch == 1 ? "" : "s");
+        return st_memory_fail(n * sizeof(float), what);
+    }
     img->w = w;
     img->h = h;
     img->nch = nch;

@@ -1,8 +1,9 @@
 #include "map.h"
 
 #include <math.h>
-#include <stdlib.h>
 #include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "alloc.h"
@@ -34,9 +35,11 @@ int st_map_create_ch(int w, int h, int ch, st_map **out)
     if (rc)
         return rc;
     float *px = st_calloc(1, bytes);
-    if (!px)
-        return st_fail(ST_ERR_NOMEM, "out of memory for %s %dx%d map (%zu MiB)", st_a(w), w, h,
-                       bytes >> 20);
+    if (!px) {
+        char what[64];
+        snprintf(what, sizeof what, "%s %dx%d map", st_a(w), w, h);
+        return st_memory_fail(bytes, what);
+    }
     rc = st_map_adopt(w, h, ch, px, out);
     if (rc)
         free(px);
@@ -147,9 +150,11 @@ int st_map_fit(st_map *m, int ch)
     if (rc)
         return rc;
     float *px = st_realloc(m->px, bytes);
-    if (!px)
-        return st_fail(ST_ERR_NOMEM, "out of memory for %s %dx%d map in %d channels (%zu MiB)",
-                       st_a(m->w), m->w, m->h, ch, bytes >> 20);
+    if (!px) {
+        char what[64];
+        snprintf(what, sizeof what, "%s %dx%d map in %d channels", st_a(m->w), m->w, m->h, ch);
+        return st_memory_fail(bytes, what);
+    }
     st_texels_convert(px, (size_t)m->w * (size_t)m->h, m->ch, ch);
     m->px = px;
     m->ch = ch;

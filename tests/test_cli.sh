@@ -588,7 +588,7 @@ fi
 # (STRATA_MEMORY_FREE_MIB stands for the machine's free memory): a map of
 # 1 GiB in 100 MiB, and the pyramid's textures with none free ----
 bad env STRATA_MEMORY_FREE_MIB=100 "$S" new --scene default --size 8192x8192 -o big.exr
-errhas 'out of memory for an 8192x8192 map'
+errhas '^strata new: an 8192x8192 map( in [0-9] channels)? needs [0-9.]+ [MG]iB of memory, and 100.0 MiB is free$'
 check '[[ ! -e big.exr ]]'
 bad env STRATA_MEMORY_FREE_MIB=0 "$S" render doc.exr -o nomem.png
 errhas 'the gap pyramid of the smooth model on the GPU .*needs .* of memory, and 0 KiB is free'
