@@ -137,7 +137,8 @@ int st_cmd_export(int argc, char **argv)
         any_exr |= f && !strcmp(st_path_ext(f, eb), "exr");
     }
     if (half && !any_exr) {
-        st_fail(ST_ERR_ARG, "--half applies to EXR files, and this export writes none");
+        st_fail(ST_ERR_ARG, "--half applies to the height and normal maps written as EXR, and this "
+                "export writes none%s", shader ? " (the textures of --shader stay float32)" : "");
         return st_cmd_error(cmd);
     }
     /* no file written twice, and none over the map it is made from */
