@@ -346,7 +346,7 @@ errhas 'ny.tga.*8 bits'
 ok "$S" export doc.exr --height half.exr --half
 errhas 'half floats'
 bad "$S" export doc.exr --height half.png --half
-errhas "applies to EXR files"
+errhas "applies to the height and normal maps written as EXR"
 bad "$S" export doc.exr --layers ''
 bad "$S" export doc.exr --layers somedir/
 check '[[ ! -e _layer0.png && ! -e somedir ]]'
