@@ -9,6 +9,7 @@
 
 #include <cmocka.h>
 
+#include "export.h"
 #include "normals.h"
 #include "result.h"
 #include "scenes.h"
@@ -129,12 +130,42 @@ static void test_rect_matches_full(void **state)
     st_map_destroy(&m);
 }
 
+/* The export computes its normal maps in bands of rows: on random maps of
+ * odd sizes, more and fewer rows than a band, they are bit for bit the
+ * whole-map normals, NY negated for the OpenGL convention. */
+static void test_export_bands_match_full(void **state)
+{
+    (void)state;
+    rng r = {515};
+    const int sizes[][2] = {{1, 1}, {3, 255}, {17, 256}, {9, 257}, {31, 600}, {200, 5}};
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
+        int w = sizes[i][0], h = sizes[i][1];
+        st_map *m = random_map(&r, w, h, 2);
+        nmaps full = compute(m);
+        for (int conv = 0; conv < 2; conv++) {
+            float *nx = NULL, *ny = NULL;
+            assert_int_equal(st_export_normals(m, (st_normal_conv)conv, &nx, &ny), ST_OK);
+            for (size_t k = 0; k < (size_t)w * h * 4; k++) {
+                float want = conv == ST_NORMALS_GL ? -full.ny[k] : full.ny[k];
+                assert_memory_equal(&nx[k], &full.nx[k], sizeof(float));
+                assert_memory_equal(&ny[k], &want, sizeof(float));
+            }
+            free(nx);
+            free(ny);
+        }
+        free(full.nx);
+        free(full.ny);
+        st_map_destroy(&m);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_flat_and_sloped_surfaces),
         cmocka_unit_test(test_edges_seams_and_empty),
         cmocka_unit_test(test_rect_matches_full),
+        cmocka_unit_test(test_export_bands_match_full),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
