@@ -1150,16 +1150,30 @@ static void test_doc_texels_survive_a_change_of_pyramids(void **state)
     }
 }
 
+/* Tests of what a GPU in system memory (llvmpipe) takes of it stop here on
+ * a GPU with memory of its own. */
+static void skip_own_memory(void)
+{
+    print_message("skipped: this GPU keeps its textures in memory of its own\n");
+    skip();
+}
+
+/* STRATA_MEMORY_FREE_MIB, the stand-in for free memory, set to `mib`. */
+static void free_mib(size_t mib)
+{
+    char v[32];
+    snprintf(v, sizeof v, "%zu", mib);
+    setenv("STRATA_MEMORY_FREE_MIB", v, 1);
+}
+
 /* llvmpipe keeps textures in system memory: what a GPU pyramid will take of
  * it is what its textures take, for random maps of each depth, both models
  * and reductions, with and without an atlas, whole and in pages. */
 static void test_host_bytes_are_the_textures(void **state)
 {
     (void)state;
-    if (!st_gpu_get_info(gpu)->host_memory) {
-        print_message("skipped: this GPU keeps its textures in memory of its own\n");
-        skip();
-    }
+    if (!st_gpu_get_info(gpu)->host_memory)
+        skip_own_memory();
     rng r = {77};
     for (int it = 0; it < 24; it++) {
         int w = rng_int(&r, 1, 128), h = rng_int(&r, 1, 128), keep = (int[]){1, 2, 4}[it % 3];
@@ -1207,30 +1221,24 @@ static void test_host_bytes_are_the_textures(void **state)
 static void test_pyramid_refused_past_free_memory(void **state)
 {
     (void)state;
-    if (!st_gpu_get_info(gpu)->host_memory) {
-        print_message("skipped: this GPU keeps its textures in memory of its own\n");
-        skip();
-    }
+    if (!st_gpu_get_info(gpu)->host_memory)
+        skip_own_memory();
     st_map *m = NULL;
     assert_int_equal(st_scene_create("default", 700, 600, &m), ST_OK);
     st_gpu_pyramid_desc d = {.surface = ST_SURFACE_SMOOTH};
     size_t need = st_gpu_pyramid_host_bytes(gpu, m, &d);
     assert_true(need > ((size_t)8 << 20));
-    char mib[32];
-    snprintf(mib, sizeof mib, "%zu", need / ((size_t)1 << 20));
-    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    free_mib(need / ((size_t)1 << 20));
     st_gpu_pyramid *p = NULL;
     assert_int_equal(st_gpu_pyramid_create(gpu, m, &d, &p), ST_ERR_NOMEM);
     assert_null(p);
     assert_non_null(strstr(st_error_detail(), "the gap pyramid of the smooth model on the GPU"));
     assert_non_null(strstr(st_error_detail(), "is free"));
-    snprintf(mib, sizeof mib, "%zu", need / ((size_t)1 << 20) + 1);
-    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    free_mib(need / ((size_t)1 << 20) + 1);
     assert_int_equal(st_gpu_pyramid_create(gpu, m, &d, &p), ST_OK);
     st_gpu_pyramid_destroy(&p);
     /* the releasing create keeps the texels when it refuses */
-    snprintf(mib, sizeof mib, "%zu", need / ((size_t)1 << 20) - 1);
-    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    free_mib(need / ((size_t)1 << 20) - 1);
     assert_int_equal(st_gpu_pyramid_create_releasing(gpu, m, &d, &p), ST_ERR_NOMEM);
     assert_non_null(m->px);
     unsetenv("STRATA_MEMORY_FREE_MIB");
@@ -1243,10 +1251,8 @@ static void test_pyramid_refused_past_free_memory(void **state)
 static void test_doc_refuses_what_does_not_fit(void **state)
 {
     (void)state;
-    if (!st_gpu_get_info(gpu)->host_memory) {
-        print_message("skipped: this GPU keeps its textures in memory of its own\n");
-        skip();
-    }
+    if (!st_gpu_get_info(gpu)->host_memory)
+        skip_own_memory();
     st_map *m = NULL;
     assert_int_equal(st_scene_create("default", 640, 512, &m), ST_OK);
     size_t map_bytes = (size_t)m->w * m->h * (size_t)m->ch * sizeof(float);
@@ -1269,9 +1275,7 @@ static void test_doc_refuses_what_does_not_fit(void **state)
     /* the paper pyramid needs its own levels and its twin's textures, and
      * the texels back; the unbuilt gap pyramid's levels are not filled yet */
     size_t need = cpu + gpu_need + map_bytes + cpu;
-    char mib[32];
-    snprintf(mib, sizeof mib, "%zu", (need - 1) >> 20);
-    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    free_mib((need - 1) >> 20);
     assert_int_equal(st_doc_want(d, ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_UNBUILT),
                      ST_ERR_NOMEM);
     assert_non_null(strstr(st_error_detail(), "the paper pyramid of the smooth model needs"));
@@ -1281,8 +1285,7 @@ static void test_doc_refuses_what_does_not_fit(void **state)
     assert_non_null(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP]);
     assert_null(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_PAPER]);
     /* with a mebibyte more, it is made */
-    snprintf(mib, sizeof mib, "%zu", (need >> 20) + 1);
-    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    free_mib((need >> 20) + 1);
     assert_int_equal(st_doc_want(d, ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_UNBUILT),
                      ST_OK);
     assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
@@ -1302,12 +1305,10 @@ static void test_doc_refuses_what_does_not_fit(void **state)
     assert_true(st_gpu_pyramid_host_bytes_above(gpu, d->map, &cp) <
                 st_gpu_pyramid_host_bytes(gpu, d->map, &cp));
     unsigned all = ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER;
-    snprintf(mib, sizeof mib, "%zu", (pair - 1) >> 20);
-    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    free_mib((pair - 1) >> 20);
     assert_int_equal(st_doc_want(d, all), ST_ERR_NOMEM);
     assert_non_null(strstr(st_error_detail(), "adding 2 pyramids needs"));
-    snprintf(mib, sizeof mib, "%zu", (pair >> 20) + 1);
-    setenv("STRATA_MEMORY_FREE_MIB", mib, 1);
+    free_mib((pair >> 20) + 1);
     assert_int_equal(st_doc_want(d, all), ST_OK);
     assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
     unsetenv("STRATA_MEMORY_FREE_MIB");
