@@ -305,6 +305,8 @@ static texel_needs texels_need(const st_map *m, st_rect r, const st_gpu_pyramid_
     if (d->full)
         return needs_of(4, d);
     /* the channels the texels need (map.h), up to what the map stores */
+    if (r.x0 == 0 && r.y0 == 0 && r.x1 == m->w && r.y1 == m->h)
+        return needs_of(st_map_channels_needed(m), d);
     int c = 1;
     for (int y = r.y0; y < r.y1 && c < m->ch; y++)
         for (int x = r.x0; x < r.x1 && c < m->ch; x++) {
@@ -484,7 +486,9 @@ static size_t planned_bytes(st_gpu_pyramid *p, const st_map *m, int c, bool abov
     return bytes;
 }
 
-static size_t host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d, bool above)
+/* With `c` > 0, the texels are known to need c channels. */
+static size_t host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d, bool above,
+                         int c_known)
 {
     if (!g->info.host_memory)
         return 0;
@@ -499,8 +503,8 @@ static size_t host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *
      * GPU only (nothing has edited it since), the partner's, which was made
      * of it; else the most over every count they may need */
     int lo = 1, hi = m->ch;
-    if (m->px)
-        lo = hi = st_map_channels_needed(m);
+    if (c_known > 0 || m->px)
+        lo = hi = c_known > 0 ? c_known : st_map_channels_needed(m);
     else if (p.partner)
         lo = hi = p.partner->texels;
     size_t most = 0;
@@ -513,19 +517,19 @@ static size_t host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *
 
 size_t st_gpu_pyramid_host_bytes(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d)
 {
-    return host_bytes(g, m, d, false);
+    return host_bytes(g, m, d, false, 0);
 }
 
 size_t st_gpu_pyramid_host_bytes_above(st_gpu *g, const st_map *m, const st_gpu_pyramid_desc *d)
 {
-    return host_bytes(g, m, d, true);
+    return host_bytes(g, m, d, true, 0);
 }
 
 /* The texture the map's texels are uploaded into is made and filled first,
  * so that `release` can free the CPU copy before the other textures exist:
  * the peak holds the map once on each side, not once plus every level. */
 static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bool release,
-                          st_gpu_pyramid **out)
+                          int c, st_gpu_pyramid **out)
 {
     st_gpu_pyramid *p = st_calloc(1, sizeof *p);
     if (!p)
@@ -533,7 +537,7 @@ static int pyramid_create(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d, bo
     p->gpu = g;
     p->desc = *d;
     st_rect whole = {0, 0, m->w, m->h};
-    plan(p, m, texels_need(m, whole, d));
+    plan(p, m, needs_of(c, d));
     p->desc.share = NULL;
     if (can_partner(d->share, d, m)) {
         p->partner = d->share;
@@ -581,15 +585,18 @@ static int pyramid_create_top(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d
                        st_a(m->w), m->w, m->h, max);
     const st_gpu_pyramid_desc *desc = d ? d : &def;
     char what[96];
-    snprintf(what, sizeof what, g->info.host_memory ? "the %s pyramid of the %s model on the GPU (software, in system memory)" : "the %s pyramid of the %s model on the GPU",
-             desc->reduce == ST_REDUCE_GAP ? "gap" : "paper", st_surface_name(desc->surface));
-    int rc = st_memory_check(st_gpu_pyramid_host_bytes(g, m, desc), what);
+    snprintf(what, sizeof what, "the %s pyramid of the %s model on the GPU%s",
+             desc->reduce == ST_REDUCE_GAP ? "gap" : "paper", st_surface_name(desc->surface),
+             g->info.host_memory ? " (software, in system memory)" : "");
+    /* the channels the texels need, read once for the check and the build */
+    int c = st_map_channels_needed(m);
+    int rc = st_memory_check(host_bytes(g, m, desc, false, c), what);
     if (rc)
         return rc;
     st_gpu_binds b;
     st_gpu_binds_save(&b);
     st_progress_begin("building the pyramid on the GPU");
-    rc = pyramid_create(g, m, desc, release, out);
+    rc = pyramid_create(g, m, desc, release, c, out);
     if (!rc && st_progress_shown())
         glFinish(); /* the stage's time is then the GPU's */
     st_progress_end(!rc);
