@@ -65,6 +65,9 @@ static const char *recovery_path(void)
  * of 8192 and 16384 texels a side). */
 #define FILL_BUDGET ((size_t)16 << 20)
 
+/* What the panel asks about unsaved changes before doing it. */
+typedef enum ask_kind { ASK_NONE, ASK_QUIT, ASK_OPEN } ask_kind;
+
 typedef struct editor {
     GLFWwindow *win;
     st_gl_context ctx;
@@ -94,10 +97,14 @@ typedef struct editor {
     bool clicked;
     bool dirty;         /* changes since the last save */
     unsigned long saved_state; /* the history's state (st_history_state) saved last */
-    /* closing with unsaved changes asks first: asked for the history's
-     * state asked_state; a change or a save since asks again */
-    bool quit_asked;
-    unsigned long asked_state;
+    /* closing, or opening another map, with unsaved changes asks first:
+     * the question holds for the history's state it was asked at (a change
+     * or a save since voids it, and the next try asks again) */
+    struct {
+        ask_kind kind;
+        unsigned long state;
+        char path[4096]; /* ASK_OPEN: the map to open */
+    } ask;
     double last_autosave, autosave_every; /* seconds; 0: never */
     bool wrote_recovery; /* the recovery file is this session's: its autosave made
                           * it, or the session recovered from it */
@@ -186,8 +193,10 @@ static int save_map(editor *e, const char *path)
         snprintf(e->save_error, sizeof e->save_error, "not saved: %.230s", st_error_detail());
         return rc;
     }
-    e->dirty = e->quit_asked = false;
+    e->dirty = false;
     e->saved_state = st_history_state(e->doc->hist);
+    if (e->ask.kind == ASK_QUIT)
+        e->ask.kind = ASK_NONE; /* nothing is unsaved to ask about */
     e->save_error[0] = '\0';
     e->title_dirty = !e->dirty; /* the title names the file saved to */
     set_message(e, "saved", path);
@@ -196,11 +205,26 @@ static int save_map(editor *e, const char *path)
     return ST_OK;
 }
 
-/* Whether quitting now was asked about and answered for these changes. */
-static bool quit_confirmed(const editor *e)
+/* Asks what to do with the unsaved changes before quitting, or before
+ * opening `path`: the panel shows the question and its answers until one is
+ * given, or the map changes. */
+static void ask(editor *e, ask_kind kind, const char *path)
 {
-    return e->quit_asked && st_history_state(e->doc->hist) == e->asked_state;
+    e->ask.kind = kind;
+    e->ask.state = st_history_state(e->doc->hist);
+    snprintf(e->ask.path, sizeof e->ask.path, "%s", path ? path : "");
+    e->message[0] = '\0'; /* the question is what the panel says now */
+    e->redraw = true;
 }
+
+/* Whether `kind` was asked about and the question still holds: for these
+ * changes, not for any made or saved since. */
+static bool asked(const editor *e, ask_kind kind)
+{
+    return e->ask.kind == kind && st_history_state(e->doc->hist) == e->ask.state;
+}
+
+static bool quit_confirmed(const editor *e) { return asked(e, ASK_QUIT); }
 
 static int write_recovery(editor *e, const char *failed);
 static int autosave(editor *e) { return write_recovery(e, "autosave failed"); }
@@ -258,6 +282,8 @@ static int write_recovery(editor *e, const char *failed)
 static void note_changes(editor *e)
 {
     e->dirty = st_history_state(e->doc->hist) != e->saved_state;
+    if (e->ask.kind != ASK_NONE && !asked(e, e->ask.kind))
+        e->ask.kind = ASK_NONE; /* asked about other changes: the next try asks again */
 }
 
 static void stroke_done(editor *e, int rc, size_t dropped)
@@ -358,7 +384,9 @@ static void frame_map(editor *e)
     e->rp.pan[0] = e->rp.pan[1] = e->rp.pan[2] = 0.0f;
 }
 
-static void open_document(editor *e, const char *path);
+static int open_document(editor *e, const char *path);
+static void request_open(editor *e, const char *path);
+static void answer(editor *e, char a);
 static void save_as(editor *e, const char *path);
 static void ask_for_file(editor *e, bool save);
 
@@ -470,8 +498,18 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
             if (e->typing_save)
                 save_as(e, e->typed);
             else
-                open_document(e, e->typed);
+                request_open(e, e->typed);
         }
+        return;
+    }
+    bool enter = key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER;
+    if (asked(e, ASK_OPEN) && (enter || (key == GLFW_KEY_O && !ctrl) ||
+                               (ctrl && !shift && key == GLFW_KEY_S) || key == GLFW_KEY_ESCAPE)) {
+        answer(e, key == GLFW_KEY_ESCAPE ? 'c' : key == GLFW_KEY_S ? 's' : 'd');
+        return;
+    }
+    if (asked(e, ASK_QUIT) && key == GLFW_KEY_ESCAPE) {
+        answer(e, 'c');
         return;
     }
     if (ctrl && key == GLFW_KEY_Q) {
@@ -509,9 +547,22 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
     } else if (key == GLFW_KEY_UP || key == GLFW_KEY_DOWN) {
         e->rp.light_el = fminf(fmaxf(e->rp.light_el + (key == GLFW_KEY_UP ? 5.0f : -5.0f), 5.0f), 90.0f);
     } else if (key == GLFW_KEY_Q && !ctrl && quit_confirmed(e)) {
-        e->dirty = false;
-        glfwSetWindowShouldClose(w, GLFW_TRUE);
+        answer(e, 'd');
     }
+}
+
+/* A file dropped on the window opens, as the open button's would (the
+ * first, when there are several). */
+static void on_drop(GLFWwindow *w, int count, const char **paths)
+{
+    editor *e = glfwGetWindowUserPointer(w);
+    e->redraw = true;
+    if (count < 1 || e->painting)
+        return;
+    if (count > 1)
+        printf("strata edit: %d files dropped; opening the first\n", count);
+    e->typing = false;
+    request_open(e, paths[0]);
 }
 
 static void on_refresh(GLFWwindow *w)
@@ -545,8 +596,10 @@ static unsigned wanted_pyramids(const editor *e)
     return ST_DOC_PYR(s, ST_REDUCE_GAP) | (paper ? ST_DOC_PYR(s, ST_REDUCE_PAPER) : 0u);
 }
 
-/* Replaces the document with a map from disk (same size or not). */
-static void open_document(editor *e, const char *path)
+/* Replaces the document with a map from disk (same size or not), whatever
+ * it holds: request_open asks first where changes would be lost. On a
+ * failure the document stays as it was, and the panel says why. */
+static int open_document(editor *e, const char *path)
 {
     st_map *m = NULL;
     st_doc *d = NULL;
@@ -557,7 +610,7 @@ static void open_document(editor *e, const char *path)
         st_gpu_doc_create_releasing(e->gpu, d, &gd)) { /* built on the GPU, read back when needed */
         set_message(e, "open failed:", st_error_detail());
         st_doc_destroy(&d);
-        return;
+        return ST_ERR_IO;
     }
     e->previewed = e->shown = e->measured = e->filled = false;
     e->fills_told = 0;
@@ -566,7 +619,8 @@ static void open_document(editor *e, const char *path)
     e->doc = d;
     e->gdoc = gd;
     save_path_for(path, info.native, e->save_path, sizeof e->save_path);
-    e->dirty = e->quit_asked = false;
+    e->dirty = false;
+    e->ask.kind = ASK_NONE;
     e->saved_state = st_history_state(d->hist);
     e->title_dirty = !e->dirty; /* the title names the file opened */
     frame_map(e);
@@ -580,6 +634,48 @@ static void open_document(editor *e, const char *path)
     }
     printf("strata edit: opened %s\n", path);
     fflush(stdout);
+    return ST_OK;
+}
+
+/* Opens `path`; with unsaved changes, asks first (answer). */
+static void request_open(editor *e, const char *path)
+{
+    if (e->dirty) {
+        ask(e, ASK_OPEN, path);
+        printf("strata edit: unsaved changes; asked before opening %s\n", path);
+        fflush(stdout);
+    } else {
+        open_document(e, path);
+    }
+}
+
+/* The answer to the question the panel asks (ask): 's' saves the changes,
+ * then quits or opens where the save worked; 'd' lets them go (on purpose:
+ * with the recovery file this session wrote of them); 'c' keeps them and
+ * does neither. */
+static void answer(editor *e, char a)
+{
+    ask_kind kind = e->ask.kind;
+    char path[sizeof e->ask.path];
+    snprintf(path, sizeof path, "%s", e->ask.path);
+    e->ask.kind = ASK_NONE;
+    e->redraw = true;
+    if (a == 'c') {
+        set_message(e, kind == ASK_OPEN ? "not opened:" : "not quit:", "the changes are kept");
+        return;
+    }
+    if (a == 's' && save_map(e, e->save_path) != ST_OK)
+        return; /* the panel says why; the changes stay */
+    if (kind == ASK_QUIT) {
+        e->dirty = false;
+        glfwSetWindowShouldClose(e->win, GLFW_TRUE);
+        return;
+    }
+    bool had_recovery = e->wrote_recovery;
+    if (open_document(e, path) == ST_OK && a == 'd' && had_recovery) {
+        remove(recovery_path()); /* what it kept was let go */
+        e->wrote_recovery = false;
+    }
 }
 
 /* Saves to `path` chosen by the user; a name without .exr gets it (the
@@ -600,7 +696,7 @@ static void ask_for_file(editor *e, bool save)
     if (r > 0 && save)
         save_as(e, path);
     else if (r > 0)
-        open_document(e, path);
+        request_open(e, path);
     else if (r == 0)
         set_message(e, save ? "save" : "open", "cancelled");
     else {
@@ -772,9 +868,18 @@ static void draw_panel(editor *e, int fw, int fh)
     y += 22;
     /* what the user must read (a question, an error, the path typed) stays
      * in the window when the panel is taller than it: over the rows above */
+    char question[4200] = "";
+    if (e->ask.kind == ASK_OPEN) {
+        const char *slash = strrchr(e->ask.path, '/');
+        snprintf(question, sizeof question, "unsaved changes: open %s without them?",
+                 slash && slash[1] ? slash + 1 : e->ask.path);
+    } else if (e->ask.kind == ASK_QUIT) {
+        snprintf(question, sizeof question, "unsaved changes: quit without them?");
+    }
     float need = e->typing ? 32.0f
-                           : (e->save_error[0] ? panel_text(NULL, 0, e->save_error, warn) + 4 : 0) +
-                                 (e->message[0] ? panel_text(NULL, 0, e->message, dim) : 0);
+                 : question[0] ? panel_text(NULL, 0, question, warn) + 3 * 18.0f + 4
+                 : (e->save_error[0] ? panel_text(NULL, 0, e->save_error, warn) + 4 : 0) +
+                       (e->message[0] ? panel_text(NULL, 0, e->message, dim) : 0);
     e->panel_h = y + e->panel_scroll + need + 4;
     if (y + need + 4 > (float)fh) {
         y = fmaxf((float)fh - need - 4, 0.0f);
@@ -791,12 +896,29 @@ static void draw_panel(editor *e, int fw, int fh)
         st_ui_text(e->ui, 10, y + 16, !e->typing_save ? "Enter opens, Esc cancels"
                                       : e->typed_given ? "typing replaces, Enter saves"
                                                        : "Enter saves, Esc cancels", dim);
+    } else if (question[0]) {
+        /* the answers, as buttons and keys (answer) */
+        bool open = e->ask.kind == ASK_OPEN;
+        y = panel_text(e->ui, y, question, warn) + 2;
+        static const char *const rows[2][3][2] = {
+            {{"save, then quit", ""}, {"quit without saving", "Q"}, {"cancel", "Esc"}},
+            {{"save, then open", "Ctrl+S"}, {"open without saving", "Enter"}, {"cancel", "Esc"}}};
+        static const char answers[3] = {'s', 'd', 'c'};
+        char a = 0;
+        for (int i = 0; i < 3; i++, y += 18) {
+            const char *const *r = rows[open][i];
+            if (st_ui_row(e->ui, 6, y, PANEL_W - 12, r[0], false))
+                a = answers[i];
+            st_ui_text(e->ui, PANEL_W - 12 - st_ui_text_width(r[1], strlen(r[1])), y, r[1], dim);
+        }
+        if (a)
+            answer(e, a);
     } else {
         if (e->save_error[0])
             y = panel_text(e->ui, y, e->save_error, warn) + 4;
         if (e->message[0])
             panel_text(e->ui, y, e->message,
-                       e->quit_asked || e->autosave_failing || e->rebuild_failing ? warn : dim);
+                       e->autosave_failing || e->rebuild_failing ? warn : dim);
     }
     st_ui_end(e->ui);
 }
@@ -1158,6 +1280,7 @@ int st_cmd_edit(int argc, char **argv)
     glfwSetCursorPosCallback(e.win, on_cursor);
     glfwSetKeyCallback(e.win, on_key);
     glfwSetCharCallback(e.win, on_char);
+    glfwSetDropCallback(e.win, on_drop);
     glfwSetWindowRefreshCallback(e.win, on_refresh);
     glfwSwapInterval(0);
     signal(SIGINT, on_signal);
@@ -1393,11 +1516,8 @@ int st_cmd_edit(int argc, char **argv)
         }
         if (glfwWindowShouldClose(e.win)) {
             if (e.dirty && !quit_confirmed(&e)) {
-                e.quit_asked = true;
-                e.asked_state = st_history_state(e.doc->hist);
+                ask(&e, ASK_QUIT, NULL); /* shown now, not at the next input */
                 glfwSetWindowShouldClose(e.win, GLFW_FALSE);
-                /* shown now (set_message asks for a redraw), not at the next input */
-                set_message(&e, "unsaved changes:", "Ctrl+S saves, Q or close quits without them");
             } else {
                 break;
             }

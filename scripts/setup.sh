@@ -7,7 +7,7 @@ packages=(
   libopenexr-dev libpng-dev libtiff-dev libstb-dev  # files: OpenEXRCore, libpng, libtiff, stb
   libcmocka-dev                            # tests
   libglfw3-dev libosmesa6-dev libegl-dev libgl-dev libgles-dev python3-glad  # GL
-  xvfb xauth xdotool                       # editor tests: a virtual display, real key presses
+  xvfb xauth xdotool libx11-dev            # editor tests: a virtual display, real key presses, drops
   gnuplot-nox                              # benchmark charts
   clang libclang-rt-14-dev                 # fuzzers and sanitizers
 )

@@ -91,11 +91,15 @@ add_test(NAME test_glfw COMMAND ${XVFB_RUN} -a $<TARGET_FILE:test_glfw>)
 # suppression can name them: leak checking (only) is off for this test.
 set_tests_properties(test_glfw PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 
-# The editor in a real window under Xvfb.
+# The editor in a real window under Xvfb; files are dropped on it by the
+# XDND protocol, as a file manager drops them.
 find_program(XVFB Xvfb REQUIRED)
+pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)
+add_executable(xdnd_drop xdnd_drop.c)
+target_link_libraries(xdnd_drop PRIVATE PkgConfig::X11)
 add_test(NAME test_editor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_editor.sh $<TARGET_FILE:strata>)
 set_tests_properties(test_editor PROPERTIES TIMEOUT 600
-  ENVIRONMENT "EXRTOOL=$<TARGET_FILE:exrtool>;ASAN_OPTIONS=detect_leaks=0")
+  ENVIRONMENT "EXRTOOL=$<TARGET_FILE:exrtool>;XDND_DROP=$<TARGET_FILE:xdnd_drop>;ASAN_OPTIONS=detect_leaks=0")
 
 # strata bench --quick: every experiment on small inputs, CSVs and charts.
 add_test(NAME bench_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bench_quick.sh $<TARGET_FILE:strata>)

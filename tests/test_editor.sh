@@ -431,6 +431,83 @@ ZEN
     wait $ed_pid
     check '[[ $? -eq 0 ]]'
     rm -f "$STRATA_RECOVERY"
+
+    # opening another map with unsaved changes asks first, whether the path
+    # is typed (Ctrl+O), comes from the open button, or is a file dropped on
+    # the window; Esc keeps the changes, Enter lets them go, Ctrl+S saves
+    # them first
+    D=${XDND_DROP:?XDND_DROP must name the xdnd_drop helper}
+    cp d.exr ask.exr
+    cp d.exr ask-before.exr
+    check 'session ask.exr STRATA_DIALOG=none'
+    sleep 1
+    paint
+    check 'title_ends "ask.exr \*$"'
+    xdotool key ctrl+o
+    xdotool type --delay 5 "$T/other.exr"
+    xdotool key Return
+    check 'wait_for "asked before opening $T/other.exr" ed.txt'
+    sleep 0.5
+    check '! grep -q "opened" ed.txt && title_ends "ask.exr \*$"'
+    xdotool key Escape
+    sleep 0.5
+    check '! grep -q "opened" ed.txt && title_ends "ask.exr \*$"'
+    # the open button (at 606 px down the panel of an 800-pixel window)
+    xdotool mousemove --window "$wid" 200 606 click 1
+    sleep 0.3
+    xdotool type --delay 5 "$T/other.exr"
+    xdotool key Return
+    check '[[ $(grep -c "asked before opening $T/other.exr" ed.txt) -eq 2 ]]'
+    # a stroke after the question voids it: Enter then opens nothing
+    paint
+    sleep 0.5
+    xdotool key Return
+    sleep 0.5
+    check '! grep -q "opened" ed.txt && title_ends "ask.exr \*$"'
+    # a dropped file, asked about; Enter opens it without the changes
+    check '"$D" "$wid" 700 400 "$T/other.exr"'
+    check '[[ $(grep -c "asked before opening $T/other.exr" ed.txt) -eq 3 ]]'
+    sleep 0.3
+    xdotool key Return
+    check 'wait_for "opened $T/other.exr" ed.txt && title_ends "other.exr$"'
+    check 'cmp -s ask.exr ask-before.exr'
+    # with nothing unsaved, a drop opens at once; with changes, Ctrl+S
+    # saves them, then opens
+    check '"$D" "$wid" 700 400 "$T/ask.exr"'
+    check 'wait_for "opened $T/ask.exr" ed.txt && title_ends "ask.exr$"'
+    paint
+    check 'title_ends "ask.exr \*$"'
+    check '"$D" "$wid" 700 400 "$T/other.exr"'
+    check 'wait_for "asked before opening $T/other.exr" ed.txt'
+    sleep 0.3
+    xdotool key ctrl+s
+    check 'wait_for "saved $T/ask.exr" ed.txt'
+    check '[[ $(grep -c "opened $T/other.exr" ed.txt) -eq 2 ]] && title_ends "other.exr$"'
+    check '! cmp -s ask.exr ask-before.exr'
+    kill -TERM $ed_pid; wait $ed_pid
+    check 'grep -q "nothing unsaved" ed.txt'
+    # changes let go on purpose take their recovery file with them; kept
+    # (Esc), it stays
+    cp d.exr ask.exr
+    env STRATA_DIALOG=none "$S" ask.exr --autosave 0.5 >ed.txt 2>&1 &
+    ed_pid=$!
+    check 'focus_editor'
+    sleep 1
+    paint
+    sleep 1.5 # past the autosave
+    check '[[ -e "$STRATA_RECOVERY" ]]'
+    check '"$D" "$wid" 700 400 "$T/other.exr"'
+    check 'wait_for "asked before opening" ed.txt'
+    sleep 0.3
+    xdotool key Escape
+    sleep 0.3
+    check '[[ -e "$STRATA_RECOVERY" ]]'
+    check '"$D" "$wid" 700 400 "$T/other.exr"'
+    sleep 0.3
+    xdotool key Return
+    check 'wait_for "opened $T/other.exr" ed.txt'
+    check '[[ ! -e "$STRATA_RECOVERY" ]]'
+    kill -TERM $ed_pid; wait $ed_pid
 else
     note_fail "xdotool is missing (scripts/setup.sh installs it)"
 fi
