@@ -264,7 +264,7 @@ static int time_method(st_gpu *g, const st_map *m, st_gpu_pyramid *p, const st_t
     int rc = ST_OK;
     double t;
     for (int rep = 0; rep < 4 && !rc; rep++) {
-        rc = st_gpu_trace_grid(g, p, o, dir, size, size, hits, s, &t);
+        rc = st_gpu_trace_grid(g, p, o, dir, 1.0f, size, size, hits, s, &t);
         if (rep == 1 || (rep > 1 && t < *trace_ms))
             *trace_ms = t;
     }
@@ -356,7 +356,7 @@ static int bench_methods(int argc, char **argv)
                                            &gp[r]);
             if (!rc) {
                 st_trace_opts eo = {.method = ST_METHOD_EXACT, .surface = (st_surface)sf};
-                st_trace_grid(m, NULL, &eo, dir3, size, size, NULL, ref, NULL);
+                st_trace_grid(m, NULL, &eo, dir3, 1.0f, size, size, NULL, ref, NULL);
             }
             for (size_t mi = 0; mi < NM && !rc; mi++) {
                 st_trace_opts o = methods[mi].o;
@@ -417,7 +417,7 @@ static int bench_methods(int argc, char **argv)
             rc = time_method(g, m, p, &o, dir3, size, hits, img, &s, &trace_ms, &render_ms);
         if (!rc) {
             st_trace_opts eo = {.method = ST_METHOD_EXACT};
-            st_trace_grid(m, NULL, &eo, dir3, size, size, NULL, ref, NULL);
+            st_trace_grid(m, NULL, &eo, dir3, 1.0f, size, size, NULL, ref, NULL);
             size_t see, sky, agree = agreement(hits, ref, n, &see, &sky);
             double mean = s.iters_sum / (double)s.rays, pct = 100.0 * (double)agree / (double)n;
             fprintf(csv, "%s,smooth,%s,%.3f,%.3f,%.3f,%d,%.3f,,,\n", variants[vi].scene,

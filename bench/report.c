@@ -50,8 +50,8 @@ static void measure(const st_map *m, const st_pyramid *p, const st_trace_opts *o
                     const float d2[3], int g, const st_hit *ref, const st_hit *ref2, st_hit *a,
                     st_hit *b, float *errs, metrics *out)
 {
-    st_trace_grid(m, p, o, d, g, g, NULL, a, NULL);
-    st_trace_grid(m, p, o, d2, g, g, NULL, b, NULL);
+    st_trace_grid(m, p, o, d, 1.0f, g, g, NULL, a, NULL);
+    st_trace_grid(m, p, o, d2, 1.0f, g, g, NULL, b, NULL);
     size_t n = (size_t)g * g, see = 0, sky = 0, ne = 0, flips = 0, coherent = 0, inner = 0;
     double it = 0;
     memset(out, 0, sizeof *out);
@@ -193,8 +193,8 @@ int st_cmd_bench_report(int argc, char **argv)
                 view_dir(23.0f, els[ei], m->depth, d);
                 view_dir(23.05f, els[ei], m->depth, d2); /* a tiny camera move */
                 st_trace_opts eo = {.method = ST_METHOD_EXACT, .surface = (st_surface)sf};
-                st_trace_grid(m, NULL, &eo, d, grid, grid, NULL, ref, NULL);
-                st_trace_grid(m, NULL, &eo, d2, grid, grid, NULL, ref2, NULL);
+                st_trace_grid(m, NULL, &eo, d, 1.0f, grid, grid, NULL, ref, NULL);
+                st_trace_grid(m, NULL, &eo, d2, 1.0f, grid, grid, NULL, ref2, NULL);
                 for (int mi = 0; mi < nm; mi++) {
                     st_trace_opts o = methods[mi].o;
                     o.surface = (st_surface)sf;
@@ -206,7 +206,7 @@ int st_cmd_bench_report(int argc, char **argv)
                     if (gpu) { /* the second run: the first compiles the shader variant */
                         st_gpu_pyramid *q = gp[red >= 0 ? red : 0];
                         for (int rep = 0; rep < 2; rep++)
-                            st_gpu_trace_grid(g, q, &o, d, grid, grid, hits, NULL, &ms);
+                            st_gpu_trace_grid(g, q, &o, d, 1.0f, grid, grid, hits, NULL, &ms);
                     }
                     fprintf(csv,
                             "%s,%s,%dx%d,%g,%s,%d,%d,%.4f,%.4f,%.5f,%.5f,%.4f,%.3f,%.3f,%d,%zu,%.3f,"

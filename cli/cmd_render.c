@@ -35,8 +35,8 @@ int st_cmd_render(int argc, char **argv)
 {
     const char *cmd = "render", *path = NULL, *outp = NULL, *backend = NULL;
     bool full = false, no_shadows = false, have_camera = false, have_light = false,
-         have_level = false, have_layer = false;
-    float cam[3] = {0, 0, 0}, light[2] = {0, 0};
+         have_level = false, have_layer = false, have_look = false, cost = false;
+    float cam[3] = {0, 0, 0}, light[2] = {0, 0}, look[3] = {0, 0, 0};
     int size[2] = {512, 512}, method = ST_METHOD_MAXMIN, view = ST_VIEW_SHADED;
     int surface = ST_SURFACE_SMOOTH;
     st_render_params rp = st_render_default(512, 512);
@@ -52,6 +52,8 @@ int st_cmd_render(int argc, char **argv)
         ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = methods),
         ST_OPT("--size", ST_OPT_SIZE, size, .lo = 1, .hi = 8192),
         ST_OPT("--camera", ST_OPT_VEC3, cam, .given = &have_camera, .form = "YAW,PITCH,DIST"),
+        ST_OPT("--look-at", ST_OPT_VEC3, look, .given = &have_look, .form = "X,Y,H"),
+        ST_OPT("--cost", ST_OPT_FLAG, &cost),
         ST_OPT("--light", ST_OPT_FN, light, .fn = parse_light, .given = &have_light),
         ST_OPT("--view", ST_OPT_CHOICE, &view, .choices = views),
         ST_OPTS_SURFACE(&surface),
@@ -67,7 +69,7 @@ int st_cmd_render(int argc, char **argv)
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
-    if (have_camera && (cam[1] < -89.0f || cam[1] > 89.9f || cam[2] <= 0.05f || cam[2] > 100.0f)) {
+    if (have_camera && (cam[1] < -89.0f || cam[1] > 89.9f || cam[2] < 0.05f || cam[2] > 100.0f)) {
         st_fail(ST_ERR_ARG, "--camera: pitch must be in -89..89.9 degrees and the distance "
                 "in 0.05..100 map sizes");
         return st_cmd_error(cmd);
@@ -86,6 +88,10 @@ int st_cmd_render(int argc, char **argv)
     if (have_light) {
         rp.light_az = light[0];
         rp.light_el = light[1];
+    }
+    if (have_look && !(look[2] >= 0.0f && look[2] <= 1.0f)) {
+        st_fail(ST_ERR_ARG, "--look-at: H is a height of the volume, in 0..1");
+        return st_cmd_error(cmd);
     }
     char eb[8];
     if (!path || !outp) {
@@ -112,6 +118,8 @@ int st_cmd_render(int argc, char **argv)
     st_map *m = NULL;
     if (st_cmd_load_map(cmd, path, &lo, &m, NULL))
         return st_cmd_error(cmd);
+    if (have_look) /* the point orbited, from the volume's centre at 0.35 of its height */
+        st_render_look_at(m, &rp, look);
     st_gl_context ctx = {0};
     st_gpu *g = NULL;
     st_gpu_pyramid *p = NULL, *paper = NULL;
@@ -164,6 +172,19 @@ int st_cmd_render(int argc, char **argv)
                outp, rp.width, rp.height, st_method_name(rp.opts.method),
                st_surface_name(rp.opts.surface), 100.0 * (double)hits / all,
                100.0 * (double)floor / all, pi.channels, ms, st_gpu_get_info(g)->renderer);
+    }
+    if (!rc && (cost || rp.view == ST_VIEW_ITERATIONS)) {
+        st_render_cost c;
+        rc = st_gpu_render_cost(g, m, p, paper, &rp, &c, NULL);
+        if (!rc) {
+            double n = (double)c.pixels;
+            printf("iterations per pixel: %.2f (camera rays %.2f, shadow rays %.2f), most %d; "
+                   "per camera ray in the volume %.2f, most %d; texels fetched per pixel %.2f; "
+                   "capped %zu\n",
+                   (c.camera_iters + c.shadow_iters) / n, c.camera_iters / n, c.shadow_iters / n,
+                   c.pixel_max, c.entered ? c.camera_iters / (double)c.entered : 0.0,
+                   c.camera_max, c.fetches / n, c.capped);
+        }
     }
     if (paper != p)
         st_gpu_pyramid_destroy(&paper);

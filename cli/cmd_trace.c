@@ -16,13 +16,14 @@
 int st_cmd_trace(int argc, char **argv)
 {
     const char *cmd = "trace", *path = NULL, *outp = NULL, *backend = NULL;
-    float dir[3];
+    float dir[3], start = 1.0f;
     bool have_dir = false, compare = false, gpu = false, have_binary = false;
     int grid[2] = {0, 0}, method = ST_METHOD_MAXMIN, linear = 0, binary = 0, max_iter = 0;
     int surface = ST_SURFACE_SMOOTH;
     st_load_opts lo = {0};
     const st_opt opts[] = {
         ST_OPT("--dir", ST_OPT_VEC3, dir, .given = &have_dir, .form = "DX,DY,DZ"),
+        ST_OPT("--start-height", ST_OPT_FLOAT, &start, .lo = 0.0, .hi = 1.0),
         ST_OPT("--grid", ST_OPT_SIZE, grid, .lo = 1, .hi = ST_MAX_DIM),
         ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = st_method_names),
         ST_OPT("--linear", ST_OPT_INT, &linear, .lo = 1, .hi = 100000),
@@ -46,8 +47,8 @@ int st_cmd_trace(int argc, char **argv)
         st_fail(ST_ERR_ARG, "needs MAP, --dir DX,DY,DZ, --grid WxH and -o HITS.exr");
         return st_cmd_error(cmd);
     }
-    if (!(dir[2] < 0.0f)) {
-        st_fail(ST_ERR_ARG, "--dir: DZ must be negative (rays enter at the top, h = 1)");
+    if (dir[0] == 0.0f && dir[1] == 0.0f && dir[2] == 0.0f) {
+        st_fail(ST_ERR_ARG, "--dir: 0,0,0 is no direction");
         return st_cmd_error(cmd);
     }
     if ((long long)gw * gh > MAX_RAYS) {
@@ -104,7 +105,7 @@ int st_cmd_trace(int argc, char **argv)
                                        .reduce = reduce >= 0 ? (st_reduce)reduce : ST_REDUCE_GAP},
                 &gp);
         if (!rc)
-            rc = st_gpu_trace_grid(g, gp, &topts, dir, gw, gh, img.px, &s, &gpu_ms);
+            rc = st_gpu_trace_grid(g, gp, &topts, dir, start, gw, gh, img.px, &s, &gpu_ms);
         if (!rc)
             snprintf(renderer, sizeof renderer, "%s", st_gpu_get_info(g)->renderer);
         st_gpu_pyramid_destroy(&gp);
@@ -115,7 +116,7 @@ int st_cmd_trace(int argc, char **argv)
             if (!cpu)
                 rc = st_fail(ST_ERR_NOMEM, "out of memory");
             else {
-                st_trace_grid(m, p, &topts, dir, gw, gh, NULL, cpu, NULL);
+                st_trace_grid(m, p, &topts, dir, start, gw, gh, NULL, cpu, NULL);
                 for (size_t i = 0; i < n; i++) {
                     const float *px = img.px + i * 4;
                     each[i] = (st_hit){.hit = px[2] >= 0.0f, .x = px[0], .y = px[1], .h = px[2],
@@ -127,7 +128,7 @@ int st_cmd_trace(int argc, char **argv)
             }
         }
     } else {
-        st_trace_grid(m, p, &topts, dir, gw, gh, img.px, each, &s);
+        st_trace_grid(m, p, &topts, dir, start, gw, gh, img.px, each, &s);
     }
     st_image_name_rgba(&img);
     if (!rc)
@@ -153,7 +154,7 @@ int st_cmd_trace(int argc, char **argv)
                 for (int i = 0; i < gw; i++) {
                     float o[3];
                     st_hit r;
-                    st_grid_origin(m->w, m->h, gw, gh, i, j, o);
+                    st_grid_origin(m->w, m->h, gw, gh, i, j, start, o);
                     st_trace_ray(m, NULL, &eo, o, dir, &r);
                     const st_hit *x = &each[(size_t)j * gw + i];
                     agree += st_hit_agree(x, &r);

@@ -82,25 +82,39 @@ static inline int child_of(float o, float d, float t, int n, float child_size)
     return t >= tm ? lo : hi;
 }
 
-/* Ray parameter where the ray comes down to height v. */
-static inline float t_at_height(float v, float dz) { return (1.0f - v) / -dz; }
+/* Ray parameter where the ray, from height h0, reaches height v (dz != 0). */
+static inline float t_at_height(float h0, float v, float dz) { return (h0 - v) / -dz; }
+
+/* Ray parameter where the ray leaves the volume through its floor or its
+ * top; a level ray never does. */
+static inline float vertical_exit(float h0, float dz)
+{
+    if (dz < 0.0f)
+        return h0 / -dz;
+    if (dz > 0.0f)
+        return (1.0f - h0) / dz;
+    return INFINITY;
+}
+
+/* maxmin: the earliest t >= now at which the ray, at height h now, is inside
+ * the interval [lo, hi]: now, or where it comes down to hi, or up to lo. */
+static inline float enter_interval(float lo, float hi, float h0, float h, float t, float dz)
+{
+    if (h > hi)
+        return dz < 0.0f ? t_at_height(h0, hi, dz) : INFINITY;
+    if (h >= lo)
+        return t;
+    return dz > 0.0f ? t_at_height(h0, lo, dz) : INFINITY;
+}
 
 /* maxmin: the earliest t >= now at which the ray is inside a block. */
-static inline float interval_candidate(const float n[4], float h, float t, float dz)
+static inline float interval_candidate(const float n[4], float h0, float h, float t, float dz)
 {
     float c = INFINITY;
-    if (n[ST_R] > n[ST_G]) {
-        if (h > n[ST_R])
-            c = t_at_height(n[ST_R], dz);
-        else if (h >= n[ST_G])
-            c = t;
-    }
+    if (n[ST_R] > n[ST_G])
+        c = enter_interval(n[ST_G], n[ST_R], h0, h, t, dz);
     if (n[ST_B] > n[ST_A]) {
-        float c2 = INFINITY;
-        if (h > n[ST_B])
-            c2 = t_at_height(n[ST_B], dz);
-        else if (h >= n[ST_A])
-            c2 = t;
+        float c2 = enter_interval(n[ST_A], n[ST_B], h0, h, t, dz);
         c = c2 < c ? c2 : c;
     }
     return c;
@@ -108,22 +122,38 @@ static inline float interval_candidate(const float n[4], float h, float t, float
 
 /* paper: inside or outside from the signs of the four differences. Counting
  * the heights above the ray (tops inclusive, bottoms exclusive) gives an odd
- * number inside a block of an ordered texel. */
+ * number inside a block of an ordered texel. An empty block, stored (0,0),
+ * counts for nothing: above the floor neither of its heights is above the
+ * ray anyway, and a ray on the floor (h = 0, where rays that rise may start)
+ * must not count its top. */
 static inline bool parity_inside(const float n[4], float h)
 {
-    int c = (n[ST_R] >= h) + (n[ST_G] > h) + (n[ST_B] >= h) + (n[ST_A] > h);
+    bool b1 = n[ST_R] > n[ST_G], b2 = n[ST_B] > n[ST_A];
+    int c = (b1 && n[ST_R] >= h) + (b1 && n[ST_G] > h) + (b2 && n[ST_B] >= h) +
+            (b2 && n[ST_A] > h);
     return (c & 1) != 0;
 }
 
-/* paper: parameter of the nearest height strictly below the ray (heights of
- * 0 are the floor, where the ray ends anyway). */
-static inline float nearest_below(const float n[4], float h, float dz)
+/* paper: parameter of the nearest height strictly ahead of the ray: below
+ * it when it descends (heights of 0 are the floor, where the ray ends
+ * anyway), above it when it rises; a level ray meets none. */
+static inline float nearest_ahead(const float n[4], float h0, float h, float dz)
 {
-    float best = 0.0f;
-    for (int i = 0; i < 4; i++)
-        if (n[i] < h && n[i] > best)
-            best = n[i];
-    return best > 0.0f ? t_at_height(best, dz) : INFINITY;
+    if (dz < 0.0f) {
+        float best = 0.0f;
+        for (int i = 0; i < 4; i++)
+            if (n[i] < h && n[i] > best)
+                best = n[i];
+        return best > 0.0f ? t_at_height(h0, best, dz) : INFINITY;
+    }
+    if (dz > 0.0f) {
+        float best = INFINITY;
+        for (int i = 0; i < 4; i++)
+            if (n[i] > h && n[i] < best)
+                best = n[i];
+        return best < INFINITY ? t_at_height(h0, best, dz) : INFINITY;
+    }
+    return INFINITY;
 }
 
 /* ---- the smooth leaf (mirrored by search.glsl) ---- */
@@ -190,17 +220,17 @@ static void set_hit(st_hit *out, const float o[3], const float d[3], float t)
     out->t = t;
     out->x = o[0] + t * d[0];
     out->y = o[1] + t * d[1];
-    out->h = 1.0f + t * d[2];
+    out->h = o[2] + t * d[2];
 }
 
 static void trace_pyramid(const st_map *m, const st_pyramid *p, st_method method, int cap,
                           const float o[3], const float d[3], st_hit *out)
 {
     const bool smooth = p->surface == ST_SURFACE_SMOOTH;
-    const float ox = o[0], oy = o[1], dx = d[0], dy = d[1], dz = d[2];
+    const float ox = o[0], oy = o[1], h0 = o[2], dx = d[0], dy = d[1], dz = d[2];
     const int W = p->lv[0].w, H = p->lv[0].h;
-    const float tfloor = 1.0f / -dz;
-    const float tend = fminf(tfloor, fminf(map_exit(ox, dx, W), map_exit(oy, dy, H)));
+    const float tvert = vertical_exit(h0, dz);
+    const float tend = fminf(tvert, fminf(map_exit(ox, dx, W), map_exit(oy, dy, H)));
     const int sx = dx > 0.0f ? 1 : -1, sy = dy > 0.0f ? 1 : -1;
     const int top = p->levels - 1;
     int k = top, nx = 0, ny = 0, it = 0;
@@ -230,16 +260,16 @@ static void trace_pyramid(const st_map *m, const st_pyramid *p, st_method method
         const float tx = axis_exit(ox, dx, nx, s), ty = axis_exit(oy, dy, ny, s);
         const float tcell = fminf(tx, ty);
         const float tlim = fminf(tcell, tend);
-        const float h = 1.0f + t * dz;
+        const float h = h0 + t * dz;
         float tc;
         if (method == ST_METHOD_MAXMIN) {
-            tc = interval_candidate(n, h, t, dz);
+            tc = interval_candidate(n, h0, h, t, dz);
         } else if (parity_inside(n, h)) {
             tc = t;
         } else if (method == ST_METHOD_MAXMIN_PAPER && n[ST_B] > n[ST_G]) {
             tc = t; /* inverted: refuse to advance, look closer */
         } else {
-            tc = nearest_below(n, h, dz);
+            tc = nearest_ahead(n, h0, h, dz);
         }
         if (tc <= tlim && (k > 0 || !smooth)) {
             t = tc > t ? tc : t;
@@ -261,7 +291,7 @@ static void trace_pyramid(const st_map *m, const st_pyramid *p, st_method method
              * the ray is tested against the texel's quarters themselves */
             int surf;
             out->fetches += 9;
-            float th = smooth_leaf(m, nx, ny, o, d, 1.0f, tc > t ? tc : t, tlim, &surf);
+            float th = smooth_leaf(m, nx, ny, o, d, h0, tc > t ? tc : t, tlim, &surf);
             if (th >= 0.0f) {
                 set_hit(out, o, d, th);
                 out->iters = it;
@@ -285,17 +315,22 @@ static void trace_pyramid(const st_map *m, const st_pyramid *p, st_method method
     out->capped = it >= cap;
 }
 
+/* Policarpo's search: N samples over the ray's path from its start to where
+ * it leaves through the floor or the top (for a level ray, through a side),
+ * then K binary steps between the last sample outside and the first inside. */
 static void trace_relief(const st_map *m, st_surface surface, int n_lin, int n_bin,
                          const float o[3], const float d[3], st_hit *out)
 {
     const int per_sample = surface == ST_SURFACE_SMOOTH ? 4 : 1; /* texels a sample reads */
-    const float tfloor = 1.0f / -d[2];
-    const float dt = tfloor / (float)n_lin;
+    float span = vertical_exit(o[2], d[2]);
+    if (d[2] == 0.0f)
+        span = fminf(map_exit(o[0], d[0], m->w), map_exit(o[1], d[1], m->h));
+    const float dt = span / (float)n_lin;
     float tprev = 0.0f, tin = -1.0f;
     int it = 0;
     for (int i = 1; i <= n_lin; i++) {
         float ti = (float)i * dt;
-        float x = o[0] + ti * d[0], y = o[1] + ti * d[1], h = 1.0f + ti * d[2];
+        float x = o[0] + ti * d[0], y = o[1] + ti * d[1], h = o[2] + ti * d[2];
         if (!(x >= 0.0f && x < (float)m->w && y >= 0.0f && y < (float)m->h))
             break;
         it++;
@@ -312,7 +347,7 @@ static void trace_relief(const st_map *m, st_surface surface, int n_lin, int n_b
     float lo = tprev, hi = tin;
     for (int i = 0; i < n_bin; i++) {
         float mid = 0.5f * (lo + hi);
-        float x = o[0] + mid * d[0], y = o[1] + mid * d[1], h = 1.0f + mid * d[2];
+        float x = o[0] + mid * d[0], y = o[1] + mid * d[1], h = o[2] + mid * d[2];
         it++;
         out->fetches += per_sample;
         if (relief_inside(m, surface, x, y, h))
@@ -443,10 +478,11 @@ void st_trace_pick(const st_map *m, st_surface surface, const float of[3], const
 void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
                   const float org[3], const float dir[3], st_hit *out)
 {
-    assert(dir[2] < 0.0f);
+    assert(dir[0] != 0.0f || dir[1] != 0.0f || dir[2] != 0.0f);
     memset(out, 0, sizeof *out);
     out->x = out->y = out->h = -1.0f;
-    if (!(org[0] >= 0.0f && org[0] < (float)map->w && org[1] >= 0.0f && org[1] < (float)map->h))
+    if (!(org[0] >= 0.0f && org[0] < (float)map->w && org[1] >= 0.0f && org[1] < (float)map->h &&
+          org[2] >= 0.0f && org[2] <= 1.0f))
         return;
     int cap = opts->max_iter > 0 ? opts->max_iter : ST_TRACE_DEFAULT_CAP;
     switch (opts->method) {
@@ -467,15 +503,15 @@ void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts 
         out->x = out->y = out->h = -1.0f;
 }
 
-void st_grid_origin(int w, int h, int gw, int gh, int i, int j, float out[3])
+void st_grid_origin(int w, int h, int gw, int gh, int i, int j, float start, float out[3])
 {
     out[0] = ((float)i + 0.5f) * (float)w / (float)gw;
     out[1] = ((float)j + 0.5f) * (float)h / (float)gh;
-    out[2] = 1.0f;
+    out[2] = start;
 }
 
 void st_trace_grid(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
-                   const float dir[3], int gw, int gh, float *hits, st_hit *each,
+                   const float dir[3], float start, int gw, int gh, float *hits, st_hit *each,
                    st_trace_stats *stats)
 {
     st_trace_stats s = {0};
@@ -483,7 +519,7 @@ void st_trace_grid(const st_map *map, const st_pyramid *pyr, const st_trace_opts
         for (int i = 0; i < gw; i++) {
             float o[3];
             st_hit r;
-            st_grid_origin(map->w, map->h, gw, gh, i, j, o);
+            st_grid_origin(map->w, map->h, gw, gh, i, j, start, o);
             st_trace_ray(map, pyr, opts, o, dir, &r);
             size_t idx = (size_t)j * (size_t)gw + (size_t)i;
             if (hits) {

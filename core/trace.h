@@ -1,12 +1,21 @@
 /* trace.h: ray search (DESIGN sections 3 and 3a, pinned).
  *
- * Texture space: x and y in texels, h in height units. A ray enters at h = 1
- * with direction (dx, dy, dz), dz < 0. The solid is that of a surface model
- * (smooth.h): in the column model texel (x,y) is the column [x,x+1) x
- * [y,y+1), solid on its closed blocks; in the smooth model the blocks are
- * bilinear patches, quarter by quarter. The hit is the first point of the ray
- * inside the solid; the ray misses when it reaches h = 0, or leaves
- * [0,W) x [0,H), first.
+ * Texture space: x and y in texels, h in height units. A ray starts at any
+ * point (x, y, h) of the volume [0,W) x [0,H) x [0,1] and goes in any
+ * direction (dx, dy, dz) but (0, 0, 0): it may descend, rise or stay level.
+ * The solid is that of a surface model (smooth.h): in the column model texel
+ * (x,y) is the column [x,x+1) x [y,y+1), solid on its closed blocks; in the
+ * smooth model the blocks are bilinear patches, quarter by quarter. The hit
+ * is the first point of the ray inside the solid (a ray that starts inside
+ * hits where it starts); the ray misses when it leaves the volume first,
+ * through h = 0, h = 1 or a side.
+ *
+ * Every method but exact searches the pyramid whatever the direction: a node
+ * is skipped when the ray's heights over the node's footprint miss the
+ * node's solid bounds, whether the ray descends, rises or stays level (the
+ * paper's methods advance to the nearest height ahead of the ray, below it
+ * or above it). Relief spreads its N samples over the ray's path to the
+ * floor or the top (a level ray: to the map's edge).
  *
  * Methods:
  *   ST_METHOD_EXACT         the reference, in double: a texel-by-texel walk
@@ -96,9 +105,10 @@ int st_method_reduce(st_method m);
 int st_trace_linear(const st_trace_opts *o);
 int st_trace_binary(const st_trace_opts *o);
 
-/* Traces one ray. `pyr` must be the pyramid of `map` with the method's
- * reduction and the options' surface model (it may be NULL for exact and
- * relief). dir[2] < 0. */
+/* Traces one ray from `org` (a point of the volume; outside it the ray
+ * misses at once) in direction `dir` (not all zero). `pyr` must be the
+ * pyramid of `map` with the method's reduction and the options' surface
+ * model (it may be NULL for exact and relief). */
 void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
                   const float org[3], const float dir[3], st_hit *out);
 
@@ -112,14 +122,16 @@ void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts 
 void st_trace_pick(const st_map *map, st_surface surface, const float org[3], const float dir[3],
                    st_hit *out);
 
-/* The pinned grid origin of ray (i,j): ((i+0.5)W/gw, (j+0.5)H/gh, 1). */
-void st_grid_origin(int w, int h, int gw, int gh, int i, int j, float out[3]);
+/* The pinned grid origin of ray (i,j): ((i+0.5)W/gw, (j+0.5)H/gh, start),
+ * `start` being the height the rays start at (1 for rays that enter at the
+ * top). */
+void st_grid_origin(int w, int h, int gw, int gh, int i, int j, float start, float out[3]);
 
-/* Traces a gw x gh grid of parallel rays. Writes `hits` (gw*gh*4 floats,
- * row-major: x, y, h, iterations; a miss is -1,-1,-1) and `each` (gw*gh
- * st_hit, may be NULL). `stats` may be NULL. */
+/* Traces a gw x gh grid of parallel rays starting at height `start`. Writes
+ * `hits` (gw*gh*4 floats, row-major: x, y, h, iterations; a miss is
+ * -1,-1,-1) and `each` (gw*gh st_hit, may be NULL). `stats` may be NULL. */
 void st_trace_grid(const st_map *map, const st_pyramid *pyr, const st_trace_opts *opts,
-                   const float dir[3], int gw, int gh, float *hits, st_hit *each,
+                   const float dir[3], float start, int gw, int gh, float *hits, st_hit *each,
                    st_trace_stats *stats);
 
 /* Agreement of a hit with the reference: both miss, or both hit within

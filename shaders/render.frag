@@ -3,8 +3,14 @@
 // with a directional light and a shadow ray: the column model with the
 // normal of the surface hit (normals.glsl, the texels the search reads), the
 // smooth model with its patch's own.
-// Views: 0 shaded, 1 iterations heat map, 2 inverted texels of one level of
-// the paper pyramid, 3 layer count. Alpha is 1 where a ray hit solid.
+// Every ray, whatever its direction (rays looking up, shadow rays from a low
+// light), is searched on the pyramid (search.glsl).
+// Views: 0 shaded, 1 iterations heat map (the camera ray's and the shadow
+// ray's together), 2 inverted texels of one level of the paper pyramid, 3
+// layer count, 4 the height of one surface, 5 the cost of each pixel as
+// numbers (for a float target): the camera ray's iterations, the shadow
+// ray's, the texels both fetched, and 1 where the camera ray hit solid, 2 on
+// the floor, plus 4 when a ray was capped. Alpha is 1 where a ray hit solid.
 uniform sampler2D u_inv;      // one level of the paper pyramid (view 2)
 uniform int u_inv_shift;     // its level; -1: level 0 in pages, which never inverts
 uniform vec2 u_res, u_origin;
@@ -33,38 +39,6 @@ vec3 wall_normal(vec3 q, vec3 d, float cells)
 }
 
 #ifdef ST_SMOOTH
-// Rays that do not descend (side views looking up): a walk over the quarters
-// of the texels, each solved exactly (patch_first, search.glsl).
-float walk_up(vec3 org, vec3 d)
-{
-    ivec2 c = clamp(ivec2(floor(org.xy * 2.0)), ivec2(0), 2 * u_map - 1);
-    float t = 0.0;
-    float ttop = d.z > 0.0 ? (1.0 - org.z) / d.z : INF;
-    for (int i = 0; i < 4 * (u_map.x + u_map.y) + 8; i++) {
-        float tx = d.x > 0.0 ? (0.5 * float(c.x + 1) - org.x) / d.x : d.x < 0.0 ? (0.5 * float(c.x) - org.x) / d.x : INF;
-        float ty = d.y > 0.0 ? (0.5 * float(c.y + 1) - org.y) / d.y : d.y < 0.0 ? (0.5 * float(c.y) - org.y) / d.y : INF;
-        float tcell = min(tx, ty), tlim = min(tcell, ttop);
-        ivec2 tex = c >> 1;
-        ivec2 c0 = tex + ivec2((c.x & 1) - 1, (c.y & 1) - 1);
-        float s = patch_first(leaf_texel(c0), leaf_texel(c0 + ivec2(1, 0)), leaf_texel(c0 + ivec2(0, 1)),
-                              leaf_texel(c0 + ivec2(1, 1)), leaf_texel(tex),
-                              org.x + t * d.x - (float(c0.x) + 0.5), org.y + t * d.y - (float(c0.y) + 0.5),
-                              org.z + t * d.z, d, tlim - t, g_surf);
-        if (s >= 0.0)
-            return t + s;
-        if (tcell >= ttop)
-            return -1.0;
-        t = tcell;
-        if (tx <= ty)
-            c.x += d.x > 0.0 ? 1 : -1;
-        if (ty <= tx)
-            c.y += d.y > 0.0 ? 1 : -1;
-        if (c.x < 0 || c.y < 0 || c.x >= 2 * u_map.x || c.y >= 2 * u_map.y)
-            return -1.0;
-    }
-    return -1.0;
-}
-
 // The shading of a hit on the smooth model: the normal of the surface hit
 // (a patch's own normal, flat on a column's top or bottom, or a wall where
 // the solid jumps), in world space (heights scaled by u_depth), and the block
@@ -100,42 +74,6 @@ vec3 smooth_normal(vec3 q, vec3 d, out int block, out int surf)
     return surf % 2 == 0 ? normalize(vec3(-u_depth * du, -u_depth * dv, 1.0))
                          : normalize(vec3(u_depth * du, u_depth * dv, -1.0));
 }
-#else
-// Rays that do not descend (side views looking up): a plain column walk.
-float walk_up(vec3 org, vec3 d)
-{
-    ivec2 c = clamp(ivec2(floor(org.xy)), ivec2(0), u_map - 1);
-    float t = 0.0;
-    float ttop = d.z > 0.0 ? (1.0 - org.z) / d.z : INF;
-    for (int i = 0; i < 2 * (u_map.x + u_map.y) + 4; i++) {
-        float tx = d.x > 0.0 ? (float(c.x + 1) - org.x) / d.x : d.x < 0.0 ? (float(c.x) - org.x) / d.x : INF;
-        float ty = d.y > 0.0 ? (float(c.y + 1) - org.y) / d.y : d.y < 0.0 ? (float(c.y) - org.y) / d.y : INF;
-        float tcell = min(tx, ty), tlim = min(tcell, ttop);
-        vec4 n = fetch(0, c);
-        float h = org.z + t * d.z, tc = INF;
-        for (int b = 0; b < 2; b++) {
-            float hi = b == 0 ? n.x : n.z, lo = b == 0 ? n.y : n.w;
-            if (hi > lo) {
-                if (h >= lo && h <= hi)
-                    tc = min(tc, t);
-                else if (h < lo && d.z > 0.0)
-                    tc = min(tc, (lo - org.z) / d.z);
-            }
-        }
-        if (tc <= tlim)
-            return max(tc, t);
-        if (tcell >= ttop)
-            return -1.0;
-        t = tcell;
-        if (tx <= ty)
-            c.x += d.x > 0.0 ? 1 : -1;
-        if (ty <= tx)
-            c.y += d.y > 0.0 ? 1 : -1;
-        if (c.x < 0 || c.y < 0 || c.x >= u_map.x || c.y >= u_map.y)
-            return -1.0;
-    }
-    return -1.0;
-}
 #endif
 
 // Entry and exit of a world-space ray into the box.
@@ -147,13 +85,14 @@ vec2 box(vec3 ro, vec3 rd, vec3 lo, vec3 hi)
     return vec2(max(max(mn.x, mn.y), mn.z), min(min(mx.x, mx.y), mx.z));
 }
 
+bool g_capped = false; // a ray of this pixel stopped at the iteration cap
+
 float trace_any(vec3 p, vec3 d, out int iters)
 {
     bool capped;
-    iters = 0;
-    if (d.z < 0.0)
-        return search(p, d, iters, capped);
-    return walk_up(p, d);
+    float t = search(p, d, iters, capped);
+    g_capped = g_capped || capped;
+    return t;
 }
 
 vec3 sky(vec3 rd)
@@ -167,6 +106,20 @@ vec3 heat(float x)
     return clamp(vec3(1.5 * x - 0.2, 1.2 - abs(2.0 * x - 0.9) * 1.4, 1.0 - 2.0 * x), 0.0, 1.0);
 }
 
+// Writes the pixel: `col` (linear) for the views of colour, else the cost
+// of the pixel's rays; `what` is 1 for solid, 2 for the floor, 0 for none.
+void finish(vec3 col, int what, int iters, int shadow_iters)
+{
+    if (u_view == 5) {
+        o = vec4(float(iters), float(shadow_iters), float(g_fetches),
+                 float(what + (g_capped ? 4 : 0)));
+        return;
+    }
+    if (u_view == 1) // iterations of all the pixel's rays, hits and misses alike
+        col = heat(float(iters + shadow_iters) / u_iter_scale);
+    o = vec4(pow(col, vec3(1.0 / 2.2)), what == 1 ? 1.0 : what == 2 ? 0.5 : 0.0);
+}
+
 void main()
 {
     vec2 uv = (gl_FragCoord.xy - u_origin) / u_res * 2.0 - 1.0;
@@ -175,7 +128,7 @@ void main()
     vec2 tb = box(u_cam, rd, vec3(0.0), hi);
     vec3 bg = sky(rd);
     if (tb.y < max(tb.x, 0.0)) {
-        o = vec4(pow(bg, vec3(1.0 / 2.2)), 0.0);
+        finish(bg, 0, 0, 0);
         return;
     }
     vec3 pw = u_cam + rd * max(tb.x, 0.0);
@@ -183,12 +136,8 @@ void main()
     vec3 d = vec3(rd.xy, rd.z / u_depth);
     p += d * (1e-4 / max(length(d.xy), 1e-3)); // step inside the box
     p = vec3(clamp(p.xy, vec2(0.0), vec2(u_map) - 1e-3), clamp(p.z, 0.0, 1.0));
-    int iters;
+    int iters, shadow_iters = 0;
     float t = trace_any(p, d, iters);
-    if (u_view == 1) { // iterations, hits and misses alike
-        o = vec4(pow(heat(float(iters) / u_iter_scale), vec3(1.0 / 2.2)), t >= 0.0 ? 1.0 : 0.0);
-        return;
-    }
     // The floor: a descending ray that meets nothing reaches h = 0, inside
     // the map or out of a side of the volume.
     bool on_floor = false;
@@ -201,7 +150,7 @@ void main()
         }
     }
     if (t < 0.0) {
-        o = vec4(pow(bg * 0.93, vec3(1.0 / 2.2)), 0.0); // out through a side
+        finish(bg * 0.93, 0, iters, 0); // out through a side
         return;
     }
     vec3 q = p + t * d;
@@ -285,8 +234,7 @@ void main()
         float se = min(min(sx, sy), sz) * (1.0 - 1e-5);
         if (se > 1e-3 && lt.z > 0.0) {
             vec3 e = q + lt * se;
-            int it2;
-            float ts = trace_any(e, -lt, it2);
+            float ts = trace_any(e, -lt, shadow_iters);
             if (ts >= 0.0 && ts < se * (1.0 - 2e-3) - 2e-3)
                 diffuse = 0.0;
         }
@@ -311,5 +259,5 @@ void main()
         else if (dist < u_cursor.w)
             col = mix(col, vec3(1.0, 0.95, 0.6), 0.15);
     }
-    o = vec4(pow(col, vec3(1.0 / 2.2)), on_floor ? 0.5 : 1.0); // alpha: solid, floor, nothing
+    finish(col, on_floor ? 2 : 1, iters, shadow_iters);
 }

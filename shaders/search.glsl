@@ -6,7 +6,8 @@
 //   u_method: ST_METHOD_MAXMIN (gap pyramid), ST_METHOD_MAXMIN_PAPER,
 //   ST_METHOD_MAXMIN_NAIVE (paper pyramid), ST_METHOD_RELIEF (level 0 only);
 //   the loader defines these and ST_LEVELS from the C code.
-// A ray starts at height g_h0 (1 for the pinned trace: rays enter at the top).
+// A ray starts at height g_h0 anywhere in the volume, in any direction but
+// (0, 0, 0): it may descend, rise or stay level.
 // With ST_SMOOTH the pyramid is the smooth model's (footprint bounds), and a
 // leaf of the search tests the ray against the texel's quarters themselves,
 // reading the map's texels from u_leaf in ST_LEAF_CHANNELS channels
@@ -32,6 +33,7 @@ uniform int u_binary;
 
 float INF = uintBitsToFloat(0x7f800000u);
 float g_h0 = 1.0;
+int g_fetches = 0; // texels read by the searches so far (st_hit.fetches)
 
 vec4 fetch(int k, ivec2 p)
 {
@@ -102,21 +104,31 @@ int child_of(float o, float d, float t, int n, float cs)
 
 float t_at_height(float v, float dz) { return (g_h0 - v) / -dz; }
 
+float vertical_exit(float h0, float dz)
+{
+    if (dz < 0.0)
+        return h0 / -dz;
+    if (dz > 0.0)
+        return (1.0 - h0) / dz;
+    return INF;
+}
+
+float enter_interval(float lo, float hi, float h, float t, float dz)
+{
+    if (h > hi)
+        return dz < 0.0 ? t_at_height(hi, dz) : INF;
+    if (h >= lo)
+        return t;
+    return dz > 0.0 ? t_at_height(lo, dz) : INF;
+}
+
 float interval_candidate(vec4 n, float h, float t, float dz)
 {
     float c = INF;
-    if (n.x > n.y) {
-        if (h > n.x)
-            c = t_at_height(n.x, dz);
-        else if (h >= n.y)
-            c = t;
-    }
+    if (n.x > n.y)
+        c = enter_interval(n.y, n.x, h, t, dz);
     if (n.z > n.w) {
-        float c2 = INF;
-        if (h > n.z)
-            c2 = t_at_height(n.z, dz);
-        else if (h >= n.w)
-            c2 = t;
+        float c2 = enter_interval(n.w, n.z, h, t, dz);
         c = c2 < c ? c2 : c;
     }
     return c;
@@ -124,17 +136,28 @@ float interval_candidate(vec4 n, float h, float t, float dz)
 
 bool parity_inside(vec4 n, float h)
 {
-    int c = int(n.x >= h) + int(n.y > h) + int(n.z >= h) + int(n.w > h);
+    bool b1 = n.x > n.y, b2 = n.z > n.w;
+    int c = int(b1 && n.x >= h) + int(b1 && n.y > h) + int(b2 && n.z >= h) + int(b2 && n.w > h);
     return (c & 1) != 0;
 }
 
-float nearest_below(vec4 n, float h, float dz)
+float nearest_ahead(vec4 n, float h, float dz)
 {
-    float best = 0.0;
-    for (int i = 0; i < 4; i++)
-        if (n[i] < h && n[i] > best)
-            best = n[i];
-    return best > 0.0 ? t_at_height(best, dz) : INF;
+    if (dz < 0.0) {
+        float best = 0.0;
+        for (int i = 0; i < 4; i++)
+            if (n[i] < h && n[i] > best)
+                best = n[i];
+        return best > 0.0 ? t_at_height(best, dz) : INF;
+    }
+    if (dz > 0.0) {
+        float best = INF;
+        for (int i = 0; i < 4; i++)
+            if (n[i] > h && n[i] < best)
+                best = n[i];
+        return best < INF ? t_at_height(best, dz) : INF;
+    }
+    return INF;
 }
 
 bool inside(vec4 t, float h)
@@ -352,12 +375,12 @@ bool relief_inside(float x, float y, float h)
 }
 #endif
 
-// Returns t of the hit (or -1) and writes the iterations; d.z < 0.
+// Returns t of the hit (or -1) and writes the iterations; any direction.
 float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
 {
     float ox = org.x, oy = org.y, dx = d.x, dy = d.y, dz = d.z;
-    float tfloor = g_h0 / -dz;
-    float tend = min(tfloor, min(map_exit(ox, dx, u_map.x), map_exit(oy, dy, u_map.y)));
+    float tvert = vertical_exit(g_h0, dz);
+    float tend = min(tvert, min(map_exit(ox, dx, u_map.x), map_exit(oy, dy, u_map.y)));
     int sx = dx > 0.0 ? 1 : -1, sy = dy > 0.0 ? 1 : -1;
     int top = u_levels - 1;
     int k = top, nx = 0, ny = 0, it = 0;
@@ -384,6 +407,7 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
         done = true;
         while (it < u_cap) {
             it++;
+            g_fetches++;
             vec4 n = fetch(k, ivec2(nx, ny));
             float s = float(1 << k);
             float tx = axis_exit(ox, dx, nx, s), ty = axis_exit(oy, dy, ny, s);
@@ -398,7 +422,7 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
             else if (u_method == ST_METHOD_MAXMIN_PAPER && n.z > n.y)
                 tc = t;
             else
-                tc = nearest_below(n, h, dz);
+                tc = nearest_ahead(n, h, dz);
 #ifdef ST_SMOOTH
             if (tc <= tlim && k > 0) {
 #else
@@ -443,6 +467,7 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
         }
 #ifdef ST_SMOOTH
         if (leaf) {
+            g_fetches += 9;
             float th = smooth_leaf(nx, ny, org, d, g_h0, tl0, tl1);
             if (th >= 0.0) {
                 iters = it;
@@ -472,10 +497,18 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
     return -1.0;
 }
 
+#ifdef ST_SMOOTH
+const int RELIEF_TAPS = 4; // texels a relief sample reads
+#else
+const int RELIEF_TAPS = 1;
+#endif
+
 float trace_relief(vec3 org, vec3 d, out int iters)
 {
-    float tfloor = g_h0 / -d.z;
-    float dt = tfloor / float(u_linear);
+    float span = vertical_exit(g_h0, d.z);
+    if (d.z == 0.0)
+        span = min(map_exit(org.x, d.x, u_map.x), map_exit(org.y, d.y, u_map.y));
+    float dt = span / float(u_linear);
     float tprev = 0.0, tin = -1.0;
     int it = 0;
     for (int i = 1; i <= u_linear; i++) {
@@ -484,6 +517,7 @@ float trace_relief(vec3 org, vec3 d, out int iters)
         if (!(x >= 0.0 && x < float(u_map.x) && y >= 0.0 && y < float(u_map.y)))
             break;
         it++;
+        g_fetches += RELIEF_TAPS;
         if (relief_inside(x, y, h)) {
             tin = ti;
             break;
@@ -498,6 +532,7 @@ float trace_relief(vec3 org, vec3 d, out int iters)
         float mid = 0.5 * (lo + hi);
         float x = org.x + mid * d.x, y = org.y + mid * d.y, h = g_h0 + mid * d.z;
         it++;
+        g_fetches += RELIEF_TAPS;
         if (relief_inside(x, y, h))
             hi = mid;
         else

@@ -278,8 +278,37 @@ check "paste -d' ' e.txt out.txt | awk '{ for (i = 2; i <= 4; i++) { split(\$i, 
 ok "$S" trace empty.exr --dir 1,1,-0.5 --grid 4x4 -o miss.exr
 ok "$X" pixel miss.exr 2 2
 has 'B=-1 G=-1 R=-1'
-for d in "1,0,0" "1,0,0.5" "1,2" "a,b,c" "nan,0,-1" "1,0,-inf" ""; do
+bad "$S" trace seams.exr --dir 0,0,0 --grid 8x8 -o h.exr
+errhas "no direction"
+for d in "1,2" "a,b,c" "nan,0,-1" "1,0,-inf" ""; do
     bad "$S" trace seams.exr --dir "$d" --grid 8x8 -o h.exr
+done
+# any direction, from any start height: rays that rise, stay level or
+# descend from inside the volume are searched on the pyramid, and agree with
+# the exact walk on every scene, both models, CPU and GPU
+for sc in seams arches default weave single; do
+    for sf in smooth columns; do
+        for ds in "0.7,0.4,0.05 0.1" "-0.3137,1,0 0.4519" "0.2,-1,1.2 0" "1,0.2,-0.03 0.6" "0,0,1 0.3"; do
+            set -- $ds
+            ok "$S" trace $sc.exr --dir $1 --start-height $2 --grid 24x20 --surface $sf --compare -o up.exr
+            has 'against exact: 100.000% agree'
+            has 'capped 0'
+        done
+    done
+done
+ok "$S" trace arches.exr --dir 0.7,0.4,0.05 --start-height 0.2 --grid 24x20 --gpu --compare -o up.exr
+has 'against the CPU maxmin: hits agree on 100.000%, iterations equal on 100.000%'
+has 'against exact: 100.000% agree'
+# from the floor straight up, inside the height field's column: a hit where
+# it starts; level above everything: a miss
+ok "$S" trace single.exr --dir 0,0,1 --start-height 0 --grid 67x45 --surface columns -o up.exr
+ok "$X" pixel up.exr 0 0
+has 'B=0 G=0.5 R=0.5 '
+ok "$S" trace single.exr --dir 1,0.5,0 --start-height 1 --grid 8x8 -o up.exr
+ok "$X" pixel up.exr 3 3
+has 'B=-1 G=-1 R=-1'
+for s in 1.5 -0.1 x ""; do
+    bad "$S" trace seams.exr --dir 1,0,0 --start-height "$s" --grid 8x8 -o h.exr
 done
 for g in "0x4" "5" "4x" "20000x1" "-3x3"; do
     bad "$S" trace seams.exr --dir 1,0,-1 --grid "$g" -o h.exr

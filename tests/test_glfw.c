@@ -41,8 +41,8 @@ static void test_pyramid_and_trace_on_a_window(void **state)
         const float dir[3] = {0.6f, -0.8f, -0.03f};
         float hits[32 * 24 * 4];
         st_hit cpu[32 * 24];
-        assert_int_equal(st_gpu_trace_grid(g, p, &o, dir, 32, 24, hits, NULL, NULL), ST_OK);
-        st_trace_grid(m, cp, &o, dir, 32, 24, NULL, cpu, NULL);
+        assert_int_equal(st_gpu_trace_grid(g, p, &o, dir, 1.0f, 32, 24, hits, NULL, NULL), ST_OK);
+        st_trace_grid(m, cp, &o, dir, 1.0f, 32, 24, NULL, cpu, NULL);
         int same = 0;
         for (int i = 0; i < 32 * 24; i++) {
             st_hit h = {.hit = hits[4 * i + 2] >= 0.0f, .x = hits[4 * i], .y = hits[4 * i + 1],

@@ -324,19 +324,27 @@ static size_t agreement(const float *hits, const st_hit *cpu, size_t n, size_t *
     return same_hit;
 }
 
+/* Every scene (and one block a texel), both surface models, every method:
+ * the GPU's trace equals the CPU's ray by ray, for rays from the top that
+ * descend and for rays from inside the volume (start heights below 1, the
+ * floor among them) that rise, stay level or descend. */
 static void test_trace_matches_cpu(void **state)
 {
     (void)state;
-    const char *scenes[] = {"seams", "thin", "random", "arches", "single", "one-block"};
-    const float dirs[][3] = {{0.8f, 0.6f, -0.5f}, {-0.3f, 0.9f, -1.5f}, {0.8f, 0.6f, -0.005f},
-                             {-1.0f, -0.2f, -0.01f}, {0.0f, 1.0f, -0.05f}};
+    const char *scenes[] = {"seams", "thin", "random", "arches", "single", "one-block", "default",
+                            "weave"};
+    const float dirs[][3] = {{0.8f, 0.6f, -0.5f},   {-0.3f, 0.9f, -1.5f},  {0.8f, 0.6f, -0.005f},
+                             {-1.0f, -0.2f, -0.01f}, {0.0f, 1.0f, -0.05f},  {0.8f, 0.6f, 0.05f},
+                             {-0.3f, 0.9f, 0.0f},    {0.2f, -1.0f, 1.5f},   {1.0f, 0.1f, 0.01f},
+                             {-0.5f, -0.5f, -0.03f}, {0.0f, 0.0f, 1.0f},    {1.0f, 0.0f, 0.0f}};
+    const float starts[] = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 0.1f, 0.4f, 0.0f, 0.6f, 0.5f, 0.25f, 0.3f};
     const st_method methods[] = {ST_METHOD_MAXMIN, ST_METHOD_MAXMIN_PAPER, ST_METHOD_MAXMIN_NAIVE,
                                  ST_METHOD_RELIEF};
     const int gw = 96, gh = 80;
     float *hits = malloc(sizeof(float) * 4 * gw * gh);
     st_hit *cpu = malloc(sizeof *cpu * gw * gh);
     size_t agree = 0, agree_it = 0, rays = 0;
-    for (size_t si = 0; si < 6; si++) {
+    for (size_t si = 0; si < sizeof scenes / sizeof scenes[0]; si++) {
         st_map *m = NULL;
         if (si == 5) { /* one block per texel, floating: the 2-channel path */
             rng r = {99};
@@ -361,10 +369,10 @@ static void test_trace_matches_cpu(void **state)
                 if (red < 0)
                     red = ST_REDUCE_GAP;
                 st_trace_stats gs;
-                assert_int_equal(st_gpu_trace_grid(gpu, gp[red], &o, dirs[di], gw, gh, hits, &gs,
-                                                   NULL),
+                assert_int_equal(st_gpu_trace_grid(gpu, gp[red], &o, dirs[di], starts[di], gw, gh,
+                                                   hits, &gs, NULL),
                                  ST_OK);
-                st_trace_grid(m, cp[red], &o, dirs[di], gw, gh, NULL, cpu, NULL);
+                st_trace_grid(m, cp[red], &o, dirs[di], starts[di], gw, gh, NULL, cpu, NULL);
                 size_t n = (size_t)gw * gh, same_it, same_hit = agreement(hits, cpu, n, &same_it, NULL);
                 if (same_hit * 1000 < n * 999 || same_it * 100 < n * 99)
                     fail_msg("%s %s %s dir %zu: hits agree %zu of %zu, iterations %zu", scenes[si],
@@ -435,10 +443,10 @@ static void test_pages_past_the_texture_size(void **state)
                                                                     : ST_METHOD_MAXMIN_PAPER,
                                        .surface = (st_surface)sf};
                     st_trace_stats gs;
-                    assert_int_equal(st_gpu_trace_grid(gpu, gp, &o, dirs[di], gw, gh, hits, &gs,
+                    assert_int_equal(st_gpu_trace_grid(gpu, gp, &o, dirs[di], 1.0f, gw, gh, hits, &gs,
                                                        NULL),
                                      ST_OK);
-                    st_trace_grid(m, cp, &o, dirs[di], gw, gh, NULL, cpu, NULL);
+                    st_trace_grid(m, cp, &o, dirs[di], 1.0f, gw, gh, NULL, cpu, NULL);
                     size_t n = (size_t)gw * gh, same_it,
                            same_hit = agreement(hits, cpu, n, &same_it, &hit);
                     if (same_hit * 1000 < n * 999 || same_it * 100 < n * 99)
@@ -516,8 +524,8 @@ static void test_pages_past_the_texture_size(void **state)
         st_trace_opts o = {.method = r == ST_REDUCE_GAP ? ST_METHOD_MAXMIN : ST_METHOD_MAXMIN_PAPER,
                            .surface = ST_SURFACE_SMOOTH};
         st_trace_stats gs;
-        assert_int_equal(st_gpu_trace_grid(gpu, gp, &o, dirs[1], gw, gh, hits, &gs, NULL), ST_OK);
-        st_trace_grid(ob, cp, &o, dirs[1], gw, gh, NULL, cpu, NULL);
+        assert_int_equal(st_gpu_trace_grid(gpu, gp, &o, dirs[1], 1.0f, gw, gh, hits, &gs, NULL), ST_OK);
+        st_trace_grid(ob, cp, &o, dirs[1], 1.0f, gw, gh, NULL, cpu, NULL);
         size_t n = (size_t)gw * gh, same_it, hit = 0, same_hit = agreement(hits, cpu, n, &same_it, &hit);
         if (same_hit * 1000 < n * 999 || same_it * 100 < n * 99 || !hit)
             fail_msg("one block, bounds in pages: hits agree %zu of %zu (%zu hit), iterations %zu",
@@ -559,6 +567,79 @@ static unsigned char *render(st_map *m, st_method method, st_render_params rp)
         fail_msg("render: %s", st_error_detail());
     st_gpu_pyramid_destroy(&p);
     return px;
+}
+
+/* The cost view counts every step of every camera ray, whatever its
+ * direction: from outside, from above, and with the eye inside the volume
+ * between features looking at the horizon or up at an arch, on both surface
+ * models, the iterations of each pixel's camera ray are those of the CPU's
+ * search of the same ray (st_camera_entry), and so is what it hit. */
+static void test_render_counts_every_ray(void **state)
+{
+    (void)state;
+    const struct {
+        float yaw, pitch, dist, at[3]; /* at[2] < 0: the default orbit centre */
+    } cams[] = {{35, 35, 1.4f, {0, 0, -1}},       {120, 3, 0.6f, {0, 0, -1}},
+                {60, 1, 0.05f, {48, 35, 0.45f}},  {200, -40, 0.03f, {30, 40, 0.15f}},
+                {90, 89.5f, 1.3f, {0, 0, -1}},    {0, 5, 0.8f, {0, 0, -1}}};
+    const char *scenes[] = {"arches", "default", "weave"};
+    size_t pixels = 0, same = 0, rising = 0, rising_steps = 0;
+    for (size_t si = 0; si < 3; si++) {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(scenes[si], 97, 71, &m), ST_OK);
+        for (int sf = 0; sf < 2; sf++) {
+            st_pyramid *cp = NULL;
+            assert_int_equal(st_pyramid_create_for(m, (st_surface)sf, ST_REDUCE_GAP, &cp), ST_OK);
+            st_gpu_pyramid *gp = make_pyramid(m, (st_surface)sf, ST_REDUCE_GAP);
+            for (size_t ci = 0; ci < sizeof cams / sizeof cams[0]; ci++) {
+                st_render_params rp = st_render_default(120, 90);
+                rp.yaw = cams[ci].yaw;
+                rp.pitch = cams[ci].pitch;
+                rp.dist = cams[ci].dist;
+                rp.shadows = false;
+                rp.view = ST_VIEW_COST;
+                rp.opts.surface = (st_surface)sf;
+                if (cams[ci].at[2] >= 0.0f)
+                    st_render_look_at(m, &rp, cams[ci].at);
+                st_gpu_target *t = NULL;
+                st_gpu_target_desc d = {.width = 120, .height = 90, .format = ST_GPU_RGBA32F};
+                assert_int_equal(st_gpu_target_create(gpu, &d, &t), ST_OK);
+                float *px = malloc(sizeof(float) * 4 * 120 * 90);
+                assert_int_equal(st_gpu_render_draw(gpu, m, gp, NULL, &rp, t, 0, 0, NULL), ST_OK);
+                assert_int_equal(st_gpu_target_read(t, 0, px), ST_OK);
+                size_t n_same = 0;
+                for (int y = 0; y < 90; y++)
+                    for (int x = 0; x < 120; x++) {
+                        const float *c = px + ((size_t)y * 120 + x) * 4;
+                        float o[3], dir[3];
+                        st_hit h = {0};
+                        /* GL's row y is row 89 - y from the top */
+                        if (st_camera_entry(m, &rp, x + 0.5f, 89.5f - y, o, dir))
+                            st_trace_ray(m, cp, &rp.opts, o, dir, &h);
+                        bool solid = ((int)c[3] & 3) == 1;
+                        n_same += (int)c[0] == h.iters && solid == h.hit;
+                        if (dir[2] > 0.0f && h.iters > 0) {
+                            rising++;
+                            rising_steps += (size_t)c[0];
+                        }
+                    }
+                pixels += 120 * 90;
+                same += n_same;
+                if (n_same * 100 < 120 * 90 * 99)
+                    fail_msg("%s %s camera %zu: the GPU's camera rays match the CPU's on %zu of "
+                             "%d pixels", scenes[si], st_surface_name((st_surface)sf), ci, n_same,
+                             120 * 90);
+                free(px);
+                st_gpu_target_destroy(&t);
+            }
+            st_gpu_pyramid_destroy(&gp);
+            st_pyramid_destroy(&cp);
+        }
+        st_map_destroy(&m);
+    }
+    print_message("the cost view: %zu of %zu pixels as the CPU counts them; %zu rising camera "
+                  "rays took %zu steps\n", same, pixels, rising, rising_steps);
+    assert_true(rising > 1000 && rising_steps >= rising);
 }
 
 /* Whether the ray o + t l, t > 0, passes through the box [lo, hi]. */
@@ -1537,10 +1618,10 @@ static void test_channels_widen_after_carving(void **state)
         if (st_gpu_pyramid_check(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], d->map))
             fail_msg("smooth, pass %d: %s", pass, st_error_detail());
         st_trace_opts o = {.method = ST_METHOD_MAXMIN, .surface = ST_SURFACE_COLUMNS};
-        assert_int_equal(st_gpu_trace_grid(gpu, gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], &o, dir, gw, gh, hits,
+        assert_int_equal(st_gpu_trace_grid(gpu, gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], &o, dir, 1.0f, gw, gh, hits,
                                            NULL, NULL),
                          ST_OK);
-        st_trace_grid(d->map, d->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], &o, dir, gw, gh, NULL, cpu, NULL);
+        st_trace_grid(d->map, d->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], &o, dir, 1.0f, gw, gh, NULL, cpu, NULL);
         size_t same = 0;
         for (int i = 0; i < gw * gh; i++) {
             const float *px = hits + i * 4;
@@ -1751,7 +1832,7 @@ static void test_gl_state_survives_every_call(void **state)
     assert_int_equal(st_gpu_render(gpu, m, p, NULL, &rp, px, NULL), ST_OK);
     assert_state(&want, "st_gpu_render");
     float hits[16 * 16 * 4], dir[3] = {0.6f, 0.5f, -0.1f};
-    assert_int_equal(st_gpu_trace_grid(gpu, p, &rp.opts, dir, 16, 16, hits, NULL, NULL), ST_OK);
+    assert_int_equal(st_gpu_trace_grid(gpu, p, &rp.opts, dir, 1.0f, 16, 16, hits, NULL, NULL), ST_OK);
     assert_state(&want, "st_gpu_trace_grid");
     st_doc *d = NULL;
     assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER,
@@ -1848,6 +1929,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_render_hits_solid_and_background),
         cmocka_unit_test(test_floor_is_ground),
         cmocka_unit_test(test_render_is_not_mirrored),
+        cmocka_unit_test(test_render_counts_every_ray),
         cmocka_unit_test(test_frame_follows_changes),
         cmocka_unit_test(test_render_shows_naive_holes),
         cmocka_unit_test(test_gl_state_survives_every_call),

@@ -159,9 +159,12 @@ static void test_reference_against_dense_march(void **state)
     for (int trial = 0; trial < 40; trial++) {
         st_map *m = some_map(&r, trial);
         for (int k = 0; k < 150; k++) {
+            /* half from the top, descending (the pinned trace), half any ray */
             float o[3] = {rng_f(&r) * m->w, rng_f(&r) * m->h, 1.0f};
             float a = rng_f(&r) * 6.2831853f, dz = -(0.01f + rng_f(&r) * 2.0f);
             float d[3] = {cosf(a), sinf(a), dz};
+            if (k & 1)
+                tu_random_ray(&r, m->w, m->h, o, d, NULL);
             st_hit ref;
             st_trace_opts eo = {.method = ST_METHOD_EXACT, .surface = ST_SURFACE_SMOOTH};
             st_trace_ray(m, NULL, &eo, o, d, &ref);
@@ -170,8 +173,8 @@ static void test_reference_against_dense_march(void **state)
             double len = sqrt((double)d[0] * d[0] + (double)d[1] * d[1] + (double)d[2] * d[2]);
             double step = 0.005 / len, t = 0.0, first = -1.0;
             for (;; t += step) {
-                double x = o[0] + t * d[0], y = o[1] + t * d[1], h = 1.0 + t * d[2];
-                if (h < 0.0 || x < 0.0 || y < 0.0 || x >= m->w || y >= m->h)
+                double x = o[0] + t * d[0], y = o[1] + t * d[1], h = o[2] + t * d[2];
+                if (h < 0.0 || h > 1.0 || x < 0.0 || y < 0.0 || x >= m->w || y >= m->h)
                     break;
                 if (inside_at(m, x, y, h)) {
                     first = t;
@@ -220,7 +223,7 @@ static tally compare(const st_map *m, const st_pyramid *pyr[2], st_trace_opts o,
         for (int i = 0; i < g; i++) {
             float org[3];
             st_hit a, ref;
-            st_grid_origin(m->w, m->h, g, g, i, j, org);
+            st_grid_origin(m->w, m->h, g, g, i, j, 1.0f, org);
             st_trace_ray(m, red >= 0 ? pyr[red] : NULL, &o, org, d, &a);
             st_trace_ray(m, NULL, &eo, org, d, &ref);
             c.rays++;

@@ -72,7 +72,7 @@ static tally compare_grid(const tracer *t, st_trace_opts o, const float dir[3], 
         for (int i = 0; i < g; i++) {
             float org[3];
             st_hit a, ref;
-            st_grid_origin(t->m->w, t->m->h, g, g, i, j, org);
+            st_grid_origin(t->m->w, t->m->h, g, g, i, j, 1.0f, org);
             trace(t, o, org, dir, &a);
             trace(t, eo, org, dir, &ref);
             c.rays++;
@@ -110,19 +110,26 @@ static void test_exact_against_dense_march(void **state)
     for (int trial = 0; trial < 12; trial++) {
         st_map *m = random_map(&r, rng_int(&r, 1, 40), rng_int(&r, 1, 40), trial % 3);
         for (int k = 0; k < 400; k++) {
+            /* half from the top, descending (the pinned trace), half any ray */
             float o[3] = {rng_f(&r) * m->w, rng_f(&r) * m->h, 1.0f};
             float d[3];
             dir_from(rng_f(&r) * 360.0f, -(0.01f + rng_f(&r) * 2.0f), d);
+            if (k & 1)
+                tu_random_ray(&r, m->w, m->h, o, d, NULL);
             st_hit ref;
             st_trace_opts eo = {.method = ST_METHOD_EXACT, .surface = ST_SURFACE_COLUMNS};
             st_trace_ray(m, NULL, &eo, o, d, &ref);
             assert_false(ref.capped);
-            /* march in small steps: the first inside sample */
-            double tfloor = 1.0 / -d[2], step = tfloor / 20000.0, ts = -1.0;
+            /* march in small steps to where the ray leaves the volume: the
+             * first inside sample */
+            double tv = d[2] < 0 ? o[2] / -(double)d[2] : d[2] > 0 ? (1.0 - o[2]) / d[2] : 1e30;
+            double tx = d[0] > 0 ? (m->w - o[0]) / d[0] : d[0] < 0 ? -o[0] / (double)d[0] : 1e30;
+            double ty = d[1] > 0 ? (m->h - o[1]) / d[1] : d[1] < 0 ? -o[1] / (double)d[1] : 1e30;
+            double step = fmin(tv, fmin(tx, ty)) / 20000.0, ts = -1.0;
             for (int s = 0; s <= 20000; s++) {
                 double t = s * step;
-                double x = o[0] + t * d[0], y = o[1] + t * d[1], h = 1.0 + t * d[2];
-                if (x < 0 || y < 0 || x >= m->w || y >= m->h)
+                double x = o[0] + t * d[0], y = o[1] + t * d[1], h = o[2] + t * d[2];
+                if (x < 0 || y < 0 || x >= m->w || y >= m->h || h < 0 || h > 1)
                     break;
                 if (st_texel_inside(tu_texel_c(m, (int)x, (int)y), (float)h)) {
                     ts = t;
@@ -236,7 +243,7 @@ static void test_relief_misses_thin_walls_at_grazing(void **state)
         for (int i = 0; i < 32; i++) {
             float o[3];
             st_hit a, ref;
-            st_grid_origin(64, 64, 32, 32, i, j, o);
+            st_grid_origin(64, 64, 32, 32, i, j, 1.0f, o);
             trace(&ts, (st_trace_opts){.method = ST_METHOD_RELIEF, .linear = 8192, .binary = 16},
                   o, d, &a);
             trace(&ts, (st_trace_opts){.method = ST_METHOD_EXACT}, o, d, &ref);
@@ -412,6 +419,177 @@ static void test_stability_sweep(void **state)
     assert_true(ties * 1000 <= rays);
 }
 
+/* Any ray (tu_random_ray: rising, level or descending, from anywhere in the
+ * volume, its faces included) on every scene and on random maps at odd
+ * sizes, both surface models: maxmin and maxmin-paper search the pyramid
+ * and agree with the exact walk, never see through, never cover sky and
+ * never reach the cap, and cost far fewer steps than the walk. */
+static void test_any_ray_on_the_pyramid(void **state)
+{
+    (void)state;
+    rng r = {8086};
+    size_t rays = 0, ties = 0;
+    double iters[3] = {0, 0, 0}, cells[3] = {0, 0, 0};
+    for (int si = 0; si <= 8; si++) {
+        st_map *m = NULL;
+        if (st_scene_names[si])
+            assert_int_equal(st_scene_create(st_scene_names[si], 97, 71, &m), ST_OK);
+        else
+            m = random_map(&r, rng_int(&r, 1, 90), rng_int(&r, 1, 90), si % 3);
+        const char *name = st_scene_names[si] ? st_scene_names[si] : "random map";
+        for (int sf = 0; sf < 2; sf++) {
+            tracer t = make_tracer_for(m, (st_surface)sf);
+            for (int mi = 0; mi < 2; mi++) {
+                tally c = {0};
+                rng rr = {(uint64_t)(si * 10 + sf + 1)};
+                for (int k = 0; k < 1500; k++) {
+                    float o[3], d[3];
+                    int kind;
+                    tu_random_ray(&rr, m->w, m->h, o, d, &kind);
+                    st_hit a, ref;
+                    trace(&t, (st_trace_opts){.method = mi ? ST_METHOD_MAXMIN_PAPER
+                                                           : ST_METHOD_MAXMIN},
+                          o, d, &a);
+                    trace(&t, (st_trace_opts){.method = ST_METHOD_EXACT}, o, d, &ref);
+                    c.rays++;
+                    c.agree += st_hit_agree(&a, &ref);
+                    c.see_through += ref.hit && !a.hit;
+                    c.covers_sky += !ref.hit && a.hit;
+                    c.capped += a.capped;
+                    if (mi == 0) {
+                        iters[kind] += a.iters;
+                        cells[kind] += ref.iters;
+                    }
+                }
+                rays += c.rays;
+                ties += c.rays - c.agree;
+                if (c.agree * 1000 < c.rays * 999 || c.capped || c.see_through || c.covers_sky)
+                    fail_msg("%s %dx%d, %s model, %s: agree %zu of %zu, see-through %zu, "
+                             "covers-sky %zu, capped %zu",
+                             name, m->w, m->h, st_surface_name((st_surface)sf),
+                             mi ? "maxmin-paper" : "maxmin", c.agree, c.rays, c.see_through,
+                             c.covers_sky, c.capped);
+            }
+            t.m = NULL; /* the map is this loop's */
+            free_tracer(&t);
+        }
+        st_map_destroy(&m);
+    }
+    print_message("any ray: %zu rays, %zu off by more than the tolerance; maxmin steps per ray "
+                  "against the exact walk's cells: rising %.2f / %.2f, level %.2f / %.2f, "
+                  "descending %.2f / %.2f\n",
+                  rays, ties, iters[0], cells[0], iters[1], cells[1], iters[2], cells[2]);
+    for (int k = 0; k < 3; k++)
+        assert_true(iters[k] * 2 < cells[k]);
+}
+
+/* The plain search of the column model on the gap pyramid, written apart
+ * from core/trace.c: from the root, a node whose two intervals the ray's
+ * segment over it meets neither is skipped to its exit, one level up;
+ * otherwise the ray advances to its first entry and descends. Returns the
+ * iterations (nodes visited), in double precision. */
+static int plain_search(const st_map *m, const st_pyramid *p, const float of[3],
+                        const float df[3])
+{
+    const double o[3] = {of[0], of[1], of[2]}, d[3] = {df[0], df[1], df[2]};
+    const int top = p->levels - 1, W = p->lv[0].w, H = p->lv[0].h;
+    double tend = d[2] > 0 ? (1 - o[2]) / d[2] : d[2] < 0 ? o[2] / -d[2] : INFINITY;
+    for (int a = 0; a < 2; a++)
+        if (d[a] != 0)
+            tend = fmin(tend, ((d[a] > 0 ? (a ? H : W) : 0) - o[a]) / d[a]);
+    double t = 0;
+    int k = top, it = 0, x = 0, y = 0;
+    while (it < 100000) {
+        it++;
+        double s = (double)(1 << k), ex[2];
+        int n[2] = {x, y};
+        for (int a = 0; a < 2; a++)
+            ex[a] = d[a] > 0 ? ((n[a] + 1) * s - o[a]) / d[a] : d[a] < 0 ? (n[a] * s - o[a]) / d[a]
+                                                                          : INFINITY;
+        double t1 = fmin(fmin(ex[0], ex[1]), tend), first = INFINITY;
+        float v[4];
+        st_pyramid_get(p, m, k, x, y, v);
+        for (int b = 0; b < 2; b++) {
+            double hi = v[2 * b], lo = v[2 * b + 1];
+            if (!(hi > lo))
+                continue;
+            /* the segment [t, t1] against [lo, hi] */
+            double h0 = o[2] + t * d[2], h1 = o[2] + t1 * d[2];
+            if (fmax(h0, h1) >= lo && fmin(h0, h1) <= hi)
+                first = fmin(first, h0 >= lo && h0 <= hi ? t : (h0 > hi ? hi - o[2] : lo - o[2]) / d[2]);
+        }
+        if (first <= t1) {
+            if (k == 0)
+                return it;
+            t = fmax(t, first);
+            k--;
+            double cs = (double)(1 << k);
+            /* the child the ray is in from t on: by when it crosses the mid
+             * line, so that a ray on the line goes where it is heading */
+            for (int a = 0; a < 2; a++) {
+                int *c = a ? &y : &x;
+                double mid = (2 * *c + 1) * cs, tm = d[a] != 0 ? (mid - o[a]) / d[a] : 0;
+                bool hi = d[a] > 0 ? t >= tm : d[a] < 0 ? t < tm : o[a] >= mid;
+                *c = 2 * *c + hi;
+            }
+            x = x < p->lv[k].w ? x : p->lv[k].w - 1;
+            y = y < p->lv[k].h ? y : p->lv[k].h - 1;
+            continue;
+        }
+        if (t1 >= tend)
+            return it;
+        t = t1;
+        x += ex[0] <= ex[1] ? (d[0] > 0 ? 1 : -1) : 0;
+        y += ex[1] <= ex[0] ? (d[1] > 0 ? 1 : -1) : 0;
+        if (x < 0 || y < 0 || x >= p->lv[k].w || y >= p->lv[k].h)
+            return it;
+        if (k < top) {
+            k++;
+            x >>= 1;
+            y >>= 1;
+        }
+    }
+    return it;
+}
+
+/* A rising ray on the column model costs no more iterations than the plain
+ * search (plain_search) does, on every scene: over the same rays, the mean
+ * of maxmin's iterations is at most the plain search's. The empty map is
+ * the exception: there the plain search's first node, the root, says that
+ * nothing is anywhere, while maxmin starts at the level as wide as the
+ * ray's path and needs two or three of its nodes to say so. */
+static void test_rising_rays_cost_no_more_than_the_plain_search(void **state)
+{
+    (void)state;
+    for (int si = 0; st_scene_names[si]; si++) {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(st_scene_names[si], 203, 157, &m), ST_OK);
+        tracer t = make_tracer(m);
+        rng r = {(uint64_t)(700 + si)};
+        double ours = 0, plain = 0;
+        int n = 0;
+        while (n < 2000) {
+            float o[3], d[3];
+            int kind;
+            tu_random_ray(&r, m->w, m->h, o, d, &kind);
+            if (kind != 0)
+                continue;
+            st_hit a;
+            trace(&t, (st_trace_opts){.method = ST_METHOD_MAXMIN}, o, d, &a);
+            ours += a.iters;
+            plain += plain_search(m, t.gap, o, d);
+            n++;
+        }
+        print_message("%s: rising rays, maxmin %.2f iterations per ray, the plain search %.2f\n",
+                      st_scene_names[si], ours / n, plain / n);
+        if (strcmp(st_scene_names[si], "empty"))
+            assert_true(ours <= plain);
+        else
+            assert_true(ours <= 2.0 * plain);
+        free_tracer(&t);
+    }
+}
+
 static void test_misses_cap_and_empty(void **state)
 {
     (void)state;
@@ -425,7 +603,7 @@ static void test_misses_cap_and_empty(void **state)
             for (int i = 0; i < 16; i++) {
                 float org[3];
                 st_hit a;
-                st_grid_origin(33, 17, 16, 16, i, j, org);
+                st_grid_origin(33, 17, 16, 16, i, j, 1.0f, org);
                 trace(&t, (st_trace_opts){.method = (st_method)mi}, org, d, &a);
                 assert_false(a.hit);
                 assert_false(a.capped);
@@ -465,6 +643,8 @@ int main(void)
         cmocka_unit_test(test_stability_sweep),
         cmocka_unit_test(test_pick),
         cmocka_unit_test(test_misses_cap_and_empty),
+        cmocka_unit_test(test_any_ray_on_the_pyramid),
+        cmocka_unit_test(test_rising_rays_cost_no_more_than_the_plain_search),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

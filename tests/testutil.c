@@ -31,6 +31,41 @@ static void random_texel(rng *r, float t[4])
     st_cover_intervals(iv, n, t);
 }
 
+void tu_random_ray(rng *r, int w, int h, float o[3], float d[3], int *kind)
+{
+    o[0] = rng_f(r) * (float)w;
+    o[1] = rng_f(r) * (float)h;
+    o[2] = rng_f(r);
+    switch (rng_int(r, 0, 7)) { /* on a face of the volume */
+    case 0: o[2] = 1.0f; break;
+    case 1: o[2] = 0.0f; break;
+    case 2: o[0] = 0.0f; break;
+    case 3: o[1] = (float)h - 1e-3f; break;
+    default: break;
+    }
+    float a = rng_f(r) * 6.2831853f, dz;
+    int k = rng_int(r, 0, 9);
+    if (k < 2)
+        dz = 0.002f + 0.03f * rng_f(r); /* rising, grazing */
+    else if (k < 4)
+        dz = 0.05f + 2.0f * rng_f(r); /* rising, steep */
+    else if (k < 6)
+        dz = 0.0f; /* level */
+    else if (k < 8)
+        dz = -(0.002f + 0.03f * rng_f(r));
+    else
+        dz = -(0.05f + 2.0f * rng_f(r));
+    d[0] = cosf(a);
+    d[1] = sinf(a);
+    d[2] = dz;
+    if (rng_int(r, 0, 19) == 0) { /* straight up or down */
+        d[0] = d[1] = 0.0f;
+        d[2] = dz >= 0.0f ? 1.0f : -1.0f;
+    }
+    if (kind)
+        *kind = d[2] > 0.0f ? 0 : d[2] == 0.0f ? 1 : 2;
+}
+
 st_map *random_map(rng *r, int w, int h, int kind)
 {
     st_map *m = NULL;

@@ -54,6 +54,13 @@ static inline const float *tu_level_texel(const st_level *l, int x, int y)
     return l->px + ((size_t)y * (size_t)l->w + (size_t)x) * 4;
 }
 
+/* A random ray of a w x h map's volume, for the searches of any ray: it
+ * starts anywhere inside (on the top, the floor or a side now and then) and
+ * rises, stays level or descends, steeply or at a grazing angle, or goes
+ * straight up or down; `kind` (may be NULL) gets which: 0 rises, 1 is level,
+ * 2 descends. */
+void tu_random_ray(rng *r, int w, int h, float o[3], float d[3], int *kind);
+
 /* Makes a map stored in four channels one whose texels need at most `keep`
  * (1: a height field, 2: one block, 4: anything): the channels from keep on
  * become +0, and the texels are canonicalized again. */

@@ -223,12 +223,13 @@ int st_gpu_pyramid_check(st_gpu_pyramid *p, const st_map *m);
 
 /* ---- the search ---- */
 
-/* Traces the pinned grid of `dir` (see trace.h) with a method other than
- * exact, on the pyramid of the method's reduction (any for relief). Writes
- * gw*gh*4 floats: x, y, h, iterations; -1 on misses. `stats` and `gpu_ms`
- * may be NULL. */
+/* Traces the pinned grid of `dir` from height `start` (see trace.h) with a
+ * method other than exact, on the pyramid of the method's reduction (any
+ * for relief). Writes gw*gh*4 floats: x, y, h, iterations; -1 on misses.
+ * `stats` and `gpu_ms` may be NULL. */
 int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
-                      int gw, int gh, float *hits, st_trace_stats *stats, double *gpu_ms);
+                      float start, int gw, int gh, float *hits, st_trace_stats *stats,
+                      double *gpu_ms);
 
 /* ---- normals ---- */
 
@@ -252,7 +253,12 @@ typedef enum st_view {
     ST_VIEW_ITERATIONS,
     ST_VIEW_INVERSIONS,
     ST_VIEW_LAYERS,
-    ST_VIEW_HEIGHT /* the height of surface `layer` as a colour ramp */
+    ST_VIEW_HEIGHT, /* the height of surface `layer` as a colour ramp */
+    /* the cost of each pixel as numbers, for an RGBA32F target
+     * (st_gpu_render_cost reads them): the camera ray's iterations, the
+     * shadow ray's, the texels both fetched, and 1 where the camera ray hit
+     * solid, 2 on the floor, plus 4 when a ray was capped */
+    ST_VIEW_COST
 } st_view;
 
 typedef struct st_render_params {
@@ -276,6 +282,10 @@ typedef struct st_render_params {
  * inversions view at level 1. */
 st_render_params st_render_default(int width, int height);
 
+/* Points the camera at `at` (x and y in texels, h in 0..1 of the volume's
+ * height): the orbit centre, which is otherwise the volume's centre at 0.35
+ * of its height. With a short distance the eye is inside the volume. */
+void st_render_look_at(const st_map *m, st_render_params *rp, const float at[3]);
 /* The camera of a render: position and basis in world space (texels, with
  * heights scaled by the relief depth). */
 void st_camera_basis(const st_map *m, const st_render_params *rp, float cam[3], float right[3],
@@ -283,6 +293,12 @@ void st_camera_basis(const st_map *m, const st_render_params *rp, float cam[3], 
 /* The world-space ray through pixel (px, py) of the image, top-left origin. */
 void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float py, float ro[3],
                    float rd[3]);
+/* The ray through pixel (px, py) as the renderer searches it, in texture
+ * space (st_trace_ray's): from where it enters the volume (the eye itself
+ * when the eye is inside), nudged a hair inside, with its direction. False
+ * when the ray misses the volume. */
+bool st_camera_entry(const st_map *m, const st_render_params *rp, float px, float py,
+                     float org[3], float dir[3]);
 
 /* Renders the map's relief volume. `p` is the pyramid of the method's
  * reduction; `paper` (may be NULL unless the view is ST_VIEW_INVERSIONS) the
@@ -294,8 +310,25 @@ void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float 
 int st_gpu_render(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                   const st_render_params *rp, unsigned char *rgba, double *gpu_ms);
 
+/* What a view costs, over its pixels, as the renderer counts it. */
+typedef struct st_render_cost {
+    size_t pixels;
+    size_t entered;       /* pixels whose camera ray enters the volume */
+    size_t solid, floor;  /* pixels whose camera ray hit solid, the floor */
+    size_t capped;        /* pixels with a ray stopped by the iteration cap */
+    size_t shadowed;      /* pixels that traced a shadow ray */
+    double camera_iters, shadow_iters, fetches; /* sums over the pixels */
+    int camera_max, pixel_max; /* the most iterations of one camera ray, of one pixel */
+} st_render_cost;
+/* Adds n pixels of an ST_VIEW_COST image (4 floats a pixel) to `c`. */
+void st_render_cost_add(st_render_cost *c, const float *px, size_t n);
+/* Renders view `rp` as ST_VIEW_COST (rp->view is ignored) and sums it into
+ * `out` (zeroed first). `gpu_ms` may be NULL. */
+int st_gpu_render_cost(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                       const st_render_params *rp, st_render_cost *out, double *gpu_ms);
 /* Draws the view into `target` (NULL: the bound draw framebuffer) at
- * (vx, vy), rp->width x rp->height pixels. */
+ * (vx, vy), rp->width x rp->height pixels (ST_VIEW_COST needs a target of
+ * RGBA32F). */
 int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                        const st_render_params *rp, st_gpu_target *target, int vx, int vy,
                        double *gpu_ms);

@@ -39,6 +39,13 @@ st_render_params st_render_default(int width, int height)
                                        .binary = ST_RELIEF_DEFAULT_BINARY}};
 }
 
+void st_render_look_at(const st_map *m, st_render_params *rp, const float at[3])
+{
+    rp->pan[0] = at[0] - 0.5f * (float)m->w;
+    rp->pan[1] = at[1] - 0.5f * (float)m->h;
+    rp->pan[2] = (at[2] - 0.35f) * m->depth;
+}
+
 void st_camera_basis(const st_map *m, const st_render_params *rp, float cam[3], float right[3],
                      float up[3], float fwd[3])
 {
@@ -73,6 +80,34 @@ void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float 
     for (int i = 0; i < 3; i++)
         rd[i] = fwd[i] + u * t * aspect * right[i] + v * t * up[i];
     normalize3(rd);
+}
+
+bool st_camera_entry(const st_map *m, const st_render_params *rp, float px, float py,
+                     float org[3], float dir[3])
+{
+    float ro[3], rd[3];
+    st_camera_ray(m, rp, px, py, ro, rd);
+    /* as render.frag: the box [0,W] x [0,H] x [0,D] in world space */
+    const float hi[3] = {(float)m->w, (float)m->h, m->depth};
+    float t0 = -INFINITY, t1 = INFINITY;
+    for (int i = 0; i < 3; i++) {
+        float inv = 1.0f / rd[i], a = (0.0f - ro[i]) * inv, b = (hi[i] - ro[i]) * inv;
+        t0 = fmaxf(t0, fminf(a, b));
+        t1 = fminf(t1, fmaxf(a, b));
+    }
+    if (t1 < fmaxf(t0, 0.0f))
+        return false;
+    float t = fmaxf(t0, 0.0f);
+    float d[3] = {rd[0], rd[1], rd[2] / m->depth};
+    float p[3] = {ro[0] + rd[0] * t, ro[1] + rd[1] * t, (ro[2] + rd[2] * t) / m->depth};
+    float step = 1e-4f / fmaxf(sqrtf(d[0] * d[0] + d[1] * d[1]), 1e-3f); /* inside the box */
+    for (int i = 0; i < 3; i++)
+        p[i] += d[i] * step;
+    org[0] = fminf(fmaxf(p[0], 0.0f), (float)m->w - 1e-3f);
+    org[1] = fminf(fmaxf(p[1], 0.0f), (float)m->h - 1e-3f);
+    org[2] = fminf(fmaxf(p[2], 0.0f), 1.0f);
+    memcpy(dir, d, sizeof d);
+    return true;
 }
 
 static int check_params(st_gpu *g, st_gpu_pyramid *p, st_gpu_pyramid *paper,
@@ -172,6 +207,53 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     st_gpu_binds_save(&b);
     rc = render_draw(g, m, p, paper, rp, target, vx, vy, gpu_ms);
     st_gpu_binds_restore(&b);
+    return rc;
+}
+
+void st_render_cost_add(st_render_cost *c, const float *px, size_t n)
+{
+    for (size_t i = 0; i < n; i++, px += 4) {
+        int cam = (int)px[0], shadow = (int)px[1], what = (int)px[3];
+        c->pixels++;
+        c->entered += cam > 0;
+        c->solid += (what & 3) == 1;
+        c->floor += (what & 3) == 2;
+        c->capped += (what & 4) != 0;
+        c->shadowed += shadow > 0;
+        c->camera_iters += cam;
+        c->shadow_iters += shadow;
+        c->fetches += px[2];
+        if (cam > c->camera_max)
+            c->camera_max = cam;
+        if (cam + shadow > c->pixel_max)
+            c->pixel_max = cam + shadow;
+    }
+}
+
+int st_gpu_render_cost(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                       const st_render_params *rp, st_render_cost *out, double *gpu_ms)
+{
+    memset(out, 0, sizeof *out);
+    st_render_params r = *rp;
+    r.view = ST_VIEW_COST;
+    int rc = check_params(g, p, paper, &r);
+    if (rc)
+        return rc;
+    size_t n = (size_t)r.width * (size_t)r.height;
+    float *px = st_malloc(n * 4 * sizeof *px);
+    if (!px)
+        return st_fail(ST_ERR_NOMEM, "out of memory for the cost of %zu pixels", n);
+    st_gpu_target *t = NULL;
+    st_gpu_target_desc d = {.width = r.width, .height = r.height, .format = ST_GPU_RGBA32F};
+    rc = st_gpu_target_create(g, &d, &t);
+    if (!rc)
+        rc = st_gpu_render_draw(g, m, p, paper, &r, t, 0, 0, gpu_ms);
+    if (!rc)
+        rc = st_gpu_target_read(t, 0, px);
+    if (!rc)
+        st_render_cost_add(out, px, n);
+    st_gpu_target_destroy(&t);
+    free(px);
     return rc;
 }
 

@@ -67,7 +67,7 @@ void st_gpu_set_search_uniforms(unsigned prog, const st_trace_opts *o)
 }
 
 static int trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
-                      int gw, int gh, float *hits, double *gpu_ms)
+                      float start, int gw, int gh, float *hits, double *gpu_ms)
 {
     GLuint prog;
     int rc = st_gpu_search_program(g, p, "pages.glsl+search.glsl+raysearch.frag", g->prog_trace, &prog);
@@ -81,6 +81,7 @@ static int trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
         st_gpu_bind_pyramid(p, prog);
         glUniform2i(glGetUniformLocation(prog, "u_grid"), gw, gh);
         glUniform3f(glGetUniformLocation(prog, "u_dir"), dir[0], dir[1], dir[2]);
+        glUniform1f(glGetUniformLocation(prog, "u_start"), start);
         st_gpu_set_search_uniforms(prog, opts);
         glUniform2f(glGetUniformLocation(prog, "u_size"), (float)gw, (float)gh);
         glViewport(0, 0, gw, gh);
@@ -93,7 +94,8 @@ static int trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
 }
 
 int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
-                      int gw, int gh, float *hits, st_trace_stats *stats, double *gpu_ms)
+                      float start, int gw, int gh, float *hits, st_trace_stats *stats,
+                      double *gpu_ms)
 {
     if (opts->method == ST_METHOD_EXACT)
         return st_fail(ST_ERR_ARG, "the exact walk runs in double precision, on the CPU only");
@@ -106,7 +108,7 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
                        st_surface_name(opts->surface), st_surface_name(opts->surface));
     st_gpu_binds b;
     st_gpu_binds_save(&b);
-    int rc = trace_grid(g, p, opts, dir, gw, gh, hits, gpu_ms);
+    int rc = trace_grid(g, p, opts, dir, start, gw, gh, hits, gpu_ms);
     st_gpu_binds_restore(&b);
     if (rc)
         return rc;
