@@ -85,15 +85,16 @@ static double pyramid_fraction(const st_pyramid *p, int k, int row)
  * With a progress range [lo, hi] (lo >= 0), each band steps the stage
  * through it. */
 static int fill_level_rows(st_doc *d, unsigned which, int k, st_level L, int *row, size_t budget,
-                           size_t *spent, double lo, double hi)
+                           size_t *spent, double lo, double hi, bool wait)
 {
     size_t row_bytes = (size_t)L.w * (size_t)L.ch * sizeof(float);
     while (*row < L.h && *spent < budget) {
         int n = band_rows(L.w, L.ch, budget);
         n = n < L.h - *row ? n : L.h - *row;
         int rc = d->listener.fill_rows(d->listener.user, d, which, k, *row, *row + n,
-                                       L.px + (size_t)*row * (size_t)L.w * (size_t)L.ch, L.ch);
-        if (rc)
+                                       L.px + (size_t)*row * (size_t)L.w * (size_t)L.ch, L.ch,
+                                       wait);
+        if (rc) /* an error, or (not waiting) the rows on their way */
             return rc;
         *spent += (size_t)n * row_bytes;
         *row += n;
@@ -104,7 +105,9 @@ static int fill_level_rows(st_doc *d, unsigned which, int k, st_level L, int *ro
 }
 
 /* Goes on with the fill of the unbuilt pyramid (s, r) for about `budget`
- * bytes; *done once it has every level. */
+ * bytes; *done once it has every level. With `steps`, the caller waits
+ * for it, and the progress stage steps; else ST_DOC_FILL_LATER may say that
+ * the next rows are on their way. */
 static int fill_pyramid(st_doc *d, int s, int r, size_t budget, bool steps, bool *done)
 {
     st_pyramid *p = d->pyr[s][r];
@@ -116,7 +119,7 @@ static int fill_pyramid(st_doc *d, int s, int r, size_t budget, bool steps, bool
         st_level *L = &p->lv[*k];
         /* the level's share of the stage */
         double lo = steps ? pyramid_fraction(p, *k, 0) : -1.0, hi = pyramid_fraction(p, *k, L->h);
-        int rc = fill_level_rows(d, ST_DOC_PYR(s, r), *k, *L, row, budget, &spent, lo, hi);
+        int rc = fill_level_rows(d, ST_DOC_PYR(s, r), *k, *L, row, budget, &spent, lo, hi, steps);
         if (rc)
             return rc;
         if (*row >= L->h) {
@@ -129,7 +132,8 @@ static int fill_pyramid(st_doc *d, int s, int r, size_t budget, bool steps, bool
 }
 
 /* Goes on bringing the texels back for about `budget` bytes; *done once
- * they are all here (map->px is set then, not before). */
+ * they are all here (map->px is set then, not before). `steps` as for
+ * fill_pyramid. */
 static int fill_texels(st_doc *d, size_t budget, bool steps, bool *done)
 {
     st_map *m = d->map;
@@ -146,7 +150,7 @@ static int fill_texels(st_doc *d, size_t budget, bool steps, bool *done)
     }
     size_t spent = 0;
     int rc = fill_level_rows(d, ST_DOC_MAP, 0, (st_level){m->w, m->h, m->ch, d->back_px},
-                             &d->back_rows, budget, &spent, steps ? 0.0 : -1.0, 1.0);
+                             &d->back_rows, budget, &spent, steps ? 0.0 : -1.0, 1.0, steps);
     if (rc)
         return rc;
     *done = d->back_rows >= m->h;
@@ -228,7 +232,10 @@ bool st_doc_fill_some(st_doc *d, size_t budget)
 {
     bool done = true;
     if (!d->map->px) {
-        if (!holds(d, ST_DOC_MAP) || fill_texels(d, budget, false, &done))
+        if (!holds(d, ST_DOC_MAP))
+            return true;
+        int rc = fill_texels(d, budget, false, &done);
+        if (rc && rc != ST_DOC_FILL_LATER)
             return true; /* st_doc_texels goes on from the failed band when asked */
         return false;    /* the rest of them, or the pyramids, next time */
     }
@@ -236,7 +243,10 @@ bool st_doc_fill_some(st_doc *d, size_t budget)
         int s = k / 2, r = k % 2;
         if (!fillable(d, k))
             continue;
-        if (fill_pyramid(d, s, r, budget, false, &done)) {
+        int rc = fill_pyramid(d, s, r, budget, false, &done);
+        if (rc == ST_DOC_FILL_LATER)
+            return false; /* the rows come next time */
+        if (rc) {
             /* said as a failed fill; st_doc_build_pyramids goes on from the
              * failed band (the twins cannot have changed since), and builds
              * on the CPU what it cannot fill */

@@ -72,6 +72,9 @@ typedef struct st_doc_update {
 /* With st_doc_listener.fill_rows: the map's texels, beside the ST_DOC_PYR bits. */
 #define ST_DOC_MAP (1u << 5)
 
+/* What fill_rows returns for rows on their way (not an error). */
+#define ST_DOC_FILL_LATER 1
+
 /* Callbacks of whoever mirrors the document; any may be NULL. A non-zero
  * result of `rebuilt` or `check` is the error of the rebuild or check that
  * called it; a failed fill of a pyramid costs only time (the CPU builds what
@@ -90,9 +93,12 @@ typedef struct st_doc_listener {
      * unbuilt pyramid, the pyramid of the map as it was when that copy was
      * made (every change since is in the dirty tiles, which the next rebuild
      * reduces); for the map while its texels live only in the mirror
-     * (st_doc_texels_moved), the map, which nothing has edited since */
+     * (st_doc_texels_moved), the map, which nothing has edited since.
+     * Without `wait` (st_doc_fill_some), it may ask for the rows and return
+     * ST_DOC_FILL_LATER: the document asks for the same rows again later,
+     * and they are filled then. */
     int (*fill_rows)(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
-                     float *dst, int ch);
+                     float *dst, int ch, bool wait);
     /* the bytes of system memory the mirror will take to follow the
      * pyramids `adding` (ST_DOC_PYR bits) once the document adds them:
      * st_doc_want refuses pyramids that do not fit with their mirror */

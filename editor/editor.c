@@ -114,9 +114,11 @@ typedef struct editor {
     char message[640];
     st_load_opts load;    /* how maps are read: --channel, --normalize, ... */
     st_rebuild_info last_rebuild;
-    double last_rebuild_ms, fps;
-    double mean_iters;
-    bool measured;        /* mean_iters is measured, for this document */
+    double fps;
+    /* what the view costs, from its cost view a frame or more later
+     * (st_frame_cost_begin), for this document */
+    st_render_cost cost;
+    bool measured;
     bool previewed;       /* a frame of this document is on screen */
     bool shown;           /* a complete frame of this document is on screen */
     bool filled;          /* nothing of it is left on the GPU alone to bring back */
@@ -612,6 +614,7 @@ static int open_document(editor *e, const char *path)
         st_doc_destroy(&d);
         return ST_ERR_IO;
     }
+    gd->time_later = true;
     e->previewed = e->shown = e->measured = e->filled = false;
     e->fills_told = 0;
     st_gpu_doc_destroy(&e->gdoc);
@@ -847,17 +850,29 @@ static void draw_panel(editor *e, int fw, int fh)
     snprintf(line, sizeof line, "%.1f fps", e->fps);
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
-    snprintf(line, sizeof line, "rebuild: %zu tiles, %.2f ms", e->last_rebuild.tiles, e->last_rebuild_ms);
+    snprintf(line, sizeof line, "rebuild: %zu tiles, %.2f ms", e->last_rebuild.tiles,
+             e->gdoc->last_ms);
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
     snprintf(line, sizeof line, "dab to pixels: %.1f ms", e->dab_latency_ms);
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
+    /* every ray of a pixel counts: the camera's, whichever way it looks, and
+     * the shadow's */
+    double px = e->cost.pixels ? (double)e->cost.pixels : 1.0;
     if (e->measured)
-        snprintf(line, sizeof line, "%.1f iterations per ray", e->mean_iters);
+        snprintf(line, sizeof line, "iterations per pixel %.1f",
+                 (e->cost.camera_iters + e->cost.shadow_iters) / px);
     else
-        snprintf(line, sizeof line, "iterations per ray: measuring");
+        snprintf(line, sizeof line, "iterations per pixel");
     st_ui_text(e->ui, 10, y, line, fg);
+    y += 16;
+    if (e->measured)
+        snprintf(line, sizeof line, "  camera %.1f + shadow %.1f", e->cost.camera_iters / px,
+                 e->cost.shadow_iters / px);
+    else
+        snprintf(line, sizeof line, "  measuring");
+    st_ui_text(e->ui, 10, y, line, dim);
     y += 16;
     snprintf(line, sizeof line, "gaps closed: %zu", s->gaps_closed);
     st_ui_text(e->ui, 10, y, line, fg);
@@ -923,54 +938,15 @@ static void draw_panel(editor *e, int fw, int fh)
     st_ui_end(e->ui);
 }
 
-/* What the measured mean iterations depend on. */
+/* What the measured cost of the view depends on. */
 typedef struct view_key {
-    float yaw, pitch, dist, pan[3];
+    float yaw, pitch, dist, pan[3], light_az, light_el;
+    bool shadows;
     st_trace_opts opts;
     size_t edits;
     int vw, vh;
     const st_doc *doc;
 } view_key;
-
-/* Mean iterations per ray of the current view, on a coarse grid of rays. */
-static void measure_iterations(editor *e, int vw, int vh)
-{
-    const st_map *m = e->doc->map;
-    int red = st_method_reduce(e->rp.opts.method);
-    /* the first time, the pyramid and the texels come back from the GPU */
-    if (red >= 0 && st_doc_build_pyramids(e->doc)) {
-        set_message(e, "cannot measure the iterations:", st_error_detail());
-        return;
-    }
-    if (texels_unasked(e))
-        return;
-    const st_pyramid *p = red >= 0 ? e->doc->pyr[e->rp.opts.surface][red] : NULL;
-    if (red >= 0 && !p)
-        return;
-    st_render_params rp = e->rp;
-    rp.width = vw;
-    rp.height = vh;
-    double sum = 0;
-    int n = 0;
-    for (int j = 0; j < 16; j++)
-        for (int i = 0; i < 16; i++) {
-            float ro[3], rd[3];
-            st_camera_ray(m, &rp, (i + 0.5f) * vw / 16.0f, (j + 0.5f) * vh / 16.0f, ro, rd);
-            if (rd[2] >= 0.0f || ro[2] < m->depth)
-                continue;
-            float s = (ro[2] - m->depth) / -rd[2];
-            float o[3] = {ro[0] + rd[0] * s, ro[1] + rd[1] * s, 1.0f};
-            float d[3] = {rd[0], rd[1], rd[2] / m->depth};
-            if (o[0] < 0 || o[1] < 0 || o[0] >= m->w || o[1] >= m->h)
-                continue;
-            st_hit h;
-            st_trace_ray(m, p, &e->rp.opts, o, d, &h);
-            sum += h.iters;
-            n++;
-        }
-    e->mean_iters = n ? sum / n : 0.0;
-    e->measured = true;
-}
 
 static int write_screenshot(editor *e, const char *path)
 {
@@ -1045,7 +1021,7 @@ static void draw_loading_frame(void *user)
 static void draw_loading(editor *e, const char *header, const char *what, double done)
 {
     loading_frame f = {e, header, what, done};
-    st_gpu_preserving(draw_loading_frame, &f);
+    st_gpu_preserving(e->gpu, draw_loading_frame, &f);
 }
 
 static void on_loading(void *user, st_progress_event ev, const char *what, double done,
@@ -1204,6 +1180,10 @@ int st_cmd_edit(int argc, char **argv)
         if (!rc) {
             st_glfw_context_wrap(e.win, &e.ctx);
             rc = st_gpu_create(&e.ctx, &e.gpu);
+            /* the editor sets the state its own drawing needs: the GPU's
+             * calls leave the rest state, and ask GL nothing for it */
+            if (!rc)
+                st_gpu_keep_state(e.gpu, false);
         }
         if (!rc)
             rc = st_ui_create(&e.ui);
@@ -1267,7 +1247,19 @@ int st_cmd_edit(int argc, char **argv)
      * are the map's texels, when nothing has edited them yet */
     rc = st_gpu_doc_create_releasing(e.gpu, e.doc, &e.gdoc);
     if (!rc)
+        e.gdoc->time_later = true; /* a frame never waits for the GPU */
+    if (!rc)
         rc = st_frame_create(e.gpu, &e.frame);
+    e.rp = st_render_default(0, 0);
+    e.rp.opts.surface = (st_surface)surface;
+    if (!rc) {
+        /* the view's program and its uniforms, while the window still says
+         * what is being opened: the first frame then asks GL nothing */
+        st_progress_begin("preparing the view");
+        rc = st_frame_prepare(e.frame, e.doc->map, e.gdoc->pyr[surface][ST_REDUCE_GAP], NULL,
+                              &e.rp);
+        st_progress_end(!rc);
+    }
     ld.opening = false; /* from now on, only long work shows */
     e.opened = true;   /* the hook polls no input (the callbacks follow) */
     if (rc) {
@@ -1289,8 +1281,6 @@ int st_cmd_edit(int argc, char **argv)
     if (!at_exit_set)
         at_exit_set = atexit(keep_changes_at_exit) == 0;
     live_editor = &e;
-    e.rp = st_render_default(0, 0);
-    e.rp.opts.surface = (st_surface)surface;
     e.preset = 0;
     const st_brush *raise = st_presets_find(&e.presets, "raise");
     for (int i = 0; i < e.presets.n; i++)
@@ -1331,8 +1321,10 @@ int st_cmd_edit(int argc, char **argv)
             rc = 128 + (int)got_signal;
             break;
         }
-        /* one script line per frame, through the live pipeline */
-        if (next_cmd < script.n) {
+        /* one script line per frame, through the live pipeline, once what
+         * lives only on the GPU is back (as a user's first stroke mostly
+         * finds it: a frame on screen first, and the fill between frames) */
+        if (next_cmd < script.n && e.filled) {
             const st_script_cmd *c = &script.cmds[next_cmd++];
             int arc = st_doc_apply(e.doc, c);
             if (c->op == ST_OP_STROKE)
@@ -1380,15 +1372,15 @@ int st_cmd_edit(int argc, char **argv)
             e.drawn_view = e.rp.view;
             e.drawn = true;
         }
-        double r0 = st_seconds();
         st_rebuild_info info;
         int rrc = st_doc_rebuild(e.doc, &info);
         if (!rrc && info.tiles) {
             e.last_rebuild = info;
-            e.last_rebuild_ms = (st_seconds() - r0) * 1e3;
             st_frame_map_changed(e.frame, info.bounds);
             e.redraw = true;
         }
+        if (st_gpu_doc_poll(e.gdoc)) /* the GPU time of a rebuild came in */
+            e.redraw = true;
         if (rrc && !e.rebuild_failing) { /* the tiles stay dirty: the next frame tries again */
             fprintf(stderr, "strata edit: rebuild failed: %s\n", st_error_detail());
             set_message(&e, "rebuild failed:", st_error_detail());
@@ -1437,37 +1429,47 @@ int st_cmd_edit(int argc, char **argv)
                 fprintf(stderr, "strata edit: %s\n", st_error_detail());
                 break;
             }
-            /* the mean iterations change with the camera, the method and the
-             * map: measured once the view has settled */
+            /* the cost changes with the camera, the light, the method and
+             * the map: measured once the view has settled, and read a frame
+             * or more later */
             view_key key;
             memset(&key, 0, sizeof key); /* padding too: the keys are compared bytewise */
             key.yaw = e.rp.yaw;
             key.pitch = e.rp.pitch;
             key.dist = e.rp.dist;
             memcpy(key.pan, e.rp.pan, sizeof key.pan);
+            key.light_az = e.rp.light_az;
+            key.light_el = e.rp.light_el;
+            key.shadows = e.rp.shadows;
             key.opts = e.rp.opts;
             key.edits = e.doc->stats.dabs + e.doc->stats.undos + e.doc->stats.redos;
             key.vw = vw;
             key.vh = vh;
             key.doc = e.doc;
-            if (fi.complete && e.shown && !e.painting && e.filled &&
+            if (p && fi.complete && e.shown && !e.painting &&
                 memcmp(&key, &last_view, sizeof key)) {
-                measure_iterations(&e, vw, vh);
+                if (st_frame_cost_begin(e.frame, e.doc->map, p, pyr[ST_REDUCE_PAPER], &rp))
+                    set_message(&e, "cannot measure the iterations:", st_error_detail());
                 last_view = key;
+            }
+            if (st_frame_cost_poll(e.frame, &e.cost)) {
+                e.measured = true;
                 e.redraw = true;
             }
         }
         bool replay_done = next_cmd >= script.n;
         /* Once a frame is on screen, what lives only on the GPU (the map's
          * texels, the pyramids) comes back between frames, a band of rows
-         * at a time, instead of all at once when the CPU first needs it:
-         * the window keeps taking input meanwhile. The iterations measure
-         * waits for it; an edit, a pick or a save before the end brings the
+         * at a time through a pixel buffer (asked for in one pass, taken in
+         * a later one: no frame waits for the GPU), instead of all at once
+         * when the CPU first needs it: the window keeps taking input
+         * meanwhile. An edit, a pick or a save before the end brings the
          * rest at once. */
-        if (!e.filled && e.shown && fi.complete && !e.painting && replay_done)
+        if (!e.filled && e.shown && fi.complete && !e.painting)
             e.filled = st_doc_fill_some(e.doc, FILL_BUDGET);
         bool present = fi.drawn || e.redraw || (shot && replay_done && fi.complete);
-        idle = !present && fi.complete && replay_done && !e.painting && e.filled;
+        idle = !present && fi.complete && replay_done && !e.painting && e.filled &&
+               !st_frame_cost_running(e.frame);
         if (present) {
             e.redraw = false;
             glBindFramebuffer(GL_FRAMEBUFFER, 0);

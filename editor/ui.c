@@ -21,6 +21,7 @@ typedef struct vertex {
 
 struct st_ui {
     unsigned prog, vao, vbo;
+    int u_win; /* the location of the window size */
     vertex *v;
     int n, cap;
     int w, h;
@@ -40,6 +41,7 @@ int st_ui_create(st_ui **out)
         free(ui);
         return rc;
     }
+    ui->u_win = glGetUniformLocation(ui->prog, "u_win");
     glGenVertexArrays(1, &ui->vao);
     glGenBuffers(1, &ui->vbo);
     glBindVertexArray(ui->vao);
@@ -164,7 +166,7 @@ void st_ui_end(st_ui *ui)
     if (!ui->n)
         return;
     glUseProgram(ui->prog);
-    glUniform2f(glGetUniformLocation(ui->prog, "u_win"), (float)ui->w, (float)ui->h);
+    glUniform2f(ui->u_win, (float)ui->w, (float)ui->h);
     glViewport(0, 0, ui->w, ui->h);
     glEnable(GL_BLEND);
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);

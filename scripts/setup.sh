@@ -8,6 +8,7 @@ packages=(
   libcmocka-dev                            # tests
   libglfw3-dev libosmesa6-dev libegl-dev libgl-dev libgles-dev python3-glad  # GL
   xvfb xauth xdotool libx11-dev            # editor tests: a virtual display, real key presses, drops
+  apitrace glslang-tools                   # tests: GL calls per frame, strict GLSL
   gnuplot-nox                              # benchmark charts
   clang libclang-rt-14-dev                 # fuzzers and sanitizers
 )

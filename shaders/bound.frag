@@ -27,10 +27,10 @@ void main()
     for (int qy = 0; qy < 2; qy++)
         for (int qx = 0; qx < 2; qx++) {
             int c = 3 * qy + qx;
-            bool shared = b[c + 1] == b[c] && b[c + 3] == b[c] && b[c + 4] == b[c];
+            bool same_count = b[c + 1] == b[c] && b[c + 3] == b[c] && b[c + 4] == b[c];
             vec4 l = min(min(t[c], t[c + 1]), min(t[c + 3], t[c + 4]));
             vec4 h = max(max(t[c], t[c + 1]), max(t[c + 3], t[c + 4]));
-            if (!shared)
+            if (!same_count)
                 l = h = t[4];
             int s = 2 * (2 * qy + qx);
             lo[s] = l.y;

@@ -53,11 +53,11 @@ vec3 smooth_normal(vec3 q, vec3 d, out int block, out int surf)
     vec4 t01 = leaf_texel(c0 + ivec2(0, 1)), t11 = leaf_texel(c0 + ivec2(1, 1));
     vec4 own = leaf_texel(tex);
     int nb = blocks_of(t00);
-    bool shared = blocks_of(t10) == nb && blocks_of(t01) == nb && blocks_of(t11) == nb;
+    bool same_count = blocks_of(t10) == nb && blocks_of(t01) == nb && blocks_of(t11) == nb;
     vec4 pa = t00, pb = t10 - t00, pc = t01 - t00, pe = (t11 - t01) - (t10 - t00);
     float u = p.x - (float(c0.x) + 0.5), v = p.y - (float(c0.y) + 0.5);
-    vec4 val = shared ? pa + pb * u + pc * v + pe * u * v : own;
-    int nsurf = shared ? 2 * nb : blocks_of(own) * 2;
+    vec4 val = same_count ? pa + pb * u + pc * v + pe * u * v : own;
+    int nsurf = same_count ? 2 * nb : blocks_of(own) * 2;
     surf = -1;
     float best = 3e-4;
     for (int i = 0; i < 4; i++)
@@ -68,7 +68,7 @@ vec3 smooth_normal(vec3 q, vec3 d, out int block, out int surf)
     block = surf >= 0 ? surf / 2 : ((val.x > val.y && q.z >= val.y - 1e-4) || nsurf < 4 ? 0 : 1);
     if (surf < 0) // a wall where the solid jumps
         return wall_normal(q, d, 2.0);
-    if (!shared)
+    if (!same_count)
         return vec3(0.0, 0.0, surf % 2 == 0 ? 1.0 : -1.0);
     float du = pb[surf] + pe[surf] * v, dv = pc[surf] + pe[surf] * u;
     return surf % 2 == 0 ? normalize(vec3(-u_depth * du, -u_depth * dv, 1.0))

@@ -282,8 +282,8 @@ float patch_first(vec4 t00, vec4 t10, vec4 t01, vec4 t11, vec4 own, float u0, fl
 {
     float best = INF;
     int nb = blocks_of(t00);
-    bool shared = blocks_of(t10) == nb && blocks_of(t01) == nb && blocks_of(t11) == nb;
-    if (!shared) {
+    bool same_count = blocks_of(t10) == nb && blocks_of(t01) == nb && blocks_of(t11) == nb;
+    if (!same_count) {
         for (int b = 0; b < 2; b++) {
             float hi = b == 0 ? own.x : own.z, lo = b == 0 ? own.y : own.w;
             if (!(hi > lo))

@@ -101,6 +101,14 @@ add_test(NAME test_editor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_editor.s
 set_tests_properties(test_editor PROPERTIES TIMEOUT 600
   ENVIRONMENT "EXRTOOL=$<TARGET_FILE:exrtool>;XDND_DROP=$<TARGET_FILE:xdnd_drop>;ASAN_OPTIONS=detect_leaks=0")
 
+# Every shader, in every variant, through the strict reference compiler.
+add_executable(glsl_sources glsl_sources.c)
+target_link_libraries(glsl_sources PRIVATE strata_gpu)
+target_include_directories(glsl_sources PRIVATE ${CMAKE_SOURCE_DIR}/core)
+add_test(NAME test_glsl COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_glsl.sh $<TARGET_FILE:strata>
+         $<TARGET_FILE:glsl_sources>)
+set_tests_properties(test_glsl PROPERTIES TIMEOUT 600)
+
 # strata bench --quick: every experiment on small inputs, CSVs and charts.
 add_test(NAME bench_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bench_quick.sh $<TARGET_FILE:strata>)
 set_tests_properties(bench_quick PROPERTIES TIMEOUT 600)

@@ -76,11 +76,11 @@ check 'grep -q "edit: building the pyramid on the GPU" err.txt'
 check '! grep -q "reading the pyramid back" err.txt && ! grep -q "building the gap pyramid" err.txt'
 # nor of the map's texels: they are on the GPU only, until the CPU reads them
 check '! grep -q "reading the map back" err.txt'
-# the first edit reads them back, once, and the CPU never builds the pyramid
+# a replay starts once they have come back between frames (through pixel
+# buffers, no frame waiting): its first edit reads nothing back at once, and
+# the CPU never builds the pyramid
 check 'run env STRATA_PROGRESS=lines "$S" d.exr --replay r.strokes --screenshot a1p.png --quit'
-check '[[ $(grep -c "edit: reading the pyramid back from the GPU" err.txt) -eq 1 ]]'
-check '[[ $(grep -c "edit: reading the map back from the GPU" err.txt) -eq 1 ]]'
-check '! grep -q "building the gap pyramid" err.txt'
+check '! grep -q "reading the pyramid back\|reading the map back\|building the gap" err.txt'
 check '[[ $("$X" pngdiff a1.png a1p.png $PANEL) -eq 0 ]]'
 # a save with no edit reads the map back whole: a 4-layer map from RGBA
 # textures, a height field from its one channel, at odd sizes
@@ -100,6 +100,24 @@ check 'run "$S" sculpt d.exr --script r.strokes -o sculpted.exr'
 check 'cmp -s saved.exr sculpted.exr'
 check 'run "$S" saved.exr --screenshot a3.png --quit'
 check '[[ $("$X" pngdiff a1.png a3.png $PANEL) -eq 0 ]]'
+
+# no painted frame waits for the GPU: apitrace records every GL call of a
+# replay (strokes, an undo and a redo) and scripts/gl-calls.sh counts, per
+# frame that shows the view, glFinish, query results read before they are
+# there, glReadPixels into client memory, and glGet* calls
+if command -v apitrace >/dev/null; then
+    printf '%s\nundo\nredo\n' "$(cat r.strokes)" >gl.strokes
+    check 'bash "$(dirname "$0")/../scripts/gl-calls.sh" "$S" d.exr gl.strokes "$T/gl.trace" >gl.txt'
+    check '[[ $(awk "/^painted_frames/ { print \$2 }" gl.txt) -ge 5 ]]'
+    check 'grep -q "^painted_max finish=0 blocking_queries=0 client_reads=0 gets=" gl.txt'
+    check '[[ $(sed -n "s/^painted_max .*gets=//p" gl.txt) -le 16 ]]'
+    # the counts can fail: the pixel buffers' reads are counted, and so are
+    # the reads that fill them
+    check '[[ $(grep -c "pbo_reads=[1-9]" gl.txt) -ge 1 ]]'
+    rm -f "$T/gl.trace"
+else
+    note_fail "apitrace is missing (scripts/setup.sh installs it)"
+fi
 
 # a bad replay script is one error line and exit 1, before any window
 run "$S" d.exr --replay nosuch.strokes --quit
@@ -355,8 +373,8 @@ ZEN
     check '[[ $(grep -c "needs" ed.txt) -eq 1 ]]'
     # a window shorter than the panel: the wheel over the panel scrolls its
     # rows (not the view) down to the last, where the save button works (at
-    # the bottom, its row is 134 px above the window's lower edge; unscrolled,
-    # that point is the surface row)
+    # the bottom, its row is 150 px above the window's lower edge; unscrolled,
+    # that point is the height slider)
     cp d.exr short.exr
     env STRATA_DIALOG=none "$S" short.exr --window 1000x420 >ed.txt 2>&1 &
     ed_pid=$!
@@ -364,7 +382,7 @@ ZEN
     xdotool mousemove --window "$wid" 100 200
     for _ in $(seq 15); do xdotool click 5; done
     sleep 0.5
-    xdotool mousemove --window "$wid" 30 290 click 1
+    xdotool mousemove --window "$wid" 30 274 click 1
     sleep 0.5
     xdotool key Return
     check 'wait_for "saved short.exr" ed.txt'

@@ -1767,16 +1767,73 @@ static void read_state(gl_state *s)
     s->depth = glIsEnabled(GL_DEPTH_TEST);
 }
 
+/* NULL for `want` in assert_state: the rest state of st_gpu_keep_state(false),
+ * whatever the textures bound and the viewport. */
 static void assert_state(const gl_state *want, const char *after)
 {
-    gl_state now;
+    gl_state now, rest;
     read_state(&now);
+    if (!want) {
+        memset(&rest, 0, sizeof rest);
+        memcpy(rest.tex, now.tex, sizeof rest.tex);
+        memcpy(rest.viewport, now.viewport, sizeof rest.viewport);
+        rest.active = GL_TEXTURE0;
+        rest.pack = rest.unpack = 4;
+        want = &rest;
+    }
     if (memcmp(&now, want, sizeof now))
         fail_msg("%s changed the caller's GL state (draw fb %d/%d, program %d/%d, unit %d/%d, "
                  "unit 2 texture %d/%d, viewport x %d/%d, vao %d/%d, pack %d/%d, blend %d/%d)",
                  after, now.draw_fb, want->draw_fb, now.program, want->program, now.active,
                  want->active, now.tex[2], want->tex[2], now.viewport[0], want->viewport[0],
                  now.vao, want->vao, now.pack, want->pack, now.blend, want->blend);
+}
+
+/* Makes every kind of public call, checking the state against `want`
+ * after each. */
+static void every_public_call(const gl_state *want)
+{
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("seams", 40, 30, &m), ST_OK);
+    st_gpu_pyramid *p = make_pyramid(m, ST_SURFACE_SMOOTH, ST_REDUCE_GAP);
+    assert_state(want, "st_gpu_pyramid_create");
+    st_render_params rp = st_render_default(32, 24);
+    unsigned char px[32 * 24 * 4];
+    assert_int_equal(st_gpu_render(gpu, m, p, NULL, &rp, px, NULL), ST_OK);
+    assert_state(want, "st_gpu_render");
+    float hits[16 * 16 * 4], dir[3] = {0.6f, 0.5f, -0.1f};
+    assert_int_equal(st_gpu_trace_grid(gpu, p, &rp.opts, dir, 1.0f, 16, 16, hits, NULL, NULL), ST_OK);
+    assert_state(want, "st_gpu_trace_grid");
+    st_doc *d = NULL;
+    assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER,
+                                   (size_t)16 << 20, &d),
+                     ST_OK);
+    st_gpu_doc *gd = NULL;
+    assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
+    assert_state(want, "st_gpu_doc_create");
+    st_brush b = *st_presets_find(&presets, "add");
+    float pt[2] = {20, 15};
+    assert_int_equal(st_doc_stroke(d, &b, 0, pt, 1), ST_OK);
+    assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+    assert_state(want, "a rebuild through st_gpu_doc");
+    rp.view = ST_VIEW_INVERSIONS;
+    assert_int_equal(st_gpu_render_draw(gpu, d->map, gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP],
+                                        gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_PAPER],
+                                        &rp, NULL, 0, 0, NULL),
+                     ST_OK);
+    assert_state(want, "st_gpu_render_draw");
+    float *lv = malloc(40 * 30 * 16);
+    assert_int_equal(st_gpu_pyramid_read(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], 0, lv, 4), ST_OK);
+    free(lv);
+    assert_state(want, "st_gpu_pyramid_read");
+    st_gpu_target *t = NULL;
+    assert_int_equal(st_gpu_target_create(gpu, &(st_gpu_target_desc){.width = 9, .height = 7}, &t),
+                     ST_OK);
+    assert_state(want, "st_gpu_target_create");
+    st_gpu_target_destroy(&t);
+    st_gpu_doc_destroy(&gd);
+    st_doc_destroy(&d); /* it owned the map */
+    st_gpu_pyramid_destroy(&p);
 }
 
 /* gpu.h's GL state contract: whatever the caller bound (a texture on unit 2,
@@ -1823,47 +1880,7 @@ static void test_gl_state_survives_every_call(void **state)
     read_state(&want);
     assert_int_equal(want.tex[2], (GLint)tex[1]);
 
-    st_map *m = NULL;
-    assert_int_equal(st_scene_create("seams", 40, 30, &m), ST_OK);
-    st_gpu_pyramid *p = make_pyramid(m, ST_SURFACE_SMOOTH, ST_REDUCE_GAP);
-    assert_state(&want, "st_gpu_pyramid_create");
-    st_render_params rp = st_render_default(32, 24);
-    unsigned char px[32 * 24 * 4];
-    assert_int_equal(st_gpu_render(gpu, m, p, NULL, &rp, px, NULL), ST_OK);
-    assert_state(&want, "st_gpu_render");
-    float hits[16 * 16 * 4], dir[3] = {0.6f, 0.5f, -0.1f};
-    assert_int_equal(st_gpu_trace_grid(gpu, p, &rp.opts, dir, 1.0f, 16, 16, hits, NULL, NULL), ST_OK);
-    assert_state(&want, "st_gpu_trace_grid");
-    st_doc *d = NULL;
-    assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER,
-                                   (size_t)16 << 20, &d),
-                     ST_OK);
-    st_gpu_doc *gd = NULL;
-    assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
-    assert_state(&want, "st_gpu_doc_create");
-    st_brush b = *st_presets_find(&presets, "add");
-    float pt[2] = {20, 15};
-    assert_int_equal(st_doc_stroke(d, &b, 0, pt, 1), ST_OK);
-    assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-    assert_state(&want, "a rebuild through st_gpu_doc");
-    rp.view = ST_VIEW_INVERSIONS;
-    assert_int_equal(st_gpu_render_draw(gpu, d->map, gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP],
-                                        gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_PAPER],
-                                        &rp, NULL, 0, 0, NULL),
-                     ST_OK);
-    assert_state(&want, "st_gpu_render_draw");
-    float *lv = malloc(40 * 30 * 16);
-    assert_int_equal(st_gpu_pyramid_read(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], 0, lv, 4), ST_OK);
-    free(lv);
-    assert_state(&want, "st_gpu_pyramid_read");
-    st_gpu_target *t = NULL;
-    assert_int_equal(st_gpu_target_create(gpu, &(st_gpu_target_desc){.width = 9, .height = 7}, &t),
-                     ST_OK);
-    assert_state(&want, "st_gpu_target_create");
-    st_gpu_target_destroy(&t);
-    st_gpu_doc_destroy(&gd);
-    st_doc_destroy(&d); /* it owned the map */
-    st_gpu_pyramid_destroy(&p);
+    every_public_call(&want);
 
     glUseProgram(0);
     glDeleteProgram(prog);
@@ -1880,6 +1897,28 @@ static void test_gl_state_survives_every_call(void **state)
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     glActiveTexture(GL_TEXTURE0);
+}
+
+/* With st_gpu_keep_state(false), every public call leaves the rest state,
+ * whatever the caller had bound before it. */
+static void test_gl_rest_state_after_every_call(void **state)
+{
+    (void)state;
+    st_gpu_keep_state(gpu, false);
+    GLuint vao, buf;
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    glGenBuffers(1, &buf);
+    glBindBuffer(GL_ARRAY_BUFFER, buf);
+    glActiveTexture(GL_TEXTURE0 + 3);
+    glPixelStorei(GL_PACK_ALIGNMENT, 2);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 9);
+    glEnable(GL_BLEND);
+    glEnable(GL_DEPTH_TEST);
+    every_public_call(NULL);
+    st_gpu_keep_state(gpu, true);
+    glDeleteVertexArrays(1, &vao);
+    glDeleteBuffers(1, &buf);
 }
 
 static int setup(void **state)
@@ -1933,6 +1972,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_frame_follows_changes),
         cmocka_unit_test(test_render_shows_naive_holes),
         cmocka_unit_test(test_gl_state_survives_every_call),
+        cmocka_unit_test(test_gl_rest_state_after_every_call),
         cmocka_unit_test(test_tilted_plane_is_smooth),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

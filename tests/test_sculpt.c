@@ -729,8 +729,9 @@ static bool holds_all(void *user, const st_doc *d, unsigned which)
 }
 
 static int failing_fill(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
-                        float *dst, int ch)
+                        float *dst, int ch, bool wait)
 {
+    (void)wait;
     (void)user;
     (void)which;
     if (level > 0)
@@ -778,8 +779,9 @@ static bool holds_map(void *user, const st_doc *d, unsigned which)
 }
 
 static int hold_fill_rows(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
-                          float *dst, int ch)
+                          float *dst, int ch, bool wait)
 {
+    (void)wait;
     holder *h = user;
     h->fills++;
     assert_int_equal(which, ST_DOC_MAP);

@@ -11,7 +11,13 @@
  * of the changed columns (grown by the texels whose surface or normal reads
  * them) and of their shadow volume toward the light; the search is exact, so
  * no other pixel can change. A moved cursor redraws its old and new rings.
- * Nothing changed: nothing is drawn. */
+ * Nothing changed: nothing is drawn.
+ *
+ * Nothing here waits for the GPU: what a pixel costs is measured by timer
+ * queries read a frame or more later (laps), and the budget of an update is
+ * spent by that estimate; the cost of a view (its iterations) comes back
+ * through a pixel buffer, read once a fence says it is there. */
+#include <glad/gl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,6 +30,7 @@
 #define FRAME_LEVELS 4   /* full, half, quarter, eighth */
 #define BAND 32          /* full-resolution rows drawn at a time while refining */
 #define MOTION_MS 25.0   /* what a new view may take, drawn at once */
+#define GUESS_NS 200.0   /* a pixel's cost before any is measured (llvmpipe's, about) */
 
 struct st_frame {
     st_gpu *gpu;
@@ -33,8 +40,14 @@ struct st_frame {
     int w[FRAME_LEVELS], h[FRAME_LEVELS];
     int shown;       /* the complete level shown (0 once refined), or -1 */
     int next_row;    /* full-resolution rows done while refining (refined: h[0]) */
-    double ns_per_px; /* what a new view cost per pixel, lately (0: not known yet) */
+    double ns_per_px; /* what a pixel costs to draw, lately (0: not known yet) */
     st_rect pending; /* texels changed since the last update (empty: none) */
+    st_gpu_laps laps; /* the GPU time of the updates' draws, weighed by their pixels */
+    /* the cost view being read back (st_frame_cost_begin) */
+    st_gpu_target *cost;
+    unsigned cost_pbo;
+    GLsync cost_fence;
+    size_t cost_pixels;
 };
 
 int st_frame_create(st_gpu *g, st_frame **out)
@@ -52,9 +65,16 @@ void st_frame_destroy(st_frame **fp)
 {
     if (!fp || !*fp)
         return;
+    st_frame *f = *fp;
     for (int l = 0; l < FRAME_LEVELS; l++)
-        st_gpu_target_destroy(&(*fp)->img[l]);
-    free(*fp);
+        st_gpu_target_destroy(&f->img[l]);
+    st_gpu_laps_free(&f->laps);
+    st_gpu_target_destroy(&f->cost);
+    if (f->cost_fence)
+        glDeleteSync(f->cost_fence);
+    if (f->cost_pbo)
+        glDeleteBuffers(1, &f->cost_pbo);
+    free(f);
     *fp = NULL;
 }
 
@@ -164,15 +184,32 @@ static int make_targets(st_frame *f, int w, int h)
     return ST_OK;
 }
 
-/* Draws `region` (pixels of level l) of the view at level l. */
+/* Draws `region` (pixels of level l) of the view at level l, inside the
+ * update's one save of the caller's state; returns the pixels drawn in *px. */
 static int draw_level(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                      const st_render_params *rp, int l, st_rect region)
+                      const st_render_params *rp, int l, st_rect region, double *px)
 {
     st_render_params r = *rp;
     r.width = f->w[l];
     r.height = f->h[l];
     r.region = region;
-    return st_gpu_render_draw(f->gpu, m, p, paper, &r, f->img[l], 0, 0, NULL);
+    st_rect all = {0, 0, r.width, r.height};
+    st_rect drawn = st_rect_empty(region) ? all : st_rect_clip(region, r.width, r.height);
+    if (!f->laps.running) /* the update's first draw: its lap begins */
+        st_gpu_lap_begin(f->gpu, &f->laps);
+    *px += (double)(drawn.x1 - drawn.x0) * (double)(drawn.y1 - drawn.y0);
+    return st_gpu_render_draw_unsaved(f->gpu, m, p, paper, &r, f->img[l], 0, 0, NULL);
+}
+
+/* Takes in what earlier updates' draws cost, as far as the GPU has it. */
+static void take_laps(st_frame *f)
+{
+    double ms, px;
+    while (st_gpu_lap_done(&f->laps, &ms, &px))
+        if (px > 0.0) {
+            double ns = ms * 1e6 / px;
+            f->ns_per_px = f->ns_per_px > 0.0 ? 0.5 * f->ns_per_px + 0.5 * ns : ns;
+        }
 }
 
 /* A pixel rect of the full view at level l, rounded outward. */
@@ -194,28 +231,35 @@ static int motion_level(const st_frame *f)
     return FRAME_LEVELS - 1;
 }
 
-int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
-                    const st_render_params *rp, double budget_ms, st_frame_info *info)
+/* What the pixels drawn so far in this update cost, in ms: by the estimate,
+ * or, on a driver without timer queries, by the wall clock once the GPU has
+ * finished them (the one wait left, where nothing else can measure). */
+static double spent_ms(st_frame *f, double px, double t0)
 {
-    memset(info, 0, sizeof *info);
-    if (rp->width < 1 || rp->height < 1)
-        return st_fail(ST_ERR_ARG, "a frame of %dx%d pixels", rp->width, rp->height);
-    int rc = make_targets(f, rp->width, rp->height);
-    if (rc)
-        return rc;
-    double t0 = (1e3 * st_seconds());
+    if (st_gpu_get_info(f->gpu)->timer_queries)
+        return (f->ns_per_px > 0.0 ? f->ns_per_px : GUESS_NS) * px * 1e-6;
+    st_gpu_finish(f->gpu);
+    double ms = 1e3 * st_seconds() - t0;
+    if (px > 0.0)
+        f->ns_per_px = ms * 1e6 / px;
+    return ms;
+}
+
+static int frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                        const st_render_params *rp, double budget_ms, st_frame_info *info)
+{
+    double t0 = 1e3 * st_seconds(), px = 0.0;
+    take_laps(f);
     bool local = rp->view == ST_VIEW_SHADED || rp->view == ST_VIEW_LAYERS ||
                  rp->view == ST_VIEW_HEIGHT;
     bool new_view = !f->have_view || !same_view(rp, &f->rp) ||
                     (!local && !st_rect_empty(f->pending));
     bool refining = f->have_view && f->next_row < f->h[0];
+    int rc = ST_OK;
     if (new_view) {
         /* at once, at a reduced resolution; then refined */
         int l = motion_level(f);
-        rc = draw_level(f, m, p, paper, rp, l, (st_rect){0, 0, 0, 0});
-        st_gpu_finish(f->gpu);
-        double ms = (1e3 * st_seconds()) - t0, px = (double)f->w[l] * f->h[l];
-        f->ns_per_px = f->ns_per_px > 0.0 ? 0.5 * f->ns_per_px + 0.5 * ms * 1e6 / px : ms * 1e6 / px;
+        rc = draw_level(f, m, p, paper, rp, l, (st_rect){0, 0, 0, 0}, &px);
         f->rp = *rp;
         f->have_view = !rc;
         f->shown = rc ? -1 : l;
@@ -235,24 +279,24 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
         f->rp = *rp;
         if (!st_rect_empty(reach)) {
             st_rect r = at_level(reach, f->shown);
-            rc = draw_level(f, m, p, paper, rp, f->shown, r);
+            rc = draw_level(f, m, p, paper, rp, f->shown, r, &px);
             /* at full resolution only the bands already drawn: the rest is
              * drawn, as it now is, when refining reaches it */
             st_rect done = st_rect_clip(reach, f->w[0], f->next_row);
             if (!rc && refining && !st_rect_empty(done))
-                rc = draw_level(f, m, p, paper, rp, 0, done);
+                rc = draw_level(f, m, p, paper, rp, 0, done, &px);
             info->drawn = true;
             info->pixels = r;
         }
         f->pending = (st_rect){0, 0, 0, 0};
     }
-    /* refine the full resolution while the budget lasts */
+    /* refine the full resolution while the budget lasts, by what the pixels
+     * cost lately */
     while (!rc && refining) {
-        if (info->drawn && (1e3 * st_seconds()) - t0 >= budget_ms)
+        if (info->drawn && spent_ms(f, px, t0) >= budget_ms)
             break;
         st_rect band = {0, f->next_row, f->w[0], f->next_row + BAND};
-        rc = draw_level(f, m, p, paper, rp, 0, band);
-        st_gpu_finish(f->gpu); /* the budget counts the drawing itself */
+        rc = draw_level(f, m, p, paper, rp, 0, band, &px);
         info->drawn = true;
         f->next_row += BAND;
         if (f->next_row >= f->h[0]) {
@@ -261,8 +305,25 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
             refining = false;
         }
     }
+    st_gpu_lap_end(&f->laps, px); /* where one began */
     info->level = f->shown;
     info->complete = f->shown == 0;
+    return rc;
+}
+
+int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                    const st_render_params *rp, double budget_ms, st_frame_info *info)
+{
+    memset(info, 0, sizeof *info);
+    if (rp->width < 1 || rp->height < 1)
+        return st_fail(ST_ERR_ARG, "a frame of %dx%d pixels", rp->width, rp->height);
+    int rc = make_targets(f, rp->width, rp->height);
+    if (rc)
+        return rc;
+    st_gpu_binds b;
+    st_gpu_binds_save(f->gpu, &b); /* once for all the update's draws */
+    rc = frame_update(f, m, p, paper, rp, budget_ms, info);
+    st_gpu_binds_restore(f->gpu, &b);
     return rc;
 }
 
@@ -280,4 +341,97 @@ int st_frame_read(st_frame *f, unsigned char *rgba)
     if (f->shown != 0)
         return st_fail(ST_ERR_ARG, "the frame is not at full resolution yet");
     return st_gpu_target_read(f->img[0], 0, rgba);
+}
+
+/* Draws the cost view of `rp` at w x h pixels into f->cost (made to fit),
+ * inside a saved state. */
+static int draw_cost(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                     const st_render_params *rp, int w, int h, st_render_params *r)
+{
+    *r = *rp;
+    r->width = w;
+    r->height = h;
+    r->view = ST_VIEW_COST;
+    r->region = (st_rect){0, 0, 0, 0};
+    memset(r->cursor, 0, sizeof r->cursor);
+    if (!f->cost || f->cost->w != w || f->cost->h != h) {
+        st_gpu_target_destroy(&f->cost);
+        int rc = st_gpu_target_create(
+            f->gpu, &(st_gpu_target_desc){.width = w, .height = h, .format = ST_GPU_RGBA32F},
+            &f->cost);
+        if (rc)
+            return rc;
+    }
+    return st_gpu_render_draw_unsaved(f->gpu, m, p, paper, r, f->cost, 0, 0, NULL);
+}
+
+int st_frame_prepare(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                     const st_render_params *rp)
+{
+    st_render_params r;
+    st_gpu_binds b;
+    st_gpu_binds_save(f->gpu, &b);
+    int rc = draw_cost(f, m, p, paper, rp, 1, 1, &r);
+    st_gpu_binds_restore(f->gpu, &b);
+    return rc;
+}
+
+int st_frame_cost_begin(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                        const st_render_params *rp)
+{
+    if (f->cost_fence) { /* the one before is of no use now */
+        glDeleteSync(f->cost_fence);
+        f->cost_fence = NULL;
+    }
+    int side = rp->width > rp->height ? rp->width : rp->height;
+    int s = (side + ST_FRAME_COST_SIDE - 1) / ST_FRAME_COST_SIDE;
+    st_render_params r;
+    st_gpu_binds b;
+    st_gpu_binds_save(f->gpu, &b);
+    int rc = draw_cost(f, m, p, paper, rp, (rp->width + s - 1) / s, (rp->height + s - 1) / s, &r);
+    if (!rc) {
+        f->cost_pixels = (size_t)r.width * (size_t)r.height;
+        GLsizeiptr bytes = (GLsizeiptr)(f->cost_pixels * 4 * sizeof(float));
+        if (!f->cost_pbo)
+            glGenBuffers(1, &f->cost_pbo);
+        glBindBuffer(GL_PIXEL_PACK_BUFFER, f->cost_pbo);
+        glBufferData(GL_PIXEL_PACK_BUFFER, bytes, NULL, GL_STREAM_READ);
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, f->cost->fbo[0]);
+        glReadBuffer(GL_COLOR_ATTACHMENT0);
+        glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        glReadPixels(0, 0, r.width, r.height, GL_RGBA, GL_FLOAT, NULL); /* into the buffer */
+        glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+        f->cost_fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+        glFlush(); /* on its way, without waiting */
+        if (!f->cost_fence)
+            rc = st_fail(ST_ERR_UNSUPPORTED, "the GPU made no fence for the cost's read-back");
+    }
+    st_gpu_binds_restore(f->gpu, &b);
+    return rc;
+}
+
+bool st_frame_cost_running(const st_frame *f) { return f->cost_fence != NULL; }
+
+bool st_frame_cost_poll(st_frame *f, st_render_cost *out)
+{
+    if (!f->cost_fence)
+        return false;
+    GLenum r = glClientWaitSync(f->cost_fence, 0, 0); /* asks, never waits */
+    if (r == GL_TIMEOUT_EXPIRED)
+        return false;
+    glDeleteSync(f->cost_fence);
+    f->cost_fence = NULL;
+    if (r == GL_WAIT_FAILED)
+        return false;
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, f->cost_pbo);
+    const float *px = glMapBufferRange(GL_PIXEL_PACK_BUFFER, 0,
+                                       (GLsizeiptr)(f->cost_pixels * 4 * sizeof(float)),
+                                       GL_MAP_READ_BIT);
+    memset(out, 0, sizeof *out);
+    if (px) {
+        st_render_cost_add(out, px, f->cost_pixels);
+        glUnmapBuffer(GL_PIXEL_PACK_BUFFER);
+    }
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    return px != NULL;
 }

@@ -94,7 +94,36 @@ void st_gpu_set_texture_size(st_gpu *g, int size)
     g->info.max_texture_size = size > 0 && size < max ? size : max;
 }
 
-void st_gpu_bind_pages(const st_gpu_target *t, unsigned prog, const char *name, int unit)
+static unsigned uniform_hash(unsigned prog, const char *name)
+{
+    unsigned h = 2166136261u ^ prog;
+    for (; *name; name++)
+        h = (h ^ (unsigned char)*name) * 16777619u;
+    return h;
+}
+
+int st_gpu_uniform(st_gpu *g, unsigned prog, const char *name)
+{
+    size_t n = strlen(name);
+    if (n >= sizeof g->uniforms[0].name)
+        return glGetUniformLocation(prog, name); /* no name of strata's is that long */
+    for (unsigned i = uniform_hash(prog, name), probe = 0; probe < ST_GPU_UNIFORM_SLOTS;
+         probe++, i++) {
+        struct st_gpu_uniform_slot *s = &g->uniforms[i % ST_GPU_UNIFORM_SLOTS];
+        if (s->prog == prog && !strcmp(s->name, name))
+            return s->loc;
+        if (s->prog == 0) {
+            s->prog = prog;
+            s->loc = glGetUniformLocation(prog, name);
+            memcpy(s->name, name, n + 1);
+            return s->loc;
+        }
+    }
+    return glGetUniformLocation(prog, name); /* full: asked every time */
+}
+
+void st_gpu_bind_pages(st_gpu *g, const st_gpu_target *t, unsigned prog, const char *name,
+                       int unit)
 {
     if (t->pages < 2)
         return;
@@ -106,9 +135,9 @@ void st_gpu_bind_pages(const st_gpu_target *t, unsigned prog, const char *name, 
     }
     char u[64];
     snprintf(u, sizeof u, "%s_p", name);
-    glUniform1iv(glGetUniformLocation(prog, u), 3, units);
+    glUniform1iv(st_gpu_uniform(g, prog, u), 3, units);
     snprintf(u, sizeof u, "%s_split", name);
-    glUniform2i(glGetUniformLocation(prog, u), t->sx, t->sy);
+    glUniform2i(st_gpu_uniform(g, prog, u), t->sx, t->sy);
     glActiveTexture(GL_TEXTURE0);
 }
 
@@ -118,7 +147,22 @@ void st_gpu_finish(st_gpu *g)
     glFinish();
 }
 
-void st_gpu_binds_save(st_gpu_binds *b)
+void st_gpu_keep_state(st_gpu *g, bool keep) { g->rest_state = !keep; }
+
+static void save_state(st_gpu_binds *b);
+
+void st_gpu_binds_save(st_gpu *g, st_gpu_binds *b)
+{
+    b->kept = !g->rest_state;
+    if (b->kept)
+        save_state(b);
+    /* every pass here writes its fragments as they are */
+    glDisable(GL_BLEND);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_SCISSOR_TEST);
+}
+
+static void save_state(st_gpu_binds *b)
 {
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &b->draw_fb);
     glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &b->read_fb);
@@ -134,12 +178,13 @@ void st_gpu_binds_save(st_gpu_binds *b)
     glGetIntegerv(GL_ARRAY_BUFFER_BINDING, &b->array_buffer);
     glGetIntegerv(GL_PACK_ALIGNMENT, &b->pack_align);
     glGetIntegerv(GL_UNPACK_ALIGNMENT, &b->unpack_align);
+    glGetIntegerv(GL_PACK_ROW_LENGTH, &b->pack_rows);
+    glGetIntegerv(GL_UNPACK_ROW_LENGTH, &b->unpack_rows);
+    glGetIntegerv(GL_PIXEL_PACK_BUFFER_BINDING, &b->pack_buffer);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0); /* reads here go to client memory unless said */
     b->blend = glIsEnabled(GL_BLEND);
     b->depth = glIsEnabled(GL_DEPTH_TEST);
     b->scissor = glIsEnabled(GL_SCISSOR_TEST);
-    glDisable(GL_BLEND);
-    glDisable(GL_DEPTH_TEST);
-    glDisable(GL_SCISSOR_TEST);
 }
 
 static void set_enabled(GLenum cap, bool on)
@@ -150,8 +195,22 @@ static void set_enabled(GLenum cap, bool on)
         glDisable(cap);
 }
 
-void st_gpu_binds_restore(const st_gpu_binds *b)
+void st_gpu_binds_restore(st_gpu *g, const st_gpu_binds *b)
 {
+    (void)g;
+    if (!b->kept) { /* the rest state (gpu.h) */
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glUseProgram(0);
+        glActiveTexture(GL_TEXTURE0);
+        glBindVertexArray(0);
+        glBindBuffer(GL_ARRAY_BUFFER, 0);
+        glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+        glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+        glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+        return;
+    }
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, (GLuint)b->draw_fb);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, (GLuint)b->read_fb);
     glUseProgram((GLuint)b->program);
@@ -165,6 +224,9 @@ void st_gpu_binds_restore(const st_gpu_binds *b)
     glBindBuffer(GL_ARRAY_BUFFER, (GLuint)b->array_buffer);
     glPixelStorei(GL_PACK_ALIGNMENT, b->pack_align);
     glPixelStorei(GL_UNPACK_ALIGNMENT, b->unpack_align);
+    glPixelStorei(GL_PACK_ROW_LENGTH, b->pack_rows);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, b->unpack_rows);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, (GLuint)b->pack_buffer);
     set_enabled(GL_BLEND, b->blend);
     set_enabled(GL_DEPTH_TEST, b->depth);
     set_enabled(GL_SCISSOR_TEST, b->scissor);
@@ -222,6 +284,68 @@ double st_gpu_timer_end(st_gpu *g, st_gpu_timer *t, bool *timed)
     return ms;
 }
 
+void st_gpu_lap_begin(st_gpu *g, st_gpu_laps *l)
+{
+    l->running = g->info.timer_queries && l->count < ST_GPU_LAPS;
+    if (!l->running)
+        return;
+    unsigned *q = &l->query[(l->first + l->count) % ST_GPU_LAPS];
+    if (!*q)
+        glGenQueries(1, q);
+    glBeginQuery(GL_TIME_ELAPSED, *q);
+}
+
+void st_gpu_lap_end(st_gpu_laps *l, double weight)
+{
+    if (!l->running)
+        return;
+    glEndQuery(GL_TIME_ELAPSED);
+    l->weight[(l->first + l->count) % ST_GPU_LAPS] = weight;
+    l->count++;
+    l->running = false;
+}
+
+/* The oldest lap's result, waiting for it only with `wait`. */
+static bool lap_take(st_gpu_laps *l, bool wait, double *ms, double *weight)
+{
+    if (!l->count)
+        return false;
+    unsigned q = l->query[l->first];
+    GLint ready = 1;
+    if (!wait)
+        glGetQueryObjectiv(q, GL_QUERY_RESULT_AVAILABLE, &ready);
+    if (!ready)
+        return false;
+    GLuint64 ns = 0;
+    glGetQueryObjectui64v(q, GL_QUERY_RESULT, &ns);
+    *ms = (double)ns * 1e-6;
+    *weight = l->weight[l->first];
+    l->first = (l->first + 1) % ST_GPU_LAPS;
+    l->count--;
+    return true;
+}
+
+bool st_gpu_lap_done(st_gpu_laps *l, double *ms, double *weight)
+{
+    return lap_take(l, false, ms, weight);
+}
+
+double st_gpu_laps_wait(st_gpu_laps *l)
+{
+    double sum = 0.0, ms, w;
+    while (lap_take(l, true, &ms, &w))
+        sum += ms;
+    return sum;
+}
+
+void st_gpu_laps_free(st_gpu_laps *l)
+{
+    for (int i = 0; i < ST_GPU_LAPS; i++)
+        if (l->query[i])
+            glDeleteQueries(1, &l->query[i]);
+    memset(l, 0, sizeof *l);
+}
+
 int st_gpu_draw_region(st_gpu *g, st_rect r, double *gpu_ms)
 {
     st_gpu_timer t;
@@ -242,10 +366,11 @@ int st_gpu_draw_bands(st_gpu *g, int w, int h, double *gpu_ms)
     return st_gpu_draw_region(g, (st_rect){0, 0, w, h}, gpu_ms);
 }
 
-void st_gpu_preserving(void (*fn)(void *user), void *user)
+void st_gpu_preserving(st_gpu *g, void (*fn)(void *user), void *user)
 {
-    st_gpu_binds b;
-    st_gpu_binds_save(&b);
+    /* kept whatever st_gpu_keep_state says: the state may be a build's own */
+    st_gpu_binds b = {.kept = true};
+    save_state(&b);
     fn(user);
-    st_gpu_binds_restore(&b);
+    st_gpu_binds_restore(g, &b);
 }

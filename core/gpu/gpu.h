@@ -19,8 +19,9 @@
  *
  * GL state contract: every public call leaves the caller's framebuffer
  * bindings, program, viewport, active texture unit, the textures bound on
- * units 0..24, the vertex array and array buffer, the pixel pack and unpack
- * alignments and row lengths, and the blend, depth and scissor tests as it
+ * units 0..24, the vertex array and array buffer, the pixel pack buffer,
+ * the pixel pack and unpack alignments and row lengths, and the blend,
+ * depth and scissor tests as it
  * found them, so a caller can interleave rebuilds, traces and renders with
  * its own drawing.
  *
@@ -70,11 +71,31 @@ void st_gpu_destroy(st_gpu **g);
 
 /* Runs fn(user) and then puts back the state of the contract above, for
  * drawing of the caller's own in the middle of GPU work (a progress hook
- * that draws while a pyramid is being built). */
-void st_gpu_preserving(void (*fn)(void *user), void *user);
+ * that draws while a pyramid is being built); whatever st_gpu_keep_state
+ * says, since the state then is the work's. */
+void st_gpu_preserving(st_gpu *g, void (*fn)(void *user), void *user);
+
+/* Whether public calls keep the caller's GL state as the contract above
+ * says (`keep`, the default: each saves it once, which costs some 40
+ * glGet calls, and puts it back), or leave the rest state instead, which
+ * costs no glGet: both framebuffers 0, program 0, texture unit 0 active,
+ * vertex array, array buffer and pixel pack buffer 0, pixel pack and unpack
+ * alignments 4 and row lengths 0, blend, depth and scissor tests off; the
+ * textures bound as the call left them. For a caller that sets the state
+ * its own drawing needs before it draws, and draws every frame: the
+ * editor. */
+void st_gpu_keep_state(st_gpu *g, bool keep);
 const st_gpu_info *st_gpu_get_info(const st_gpu *g);
 /* Waits until the GPU has finished everything drawn so far (for timing). */
 void st_gpu_finish(st_gpu *g);
+
+/* Calls fn for every program the GPU half may build, in every variant of
+ * its #defines (vertex and fragment shaders as st_shader_program takes
+ * them; `defines` may be NULL): for a strict compiler's check of what the
+ * driver alone would accept. Needs no GL context. */
+void st_gpu_each_program(void (*fn)(const char *vert, const char *frag, const char *defines,
+                                    void *user),
+                         void *user);
 
 /* ---- render targets ---- */
 
@@ -345,7 +366,14 @@ typedef struct st_gpu_doc {
     st_doc *doc;
     st_gpu_pyramid *pyr[2][2]; /* [st_surface][st_reduce]; NULL where the document keeps none */
     size_t passes;          /* reduce passes drawn */
-    double gpu_ms;          /* GPU rebuild time, summed */
+    double gpu_ms;          /* GPU rebuild time, summed (with time_later: as far as it came in) */
+    /* a caller that draws every frame (the editor) sets this: rebuilds are
+     * timed without waiting for the GPU, their times summed as they come
+     * in (at the next rebuilds, or st_gpu_doc_poll), the last in last_ms */
+    bool time_later;
+    double last_ms;
+    struct st_gpu_laps *laps;
+    struct st_gpu_doc_fill *fill; /* the rows of a fill on their way (gpu_doc.c) */
 } st_gpu_doc;
 
 int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out);
@@ -364,6 +392,9 @@ int st_gpu_doc_create_releasing(st_gpu *g, st_doc *d, st_gpu_doc **out);
  * them (st_doc_build_pyramids). Texels that are away come back first when a
  * copy is made or freed. */
 int st_gpu_doc_sync(st_gpu_doc *gd);
+/* With time_later: takes in the rebuild times the GPU has by now, without
+ * waiting; true when a time came in. */
+bool st_gpu_doc_poll(st_gpu_doc *gd);
 /* Stops listening to the document and frees the GPU objects. */
 void st_gpu_doc_destroy(st_gpu_doc **gd);
 
@@ -405,6 +436,23 @@ void st_frame_present(st_frame *f, int x, int y);
 /* Reads the full-resolution image (bottom row first); ST_ERR_ARG until the
  * frame has one. */
 int st_frame_read(st_frame *f, unsigned char *rgba);
+/* Starts measuring what view `rp` costs: its cost view (ST_VIEW_COST) at
+ * most ST_FRAME_COST_SIDE pixels a side (the same camera), read back
+ * through a pixel buffer without waiting; a measure still running is
+ * dropped. st_frame_cost_poll gives the result once the GPU has it. */
+#define ST_FRAME_COST_SIDE 160
+int st_frame_cost_begin(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                        const st_render_params *rp);
+/* True once the measure begun last is in (then *out has it), false while
+ * it runs or when none does; never waits. */
+bool st_frame_cost_poll(st_frame *f, st_render_cost *out);
+/* Whether a measure is running. */
+bool st_frame_cost_running(const st_frame *f);
+/* Makes ready what drawing `rp` first needs (its program, the locations of
+ * its uniforms), by drawing one pixel of its cost view: for a caller that
+ * would rather spend that while it opens than in its first frame. */
+int st_frame_prepare(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                     const st_render_params *rp);
 
 /* The pixels of view `rp` (GL origin) that a change of the map over `texels`
  * can reach: the projected columns, grown by two texels, and with `shadows`

@@ -6,16 +6,33 @@
 #include "progress.h"
 #include "result.h"
 
+bool st_gpu_doc_poll(st_gpu_doc *gd)
+{
+    double ms, weight;
+    bool any = false;
+    while (gd->laps && st_gpu_lap_done(gd->laps, &ms, &weight)) {
+        gd->gpu_ms += ms;
+        gd->last_ms = ms;
+        any = true;
+    }
+    return any;
+}
+
 static int on_rebuilt(void *user, const st_doc *d, const st_doc_update *u)
 {
     st_gpu_doc *gd = user;
+    if (gd->time_later && !gd->laps && !(gd->laps = st_calloc(1, sizeof *gd->laps)))
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    st_gpu_doc_poll(gd);
     int rc = ST_OK;
     for (int k = 0; k < 4 && !rc; k++) {
         int sf = k / 2, r = k % 2;
         if (!gd->pyr[sf][r] || u->levels_changed[sf][r] < 0)
             continue;
         st_gpu_rebuild_info gi;
-        rc = st_gpu_pyramid_update(gd->pyr[sf][r], d->map, u->rects, u->levels_changed[sf][r], &gi);
+        rc = st_gpu_pyramid_update_lapped(gd->pyr[sf][r], d->map, u->rects,
+                                          u->levels_changed[sf][r],
+                                          gd->time_later ? gd->laps : NULL, &gi);
         gd->passes += (size_t)gi.passes;
         gd->gpu_ms += gi.gpu_ms;
     }
@@ -53,18 +70,42 @@ static bool on_holds(void *user, const st_doc *d, unsigned which)
  * pyramid of the map as of the last rebuild, or of its making if that came
  * later, and every change since is in the dirty tiles, which the next
  * rebuild reduces on both sides. */
+/* A fill's rows on their way: which rows of what, and the read. */
+struct st_gpu_doc_fill {
+    unsigned which;
+    int level;
+    st_gpu_read read;
+};
+
 static int on_fill_rows(void *user, const st_doc *d, unsigned which, int level, int y0, int y1,
-                        float *dst, int ch)
+                        float *dst, int ch, bool wait)
 {
     (void)d;
-    st_gpu_pyramid *p = holder(user, which);
+    st_gpu_doc *gd = user;
+    st_gpu_pyramid *p = holder(gd, which);
     if (!p)
         return st_fail(ST_ERR_UNSUPPORTED, "the GPU holds no copy to read back");
     st_gpu_target *t = which == ST_DOC_MAP ? st_gpu_pyramid_texels(p)
                        : level >= 0 && level < p->levels ? p->lv[level] : NULL;
     if (!t)
         return st_fail(ST_ERR_ARG, "the GPU pyramid has no level %d", level);
-    return st_gpu_target_read_rows(t, y0, y1, dst, ch);
+    /* the rows asked for before: copied out once they are here */
+    struct st_gpu_doc_fill *f = gd->fill;
+    if (f && f->read.fence && f->which == which && f->level == level && f->read.t == t &&
+        f->read.y0 == y0 && f->read.y1 == y1 && f->read.ch == ch) {
+        int rc = st_gpu_read_end(&f->read, wait, dst);
+        return rc == ST_GPU_READ_LATER ? ST_DOC_FILL_LATER : rc;
+    }
+    if (f)
+        st_gpu_read_drop(&f->read); /* other rows are wanted now */
+    if (wait)
+        return st_gpu_target_read_rows(t, y0, y1, dst, ch);
+    if (!f && !(f = gd->fill = st_calloc(1, sizeof *f)))
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    f->which = which;
+    f->level = level;
+    int rc = st_gpu_read_begin(t, y0, y1, ch, &f->read);
+    return rc ? rc : ST_DOC_FILL_LATER;
 }
 
 /* The twin of pyramid k (2 * surface + reduce): it shares level 0 and the
@@ -98,6 +139,8 @@ static size_t on_host_bytes(void *user, const st_doc *d, unsigned adding)
 static int sync(st_gpu_doc *gd, bool release)
 {
     st_doc *d = gd->doc;
+    if (gd->fill) /* its target may go now */
+        st_gpu_read_drop(&gd->fill->read);
     int making = 0;
     bool staying = false;
     for (int k = 0; k < 4; k++) {
@@ -169,8 +212,14 @@ void st_gpu_doc_destroy(st_gpu_doc **gdp)
     st_gpu_doc *gd = *gdp;
     if (gd->doc && gd->doc->listener.user == gd)
         st_doc_listen(gd->doc, NULL);
+    if (gd->fill)
+        st_gpu_read_drop(&gd->fill->read); /* before the targets it reads */
+    free(gd->fill);
     for (int k = 0; k < 4; k++)
         st_gpu_pyramid_destroy(&gd->pyr[k / 2][k % 2]);
+    if (gd->laps)
+        st_gpu_laps_free(gd->laps);
+    free(gd->laps);
     free(gd);
     *gdp = NULL;
 }

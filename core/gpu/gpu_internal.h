@@ -16,6 +16,20 @@ _Static_assert(ST_LEVELS <= ST_MAX_LEVELS && (1 << (ST_LEVELS - 1)) == ST_MAX_DI
 
 #define ST_SEARCH_VARIANTS 32
 
+/* The fragment shaders of the programs the GPU half builds (each with
+ * rect.vert), named once: where they are built, and where
+ * st_gpu_each_program lists them for a strict compiler. */
+#define ST_FRAG_REDUCE_GAP "pages.glsl+src.glsl+cover.glsl+reduce_gap.frag"
+#define ST_FRAG_REDUCE_PAPER "pages.glsl+src.glsl+reduce_paper.frag"
+#define ST_FRAG_BOUND "pages.glsl+src.glsl+cover.glsl+bound.frag"
+#define ST_FRAG_NORMALS "pages.glsl+src.glsl+normals.glsl+normals.frag"
+#define ST_FRAG_ATLAS "atlas.frag"
+#define ST_FRAG_TRACE "pages.glsl+search.glsl+raysearch.frag"
+#define ST_FRAG_RENDER "pages.glsl+search.glsl+normals.glsl+render.frag"
+#define ST_DEFINE_SRC_PAGES "#define ST_SRC_PAGES 1\n"
+#define ST_DEFINE_OWN_OUTPUTS "#define ST_OWN_OUTPUTS 1\n"
+#define ST_DEFINE_ATLAS_ALL "#define ST_ATLAS_ALL 1\n"
+
 /* Units of a paged texture's pages after its first: level 0's and the map
  * copy's for the search (after the pyramid, the leaf, the normals and the
  * inversion level), and a pass's source's (after its own unit 0). */
@@ -26,6 +40,8 @@ _Static_assert(ST_LEVELS <= ST_MAX_LEVELS && (1 << (ST_LEVELS - 1)) == ST_MAX_DI
 /* Texture units a public call may touch, and therefore saves and restores:
  * up to the leaf's last page. */
 #define ST_GPU_UNITS (ST_UNIT_LEAF_PAGES + 3)
+
+#define ST_GPU_UNIFORM_SLOTS 1024
 
 struct st_gpu {
     st_gl_context *ctx;
@@ -43,12 +59,20 @@ struct st_gpu {
     unsigned prog_normals[2], prog_bound[2]; /* [source in pages] */
     unsigned prog_atlas[2]; /* atlas.frag: [0] the channels the search needs, [1] all four */
     size_t texture_limit; /* level-0 textures over this many bytes are made in pages */
+    bool rest_state;      /* public calls leave the rest state (st_gpu_keep_state) */
     unsigned vao, vbo;
     float *verts;
     size_t verts_cap;
+    /* uniform locations, looked up once per program and name (st_gpu_uniform) */
+    struct st_gpu_uniform_slot {
+        unsigned prog;
+        int loc;
+        char name[24];
+    } uniforms[ST_GPU_UNIFORM_SLOTS];
 };
 
 struct st_gpu_target {
+    st_gpu *gpu;
     int w, h, attachments;
     /* 1, or 4 in pages: page i, texture tex[i] drawn through fbo[i], holds
      * st_gpu_page_rect(i) (a page that would be empty has neither); in one
@@ -123,13 +147,17 @@ struct st_gpu_normals {
  * blending, depth and scissor tests (saving turns the three off: every pass
  * here writes its fragments as they are). */
 typedef struct st_gpu_binds {
+    bool kept; /* saved (the caller's state is kept), else the rest state follows */
     int draw_fb, read_fb, program, active, viewport[4], vao, array_buffer;
-    int pack_align, unpack_align;
+    int pack_align, unpack_align, pack_rows, unpack_rows, pack_buffer;
     int tex[ST_GPU_UNITS];
     bool blend, depth, scissor;
 } st_gpu_binds;
-void st_gpu_binds_save(st_gpu_binds *b);
-void st_gpu_binds_restore(const st_gpu_binds *b);
+/* Once per public call: where the st_gpu keeps the caller's state
+ * (st_gpu_keep_state), save reads it and restore puts it back; else save
+ * reads nothing and restore leaves the rest state of gpu.h. */
+void st_gpu_binds_save(st_gpu *g, st_gpu_binds *b);
+void st_gpu_binds_restore(st_gpu *g, const st_gpu_binds *b);
 
 /* GPU time of what is drawn between begin and end: a GL_TIME_ELAPSED query
  * where the driver has timer queries, else the wall time up to glFinish. */
@@ -140,6 +168,38 @@ typedef struct st_gpu_timer {
 void st_gpu_timer_begin(st_gpu *g, st_gpu_timer *t);
 /* Returns milliseconds; *timed (may be NULL) says whether a query measured them. */
 double st_gpu_timer_end(st_gpu *g, st_gpu_timer *t, bool *timed);
+
+/* GPU time measured without waiting for it: a lap is a GL_TIME_ELAPSED
+ * query around some work, read once the GPU has its result, oldest first.
+ * Where the driver has no timer queries (or ST_GPU_LAPS laps wait), a lap
+ * measures nothing. Laps must not overlap each other or an st_gpu_timer. */
+#define ST_GPU_LAPS 8
+typedef struct st_gpu_laps {
+    unsigned query[ST_GPU_LAPS];
+    double weight[ST_GPU_LAPS];
+    int first, count;
+    bool running; /* between begin and end, with a query */
+} st_gpu_laps;
+void st_gpu_lap_begin(st_gpu *g, st_gpu_laps *l);
+/* Ends the lap begun last; `weight` goes with it (the pixels it drew, say). */
+void st_gpu_lap_end(st_gpu_laps *l, double weight);
+/* The oldest lap, when the GPU has its result: true with its milliseconds
+ * and weight. Asks GL twice at the most, and never waits. */
+bool st_gpu_lap_done(st_gpu_laps *l, double *ms, double *weight);
+/* Waits for every lap; returns their milliseconds summed. */
+double st_gpu_laps_wait(st_gpu_laps *l);
+void st_gpu_laps_free(st_gpu_laps *l);
+
+/* st_gpu_render_draw inside a public call that saved the state already. */
+int st_gpu_render_draw_unsaved(st_gpu *g, const st_map *m, st_gpu_pyramid *p,
+                               st_gpu_pyramid *paper, const st_render_params *rp,
+                               st_gpu_target *target, int vx, int vy, double *gpu_ms);
+
+/* st_gpu_pyramid_update, its time measured as a lap of `laps` (not waited
+ * for: info->gpu_ms stays 0) where `laps` is not NULL. */
+int st_gpu_pyramid_update_lapped(st_gpu_pyramid *p, const st_map *m,
+                                 const st_level_rects rects[ST_MAX_LEVELS], int top,
+                                 st_gpu_laps *laps, st_gpu_rebuild_info *info);
 
 /* Draws a w x h target in bands of 128 rows (short draws for GPU watchdogs)
  * with the bound program, timing them into *gpu_ms when it is not NULL. */
@@ -172,6 +232,23 @@ static inline st_gpu_target *st_gpu_pyramid_texels(const st_gpu_pyramid *p)
  * target in four. */
 int st_gpu_target_read_rows(st_gpu_target *t, int y0, int y1, float *out, int ch);
 int st_gpu_target_read_rgba(st_gpu_target *t, float *out);
+/* The same rows read without waiting: begin asks for them into a pixel
+ * buffer of the read's own, and end copies them out once a fence says
+ * they are there (with `wait`, it waits for them). A read holds the
+ * target; it must end or be dropped before the target goes. */
+typedef struct st_gpu_read {
+    st_gpu_target *t;
+    int y0, y1, ch;
+    unsigned pbo;
+    void *fence; /* GLsync; NULL: no read running */
+} st_gpu_read;
+int st_gpu_read_begin(st_gpu_target *t, int y0, int y1, int ch, st_gpu_read *r);
+/* ST_OK with the rows in `out`, ST_GPU_READ_LATER while they are on their
+ * way (without `wait`), or an error; a read that ended is over. */
+#define ST_GPU_READ_LATER 1
+int st_gpu_read_end(st_gpu_read *r, bool wait, float *out);
+/* Forgets the read (running or not) and frees its buffer. */
+void st_gpu_read_drop(st_gpu_read *r);
 /* The texels page i of t holds, in t's coordinates (empty for a page that
  * is not there). */
 st_rect st_gpu_page_rect(const st_gpu_target *t, int i);
@@ -179,11 +256,12 @@ st_rect st_gpu_page_rect(const st_gpu_target *t, int i);
  * sampler array `name`_p to them and `name`_split to where the pages split
  * (pages.glsl; page 0 is bound by the caller); nothing for a target in one
  * piece. Leaves unit 0 active. */
-void st_gpu_bind_pages(const st_gpu_target *t, unsigned prog, const char *name, int unit);
+void st_gpu_bind_pages(st_gpu *g, const st_gpu_target *t, unsigned prog, const char *name,
+                       int unit);
 /* The defines of a pass that reads `src` (src.glsl): ST_SRC_PAGES or none. */
 static inline const char *st_gpu_src_defines(const st_gpu_target *src)
 {
-    return src->pages > 1 ? "#define ST_SRC_PAGES 1\n" : NULL;
+    return src->pages > 1 ? ST_DEFINE_SRC_PAGES : NULL;
 }
 /* Draws rects, in t's texel coordinates, into t with the bound program, page
  * by page: each page's framebuffer and a viewport over it, with the page's
@@ -195,6 +273,8 @@ int st_gpu_target_draw_rects(st_gpu *g, st_gpu_target *t, const st_rect *r, int 
 /* The #defines that pick the search's variant for `p` (atlas channels,
  * surface model, leaf channels). */
 void st_gpu_search_defines(const st_gpu_pyramid *p, char *out, size_t n);
+/* The same for variant v (0 .. ST_SEARCH_VARIANTS - 1). */
+void st_gpu_search_variant_defines(int v, char *out, size_t n);
 
 /* The search program `vert`+`frag` in the variant that suits `p`. */
 int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag,
@@ -202,6 +282,12 @@ int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag,
                           unsigned *out);
 
 /* The uniforms of the search that come from the trace options. */
-void st_gpu_set_search_uniforms(unsigned prog, const st_trace_opts *o);
+void st_gpu_set_search_uniforms(st_gpu *g, unsigned prog, const st_trace_opts *o);
+
+/* The location of uniform `name` of program `prog`: asked of GL the first
+ * time only (a table in the st_gpu), so that a frame asks nothing. The
+ * st_gpu's programs are deleted only with it, so a location never outlives
+ * its program. */
+int st_gpu_uniform(st_gpu *g, unsigned prog, const char *name);
 
 #endif

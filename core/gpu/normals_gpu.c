@@ -26,21 +26,21 @@ static int run(st_gpu *g, st_gpu_normals *n, st_gpu_pyramid *p, float depth, con
     if (!*cached) {
         const char *src = st_gpu_src_defines(p->lv[0]);
         char def[128];
-        snprintf(def, sizeof def, "#define ST_OWN_OUTPUTS 1\n%s", src ? src : "");
-        int rc = st_shader_program("rect.vert", "pages.glsl+src.glsl+normals.glsl+normals.frag",
+        snprintf(def, sizeof def, "%s%s", ST_DEFINE_OWN_OUTPUTS, src ? src : "");
+        int rc = st_shader_program("rect.vert", ST_FRAG_NORMALS,
                                    def, cached);
         if (rc)
             return rc;
     }
     GLuint prog = *cached;
     glUseProgram(prog);
-    st_gpu_bind_pages(p->lv[0], prog, "u_src", ST_UNIT_SRC_PAGES);
+    st_gpu_bind_pages(g, p->lv[0], prog, "u_src", ST_UNIT_SRC_PAGES);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, p->lv[0]->tex[0]);
-    glUniform1i(glGetUniformLocation(prog, "u_src"), 0);
-    glUniform2i(glGetUniformLocation(prog, "u_map"), n->t->w, n->t->h);
-    glUniform1f(glGetUniformLocation(prog, "u_depth"), depth);
-    glUniform2f(glGetUniformLocation(prog, "u_size"), (float)n->t->w, (float)n->t->h);
+    glUniform1i(st_gpu_uniform(g, prog, "u_src"), 0);
+    glUniform2i(st_gpu_uniform(g, prog, "u_map"), n->t->w, n->t->h);
+    glUniform1f(st_gpu_uniform(g, prog, "u_depth"), depth);
+    glUniform2f(st_gpu_uniform(g, prog, "u_size"), (float)n->t->w, (float)n->t->h);
     glBindFramebuffer(GL_FRAMEBUFFER, n->t->fbo[0]);
     glViewport(0, 0, n->t->w, n->t->h);
     return st_gpu_draw_rects(g, r, count);
@@ -57,9 +57,9 @@ int st_gpu_normals_create(st_gpu *g, st_gpu_pyramid *p, float depth, st_gpu_norm
     int rc = st_gpu_target_create(g, &d, &n->t);
     if (!rc) {
         st_gpu_binds b;
-        st_gpu_binds_save(&b);
+        st_gpu_binds_save(g, &b);
         rc = run(g, n, p, depth, &(st_rect){0, 0, p->w[0], p->h[0]}, 1);
-        st_gpu_binds_restore(&b);
+        st_gpu_binds_restore(g, &b);
     }
     if (rc) {
         st_gpu_normals_destroy(&n);

@@ -50,15 +50,14 @@ static int use_reduce_program(st_gpu *g, st_reduce r, const st_gpu_target *src, 
     if (!*prog) {
         int rc = st_shader_program(
             "rect.vert",
-            r == ST_REDUCE_GAP ? "pages.glsl+src.glsl+cover.glsl+reduce_gap.frag"
-                               : "pages.glsl+src.glsl+reduce_paper.frag",
+            r == ST_REDUCE_GAP ? ST_FRAG_REDUCE_GAP : ST_FRAG_REDUCE_PAPER,
             st_gpu_src_defines(src), prog);
         if (rc)
             return rc;
-        g->reduce[r][paged].size = glGetUniformLocation(*prog, "u_size");
-        g->reduce[r][paged].src_size = glGetUniformLocation(*prog, "u_src_size");
+        g->reduce[r][paged].size = st_gpu_uniform(g, *prog, "u_size");
+        g->reduce[r][paged].src_size = st_gpu_uniform(g, *prog, "u_src_size");
         glUseProgram(*prog);
-        glUniform1i(glGetUniformLocation(*prog, "u_src"), 0); /* kept by the program */
+        glUniform1i(st_gpu_uniform(g, *prog, "u_src"), 0); /* kept by the program */
     }
     glUseProgram(*prog);
     *out = *prog;
@@ -85,7 +84,7 @@ static int compact(st_gpu_pyramid *p, int k, const st_rect *r, int n)
     bool all = p->channels == 4;
     unsigned *prog = &g->prog_atlas[all];
     if (!*prog) {
-        int rc = st_shader_program("rect.vert", "atlas.frag", all ? "#define ST_ATLAS_ALL 1\n" : NULL,
+        int rc = st_shader_program("rect.vert", ST_FRAG_ATLAS, all ? ST_DEFINE_ATLAS_ALL : NULL,
                                    prog);
         if (rc)
             return rc;
@@ -98,9 +97,9 @@ static int compact(st_gpu_pyramid *p, int k, const st_rect *r, int n)
     glUseProgram(*prog);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, src->tex[0]);
-    glUniform1i(glGetUniformLocation(*prog, "u_src"), 0);
-    glUniform2i(glGetUniformLocation(*prog, "u_off"), ox, oy);
-    glUniform2f(glGetUniformLocation(*prog, "u_size"), (float)dst->w, (float)dst->h);
+    glUniform1i(st_gpu_uniform(g, *prog, "u_src"), 0);
+    glUniform2i(st_gpu_uniform(g, *prog, "u_off"), ox, oy);
+    glUniform2f(st_gpu_uniform(g, *prog, "u_size"), (float)dst->w, (float)dst->h);
     glBindFramebuffer(GL_FRAMEBUFFER, dst->fbo[0]);
     glViewport(0, 0, dst->w, dst->h);
     int rc = st_gpu_draw_rects(g, moved, n);
@@ -149,19 +148,19 @@ static int bounds_pass(st_gpu_pyramid *p, const st_rect *r, int n)
     }
     unsigned *prog = &g->prog_bound[p->map->pages > 1];
     if (!*prog) {
-        int rc = st_shader_program("rect.vert", "pages.glsl+src.glsl+cover.glsl+bound.frag",
+        int rc = st_shader_program("rect.vert", ST_FRAG_BOUND,
                                    st_gpu_src_defines(p->map), prog);
         if (rc)
             return rc;
     }
     glUseProgram(*prog);
-    st_gpu_bind_pages(p->map, *prog, "u_src", ST_UNIT_SRC_PAGES);
+    st_gpu_bind_pages(g, p->map, *prog, "u_src", ST_UNIT_SRC_PAGES);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, p->map->tex[0]);
-    glUniform1i(glGetUniformLocation(*prog, "u_src"), 0);
-    glUniform2i(glGetUniformLocation(*prog, "u_map"), p->w[0], p->h[0]);
-    int rc = st_gpu_target_draw_rects(g, p->lv[0], r, n, glGetUniformLocation(*prog, "u_size"),
-                                      glGetUniformLocation(*prog, "u_origin"));
+    glUniform1i(st_gpu_uniform(g, *prog, "u_src"), 0);
+    glUniform2i(st_gpu_uniform(g, *prog, "u_map"), p->w[0], p->h[0]);
+    int rc = st_gpu_target_draw_rects(g, p->lv[0], r, n, st_gpu_uniform(g, *prog, "u_size"),
+                                      st_gpu_uniform(g, *prog, "u_origin"));
     glBindTexture(GL_TEXTURE_2D, 0);
     return rc;
 }
@@ -210,6 +209,7 @@ static int make_atlas(st_gpu_pyramid *p)
 
 void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog)
 {
+    st_gpu *g = p->gpu;
     GLint units[ST_LEVELS], lsize[2 * ST_LEVELS], off[2 * ST_LEVELS];
     for (int k = 0; k < ST_LEVELS; k++) {
         int kk = k < p->levels ? k : 0;
@@ -222,25 +222,25 @@ void st_gpu_bind_pyramid(st_gpu_pyramid *p, unsigned prog)
     if (p->map) {
         glActiveTexture(GL_TEXTURE0 + ST_LEVELS);
         glBindTexture(GL_TEXTURE_2D, p->map->tex[0]);
-        glUniform1i(glGetUniformLocation(prog, "u_leaf"), ST_LEVELS);
-        st_gpu_bind_pages(p->map, prog, "u_leaf", ST_UNIT_LEAF_PAGES);
+        glUniform1i(st_gpu_uniform(g, prog, "u_leaf"), ST_LEVELS);
+        st_gpu_bind_pages(g, p->map, prog, "u_leaf", ST_UNIT_LEAF_PAGES);
     }
-    st_gpu_bind_pages(p->lv[0], prog, "u_lv0", ST_UNIT_LV0_PAGES);
+    st_gpu_bind_pages(g, p->lv[0], prog, "u_lv0", ST_UNIT_LV0_PAGES);
     if (p->atlas) {
         glActiveTexture(GL_TEXTURE0);
         glBindTexture(GL_TEXTURE_2D, p->atlas->tex[0]);
-        glUniform1i(glGetUniformLocation(prog, "u_atlas"), 0);
-        glUniform2iv(glGetUniformLocation(prog, "u_off"), ST_LEVELS, off);
+        glUniform1i(st_gpu_uniform(g, prog, "u_atlas"), 0);
+        glUniform2iv(st_gpu_uniform(g, prog, "u_off"), ST_LEVELS, off);
     } else {
         for (int k = 0; k < p->levels; k++) {
             glActiveTexture(GL_TEXTURE0 + (GLenum)k);
             glBindTexture(GL_TEXTURE_2D, p->lv[k]->tex[0]);
         }
-        glUniform1iv(glGetUniformLocation(prog, "u_lv"), ST_LEVELS, units);
+        glUniform1iv(st_gpu_uniform(g, prog, "u_lv"), ST_LEVELS, units);
     }
-    glUniform2iv(glGetUniformLocation(prog, "u_lsize"), ST_LEVELS, lsize);
-    glUniform1i(glGetUniformLocation(prog, "u_levels"), p->levels);
-    glUniform2i(glGetUniformLocation(prog, "u_map"), p->w[0], p->h[0]);
+    glUniform2iv(st_gpu_uniform(g, prog, "u_lsize"), ST_LEVELS, lsize);
+    glUniform1i(st_gpu_uniform(g, prog, "u_levels"), p->levels);
+    glUniform2i(st_gpu_uniform(g, prog, "u_map"), p->w[0], p->h[0]);
 }
 
 /* Runs levels 1..top over rects, or over whole levels when rects is NULL,
@@ -265,7 +265,7 @@ static int reduce_levels(st_gpu_pyramid *p, const st_level_rects *rects, int top
         glUniform2i(g->reduce[p->desc.reduce][paged].src_size, p->w[k - 1], p->h[k - 1]);
         glBindFramebuffer(GL_FRAMEBUFFER, p->lv[k]->fbo[0]);
         glViewport(0, 0, p->w[k], p->h[k]);
-        st_gpu_bind_pages(p->lv[k - 1], prog, "u_src", ST_UNIT_SRC_PAGES);
+        st_gpu_bind_pages(g, p->lv[k - 1], prog, "u_src", ST_UNIT_SRC_PAGES);
         glBindTexture(GL_TEXTURE_2D, p->lv[k - 1]->tex[0]);
         rc = st_gpu_draw_rects(g, r, n);
         if (!rc)
@@ -594,13 +594,13 @@ static int pyramid_create_top(st_gpu *g, st_map *m, const st_gpu_pyramid_desc *d
     if (rc)
         return rc;
     st_gpu_binds b;
-    st_gpu_binds_save(&b);
+    st_gpu_binds_save(g, &b);
     st_progress_begin("building the pyramid on the GPU");
     rc = pyramid_create(g, m, desc, release, c, out);
     if (!rc && st_progress_shown())
         glFinish(); /* the stage's time is then the GPU's */
     st_progress_end(!rc);
-    st_gpu_binds_restore(&b);
+    st_gpu_binds_restore(g, &b);
     return rc;
 }
 
@@ -617,7 +617,7 @@ int st_gpu_pyramid_create_releasing(st_gpu *g, st_map *m, const st_gpu_pyramid_d
 }
 
 static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
-                          const st_level_rects rects[ST_MAX_LEVELS], int top,
+                          const st_level_rects rects[ST_MAX_LEVELS], int top, st_gpu_laps *laps,
                           st_gpu_rebuild_info *info)
 {
     /* texels that need more channels than the textures hold (a stroke that
@@ -639,7 +639,10 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
         rc = make_textures(p);
     }
     st_gpu_timer timer;
-    st_gpu_timer_begin(p->gpu, &timer);
+    if (laps)
+        st_gpu_lap_begin(p->gpu, laps);
+    else
+        st_gpu_timer_begin(p->gpu, &timer);
     if (remake) {
         if (!rc)
             rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
@@ -660,7 +663,10 @@ static int pyramid_update(st_gpu_pyramid *p, const st_map *m,
             rc = reduce_levels(p, rects, top, info);
     }
     info->tiles_uploaded = (size_t)rects[0].n;
-    info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
+    if (laps)
+        st_gpu_lap_end(laps, 0.0);
+    else
+        info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
     return rc;
 }
 
@@ -668,11 +674,18 @@ int st_gpu_pyramid_update(st_gpu_pyramid *p, const st_map *m,
                           const st_level_rects rects[ST_MAX_LEVELS], int top,
                           st_gpu_rebuild_info *info)
 {
+    return st_gpu_pyramid_update_lapped(p, m, rects, top, NULL, info);
+}
+
+int st_gpu_pyramid_update_lapped(st_gpu_pyramid *p, const st_map *m,
+                                 const st_level_rects rects[ST_MAX_LEVELS], int top,
+                                 st_gpu_laps *laps, st_gpu_rebuild_info *info)
+{
     memset(info, 0, sizeof *info);
     st_gpu_binds b;
-    st_gpu_binds_save(&b);
-    int rc = pyramid_update(p, m, rects, top, info);
-    st_gpu_binds_restore(&b);
+    st_gpu_binds_save(p->gpu, &b);
+    int rc = pyramid_update(p, m, rects, top, laps, info);
+    st_gpu_binds_restore(p->gpu, &b);
     return rc;
 }
 
@@ -680,14 +693,14 @@ int st_gpu_pyramid_rebuild_full(st_gpu_pyramid *p, const st_map *m, st_gpu_rebui
 {
     memset(info, 0, sizeof *info);
     st_gpu_binds b;
-    st_gpu_binds_save(&b);
+    st_gpu_binds_save(p->gpu, &b);
     st_gpu_timer timer;
     st_gpu_timer_begin(p->gpu, &timer);
     int rc = upload_rect(p, m, (st_rect){0, 0, m->w, m->h});
     if (!rc)
         rc = build_from_level0(p, info, false, true);
     info->gpu_ms = st_gpu_timer_end(p->gpu, &timer, &info->timed);
-    st_gpu_binds_restore(&b);
+    st_gpu_binds_restore(p->gpu, &b);
     return rc;
 }
 

@@ -10,9 +10,9 @@
 #include "alloc.h"
 #include "result.h"
 
-static void uniform_v3(GLuint prog, const char *name, const float v[3])
+static void uniform_v3(st_gpu *g, GLuint prog, const char *name, const float v[3])
 {
-    glUniform3f(glGetUniformLocation(prog, name), v[0], v[1], v[2]);
+    glUniform3f(st_gpu_uniform(g, prog, name), v[0], v[1], v[2]);
 }
 
 static void normalize3(float v[3])
@@ -140,7 +140,7 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     if (rp->view == ST_VIEW_INVERSIONS && !paper->lv[rp->inv_level])
         return st_fail(ST_ERR_NOMEM, "the GPU paper pyramid's textures are missing: making them "
                        "again failed (out of memory)");
-    int rc = st_gpu_search_program(g, p, "pages.glsl+search.glsl+normals.glsl+render.frag",
+    int rc = st_gpu_search_program(g, p, ST_FRAG_RENDER,
                                    g->prog_render, &prog);
     if (rc)
         return rc;
@@ -159,35 +159,35 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
         glActiveTexture(GL_TEXTURE0 + ST_LEVELS + 3);
         glBindTexture(GL_TEXTURE_2D, paper->lv[rp->inv_level]->tex[0]);
     }
-    glUniform1i(glGetUniformLocation(prog, "u_inv"), ST_LEVELS + 3);
-    glUniform1i(glGetUniformLocation(prog, "u_inv_shift"), inv ? rp->inv_level : -1);
-    st_gpu_set_search_uniforms(prog, &rp->opts);
+    glUniform1i(st_gpu_uniform(g, prog, "u_inv"), ST_LEVELS + 3);
+    glUniform1i(st_gpu_uniform(g, prog, "u_inv_shift"), inv ? rp->inv_level : -1);
+    st_gpu_set_search_uniforms(g, prog, &rp->opts);
     /* the rectangle drawn covers the viewport; the fragment shader measures
      * its pixels from the viewport's corner */
-    glUniform2f(glGetUniformLocation(prog, "u_size"), (float)rp->width, (float)rp->height);
-    glUniform2f(glGetUniformLocation(prog, "u_res"), (float)rp->width, (float)rp->height);
-    glUniform2f(glGetUniformLocation(prog, "u_origin"), (float)vx, (float)vy);
+    glUniform2f(st_gpu_uniform(g, prog, "u_size"), (float)rp->width, (float)rp->height);
+    glUniform2f(st_gpu_uniform(g, prog, "u_res"), (float)rp->width, (float)rp->height);
+    glUniform2f(st_gpu_uniform(g, prog, "u_origin"), (float)vx, (float)vy);
     float cam[3], right[3], up[3], fwd[3];
     st_camera_basis(m, rp, cam, right, up, fwd);
     const float deg = 3.14159265f / 180.0f;
     float light[3] = {cosf(rp->light_el * deg) * cosf(rp->light_az * deg),
                       cosf(rp->light_el * deg) * sinf(rp->light_az * deg), sinf(rp->light_el * deg)};
-    uniform_v3(prog, "u_cam", cam);
-    uniform_v3(prog, "u_right", right);
-    uniform_v3(prog, "u_up", up);
-    uniform_v3(prog, "u_fwd", fwd);
-    uniform_v3(prog, "u_light", light);
-    glUniform4f(glGetUniformLocation(prog, "u_cursor"), rp->cursor[0], rp->cursor[1], rp->cursor[2],
+    uniform_v3(g, prog, "u_cam", cam);
+    uniform_v3(g, prog, "u_right", right);
+    uniform_v3(g, prog, "u_up", up);
+    uniform_v3(g, prog, "u_fwd", fwd);
+    uniform_v3(g, prog, "u_light", light);
+    glUniform4f(st_gpu_uniform(g, prog, "u_cursor"), rp->cursor[0], rp->cursor[1], rp->cursor[2],
                 rp->cursor[3]);
     bool black = rp->cursor_rgb[0] + rp->cursor_rgb[1] + rp->cursor_rgb[2] == 0.0f;
-    glUniform3f(glGetUniformLocation(prog, "u_cursor_rgb"), black ? 1.0f : rp->cursor_rgb[0],
+    glUniform3f(st_gpu_uniform(g, prog, "u_cursor_rgb"), black ? 1.0f : rp->cursor_rgb[0],
                 black ? 0.9f : rp->cursor_rgb[1], black ? 0.2f : rp->cursor_rgb[2]);
-    glUniform1i(glGetUniformLocation(prog, "u_layer"), rp->layer < 0 || rp->layer > 3 ? 0 : rp->layer);
-    glUniform1f(glGetUniformLocation(prog, "u_tan"), tanf(22.5f * deg));
-    glUniform1f(glGetUniformLocation(prog, "u_depth"), m->depth);
-    glUniform1i(glGetUniformLocation(prog, "u_view"), (int)rp->view);
-    glUniform1i(glGetUniformLocation(prog, "u_shadows"), rp->shadows);
-    glUniform1f(glGetUniformLocation(prog, "u_iter_scale"), 8.0f * (float)p->levels);
+    glUniform1i(st_gpu_uniform(g, prog, "u_layer"), rp->layer < 0 || rp->layer > 3 ? 0 : rp->layer);
+    glUniform1f(st_gpu_uniform(g, prog, "u_tan"), tanf(22.5f * deg));
+    glUniform1f(st_gpu_uniform(g, prog, "u_depth"), m->depth);
+    glUniform1i(st_gpu_uniform(g, prog, "u_view"), (int)rp->view);
+    glUniform1i(st_gpu_uniform(g, prog, "u_shadows"), rp->shadows);
+    glUniform1f(st_gpu_uniform(g, prog, "u_iter_scale"), 8.0f * (float)p->levels);
     glViewport(vx, vy, rp->width, rp->height);
     st_rect all = {0, 0, rp->width, rp->height};
     rc = st_gpu_draw_region(g, st_rect_empty(rp->region) ? all
@@ -196,17 +196,22 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     return rc;
 }
 
+int st_gpu_render_draw_unsaved(st_gpu *g, const st_map *m, st_gpu_pyramid *p,
+                               st_gpu_pyramid *paper, const st_render_params *rp,
+                               st_gpu_target *target, int vx, int vy, double *gpu_ms)
+{
+    int rc = check_params(g, p, paper, rp);
+    return rc ? rc : render_draw(g, m, p, paper, rp, target, vx, vy, gpu_ms);
+}
+
 int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                        const st_render_params *rp, st_gpu_target *target, int vx, int vy,
                        double *gpu_ms)
 {
-    int rc = check_params(g, p, paper, rp);
-    if (rc)
-        return rc;
     st_gpu_binds b;
-    st_gpu_binds_save(&b);
-    rc = render_draw(g, m, p, paper, rp, target, vx, vy, gpu_ms);
-    st_gpu_binds_restore(&b);
+    st_gpu_binds_save(g, &b);
+    int rc = st_gpu_render_draw_unsaved(g, m, p, paper, rp, target, vx, vy, gpu_ms);
+    st_gpu_binds_restore(g, &b);
     return rc;
 }
 

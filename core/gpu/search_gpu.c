@@ -20,6 +20,33 @@ static int search_variant(const st_gpu_pyramid *p)
 
 void st_gpu_search_defines(const st_gpu_pyramid *p, char *out, size_t n)
 {
+    st_gpu_search_variant_defines(search_variant(p), out, n);
+}
+
+void st_gpu_each_program(void (*fn)(const char *vert, const char *frag, const char *defines,
+                                    void *user),
+                         void *user)
+{
+    static const char *const paged[] = {ST_FRAG_REDUCE_GAP, ST_FRAG_REDUCE_PAPER, ST_FRAG_BOUND,
+                                        ST_FRAG_NORMALS};
+    char def[256];
+    for (int i = 0; i < 4; i++)
+        for (int pages = 0; pages < 2; pages++) {
+            snprintf(def, sizeof def, "%s%s", i == 3 ? ST_DEFINE_OWN_OUTPUTS : "",
+                     pages ? ST_DEFINE_SRC_PAGES : "");
+            fn("rect.vert", paged[i], def[0] ? def : NULL, user);
+        }
+    fn("rect.vert", ST_FRAG_ATLAS, NULL, user);
+    fn("rect.vert", ST_FRAG_ATLAS, ST_DEFINE_ATLAS_ALL, user);
+    for (int v = 0; v < ST_SEARCH_VARIANTS; v++) {
+        st_gpu_search_variant_defines(v, def, sizeof def);
+        fn("rect.vert", ST_FRAG_TRACE, def, user);
+        fn("rect.vert", ST_FRAG_RENDER, def, user);
+    }
+}
+
+void st_gpu_search_variant_defines(int v, char *out, size_t n)
+{
     static const char *const defines[4] = {
         "#define ST_CHANNELS 4\n", "#define ST_ATLAS 1\n#define ST_CHANNELS 4\n",
         "#define ST_ATLAS 1\n#define ST_CHANNELS 2\n", "#define ST_ATLAS 1\n#define ST_CHANNELS 1\n"};
@@ -28,7 +55,6 @@ void st_gpu_search_defines(const st_gpu_pyramid *p, char *out, size_t n)
                                         "#define ST_LEAF_CHANNELS 4\n",
                                         "#define ST_LEAF_CHANNELS 2\n",
                                         "#define ST_LEAF_CHANNELS 1\n"};
-    int v = search_variant(p);
     bool smooth = v & 4;
     snprintf(out, n, "%s%s%s%s%s", defines[v % 4], smooth ? "#define ST_SMOOTH 1\n" : "",
              smooth ? leaf[v % 4] : "", v & 8 ? "#define ST_LV0_PAGES 1\n" : "",
@@ -57,20 +83,20 @@ int st_gpu_search_program(st_gpu *g, st_gpu_pyramid *p, const char *frag,
     return ST_OK;
 }
 
-void st_gpu_set_search_uniforms(unsigned prog, const st_trace_opts *o)
+void st_gpu_set_search_uniforms(st_gpu *g, unsigned prog, const st_trace_opts *o)
 {
-    glUniform1i(glGetUniformLocation(prog, "u_method"), (int)o->method);
-    glUniform1i(glGetUniformLocation(prog, "u_cap"),
+    glUniform1i(st_gpu_uniform(g, prog, "u_method"), (int)o->method);
+    glUniform1i(st_gpu_uniform(g, prog, "u_cap"),
                 o->max_iter > 0 ? o->max_iter : ST_TRACE_DEFAULT_CAP);
-    glUniform1i(glGetUniformLocation(prog, "u_linear"), st_trace_linear(o));
-    glUniform1i(glGetUniformLocation(prog, "u_binary"), st_trace_binary(o));
+    glUniform1i(st_gpu_uniform(g, prog, "u_linear"), st_trace_linear(o));
+    glUniform1i(st_gpu_uniform(g, prog, "u_binary"), st_trace_binary(o));
 }
 
 static int trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, const float dir[3],
                       float start, int gw, int gh, float *hits, double *gpu_ms)
 {
     GLuint prog;
-    int rc = st_gpu_search_program(g, p, "pages.glsl+search.glsl+raysearch.frag", g->prog_trace, &prog);
+    int rc = st_gpu_search_program(g, p, ST_FRAG_TRACE, g->prog_trace, &prog);
     st_gpu_target *t = NULL;
     st_gpu_target_desc d = {.width = gw, .height = gh, .format = ST_GPU_RGBA32F};
     if (!rc)
@@ -79,11 +105,11 @@ static int trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
         glBindFramebuffer(GL_FRAMEBUFFER, t->fbo[0]);
         glUseProgram(prog);
         st_gpu_bind_pyramid(p, prog);
-        glUniform2i(glGetUniformLocation(prog, "u_grid"), gw, gh);
-        glUniform3f(glGetUniformLocation(prog, "u_dir"), dir[0], dir[1], dir[2]);
-        glUniform1f(glGetUniformLocation(prog, "u_start"), start);
-        st_gpu_set_search_uniforms(prog, opts);
-        glUniform2f(glGetUniformLocation(prog, "u_size"), (float)gw, (float)gh);
+        glUniform2i(st_gpu_uniform(g, prog, "u_grid"), gw, gh);
+        glUniform3f(st_gpu_uniform(g, prog, "u_dir"), dir[0], dir[1], dir[2]);
+        glUniform1f(st_gpu_uniform(g, prog, "u_start"), start);
+        st_gpu_set_search_uniforms(g, prog, opts);
+        glUniform2f(st_gpu_uniform(g, prog, "u_size"), (float)gw, (float)gh);
         glViewport(0, 0, gw, gh);
         rc = st_gpu_draw_bands(g, gw, gh, gpu_ms);
     }
@@ -107,9 +133,9 @@ int st_gpu_trace_grid(st_gpu *g, st_gpu_pyramid *p, const st_trace_opts *opts, c
         return st_fail(ST_ERR_ARG, "a %s trace needs the %s model's pyramid",
                        st_surface_name(opts->surface), st_surface_name(opts->surface));
     st_gpu_binds b;
-    st_gpu_binds_save(&b);
+    st_gpu_binds_save(g, &b);
     int rc = trace_grid(g, p, opts, dir, start, gw, gh, hits, gpu_ms);
-    st_gpu_binds_restore(&b);
+    st_gpu_binds_restore(g, &b);
     if (rc)
         return rc;
     st_trace_stats s = {0};

@@ -86,12 +86,40 @@ int st_shader_source(const char *names, const char *defines, char **out)
     return rc;
 }
 
+void st_shader_write(const char *dir, const char *names, bool vertex, const char *src)
+{
+    unsigned h = 2166136261u;
+    for (const char *c = src; *c; c++)
+        h = (h ^ (unsigned char)*c) * 16777619u;
+    char name[256], path[4096];
+    snprintf(name, sizeof name, "%s", names);
+    for (char *c = name; *c; c++)
+        if (*c == '+' || *c == '.')
+            *c = '_';
+    snprintf(path, sizeof path, "%s/%s-%08x.%s", dir, name, h, vertex ? "vert" : "frag");
+    FILE *f = fopen(path, "wx"); /* once: an existing one is the same text */
+    if (f) {
+        fputs(src, f);
+        fclose(f);
+    }
+}
+
+/* With $STRATA_SHADER_DUMP naming a folder, every source compiled is
+ * written there too (tests/test_glsl.sh). */
+static void dump(const char *names, GLenum type, const char *src)
+{
+    const char *dir = getenv("STRATA_SHADER_DUMP");
+    if (dir && *dir)
+        st_shader_write(dir, names, type == GL_VERTEX_SHADER, src);
+}
+
 static int compile(const char *names, GLenum type, const char *defines, GLuint *out)
 {
     char *all;
     int rc = st_shader_source(names, defines, &all);
     if (rc)
         return rc;
+    dump(names, type, all);
     GLuint sh = glCreateShader(type);
     const char *parts[1] = {all};
     glShaderSource(sh, 1, parts, NULL);

@@ -8,6 +8,8 @@
 #ifndef ST_GPU_SHADER_H
 #define ST_GPU_SHADER_H
 
+#include <stdbool.h>
+
 typedef struct st_embedded_shader {
     const char *name;
     const char *source;
@@ -27,5 +29,12 @@ int st_shader_program(const char *vert, const char *frag, const char *defines, u
  * (may be NULL), then the files of `names` ('+'-joined) without their own
  * #version lines. Needs no GL context. Errors: ST_ERR_NOFILE, ST_ERR_NOMEM. */
 int st_shader_source(const char *names, const char *defines, char **out);
+
+/* Writes `src` (a vertex or fragment shader made from `names`) into folder
+ * `dir` as NAMES-HASH.vert or .frag, the hash being of the text, unless a
+ * file of that name is there: for a strict compiler's check. Every shader
+ * compiled is written so where $STRATA_SHADER_DUMP names a folder. Errors
+ * are ignored (a check of the folder finds what is missing). */
+void st_shader_write(const char *dir, const char *names, bool vertex, const char *src);
 
 #endif

@@ -1,5 +1,6 @@
 /* Render targets: a texture (or two) and a framebuffer, checked once. */
 #include <glad/gl.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -66,6 +67,7 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
     st_gpu_target *t = st_calloc(1, sizeof *t);
     if (!t)
         return st_fail(ST_ERR_NOMEM, "out of memory");
+    t->gpu = g;
     t->w = d->width;
     t->h = d->height;
     t->attachments = n;
@@ -109,9 +111,9 @@ static int target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target *
 int st_gpu_target_create(st_gpu *g, const st_gpu_target_desc *d, st_gpu_target **out)
 {
     st_gpu_binds b;
-    st_gpu_binds_save(&b);
+    st_gpu_binds_save(g, &b);
     int rc = target_create(g, d, out);
-    st_gpu_binds_restore(&b);
+    st_gpu_binds_restore(g, &b);
     return rc;
 }
 
@@ -188,8 +190,7 @@ static int upload_bands(unsigned tex, int x, int y, st_rect r, const float *src,
 
 int st_gpu_target_upload(st_gpu_target *t, st_rect r, const float *src, int stride, int ch)
 {
-    GLint row_length;
-    glGetIntegerv(GL_UNPACK_ROW_LENGTH, &row_length);
+    /* within a public call, whose save keeps the caller's row length */
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
     int rc = ST_OK, tc = target_channels(t);
@@ -212,12 +213,12 @@ int st_gpu_target_upload(st_gpu_target *t, st_rect r, const float *src, int stri
                         GL_FLOAT, from);
         glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
     }
-    glPixelStorei(GL_UNPACK_ROW_LENGTH, row_length);
     glBindTexture(GL_TEXTURE_2D, 0);
     return rc;
 }
 
 static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out, int ch);
+static int read_rows_to(st_gpu_target *t, int i, int y0, int y1, void *out, unsigned pbo, int ch);
 
 int st_gpu_target_read_rows(st_gpu_target *t, int y0, int y1, float *out, int ch)
 {
@@ -242,18 +243,81 @@ int st_gpu_target_read(st_gpu_target *t, int i, void *out)
     return read_rows(t, i, 0, t->h, out, target_channels(t));
 }
 
+static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out, int ch)
+{
+    return read_rows_to(t, i, y0, y1, out, 0, ch);
+}
+
+int st_gpu_read_begin(st_gpu_target *t, int y0, int y1, int ch, st_gpu_read *r)
+{
+    st_gpu_read_drop(r);
+    if (y0 < 0 || y1 > t->h || y0 > y1)
+        return st_fail(ST_ERR_ARG, "rows %d to %d of a target of %d", y0, y1, t->h);
+    int c = target_channels(t);
+    *r = (st_gpu_read){.t = t, .y0 = y0, .y1 = y1, .ch = ch};
+    glGenBuffers(1, &r->pbo);
+    int rc = read_rows_to(t, 0, y0, y1, NULL, r->pbo, ch < c ? ch : c);
+    if (!rc && !(r->fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0)))
+        rc = st_fail(ST_ERR_UNSUPPORTED, "the GPU made no fence for a read-back");
+    if (rc)
+        st_gpu_read_drop(r);
+    else
+        glFlush(); /* on its way, without waiting */
+    return rc;
+}
+
+int st_gpu_read_end(st_gpu_read *r, bool wait, float *out)
+{
+    if (!r->fence)
+        return st_fail(ST_ERR_ARG, "no read-back is running");
+    GLenum s = glClientWaitSync(r->fence, wait ? GL_SYNC_FLUSH_COMMANDS_BIT : 0,
+                                wait ? GL_TIMEOUT_IGNORED : 0);
+    if (s == GL_TIMEOUT_EXPIRED)
+        return ST_GPU_READ_LATER;
+    int c = target_channels(r->t), got = r->ch < c ? r->ch : c, rc = ST_OK;
+    size_t n = (size_t)r->t->w * (size_t)(r->y1 - r->y0), bytes = n * (size_t)got * sizeof(float);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, r->pbo);
+    const void *px = s == GL_WAIT_FAILED ? NULL
+                     : glMapBufferRange(GL_PIXEL_PACK_BUFFER, 0, (GLsizeiptr)bytes, GL_MAP_READ_BIT);
+    if (px) {
+        memcpy(out, px, bytes);
+        glUnmapBuffer(GL_PIXEL_PACK_BUFFER);
+        if (got < r->ch) /* spread from the back, absent channels 0 */
+            st_texels_convert(out, n, got, r->ch);
+    } else {
+        rc = st_fail(ST_ERR_UNSUPPORTED, "reading back a %dx%d render target failed", r->t->w,
+                     r->t->h);
+    }
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    st_gpu_read_drop(r);
+    return rc;
+}
+
+void st_gpu_read_drop(st_gpu_read *r)
+{
+    if (r->fence)
+        glDeleteSync(r->fence);
+    if (r->pbo)
+        glDeleteBuffers(1, &r->pbo);
+    *r = (st_gpu_read){0};
+}
+
 /* Rows [y0, y1) of attachment i in its first ch channels (1, 2 or 4; at most
  * the target's), in the target's type: float, or bytes for RGBA8; each page
- * into its own columns of the rows. */
-static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out, int ch)
+ * into its own columns of the rows: into `out`, or, where `pbo` is not 0,
+ * into that pixel buffer (made big enough), from its start. */
+static int read_rows_to(st_gpu_target *t, int i, int y0, int y1, void *out, unsigned pbo, int ch)
 {
     size_t texel = (size_t)ch * (t->format == ST_GPU_RGBA8 ? 1 : sizeof(float));
     st_gpu_binds b;
-    st_gpu_binds_save(&b);
+    st_gpu_binds_save(t->gpu, &b);
+    if (pbo) {
+        glBindBuffer(GL_PIXEL_PACK_BUFFER, pbo);
+        glBufferData(GL_PIXEL_PACK_BUFFER,
+                     (GLsizeiptr)((size_t)t->w * (size_t)(y1 - y0) * texel), NULL, GL_STREAM_READ);
+    }
     while (glGetError() != GL_NO_ERROR) {
     }
-    GLint row_length;
-    glGetIntegerv(GL_PACK_ROW_LENGTH, &row_length);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glPixelStorei(GL_PACK_ROW_LENGTH, t->w);
     for (int pg = 0; pg < t->pages; pg++) {
@@ -262,25 +326,35 @@ static int read_rows(st_gpu_target *t, int i, int y0, int y1, void *out, int ch)
             continue;
         glBindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo[pg]);
         glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)i);
-        unsigned char *o = (unsigned char *)out +
-                           ((size_t)(s.y0 - y0) * (size_t)t->w + (size_t)s.x0) * texel;
+        size_t at = ((size_t)(s.y0 - y0) * (size_t)t->w + (size_t)s.x0) * texel;
+        /* an offset into the pixel buffer, or a pointer into out */
+        void *o = pbo ? (void *)(uintptr_t)at : (void *)((unsigned char *)out + at);
         glReadPixels(0, s.y0 - page.y0, s.x1 - s.x0, s.y1 - s.y0, channel_layouts[ch],
                      types[t->format], o);
         glReadBuffer(GL_COLOR_ATTACHMENT0);
     }
-    glPixelStorei(GL_PACK_ROW_LENGTH, row_length);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
     int rc = glGetError() == GL_NO_ERROR
                  ? ST_OK
                  : st_fail(ST_ERR_UNSUPPORTED, "reading back a %dx%d render target failed", t->w,
                            t->h);
-    st_gpu_binds_restore(&b);
+    st_gpu_binds_restore(t->gpu, &b);
     return rc;
+}
+
+/* The read framebuffer a blit found, to put back: asked of GL only where
+ * the st_gpu keeps the caller's state. */
+static GLint read_fb_before(const st_gpu_target *t)
+{
+    GLint read_fb = 0;
+    if (!t->gpu->rest_state)
+        glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read_fb);
+    return read_fb;
 }
 
 void st_gpu_target_blit(st_gpu_target *t, int x, int y, int w, int h)
 {
-    GLint read_fb;
-    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read_fb);
+    GLint read_fb = read_fb_before(t);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo[0]);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glBlitFramebuffer(0, 0, t->w, t->h, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
@@ -295,8 +369,7 @@ void st_gpu_target_bind(st_gpu_target *t)
 
 void st_gpu_target_blit_part(st_gpu_target *t, st_rect src, int x, int y)
 {
-    GLint read_fb;
-    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read_fb);
+    GLint read_fb = read_fb_before(t);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, t->fbo[0]);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glBlitFramebuffer(src.x0, src.y0, src.x1, src.y1, x + src.x0, y + src.y0, x + src.x1,
