@@ -37,8 +37,6 @@
         return n;                                                                                  \
     }                                                                                              \
                                                                                                    \
-    static T poly##SFX(T A, T B, T C, T s) { return (A * s + B) * s + C; }                        \
-                                                                                                   \
     /* one interpolated block: top channel ct, bottom cb */                                        \
     static void block_first##SFX(const P *q, int ct, int cb, T u0, T v0, T h0, T dx, T dy, T dz,   \
                                  T L, T *best, int *surf)                                          \
@@ -59,19 +57,16 @@
             *surf = -1;                                                                            \
             return;                                                                                \
         }                                                                                          \
+        /* above the top (the bottom lies below it), the ray enters through                        \
+         * the top, at the first root of top - h; below the bottom, through                        \
+         * the bottom: one quadratic, whose first root in [0, L] is the entry */                   \
+        bool above = Ct < (T)0;                                                                    \
         T r[2];                                                                                    \
-        int n = roots_in##SFX(At, Bt, Ct, L, r);                                                   \
-        for (int k = 0; k < n; k++)                                                                \
-            if (r[k] < *best && poly##SFX(Ab, Bb, Cb, r[k]) >= (T)0) {                             \
-                *best = r[k];                                                                      \
-                *surf = ct;                                                                        \
-            }                                                                                      \
-        n = roots_in##SFX(Ab, Bb, Cb, L, r);                                                       \
-        for (int k = 0; k < n; k++)                                                                \
-            if (r[k] < *best && poly##SFX(At, Bt, Ct, r[k]) >= (T)0) {                             \
-                *best = r[k];                                                                      \
-                *surf = cb;                                                                        \
-            }                                                                                      \
+        int n = above ? roots_in##SFX(At, Bt, Ct, L, r) : roots_in##SFX(Ab, Bb, Cb, L, r);          \
+        if (n > 0 && r[0] < *best) {                                                               \
+            *best = r[0];                                                                          \
+            *surf = above ? ct : cb;                                                               \
+        }                                                                                          \
     }                                                                                              \
                                                                                                    \
     T st_leaf_first##SFX(const P *q, T u0, T v0, T h0, T dx, T dy, T dz, T L, int *surf)           \

@@ -234,8 +234,10 @@ void main()
         float se = min(min(sx, sy), sz) * (1.0 - 1e-5);
         if (se > 1e-3 && lt.z > 0.0) {
             vec3 e = q + lt * se;
+            g_tmax = se * (1.0 - 2e-3) - 2e-3; /* what lies before q, and only that */
             float ts = trace_any(e, -lt, shadow_iters);
-            if (ts >= 0.0 && ts < se * (1.0 - 2e-3) - 2e-3)
+            g_tmax = INF;
+            if (ts >= 0.0)
                 diffuse = 0.0;
         }
     }

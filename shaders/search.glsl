@@ -33,6 +33,11 @@ uniform int u_binary;
 
 float INF = uintBitsToFloat(0x7f800000u);
 float g_h0 = 1.0;
+// Where the search ends, as a miss, if it has found nothing before: a shadow
+// ray needs to know only whether something lies before the point it lights.
+// INF for every other ray, which is what core/trace.c searches (it has no
+// such end).
+float g_tmax = INF;
 int g_fetches = 0; // texels read by the searches so far (st_hit.fetches)
 
 vec4 fetch(int k, ivec2 p)
@@ -231,8 +236,6 @@ int roots_in(float A, float B, float C, float L, out float r0, out float r1)
     return n;
 }
 
-float poly(float A, float B, float C, float s) { return (A * s + B) * s + C; }
-
 // One interpolated block: its top has coefficients (at, bt, ct, et) and range
 // max hmax, its bottom (ab, bb, cbt, eb) and range min hmin. Lowers best to
 // the first s in [0, L] inside it (block_first in core/trace.c).
@@ -254,24 +257,15 @@ void block_first(float at, float bt, float ct, float et, float hmax, float ab, f
         surf = -1;
         return;
     }
+    // above the top (the bottom lies below it), the ray enters through the
+    // top, at the first root of top - h; below the bottom, through the
+    // bottom: one quadratic, whose first root in [0, L] is the entry
+    bool above = Ct < 0.0;
     float r0, r1;
-    int n = roots_in(At, Bt, Ct, L, r0, r1);
-    if (n > 0 && r0 < best && poly(Ab, Bb, Cb, r0) >= 0.0) {
+    int n = above ? roots_in(At, Bt, Ct, L, r0, r1) : roots_in(Ab, Bb, Cb, L, r0, r1);
+    if (n > 0 && r0 < best) {
         best = r0;
-        surf = st;
-    }
-    if (n > 1 && r1 < best && poly(Ab, Bb, Cb, r1) >= 0.0) {
-        best = r1;
-        surf = st;
-    }
-    n = roots_in(Ab, Bb, Cb, L, r0, r1);
-    if (n > 0 && r0 < best && poly(At, Bt, Ct, r0) >= 0.0) {
-        best = r0;
-        surf = st + 1;
-    }
-    if (n > 1 && r1 < best && poly(At, Bt, Ct, r1) >= 0.0) {
-        best = r1;
-        surf = st + 1;
+        surf = above ? st : st + 1;
     }
 }
 
@@ -379,7 +373,7 @@ bool relief_inside(float x, float y, float h)
 float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
 {
     float ox = org.x, oy = org.y, dx = d.x, dy = d.y, dz = d.z;
-    float tvert = vertical_exit(g_h0, dz);
+    float tvert = min(vertical_exit(g_h0, dz), g_tmax);
     float tend = min(tvert, min(map_exit(ox, dx, u_map.x), map_exit(oy, dy, u_map.y)));
     int sx = dx > 0.0 ? 1 : -1, sy = dy > 0.0 ? 1 : -1;
     int top = u_levels - 1;
@@ -508,6 +502,7 @@ float trace_relief(vec3 org, vec3 d, out int iters)
     float span = vertical_exit(g_h0, d.z);
     if (d.z == 0.0)
         span = min(map_exit(org.x, d.x, u_map.x), map_exit(org.y, d.y, u_map.y));
+    span = min(span, g_tmax);
     float dt = span / float(u_linear);
     float tprev = 0.0, tin = -1.0;
     int it = 0;
