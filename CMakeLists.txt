@@ -145,7 +145,8 @@ add_library(strata_args STATIC cli/args.c)
 target_include_directories(strata_args PUBLIC cli)
 target_link_libraries(strata_args PUBLIC strata_headless)
 
-add_library(strata_bench STATIC bench/bench.c bench/report.c bench/soak.c bench/scale.c)
+add_library(strata_bench STATIC bench/bench.c bench/report.c bench/soak.c bench/scale.c
+            bench/views.c)
 target_link_libraries(strata_bench PRIVATE strata_args)
 target_compile_definitions(strata_bench PRIVATE STRATA_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
 

@@ -607,5 +607,7 @@ int st_cmd_bench(int argc, char **argv)
         return st_bench_soak(argc - 1, argv + 1);
     if (argc >= 1 && !strcmp(argv[0], "methods"))
         return bench_methods(argc - 1, argv + 1);
+    if (argc >= 1 && !strcmp(argv[0], "views"))
+        return st_bench_views(argc - 1, argv + 1);
     return st_cmd_bench_report(argc, argv);
 }

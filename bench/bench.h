@@ -24,6 +24,9 @@ int st_bench_scale(int argc, char **argv);
 /* The sub-benchmarks the report runs. */
 int st_bench_rebuild(int argc, char **argv);
 int st_bench_frames(int argc, char **argv);
+/* What the views users have cost, and how exact they are (views.csv,
+ * views_scale.csv). */
+int st_bench_views(int argc, char **argv);
 /* Random strokes with the GPU pyramids checked after each (not in the report). */
 int st_bench_soak(int argc, char **argv);
 

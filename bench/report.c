@@ -303,7 +303,15 @@ int st_cmd_bench_report(int argc, char **argv)
                   "-o", (char *)dir, "--backend", (char *)backend, NULL};
     char *fr[] = {"--map", quick ? "256,1024" : "512,1024,2048,4096", "--view", (char *)views,
                   "-o", (char *)dir, "--backend", (char *)backend, NULL};
-    if (st_bench_rebuild(nb, rb) || st_bench_frames(nb, fr))
+    char *vw[] = {"-o", (char *)dir, quick ? "--quick" : NULL, NULL, NULL, NULL};
+    if (backend) {
+        vw[quick ? 3 : 2] = "--backend";
+        vw[quick ? 4 : 3] = (char *)backend;
+    }
+    int nv = 0;
+    while (vw[nv])
+        nv++;
+    if (st_bench_rebuild(nb, rb) || st_bench_frames(nb, fr) || st_bench_views(nv, vw))
         return 1;
     char els_list[64] = "", sizes_list[64], views_list[64];
     for (int i = 0; i < nel; i++)
@@ -318,9 +326,10 @@ int st_cmd_bench_report(int argc, char **argv)
     rc = gnuplot(dir, machine, els_list, sizes_list, views_list);
     if (rc)
         return st_cmd_error(cmd);
-    printf("wrote %s: accuracy.csv, summary.csv, elevation.csv, rebuild.csv, frames.csv and the "
-           "charts error_vs_iterations_el*, error_vs_ms_el*, error_vs_elevation, rebuild_vs_area, "
-           "frame_vs_map (.png and .svg)\n",
+    printf("wrote %s: accuracy.csv, summary.csv, elevation.csv, rebuild.csv, frames.csv, "
+           "views.csv, views_scale.csv and the charts error_vs_iterations_el*, error_vs_ms_el*, "
+           "error_vs_elevation, rebuild_vs_area, frame_vs_map, views_cost, views_scale (.png and "
+           ".svg)\n",
            dir);
     return 0;
 }

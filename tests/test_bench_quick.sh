@@ -24,6 +24,18 @@ check "awk -F, '\$5 ~ /^maxmin(-paper)?\$/ && (\$8 > 0 || \$9 > 0) { exit 1 }' $
 check "awk -F, '\$5 == \"maxmin-naive\" && \$8 > 0 { f = 1 } END { exit !f }' $T/accuracy.csv"
 check "awk -F, '\$5 ~ /^relief/ && \$8 > 1 { f = 1 } END { exit !f }' $T/accuracy.csv"
 check "awk -F, '\$1 == \"smooth\" { s = 1 } \$1 == \"columns\" { c = 1 } END { exit !(s && c) }' $T/accuracy.csv"
+# bench views: a row per scene, view, surface model and method, and the
+# default scene over two sizes; the exact methods agree with the reference
+# on the camera rays, rising ones too, and never see through or stop at
+# the cap
+check "[[ \$(wc -l <$T/views.csv) -eq 501 && \$(wc -l <$T/views_scale.csv) -eq 25 ]]"
+check "[[ \$(cut -d, -f5 $T/views.csv | sort -u | wc -l) -eq 11 ]]"
+check "awk -F, 'NR > 1 && \$4 ~ /^maxmin(-paper)?\$/ && (\$15 < 99.9 || \$17 < 99.9 || \$18 > 0 || \$20 > 0 || \$13 > 0) { exit 1 }' $T/views.csv"
+check "awk -F, 'NR > 1 && \$16 > 0 { f = 1 } END { exit !f }' $T/views.csv"
+check "awk -F, 'NR > 1 && (\$7 <= 0 || \$8 <= 0 || \$12 < \$8) { exit 1 }' $T/views.csv"
+for c in views_cost views_scale; do
+    check "[[ \$(stat -c %s $T/$c.png) -gt 5000 && -s $T/$c.svg ]]"
+done
 # bench scale: a row per size, kind and command, a compression table, a chart
 check 'env -u DISPLAY "$S" bench scale --size 64,96 -o "$T/scale" >"$T/scale.txt" 2>&1'
 check 'grep -q "no DISPLAY: the editor is not measured" "$T/scale.txt"'
