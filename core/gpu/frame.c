@@ -29,7 +29,7 @@
 
 #define FRAME_LEVELS 4   /* full, half, quarter, eighth */
 #define BAND 32          /* full-resolution rows drawn at a time while refining */
-#define MOTION_MS 25.0   /* what a new view may take, drawn at once */
+#define MOTION_MS 10.0   /* what a new view may take on the GPU, drawn at once */
 #define GUESS_NS 200.0   /* a pixel's cost before any is measured (llvmpipe's, about) */
 
 struct st_frame {
@@ -291,9 +291,10 @@ static int frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_
         f->pending = (st_rect){0, 0, 0, 0};
     }
     /* refine the full resolution while the budget lasts, by what the pixels
-     * cost lately */
+     * cost lately; not in the update of a new view (a moving camera draws
+     * only the reduced view, and refines once it stops) */
     while (!rc && refining) {
-        if (info->drawn && spent_ms(f, px, t0) >= budget_ms)
+        if (info->drawn && (new_view || spent_ms(f, px, t0) >= budget_ms))
             break;
         st_rect band = {0, f->next_row, f->w[0], f->next_row + BAND};
         rc = draw_level(f, m, p, paper, rp, 0, band, &px);

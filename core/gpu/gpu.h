@@ -421,11 +421,15 @@ void st_frame_map_changed(st_frame *f, st_rect texels);
 /* Brings the view up to date, doing as little as the changes need: a new
  * view (anything in rp but the cursor differs from the last update) is drawn
  * at once at a half, a quarter or an eighth of the resolution, the finest
- * that the last new views say takes 25 ms or less; each later update draws
- * the full resolution band by band while `budget_ms` lasts (the bands done
- * are shown over the reduced image). A changed map or cursor redraws only
- * the pixels it can reach (st_frame_reach). Nothing changed and nothing to
- * refine: nothing is drawn. `p` and `paper` as for st_gpu_render_draw. */
+ * that takes 10 ms of GPU time or less at what a pixel has cost lately;
+ * each later update draws the full resolution band by band while
+ * `budget_ms` lasts by that cost (the bands done are shown over the reduced
+ * image). A changed map or cursor redraws only the pixels it can reach
+ * (st_frame_reach). Nothing changed and nothing to refine: nothing is
+ * drawn. The cost of a pixel comes from timer queries read a frame or more
+ * later: no update waits for the GPU (where the driver has no timer
+ * queries, the wall time up to glFinish stands in). `p` and `paper` as for
+ * st_gpu_render_draw. */
 int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                     const st_render_params *rp, double budget_ms, st_frame_info *info);
 
