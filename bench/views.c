@@ -216,6 +216,15 @@ static agreement agree_on(const st_map *m, const st_pyramid *p, const st_trace_o
 
 static double pct(size_t k, size_t n) { return n ? 100.0 * (double)k / (double)n : 100.0; }
 
+/* A share for the CSV: empty where there is nothing to share out. */
+static const char *pct_field(size_t k, size_t n, char buf[32])
+{
+    if (!n)
+        return "";
+    snprintf(buf, 32, "%.3f", pct(k, n));
+    return buf;
+}
+
 /* The render time of rp: the best of 3 after a run that makes the program. */
 static int best_ms(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                    const st_render_params *rp, unsigned char *img, double *ms)
@@ -313,14 +322,16 @@ static int measure(bench_views *b, const st_map *m, const view *v, const int *ms
 static void write_row(FILE *csv, const char *scene, int size, int sf, int mi, const view *v,
                       const char *placed, const row *r)
 {
+    char b1[32], b2[32];
     fprintf(csv,
-            "%s,%d,%s,%s,%s,%s,%.3f,%.3f,%.3f,%.3f,%d,%.3f,%zu,%zu,%.3f,%zu,%.3f,%zu,%zu,%zu,"
+            "%s,%d,%s,%s,%s,%s,%.3f,%.3f,%.3f,%.3f,%d,%.3f,%zu,%zu,%s,%zu,%s,%zu,%zu,%zu,"
             "%g,%g,%g,%.2f,%.2f,%.4f\n",
             scene, size, st_surface_name((st_surface)sf), methods[mi].label, v->name, placed, r->ms,
             r->px_iters, r->cam_iters, r->shadow_iters, r->max_iters, r->fetches, r->capped_px,
-            r->a.rays, pct(r->a.agree, r->a.rays), r->a.rising, pct(r->a.rising_agree, r->a.rising),
-            r->a.see_through, r->a.covers_sky, r->a.capped, r->camera[0], r->camera[1],
-            r->camera[2], r->camera[3], r->camera[4], r->camera[5]);
+            r->a.rays, pct_field(r->a.agree, r->a.rays, b1), r->a.rising,
+            pct_field(r->a.rising_agree, r->a.rising, b2), r->a.see_through, r->a.covers_sky,
+            r->a.capped, r->camera[0], r->camera[1], r->camera[2], r->camera[3], r->camera[4],
+            r->camera[5]);
 }
 
 static const char *header =
@@ -472,19 +483,26 @@ int st_bench_views(int argc, char **argv)
     rc = st_bench_csv_close(csv, path, rc);
     rc = st_bench_csv_close(scsv, spath, rc);
     if (!rc) {
+        static const char *const verdict[2] = {"missed", "met"};
         printf("targets, as measured here:\n");
-        printf("  outside-1 (35,1,0.8) against the default view, maxmin, worst over sizes and "
-               "models: %.2f times (target: at most 3)\n", first_ratio_worst);
-        printf("  outside-1 from %d to %d texels a side: %.2f times smooth, %.2f times columns "
-               "(target: at most 2)\n", sizes[0], sizes[nsizes - 1], growth[0], growth[1]);
-        printf("  smooth against columns, maxmin, worst view: %.2f times at %s (target: at most "
-               "1.5)\n", t.worst_smooth_ratio, t.smooth_at ? t.smooth_at : "-");
-        printf("  relief-16-6 against maxmin, worst view: %.2f times at %s (target: below 1)\n",
-               t.worst_relief_ratio, t.relief_at ? t.relief_at : "-");
-        printf("  rising camera rays of maxmin and maxmin-paper that agree with the exact "
-               "reference, worst: %.3f%% on %s (target: 99.9%%); see-through %zu, capped %zu "
+        printf("  %s: outside-1 (35,1,0.8) against the default view, maxmin, worst over sizes "
+               "and models: %.2f times (target: at most 3)\n", verdict[first_ratio_worst <= 3.0],
+               first_ratio_worst);
+        printf("  %s: outside-1 from %d to %d texels a side: %.2f times smooth, %.2f times "
+               "columns (target: at most 2)\n", verdict[growth[0] <= 2.0 && growth[1] <= 2.0],
+               sizes[0], sizes[nsizes - 1], growth[0], growth[1]);
+        printf("  %s: smooth against columns, maxmin, worst view: %.2f times at %s (target: at "
+               "most 1.5)\n", verdict[t.worst_smooth_ratio <= 1.5], t.worst_smooth_ratio,
+               t.smooth_at ? t.smooth_at : "-");
+        printf("  %s: relief-16-6 against maxmin, worst view: %.2f times at %s (target: below "
+               "1)\n", verdict[t.worst_relief_ratio < 1.0], t.worst_relief_ratio,
+               t.relief_at ? t.relief_at : "-");
+        printf("  %s: rising camera rays of maxmin and maxmin-paper that agree with the exact "
+               "reference, worst: %.3f%% (%s) (target: 99.9%%); see-through %zu, capped %zu "
                "(target: 0)\n",
-               t.worst_rising_agree, t.rising_at ? t.rising_at : "-", t.see_through, t.capped);
+               verdict[t.worst_rising_agree >= 99.9 && !t.see_through && !t.capped],
+               t.worst_rising_agree, t.rising_at ? t.rising_at : "on every scene", t.see_through,
+               t.capped);
         char machine[256];
         snprintf(machine, sizeof machine, "machine='%.200s'", st_gpu_get_info(b.g)->renderer);
         for (char *c = machine + 9; *c && c[1]; c++)

@@ -69,9 +69,12 @@ int st_cmd_render(int argc, char **argv)
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
-    if (have_camera && (cam[1] < -89.0f || cam[1] > 89.9f || cam[2] < 0.05f || cam[2] > 100.0f)) {
-        st_fail(ST_ERR_ARG, "--camera: pitch must be in -89..89.9 degrees and the distance "
-                "in 0.05..100 map sizes");
+    if (have_camera && (cam[1] < -89.0f || cam[1] > 89.9f)) {
+        st_fail(ST_ERR_ARG, "--camera: the pitch %g is not in -89..89.9 degrees", cam[1]);
+        return st_cmd_error(cmd);
+    }
+    if (have_camera && (cam[2] < 0.05f || cam[2] > 100.0f)) {
+        st_fail(ST_ERR_ARG, "--camera: the distance %g is not in 0.05..100 map sizes", cam[2]);
         return st_cmd_error(cmd);
     }
     rp.width = size[0];
@@ -120,6 +123,18 @@ int st_cmd_render(int argc, char **argv)
         return st_cmd_error(cmd);
     if (have_look) /* the point orbited, from the volume's centre at 0.35 of its height */
         st_render_look_at(m, &rp, look);
+    /* an eye inside the solid sees nothing but it: said, not refused */
+    float eye[3], right[3], up[3], fwd[3];
+    st_camera_basis(m, &rp, eye, right, up, fwd);
+    float e[3] = {eye[0], eye[1], eye[2] / m->depth}, dn[3] = {0.0f, 0.0f, -1.0f};
+    st_hit at_eye;
+    if (e[0] >= 0 && e[1] >= 0 && e[0] < (float)m->w && e[1] < (float)m->h && e[2] >= 0 &&
+        e[2] <= 1) {
+        st_trace_pick(m, rp.opts.surface, e, dn, &at_eye);
+        if (at_eye.hit && !at_eye.floor && at_eye.t == 0.0f)
+            fprintf(stderr, "strata render: note: the eye, at (%.1f, %.1f, %.3f), is inside the "
+                    "solid: every ray hits where it starts\n", e[0], e[1], e[2]);
+    }
     st_gl_context ctx = {0};
     st_gpu *g = NULL;
     st_gpu_pyramid *p = NULL, *paper = NULL;

@@ -223,6 +223,36 @@ static void set_hit(st_hit *out, const float o[3], const float d[3], float t)
     out->h = o[2] + t * d[2];
 }
 
+/* Cells are half-open (a texel's column, or the smooth model's quarter of
+ * a texel, holds its lower faces): a ray that starts on the lower face of
+ * its cell and heads out through it is in that cell at its start only, and
+ * the walk, which follows the ray into the cell it enters, never tests it.
+ * Such a start is tested first (inside_at_start), in one iteration of its
+ * own. */
+static inline bool starts_leaving(float ox, float oy, float dx, float dy, bool smooth)
+{
+    const float per = smooth ? 2.0f : 1.0f;
+    return (dx < 0.0f && per * ox == floorf(per * ox)) ||
+           (dy < 0.0f && per * oy == floorf(per * oy));
+}
+
+/* Whether the ray's start is in the solid of its own cell: the texel's
+ * column, or the patch of the quarter it lies in. */
+static bool inside_at_start(const st_map *m, bool smooth, const float o[3], const float d[3])
+{
+    int cx = (int)floorf(o[0]), cy = (int)floorf(o[1]);
+    if (!smooth) {
+        float t[4];
+        st_map_get(m, cx, cy, t);
+        return st_texel_inside(t, o[2]);
+    }
+    st_patch q;
+    int surf;
+    st_smooth_patch(m, cx, cy, o[0] - (float)cx >= 0.5f, o[1] - (float)cy >= 0.5f, &q);
+    return st_leaf_first(&q, o[0] - q.ox, o[1] - q.oy, o[2], d[0], d[1], d[2], 0.0f, &surf) >=
+           0.0f;
+}
+
 static void trace_pyramid(const st_map *m, const st_pyramid *p, st_method method, int cap,
                           const float o[3], const float d[3], st_hit *out)
 {
@@ -248,6 +278,16 @@ static void trace_pyramid(const st_map *m, const st_pyramid *p, st_method method
         k = k0;
         nx = (int)floorf(ox) >> k0;
         ny = (int)floorf(oy) >> k0;
+    }
+    if (starts_leaving(ox, oy, dx, dy, smooth)) {
+        /* in the start's own cell at the start only: tested first */
+        it++;
+        out->fetches += smooth ? 4 : 1;
+        if (inside_at_start(m, smooth, o, d)) {
+            set_hit(out, o, d, 0.0f);
+            out->iters = it;
+            return;
+        }
     }
 
     while (it < cap) {

@@ -510,8 +510,8 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         answer(e, key == GLFW_KEY_ESCAPE ? 'c' : key == GLFW_KEY_S ? 's' : 'd');
         return;
     }
-    if (asked(e, ASK_QUIT) && key == GLFW_KEY_ESCAPE) {
-        answer(e, 'c');
+    if (asked(e, ASK_QUIT) && (key == GLFW_KEY_ESCAPE || (ctrl && !shift && key == GLFW_KEY_S))) {
+        answer(e, key == GLFW_KEY_ESCAPE ? 'c' : 's');
         return;
     }
     if (ctrl && key == GLFW_KEY_Q) {
@@ -616,6 +616,9 @@ static int open_document(editor *e, const char *path)
     }
     gd->time_later = true;
     e->previewed = e->shown = e->measured = e->filled = false;
+    /* the figures of the document before go with it */
+    memset(&e->last_rebuild, 0, sizeof e->last_rebuild);
+    e->dab_latency_ms = 0.0;
     e->fills_told = 0;
     st_gpu_doc_destroy(&e->gdoc);
     st_doc_destroy(&e->doc);
@@ -906,7 +909,12 @@ static void draw_panel(editor *e, int fw, int fh)
         st_ui_rect(e->ui, PANEL_W - 4, e->panel_scroll / e->panel_h * (float)fh, 3, len, bar);
     }
     if (e->typing) {
-        snprintf(line, sizeof line, "%s: %.200s_", e->typing_save ? "save as" : "open", e->typed);
+        /* a path too long for the panel shows its end, where the typing is */
+        const char *what = e->typing_save ? "save as: " : "open: ", *tail = e->typed;
+        const float room = (float)(PANEL_W - 20) - st_ui_text_width(what, strlen(what));
+        while (*tail && st_ui_text_width(tail, strlen(tail)) + st_ui_text_width("..._", 4) > room)
+            tail++;
+        snprintf(line, sizeof line, "%s%s%.200s_", what, tail != e->typed ? "..." : "", tail);
         st_ui_text(e->ui, 10, y, line, warn);
         st_ui_text(e->ui, 10, y + 16, !e->typing_save ? "Enter opens, Esc cancels"
                                       : e->typed_given ? "typing replaces, Enter saves"
@@ -916,7 +924,7 @@ static void draw_panel(editor *e, int fw, int fh)
         bool open = e->ask.kind == ASK_OPEN;
         y = panel_text(e->ui, y, question, warn) + 2;
         static const char *const rows[2][3][2] = {
-            {{"save, then quit", ""}, {"quit without saving", "Q"}, {"cancel", "Esc"}},
+            {{"save, then quit", "Ctrl+S"}, {"quit without saving", "Q"}, {"cancel", "Esc"}},
             {{"save, then open", "Ctrl+S"}, {"open without saving", "Enter"}, {"cancel", "Esc"}}};
         static const char answers[3] = {'s', 'd', 'c'};
         char a = 0;

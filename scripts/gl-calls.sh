@@ -24,8 +24,11 @@ TRACE=${4:-$(mktemp -u /tmp/strata-gl-XXXXXX.trace)}
 command -v apitrace >/dev/null || { echo "gl-calls.sh: apitrace is missing" >&2; exit 2; }
 [[ -n ${DISPLAY:-} ]] || { echo "gl-calls.sh: no DISPLAY: the editor would render headlessly" >&2; exit 2; }
 rm -f "$TRACE"
-apitrace trace -o "$TRACE" "$S" "$MAP" --replay "$STROKES" --quit >/dev/null 2>&1 ||
-    { echo "gl-calls.sh: the traced session failed" >&2; exit 1; }
+LOG=$(mktemp /tmp/strata-gl-XXXXXX.log)
+trap 'rm -f "$LOG"' EXIT
+apitrace trace -o "$TRACE" "$S" "$MAP" --replay "$STROKES" --quit >"$LOG" 2>&1 ||
+    { echo "gl-calls.sh: the traced session failed (exit $?): $(tail -3 "$LOG" | tr '\n' ' ')" >&2;
+      exit 1; }
 [[ -s $TRACE ]] || { echo "gl-calls.sh: apitrace wrote no trace" >&2; exit 1; }
 apitrace dump --color=never "$TRACE" 2>/dev/null | awk '
 function flush(   painted) {

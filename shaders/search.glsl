@@ -389,6 +389,35 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
         nx = int(floor(ox)) >> k0;
         ny = int(floor(oy)) >> k0;
     }
+    // a ray that starts on the lower face of its cell and heads out through
+    // it is in that cell at its start only: tested first (starts_leaving and
+    // inside_at_start in core/trace.c)
+#ifdef ST_SMOOTH
+    float per = 2.0;
+#else
+    float per = 1.0;
+#endif
+    if ((dx < 0.0 && per * ox == floor(per * ox)) || (dy < 0.0 && per * oy == floor(per * oy))) {
+        it++;
+        ivec2 c = ivec2(int(floor(ox)), int(floor(oy)));
+#ifdef ST_SMOOTH
+        g_fetches += 4;
+        int qx = ox - float(c.x) >= 0.5 ? 1 : 0, qy = oy - float(c.y) >= 0.5 ? 1 : 0;
+        ivec2 c0 = ivec2(c.x + qx - 1, c.y + qy - 1);
+        vec4 t00 = leaf_texel(c0), t10 = leaf_texel(c0 + ivec2(1, 0));
+        vec4 t01 = leaf_texel(c0 + ivec2(0, 1)), t11 = leaf_texel(c0 + ivec2(1, 1));
+        vec4 own = qx == 1 ? (qy == 1 ? t00 : t01) : (qy == 1 ? t10 : t11);
+        float u0 = ox - (float(c0.x) + 0.5), v0 = oy - (float(c0.y) + 0.5);
+        bool in_start = patch_first(t00, t10, t01, t11, own, u0, v0, g_h0, d, 0.0, g_surf) >= 0.0;
+#else
+        g_fetches += 1;
+        bool in_start = inside(fetch(0, c), g_h0);
+#endif
+        if (in_start) {
+            iters = it;
+            return 0.0;
+        }
+    }
     // With ST_SMOOTH the leaf test runs outside the walk: the walk (the inner
     // loop) stops at a leaf, the leaf is tested, and the walk goes on from it.
     // On SIMD hardware this runs the long leaf code once for all the rays of

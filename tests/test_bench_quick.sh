@@ -30,7 +30,7 @@ check "awk -F, '\$1 == \"smooth\" { s = 1 } \$1 == \"columns\" { c = 1 } END { e
 # the cap
 check "[[ \$(wc -l <$T/views.csv) -eq 501 && \$(wc -l <$T/views_scale.csv) -eq 25 ]]"
 check "[[ \$(cut -d, -f5 $T/views.csv | sort -u | wc -l) -eq 11 ]]"
-check "awk -F, 'NR > 1 && \$4 ~ /^maxmin(-paper)?\$/ && (\$15 < 99.9 || \$17 < 99.9 || \$18 > 0 || \$20 > 0 || \$13 > 0) { exit 1 }' $T/views.csv"
+check "awk -F, 'NR > 1 && \$4 ~ /^maxmin(-paper)?\$/ && (\$15 < 99.9 || (\$16 > 0 && \$17 < 99.9) || \$18 > 0 || \$20 > 0 || \$13 > 0) { exit 1 }' $T/views.csv"
 check "awk -F, 'NR > 1 && \$16 > 0 { f = 1 } END { exit !f }' $T/views.csv"
 check "awk -F, 'NR > 1 && (\$7 <= 0 || \$8 <= 0 || \$12 < \$8) { exit 1 }' $T/views.csv"
 for c in views_cost views_scale; do

@@ -420,20 +420,37 @@ ZEN
     kill -TERM $ed_pid; wait $ed_pid
     check 'grep -q "nothing unsaved" ed.txt'
     # quitting with unsaved changes asks first (Ctrl+Q, as closing the
-    # window); the answer is for those changes: after a save and a new
-    # stroke, Q alone quits nothing, and the question comes again
+    # window); Esc keeps them; the answer is for those changes: after a new
+    # stroke, or a save and a new stroke, Q alone quits nothing, and the
+    # question comes again; Ctrl+S saves, then quits
     paint() {
         xdotool mousemove --window "$wid" 700 450 mousedown 1
         for x in 710 730 750; do xdotool mousemove --window "$wid" $x 450; sleep 0.05; done
         xdotool mouseup 1
     }
-    cp d.exr asked.exr
-    check 'session asked.exr STRATA_DIALOG=none'
+    # a session on a copy of d.exr with a stroke, and Ctrl+Q asked
+    asked_to_quit() {
+        cp d.exr asked.exr
+        check 'session asked.exr STRATA_DIALOG=none'
+        sleep 1
+        paint
+        check 'title_ends "asked.exr \*$"'
+        xdotool key ctrl+q
+        sleep 0.5
+        check "kill -0 $ed_pid"
+    }
+    asked_to_quit
+    xdotool key Escape
+    sleep 0.3
+    xdotool key q
     sleep 1
-    paint
-    check 'title_ends "asked.exr \*$"'
+    check "kill -0 $ed_pid"
     xdotool key ctrl+q
     sleep 0.5
+    paint
+    sleep 0.5
+    xdotool key q
+    sleep 1
     check "kill -0 $ed_pid"
     xdotool key ctrl+s
     check 'wait_for "saved asked.exr" ed.txt'
@@ -449,6 +466,11 @@ ZEN
     wait $ed_pid
     check '[[ $? -eq 0 ]]'
     rm -f "$STRATA_RECOVERY"
+    asked_to_quit
+    xdotool key ctrl+s
+    wait $ed_pid
+    check '[[ $? -eq 0 ]] && grep -q "saved asked.exr" ed.txt && ! cmp -s asked.exr d.exr'
+    check '[[ ! -e "$STRATA_RECOVERY" ]]'
 
     # opening another map with unsaved changes asks first, whether the path
     # is typed (Ctrl+O), comes from the open button, or is a file dropped on

@@ -395,6 +395,58 @@ static void test_trace_matches_cpu(void **state)
     free(cpu);
 }
 
+/* Grid origins on texel corners (a 64 x 48 grid over a 128 x 96 map puts
+ * every start on odd integers), heading out of their cells in every
+ * quadrant, from inside the volume: the GPU tests the start first as the
+ * CPU does, and both agree with the exact walk. */
+static void test_trace_from_cell_faces_matches_cpu(void **state)
+{
+    (void)state;
+    const char *scenes[] = {"random", "default", "arches"};
+    const float dirs[][3] = {{-0.8123f, -0.5834f, 0.0f}, {0.8123f, -0.5834f, 0.05f},
+                             {-0.8123f, 0.5834f, -0.05f}, {-0.3f, -0.9f, 0.4f}};
+    const int gw = 64, gh = 48;
+    float *hits = malloc(sizeof(float) * 4 * gw * gh);
+    st_hit *cpu = malloc(sizeof *cpu * gw * gh), *ref = malloc(sizeof *ref * gw * gh);
+    size_t starts = 0;
+    for (size_t si = 0; si < 3; si++) {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(scenes[si], 128, 96, &m), ST_OK);
+        for (int sf = 0; sf < 2; sf++) {
+            st_pyramid *cp = NULL;
+            assert_int_equal(st_pyramid_create_for(m, (st_surface)sf, ST_REDUCE_GAP, &cp), ST_OK);
+            st_gpu_pyramid *gp = make_pyramid(m, (st_surface)sf, ST_REDUCE_GAP);
+            st_trace_opts o = {.method = ST_METHOD_MAXMIN, .surface = (st_surface)sf};
+            st_trace_opts eo = {.method = ST_METHOD_EXACT, .surface = (st_surface)sf};
+            for (size_t di = 0; di < 4; di++) {
+                assert_int_equal(
+                    st_gpu_trace_grid(gpu, gp, &o, dirs[di], 0.3f, gw, gh, hits, NULL, NULL), ST_OK);
+                st_trace_grid(m, cp, &o, dirs[di], 0.3f, gw, gh, NULL, cpu, NULL);
+                st_trace_grid(m, NULL, &eo, dirs[di], 0.3f, gw, gh, NULL, ref, NULL);
+                size_t n = (size_t)gw * gh, same_it, same = agreement(hits, cpu, n, &same_it, NULL),
+                       exact = 0;
+                for (size_t i = 0; i < n; i++) {
+                    exact += st_hit_agree(&cpu[i], &ref[i]);
+                    starts += ref[i].hit && ref[i].t == 0.0f;
+                }
+                if (same != n || same_it != n || exact != n)
+                    fail_msg("%s %s dir %zu: GPU and CPU agree on %zu of %zu (iterations %zu), "
+                             "CPU and exact on %zu", scenes[si], st_surface_name((st_surface)sf),
+                             di, same, n, same_it, exact);
+            }
+            st_gpu_pyramid_destroy(&gp);
+            st_pyramid_destroy(&cp);
+        }
+        st_map_destroy(&m);
+    }
+    print_message("rays from texel corners: every one as the CPU and the exact walk have it, "
+                  "%zu of them inside at their start\n", starts);
+    assert_true(starts > 1000);
+    free(hits);
+    free(cpu);
+    free(ref);
+}
+
 /* A GPU whose largest texture is 64 texels wide, as an older GPU's is
  * smaller than the maps it is given: level 0 and the map copy of a map wider
  * or taller than that go to pages, which build bit for bit as the CPU's
@@ -1954,6 +2006,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_quantized_maps_match_cpu),
         cmocka_unit_test(test_incremental_rebuild_after_every_stroke),
         cmocka_unit_test(test_trace_matches_cpu),
+        cmocka_unit_test(test_trace_from_cell_faces_matches_cpu),
         cmocka_unit_test_teardown(test_pages_past_the_texture_size, driver_texture_size),
         cmocka_unit_test(test_channels_widen_after_carving),
         cmocka_unit_test(test_doc_pyramids_read_back_from_gpu),

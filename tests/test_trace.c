@@ -483,6 +483,57 @@ static void test_any_ray_on_the_pyramid(void **state)
         assert_true(iters[k] * 2 < cells[k]);
 }
 
+/* Rays that start on the faces of cells inside the volume (texel corners
+ * and edges, and the smooth model's quarter lines), in every quadrant, at
+ * any height: a start is in its own cell (cells are half-open), whichever
+ * way the ray heads, as the exact walk has it; the pyramid methods agree
+ * with it, the start tested first where the ray heads out of its cell. */
+static void test_rays_from_cell_faces(void **state)
+{
+    (void)state;
+    size_t rays = 0, agree = 0, at_start = 0;
+    for (int si = 0; st_scene_names[si]; si++) {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(st_scene_names[si], 67, 45, &m), ST_OK);
+        for (int sf = 0; sf < 2; sf++) {
+            tracer t = make_tracer_for(m, (st_surface)sf);
+            rng r = {(uint64_t)(900 + si * 2 + sf)};
+            for (int k = 0; k < 1200; k++) {
+                float step = sf == ST_SURFACE_SMOOTH && (k & 1) ? 0.5f : 1.0f;
+                float o[3] = {step * (float)rng_int(&r, 0, (int)((m->w - 1) / step)),
+                              step * (float)rng_int(&r, 0, (int)((m->h - 1) / step)), rng_f(&r)};
+                if (k % 3 == 0)
+                    o[1] += 0.37f * rng_f(&r); /* on an x face only */
+                float a = (0.05f + 0.9f * rng_f(&r)) * 1.5707963f + (float)(k % 4) * 1.5707963f;
+                float d[3] = {cosf(a), sinf(a), (rng_f(&r) - 0.5f) * 0.4f * (float)(k % 3)};
+                st_hit ref;
+                trace(&t, (st_trace_opts){.method = ST_METHOD_EXACT}, o, d, &ref);
+                at_start += ref.hit && ref.t == 0.0f;
+                for (int mi = 0; mi < 2; mi++) {
+                    st_hit h;
+                    trace(&t, (st_trace_opts){.method = mi ? ST_METHOD_MAXMIN_PAPER : ST_METHOD_MAXMIN},
+                          o, d, &h);
+                    rays++;
+                    agree += st_hit_agree(&h, &ref);
+                    if (ref.hit && !h.hit)
+                        fail_msg("%s %s, %s: the ray from (%g, %g, %g) along (%g, %g, %g) sees "
+                                 "through: the exact walk hits at (%g, %g, %g)",
+                                 st_scene_names[si], st_surface_name((st_surface)sf),
+                                 mi ? "maxmin-paper" : "maxmin", o[0], o[1], o[2], d[0], d[1],
+                                 d[2], ref.x, ref.y, ref.h);
+                }
+            }
+            t.m = NULL;
+            free_tracer(&t);
+        }
+        st_map_destroy(&m);
+    }
+    print_message("rays from cell faces: %zu, %zu agree; %zu start inside\n", rays, agree,
+                  at_start);
+    assert_true(agree * 1000 >= rays * 999);
+    assert_true(at_start * 10 >= rays / 2 / 10); /* many start in the solid */
+}
+
 /* The plain search of the column model on the gap pyramid, written apart
  * from core/trace.c: from the root, a node whose two intervals the ray's
  * segment over it meets neither is skipped to its exit, one level up;
@@ -644,6 +695,7 @@ int main(void)
         cmocka_unit_test(test_pick),
         cmocka_unit_test(test_misses_cap_and_empty),
         cmocka_unit_test(test_any_ray_on_the_pyramid),
+        cmocka_unit_test(test_rays_from_cell_faces),
         cmocka_unit_test(test_rising_rays_cost_no_more_than_the_plain_search),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
