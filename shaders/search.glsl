@@ -52,6 +52,10 @@ vec4 fetch(int k, ivec2 p)
     return t;
 #endif
 #else
+    // a case per level: the C code's ST_LEVELS (the loader defines it)
+#if ST_LEVELS != 15
+#error "fetch() has a case for each of 15 levels: ST_LEVELS changed"
+#endif
     switch (k) {
 #ifdef ST_LV0_PAGES
     case 0: return paged_texel(u_lv[0], u_lv0_p[0], u_lv0_p[1], u_lv0_p[2], u_lv0_split, p);
@@ -238,7 +242,7 @@ int roots_in(float A, float B, float C, float L, out float r0, out float r1)
 
 // One interpolated block: its top has coefficients (at, bt, ct, et) and range
 // max hmax, its bottom (ab, bb, cbt, eb) and range min hmin. Lowers best to
-// the first s in [0, L] inside it (block_first in core/trace.c).
+// the first s in [0, L] inside it (block_first in core/leaf_tmpl.c).
 void block_first(float at, float bt, float ct, float et, float hmax, float ab, float bb, float cbt,
                  float eb, float hmin, int st, float u0, float v0, float h0, vec3 d, float L,
                  inout float best, inout int surf)
@@ -269,8 +273,10 @@ void block_first(float at, float bt, float ct, float et, float hmax, float ab, f
     }
 }
 
-// The first s in [0, L] inside one of the patch's blocks, or -1 (see
-// patch_first in core/trace.c).
+// The first s in [0, L] inside one of the patch's blocks, or -1: its C twin
+// is st_leaf_first (core/leaf_tmpl.c), on the patch st_smooth_patch makes of
+// the same four taps (core/smooth.c); here the patch is made from the taps
+// as the shader fetched them.
 float patch_first(vec4 t00, vec4 t10, vec4 t01, vec4 t11, vec4 own, float u0, float v0,
                   float h0, vec3 d, float L, inout int surf)
 {

@@ -184,7 +184,7 @@ static unsigned char *engine_draw(const st_map *m, const st_render_params *rp)
     glUniform3f(glGetUniformLocation(prog, "u_light"),
                 cosf(rp->light_el * deg) * cosf(rp->light_az * deg),
                 cosf(rp->light_el * deg) * sinf(rp->light_az * deg), sinf(rp->light_el * deg));
-    glUniform1f(glGetUniformLocation(prog, "u_tan"), tanf(22.5f * deg));
+    glUniform1f(glGetUniformLocation(prog, "u_tan"), tanf(ST_CAMERA_HALF_FOV_DEG * deg));
     glUniform2f(glGetUniformLocation(prog, "u_size"), (float)rp->width, (float)rp->height);
     glUniform2f(glGetUniformLocation(prog, "u_res"), (float)rp->width, (float)rp->height);
     glUniform2f(glGetUniformLocation(prog, "u_origin"), 0.0f, 0.0f);

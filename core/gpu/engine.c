@@ -168,8 +168,8 @@ static void readme(text *t, const st_gpu_pyramid *p, const st_map *m, bool smoot
            "- `u_cam`: the eye in map space; `u_fwd`, `u_right`, `u_up`: its unit forward, right "
            "and up vectors. strata\n  uses right = normalize(cross((0,0,1), fwd)) and up = "
            "cross(fwd, right), so that up leans to +z;\n"
-           "- `u_tan`: the tangent of half the vertical field of view (strata's view is 45 "
-           "degrees high: tan(22.5));\n"
+           "- `u_tan`: the tangent of half the vertical field of view (strata's view is %g "
+           "degrees high: tan(%g));\n"
            "- `u_light`: the unit vector toward the light, in map space.\n\n"
            "`strata render --camera YAW,PITCH,DIST` puts the eye at c + DIST * max(W, H) * "
            "(cos PITCH cos YAW,\ncos PITCH sin YAW, sin PITCH), looking at c = (W/2, H/2, "
@@ -182,7 +182,8 @@ static void readme(text *t, const st_gpu_pyramid *p, const st_map *m, bool smoot
            "disabled. Its alpha is 1 on the relief, 0.5 on the floor (h = 0\ninside the map) "
            "and 0 where the ray leaves the volume, for the engine to blend or discard. The\n"
            "shader writes no depth.\n",
-        ST_LEVELS, ST_LEVELS, m->w, m->h, m->depth);
+        ST_LEVELS, ST_LEVELS, m->w, m->h, m->depth, 2.0 * ST_CAMERA_HALF_FOV_DEG,
+        (double)ST_CAMERA_HALF_FOV_DEG);
 }
 
 const char *const st_gpu_export_glsl_files[] = {"strata_atlas.exr",   "strata_leaf.exr",

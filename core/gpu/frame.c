@@ -130,7 +130,7 @@ st_rect st_frame_reach(const st_map *m, const st_render_params *rp, st_rect texe
         return none;
     float cam[3], right[3], up[3], fwd[3];
     st_camera_basis(m, rp, cam, right, up, fwd);
-    const float deg = 3.14159265f / 180.0f, tan_half = tanf(22.5f * deg);
+    const float deg = 3.14159265f / 180.0f, tan_half = tanf(ST_CAMERA_HALF_FOV_DEG * deg);
     float aspect = (float)rp->width / (float)rp->height;
     float light[3] = {cosf(rp->light_el * deg) * cosf(rp->light_az * deg),
                       cosf(rp->light_el * deg) * sinf(rp->light_az * deg), sinf(rp->light_el * deg)};

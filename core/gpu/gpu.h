@@ -297,6 +297,10 @@ typedef struct st_render_params {
     st_rect region;          /* the pixels to draw (GL's bottom-left origin); empty: all */
 } st_render_params;
 
+/* Half the camera's vertical field of view, in degrees: the one place it
+ * is written down (the view is 45 degrees high). */
+#define ST_CAMERA_HALF_FOV_DEG 22.5f
+
 /* The default view, the one place it is written down: a width x height
  * image from yaw 35, pitch 35 at 1.4 map sizes, light from azimuth 160 at
  * 35 degrees, shadows on, maxmin, relief at its default N and K, the

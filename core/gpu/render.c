@@ -76,7 +76,8 @@ void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float 
     float right[3], up[3], fwd[3];
     st_camera_basis(m, rp, ro, right, up, fwd);
     float u = px / (float)rp->width * 2.0f - 1.0f, v = 1.0f - py / (float)rp->height * 2.0f;
-    float t = tanf(22.5f * 3.14159265f / 180.0f), aspect = (float)rp->width / (float)rp->height;
+    float t = tanf(ST_CAMERA_HALF_FOV_DEG * 3.14159265f / 180.0f);
+    float aspect = (float)rp->width / (float)rp->height;
     for (int i = 0; i < 3; i++)
         rd[i] = fwd[i] + u * t * aspect * right[i] + v * t * up[i];
     normalize3(rd);
@@ -183,7 +184,7 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
     glUniform3f(st_gpu_uniform(g, prog, "u_cursor_rgb"), black ? 1.0f : rp->cursor_rgb[0],
                 black ? 0.9f : rp->cursor_rgb[1], black ? 0.2f : rp->cursor_rgb[2]);
     glUniform1i(st_gpu_uniform(g, prog, "u_layer"), rp->layer < 0 || rp->layer > 3 ? 0 : rp->layer);
-    glUniform1f(st_gpu_uniform(g, prog, "u_tan"), tanf(22.5f * deg));
+    glUniform1f(st_gpu_uniform(g, prog, "u_tan"), tanf(ST_CAMERA_HALF_FOV_DEG * deg));
     glUniform1f(st_gpu_uniform(g, prog, "u_depth"), m->depth);
     glUniform1i(st_gpu_uniform(g, prog, "u_view"), (int)rp->view);
     glUniform1i(st_gpu_uniform(g, prog, "u_shadows"), rp->shadows);
