@@ -26,7 +26,10 @@ command -v apitrace >/dev/null || { echo "gl-calls.sh: apitrace is missing" >&2;
 rm -f "$TRACE"
 LOG=$(mktemp /tmp/strata-gl-XXXXXX.log)
 trap 'rm -f "$LOG"' EXIT
-apitrace trace -o "$TRACE" "$S" "$MAP" --replay "$STROKES" --quit >"$LOG" 2>&1 ||
+# apitrace preloads its GL wrapper, which a sanitized build's runtime must
+# be told to accept (and the wrapper's own allocations are no leak of strata's)
+ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0:detect_leaks=0" \
+    apitrace trace -o "$TRACE" "$S" "$MAP" --replay "$STROKES" --quit >"$LOG" 2>&1 ||
     { echo "gl-calls.sh: the traced session failed (exit $?): $(tail -3 "$LOG" | tr '\n' ' ')" >&2;
       exit 1; }
 [[ -s $TRACE ]] || { echo "gl-calls.sh: apitrace wrote no trace" >&2; exit 1; }
