@@ -85,6 +85,7 @@ add_library(strata_core STATIC
   core/afile.c
   core/io_exr.c
   core/io_image.c
+  core/image.c
   core/io.c
   core/io_raw.c
   core/io_tiff.c
@@ -137,21 +138,24 @@ add_library(strata_glfw STATIC glue/glfw_context.c)
 target_include_directories(strata_glfw PUBLIC glue)
 target_link_libraries(strata_glfw PUBLIC strata_gpu PkgConfig::GLFW)
 
-# The three programs of the one binary: the command line (with the option
-# tables every program uses), the benchmarks and the editor.
-# strata_args holds the option tables and what the programs share;
-# strata_cli the command table and the headless commands.
-add_library(strata_args STATIC cli/args.c)
-target_include_directories(strata_args PUBLIC cli)
+# The three programs of the one binary: the command line, the benchmarks and
+# the editor, on a room of their own below them: options/, the option tables
+# every program uses and what the programs share (strata_args). Each
+# program's entry point is in its own folder's header (bench.h, edit.h);
+# strata_cli holds the command table and the headless commands.
+add_library(strata_args STATIC options/args.c)
+target_include_directories(strata_args PUBLIC options)
 target_link_libraries(strata_args PUBLIC strata_headless)
 
-add_library(strata_bench STATIC bench/bench.c bench/report.c bench/soak.c bench/scale.c
-            bench/views.c)
+add_library(strata_bench STATIC bench/main.c bench/csv.c bench/bench.c bench/report.c
+            bench/soak.c bench/scale.c bench/views.c)
+target_include_directories(strata_bench PUBLIC bench)
 target_link_libraries(strata_bench PRIVATE strata_args)
 target_compile_definitions(strata_bench PRIVATE STRATA_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
 
 add_library(strata_editor STATIC editor/editor.c editor/ui.c editor/dialog.c)
 target_include_directories(strata_editor PRIVATE ${STB_INCLUDE_DIR})
+target_include_directories(strata_editor INTERFACE editor)
 target_link_libraries(strata_editor PRIVATE strata_args strata_glfw)
 
 add_library(strata_cli STATIC
@@ -164,6 +168,7 @@ add_library(strata_cli STATIC
   cli/cmd_sculpt.c
   cli/cmd_render.c
 )
+target_include_directories(strata_cli PUBLIC cli)
 target_link_libraries(strata_cli PUBLIC strata_args strata_bench strata_editor)
 
 add_executable(strata cli/main.c)

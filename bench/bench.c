@@ -8,7 +8,6 @@
 
 #include "args.h"
 #include "bench.h"
-#include "commands.h"
 #include "doc.h"
 #include "gpu/gpu.h"
 #include "result.h"
@@ -18,7 +17,7 @@
 
 /* Dabs per second, undo bytes per stroke and the CPU rebuild per stroke, for
  * each required preset at each radius, on the default scene. */
-static int bench_brushes(int argc, char **argv)
+int st_bench_brushes(int argc, char **argv)
 {
     const char *cmd = "bench brushes", *brush_dir = NULL;
     int size = 4096, nr = 2;
@@ -93,42 +92,6 @@ static int bench_brushes(int argc, char **argv)
     st_doc_destroy(&d);
     st_presets_free(&presets);
     return 0;
-}
-
-FILE *st_bench_csv_open(const char *dir, const char *name, char *path, size_t n)
-{
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-        st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
-        return NULL;
-    }
-    snprintf(path, n, "%s/%s", dir, name);
-    FILE *f = fopen(path, "w");
-    if (!f)
-        st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(errno));
-    return f;
-}
-
-int st_bench_gnuplot(const char *dir, const char *script, const char *vars)
-{
-    char cmd[8192];
-    int n = snprintf(cmd, sizeof cmd, "cd '%s' && gnuplot -e \"%s\" '%s/%s' 2>gnuplot.log", dir,
-                     vars, STRATA_BENCH_DIR, script);
-    if (n < 0 || (size_t)n >= sizeof cmd || strchr(dir, '\''))
-        return st_fail(ST_ERR_ARG, "the output folder '%s' cannot be passed to gnuplot", dir);
-    if (system(cmd) != 0)
-        return st_fail(ST_ERR_IO, "gnuplot failed (see %s/gnuplot.log)", dir);
-    return ST_OK;
-}
-
-int st_bench_csv_close(FILE *f, const char *path, int rc)
-{
-    if (!f)
-        return rc;
-    bool bad = ferror(f) != 0;
-    bad |= fclose(f) != 0;
-    if (bad && !rc)
-        rc = st_fail(ST_ERR_IO, "cannot write '%s': %s", path, strerror(errno ? errno : EIO));
-    return rc;
 }
 
 /* What the GPU benchmarks share: their options (two lists of integers,
@@ -297,7 +260,7 @@ static size_t agreement(const float *hits, const st_hit *ref, size_t n, size_t *
 
 /* Trace and render time per method on the GPU, beside iterations and exact
  * agreement: DIR/methods.csv. */
-static int bench_methods(int argc, char **argv)
+int st_bench_methods(int argc, char **argv)
 {
     const char *cmd = "bench methods", *dir = "bench", *backend = NULL;
     int size = 512;
@@ -591,23 +554,4 @@ int st_bench_frames(int argc, char **argv)
     }
     rc = bench_close(&be, rc);
     return rc ? st_cmd_error(cmd) : 0;
-}
-
-int st_cmd_bench(int argc, char **argv)
-{
-    if (argc >= 1 && !strcmp(argv[0], "frames"))
-        return st_bench_frames(argc - 1, argv + 1);
-    if (argc >= 1 && !strcmp(argv[0], "brushes"))
-        return bench_brushes(argc - 1, argv + 1);
-    if (argc >= 1 && !strcmp(argv[0], "rebuild"))
-        return st_bench_rebuild(argc - 1, argv + 1);
-    if (argc >= 1 && !strcmp(argv[0], "scale"))
-        return st_bench_scale(argc - 1, argv + 1);
-    if (argc >= 1 && !strcmp(argv[0], "soak"))
-        return st_bench_soak(argc - 1, argv + 1);
-    if (argc >= 1 && !strcmp(argv[0], "methods"))
-        return bench_methods(argc - 1, argv + 1);
-    if (argc >= 1 && !strcmp(argv[0], "views"))
-        return st_bench_views(argc - 1, argv + 1);
-    return st_cmd_bench_report(argc, argv);
 }

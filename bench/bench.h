@@ -6,6 +6,12 @@
 #include <stddef.h>
 #include <stdio.h>
 
+/* `strata bench ...`: the arguments after "bench"; returns the exit code
+ * (0, or 1 after one error line), as the commands of cli/commands.h. */
+int st_cmd_bench(int argc, char **argv);
+/* The report: speed against accuracy and every sub-benchmark (report.c). */
+int st_cmd_bench_report(int argc, char **argv);
+
 /* Creates DIR when needed and opens DIR/NAME for writing; its path goes to
  * `path`. Errors (NULL): the detail names the directory or file. */
 FILE *st_bench_csv_open(const char *dir, const char *name, char *path, size_t n);
@@ -20,6 +26,11 @@ int st_bench_gnuplot(const char *dir, const char *script, const char *vars);
 
 /* What big maps cost in time and memory (scale.csv, compression.csv). */
 int st_bench_scale(int argc, char **argv);
+
+/* Dabs per second, undo bytes and CPU rebuild per stroke (brushes.csv). */
+int st_bench_brushes(int argc, char **argv);
+/* Trace and render time per method on the GPU (methods.csv). */
+int st_bench_methods(int argc, char **argv);
 
 /* The sub-benchmarks the report runs. */
 int st_bench_rebuild(int argc, char **argv);

@@ -11,7 +11,6 @@
 
 #include "args.h"
 #include "bench.h"
-#include "commands.h"
 #include "doc.h"
 #include "gpu/gpu.h"
 #include "result.h"

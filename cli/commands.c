@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include "args.h"
+#include "bench.h"
 #include "commands.h"
+#include "edit.h"
 #include "progress.h"
 
 static const char usage[] =

@@ -1,5 +1,6 @@
-/* commands.h: the subcommands of the strata binary (DESIGN section 7): the
- * headless commands of cli/, the benchmarks of bench/ and the editor.
+/* commands.h: the headless subcommands of the strata binary (DESIGN
+ * section 7), and the command line that dispatches to them, to the
+ * benchmarks (bench/bench.h) and to the editor (editor/edit.h).
  *
  * Each takes the arguments after its name and returns the process exit code:
  * 0 on success, 1 after printing one error line on stderr.
@@ -13,10 +14,7 @@ int st_cmd_pyramid(int argc, char **argv);
 int st_cmd_trace(int argc, char **argv);
 int st_cmd_export(int argc, char **argv);
 int st_cmd_sculpt(int argc, char **argv);
-int st_cmd_bench(int argc, char **argv);
 int st_cmd_render(int argc, char **argv);
-int st_cmd_edit(int argc, char **argv);
-int st_cmd_bench_report(int argc, char **argv);
 
 /* The whole command line: `strata ARGS...` dispatched to its command (argv
  * as main gets it). Returns the process exit code. */

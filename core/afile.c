@@ -151,3 +151,14 @@ int st_afile_can_write(const char *path)
         st_afile_abort(&f);
     return rc;
 }
+
+int st_check_input(const char *path)
+{
+    struct stat sb;
+    if (stat(path, &sb) != 0)
+        return st_fail(ST_ERR_NOFILE, "cannot read '%s': %s", path,
+                       errno == ENOENT ? "no such file" : strerror(errno));
+    if (!S_ISREG(sb.st_mode))
+        return st_fail(ST_ERR_FORMAT, "cannot read '%s': not a regular file", path);
+    return ST_OK;
+}

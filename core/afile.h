@@ -7,7 +7,8 @@
  * removes the temporary file and leaves the old target untouched, so a crash
  * or a full disk never leaves a half-written file under the real name.
  *
- * One st_afile per file being written; not shared between threads.
+ * One st_afile per file being written; not shared between threads. Beside
+ * it, the check a reader makes of a file before it opens it.
  */
 #ifndef ST_AFILE_H
 #define ST_AFILE_H
@@ -22,6 +23,11 @@ typedef struct st_afile {
     char *tmp;
     char *dir; /* the target's directory, flushed after the rename */
 } st_afile;
+
+/* Checks that `path` is an existing regular file before a reader opens it.
+ * Errors: ST_ERR_NOFILE (missing or unreachable), ST_ERR_FORMAT (a directory
+ * or device). */
+int st_check_input(const char *path);
 
 /* Creates the temporary file next to `path`. Errors: ST_ERR_IO (the detail
  * names the directory and the reason), ST_ERR_NOMEM. On error nothing is left

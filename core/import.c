@@ -14,6 +14,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "afile.h"
 #include "io.h"
 #include "progress.h"
 #include "result.h"

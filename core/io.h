@@ -19,8 +19,8 @@
  * target. Every reader checks the claimed size against ST_MAX_DIM before it
  * allocates anything.
  *
- * Images are caller-owned st_image values freed with st_image_free. Not
- * thread-safe (the error detail is shared).
+ * Images (image.h) are caller-owned st_image values freed with
+ * st_image_free. Not thread-safe (the error detail is shared).
  */
 #ifndef ST_IO_H
 #define ST_IO_H
@@ -31,55 +31,7 @@
 
 #include "map.h"
 
-#define ST_IMAGE_MAX_CHANNELS 16
-
-/* An interleaved float image. A reader names its channels: the EXR's own
- * names; Y (grey), Y A, R G B or R G B A for the other formats. */
-typedef struct st_image {
-    int w, h, nch;
-    float *px; /* w * h * nch */
-    /* `pad` more channels after the nch that px holds: named
-     * names[nch .. nch+pad), all +0, and not stored. A writer writes them
-     * as zeros (a map that stores fewer channels than the RGBA it is
-     * written as); st_exr_read_map leaves them out of px where the file's
-     * strataChannels says they are zero, and checks that they are. */
-    int pad;
-    /* writers: the EXR attribute strataChannels (0: none), the channels a
-     * map's texels need (1, 2 or 4), which lets st_exr_read_map read fewer */
-    int need;
-    char names[ST_IMAGE_MAX_CHANNELS][32];
-    int bits;      /* source bits per sample for PNG/TGA (8 or 16); 32/16 for EXR */
-    float depth;   /* EXR attribute strataDepth, or 0 when absent */
-    int tile_size; /* EXR attribute strataTileSize, or 0 when absent */
-    st_units units; /* EXR attributes strataSourceAt0/At1 (map.h) */
-    /* what a reader tells the import (never needed by writers) */
-    double unit;      /* file values per stored value: 255, 65535.. for unsigned
-                       * integers (stored as code / max), 0 or 1 otherwise */
-    char sample[16];  /* "8-bit", "16-bit", "half", "float32", "int16", ... */
-    char note[200];   /* what the reader skipped or left uninterpreted, or "" */
-    bool has_nodata;  /* a no-data value (TIFF GDAL_NODATA), stored units */
-    float nodata;
-} st_image;
-
-void st_image_free(st_image *img);
-
-/* The index of the channel called `name`, or -1. */
-int st_image_channel(const st_image *img, const char *name);
-
-/* Names the four channels of an image R, G, B, A. */
-void st_image_name_rgba(st_image *img);
-
-/* Names 1 to 4 channels by the layout of an image file: Y; Y, A; R, G, B;
- * R, G, B, A. */
-void st_image_name_layout(st_image *img);
-
-/* Checks that `path` is an existing regular file before a reader opens it.
- * Errors: ST_ERR_NOFILE (missing or unreachable), ST_ERR_FORMAT (a directory
- * or device). */
-int st_check_input(const char *path);
-
-/* Allocates an image; ST_ERR_LIMIT past ST_MAX_DIM, ST_ERR_NOMEM. */
-int st_image_alloc(st_image *img, int w, int h, int nch);
+#include "image.h"
 
 typedef enum st_exr_type { ST_EXR_FLOAT = 0, ST_EXR_HALF = 1 } st_exr_type;
 

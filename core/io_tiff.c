@@ -10,6 +10,7 @@
 #include <string.h>
 #include <tiffio.h>
 
+#include "afile.h"
 #include "alloc.h"
 #include "io.h"
 #include "result.h"

@@ -17,7 +17,7 @@
 
 #include "alloc.h"
 #include "args.h"
-#include "commands.h"
+#include "edit.h"
 #include "doc.h"
 #include "dialog.h"
 #include "export.h"
