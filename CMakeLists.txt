@@ -80,6 +80,7 @@ add_library(strata_core STATIC
   core/leaf.c
   core/pyramid.c
   core/trace.c
+  core/view.c
   core/normals.c
   core/scenes.c
   core/afile.c

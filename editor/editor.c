@@ -338,24 +338,11 @@ static bool pick(editor *e, double mx, double my, bool asked, float out[3], int 
     if (px < 0 || rp.width <= 0 || (asked ? texels(e) : texels_unasked(e)))
         return false;
     const st_map *m = e->doc->map;
-    float ro[3], rd[3];
-    st_camera_ray(m, &rp, px, py, ro, rd);
-    /* enter the volume's box, then walk it in texture space */
-    float lo[3] = {0, 0, 0}, hi[3] = {(float)m->w, (float)m->h, m->depth}, t0 = 0.0f, t1 = 1e30f;
-    for (int i = 0; i < 3; i++) {
-        float inv = 1.0f / rd[i], a = (lo[i] - ro[i]) * inv, b = (hi[i] - ro[i]) * inv;
-        t0 = fmaxf(t0, fminf(a, b));
-        t1 = fminf(t1, fmaxf(a, b));
-    }
-    if (t1 < t0)
+    /* the mouse ray as the renderer enters the volume with it, then the
+     * exact walk in texture space */
+    float o[3], d[3];
+    if (!st_camera_entry(m, &rp, px, py, o, d))
         return false;
-    float d[3] = {rd[0], rd[1], rd[2] / m->depth}, o[3];
-    float step = 1e-4f / fmaxf(sqrtf(d[0] * d[0] + d[1] * d[1]), 1e-3f);
-    for (int i = 0; i < 3; i++)
-        o[i] = ro[i] + rd[i] * t0 + (i < 2 ? d[i] * step : 0.0f);
-    o[2] = fminf(fmaxf((ro[2] + rd[2] * t0) / m->depth + d[2] * step, 0.0f), 1.0f);
-    o[0] = fminf(fmaxf(o[0], 0.0f), (float)m->w - 1e-3f);
-    o[1] = fminf(fmaxf(o[1], 0.0f), (float)m->h - 1e-3f);
     st_hit h;
     st_trace_pick(m, e->rp.opts.surface, o, d, &h);
     if (!h.hit)

@@ -103,60 +103,6 @@ static bool same_cursor(const st_render_params *a, const st_render_params *b)
            !memcmp(a->cursor_rgb, b->cursor_rgb, sizeof a->cursor_rgb);
 }
 
-/* Grows `r` (GL pixels) to cover the projection of world point p; false
- * when p is behind the eye (then the whole view is reached). */
-static bool project(const float cam[3], const float right[3], const float up[3],
-                    const float fwd[3], float tan_half, float aspect, int w, int h,
-                    const float p[3], float bounds[4])
-{
-    float v[3] = {p[0] - cam[0], p[1] - cam[1], p[2] - cam[2]};
-    float z = v[0] * fwd[0] + v[1] * fwd[1] + v[2] * fwd[2];
-    if (z <= 1e-3f)
-        return false;
-    float x = (v[0] * right[0] + v[1] * right[1] + v[2] * right[2]) / (z * tan_half * aspect);
-    float y = (v[0] * up[0] + v[1] * up[1] + v[2] * up[2]) / (z * tan_half);
-    float px = (x + 1.0f) * 0.5f * (float)w, py = (y + 1.0f) * 0.5f * (float)h;
-    bounds[0] = fminf(bounds[0], px);
-    bounds[1] = fminf(bounds[1], py);
-    bounds[2] = fmaxf(bounds[2], px);
-    bounds[3] = fmaxf(bounds[3], py);
-    return true;
-}
-
-st_rect st_frame_reach(const st_map *m, const st_render_params *rp, st_rect texels, bool shadows)
-{
-    st_rect all = {0, 0, rp->width, rp->height}, none = {0, 0, 0, 0};
-    if (st_rect_empty(texels))
-        return none;
-    float cam[3], right[3], up[3], fwd[3];
-    st_camera_basis(m, rp, cam, right, up, fwd);
-    const float deg = 3.14159265f / 180.0f, tan_half = tanf(ST_CAMERA_HALF_FOV_DEG * deg);
-    float aspect = (float)rp->width / (float)rp->height;
-    float light[3] = {cosf(rp->light_el * deg) * cosf(rp->light_az * deg),
-                      cosf(rp->light_el * deg) * sinf(rp->light_az * deg), sinf(rp->light_el * deg)};
-    /* the columns, grown by the two texels around a change whose smooth
-     * patches and normals read it */
-    float lo[3] = {(float)texels.x0 - 2.0f, (float)texels.y0 - 2.0f, 0.0f};
-    float hi[3] = {(float)texels.x1 + 2.0f, (float)texels.y1 + 2.0f, m->depth};
-    float b[4] = {INFINITY, INFINITY, -INFINITY, -INFINITY};
-    for (int k = 0; k < 8; k++) {
-        float p[3] = {k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]};
-        if (!project(cam, right, up, fwd, tan_half, aspect, rp->width, rp->height, p, b))
-            return all;
-        /* the shadow volume: every point whose ray to the light crosses the
-         * columns, down to the floor */
-        if (shadows && (k & 4) && light[2] > 1e-3f) {
-            float s = p[2] / light[2];
-            float q[3] = {p[0] - s * light[0], p[1] - s * light[1], 0.0f};
-            if (!project(cam, right, up, fwd, tan_half, aspect, rp->width, rp->height, q, b))
-                return all;
-        }
-    }
-    st_rect r = {(int)floorf(b[0]) - 2, (int)floorf(b[1]) - 2, (int)ceilf(b[2]) + 2,
-                 (int)ceilf(b[3]) + 2};
-    return st_rect_clip(r, rp->width, rp->height);
-}
-
 /* The texels a cursor's ring can colour. */
 static st_rect cursor_texels(const st_render_params *rp)
 {

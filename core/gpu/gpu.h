@@ -40,6 +40,7 @@
 #include "map.h"
 #include "pyramid.h"
 #include "trace.h"
+#include "view.h"
 
 typedef struct st_gpu st_gpu;
 
@@ -269,62 +270,6 @@ int st_gpu_normals_read(st_gpu_normals *n, float *nx, float *ny);
 
 /* ---- the renderer ---- */
 
-typedef enum st_view {
-    ST_VIEW_SHADED = 0,
-    ST_VIEW_ITERATIONS,
-    ST_VIEW_INVERSIONS,
-    ST_VIEW_LAYERS,
-    ST_VIEW_HEIGHT, /* the height of surface `layer` as a colour ramp */
-    /* the cost of each pixel as numbers, for an RGBA32F target
-     * (st_gpu_render_cost reads them): the camera ray's iterations, the
-     * shadow ray's, the texels both fetched, and 1 where the camera ray hit
-     * solid, 2 on the floor, plus 4 when a ray was capped */
-    ST_VIEW_COST
-} st_view;
-
-typedef struct st_render_params {
-    int width, height;
-    float yaw, pitch, dist;  /* degrees, degrees, distance in map sizes */
-    float light_az, light_el; /* degrees */
-    st_view view;
-    int inv_level;           /* paper pyramid level shown by ST_VIEW_INVERSIONS */
-    bool shadows;
-    st_trace_opts opts;      /* the method (not exact), relief's N and K */
-    float pan[3];            /* the orbit centre's offset from the volume's centre (texels) */
-    float cursor[4];         /* brush cursor: x, y, h in texture space and radius (0: none) */
-    float cursor_rgb[3];     /* its colour (black: the default yellow) */
-    int layer;               /* surface shown by ST_VIEW_HEIGHT */
-    st_rect region;          /* the pixels to draw (GL's bottom-left origin); empty: all */
-} st_render_params;
-
-/* Half the camera's vertical field of view, in degrees: the one place it
- * is written down (the view is 45 degrees high). */
-#define ST_CAMERA_HALF_FOV_DEG 22.5f
-
-/* The default view, the one place it is written down: a width x height
- * image from yaw 35, pitch 35 at 1.4 map sizes, light from azimuth 160 at
- * 35 degrees, shadows on, maxmin, relief at its default N and K, the
- * inversions view at level 1. */
-st_render_params st_render_default(int width, int height);
-
-/* Points the camera at `at` (x and y in texels, h in 0..1 of the volume's
- * height): the orbit centre, which is otherwise the volume's centre at 0.35
- * of its height. With a short distance the eye is inside the volume. */
-void st_render_look_at(const st_map *m, st_render_params *rp, const float at[3]);
-/* The camera of a render: position and basis in world space (texels, with
- * heights scaled by the relief depth). */
-void st_camera_basis(const st_map *m, const st_render_params *rp, float cam[3], float right[3],
-                     float up[3], float fwd[3]);
-/* The world-space ray through pixel (px, py) of the image, top-left origin. */
-void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float py, float ro[3],
-                   float rd[3]);
-/* The ray through pixel (px, py) as the renderer searches it, in texture
- * space (st_trace_ray's): from where it enters the volume (the eye itself
- * when the eye is inside), nudged a hair inside, with its direction. False
- * when the ray misses the volume. */
-bool st_camera_entry(const st_map *m, const st_render_params *rp, float px, float py,
-                     float org[3], float dir[3]);
-
 /* Renders the map's relief volume. `p` is the pyramid of the method's
  * reduction; `paper` (may be NULL unless the view is ST_VIEW_INVERSIONS) the
  * paper pyramid. The column model's normals are computed where rays hit,
@@ -462,11 +407,6 @@ bool st_frame_cost_running(const st_frame *f);
 int st_frame_prepare(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                      const st_render_params *rp);
 
-/* The pixels of view `rp` (GL origin) that a change of the map over `texels`
- * can reach: the projected columns, grown by two texels, and with `shadows`
- * their shadow volume toward the light down to the floor; the whole view
- * when any of it is behind the eye; empty for an empty rect. */
-st_rect st_frame_reach(const st_map *m, const st_render_params *rp, st_rect texels, bool shadows);
 
 /* The relief for an engine's own renderer: writes DIR/strata_relief.vert and
  * .frag (the renderer's own shaders, one self-contained GLSL 330 file each),
