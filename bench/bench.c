@@ -177,7 +177,7 @@ int st_bench_rebuild(int argc, char **argv)
         double full = 0.0;
         for (int i = 0; i < 3 && !rc; i++) {
             st_gpu_rebuild_info info;
-            rc = st_gpu_pyramid_rebuild_full(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], d->map,
+            rc = st_gpu_pyramid_rebuild_full(gd->pyr[ST_PYR_SMOOTH_GAP], d->map,
                                              &info);
             full += info.gpu_ms / 3.0;
         }
@@ -411,7 +411,7 @@ static double frame_step(st_gpu *g, st_frame *f, st_gpu_doc *gd, const st_doc *d
                          int *rc)
 {
     double t0 = st_seconds();
-    st_gpu_pyramid *p = gd->pyr[rp->opts.surface][ST_REDUCE_GAP];
+    st_gpu_pyramid *p = gd->pyr[st_pyr_of(rp->opts.surface, ST_REDUCE_GAP)];
     *rc = st_frame_update(f, d->map, p, NULL, rp, 12.0, fi);
     if (!*rc) {
         st_gpu_target_bind(screen);
@@ -515,7 +515,8 @@ int st_bench_frames(int argc, char **argv)
                     if (!rc)
                         rc = st_doc_rebuild(d, NULL);
                     if (!rc)
-                        rc = st_gpu_render_draw(g, d->map, gd->pyr[surface][ST_REDUCE_GAP], NULL,
+                        rc = st_gpu_render_draw(g, d->map,
+                                                gd->pyr[st_pyr_of(surface, ST_REDUCE_GAP)], NULL,
                                                 &r, mode ? screen : half, 0, 0, NULL);
                     st_gpu_finish(g);
                     old[mode] += (st_seconds() - t0) * 1e3 / frames;

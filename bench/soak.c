@@ -103,10 +103,10 @@ int st_bench_soak(int argc, char **argv)
         }
         if (!rc)
             rc = st_doc_rebuild(d, NULL);
-        for (int k = 0; k < 4 && !rc; k++) {
-            rc = st_pyramid_check(d->pyr[k / 2][k % 2], d->map);
+        for (int k = 0; k < ST_PYR_KINDS && !rc; k++) {
+            rc = st_pyramid_check(d->pyr[k], d->map);
             if (!rc)
-                rc = st_gpu_pyramid_compare(gd->pyr[k / 2][k % 2], d->pyr[k / 2][k % 2], d->map);
+                rc = st_gpu_pyramid_compare(gd->pyr[k], d->pyr[k], d->map);
         }
         if (rc) {
             char why[512];

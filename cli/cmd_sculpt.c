@@ -70,10 +70,10 @@ int st_cmd_sculpt(int argc, char **argv)
         rc = st_map_save(outp, d->map);
     if (!rc && pyr_dir) {
         /* with --gpu, what the GPU's incremental rebuild left, read back */
-        st_pyramid *p = d->pyr[surface][reduce];
+        st_pyramid *p = d->pyr[st_pyr_of(surface, reduce)];
         float *bounds = NULL; /* the GPU's footprint bounds, with --gpu */
         if (gpu)
-            rc = st_gpu_pyramid_read_all(gd->pyr[surface][reduce], p, &bounds);
+            rc = st_gpu_pyramid_read_all(gd->pyr[st_pyr_of(surface, reduce)], p, &bounds);
         else
             rc = st_doc_build_pyramids(d);
         if (!rc)

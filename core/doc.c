@@ -20,9 +20,8 @@ int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
     int rc = st_tiles_init(&d->dirty, map->w, map->h, map->tile_size);
     if (!rc)
         rc = st_history_create(map, map->tile_size, undo_cap, &d->hist);
-    for (int s = 0; s < 2; s++)
-        for (int r = 0; r < 2; r++)
-            d->unheard[s][r] = -1;
+    for (int k = 0; k < ST_PYR_KINDS; k++)
+        d->unheard[k] = -1;
     if (!rc)
         rc = st_doc_want(d, pyramids);
     if (rc) {
@@ -36,9 +35,9 @@ int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
 /* Level 0 of a column pyramid is the map's own texel array. */
 static void point_level0(st_doc *d)
 {
-    for (int r = 0; r < 2; r++)
-        if (d->pyr[ST_SURFACE_COLUMNS][r])
-            st_pyramid_repoint(d->pyr[ST_SURFACE_COLUMNS][r], d->map);
+    for (int k = 0; k < ST_PYR_KINDS; k++)
+        if (d->pyr[k] && st_pyr_surface((st_pyr)k) == ST_SURFACE_COLUMNS)
+            st_pyramid_repoint(d->pyr[k], d->map);
 }
 
 void st_doc_texels_moved(st_doc *d)
@@ -108,10 +107,10 @@ static int fill_level_rows(st_doc *d, unsigned which, int k, st_level L, int *ro
  * bytes; *done once it has every level. With `steps`, the caller waits
  * for it, and the progress stage steps; else ST_DOC_FILL_LATER may say that
  * the next rows are on their way. */
-static int fill_pyramid(st_doc *d, int s, int r, size_t budget, bool steps, bool *done)
+static int fill_pyramid(st_doc *d, st_pyr kind, size_t budget, bool steps, bool *done)
 {
-    st_pyramid *p = d->pyr[s][r];
-    int *k = &d->fill_level[s][r], *row = &d->fill_row[s][r];
+    st_pyramid *p = d->pyr[kind];
+    int *k = &d->fill_level[kind], *row = &d->fill_row[kind];
     if (*k < 1)
         *k = 1; /* the first level a CPU pyramid stores */
     size_t spent = 0;
@@ -119,7 +118,7 @@ static int fill_pyramid(st_doc *d, int s, int r, size_t budget, bool steps, bool
         st_level *L = &p->lv[*k];
         /* the level's share of the stage */
         double lo = steps ? pyramid_fraction(p, *k, 0) : -1.0, hi = pyramid_fraction(p, *k, L->h);
-        int rc = fill_level_rows(d, ST_DOC_PYR(s, r), *k, *L, row, budget, &spent, lo, hi, steps);
+        int rc = fill_level_rows(d, ST_DOC_BIT(kind), *k, *L, row, budget, &spent, lo, hi, steps);
         if (rc)
             return rc;
         if (*row >= L->h) {
@@ -179,7 +178,7 @@ static bool holds(const st_doc *d, unsigned which)
  * a copy to fill it from. */
 static bool fillable(const st_doc *d, int k)
 {
-    unsigned bit = ST_DOC_PYR(k / 2, k % 2);
+    unsigned bit = ST_DOC_BIT(k);
     return (d->unbuilt & bit) && holds(d, bit);
 }
 
@@ -198,19 +197,18 @@ int st_doc_texels(st_doc *d)
 
 int st_doc_build_pyramids(st_doc *d)
 {
-    for (int k = 0; k < 4 && d->unbuilt; k++) {
-        int s = k / 2, r = k % 2;
+    for (int k = 0; k < ST_PYR_KINDS && d->unbuilt; k++) {
         if (!fillable(d, k))
             continue;
         st_progress_begin("reading the pyramid back from the GPU");
         bool done = false;
-        int rc = fill_pyramid(d, s, r, SIZE_MAX, true, &done);
+        int rc = fill_pyramid(d, (st_pyr)k, SIZE_MAX, true, &done);
         st_progress_end(!rc);
         if (rc) { /* what it could not fill is built below */
             fill_failed(d);
-            d->fill_level[s][r] = d->fill_row[s][r] = 0;
+            d->fill_level[k] = d->fill_row[k] = 0;
         } else {
-            d->unbuilt &= ~ST_DOC_PYR(s, r);
+            d->unbuilt &= ~ST_DOC_BIT(k);
         }
     }
     if (!d->unbuilt)
@@ -218,12 +216,11 @@ int st_doc_build_pyramids(st_doc *d)
     int rc = st_doc_texels(d);
     if (rc)
         return rc;
-    for (int s = 0; s < 2; s++)
-        for (int r = 0; r < 2; r++)
-            if (d->unbuilt & ST_DOC_PYR(s, r)) {
-                st_pyramid_build(d->pyr[s][r], d->map);
-                d->fill_level[s][r] = d->fill_row[s][r] = 0;
-            }
+    for (int k = 0; k < ST_PYR_KINDS; k++)
+        if (d->unbuilt & ST_DOC_BIT(k)) {
+            st_pyramid_build(d->pyr[k], d->map);
+            d->fill_level[k] = d->fill_row[k] = 0;
+        }
     d->unbuilt = 0;
     return ST_OK;
 }
@@ -239,11 +236,10 @@ bool st_doc_fill_some(st_doc *d, size_t budget)
             return true; /* st_doc_texels goes on from the failed band when asked */
         return false;    /* the rest of them, or the pyramids, next time */
     }
-    for (int k = 0; k < 4; k++) {
-        int s = k / 2, r = k % 2;
+    for (int k = 0; k < ST_PYR_KINDS; k++) {
         if (!fillable(d, k))
             continue;
-        int rc = fill_pyramid(d, s, r, budget, false, &done);
+        int rc = fill_pyramid(d, (st_pyr)k, budget, false, &done);
         if (rc == ST_DOC_FILL_LATER)
             return false; /* the rows come next time */
         if (rc) {
@@ -254,7 +250,7 @@ bool st_doc_fill_some(st_doc *d, size_t budget)
             return true;
         }
         if (done)
-            d->unbuilt &= ~ST_DOC_PYR(s, r);
+            d->unbuilt &= ~ST_DOC_BIT(k);
         return false;
     }
     return true;
@@ -265,9 +261,8 @@ void st_doc_destroy(st_doc **dp)
     if (!dp || !*dp)
         return;
     st_doc *d = *dp;
-    for (int s = 0; s < 2; s++)
-        for (int r = 0; r < 2; r++)
-            st_pyramid_destroy(&d->pyr[s][r]);
+    for (int k = 0; k < ST_PYR_KINDS; k++)
+        st_pyramid_destroy(&d->pyr[k]);
     st_history_destroy(&d->hist);
     st_tiles_free(&d->dirty);
     st_level_rects_free(d->rects);
@@ -281,9 +276,8 @@ void st_doc_destroy(st_doc **dp)
 unsigned st_doc_pyramids(const st_doc *d)
 {
     unsigned mask = 0;
-    for (int s = 0; s < 2; s++)
-        for (int r = 0; r < 2; r++)
-            mask |= d->pyr[s][r] ? ST_DOC_PYR(s, r) : 0u;
+    for (int k = 0; k < ST_PYR_KINDS; k++)
+        mask |= d->pyr[k] ? ST_DOC_BIT(k) : 0u;
     return mask;
 }
 
@@ -300,9 +294,9 @@ static int memory_for(const st_doc *d, unsigned pyramids)
     size_t level_bytes = st_pyramid_bytes_for(d->map->w, d->map->h, d->map->ch);
     unsigned adding = 0;
     int adds = 0, last = 0;
-    for (int k = 0; k < 4; k++) {
-        unsigned bit = ST_DOC_PYR(k / 2, k % 2);
-        if ((pyramids & bit) && !d->pyr[k / 2][k % 2]) {
+    for (int k = 0; k < ST_PYR_KINDS; k++) {
+        unsigned bit = ST_DOC_BIT(k);
+        if ((pyramids & bit) && !d->pyr[k]) {
             need += level_bytes;
             adding |= bit;
             adds++;
@@ -315,8 +309,9 @@ static int memory_for(const st_doc *d, unsigned pyramids)
         need += d->listener.host_bytes(d->listener.user, d, adding);
     char what[96];
     if (adds == 1)
-        snprintf(what, sizeof what, "the %s pyramid of the %s model", last % 2 ? "paper" : "gap",
-                 st_surface_name((st_surface)(last / 2)));
+        snprintf(what, sizeof what, "the %s pyramid of the %s model",
+                 st_pyr_reduce((st_pyr)last) == ST_REDUCE_PAPER ? "paper" : "gap",
+                 st_surface_name(st_pyr_surface((st_pyr)last)));
     else
         snprintf(what, sizeof what, "adding %d pyramids", adds);
     return st_memory_check(need, what);
@@ -324,15 +319,15 @@ static int memory_for(const st_doc *d, unsigned pyramids)
 
 int st_doc_want(st_doc *d, unsigned pyramids)
 {
-    st_pyramid *made[2][2] = {{NULL, NULL}, {NULL, NULL}};
+    st_pyramid *made[ST_PYR_KINDS] = {NULL};
     /* Texels that are away come back first, so that a failure changes
      * nothing, when a pyramid is added (built now, or made by the mirror
      * from the texels) or when none is left (the mirror's last copy of them
      * would go with it); dropping some of several needs none of them. */
     bool adding = false, kept = false;
-    for (int k = 0; k < 4; k++) {
-        bool wanted = (pyramids & ST_DOC_PYR(k / 2, k % 2)) != 0;
-        adding |= wanted && !d->pyr[k / 2][k % 2];
+    for (int k = 0; k < ST_PYR_KINDS; k++) {
+        bool wanted = (pyramids & ST_DOC_BIT(k)) != 0;
+        adding |= wanted && !d->pyr[k];
         kept |= wanted;
     }
     int rc = adding ? memory_for(d, pyramids) : ST_OK;
@@ -340,32 +335,30 @@ int st_doc_want(st_doc *d, unsigned pyramids)
         rc = st_doc_texels(d);
     if (rc)
         return rc;
-    for (int s = 0; s < 2; s++)
-        for (int r = 0; r < 2; r++)
-            if ((pyramids & ST_DOC_PYR(s, r)) && !d->pyr[s][r]) {
-                rc = pyramids & ST_DOC_UNBUILT
-                             ? st_pyramid_alloc_for(d->map, (st_surface)s, (st_reduce)r, &made[s][r])
-                             : st_pyramid_create_for(d->map, (st_surface)s, (st_reduce)r,
-                                                     &made[s][r]);
-                if (rc) {
-                    for (int k = 0; k < 4; k++)
-                        st_pyramid_destroy(&made[k / 2][k % 2]);
-                    return rc;
-                }
-            }
-    for (int s = 0; s < 2; s++)
-        for (int r = 0; r < 2; r++) {
-            if (made[s][r]) {
-                d->pyr[s][r] = made[s][r];
-                d->unheard[s][r] = -1;
-                d->fill_level[s][r] = d->fill_row[s][r] = 0;
-                if (pyramids & ST_DOC_UNBUILT)
-                    d->unbuilt |= ST_DOC_PYR(s, r);
-            } else if (!(pyramids & ST_DOC_PYR(s, r))) {
-                st_pyramid_destroy(&d->pyr[s][r]);
-                d->unbuilt &= ~ST_DOC_PYR(s, r);
+    for (int k = 0; k < ST_PYR_KINDS; k++)
+        if ((pyramids & ST_DOC_BIT(k)) && !d->pyr[k]) {
+            st_surface s = st_pyr_surface((st_pyr)k);
+            st_reduce r = st_pyr_reduce((st_pyr)k);
+            rc = pyramids & ST_DOC_UNBUILT ? st_pyramid_alloc_for(d->map, s, r, &made[k])
+                                           : st_pyramid_create_for(d->map, s, r, &made[k]);
+            if (rc) {
+                for (int j = 0; j < ST_PYR_KINDS; j++)
+                    st_pyramid_destroy(&made[j]);
+                return rc;
             }
         }
+    for (int k = 0; k < ST_PYR_KINDS; k++) {
+        if (made[k]) {
+            d->pyr[k] = made[k];
+            d->unheard[k] = -1;
+            d->fill_level[k] = d->fill_row[k] = 0;
+            if (pyramids & ST_DOC_UNBUILT)
+                d->unbuilt |= ST_DOC_BIT(k);
+        } else if (!(pyramids & ST_DOC_BIT(k))) {
+            st_pyramid_destroy(&d->pyr[k]);
+            d->unbuilt &= ~ST_DOC_BIT(k);
+        }
+    }
     /* a texel's footprint bound reads its neighbours: an edit dirties a
      * one-texel border too */
     d->dirty.grow = (pyramids & (ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER)) ? 1 : 0;
@@ -416,8 +409,8 @@ static int save_before(void *user, st_rect r, int ch)
     st_doc *d = user;
     int rc = st_history_touch(d->hist, d->map, r);
     for (int i = 0; i < 4 && !rc && ch > d->map->ch; i++)
-        if (d->pyr[i / 2][i % 2])
-            rc = st_pyramid_widen(d->pyr[i / 2][i % 2], ch);
+        if (d->pyr[i])
+            rc = st_pyramid_widen(d->pyr[i], ch);
     return rc;
 }
 
@@ -513,34 +506,33 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
         rc = st_tiles_level_rects(&d->dirty, levels, d->rects);
         if (rc)
             return rc;
-        st_doc_update u = {d->rects, {{-1, -1}, {-1, -1}}};
+        st_doc_update u = {d->rects, {-1, -1, -1, -1}};
         for (int i = 0; i < d->rects[0].n; i++)
             total.bounds = st_rect_union(i == 0 ? (st_rect){0, 0, 0, 0} : total.bounds,
                                          d->rects[0].r[i]);
-        for (int s = 0; s < 2; s++)
-            for (int r = 0; r < 2; r++) {
-                st_pyramid *p = d->pyr[s][r];
-                if (!p)
-                    continue;
-                st_rebuild_info one;
-                st_pyramid_update_levels(p, d->map, d->rects, &one);
-                /* levels a failed listener did not take are still owed to it:
-                 * the CPU pyramid has them already, so this update may not see
-                 * them */
-                int owed = d->unheard[s][r];
-                u.levels_changed[s][r] = one.levels_changed > owed ? one.levels_changed : owed;
-                d->unheard[s][r] = u.levels_changed[s][r];
-                total.texels_reduced += one.texels_reduced;
-                if (one.levels_changed > total.levels_changed)
-                    total.levels_changed = one.levels_changed;
-            }
+        for (int k = 0; k < ST_PYR_KINDS; k++) {
+            st_pyramid *p = d->pyr[k];
+            if (!p)
+                continue;
+            st_rebuild_info one;
+            st_pyramid_update_levels(p, d->map, d->rects, &one);
+            /* levels a failed listener did not take are still owed to it:
+             * the CPU pyramid has them already, so this update may not see
+             * them */
+            int owed = d->unheard[k];
+            u.levels_changed[k] = one.levels_changed > owed ? one.levels_changed : owed;
+            d->unheard[k] = u.levels_changed[k];
+            total.texels_reduced += one.texels_reduced;
+            if (one.levels_changed > total.levels_changed)
+                total.levels_changed = one.levels_changed;
+        }
         if (d->listener.rebuilt) {
             rc = d->listener.rebuilt(d->listener.user, d, &u);
             if (rc)
                 return rc; /* the tiles stay dirty, and the levels owed */
         }
-        for (int s = 0; s < 2; s++)
-            d->unheard[s][0] = d->unheard[s][1] = -1;
+        for (int k = 0; k < ST_PYR_KINDS; k++)
+            d->unheard[k] = -1;
         d->stats.dirty_tiles += d->dirty.count;
         d->stats.texels_reduced += total.texels_reduced;
         st_tiles_clear(&d->dirty);
@@ -576,8 +568,8 @@ int st_doc_run_script(st_doc *d, const st_script *s, bool check)
             rc = st_doc_rebuild(d, NULL);
         if (!rc && check)
             rc = all_here(d); /* a script may not have built them; the full rebuilds read the map */
-        for (int k = 0; k < 4 && check && !rc; k++) {
-            const st_pyramid *p = d->pyr[k / 2][k % 2];
+        for (int k = 0; k < ST_PYR_KINDS && check && !rc; k++) {
+            const st_pyramid *p = d->pyr[k];
             if (!p)
                 continue;
             /* one full rebuild is the reference for the CPU and the mirror */

@@ -47,7 +47,9 @@ typedef struct st_sculpt_stats {
 } st_sculpt_stats;
 
 /* Which pyramids a document keeps: a set of these bits. */
-#define ST_DOC_PYR(surface, reduce) (1u << (2u * (unsigned)(surface) + (unsigned)(reduce)))
+/* The bit of pyramid k (st_pyr). */
+#define ST_DOC_BIT(k) (1u << (unsigned)(k))
+#define ST_DOC_PYR(surface, reduce) ST_DOC_BIT(st_pyr_of((surface), (reduce)))
 #define ST_DOC_SMOOTH_GAP ST_DOC_PYR(ST_SURFACE_SMOOTH, ST_REDUCE_GAP)
 #define ST_DOC_SMOOTH_PAPER ST_DOC_PYR(ST_SURFACE_SMOOTH, ST_REDUCE_PAPER)
 #define ST_DOC_COLUMNS_GAP ST_DOC_PYR(ST_SURFACE_COLUMNS, ST_REDUCE_GAP)
@@ -66,7 +68,7 @@ typedef struct st_doc st_doc;
 /* What one rebuild changed. */
 typedef struct st_doc_update {
     const st_level_rects *rects; /* rects[k]: the dirty rectangles of level k */
-    int levels_changed[2][2];    /* [surface][reduce]: highest level that changed, or -1 */
+    int levels_changed[ST_PYR_KINDS]; /* highest level that changed, or -1 */
 } st_doc_update;
 
 /* With st_doc_listener.fill_rows: the map's texels, beside the ST_DOC_PYR bits. */
@@ -108,7 +110,7 @@ typedef struct st_doc_listener {
 
 struct st_doc {
     st_map *map;
-    st_pyramid *pyr[2][2]; /* [st_surface][st_reduce]; NULL when not kept */
+    st_pyramid *pyr[ST_PYR_KINDS]; /* NULL when not kept */
     unsigned unbuilt;      /* ST_DOC_PYR bits of pyramids allocated but not built yet */
     st_tiles dirty;        /* tiles changed since the last rebuild (with the border
                             * the smooth bounds need, when smooth pyramids are kept) */
@@ -118,11 +120,11 @@ struct st_doc {
     /* fills in progress (st_doc_fill_some): the level and row each unbuilt
      * pyramid's has come to, and the texels being brought back (rows
      * [0, back_rows) of back_px) while map->px is still NULL */
-    int fill_level[2][2], fill_row[2][2];
+    int fill_level[ST_PYR_KINDS], fill_row[ST_PYR_KINDS];
     float *back_px;
     int back_rows;
     st_doc_listener listener;
-    int unheard[2][2];  /* highest changed level the listener has not taken */
+    int unheard[ST_PYR_KINDS]; /* highest changed level the listener has not taken */
     /* stroke in progress */
     bool in_stroke;
     int stroke_rc; /* the first error of the stroke in progress */

@@ -36,6 +36,22 @@
 
 typedef enum st_reduce { ST_REDUCE_GAP = 0, ST_REDUCE_PAPER = 1 } st_reduce;
 
+/* The four pyramids of a map: a surface model and a reduction each. Arrays
+ * of them are indexed by this, never [surface][reduce]. */
+typedef enum st_pyr {
+    ST_PYR_SMOOTH_GAP = 0,
+    ST_PYR_SMOOTH_PAPER,
+    ST_PYR_COLUMNS_GAP,
+    ST_PYR_COLUMNS_PAPER,
+    ST_PYR_KINDS
+} st_pyr;
+
+static inline st_pyr st_pyr_of(st_surface s, st_reduce r) { return (st_pyr)(2 * (int)s + (int)r); }
+static inline st_surface st_pyr_surface(st_pyr k) { return (st_surface)((int)k / 2); }
+static inline st_reduce st_pyr_reduce(st_pyr k) { return (st_reduce)((int)k % 2); }
+/* The pyramid of the same surface model and the other reduction. */
+static inline st_pyr st_pyr_partner(st_pyr k) { return (st_pyr)((int)k ^ 1); }
+
 typedef struct st_level {
     int w, h;
     int ch;    /* channels a texel (map.h): the map's at a column level 0 */

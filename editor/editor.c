@@ -1251,8 +1251,8 @@ int st_cmd_edit(int argc, char **argv)
         /* the view's program and its uniforms, while the window still says
          * what is being opened: the first frame then asks GL nothing */
         st_progress_begin("preparing the view");
-        rc = st_frame_prepare(e.frame, e.doc->map, e.gdoc->pyr[surface][ST_REDUCE_GAP], NULL,
-                              &e.rp);
+        rc = st_frame_prepare(e.frame, e.doc->map,
+                              e.gdoc->pyr[st_pyr_of(surface, ST_REDUCE_GAP)], NULL, &e.rp);
         st_progress_end(!rc);
     }
     ld.opening = false; /* from now on, only long work shows */
@@ -1351,12 +1351,14 @@ int st_cmd_edit(int argc, char **argv)
                     e.rp.view = e.drawn_view;
                 }
                 unsigned back = wanted_pyramids(&e);
-                for (int k = 0; k < 4 && e.drawn; k++)
-                    if ((back & ST_DOC_PYR(k / 2, k % 2)) && !e.gdoc->pyr[k / 2][k % 2])
+                for (int k = 0; k < ST_PYR_KINDS && e.drawn; k++)
+                    if ((back & ST_DOC_BIT(k)) && !e.gdoc->pyr[k])
                         e.drawn = false;
                 if (!e.drawn) {
-                    if (!e.gdoc->pyr[sf][ST_REDUCE_GAP] && e.gdoc->pyr[1 - sf][ST_REDUCE_GAP])
-                        sf = (st_surface)(1 - sf);
+                    st_surface other = (st_surface)(1 - sf);
+                    if (!e.gdoc->pyr[st_pyr_of(sf, ST_REDUCE_GAP)] &&
+                        e.gdoc->pyr[st_pyr_of(other, ST_REDUCE_GAP)])
+                        sf = other;
                     e.rp.opts = (st_trace_opts){.method = ST_METHOD_MAXMIN, .surface = sf};
                     e.rp.view = ST_VIEW_SHADED;
                 }
@@ -1408,8 +1410,10 @@ int st_cmd_edit(int argc, char **argv)
                                              {0.35f, 0.6f, 1.0f}};
             memcpy(rp.cursor_rgb, ring[e.layer + 1], sizeof rp.cursor_rgb);
             int red = st_method_reduce(rp.opts.method);
-            st_gpu_pyramid *const *pyr = e.gdoc->pyr[rp.opts.surface];
-            st_gpu_pyramid *p = pyr[red >= 0 ? red : ST_REDUCE_GAP];
+            st_surface sf = rp.opts.surface;
+            st_gpu_pyramid *p =
+                e.gdoc->pyr[st_pyr_of(sf, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP)];
+            st_gpu_pyramid *paper = e.gdoc->pyr[st_pyr_of(sf, ST_REDUCE_PAPER)];
             /* what changed, and only that: a new view at a quarter of the
              * pixels then refined, a dab over the pixels it can reach */
             /* a document's first frame is the quick reduced one; the next
@@ -1417,7 +1421,7 @@ int st_cmd_edit(int argc, char **argv)
              * and bands would cost a swap each */
             /* no twin to draw from (the GPU could make none): the view waits,
              * the work is kept, and the next frame asks again */
-            rc = p ? st_frame_update(e.frame, e.doc->map, p, pyr[ST_REDUCE_PAPER], &rp,
+            rc = p ? st_frame_update(e.frame, e.doc->map, p, paper, &rp,
                                      e.shown || !e.previewed ? 12.0 : 1e9, &fi)
                    : ST_OK;
             if (rc) {
@@ -1443,7 +1447,7 @@ int st_cmd_edit(int argc, char **argv)
             key.doc = e.doc;
             if (p && fi.complete && e.shown && !e.painting &&
                 memcmp(&key, &last_view, sizeof key)) {
-                if (st_frame_cost_begin(e.frame, e.doc->map, p, pyr[ST_REDUCE_PAPER], &rp))
+                if (st_frame_cost_begin(e.frame, e.doc->map, p, paper, &rp))
                     set_message(&e, "cannot measure the iterations:", st_error_detail());
                 last_view = key;
             }

@@ -75,7 +75,8 @@ static void check_recovers(st_doc *d, st_gpu_doc *gd)
     /* before that, the GPU pyramids draw, or say why not (textures that a
      * failed update could not make again), and never crash */
     for (int s = 0; gd && s < 2; s++) {
-        st_gpu_pyramid *p = gd->pyr[s][ST_REDUCE_GAP], *paper = gd->pyr[s][ST_REDUCE_PAPER];
+        st_gpu_pyramid *p = gd->pyr[st_pyr_of(s, ST_REDUCE_GAP)];
+        st_gpu_pyramid *paper = gd->pyr[st_pyr_of(s, ST_REDUCE_PAPER)];
         if (!p || !paper)
             continue;
         st_render_params rp = st_render_default(16, 12);
@@ -90,11 +91,11 @@ static void check_recovers(st_doc *d, st_gpu_doc *gd)
     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
     for (int s = 0; s < 2; s++)
         for (int r = 0; r < 2; r++) {
-            if (!d->pyr[s][r])
+            if (!d->pyr[st_pyr_of(s, r)])
                 continue;
-            assert_int_equal(st_pyramid_check(d->pyr[s][r], d->map), ST_OK);
+            assert_int_equal(st_pyramid_check(d->pyr[st_pyr_of(s, r)], d->map), ST_OK);
             if (gd)
-                assert_int_equal(st_gpu_pyramid_check(gd->pyr[s][r], d->map), ST_OK);
+                assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(s, r)], d->map), ST_OK);
         }
 }
 

@@ -75,11 +75,13 @@ static void test_full_build_matches_cpu(void **state)
     const int sizes[][2] = {{1, 1}, {1, 13}, {17, 1}, {2, 2}, {37, 23}, {64, 64}, {301, 203}};
     for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++)
         for (int s = 0; st_scene_names[s]; s++)
-            for (int k = 0; k < 4; k++) {
+            for (int k = 0; k < ST_PYR_KINDS; k++) {
                 st_map *m = NULL;
                 assert_int_equal(st_scene_create(st_scene_names[s], sizes[i][0], sizes[i][1], &m),
                                  ST_OK);
-                st_gpu_pyramid *p = make_pyramid(m, (st_surface)(k / 2), (st_reduce)(k % 2));
+                st_surface sf = st_pyr_surface((st_pyr)k);
+                st_reduce r = st_pyr_reduce((st_pyr)k);
+                st_gpu_pyramid *p = make_pyramid(m, sf, r);
                 /* the height fields' level textures hold R alone */
                 st_map_stats stats;
                 st_map_stats_compute(m, &stats);
@@ -90,14 +92,12 @@ static void test_full_build_matches_cpu(void **state)
                 /* read back over a CPU pyramid, with the smooth model's bounds,
                  * which the CPU computes and does not keep (the dumps' level 0) */
                 st_pyramid *back = NULL, *ref = NULL;
-                assert_int_equal(st_pyramid_alloc_for(m, (st_surface)(k / 2), (st_reduce)(k % 2), &back),
-                                 ST_OK);
-                assert_int_equal(st_pyramid_create_for(m, (st_surface)(k / 2), (st_reduce)(k % 2), &ref),
-                                 ST_OK);
+                assert_int_equal(st_pyramid_alloc_for(m, sf, r, &back), ST_OK);
+                assert_int_equal(st_pyramid_create_for(m, sf, r, &ref), ST_OK);
                 float *bounds = (float *)&back; /* must be set */
                 assert_int_equal(st_gpu_pyramid_read_all(p, back, &bounds), ST_OK);
                 assert_int_equal(st_pyramid_compare(back, ref), ST_OK);
-                if (k / 2 == ST_SURFACE_SMOOTH) {
+                if (sf == ST_SURFACE_SMOOTH) {
                     int ch = back->lv[0].ch;
                     float *want = malloc((size_t)m->w * m->h * (size_t)ch * sizeof(float));
                     assert_non_null(want);
@@ -214,8 +214,8 @@ static void test_quantized_maps_match_cpu(void **state)
                 st_cover_intervals(iv, n, tu_texel(m, x, y));
             }
         texels += (size_t)m->w * (size_t)m->h;
-        for (int k = 0; k < 4; k++) {
-            st_gpu_pyramid *p = make_pyramid(m, (st_surface)(k / 2), (st_reduce)(k % 2));
+        for (int k = 0; k < ST_PYR_KINDS; k++) {
+            st_gpu_pyramid *p = make_pyramid(m, st_pyr_surface((st_pyr)k), st_pyr_reduce((st_pyr)k));
             if (st_gpu_pyramid_check(p, m))
                 fail_msg("%dx%d, pyramid %d: %s", m->w, m->h, k, st_error_detail());
             st_gpu_pyramid_destroy(&p);
@@ -234,7 +234,7 @@ static void check_normals(const st_doc *d, const st_gpu_doc *gd)
     float *gx = malloc(n * sizeof(float)), *gy = malloc(n * sizeof(float));
     float *cx = malloc(n * sizeof(float)), *cy = malloc(n * sizeof(float));
     st_gpu_normals *gn = NULL;
-    assert_int_equal(st_gpu_normals_create(gpu, gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP],
+    assert_int_equal(st_gpu_normals_create(gpu, gd->pyr[ST_PYR_COLUMNS_GAP],
                                            d->map->depth, &gn),
                      ST_OK);
     assert_int_equal(st_gpu_normals_read(gn, gx, gy), ST_OK);
@@ -291,8 +291,8 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
                 strokes++;
             }
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-            for (int k = 0; k < 4; k++)
-                if (st_gpu_pyramid_check(gd->pyr[k / 2][k % 2], d->map))
+            for (int k = 0; k < ST_PYR_KINDS; k++)
+                if (st_gpu_pyramid_check(gd->pyr[k], d->map))
                     fail_msg("%dx%d step %d: %s", w, h, step, st_error_detail());
             if (step % 5 == 4)
                 check_normals(d, gd);
@@ -867,7 +867,7 @@ static void test_frame_follows_changes(void **state)
             assert_int_equal(st_doc_rebuild(d, &info), ST_OK);
             if (info.tiles)
                 st_frame_map_changed(f, info.bounds);
-            st_gpu_pyramid *p = gd->pyr[surface][ST_REDUCE_GAP];
+            st_gpu_pyramid *p = gd->pyr[st_pyr_of(surface, ST_REDUCE_GAP)];
             st_frame_info fi;
             int updates = 0;
             do {
@@ -1009,9 +1009,9 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
 {
     (void)state;
     for (int s = 0; st_scene_names[s]; s++)
-        for (int k = 0; k < 4; k++) {
-            st_surface sf = (st_surface)(k / 2);
-            st_reduce r = (st_reduce)(k % 2);
+        for (int k = 0; k < ST_PYR_KINDS; k++) {
+            st_surface sf = st_pyr_surface((st_pyr)k);
+            st_reduce r = st_pyr_reduce((st_pyr)k);
             st_map *m = NULL;
             assert_int_equal(st_scene_create(st_scene_names[s], 77, 50, &m), ST_OK);
             st_doc *d = NULL;
@@ -1041,10 +1041,10 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
                 }
                 st_pyramid *ref = NULL;
                 assert_int_equal(st_pyramid_create_for(d->map, sf, r, &ref), ST_OK);
-                if (st_pyramid_compare(d->pyr[sf][r], ref))
+                if (st_pyramid_compare(d->pyr[st_pyr_of(sf, r)], ref))
                     fail_msg("%s, %s %s, pass %d: %s", st_scene_names[s], st_surface_name(sf),
                              st_reduce_name(r), pass, st_error_detail());
-                assert_int_equal(st_gpu_pyramid_check(gd->pyr[sf][r], d->map), ST_OK);
+                assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, r)], d->map), ST_OK);
                 st_pyramid_destroy(&ref);
             }
             /* the other three pyramids asked for later (a view switched on):
@@ -1111,7 +1111,7 @@ static void test_doc_texels_come_back_from_gpu(void **state)
         assert_true(st_doc_texels_away(d));
         assert_null(d->map->px);
         if (sf == ST_SURFACE_COLUMNS)
-            assert_null(d->pyr[sf][ST_REDUCE_GAP]->lv[0].px);
+            assert_null(d->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]->lv[0].px);
         /* what reads neither the map nor the pyramid lets them stay away */
         assert_false(st_doc_undo(d));
         assert_false(st_doc_redo(d));
@@ -1132,9 +1132,9 @@ static void test_doc_texels_come_back_from_gpu(void **state)
         if (!tu_same_texels(d->map, kept->map))
             fail_msg("trial %d (%dx%d, kind %d): the map came back changed", trial, w, h, kind);
         if (sf == ST_SURFACE_COLUMNS)
-            assert_ptr_equal(d->pyr[sf][ST_REDUCE_GAP]->lv[0].px, d->map->px);
-        assert_int_equal(st_pyramid_compare(d->pyr[sf][ST_REDUCE_GAP], kept->pyr[sf][ST_REDUCE_GAP]),
-                         ST_OK);
+            assert_ptr_equal(d->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]->lv[0].px, d->map->px);
+        st_pyr gap = st_pyr_of(sf, ST_REDUCE_GAP);
+        assert_int_equal(st_pyramid_compare(d->pyr[gap], kept->pyr[gap]), ST_OK);
         /* a stroke that adds a block, on both documents */
         st_brush b = *st_presets_find(&presets, "add");
         b.radius = 4.0f;
@@ -1151,7 +1151,7 @@ static void test_doc_texels_come_back_from_gpu(void **state)
         int q = doc_pyramid_differing(d);
         if (q >= 0)
             fail_msg("trial %d, pyramid %d: %s", trial, q, st_error_detail());
-        assert_int_equal(st_gpu_pyramid_check(gd->pyr[sf][ST_REDUCE_GAP], d->map), ST_OK);
+        assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, ST_REDUCE_GAP)], d->map), ST_OK);
         st_gpu_doc_destroy(&gd);
         st_doc_destroy(&d);
         st_doc_destroy(&kept);
@@ -1219,7 +1219,7 @@ static void test_doc_fills_in_bands(void **state)
             fail_msg("trial %d (%dx%d, %d calls), pyramid %d: %s", trial, w, h, made, q,
                      st_error_detail());
         if (sf == ST_SURFACE_COLUMNS)
-            assert_ptr_equal(d->pyr[sf][ST_REDUCE_GAP]->lv[0].px, d->map->px);
+            assert_ptr_equal(d->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]->lv[0].px, d->map->px);
         st_gpu_doc_destroy(&gd);
         st_doc_destroy(&d);
         st_map_destroy(&ref);
@@ -1249,7 +1249,7 @@ static void test_doc_texels_survive_a_change_of_pyramids(void **state)
         assert_int_equal(st_doc_want(d, other | ST_DOC_UNBUILT), ST_OK);
         assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
         assert_false(st_doc_texels_away(d));
-        assert_null(gd->pyr[sf][ST_REDUCE_GAP]);
+        assert_null(gd->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]);
         assert_int_equal(memcmp(d->map->px, ref->px, 61 * 43 * 4 * sizeof(float)), 0);
         assert_int_equal(st_doc_build_pyramids(d), ST_OK);
         int q = doc_pyramid_differing(d);
@@ -1401,7 +1401,7 @@ static void test_doc_refuses_what_does_not_fit(void **state)
     assert_true(st_doc_texels_away(d));
     /* beside the gap pyramid's twin, the paper pyramid's shares its map
      * copy and level 0 */
-    twin.share = gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP];
+    twin.share = gd->pyr[ST_PYR_SMOOTH_GAP];
     size_t gpu_need = st_gpu_pyramid_host_bytes(gpu, m, &twin);
     assert_int_equal(alone - gpu_need, st_gpu_target_bytes(twin.share->map) +
                                            st_gpu_target_bytes(twin.share->lv[0]));
@@ -1415,15 +1415,15 @@ static void test_doc_refuses_what_does_not_fit(void **state)
     assert_int_equal(st_doc_pyramids(d), ST_DOC_SMOOTH_GAP);
     assert_true(st_doc_texels_away(d));
     assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
-    assert_non_null(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP]);
-    assert_null(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_PAPER]);
+    assert_non_null(gd->pyr[ST_PYR_SMOOTH_GAP]);
+    assert_null(gd->pyr[ST_PYR_SMOOTH_PAPER]);
     /* with a mebibyte more, it is made */
     free_mib((need >> 20) + 1);
     assert_int_equal(st_doc_want(d, ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_UNBUILT),
                      ST_OK);
     assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
     unsetenv("STRATA_MEMORY_FREE_MIB");
-    assert_non_null(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_PAPER]);
+    assert_non_null(gd->pyr[ST_PYR_SMOOTH_PAPER]);
     assert_int_equal(st_doc_build_pyramids(d), ST_OK);
     int q = doc_pyramid_differing(d);
     if (q >= 0)
@@ -1464,7 +1464,8 @@ static void open_doc(const char *scene, int w, int h, unsigned pyramids, st_doc 
  * map copy, as one texture each with two owners. */
 static bool twins_share(const st_gpu_doc *gd, int sf)
 {
-    const st_gpu_pyramid *a = gd->pyr[sf][ST_REDUCE_GAP], *b = gd->pyr[sf][ST_REDUCE_PAPER];
+    const st_gpu_pyramid *a = gd->pyr[st_pyr_of(sf, ST_REDUCE_GAP)];
+    const st_gpu_pyramid *b = gd->pyr[st_pyr_of(sf, ST_REDUCE_PAPER)];
     return a->lv[0] == b->lv[0] && a->lv[0]->sharers == 1 && a->map == b->map &&
            (!a->map || a->map->sharers == 1);
 }
@@ -1496,9 +1497,8 @@ static void test_reductions_share_level0(void **state)
                 unsigned keep = ST_DOC_PYR(sf, rng_int(&r, 0, 1));
                 assert_int_equal(st_doc_want(d, keep), ST_OK);
                 assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
-                assert_int_equal(st_gpu_pyramid_check(gd->pyr[sf][keep == ST_DOC_PYR(sf, 0) ? 0 : 1],
-                                                      d->map),
-                                 ST_OK);
+                st_reduce kr = keep == ST_DOC_PYR(sf, 0) ? ST_REDUCE_GAP : ST_REDUCE_PAPER;
+                assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, kr)], d->map), ST_OK);
                 assert_int_equal(st_doc_want(d, both), ST_OK);
                 assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
                 assert_true(twins_share(gd, sf));
@@ -1515,7 +1515,7 @@ static void test_reductions_share_level0(void **state)
             }
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
             for (int red = 0; red < 2; red++)
-                if (st_gpu_pyramid_check(gd->pyr[sf][red], d->map))
+                if (st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, red)], d->map))
                     fail_msg("surface %d, step %d, reduction %d: %s", sf, step, red,
                              st_error_detail());
         }
@@ -1539,7 +1539,7 @@ static void test_reductions_share_level0(void **state)
         assert_true(twins_share(gd, sf));
         assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
         for (int red = 0; red < 2; red++)
-            if (st_gpu_pyramid_check(gd->pyr[sf][red], d->map))
+            if (st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, red)], d->map))
                 fail_msg("surface %d, reduction %d after a pending stroke: %s", sf, red,
                          st_error_detail());
         st_gpu_doc_destroy(&gd);
@@ -1612,7 +1612,7 @@ static void test_fill_leaves_the_rest_to_the_cpu(void **state)
                    ST_DOC_SMOOTH_PAPER;
     assert_int_equal(st_doc_want(d, all | ST_DOC_UNBUILT), ST_OK); /* a view, mid-stroke */
     assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
-    st_gpu_pyramid_destroy(&gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_PAPER]); /* one twin lost */
+    st_gpu_pyramid_destroy(&gd->pyr[ST_PYR_COLUMNS_PAPER]); /* one twin lost */
     st_doc_stroke_point(d, 80, 60);
     assert_int_equal(st_doc_stroke_end(d, NULL), ST_OK);
     stages_seen = (stages){0};
@@ -1625,8 +1625,8 @@ static void test_fill_leaves_the_rest_to_the_cpu(void **state)
     int differ = doc_pyramid_differing(d);
     if (differ >= 0)
         fail_msg("pyramid %d: %s", differ, st_error_detail());
-    for (int k = 0; k < 4; k++)
-        if (gd->pyr[k / 2][k % 2] && st_gpu_pyramid_check(gd->pyr[k / 2][k % 2], d->map))
+    for (int k = 0; k < ST_PYR_KINDS; k++)
+        if (gd->pyr[k] && st_gpu_pyramid_check(gd->pyr[k], d->map))
             fail_msg("GPU pyramid %d: %s", k, st_error_detail());
     st_gpu_doc_destroy(&gd);
     st_doc_destroy(&d);
@@ -1652,9 +1652,10 @@ static void test_channels_widen_after_carving(void **state)
     st_doc *d = NULL;
     st_gpu_doc *gd = NULL;
     open_doc("single", 120, 90, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_GAP, &d, &gd);
-    assert_int_equal(gpu_channels(gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), 1); /* the document's pyramids have atlases */
+    /* the document's pyramids have atlases */
+    assert_int_equal(gpu_channels(gd->pyr[ST_PYR_COLUMNS_GAP]), 1);
     for (int sf = 0; sf < 2; sf++)
-        assert_int_equal(gpu_store(gd->pyr[sf][ST_REDUCE_GAP]), 1);
+        assert_int_equal(gpu_store(gd->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]), 1);
     const int gw = 60, gh = 45;
     float *hits = malloc(sizeof(float) * 4 * gw * gh);
     st_hit *cpu = malloc(sizeof *cpu * gw * gh);
@@ -1662,18 +1663,18 @@ static void test_channels_widen_after_carving(void **state)
     for (int pass = 0; pass < 2; pass++) {
         if (pass == 1) {
             stroke_and_rebuild(d, "carve", 10.0f, 0.12f, (const float[4]){10, 10, 100, 70});
-            assert_int_equal(gpu_channels(gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), 4);
+            assert_int_equal(gpu_channels(gd->pyr[ST_PYR_COLUMNS_GAP]), 4);
             /* the level textures are made again in 4 channels, on both models */
             for (int sf = 0; sf < 2; sf++)
-                assert_int_equal(gpu_store(gd->pyr[sf][ST_REDUCE_GAP]), 4);
+                assert_int_equal(gpu_store(gd->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]), 4);
         }
-        if (st_gpu_pyramid_check(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], d->map))
+        if (st_gpu_pyramid_check(gd->pyr[ST_PYR_SMOOTH_GAP], d->map))
             fail_msg("smooth, pass %d: %s", pass, st_error_detail());
         st_trace_opts o = {.method = ST_METHOD_MAXMIN, .surface = ST_SURFACE_COLUMNS};
-        assert_int_equal(st_gpu_trace_grid(gpu, gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], &o, dir, 1.0f, gw, gh, hits,
+        assert_int_equal(st_gpu_trace_grid(gpu, gd->pyr[ST_PYR_COLUMNS_GAP], &o, dir, 1.0f, gw, gh, hits,
                                            NULL, NULL),
                          ST_OK);
-        st_trace_grid(d->map, d->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], &o, dir, 1.0f, gw, gh, NULL, cpu, NULL);
+        st_trace_grid(d->map, d->pyr[ST_PYR_COLUMNS_GAP], &o, dir, 1.0f, gw, gh, NULL, cpu, NULL);
         size_t same = 0;
         for (int i = 0; i < gw * gh; i++) {
             const float *px = hits + i * 4;
@@ -1682,7 +1683,7 @@ static void test_channels_widen_after_carving(void **state)
         }
         assert_true(same * 1000 >= (size_t)gw * gh * 999);
         /* the atlas holds exactly what the search needs, before and after */
-        assert_int_equal(st_gpu_pyramid_check(gd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP], d->map),
+        assert_int_equal(st_gpu_pyramid_check(gd->pyr[ST_PYR_COLUMNS_GAP], d->map),
                          ST_OK);
     }
     /* one block off the floor, drawn for display: a 2-channel atlas (R and the
@@ -1719,11 +1720,12 @@ static void test_channels_widen_after_carving(void **state)
     assert_int_equal(st_doc_create(lifted, ST_DOC_COLUMNS_GAP | ST_DOC_SMOOTH_PAPER,
                                    (size_t)64 << 20, &ld), ST_OK);
     assert_int_equal(st_gpu_doc_create(gpu, ld, &lgd), ST_OK);
-    assert_int_equal(gpu_texels(lgd->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]), 2);
+    assert_int_equal(gpu_texels(lgd->pyr[ST_PYR_COLUMNS_GAP]), 2);
     stroke_and_rebuild(ld, "add", 4.0f, 0.95f, (const float[4]){20, 20, 60, 40});
     assert_int_equal(ld->map->ch, 4);
     for (int sf = 0; sf < 2; sf++) {
-        st_gpu_pyramid *p = lgd->pyr[sf][sf == ST_SURFACE_COLUMNS ? ST_REDUCE_GAP : ST_REDUCE_PAPER];
+        st_reduce r = sf == ST_SURFACE_COLUMNS ? ST_REDUCE_GAP : ST_REDUCE_PAPER;
+        st_gpu_pyramid *p = lgd->pyr[st_pyr_of(sf, r)];
         assert_int_equal(gpu_texels(p), 4);
         if (st_gpu_pyramid_check(p, ld->map))
             fail_msg("one block widened, surface %d: %s", sf, st_error_detail());
@@ -1869,13 +1871,13 @@ static void every_public_call(const gl_state *want)
     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
     assert_state(want, "a rebuild through st_gpu_doc");
     rp.view = ST_VIEW_INVERSIONS;
-    assert_int_equal(st_gpu_render_draw(gpu, d->map, gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP],
-                                        gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_PAPER],
+    assert_int_equal(st_gpu_render_draw(gpu, d->map, gd->pyr[ST_PYR_SMOOTH_GAP],
+                                        gd->pyr[ST_PYR_SMOOTH_PAPER],
                                         &rp, NULL, 0, 0, NULL),
                      ST_OK);
     assert_state(want, "st_gpu_render_draw");
     float *lv = malloc(40 * 30 * 16);
-    assert_int_equal(st_gpu_pyramid_read(gd->pyr[ST_SURFACE_SMOOTH][ST_REDUCE_GAP], 0, lv, 4), ST_OK);
+    assert_int_equal(st_gpu_pyramid_read(gd->pyr[ST_PYR_SMOOTH_GAP], 0, lv, 4), ST_OK);
     free(lv);
     assert_state(want, "st_gpu_pyramid_read");
     st_gpu_target *t = NULL;

@@ -315,9 +315,10 @@ static void test_bytes_for_are_the_levels(void **state)
             assert_int_equal(st_map_create(w, h, &m), ST_OK);
             tu_keep_channels(m, keep);
             st_map_narrow(m);
-            for (int k = 0; k < 4; k++) {
+            for (int k = 0; k < ST_PYR_KINDS; k++) {
                 st_pyramid *p = NULL;
-                assert_int_equal(st_pyramid_alloc_for(m, (st_surface)(k / 2), (st_reduce)(k % 2), &p),
+                st_pyr kind = (st_pyr)k;
+                assert_int_equal(st_pyramid_alloc_for(m, st_pyr_surface(kind), st_pyr_reduce(kind), &p),
                                  ST_OK);
                 size_t sum = 0;
                 for (int l = 1; l < p->levels; l++)

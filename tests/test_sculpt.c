@@ -105,8 +105,8 @@ static void test_random_strokes_with_undo(void **state)
             }
             assert_int_equal(st_map_validate(d->map), ST_OK);
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-            for (int k = 0; k < 4; k++)
-                if (st_pyramid_check(d->pyr[k / 2][k % 2], d->map) != ST_OK)
+            for (int k = 0; k < ST_PYR_KINDS; k++)
+                if (st_pyramid_check(d->pyr[k], d->map) != ST_OK)
                     fail_msg("size %dx%d step %d: %s", w, h, step, st_error_detail());
         }
         for (int i = 0; i < MAXS; i++)
@@ -182,15 +182,15 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
                          trial, step, d->map->ch);
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
             assert_int_equal(st_doc_rebuild(dw, NULL), ST_OK);
-            for (int k = 0; k < 4; k++) {
-                st_pyramid *p = d->pyr[k / 2][k % 2];
+            for (int k = 0; k < ST_PYR_KINDS; k++) {
+                st_pyramid *p = d->pyr[k];
                 /* level 0 is the map itself (columns), or bounds computed in
                  * the channels the map allows and never stored (smooth) */
-                assert_int_equal(p->lv[0].ch, k / 2 == ST_SURFACE_COLUMNS
-                                                  ? d->map->ch
-                                                  : st_pyramid_channels_for(d->map->ch));
-                assert_ptr_equal(p->lv[0].px, k / 2 == ST_SURFACE_COLUMNS ? d->map->px : NULL);
-                if (st_pyramid_compare(p, dw->pyr[k / 2][k % 2]) ||
+                bool cols = st_pyr_surface((st_pyr)k) == ST_SURFACE_COLUMNS;
+                assert_int_equal(p->lv[0].ch,
+                                 cols ? d->map->ch : st_pyramid_channels_for(d->map->ch));
+                assert_ptr_equal(p->lv[0].px, cols ? d->map->px : NULL);
+                if (st_pyramid_compare(p, dw->pyr[k]) ||
                     st_pyramid_check(p, d->map))
                     fail_msg("trial %d step %d pyramid %d: %s", trial, step, k,
                              st_error_detail());
@@ -225,8 +225,8 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
         assert_int_equal(st_map_channels_needed(d->map), i == 0 ? 2 : 4);
         assert_true(tu_same_texels(d->map, dw->map));
         assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-        for (int k = 0; k < 4; k++)
-            assert_int_equal(st_pyramid_check(d->pyr[k / 2][k % 2], d->map), ST_OK);
+        for (int k = 0; k < ST_PYR_KINDS; k++)
+            assert_int_equal(st_pyramid_check(d->pyr[k], d->map), ST_OK);
     }
     st_doc_destroy(&d);
     st_doc_destroy(&dw);
@@ -812,7 +812,7 @@ static void test_texels_away_until_they_can_come_back(void **state)
     st_map_release_texels(d->map);
     st_doc_texels_moved(d);
     assert_true(st_doc_texels_away(d));
-    assert_null(d->pyr[ST_SURFACE_COLUMNS][ST_REDUCE_GAP]->lv[0].px);
+    assert_null(d->pyr[ST_PYR_COLUMNS_GAP]->lv[0].px);
     unsigned all = two | ST_DOC_SMOOTH_PAPER | ST_DOC_COLUMNS_PAPER;
     assert_int_equal(st_doc_want(d, all | ST_DOC_UNBUILT), ST_ERR_NOMEM);
     assert_int_equal(st_doc_want(d, 0), ST_ERR_NOMEM);

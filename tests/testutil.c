@@ -174,8 +174,8 @@ int test_rmtree(const char *dir)
 
 int doc_pyramid_differing(const st_doc *d)
 {
-    for (int k = 0; k < 4; k++) {
-        const st_pyramid *p = d->pyr[k / 2][k % 2];
+    for (int k = 0; k < ST_PYR_KINDS; k++) {
+        const st_pyramid *p = d->pyr[k];
         if (!p)
             continue;
         st_pyramid *ref = NULL;

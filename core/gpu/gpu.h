@@ -313,7 +313,7 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
 typedef struct st_gpu_doc {
     st_gpu *gpu;
     st_doc *doc;
-    st_gpu_pyramid *pyr[2][2]; /* [st_surface][st_reduce]; NULL where the document keeps none */
+    st_gpu_pyramid *pyr[ST_PYR_KINDS]; /* NULL where the document keeps none */
     size_t passes;          /* reduce passes drawn */
     double gpu_ms;          /* GPU rebuild time, summed (with time_later: as far as it came in) */
     /* a caller that draws every frame (the editor) sets this: rebuilds are

@@ -25,13 +25,11 @@ static int on_rebuilt(void *user, const st_doc *d, const st_doc_update *u)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     st_gpu_doc_poll(gd);
     int rc = ST_OK;
-    for (int k = 0; k < 4 && !rc; k++) {
-        int sf = k / 2, r = k % 2;
-        if (!gd->pyr[sf][r] || u->levels_changed[sf][r] < 0)
+    for (int k = 0; k < ST_PYR_KINDS && !rc; k++) {
+        if (!gd->pyr[k] || u->levels_changed[k] < 0)
             continue;
         st_gpu_rebuild_info gi;
-        rc = st_gpu_pyramid_update_lapped(gd->pyr[sf][r], d->map, u->rects,
-                                          u->levels_changed[sf][r],
+        rc = st_gpu_pyramid_update_lapped(gd->pyr[k], d->map, u->rects, u->levels_changed[k],
                                           gd->time_later ? gd->laps : NULL, &gi);
         gd->passes += (size_t)gi.passes;
         gd->gpu_ms += gi.gpu_ms;
@@ -42,7 +40,7 @@ static int on_rebuilt(void *user, const st_doc *d, const st_doc_update *u)
 static int on_check(void *user, const st_doc *d, const st_pyramid *full)
 {
     st_gpu_doc *gd = user;
-    st_gpu_pyramid *p = gd->pyr[full->surface][full->reduce];
+    st_gpu_pyramid *p = gd->pyr[st_pyr_of(full->surface, full->reduce)];
     return p ? st_gpu_pyramid_compare(p, full, d->map) : ST_OK;
 }
 
@@ -50,9 +48,9 @@ static int on_check(void *user, const st_doc *d, const st_pyramid *full)
  * since each holds the map), or NULL. */
 static st_gpu_pyramid *holder(st_gpu_doc *gd, unsigned which)
 {
-    for (int k = 0; k < 4; k++)
-        if (gd->pyr[k / 2][k % 2] && (which == ST_DOC_MAP || which == ST_DOC_PYR(k / 2, k % 2)))
-            return gd->pyr[k / 2][k % 2];
+    for (int k = 0; k < ST_PYR_KINDS; k++)
+        if (gd->pyr[k] && (which == ST_DOC_MAP || which == ST_DOC_BIT(k)))
+            return gd->pyr[k];
     return NULL;
 }
 
@@ -108,13 +106,13 @@ static int on_fill_rows(void *user, const st_doc *d, unsigned which, int level, 
     return rc ? rc : ST_DOC_FILL_LATER;
 }
 
-/* The twin of pyramid k (2 * surface + reduce): it shares level 0 and the
+/* The twin of pyramid k: it shares level 0 and the
  * map copy with the twin of the other reduction, where there is one (which
  * holds the map as it is when no tile is dirty). */
-static st_gpu_pyramid_desc twin_desc(const st_gpu_doc *gd, int k)
+static st_gpu_pyramid_desc twin_desc(const st_gpu_doc *gd, st_pyr k)
 {
-    return (st_gpu_pyramid_desc){.surface = (st_surface)(k / 2), .reduce = (st_reduce)(k % 2),
-                                 .display = true, .share = gd->pyr[k / 2][1 - k % 2],
+    return (st_gpu_pyramid_desc){.surface = st_pyr_surface(k), .reduce = st_pyr_reduce(k),
+                                 .display = true, .share = gd->pyr[st_pyr_partner(k)],
                                  .share_current = gd->doc->dirty.count == 0};
 }
 
@@ -122,12 +120,13 @@ static size_t on_host_bytes(void *user, const st_doc *d, unsigned adding)
 {
     st_gpu_doc *gd = user;
     size_t bytes = 0;
-    for (int k = 0; k < 4; k++) {
-        if (!(adding & ST_DOC_PYR(k / 2, k % 2)))
+    for (int k = 0; k < ST_PYR_KINDS; k++) {
+        if (!(adding & ST_DOC_BIT(k)))
             continue;
-        st_gpu_pyramid_desc desc = twin_desc(gd, k);
+        st_gpu_pyramid_desc desc = twin_desc(gd, (st_pyr)k);
         /* the paper twin made beside a gap twin made just before it */
-        bool after_partner = k % 2 == 1 && (adding & ST_DOC_PYR(k / 2, 0));
+        bool after_partner = st_pyr_reduce((st_pyr)k) == ST_REDUCE_PAPER &&
+                             (adding & ST_DOC_BIT(st_pyr_partner((st_pyr)k)));
         bytes += after_partner ? st_gpu_pyramid_host_bytes_above(gd->gpu, d->map, &desc)
                                : st_gpu_pyramid_host_bytes(gd->gpu, d->map, &desc);
     }
@@ -143,9 +142,9 @@ static int sync(st_gpu_doc *gd, bool release)
         st_gpu_read_drop(&gd->fill->read);
     int making = 0;
     bool staying = false;
-    for (int k = 0; k < 4; k++) {
-        making += d->pyr[k / 2][k % 2] && !gd->pyr[k / 2][k % 2];
-        staying |= d->pyr[k / 2][k % 2] && gd->pyr[k / 2][k % 2];
+    for (int k = 0; k < ST_PYR_KINDS; k++) {
+        making += d->pyr[k] && !gd->pyr[k];
+        staying |= d->pyr[k] && gd->pyr[k];
     }
     /* texels that live only in the twins come back before a new twin is
      * made of them, and before the last twin that holds them goes; when
@@ -157,17 +156,16 @@ static int sync(st_gpu_doc *gd, bool release)
     /* first free the twins of pyramids the document dropped: a make that
      * fails below must not leave one, unfollowed, for a pyramid asked for
      * again later */
-    for (int k = 0; k < 4; k++)
-        if (!d->pyr[k / 2][k % 2])
-            st_gpu_pyramid_destroy(&gd->pyr[k / 2][k % 2]);
-    for (int k = 0; k < 4 && !rc; k++) {
-        int sf = k / 2, r = k % 2;
-        if (!d->pyr[sf][r] || gd->pyr[sf][r])
+    for (int k = 0; k < ST_PYR_KINDS; k++)
+        if (!d->pyr[k])
+            st_gpu_pyramid_destroy(&gd->pyr[k]);
+    for (int k = 0; k < ST_PYR_KINDS && !rc; k++) {
+        if (!d->pyr[k] || gd->pyr[k])
             continue;
-        st_gpu_pyramid_desc desc = twin_desc(gd, k);
+        st_gpu_pyramid_desc desc = twin_desc(gd, (st_pyr)k);
         rc = release && --making == 0 /* the last one made */
-                 ? st_gpu_pyramid_create_releasing(gd->gpu, d->map, &desc, &gd->pyr[sf][r])
-                 : st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[sf][r]);
+                 ? st_gpu_pyramid_create_releasing(gd->gpu, d->map, &desc, &gd->pyr[k])
+                 : st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[k]);
     }
     return rc;
 }
@@ -215,8 +213,8 @@ void st_gpu_doc_destroy(st_gpu_doc **gdp)
     if (gd->fill)
         st_gpu_read_drop(&gd->fill->read); /* before the targets it reads */
     free(gd->fill);
-    for (int k = 0; k < 4; k++)
-        st_gpu_pyramid_destroy(&gd->pyr[k / 2][k % 2]);
+    for (int k = 0; k < ST_PYR_KINDS; k++)
+        st_gpu_pyramid_destroy(&gd->pyr[k]);
     if (gd->laps)
         st_gpu_laps_free(gd->laps);
     free(gd->laps);
