@@ -154,10 +154,23 @@ target_include_directories(strata_bench PUBLIC bench)
 target_link_libraries(strata_bench PRIVATE strata_args)
 target_compile_definitions(strata_bench PRIVATE STRATA_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
 
-add_library(strata_editor STATIC editor/editor.c editor/ui.c editor/dialog.c)
+# The editor's document session needs no window: test_session drives it
+# on a headless context.
+add_library(strata_session STATIC editor/session.c)
+target_include_directories(strata_session PUBLIC editor)
+target_link_libraries(strata_session PUBLIC strata_gpu)
+foreach(f editor/session.c editor/session.h)
+  file(READ ${CMAKE_SOURCE_DIR}/${f} text)
+  if(text MATCHES "#include [<\"](GLFW|glfw_context|editor\\.h|ui\\.h)")
+    message(FATAL_ERROR "${f} is the editor's session, which needs no window, but includes one")
+  endif()
+endforeach()
+
+add_library(strata_editor STATIC editor/editor.c editor/input.c editor/panel.c editor/loading.c
+            editor/ui.c editor/dialog.c)
 target_include_directories(strata_editor PRIVATE ${STB_INCLUDE_DIR})
 target_include_directories(strata_editor INTERFACE editor)
-target_link_libraries(strata_editor PRIVATE strata_args strata_glfw)
+target_link_libraries(strata_editor PRIVATE strata_args strata_glfw strata_session)
 
 add_library(strata_cli STATIC
   cli/commands.c

@@ -28,6 +28,8 @@ target_compile_definitions(test_smooth PRIVATE
   STRATA_SMOOTH_EXAMPLES="${CMAKE_SOURCE_DIR}/../shared/data/smooth-examples")
 strata_test(test_gpu strata_headless)
 strata_test(test_engine strata_headless)
+strata_test(test_session strata_session)
+target_link_libraries(test_session PRIVATE strata_headless)
 if(STRATA_ALLOC_FAIL)
   strata_test(test_alloc_fail strata_headless)
 endif()

@@ -70,7 +70,7 @@ void tu_keep_channels(st_map *m, int keep);
  * channels each stores. */
 bool tu_same_texels(const st_map *a, const st_map *b);
 
-/* The first pyramid the document keeps (k = 2 * surface + reduce) that
+/* The first pyramid the document keeps (an st_pyr) that
  * differs from a full build from its map, st_error_detail saying where; -1
  * when every one equals its full build. */
 int doc_pyramid_differing(const st_doc *d);

@@ -1,0 +1,397 @@
+/* The editor's session (editor/session.h) with no window, on a headless GL
+ * context: random strokes, undos, saves, opens and answers against a model
+ * of what must hold (what is on disk, what is unsaved, the recovery file),
+ * and the cases one by one. */
+#define _POSIX_C_SOURCE 200809L
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "brush.h"
+#include "headless.h"
+#include "progress.h"
+#include "result.h"
+#include "session.h"
+#include "testutil.h"
+
+static st_gl_context ctx;
+static st_gpu *gpu;
+static char dir[4096], rec[4200];
+static int replaced_calls;
+
+static void on_replaced(void *user)
+{
+    (void)user;
+    replaced_calls++;
+}
+
+static bool exists(const char *path)
+{
+    struct stat sb;
+    return stat(path, &sb) == 0;
+}
+
+/* Whether the file at `path` holds the map's texels. */
+static bool file_holds(const char *path, const st_map *m)
+{
+    st_map *f = NULL;
+    st_load_opts lo = {0};
+    if (st_map_load(path, &lo, &f, NULL))
+        return false;
+    bool same = f->w == m->w && f->h == m->h && tu_same_texels(f, m);
+    st_map_destroy(&f);
+    return same;
+}
+
+/* Whether the file at `path` holds the document's map (whose texels may be
+ * on the GPU only: read back first, as the session's saves do). */
+static bool file_holds_doc(const char *path, st_doc *d)
+{
+    assert_int_equal(st_doc_texels(d), ST_OK);
+    return file_holds(path, d->map);
+}
+
+/* A map file of its own in the test's folder. */
+static void write_map(rng *r, const char *name, int w, int h, char *path, size_t n)
+{
+    snprintf(path, n, "%s/%s", dir, name);
+    st_map *m = random_map(r, w, h, rng_int(r, 0, 2));
+    assert_int_equal(st_map_save(path, m), ST_OK);
+    st_map_destroy(&m);
+}
+
+/* A session on the map at `path`, as the editor starts one. */
+static void start(st_session *s, const char *path)
+{
+    memset(s, 0, sizeof *s);
+    s->gpu = gpu;
+    s->replaced = on_replaced;
+    s->autosave_every = 60.0;
+    s->last_autosave = st_seconds();
+    st_map *m = NULL;
+    st_load_info info;
+    assert_int_equal(st_map_load(path, &s->load, &m, &info), ST_OK);
+    assert_int_equal(st_doc_create(m, ST_DOC_SMOOTH_GAP | ST_DOC_UNBUILT, ST_HISTORY_DEFAULT_CAP,
+                                   &s->doc),
+                     ST_OK);
+    assert_int_equal(st_gpu_doc_create_releasing(gpu, s->doc, &s->gdoc), ST_OK);
+    st_session_save_path_for(path, info.native, s->save_path, sizeof s->save_path);
+    s->saved_state = st_history_state(s->doc->hist);
+}
+
+/* A random stroke on the document, as a drag in the editor makes one. */
+static void stroke(rng *r, st_session *s)
+{
+    static const st_brush_kind kinds[] = {ST_BRUSH_RAISE, ST_BRUSH_LOWER, ST_BRUSH_ADD,
+                                          ST_BRUSH_CARVE, ST_BRUSH_SMOOTH};
+    st_brush b;
+    st_brush_defaults(&b, kinds[rng_int(r, 0, 4)]);
+    const st_map *m = s->doc->map;
+    b.radius = 1.0f + rng_f(r) * 0.3f * (float)(m->w > m->h ? m->w : m->h);
+    b.strength = 0.2f + 0.8f * rng_f(r);
+    b.height = rng_f(r);
+    float pts[6];
+    int n = rng_int(r, 1, 3);
+    for (int k = 0; k < n; k++) {
+        pts[2 * k] = rng_f(r) * (float)m->w;
+        pts[2 * k + 1] = rng_f(r) * (float)m->h;
+    }
+    s->dirty = true; /* as the editor marks a stroke begun */
+    int rc = st_doc_stroke(s->doc, &b, rng_int(r, -1, 3), pts, n);
+    st_session_stroke_done(s, rc, 0);
+    assert_int_equal(rc, ST_OK);
+}
+
+/* Random strokes, undos, redos, saves, autosaves, opens and their answers.
+ * After each step: unsaved changes are there exactly where the history
+ * differs from the state saved last; with none, the file saves go to holds
+ * the map; a successful autosave leaves the map in the recovery file; a
+ * question never outlives the changes it was asked about; and what was let
+ * go on purpose takes the recovery file this session wrote with it. */
+static void test_random_sessions(void **state)
+{
+    (void)state;
+    rng r = {0x5e55109};
+    for (int trial = 0; trial < 30; trial++) {
+        char a[4300], b[4300];
+        int w = rng_int(&r, 9, 60), h = rng_int(&r, 9, 60);
+        write_map(&r, "a.exr", w, h, a, sizeof a);
+        write_map(&r, "b.exr", rng_int(&r, 9, 60), rng_int(&r, 9, 60), b, sizeof b);
+        remove(rec);
+        st_session s;
+        start(&s, a);
+        replaced_calls = 0;
+        int opens = 0;
+        for (int step = 0; step < 60; step++) {
+            int op = rng_int(&r, 0, 99);
+            if (op < 35) {
+                stroke(&r, &s);
+            } else if (op < 45) {
+                if (st_doc_undo(s.doc))
+                    st_session_note_changes(&s);
+            } else if (op < 52) {
+                if (st_doc_redo(s.doc))
+                    st_session_note_changes(&s);
+            } else if (op < 62) {
+                assert_int_equal(st_session_save(&s, s.save_path), ST_OK);
+                assert_false(s.dirty);
+                assert_string_equal(s.save_error, "");
+            } else if (op < 72) {
+                s.last_autosave = 0.0; /* due */
+                s.autosave_every = 1.0;
+                bool had = exists(rec);
+                assert_int_equal(st_session_autosave(&s, st_seconds()), ST_OK);
+                /* only unsaved changes are written */
+                assert_true(s.dirty ? file_holds_doc(rec, s.doc) : exists(rec) == had);
+            } else {
+                bool dirty = s.dirty;
+                const char *other = rng_int(&r, 0, 1) ? a : b;
+                st_session_request_open(&s, other, ST_DOC_SMOOTH_GAP);
+                if (!dirty) {
+                    opens++; /* opened at once */
+                    assert_int_equal(s.ask.kind, ST_ASK_NONE);
+                    continue;
+                }
+                assert_true(st_session_asked(&s, ST_ASK_OPEN));
+                assert_int_equal(replaced_calls, opens);
+                int pick = rng_int(&r, 0, 3);
+                if (pick == 3) { /* another stroke voids the question */
+                    stroke(&r, &s);
+                    if (st_history_state(s.doc->hist) != s.ask.state)
+                        assert_int_equal(s.ask.kind, ST_ASK_NONE);
+                    continue;
+                }
+                const st_map *before = s.doc->map;
+                bool own_recovery = s.wrote_recovery && exists(rec);
+                st_answer ans = pick == 0 ? ST_ANSWER_SAVE : pick == 1 ? ST_ANSWER_DISCARD
+                                                                      : ST_ANSWER_CANCEL;
+                char saved_to[4096];
+                snprintf(saved_to, sizeof saved_to, "%s", s.save_path);
+                st_map *kept = NULL;
+                assert_int_equal(st_doc_texels(s.doc), ST_OK);
+                assert_int_equal(st_map_clone(before, &kept), ST_OK);
+                st_session_answer(&s, ans, ST_DOC_SMOOTH_GAP);
+                assert_int_equal(s.ask.kind, ST_ASK_NONE);
+                if (ans == ST_ANSWER_CANCEL) {
+                    assert_ptr_equal(s.doc->map, before); /* kept, still unsaved */
+                    assert_true(s.dirty);
+                    assert_int_equal(replaced_calls, opens);
+                } else {
+                    opens++;
+                    assert_int_equal(replaced_calls, opens);
+                    assert_false(s.dirty);
+                    assert_string_equal(s.save_path, other);
+                    if (ans == ST_ANSWER_SAVE) /* the changes are on disk */
+                        assert_true(file_holds(saved_to, kept));
+                    if (ans == ST_ANSWER_DISCARD && own_recovery) /* let go on purpose */
+                        assert_false(exists(rec));
+                    if (ans == ST_ANSWER_DISCARD)
+                        assert_false(s.wrote_recovery);
+                }
+                st_map_destroy(&kept);
+            }
+            assert_int_equal(s.dirty, st_history_state(s.doc->hist) != s.saved_state);
+            if (!s.dirty)
+                assert_true(file_holds_doc(s.save_path, s.doc));
+            if (s.ask.kind != ST_ASK_NONE)
+                assert_int_equal(s.ask.state, st_history_state(s.doc->hist));
+        }
+        assert_int_equal(replaced_calls, opens);
+        st_session_end(&s, 0);
+        assert_null(s.doc);
+        assert_null(s.gdoc);
+    }
+}
+
+/* Quit asks when there are unsaved changes: cancel keeps them, save writes
+ * them, and quitting without them lets this session's recovery file go;
+ * a session that ends with changes nobody let go keeps it. */
+static void test_quit(void **state)
+{
+    (void)state;
+    rng r = {77};
+    char a[4300];
+    write_map(&r, "q.exr", 31, 23, a, sizeof a);
+    for (int ans = 0; ans < 4; ans++) {
+        remove(rec);
+        st_session s;
+        start(&s, a);
+        stroke(&r, &s);
+        s.last_autosave = 0.0;
+        s.autosave_every = 1.0;
+        assert_int_equal(st_session_autosave(&s, st_seconds()), ST_OK);
+        assert_true(exists(rec) && s.wrote_recovery);
+        if (ans == 3) { /* no question answered: the changes stay in the recovery file */
+            st_map *kept = NULL;
+            assert_int_equal(st_doc_texels(s.doc), ST_OK);
+            assert_int_equal(st_map_clone(s.doc->map, &kept), ST_OK);
+            st_session_end(&s, 0);
+            assert_true(file_holds(rec, kept));
+            st_map_destroy(&kept);
+            continue;
+        }
+        st_session_ask(&s, ST_ASK_QUIT, NULL);
+        assert_true(st_session_asked(&s, ST_ASK_QUIT));
+        assert_string_equal(s.message, ""); /* the question is what the panel says */
+        st_map *kept = NULL;
+        assert_int_equal(st_doc_texels(s.doc), ST_OK);
+        assert_int_equal(st_map_clone(s.doc->map, &kept), ST_OK);
+        st_session_answer(&s, ans == 0 ? ST_ANSWER_CANCEL : ans == 1 ? ST_ANSWER_SAVE
+                                                                     : ST_ANSWER_DISCARD,
+                          ST_DOC_SMOOTH_GAP);
+        assert_int_equal(s.quit, ans != 0);
+        assert_int_equal(s.dirty, ans == 0);
+        if (ans == 0)
+            assert_non_null(strstr(s.message, "not quit"));
+        if (ans == 1)
+            assert_true(file_holds(a, kept));
+        st_session_end(&s, 0);
+        /* cancelled: the changes are unsaved still, and kept */
+        assert_int_equal(exists(rec), ans == 0);
+        st_map_destroy(&kept);
+    }
+}
+
+/* A save that fails keeps the changes and says why until one works; an
+ * open that fails keeps the document; a name without .exr gets it. */
+static void test_failures(void **state)
+{
+    (void)state;
+    rng r = {99};
+    char a[4300], bad[4300], nowhere[4300];
+    write_map(&r, "f.exr", 17, 40, a, sizeof a);
+    st_session s;
+    start(&s, a);
+    stroke(&r, &s);
+    snprintf(nowhere, sizeof nowhere, "%s/no/such/dir/x.exr", dir);
+    assert_int_not_equal(st_session_save(&s, nowhere), ST_OK);
+    assert_true(s.dirty);
+    assert_non_null(strstr(s.save_error, "not saved"));
+    /* a broken file: the document stays as it was */
+    snprintf(bad, sizeof bad, "%s/broken.exr", dir);
+    FILE *f = fopen(bad, "wb");
+    assert_non_null(f);
+    fputs("not an image at all", f);
+    fclose(f);
+    st_doc *before = s.doc;
+    replaced_calls = 0;
+    assert_int_not_equal(st_session_open(&s, bad, ST_DOC_SMOOTH_GAP), ST_OK);
+    assert_ptr_equal(s.doc, before);
+    assert_int_equal(replaced_calls, 0);
+    assert_non_null(strstr(s.message, "open failed"));
+    assert_true(s.dirty);
+    /* save as: .exr added, and saves go there from then on */
+    char as[4300], want[4400];
+    snprintf(as, sizeof as, "%s/renamed", dir);
+    snprintf(want, sizeof want, "%s.exr", as);
+    assert_int_equal(st_session_save_as(&s, as), ST_OK);
+    assert_string_equal(s.save_path, want);
+    assert_string_equal(s.save_error, ""); /* a save worked */
+    assert_true(file_holds_doc(want, s.doc));
+    /* a save that failed is about its document: another one opened clears it */
+    stroke(&r, &s);
+    assert_int_not_equal(st_session_save(&s, nowhere), ST_OK);
+    assert_int_equal(st_session_save(&s, s.save_path), ST_OK);
+    assert_int_not_equal(st_session_save(&s, nowhere), ST_OK);
+    assert_int_equal(st_session_open(&s, a, ST_DOC_SMOOTH_GAP), ST_OK);
+    assert_string_equal(s.save_error, "");
+    st_session_end(&s, 0);
+}
+
+/* An autosave that fails is said once, and again when it works. */
+static void test_autosave_failing(void **state)
+{
+    (void)state;
+    rng r = {5};
+    char a[4300], unwritable[4300];
+    write_map(&r, "g.exr", 20, 20, a, sizeof a);
+    st_session s;
+    start(&s, a);
+    stroke(&r, &s);
+    snprintf(unwritable, sizeof unwritable, "%s/none/recovery.exr", dir);
+    setenv("STRATA_RECOVERY", unwritable, 1);
+    s.autosave_every = 1.0;
+    for (int i = 0; i < 3; i++) {
+        s.last_autosave = 0.0;
+        s.message[0] = '\0';
+        assert_int_not_equal(st_session_autosave(&s, st_seconds()), ST_OK);
+        assert_true(s.autosave_failing);
+        /* said the first time only */
+        assert_int_equal(strstr(s.message, "autosave failed") != NULL, i == 0);
+    }
+    /* not due: nothing is tried */
+    s.last_autosave = st_seconds();
+    assert_int_equal(st_session_autosave(&s, s.last_autosave + 0.5), ST_OK);
+    setenv("STRATA_RECOVERY", rec, 1);
+    s.last_autosave = 0.0;
+    assert_int_equal(st_session_autosave(&s, st_seconds()), ST_OK);
+    assert_non_null(strstr(s.message, "autosave works again"));
+    assert_true(file_holds_doc(rec, s.doc));
+    st_session_end(&s, 0);
+    assert_true(exists(rec)); /* unsaved, and not let go: kept */
+    remove(rec);
+}
+
+/* Where an imported map is saved: beside it, never over it. */
+static void test_save_path(void **state)
+{
+    (void)state;
+    char src[4300], out[4096], want[4400];
+    snprintf(src, sizeof src, "%s/hills.png", dir);
+    st_session_save_path_for(src, true, out, sizeof out);
+    assert_string_equal(out, src);
+    st_session_save_path_for(src, false, out, sizeof out);
+    snprintf(want, sizeof want, "%s/hills.exr", dir);
+    assert_string_equal(out, want);
+    FILE *f = fopen(want, "wb"); /* taken: the next name */
+    assert_non_null(f);
+    fclose(f);
+    st_session_save_path_for(src, false, out, sizeof out);
+    snprintf(want, sizeof want, "%s/hills-2.exr", dir);
+    assert_string_equal(out, want);
+    /* a dot in a folder's name is not an extension */
+    char odd[4300];
+    snprintf(odd, sizeof odd, "%s/a.b/height", dir);
+    st_session_save_path_for(odd, false, out, sizeof out);
+    snprintf(want, sizeof want, "%s/a.b/height.exr", dir);
+    assert_string_equal(out, want);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(dir, sizeof dir, "%s", test_tmpdir("session"));
+    snprintf(rec, sizeof rec, "%s/recovery.exr", dir);
+    setenv("STRATA_RECOVERY", rec, 1);
+    if (st_headless_create(NULL, &ctx) || st_gpu_create(&ctx, &gpu)) {
+        fprintf(stderr, "no GL context: %s\n", st_error_detail());
+        return -1;
+    }
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    st_gpu_destroy(&gpu);
+    st_gl_context_destroy(&ctx);
+    return test_rmtree(dir);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_random_sessions),
+        cmocka_unit_test(test_quit),
+        cmocka_unit_test(test_failures),
+        cmocka_unit_test(test_autosave_failing),
+        cmocka_unit_test(test_save_path),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
