@@ -34,6 +34,9 @@ typedef struct st_image {
     float depth;   /* EXR attribute strataDepth, or 0 when absent */
     int tile_size; /* EXR attribute strataTileSize, or 0 when absent */
     st_units units; /* EXR attributes strataSourceAt0/At1 (map.h) */
+    /* writers: the EXR attribute strataOrigin (NULL: none), where the work
+     * in the editor's recovery file is saved */
+    const char *origin;
     /* what a reader tells the import (never needed by writers) */
     double unit;      /* file values per stored value: 255, 65535.. for unsigned
                        * integers (stored as code / max), 0 or 1 otherwise */

@@ -31,17 +31,39 @@ int st_map_save(const char *path, const st_map *m)
     return st_map_save_with(path, m, ST_EXR_NATIVE_COMPRESSION);
 }
 
-int st_map_save_with(const char *path, const st_map *m, st_exr_compression compression)
+/* The document as an RGBA EXR (st_map_write_rgba), with `origin` where
+ * there is one. */
+static int write_rgba(const char *path, const st_map *m, st_exr_type type,
+                      st_exr_compression compression, bool native, const char *origin);
+
+static int save(const char *path, const st_map *m, st_exr_compression compression,
+                const char *origin)
 {
     char eb[8];
     if (strcmp(st_path_ext(path, eb), "exr"))
         return st_fail(ST_ERR_ARG, "cannot save '%s': a strata document is an .exr file (export "
                        "writes the other formats)", path);
-    return st_map_write_rgba(path, m, ST_EXR_FLOAT, compression, true);
+    return write_rgba(path, m, ST_EXR_FLOAT, compression, true, origin);
+}
+
+int st_map_save_with(const char *path, const st_map *m, st_exr_compression compression)
+{
+    return save(path, m, compression, NULL);
+}
+
+int st_map_save_recovery(const char *path, const st_map *m, const char *origin)
+{
+    return save(path, m, ST_EXR_RLE, origin && *origin ? origin : NULL);
 }
 
 int st_map_write_rgba(const char *path, const st_map *m, st_exr_type type,
                       st_exr_compression compression, bool native)
+{
+    return write_rgba(path, m, type, compression, native, NULL);
+}
+
+static int write_rgba(const char *path, const st_map *m, st_exr_type type,
+                      st_exr_compression compression, bool native, const char *origin)
 {
     /* the channels the map does not store are written as the zeros they are */
     st_image img = {.w = m->w, .h = m->h, .nch = m->ch, .pad = 4 - m->ch, .px = m->px};
@@ -50,6 +72,7 @@ int st_map_write_rgba(const char *path, const st_map *m, st_exr_type type,
         img.tile_size = m->tile_size;
         img.units = m->units;
         img.need = st_map_channels_needed(m); /* by the texels, not by how they are stored */
+        img.origin = origin;
     }
     st_image_name_rgba(&img); /* the EXR stores them alphabetically */
     return st_exr_write_with(path, &img, type, compression);

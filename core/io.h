@@ -53,6 +53,11 @@ int st_exr_read_layers(const char *path, st_image *out);
  * whole. */
 int st_exr_read_map(const char *path, st_image *out);
 
+/* The strataOrigin attribute of an EXR file (st_map_save_recovery) into
+ * `out`, or "" where it has none (or one longer than n - 1 bytes). Reads the
+ * header only. */
+int st_exr_read_origin(const char *path, char *out, size_t n);
+
 /* EXR reads and writes of images of a megatexel or more decode (encode)
  * their chunks on n threads, at most 8 (0, the default: the processors
  * online; 1: the calling thread only). A threaded write is the same bytes. */
@@ -189,6 +194,9 @@ int st_map_save(const char *path, const st_map *m);
  * with RLE, which wrote an 8192 x 8192 map about 4 times as fast as ZIP on one thread
  * (docs/BENCHMARKS.md) for a file a quarter bigger. */
 int st_map_save_with(const char *path, const st_map *m, st_exr_compression compression);
+/* The editor's recovery file: st_map_save_with in RLE, with `origin` (where
+ * the work is saved; NULL or "" for none) in the attribute strataOrigin. */
+int st_map_save_recovery(const char *path, const st_map *m, const char *origin);
 
 /* The map as an RGBA EXR whatever channels it stores (those it does not are
  * written as their zeros, without a copy of the map), with the document's

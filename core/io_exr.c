@@ -647,6 +647,24 @@ int st_exr_read_layers(const char *path, st_image *out)
 
 int st_exr_read_map(const char *path, st_image *out) { return exr_read(path, NULL, true, true, out); }
 
+int st_exr_read_origin(const char *path, char *out, size_t n)
+{
+    exr_in in;
+    int rc = exr_in_open(path, &in);
+    if (rc)
+        return rc;
+    const char *str = NULL;
+    int32_t len = 0;
+    out[0] = '\0';
+    if (exr_attr_get_string(in.ctx, 0, "strataOrigin", &len, &str) == EXR_ERR_SUCCESS && str &&
+        len > 0 && (size_t)len < n && !memchr(str, '\0', (size_t)len)) {
+        memcpy(out, str, (size_t)len);
+        out[len] = '\0';
+    }
+    exr_in_close(&in);
+    return ST_OK;
+}
+
 int st_exr_read_channel(const char *path, const char *name, st_image *out)
 {
     return exr_read(path, name, false, false, out);
@@ -998,6 +1016,8 @@ int st_exr_write_with(const char *path, const st_image *img, st_exr_type type,
         er = exr_attr_set_double(ctx, part, "strataSourceAt1", img->units.at1);
     if (!er && img->need)
         er = exr_attr_set_int(ctx, part, "strataChannels", img->need);
+    if (!er && img->origin)
+        er = exr_attr_set_string(ctx, part, "strataOrigin", img->origin);
     if (!er)
         er = exr_write_header(ctx);
     int32_t lpc = 1;
