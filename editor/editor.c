@@ -45,7 +45,7 @@ static void keep_changes_at_exit(void)
         return;
     if (st_session_write_recovery(s, "autosave failed") == ST_OK)
         fprintf(stderr, "strata edit: lost the display; the unsaved changes are in the recovery "
-                "file %s\n", st_session_recovery_path());
+                "file %s\n", s->recovery);
     else
         fprintf(stderr, "strata edit: lost the display, and the unsaved changes could not be "
                 "kept: %s\n", st_error_detail());
@@ -178,7 +178,7 @@ static int take_signal(editor *e)
     int sig = (int)got_signal;
     if (e->s.dirty && st_session_write_recovery(&e->s, "autosave failed") == ST_OK)
         fprintf(stderr, "strata edit: stopped by signal %d; recovery file at %s\n", sig,
-                st_session_recovery_path());
+                e->s.recovery);
     else if (e->s.dirty)
         fprintf(stderr, "strata edit: stopped by signal %d; the unsaved changes are lost\n", sig);
     else
@@ -419,17 +419,23 @@ static bool done(editor *e, loop *L, int *rc)
                 st_session_write_recovery(s, "nor could the changes go to the recovery file") ==
                     ST_OK)
                 fprintf(stderr, "strata edit: the changes are in the recovery file %s\n",
-                        st_session_recovery_path());
+                        s->recovery);
         }
         return true;
     }
     if (s->quit) /* the question was answered: saved, or let go */
         return true;
     if (glfwWindowShouldClose(e->win)) {
-        if (!s->dirty || st_session_asked(s, ST_ASK_QUIT))
-            return true; /* closed again while asked: as quit without saving */
-        st_session_ask(s, ST_ASK_QUIT, NULL); /* shown now, not at the next input */
         glfwSetWindowShouldClose(e->win, GLFW_FALSE);
+        if (!s->dirty)
+            return true;
+        /* closed again while asked: quit without saving, but recovered work
+         * stays in its recovery file */
+        if (st_session_asked(s, ST_ASK_QUIT))
+            st_session_answer(s, s->recovered ? ST_ANSWER_KEEP : ST_ANSWER_DISCARD, 0);
+        else
+            st_session_ask(s, ST_ASK_QUIT, NULL); /* shown now, not at the next input */
+        return s->quit;
     }
     return false;
 }
@@ -584,9 +590,10 @@ int st_cmd_edit(int argc, char **argv)
         rc = st_fail(ST_ERR_NOFILE, "no brush presets in %s", st_presets_default_dir());
     if (!rc && replay)
         rc = st_script_load(replay, &e.presets, &script);
-    const char *rec = st_session_recovery_path();
-    struct stat sb;
-    bool has_recovery = stat(rec, &sb) == 0;
+    /* the newest recovery file of an earlier session, for --recover */
+    char rec[sizeof s->earlier] = "";
+    if (recover && st_session_find_earlier(s))
+        memcpy(rec, s->earlier, sizeof rec);
     /* With a display the window opens first and shows how far opening the
      * map has come (reading it, building its pyramids) until the first frame. */
     glfwSetErrorCallback(on_glfw_error);
@@ -598,8 +605,9 @@ int st_cmd_edit(int argc, char **argv)
         rc = open_window(&e, win[0], win[1], &ld);
     if (!rc) {
         if (recover) {
-            if (!has_recovery)
-                rc = st_fail(ST_ERR_NOFILE, "--recover: there is no recovery file at %s", rec);
+            if (!rec[0])
+                rc = st_fail(ST_ERR_NOFILE, "--recover: there is no recovery file at %s",
+                             st_session_recovery_path());
             else
                 rc = st_cmd_load_map(cmd, rec, NULL, &m, NULL);
         } else if (path) {
@@ -627,15 +635,12 @@ int st_cmd_edit(int argc, char **argv)
         snprintf(s->save_path, sizeof s->save_path, "untitled.exr");
     if (info.how[0] && !save_to && path)
         snprintf(s->message, sizeof s->message, "imported; saves go to %.600s", s->save_path);
-    if (recover) {
-        /* the recovered changes are unsaved until a save: marked, asked
-         * about on close, and the recovery file is this session's own (a
-         * save, or quitting without one when asked, lets it go) */
-        s->saved_state = ULONG_MAX;
-        s->dirty = s->wrote_recovery = true;
-        snprintf(s->message, sizeof s->message, "recovered, not saved yet: Ctrl+S saves to %.500s",
-                 s->save_path);
-    }
+    /* the recovered changes are unsaved until a save: marked, asked about
+     * on close, and the recovery file is this session's own (a save, or
+     * discarding them when asked, lets it go); they save where the file
+     * says, unless MAP or --save says otherwise */
+    if (recover)
+        st_session_recovered(s, rec, save_to || path ? s->save_path : NULL);
     if (!display) {
         if (replay && st_doc_run_script(s->doc, &script, false))
             rc = st_cmd_error(cmd);
@@ -645,9 +650,8 @@ int st_cmd_edit(int argc, char **argv)
             rc = st_cmd_error(cmd);
         goto end;
     }
-    if (has_recovery && !recover)
-        printf("strata: a recovery file from an earlier session is at %s; "
-               "'strata edit --recover' opens it\n", rec);
+    if (!recover)
+        st_session_offer_recovery(s); /* asked in the panel, and said on stdout */
     rc = start_session(&e, (st_surface)surface, autosave_s);
     ld.opening = false; /* from now on, only long work shows */
     e.opened = true;    /* the hook polls no input (the callbacks follow) */

@@ -68,7 +68,19 @@ typedef struct editor {
     double dab_latency_ms; /* from the last dab's input to the swap that showed it */
 } editor;
 
+/* One answer to the session's question: the panel's row and what it says
+ * of its key, and the keys that give it. */
+typedef struct editor_choice {
+    const char *label, *key_name;
+    st_answer answer;
+    int key, alt; /* GLFW keys (Enter means either Enter key; 0: none) */
+    bool ctrl;    /* with Ctrl */
+} editor_choice;
+
 /* input.c */
+/* The question the session asks now: its text into `text` and its answers;
+ * returns how many (0: none is asked). */
+int editor_question(const editor *e, char *text, size_t n, const editor_choice **choices);
 /* Routes the window's input to the editor. */
 void editor_listen(editor *e);
 /* The camera back to the default view of the map. */

@@ -111,6 +111,73 @@ void editor_ask_for_file(editor *e, bool save)
     }
 }
 
+int editor_question(const editor *e, char *text, size_t n, const editor_choice **choices)
+{
+    static const editor_choice open[] = {
+        {"save, then open", "Ctrl+S", ST_ANSWER_SAVE, GLFW_KEY_S, 0, true},
+        {"open without saving", "Enter", ST_ANSWER_DISCARD, GLFW_KEY_ENTER, GLFW_KEY_O, false},
+        {"cancel", "Esc", ST_ANSWER_CANCEL, GLFW_KEY_ESCAPE, 0, false}};
+    static const editor_choice quit[] = {
+        {"save, then quit", "Ctrl+S", ST_ANSWER_SAVE, GLFW_KEY_S, 0, true},
+        {"quit without saving", "Q", ST_ANSWER_DISCARD, GLFW_KEY_Q, 0, false},
+        {"cancel", "Esc", ST_ANSWER_CANCEL, GLFW_KEY_ESCAPE, 0, false}};
+    static const editor_choice quit_recovered[] = {
+        {"save, then quit", "Ctrl+S", ST_ANSWER_SAVE, GLFW_KEY_S, 0, true},
+        {"quit, keep it for later", "Q", ST_ANSWER_KEEP, GLFW_KEY_Q, 0, false},
+        {"quit, discard it", "D", ST_ANSWER_DISCARD, GLFW_KEY_D, 0, false},
+        {"cancel", "Esc", ST_ANSWER_CANCEL, GLFW_KEY_ESCAPE, 0, false}};
+    static const editor_choice recover[] = {
+        {"open it", "Enter", ST_ANSWER_OPEN, GLFW_KEY_ENTER, GLFW_KEY_O, false},
+        {"discard it", "D", ST_ANSWER_DISCARD, GLFW_KEY_D, 0, false},
+        {"not now", "Esc", ST_ANSWER_CANCEL, GLFW_KEY_ESCAPE, 0, false}};
+    const st_session *s = &e->s;
+    text[0] = '\0';
+    if (!st_session_asked(s, s->ask.kind))
+        return 0;
+    const char *slash = strrchr(s->ask.path, '/');
+    const char *name = slash && slash[1] ? slash + 1 : s->ask.path;
+    switch (s->ask.kind) {
+    case ST_ASK_OPEN:
+        snprintf(text, n, "unsaved changes: open %s without them?", name);
+        *choices = open;
+        return 3;
+    case ST_ASK_QUIT:
+        if (s->recovered) {
+            snprintf(text, n, "recovered work, not saved yet: quit?");
+            *choices = quit_recovered;
+            return 4;
+        }
+        snprintf(text, n, "unsaved changes: quit without them?");
+        *choices = quit;
+        return 3;
+    case ST_ASK_RECOVER:
+        snprintf(text, n, "work from an earlier session is in a recovery file%s%s: open it?",
+                 s->ask.about[0] ? " " : "", s->ask.about);
+        *choices = recover;
+        return 3;
+    default:
+        return 0;
+    }
+}
+
+/* A key that answers the session's question: true when it did. */
+static bool key_answers(editor *e, int key, bool ctrl, bool shift)
+{
+    char text[4200];
+    const editor_choice *c;
+    int n = editor_question(e, text, sizeof text, &c);
+    bool enter = key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER;
+    for (int i = 0; i < n; i++) {
+        bool hit = (c[i].key == GLFW_KEY_ENTER ? enter : key == c[i].key) ||
+                   (c[i].alt && key == c[i].alt);
+        if (hit && ctrl == c[i].ctrl && !shift) {
+            editor_answer(e, c[i].answer);
+            return true;
+        }
+    }
+    return false;
+}
+
 static void on_scroll(GLFWwindow *w, double dx, double dy)
 {
     (void)dx;
@@ -223,18 +290,8 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         }
         return;
     }
-    bool enter = key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER;
-    if (st_session_asked(&e->s, ST_ASK_OPEN) && (enter || (key == GLFW_KEY_O && !ctrl) ||
-                               (ctrl && !shift && key == GLFW_KEY_S) || key == GLFW_KEY_ESCAPE)) {
-        editor_answer(e, key == GLFW_KEY_ESCAPE ? ST_ANSWER_CANCEL
-                         : key == GLFW_KEY_S    ? ST_ANSWER_SAVE
-                                                : ST_ANSWER_DISCARD);
+    if (key_answers(e, key, ctrl, shift))
         return;
-    }
-    if (st_session_asked(&e->s, ST_ASK_QUIT) && (key == GLFW_KEY_ESCAPE || (ctrl && !shift && key == GLFW_KEY_S))) {
-        editor_answer(e, key == GLFW_KEY_ESCAPE ? ST_ANSWER_CANCEL : ST_ANSWER_SAVE);
-        return;
-    }
     if (ctrl && key == GLFW_KEY_Q) {
         glfwSetWindowShouldClose(w, GLFW_TRUE); /* as closing the window: asks first when unsaved */
     } else if (ctrl && key == GLFW_KEY_O) {
@@ -269,8 +326,6 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         e->rp.light_az += key == GLFW_KEY_LEFT ? -10.0f : 10.0f;
     } else if (key == GLFW_KEY_UP || key == GLFW_KEY_DOWN) {
         e->rp.light_el = fminf(fmaxf(e->rp.light_el + (key == GLFW_KEY_UP ? 5.0f : -5.0f), 5.0f), 90.0f);
-    } else if (key == GLFW_KEY_Q && !ctrl && st_session_asked(&e->s, ST_ASK_QUIT)) {
-        editor_answer(e, ST_ANSWER_DISCARD);
     }
 }
 

@@ -183,16 +183,11 @@ void editor_draw_panel(editor *e, int fw, int fh)
     y += 22;
     /* what the user must read (a question, an error, the path typed) stays
      * in the window when the panel is taller than it: over the rows above */
-    char question[4200] = "";
-    if (e->s.ask.kind == ST_ASK_OPEN) {
-        const char *slash = strrchr(e->s.ask.path, '/');
-        snprintf(question, sizeof question, "unsaved changes: open %s without them?",
-                 slash && slash[1] ? slash + 1 : e->s.ask.path);
-    } else if (e->s.ask.kind == ST_ASK_QUIT) {
-        snprintf(question, sizeof question, "unsaved changes: quit without them?");
-    }
+    char question[4200];
+    const editor_choice *choices = NULL;
+    int nchoices = editor_question(e, question, sizeof question, &choices);
     float need = e->typing ? 32.0f
-                 : question[0] ? panel_text(NULL, 0, question, warn) + 3 * 18.0f + 4
+                 : nchoices ? panel_text(NULL, 0, question, warn) + (float)nchoices * 18.0f + 4
                  : (e->s.save_error[0] ? panel_text(NULL, 0, e->s.save_error, warn) + 4 : 0) +
                        (e->s.message[0] ? panel_text(NULL, 0, e->s.message, dim) : 0);
     e->panel_h = y + e->panel_scroll + need + 4;
@@ -216,24 +211,19 @@ void editor_draw_panel(editor *e, int fw, int fh)
         st_ui_text(e->ui, 10, y + 16, !e->typing_save ? "Enter opens, Esc cancels"
                                       : e->typed_given ? "typing replaces, Enter saves"
                                                        : "Enter saves, Esc cancels", dim);
-    } else if (question[0]) {
+    } else if (nchoices) {
         /* the answers, as buttons and keys (st_session_answer) */
-        bool open = e->s.ask.kind == ST_ASK_OPEN;
         y = panel_text(e->ui, y, question, warn) + 2;
-        static const char *const rows[2][3][2] = {
-            {{"save, then quit", "Ctrl+S"}, {"quit without saving", "Q"}, {"cancel", "Esc"}},
-            {{"save, then open", "Ctrl+S"}, {"open without saving", "Enter"}, {"cancel", "Esc"}}};
-        static const st_answer answers[3] = {ST_ANSWER_SAVE, ST_ANSWER_DISCARD,
-                                             ST_ANSWER_CANCEL};
-        int a = 0;
-        for (int i = 0; i < 3; i++, y += 18) {
-            const char *const *r = rows[open][i];
-            if (st_ui_row(e->ui, 6, y, PANEL_W - 12, r[0], false))
-                a = answers[i];
-            st_ui_text(e->ui, PANEL_W - 12 - st_ui_text_width(r[1], strlen(r[1])), y, r[1], dim);
+        const editor_choice *chosen = NULL;
+        for (int i = 0; i < nchoices; i++, y += 18) {
+            const editor_choice *c = &choices[i];
+            if (st_ui_row(e->ui, 6, y, PANEL_W - 12, c->label, false))
+                chosen = c;
+            st_ui_text(e->ui, PANEL_W - 12 - st_ui_text_width(c->key_name, strlen(c->key_name)), y,
+                       c->key_name, dim);
         }
-        if (a)
-            editor_answer(e, (st_answer)a);
+        if (chosen)
+            editor_answer(e, chosen->answer);
     } else {
         if (e->s.save_error[0])
             y = panel_text(e->ui, y, e->s.save_error, warn) + 4;

@@ -8,11 +8,14 @@
  * GLFW, and test_session drives it on a headless GL context. It keeps the
  * caller's GPU (borrowed) for the mirrors of the documents it opens.
  *
- * The recovery file is $STRATA_RECOVERY, else
- * ${XDG_CACHE_HOME:-$HOME/.cache}/strata/recovery.exr. The session writes it
- * when there are unsaved changes (autosave, a signal, a lost display, a save
- * that failed at the end of a scripted run), and removes it when what it
- * kept is saved or let go on purpose. */
+ * Recovery files: the first is $STRATA_RECOVERY, else
+ * ${XDG_CACHE_HOME:-$HOME/.cache}/strata/recovery.exr, and when it holds an
+ * earlier session's work, NAME-2.exr to NAME-8.exr beside it. A session
+ * writes its own, the first free one (claimed when first written), when
+ * there are unsaved changes (autosave, a signal, a lost display, a save that
+ * failed at the end of a scripted run), and never another session's. It
+ * removes its own when what it kept is saved or let go on purpose. Each
+ * holds, in its attribute strataOrigin, where the work saves to. */
 #ifndef ST_SESSION_H
 #define ST_SESSION_H
 
@@ -24,14 +27,24 @@
 #include "io.h"
 
 /* What the session asks about unsaved changes before doing it. */
-typedef enum st_ask { ST_ASK_NONE, ST_ASK_QUIT, ST_ASK_OPEN } st_ask;
+typedef enum st_ask {
+    ST_ASK_NONE,
+    ST_ASK_QUIT,
+    ST_ASK_OPEN,
+    ST_ASK_RECOVER /* an earlier session's work is in a recovery file: open it? */
+} st_ask;
 
 /* The answers to the question (st_session_answer). */
 typedef enum st_answer {
     ST_ANSWER_SAVE = 's',    /* save the changes, then quit or open */
-    ST_ANSWER_DISCARD = 'd', /* let them go, on purpose */
-    ST_ANSWER_CANCEL = 'c'   /* keep them, and do neither */
+    ST_ANSWER_DISCARD = 'd', /* let them go, on purpose (the recovery file too) */
+    ST_ANSWER_CANCEL = 'c',  /* keep them, and do neither (recover: not now) */
+    ST_ANSWER_KEEP = 'k',    /* quit a recovered session, keeping its recovery file */
+    ST_ANSWER_OPEN = 'o'     /* recover: open the earlier session's work */
 } st_answer;
+
+/* The most recovery files kept side by side. */
+#define ST_RECOVERY_SLOTS 8
 
 typedef struct st_session {
     st_gpu *gpu;       /* borrowed: the mirrors are made on it */
@@ -46,12 +59,16 @@ typedef struct st_session {
     struct {
         st_ask kind;
         unsigned long state;
-        char path[4096]; /* ST_ASK_OPEN: the map to open */
+        char path[4096]; /* ST_ASK_OPEN: the map to open; ST_ASK_RECOVER: the file */
+        char about[512]; /* ST_ASK_RECOVER: where its work saves, and when it was written */
     } ask;
     bool quit;              /* the question was answered: quit now */
     double last_autosave, autosave_every; /* seconds; 0: never */
-    bool wrote_recovery;    /* the recovery file is this session's: its autosave
-                             * made it, or the session recovered from it */
+    char recovery[4096];    /* this session's recovery file ("" until it claims one) */
+    bool wrote_recovery;    /* it holds this session's work: written, or the
+                             * session recovered from it */
+    bool recovered;         /* the document is an earlier session's work */
+    char earlier[4096];     /* the newest recovery file of an earlier session, or "" */
     bool autosave_failing;  /* reported once, until it works again */
     char save_error[256];   /* why the last save failed, until one succeeds */
     char message[640];      /* what the panel says last */
@@ -64,8 +81,23 @@ typedef struct st_session {
     void *user;
 } st_session;
 
-/* Where the recovery file lives (made the directory it is in, where it can). */
+/* Where the first recovery file lives (made the directory it is in, where it
+ * can), and recovery file k (0 .. ST_RECOVERY_SLOTS - 1) into out. */
 const char *st_session_recovery_path(void);
+void st_session_recovery_slot(int k, char *out, size_t n);
+
+/* Looks for the work of earlier sessions: the newest recovery file that is
+ * not this session's into `earlier`; returns how many there are. */
+int st_session_find_earlier(st_session *s);
+/* At the start of a session: when an earlier session's recovery file is
+ * there and its question was never answered, asks about it (the panel, and
+ * a line on stdout). "Not now" is remembered for that file
+ * (NAME.exr.seen beside it), until it is written again. */
+void st_session_offer_recovery(st_session *s);
+/* The document is the work in the recovery file `path`: unsaved until a
+ * save, saved to `save_to` (NULL: where the file's strataOrigin says, else
+ * untitled.exr), and `path` is this session's recovery file from now on. */
+void st_session_recovered(st_session *s, const char *path, const char *save_to);
 
 /* Where a map read from `path` is saved: the file itself when it is a
  * document (`native`); beside it as NAME.exr (or NAME-2.exr, ... when that
@@ -105,8 +137,10 @@ void st_session_ask(st_session *s, st_ask kind, const char *path);
 bool st_session_asked(const st_session *s, st_ask kind);
 /* The answer to the question: saves (and goes on only where the save
  * worked), lets the changes go (with the recovery file this session wrote
- * of them), or keeps them. Quitting sets `quit`; opening opens with the
- * pyramids `pyramids` (ST_DOC_* bits). */
+ * of them), or keeps them. Quitting sets `quit`: a recovered session's
+ * changes can be kept in its recovery file (ST_ANSWER_KEEP, written again
+ * first). Opening, or recovering, opens with the pyramids `pyramids`
+ * (ST_DOC_* bits). An answer a question does not take is ignored. */
 void st_session_answer(st_session *s, st_answer a, unsigned pyramids);
 
 /* Replaces the document with the map at `path`, keeping the pyramids
@@ -128,8 +162,8 @@ int st_session_autosave(st_session *s, double now);
 void st_session_fills_told(st_session *s);
 
 /* At the end of the session: removes this session's own recovery file when
- * nothing is lost (nothing unsaved, or let go on purpose, and `rc` 0), then
- * frees the mirror and the document. */
+ * nothing is lost (nothing unsaved: saved, or let go on purpose; and `rc`
+ * 0), then frees the mirror and the document. */
 void st_session_end(st_session *s, int rc);
 
 #endif

@@ -253,7 +253,14 @@ check 'run "$S" --recover --screenshot r0.png --quit'
 check '[[ -e "$STRATA_RECOVERY" ]]'
 check 'run "$S" --recover --save recovered.exr --quit'
 check '"$X" same sculpted.exr recovered.exr && [[ ! -e "$STRATA_RECOVERY" ]]'
+# the editor started with an earlier session's work there asks about it in
+# the panel (warning colour), and says where it is on stdout
 cp "$T/recovery-term.exr" "$STRATA_RECOVERY"
+check 'run "$S" d.exr --screenshot q0.png --quit'
+check 'grep -q "a recovery file from an earlier session is at $STRATA_RECOVERY" out.txt'
+check '[[ $("$X" pngcount q0.png 0 $PANEL 255 191 76) -gt 40 && $("$X" pngcount a0.png 0 $PANEL 255 191 76) -lt 5 ]]'
+check '[[ -s "$STRATA_RECOVERY" ]]'
+rm -f "$STRATA_RECOVERY"
 
 # the open and save buttons (Ctrl+O, Ctrl+Shift+S): the desktop's dialog where
 # there is one (here a stand-in zenity on PATH that answers with a path), the
@@ -395,8 +402,9 @@ ZEN
     check 'wait_for "saved other16.exr" ed.txt && [[ -s other16.exr ]]'
     kill -TERM $ed_pid; wait $ed_pid
     check 'cmp -s other16.png other16-before.png'
-    # the title's mark: a recovered document is unsaved; a stroke marks the
-    # document, and undoing it back to what was saved clears the mark
+    # the title's mark: a recovered document is unsaved (and saves to the map
+    # its work came from); a stroke marks the document, and undoing it back
+    # to what was saved clears the mark
     title_ends() { # title_ends PATTERN: waits up to 10 s for the title to match
         for _ in $(seq 100); do
             xdotool getwindowname "$wid" 2>/dev/null | grep -q -- "$1" && return 0
@@ -406,7 +414,7 @@ ZEN
     }
     cp "$T/recovery-term.exr" "$STRATA_RECOVERY"
     check 'session --recover STRATA_DIALOG=none'
-    check 'title_ends "untitled.exr \*$"'
+    check 'title_ends "d.exr \*$"'
     kill -TERM $ed_pid; wait $ed_pid
     check 'session d.exr STRATA_DIALOG=none'
     check 'title_ends "d.exr$"'
@@ -546,6 +554,54 @@ ZEN
     sleep 0.3
     xdotool key Return
     check 'wait_for "opened $T/other.exr" ed.txt'
+    check '[[ ! -e "$STRATA_RECOVERY" ]]'
+    kill -TERM $ed_pid; wait $ed_pid
+    # an earlier session's work, asked about at the next start: Esc keeps it
+    # for later, and the start after that asks no more
+    cp d.exr rec.exr
+    check 'session rec.exr STRATA_DIALOG=none'
+    sleep 1
+    paint
+    check 'title_ends "rec.exr \*$"'
+    kill -TERM $ed_pid; wait $ed_pid
+    check '[[ -s "$STRATA_RECOVERY" ]] && cmp -s rec.exr d.exr'
+    cp "$STRATA_RECOVERY" rec-kept.exr
+    check 'session d.exr STRATA_DIALOG=none'
+    check 'wait_for "a recovery file from an earlier session is at $STRATA_RECOVERY" ed.txt'
+    xdotool key Escape
+    sleep 0.5
+    kill -TERM $ed_pid; wait $ed_pid
+    check '"$X" same rec-kept.exr "$STRATA_RECOVERY"'
+    check 'session d.exr STRATA_DIALOG=none'
+    sleep 1
+    kill -TERM $ed_pid; wait $ed_pid
+    check '! grep -q "recovery file from an earlier session" ed.txt'
+    # --recover opens it all the same, to be saved where it came from; Q
+    # quits and keeps it for later, as it is
+    check 'session --recover STRATA_DIALOG=none'
+    check 'title_ends "rec.exr \*$"'
+    xdotool key ctrl+q
+    sleep 0.5
+    xdotool key q
+    wait $ed_pid
+    check '[[ $? -eq 0 ]] && grep -q "kept in the recovery file $STRATA_RECOVERY" ed.txt'
+    check '"$X" same rec-kept.exr "$STRATA_RECOVERY" && cmp -s rec.exr d.exr'
+    # opened again, it is asked about again; Enter opens it, and its save
+    # goes to the map it came from and takes the recovery file with it
+    check 'session d.exr STRATA_DIALOG=none'
+    check 'wait_for "a recovery file from an earlier session is at $STRATA_RECOVERY" ed.txt'
+    xdotool key Return
+    check 'title_ends "rec.exr \*$"'
+    xdotool key ctrl+s
+    check 'wait_for "saved $T/rec.exr" ed.txt'
+    kill -TERM $ed_pid; wait $ed_pid
+    check '"$X" same rec.exr rec-kept.exr && [[ ! -e "$STRATA_RECOVERY" ]]'
+    # D discards it
+    cp rec-kept.exr "$STRATA_RECOVERY"
+    check 'session d.exr STRATA_DIALOG=none'
+    check 'wait_for "a recovery file from an earlier session" ed.txt'
+    xdotool key d
+    sleep 0.5
     check '[[ ! -e "$STRATA_RECOVERY" ]]'
     kill -TERM $ed_pid; wait $ed_pid
 else

@@ -11,7 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "brush.h"
 #include "headless.h"
@@ -55,6 +57,18 @@ static bool file_holds_doc(const char *path, st_doc *d)
 {
     assert_int_equal(st_doc_texels(d), ST_OK);
     return file_holds(path, d->map);
+}
+
+/* No recovery file in any slot. */
+static void clear_recovery(void)
+{
+    for (int k = 0; k < ST_RECOVERY_SLOTS; k++) {
+        char p[4096], mark[4200];
+        st_session_recovery_slot(k, p, sizeof p);
+        snprintf(mark, sizeof mark, "%s.seen", p);
+        remove(p);
+        remove(mark);
+    }
 }
 
 /* A map file of its own in the test's folder. */
@@ -123,7 +137,7 @@ static void test_random_sessions(void **state)
         int w = rng_int(&r, 9, 60), h = rng_int(&r, 9, 60);
         write_map(&r, "a.exr", w, h, a, sizeof a);
         write_map(&r, "b.exr", rng_int(&r, 9, 60), rng_int(&r, 9, 60), b, sizeof b);
-        remove(rec);
+        clear_recovery();
         st_session s;
         start(&s, a);
         replaced_calls = 0;
@@ -142,6 +156,7 @@ static void test_random_sessions(void **state)
                 assert_int_equal(st_session_save(&s, s.save_path), ST_OK);
                 assert_false(s.dirty);
                 assert_string_equal(s.save_error, "");
+                assert_false(exists(rec)); /* the recovery file goes with the saved work */
             } else if (op < 72) {
                 s.last_autosave = 0.0; /* due */
                 s.autosave_every = 1.0;
@@ -219,7 +234,7 @@ static void test_quit(void **state)
     char a[4300];
     write_map(&r, "q.exr", 31, 23, a, sizeof a);
     for (int ans = 0; ans < 4; ans++) {
-        remove(rec);
+        clear_recovery();
         st_session s;
         start(&s, a);
         stroke(&r, &s);
@@ -332,10 +347,195 @@ static void test_autosave_failing(void **state)
     s.last_autosave = 0.0;
     assert_int_equal(st_session_autosave(&s, st_seconds()), ST_OK);
     assert_non_null(strstr(s.message, "autosave works again"));
-    assert_true(file_holds_doc(rec, s.doc));
+    assert_true(file_holds_doc(s.recovery, s.doc));
+    char own[4096];
+    snprintf(own, sizeof own, "%s", s.recovery);
     st_session_end(&s, 0);
-    assert_true(exists(rec)); /* unsaved, and not let go: kept */
-    remove(rec);
+    assert_true(exists(own)); /* unsaved, and not let go: kept */
+    clear_recovery();
+}
+
+/* Autosaves the session's changes now. */
+static void autosave_now(st_session *s)
+{
+    s->last_autosave = 0.0;
+    s->autosave_every = 1.0;
+    assert_int_equal(st_session_autosave(s, st_seconds()), ST_OK);
+}
+
+/* Recovery files: an earlier session's is never written over, its question
+ * is asked until answered ("not now" holds until the file changes), and
+ * recovered work saves where it came from, stays in its file when kept, and
+ * goes with a save or on purpose. */
+static void test_recovery_files(void **state)
+{
+    (void)state;
+    rng r = {0xeca1};
+    clear_recovery();
+    char a[4300], b[4300], slot2[4096], copy[4300];
+    write_map(&r, "work.exr", 40, 33, a, sizeof a);
+    write_map(&r, "other.exr", 25, 19, b, sizeof b);
+    st_session_recovery_slot(1, slot2, sizeof slot2);
+    assert_non_null(strstr(slot2, "recovery-2.exr"));
+    /* a session on a.exr leaves its work in the first recovery file */
+    st_session s;
+    start(&s, a);
+    stroke(&r, &s);
+    autosave_now(&s);
+    assert_string_equal(s.recovery, rec);
+    st_map *work = NULL;
+    assert_int_equal(st_map_clone(s.doc->map, &work), ST_OK);
+    st_session_end(&s, 143); /* stopped by a signal */
+    assert_true(file_holds(rec, work));
+    char origin[4096];
+    assert_int_equal(st_exr_read_origin(rec, origin, sizeof origin), ST_OK);
+    assert_string_equal(origin, a); /* where the work saves to */
+    snprintf(copy, sizeof copy, "%s/kept.exr", dir);
+    {
+        st_map *m = NULL;
+        assert_int_equal(st_map_load(rec, NULL, &m, NULL), ST_OK);
+        assert_int_equal(st_map_save(copy, m), ST_OK);
+        st_map_destroy(&m);
+    }
+    /* the next session is asked about it, and its own autosave goes to the
+     * next file: the earlier work is never written over */
+    start(&s, b);
+    st_session_offer_recovery(&s);
+    assert_true(st_session_asked(&s, ST_ASK_RECOVER));
+    assert_string_equal(s.ask.path, rec);
+    assert_non_null(strstr(s.ask.about, "work.exr"));
+    stroke(&r, &s); /* painting instead of answering: asked again next time */
+    assert_false(st_session_asked(&s, ST_ASK_RECOVER));
+    assert_non_null(strstr(s.message, "kept"));
+    autosave_now(&s);
+    assert_string_equal(s.recovery, slot2);
+    assert_true(file_holds(rec, work));
+    assert_int_equal(st_session_save(&s, b), ST_OK); /* its own goes with the save */
+    assert_false(exists(slot2));
+    st_session_end(&s, 0);
+    assert_true(file_holds(rec, work));
+    /* "not now" is remembered for that file */
+    start(&s, b);
+    st_session_offer_recovery(&s);
+    assert_true(st_session_asked(&s, ST_ASK_RECOVER));
+    st_session_answer(&s, ST_ANSWER_SAVE, ST_DOC_SMOOTH_GAP); /* not an answer it takes */
+    assert_true(st_session_asked(&s, ST_ASK_RECOVER));
+    st_session_answer(&s, ST_ANSWER_CANCEL, ST_DOC_SMOOTH_GAP);
+    assert_int_equal(s.ask.kind, ST_ASK_NONE);
+    st_session_end(&s, 0);
+    start(&s, b);
+    st_session_offer_recovery(&s);
+    assert_int_equal(s.ask.kind, ST_ASK_NONE);
+    assert_int_equal(st_session_find_earlier(&s), 1); /* still there */
+    st_session_end(&s, 0);
+    /* ... until the file is written again */
+    {
+        st_map *m = NULL;
+        assert_int_equal(st_map_load(copy, NULL, &m, NULL), ST_OK);
+        assert_int_equal(st_map_save_recovery(rec, m, a), ST_OK);
+        st_map_destroy(&m);
+    }
+    start(&s, b);
+    st_session_offer_recovery(&s);
+    assert_true(st_session_asked(&s, ST_ASK_RECOVER));
+    /* opened: the earlier work, unsaved, saving where it came from, and its
+     * file this session's own */
+    replaced_calls = 0;
+    st_session_answer(&s, ST_ANSWER_OPEN, ST_DOC_SMOOTH_GAP);
+    assert_int_equal(replaced_calls, 1);
+    assert_true(s.recovered && s.dirty);
+    assert_string_equal(s.save_path, a);
+    assert_string_equal(s.recovery, rec);
+    assert_true(file_holds_doc(rec, s.doc) && file_holds(rec, work));
+    stroke(&r, &s);
+    autosave_now(&s); /* into its own file, the same */
+    assert_string_equal(s.recovery, rec);
+    assert_true(file_holds_doc(rec, s.doc));
+    assert_false(exists(slot2));
+    /* quitting asks; kept for later, the file holds the work as it is now */
+    stroke(&r, &s);
+    st_map *now = NULL;
+    assert_int_equal(st_doc_texels(s.doc), ST_OK);
+    assert_int_equal(st_map_clone(s.doc->map, &now), ST_OK);
+    st_session_ask(&s, ST_ASK_QUIT, NULL);
+    st_session_answer(&s, ST_ANSWER_KEEP, 0);
+    assert_true(s.quit);
+    st_session_end(&s, 0);
+    assert_true(file_holds(rec, now));
+    st_map_destroy(&now);
+    /* recovered again (as --recover does, to another path), then discarded
+     * on purpose when quitting: the file goes */
+    start(&s, b);
+    assert_int_equal(st_session_find_earlier(&s), 1);
+    assert_string_equal(s.earlier, rec);
+    char elsewhere[4300];
+    snprintf(elsewhere, sizeof elsewhere, "%s/elsewhere.exr", dir);
+    assert_int_equal(st_session_open(&s, rec, ST_DOC_SMOOTH_GAP), ST_OK);
+    st_session_recovered(&s, rec, elsewhere);
+    assert_string_equal(s.save_path, elsewhere);
+    st_session_ask(&s, ST_ASK_QUIT, NULL);
+    st_session_answer(&s, ST_ANSWER_DISCARD, 0);
+    assert_true(s.quit && !s.dirty);
+    st_session_end(&s, 0);
+    assert_false(exists(rec));
+    /* two earlier files: the newest is offered; discarding it offers the
+     * next; saving the recovered work lets its file go */
+    start(&s, a);
+    stroke(&r, &s);
+    autosave_now(&s);
+    st_session_end(&s, 1);
+    start(&s, b);
+    stroke(&r, &s);
+    autosave_now(&s);
+    assert_string_equal(s.recovery, slot2);
+    st_session_end(&s, 1);
+    assert_true(exists(rec) && exists(slot2));
+    start(&s, b);
+    assert_int_equal(st_session_find_earlier(&s), 2);
+    st_session_offer_recovery(&s);
+    assert_string_equal(s.ask.path, slot2); /* the newest */
+    st_session_answer(&s, ST_ANSWER_DISCARD, ST_DOC_SMOOTH_GAP);
+    assert_false(exists(slot2));
+    assert_true(st_session_asked(&s, ST_ASK_RECOVER));
+    assert_string_equal(s.ask.path, rec);
+    st_session_answer(&s, ST_ANSWER_OPEN, ST_DOC_SMOOTH_GAP);
+    assert_string_equal(s.save_path, a);
+    char saved[4300];
+    snprintf(saved, sizeof saved, "%s/saved.exr", dir);
+    assert_int_equal(st_session_save_as(&s, saved), ST_OK);
+    assert_false(exists(rec) || s.recovered || s.wrote_recovery);
+    st_session_end(&s, 0);
+    /* every file held by earlier work: the autosave says so, and writes
+     * over none of them */
+    for (int k = 0; k < ST_RECOVERY_SLOTS; k++) {
+        char p[4096];
+        st_session_recovery_slot(k, p, sizeof p);
+        assert_int_equal(st_map_save_recovery(p, work, a), ST_OK);
+    }
+    char last[4096];
+    st_session_recovery_slot(ST_RECOVERY_SLOTS - 1, last, sizeof last);
+    start(&s, b);
+    stroke(&r, &s);
+    s.last_autosave = 0.0;
+    assert_int_not_equal(st_session_autosave(&s, st_seconds()), ST_OK);
+    assert_non_null(strstr(s.message, "earlier sessions"));
+    assert_true(file_holds(last, work) && file_holds(rec, work));
+    st_session_end(&s, 0);
+    clear_recovery();
+    /* a claimed file never written goes at the end */
+    start(&s, b);
+    stroke(&r, &s);
+    {
+        int fd = open(rec, O_WRONLY | O_CREAT | O_EXCL, 0644); /* as a claim leaves it */
+        assert_true(fd >= 0);
+        close(fd);
+    }
+    snprintf(s.recovery, sizeof s.recovery, "%.4000s", rec);
+    st_session_ask(&s, ST_ASK_QUIT, NULL);
+    st_session_answer(&s, ST_ANSWER_DISCARD, 0);
+    st_session_end(&s, 0);
+    assert_false(exists(rec));
+    st_map_destroy(&work);
 }
 
 /* Where an imported map is saved: beside it, never over it. */
@@ -391,6 +591,7 @@ int main(void)
         cmocka_unit_test(test_quit),
         cmocka_unit_test(test_failures),
         cmocka_unit_test(test_autosave_failing),
+        cmocka_unit_test(test_recovery_files),
         cmocka_unit_test(test_save_path),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
