@@ -23,16 +23,37 @@
 #include "result.h"
 
 /* OpenEXR reports errors through a callback; keep the last message so the
- * user sees the library's reason next to ours. */
-static char exr_msg[256];
-static pthread_mutex_t exr_msg_lock = PTHREAD_MUTEX_INITIALIZER; /* chunk walks are threaded */
+ * user sees the library's reason next to ours. Each thread has its own (the
+ * chunk walks are threaded): a walk hands its workers' message, with their
+ * error detail, back to the thread that asked for it (take_failure). */
+static _Thread_local char exr_msg[256];
 
 static void on_exr_error(exr_const_context_t ctxt, exr_result_t code, const char *msg)
 {
     (void)ctxt;
-    pthread_mutex_lock(&exr_msg_lock);
     snprintf(exr_msg, sizeof exr_msg, "%s", msg ? msg : exr_get_error_code_as_string(code));
-    pthread_mutex_unlock(&exr_msg_lock);
+}
+
+/* What a worker thread knew of its failure: the library's message and the
+ * error detail (result.h), both its thread's own. */
+typedef struct failure {
+    char msg[sizeof exr_msg];
+    char detail[512];
+} failure;
+
+static void keep_failure(failure *f)
+{
+    snprintf(f->msg, sizeof f->msg, "%s", exr_msg);
+    snprintf(f->detail, sizeof f->detail, "%s", st_error_detail());
+}
+
+/* Makes what a worker knew of its failure this thread's. */
+static void take_failure(const failure *f)
+{
+    if (f->msg[0])
+        snprintf(exr_msg, sizeof exr_msg, "%s", f->msg);
+    if (f->detail[0])
+        st_fail(ST_OK, "%s", f->detail);
 }
 
 static int exr_fail(int rc, const char *path, const char *what, exr_result_t er)
@@ -301,6 +322,7 @@ typedef struct walk_worker {
     bool main;
     exr_result_t er;
     int vrc;
+    failure why; /* where er or vrc is set, on a thread of its own */
 } walk_worker;
 
 static void *walk_worker_run(void *arg)
@@ -329,6 +351,8 @@ static void *walk_worker_run(void *arg)
             er = decode_chunk(in, &cw, &ci, x_off, y_off, j->native, j->visit, j->user, &w->vrc);
         if (er || w->vrc) {
             w->er = er;
+            if (!w->main)
+                keep_failure(&w->why);
             atomic_store(&j->stop, true);
             break;
         }
@@ -405,6 +429,9 @@ static int walk_chunks(exr_in *in, bool native, chunk_visitor visit, void *user)
     exr_result_t er = EXR_ERR_SUCCESS;
     int vrc = ST_OK;
     for (int t = 0; t < nt; t++) {
+        bool first = (!er && workers[t].er) || (!vrc && workers[t].vrc);
+        if (first && !workers[t].main)
+            take_failure(&workers[t].why);
         if (!er)
             er = workers[t].er;
         if (!vrc)
@@ -784,6 +811,7 @@ typedef struct enc_job {
     pthread_cond_t turn;
     int written;     /* chunks written, in order (under lock) */
     exr_result_t er; /* the first failure (under lock): every thread stops */
+    failure why;     /* what its thread knew of it */
 } enc_job;
 
 typedef struct enc_worker {
@@ -898,9 +926,10 @@ static void *encode_worker_run(void *arg)
         if (!er)
             er = exr_encoding_run(j->ctx, j->part, &w->enc);
         pthread_mutex_lock(&j->lock);
-        if (er && !j->er)
+        if (er && !j->er) {
             j->er = er;
-        else if (!er)
+            keep_failure(&j->why);
+        } else if (!er)
             j->written++;
         int written = j->written;
         bool stop = j->er != EXR_ERR_SUCCESS;
@@ -950,8 +979,8 @@ static exr_result_t encode_chunks(exr_context_t ctx, int part, const st_image *i
         free(w[t].hbuf);
         free(w[t].zeros);
     }
-    if (!er)
-        er = j.er;
+    if (!er && (er = j.er))
+        take_failure(&j.why);
     pthread_cond_destroy(&j.turn);
     pthread_mutex_destroy(&j.lock);
     return er;

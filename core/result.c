@@ -3,7 +3,8 @@
 #include <stdarg.h>
 #include <stdio.h>
 
-static char detail[512];
+/* each thread has its own: a failure on one never rewrites another's */
+static _Thread_local char detail[512];
 
 const char *st_result_str(int result)
 {

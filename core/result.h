@@ -5,8 +5,10 @@
  * at the boundary where they happen. Only programmer errors assert.
  *
  * The detail line (st_error_detail) says what failed in words a user can act
- * on: it names the file, the texel or the argument. It lives in one static
- * buffer, so it is not thread-safe: the core is driven from one thread.
+ * on: it names the file, the texel or the argument. Each thread has its own
+ * (thread-local storage): a failure on one thread never rewrites the detail
+ * another is reading. Code that fails on worker threads hands the detail to
+ * the thread that waits for them (io_exr.c's chunk walks do).
  */
 #ifndef ST_RESULT_H
 #define ST_RESULT_H
@@ -38,7 +40,8 @@ const char *st_result_str(int result);
  * A later st_fail() replaces the detail. */
 int st_fail(int result, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
-/* The detail of the last st_fail(), or "" if none. Valid until the next call. */
+/* The detail of this thread's last st_fail(), or "" if none. Valid until its
+ * next call. */
 const char *st_error_detail(void);
 /* "a" or "an", as English reads the number n after it: "an 8192x8192
  * map", "an 11x5 map", "a 16384x16384 map". */

@@ -470,10 +470,16 @@ static void test_threaded_reads(void **state)
         long len = ftell(f);
         fclose(f);
         assert_int_equal(truncate(path("big.exr"), len * 2 / 3), 0);
+        /* with the library's reason, found on whichever thread met it: it
+         * names the chunk or line (its bare error code names no number) */
         for (int t = 0; t < 2; t++) {
-            st_exr_set_threads(t == 0 ? 1 : 0);
+            st_exr_set_threads(t == 0 ? 1 : 7);
+            st_error_clear();
             assert_int_equal(st_exr_read(path("big.exr"), &many), ST_ERR_FORMAT);
+            const char *why = strstr(st_error_detail(), "pixel data (");
             assert_non_null(strstr(st_error_detail(), "big.exr"));
+            if (!why || !strpbrk(why, "0123456789"))
+                fail_msg("on %d threads: %s", t == 0 ? 1 : 7, st_error_detail());
         }
         free(px);
     }
