@@ -1,4 +1,4 @@
-/* commands.h: the headless subcommands of the strata binary (DESIGN
+/* commands.h: the headless subcommands of the strata binary (docs/DESIGN.md
  * section 7), and the command line that dispatches to them, to the
  * benchmarks (bench/bench.h) and to the editor (editor/edit.h).
  *

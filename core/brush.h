@@ -1,4 +1,4 @@
-/* brush.h: brush presets and dabs on the CPU master map (DESIGN section 5).
+/* brush.h: brush presets and dabs on the CPU master map (docs/DESIGN.md section 5).
  *
  * Surface brushes (raise, lower, smooth, flatten, set, noise) move one surface
  * of each texel under the dab: 0 = top of block 1 (R), 1 = bottom of block 1

@@ -1,7 +1,7 @@
 /* intervals.h: the interval algebra of one texel column.
  *
  * A texel is four float32 heights (R, G, B, A) that describe at most two solid
- * blocks, block 1 = [G, R] above block 2 = [A, B] (DESIGN section 1). This
+ * blocks, block 1 = [G, R] above block 2 = [A, B] (docs/DESIGN.md section 1). This
  * module turns any set of closed intervals into that canonical form. The gap
  * reduction of the pyramid, the procedural scenes and the volume brushes all
  * use the same cover rule, so there is one implementation of it.
@@ -46,7 +46,7 @@ int st_cover_intervals(const st_interval *iv, int n, float out[4]);
  * Returns how many (0, 1 or 2). */
 int st_texel_blocks(const float t[4], st_interval out[2]);
 
-/* True when the texel satisfies every rule of DESIGN section 1 (finite values
+/* True when the texel satisfies every rule of docs/DESIGN.md section 1 (finite values
  * in [0,1], order, empty blocks stored as (0,0) with +0, real gap), and holds
  * no denormal values (they are stored as 0). */
 bool st_texel_is_canonical(const float t[4]);

@@ -1,4 +1,4 @@
-/* map.h: the multi-layer height map (DESIGN section 1, pinned).
+/* map.h: the multi-layer height map (docs/DESIGN.md section 1, pinned).
  *
  * A map is W x H texels, 1 <= W, H <= ST_MAX_DIM, each four float32 heights
  * RGBA in canonical form (see intervals.h). The map owns its texel array; the

@@ -1,4 +1,4 @@
-/* pyramid.h: the Max-Min pyramid on the CPU (DESIGN section 2, pinned).
+/* pyramid.h: the Max-Min pyramid on the CPU (docs/DESIGN.md section 2, pinned).
  *
  * Level 0 is the map; level k+1 is ceil(w/2) x ceil(h/2) and reduces the
  * children (2x+i, 2y+j) that exist in level k, down to 1 x 1. Two reductions:

@@ -1,4 +1,4 @@
-/* smooth.h: the smooth surface model (DESIGN section 3a, pinned).
+/* smooth.h: the smooth surface model (docs/DESIGN.md section 3a, pinned).
  *
  * A texel's heights are samples at its centre. At a point p of the map the
  * taps are the four texels whose centres surround p, clamped at the edges

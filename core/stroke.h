@@ -1,6 +1,6 @@
 /* stroke.h: brush preset sets, stroke scripts, and dab spacing along a stroke.
  *
- * Stroke scripts (DESIGN section 5, pinned):
+ * Stroke scripts (docs/DESIGN.md section 5, pinned):
  *     # comment
  *     stroke PRESET [key=value ...] : x,y x,y ...
  *     undo

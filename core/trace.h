@@ -1,4 +1,4 @@
-/* trace.h: ray search (DESIGN sections 3 and 3a, pinned).
+/* trace.h: ray search (docs/DESIGN.md sections 3 and 3a, pinned).
  *
  * Texture space: x and y in texels, h in height units. A ray starts at any
  * point (x, y, h) of the volume [0,W) x [0,H) x [0,1] and goes in any
@@ -117,7 +117,7 @@ void st_trace_ray(const st_map *map, const st_pyramid *pyr, const st_trace_opts 
  * (the mouse ray of the editor enters through a side, and may climb). The
  * hit is the first point inside the solid; else, for a descending ray, the
  * point where it meets the floor h = 0 inside the map (out->floor). The ray
- * ends at h = 1 or the map's edge. (st_trace_ray keeps DESIGN section 3's
+ * ends at h = 1 or the map's edge. (st_trace_ray keeps docs/DESIGN.md section 3's
  * semantics: there a ray that reaches h = 0 misses.) */
 void st_trace_pick(const st_map *map, st_surface surface, const float org[3], const float dir[3],
                    st_hit *out);

@@ -1,4 +1,4 @@
-/* edit.h: the editor's entry point, `strata [edit] ...` (DESIGN section 7).
+/* edit.h: the editor's entry point, `strata [edit] ...` (docs/DESIGN.md section 7).
  * Takes the arguments after the command's name; returns the exit code (0, 1
  * after one error line, or 128 + a signal that stopped it), as the commands
  * of cli/commands.h. Runs the GLFW editor where there is a display, and

@@ -1,5 +1,5 @@
 #version 330 core
-// The footprint bounds of the smooth model (DESIGN section 3a), the twin of
+// The footprint bounds of the smooth model (docs/DESIGN.md section 3a), the twin of
 // st_smooth_bound (core/smooth.c): for each quarter of the texel, the blocks
 // its four taps share, each as [min of the bottoms, max of the tops], or the
 // texel's own blocks where the taps disagree; then the cover rule.

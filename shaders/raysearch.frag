@@ -1,5 +1,5 @@
 #version 330 core
-// The pinned trace (DESIGN section 7): ray (i,j) of the grid starts at
+// The pinned trace (docs/DESIGN.md section 7): ray (i,j) of the grid starts at
 // ((i+0.5)W/gw, (j+0.5)H/gh, S), S the start height. Output: x, y, h of the
 // hit (-1 on a miss) and the iterations (negative when the cap stopped the ray).
 uniform ivec2 u_grid; // gw, gh

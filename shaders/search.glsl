@@ -1,4 +1,4 @@
-// The ray search in the column model (DESIGN section 3), the GPU twin of
+// The ray search in the column model (docs/DESIGN.md section 3), the GPU twin of
 // core/trace.c: the same loop, the same float expressions in the same order,
 // so that CPU and GPU can be compared ray by ray. Shared by raysearch.frag and
 // render.frag (the loader puts it after the #version line, and pages.glsl

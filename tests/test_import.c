@@ -1,4 +1,4 @@
-/* Import and export in the layouts users really have (DESIGN section 6).
+/* Import and export in the layouts users really have (docs/DESIGN.md section 6).
  *
  * Every file here is written by the test itself, through the libraries
  * other tools use (libtiff, stb_image_write, libpng through strata's own

@@ -1,4 +1,4 @@
-/* The canonical texel model and the cover rule (DESIGN section 1). */
+/* The canonical texel model and the cover rule (docs/DESIGN.md section 1). */
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>

@@ -1,4 +1,4 @@
-/* Files (DESIGN section 6): round trips, import rules and bad input. */
+/* Files (docs/DESIGN.md section 6): round trips, import rules and bad input. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <openexr.h>

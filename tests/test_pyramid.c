@@ -1,4 +1,4 @@
-/* The Max-Min pyramid on the CPU (DESIGN section 2). */
+/* The Max-Min pyramid on the CPU (docs/DESIGN.md section 2). */
 #define _POSIX_C_SOURCE 200809L /* setenv */
 #include <math.h>
 #include <setjmp.h>

@@ -1,4 +1,4 @@
-/* Sculpting (DESIGN section 5): brushes, strokes, dirty tiles, incremental
+/* Sculpting (docs/DESIGN.md section 5): brushes, strokes, dirty tiles, incremental
  * rebuilds and undo, against brute-force references. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>

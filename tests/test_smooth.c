@@ -1,4 +1,4 @@
-/* The smooth surface model (DESIGN section 3a): the worked examples, the
+/* The smooth surface model (docs/DESIGN.md section 3a): the worked examples, the
  * footprint bound against the solid at sampled points, the exact reference
  * against a dense march, every method against the reference from 60 degrees
  * down to 1, and picking. */

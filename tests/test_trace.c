@@ -1,4 +1,4 @@
-/* Ray search (DESIGN section 3): the exact walk against a dense march, and
+/* Ray search (docs/DESIGN.md section 3): the exact walk against a dense march, and
  * every method against the exact walk. */
 #include <math.h>
 #include <setjmp.h>
