@@ -61,7 +61,7 @@ int st_bench_brushes(int argc, char **argv)
             b.radius = (float)radii[ri];
             /* strokes along pseudo-random lines 4 radii long, each with its
              * undo capture; the pyramid rebuild is timed apart */
-            size_t dabs0 = d->stats.dabs, bytes = 0;
+            size_t dabs0 = st_doc_stats(d)->dabs, bytes = 0;
             int strokes = 0;
             double el = 0.0, rebuild = 0.0;
             while (el < seconds || strokes < 3) {
@@ -80,10 +80,10 @@ int st_bench_brushes(int argc, char **argv)
                 st_doc_rebuild(d, NULL);
                 rebuild += st_seconds() - t1;
                 el += t1 - t0;
-                bytes += st_history_last_step_bytes(d->hist);
+                bytes += st_history_last_step_bytes(st_doc_history(d));
                 strokes++;
             }
-            size_t dabs = d->stats.dabs - dabs0;
+            size_t dabs = st_doc_stats(d)->dabs - dabs0;
             printf("%-8s %6d %12.1f %12.1f %16.1f %14.2f\n", names[i], radii[ri], (double)dabs / el,
                    (double)dabs / strokes, (double)bytes / strokes / 1024.0, rebuild * 1e3 / strokes);
             fflush(stdout);
@@ -177,8 +177,8 @@ int st_bench_rebuild(int argc, char **argv)
         double full = 0.0;
         for (int i = 0; i < 3 && !rc; i++) {
             st_gpu_rebuild_info info;
-            rc = st_gpu_pyramid_rebuild_full(gd->pyr[ST_PYR_SMOOTH_GAP], d->map,
-                                             &info);
+            rc = st_gpu_pyramid_rebuild_full(st_gpu_doc_pyramid(gd, ST_PYR_SMOOTH_GAP),
+                                             st_doc_map(d), &info);
             full += info.gpu_ms / 3.0;
         }
         unsigned seed = 7;
@@ -192,15 +192,15 @@ int st_bench_rebuild(int argc, char **argv)
                 float pt[2] = {(float)(seed >> 8) / 16777216.0f * sizes[si],
                                (float)((seed * 7u) >> 8) / 16777216.0f * sizes[si]};
                 rc = st_doc_stroke(d, &b, 0, pt, 1);
-                double ms0 = gd->gpu_ms;
-                size_t passes0 = gd->passes;
+                double ms0 = st_gpu_doc_ms(gd);
+                size_t passes0 = st_gpu_doc_passes(gd);
                 st_rebuild_info info = {0};
                 if (!rc)
                     rc = st_doc_rebuild(d, &info);
-                inc += (gd->gpu_ms - ms0) / 8.0;
+                inc += (st_gpu_doc_ms(gd) - ms0) / 8.0;
                 tiles += info.tiles;
                 texels += info.texels_reduced;
-                passes += gd->passes - passes0;
+                passes += st_gpu_doc_passes(gd) - passes0;
             }
             if (rc)
                 break;
@@ -411,8 +411,8 @@ static double frame_step(st_gpu *g, st_frame *f, st_gpu_doc *gd, const st_doc *d
                          int *rc)
 {
     double t0 = st_seconds();
-    st_gpu_pyramid *p = gd->pyr[st_pyr_of(rp->opts.surface, ST_REDUCE_GAP)];
-    *rc = st_frame_update(f, d->map, p, NULL, rp, 12.0, fi);
+    st_gpu_pyramid *p = st_gpu_doc_pyramid(gd, st_pyr_of(rp->opts.surface, ST_REDUCE_GAP));
+    *rc = st_frame_update(f, st_doc_map(d), p, NULL, rp, 12.0, fi);
     if (!*rc) {
         st_gpu_target_bind(screen);
         st_frame_present(f, 0, 0);
@@ -515,9 +515,10 @@ int st_bench_frames(int argc, char **argv)
                     if (!rc)
                         rc = st_doc_rebuild(d, NULL);
                     if (!rc)
-                        rc = st_gpu_render_draw(g, d->map,
-                                                gd->pyr[st_pyr_of(surface, ST_REDUCE_GAP)], NULL,
-                                                &r, mode ? screen : half, 0, 0, NULL);
+                        rc = st_gpu_render_draw(
+                            g, st_doc_map(d),
+                            st_gpu_doc_pyramid(gd, st_pyr_of(surface, ST_REDUCE_GAP)), NULL, &r,
+                            mode ? screen : half, 0, 0, NULL);
                     st_gpu_finish(g);
                     old[mode] += (st_seconds() - t0) * 1e3 / frames;
                 }

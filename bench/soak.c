@@ -104,9 +104,10 @@ int st_bench_soak(int argc, char **argv)
         if (!rc)
             rc = st_doc_rebuild(d, NULL);
         for (int k = 0; k < ST_PYR_KINDS && !rc; k++) {
-            rc = st_pyramid_check(d->pyr[k], d->map);
+            rc = st_pyramid_check(st_doc_pyramid(d, k), st_doc_map(d));
             if (!rc)
-                rc = st_gpu_pyramid_compare(gd->pyr[k], d->pyr[k], d->map);
+                rc = st_gpu_pyramid_compare(st_gpu_doc_pyramid(gd, k), st_doc_pyramid(d, k),
+                                            st_doc_map(d));
         }
         if (rc) {
             char why[512];
@@ -114,9 +115,9 @@ int st_bench_soak(int argc, char **argv)
             rc = st_fail(rc, "step %d (%s): %s", i + 1, what, why);
             break;
         }
-        count_seams(prev, d->map, &made, &removed);
+        count_seams(prev, st_doc_map(d), &made, &removed);
         st_map_destroy(&prev);
-        rc = st_map_clone(d->map, &prev);
+        rc = st_map_clone(st_doc_map(d), &prev);
         if (rc)
             break;
         if ((i + 1) % 1000 == 0) {
@@ -128,7 +129,7 @@ int st_bench_soak(int argc, char **argv)
         printf("soak: %dx%d map, seed %d: %zu strokes, %zu undos, %zu redos; texels 2->4 layers "
                "%zu, 4->2 %zu; %zu GPU reduce passes; both reductions of both surface models "
                "bit-exact on the GPU after every step (%s, %.1f s)\n",
-               w, h, seed, done, undos, redos, made, removed, gd->passes,
+               w, h, seed, done, undos, redos, made, removed, st_gpu_doc_passes(gd),
                st_gpu_get_info(g)->renderer,
                st_seconds() - t0);
     st_gpu_doc_destroy(&gd);

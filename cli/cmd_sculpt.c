@@ -67,30 +67,31 @@ int st_cmd_sculpt(int argc, char **argv)
     if (!rc)
         rc = st_doc_run_script(d, &script, check);
     if (!rc)
-        rc = st_map_save(outp, d->map);
+        rc = st_map_save(outp, st_doc_map(d));
     if (!rc && pyr_dir) {
         /* with --gpu, what the GPU's incremental rebuild left, read back */
-        st_pyramid *p = d->pyr[st_pyr_of(surface, reduce)];
+        st_pyramid *p = st_doc_pyramid(d, st_pyr_of(surface, reduce));
         float *bounds = NULL; /* the GPU's footprint bounds, with --gpu */
         if (gpu)
-            rc = st_gpu_pyramid_read_all(gd->pyr[st_pyr_of(surface, reduce)], p, &bounds);
+            rc = st_gpu_pyramid_read_all(st_gpu_doc_pyramid(gd, st_pyr_of(surface, reduce)), p,
+                                         &bounds);
         else
             rc = st_doc_build_pyramids(d);
         if (!rc)
-            rc = st_pyramid_save_dir(p, d->map, bounds, pyr_dir);
+            rc = st_pyramid_save_dir(p, st_doc_map(d), bounds, pyr_dir);
         free(bounds);
     }
     if (!rc) {
-        const st_sculpt_stats *s = &d->stats;
+        const st_sculpt_stats *s = st_doc_stats(d);
         printf("wrote %s\n", outp);
         printf("strokes %zu, dabs %zu, dirty tiles %zu, texels reduced %zu, gaps closed %zu, "
                "undo %zu, redo %zu\n",
                s->strokes, s->dabs, s->dirty_tiles, s->texels_reduced, s->gaps_closed, s->undos,
                s->redos);
-        printf("undo history: %d steps", st_history_undo_count(d->hist));
-        if (st_history_redo_count(d->hist))
-            printf(" and %d to redo", st_history_redo_count(d->hist));
-        printf(", %.2f MiB", (double)st_history_bytes(d->hist) / (1 << 20));
+        printf("undo history: %d steps", st_history_undo_count(st_doc_history(d)));
+        if (st_history_redo_count(st_doc_history(d)))
+            printf(" and %d to redo", st_history_redo_count(st_doc_history(d)));
+        printf(", %.2f MiB", (double)st_history_bytes(st_doc_history(d)) / (1 << 20));
         if (s->dropped_steps)
             printf(" (the %d MiB cap dropped the %zu oldest)", cap_mib, s->dropped_steps);
         printf("\n");
@@ -100,8 +101,8 @@ int st_cmd_sculpt(int argc, char **argv)
                         s->first_idle_line,
                         s->dropped_steps ? "; the undo cap dropped steps (--undo-cap MIB)" : "");
         if (gpu)
-            printf("gpu: %s, %zu reduce passes, %.2f ms\n", st_gpu_get_info(g)->renderer, gd->passes,
-                   gd->gpu_ms);
+            printf("gpu: %s, %zu reduce passes, %.2f ms\n", st_gpu_get_info(g)->renderer,
+                   st_gpu_doc_passes(gd), st_gpu_doc_ms(gd));
         if (check)
             printf("check: the incremental %s %s pyramid%s equalled a full rebuild after every line\n",
                    st_surface_name((st_surface)surface), st_reduce_name((st_reduce)reduce),

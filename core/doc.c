@@ -8,6 +8,41 @@
 #include "progress.h"
 #include "result.h"
 
+struct st_doc {
+    st_map *map;
+    st_pyramid *pyr[ST_PYR_KINDS]; /* NULL when not kept */
+    unsigned unbuilt;      /* ST_DOC_PYR bits of pyramids allocated but not built yet */
+    st_tiles dirty;        /* tiles changed since the last rebuild (with the border
+                            * the smooth bounds need, when smooth pyramids are kept) */
+    st_history *hist;
+    st_sculpt_stats stats;
+    char fill_error[256];
+    /* fills in progress (st_doc_fill_some): the level and row each unbuilt
+     * pyramid's has come to, and the texels being brought back (rows
+     * [0, back_rows) of back_px) while map->px is still NULL */
+    int fill_level[ST_PYR_KINDS], fill_row[ST_PYR_KINDS];
+    float *back_px;
+    int back_rows;
+    st_doc_listener listener;
+    int unheard[ST_PYR_KINDS]; /* highest changed level the listener has not taken */
+    /* stroke in progress */
+    bool in_stroke;
+    int stroke_rc; /* the first error of the stroke in progress */
+    st_brush brush;
+    int layer;
+    st_stroke_path path;
+    st_level_rects rects[ST_MAX_LEVELS];
+};
+
+st_map *st_doc_map(const st_doc *d) { return d->map; }
+st_pyramid *st_doc_pyramid(const st_doc *d, st_pyr k) { return d->pyr[k]; }
+st_history *st_doc_history(const st_doc *d) { return d->hist; }
+const st_sculpt_stats *st_doc_stats(const st_doc *d) { return &d->stats; }
+unsigned st_doc_unbuilt(const st_doc *d) { return d->unbuilt; }
+const char *st_doc_fill_error(const st_doc *d) { return d->fill_error; }
+bool st_doc_has_dirty(const st_doc *d) { return d->dirty.count > 0; }
+void *st_doc_listener_user(const st_doc *d) { return d->listener.user; }
+
 int st_doc_create(st_map *map, unsigned pyramids, size_t undo_cap, st_doc **out)
 {
     *out = NULL;

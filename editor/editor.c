@@ -102,9 +102,9 @@ static int headless_view(const char *cmd, st_doc *d, st_surface surface, const c
     int rc = px ? st_cmd_gpu_open(NULL, &ctx, &g) : st_fail(ST_ERR_NOMEM, "out of memory");
     if (!rc)
         rc = st_gpu_pyramid_create(
-            g, d->map, &(st_gpu_pyramid_desc){.surface = surface, .display = true}, &p);
+            g, st_doc_map(d), &(st_gpu_pyramid_desc){.surface = surface, .display = true}, &p);
     if (!rc)
-        rc = st_gpu_render(g, d->map, p, NULL, &rp, px, NULL);
+        rc = st_gpu_render(g, st_doc_map(d), p, NULL, &rp, px, NULL);
     if (!rc)
         rc = st_png_write_rgb8(out, rp.width, rp.height, px, false);
     if (!rc)
@@ -231,12 +231,12 @@ static void follow_view(editor *e)
             }
             unsigned back = editor_wanted_pyramids(e);
             for (int k = 0; k < ST_PYR_KINDS && e->drawn; k++)
-                if ((back & ST_DOC_BIT(k)) && !s->gdoc->pyr[k])
+                if ((back & ST_DOC_BIT(k)) && !st_gpu_doc_pyramid(s->gdoc, k))
                     e->drawn = false;
             if (!e->drawn) {
                 st_surface other = (st_surface)(1 - sf);
-                if (!s->gdoc->pyr[st_pyr_of(sf, ST_REDUCE_GAP)] &&
-                    s->gdoc->pyr[st_pyr_of(other, ST_REDUCE_GAP)])
+                if (!st_gpu_doc_pyramid(s->gdoc, st_pyr_of(sf, ST_REDUCE_GAP)) &&
+                    st_gpu_doc_pyramid(s->gdoc, st_pyr_of(other, ST_REDUCE_GAP)))
                     sf = other;
                 e->rp.opts = (st_trace_opts){.method = ST_METHOD_MAXMIN, .surface = sf};
                 e->rp.view = ST_VIEW_SHADED;
@@ -305,12 +305,13 @@ static int draw_view(editor *e, loop *L)
     int red = st_method_reduce(rp.opts.method);
     st_surface sf = rp.opts.surface;
     const st_doc *d = e->s.doc;
-    st_gpu_pyramid *p = e->s.gdoc->pyr[st_pyr_of(sf, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP)];
-    st_gpu_pyramid *paper = e->s.gdoc->pyr[st_pyr_of(sf, ST_REDUCE_PAPER)];
+    st_gpu_pyramid *p =
+        st_gpu_doc_pyramid(e->s.gdoc, st_pyr_of(sf, red >= 0 ? (st_reduce)red : ST_REDUCE_GAP));
+    st_gpu_pyramid *paper = st_gpu_doc_pyramid(e->s.gdoc, st_pyr_of(sf, ST_REDUCE_PAPER));
     if (!p)
         return ST_OK;
     double budget_ms = e->shown || !e->previewed ? 12.0 : 1e9;
-    int rc = st_frame_update(e->frame, d->map, p, paper, &rp, budget_ms, &L->fi);
+    int rc = st_frame_update(e->frame, st_doc_map(d), p, paper, &rp, budget_ms, &L->fi);
     if (rc) {
         fprintf(stderr, "strata edit: %s\n", st_error_detail());
         return rc;
@@ -326,12 +327,12 @@ static int draw_view(editor *e, loop *L)
     key.light_el = e->rp.light_el;
     key.shadows = e->rp.shadows;
     key.opts = e->rp.opts;
-    key.edits = d->stats.dabs + d->stats.undos + d->stats.redos;
+    key.edits = st_doc_stats(d)->dabs + st_doc_stats(d)->undos + st_doc_stats(d)->redos;
     key.vw = vw;
     key.vh = vh;
     key.doc = d;
     if (L->fi.complete && e->shown && !e->painting && memcmp(&key, &L->last_view, sizeof key)) {
-        if (st_frame_cost_begin(e->frame, d->map, p, paper, &rp))
+        if (st_frame_cost_begin(e->frame, st_doc_map(d), p, paper, &rp))
             st_session_message(&e->s, "cannot measure the iterations:", st_error_detail());
         L->last_view = key;
     }
@@ -502,7 +503,7 @@ static int start_session(editor *e, st_surface surface, float autosave_s)
     st_session *s = &e->s;
     int rc = st_gpu_doc_create_releasing(e->gpu, s->doc, &s->gdoc);
     if (!rc)
-        s->gdoc->time_later = true; /* a frame never waits for the GPU */
+        st_gpu_doc_time_later(s->gdoc, true); /* a frame never waits for the GPU */
     if (!rc)
         rc = st_frame_create(e->gpu, &e->frame);
     e->rp = st_render_default(0, 0);
@@ -511,8 +512,8 @@ static int start_session(editor *e, st_surface surface, float autosave_s)
         /* the view's program and its uniforms, while the window still says
          * what is being opened: the first frame then asks GL nothing */
         st_progress_begin("preparing the view");
-        st_gpu_pyramid *p = s->gdoc->pyr[st_pyr_of(surface, ST_REDUCE_GAP)];
-        rc = st_frame_prepare(e->frame, s->doc->map, p, NULL, &e->rp);
+        st_gpu_pyramid *p = st_gpu_doc_pyramid(s->gdoc, st_pyr_of(surface, ST_REDUCE_GAP));
+        rc = st_frame_prepare(e->frame, st_doc_map(s->doc), p, NULL, &e->rp);
         st_progress_end(!rc);
     }
     if (rc)
@@ -646,7 +647,7 @@ int st_cmd_edit(int argc, char **argv)
             rc = st_cmd_error(cmd);
         if (!rc)
             rc = headless_view(cmd, s->doc, (st_surface)surface, shot);
-        if (!rc && save_to && st_map_save(save_to, s->doc->map))
+        if (!rc && save_to && st_map_save(save_to, st_doc_map(s->doc)))
             rc = st_cmd_error(cmd);
         goto end;
     }

@@ -46,7 +46,7 @@ static bool pick(editor *e, double mx, double my, bool asked, float out[3], int 
     rp.height = fh;
     if (px < 0 || rp.width <= 0 || (asked ? st_session_texels(&e->s) : st_session_texels_unasked(&e->s)))
         return false;
-    const st_map *m = e->s.doc->map;
+    const st_map *m = st_doc_map(e->s.doc);
     /* the mouse ray as the renderer enters the volume with it, then the
      * exact walk in texture space */
     float o[3], d[3];
@@ -239,7 +239,7 @@ static void on_cursor(GLFWwindow *w, double x, double y)
         e->rp.yaw += (float)dx * 0.4f;
         e->rp.pitch = fminf(fmaxf(e->rp.pitch + (float)dy * 0.3f, -80.0f), 89.5f);
     } else if (e->panning) {
-        const st_map *m = e->s.doc->map;
+        const st_map *m = st_doc_map(e->s.doc);
         float s = (float)(m->w > m->h ? m->w : m->h) * e->rp.dist * 0.002f;
         float yaw = e->rp.yaw * 3.14159265f / 180.0f;
         e->rp.pan[0] += (float)(-dx * sinf(yaw) - dy * cosf(yaw)) * s;

@@ -119,10 +119,11 @@ void editor_draw_panel(editor *e, int fw, int fh)
             snprintf(label, sizeof label, "%s", views[i]);
         if (st_ui_row(e->ui, 6, y, PANEL_W - 12, label, (int)e->rp.view == i)) {
             /* a second click steps the level or the surface */
-            if ((int)e->rp.view == i && i == ST_VIEW_INVERSIONS)
-                e->rp.inv_level = e->rp.inv_level + 1 >= st_pyramid_level_count(e->s.doc->map->w,
-                                                                                  e->s.doc->map->h)
+            if ((int)e->rp.view == i && i == ST_VIEW_INVERSIONS) {
+                const st_map *m = st_doc_map(e->s.doc);
+                e->rp.inv_level = e->rp.inv_level + 1 >= st_pyramid_level_count(m->w, m->h)
                                       ? 1 : e->rp.inv_level + 1;
+            }
             if ((int)e->rp.view == i && i == ST_VIEW_HEIGHT)
                 e->rp.layer = (e->rp.layer + 1) % 4;
             e->rp.view = (st_view)i;
@@ -138,7 +139,8 @@ void editor_draw_panel(editor *e, int fw, int fh)
         char *dot = strrchr(prefix, '.');
         if (dot && !strchr(dot, '/'))
             *dot = '\0';
-        if (st_session_texels(&e->s) == ST_OK && st_export_all(e->s.doc->map, prefix, ST_NORMALS_GL) == ST_OK)
+        if (st_session_texels(&e->s) == ST_OK &&
+            st_export_all(st_doc_map(e->s.doc), prefix, ST_NORMALS_GL) == ST_OK)
             st_session_message(&e->s, "exported", prefix);
         else
             st_session_message(&e->s, "export failed:", st_error_detail());
@@ -146,12 +148,12 @@ void editor_draw_panel(editor *e, int fw, int fh)
     if (st_ui_row(e->ui, 166, y, 76, "open", false))
         editor_ask_for_file(e, false);
     y += 28;
-    const st_sculpt_stats *s = &e->s.doc->stats;
+    const st_sculpt_stats *s = st_doc_stats(e->s.doc);
     snprintf(line, sizeof line, "%.1f fps", e->fps);
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
     snprintf(line, sizeof line, "rebuild: %zu tiles, %.2f ms", e->last_rebuild.tiles,
-             e->s.gdoc->last_ms);
+             st_gpu_doc_last_ms(e->s.gdoc));
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
     snprintf(line, sizeof line, "dab to pixels: %.1f ms", e->dab_latency_ms);
@@ -177,8 +179,8 @@ void editor_draw_panel(editor *e, int fw, int fh)
     snprintf(line, sizeof line, "gaps closed: %zu", s->gaps_closed);
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
-    snprintf(line, sizeof line, "undo %d  redo %d", st_history_undo_count(e->s.doc->hist),
-             st_history_redo_count(e->s.doc->hist));
+    snprintf(line, sizeof line, "undo %d  redo %d", st_history_undo_count(st_doc_history(e->s.doc)),
+             st_history_redo_count(st_doc_history(e->s.doc)));
     st_ui_text(e->ui, 10, y, line, fg);
     y += 22;
     /* what the user must read (a question, an error, the path typed) stays

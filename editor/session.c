@@ -215,7 +215,7 @@ void st_session_message(st_session *s, const char *what, const char *arg)
 
 void st_session_note_changes(st_session *s)
 {
-    s->dirty = st_history_state(s->doc->hist) != s->saved_state;
+    s->dirty = st_history_state(st_doc_history(s->doc)) != s->saved_state;
     if (s->ask.kind != ST_ASK_NONE && !st_session_asked(s, s->ask.kind)) {
         /* asked about other changes: the next try asks again; an earlier
          * session's work stays where it is, unanswered, for the next start */
@@ -259,7 +259,7 @@ int st_session_save(st_session *s, const char *path)
 {
     int rc = st_doc_texels(s->doc);
     if (!rc)
-        rc = st_map_save(path, s->doc->map);
+        rc = st_map_save(path, st_doc_map(s->doc));
     s->changed = true;
     if (rc) {
         /* the document stays dirty; the panel keeps saying why until a save works */
@@ -268,7 +268,7 @@ int st_session_save(st_session *s, const char *path)
         return rc;
     }
     s->dirty = false;
-    s->saved_state = st_history_state(s->doc->hist);
+    s->saved_state = st_history_state(st_doc_history(s->doc));
     if (s->ask.kind == ST_ASK_QUIT)
         s->ask.kind = ST_ASK_NONE; /* nothing is unsaved to ask about */
     s->save_error[0] = '\0';
@@ -297,7 +297,7 @@ int st_session_save_as(st_session *s, const char *path)
 void st_session_ask(st_session *s, st_ask kind, const char *path)
 {
     s->ask.kind = kind;
-    s->ask.state = st_history_state(s->doc->hist);
+    s->ask.state = st_history_state(st_doc_history(s->doc));
     snprintf(s->ask.path, sizeof s->ask.path, "%s", path ? path : "");
     s->ask.about[0] = '\0';
     s->message[0] = '\0'; /* the question is what the panel says now */
@@ -306,7 +306,7 @@ void st_session_ask(st_session *s, st_ask kind, const char *path)
 
 bool st_session_asked(const st_session *s, st_ask kind)
 {
-    return s->ask.kind == kind && st_history_state(s->doc->hist) == s->ask.state;
+    return s->ask.kind == kind && st_history_state(st_doc_history(s->doc)) == s->ask.state;
 }
 
 int st_session_open(st_session *s, const char *path, unsigned pyramids)
@@ -322,7 +322,7 @@ int st_session_open(st_session *s, const char *path, unsigned pyramids)
         st_doc_destroy(&d);
         return ST_ERR_IO;
     }
-    gd->time_later = true; /* a frame never waits for the GPU */
+    st_gpu_doc_time_later(gd, true); /* a frame never waits for the GPU */
     st_gpu_doc_destroy(&s->gdoc);
     st_doc_destroy(&s->doc);
     s->doc = d;
@@ -332,7 +332,7 @@ int st_session_open(st_session *s, const char *path, unsigned pyramids)
     st_session_save_path_for(path, info.native, s->save_path, sizeof s->save_path);
     s->dirty = s->recovered = false;
     s->ask.kind = ST_ASK_NONE;
-    s->saved_state = st_history_state(d->hist);
+    s->saved_state = st_history_state(st_doc_history(d));
     s->save_error[0] = '\0'; /* it was about the document before */
     if (s->replaced)
         s->replaced(s->user);
@@ -445,7 +445,7 @@ int st_session_write_recovery(st_session *s, const char *failed)
     if (!rc)
         rc = st_doc_texels(s->doc);
     if (!rc)
-        rc = st_map_save_recovery(s->recovery, s->doc->map, origin);
+        rc = st_map_save_recovery(s->recovery, st_doc_map(s->doc), origin);
     if (rc && !s->autosave_failing) {
         fprintf(stderr, "strata edit: %s: %s\n", failed, st_error_detail());
         char what[96];
@@ -468,12 +468,13 @@ int st_session_autosave(st_session *s, double now)
 
 void st_session_fills_told(st_session *s)
 {
-    if (s->doc->stats.fills_failed == s->fills_told)
+    if (st_doc_stats(s->doc)->fills_failed == s->fills_told)
         return;
-    s->fills_told = s->doc->stats.fills_failed; /* only time was lost: said once */
+    s->fills_told = st_doc_stats(s->doc)->fills_failed; /* only time was lost: said once */
     fprintf(stderr, "strata edit: the pyramid could not be read back from the GPU (%s); "
-                    "the CPU built it\n", s->doc->fill_error);
-    st_session_message(s, "GPU read-back failed; the CPU built the pyramid:", s->doc->fill_error);
+                    "the CPU built it\n", st_doc_fill_error(s->doc));
+    st_session_message(
+        s, "GPU read-back failed; the CPU built the pyramid:", st_doc_fill_error(s->doc));
 }
 
 void st_session_end(st_session *s, int rc)

@@ -230,16 +230,16 @@ static void test_quantized_maps_match_cpu(void **state)
  * agree with the CPU's (export's) to float rounding. */
 static void check_normals(const st_doc *d, const st_gpu_doc *gd)
 {
-    size_t n = (size_t)d->map->w * d->map->h * 4;
+    size_t n = (size_t)st_doc_map(d)->w * st_doc_map(d)->h * 4;
     float *gx = malloc(n * sizeof(float)), *gy = malloc(n * sizeof(float));
     float *cx = malloc(n * sizeof(float)), *cy = malloc(n * sizeof(float));
     st_gpu_normals *gn = NULL;
     assert_int_equal(st_gpu_normals_create(gpu, gd->pyr[ST_PYR_COLUMNS_GAP],
-                                           d->map->depth, &gn),
+                                           st_doc_map(d)->depth, &gn),
                      ST_OK);
     assert_int_equal(st_gpu_normals_read(gn, gx, gy), ST_OK);
     st_gpu_normals_destroy(&gn);
-    st_normals_compute(d->map, (st_rect){0, 0, d->map->w, d->map->h}, cx, cy);
+    st_normals_compute(st_doc_map(d), (st_rect){0, 0, st_doc_map(d)->w, st_doc_map(d)->h}, cx, cy);
     float worst = 0.0f;
     for (size_t i = 0; i < n; i++)
         worst = fmaxf(worst, fmaxf(fabsf(gx[i] - cx[i]), fabsf(gy[i] - cy[i])));
@@ -292,7 +292,7 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
             }
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
             for (int k = 0; k < ST_PYR_KINDS; k++)
-                if (st_gpu_pyramid_check(gd->pyr[k], d->map))
+                if (st_gpu_pyramid_check(gd->pyr[k], st_doc_map(d)))
                     fail_msg("%dx%d step %d: %s", w, h, step, st_error_detail());
             if (step % 5 == 4)
                 check_normals(d, gd);
@@ -871,7 +871,7 @@ static void test_frame_follows_changes(void **state)
             st_frame_info fi;
             int updates = 0;
             do {
-                assert_int_equal(st_frame_update(f, d->map, p, NULL, &rp, 5.0, &fi),
+                assert_int_equal(st_frame_update(f, st_doc_map(d), p, NULL, &rp, 5.0, &fi),
                                  ST_OK);
                 if (updates == 0 && fi.drawn && fi.level == 0 && !st_rect_empty(fi.pixels)) {
                     regions++;
@@ -883,10 +883,10 @@ static void test_frame_follows_changes(void **state)
             } while (!fi.complete && updates < 100);
             assert_true(fi.complete);
             /* complete and unchanged: nothing more to draw */
-            assert_int_equal(st_frame_update(f, d->map, p, NULL, &rp, 5.0, &fi), ST_OK);
+            assert_int_equal(st_frame_update(f, st_doc_map(d), p, NULL, &rp, 5.0, &fi), ST_OK);
             assert_false(fi.drawn);
             assert_int_equal(st_frame_read(f, got), ST_OK);
-            assert_int_equal(st_gpu_render(gpu, d->map, p, NULL, &rp, want, NULL), ST_OK);
+            assert_int_equal(st_gpu_render(gpu, st_doc_map(d), p, NULL, &rp, want, NULL), ST_OK);
             /* st_frame_read is bottom row first, st_gpu_render top row first */
             size_t differ = 0;
             for (int y = 0; y < rp.height; y++)
@@ -1018,7 +1018,7 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
             assert_int_equal(st_doc_create(m, ST_DOC_PYR(sf, r) | ST_DOC_UNBUILT, (size_t)16 << 20,
                                            &d),
                              ST_OK);
-            assert_int_equal(d->unbuilt, ST_DOC_PYR(sf, r));
+            assert_int_equal(st_doc_unbuilt(d), ST_DOC_PYR(sf, r));
             st_gpu_doc *gd = NULL;
             assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
             /* nothing read back until the CPU needs the pyramid, then read
@@ -1026,9 +1026,9 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
             stages_seen = (stages){0};
             st_progress_hook(count_stages, &stages_seen);
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK); /* nothing to reduce */
-            assert_int_equal(d->unbuilt, ST_DOC_PYR(sf, r));
+            assert_int_equal(st_doc_unbuilt(d), ST_DOC_PYR(sf, r));
             st_doc_build_pyramids(d);
-            assert_int_equal(d->unbuilt, 0);
+            assert_int_equal(st_doc_unbuilt(d), 0);
             assert_int_equal(stages_seen.read_back, 1);
             assert_int_equal(stages_seen.cpu_builds, 0);
             for (int pass = 0; pass < 2; pass++) {
@@ -1040,11 +1040,12 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
                     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
                 }
                 st_pyramid *ref = NULL;
-                assert_int_equal(st_pyramid_create_for(d->map, sf, r, &ref), ST_OK);
-                if (st_pyramid_compare(d->pyr[st_pyr_of(sf, r)], ref))
+                assert_int_equal(st_pyramid_create_for(st_doc_map(d), sf, r, &ref), ST_OK);
+                if (st_pyramid_compare(st_doc_pyramid(d, st_pyr_of(sf, r)), ref))
                     fail_msg("%s, %s %s, pass %d: %s", st_scene_names[s], st_surface_name(sf),
                              st_reduce_name(r), pass, st_error_detail());
-                assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, r)], d->map), ST_OK);
+                assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, r)], st_doc_map(d)),
+                                 ST_OK);
                 st_pyramid_destroy(&ref);
             }
             /* the other three pyramids asked for later (a view switched on):
@@ -1054,13 +1055,13 @@ static void test_doc_pyramids_read_back_from_gpu(void **state)
                            ST_DOC_SMOOTH_PAPER;
             stages_seen = (stages){0}; /* the references above were built on the CPU */
             assert_int_equal(st_doc_want(d, all | ST_DOC_UNBUILT), ST_OK);
-            assert_int_equal(d->unbuilt, all & ~ST_DOC_PYR(sf, r));
+            assert_int_equal(st_doc_unbuilt(d), all & ~ST_DOC_PYR(sf, r));
             assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
-            assert_int_equal(d->unbuilt, all & ~ST_DOC_PYR(sf, r));
+            assert_int_equal(st_doc_unbuilt(d), all & ~ST_DOC_PYR(sf, r));
             float pts[2] = {30, 20}; /* an edit reads them back first */
             assert_int_equal(st_doc_stroke(d, st_presets_find(&presets, "raise"), 0, pts, 1),
                              ST_OK);
-            assert_int_equal(d->unbuilt, 0);
+            assert_int_equal(st_doc_unbuilt(d), 0);
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
             assert_int_equal(stages_seen.read_back, 3);
             assert_int_equal(stages_seen.cpu_builds, 0);
@@ -1109,9 +1110,9 @@ static void test_doc_texels_come_back_from_gpu(void **state)
         st_progress_hook(count_stages, &stages_seen);
         assert_int_equal(st_gpu_doc_create_releasing(gpu, d, &gd), ST_OK);
         assert_true(st_doc_texels_away(d));
-        assert_null(d->map->px);
+        assert_null(st_doc_map(d)->px);
         if (sf == ST_SURFACE_COLUMNS)
-            assert_null(d->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]->lv[0].px);
+            assert_null(st_doc_pyramid(d, st_pyr_of(sf, ST_REDUCE_GAP))->lv[0].px);
         /* what reads neither the map nor the pyramid lets them stay away */
         assert_false(st_doc_undo(d));
         assert_false(st_doc_redo(d));
@@ -1128,13 +1129,15 @@ static void test_doc_texels_come_back_from_gpu(void **state)
         assert_int_equal(stages_seen.map_back, 1);
         st_progress_hook(NULL, NULL);
         assert_false(st_doc_texels_away(d));
-        assert_int_equal(d->map->ch, kept->map->ch);
-        if (!tu_same_texels(d->map, kept->map))
+        assert_int_equal(st_doc_map(d)->ch, st_doc_map(kept)->ch);
+        if (!tu_same_texels(st_doc_map(d), st_doc_map(kept)))
             fail_msg("trial %d (%dx%d, kind %d): the map came back changed", trial, w, h, kind);
         if (sf == ST_SURFACE_COLUMNS)
-            assert_ptr_equal(d->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]->lv[0].px, d->map->px);
+            assert_ptr_equal(st_doc_pyramid(d, st_pyr_of(sf, ST_REDUCE_GAP))->lv[0].px,
+                             st_doc_map(d)->px);
         st_pyr gap = st_pyr_of(sf, ST_REDUCE_GAP);
-        assert_int_equal(st_pyramid_compare(d->pyr[gap], kept->pyr[gap]), ST_OK);
+        assert_int_equal(st_pyramid_compare(st_doc_pyramid(d, gap), st_doc_pyramid(kept, gap)),
+                         ST_OK);
         /* a stroke that adds a block, on both documents */
         st_brush b = *st_presets_find(&presets, "add");
         b.radius = 4.0f;
@@ -1142,16 +1145,18 @@ static void test_doc_texels_come_back_from_gpu(void **state)
         float pts[4] = {2, 2, (float)w - 3, (float)h - 3};
         assert_int_equal(st_doc_stroke(d, &b, 0, pts, 2), ST_OK);
         assert_int_equal(st_doc_stroke(kept, &b, 0, pts, 2), ST_OK);
-        assert_int_equal(d->map->ch, 4); /* the stroke widened both maps alike */
-        assert_int_equal(kept->map->ch, 4);
+        assert_int_equal(st_doc_map(d)->ch, 4); /* the stroke widened both maps alike */
+        assert_int_equal(st_doc_map(kept)->ch, 4);
         assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
         assert_int_equal(st_doc_rebuild(kept, NULL), ST_OK);
-        if (memcmp(d->map->px, kept->map->px, (size_t)w * (size_t)h * 4 * sizeof(float)))
+        if (memcmp(st_doc_map(d)->px, st_doc_map(kept)->px,
+                   (size_t)w * (size_t)h * 4 * sizeof(float)))
             fail_msg("trial %d: the stroke ends elsewhere", trial);
         int q = doc_pyramid_differing(d);
         if (q >= 0)
             fail_msg("trial %d, pyramid %d: %s", trial, q, st_error_detail());
-        assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, ST_REDUCE_GAP)], d->map), ST_OK);
+        assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, ST_REDUCE_GAP)], st_doc_map(d)),
+                         ST_OK);
         st_gpu_doc_destroy(&gd);
         st_doc_destroy(&d);
         st_doc_destroy(&kept);
@@ -1197,12 +1202,12 @@ static void test_doc_fills_in_bands(void **state)
         }
         assert_true(done || trial % 3 != 0);
         assert_int_equal(stages_seen.map_back + stages_seen.read_back, 0);
-        assert_int_equal(d->stats.fills_failed, 0);
+        assert_int_equal(st_doc_stats(d)->fills_failed, 0);
         /* what is left comes back whole, when it is needed: each pyramid
          * left in a stage of its own */
         bool left_texels = st_doc_texels_away(d);
-        int left_pyramids = !!(d->unbuilt & ST_DOC_PYR(sf, ST_REDUCE_GAP)) +
-                            !!(d->unbuilt & ST_DOC_PYR(sf, ST_REDUCE_PAPER));
+        int left_pyramids = !!(st_doc_unbuilt(d) & ST_DOC_PYR(sf, ST_REDUCE_GAP)) +
+                            !!(st_doc_unbuilt(d) & ST_DOC_PYR(sf, ST_REDUCE_PAPER));
         assert_true(!done || (!left_texels && !left_pyramids));
         assert_int_equal(st_doc_build_pyramids(d), ST_OK);
         assert_int_equal(st_doc_texels(d), ST_OK);
@@ -1211,15 +1216,16 @@ static void test_doc_fills_in_bands(void **state)
         assert_int_equal(stages_seen.cpu_builds, 0);
         assert_true(st_doc_fill_some(d, budget));
         st_progress_hook(NULL, NULL);
-        assert_int_equal(d->map->ch, ref->ch);
-        if (!tu_same_texels(d->map, ref))
+        assert_int_equal(st_doc_map(d)->ch, ref->ch);
+        if (!tu_same_texels(st_doc_map(d), ref))
             fail_msg("trial %d (%dx%d, %d calls): the map came back changed", trial, w, h, made);
         int q = doc_pyramid_differing(d);
         if (q >= 0)
             fail_msg("trial %d (%dx%d, %d calls), pyramid %d: %s", trial, w, h, made, q,
                      st_error_detail());
         if (sf == ST_SURFACE_COLUMNS)
-            assert_ptr_equal(d->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]->lv[0].px, d->map->px);
+            assert_ptr_equal(st_doc_pyramid(d, st_pyr_of(sf, ST_REDUCE_GAP))->lv[0].px,
+                             st_doc_map(d)->px);
         st_gpu_doc_destroy(&gd);
         st_doc_destroy(&d);
         st_map_destroy(&ref);
@@ -1250,7 +1256,7 @@ static void test_doc_texels_survive_a_change_of_pyramids(void **state)
         assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
         assert_false(st_doc_texels_away(d));
         assert_null(gd->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]);
-        assert_int_equal(memcmp(d->map->px, ref->px, 61 * 43 * 4 * sizeof(float)), 0);
+        assert_int_equal(memcmp(st_doc_map(d)->px, ref->px, 61 * 43 * 4 * sizeof(float)), 0);
         assert_int_equal(st_doc_build_pyramids(d), ST_OK);
         int q = doc_pyramid_differing(d);
         if (q >= 0)
@@ -1273,7 +1279,7 @@ static void test_doc_texels_survive_a_change_of_pyramids(void **state)
         st_doc_stroke_point(d, 30, 20);
         assert_int_equal(st_doc_stroke_end(d, &dropped), ST_OK);
         assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-        assert_int_equal(st_history_undo_count(d->hist), 0);
+        assert_int_equal(st_history_undo_count(st_doc_history(d)), 0);
         assert_true(dropped > 0);
         assert_int_equal(st_gpu_doc_create_releasing(gpu, d, &gd), ST_OK);
         assert_false(st_doc_texels_away(d));
@@ -1433,10 +1439,10 @@ static void test_doc_refuses_what_does_not_fit(void **state)
     st_gpu_pyramid_desc cg = {.surface = ST_SURFACE_COLUMNS, .display = true};
     st_gpu_pyramid_desc cp = {.surface = ST_SURFACE_COLUMNS, .reduce = ST_REDUCE_PAPER,
                               .display = true};
-    size_t pair = 2 * cpu + st_gpu_pyramid_host_bytes(gpu, d->map, &cg) +
-                  st_gpu_pyramid_host_bytes_above(gpu, d->map, &cp);
-    assert_true(st_gpu_pyramid_host_bytes_above(gpu, d->map, &cp) <
-                st_gpu_pyramid_host_bytes(gpu, d->map, &cp));
+    size_t pair = 2 * cpu + st_gpu_pyramid_host_bytes(gpu, st_doc_map(d), &cg) +
+                  st_gpu_pyramid_host_bytes_above(gpu, st_doc_map(d), &cp);
+    assert_true(st_gpu_pyramid_host_bytes_above(gpu, st_doc_map(d), &cp) <
+                st_gpu_pyramid_host_bytes(gpu, st_doc_map(d), &cp));
     unsigned all = ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER | ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER;
     free_mib((pair - 1) >> 20);
     assert_int_equal(st_doc_want(d, all), ST_ERR_NOMEM);
@@ -1485,7 +1491,7 @@ static void test_reductions_share_level0(void **state)
         st_doc *d = NULL;
         st_gpu_doc *gd = NULL;
         open_doc("single", 83, 61, both, &d, &gd);
-        assert_int_equal(d->map->ch, 1);
+        assert_int_equal(st_doc_map(d)->ch, 1);
         assert_true(twins_share(gd, sf));
         int shared_after_widening = 0;
         for (int step = 0; step < 24; step++) {
@@ -1498,7 +1504,8 @@ static void test_reductions_share_level0(void **state)
                 assert_int_equal(st_doc_want(d, keep), ST_OK);
                 assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
                 st_reduce kr = keep == ST_DOC_PYR(sf, 0) ? ST_REDUCE_GAP : ST_REDUCE_PAPER;
-                assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, kr)], d->map), ST_OK);
+                assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, kr)], st_doc_map(d)),
+                                 ST_OK);
                 assert_int_equal(st_doc_want(d, both), ST_OK);
                 assert_int_equal(st_gpu_doc_sync(gd), ST_OK);
                 assert_true(twins_share(gd, sf));
@@ -1507,15 +1514,15 @@ static void test_reductions_share_level0(void **state)
                 b.radius = 3.0f + 12.0f * rng_f(&r);
                 b.height = b.kind == ST_BRUSH_CARVE ? 0.05f + 0.3f * rng_f(&r) : rng_f(&r);
                 float pts[4] = {rng_f(&r) * 83, rng_f(&r) * 61, rng_f(&r) * 83, rng_f(&r) * 61};
-                int ch = d->map->ch;
+                int ch = st_doc_map(d)->ch;
                 assert_int_equal(st_doc_stroke(d, &b, rng_int(&r, 0, 3), pts, 2), ST_OK);
                 assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-                if (d->map->ch > ch)
+                if (st_doc_map(d)->ch > ch)
                     shared_after_widening += twins_share(gd, sf);
             }
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
             for (int red = 0; red < 2; red++)
-                if (st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, red)], d->map))
+                if (st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, red)], st_doc_map(d)))
                     fail_msg("surface %d, step %d, reduction %d: %s", sf, step, red,
                              st_error_detail());
         }
@@ -1539,7 +1546,7 @@ static void test_reductions_share_level0(void **state)
         assert_true(twins_share(gd, sf));
         assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
         for (int red = 0; red < 2; red++)
-            if (st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, red)], d->map))
+            if (st_gpu_pyramid_check(gd->pyr[st_pyr_of(sf, red)], st_doc_map(d)))
                 fail_msg("surface %d, reduction %d after a pending stroke: %s", sf, red,
                          st_error_detail());
         st_gpu_doc_destroy(&gd);
@@ -1619,14 +1626,14 @@ static void test_fill_leaves_the_rest_to_the_cpu(void **state)
     st_progress_hook(count_stages, &stages_seen);
     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
     st_progress_hook(NULL, NULL);
-    assert_int_equal(d->unbuilt, 0);
+    assert_int_equal(st_doc_unbuilt(d), 0);
     assert_int_equal(stages_seen.read_back, 2);
     assert_int_equal(stages_seen.cpu_builds, 1);
     int differ = doc_pyramid_differing(d);
     if (differ >= 0)
         fail_msg("pyramid %d: %s", differ, st_error_detail());
     for (int k = 0; k < ST_PYR_KINDS; k++)
-        if (gd->pyr[k] && st_gpu_pyramid_check(gd->pyr[k], d->map))
+        if (gd->pyr[k] && st_gpu_pyramid_check(gd->pyr[k], st_doc_map(d)))
             fail_msg("GPU pyramid %d: %s", k, st_error_detail());
     st_gpu_doc_destroy(&gd);
     st_doc_destroy(&d);
@@ -1668,13 +1675,14 @@ static void test_channels_widen_after_carving(void **state)
             for (int sf = 0; sf < 2; sf++)
                 assert_int_equal(gpu_store(gd->pyr[st_pyr_of(sf, ST_REDUCE_GAP)]), 4);
         }
-        if (st_gpu_pyramid_check(gd->pyr[ST_PYR_SMOOTH_GAP], d->map))
+        if (st_gpu_pyramid_check(gd->pyr[ST_PYR_SMOOTH_GAP], st_doc_map(d)))
             fail_msg("smooth, pass %d: %s", pass, st_error_detail());
         st_trace_opts o = {.method = ST_METHOD_MAXMIN, .surface = ST_SURFACE_COLUMNS};
         assert_int_equal(st_gpu_trace_grid(gpu, gd->pyr[ST_PYR_COLUMNS_GAP], &o, dir, 1.0f, gw, gh, hits,
                                            NULL, NULL),
                          ST_OK);
-        st_trace_grid(d->map, d->pyr[ST_PYR_COLUMNS_GAP], &o, dir, 1.0f, gw, gh, NULL, cpu, NULL);
+        st_trace_grid(st_doc_map(d), st_doc_pyramid(d, ST_PYR_COLUMNS_GAP), &o, dir, 1.0f, gw, gh,
+                      NULL, cpu, NULL);
         size_t same = 0;
         for (int i = 0; i < gw * gh; i++) {
             const float *px = hits + i * 4;
@@ -1683,13 +1691,13 @@ static void test_channels_widen_after_carving(void **state)
         }
         assert_true(same * 1000 >= (size_t)gw * gh * 999);
         /* the atlas holds exactly what the search needs, before and after */
-        assert_int_equal(st_gpu_pyramid_check(gd->pyr[ST_PYR_COLUMNS_GAP], d->map),
+        assert_int_equal(st_gpu_pyramid_check(gd->pyr[ST_PYR_COLUMNS_GAP], st_doc_map(d)),
                          ST_OK);
     }
     /* one block off the floor, drawn for display: a 2-channel atlas (R and the
      * hull's bottom) on both surface models, both reductions */
     st_map *lifted = NULL;
-    assert_int_equal(st_map_clone(d->map, &lifted), ST_OK);
+    assert_int_equal(st_map_clone(st_doc_map(d), &lifted), ST_OK);
     for (int y = 0; y < lifted->h; y++)
         for (int x = 0; x < lifted->w; x++) {
             float *t = tu_texel(lifted, x, y);
@@ -1722,12 +1730,12 @@ static void test_channels_widen_after_carving(void **state)
     assert_int_equal(st_gpu_doc_create(gpu, ld, &lgd), ST_OK);
     assert_int_equal(gpu_texels(lgd->pyr[ST_PYR_COLUMNS_GAP]), 2);
     stroke_and_rebuild(ld, "add", 4.0f, 0.95f, (const float[4]){20, 20, 60, 40});
-    assert_int_equal(ld->map->ch, 4);
+    assert_int_equal(st_doc_map(ld)->ch, 4);
     for (int sf = 0; sf < 2; sf++) {
         st_reduce r = sf == ST_SURFACE_COLUMNS ? ST_REDUCE_GAP : ST_REDUCE_PAPER;
         st_gpu_pyramid *p = lgd->pyr[st_pyr_of(sf, r)];
         assert_int_equal(gpu_texels(p), 4);
-        if (st_gpu_pyramid_check(p, ld->map))
+        if (st_gpu_pyramid_check(p, st_doc_map(ld)))
             fail_msg("one block widened, surface %d: %s", sf, st_error_detail());
     }
     st_gpu_doc_destroy(&lgd);
@@ -1871,7 +1879,7 @@ static void every_public_call(const gl_state *want)
     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
     assert_state(want, "a rebuild through st_gpu_doc");
     rp.view = ST_VIEW_INVERSIONS;
-    assert_int_equal(st_gpu_render_draw(gpu, d->map, gd->pyr[ST_PYR_SMOOTH_GAP],
+    assert_int_equal(st_gpu_render_draw(gpu, st_doc_map(d), gd->pyr[ST_PYR_SMOOTH_GAP],
                                         gd->pyr[ST_PYR_SMOOTH_PAPER],
                                         &rp, NULL, 0, 0, NULL),
                      ST_OK);

@@ -59,18 +59,20 @@ static void test_random_strokes_with_undo(void **state)
         enum { MAXS = 64 };
         float *snap[MAXS] = {0};
         int applied = 0, top = 0;
-        snap[0] = malloc(map_bytes(d->map));
-        memcpy(snap[0], d->map->px, map_bytes(d->map));
+        snap[0] = malloc(map_bytes(st_doc_map(d)));
+        memcpy(snap[0], st_doc_map(d)->px, map_bytes(st_doc_map(d)));
         for (int step = 0; step < 60; step++) {
             int op = rng_int(&r, 0, 9);
             if (op == 0 && applied > 0) {
                 assert_true(st_doc_undo(d));
                 applied--;
-                assert_int_equal(memcmp(d->map->px, snap[applied], map_bytes(d->map)), 0);
+                assert_int_equal(memcmp(st_doc_map(d)->px, snap[applied], map_bytes(st_doc_map(d))),
+                                 0);
             } else if (op == 1 && applied < top) {
                 assert_true(st_doc_redo(d));
                 applied++;
-                assert_int_equal(memcmp(d->map->px, snap[applied], map_bytes(d->map)), 0);
+                assert_int_equal(memcmp(st_doc_map(d)->px, snap[applied], map_bytes(st_doc_map(d))),
+                                 0);
             } else {
                 st_brush b = *preset(kinds[rng_int(&r, 0, 9)]);
                 b.radius = 1.0f + rng_f(&r) * (float)(w > h ? w : h) * 0.3f;
@@ -85,33 +87,36 @@ static void test_random_strokes_with_undo(void **state)
                     pts[2 * i] = rng_f(&r) * (w + 10) - 5;
                     pts[2 * i + 1] = rng_f(&r) * (h + 10) - 5;
                 }
-                int before_steps = st_history_undo_count(d->hist);
+                int before_steps = st_history_undo_count(st_doc_history(d));
                 assert_int_equal(st_doc_stroke(d, &b, layer, pts, n), ST_OK);
                 for (int i = 0; i < w * h; i++) {
-                    int was = st_texel_layers(snap[applied] + i * 4), now = st_texel_layers(d->map->px + i * 4);
+                    int was = st_texel_layers(snap[applied] + i * 4),
+                        now = st_texel_layers(st_doc_map(d)->px + i * 4);
                     two_to_four += was == 2 && now == 4;
                     four_to_two += was == 4 && now == 2;
                 }
-                if (st_history_undo_count(d->hist) > before_steps) { /* it changed something */
+                if (st_history_undo_count(st_doc_history(d)) >
+                    before_steps) { /* it changed something */
                     applied++;
                     top = applied;
                     free(snap[applied]);
-                    snap[applied] = malloc(map_bytes(d->map));
-                    memcpy(snap[applied], d->map->px, map_bytes(d->map));
+                    snap[applied] = malloc(map_bytes(st_doc_map(d)));
+                    memcpy(snap[applied], st_doc_map(d)->px, map_bytes(st_doc_map(d)));
                 } else {
-                    assert_int_equal(memcmp(d->map->px, snap[applied], map_bytes(d->map)), 0);
+                    assert_int_equal(
+                        memcmp(st_doc_map(d)->px, snap[applied], map_bytes(st_doc_map(d))), 0);
                 }
-                assert_int_equal(st_history_redo_count(d->hist), top - applied);
+                assert_int_equal(st_history_redo_count(st_doc_history(d)), top - applied);
             }
-            assert_int_equal(st_map_validate(d->map), ST_OK);
+            assert_int_equal(st_map_validate(st_doc_map(d)), ST_OK);
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
             for (int k = 0; k < ST_PYR_KINDS; k++)
-                if (st_pyramid_check(d->pyr[k], d->map) != ST_OK)
+                if (st_pyramid_check(st_doc_pyramid(d, k), st_doc_map(d)) != ST_OK)
                     fail_msg("size %dx%d step %d: %s", w, h, step, st_error_detail());
         }
         for (int i = 0; i < MAXS; i++)
             free(snap[i]);
-        gaps_closed += d->stats.gaps_closed;
+        gaps_closed += st_doc_stats(d)->gaps_closed;
         st_doc_destroy(&d);
     }
     /* the strokes really made and removed seams, and met the three-block rule */
@@ -146,7 +151,7 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
         st_doc *d = NULL, *dw = NULL;
         assert_int_equal(st_doc_create(m, all, (size_t)64 << 20, &d), ST_OK);
         assert_int_equal(st_doc_create(wide, all, (size_t)64 << 20, &dw), ST_OK);
-        int most = d->map->ch, first = most;
+        int most = st_doc_map(d)->ch, first = most;
         for (int step = 0; step < 25; step++) {
             int op = rng_int(&r, 0, 9);
             if (op == 0) {
@@ -172,26 +177,26 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
             /* wide enough, never narrower than before, and widened by
              * strokes only (a later dab of a stroke may take back what an
              * earlier one needed the channels for) */
-            assert_true(d->map->ch >= st_map_channels_needed(d->map));
-            assert_true(d->map->ch >= most);
-            assert_true(d->map->ch == most || op > 1);
-            most = d->map->ch;
-            assert_int_equal(dw->map->ch, 4);
-            if (!tu_same_texels(d->map, dw->map))
+            assert_true(st_doc_map(d)->ch >= st_map_channels_needed(st_doc_map(d)));
+            assert_true(st_doc_map(d)->ch >= most);
+            assert_true(st_doc_map(d)->ch == most || op > 1);
+            most = st_doc_map(d)->ch;
+            assert_int_equal(st_doc_map(dw)->ch, 4);
+            if (!tu_same_texels(st_doc_map(d), st_doc_map(dw)))
                 fail_msg("trial %d step %d: the %d-channel map differs from the 4-channel one",
-                         trial, step, d->map->ch);
+                         trial, step, st_doc_map(d)->ch);
             assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
             assert_int_equal(st_doc_rebuild(dw, NULL), ST_OK);
             for (int k = 0; k < ST_PYR_KINDS; k++) {
-                st_pyramid *p = d->pyr[k];
+                st_pyramid *p = st_doc_pyramid(d, k);
                 /* level 0 is the map itself (columns), or bounds computed in
                  * the channels the map allows and never stored (smooth) */
                 bool cols = st_pyr_surface((st_pyr)k) == ST_SURFACE_COLUMNS;
-                assert_int_equal(p->lv[0].ch,
-                                 cols ? d->map->ch : st_pyramid_channels_for(d->map->ch));
-                assert_ptr_equal(p->lv[0].px, cols ? d->map->px : NULL);
-                if (st_pyramid_compare(p, dw->pyr[k]) ||
-                    st_pyramid_check(p, d->map))
+                assert_int_equal(p->lv[0].ch, cols ? st_doc_map(d)->ch
+                                                   : st_pyramid_channels_for(st_doc_map(d)->ch));
+                assert_ptr_equal(p->lv[0].px, cols ? st_doc_map(d)->px : NULL);
+                if (st_pyramid_compare(p, st_doc_pyramid(dw, k)) ||
+                    st_pyramid_check(p, st_doc_map(d)))
                     fail_msg("trial %d step %d pyramid %d: %s", trial, step, k,
                              st_error_detail());
             }
@@ -221,12 +226,12 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
         float pts[4] = {8, 8, 30, 20};
         assert_int_equal(st_doc_stroke(d, &b, i == 0 ? 1 : 0, pts, 2), ST_OK);
         assert_int_equal(st_doc_stroke(dw, &b, i == 0 ? 1 : 0, pts, 2), ST_OK);
-        assert_int_equal(d->map->ch, i == 0 ? 2 : 4);
-        assert_int_equal(st_map_channels_needed(d->map), i == 0 ? 2 : 4);
-        assert_true(tu_same_texels(d->map, dw->map));
+        assert_int_equal(st_doc_map(d)->ch, i == 0 ? 2 : 4);
+        assert_int_equal(st_map_channels_needed(st_doc_map(d)), i == 0 ? 2 : 4);
+        assert_true(tu_same_texels(st_doc_map(d), st_doc_map(dw)));
         assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
         for (int k = 0; k < ST_PYR_KINDS; k++)
-            assert_int_equal(st_pyramid_check(d->pyr[k], d->map), ST_OK);
+            assert_int_equal(st_pyramid_check(st_doc_pyramid(d, k), st_doc_map(d)), ST_OK);
     }
     st_doc_destroy(&d);
     st_doc_destroy(&dw);
@@ -572,16 +577,16 @@ static void test_history_cap_and_redo(void **state)
     for (int i = 0; i < 5; i++) {
         float pt[2] = {32.0f + 48.0f * i, 32.0f};
         assert_int_equal(st_doc_stroke(d, &b, 0, pt, 1), ST_OK);
-        assert_true(st_history_bytes(d->hist) <= ((size_t)300 << 10));
+        assert_true(st_history_bytes(st_doc_history(d)) <= ((size_t)300 << 10));
     }
-    assert_int_equal(st_history_last_step_bytes(d->hist), 4 * 2 * 32 * 32 * 16);
-    assert_int_equal(st_history_undo_count(d->hist), 2);
-    assert_int_equal(d->stats.dropped_steps, 3);
+    assert_int_equal(st_history_last_step_bytes(st_doc_history(d)), 4 * 2 * 32 * 32 * 16);
+    assert_int_equal(st_history_undo_count(st_doc_history(d)), 2);
+    assert_int_equal(st_doc_stats(d)->dropped_steps, 3);
     assert_true(st_doc_undo(d));
-    assert_int_equal(st_history_redo_count(d->hist), 1);
+    assert_int_equal(st_history_redo_count(st_doc_history(d)), 1);
     float pt[2] = {10.0f, 200.0f};
     assert_int_equal(st_doc_stroke(d, &b, 0, pt, 1), ST_OK);
-    assert_int_equal(st_history_redo_count(d->hist), 0); /* a new stroke clears redo */
+    assert_int_equal(st_history_redo_count(st_doc_history(d)), 0); /* a new stroke clears redo */
     assert_false(st_doc_redo(d));
     st_doc_destroy(&d);
     /* undo images are kept in the channels the map stores: a height field's
@@ -592,21 +597,21 @@ static void test_history_cap_and_redo(void **state)
     assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP, (size_t)300 << 10, &d), ST_OK);
     float at[2] = {32.0f, 32.0f};
     assert_int_equal(st_doc_stroke(d, &b, 0, at, 1), ST_OK);
-    assert_int_equal(st_history_last_step_bytes(d->hist), 4 * 2 * 32 * 32 * 4);
+    assert_int_equal(st_history_last_step_bytes(st_doc_history(d)), 4 * 2 * 32 * 32 * 4);
     assert_int_equal(st_doc_stroke(d, &b, 1, at, 1), ST_OK); /* lifts the bottom */
-    assert_int_equal(d->map->ch, 2);
-    assert_int_equal(st_history_last_step_bytes(d->hist), 4 * (1 + 2) * 32 * 32 * 4);
+    assert_int_equal(st_doc_map(d)->ch, 2);
+    assert_int_equal(st_history_last_step_bytes(st_doc_history(d)), 4 * (1 + 2) * 32 * 32 * 4);
     float t[4];
-    st_map_get(d->map, 32, 32, t);
+    st_map_get(st_doc_map(d), 32, 32, t);
     assert_true(t[ST_G] > 0.0f);
     assert_true(st_doc_undo(d)); /* back into the widened map, exactly */
-    st_map_get(d->map, 32, 32, t);
+    st_map_get(st_doc_map(d), 32, 32, t);
     assert_true(t[ST_G] == 0.0f && t[ST_R] > 0.3f);
     assert_true(st_doc_undo(d));
-    st_map_get(d->map, 32, 32, t);
+    st_map_get(st_doc_map(d), 32, 32, t);
     assert_true(t[ST_G] == 0.0f && t[ST_R] == 0.3f);
     assert_true(st_doc_redo(d) && st_doc_redo(d));
-    st_map_get(d->map, 32, 32, t);
+    st_map_get(st_doc_map(d), 32, 32, t);
     assert_true(t[ST_G] > 0.0f);
     st_doc_destroy(&d);
 }
@@ -634,43 +639,43 @@ static void test_history_state_follows_the_map(void **state)
         seen = 0;
         for (int step = 0; step < 40; step++) {
             int op = rng_int(&r, 0, 5);
-            unsigned long before = st_history_state(d->hist);
+            unsigned long before = st_history_state(st_doc_history(d));
             bool changed_map = false;
             if (op <= 1) {
                 if (op == 0 ? st_doc_undo(d) : st_doc_redo(d))
-                    assert_true(st_history_state(d->hist) != before);
+                    assert_true(st_history_state(st_doc_history(d)) != before);
                 else
-                    assert_true(st_history_state(d->hist) == before);
+                    assert_true(st_history_state(st_doc_history(d)) == before);
             } else {
                 st_brush b = *preset(op == 5 ? "smooth" : "raise");
                 b.radius = 2.0f + rng_f(&r) * 10.0f;
                 float pt[2] = {rng_f(&r) * (w + 8) - 4, rng_f(&r) * (h + 8) - 4};
-                float *was = malloc(map_bytes(d->map));
-                memcpy(was, d->map->px, map_bytes(d->map));
-                size_t dropped0 = d->stats.dropped_steps;
+                float *was = malloc(map_bytes(st_doc_map(d)));
+                memcpy(was, st_doc_map(d)->px, map_bytes(st_doc_map(d)));
+                size_t dropped0 = st_doc_stats(d)->dropped_steps;
                 assert_int_equal(st_doc_stroke(d, &b, 0, pt, 1), ST_OK);
-                drops += d->stats.dropped_steps - dropped0;
-                changed_map = memcmp(was, d->map->px, map_bytes(d->map)) != 0;
+                drops += st_doc_stats(d)->dropped_steps - dropped0;
+                changed_map = memcmp(was, st_doc_map(d)->px, map_bytes(st_doc_map(d))) != 0;
                 free(was);
                 /* a stroke that changed the map leads somewhere new; one
                  * that changed nothing stays */
                 if (!changed_map)
-                    assert_true(st_history_state(d->hist) == before);
+                    assert_true(st_history_state(st_doc_history(d)) == before);
             }
-            unsigned long now = st_history_state(d->hist);
+            unsigned long now = st_history_state(st_doc_history(d));
             int k = 0;
             while (k < seen && ids[k] != now)
                 k++;
             if (k < seen) {
                 assert_false(changed_map);
-                if (memcmp(maps[k], d->map->px, map_bytes(d->map)))
+                if (memcmp(maps[k], st_doc_map(d)->px, map_bytes(st_doc_map(d))))
                     fail_msg("trial %d step %d: state %lu came back with another map", trial,
                              step, now);
                 returns += now != before;
             } else if (seen < MAXSEEN) {
                 ids[seen] = now;
-                maps[seen] = malloc(map_bytes(d->map));
-                memcpy(maps[seen++], d->map->px, map_bytes(d->map));
+                maps[seen] = malloc(map_bytes(st_doc_map(d)));
+                memcpy(maps[seen++], st_doc_map(d)->px, map_bytes(st_doc_map(d)));
             }
         }
         for (int k = 0; k < seen; k++)
@@ -696,7 +701,7 @@ static void test_unbuilt_pyramids_are_built_before_an_edit(void **state)
         assert_int_equal(st_scene_create("weave", 70, 45, &m), ST_OK);
         st_doc *d = NULL;
         assert_int_equal(st_doc_create(m, all | ST_DOC_UNBUILT, (size_t)16 << 20, &d), ST_OK);
-        assert_int_equal(d->unbuilt, all);
+        assert_int_equal(st_doc_unbuilt(d), all);
         if (first == 0) {
             float pts[4] = {4, 4, 60, 30};
             assert_int_equal(st_doc_stroke(d, preset("raise"), 0, pts, 2), ST_OK);
@@ -704,13 +709,13 @@ static void test_unbuilt_pyramids_are_built_before_an_edit(void **state)
             assert_false(st_doc_undo(d));
             assert_false(st_doc_redo(d));
         }
-        assert_int_equal(d->unbuilt, first == 0 ? 0u : all);
+        assert_int_equal(st_doc_unbuilt(d), first == 0 ? 0u : all);
         /* a rebuild with nothing to reduce needs no pyramid */
         assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-        assert_int_equal(d->unbuilt, first == 0 ? 0u : all);
+        assert_int_equal(st_doc_unbuilt(d), first == 0 ? 0u : all);
         /* no listener to fill them: the CPU builds */
         assert_int_equal(st_doc_build_pyramids(d), ST_OK);
-        assert_int_equal(d->unbuilt, 0u);
+        assert_int_equal(st_doc_unbuilt(d), 0u);
         int k = doc_pyramid_differing(d);
         if (k >= 0)
             fail_msg("%d, pyramid %d: %s", first, k, st_error_detail());
@@ -736,7 +741,7 @@ static int failing_fill(void *user, const st_doc *d, unsigned which, int level, 
     (void)which;
     if (level > 0)
         return st_fail(ST_ERR_UNSUPPORTED, "no read-back today");
-    memset(dst, 0x7f, (size_t)d->map->w * (size_t)(y1 - y0) * (size_t)ch * sizeof(float));
+    memset(dst, 0x7f, (size_t)st_doc_map(d)->w * (size_t)(y1 - y0) * (size_t)ch * sizeof(float));
     return ST_OK;
 }
 
@@ -753,14 +758,14 @@ static void test_failed_fill_is_counted_and_built(void **state)
                      ST_OK);
     st_doc_listen(d, &(st_doc_listener){.holds = holds_all, .fill_rows = failing_fill});
     assert_int_equal(st_doc_build_pyramids(d), ST_OK);
-    assert_int_equal(d->stats.fills_failed, 1);
-    assert_non_null(strstr(d->fill_error, "no read-back today"));
-    assert_int_equal(d->unbuilt, 0u);
+    assert_int_equal(st_doc_stats(d)->fills_failed, 1);
+    assert_non_null(strstr(st_doc_fill_error(d), "no read-back today"));
+    assert_int_equal(st_doc_unbuilt(d), 0u);
     int k = doc_pyramid_differing(d);
     if (k >= 0)
         fail_msg("pyramid %d: %s", k, st_error_detail());
     assert_int_equal(st_doc_build_pyramids(d), ST_OK); /* nothing left to fill */
-    assert_int_equal(d->stats.fills_failed, 1);
+    assert_int_equal(st_doc_stats(d)->fills_failed, 1);
     st_doc_destroy(&d);
 }
 
@@ -789,7 +794,7 @@ static int hold_fill_rows(void *user, const st_doc *d, unsigned which, int level
     if (h->fail)
         return st_fail(ST_ERR_NOMEM, "no room today");
     assert_int_equal(ch, h->copy->ch);
-    size_t row = (size_t)d->map->w * (size_t)ch;
+    size_t row = (size_t)st_doc_map(d)->w * (size_t)ch;
     memcpy(dst, h->copy->px + (size_t)y0 * row, (size_t)(y1 - y0) * row * sizeof(float));
     return ST_OK;
 }
@@ -809,10 +814,10 @@ static void test_texels_away_until_they_can_come_back(void **state)
     assert_int_equal(st_doc_create(m, two, (size_t)16 << 20, &d), ST_OK);
     holder h = {.copy = copy, .fail = true};
     st_doc_listen(d, &(st_doc_listener){.holds = holds_map, .fill_rows = hold_fill_rows, .user = &h});
-    st_map_release_texels(d->map);
+    st_map_release_texels(st_doc_map(d));
     st_doc_texels_moved(d);
     assert_true(st_doc_texels_away(d));
-    assert_null(d->pyr[ST_PYR_COLUMNS_GAP]->lv[0].px);
+    assert_null(st_doc_pyramid(d, ST_PYR_COLUMNS_GAP)->lv[0].px);
     unsigned all = two | ST_DOC_SMOOTH_PAPER | ST_DOC_COLUMNS_PAPER;
     assert_int_equal(st_doc_want(d, all | ST_DOC_UNBUILT), ST_ERR_NOMEM);
     assert_int_equal(st_doc_want(d, 0), ST_ERR_NOMEM);
@@ -831,7 +836,7 @@ static void test_texels_away_until_they_can_come_back(void **state)
     assert_int_equal(h.fills, 4);
     assert_true(st_doc_undo(d));
     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-    assert_int_equal(memcmp(d->map->px, copy->px, 45 * 31 * 4 * sizeof(float)), 0);
+    assert_int_equal(memcmp(st_doc_map(d)->px, copy->px, 45 * 31 * 4 * sizeof(float)), 0);
     int k = doc_pyramid_differing(d);
     if (k >= 0)
         fail_msg("pyramid %d: %s", k, st_error_detail());

@@ -56,7 +56,7 @@ static bool file_holds(const char *path, const st_map *m)
 static bool file_holds_doc(const char *path, st_doc *d)
 {
     assert_int_equal(st_doc_texels(d), ST_OK);
-    return file_holds(path, d->map);
+    return file_holds(path, st_doc_map(d));
 }
 
 /* No recovery file in any slot. */
@@ -96,7 +96,7 @@ static void start(st_session *s, const char *path)
                      ST_OK);
     assert_int_equal(st_gpu_doc_create_releasing(gpu, s->doc, &s->gdoc), ST_OK);
     st_session_save_path_for(path, info.native, s->save_path, sizeof s->save_path);
-    s->saved_state = st_history_state(s->doc->hist);
+    s->saved_state = st_history_state(st_doc_history(s->doc));
 }
 
 /* A random stroke on the document, as a drag in the editor makes one. */
@@ -106,7 +106,7 @@ static void stroke(rng *r, st_session *s)
                                           ST_BRUSH_CARVE, ST_BRUSH_SMOOTH};
     st_brush b;
     st_brush_defaults(&b, kinds[rng_int(r, 0, 4)]);
-    const st_map *m = s->doc->map;
+    const st_map *m = st_doc_map(s->doc);
     b.radius = 1.0f + rng_f(r) * 0.3f * (float)(m->w > m->h ? m->w : m->h);
     b.strength = 0.2f + 0.8f * rng_f(r);
     b.height = rng_f(r);
@@ -178,11 +178,11 @@ static void test_random_sessions(void **state)
                 int pick = rng_int(&r, 0, 3);
                 if (pick == 3) { /* another stroke voids the question */
                     stroke(&r, &s);
-                    if (st_history_state(s.doc->hist) != s.ask.state)
+                    if (st_history_state(st_doc_history(s.doc)) != s.ask.state)
                         assert_int_equal(s.ask.kind, ST_ASK_NONE);
                     continue;
                 }
-                const st_map *before = s.doc->map;
+                const st_map *before = st_doc_map(s.doc);
                 bool own_recovery = s.wrote_recovery && exists(rec);
                 st_answer ans = pick == 0 ? ST_ANSWER_SAVE : pick == 1 ? ST_ANSWER_DISCARD
                                                                       : ST_ANSWER_CANCEL;
@@ -194,7 +194,7 @@ static void test_random_sessions(void **state)
                 st_session_answer(&s, ans, ST_DOC_SMOOTH_GAP);
                 assert_int_equal(s.ask.kind, ST_ASK_NONE);
                 if (ans == ST_ANSWER_CANCEL) {
-                    assert_ptr_equal(s.doc->map, before); /* kept, still unsaved */
+                    assert_ptr_equal(st_doc_map(s.doc), before); /* kept, still unsaved */
                     assert_true(s.dirty);
                     assert_int_equal(replaced_calls, opens);
                 } else {
@@ -211,11 +211,11 @@ static void test_random_sessions(void **state)
                 }
                 st_map_destroy(&kept);
             }
-            assert_int_equal(s.dirty, st_history_state(s.doc->hist) != s.saved_state);
+            assert_int_equal(s.dirty, st_history_state(st_doc_history(s.doc)) != s.saved_state);
             if (!s.dirty)
                 assert_true(file_holds_doc(s.save_path, s.doc));
             if (s.ask.kind != ST_ASK_NONE)
-                assert_int_equal(s.ask.state, st_history_state(s.doc->hist));
+                assert_int_equal(s.ask.state, st_history_state(st_doc_history(s.doc)));
         }
         assert_int_equal(replaced_calls, opens);
         st_session_end(&s, 0);
@@ -245,7 +245,7 @@ static void test_quit(void **state)
         if (ans == 3) { /* no question answered: the changes stay in the recovery file */
             st_map *kept = NULL;
             assert_int_equal(st_doc_texels(s.doc), ST_OK);
-            assert_int_equal(st_map_clone(s.doc->map, &kept), ST_OK);
+            assert_int_equal(st_map_clone(st_doc_map(s.doc), &kept), ST_OK);
             st_session_end(&s, 0);
             assert_true(file_holds(rec, kept));
             st_map_destroy(&kept);
@@ -256,7 +256,7 @@ static void test_quit(void **state)
         assert_string_equal(s.message, ""); /* the question is what the panel says */
         st_map *kept = NULL;
         assert_int_equal(st_doc_texels(s.doc), ST_OK);
-        assert_int_equal(st_map_clone(s.doc->map, &kept), ST_OK);
+        assert_int_equal(st_map_clone(st_doc_map(s.doc), &kept), ST_OK);
         st_session_answer(&s, ans == 0 ? ST_ANSWER_CANCEL : ans == 1 ? ST_ANSWER_SAVE
                                                                      : ST_ANSWER_DISCARD,
                           ST_DOC_SMOOTH_GAP);
@@ -384,7 +384,7 @@ static void test_recovery_files(void **state)
     autosave_now(&s);
     assert_string_equal(s.recovery, rec);
     st_map *work = NULL;
-    assert_int_equal(st_map_clone(s.doc->map, &work), ST_OK);
+    assert_int_equal(st_map_clone(st_doc_map(s.doc), &work), ST_OK);
     st_session_end(&s, 143); /* stopped by a signal */
     assert_true(file_holds(rec, work));
     char origin[4096];
@@ -456,7 +456,7 @@ static void test_recovery_files(void **state)
     stroke(&r, &s);
     st_map *now = NULL;
     assert_int_equal(st_doc_texels(s.doc), ST_OK);
-    assert_int_equal(st_map_clone(s.doc->map, &now), ST_OK);
+    assert_int_equal(st_map_clone(st_doc_map(s.doc), &now), ST_OK);
     st_session_ask(&s, ST_ASK_QUIT, NULL);
     st_session_answer(&s, ST_ANSWER_KEEP, 0);
     assert_true(s.quit);

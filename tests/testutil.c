@@ -175,11 +175,11 @@ int test_rmtree(const char *dir)
 int doc_pyramid_differing(const st_doc *d)
 {
     for (int k = 0; k < ST_PYR_KINDS; k++) {
-        const st_pyramid *p = d->pyr[k];
+        const st_pyramid *p = st_doc_pyramid(d, k);
         if (!p)
             continue;
         st_pyramid *ref = NULL;
-        if (st_pyramid_create_for(d->map, p->surface, p->reduce, &ref))
+        if (st_pyramid_create_for(st_doc_map(d), p->surface, p->reduce, &ref))
             return k;
         int rc = st_pyramid_compare(p, ref);
         st_pyramid_destroy(&ref);

@@ -310,20 +310,7 @@ int st_gpu_render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
  * the dirty rectangles on the GPU (skipping the levels the CPU update found
  * unchanged); --check compares it with the full rebuild.
  * The document must outlive it. */
-typedef struct st_gpu_doc {
-    st_gpu *gpu;
-    st_doc *doc;
-    st_gpu_pyramid *pyr[ST_PYR_KINDS]; /* NULL where the document keeps none */
-    size_t passes;          /* reduce passes drawn */
-    double gpu_ms;          /* GPU rebuild time, summed (with time_later: as far as it came in) */
-    /* a caller that draws every frame (the editor) sets this: rebuilds are
-     * timed without waiting for the GPU, their times summed as they come
-     * in (at the next rebuilds, or st_gpu_doc_poll), the last in last_ms */
-    bool time_later;
-    double last_ms;
-    struct st_gpu_laps *laps;
-    struct st_gpu_doc_fill *fill; /* the rows of a fill on their way (gpu_doc.c) */
-} st_gpu_doc;
+typedef struct st_gpu_doc st_gpu_doc;
 
 int st_gpu_doc_create(st_gpu *g, st_doc *d, st_gpu_doc **out);
 /* The same, for a document with no edits yet (a map just opened): the map's
@@ -346,6 +333,17 @@ int st_gpu_doc_sync(st_gpu_doc *gd);
 bool st_gpu_doc_poll(st_gpu_doc *gd);
 /* Stops listening to the document and frees the GPU objects. */
 void st_gpu_doc_destroy(st_gpu_doc **gd);
+/* The GPU pyramid beside the document's pyramid k, or NULL. */
+st_gpu_pyramid *st_gpu_doc_pyramid(const st_gpu_doc *gd, st_pyr k);
+/* Reduce passes drawn, and the GPU time of the rebuilds summed (with
+ * st_gpu_doc_time_later: as far as the times came in), in ms. */
+size_t st_gpu_doc_passes(const st_gpu_doc *gd);
+double st_gpu_doc_ms(const st_gpu_doc *gd);
+/* For a caller that draws every frame (the editor): rebuilds are timed
+ * without waiting for the GPU, their times summed as they come in (at the
+ * next rebuilds, or st_gpu_doc_poll); st_gpu_doc_last_ms is the last one. */
+void st_gpu_doc_time_later(st_gpu_doc *gd, bool later);
+double st_gpu_doc_last_ms(const st_gpu_doc *gd);
 
 /* ---- frames whose cost follows what changed (frame.c) ---- */
 

@@ -29,7 +29,7 @@ static int on_rebuilt(void *user, const st_doc *d, const st_doc_update *u)
         if (!gd->pyr[k] || u->levels_changed[k] < 0)
             continue;
         st_gpu_rebuild_info gi;
-        rc = st_gpu_pyramid_update_lapped(gd->pyr[k], d->map, u->rects, u->levels_changed[k],
+        rc = st_gpu_pyramid_update_lapped(gd->pyr[k], st_doc_map(d), u->rects, u->levels_changed[k],
                                           gd->time_later ? gd->laps : NULL, &gi);
         gd->passes += (size_t)gi.passes;
         gd->gpu_ms += gi.gpu_ms;
@@ -41,7 +41,7 @@ static int on_check(void *user, const st_doc *d, const st_pyramid *full)
 {
     st_gpu_doc *gd = user;
     st_gpu_pyramid *p = gd->pyr[st_pyr_of(full->surface, full->reduce)];
-    return p ? st_gpu_pyramid_compare(p, full, d->map) : ST_OK;
+    return p ? st_gpu_pyramid_compare(p, full, st_doc_map(d)) : ST_OK;
 }
 
 /* The twin that holds `which` (an ST_DOC_PYR bit, or ST_DOC_MAP: any twin,
@@ -113,7 +113,7 @@ static st_gpu_pyramid_desc twin_desc(const st_gpu_doc *gd, st_pyr k)
 {
     return (st_gpu_pyramid_desc){.surface = st_pyr_surface(k), .reduce = st_pyr_reduce(k),
                                  .display = true, .share = gd->pyr[st_pyr_partner(k)],
-                                 .share_current = gd->doc->dirty.count == 0};
+                                 .share_current = !st_doc_has_dirty(gd->doc)};
 }
 
 static size_t on_host_bytes(void *user, const st_doc *d, unsigned adding)
@@ -127,8 +127,8 @@ static size_t on_host_bytes(void *user, const st_doc *d, unsigned adding)
         /* the paper twin made beside a gap twin made just before it */
         bool after_partner = st_pyr_reduce((st_pyr)k) == ST_REDUCE_PAPER &&
                              (adding & ST_DOC_BIT(st_pyr_partner((st_pyr)k)));
-        bytes += after_partner ? st_gpu_pyramid_host_bytes_above(gd->gpu, d->map, &desc)
-                               : st_gpu_pyramid_host_bytes(gd->gpu, d->map, &desc);
+        bytes += after_partner ? st_gpu_pyramid_host_bytes_above(gd->gpu, st_doc_map(d), &desc)
+                               : st_gpu_pyramid_host_bytes(gd->gpu, st_doc_map(d), &desc);
     }
     return bytes;
 }
@@ -143,8 +143,8 @@ static int sync(st_gpu_doc *gd, bool release)
     int making = 0;
     bool staying = false;
     for (int k = 0; k < ST_PYR_KINDS; k++) {
-        making += d->pyr[k] && !gd->pyr[k];
-        staying |= d->pyr[k] && gd->pyr[k];
+        making += st_doc_pyramid(d, k) && !gd->pyr[k];
+        staying |= st_doc_pyramid(d, k) && gd->pyr[k];
     }
     /* texels that live only in the twins come back before a new twin is
      * made of them, and before the last twin that holds them goes; when
@@ -157,15 +157,15 @@ static int sync(st_gpu_doc *gd, bool release)
      * fails below must not leave one, unfollowed, for a pyramid asked for
      * again later */
     for (int k = 0; k < ST_PYR_KINDS; k++)
-        if (!d->pyr[k])
+        if (!st_doc_pyramid(d, k))
             st_gpu_pyramid_destroy(&gd->pyr[k]);
     for (int k = 0; k < ST_PYR_KINDS && !rc; k++) {
-        if (!d->pyr[k] || gd->pyr[k])
+        if (!st_doc_pyramid(d, k) || gd->pyr[k])
             continue;
         st_gpu_pyramid_desc desc = twin_desc(gd, (st_pyr)k);
         rc = release && --making == 0 /* the last one made */
-                 ? st_gpu_pyramid_create_releasing(gd->gpu, d->map, &desc, &gd->pyr[k])
-                 : st_gpu_pyramid_create(gd->gpu, d->map, &desc, &gd->pyr[k]);
+                 ? st_gpu_pyramid_create_releasing(gd->gpu, st_doc_map(d), &desc, &gd->pyr[k])
+                 : st_gpu_pyramid_create(gd->gpu, st_doc_map(d), &desc, &gd->pyr[k]);
     }
     return rc;
 }
@@ -208,7 +208,7 @@ void st_gpu_doc_destroy(st_gpu_doc **gdp)
     if (!gdp || !*gdp)
         return;
     st_gpu_doc *gd = *gdp;
-    if (gd->doc && gd->doc->listener.user == gd)
+    if (gd->doc && st_doc_listener_user(gd->doc) == gd)
         st_doc_listen(gd->doc, NULL);
     if (gd->fill)
         st_gpu_read_drop(&gd->fill->read); /* before the targets it reads */
@@ -221,3 +221,9 @@ void st_gpu_doc_destroy(st_gpu_doc **gdp)
     free(gd);
     *gdp = NULL;
 }
+
+st_gpu_pyramid *st_gpu_doc_pyramid(const st_gpu_doc *gd, st_pyr k) { return gd->pyr[k]; }
+size_t st_gpu_doc_passes(const st_gpu_doc *gd) { return gd->passes; }
+double st_gpu_doc_ms(const st_gpu_doc *gd) { return gd->gpu_ms; }
+void st_gpu_doc_time_later(st_gpu_doc *gd, bool later) { gd->time_later = later; }
+double st_gpu_doc_last_ms(const st_gpu_doc *gd) { return gd->last_ms; }

@@ -290,4 +290,20 @@ void st_gpu_set_search_uniforms(st_gpu *g, unsigned prog, const st_trace_opts *o
  * its program. */
 int st_gpu_uniform(st_gpu *g, unsigned prog, const char *name);
 
+/* The GPU mirror of a document (gpu.h). */
+struct st_gpu_doc {
+    st_gpu *gpu;
+    st_doc *doc;
+    st_gpu_pyramid *pyr[ST_PYR_KINDS]; /* NULL where the document keeps none */
+    size_t passes;          /* reduce passes drawn */
+    double gpu_ms;          /* GPU rebuild time, summed (with time_later: as far as it came in) */
+    /* a caller that draws every frame (the editor) sets this: rebuilds are
+     * timed without waiting for the GPU, their times summed as they come
+     * in (at the next rebuilds, or st_gpu_doc_poll), the last in last_ms */
+    bool time_later;
+    double last_ms;
+    struct st_gpu_laps *laps;
+    struct st_gpu_doc_fill *fill; /* the rows of a fill on their way (gpu_doc.c) */
+};
+
 #endif

@@ -39,16 +39,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             fprintf(stderr, "%s\n", st_error_detail());
             abort();
         }
-        if (st_map_validate(d->map)) {
+        if (st_map_validate(st_doc_map(d))) {
             fprintf(stderr, "not canonical: %s\n", st_error_detail());
             abort();
         }
         while (st_doc_undo(d)) {
         }
         /* (unless the memory cap dropped the oldest steps) */
-        for (size_t i = 0; !d->stats.dropped_steps && i < (size_t)37 * 29; i++) {
+        for (size_t i = 0; !st_doc_stats(d)->dropped_steps && i < (size_t)37 * 29; i++) {
             float a[4], b[4]; /* a stroke may have widened the map: by value */
-            st_texels_get(d->map->px, d->map->ch, i, a);
+            st_texels_get(st_doc_map(d)->px, st_doc_map(d)->ch, i, a);
             st_texels_get(start->px, start->ch, i, b);
             if (memcmp(a, b, sizeof a))
                 abort();
