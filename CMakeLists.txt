@@ -85,6 +85,7 @@ add_library(strata_core STATIC
   core/scenes.c
   core/afile.c
   core/io_exr.c
+  core/io_exr_write.c
   core/io_image.c
   core/image.c
   core/io.c

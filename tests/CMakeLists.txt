@@ -58,7 +58,7 @@ foreach(h ${STRATA_GPU_HEADERS})
 endforeach()
 add_library(strata_headers_alone OBJECT ${HEADER_SOURCES})
 target_include_directories(strata_headers_alone PRIVATE ${CMAKE_SOURCE_DIR}/core
-                           ${CMAKE_SOURCE_DIR}/glue ${GLAD_DIR}/include)
+                           ${CMAKE_SOURCE_DIR}/glue ${GLAD_DIR}/include ${EXR_INCLUDE_DIRS})
 # The CPU headers must not reach for GL.
 file(GLOB STRATA_CPU_SOURCES ${CMAKE_SOURCE_DIR}/core/*.c ${CMAKE_SOURCE_DIR}/core/*.h)
 foreach(f ${STRATA_CPU_SOURCES})
