@@ -71,6 +71,14 @@ void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float 
     normalize3(rd);
 }
 
+float st_view_texels_per_pixel(const st_map *m, const st_render_params *rp)
+{
+    /* the eye is rp->dist map sizes from the orbit centre (st_camera_basis) */
+    float size = (float)(m->w > m->h ? m->w : m->h);
+    float t = tanf(ST_CAMERA_HALF_FOV_DEG * 3.14159265f / 180.0f);
+    return rp->dist * size * 2.0f * t / (float)(rp->height > 0 ? rp->height : 1);
+}
+
 bool st_camera_entry(const st_map *m, const st_render_params *rp, float px, float py,
                      float org[3], float dir[3])
 {

@@ -70,6 +70,11 @@ void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float 
 bool st_camera_entry(const st_map *m, const st_render_params *rp, float px, float py,
                      float org[3], float dir[3]);
 
+/* The texels one pixel of view `rp` spans at its orbit centre, across the
+ * line of sight: what a brush there of radius r is wide on screen is
+ * 2 r over this. */
+float st_view_texels_per_pixel(const st_map *m, const st_render_params *rp);
+
 /* The pixels of view `rp` (GL origin) that a change of the map over `texels`
  * can reach: the projected columns, grown by two texels, and with `shadows`
  * their shadow volume toward the light down to the floor; the whole view

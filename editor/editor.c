@@ -59,6 +59,8 @@ static void on_replaced(void *user)
     memset(&e->last_rebuild, 0, sizeof e->last_rebuild);
     e->dab_latency_ms = 0.0;
     editor_frame_map(e);
+    /* another map's texels are another size on screen */
+    e->radius = editor_preset_radius(e, e->preset);
     st_frame_invalidate(e->frame);
     e->redraw = true;
 }
@@ -537,9 +539,7 @@ static int start_session(editor *e, st_surface surface, float autosave_s)
     for (int i = 0; i < e->presets.n; i++)
         if (&e->presets.b[i] == raise)
             e->preset = i;
-    e->radius = e->presets.b[e->preset].radius;
-    e->strength = e->presets.b[e->preset].strength;
-    e->height = e->presets.b[e->preset].height;
+    editor_use_preset(e, e->preset);
     e->layer = ST_LAYER_AUTO;
     e->redraw = true;
     return ST_OK;

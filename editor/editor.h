@@ -87,6 +87,12 @@ void editor_listen(editor *e);
 void editor_frame_map(editor *e);
 /* The pyramids the view needs (ST_DOC_* bits). */
 unsigned editor_wanted_pyramids(const editor *e);
+/* Brush preset i: its strength and height, and its radius, but at least
+ * ST_BRUSH_MIN_PIXELS wide at the centre of the view. */
+void editor_use_preset(editor *e, int i);
+/* The radius of preset i as editor_use_preset sets it, on the map as it is. */
+float editor_preset_radius(const editor *e, int i);
+#define ST_BRUSH_MIN_PIXELS 24.0f
 /* The open and save buttons: the desktop's dialog, else the typed path. */
 void editor_ask_for_file(editor *e, bool save);
 /* The answer to the session's question, for the view's pyramids. */

@@ -93,6 +93,30 @@ unsigned editor_wanted_pyramids(const editor *e)
 }
 
 /* The open and save buttons: the desktop's dialog, else the typed path. */
+float editor_preset_radius(const editor *e, int i)
+{
+    float r = e->presets.b[i].radius;
+    int fw, fh;
+    glfwGetFramebufferSize(e->win, &fw, &fh);
+    if (!e->s.doc || fw <= PANEL_W || fh <= 0)
+        return r;
+    st_render_params rp = e->rp;
+    rp.width = fw - PANEL_W;
+    rp.height = fh;
+    /* a preset's radius on a big map can be a dot: the ring is made at
+     * least ST_BRUSH_MIN_PIXELS across where the camera looks */
+    float least = 0.5f * ST_BRUSH_MIN_PIXELS * st_view_texels_per_pixel(st_doc_map(e->s.doc), &rp);
+    return fminf(ST_BRUSH_MAX_RADIUS, fmaxf(r, ceilf(least)));
+}
+
+void editor_use_preset(editor *e, int i)
+{
+    e->preset = i;
+    e->radius = editor_preset_radius(e, i);
+    e->strength = e->presets.b[i].strength;
+    e->height = e->presets.b[i].height;
+}
+
 void editor_ask_for_file(editor *e, bool save)
 {
     char path[4096];

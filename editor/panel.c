@@ -57,15 +57,17 @@ void editor_draw_panel(editor *e, int fw, int fh)
     st_ui_text(e->ui, 10, y, "BRUSH", dim);
     y += 20;
     for (int i = 0; i < e->presets.n; i++, y += 18)
-        if (st_ui_row(e->ui, 6, y, PANEL_W - 12, e->presets.b[i].name, i == e->preset)) {
-            e->preset = i;
-            e->radius = e->presets.b[i].radius;
-            e->strength = e->presets.b[i].strength;
-            e->height = e->presets.b[i].height;
-        }
+        if (st_ui_row(e->ui, 6, y, PANEL_W - 12, e->presets.b[i].name, i == e->preset))
+            editor_use_preset(e, i);
     y += 6;
-    snprintf(line, sizeof line, "radius %.1f   [ ]", e->radius);
-    st_ui_slider(e->ui, 6, y, PANEL_W - 12, line, &e->radius, 1.0f, 512.0f, true);
+    /* in texels, and as a share of the map's width */
+    const st_map *map = st_doc_map(e->s.doc);
+    int side = map->w > map->h ? map->w : map->h;
+    snprintf(line, sizeof line, e->radius < 10.0f ? "radius %.1f, %.2g%% of map  [ ]"
+                                                  : "radius %.0f, %.2g%% of map  [ ]",
+             e->radius, 100.0 * e->radius / side);
+    float most = fminf(ST_BRUSH_MAX_RADIUS, fmaxf(512.0f, 0.25f * (float)side));
+    st_ui_slider(e->ui, 6, y, PANEL_W - 12, line, &e->radius, 1.0f, most, true);
     y += 20;
     snprintf(line, sizeof line, "strength %.2f   - =", e->strength);
     st_ui_slider(e->ui, 6, y, PANEL_W - 12, line, &e->strength, 0.0f, 1.0f, false);

@@ -23,6 +23,7 @@ strata_test(test_writers strata_core)
 strata_test(test_normals strata_core)
 strata_test(test_sculpt strata_core)
 strata_test(test_smooth strata_core)
+strata_test(test_view strata_core)
 # the worked examples beside the project, when they are there (the test skips otherwise)
 target_compile_definitions(test_smooth PRIVATE
   STRATA_SMOOTH_EXAMPLES="${CMAKE_SOURCE_DIR}/../shared/data/smooth-examples")
