@@ -160,25 +160,33 @@ int st_export_layers(const char *prefix, const st_map *m, const float *nx, const
     return rc;
 }
 
-int st_export_all(const st_map *m, const char *prefix, st_normal_conv conv)
+int st_export_all(const st_map *m, const char *prefix, st_normal_conv conv, int *files)
 {
     float *nx = NULL, *ny = NULL;
-    int rc = st_export_normals(m, conv, &nx, &ny);
+    int rc = st_export_normals(m, conv, &nx, &ny), written = 0;
     char file[4096];
     if (!rc) {
         snprintf(file, sizeof file, "%s.height.exr", prefix);
         rc = st_map_write_rgba(file, m, ST_EXR_FLOAT, ST_EXR_NATIVE_COMPRESSION, false);
+        written += !rc;
     }
     if (!rc) {
         snprintf(file, sizeof file, "%s.nx.exr", prefix);
         rc = st_write_by_extension(file, m->w, m->h, 4, nx, rgba_names, false, true);
+        written += !rc;
     }
     if (!rc) {
         snprintf(file, sizeof file, "%s.ny.exr", prefix);
         rc = st_write_by_extension(file, m->w, m->h, 4, ny, rgba_names, false, true);
+        written += !rc;
     }
-    if (!rc)
-        rc = st_export_layers(prefix, m, nx, ny, st_export_surfaces(m), false);
+    if (!rc) {
+        int surfaces = st_export_surfaces(m);
+        rc = st_export_layers(prefix, m, nx, ny, surfaces, false);
+        written += rc ? 0 : 2 * surfaces;
+    }
+    if (files)
+        *files = written;
     free(nx);
     free(ny);
     return rc;

@@ -37,7 +37,10 @@ int st_export_surfaces(const st_map *m);
 int st_export_layers(const char *prefix, const st_map *m, const float *nx, const float *ny,
                      int surfaces, bool source_units);
 
-/* PREFIX.height.exr, PREFIX.nx.exr, PREFIX.ny.exr and the per-layer files. */
-int st_export_all(const st_map *m, const char *prefix, st_normal_conv conv);
+/* PREFIX.height.exr, PREFIX.nx.exr, PREFIX.ny.exr and the per-layer files
+ * (PREFIX_layerN.png and PREFIX_layerN_normal.png for each of
+ * st_export_surfaces); *files (may be NULL) says how many were written,
+ * also on a failure. */
+int st_export_all(const st_map *m, const char *prefix, st_normal_conv conv, int *files);
 
 #endif

@@ -93,6 +93,10 @@ void editor_use_preset(editor *e, int i);
 /* The radius of preset i as editor_use_preset sets it, on the map as it is. */
 float editor_preset_radius(const editor *e, int i);
 #define ST_BRUSH_MIN_PIXELS 24.0f
+/* The export button: everything `strata export` writes, beside the
+ * document, and the relief shader for engines in NAME_engine/; the panel
+ * and stdout say how many files, and where. */
+void editor_export(editor *e);
 /* The open and save buttons: the desktop's dialog, else the typed path. */
 void editor_ask_for_file(editor *e, bool save);
 /* The answer to the session's question, for the view's pyramids. */

@@ -7,6 +7,7 @@
 
 #include "dialog.h"
 #include "editor.h"
+#include "export.h"
 #include "result.h"
 
 /* The brush the user has now, with Ctrl inverting and Shift smoothing. */
@@ -115,6 +116,37 @@ void editor_use_preset(editor *e, int i)
     e->radius = editor_preset_radius(e, i);
     e->strength = e->presets.b[i].strength;
     e->height = e->presets.b[i].height;
+}
+
+void editor_export(editor *e)
+{
+    char prefix[4096], dir[4200], said[4600];
+    snprintf(prefix, sizeof prefix, "%s", e->s.save_path);
+    char *dot = strrchr(prefix, '.');
+    if (dot && !strchr(dot, '/'))
+        *dot = '\0';
+    snprintf(dir, sizeof dir, "%s_engine", prefix);
+    int files = 0, rc = st_session_texels(&e->s);
+    const st_map *m = st_doc_map(e->s.doc);
+    if (!rc)
+        rc = st_export_all(m, prefix, ST_NORMALS_GL, &files);
+    if (!rc)
+        rc = st_gpu_export_glsl(e->gpu, m, e->rp.opts.surface, dir);
+    if (rc) {
+        snprintf(said, sizeof said, "%d file%s written, then it failed: %s", files,
+                 files == 1 ? "" : "s", st_error_detail());
+        st_session_message(&e->s, "export failed:", said);
+        fprintf(stderr, "strata edit: export failed: %s\n", said);
+        return;
+    }
+    int surfaces = st_export_surfaces(m);
+    snprintf(said, sizeof said, "%d files: %.1500s.height.exr, .nx.exr, .ny.exr, %d layer%s and %s "
+             "normals (_layerN.png); the %s relief shader for engines in %.1500s/", files, prefix,
+             surfaces, surfaces == 1 ? "" : "s", surfaces == 1 ? "its" : "their",
+             st_surface_name(e->rp.opts.surface), dir);
+    st_session_message(&e->s, "exported", said);
+    printf("strata edit: exported %s\n", said);
+    fflush(stdout);
 }
 
 void editor_ask_for_file(editor *e, bool save)

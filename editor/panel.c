@@ -134,19 +134,8 @@ void editor_draw_panel(editor *e, int fw, int fh)
     y += 6;
     if (st_ui_row(e->ui, 6, y, 70, "save", false))
         editor_ask_for_file(e, true);
-    if (st_ui_row(e->ui, 80, y, 80, "export", false)) {
-        /* everything `strata export` writes, next to the document */
-        char prefix[4096];
-        snprintf(prefix, sizeof prefix, "%s", e->s.save_path);
-        char *dot = strrchr(prefix, '.');
-        if (dot && !strchr(dot, '/'))
-            *dot = '\0';
-        if (st_session_texels(&e->s) == ST_OK &&
-            st_export_all(st_doc_map(e->s.doc), prefix, ST_NORMALS_GL) == ST_OK)
-            st_session_message(&e->s, "exported", prefix);
-        else
-            st_session_message(&e->s, "export failed:", st_error_detail());
-    }
+    if (st_ui_row(e->ui, 80, y, 80, "export", false))
+        editor_export(e);
     if (st_ui_row(e->ui, 166, y, 76, "open", false))
         editor_ask_for_file(e, false);
     y += 28;

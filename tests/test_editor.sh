@@ -604,6 +604,19 @@ ZEN
     sleep 0.5
     check '[[ ! -e "$STRATA_RECOVERY" ]]'
     kill -TERM $ed_pid; wait $ed_pid
+    # the export button (beside open): every export file next to the
+    # document, and the relief shader for engines in a folder of its own;
+    # the panel and stdout say how many files, and where
+    cp d.exr ex.exr
+    check 'session ex.exr STRATA_DIALOG=none'
+    sleep 1
+    xdotool mousemove --window "$wid" 120 606 click 1
+    check 'wait_for "exported [0-9]* files: ex.height.exr" ed.txt'
+    kill -TERM $ed_pid; wait $ed_pid
+    check '[[ -s ex.height.exr && -s ex.nx.exr && -s ex.ny.exr && -s ex_layer0_normal.png ]]'
+    check '[[ -s ex_engine/strata_relief.frag && -s ex_engine/strata_relief.uniforms ]]'
+    said=$(sed -n 's/.*exported \([0-9]*\) files.*/\1/p' ed.txt)
+    check '[[ $said -eq $(ls ex.height.exr ex.nx.exr ex.ny.exr ex_layer*.png | wc -l) ]]'
 else
     note_fail "xdotool is missing (scripts/setup.sh installs it)"
 fi

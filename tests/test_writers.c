@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmocka.h>
 
@@ -403,7 +404,16 @@ static void test_export_all_writes_the_texels(void **state)
         st_map *m = random_kept(&r, it, 90, 70);
         int w = m->w, h = m->h;
         st_map_narrow(m);
-        assert_int_equal(st_export_all(m, path("ex"), ST_NORMALS_GL), ST_OK);
+        int files = -1, surfaces = st_export_surfaces(m);
+        assert_int_equal(st_export_all(m, path("ex"), ST_NORMALS_GL, &files), ST_OK);
+        /* as many as it says, each there */
+        assert_int_equal(files, 3 + 2 * surfaces);
+        for (int k = 0; k < surfaces; k++) {
+            char name[64];
+            snprintf(name, sizeof name, "ex_layer%d_normal.png", k);
+            assert_int_equal(access(path(name), F_OK), 0);
+            remove(path(name));
+        }
         st_image img;
         assert_int_equal(st_exr_read_map(path("ex.height.exr"), &img), ST_OK);
         assert_int_equal(img.nch, 4);
