@@ -545,6 +545,22 @@ static int start_session(editor *e, st_surface surface, float autosave_s)
     return ST_OK;
 }
 
+/* Whether `path` names a document that is not there yet (an .exr in a
+ * folder that is). */
+static bool missing_document(const char *path)
+{
+    char eb[8], dir[4096];
+    struct stat sb;
+    if (strcmp(st_path_ext(path, eb), "exr") || stat(path, &sb) == 0 || errno != ENOENT)
+        return false;
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (!slash)
+        return true;
+    slash[slash == dir] = '\0'; /* "/a.exr": the folder is "/" */
+    return stat(dir, &sb) == 0 && S_ISDIR(sb.st_mode);
+}
+
 int st_cmd_edit(int argc, char **argv)
 {
     const char *cmd = "edit", *path = NULL, *replay = NULL, *shot = NULL, *save_to = NULL,
@@ -611,6 +627,12 @@ int st_cmd_edit(int argc, char **argv)
                              st_session_recovery_path());
             else
                 rc = st_cmd_load_map(cmd, rec, NULL, &m, NULL);
+        } else if (path && display && !replay && !shot && !quit && missing_document(path)) {
+            /* a map that is not there yet: the panel offers to make it,
+             * asking its size, over a small empty stand-in */
+            rc = st_scene_create("empty", 64, 64, &m);
+            e.typing = e.typing_size = e.typed_given = true;
+            snprintf(e.typed, sizeof e.typed, "1024x1024");
         } else if (path) {
             rc = st_cmd_load_map(cmd, path, &load, &m, &info);
         } else {

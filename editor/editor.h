@@ -58,6 +58,7 @@ typedef struct editor {
     float cursor[4];
     bool typing;          /* the typed path is up: open, or save as (typing_save) */
     bool typing_save;
+    bool typing_size;     /* the size of a map to create (the file asked for is not there) */
     char typed[1024];
     bool typed_given;     /* typed holds the name offered (save as), which the
                            * first character typed replaces and Backspace edits */

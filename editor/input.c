@@ -8,6 +8,7 @@
 #include "dialog.h"
 #include "editor.h"
 #include "export.h"
+#include "parse.h"
 #include "result.h"
 
 /* The brush the user has now, with Ctrl inverting and Shift smoothing. */
@@ -258,7 +259,7 @@ static void on_button(GLFWwindow *w, int button, int action, int mods)
     } else if (button == GLFW_MOUSE_BUTTON_LEFT) {
         if (action == GLFW_PRESS)
             e->clicked = true;
-        if (action == GLFW_PRESS && e->last_x > PANEL_W) {
+        if (action == GLFW_PRESS && e->last_x > PANEL_W && !e->typing_size) {
             float p[3];
             int surface;
             if (pick(e, e->last_x, e->last_y, true, p, &surface)) {
@@ -321,6 +322,29 @@ static void on_cursor(GLFWwindow *w, double x, double y)
     }
 }
 
+/* The typed size of the map to create, "WxH" (or "N", square), each 1 to
+ * ST_MAX_DIM: the map is made and saved, or the panel says what it takes. */
+static void create_typed(editor *e)
+{
+    char w[32] = "", h[32] = "";
+    const char *x = strchr(e->typed, 'x');
+    size_t wl = x ? (size_t)(x - e->typed) : strlen(e->typed);
+    if (wl < sizeof w)
+        snprintf(w, sizeof w, "%.*s", (int)wl, e->typed);
+    snprintf(h, sizeof h, "%.31s", x ? x + 1 : w);
+    long sw, sh;
+    if (wl >= sizeof w || !st_parse_int_in(w, 1, ST_MAX_DIM, &sw) ||
+        !st_parse_int_in(h, 1, ST_MAX_DIM, &sh)) {
+        char why[128];
+        snprintf(why, sizeof why, "'%.40s' is not WxH (each 1 to %d), as 1024x1024", e->typed,
+                 ST_MAX_DIM);
+        st_session_message(&e->s, "size:", why);
+        return;
+    }
+    e->typing = e->typing_size = false;
+    st_session_create(&e->s, (int)sw, (int)sh, e->s.save_path, editor_wanted_pyramids(e));
+}
+
 static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
 {
     (void)scancode;
@@ -333,10 +357,14 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         size_t n = strlen(e->typed);
         if (key == GLFW_KEY_BACKSPACE)
             e->typed_given = false; /* editing the name offered */
-        if (key == GLFW_KEY_ESCAPE)
+        if (key == GLFW_KEY_ESCAPE && e->typing_size)
+            glfwSetWindowShouldClose(w, GLFW_TRUE); /* nothing was made */
+        else if (key == GLFW_KEY_ESCAPE)
             e->typing = false;
         else if (key == GLFW_KEY_BACKSPACE && n)
             e->typed[n - 1] = '\0';
+        else if ((key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER) && e->typing_size)
+            create_typed(e);
         else if ((key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER) && n) {
             e->typing = false;
             if (e->typing_save)
@@ -395,7 +423,7 @@ static void on_drop(GLFWwindow *w, int count, const char **paths)
         return;
     if (count > 1)
         printf("strata edit: %d files dropped; opening the first\n", count);
-    e->typing = false;
+    e->typing = e->typing_size = false;
     st_session_request_open(&e->s, paths[0], editor_wanted_pyramids(e));
 }
 

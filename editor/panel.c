@@ -47,7 +47,9 @@ void editor_draw_panel(editor *e, int fw, int fh)
     int ww, wh;
     glfwGetWindowSize(e->win, &ww, &wh);
     float scale = (float)fw / (float)(ww > 0 ? ww : 1);
-    st_ui_begin(e->ui, fw, fh, (float)mx * scale, (float)my * scale, e->clicked,
+    /* while the size of a map to create is asked, the rows take no clicks */
+    st_ui_begin(e->ui, fw, fh, (float)mx * scale, (float)my * scale,
+                e->clicked && !e->typing_size,
                 glfwGetMouseButton(e->win, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS);
     st_ui_rect(e->ui, 0, 0, PANEL_W, (float)fh, bg);
     /* rows that do not fit scroll: at most until the last is in the window */
@@ -179,7 +181,14 @@ void editor_draw_panel(editor *e, int fw, int fh)
     char question[4200];
     const editor_choice *choices = NULL;
     int nchoices = editor_question(e, question, sizeof question, &choices);
-    float need = e->typing ? 32.0f
+    /* a map asked for that is not there yet: what the size is for */
+    char missing[4200] = "";
+    if (e->typing_size)
+        snprintf(missing, sizeof missing, "%.4000s is not there yet: a new, empty map of this "
+                 "size?", e->s.save_path);
+    float need = e->typing_size ? panel_text(NULL, 0, missing, warn) + 34.0f +
+                                      (e->s.message[0] ? panel_text(NULL, 0, e->s.message, dim) : 0)
+                 : e->typing ? 32.0f
                  : nchoices ? panel_text(NULL, 0, question, warn) + (float)nchoices * 18.0f + 4
                  : (e->s.save_error[0] ? panel_text(NULL, 0, e->s.save_error, warn) + 4 : 0) +
                        (e->s.message[0] ? panel_text(NULL, 0, e->s.message, dim) : 0);
@@ -194,16 +203,22 @@ void editor_draw_panel(editor *e, int fw, int fh)
         st_ui_rect(e->ui, PANEL_W - 4, e->panel_scroll / e->panel_h * (float)fh, 3, len, bar);
     }
     if (e->typing) {
+        if (missing[0])
+            y = panel_text(e->ui, y, missing, warn) + 2;
         /* a path too long for the panel shows its end, where the typing is */
-        const char *what = e->typing_save ? "save as: " : "open: ", *tail = e->typed;
+        const char *what = e->typing_size ? "size: " : e->typing_save ? "save as: " : "open: ",
+                   *tail = e->typed;
         const float room = (float)(PANEL_W - 20) - st_ui_text_width(what, strlen(what));
         while (*tail && st_ui_text_width(tail, strlen(tail)) + st_ui_text_width("..._", 4) > room)
             tail++;
         snprintf(line, sizeof line, "%s%s%.200s_", what, tail != e->typed ? "..." : "", tail);
         st_ui_text(e->ui, 10, y, line, warn);
-        st_ui_text(e->ui, 10, y + 16, !e->typing_save ? "Enter opens, Esc cancels"
-                                      : e->typed_given ? "typing replaces, Enter saves"
-                                                       : "Enter saves, Esc cancels", dim);
+        st_ui_text(e->ui, 10, y + 16, e->typing_size   ? "Enter creates it, Esc quits"
+                                      : !e->typing_save ? "Enter opens, Esc cancels"
+                                      : e->typed_given  ? "typing replaces, Enter saves"
+                                                        : "Enter saves, Esc cancels", dim);
+        if (missing[0] && e->s.message[0]) /* why the size was refused */
+            panel_text(e->ui, y + 34, e->s.message, dim);
     } else if (nchoices) {
         /* the answers, as buttons and keys (st_session_answer) */
         y = panel_text(e->ui, y, question, warn) + 2;

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "progress.h"
+#include "scenes.h"
 #include "result.h"
 
 const char *st_session_recovery_path(void)
@@ -309,18 +310,17 @@ bool st_session_asked(const st_session *s, st_ask kind)
     return s->ask.kind == kind && st_history_state(st_doc_history(s->doc)) == s->ask.state;
 }
 
-int st_session_open(st_session *s, const char *path, unsigned pyramids)
+/* Map m (taken) as the document, with its GPU mirror: false, with the
+ * panel's message, when it cannot be; the document before stays then. */
+static bool adopt(st_session *s, st_map *m, unsigned pyramids, const char *failed)
 {
-    st_map *m = NULL;
     st_doc *d = NULL;
     st_gpu_doc *gd = NULL;
-    st_load_info info;
-    if (st_map_load(path, &s->load, &m, &info) ||
-        st_doc_create(m, pyramids | ST_DOC_UNBUILT, ST_HISTORY_DEFAULT_CAP, &d) ||
+    if (st_doc_create(m, pyramids | ST_DOC_UNBUILT, ST_HISTORY_DEFAULT_CAP, &d) ||
         st_gpu_doc_create_releasing(s->gpu, d, &gd)) { /* built on the GPU, read back when needed */
-        st_session_message(s, "open failed:", st_error_detail());
+        st_session_message(s, failed, st_error_detail());
         st_doc_destroy(&d);
-        return ST_ERR_IO;
+        return false;
     }
     st_gpu_doc_time_later(gd, true); /* a frame never waits for the GPU */
     st_gpu_doc_destroy(&s->gdoc);
@@ -329,11 +329,24 @@ int st_session_open(st_session *s, const char *path, unsigned pyramids)
     s->gdoc = gd;
     s->fills_told = 0;
     s->texels_failed_at = 0.0;
-    st_session_save_path_for(path, info.native, s->save_path, sizeof s->save_path);
     s->dirty = s->recovered = false;
     s->ask.kind = ST_ASK_NONE;
     s->saved_state = st_history_state(st_doc_history(d));
     s->save_error[0] = '\0'; /* it was about the document before */
+    return true;
+}
+
+int st_session_open(st_session *s, const char *path, unsigned pyramids)
+{
+    st_map *m = NULL;
+    st_load_info info;
+    if (st_map_load(path, &s->load, &m, &info)) {
+        st_session_message(s, "open failed:", st_error_detail());
+        return ST_ERR_IO;
+    }
+    if (!adopt(s, m, pyramids, "open failed:"))
+        return ST_ERR_IO;
+    st_session_save_path_for(path, info.native, s->save_path, sizeof s->save_path);
     if (s->replaced)
         s->replaced(s->user);
     if (info.how[0]) {
@@ -346,6 +359,27 @@ int st_session_open(st_session *s, const char *path, unsigned pyramids)
     printf("strata edit: opened %s\n", path);
     fflush(stdout);
     return ST_OK;
+}
+
+int st_session_create(st_session *s, int w, int h, const char *path_in, unsigned pyramids)
+{
+    char path[sizeof s->save_path]; /* path_in may be save_path itself */
+    snprintf(path, sizeof path, "%s", path_in);
+    st_map *m = NULL;
+    if (st_scene_create("empty", w, h, &m)) {
+        st_session_message(s, "not created:", st_error_detail());
+        return ST_ERR_NOMEM;
+    }
+    if (!adopt(s, m, pyramids, "not created:"))
+        return ST_ERR_IO;
+    snprintf(s->save_path, sizeof s->save_path, "%s", path);
+    s->saved_state = ULONG_MAX; /* not on disk yet: unsaved until the save below works */
+    s->dirty = true;
+    if (s->replaced)
+        s->replaced(s->user);
+    printf("strata edit: created a new %dx%d map for %s\n", w, h, path);
+    fflush(stdout);
+    return st_session_save(s, path); /* on a failure the panel says why; the map stays */
 }
 
 void st_session_request_open(st_session *s, const char *path, unsigned pyramids)

@@ -149,6 +149,10 @@ void st_session_answer(st_session *s, st_answer a, unsigned pyramids);
 int st_session_open(st_session *s, const char *path, unsigned pyramids);
 /* Opens `path`, asking first when there are unsaved changes. */
 void st_session_request_open(st_session *s, const char *path, unsigned pyramids);
+/* A new, empty w x h map as the document, saved to `path` at once (a map
+ * the editor was asked to open that is not there yet). When the save fails,
+ * the map stays, unsaved, and the panel says why. */
+int st_session_create(st_session *s, int w, int h, const char *path, unsigned pyramids);
 
 /* Writes the recovery file when there are unsaved changes. A failure is said
  * once (as `failed`: what was tried), on stderr and in the panel, until it

@@ -617,6 +617,27 @@ ZEN
     check '[[ -s ex_engine/strata_relief.frag && -s ex_engine/strata_relief.uniforms ]]'
     said=$(sed -n 's/.*exported \([0-9]*\) files.*/\1/p' ed.txt)
     check '[[ $said -eq $(ls ex.height.exr ex.nx.exr ex.ny.exr ex_layer*.png | wc -l) ]]'
+    # a map asked for that is not there yet: the panel asks its size (what
+    # is typed replaces the size offered; one that is not WxH is refused),
+    # Enter makes it and saves it; Esc quits and makes nothing
+    check 'session "$T/made.exr" STRATA_DIALOG=none'
+    xdotool type --delay 5 "96q"
+    xdotool key Return
+    sleep 0.5
+    check "kill -0 $ed_pid && [[ ! -e made.exr ]]"
+    xdotool key BackSpace
+    xdotool type --delay 5 "x48"
+    xdotool key Return
+    check 'wait_for "saved $T/made.exr" ed.txt'
+    kill -TERM $ed_pid; wait $ed_pid
+    check '"$S" info made.exr | grep -q "size: 96x48"'
+    check 'session "$T/notmade.exr" STRATA_DIALOG=none'
+    xdotool key Escape
+    wait $ed_pid
+    check '[[ $? -eq 0 && ! -e notmade.exr ]]'
+    # without a window to ask in, it is refused
+    run "$S" "$T/notmade.exr" --screenshot x.png --quit
+    check '[[ $? -eq 1 && ! -e notmade.exr ]] && grep -q "no such file" err.txt'
 else
     note_fail "xdotool is missing (scripts/setup.sh installs it)"
 fi

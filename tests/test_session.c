@@ -19,6 +19,7 @@
 #include "headless.h"
 #include "progress.h"
 #include "result.h"
+#include "scenes.h"
 #include "session.h"
 #include "testutil.h"
 
@@ -319,6 +320,47 @@ static void test_failures(void **state)
     st_session_end(&s, 0);
 }
 
+/* A map asked for that is not there yet: st_session_create makes it empty,
+ * of the size asked, and saves it where it was asked for (passed as the
+ * save path itself, as the editor does); where that save fails the new map
+ * stays, unsaved, and the panel says why. */
+static void test_create(void **state)
+{
+    (void)state;
+    rng r = {314};
+    char a[4300];
+    write_map(&r, "c.exr", 20, 9, a, sizeof a);
+    for (int i = 0; i < 6; i++) {
+        st_session s;
+        start(&s, a);
+        int w = rng_int(&r, 1, 300), h = rng_int(&r, 1, 300);
+        bool fails = i % 2;
+        snprintf(s.save_path, sizeof s.save_path, "%.3000s/%s/made%d.exr", dir,
+                 fails ? "no/such" : ".", i);
+        replaced_calls = 0;
+        int rc = st_session_create(&s, w, h, s.save_path, ST_DOC_SMOOTH_GAP);
+        assert_int_equal(replaced_calls, 1);
+        const st_map *m = st_doc_map(s.doc);
+        assert_int_equal(m->w, w);
+        assert_int_equal(m->h, h);
+        assert_non_null(strstr(s.save_path, "made"));
+        if (fails) {
+            assert_int_not_equal(rc, ST_OK);
+            assert_true(s.dirty);
+            assert_non_null(strstr(s.save_error, "not saved"));
+        } else {
+            assert_int_equal(rc, ST_OK);
+            assert_false(s.dirty);
+            assert_true(file_holds_doc(s.save_path, s.doc));
+            st_map *empty = NULL;
+            assert_int_equal(st_scene_create("empty", w, h, &empty), ST_OK);
+            assert_true(file_holds(s.save_path, empty));
+            st_map_destroy(&empty);
+        }
+        st_session_end(&s, 0);
+    }
+}
+
 /* An autosave that fails is said once, and again when it works. */
 static void test_autosave_failing(void **state)
 {
@@ -590,6 +632,7 @@ int main(void)
         cmocka_unit_test(test_random_sessions),
         cmocka_unit_test(test_quit),
         cmocka_unit_test(test_failures),
+        cmocka_unit_test(test_create),
         cmocka_unit_test(test_autosave_failing),
         cmocka_unit_test(test_recovery_files),
         cmocka_unit_test(test_save_path),
