@@ -75,15 +75,15 @@ static void check_recovers(st_doc *d, st_gpu_doc *gd)
     /* before that, the GPU pyramids draw, or say why not (textures that a
      * failed update could not make again), and never crash */
     for (int s = 0; gd && s < 2; s++) {
-        st_gpu_pyramid *p = gd->pyr[st_pyr_of(s, ST_REDUCE_GAP)];
-        st_gpu_pyramid *paper = gd->pyr[st_pyr_of(s, ST_REDUCE_PAPER)];
+        st_gpu_pyramid *p = st_gpu_doc_pyramid(gd, st_pyr_of(s, ST_REDUCE_GAP));
+        st_gpu_pyramid *paper = st_gpu_doc_pyramid(gd, st_pyr_of(s, ST_REDUCE_PAPER));
         if (!p || !paper)
             continue;
         st_render_params rp = st_render_default(16, 12);
         rp.opts.surface = (st_surface)s;
         rp.view = ST_VIEW_INVERSIONS;
         unsigned char px[16 * 12 * 4];
-        int rc = st_gpu_render(gpu, d->map, p, paper, &rp, px, NULL);
+        int rc = st_gpu_render(gpu, st_doc_map(d), p, paper, &rp, px, NULL);
         assert_true(rc == ST_OK || (rc == ST_ERR_NOMEM && strstr(st_error_detail(), "missing")));
     }
     assert_int_equal(st_doc_texels(d), ST_OK);
@@ -91,11 +91,14 @@ static void check_recovers(st_doc *d, st_gpu_doc *gd)
     assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
     for (int s = 0; s < 2; s++)
         for (int r = 0; r < 2; r++) {
-            if (!d->pyr[st_pyr_of(s, r)])
+            if (!st_doc_pyramid(d, st_pyr_of(s, r)))
                 continue;
-            assert_int_equal(st_pyramid_check(d->pyr[st_pyr_of(s, r)], d->map), ST_OK);
+            assert_int_equal(st_pyramid_check(st_doc_pyramid(d, st_pyr_of(s, r)), st_doc_map(d)),
+                             ST_OK);
             if (gd)
-                assert_int_equal(st_gpu_pyramid_check(gd->pyr[st_pyr_of(s, r)], d->map), ST_OK);
+                assert_int_equal(st_gpu_pyramid_check(st_gpu_doc_pyramid(gd, st_pyr_of(s, r)),
+                                                      st_doc_map(d)),
+                                 ST_OK);
         }
 }
 
@@ -132,7 +135,7 @@ static stage session(bool record, bool lazy, int *line)
         assert_null(gd);
         /* texels let go before the failure were read back: the map is whole */
         assert_false(st_doc_texels_away(d));
-        assert_true(same_map(d->map, 0));
+        assert_true(same_map(st_doc_map(d), 0));
         failed = GPU_DOC;
         goto done;
     }
@@ -147,16 +150,16 @@ static stage session(bool record, bool lazy, int *line)
             if (st_doc_texels_away(d))
                 assert_true(lazy && i == 0); /* reading them back failed */
             else
-                assert_true(same_map(d->map, i));
+                assert_true(same_map(st_doc_map(d), i));
             check_recovers(d, gd);
-            assert_true(same_map(d->map, i));
+            assert_true(same_map(st_doc_map(d), i));
             *line = i + 1;
             failed = LINE;
             goto done;
         }
         if (record)
-            record_state(d->map, i + 1);
-        assert_true(same_map(d->map, i + 1));
+            record_state(st_doc_map(d), i + 1);
+        assert_true(same_map(st_doc_map(d), i + 1));
         if (st_doc_rebuild(d, NULL)) {
             check_recovers(d, gd);
             *line = i + 1;
@@ -164,7 +167,7 @@ static stage session(bool record, bool lazy, int *line)
             goto done;
         }
     }
-    if (st_map_save(out, d->map)) {
+    if (st_map_save(out, st_doc_map(d))) {
         /* the old file is there, whole, and nothing else */
         unsigned char *now;
         size_t n = read_bytes(out, &now);
@@ -183,20 +186,20 @@ done:
          * loaded one and forth again, whole */
         check_recovers(d, gd);
         if (record)
-            assert_int_equal(d->map->ch, 4); /* the add stroke widened a height field */
-        int steps = st_history_undo_count(d->hist);
+            assert_int_equal(st_doc_map(d)->ch, 4); /* the add stroke widened a height field */
+        int steps = st_history_undo_count(st_doc_history(d));
         for (int i = 0; i < steps; i++)
             assert_true(st_doc_undo(d));
-        assert_true(same_map(d->map, 0));
+        assert_true(same_map(st_doc_map(d), 0));
         for (int i = 0; i < steps; i++)
             assert_true(st_doc_redo(d));
-        assert_true(same_map(d->map, script.n));
+        assert_true(same_map(st_doc_map(d), script.n));
     }
     if (failed == DONE || failed >= SAVE) {
         /* what is on disk is one whole map: the old one or the new one */
         st_map *back = NULL;
         assert_int_equal(st_map_load(out, NULL, &back, NULL), ST_OK);
-        bool is_new = d && tu_same_texels(back, d->map);
+        bool is_new = d && tu_same_texels(back, st_doc_map(d));
         unsigned char *now;
         size_t n = read_bytes(out, &now);
         bool is_old = n == old_file_n && !memcmp(now, old_file, n);
