@@ -11,6 +11,7 @@ packages=(
   apitrace glslang-tools                   # tests: GL calls per frame, strict GLSL
   gnuplot-nox                              # benchmark charts
   clang libclang-rt-14-dev                 # fuzzers and sanitizers
+  clang-format                             # the format check (scripts/check-format.sh)
 )
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
