@@ -22,10 +22,20 @@ static float panel_text(st_ui *ui, float y, const char *text, const float rgba[4
         while (fit < n && fit < sizeof line - 1 && st_ui_text_width(text, fit + 1) <= room)
             fit++;
         if (fit < n) {
-            size_t at = fit;
-            while (at > fit / 2 && text[at] != ' ')
+            /* at a space, else after a path's slash (or a comma), so that
+             * no word or file name is cut; a name longer than a line is cut
+             * after a dash or underscore, else a dot */
+            static const char *const after[] = {"/,", "-_", "."};
+            size_t at = fit, cut = 0;
+            while (at > fit / 3 && text[at] != ' ')
                 at--;
-            n = text[at] == ' ' ? at : fit;
+            if (text[at] == ' ')
+                cut = at;
+            for (int k = 0; k < 3 && !cut; k++)
+                for (at = fit; at > fit / 3 && !cut; at--)
+                    if (strchr(after[k], text[at - 1]))
+                        cut = at;
+            n = cut ? cut : fit;
         }
         snprintf(line, sizeof line, "%.*s", (int)n, text);
         if (ui)
