@@ -217,6 +217,7 @@ void st_session_message(st_session *s, const char *what, const char *arg)
 void st_session_note_changes(st_session *s)
 {
     s->dirty = st_history_state(st_doc_history(s->doc)) != s->saved_state;
+    s->changed_at = st_seconds();
     if (s->ask.kind != ST_ASK_NONE && !st_session_asked(s, s->ask.kind)) {
         /* asked about other changes: the next try asks again; an earlier
          * session's work stays where it is, unanswered, for the next start */
@@ -495,7 +496,12 @@ int st_session_write_recovery(st_session *s, const char *failed)
 
 int st_session_autosave(st_session *s, double now)
 {
-    if (s->autosave_every <= 0.0 || now - s->last_autosave <= s->autosave_every)
+    if (s->autosave_every <= 0.0)
+        return ST_OK;
+    double settled = s->autosave_every < ST_AUTOSAVE_SETTLED ? s->autosave_every
+                                                             : ST_AUTOSAVE_SETTLED;
+    bool unkept = s->dirty && s->changed_at > s->last_autosave && now - s->changed_at >= settled;
+    if (!unkept && now - s->last_autosave <= s->autosave_every)
         return ST_OK;
     return st_session_write_recovery(s, "autosave failed");
 }

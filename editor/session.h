@@ -64,6 +64,7 @@ typedef struct st_session {
     } ask;
     bool quit;              /* the question was answered: quit now */
     double last_autosave, autosave_every; /* seconds; 0: never */
+    double changed_at;                    /* when the document last changed (st_seconds), or 0 */
     char recovery[4096];    /* this session's recovery file ("" until it claims one) */
     bool wrote_recovery;    /* it holds this session's work: written, or the
                              * session recovered from it */
@@ -158,8 +159,12 @@ int st_session_create(st_session *s, int w, int h, const char *path, unsigned py
  * once (as `failed`: what was tried), on stderr and in the panel, until it
  * works again. */
 int st_session_write_recovery(st_session *s, const char *failed);
-/* The recovery file, when `autosave_every` seconds passed since the last. */
+/* The recovery file, when `autosave_every` seconds passed since the last,
+ * or once ST_AUTOSAVE_SETTLED seconds (at most autosave_every) passed
+ * since a change it does not hold yet: a crash loses at most the last few
+ * seconds of work, not a minute. */
 int st_session_autosave(st_session *s, double now);
+#define ST_AUTOSAVE_SETTLED 5.0
 
 /* Says a read-back from the GPU that failed (once each; the CPU built what
  * it could not bring back). */

@@ -638,6 +638,19 @@ ZEN
     # without a window to ask in, it is refused
     run "$S" "$T/notmade.exr" --screenshot x.png --quit
     check '[[ $? -eq 1 && ! -e notmade.exr ]] && grep -q "no such file" err.txt'
+    # a crash (SIGKILL: nothing of the editor runs) loses only the last few
+    # seconds: a change is in the recovery file once it has settled for 5 s,
+    # not at the next minute's autosave
+    rm -f "$STRATA_RECOVERY"
+    cp d.exr crash.exr
+    check 'session crash.exr STRATA_DIALOG=none'
+    sleep 1
+    paint
+    check 'title_ends "crash.exr \*$"'
+    sleep 7
+    kill -KILL $ed_pid; wait $ed_pid
+    check '[[ -s "$STRATA_RECOVERY" ]] && ! "$X" same "$STRATA_RECOVERY" d.exr'
+    rm -f "$STRATA_RECOVERY"
 else
     note_fail "xdotool is missing (scripts/setup.sh installs it)"
 fi

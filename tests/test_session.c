@@ -398,6 +398,41 @@ static void test_autosave_failing(void **state)
 }
 
 /* Autosaves the session's changes now. */
+/* A change goes to the recovery file ST_AUTOSAVE_SETTLED seconds after it,
+ * not a minute later; once kept, nothing is written again until the next
+ * change; with autosave off, never. */
+static void test_autosave_settled(void **state)
+{
+    (void)state;
+    rng r = {8};
+    char a[4300];
+    write_map(&r, "h.exr", 24, 16, a, sizeof a);
+    clear_recovery();
+    st_session s;
+    start(&s, a); /* every 60 s, as the editor's default */
+    stroke(&r, &s);
+    double t = s.changed_at;
+    assert_int_equal(st_session_autosave(&s, t + ST_AUTOSAVE_SETTLED - 0.5), ST_OK);
+    assert_false(s.wrote_recovery);
+    assert_int_equal(st_session_autosave(&s, t + ST_AUTOSAVE_SETTLED + 0.1), ST_OK);
+    assert_true(s.wrote_recovery);
+    assert_true(file_holds_doc(s.recovery, s.doc));
+    double kept = s.last_autosave;
+    assert_int_equal(st_session_autosave(&s, t + 30.0), ST_OK);
+    assert_true(s.last_autosave == kept);
+    stroke(&r, &s);
+    assert_int_equal(st_session_autosave(&s, s.changed_at + ST_AUTOSAVE_SETTLED + 0.1), ST_OK);
+    assert_true(s.last_autosave > kept);
+    assert_true(file_holds_doc(s.recovery, s.doc));
+    s.autosave_every = 0.0;
+    kept = s.last_autosave;
+    stroke(&r, &s);
+    assert_int_equal(st_session_autosave(&s, s.changed_at + 1000.0), ST_OK);
+    assert_true(s.last_autosave == kept);
+    st_session_end(&s, 0);
+    clear_recovery();
+}
+
 static void autosave_now(st_session *s)
 {
     s->last_autosave = 0.0;
@@ -629,13 +664,10 @@ static int teardown(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_random_sessions),
-        cmocka_unit_test(test_quit),
-        cmocka_unit_test(test_failures),
-        cmocka_unit_test(test_create),
-        cmocka_unit_test(test_autosave_failing),
-        cmocka_unit_test(test_recovery_files),
-        cmocka_unit_test(test_save_path),
+        cmocka_unit_test(test_random_sessions),  cmocka_unit_test(test_quit),
+        cmocka_unit_test(test_failures),         cmocka_unit_test(test_create),
+        cmocka_unit_test(test_autosave_failing), cmocka_unit_test(test_autosave_settled),
+        cmocka_unit_test(test_recovery_files),   cmocka_unit_test(test_save_path),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
