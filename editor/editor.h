@@ -59,6 +59,7 @@ typedef struct editor {
     bool typing;          /* the typed path is up: open, or save as (typing_save) */
     bool typing_save;
     bool typing_size;     /* the size of a map to create (the file asked for is not there) */
+    float overlay_top;    /* where the panel's message covers its rows (no clicks below), or 0 */
     char typed[1024];
     bool typed_given;     /* typed holds the name offered (save as), which the
                            * first character typed replaces and Backspace edits */
@@ -93,6 +94,9 @@ unsigned editor_wanted_pyramids(const editor *e);
 void editor_use_preset(editor *e, int i);
 /* The radius of preset i as editor_use_preset sets it, on the map as it is. */
 float editor_preset_radius(const editor *e, int i);
+/* The largest radius the slider and `]` give: a quarter of the map, at
+ * least 512 texels, at most ST_BRUSH_MAX_RADIUS. */
+float editor_largest_radius(const editor *e);
 #define ST_BRUSH_MIN_PIXELS 24.0f
 /* The export button: everything `strata export` writes, beside the
  * document, and the relief shader for engines in NAME_engine/; the panel

@@ -108,7 +108,14 @@ float editor_preset_radius(const editor *e, int i)
     /* a preset's radius on a big map can be a dot: the ring is made at
      * least ST_BRUSH_MIN_PIXELS across where the camera looks */
     float least = 0.5f * ST_BRUSH_MIN_PIXELS * st_view_texels_per_pixel(st_doc_map(e->s.doc), &rp);
-    return fminf(ST_BRUSH_MAX_RADIUS, fmaxf(r, ceilf(least)));
+    return fminf(editor_largest_radius(e), fmaxf(r, ceilf(least)));
+}
+
+float editor_largest_radius(const editor *e)
+{
+    const st_map *m = st_doc_map(e->s.doc);
+    int side = m->w > m->h ? m->w : m->h;
+    return fminf(ST_BRUSH_MAX_RADIUS, fmaxf(512.0f, 0.25f * (float)side));
 }
 
 void editor_use_preset(editor *e, int i)
@@ -140,11 +147,12 @@ void editor_export(editor *e)
         fprintf(stderr, "strata edit: export failed: %s\n", said);
         return;
     }
-    int surfaces = st_export_surfaces(m);
-    snprintf(said, sizeof said, "%d files: %.1500s.height.exr, .nx.exr, .ny.exr, %d layer%s and %s "
-             "normals (_layerN.png); the %s relief shader for engines in %.1500s/", files, prefix,
-             surfaces, surfaces == 1 ? "" : "s", surfaces == 1 ? "its" : "their",
-             st_surface_name(e->rp.opts.surface), dir);
+    const char *slash = strrchr(prefix, '/');
+    const char *name = slash ? slash + 1 : prefix;
+    snprintf(said, sizeof said,
+             "%d files beside the map (%.1000s.height.exr, .nx.exr, .ny.exr, "
+             "%.1000s_layer*.png) and the %s shader for engines in %.1000s_engine/",
+             files, name, name, st_surface_name(e->rp.opts.surface), name);
     st_session_message(&e->s, "exported", said);
     printf("strata edit: exported %s\n", said);
     fflush(stdout);
@@ -307,7 +315,7 @@ static void on_cursor(GLFWwindow *w, double x, double y)
     /* while the texels are still coming back between frames, the cursor
      * shows no ring rather than wait for the rest of them (a click does) */
     bool coming = !e->filled && st_doc_texels_away(e->s.doc);
-    if (x > PANEL_W && !coming && pick(e, x, y, e->painting, p, &surface)) {
+    if (x > PANEL_W && !coming && !e->typing_size && pick(e, x, y, e->painting, p, &surface)) {
         e->cursor[0] = p[0];
         e->cursor[1] = p[1];
         e->cursor[2] = p[2];
@@ -341,8 +349,9 @@ static void create_typed(editor *e)
         st_session_message(&e->s, "size:", why);
         return;
     }
-    e->typing = e->typing_size = false;
-    st_session_create(&e->s, (int)sw, (int)sh, e->s.save_path, editor_wanted_pyramids(e));
+    if (st_session_create(&e->s, (int)sw, (int)sh, e->s.save_path, editor_wanted_pyramids(e)) !=
+        ST_ERR_ARG)
+        e->typing = e->typing_size = false;
 }
 
 static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
@@ -357,9 +366,11 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
         size_t n = strlen(e->typed);
         if (key == GLFW_KEY_BACKSPACE)
             e->typed_given = false; /* editing the name offered */
-        if (key == GLFW_KEY_ESCAPE && e->typing_size)
-            glfwSetWindowShouldClose(w, GLFW_TRUE); /* nothing was made */
-        else if (key == GLFW_KEY_ESCAPE)
+        if (key == GLFW_KEY_ESCAPE && e->typing_size) {
+            printf("strata edit: %s not made; quitting\n", e->s.save_path);
+            fflush(stdout);
+            glfwSetWindowShouldClose(w, GLFW_TRUE);
+        } else if (key == GLFW_KEY_ESCAPE)
             e->typing = false;
         else if (key == GLFW_KEY_BACKSPACE && n)
             e->typed[n - 1] = '\0';
@@ -390,7 +401,7 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
     } else if (key == GLFW_KEY_LEFT_BRACKET) {
         e->radius = fmaxf(1.0f, e->radius / 1.15f);
     } else if (key == GLFW_KEY_RIGHT_BRACKET) {
-        e->radius = fminf(ST_BRUSH_MAX_RADIUS, e->radius * 1.15f);
+        e->radius = fminf(editor_largest_radius(e), e->radius * 1.15f);
     } else if (key == GLFW_KEY_MINUS) {
         e->strength = fmaxf(0.0f, e->strength - 0.02f);
     } else if (key == GLFW_KEY_EQUAL) {

@@ -57,9 +57,11 @@ void editor_draw_panel(editor *e, int fw, int fh)
     int ww, wh;
     glfwGetWindowSize(e->win, &ww, &wh);
     float scale = (float)fw / (float)(ww > 0 ? ww : 1);
-    /* while the size of a map to create is asked, the rows take no clicks */
+    /* while the size of a map to create is asked, the rows take no clicks,
+     * nor do those the message covers (where the last frame drew it) */
+    bool covered = e->overlay_top > 0.0f && (float)my * scale >= e->overlay_top;
     st_ui_begin(e->ui, fw, fh, (float)mx * scale, (float)my * scale,
-                e->clicked && !e->typing_size,
+                e->clicked && !e->typing_size && !covered,
                 glfwGetMouseButton(e->win, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS);
     st_ui_rect(e->ui, 0, 0, PANEL_W, (float)fh, bg);
     /* rows that do not fit scroll: at most until the last is in the window */
@@ -74,12 +76,10 @@ void editor_draw_panel(editor *e, int fw, int fh)
     y += 6;
     /* in texels, and as a share of the map's width */
     const st_map *map = st_doc_map(e->s.doc);
-    int side = map->w > map->h ? map->w : map->h;
-    snprintf(line, sizeof line, e->radius < 10.0f ? "radius %.1f, %.2g%% of map  [ ]"
-                                                  : "radius %.0f, %.2g%% of map  [ ]",
-             e->radius, 100.0 * e->radius / side);
-    float most = fminf(ST_BRUSH_MAX_RADIUS, fmaxf(512.0f, 0.25f * (float)side));
-    st_ui_slider(e->ui, 6, y, PANEL_W - 12, line, &e->radius, 1.0f, most, true);
+    double share = 100.0 * e->radius / (map->w > map->h ? map->w : map->h);
+    snprintf(line, sizeof line, "radius %.*f, %.*f%% of map  [ ]", e->radius < 10.0f ? 1 : 0,
+             e->radius, share < 10.0 ? 1 : 0, share);
+    st_ui_slider(e->ui, 6, y, PANEL_W - 12, line, &e->radius, 1.0f, editor_largest_radius(e), true);
     y += 20;
     snprintf(line, sizeof line, "strength %.2f   - =", e->strength);
     st_ui_slider(e->ui, 6, y, PANEL_W - 12, line, &e->strength, 0.0f, 1.0f, false);
@@ -203,10 +203,13 @@ void editor_draw_panel(editor *e, int fw, int fh)
                  : (e->s.save_error[0] ? panel_text(NULL, 0, e->s.save_error, warn) + 4 : 0) +
                        (e->s.message[0] ? panel_text(NULL, 0, e->s.message, dim) : 0);
     e->panel_h = y + e->panel_scroll + need + 4;
+    e->overlay_top = 0.0f;
     if (y + need + 4 > (float)fh) {
         y = fmaxf((float)fh - need - 4, 0.0f);
         st_ui_rect(e->ui, 0, y - 6, PANEL_W, (float)fh - y + 6, bg);
+        e->overlay_top = y - 6;
     }
+    st_ui_take_clicks(e->ui, e->clicked && !e->typing_size); /* the message's own rows */
     if (e->panel_h > (float)fh) { /* where the rows are, of all of them */
         static const float bar[4] = {0.40f, 0.43f, 0.48f, 1.0f};
         float len = (float)fh * (float)fh / e->panel_h;

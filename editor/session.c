@@ -114,6 +114,8 @@ static void mark_seen(const char *path)
     fclose(f);
 }
 
+static int find_earlier(st_session *s, bool unseen);
+
 /* Removes recovery file `path` and its mark. */
 static void remove_recovery(const char *path)
 {
@@ -123,7 +125,11 @@ static void remove_recovery(const char *path)
     remove(mark);
 }
 
-int st_session_find_earlier(st_session *s)
+int st_session_find_earlier(st_session *s) { return find_earlier(s, false); }
+
+/* find_earlier, of the files whose question was never answered "not now"
+ * when `unseen` (the count is still of all of them). */
+static int find_earlier(st_session *s, bool unseen)
 {
     int count = 0;
     struct timespec newest = {0, 0};
@@ -136,6 +142,8 @@ int st_session_find_earlier(st_session *s)
         if (stat(path, &sb) || sb.st_size == 0 || !strcmp(path, s->recovery))
             continue;
         count++;
+        if (unseen && seen(path))
+            continue;
         if (!s->earlier[0] || sb.st_mtim.tv_sec > newest.tv_sec ||
             (sb.st_mtim.tv_sec == newest.tv_sec && sb.st_mtim.tv_nsec > newest.tv_nsec)) {
             newest = sb.st_mtim;
@@ -147,9 +155,9 @@ int st_session_find_earlier(st_session *s)
 
 void st_session_offer_recovery(st_session *s)
 {
-    int n = st_session_find_earlier(s);
-    if (!n || seen(s->earlier))
-        return;
+    int n = find_earlier(s, true);
+    if (!s->earlier[0])
+        return; /* none, or each answered "not now" */
     st_session_ask(s, ST_ASK_RECOVER, s->earlier);
     /* what the panel says of it: the map it saves to, and when */
     char origin[4096] = "", when[64] = "";
@@ -160,7 +168,11 @@ void st_session_offer_recovery(st_session *s)
     st_exr_read_origin(s->earlier, origin, sizeof origin);
     const char *slash = strrchr(origin, '/');
     const char *name = slash ? slash + 1 : origin[0] ? origin : "untitled";
-    snprintf(s->ask.about, sizeof s->ask.about, "(%.200s, %s)", name, when);
+    if (n > 1)
+        snprintf(s->ask.about, sizeof s->ask.about, "(%.200s, %s; %d more wait)", name, when,
+                 n - 1);
+    else
+        snprintf(s->ask.about, sizeof s->ask.about, "(%.200s, %s)", name, when);
     if (n > 1)
         printf("strata: a recovery file from an earlier session is at %s (and %d more beside "
                "it); 'strata edit --recover' opens it\n", s->earlier, n - 1);
@@ -218,6 +230,8 @@ void st_session_note_changes(st_session *s)
 {
     s->dirty = st_history_state(st_doc_history(s->doc)) != s->saved_state;
     s->changed_at = st_seconds();
+    if (!s->autosave_failing) /* which stays said until autosave works again */
+        s->message[0] = '\0'; /* what it said (saved, exported) was of the map before */
     if (s->ask.kind != ST_ASK_NONE && !st_session_asked(s, s->ask.kind)) {
         /* asked about other changes: the next try asks again; an earlier
          * session's work stays where it is, unanswered, for the next start */
@@ -331,8 +345,13 @@ static bool adopt(st_session *s, st_map *m, unsigned pyramids, const char *faile
     s->fills_told = 0;
     s->texels_failed_at = 0.0;
     s->dirty = s->recovered = false;
-    s->ask.kind = ST_ASK_NONE;
     s->saved_state = st_history_state(st_doc_history(d));
+    /* a question about the document before goes with it; one about an
+     * earlier session's work stays */
+    if (s->ask.kind == ST_ASK_RECOVER)
+        s->ask.state = s->saved_state;
+    else
+        s->ask.kind = ST_ASK_NONE;
     s->save_error[0] = '\0'; /* it was about the document before */
     return true;
 }
@@ -366,6 +385,11 @@ int st_session_create(st_session *s, int w, int h, const char *path_in, unsigned
 {
     char path[sizeof s->save_path]; /* path_in may be save_path itself */
     snprintf(path, sizeof path, "%s", path_in);
+    struct stat sb;
+    if (stat(path, &sb) == 0) { /* made by something else while the size was asked */
+        st_session_message(s, "not created: it is there now (open it with Ctrl+O):", path);
+        return st_fail(ST_ERR_ARG, "%s is there now", path);
+    }
     st_map *m = NULL;
     if (st_scene_create("empty", w, h, &m)) {
         st_session_message(s, "not created:", st_error_detail());
@@ -407,6 +431,7 @@ static void answer_recover(st_session *s, st_answer a, const char *path, unsigne
     } else {
         mark_seen(path);
         st_session_message(s, "kept for later ('strata edit --recover' opens it):", path);
+        st_session_offer_recovery(s); /* the next one, if one is not answered yet */
     }
 }
 

@@ -152,7 +152,8 @@ int st_session_open(st_session *s, const char *path, unsigned pyramids);
 void st_session_request_open(st_session *s, const char *path, unsigned pyramids);
 /* A new, empty w x h map as the document, saved to `path` at once (a map
  * the editor was asked to open that is not there yet). When the save fails,
- * the map stays, unsaved, and the panel says why. */
+ * the map stays, unsaved, and the panel says why. A file at `path` by now
+ * is never replaced: ST_ERR_ARG, and the document stays. */
 int st_session_create(st_session *s, int w, int h, const char *path, unsigned pyramids);
 
 /* Writes the recovery file when there are unsaved changes. A failure is said

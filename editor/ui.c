@@ -82,6 +82,8 @@ void st_ui_begin(st_ui *ui, int w, int h, float mx, float my, bool clicked, bool
     ui->clicked = clicked;
 }
 
+void st_ui_take_clicks(st_ui *ui, bool clicked) { ui->clicked = clicked; }
+
 static void quad(st_ui *ui, float x0, float y0, float x1, float y1, const float c[4])
 {
     if (ui->n + 6 > ui->cap) {

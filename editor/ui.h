@@ -16,6 +16,9 @@ void st_ui_destroy(st_ui **ui);
 /* Starts a frame for a window of w x h pixels; the mouse is at (mx, my) and
  * `clicked` says whether the left button went down this frame. */
 void st_ui_begin(st_ui *ui, int w, int h, float mx, float my, bool clicked, bool down);
+/* Whether the rows drawn from now on take this frame's click (the panel's
+ * rows under its message take none). */
+void st_ui_take_clicks(st_ui *ui, bool clicked);
 void st_ui_rect(st_ui *ui, float x, float y, float w, float h, const float rgba[4]);
 void st_ui_text(st_ui *ui, float x, float y, const char *text, const float rgba[4]);
 /* The width in pixels st_ui_text draws the first n characters of text in. */

@@ -611,7 +611,7 @@ ZEN
     check 'session ex.exr STRATA_DIALOG=none'
     sleep 1
     xdotool mousemove --window "$wid" 120 606 click 1
-    check 'wait_for "exported [0-9]* files: ex.height.exr" ed.txt'
+    check 'wait_for "exported [0-9]* files beside the map (ex.height.exr" ed.txt'
     kill -TERM $ed_pid; wait $ed_pid
     check '[[ -s ex.height.exr && -s ex.nx.exr && -s ex.ny.exr && -s ex_layer0_normal.png ]]'
     check '[[ -s ex_engine/strata_relief.frag && -s ex_engine/strata_relief.uniforms ]]'

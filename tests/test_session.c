@@ -357,6 +357,15 @@ static void test_create(void **state)
             assert_true(file_holds(s.save_path, empty));
             st_map_destroy(&empty);
         }
+        /* a file there by now is never replaced */
+        if (!fails) {
+            st_doc *before = s.doc;
+            assert_int_equal(st_session_create(&s, 7, 7, s.save_path, ST_DOC_SMOOTH_GAP),
+                             ST_ERR_ARG);
+            assert_ptr_equal(s.doc, before);
+            assert_non_null(strstr(s.message, "there now"));
+            assert_true(file_holds_doc(s.save_path, s.doc));
+        }
         st_session_end(&s, 0);
     }
 }
@@ -429,6 +438,46 @@ static void test_autosave_settled(void **state)
     stroke(&r, &s);
     assert_int_equal(st_session_autosave(&s, s.changed_at + 1000.0), ST_OK);
     assert_true(s.last_autosave == kept);
+    st_session_end(&s, 0);
+    clear_recovery();
+}
+
+/* With two earlier sessions' files, "not now" on the newest asks about the
+ * next; the question says how many more wait; answered both, a new
+ * session asks nothing, and --recover's search still finds both. */
+static void test_recovery_not_now(void **state)
+{
+    (void)state;
+    rng r = {77};
+    clear_recovery();
+    char a[4300], slot[2][4096];
+    write_map(&r, "n.exr", 12, 10, a, sizeof a);
+    st_map *m = random_map(&r, 12, 10, 1);
+    for (int k = 0; k < 2; k++) {
+        st_session_recovery_slot(k, slot[k], sizeof slot[k]);
+        assert_int_equal(st_map_save_recovery(slot[k], m, a), ST_OK);
+    }
+    st_map_destroy(&m);
+    /* slot 0 the older */
+    struct timespec old[2] = {{1000000000, 0}, {1000000000, 0}};
+    assert_int_equal(utimensat(AT_FDCWD, slot[0], old, 0), 0);
+    st_session s;
+    start(&s, a);
+    st_session_offer_recovery(&s);
+    assert_true(st_session_asked(&s, ST_ASK_RECOVER));
+    assert_string_equal(s.ask.path, slot[1]);
+    assert_non_null(strstr(s.ask.about, "1 more"));
+    st_session_answer(&s, ST_ANSWER_CANCEL, ST_DOC_SMOOTH_GAP);
+    assert_true(st_session_asked(&s, ST_ASK_RECOVER));
+    assert_string_equal(s.ask.path, slot[0]);
+    st_session_answer(&s, ST_ANSWER_CANCEL, ST_DOC_SMOOTH_GAP);
+    assert_int_equal(s.ask.kind, ST_ASK_NONE);
+    st_session_end(&s, 0);
+    start(&s, a);
+    st_session_offer_recovery(&s);
+    assert_int_equal(s.ask.kind, ST_ASK_NONE);
+    assert_int_equal(st_session_find_earlier(&s), 2);
+    assert_string_equal(s.earlier, slot[1]); /* --recover: the newest */
     st_session_end(&s, 0);
     clear_recovery();
 }
@@ -667,7 +716,8 @@ int main(void)
         cmocka_unit_test(test_random_sessions),  cmocka_unit_test(test_quit),
         cmocka_unit_test(test_failures),         cmocka_unit_test(test_create),
         cmocka_unit_test(test_autosave_failing), cmocka_unit_test(test_autosave_settled),
-        cmocka_unit_test(test_recovery_files),   cmocka_unit_test(test_save_path),
+        cmocka_unit_test(test_recovery_files),   cmocka_unit_test(test_recovery_not_now),
+        cmocka_unit_test(test_save_path),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
