@@ -189,6 +189,25 @@ target_link_libraries(strata_cli PUBLIC strata_args strata_bench strata_editor)
 add_executable(strata cli/main.c)
 target_link_libraries(strata PRIVATE strata_cli)
 
+# The man page, docs/strata.1, is `strata --man`: made from the option tables
+# that `strata CMD --help` prints. `cmake --build BUILD --target man`
+# regenerates it, `--target check-man` fails when it is out of date (as
+# tests/test_cli.sh does), and `cmake --install` installs it.
+include(GNUInstallDirs)
+foreach(mode write check)
+  set(target man)
+  if(mode STREQUAL "check")
+    set(target check-man)
+  endif()
+  add_custom_target(${target}
+    COMMAND ${CMAKE_COMMAND} -DSTRATA=$<TARGET_FILE:strata> -DMAN=${CMAKE_SOURCE_DIR}/docs/strata.1
+            -DMODE=${mode} -P ${CMAKE_SOURCE_DIR}/cmake/strata_man.cmake
+    COMMENT "docs/strata.1 from strata --man (${mode})"
+    VERBATIM)
+  add_dependencies(${target} strata)
+endforeach()
+install(FILES docs/strata.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
 if(STRATA_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -24,10 +24,17 @@ int st_bench_brushes(int argc, char **argv)
     float seconds = 0.5f;
     int radii[8] = {64, 256};
     const st_opt opts[] = {
-        ST_OPT("--size", ST_OPT_INT, &size, .lo = 64, .hi = ST_MAX_DIM),
-        ST_OPT("--radius", ST_OPT_INTS, radii, .lo = 1, .hi = 4096, .max = 8, .count = &nr),
-        ST_OPT("--seconds", ST_OPT_FLOAT, &seconds, .lo = 0.0, .hi = 3600.0),
-        ST_OPT("--brushes", ST_OPT_STR, &brush_dir),
+        ST_OPT("--size", ST_OPT_INT, &size, .lo = 64, .hi = ST_MAX_DIM,
+               .help = "The side of the square default scene the strokes paint, in texels."),
+        ST_OPT("--radius", ST_OPT_INTS, radii, .lo = 1, .hi = 4096, .max = 8, .count = &nr,
+               .arg = "R[,R...]", .help = "The dab radii to measure each preset at, in texels."),
+        ST_OPT("--seconds", ST_OPT_FLOAT, &seconds, .lo = 0.0, .hi = 3600.0, .arg = "S",
+               .help = "How long each preset paints at each radius, in seconds of painting "
+                       "(3 strokes at least)."),
+        ST_OPT("--brushes", ST_OPT_STR, &brush_dir, .arg = "DIR",
+               .dflt = "$STRATA_BRUSHES, else the brushes/ folder strata was built from",
+               .help = "The folder of brush presets (NAME.brush files): raise, lower, smooth, "
+                       "flatten, set, noise, add and carve are measured."),
         {0}};
     if (st_opts_parse(argc, argv, opts, NULL))
         return st_cmd_error(cmd);
@@ -112,10 +119,13 @@ static int bench_args(int argc, char **argv, const char *opt1, int *l1, int *n1,
                       const char *opt2, int *l2, int *n2, bench_env *b)
 {
     const st_opt opts[] = {
-        ST_OPT(opt1, ST_OPT_INTS, l1, .lo = 16, .hi = ST_MAX_DIM, .max = 8, .count = n1),
-        ST_OPT(opt2, ST_OPT_INTS, l2, .lo = 1, .hi = 4096, .max = 8, .count = n2),
-        ST_OPT("-o", ST_OPT_STR, &b->dir),
-        ST_OPT("--backend", ST_OPT_STR, &b->backend),
+        ST_OPT(opt1, ST_OPT_INTS, l1, .lo = 16, .hi = ST_MAX_DIM, .max = 8, .count = n1,
+               .help = "The map sizes, in texels a side (square default scenes)."),
+        ST_OPT(opt2, ST_OPT_INTS, l2, .lo = 1, .hi = 4096, .max = 8, .count = n2, .arg = "R[,R...]",
+               .help = "The dab radii, in texels."),
+        ST_OPT("-o", ST_OPT_STR, &b->dir, .arg = "DIR",
+               .help = "The folder the CSV file goes to, made when missing."),
+        ST_OPT_BACKEND(&b->backend),
         {0}};
     return st_opts_parse(argc, argv, opts, NULL);
 }
@@ -265,10 +275,14 @@ int st_bench_methods(int argc, char **argv)
     const char *cmd = "bench methods", *dir = "bench", *backend = NULL;
     int size = 512;
     const st_opt opts[] = {
-        ST_OPT("--size", ST_OPT_INT, &size, .lo = 16, .hi = 4096),
-        ST_OPT("-o", ST_OPT_STR, &dir),
-        ST_OPT("--backend", ST_OPT_STR, &backend),
-        {0}};
+        ST_OPT("--size", ST_OPT_INT, &size, .lo = 16, .hi = 4096,
+               .help = "The side of the square scenes, of the ray grid traced and of the image "
+                       "rendered, in texels and pixels."),
+        ST_OPT("-o", ST_OPT_STR, &dir, .arg = "DIR",
+               .help = "The folder the CSV file goes to, made when missing."),
+        ST_OPT_BACKEND(&backend),
+        {0},
+    };
     if (st_opts_parse(argc, argv, opts, NULL))
         return st_cmd_error(cmd);
     static const struct {
@@ -435,11 +449,14 @@ int st_bench_frames(int argc, char **argv)
         surface = ST_SURFACE_SMOOTH;
     bench_env be = {.dir = "bench"};
     const st_opt opts[] = {
-        ST_OPT("--map", ST_OPT_INTS, maps, .lo = 16, .hi = ST_MAX_DIM, .max = 8, .count = &nm),
-        ST_OPT("--view", ST_OPT_INTS, views, .lo = 16, .hi = 4096, .max = 8, .count = &nv),
+        ST_OPT("--map", ST_OPT_INTS, maps, .lo = 16, .hi = ST_MAX_DIM, .max = 8, .count = &nm,
+               .help = "The map sizes, in texels a side (square default scenes)."),
+        ST_OPT("--view", ST_OPT_INTS, views, .lo = 16, .hi = 4096, .max = 8, .count = &nv,
+               .help = "The view sizes, in pixels a side (square views)."),
         ST_OPTS_SURFACE(&surface),
-        ST_OPT("-o", ST_OPT_STR, &be.dir),
-        ST_OPT("--backend", ST_OPT_STR, &be.backend),
+        ST_OPT("-o", ST_OPT_STR, &be.dir, .arg = "DIR",
+               .help = "The folder the CSV file goes to, made when missing."),
+        ST_OPT_BACKEND(&be.backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, NULL))
         return st_cmd_error(cmd);

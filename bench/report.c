@@ -115,9 +115,12 @@ int st_cmd_bench_report(int argc, char **argv)
     const char *cmd = "bench", *dir = "bench", *backend = NULL;
     bool quick = false;
     const st_opt opts[] = {
-        ST_OPT("--quick", ST_OPT_FLAG, &quick),
-        ST_OPT("-o", ST_OPT_STR, &dir),
-        ST_OPT("--backend", ST_OPT_STR, &backend),
+        ST_OPT("--quick", ST_OPT_FLAG, &quick,
+               .help = "The short run the tests make: three smaller scenes, three elevations, "
+                       "fewer relief settings, a 48 x 48 ray grid and smaller sub-benchmarks."),
+        ST_OPT("-o", ST_OPT_STR, &dir, .arg = "DIR",
+               .help = "The folder the CSV files and charts go to, made when missing."),
+        ST_OPT_BACKEND(&backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, NULL))
         return st_cmd_error(cmd);

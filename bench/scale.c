@@ -153,11 +153,20 @@ int st_bench_scale(int argc, char **argv)
     int sizes[8] = {1024, 2048, 4096, 8192}, ns = 4, threads = 0;
     bool no_compression = false;
     const st_opt opts[] = {
-        ST_OPT("--size", ST_OPT_INTS, sizes, .lo = 16, .hi = ST_MAX_DIM, .max = 8, .count = &ns),
-        ST_OPT("-o", ST_OPT_STR, &dir),
-        ST_OPT("--no-compression", ST_OPT_FLAG, &no_compression),
-        ST_OPT("--decode", ST_OPT_STR, &decode),
-        ST_OPT("--threads", ST_OPT_INT, &threads, .lo = 1, .hi = 64),
+        ST_OPT("--size", ST_OPT_INTS, sizes, .lo = 16, .hi = ST_MAX_DIM, .max = 8, .count = &ns,
+               .help = "The map sizes, in texels a side (square maps)."),
+        ST_OPT("-o", ST_OPT_STR, &dir, .arg = "DIR",
+               .help = "The folder the CSV files, the charts, the children's log (scale.log) "
+                       "and the maps measured go to, made when missing."),
+        ST_OPT("--no-compression", ST_OPT_FLAG, &no_compression,
+               .help = "Leaves out the EXR compressions (compression.csv), measured on the "
+                       "largest 4-layer map."),
+        ST_OPT("--decode", ST_OPT_STR, &decode, .arg = "FILE",
+               .help = "Only decodes the EXR file FILE and exits: the baseline the benchmark "
+                       "runs as a child process."),
+        ST_OPT("--threads", ST_OPT_INT, &threads, .lo = 1, .hi = 64,
+               .dflt = "the processors online, at most 8",
+               .help = "The threads --decode reads on (a file of a megatexel or more)."),
         {0}};
     if (st_opts_parse(argc, argv, opts, NULL))
         return st_cmd_error(cmd);

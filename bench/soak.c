@@ -43,10 +43,13 @@ int st_bench_soak(int argc, char **argv)
     int strokes = 10000, size[2] = {160, 120};
     int seed = 1;
     const st_opt opts[] = {
-        ST_OPT("--strokes", ST_OPT_INT, &strokes, .lo = 1, .hi = 10000000),
-        ST_OPT("--size", ST_OPT_SIZE, size, .lo = 1, .hi = 4096),
-        ST_OPT("--seed", ST_OPT_INT, &seed, .lo = 0, .hi = 1 << 30),
-        ST_OPT("--backend", ST_OPT_STR, &backend),
+        ST_OPT("--strokes", ST_OPT_INT, &strokes, .lo = 1, .hi = 10000000,
+               .help = "The random steps to take: strokes, undos (one in ten) and redos."),
+        ST_OPT("--size", ST_OPT_SIZE, size, .lo = 1, .hi = 4096,
+               .help = "The width and height of the seams scene sculpted, in texels."),
+        ST_OPT("--seed", ST_OPT_INT, &seed, .lo = 0, .hi = 1 << 30, .arg = "S",
+               .help = "The seed of the random steps: the same seed takes the same steps."),
+        ST_OPT_BACKEND(&backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, NULL))
         return st_cmd_error(cmd);

@@ -379,12 +379,20 @@ int st_bench_views(int argc, char **argv)
     int size = 512, image[2] = {512, 384}, sizes[8] = {256, 1024, 4096}, nsizes = 3;
     bool quick = false;
     const st_opt opts[] = {
-        ST_OPT("--size", ST_OPT_INT, &size, .lo = 16, .hi = 8192),
-        ST_OPT("--sizes", ST_OPT_INTS, sizes, .lo = 16, .hi = 8192, .max = 8, .count = &nsizes),
-        ST_OPT("--image", ST_OPT_SIZE, image, .lo = 16, .hi = 4096),
-        ST_OPT("--quick", ST_OPT_FLAG, &quick),
-        ST_OPT("-o", ST_OPT_STR, &dir),
-        ST_OPT("--backend", ST_OPT_STR, &backend),
+        ST_OPT("--size", ST_OPT_INT, &size, .lo = 16, .hi = 8192,
+               .help = "The side of the five square scenes whose views are measured, in "
+                       "texels."),
+        ST_OPT("--sizes", ST_OPT_INTS, sizes, .lo = 16, .hi = 8192, .max = 8, .count = &nsizes,
+               .help = "The sizes of the default scene, in texels a side, over which three of "
+                       "the views are measured again (views_scale.csv)."),
+        ST_OPT("--image", ST_OPT_SIZE, image, .lo = 16, .hi = 4096,
+               .help = "The size of the images rendered, in pixels."),
+        ST_OPT("--quick", ST_OPT_FLAG, &quick,
+               .help = "Small maps, images and ray grids, for the tests: the tables' shape, not "
+                       "their figures. It overrides --size, --sizes and --image."),
+        ST_OPT("-o", ST_OPT_STR, &dir, .arg = "DIR",
+               .help = "The folder the CSV files and charts go to, made when missing."),
+        ST_OPT_BACKEND(&backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, NULL))
         return st_cmd_error(cmd);

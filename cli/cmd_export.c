@@ -57,6 +57,15 @@ static int take_shader(int *argc, char **argv, const char **kind, const char **d
     return ST_OK;
 }
 
+/* --shader in the table, for its help: take_shader has taken every
+ * "--shader KIND DIR" out of argv before the table is parsed. */
+static int shader_in_table(const char *opt, const char *value, void *out)
+{
+    (void)value;
+    (void)out;
+    return st_fail(ST_ERR_ARG, "%s takes a kind and a folder: --shader glsl DIR", opt);
+}
+
 /* The folder of a --layers PREFIX (out/ of out/default), made when it is
  * missing, as --shader makes its own. */
 static int make_prefix_dir(const char *prefix)
@@ -107,16 +116,44 @@ int st_cmd_export(int argc, char **argv)
     st_load_opts lo = {0};
     static const char *const convs[] = {"gl", "dx", NULL}; /* st_normal_conv order */
     const st_opt opts[] = {
-        ST_OPT("--height", ST_OPT_STR, &hfile),
-        ST_OPT("--normals-x", ST_OPT_STR, &nxfile),
-        ST_OPT("--normals-y", ST_OPT_STR, &nyfile),
-        ST_OPT("--layers", ST_OPT_STR, &prefix),
-        ST_OPT("--normals", ST_OPT_CHOICE, &conv, .choices = convs),
-        ST_OPT("--half", ST_OPT_FLAG, &half),
-        ST_OPT("--units", ST_OPT_CHOICE, &units, .choices = unit_names),
-        ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo),
+        ST_OPT("--height", ST_OPT_STR, &hfile, .arg = "FILE",
+               .help = "Writes the height map, one height per texel (the top surface), as its "
+                       "extension says: .exr float32 (half with --half), .png 16 bits, .tga 8 "
+                       "bits or RAW16 (.r16, .raw). A classic height field goes into PNG and TGA "
+                       "as one grey channel."),
+        ST_OPT("--normals-x", ST_OPT_STR, &nxfile, .arg = "FILE",
+               .help = "Writes the x components of the paper's normal maps, one channel per "
+                       "surface (R: top of block 1, G: its bottom, B: top of block 2, A: its "
+                       "bottom): an .exr holds them in -1..1, a .png (16 bits) or .tga (8 bits) "
+                       "as 0.5 + 0.5 x."),
+        ST_OPT("--normals-y", ST_OPT_STR, &nyfile, .arg = "FILE",
+               .help = "Writes the y components of the normal maps, as --normals-x writes the "
+                       "x."),
+        ST_OPT("--layers", ST_OPT_STR, &prefix, .arg = "PREFIX",
+               .help = "Writes PREFIX_layerN.png (a 16-bit grey height, 0 where the surface is "
+                       "absent) and PREFIX_layerN_normal.png (a 16-bit RGB normal) for each "
+                       "surface the map uses; PREFIX's folder is made when missing."),
+        ST_OPT("--normals", ST_OPT_CHOICE, &conv, .choices = convs,
+               .help = "The normals' y convention: gl (+Y toward the top of the image, as "
+                       "OpenGL) or dx (+Y down the image, as DirectX)."),
+        ST_OPT("--half", ST_OPT_FLAG, &half,
+               .help = "Writes the EXR height and normal maps in half floats instead of float32 "
+                       "(a warning says the rounding step); the textures of --shader stay "
+                       "float32."),
+        ST_OPT("--units", ST_OPT_CHOICE, &units, .choices = unit_names,
+               .help = "The values of the height files: heights (in 0..1) or source (a map "
+                       "imported with --normalize in the file's own values: metres into EXR, "
+                       "the original integer codes into PNG16 or RAW16)."),
+        ST_OPT("--shader", ST_OPT_FN, NULL, .fn = shader_in_table, .arg = "glsl DIR",
+               .help = "Writes what an engine needs to draw the relief as strata does into "
+                       "DIR, made when missing: the renderer's GLSL 330 core vertex and fragment "
+                       "shaders, the textures they read as float32 EXR, the map's uniforms "
+                       "(strata_relief.uniforms) and a README on binding them. Runs on the GPU "
+                       "(--backend); the atlas texture has to fit the GPU in one piece."),
+        ST_OPTS_LOAD(&lo),
+        ST_OPT_RAW_SIZE(&lo),
         ST_OPTS_SURFACE(&surface),
-        ST_OPT("--backend", ST_OPT_STR, &backend),
+        ST_OPT_BACKEND(&backend),
         {0}};
     if (take_shader(&argc, argv, &shader, &shader_dir) || st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);

@@ -10,8 +10,7 @@ int st_cmd_info(int argc, char **argv)
 {
     const char *cmd = "info", *path = NULL;
     st_load_opts lo = {0};
-    const st_opt opts[] = {
-        ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo), {0}};
+    const st_opt opts[] = {ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo), {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);
     if (!path) {

@@ -16,10 +16,17 @@ int st_cmd_pyramid(int argc, char **argv)
     bool gpu = false;
     st_load_opts lo = {0};
     const st_opt opts[] = {
-        ST_OPT("--reduce", ST_OPT_CHOICE, &reduce, .choices = st_reduce_names),
-        ST_OPT("-o", ST_OPT_STR, &dir),
+        ST_OPT("--reduce", ST_OPT_CHOICE, &reduce, .choices = st_reduce_names,
+               .help = "How a level reduces the 2x2 texels under each of its own: gap (their "
+                       "blocks through the cover rule: canonical, never inverted, never looser "
+                       "than paper) or paper (per channel max and min, as in the paper: inverted "
+                       "where 4-layer and 2-layer texels meet)."),
+        ST_OPT("-o", ST_OPT_STR, &dir, .arg = "DIR",
+               .help = "The folder to write the levels to, DIR/level_00.exr, level_01.exr, ... "
+                       "(required)."),
         ST_OPTS_SURFACE(&surface),
-        ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo),
+        ST_OPTS_LOAD(&lo),
+        ST_OPT_RAW_SIZE(&lo),
         ST_OPTS_GPU(&gpu, &backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))

@@ -36,11 +36,15 @@ int st_cmd_render(int argc, char **argv)
     const char *cmd = "render", *path = NULL, *outp = NULL, *backend = NULL;
     bool full = false, no_shadows = false, have_camera = false, have_light = false,
          have_level = false, have_layer = false, have_look = false, cost = false;
-    float cam[3] = {0, 0, 0}, light[2] = {0, 0}, look[3] = {0, 0, 0};
     int size[2] = {512, 512}, method = ST_METHOD_MAXMIN, view = ST_VIEW_SHADED;
     int surface = ST_SURFACE_SMOOTH;
     st_render_params rp = st_render_default(512, 512);
     rp.opts.linear = rp.opts.binary = 0; /* set only by --linear and --binary */
+    /* the defaults, for --help; used only when given */
+    float cam[3] = {rp.yaw, rp.pitch, rp.dist}, light[2] = {rp.light_az, rp.light_el},
+          look[3] = {0, 0, 0};
+    char light_default[64];
+    snprintf(light_default, sizeof light_default, "%g,%g", rp.light_az, rp.light_el);
     st_load_opts lo = {0};
     /* every method but the last, exact, which runs on the CPU only */
     static const char *const methods[] = {"maxmin", "maxmin-paper", "maxmin-naive", "relief",
@@ -48,24 +52,65 @@ int st_cmd_render(int argc, char **argv)
     static const char *const views[] = {"shaded", "iterations", "inversions", "layers", "height",
                                         NULL}; /* st_view order */
     const st_opt opts[] = {
-        ST_OPT("-o", ST_OPT_STR, &outp),
-        ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = methods),
-        ST_OPT("--size", ST_OPT_SIZE, size, .lo = 1, .hi = 8192),
-        ST_OPT("--camera", ST_OPT_VEC3, cam, .given = &have_camera, .form = "YAW,PITCH,DIST"),
-        ST_OPT("--look-at", ST_OPT_VEC3, look, .given = &have_look, .form = "X,Y,H"),
-        ST_OPT("--cost", ST_OPT_FLAG, &cost),
-        ST_OPT("--light", ST_OPT_FN, light, .fn = parse_light, .given = &have_light),
-        ST_OPT("--view", ST_OPT_CHOICE, &view, .choices = views),
+        ST_OPT("-o", ST_OPT_STR, &outp, .arg = "PNG",
+               .help = "The image to write, a .png (RGB, 8 bits a channel; required)."),
+        ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = methods, .arg = "M",
+               .help = "The search of every camera and shadow ray: maxmin (the interval test on "
+                       "the gap pyramid: exact, fewest iterations), maxmin-paper (the paper's), "
+                       "maxmin-naive (the paper's without its seam fix: shows holes) or relief "
+                       "(N linear then K binary steps). exact runs on the CPU only: trace has "
+                       "it."),
+        ST_OPT("--size", ST_OPT_SIZE, size, .lo = 1, .hi = 8192,
+               .help = "The image's width and height, in pixels."),
+        ST_OPT("--camera", ST_OPT_VEC3, cam, .given = &have_camera, .form = "YAW,PITCH,DIST",
+               .help = "Orbits the point looked at (--look-at): yaw and pitch in degrees, the "
+                       "pitch in -89..89.9 (below 0: from below, looking up), and the distance "
+                       "in map sizes (the larger side), in 0.05..100. Yaw 90 looks from the "
+                       "image's bottom edge; 90,89.9,1.2 is the top view."),
+        ST_OPT("--look-at", ST_OPT_VEC3, look, .given = &have_look, .form = "X,Y,H",
+               .dflt = "the volume's centre, at 0.35 of its height",
+               .help = "The point the camera orbits and looks at: X and Y in texels, H a height "
+                       "of the volume in 0..1. With a short distance the eye is inside the "
+                       "volume, between features, as a player's is."),
+        ST_OPT("--cost", ST_OPT_FLAG, &cost,
+               .help = "Also prints what the view cost: iterations per pixel (camera and shadow "
+                       "rays apart), the most of one pixel and of one camera ray, texels fetched "
+                       "per pixel and rays stopped by the cap."),
+        ST_OPT("--light", ST_OPT_FN, light, .fn = parse_light, .given = &have_light, .arg = "AZ,EL",
+               .dflt = light_default,
+               .help = "The directional light: azimuth and elevation in degrees, "
+                       "0 < EL <= 90."),
+        ST_OPT("--view", ST_OPT_CHOICE, &view, .choices = views,
+               .help = "What the pixels show: shaded (the lit relief), iterations (a heat map "
+                       "of the search's iterations, camera and shadow rays together: blue none, "
+                       "red 8 per pyramid level), inversions (in red, the inverted texels of the "
+                       "paper pyramid's level --level), layers (blue: 2 layers, orange: 4) or "
+                       "height (surface --layer's height as a colour ramp)."),
         ST_OPTS_SURFACE(&surface),
-        ST_OPT("--layer", ST_OPT_INT, &rp.layer, .lo = 0, .hi = 3, .given = &have_layer),
+        ST_OPT("--layer", ST_OPT_INT, &rp.layer, .lo = 0, .hi = 3, .given = &have_layer, .arg = "S",
+               .help = "The surface --view height shows: 0 the top of block 1, 1 its bottom, 2 "
+                       "the top of block 2, 3 its bottom (--view height only)."),
         ST_OPT("--level", ST_OPT_INT, &rp.inv_level, .lo = 0, .hi = ST_MAX_LEVELS - 1,
-               .given = &have_level),
-        ST_OPT("--linear", ST_OPT_INT, &rp.opts.linear, .lo = 1, .hi = 100000),
-        ST_OPT("--binary", ST_OPT_INT, &rp.opts.binary, .lo = 1, .hi = 64),
-        ST_OPT("--four-channels", ST_OPT_FLAG, &full), /* measures the saving */
-        ST_OPT("--no-shadows", ST_OPT_FLAG, &no_shadows),
+               .given = &have_level, .arg = "K",
+               .help = "The level of the paper pyramid --view inversions shows; the map must "
+                       "have it (--view inversions only)."),
+        ST_OPT("--linear", ST_OPT_INT, &rp.opts.linear, .lo = 1, .hi = 100000,
+               .dflt = ST_HELP_STR(ST_RELIEF_DEFAULT_LINEAR),
+               .help = "Relief's linear steps, spread over a ray's path through the volume "
+                       "(--method relief only)."),
+        ST_OPT("--binary", ST_OPT_INT, &rp.opts.binary, .lo = 1, .hi = 64, .arg = "K",
+               .dflt = ST_HELP_STR(ST_RELIEF_DEFAULT_BINARY),
+               .help = "Relief's binary steps after the linear search (--method relief only)."),
+        ST_OPT("--four-channels", ST_OPT_FLAG, &full, /* measures the saving */
+               .help = "Keeps the GPU pyramid in four channels a texel, and searches all four, "
+                       "whatever the map holds: by default a map with fewer blocks gets "
+                       "narrower textures and the search may read a two-channel hull. To "
+                       "measure what that saves."),
+        ST_OPT("--no-shadows", ST_OPT_FLAG, &no_shadows,
+               .help = "Drops the shadow rays, the second search from each lit pixel toward "
+                       "the light."),
         ST_OPTS_LOAD(&lo),
-        ST_OPT("--backend", ST_OPT_STR, &backend),
+        ST_OPT_BACKEND(&backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))
         return st_cmd_error(cmd);

@@ -20,15 +20,34 @@ int st_cmd_sculpt(int argc, char **argv)
     int cap_mib = (int)(ST_HISTORY_DEFAULT_CAP >> 20);
     st_load_opts lo = {0};
     const st_opt opts[] = {
-        ST_OPT("--script", ST_OPT_STR, &script_path),
-        ST_OPT("--reduce", ST_OPT_CHOICE, &reduce, .choices = st_reduce_names),
-        ST_OPT("--check", ST_OPT_FLAG, &check),
+        ST_OPT("--script", ST_OPT_STR, &script_path, .arg = "STROKES",
+               .help = "The stroke script to run (required): one line each, 'stroke PRESET "
+                       "[key=value ...] : x,y x,y ...', 'undo' or 'redo', points in texels. A "
+                       "malformed line stops the command, with its number, before anything "
+                       "changes."),
+        ST_OPT("--reduce", ST_OPT_CHOICE, &reduce, .choices = st_reduce_names,
+               .help = "The reduction of the pyramid kept and updated: gap (the cover rule, "
+                       "never inverted) or paper (per channel max and min, as in the paper)."),
+        ST_OPT("--check", ST_OPT_FLAG, &check,
+               .help = "Compares the incrementally updated pyramid with a full rebuild after "
+                       "every line (with --gpu, the GPU's too, bit for bit) and stops at the "
+                       "first difference."),
         ST_OPTS_SURFACE(&surface),
-        ST_OPT("-o", ST_OPT_STR, &outp),
-        ST_OPT("--pyramid-out", ST_OPT_STR, &pyr_dir),
-        ST_OPT("--brushes", ST_OPT_STR, &brush_dir),
-        ST_OPT("--undo-cap", ST_OPT_INT, &cap_mib, .lo = 0, .hi = 1 << 20),
-        ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo),
+        ST_OPT("-o", ST_OPT_STR, &outp, .arg = "OUT.exr",
+               .help = "The sculpted map, an .exr (required); it may be MAP itself, which is "
+                       "then replaced atomically."),
+        ST_OPT("--pyramid-out", ST_OPT_STR, &pyr_dir, .arg = "DIR",
+               .help = "Also writes the pyramid as the incremental updates left it (with --gpu, "
+                       "read back from the GPU) to DIR/level_00.exr, level_01.exr, ..."),
+        ST_OPT("--brushes", ST_OPT_STR, &brush_dir, .arg = "DIR",
+               .dflt = "$STRATA_BRUSHES, else the brushes/ folder strata was built from",
+               .help = "The folder of brush presets (NAME.brush files) the script's strokes "
+                       "name. A bad preset is reported and skipped."),
+        ST_OPT("--undo-cap", ST_OPT_INT, &cap_mib, .lo = 0, .hi = 1 << 20, .arg = "MIB",
+               .help = "The undo history's memory, in MiB: past it the oldest steps are dropped "
+                       "(and the command says so); 0 keeps none."),
+        ST_OPTS_LOAD(&lo),
+        ST_OPT_RAW_SIZE(&lo),
         ST_OPTS_GPU(&gpu, &backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))

@@ -16,23 +16,54 @@
 int st_cmd_trace(int argc, char **argv)
 {
     const char *cmd = "trace", *path = NULL, *outp = NULL, *backend = NULL;
-    float dir[3], start = 1.0f;
+    float dir[3] = {0.0f, 0.0f, 0.0f}, start = 1.0f;
     bool have_dir = false, compare = false, gpu = false, have_binary = false;
     int grid[2] = {0, 0}, method = ST_METHOD_MAXMIN, linear = 0, binary = 0, max_iter = 0;
     int surface = ST_SURFACE_SMOOTH;
     st_load_opts lo = {0};
     const st_opt opts[] = {
-        ST_OPT("--dir", ST_OPT_VEC3, dir, .given = &have_dir, .form = "DX,DY,DZ"),
-        ST_OPT("--start-height", ST_OPT_FLOAT, &start, .lo = 0.0, .hi = 1.0),
-        ST_OPT("--grid", ST_OPT_SIZE, grid, .lo = 1, .hi = ST_MAX_DIM),
-        ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = st_method_names),
-        ST_OPT("--linear", ST_OPT_INT, &linear, .lo = 1, .hi = 100000),
-        ST_OPT("--binary", ST_OPT_INT, &binary, .lo = 0, .hi = 64, .given = &have_binary),
-        ST_OPT("--max-iter", ST_OPT_INT, &max_iter, .lo = 1, .hi = 1 << 24),
-        ST_OPT("--compare", ST_OPT_FLAG, &compare),
+        ST_OPT("--dir", ST_OPT_VEC3, dir, .given = &have_dir, .form = "DX,DY,DZ",
+               .help = "The rays' direction (required): DX and DY in texels, DZ in height units. "
+                       "Any direction but 0,0,0: DZ below 0 descends, above 0 rises, 0 stays "
+                       "level."),
+        ST_OPT("--start-height", ST_OPT_FLOAT, &start, .lo = 0.0, .hi = 1.0, .arg = "S",
+               .help = "The height the rays start at, in height units: 1 is the top of the "
+                       "volume, where rays enter; below it they start inside the volume, on the "
+                       "floor at 0."),
+        ST_OPT("--grid", ST_OPT_SIZE, grid, .lo = 1, .hi = ST_MAX_DIM,
+               .help = "The grid of rays, W x H of them (required; 64 Mi rays at most): on an "
+                       "MW x MH map ray (i, j) starts over the point ((i + 0.5) MW / W, "
+                       "(j + 0.5) MH / H), in texels."),
+        ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = st_method_names, .arg = "M",
+               .help = "The search: maxmin (the interval test on the gap pyramid: exact, fewest "
+                       "iterations), maxmin-paper (the paper's, on the paper pyramid), "
+                       "maxmin-naive (the paper's without its seam fix: shows holes), relief "
+                       "(Policarpo's: N linear then K binary steps) or exact (the "
+                       "double-precision reference walk, CPU only)."),
+        ST_OPT("--linear", ST_OPT_INT, &linear, .lo = 1, .hi = 100000,
+               .dflt = ST_HELP_STR(ST_RELIEF_DEFAULT_LINEAR),
+               .help = "Relief's linear steps, spread over the ray's path through the volume "
+                       "(--method relief only)."),
+        ST_OPT("--binary", ST_OPT_INT, &binary, .lo = 0, .hi = 64, .given = &have_binary,
+               .arg = "K", .dflt = ST_HELP_STR(ST_RELIEF_DEFAULT_BINARY),
+               .help = "Relief's binary steps after the linear search; 0 for none (--method "
+                       "relief only)."),
+        ST_OPT("--max-iter", ST_OPT_INT, &max_iter, .lo = 1, .hi = 1 << 24,
+               .dflt = ST_HELP_STR(ST_TRACE_DEFAULT_CAP),
+               .help = "The iteration cap of a ray: one that reaches it stops, counts as a miss "
+                       "and is reported as capped."),
+        ST_OPT("--compare", ST_OPT_FLAG, &compare,
+               .help = "Also traces the exact reference (double precision, on the CPU) and "
+                       "prints how many rays agree with it, see through the solid and cover sky; "
+                       "with --gpu also how many agree with the same method on the CPU, in hits "
+                       "and in iterations."),
         ST_OPTS_SURFACE(&surface),
-        ST_OPT("-o", ST_OPT_STR, &outp),
-        ST_OPTS_LOAD(&lo), ST_OPT_RAW_SIZE(&lo),
+        ST_OPT("-o", ST_OPT_STR, &outp, .arg = "HITS.exr",
+               .help = "The hits file to write (required), an .exr and never the map traced: "
+                       "RGBA float32, one pixel a ray, holding the hit's x and y in texels, its "
+                       "height and the ray's iterations (a miss: -1, -1, -1)."),
+        ST_OPTS_LOAD(&lo),
+        ST_OPT_RAW_SIZE(&lo),
         ST_OPTS_GPU(&gpu, &backend),
         {0}};
     if (st_opts_parse(argc, argv, opts, &path))

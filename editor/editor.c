@@ -571,14 +571,32 @@ int st_cmd_edit(int argc, char **argv)
     int surface = ST_SURFACE_SMOOTH;
     st_load_opts load = {0};
     const st_opt opts[] = {
-        ST_OPT("--replay", ST_OPT_STR, &replay),
-        ST_OPT("--screenshot", ST_OPT_STR, &shot),
-        ST_OPT("--save", ST_OPT_STR, &save_to),
-        ST_OPT("--quit", ST_OPT_FLAG, &quit),
-        ST_OPT("--recover", ST_OPT_FLAG, &recover),
-        ST_OPT("--brushes", ST_OPT_STR, &brush_dir),
-        ST_OPT("--window", ST_OPT_SIZE, win, .lo = 1, .hi = 8192),
-        ST_OPT("--autosave", ST_OPT_FLOAT, &autosave_s, .lo = 0.0, .hi = 86400.0),
+        ST_OPT("--replay", ST_OPT_STR, &replay, .arg = "STROKES",
+               .help = "Feeds the stroke script STROKES (as sculpt --script reads it) through "
+                       "the editor's pipeline, one line a frame."),
+        ST_OPT("--screenshot", ST_OPT_STR, &shot, .arg = "PNG",
+               .help = "Writes the window to PNG, a .png, after the replay and at least one "
+                       "full frame; without a display, the headless render goes there instead "
+                       "of strata-view.png."),
+        ST_OPT("--save", ST_OPT_STR, &save_to, .arg = "MAP",
+               .help = "The document's file, an .exr: saves go there instead of to MAP (or "
+                       "untitled.exr), and --quit saves there before it exits (exit status 1, "
+                       "the changes in the recovery file, if that save fails)."),
+        ST_OPT("--quit", ST_OPT_FLAG, &quit,
+               .help = "Exits once the replay is done and a full frame is on screen, after "
+                       "--screenshot and --save."),
+        ST_OPT("--recover", ST_OPT_FLAG, &recover,
+               .help = "Opens the newest recovery file of an earlier session without asking, "
+                       "unsaved; it saves to the map the file records, or to MAP or --save."),
+        ST_OPT("--brushes", ST_OPT_STR, &brush_dir, .arg = "DIR",
+               .dflt = "$STRATA_BRUSHES, else the brushes/ folder strata was built from",
+               .help = "The folder of brush presets (NAME.brush files) the panel offers."),
+        ST_OPT("--window", ST_OPT_SIZE, win, .lo = 1, .hi = 8192,
+               .help = "The window's width and height, in screen pixels."),
+        ST_OPT("--autosave", ST_OPT_FLOAT, &autosave_s, .lo = 0.0, .hi = 86400.0, .arg = "SECONDS",
+               .help = "How often unsaved changes are written to the recovery file, in seconds "
+                       "(also 5 seconds after each change settles, sooner for a shorter "
+                       "period); 0 for never. SIGINT and SIGTERM write them regardless."),
         ST_OPTS_SURFACE(&surface),
         ST_OPTS_LOAD(&load),
         ST_OPT_RAW_SIZE(&load),

@@ -124,14 +124,465 @@ static int parse_value(const st_opt *o, const char *v)
     }
 }
 
-int st_opts_parse(int argc, char **argv, const st_opt *opts, const char **positional)
+static const st_opt *find_opt(const st_opt *opts, const char *arg)
+{
+    for (const st_opt *p = opts; p && p->name; p++)
+        if (!strcmp(arg, p->name))
+            return p;
+    return NULL;
+}
+
+/* ---- help: what --help and the man page say, from the table ---- */
+
+const char *const st_cmd_backend_names[] = {"osmesa", "egl", NULL};
+
+/* A growing string; a failed allocation only cuts the help short. */
+typedef struct sbuf {
+    char *p;
+    size_t n, cap;
+} sbuf;
+
+static void sb_printf(sbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void sb_printf(sbuf *b, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int k = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    if (k < 0)
+        return;
+    if (b->n + (size_t)k + 1 > b->cap) {
+        size_t cap = (b->n + (size_t)k + 1) * 2;
+        char *grown = realloc(b->p, cap);
+        if (!grown)
+            return;
+        b->p = grown;
+        b->cap = cap;
+    }
+    va_start(ap, fmt);
+    vsnprintf(b->p + b->n, b->cap - b->n, fmt, ap);
+    va_end(ap);
+    b->n += (size_t)k;
+}
+
+static const char *sb_str(const sbuf *b) { return b->p ? b->p : ""; }
+
+static void sb_free(sbuf *b)
+{
+    free(b->p);
+    *b = (sbuf){0};
+}
+
+/* The groups of shared options, as the man page titles them. */
+static const struct {
+    const char *group, *title;
+} group_titles[] = {{"map", "Map options"}, {"gpu", "GPU options"}};
+
+static const char *group_title(const char *group)
+{
+    for (size_t i = 0; i < sizeof group_titles / sizeof group_titles[0]; i++)
+        if (!strcmp(group, group_titles[i].group))
+            return group_titles[i].title;
+    return group;
+}
+
+enum { MAX_GROUPS = 8 };
+static struct {
+    const st_cmd_doc *doc;
+    st_help_mode mode;
+    bool shown;
+    /* ST_HELP_MAN: each group's options described, the options seen (one
+     * name a line) and the commands that take them */
+    int ngroups;
+    struct {
+        const char *name;
+        sbuf text, seen, commands;
+    } groups[MAX_GROUPS];
+} help;
+
+void st_opts_help_for(const st_cmd_doc *doc, st_help_mode mode)
+{
+    help.doc = doc;
+    help.mode = mode;
+    help.shown = false;
+}
+
+bool st_opts_help_shown(void) { return help.shown; }
+
+/* A number as a user types it: 16384 and 1000000, not 16384 and 1e+06;
+ * 0.001; 1e+30. */
+static void fmt_num(char *buf, size_t n, double v)
+{
+    if (v > -1e15 && v < 1e15 && v == (double)(long long)v)
+        snprintf(buf, n, "%lld", (long long)v);
+    else
+        snprintf(buf, n, "%g", v);
+}
+
+/* The value's name: .arg, else one its type implies. */
+static void opt_arg(const st_opt *o, sbuf *b)
+{
+    if (o->arg) {
+        sb_printf(b, "%s", o->arg);
+        return;
+    }
+    switch (o->type) {
+    case ST_OPT_FLAG: return;
+    case ST_OPT_INT: sb_printf(b, "N"); return;
+    case ST_OPT_FLOAT: sb_printf(b, "X"); return;
+    case ST_OPT_SIZE: sb_printf(b, "WxH"); return;
+    case ST_OPT_VEC3: sb_printf(b, "%s", o->form ? o->form : "X,Y,Z"); return;
+    case ST_OPT_INTS: sb_printf(b, "N[,N...]"); return;
+    case ST_OPT_CHOICE:
+        for (int i = 0; o->choices && o->choices[i]; i++)
+            sb_printf(b, "%s%s", i ? "|" : "", o->choices[i]);
+        return;
+    default: sb_printf(b, "VALUE"); return;
+    }
+}
+
+/* The default as *out holds it at parse time; false when there is none to
+ * say (a flag, an unset string or size, a value outside the range, which
+ * means "unset"). */
+static bool opt_default(const st_opt *o, sbuf *b)
+{
+    if (o->dflt) {
+        sb_printf(b, "%s", o->dflt);
+        return o->dflt[0] != '\0';
+    }
+    if (!o->out)
+        return false;
+    char x[3][32];
+    switch (o->type) {
+    case ST_OPT_STR: {
+        const char *v = *(const char *const *)o->out;
+        if (v)
+            sb_printf(b, "%s", v);
+        return v != NULL;
+    }
+    case ST_OPT_INT: {
+        int v = *(const int *)o->out;
+        if (v < o->lo || v > o->hi)
+            return false;
+        sb_printf(b, "%d", v);
+        return true;
+    }
+    case ST_OPT_FLOAT: {
+        float v = *(const float *)o->out;
+        if (!(v >= o->lo && v <= o->hi))
+            return false;
+        fmt_num(x[0], sizeof x[0], v);
+        sb_printf(b, "%s", x[0]);
+        return true;
+    }
+    case ST_OPT_SIZE: {
+        const int *v = o->out;
+        if (v[0] < o->lo || v[0] > o->hi || v[1] < o->lo || v[1] > o->hi)
+            return false;
+        sb_printf(b, "%dx%d", v[0], v[1]);
+        return true;
+    }
+    case ST_OPT_VEC3: {
+        const float *v = o->out;
+        if (v[0] == 0.0f && v[1] == 0.0f && v[2] == 0.0f)
+            return false; /* unset: the command's own default goes in .dflt */
+        for (int i = 0; i < 3; i++)
+            fmt_num(x[i], sizeof x[i], v[i]);
+        sb_printf(b, "%s,%s,%s", x[0], x[1], x[2]);
+        return true;
+    }
+    case ST_OPT_INTS: {
+        const int *v = o->out;
+        int n = o->count ? *o->count : 0;
+        for (int i = 0; i < n && i < o->max; i++)
+            sb_printf(b, "%s%d", i ? "," : "", v[i]);
+        return n > 0;
+    }
+    case ST_OPT_CHOICE: {
+        int v = *(const int *)o->out, n = 0;
+        while (o->choices && o->choices[n])
+            n++;
+        if (v < 0 || v >= n)
+            return false;
+        sb_printf(b, "%s", o->choices[v]);
+        return true;
+    }
+    default: return false;
+    }
+}
+
+/* The option's help with its range and default after it. */
+static void opt_text(const st_opt *o, sbuf *b)
+{
+    const char *sep = o->help && o->help[0] ? " " : "";
+    char lo[32], hi[32];
+    fmt_num(lo, sizeof lo, o->lo);
+    fmt_num(hi, sizeof hi, o->hi);
+    if (o->help)
+        sb_printf(b, "%s", o->help);
+    if (o->choices) {
+        sb_printf(b, "%sOne of: ", sep);
+        for (int i = 0; o->choices[i]; i++)
+            sb_printf(b, "%s%s", i ? ", " : "", o->choices[i]);
+        sb_printf(b, ".");
+        sep = " ";
+    } else if (o->type == ST_OPT_INT || o->type == ST_OPT_FLOAT) {
+        sb_printf(b, "%sRange: %s..%s.", sep, lo, hi);
+        sep = " ";
+    } else if (o->type == ST_OPT_SIZE) {
+        sb_printf(b, "%sW and H in %s..%s.", sep, lo, hi);
+        sep = " ";
+    } else if (o->type == ST_OPT_INTS) {
+        sb_printf(b, "%sUp to %d values, each in %s..%s.", sep, o->max, lo, hi);
+        sep = " ";
+    }
+    sbuf d = {0};
+    if (opt_default(o, &d))
+        sb_printf(b, "%sDefault: %s.", sep, sb_str(&d));
+    sb_free(&d);
+}
+
+/* `text` filled to `width` columns, each line after `indent` spaces. */
+static void wrap(const char *text, int indent, int width)
+{
+    const char *p = text;
+    while (*p) {
+        while (*p == ' ')
+            p++;
+        if (!*p)
+            break;
+        /* the longest run of words that fits (one word at least) */
+        const char *end = p, *q = p;
+        int avail = width - indent;
+        while (*q) {
+            const char *w = q;
+            while (*w && *w != ' ')
+                w++;
+            if (end != p && w - p > avail)
+                break;
+            end = w;
+            q = w;
+            while (*q == ' ')
+                q++;
+            if (w - p > avail)
+                break;
+        }
+        printf("%*s%.*s\n", indent, "", (int)(end - p), p);
+        p = end;
+    }
+}
+
+/* Appends `s` for troff: backslashes as \e, every hyphen as \- (options and
+ * values are typed as they read), a leading dot or quote of a line guarded
+ * by \&, and in a quoted macro argument (`quoted`) a double quote as \(dq. */
+static void man_esc(sbuf *b, const char *s, bool quoted)
+{
+    bool line_start = true;
+    for (const char *p = s; *p; p++) {
+        if (line_start && (*p == '.' || *p == '\''))
+            sb_printf(b, "\\&");
+        line_start = *p == '\n';
+        if (*p == '\\')
+            sb_printf(b, "\\e");
+        else if (*p == '-')
+            sb_printf(b, "\\-");
+        else if (*p == '"' && quoted)
+            sb_printf(b, "\\(dq");
+        else
+            sb_printf(b, "%c", *p);
+    }
+}
+
+void st_man_text(const char *text)
+{
+    sbuf b = {0};
+    man_esc(&b, text, false);
+    fputs(sb_str(&b), stdout);
+    sb_free(&b);
+}
+
+/* The .TP entry of one option. */
+static void man_opt(const st_opt *o, sbuf *b)
+{
+    sbuf arg = {0}, text = {0};
+    opt_arg(o, &arg);
+    sb_printf(b, ".TP\n");
+    if (arg.n) {
+        sb_printf(b, ".BI \"");
+        man_esc(b, o->name, true);
+        sb_printf(b, " \" \"");
+        man_esc(b, sb_str(&arg), true);
+        sb_printf(b, "\"\n");
+    } else {
+        sb_printf(b, ".B \"");
+        man_esc(b, o->name, true);
+        sb_printf(b, "\"\n");
+    }
+    opt_text(o, &text);
+    man_esc(b, sb_str(&text), false);
+    if (text.n)
+        sb_printf(b, "\n");
+    sb_free(&arg);
+    sb_free(&text);
+}
+
+static bool has_line(const sbuf *b, const char *line)
+{
+    size_t n = strlen(line);
+    for (const char *p = sb_str(b); (p = strstr(p, line)); p++)
+        if ((p == b->p || p[-1] == '\n') && p[n] == '\n')
+            return true;
+    return false;
+}
+
+/* ST_HELP_MAN: a group option of the table, kept for st_opts_man_groups;
+ * returns the group's index (-1: no room). */
+static int man_keep(const st_opt *o)
+{
+    int g = 0;
+    while (g < help.ngroups && strcmp(help.groups[g].name, o->group))
+        g++;
+    if (g == help.ngroups) {
+        if (g == MAX_GROUPS)
+            return -1;
+        help.groups[help.ngroups++].name = o->group;
+    }
+    if (!has_line(&help.groups[g].seen, o->name)) {
+        sb_printf(&help.groups[g].seen, "%s\n", o->name);
+        man_opt(o, &help.groups[g].text);
+    }
+    if (help.doc && !has_line(&help.groups[g].commands, help.doc->name))
+        sb_printf(&help.groups[g].commands, "%s\n", help.doc->name);
+    return g;
+}
+
+static void print_man(const st_opt *opts)
+{
+    const st_cmd_doc *d = help.doc;
+    sbuf b = {0};
+    sb_printf(&b, ".SS \"strata ");
+    man_esc(&b, d->name, true);
+    sb_printf(&b, "\"\n.nf\n");
+    man_esc(&b, d->synopsis, false);
+    sb_printf(&b, "\n.fi\n.PP\n");
+    man_esc(&b, d->about, false);
+    sb_printf(&b, "\n");
+    /* the command's own options, then those of each group, by name */
+    bool grouped[MAX_GROUPS] = {false};
+    for (const st_opt *o = opts; o && o->name; o++) {
+        int g = o->group ? man_keep(o) : -1;
+        if (g >= 0)
+            grouped[g] = true;
+        else
+            man_opt(o, &b);
+    }
+    for (int g = 0; g < help.ngroups; g++) {
+        if (!grouped[g])
+            continue;
+        sb_printf(&b, ".PP\nIt also takes these \\fI%s\\fR (see OPTIONS):\n",
+                  group_title(help.groups[g].name));
+        int n = 0, k = 0;
+        for (const st_opt *o = opts; o->name; o++)
+            n += o->group && !strcmp(o->group, help.groups[g].name);
+        for (const st_opt *o = opts; o->name; o++) {
+            if (!o->group || strcmp(o->group, help.groups[g].name))
+                continue;
+            sbuf arg = {0};
+            opt_arg(o, &arg);
+            sb_printf(&b, ".BR \"");
+            man_esc(&b, o->name, true);
+            if (arg.n) {
+                sb_printf(&b, "\\ "); /* unbreakable */
+                man_esc(&b, sb_str(&arg), true);
+            }
+            sb_printf(&b, "\" \"%s\"\n", k == n - 1 ? "." : k == n - 2 ? " and" : ",");
+            sb_free(&arg);
+            k++;
+        }
+    }
+    fputs(sb_str(&b), stdout);
+    sb_free(&b);
+}
+
+void st_opts_man_groups(void)
+{
+    for (int g = 0; g < help.ngroups; g++) {
+        sbuf b = {0};
+        sb_printf(&b, ".SS \"%s\"\nTaken by", group_title(help.groups[g].name));
+        for (const char *c = sb_str(&help.groups[g].commands); *c;) {
+            const char *e = strchr(c, '\n');
+            sb_printf(&b, "%s strata ", c == help.groups[g].commands.p ? "" : ",");
+            sbuf name = {0};
+            sb_printf(&name, "%.*s", (int)(e - c), c);
+            man_esc(&b, sb_str(&name), false);
+            sb_free(&name);
+            c = e + 1;
+        }
+        sb_printf(&b, ".");
+        sb_printf(&b, "\n");
+        fputs(sb_str(&b), stdout);
+        fputs(sb_str(&help.groups[g].text), stdout);
+        sb_free(&b);
+        sb_free(&help.groups[g].text);
+        sb_free(&help.groups[g].seen);
+        sb_free(&help.groups[g].commands);
+    }
+    help.ngroups = 0;
+}
+
+static void print_help(const st_opt *opts)
+{
+    const st_cmd_doc *d = help.doc;
+    /* the synopsis, its continuation lines under its first */
+    for (const char *p = d->synopsis; *p;) {
+        const char *e = strchr(p, '\n');
+        int n = e ? (int)(e - p) : (int)strlen(p);
+        printf("%s%.*s\n", p == d->synopsis ? "usage: " : "       ", n, p);
+        p += n + (e != NULL);
+    }
+    printf("\n");
+    wrap(d->about, 0, 79);
+    printf("\noptions:\n");
+    for (const st_opt *o = opts; o && o->name; o++) {
+        sbuf arg = {0}, text = {0};
+        opt_arg(o, &arg);
+        printf("  %s%s%s\n", o->name, arg.n ? " " : "", sb_str(&arg));
+        opt_text(o, &text);
+        wrap(sb_str(&text), 6, 79);
+        sb_free(&arg);
+        sb_free(&text);
+    }
+    printf("  -h, --help\n      Prints this help.\n");
+}
+
+/* Whether argv asks for help: -h or --help where an option is expected
+ * (not as an option's value), and not an option of the table. */
+static bool wants_help(int argc, char **argv, const st_opt *opts)
 {
     for (int i = 0; i < argc; i++) {
+        const st_opt *o = find_opt(opts, argv[i]);
+        if (o)
+            i += o->type != ST_OPT_FLAG;
+        else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h"))
+            return true;
+    }
+    return false;
+}
+
+int st_opts_parse(int argc, char **argv, const st_opt *opts, const char **positional)
+{
+    if (help.doc && wants_help(argc, argv, opts)) {
+        if (help.mode == ST_HELP_MAN)
+            print_man(opts);
+        else
+            print_help(opts);
+        fflush(stdout);
+        help.shown = true;
+        return st_fail(ST_ERR_ARG, "--help: printed the help");
+    }
+    for (int i = 0; i < argc; i++) {
         const char *arg = argv[i];
-        const st_opt *o = NULL;
-        for (const st_opt *p = opts; p && p->name && !o; p++)
-            if (!strcmp(arg, p->name))
-                o = p;
+        const st_opt *o = find_opt(opts, arg);
         if (!o) {
             if (arg[0] != '-' && positional && !*positional) {
                 *positional = arg;
@@ -191,6 +642,8 @@ void st_cmd_notes_flush(bool print)
 
 int st_cmd_error(const char *cmd)
 {
+    if (help.shown) /* st_opts_parse printed the help: that was the command */
+        return 0;
     const char *d = st_error_detail();
     fprintf(stderr, "strata %s: %s\n", cmd, d[0] ? d : "failed");
     return 1;

@@ -37,14 +37,135 @@ check() { if eval "$1"; then pass=$((pass + 1)); else note_fail "$1"; fi; }
 # ---- global ----
 ok "$S" --help
 has 'strata new'
-# every command's --help is the usage too, and does nothing else
-for c in new info render sculpt export "bench scale"; do
-    ok "$S" $c --help
-    has "strata $c"
-    check '! grep -q "strata trace" out.txt' # that command's usage alone
+check '! grep -q "^  strata.*--channel" out.txt' # the overview's synopses, not the option lists
+ok "$S" -h
+has 'strata bench soak'
+
+# ---- help ----
+# Every command's --help (and -h): its synopsis, what it does, and exactly
+# the options of its table, each with its help; exit 0, on stdout, nothing
+# else done. The lists are the tables' (cli/, bench/, editor/editor.c).
+load="--depth-map --channel --normalize --raw-size"
+declare -A opts=(
+    [edit]="--replay --screenshot --save --quit --recover --brushes --window --autosave --surface $load --size"
+    [new]="--scene --size -o --depth"
+    [info]="$load --size"
+    [pyramid]="--reduce -o --surface $load --size --gpu --backend"
+    [trace]="--dir --start-height --grid --method --linear --binary --max-iter --compare --surface -o $load --size --gpu --backend"
+    [export]="--height --normals-x --normals-y --layers --normals --half --units --shader $load --size --surface --backend"
+    [sculpt]="--script --reduce --check --surface -o --pyramid-out --brushes --undo-cap $load --size --gpu --backend"
+    [render]="-o --method --size --camera --look-at --cost --light --view --surface --layer --level --linear --binary --four-channels --no-shadows $load --backend"
+    [bench]="--quick -o --backend"
+    [bench rebuild]="--size --radius -o --backend"
+    [bench methods]="--size -o --backend"
+    [bench views]="--size --sizes --image --quick -o --backend"
+    [bench frames]="--map --view --surface -o --backend"
+    [bench brushes]="--size --radius --seconds --brushes"
+    [bench scale]="--size -o --no-compression --decode --threads"
+    [bench soak]="--strokes --size --seed --backend"
+)
+# option_lines: the option names of the last --help, one a line
+option_lines() { sed -n 's/^  \(-[^ ]*\).*/\1/p' out.txt | grep -vx -- '-h,'; }
+for c in "${!opts[@]}"; do
+    for h in --help -h; do
+        ok "$S" $c $h
+        name=$c
+        [[ $c == edit ]] && name='\[edit\]'
+        has "^usage: strata $name( |$)"
+        check '[[ ! -s err.txt ]]'
+        # exactly the table's options, in its order, and -h, --help
+        if [[ "$(option_lines | tr '\n' ' ')" == "${opts[$c]} " ]]; then
+            pass=$((pass + 1))
+        else
+            note_fail "strata $c $h lists '$(option_lines | tr '\n' ' ')', not the table's '${opts[$c]}'"
+        fi
+        has '^  -h, --help$'
+    done
+    # every option of cli/ and bench/ says what it does (the editor's table
+    # is editor/editor.c's: its own options get their help there)
+    if [[ $c != edit ]]; then
+        bare=$(awk '/^  -/ { if (name != "") print name; name = $1; next }
+                    /^      [^ ]/ { name = "" } END { if (name != "") print name }' out.txt)
+        check '[[ -z "$bare" ]]' # an option without help: $bare
+    fi
+    check '! grep -q "strata trace" out.txt || [[ $c == trace ]]' # that command's help alone
 done
+# the commands that read no map say nothing of reading one
+for c in new bench "bench scale" "bench soak"; do
+    ok "$S" $c --help
+    check '! grep -qE -- "--(channel|normalize|depth-map|raw-size)" out.txt'
+    check '! grep -qi "imported" out.txt'
+done
+# ranges, choices and defaults come from the tables. about OPTION PATTERN:
+# the last --help's text of OPTION, on one line, matches
+about() {
+    local text
+    text=$(awk -v o="$1" '/^  -/ { on = $1 == o; next } on { printf "%s ", $0 }' out.txt |
+           tr -s ' ')
+    if grep -qE -- "$2" <<<"$text"; then pass=$((pass + 1)); else note_fail "$1's help lacks '$2': $text"; fi
+}
+ok "$S" new --help
+about --size 'The map.s width and height, in texels \(required\)\. W and H in 1\.\.16384\. $'
+about --scene 'One of: default, arches, weave, seams, single, empty, thin, random\. $'
+about --depth 'Range: 0\.001\.\.1000000\. Default: the larger side / 8\. $'
+about -o 'an \.exr file \(required\)\. $' # no default for an unset string
+ok "$S" render --help
+about --size 'W and H in 1\.\.8192\. Default: 512x512\.'
+about --camera 'Default: 35,35,1\.4\.'
+about --light 'Default: 160,35\.'
+about --method 'One of: maxmin, maxmin-paper, maxmin-naive, relief\. Default: maxmin\.'
+about --level 'Range: 0\.\.15\. Default: 1\.'
+about --no-shadows 'light\. $' # no default for a flag
+ok "$S" trace --help
+about --start-height 'Range: 0\.\.1\. Default: 1\.'
+about --max-iter 'Range: 1\.\.16777216\. Default: 8192\.'
+about --binary 'Range: 0\.\.64\. Default: 6\.'
+ok "$S" pyramid --help
+about --surface 'One of: smooth, columns\. Default: columns\.'
+about --backend 'One of: osmesa, egl\. Default: \$STRATA_GL, else osmesa\.'
+ok "$S" bench scale --help
+about --size 'Up to 8 values, each in 16\.\.16384\. Default: 1024,2048,4096,8192\.'
+about -o 'Default: bench\.'
+ok "$S" help sculpt # strata help CMD is CMD --help
+has '^usage: strata sculpt '
+about --undo-cap 'in MiB.*Range: 0\.\.1048576\. Default: 512\.'
+ok "$S" help bench frames
+has '^usage: strata bench frames '
+bad "$S" help frobnicate
+# --help anywhere an option may stand stops the command; as a value it is one
 ok "$S" new --scene default -h -o never.exr
 check '[[ ! -e never.exr ]]'
+ok "$S" new --size 8x8 --bogus --help -o never.exr
+check '[[ ! -e never.exr ]]'
+bad "$S" new --scene -h --size 8x8 -o never.exr
+errhas "unknown scene|'-h'"
+check '[[ ! -e never.exr ]]'
+# the man page: strata --man, checked in as docs/strata.1
+MAN="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/docs/strata.1"
+ok "$S" --man
+cp out.txt man.1
+if cmp -s man.1 "$MAN"; then
+    pass=$((pass + 1))
+else
+    note_fail "docs/strata.1 is out of date with the option tables: regenerate it with 'cmake --build BUILD --target man' (or 'strata --man > docs/strata.1') and commit it"
+fi
+ok "$S" help --man
+check 'cmp -s out.txt man.1'
+has '^\.TH STRATA 1 '
+for sec in NAME SYNOPSIS DESCRIPTION COMMANDS OPTIONS ENVIRONMENT FILES "SEE ALSO"; do
+    check "grep -qx '.SH $sec' man.1"
+done
+# each command's section names every option of its table
+for c in "${!opts[@]}"; do
+    sed -n "/^\.SS \"strata $c\"\$/,/^\.S[SH] /p" man.1 | sed 's/\\-/-/g' >sec.txt
+    check '[[ -s sec.txt ]]' # a section for strata $c
+    for o in ${opts[$c]}; do
+        check "grep -qE -- '^\.B[IR]? \"$o[ \"\\\\]' sec.txt" # strata $c's $o
+    done
+done
+if command -v groff >/dev/null; then
+    check '[[ -z "$(groff -ww -z -man man.1 2>&1)" ]]' # renders without a warning
+fi
 # with no display, the editor renders its scene headlessly and says where
 ok env -u DISPLAY -u WAYLAND_DISPLAY "$S" --quit
 has 'no display: rendered the map headlessly to strata-view.png'
