@@ -107,7 +107,8 @@ int st_cmd_sculpt(int argc, char **argv)
                "undo %zu, redo %zu\n",
                s->strokes, s->dabs, s->dirty_tiles, s->texels_reduced, s->gaps_closed, s->undos,
                s->redos);
-        printf("undo history: %d steps", st_history_undo_count(st_doc_history(d)));
+        int steps = st_history_undo_count(st_doc_history(d));
+        printf("undo history: %d step%s", steps, steps == 1 ? "" : "s");
         if (st_history_redo_count(st_doc_history(d)))
             printf(" and %d to redo", st_history_redo_count(st_doc_history(d)));
         printf(", %.2f MiB", (double)st_history_bytes(st_doc_history(d)) / (1 << 20));

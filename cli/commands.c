@@ -8,6 +8,7 @@
 #include "bench.h"
 #include "commands.h"
 #include "edit.h"
+#include "parse.h"
 #include "progress.h"
 
 /* Every command's synopsis and what it does: with its option table, what
@@ -391,6 +392,17 @@ int st_cli_main(int argc, char **argv)
     }
     if (!fn) {
         fprintf(stderr, "strata: unknown command '%s' (try 'strata --help')\n", argv[1]);
+        return 1;
+    }
+    /* the memory knob, where it is set, is a number of MiB: one that is not
+     * would be ignored by every check it is meant for */
+    const char *cap = getenv("STRATA_MEMORY_FREE_MIB");
+    long mib;
+    if (cap && !st_parse_int_in(cap, 0, 1L << 40, &mib)) {
+        fprintf(stderr,
+                "strata: STRATA_MEMORY_FREE_MIB='%s' is not a whole number of MiB "
+                "(as 4096)\n",
+                cap);
         return 1;
     }
     /* strata CMD --help: the command's st_opts_parse prints its help */

@@ -152,16 +152,22 @@ int st_brush_parse(const char *text, const char *name, const char *dir, st_brush
                 continue;
             }
             bool ok = true;
+            const char *range = ""; /* what the key takes, for the error */
             if (is_kind) {
             } else if (!strcmp(key, "radius")) {
+                range = " (texels, over 0 and at most " ST_BRUSH_MAX_RADIUS_TEXT ")";
                 ok = st_parse_float_in(val, 0.0f, ST_BRUSH_MAX_RADIUS, true, &b.radius);
             } else if (!strcmp(key, "strength")) {
+                range = " (0..1)";
                 ok = st_parse_float_in(val, 0.0f, 1.0f, false, &b.strength);
             } else if (!strcmp(key, "height")) {
+                range = " (0..1)";
                 ok = st_parse_float_in(val, 0.0f, 1.0f, false, &b.height);
             } else if (!strcmp(key, "spacing")) {
+                range = " (a share of the radius, over 0 and at most 100)";
                 ok = st_parse_float_in(val, 0.0f, 100.0f, true, &b.spacing);
             } else if (!strcmp(key, "falloff")) {
+                range = " (smooth, linear, constant or gaussian)";
                 ok = false;
                 for (int i = 0; i < 4; i++)
                     if (!strcmp(val, falloff_names[i])) {
@@ -169,9 +175,11 @@ int st_brush_parse(const char *text, const char *name, const char *dir, st_brush
                         ok = true;
                     }
             } else if (!strcmp(key, "shape")) {
+                range = " (sphere or box)";
                 ok = !strcmp(val, "sphere") || !strcmp(val, "box");
                 b.shape = !strcmp(val, "box") ? ST_SHAPE_BOX : ST_SHAPE_SPHERE;
             } else if (!strcmp(key, "layer")) {
+                range = " (auto or 0..3)";
                 ok = !strcmp(val, "auto") || (val[0] >= '0' && val[0] <= '3' && !val[1]);
                 b.layer = !strcmp(val, "auto") ? ST_LAYER_AUTO : val[0] - '0';
             } else if (!strcmp(key, "tip")) {
@@ -181,7 +189,8 @@ int st_brush_parse(const char *text, const char *name, const char *dir, st_brush
                 return st_fail(ST_ERR_FORMAT, "%s: unknown key '%s'", where, key);
             }
             if (!ok)
-                return st_fail(ST_ERR_FORMAT, "%s: bad value '%s' for %s", where, val, key);
+                return st_fail(ST_ERR_FORMAT, "%s: bad value '%s' for %s%s", where, val, key,
+                               range);
         }
         if (pass == 0 && !have_kind)
             return st_fail(ST_ERR_FORMAT, "%s: missing 'kind = ...'", name);

@@ -57,6 +57,7 @@ typedef enum st_shape { ST_SHAPE_SPHERE = 0, ST_SHAPE_BOX } st_shape;
 
 #define ST_LAYER_AUTO (-1)
 #define ST_BRUSH_MAX_RADIUS 4096.0f
+#define ST_BRUSH_MAX_RADIUS_TEXT "4096"
 
 typedef struct st_tip {
     int w, h;

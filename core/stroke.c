@@ -149,16 +149,20 @@ static int parse_stroke(char *rest, int line, const st_presets *presets, st_scri
         if (!eq)
             return st_fail(ST_ERR_FORMAT, "line %d: expected key=value, got '%s'", line, kv);
         *eq = '\0';
-        const char *k = kv, *v = eq + 1;
+        const char *k = kv, *v = eq + 1, *range = "";
         bool ok;
         if (!strcmp(k, "layer")) {
+            range = "auto or 0..3";
             ok = !strcmp(v, "auto") || (v[0] >= '0' && v[0] <= '3' && !v[1]);
             c->layer = !strcmp(v, "auto") ? 0 : v[0] - '0';
         } else if (!strcmp(k, "radius")) {
+            range = "texels, over 0 and at most " ST_BRUSH_MAX_RADIUS_TEXT;
             ok = st_parse_float_in(v, 0.0f, ST_BRUSH_MAX_RADIUS, true, &c->brush.radius);
         } else if (!strcmp(k, "strength")) {
+            range = "0..1";
             ok = st_parse_float_in(v, 0.0f, 1.0f, false, &c->brush.strength);
         } else if (!strcmp(k, "height")) {
+            range = "0..1";
             ok = st_parse_float_in(v, 0.0f, 1.0f, false, &c->brush.height);
         } else {
             return st_fail(ST_ERR_FORMAT,
@@ -166,7 +170,7 @@ static int parse_stroke(char *rest, int line, const st_presets *presets, st_scri
                            line, k);
         }
         if (!ok)
-            return st_fail(ST_ERR_FORMAT, "line %d: bad value '%s' for %s", line, v, k);
+            return st_fail(ST_ERR_FORMAT, "line %d: bad value '%s' for %s (%s)", line, v, k, range);
     }
     int cap = 0;
     char *p;

@@ -689,6 +689,8 @@ int st_cmd_edit(int argc, char **argv)
             rc = headless_view(cmd, s->doc, (st_surface)surface, shot);
         if (!rc && save_to && st_map_save(save_to, st_doc_map(s->doc)))
             rc = st_cmd_error(cmd);
+        else if (!rc && save_to)
+            printf("strata edit: saved %s\n", save_to); /* as a session's save says */
         goto end;
     }
     if (!recover)

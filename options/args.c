@@ -1,6 +1,7 @@
 #include "args.h"
 
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -580,6 +581,10 @@ int st_opts_parse(int argc, char **argv, const st_opt *opts, const char **positi
         help.shown = true;
         return st_fail(ST_ERR_ARG, "--help: printed the help");
     }
+    /* the value each option took, by its index in the table: one that
+     * takes a value takes one, so a second is refused, not dropped */
+    enum { MOST = 128 };
+    const char *took[MOST] = {NULL};
     for (int i = 0; i < argc; i++) {
         const char *arg = argv[i];
         const st_opt *o = find_opt(opts, arg);
@@ -598,6 +603,12 @@ int st_opts_parse(int argc, char **argv, const st_opt *opts, const char **positi
         }
         if (i + 1 >= argc)
             return st_fail(ST_ERR_ARG, "%s needs a value", arg);
+        ptrdiff_t k = o - opts;
+        if (k < MOST && took[k])
+            return st_fail(ST_ERR_ARG, "%s given twice ('%s', then '%s'): it takes one value", arg,
+                           took[k], argv[i + 1]);
+        if (k < MOST)
+            took[k] = argv[i + 1];
         int rc = parse_value(o, argv[++i]);
         if (rc)
             return rc;

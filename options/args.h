@@ -113,8 +113,9 @@ extern const char *const st_cmd_backend_names[];
 
 /* Parses argv[0 .. argc) against `opts`, terminated by an entry whose name
  * is NULL. A bare argument (not starting with '-') goes to *positional
- * when it is not NULL and still unset; any other is an error. An option may
- * repeat: the last value holds. Errors: ST_ERR_ARG. */
+ * when it is not NULL and still unset; any other is an error. An option
+ * that takes a value takes it once ("-o given twice" is an error); a flag
+ * may repeat. Errors: ST_ERR_ARG. */
 int st_opts_parse(int argc, char **argv, const st_opt *opts, const char **positional);
 
 /* What --help says about a command beside its options. */

@@ -189,6 +189,16 @@ bad "$S" new --scene default --size 8x8 -o x.png
 bad "$S" new --scene default --size 8x8 -o no/such/dir/x.exr
 bad "$S" new --scene default --size 8x8 -o x.exr --bogus
 bad "$S" new --scene default --size
+# an option that takes one value, given twice, is refused, not half-dropped
+bad "$S" new --scene default --size 8x8 -o x.exr -o y.exr
+errhas '-o given twice'
+check '[[ ! -e x.exr && ! -e y.exr ]]'
+bad "$S" export doc.exr --height a.png --height b.tga
+errhas '--height given twice'
+# the memory knob, where it is set, is a number of MiB
+bad env STRATA_MEMORY_FREE_MIB=2G "$S" info doc.exr
+errhas "STRATA_MEMORY_FREE_MIB='2G'"
+ok env STRATA_MEMORY_FREE_MIB=4096 "$S" info doc.exr
 check '[[ ! -e x.exr ]]'
 
 # ---- info ----
@@ -626,6 +636,17 @@ stroke smooth : 10,10 50,30
 stroke set height=0.9 layer=2 : 33,22
 undo
 STROKES
+# a bad value says what the key takes; one step is "1 step"
+echo "stroke raise strength=2 : 10,10" >strong.strokes
+bad "$S" sculpt seams.exr --script strong.strokes -o x.exr
+errhas "bad value '2' for strength \(0\.\.1\)"
+echo "stroke raise radius=4 : 10,10" >one.strokes
+ok "$S" sculpt seams.exr --script one.strokes -o one-step.exr
+has '^undo history: 1 step, '
+# a headless editor's --save says so, as the window's does
+env -u DISPLAY -u WAYLAND_DISPLAY "$S" edit seams.exr --replay one.strokes --save edited.exr --quit \
+    >out.txt 2>err.txt
+check '[[ $? -eq 0 ]] && grep -q "saved edited.exr" out.txt && "$X" same edited.exr one-step.exr'
 ok "$S" sculpt seams.exr --script good.strokes --check -o sculpted.exr --pyramid-out spyr
 has '^strokes 5, dabs [0-9]+, dirty tiles [0-9]+, texels reduced [0-9]+, gaps closed [0-9]+, undo 2, redo 1$'
 has 'check: the incremental columns gap pyramid equalled a full rebuild'
