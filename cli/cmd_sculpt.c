@@ -83,8 +83,24 @@ int st_cmd_sculpt(int argc, char **argv)
         if (!rc)
             rc = st_gpu_doc_create(g, d, &gd);
     }
-    if (!rc)
+    if (!rc) {
+        /* a stroke whose points all lie off the map is most likely a script
+         * for another size: said, though its dabs may still reach in */
+        const st_map *dm = st_doc_map(d);
+        for (int i = 0; i < script.n; i++) {
+            const st_script_cmd *c = &script.cmds[i];
+            bool inside = c->op != ST_OP_STROKE;
+            for (int k = 0; k < c->npts && !inside; k++)
+                inside = c->pts[2 * k] >= 0.0f && c->pts[2 * k] <= (float)dm->w &&
+                         c->pts[2 * k + 1] >= 0.0f && c->pts[2 * k + 1] <= (float)dm->h;
+            if (!inside)
+                st_cmd_note(cmd, "warning",
+                            "%s: line %d: every point of the stroke lies outside "
+                            "the %dx%d map",
+                            script_path, c->line, dm->w, dm->h);
+        }
         rc = st_doc_run_script(d, &script, check);
+    }
     if (!rc)
         rc = st_map_save(outp, st_doc_map(d));
     if (!rc && pyr_dir) {

@@ -59,6 +59,8 @@ typedef struct editor {
     bool typing;          /* the typed path is up: open, or save as (typing_save) */
     bool typing_save;
     bool typing_size;     /* the size of a map to create (the file asked for is not there) */
+    bool stroke_waits;    /* the left button went down off the map: the stroke begins where
+                           * the drag meets it */
     float overlay_top;    /* where the panel's message covers its rows (no clicks below), or 0 */
     char typed[1024];
     bool typed_given;     /* typed holds the name offered (save as), which the

@@ -256,6 +256,22 @@ static void on_scroll(GLFWwindow *w, double dx, double dy)
         e->rp.dist = fminf(fmaxf(e->rp.dist * powf(0.9f, (float)dy), 0.1f), 20.0f);
 }
 
+/* A stroke begun at map point p over `surface`, as the left button paints. */
+static void begin_stroke(editor *e, const float p[3], int surface)
+{
+    st_brush b = current_brush(e);
+    int rc = st_doc_stroke_begin(e->s.doc, &b, e->layer == ST_LAYER_AUTO ? surface : e->layer);
+    if (rc) {
+        st_session_stroke_done(&e->s, rc, 0);
+        return;
+    }
+    st_doc_stroke_point(e->s.doc, p[0], p[1]);
+    e->painting = true;
+    if (e->dab_t == 0.0)
+        e->dab_t = st_seconds();
+    e->s.dirty = true;
+}
+
 static void on_button(GLFWwindow *w, int button, int action, int mods)
 {
     editor *e = glfwGetWindowUserPointer(w);
@@ -270,21 +286,14 @@ static void on_button(GLFWwindow *w, int button, int action, int mods)
         if (action == GLFW_PRESS && e->last_x > PANEL_W && !e->typing_size) {
             float p[3];
             int surface;
-            if (pick(e, e->last_x, e->last_y, true, p, &surface)) {
-                st_brush b = current_brush(e);
-                int rc = st_doc_stroke_begin(e->s.doc, &b,
-                                             e->layer == ST_LAYER_AUTO ? surface : e->layer);
-                if (rc) {
-                    st_session_stroke_done(&e->s, rc, 0);
-                    return;
-                }
-                st_doc_stroke_point(e->s.doc, p[0], p[1]);
-                e->painting = true;
-                if (e->dab_t == 0.0)
-                    e->dab_t = st_seconds();
-                e->s.dirty = true;
-            }
-        } else if (action == GLFW_RELEASE && e->painting) {
+            if (pick(e, e->last_x, e->last_y, true, p, &surface))
+                begin_stroke(e, p, surface);
+            else
+                e->stroke_waits = true; /* pressed off the map: it paints where it enters */
+        } else if (action == GLFW_RELEASE) {
+            e->stroke_waits = false;
+        }
+        if (action == GLFW_RELEASE && e->painting) {
             size_t dropped = 0;
             int rc = st_doc_stroke_end(e->s.doc, &dropped);
             st_session_stroke_done(&e->s, rc, dropped);
@@ -315,12 +324,16 @@ static void on_cursor(GLFWwindow *w, double x, double y)
     /* while the texels are still coming back between frames, the cursor
      * shows no ring rather than wait for the rest of them (a click does) */
     bool coming = !e->filled && st_doc_texels_away(e->s.doc);
-    if (x > PANEL_W && !coming && !e->typing_size && pick(e, x, y, e->painting, p, &surface)) {
+    if (x > PANEL_W && !coming && !e->typing_size &&
+        pick(e, x, y, e->painting || e->stroke_waits, p, &surface)) {
         e->cursor[0] = p[0];
         e->cursor[1] = p[1];
         e->cursor[2] = p[2];
         e->cursor[3] = e->radius;
-        if (e->painting) {
+        if (e->stroke_waits) {
+            e->stroke_waits = false;
+            begin_stroke(e, p, surface);
+        } else if (e->painting) {
             st_doc_stroke_point(e->s.doc, p[0], p[1]);
             if (e->dab_t == 0.0)
                 e->dab_t = st_seconds();

@@ -640,6 +640,10 @@ STROKES
 echo "stroke raise strength=2 : 10,10" >strong.strokes
 bad "$S" sculpt seams.exr --script strong.strokes -o x.exr
 errhas "bad value '2' for strength \(0\.\.1\)"
+# a stroke with every point off the map warns (a script for another size)
+echo "stroke raise radius=4 : -20,10 -5,10" >off.strokes
+ok "$S" sculpt seams.exr --script off.strokes -o off.exr
+errhas 'warning: off.strokes: line 1: every point of the stroke lies outside the 67x45 map'
 echo "stroke raise radius=4 : 10,10" >one.strokes
 ok "$S" sculpt seams.exr --script one.strokes -o one-step.exr
 has '^undo history: 1 step, '

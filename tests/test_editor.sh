@@ -651,6 +651,19 @@ ZEN
     kill -KILL $ed_pid; wait $ed_pid
     check '[[ -s "$STRATA_RECOVERY" ]] && ! "$X" same "$STRATA_RECOVERY" d.exr'
     rm -f "$STRATA_RECOVERY"
+    # a drag that starts off the map (in the sky above it) paints where it
+    # enters the map
+    cp d.exr sky.exr
+    check 'session sky.exr STRATA_DIALOG=none'
+    sleep 1
+    xdotool mousemove --window "$wid" 700 30 mousedown 1
+    for y in 100 200 300 400 450 470; do xdotool mousemove --window "$wid" 700 $y; sleep 0.05; done
+    xdotool mouseup 1
+    check 'title_ends "sky.exr \*$"'
+    xdotool key ctrl+s
+    check 'wait_for "saved sky.exr" ed.txt'
+    kill -TERM $ed_pid; wait $ed_pid
+    check '! cmp -s sky.exr d.exr'
 else
     note_fail "xdotool is missing (scripts/setup.sh installs it)"
 fi
