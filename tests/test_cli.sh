@@ -540,6 +540,15 @@ ok "$S" export doc.exr --shader glsl engc --surface columns --height engc-h.exr
 # the column model computes its normals where rays hit: no normal maps to bind
 check '[[ -s engc/strata_atlas.exr && ! -e engc/strata_nx.exr && ! -e engc/strata_leaf.exr && -s engc-h.exr ]]'
 check '! grep -q "u_nx" engc/strata_relief.uniforms engc/strata_relief.frag'
+# a file of the export's names that no export wrote is never replaced (nor
+# is anything else written then); what an export wrote, the next replaces
+mkdir -p engu && echo "my notes" >engu/README.md
+bad "$S" export doc.exr --shader glsl engu --height engu-h.exr
+errhas "engu/README.md' is there and no export wrote it"
+check '[[ $(cat engu/README.md) == "my notes" && ! -e engu/strata_atlas.exr && ! -e engu-h.exr ]]'
+ok "$S" export doc.exr --shader glsl eng --surface columns
+ok "$S" export doc.exr --shader glsl eng
+check 'grep -qx "README.md" eng/strata_export.list'
 bad "$S" export doc.exr --shader hlsl eng
 bad "$S" export doc.exr --shader glsl
 bad "$S" export doc.exr --shader glsl eng --shader glsl eng2

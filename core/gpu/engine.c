@@ -186,9 +186,45 @@ static void readme(text *t, const st_gpu_pyramid *p, const st_map *m, bool smoot
         (double)ST_CAMERA_HALF_FOV_DEG);
 }
 
-const char *const st_gpu_export_glsl_files[] = {"strata_atlas.exr",   "strata_leaf.exr",
-                                                "strata_relief.vert", "strata_relief.frag",
-                                                "strata_relief.uniforms", "README.md", NULL};
+const char *const st_gpu_export_glsl_files[] = {
+    "strata_atlas.exr",       "strata_leaf.exr", "strata_relief.vert", "strata_relief.frag",
+    "strata_relief.uniforms", "README.md",       ST_EXPORT_MANIFEST,   NULL};
+
+/* Whether DIR/name was written by an export before: DIR's manifest (the
+ * files an export wrote, a line each) names it. */
+static bool exported_before(const char *dir, const char *name)
+{
+    char path[4200], line[256];
+    snprintf(path, sizeof path, "%s/%s", dir, ST_EXPORT_MANIFEST);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return false;
+    bool found = false;
+    while (!found && fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\n")] = '\0';
+        found = !strcmp(line, name);
+    }
+    fclose(f);
+    return found;
+}
+
+/* Refuses a folder that holds a file of an export's name that no export
+ * wrote (a README.md of the user's, say): nothing of it is replaced. */
+static int dir_free_for_export(const char *dir)
+{
+    for (int i = 0; st_gpu_export_glsl_files[i]; i++) {
+        const char *name = st_gpu_export_glsl_files[i];
+        char path[4200];
+        struct stat sb;
+        snprintf(path, sizeof path, "%s/%s", dir, name);
+        if (strcmp(name, ST_EXPORT_MANIFEST) && stat(path, &sb) == 0 && !exported_before(dir, name))
+            return st_fail(ST_ERR_IO,
+                           "'%s' is there and no export wrote it: export into "
+                           "another folder, or move it",
+                           path);
+    }
+    return ST_OK;
+}
 
 int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir)
 {
@@ -211,6 +247,8 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     /* the folder is made once the textures are known to fit, and goes
      * again, with what was written in it, when the export fails */
     bool made_dir = false;
+    if (!rc)
+        rc = dir_free_for_export(dir);
     if (!rc && mkdir(dir, 0777) == 0)
         made_dir = true;
     else if (!rc && errno != EEXIST)
@@ -255,6 +293,16 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     for (int i = 0; i < 4 && !rc; i++) {
         snprintf(file, sizeof file, "%s/%s", dir, names[i]);
         rc = st_text_write(file, texts[i]);
+    }
+    /* the names the exports own here, so that the next may replace them
+     * (strata_leaf.exr too, which a columns export leaves as it was) */
+    if (!rc) {
+        text list = {0};
+        for (int i = 0; st_gpu_export_glsl_files[i + 1]; i++)
+            say(&list, "%s\n", st_gpu_export_glsl_files[i]);
+        snprintf(file, sizeof file, "%s/%s", dir, ST_EXPORT_MANIFEST);
+        rc = list.failed ? st_fail(ST_ERR_NOMEM, "out of memory") : st_text_write(file, list.s);
+        free(list.s);
     }
     if (rc && made_dir) {
         for (int i = 0; st_gpu_export_glsl_files[i]; i++) {

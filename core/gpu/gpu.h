@@ -414,7 +414,10 @@ int st_frame_prepare(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
  * them; DIR is created when missing. Errors: ST_ERR_IO, ST_ERR_LIMIT (no
  * atlas fits this GPU), ST_ERR_NOMEM, ST_ERR_UNSUPPORTED. */
 int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir);
-/* The names of the files st_gpu_export_glsl may write in DIR, NULL last. */
+/* The names of the files st_gpu_export_glsl may write in DIR, NULL last.
+ * It writes DIR/ST_EXPORT_MANIFEST too, the names it wrote, and never
+ * replaces a file of those names that no export wrote (ST_ERR_IO). */
+#define ST_EXPORT_MANIFEST "strata_export.list"
 extern const char *const st_gpu_export_glsl_files[];
 
 #endif
