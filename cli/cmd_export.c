@@ -250,6 +250,14 @@ int st_cmd_export(int argc, char **argv)
         if (!rc) {
             warn_precision(cmd, hfile, half, largest);
             printf("wrote %s\n", hfile);
+            char eb[8];
+            const char *ext = st_path_ext(hfile, eb);
+            /* RAW16 holds no size: a square one reads back by its length */
+            if (m->w != m->h && (!strcmp(ext, "r16") || !strcmp(ext, "raw")))
+                st_cmd_note(cmd, "note",
+                            "'%s' is %dx%d, which RAW16 does not record: read it "
+                            "back with --raw-size %dx%d",
+                            hfile, m->w, m->h, m->w, m->h);
         }
         if (!rc && dropped)
             st_cmd_note(cmd, "note", "'%s' holds one height per texel, the top surface; %zu "

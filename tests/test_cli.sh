@@ -531,6 +531,14 @@ ok "$S" export nothing.exr --layers none
 has 'the map is empty'
 # a failure says one line, even after an import's note
 bad "$S" export seams16.png --height x.exr --units source
+# a RAW16 height that is not square says the --raw-size that reads it back
+ok "$S" new --scene default --size 40x20 -o ns.exr
+ok "$S" export ns.exr --height ns.r16
+errhas "note: 'ns.r16' is 40x20, which RAW16 does not record: read it back with --raw-size 40x20"
+ok "$S" info ns.r16 --raw-size 40x20
+has 'size: 40x20'
+ok "$S" export one.exr --height one.r16
+check '! grep -q "raw-size" err.txt'
 # the engine export: shader, textures, uniforms, README
 ok "$S" export doc.exr --shader glsl eng
 has 'wrote the smooth relief shader'
