@@ -53,7 +53,8 @@ int st_cmd_render(int argc, char **argv)
                                         NULL}; /* st_view order */
     const st_opt opts[] = {
         ST_OPT("-o", ST_OPT_STR, &outp, .arg = "PNG",
-               .help = "The image to write, a .png (RGB, 8 bits a channel; required)."),
+               .help = "The image to write, a .png (RGBA, 8 bits a channel, the alpha 255 on "
+                       "relief, 128 on the floor and 0 elsewhere; required)."),
         ST_OPT("--method", ST_OPT_CHOICE, &method, .choices = methods, .arg = "M",
                .help = "The search of every camera and shadow ray: maxmin (the interval test on "
                        "the gap pyramid: exact, fewest iterations), maxmin-paper (the paper's), "
@@ -219,7 +220,7 @@ int st_cmd_render(int argc, char **argv)
         st_progress_end(!rc);
     }
     if (!rc)
-        rc = st_png_write_rgb8(outp, rp.width, rp.height, px, false);
+        rc = st_png_write_rgba8(outp, rp.width, rp.height, px, false);
     if (!rc) {
         size_t hits = 0, floor = 0; /* alpha 255 on solid, 128 on the floor */
         for (size_t i = 0; i < (size_t)rp.width * rp.height; i++) {

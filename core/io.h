@@ -151,6 +151,9 @@ int st_tga_write(const char *path, const st_image *img);
  * `bottom_up`, as GL reads them) as an RGB PNG: renders and screenshots.
  * Errors: ST_ERR_IO, ST_ERR_NOMEM. */
 int st_png_write_rgb8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up);
+/* The same as an RGBA PNG, alpha kept: `render`'s images (255 on relief,
+ * 128 on the floor, 0 elsewhere). */
+int st_png_write_rgba8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up);
 
 /* ---- maps ---- */
 

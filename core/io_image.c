@@ -400,17 +400,29 @@ int st_tga_write(const char *path, const st_image *img)
     return rc;
 }
 
-int st_png_write_rgb8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up)
+/* RGBA pixels as a PNG of `comp` channels (3: RGB, 4: RGBA), top row first. */
+static int png_write8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up,
+                      int comp)
 {
-    unsigned char *rgb = st_malloc((size_t)w * (size_t)h * 3);
-    if (!rgb)
+    unsigned char *out = st_malloc((size_t)w * (size_t)h * (size_t)comp);
+    if (!out)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     for (int y = 0; y < h; y++) {
         const unsigned char *src = rgba + (size_t)(bottom_up ? h - 1 - y : y) * (size_t)w * 4;
         for (int x = 0; x < w; x++)
-            memcpy(rgb + ((size_t)y * w + x) * 3, src + (size_t)x * 4, 3);
+            memcpy(out + ((size_t)y * w + x) * (size_t)comp, src + (size_t)x * 4, (size_t)comp);
     }
-    int rc = stb_write8(path, w, h, 3, rgb, false);
-    free(rgb);
+    int rc = stb_write8(path, w, h, comp, out, false);
+    free(out);
     return rc;
+}
+
+int st_png_write_rgb8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up)
+{
+    return png_write8(path, w, h, rgba, bottom_up, 3);
+}
+
+int st_png_write_rgba8(const char *path, int w, int h, const unsigned char *rgba, bool bottom_up)
+{
+    return png_write8(path, w, h, rgba, bottom_up, 4);
 }

@@ -155,6 +155,19 @@ int main(int argc, char **argv)
         printf("%zu\n", count);
         return 0;
     }
+    if (argc == 3 && !strcmp(argv[1], "pngalpha")) { /* pixels of alpha 255, 128, 0, other */
+        st_image a;
+        if (st_stb_read(argv[2], &a))
+            return fprintf(stderr, "exrtool: %s\n", st_error_detail()), 1;
+        size_t n[4] = {0};
+        for (size_t i = 0; i < (size_t)a.w * a.h; i++) {
+            int v = a.nch == 4 ? (int)(a.px[i * 4 + 3] * 255.0f + 0.5f) : -1;
+            n[v == 255 ? 0 : v == 128 ? 1 : v == 0 ? 2 : 3]++;
+        }
+        st_image_free(&a);
+        printf("%zu %zu %zu %zu\n", n[0], n[1], n[2], n[3]);
+        return 0;
+    }
     if ((argc == 4 || argc == 5) && !strcmp(argv[1], "same"))
         return same(argv[2], argv[3], argc == 5 && !strcmp(argv[4], "half"));
     if (argc >= 3 && (!strcmp(argv[1], "nan") || !strcmp(argv[1], "huge"))) {

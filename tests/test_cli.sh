@@ -602,6 +602,13 @@ ok "$S" trace void.exr --dir 0.3,0.2,-1 --grid 8x8 -o void-hits.exr
 has '0 hits'
 
 # ---- render ----
+# the PNG's alpha: 255 on relief, 128 on the floor, 0 elsewhere, in the
+# shares the render says
+ok "$S" new --scene random --size 64x64 -o rnd.exr
+ok "$S" render rnd.exr -o rnd.png --size 64x48
+read -r a_solid a_floor a_sky a_other <<<"$("$X" pngalpha rnd.png)"
+check '[[ $a_solid -gt 0 && $a_floor -gt 0 && $a_sky -gt 0 && $a_other -eq 0 ]]'
+has "$(awk -v s="$a_solid" -v f="$a_floor" 'BEGIN { printf "%.1f%% of pixels on solid, %.1f%% on the floor", 100 * s / 3072, 100 * f / 3072 }')"
 ok "$S" render doc.exr -o shot.png --size 64x48
 has 'wrote shot.png: 64x48, method maxmin'
 check '[[ $(head -c 8 shot.png | od -An -tx1 | tr -d " ") == 89504e470d0a1a0a ]]'
