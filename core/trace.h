@@ -10,12 +10,13 @@
  * hits where it starts); the ray misses when it leaves the volume first,
  * through h = 0, h = 1 or a side.
  *
- * Every method but exact searches the pyramid whatever the direction: a node
- * is skipped when the ray's heights over the node's footprint miss the
- * node's solid bounds, whether the ray descends, rises or stays level (the
- * paper's methods advance to the nearest height ahead of the ray, below it
- * or above it). Relief spreads its N samples over the ray's path to the
- * floor or the top (a level ray: to the map's edge).
+ * The pyramid methods (maxmin and the paper's two) search it whatever the
+ * direction: a node is skipped when the ray's heights over the node's
+ * footprint miss the node's solid bounds, whether the ray descends, rises
+ * or stays level (the paper's methods advance to the nearest height ahead
+ * of the ray, below it or above it). Relief uses no pyramid: it spreads its
+ * N samples over the ray's path to the floor or the top (a level ray: to
+ * the map's edge).
  *
  * Methods:
  *   ST_METHOD_EXACT         the reference, in double: a texel-by-texel walk
