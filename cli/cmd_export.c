@@ -250,6 +250,12 @@ int st_cmd_export(int argc, char **argv)
         if (!rc) {
             warn_precision(cmd, hfile, half, largest);
             printf("wrote %s\n", hfile);
+            double rounded = units == 1 ? st_units_rounding(m, hfile) : 0.0;
+            if (rounded > 0.0)
+                st_cmd_note(cmd, "warning",
+                            "'%s' stores whole source units: values were "
+                            "rounded by up to %.3g (an .exr keeps them exact)",
+                            hfile, rounded);
             char eb[8];
             const char *ext = st_path_ext(hfile, eb);
             /* RAW16 holds no size: a square one reads back by its length */

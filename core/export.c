@@ -2,6 +2,7 @@
 #include "export.h"
 #include "progress.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -66,6 +67,23 @@ int st_units_from_heights(const st_map *m, const char *path, float *v, size_t n)
     return ST_OK;
 }
 
+double st_units_rounding(const st_map *m, const char *path)
+{
+    if (!m->units.set || code_max(path) <= 0.0)
+        return 0.0;
+    double span = m->units.at1 - m->units.at0, worst = 0.0;
+    size_t n = (size_t)m->w * (size_t)m->h;
+    for (size_t i = 0; i < n; i++) {
+        float t[4];
+        st_texels_get(m->px, m->ch, i, t);
+        for (int c = 0; c < 4; c++) {
+            double u = m->units.at0 + (double)t[c] * span;
+            worst = fmax(worst, fabs(u - round(u)));
+        }
+    }
+    return worst;
+}
+
 int st_export_height(const char *path, const st_map *m, bool half, bool source_units,
                      size_t *dropped)
 {
@@ -106,8 +124,8 @@ int st_export_height(const char *path, const st_map *m, bool half, bool source_u
         for (int c = 0; c < 4; c++)
             snprintf(img.names[c], sizeof img.names[c], "%s", rgba_names[c]);
         img.depth = m->depth;
-        if (!source_units)
-            img.units = m->units;
+        img.units = m->units; /* with source units, what the values are in */
+        img.source_values = source_units;
         rc = st_exr_write(path, &img, half ? ST_EXR_HALF : ST_EXR_FLOAT);
     } else if (!rc) {
         static const char *const grey[1] = {"Y"};

@@ -27,6 +27,11 @@ int st_export_height(const char *path, const st_map *m, bool half, bool source_u
  * Errors: ST_ERR_ARG when the map keeps no units, or they do not fit the
  * file's codes. */
 int st_units_from_heights(const st_map *m, const char *path, float *v, size_t n);
+/* How far a height file at `path` in source units rounds them: the largest
+ * distance of a texel's value in source units (every channel, and the
+ * floor's) from the whole code an integer format stores; 0 for EXR and for
+ * a map that keeps no units. */
+double st_units_rounding(const st_map *m, const char *path);
 
 /* The surfaces worth a file each: two per block in use, one for a classic
  * height field (whose bottom is always the floor). */

@@ -34,6 +34,9 @@ typedef struct st_image {
     float depth;   /* EXR attribute strataDepth, or 0 when absent */
     int tile_size; /* EXR attribute strataTileSize, or 0 when absent */
     st_units units; /* EXR attributes strataSourceAt0/At1 (map.h) */
+    /* EXR attribute strataSourceValues: the values are in those source
+     * units (export --units source), not heights in [0,1] */
+    bool source_values;
     /* writers: the EXR attribute strataOrigin (NULL: none), where the work
      * in the editor's recovery file is saved */
     const char *origin;

@@ -403,6 +403,19 @@ static int make_heights(const char *path, st_map *m, const st_image *img, const 
     if (r.lo > r.hi)
         r.lo = r.hi = 0.0; /* every texel is no-data */
     double unit = img->unit > 1.0 ? img->unit : 1.0;
+    /* a file in source units that says which (export --units source): its
+     * values go back onto [0,1] by those units, and the map keeps them */
+    if (img->source_values && !o->normalize) {
+        size_t all = (size_t)m->w * (size_t)m->h * (size_t)m->ch;
+        double at0 = img->units.at0, span = img->units.at1 - img->units.at0;
+        for (size_t i = 0; i < all; i++) {
+            double h = ((double)m->px[i] - at0) / span;
+            h = h < 0.0 ? 0.0 : h > 1.0 ? 1.0 : h;
+            m->px[i] = (float)(o->depth_convention ? 1.0 - h : h);
+        }
+        m->units = img->units;
+        return ST_OK;
+    }
     if (o->normalize && r.hi == r.lo)
         return st_fail(ST_ERR_VALUE, "cannot read '%s' with --normalize: every height is %g, so "
                        "there is no range to map onto [0,1]", path, r.lo * unit);
@@ -452,7 +465,15 @@ static void tell(const char *path, const st_image *img, file_format f, const cho
     describe(img, f, desc, sizeof desc);
     char *line = info->how;
     size_t n = sizeof info->how;
-    snprintf(line, n, "read '%s' (%s) %s", path, desc, ch->how);
+    /* four channels that hold one height field are called one */
+    bool four = !strcmp(ch->how, "as four layers R,G,B,A");
+    snprintf(line, n, "read '%s' (%s) %s", path, desc,
+             four && m->ch == 1 ? "as one height field (R; G, B and A empty)" : ch->how);
+    if (img->source_values && !o->normalize) {
+        snprintf(part, sizeof part, "; from its source units, [%g, %g] onto [0,1]", m->units.at0,
+                 m->units.at1);
+        line_add(line, n, "%s", part);
+    }
     if (o->normalize) {
         double lo = m->units.at0 < m->units.at1 ? m->units.at0 : m->units.at1;
         double hi = m->units.at0 < m->units.at1 ? m->units.at1 : m->units.at0;
@@ -537,7 +558,7 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
     info->canonicalized = st_map_canonicalize(*out);
     st_map_narrow(*out); /* stored in the channels its texels need */
     info->native = f == F_EXR && !ch.single && img.nch + img.pad == 4 && !opts->normalize &&
-                   !opts->depth_convention && !img.note[0];
+                   !opts->depth_convention && !img.note[0] && !img.source_values;
     if (!info->native || info->canonicalized)
         tell(path, &img, f, &ch, opts, *out, info);
     st_image_free(&img);

@@ -635,6 +635,10 @@ static int exr_read(const char *path, const char *only, bool layers, bool narrow
         exr_attr_get_double(in.ctx, 0, "strataSourceAt1", &d1) == EXR_ERR_SUCCESS &&
         isfinite(d0) && isfinite(d1) && d0 != d1)
         out->units = (st_units){true, d0, d1};
+    out->source_values = out->units.set &&
+                         exr_attr_get_int(in.ctx, 0, "strataSourceValues", &iv) ==
+                             EXR_ERR_SUCCESS &&
+                         iv == 1;
     atomic_init(&r.not_zero, false);
     rc = walk_chunks(&in, false, interleave, &r);
 done:

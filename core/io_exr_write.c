@@ -277,6 +277,8 @@ int st_exr_write_with(const char *path, const st_image *img, st_exr_type type,
         er = exr_attr_set_double(ctx, part, "strataSourceAt0", img->units.at0);
     if (!er && img->units.set)
         er = exr_attr_set_double(ctx, part, "strataSourceAt1", img->units.at1);
+    if (!er && img->units.set && img->source_values)
+        er = exr_attr_set_int(ctx, part, "strataSourceValues", 1);
     if (!er && img->need)
         er = exr_attr_set_int(ctx, part, "strataChannels", img->need);
     if (!er && img->origin)

@@ -307,6 +307,20 @@ ok "$S" info dem-doc.exr
 has '^source units: height 0 is -120, height 1 is 2400$'
 ok "$S" export dem-doc.exr --height back-m.exr --units source
 ok "$X" near dem-m.exr Y back-m.exr R 0.0002
+# an EXR in source units says so (strataSourceValues): it reopens without
+# --normalize, in its units, and a height field in R, G, B, A is called one
+ok "$S" info back-m.exr
+has '^source units: height 0 is -120, height 1 is 2400$'
+errhas 'as one height field \(R; G, B and A empty\); from its source units, \[-120, 2400\] onto \[0,1\]'
+ok "$S" export back-m.exr --height back-m2.exr --units source
+ok "$X" near back-m.exr R back-m2.exr R 0.0002
+# a float source into a format of whole codes rounds: said, and by how much
+ok "$X" metres dem-f.exr 40 30 100.3 600.7
+ok "$S" export dem-f.exr --normalize --units source --height dem-f.png
+errhas "'dem-f.png' stores whole source units: values were rounded by up to 0\.[0-9]+"
+ok "$S" export dem-f.exr --normalize --units source --height dem-f16.exr
+check '! grep -q "rounded" err.txt'
+ok "$X" near dem-f.exr Y dem-f16.exr R 0.0001
 ok "$S" info dem-m.exr --normalize --depth-map
 has '^source units: height 0 is 2400, height 1 is -120$'
 bad "$S" export seams.exr --height x.exr --units source
