@@ -731,6 +731,24 @@ static void test_normalize_and_source_units(void **state)
                 fail_msg("texel %d: source value %.9g came back as %.9g", i, want, got);
         }
         st_image_free(&out);
+        /* which says so: it reopens without --normalize, in its units, as
+         * the heights it was written from */
+        st_map *again = load(path("src.exr"), NULL, &info);
+        assert_false(info.native);
+        assert_true(again->units.set && again->units.at0 == back->units.at0 &&
+                    again->units.at1 == back->units.at1);
+        assert_int_equal(again->w, w);
+        assert_int_equal(again->h, h);
+        for (int i = 0; i < w * h; i++) {
+            float t0[4], t1[4];
+            st_texels_get(back->px, back->ch, (size_t)i, t0);
+            st_texels_get(again->px, again->ch, (size_t)i, t1);
+            for (int c = 0; c < 4; c++)
+                if (fabsf(t0[c] - t1[c]) > 4e-6f)
+                    fail_msg("texel %d channel %d: height %.9g came back as %.9g", i, c, t0[c],
+                             t1[c]);
+        }
+        st_map_destroy(&again);
         st_map_destroy(&back);
         st_map_destroy(&m);
         st_image_free(&img);

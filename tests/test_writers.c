@@ -479,6 +479,17 @@ static void test_png_and_tga_round_trips(void **state)
                     assert_int_equal(lroundf(back.px[((size_t)y * w + x) * 3 + c] * 255.0f), want);
                 }
         st_image_free(&back);
+        /* and as RGBA, the alpha kept (render's images) */
+        assert_int_equal(st_png_write_rgba8(path("s4.png"), w, h, px, up), ST_OK);
+        assert_int_equal(st_stb_read(path("s4.png"), &back), ST_OK);
+        assert_int_equal(back.nch, 4);
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++)
+                for (int c = 0; c < 4; c++) {
+                    unsigned char want = px[((size_t)(up ? h - 1 - y : y) * w + x) * 4 + c];
+                    assert_int_equal(lroundf(back.px[((size_t)y * w + x) * 4 + c] * 255.0f), want);
+                }
+        st_image_free(&back);
         free(px);
     }
     assert_true(no_temporaries());
