@@ -5,10 +5,10 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "args.h"
 #include "dialog.h"
 #include "editor.h"
 #include "export.h"
-#include "parse.h"
 #include "result.h"
 
 /* The brush the user has now, with Ctrl inverting and Shift smoothing. */
@@ -343,26 +343,16 @@ static void on_cursor(GLFWwindow *w, double x, double y)
     }
 }
 
-/* The typed size of the map to create, "WxH" (or "N", square), each 1 to
- * ST_MAX_DIM: the map is made and saved, or the panel says what it takes. */
+/* The typed size of the map to create, WxH as --size takes it: the map is
+ * made and saved, or the panel says what it takes. */
 static void create_typed(editor *e)
 {
-    char w[32] = "", h[32] = "";
-    const char *x = strchr(e->typed, 'x');
-    size_t wl = x ? (size_t)(x - e->typed) : strlen(e->typed);
-    if (wl < sizeof w)
-        snprintf(w, sizeof w, "%.*s", (int)wl, e->typed);
-    snprintf(h, sizeof h, "%.31s", x ? x + 1 : w);
-    long sw, sh;
-    if (wl >= sizeof w || !st_parse_int_in(w, 1, ST_MAX_DIM, &sw) ||
-        !st_parse_int_in(h, 1, ST_MAX_DIM, &sh)) {
-        char why[128];
-        snprintf(why, sizeof why, "'%.40s' is not WxH (each 1 to %d), as 1024x1024", e->typed,
-                 ST_MAX_DIM);
-        st_session_message(&e->s, "size:", why);
+    int size[2];
+    if (st_opts_parse_size("size", e->typed, 1, ST_MAX_DIM, size)) {
+        st_session_message(&e->s, "", st_error_detail());
         return;
     }
-    if (st_session_create(&e->s, (int)sw, (int)sh, e->s.save_path, editor_wanted_pyramids(e)) !=
+    if (st_session_create(&e->s, size[0], size[1], e->s.save_path, editor_wanted_pyramids(e)) !=
         ST_ERR_ARG)
         e->typing = e->typing_size = false;
 }

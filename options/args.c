@@ -15,7 +15,7 @@
 #include "result.h"
 #include "stroke.h"
 
-static int parse_size(const char *opt, const char *s, long lo, long hi, int out[2])
+int st_opts_parse_size(const char *opt, const char *s, long lo, long hi, int out[2])
 {
     const char *x = strpbrk(s, "xX");
     char a[32];
@@ -71,8 +71,7 @@ static int parse_value(const st_opt *o, const char *v)
                            o->hi);
         *(float *)o->out = f;
         return ST_OK;
-    case ST_OPT_SIZE:
-        return parse_size(o->name, v, (long)o->lo, (long)o->hi, o->out);
+    case ST_OPT_SIZE: return st_opts_parse_size(o->name, v, (long)o->lo, (long)o->hi, o->out);
     case ST_OPT_VEC3: {
         char fields[3][64];
         float *out = o->out, tmp[3];

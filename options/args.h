@@ -111,6 +111,10 @@ typedef struct st_opt {
 /* The values of --backend (ST_OPT_BACKEND), NULL-terminated. */
 extern const char *const st_cmd_backend_names[];
 
+/* "WxH" into out, each in [lo, hi] (ST_OPT_SIZE's parse); otherwise
+ * ST_ERR_ARG, its detail naming `opt` and the bounds. */
+int st_opts_parse_size(const char *opt, const char *s, long lo, long hi, int out[2]);
+
 /* Parses argv[0 .. argc) against `opts`, terminated by an entry whose name
  * is NULL. A bare argument (not starting with '-') goes to *positional
  * when it is not NULL and still unset; any other is an error. An option
