@@ -91,6 +91,7 @@ add_library(strata_core STATIC
   core/io.c
   core/io_raw.c
   core/io_tiff.c
+  core/text.c
   core/import.c
   core/export.c
   core/brush.c

@@ -15,8 +15,6 @@
 #include "normals.h"
 #include "result.h"
 
-static const char *const rgba_names[4] = {"R", "G", "B", "A"};
-
 /* The rounding a file's samples bring, as a warning at the command's end.
  * `largest` is the largest magnitude written (1 for heights). */
 static void warn_precision(const char *cmd, const char *file, bool half, double largest)
@@ -110,22 +108,25 @@ int st_cmd_export(int argc, char **argv)
     const char *cmd = "export", *path = NULL, *hfile = NULL, *nxfile = NULL, *nyfile = NULL,
                *prefix = NULL;
     bool half = false;
-    int conv = ST_NORMALS_GL, units = 0, surface = ST_SURFACE_SMOOTH;
+    int conv = ST_NORMALS_GL, units = 0, surface = ST_SURFACE_SMOOTH, tiff = -1;
     const char *shader = NULL, *shader_dir = NULL, *backend = NULL;
     static const char *const unit_names[] = {"heights", "source", NULL};
+    static const char *const tiff_names[] = {"float32", "uint16", NULL};
     st_load_opts lo = {0};
     static const char *const convs[] = {"gl", "dx", NULL}; /* st_normal_conv order */
     const st_opt opts[] = {
         ST_OPT("--height", ST_OPT_STR, &hfile, .arg = "FILE",
-               .help = "Writes the height map, one height per texel (the top surface), as its "
-                       "extension says: .exr float32 (half with --half), .png 16 bits, .tga 8 "
-                       "bits or RAW16 (.r16, .raw). A classic height field goes into PNG and TGA "
-                       "as one grey channel."),
+               .help = "Writes the height map as its extension says: .exr float32 (half with "
+                       "--half), .tif float32 (16 bits with --tiff uint16, and the GeoTIFF tags "
+                       "of a map imported from a GeoTIFF), .png 16 bits, .tga 8 bits, or RAW16 "
+                       "(.r16, .raw: one height per texel, the top surface). A classic height "
+                       "field goes into TIFF, PNG and TGA as one grey channel, a multi-layer "
+                       "map as R,G,B,A."),
         ST_OPT("--normals-x", ST_OPT_STR, &nxfile, .arg = "FILE",
                .help = "Writes the x components of the paper's normal maps, one channel per "
                        "surface (R: top of block 1, G: its bottom, B: top of block 2, A: its "
-                       "bottom): an .exr holds them in -1..1, a .png (16 bits) or .tga (8 bits) "
-                       "as 0.5 + 0.5 x."),
+                       "bottom): an .exr or float32 .tif holds them in -1..1, a .png or uint16 "
+                       ".tif (16 bits) or .tga (8 bits) as 0.5 + 0.5 x."),
         ST_OPT("--normals-y", ST_OPT_STR, &nyfile, .arg = "FILE",
                .help = "Writes the y components of the normal maps, as --normals-x writes the "
                        "x."),
@@ -140,6 +141,10 @@ int st_cmd_export(int argc, char **argv)
                .help = "Writes the EXR height and normal maps in half floats instead of float32 "
                        "(a warning says the rounding step); the textures of --shader stay "
                        "float32."),
+        ST_OPT("--tiff", ST_OPT_CHOICE, &tiff, .choices = tiff_names,
+               .help = "The samples of the TIFF files written: float32 (the default; exact, "
+                       "and source units stay as they are) or uint16 (heights in 0..1 as codes "
+                       "0..65535, or the original integer codes with --units source)."),
         ST_OPT("--units", ST_OPT_CHOICE, &units, .choices = unit_names,
                .help = "The values of the height files: heights (in 0..1) or source (a map "
                        "imported with --normalize in the file's own values: metres into EXR, "
@@ -168,11 +173,20 @@ int st_cmd_export(int argc, char **argv)
         return st_cmd_error(cmd);
     }
     char eb[8];
-    bool any_exr = false;
+    bool any_exr = false, any_tiff = false;
     for (int i = 0; i < 3; i++) {
         const char *f = i == 0 ? hfile : i == 1 ? nxfile : nyfile;
-        any_exr |= f && !strcmp(st_path_ext(f, eb), "exr");
+        const char *ext = f ? st_path_ext(f, eb) : "";
+        any_exr |= !strcmp(ext, "exr");
+        any_tiff |= !strcmp(ext, "tif") || !strcmp(ext, "tiff");
     }
+    if (tiff >= 0 && !any_tiff) {
+        st_fail(ST_ERR_ARG, "--tiff applies to the height and normal maps written as .tif, and "
+                            "this export writes none");
+        return st_cmd_error(cmd);
+    }
+    st_height_opts ho = {
+        .half = half, .tiff_bits = tiff == 1 ? 16 : 32, .source_units = units == 1};
     if (half && !any_exr) {
         st_fail(ST_ERR_ARG, "--half applies to the height and normal maps written as EXR, and this "
                 "export writes none%s", shader ? " (the textures of --shader stay float32)" : "");
@@ -246,15 +260,16 @@ int st_cmd_export(int argc, char **argv)
         largest = fmax(fabs(m->units.at0), fabs(m->units.at1));
     if (!rc && hfile) {
         size_t dropped = 0;
-        rc = st_export_height(hfile, m, half, units == 1, &dropped);
+        rc = st_export_height(hfile, m, &ho, &dropped);
         if (!rc) {
             warn_precision(cmd, hfile, half, largest);
             printf("wrote %s\n", hfile);
-            double rounded = units == 1 ? st_units_rounding(m, hfile) : 0.0;
+            double rounded = units == 1 ? st_units_rounding(m, hfile, ho.tiff_bits) : 0.0;
             if (rounded > 0.0)
                 st_cmd_note(cmd, "warning",
                             "'%s' stores whole source units: values were "
-                            "rounded by up to %.3g (an .exr keeps them exact)",
+                            "rounded by up to %.3g (an .exr or a float32 .tif keeps "
+                            "them exact)",
                             hfile, rounded);
             char eb[8];
             const char *ext = st_path_ext(hfile, eb);
@@ -274,7 +289,7 @@ int st_cmd_export(int argc, char **argv)
     for (int i = 0; i < 2 && !rc; i++) {
         if (!nfiles[i])
             continue;
-        rc = st_write_by_extension(nfiles[i], m->w, m->h, 4, nmaps[i], rgba_names, half, true);
+        rc = st_export_normal_map(nfiles[i], m, nmaps[i], &ho);
         if (!rc) {
             warn_precision(cmd, nfiles[i], half, 1.0);
             printf("wrote %s\n", nfiles[i]);

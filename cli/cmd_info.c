@@ -34,6 +34,18 @@ int st_cmd_info(int argc, char **argv)
     printf("depth: %g texels per height unit\n", m->depth);
     if (m->units.set)
         printf("source units: height 0 is %.17g, height 1 is %.17g\n", m->units.at0, m->units.at1);
+    if (m->geo) {
+        /* the names before each '=' of the text form */
+        printf("GeoTIFF tags:");
+        for (const char *line = m->geo; *line;) {
+            const char *eq = strchr(line, '='), *nl = strchr(line, '\n');
+            if (!eq || !nl)
+                break;
+            printf("%s %.*s", line == m->geo ? "" : ",", (int)(eq - line), line);
+            line = nl + 1;
+        }
+        printf(" (kept from the file it was imported from, and written into TIFF exports)\n");
+    }
     printf("texels: 0-layer %zu, 2-layer %zu, 4-layer %zu\n", s.layers0, s.layers2, s.layers4);
     printf("blocks: %d%s\n", s.blocks, s.heightfield && s.blocks ? " (a classic height field)" : "");
     static const char *const stored[5] = {"", "R", "R, G", "", "R, G, B, A"};

@@ -38,28 +38,32 @@ int st_export_normals(const st_map *m, st_normal_conv conv, float **nx_out, floa
     return ST_OK;
 }
 
+static bool is_tiff(const char *ext) { return !strcmp(ext, "tif") || !strcmp(ext, "tiff"); }
+
 /* The largest value a file of this extension stores in its integer codes
  * (0 for float files). */
-static double code_max(const char *path)
+static double code_max(const char *path, int tiff_bits)
 {
     char eb[8];
     const char *ext = st_path_ext(path, eb);
-    if (!strcmp(ext, "exr"))
+    if (!strcmp(ext, "exr") || (is_tiff(ext) && tiff_bits != 16))
         return 0.0;
     return !strcmp(ext, "tga") ? 255.0 : 65535.0;
 }
 
-int st_units_from_heights(const st_map *m, const char *path, float *v, size_t n)
+int st_units_from_heights(const st_map *m, const char *path, int tiff_bits, float *v, size_t n)
 {
     if (!m->units.set)
         return st_fail(ST_ERR_ARG, "cannot write '%s' in source units: the map keeps none (they are "
                        "kept when a map is imported with --normalize)", path);
-    double max = code_max(path), span = m->units.at1 - m->units.at0;
+    double max = code_max(path, tiff_bits), span = m->units.at1 - m->units.at0;
     double lo = m->units.at0 < m->units.at1 ? m->units.at0 : m->units.at1;
     double hi = m->units.at0 < m->units.at1 ? m->units.at1 : m->units.at0;
     if (max > 0.0 && (lo < 0.0 || hi > max))
-        return st_fail(ST_ERR_ARG, "cannot write '%s' in source units: they span [%g, %g], and the "
-                       "file stores 0 to %g (write an .exr)", path, lo, hi, max);
+        return st_fail(ST_ERR_ARG,
+                       "cannot write '%s' in source units: they span [%g, %g], and the "
+                       "file stores 0 to %g (write an .exr or a float32 .tif)",
+                       path, lo, hi, max);
     for (size_t i = 0; i < n; i++) {
         double u = m->units.at0 + (double)v[i] * span;
         v[i] = (float)(max > 0.0 ? u / max : u);
@@ -67,9 +71,9 @@ int st_units_from_heights(const st_map *m, const char *path, float *v, size_t n)
     return ST_OK;
 }
 
-double st_units_rounding(const st_map *m, const char *path)
+double st_units_rounding(const st_map *m, const char *path, int tiff_bits)
 {
-    if (!m->units.set || code_max(path) <= 0.0)
+    if (!m->units.set || code_max(path, tiff_bits) <= 0.0)
         return 0.0;
     double span = m->units.at1 - m->units.at0, worst = 0.0;
     size_t n = (size_t)m->w * (size_t)m->h;
@@ -84,12 +88,12 @@ double st_units_rounding(const st_map *m, const char *path)
     return worst;
 }
 
-int st_export_height(const char *path, const st_map *m, bool half, bool source_units,
-                     size_t *dropped)
+int st_export_height(const char *path, const st_map *m, const st_height_opts *o, size_t *dropped)
 {
     char eb[8];
     const char *ext = st_path_ext(path, eb);
     bool raw = !strcmp(ext, "r16") || !strcmp(ext, "raw"), exr = !strcmp(ext, "exr");
+    bool tiff = is_tiff(ext), source_units = o->source_units;
     /* a classic height field is one grey channel in the image formats: the
      * image a viewer or a terrain tool expects (and what import reads back
      * as one height field) */
@@ -118,7 +122,7 @@ int st_export_height(const char *path, const st_map *m, bool half, bool source_u
         v[i] = t[ST_R]; /* the top surface */
         *dropped += t[ST_G] > 0.0f || t[ST_B] > 0.0f;
     }
-    rc = source_units ? st_units_from_heights(m, path, v, n) : ST_OK;
+    rc = source_units ? st_units_from_heights(m, path, o->tiff_bits, v, n) : ST_OK;
     if (!rc && exr) {
         /* heights keep what they mean: the depth, and the source units */
         for (int c = 0; c < 4; c++)
@@ -126,13 +130,40 @@ int st_export_height(const char *path, const st_map *m, bool half, bool source_u
         img.depth = m->depth;
         img.units = m->units; /* with source units, what the values are in */
         img.source_values = source_units;
-        rc = st_exr_write(path, &img, half ? ST_EXR_HALF : ST_EXR_FLOAT);
+        rc = st_exr_write(path, &img, o->half ? ST_EXR_HALF : ST_EXR_FLOAT);
+    } else if (!rc && tiff) {
+        img.geo = m->geo; /* borrowed, for the write only */
+        rc = st_tiff_write(path, &img, o->tiff_bits == 16 ? 16 : 32);
+        img.geo = NULL;
     } else if (!rc) {
         static const char *const grey[1] = {"Y"};
-        rc = st_write_by_extension(path, m->w, m->h, nch, v, nch == 1 ? grey : rgba_names, half,
+        rc = st_write_by_extension(path, m->w, m->h, nch, v, nch == 1 ? grey : rgba_names, o->half,
                                    false);
     }
     st_image_free(&img);
+    return rc;
+}
+
+int st_export_normal_map(const char *path, const st_map *m, const float *n, const st_height_opts *o)
+{
+    char eb[8];
+    if (!is_tiff(st_path_ext(path, eb)))
+        return st_write_by_extension(path, m->w, m->h, 4, n, rgba_names, o->half, true);
+    st_image img = {.w = m->w, .h = m->h, .nch = 4, .px = (float *)n, .geo = m->geo};
+    bool codes = o->tiff_bits == 16;
+    if (codes) { /* -1..1 as 0..1, in a copy */
+        int rc = st_image_alloc(&img, m->w, m->h, 4);
+        if (rc)
+            return rc;
+        size_t count = (size_t)m->w * (size_t)m->h * 4;
+        for (size_t i = 0; i < count; i++)
+            img.px[i] = 0.5f + 0.5f * n[i];
+        img.geo = m->geo;
+    }
+    int rc = st_tiff_write(path, &img, codes ? 16 : 32);
+    img.geo = NULL; /* borrowed */
+    if (codes)
+        st_image_free(&img);
     return rc;
 }
 
@@ -165,7 +196,7 @@ int st_export_layers(const char *prefix, const st_map *m, const float *nx, const
         char file[4096];
         snprintf(file, sizeof file, "%s_layer%d.png", prefix, s);
         if (source_units)
-            rc = st_units_from_heights(m, file, hbuf, n);
+            rc = st_units_from_heights(m, file, 0, hbuf, n);
         if (!rc)
             rc = st_write_by_extension(file, m->w, m->h, 1, hbuf, y_name, false, false);
         if (!rc) {

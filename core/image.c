@@ -37,7 +37,9 @@ void st_image_free(st_image *img)
     if (!img)
         return;
     free(img->px);
+    free(img->geo);
     img->px = NULL;
+    img->geo = NULL;
     img->pad = 0;
     img->w = img->h = img->nch = 0;
 }

@@ -40,6 +40,11 @@ typedef struct st_image {
     /* writers: the EXR attribute strataOrigin (NULL: none), where the work
      * in the editor's recovery file is saved */
     const char *origin;
+    /* GeoTIFF tags in strata's text form (st_geo_valid, io.h), or NULL: the
+     * TIFF reader and the EXR reader (attribute strataGeoTIFF) allocate it
+     * and st_image_free frees it; a writer is handed the map's, borrowed,
+     * and clears it before any st_image_free */
+    char *geo;
     /* what a reader tells the import (never needed by writers) */
     double unit;      /* file values per stored value: 255, 65535.. for unsigned
                        * integers (stored as code / max), 0 or 1 otherwise */

@@ -555,6 +555,8 @@ int st_map_load(const char *path, const st_load_opts *opts, st_map **out, st_loa
         (*out)->depth = img.depth;
     if (img.tile_size >= 8 && img.tile_size <= 4096)
         (*out)->tile_size = img.tile_size;
+    (*out)->geo = img.geo; /* the map keeps the GeoTIFF tags */
+    img.geo = NULL;
     info->canonicalized = st_map_canonicalize(*out);
     st_map_narrow(*out); /* stored in the channels its texels need */
     info->native = f == F_EXR && !ch.single && img.nch + img.pad == 4 && !opts->normalize &&

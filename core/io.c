@@ -73,6 +73,7 @@ static int write_rgba(const char *path, const st_map *m, st_exr_type type,
         img.units = m->units;
         img.need = st_map_channels_needed(m); /* by the texels, not by how they are stored */
         img.origin = origin;
+        img.geo = m->geo; /* borrowed: img is not freed */
     }
     st_image_name_rgba(&img); /* the EXR stores them alphabetically */
     return st_exr_write_with(path, &img, type, compression);
@@ -89,10 +90,14 @@ int st_write_by_extension(const char *path, int w, int h, int n, const float *px
             snprintf(img.names[c], sizeof img.names[c], "%s", names[c]);
         return st_exr_write(path, &img, half ? ST_EXR_HALF : ST_EXR_FLOAT);
     }
+    if (!strcmp(ext, "tif") || !strcmp(ext, "tiff")) /* float32, as EXR */
+        return st_tiff_write(path, &(st_image){.w = w, .h = h, .nch = n, .px = (float *)px}, 32);
     bool png = !strcmp(ext, "png"), raw = !strcmp(ext, "r16") || !strcmp(ext, "raw");
     if (!png && !raw && strcmp(ext, "tga"))
-        return st_fail(ST_ERR_ARG, "cannot write '%s': unknown file type (expected .exr, .png, "
-                       ".tga, .r16 or .raw)", path);
+        return st_fail(ST_ERR_ARG,
+                       "cannot write '%s': unknown file type (expected .exr, .tif, "
+                       ".png, .tga, .r16 or .raw)",
+                       path);
     if (raw && n != 1)
         return st_fail(ST_ERR_ARG, "cannot write '%s': RAW16 holds one channel, not %d", path, n);
     /* the values as they are, or signed ones moved into [0,1] in a copy */

@@ -118,11 +118,26 @@ int st_stb_read(const char *path, st_image *out);
 
 /* Reads the first image of a TIFF file: 1 to 4 samples (grey, grey + alpha,
  * RGB, RGBA) of unsigned 8/16/32-bit integers (scaled to [0,1]), signed
- * integers or floats (as they are). GeoTIFF tags are named in the note,
- * not interpreted; GDAL_NODATA becomes the no-data value.
+ * integers or floats (as they are). GeoTIFF tags are named in the note and
+ * kept in out->geo, not interpreted; GDAL_NODATA becomes the no-data value.
  * Errors: ST_ERR_NOFILE, ST_ERR_FORMAT (the detail names the layout found),
  * ST_ERR_LIMIT, ST_ERR_NOMEM. */
 int st_tiff_read(const char *path, st_image *out);
+
+/* Writes a TIFF of 1 to 4 channels (grey, grey + alpha, RGB, RGBA):
+ * `bits` 16 stores values in [0,1] as 16-bit codes (clamped, rounded to
+ * nearest), 32 stores them as float32 as they are; deflate-compressed,
+ * BigTIFF past 3.5 GB of samples. img->geo, when set, is written as the
+ * GeoTIFF tags it names. Atomic and read back. Errors: ST_ERR_ARG (another
+ * layout, or img->geo not well formed), ST_ERR_IO, ST_ERR_NOMEM. */
+int st_tiff_write(const char *path, const st_image *img, int bits);
+
+/* Whether `geo` is the text form of GeoTIFF tags that st_tiff_read makes:
+ * lines "Name=values\n" naming ModelTiepoint, ModelPixelScale,
+ * ModelTransformation, GeoKeyDirectory, GeoDoubleParams (comma-separated
+ * numbers; shorts for GeoKeyDirectory) or GeoAsciiParams (the characters,
+ * "\xHH" for a backslash and bytes outside 32..126), each at most once. */
+bool st_geo_valid(const char *geo);
 
 /* Makes the GeoTIFF and GDAL tags known to libtiff (for writers in tests);
  * st_tiff_read calls it. */
@@ -208,10 +223,10 @@ int st_map_write_rgba(const char *path, const st_map *m, st_exr_type type,
                       st_exr_compression compression, bool native);
 
 /* Writes `n` floats per texel of a w x h buffer as one image file chosen by
- * extension: .exr (float32, or half when `half`), .png (16-bit), .tga
- * (8-bit) or .r16/.raw (RAW16, n = 1 only). `names` gives the EXR channel
- * names. `encode_signed` maps values from [-1,1] to [0,1] for the integer
- * formats (normal maps). */
+ * extension: .exr (float32, or half when `half`), .tif/.tiff (float32),
+ * .png (16-bit), .tga (8-bit) or .r16/.raw (RAW16, n = 1 only). `names`
+ * gives the EXR channel names. `encode_signed` maps values from [-1,1] to
+ * [0,1] for the integer formats (normal maps). */
 int st_write_by_extension(const char *path, int w, int h, int n, const float *px,
                           const char *const *names, bool half, bool encode_signed);
 

@@ -639,6 +639,26 @@ static int exr_read(const char *path, const char *only, bool layers, bool narrow
                          exr_attr_get_int(in.ctx, 0, "strataSourceValues", &iv) ==
                              EXR_ERR_SUCCESS &&
                          iv == 1;
+    const char *geo = NULL;
+    int32_t geo_len = 0;
+    if (exr_attr_get_string(in.ctx, 0, "strataGeoTIFF", &geo_len, &geo) == EXR_ERR_SUCCESS && geo &&
+        geo_len > 0) {
+        out->geo = st_malloc((size_t)geo_len + 1);
+        if (!out->geo) {
+            rc = st_fail(ST_ERR_NOMEM, "cannot read '%s': out of memory", path);
+            goto done;
+        }
+        memcpy(out->geo, geo, (size_t)geo_len);
+        out->geo[geo_len] = '\0';
+        if (memchr(geo, '\0', (size_t)geo_len) || !st_geo_valid(out->geo)) {
+            free(out->geo);
+            out->geo = NULL;
+            size_t len = strlen(out->note);
+            snprintf(out->note + len, sizeof out->note - len,
+                     "%sits attribute strataGeoTIFF is not well formed and was left out",
+                     len ? ", " : "");
+        }
+    }
     atomic_init(&r.not_zero, false);
     rc = walk_chunks(&in, false, interleave, &r);
 done:

@@ -283,6 +283,8 @@ int st_exr_write_with(const char *path, const st_image *img, st_exr_type type,
         er = exr_attr_set_int(ctx, part, "strataChannels", img->need);
     if (!er && img->origin)
         er = exr_attr_set_string(ctx, part, "strataOrigin", img->origin);
+    if (!er && img->geo)
+        er = exr_attr_set_string(ctx, part, "strataGeoTIFF", img->geo);
     if (!er)
         er = exr_write_header(ctx);
     int32_t lpc = 1;

@@ -3,17 +3,21 @@
  * DEMs come as TIFF more than as anything else: 16-bit unsigned, 16-bit
  * signed metres, float32, often with GeoTIFF tags and GDAL's no-data tag.
  * strata reads the samples and names the tags; it does not georeference. */
+#include <ctype.h>
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <tiffio.h>
+#include <unistd.h>
 
 #include "afile.h"
 #include "alloc.h"
 #include "io.h"
 #include "result.h"
+#include "text.h"
 
 static char tiff_msg[256];
 
@@ -289,27 +293,176 @@ static int read_pixels(TIFF *tif, const char *path, const tiff_layout *l, st_ima
     return ST_OK;
 }
 
-/* The note: further images, and the GeoTIFF tags left uninterpreted. */
-static void note_tags(TIFF *tif, st_image *img)
+/* ---- the GeoTIFF tags as text ----
+ *
+ * One line a tag, "Name=values": the doubles and shorts of the numeric tags
+ * separated by commas (doubles as %.17g, so that they read back exactly),
+ * and GeoAsciiParams as its characters, a backslash and the bytes below 32
+ * or above 126 written \xHH. The order is that of geo_tags. */
+
+typedef struct geo_tag {
+    uint32_t tag;
+    const char *name;
+    int type; /* TIFF_DOUBLE, TIFF_SHORT or TIFF_ASCII */
+} geo_tag;
+
+static const geo_tag geo_tags[] = {
+    {TAG_TIEPOINT, "ModelTiepoint", TIFF_DOUBLE},
+    {TAG_PIXEL_SCALE, "ModelPixelScale", TIFF_DOUBLE},
+    {TAG_TRANSFORMATION, "ModelTransformation", TIFF_DOUBLE},
+    {TAG_GEOKEYS, "GeoKeyDirectory", TIFF_SHORT},
+    {TAG_GEO_DOUBLES, "GeoDoubleParams", TIFF_DOUBLE},
+    {TAG_GEO_ASCII, "GeoAsciiParams", TIFF_ASCII},
+};
+enum { GEO_TAGS = sizeof geo_tags / sizeof geo_tags[0] };
+
+/* The tags of an open TIFF as text (NULL when it has none); *names gets
+ * their names, comma separated. Errors: ST_ERR_NOMEM. */
+static int geo_from_tiff(TIFF *tif, char **out, char *names, size_t names_size)
 {
-    static const struct {
-        uint32_t tag;
-        const char *name;
-    } geo[] = {{TAG_TIEPOINT, "ModelTiepoint"},
-               {TAG_PIXEL_SCALE, "ModelPixelScale"},
-               {TAG_TRANSFORMATION, "ModelTransformation"},
-               {TAG_GEOKEYS, "GeoKeyDirectory"}};
-    char names[120] = "";
-    for (size_t i = 0; i < sizeof geo / sizeof geo[0]; i++) {
+    st_text t = {0};
+    names[0] = '\0';
+    for (int g = 0; g < GEO_TAGS; g++) {
+        const geo_tag *gt = &geo_tags[g];
         uint16_t count = 0;
         void *data = NULL;
-        if (TIFFGetField(tif, geo[i].tag, &count, &data) && count) {
-            size_t len = strlen(names);
-            snprintf(names + len, sizeof names - len, "%s%s", len ? ", " : "", geo[i].name);
+        char *ascii = NULL;
+        bool has = gt->type == TIFF_ASCII
+                       ? TIFFGetField(tif, gt->tag, &ascii) && ascii && ascii[0]
+                       : TIFFGetField(tif, gt->tag, &count, &data) && count && data;
+        if (!has)
+            continue;
+        size_t nl = strlen(names);
+        snprintf(names + nl, names_size - nl, "%s%s", nl ? ", " : "", gt->name);
+        st_text_add(&t, "%s=", gt->name);
+        for (uint32_t i = 0; gt->type != TIFF_ASCII && i < count; i++) {
+            if (gt->type == TIFF_DOUBLE)
+                st_text_add(&t, "%s%.17g", i ? "," : "", ((const double *)data)[i]);
+            else
+                st_text_add(&t, "%s%u", i ? "," : "", (unsigned)((const uint16_t *)data)[i]);
         }
+        for (const unsigned char *c = (const unsigned char *)ascii; c && *c; c++)
+            st_text_add(&t, *c < 32 || *c > 126 || *c == '\\' ? "\\x%02X" : "%c", *c);
+        st_text_add(&t, "\n");
     }
+    if (t.failed) {
+        free(t.s);
+        return st_fail(ST_ERR_NOMEM, "out of memory for the GeoTIFF tags");
+    }
+    *out = t.s;
+    return ST_OK;
+}
+
+/* The values of one line of the text form, parsed: doubles or shorts into
+ * `nums` (count in *n), or the characters of GeoAsciiParams into `ascii`.
+ * Both buffers hold as many items as the line has characters. */
+static bool geo_parse_line(const char *line, size_t len, const geo_tag **tag, double *nums,
+                           size_t *n, char *ascii)
+{
+    const char *eq = memchr(line, '=', len);
+    *tag = NULL;
+    for (int g = 0; eq && g < GEO_TAGS; g++)
+        if ((size_t)(eq - line) == strlen(geo_tags[g].name) &&
+            !memcmp(line, geo_tags[g].name, (size_t)(eq - line)))
+            *tag = &geo_tags[g];
+    if (!*tag)
+        return false;
+    const char *p = eq + 1, *end = line + len;
+    *n = 0;
+    if ((*tag)->type == TIFF_ASCII) {
+        for (; p < end; p++) {
+            unsigned v = (unsigned char)*p;
+            if (v < 32 || v > 126)
+                return false;
+            if (v == '\\') {
+                if (end - p < 4 || p[1] != 'x' || !isxdigit((unsigned char)p[2]) ||
+                    !isxdigit((unsigned char)p[3]))
+                    return false;
+                char hex[3] = {p[2], p[3], 0};
+                v = (unsigned)strtoul(hex, NULL, 16);
+                if (!v)
+                    return false;
+                p += 3;
+            }
+            ascii[(*n)++] = (char)v;
+        }
+        ascii[*n] = '\0';
+        return *n > 0;
+    }
+    while (p < end) {
+        char buf[40];
+        const char *comma = memchr(p, ',', (size_t)(end - p));
+        size_t l = (size_t)((comma ? comma : end) - p);
+        if (l == 0 || l >= sizeof buf)
+            return false;
+        memcpy(buf, p, l);
+        buf[l] = '\0';
+        char *stop;
+        errno = 0;
+        double v = strtod(buf, &stop);
+        if (*stop || errno == ERANGE || !isfinite(v))
+            return false;
+        if ((*tag)->type == TIFF_SHORT && (v != floor(v) || v < 0.0 || v > 65535.0))
+            return false;
+        if (*n == 65535)
+            return false; /* a TIFF count is 16 bits */
+        nums[(*n)++] = v;
+        p += l;
+        if (comma && ++p == end)
+            return false; /* a trailing comma */
+    }
+    return *n > 0;
+}
+
+/* Walks the text form: calls `use` for each line (when not NULL). Returns
+ * false on the first line that is not well formed, or a tag given twice. */
+static bool geo_walk(const char *geo, TIFF *use)
+{
+    size_t total = strlen(geo);
+    if (total == 0)
+        return false;
+    double *nums = st_malloc((total + 1) * sizeof(double));
+    char *ascii = st_malloc(total + 1);
+    uint16_t *shorts = st_malloc((total + 1) * sizeof(uint16_t));
+    bool ok = nums && ascii && shorts, seen[GEO_TAGS] = {false};
+    for (const char *line = geo; ok && *line;) {
+        const char *nl = strchr(line, '\n');
+        if (!nl) {
+            ok = false; /* every line ends */
+            break;
+        }
+        const geo_tag *tag;
+        size_t n;
+        ok = geo_parse_line(line, (size_t)(nl - line), &tag, nums, &n, ascii);
+        if (ok && seen[tag - geo_tags])
+            ok = false;
+        if (ok)
+            seen[tag - geo_tags] = true;
+        if (ok && use && tag->type == TIFF_ASCII)
+            ok = TIFFSetField(use, tag->tag, ascii) == 1;
+        else if (ok && use && tag->type == TIFF_DOUBLE)
+            ok = TIFFSetField(use, tag->tag, (uint16_t)n, nums) == 1;
+        else if (ok && use) {
+            for (size_t i = 0; i < n; i++)
+                shorts[i] = (uint16_t)nums[i];
+            ok = TIFFSetField(use, tag->tag, (uint16_t)n, shorts) == 1;
+        }
+        line = nl + 1;
+    }
+    free(nums);
+    free(ascii);
+    free(shorts);
+    return ok;
+}
+
+bool st_geo_valid(const char *geo) { return geo && geo_walk(geo, NULL); }
+
+/* The note: further images, and the GeoTIFF tags kept. */
+static void note_tags(TIFF *tif, st_image *img, const char *names)
+{
     if (names[0])
-        snprintf(img->note, sizeof img->note, "GeoTIFF tags %s not interpreted", names);
+        snprintf(img->note, sizeof img->note,
+                 "GeoTIFF tags %s kept for TIFF exports, not interpreted", names);
     tdir_t dirs = TIFFNumberOfDirectories(tif);
     if (dirs > 1) {
         size_t len = strlen(img->note);
@@ -358,7 +511,10 @@ int st_tiff_read(const char *path, st_image *out)
     char *nodata = NULL;
     if (TIFFGetField(tif, TAG_GDAL_NODATA, &nodata) && nodata)
         out->has_nodata = encode_nodata(nodata, l.kind, &out->nodata);
-    note_tags(tif, out);
+    char names[120];
+    rc = geo_from_tiff(tif, &out->geo, names, sizeof names);
+    if (!rc)
+        note_tags(tif, out, names);
 done:
     if (tif)
         TIFFClose(tif);
@@ -367,4 +523,133 @@ done:
     if (rc)
         st_image_free(out);
     return rc;
+}
+
+/* ---- the writer ---- */
+
+typedef struct tiff_check {
+    const st_image *img;
+    int bits;
+} tiff_check;
+
+/* Sample i of img as the file stores it: a 16-bit code of the clamped
+ * value, or the float. */
+static uint16_t code16(float v)
+{
+    v = v > 0.0f ? v : 0.0f; /* NaN too */
+    v = v < 1.0f ? v : 1.0f;
+    return (uint16_t)lrintf(v * 65535.0f);
+}
+
+/* Reads the written file back through st_tiff_read and compares its layout,
+ * every sample and the GeoTIFF tags with what was meant. */
+static int tiff_check_file(const char *tmp, void *user)
+{
+    const tiff_check *c = user;
+    const st_image *img = c->img;
+    st_image back;
+    int rc = st_tiff_read(tmp, &back);
+    if (rc)
+        return st_fail(ST_ERR_IO, "the file cannot be read back (%s)", st_error_detail());
+    if (back.w != img->w || back.h != img->h || back.nch != img->nch || back.bits != c->bits)
+        rc = st_fail(ST_ERR_IO, "the file read back has another size or layout");
+    size_t n = (size_t)img->w * (size_t)img->h * (size_t)img->nch;
+    for (size_t i = 0; !rc && i < n; i++) {
+        float want = c->bits == 16 ? (float)code16(img->px[i]) / 65535.0f : img->px[i];
+        if (memcmp(&want, &back.px[i], sizeof want))
+            rc = st_fail(ST_ERR_IO,
+                         "the file read back differs from what was written (texel "
+                         "%zu)",
+                         i / (size_t)img->nch);
+    }
+    if (!rc && (img->geo ? !back.geo || strcmp(img->geo, back.geo) : back.geo != NULL))
+        rc = st_fail(ST_ERR_IO, "the GeoTIFF tags read back differ from those written");
+    st_image_free(&back);
+    return rc;
+}
+
+/* The header and the rows, into an open TIFF. */
+static int write_tiff(TIFF *tif, const st_image *img, int bits, unsigned char *row)
+{
+    bool grey = img->nch <= 2;
+    TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, (uint32_t)img->w);
+    TIFFSetField(tif, TIFFTAG_IMAGELENGTH, (uint32_t)img->h);
+    TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, (uint16_t)img->nch);
+    TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, (uint16_t)bits);
+    TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT,
+                 (uint16_t)(bits == 16 ? SAMPLEFORMAT_UINT : SAMPLEFORMAT_IEEEFP));
+    TIFFSetField(tif, TIFFTAG_PHOTOMETRIC,
+                 (uint16_t)(grey ? PHOTOMETRIC_MINISBLACK : PHOTOMETRIC_RGB));
+    TIFFSetField(tif, TIFFTAG_PLANARCONFIG, (uint16_t)PLANARCONFIG_CONTIG);
+    if (img->nch == 2 || img->nch == 4) {
+        uint16_t extra = EXTRASAMPLE_UNASSALPHA;
+        TIFFSetField(tif, TIFFTAG_EXTRASAMPLES, (uint16_t)1, &extra);
+    }
+    if (TIFFIsCODECConfigured(COMPRESSION_ADOBE_DEFLATE)) {
+        TIFFSetField(tif, TIFFTAG_COMPRESSION, (uint16_t)COMPRESSION_ADOBE_DEFLATE);
+        TIFFSetField(tif, TIFFTAG_PREDICTOR,
+                     (uint16_t)(bits == 16 ? PREDICTOR_HORIZONTAL : PREDICTOR_FLOATINGPOINT));
+    }
+    TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, TIFFDefaultStripSize(tif, 0));
+    TIFFSetField(tif, TIFFTAG_SOFTWARE, "strata");
+    if (img->geo && !geo_walk(img->geo, tif))
+        return st_fail(ST_ERR_ARG, "the GeoTIFF tags kept with the map are not well formed");
+    size_t per_row = (size_t)img->w * (size_t)img->nch;
+    for (int y = 0; y < img->h; y++) {
+        const float *src = img->px + (size_t)y * per_row;
+        for (size_t i = 0; i < per_row; i++) {
+            if (bits == 16) {
+                uint16_t v = code16(src[i]);
+                memcpy(row + 2 * i, &v, 2);
+            } else {
+                memcpy(row + 4 * i, &src[i], 4);
+            }
+        }
+        if (TIFFWriteScanline(tif, row, (uint32_t)y, 0) < 0)
+            return ST_ERR_IO;
+    }
+    return TIFFFlush(tif) == 1 ? ST_OK : ST_ERR_IO;
+}
+
+int st_tiff_write(const char *path, const st_image *img, int bits)
+{
+    if (img->nch < 1 || img->nch > 4 || (bits != 16 && bits != 32))
+        return st_fail(ST_ERR_ARG,
+                       "cannot write '%s': strata writes TIFF as 1 to 4 channels of "
+                       "16-bit integers or float32",
+                       path);
+    size_t per_row = (size_t)img->w * (size_t)img->nch;
+    unsigned char *row = st_malloc(per_row * (size_t)(bits / 8));
+    if (!row)
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    st_afile f;
+    int rc = st_afile_open(&f, path);
+    if (rc) {
+        free(row);
+        return rc;
+    }
+    st_tiff_register_tags();
+    TIFFErrorHandler old_err = TIFFSetErrorHandler(on_tiff_error);
+    TIFFErrorHandler old_warn = TIFFSetWarningHandler(NULL);
+    tiff_msg[0] = '\0';
+    /* past 4 GiB of samples a classic TIFF cannot point at its strips */
+    double raw = (double)per_row * (double)img->h * (double)(bits / 8);
+    int fd = dup(f.fd);
+    TIFF *tif = fd < 0 ? NULL : TIFFFdOpen(fd, f.tmp, raw > 3.5e9 ? "w8" : "w");
+    if (!tif && fd >= 0)
+        close(fd);
+    rc = tif ? write_tiff(tif, img, bits, row) : ST_ERR_IO;
+    if (tif)
+        TIFFClose(tif);
+    TIFFSetErrorHandler(old_err);
+    TIFFSetWarningHandler(old_warn);
+    free(row);
+    if (rc) {
+        st_afile_abort(&f);
+        return rc == ST_ERR_IO ? st_fail(ST_ERR_IO, "cannot write '%s': %s", path,
+                                         tiff_msg[0] ? tiff_msg : strerror(errno))
+                               : rc;
+    }
+    tiff_check chk = {img, bits};
+    return st_afile_commit_checked(&f, tiff_check_file, &chk);
 }

@@ -77,6 +77,7 @@ void st_map_destroy(st_map **m)
     if (!m || !*m)
         return;
     free((*m)->px);
+    free((*m)->geo);
     free(*m);
     *m = NULL;
 }
@@ -90,6 +91,10 @@ int st_map_clone(const st_map *m, st_map **out)
     (*out)->depth = m->depth;
     (*out)->tile_size = m->tile_size;
     (*out)->units = m->units;
+    if (m->geo && !((*out)->geo = st_strdup(m->geo))) {
+        st_map_destroy(out);
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    }
     return ST_OK;
 }
 

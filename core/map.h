@@ -111,6 +111,10 @@ typedef struct st_map {
     float depth;    /* relief depth: texels per height unit, for normals and views */
     int tile_size;  /* edit tile size stored with the document */
     st_units units; /* the source range kept with the document */
+    /* the GeoTIFF tags of the file the map was imported from, kept for TIFF
+     * exports and in the document (st_geo_valid's text form), or NULL;
+     * owned by the map */
+    char *geo;
 } st_map;
 
 typedef struct st_map_stats {

@@ -8,6 +8,9 @@
  *   exrtool pngdiff A B X0     pixels that differ in columns X0 and right
  *   exrtool pngcount PNG X0 X1 R G B  pixels in columns [X0,X1) within 24 of R,G,B
  *   exrtool random OUT W H SEED a random canonical map (testutil's random_map)
+ *   exrtool metres OUT W H LO HI a DEM in [LO, HI] units: an EXR, or a
+ *                              float32 GeoTIFF with tags when OUT ends .tif
+ *   exrtool geotags FILE       prints the GeoTIFF tags a TIFF or EXR keeps
  *   exrtool same A B [half]    exit 0 when B holds A's values bit for bit, by
  *                              channel name (with `half`: A's values rounded
  *                              to half); else prints the first difference
@@ -82,13 +85,33 @@ static int same(const char *pa, const char *pb, bool half)
     return rc;
 }
 
+static bool is_tiff(const char *p)
+{
+    char eb[8];
+    const char *ext = st_path_ext(p, eb);
+    return !strcmp(ext, "tif") || !strcmp(ext, "tiff");
+}
+
+/* One channel of an EXR, or the first of a TIFF (named Y). */
+static int read_channel(const char *p, const char *c, st_image *out)
+{
+    if (!is_tiff(p))
+        return st_exr_read_channel(p, c, out);
+    int rc = st_tiff_read(p, out);
+    if (!rc && (out->nch != 1 || strcmp(c, "Y"))) {
+        st_image_free(out);
+        return st_fail(ST_ERR_ARG, "%s: only the Y of a one-channel TIFF", p);
+    }
+    return rc;
+}
+
 /* Channel ca of file pa against channel cb of pb, each value within tol. */
 static int near(const char *pa, const char *ca, const char *pb, const char *cb, double tol)
 {
     st_image a, b;
-    if (st_exr_read_channel(pa, ca, &a))
+    if (read_channel(pa, ca, &a))
         return fprintf(stderr, "exrtool: %s\n", st_error_detail()), 2;
-    if (st_exr_read_channel(pb, cb, &b)) {
+    if (read_channel(pb, cb, &b)) {
         st_image_free(&a);
         return fprintf(stderr, "exrtool: %s\n", st_error_detail()), 2;
     }
@@ -117,15 +140,32 @@ static int metres(const char *out, int w, int h, float lo, float hi)
         }
     img.px[0] = lo;
     img.px[1] = hi;
-    int rc = st_exr_write(out, &img, ST_EXR_FLOAT);
+    static char geo[] = "ModelTiepoint=0,0,0,512000,4101830,0\nModelPixelScale=30,30,0\n"
+                        "GeoKeyDirectory=1,1,0,2,1024,0,1,1,3072,0,1,32633\n";
+    img.geo = is_tiff(out) ? geo : NULL;
+    int rc = img.geo ? st_tiff_write(out, &img, 32) : st_exr_write(out, &img, ST_EXR_FLOAT);
+    img.geo = NULL;
     st_image_free(&img);
     return rc ? 1 : 0;
+}
+
+static int geotags(const char *p)
+{
+    st_image img;
+    int rc = is_tiff(p) ? st_tiff_read(p, &img) : st_exr_read(p, &img);
+    if (rc)
+        return fprintf(stderr, "exrtool: %s\n", st_error_detail()), 2;
+    printf("%s", img.geo ? img.geo : "");
+    st_image_free(&img);
+    return 0;
 }
 
 int main(int argc, char **argv)
 {
     if (argc == 7 && !strcmp(argv[1], "near"))
         return near(argv[2], argv[3], argv[4], argv[5], atof(argv[6]));
+    if (argc == 3 && !strcmp(argv[1], "geotags"))
+        return geotags(argv[2]);
     if (argc == 7 && !strcmp(argv[1], "metres"))
         return metres(argv[2], atoi(argv[3]), atoi(argv[4]), (float)atof(argv[5]),
                       (float)atof(argv[6]));

@@ -52,7 +52,7 @@ declare -A opts=(
     [info]="$load --size"
     [pyramid]="--reduce -o --surface $load --size --gpu --backend"
     [trace]="--dir --start-height --grid --method --linear --binary --max-iter --compare --surface -o $load --size --gpu --backend"
-    [export]="--height --normals-x --normals-y --layers --normals --half --units --shader $load --size --surface --backend"
+    [export]="--height --normals-x --normals-y --layers --normals --half --tiff --units --shader $load --size --surface --backend"
     [sculpt]="--script --reduce --check --surface -o --pyramid-out --brushes --undo-cap $load --size --gpu --backend"
     [render]="-o --method --size --camera --look-at --cost --light --view --surface --layer --level --linear --binary --four-channels --no-shadows $load --backend"
     [bench]="--quick -o --backend"
@@ -321,6 +321,35 @@ errhas "'dem-f.png' stores whole source units: values were rounded by up to 0\.[
 ok "$S" export dem-f.exr --normalize --units source --height dem-f16.exr
 check '! grep -q "rounded" err.txt'
 ok "$X" near dem-f.exr Y dem-f16.exr R 0.0001
+# a GeoTIFF DEM: its tags kept through the document into TIFF exports, and
+# float32 metres back as float32 metres
+ok "$X" metres dem-geo.tif 41 29 100.3 600.7
+ok "$X" geotags dem-geo.tif
+cp out.txt tags-in.txt
+check '[[ $(wc -l <tags-in.txt) -eq 3 ]]'
+ok "$S" info dem-geo.tif --normalize
+has '^GeoTIFF tags: ModelTiepoint, ModelPixelScale, GeoKeyDirectory \(kept'
+errhas 'GeoTIFF tags ModelTiepoint, ModelPixelScale, GeoKeyDirectory kept for TIFF exports'
+ok "$S" sculpt dem-geo.tif --normalize --script nothing.txt -o dem-geo.exr
+ok "$X" geotags dem-geo.exr
+check 'cmp -s out.txt tags-in.txt'
+ok "$S" export dem-geo.exr --height dem-out.tif --units source
+check '! grep -q "rounded" err.txt'
+ok "$X" near dem-geo.tif Y dem-out.tif Y 0.0001
+ok "$X" geotags dem-out.tif
+check 'cmp -s out.txt tags-in.txt'
+ok "$S" export dem-geo.exr --height dem-out16.tif --tiff uint16 --units source
+errhas "'dem-out16.tif' stores whole source units: values were rounded by up to 0\.[0-9]+"
+ok "$S" info dem-out16.tif --normalize
+has '^source units: height 0 is 100, height 1 is 601$'
+ok "$X" geotags dem-out16.tif
+check 'cmp -s out.txt tags-in.txt'
+bad "$S" export dem-geo.exr --height x.png --tiff uint16
+errhas '--tiff applies to the height and normal maps written as .tif'
+bad "$S" export dem-geo.exr --height x.tif --tiff int8
+ok "$S" export single.exr --height plain.tif
+ok "$X" geotags plain.tif
+check '[[ ! -s out.txt ]]'
 ok "$S" info dem-m.exr --normalize --depth-map
 has '^source units: height 0 is 2400, height 1 is -120$'
 bad "$S" export seams.exr --height x.exr --units source

@@ -515,7 +515,8 @@ static void test_tiff_layouts(void **state)
         assert_true(info.single_channel);
         if (s->geo)
             assert_non_null(strstr(info.how, "GeoTIFF tags ModelTiepoint, ModelPixelScale, "
-                                              "GeoKeyDirectory not interpreted"));
+                                             "GeoKeyDirectory kept for TIFF exports, not "
+                                             "interpreted"));
         expect_heights(m, want, s->bits == 32 && !fp ? 1e-7f : 0.0f);
         st_map_destroy(&m);
     }
@@ -579,7 +580,10 @@ static void test_raw16(void **state)
         expect_heights(m, want, 0.0f);
         /* written back byte for byte */
         size_t dropped;
-        assert_int_equal(st_export_height(path("back.raw"), m, false, false, &dropped), ST_OK);
+        assert_int_equal(st_export_height(path("back.raw"), m,
+                                          &(st_height_opts){.half = false, .source_units = false},
+                                          &dropped),
+                         ST_OK);
         assert_int_equal(dropped, 0);
         unsigned char *got;
         assert_int_equal(read_bytes(path("back.raw"), &got), n * 2);
@@ -722,7 +726,10 @@ static void test_normalize_and_source_units(void **state)
                     back->units.at1 == m->units.at1);
         /* and written back in the file's own values */
         size_t dropped;
-        assert_int_equal(st_export_height(path("src.exr"), back, false, true, &dropped), ST_OK);
+        assert_int_equal(st_export_height(path("src.exr"), back,
+                                          &(st_height_opts){.half = false, .source_units = true},
+                                          &dropped),
+                         ST_OK);
         st_image out;
         assert_int_equal(st_exr_read(path("src.exr"), &out), ST_OK);
         for (int i = 0; i < w * h; i++) {
@@ -768,18 +775,27 @@ static void test_normalize_and_source_units(void **state)
     st_map *m = load(path("dem16.png"), &o, NULL);
     assert_true(m->units.at0 == 1200.0 && m->units.at1 == 3400.0);
     size_t dropped;
-    assert_int_equal(st_export_height(path("dem.r16"), m, false, true, &dropped), ST_OK);
+    assert_int_equal(st_export_height(path("dem.r16"), m,
+                                      &(st_height_opts){.half = false, .source_units = true},
+                                      &dropped),
+                     ST_OK);
     unsigned char *b;
     assert_int_equal(read_bytes(path("dem.r16"), &b), (size_t)w * h * 2);
     for (int i = 0; i < w * h; i++)
         assert_int_equal(b[2 * i] | b[2 * i + 1] << 8, codes[i]);
     free(b);
     /* units that 8 bits cannot hold */
-    assert_int_equal(st_export_height(path("dem.tga"), m, false, true, &dropped), ST_ERR_ARG);
+    assert_int_equal(st_export_height(path("dem.tga"), m,
+                                      &(st_height_opts){.half = false, .source_units = true},
+                                      &dropped),
+                     ST_ERR_ARG);
     st_map_destroy(&m);
     /* no units kept: --units source is refused */
     m = load(path("dem16.png"), NULL, NULL);
-    assert_int_equal(st_export_height(path("x.exr"), m, false, true, &dropped), ST_ERR_ARG);
+    assert_int_equal(st_export_height(path("x.exr"), m,
+                                      &(st_height_opts){.half = false, .source_units = true},
+                                      &dropped),
+                     ST_ERR_ARG);
     st_map_destroy(&m);
     /* a flat map has no range */
     assert_int_equal(st_image_alloc(&img, 3, 3, 1), ST_OK);
@@ -797,35 +813,43 @@ static void test_output_round_trips(void **state)
 {
     (void)state;
     rng r = {33};
-    const char *exts[] = {"exr", "exr", "png", "tga", "r16", "raw"};
-    const float tol[] = {0.0f, 1.0f / 2048.0f, 0.5f / 65535.0f, 0.5f / 255.0f, 0.5f / 65535.0f,
-                         0.5f / 65535.0f};
-    for (int trial = 0; trial < 60; trial++) {
-        int k = trial % 6, w = rng_int(&r, 1, 67), h = rng_int(&r, 1, 64);
+    /* the formats: k 0 and 6 exact floats, 1 half, 2, 3 and 7 four-channel
+     * integer codes, 4 and 5 one channel */
+    const char *exts[] = {"exr", "exr", "png", "tga", "r16", "raw", "tif", "tiff"};
+    const float tol[] = {0.0f,          1.0f / 2048.0f,  0.5f / 65535.0f,
+                         0.5f / 255.0f, 0.5f / 65535.0f, 0.5f / 65535.0f,
+                         0.0f,          0.5f / 65535.0f};
+    for (int trial = 0; trial < 80; trial++) {
+        int k = trial % 8, w = rng_int(&r, 1, 67), h = rng_int(&r, 1, 64);
         st_map *m = random_map(&r, w, h, trial % 3);
         char name[32];
         snprintf(name, sizeof name, "out.%s", exts[k]);
         size_t dropped;
-        assert_int_equal(st_export_height(path(name), m, k == 1, false, &dropped), ST_OK);
+        st_height_opts ho = {.half = k == 1, .tiff_bits = k == 7 ? 16 : 32};
+        assert_int_equal(st_export_height(path(name), m, &ho, &dropped), ST_OK);
         st_load_info info;
         st_load_opts o = {.raw_size = {w, h}};
         st_map *back = load(path(name), &o, &info);
         assert_int_equal(back->w, w);
         assert_int_equal(back->h, h);
+        bool one = k == 4 || k == 5, codes = k == 2 || k == 3 || k == 7;
         size_t lost = 0;
         for (int i = 0; i < w * h; i++) {
             float a[4], b[4];
             st_texels_get(m->px, m->ch, (size_t)i, a);
             st_texels_get(back->px, back->ch, (size_t)i, b);
-            lost += k >= 4 && (a[ST_G] > 0.0f || a[ST_B] > 0.0f);
-            int used = k >= 4 ? 1 : 4;
+            lost += one && (a[ST_G] > 0.0f || a[ST_B] > 0.0f);
+            int used = one ? 1 : 4;
             for (int c = 0; c < used; c++) {
-                /* the 4-channel integer formats may merge blocks the rounding
-                 * made touch; the one-channel ones keep the top surface always */
+                /* half and the 4-channel integer formats may merge blocks the
+                 * rounding made touch; the one-channel ones keep the top
+                 * surface always */
                 float want = a[c], got = b[c];
-                if (k >= 2 && k < 4 && st_texel_layers(b) != st_texel_layers(a))
+                if ((codes || k == 1) && st_texel_layers(b) != st_texel_layers(a))
                     continue;
-                if (fabsf(want - got) > tol[k] * (k == 1 ? fmaxf(1.0f, 2.0f * want) : 1.0f))
+                /* half a code, and the float rounding of code / max */
+                float slack = tol[k] > 0.0f ? 1e-7f : 0.0f;
+                if (fabsf(want - got) > tol[k] * (k == 1 ? fmaxf(1.0f, 2.0f * want) : 1.0f) + slack)
                     fail_msg("%s %dx%d texel %d channel %d: wrote %.9g, read %.9g", name, w, h, i,
                              c, want, got);
             }
@@ -834,6 +858,288 @@ static void test_output_round_trips(void **state)
         st_map_destroy(&back);
         st_map_destroy(&m);
     }
+}
+
+/* ---- GeoTIFF tags, kept from a GeoTIFF DEM into TIFF exports ---- */
+
+static const double geo_tie[6] = {0, 0, 0, 512345.25, 4100000.125, 0};
+static const double geo_scale[3] = {30.0, 29.999999999999996, 0};
+static const uint16_t geo_keys[16] = {1, 1, 0, 3, 1024, 0, 1, 1, 1025, 0, 1, 1, 3072, 0, 1, 32633};
+static const double geo_doubles[2] = {6378137.0, 298.257223563};
+static const char geo_ascii[] = "WGS 84 / UTM zone 33N|back\\slash caf\xe9|";
+
+/* Checks that the TIFF at p carries exactly the tags above. */
+static void expect_geo_tags(const char *p)
+{
+    st_tiff_register_tags();
+    TIFF *t = TIFFOpen(p, "r");
+    assert_non_null(t);
+    const struct {
+        uint32_t tag;
+        const void *want;
+        uint16_t n;
+        size_t size;
+    } num[] = {{33922, geo_tie, 6, sizeof(double)},
+               {33550, geo_scale, 3, sizeof(double)},
+               {34735, geo_keys, 16, sizeof(uint16_t)},
+               {34736, geo_doubles, 2, sizeof(double)}};
+    for (size_t i = 0; i < sizeof num / sizeof num[0]; i++) {
+        uint16_t count = 0;
+        void *data = NULL;
+        assert_true(TIFFGetField(t, num[i].tag, &count, &data));
+        assert_int_equal(count, num[i].n);
+        assert_memory_equal(data, num[i].want, num[i].n * num[i].size);
+    }
+    char *ascii = NULL;
+    assert_true(TIFFGetField(t, 34737, &ascii));
+    assert_string_equal(ascii, geo_ascii);
+    uint16_t count = 0;
+    void *data = NULL;
+    assert_false(TIFFGetField(t, 34264, &count, &data)); /* none that was not there */
+    TIFFClose(t);
+}
+
+/* The samples of a one-channel TIFF as doubles (n of them), and its kind. */
+static double *tiff_samples(const char *p, int w, int h, uint16_t *format, uint16_t *bits)
+{
+    TIFF *t = TIFFOpen(p, "r");
+    assert_non_null(t);
+    uint32_t tw = 0, th = 0;
+    uint16_t spp = 0;
+    TIFFGetField(t, TIFFTAG_IMAGEWIDTH, &tw);
+    TIFFGetField(t, TIFFTAG_IMAGELENGTH, &th);
+    TIFFGetFieldDefaulted(t, TIFFTAG_SAMPLESPERPIXEL, &spp);
+    TIFFGetFieldDefaulted(t, TIFFTAG_BITSPERSAMPLE, bits);
+    TIFFGetFieldDefaulted(t, TIFFTAG_SAMPLEFORMAT, format);
+    assert_int_equal(tw, w);
+    assert_int_equal(th, h);
+    assert_int_equal(spp, 1);
+    double *v = malloc((size_t)w * (size_t)h * sizeof *v);
+    unsigned char *row = malloc((size_t)TIFFScanlineSize(t));
+    for (int y = 0; y < h; y++) {
+        assert_true(TIFFReadScanline(t, row, (uint32_t)y, 0) >= 0);
+        for (int x = 0; x < w; x++) {
+            double *o = &v[(size_t)y * (size_t)w + (size_t)x];
+            if (*bits == 32) {
+                float f;
+                memcpy(&f, row + 4 * x, 4);
+                *o = f;
+            } else {
+                uint16_t u;
+                memcpy(&u, row + 2 * x, 2);
+                *o = u;
+            }
+        }
+    }
+    free(row);
+    TIFFClose(t);
+    return v;
+}
+
+static void test_geotiff_out(void **state)
+{
+    (void)state;
+    rng r = {57};
+    for (int trial = 0; trial < 6; trial++) {
+        int w = rng_int(&r, 1, 53), h = rng_int(&r, 1, 41);
+        if (w * h < 2)
+            w = 2;
+        /* a float32 DEM in metres, with the tags GDAL writes */
+        st_tiff_register_tags();
+        TIFF *t = TIFFOpen(path("dem.tif"), "w");
+        assert_non_null(t);
+        TIFFSetField(t, TIFFTAG_IMAGEWIDTH, (uint32_t)w);
+        TIFFSetField(t, TIFFTAG_IMAGELENGTH, (uint32_t)h);
+        TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, 1);
+        TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, 32);
+        TIFFSetField(t, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_IEEEFP);
+        TIFFSetField(t, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
+        TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, (uint32_t)2);
+        TIFFSetField(t, 33922, 6, geo_tie);
+        TIFFSetField(t, 33550, 3, geo_scale);
+        TIFFSetField(t, 34735, 16, geo_keys);
+        TIFFSetField(t, 34736, 2, geo_doubles);
+        TIFFSetField(t, 34737, geo_ascii);
+        float *dem = malloc((size_t)w * (size_t)h * sizeof *dem);
+        double lo = 100.0 + 500.0 * rng_f(&r), span = 10.0 + 2000.0 * rng_f(&r);
+        for (int i = 0; i < w * h; i++)
+            dem[i] = (float)(lo + span * rng_f(&r));
+        dem[0] = (float)lo;
+        dem[1] = (float)(lo + span);
+        for (int y = 0; y < h; y++)
+            assert_true(TIFFWriteScanline(t, dem + (size_t)y * (size_t)w, (uint32_t)y, 0) >= 0);
+        TIFFClose(t);
+
+        st_load_info info;
+        st_load_opts o = {.normalize = true};
+        st_map *m = load(path("dem.tif"), &o, &info);
+        assert_non_null(m->geo);
+        assert_non_null(strstr(info.how, "GeoTIFF tags ModelTiepoint, ModelPixelScale, "
+                                         "GeoKeyDirectory, GeoDoubleParams, GeoAsciiParams kept"));
+        /* kept through the document: a save, and a read of it */
+        assert_int_equal(st_map_save(path("doc.exr"), m), ST_OK);
+        st_map *doc = load(path("doc.exr"), NULL, &info);
+        assert_true(info.native);
+        assert_non_null(doc->geo);
+        assert_string_equal(doc->geo, m->geo);
+        st_map *copy = NULL;
+        assert_int_equal(st_map_clone(doc, &copy), ST_OK);
+        assert_string_equal(copy->geo, m->geo);
+        /* float32 in source units: the metres, with the tags */
+        size_t dropped;
+        st_height_opts ho = {.tiff_bits = 32, .source_units = true};
+        assert_int_equal(st_export_height(path("out.tif"), copy, &ho, &dropped), ST_OK);
+        expect_geo_tags(path("out.tif"));
+        uint16_t format, bits;
+        double *v = tiff_samples(path("out.tif"), w, h, &format, &bits);
+        assert_int_equal(format, SAMPLEFORMAT_IEEEFP);
+        assert_int_equal(bits, 32);
+        for (int i = 0; i < w * h; i++)
+            if (fabs(v[i] - dem[i]) > 2e-6 * span + 1e-6 * fabs(dem[i]))
+                fail_msg("texel %d: %.9g m came back as %.9g", i, dem[i], v[i]);
+        free(v);
+        assert_true(st_units_rounding(copy, path("out.tif"), 32) == 0.0);
+        /* 16-bit heights: the codes of the heights, with the tags */
+        ho = (st_height_opts){.tiff_bits = 16};
+        assert_int_equal(st_export_height(path("out16.tiff"), copy, &ho, &dropped), ST_OK);
+        expect_geo_tags(path("out16.tiff"));
+        v = tiff_samples(path("out16.tiff"), w, h, &format, &bits);
+        assert_int_equal(format, SAMPLEFORMAT_UINT);
+        assert_int_equal(bits, 16);
+        for (int i = 0; i < w * h; i++) {
+            float tx[4];
+            st_map_get(copy, i % w, i / w, tx);
+            assert_true(v[i] == (double)lrintf(tx[ST_R] * 65535.0f));
+        }
+        free(v);
+        /* metres in 16-bit codes: rounded to whole metres, and said so */
+        ho.source_units = true;
+        assert_int_equal(st_export_height(path("out16.tiff"), copy, &ho, &dropped), ST_OK);
+        assert_true(st_units_rounding(copy, path("out16.tiff"), 16) > 0.0);
+        /* normal maps carry them too, in both samples */
+        float *nx, *ny;
+        assert_int_equal(st_export_normals(copy, ST_NORMALS_GL, &nx, &ny), ST_OK);
+        for (int b = 16; b <= 32; b += 16) {
+            ho = (st_height_opts){.tiff_bits = b};
+            assert_int_equal(st_export_normal_map(path("nx.tif"), copy, nx, &ho), ST_OK);
+            expect_geo_tags(path("nx.tif"));
+            st_image back;
+            assert_int_equal(st_tiff_read(path("nx.tif"), &back), ST_OK);
+            assert_int_equal(back.nch, 4);
+            for (int i = 0; i < w * h * 4; i++) {
+                float want = b == 32 ? nx[i]
+                                     : (float)lrintf((0.5f + 0.5f * nx[i]) * 65535.0f) / 65535.0f;
+                assert_true(back.px[i] == want);
+            }
+            st_image_free(&back);
+        }
+        free(nx);
+        free(ny);
+        /* a map of other origin has none: none are written */
+        free(copy->geo);
+        copy->geo = NULL;
+        assert_int_equal(st_export_height(path("plain.tif"), copy, &(st_height_opts){0}, &dropped),
+                         ST_OK);
+        st_image plain;
+        assert_int_equal(st_tiff_read(path("plain.tif"), &plain), ST_OK);
+        assert_null(plain.geo);
+        assert_string_equal(plain.note, "");
+        st_image_free(&plain);
+        free(dem);
+        st_map_destroy(&copy);
+        st_map_destroy(&doc);
+        st_map_destroy(&m);
+    }
+}
+
+/* The text form of the tags, and what is not it. */
+static void test_geo_text(void **state)
+{
+    (void)state;
+    const char *good[] = {"ModelTiepoint=0,0,0,1,2,3\n",
+                          "ModelPixelScale=1e-05,2.5,0\nGeoKeyDirectory=1,1,0,0\n",
+                          "GeoAsciiParams=a\\x5Cb\\x0Ac|\n",
+                          "ModelTransformation=1,0,0,5,0,-1,0,7,0,0,1,0,0,0,0,1\n"};
+    const char *bad[] = {"",
+                         "ModelTiepoint=\n",
+                         "ModelTiepoint=1,2",
+                         "ModelTiepoint=1,,2\n",
+                         "ModelTiepoint=1,2,\n",
+                         "Nonsense=1\n",
+                         "GeoKeyDirectory=65536\n",
+                         "GeoKeyDirectory=1.5\n",
+                         "GeoKeyDirectory=-1\n",
+                         "ModelPixelScale=nan\n",
+                         "ModelPixelScale=1e999\n",
+                         "GeoAsciiParams=\\x00\n",
+                         "GeoAsciiParams=\\q1\n",
+                         "GeoAsciiParams=\\x4\n",
+                         "=1\n",
+                         "ModelTiepoint=1\nModelTiepoint=2\n",
+                         "GeoAsciiParams=tab\there\n"};
+    for (size_t i = 0; i < sizeof good / sizeof good[0]; i++)
+        if (!st_geo_valid(good[i]))
+            fail_msg("refused: %s", good[i]);
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
+        if (st_geo_valid(bad[i]))
+            fail_msg("taken: %s", bad[i]);
+    /* written and read back as the same text, whatever the values */
+    rng r = {58};
+    for (int trial = 0; trial < 50; trial++) {
+        char geo[4096];
+        int n = snprintf(geo, sizeof geo, "ModelTiepoint=");
+        int count = rng_int(&r, 1, 12);
+        for (int i = 0; i < count; i++) {
+            double d = ldexp(rng_f(&r) - 0.5, rng_int(&r, -60, 60));
+            n += snprintf(geo + n, sizeof geo - (size_t)n, "%s%.17g", i ? "," : "", d);
+        }
+        n += snprintf(geo + n, sizeof geo - (size_t)n, "\nGeoKeyDirectory=");
+        for (int i = 0; i < count * 4; i++)
+            n += snprintf(geo + n, sizeof geo - (size_t)n, "%s%d", i ? "," : "",
+                          rng_int(&r, 0, 65535));
+        n += snprintf(geo + n, sizeof geo - (size_t)n, "\nGeoAsciiParams=");
+        for (int i = 0; i < count; i++) {
+            int c = rng_int(&r, 1, 255);
+            n += snprintf(geo + n, sizeof geo - (size_t)n,
+                          c < 32 || c > 126 || c == '\\' ? "\\x%02X" : "%c", c);
+        }
+        snprintf(geo + n, sizeof geo - (size_t)n, "\n");
+        assert_true(st_geo_valid(geo));
+        st_image img;
+        assert_int_equal(st_image_alloc(&img, 3, 2, 1), ST_OK);
+        img.geo = geo;
+        assert_int_equal(st_tiff_write(path("g.tif"), &img, trial % 2 ? 16 : 32), ST_OK);
+        img.geo = NULL;
+        st_image_free(&img);
+        st_image back;
+        assert_int_equal(st_tiff_read(path("g.tif"), &back), ST_OK);
+        assert_non_null(back.geo);
+        assert_string_equal(back.geo, geo);
+        st_image_free(&back);
+    }
+    /* tags that are not well formed are refused, and nothing is written */
+    remove(path("g.tif"));
+    st_image img;
+    assert_int_equal(st_image_alloc(&img, 3, 2, 1), ST_OK);
+    img.geo = "ModelTiepoint=1,2,\n";
+    assert_int_equal(st_tiff_write(path("g.tif"), &img, 32), ST_ERR_ARG);
+    struct stat sb;
+    assert_int_not_equal(stat(path("g.tif"), &sb), 0);
+    img.geo = NULL;
+    st_image_free(&img);
+    /* a document whose strataGeoTIFF is not: read, without them, saying so */
+    assert_int_equal(st_image_alloc(&img, 3, 2, 4), ST_OK);
+    st_image_name_rgba(&img);
+    img.geo = "not the tags";
+    assert_int_equal(st_exr_write(path("g.exr"), &img, ST_EXR_FLOAT), ST_OK);
+    img.geo = NULL;
+    st_image_free(&img);
+    st_load_info info;
+    st_map *m = load(path("g.exr"), NULL, &info);
+    assert_null(m->geo);
+    assert_false(info.native);
+    assert_non_null(strstr(info.how, "strataGeoTIFF is not well formed"));
+    st_map_destroy(&m);
 }
 
 /* ---- files by their bytes, and broken files of every format ---- */
@@ -1065,6 +1371,8 @@ int main(void)
         cmocka_unit_test(test_exr_channels),
         cmocka_unit_test(test_normalize_and_source_units),
         cmocka_unit_test(test_output_round_trips),
+        cmocka_unit_test(test_geotiff_out),
+        cmocka_unit_test(test_geo_text),
         cmocka_unit_test(test_magic_and_bad_files),
         cmocka_unit_test(test_real_files),
     };

@@ -20,6 +20,7 @@
 #include "gpu/shader.h"
 #include "io.h"
 #include "result.h"
+#include "text.h"
 
 /* Texture units of the exported program (any would do; these are fixed so
  * that the uniform list can name them). */
@@ -45,49 +46,17 @@ static int write_target(st_gpu_target *t, int i, const char *path)
     return rc;
 }
 
-/* Appends printf output to a growing text. */
-typedef struct text {
-    char *s;
-    size_t n, cap;
-    bool failed;
-} text;
-
-static void say(text *t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-
-static void say(text *t, const char *fmt, ...)
+static void say_ivec2s(st_text *t, const char *name, const int *x, const int *y)
 {
-    for (;;) {
-        va_list ap;
-        va_start(ap, fmt);
-        size_t room = t->cap - t->n;
-        int k = t->s ? vsnprintf(t->s + t->n, room, fmt, ap) : -1;
-        va_end(ap);
-        if (k >= 0 && (size_t)k < room) {
-            t->n += (size_t)k;
-            return;
-        }
-        size_t cap = t->cap ? t->cap * 2 : 8192;
-        char *s = st_realloc(t->s, cap);
-        if (!s) {
-            t->failed = true;
-            return;
-        }
-        t->s = s;
-        t->cap = cap;
-    }
-}
-
-static void say_ivec2s(text *t, const char *name, const int *x, const int *y)
-{
-    say(t, "ivec2[%d] %s", ST_LEVELS, name);
+    st_text_add(t, "ivec2[%d] %s", ST_LEVELS, name);
     for (int k = 0; k < ST_LEVELS; k++)
-        say(t, " %d %d", x[k], y[k]);
-    say(t, "\n");
+        st_text_add(t, " %d %d", x[k], y[k]);
+    st_text_add(t, "\n");
 }
 
 /* The uniforms that belong to the map and the look; one per line:
  * TYPE NAME VALUE... (a sampler's value is its unit and its file). */
-static void uniform_list(text *t, const st_gpu_pyramid *p, const st_map *m, bool smooth)
+static void uniform_list(st_text *t, const st_gpu_pyramid *p, const st_map *m, bool smooth)
 {
     int ox[ST_LEVELS], oy[ST_LEVELS], lw[ST_LEVELS], lh[ST_LEVELS];
     for (int k = 0; k < ST_LEVELS; k++) {
@@ -95,95 +64,106 @@ static void uniform_list(text *t, const st_gpu_pyramid *p, const st_map *m, bool
         ox[k] = p->ax[kk], oy[k] = p->ay[kk], lw[k] = p->w[kk], lh[k] = p->h[kk];
     }
     st_trace_opts o = {.method = ST_METHOD_MAXMIN};
-    say(t, "# strata relief shader: the uniforms of this map. TYPE NAME VALUE...\n"
-           "# A sampler's value is its texture unit and the file to load into it.\n");
-    say(t, "sampler2D u_atlas %d strata_atlas.exr\n", UNIT_ATLAS);
+    st_text_add(t, "# strata relief shader: the uniforms of this map. TYPE NAME VALUE...\n"
+                   "# A sampler's value is its texture unit and the file to load into it.\n");
+    st_text_add(t, "sampler2D u_atlas %d strata_atlas.exr\n", UNIT_ATLAS);
     say_ivec2s(t, "u_off", ox, oy);
     say_ivec2s(t, "u_lsize", lw, lh);
-    say(t, "int u_levels %d\n", p->levels);
-    say(t, "ivec2 u_map %d %d\n", m->w, m->h);
+    st_text_add(t, "int u_levels %d\n", p->levels);
+    st_text_add(t, "ivec2 u_map %d %d\n", m->w, m->h);
     if (smooth)
-        say(t, "sampler2D u_leaf %d strata_leaf.exr\n", UNIT_LEAF);
-    say(t, "sampler2D u_inv %d -\n", UNIT_UNUSED);
-    say(t, "float u_depth %.9g\n", m->depth);
-    say(t, "int u_method %d\nint u_cap %d\nint u_linear %d\nint u_binary %d\n", (int)o.method,
-        ST_TRACE_DEFAULT_CAP, st_trace_linear(&o), st_trace_binary(&o));
-    say(t, "int u_view 0\nint u_shadows 1\nint u_layer 0\nint u_inv_shift 0\n");
-    say(t, "float u_iter_scale %.9g\n", 8.0 * p->levels);
-    say(t, "vec4 u_cursor 0 0 0 0\nvec3 u_cursor_rgb 1 0.9 0.2\n");
+        st_text_add(t, "sampler2D u_leaf %d strata_leaf.exr\n", UNIT_LEAF);
+    st_text_add(t, "sampler2D u_inv %d -\n", UNIT_UNUSED);
+    st_text_add(t, "float u_depth %.9g\n", m->depth);
+    st_text_add(t, "int u_method %d\nint u_cap %d\nint u_linear %d\nint u_binary %d\n",
+                (int)o.method, ST_TRACE_DEFAULT_CAP, st_trace_linear(&o), st_trace_binary(&o));
+    st_text_add(t, "int u_view 0\nint u_shadows 1\nint u_layer 0\nint u_inv_shift 0\n");
+    st_text_add(t, "float u_iter_scale %.9g\n", 8.0 * p->levels);
+    st_text_add(t, "vec4 u_cursor 0 0 0 0\nvec3 u_cursor_rgb 1 0.9 0.2\n");
 }
 
-static void readme(text *t, const st_gpu_pyramid *p, const st_map *m, bool smooth)
+static void readme(st_text *t, const st_gpu_pyramid *p, const st_map *m, bool smooth)
 {
-    say(t, "# The strata relief shader\n\n"
-           "Written by `strata export --shader glsl` for a %dx%d map (%s surface, %d pyramid "
-           "levels, an atlas of %d channel%s). The files:\n\n",
-        m->w, m->h, smooth ? "smooth" : "columns", p->levels, p->channels,
-        p->channels == 1 ? "" : "s");
-    say(t, "- `strata_relief.vert`, `strata_relief.frag`: GLSL 330 core, self-contained. The\n"
-           "  fragment shader is strata's own renderer: the exact Max-Min search on the gap\n"
-           "  pyramid, shading, shadows and the floor.\n"
-           "- `strata_atlas.exr`: every level of the gap pyramid in one float texture, level k\n"
-           "  at offset `u_off[k]`.\n");
+    st_text_add(t,
+                "# The strata relief shader\n\n"
+                "Written by `strata export --shader glsl` for a %dx%d map (%s surface, %d pyramid "
+                "levels, an atlas of %d channel%s). The files:\n\n",
+                m->w, m->h, smooth ? "smooth" : "columns", p->levels, p->channels,
+                p->channels == 1 ? "" : "s");
+    st_text_add(t,
+                "- `strata_relief.vert`, `strata_relief.frag`: GLSL 330 core, self-contained. The\n"
+                "  fragment shader is strata's own renderer: the exact Max-Min search on the gap\n"
+                "  pyramid, shading, shadows and the floor.\n"
+                "- `strata_atlas.exr`: every level of the gap pyramid in one float texture, level "
+                "k\n"
+                "  at offset `u_off[k]`.\n");
     if (smooth)
-        say(t, "- `strata_leaf.exr`: the map's texels, read by the search's leaf test.\n");
+        st_text_add(t, "- `strata_leaf.exr`: the map's texels, read by the search's leaf test.\n");
     else
-        say(t, "  The column model's normals are computed where a ray hits, from level 0 of the\n"
-               "  atlas: no normal maps to bind.\n");
-    say(t, "- `strata_relief.uniforms`: every uniform that belongs to the map, with its value.\n\n"
-           "## Textures\n\n"
-           "Load each EXR as a float texture with as many channels as the file has (R32F, "
-           "RG32F or RGBA32F),\nnearest filtering, no mipmaps. **Take the channels by name**: "
-           "R into red, G into green,\nB into blue, A into alpha (EXR files list them "
-           "alphabetically, so A, B, G, R by position).\n**Upload the rows in file "
-           "order, without a vertical flip**: the\nfile's first row is texel row 0 "
-           "(`texelFetch(t, ivec2(x, 0), 0)`). Bind each to the unit its\nuniform line names "
-           "and set the sampler uniform to that unit. `u_inv` is read only by a debug\nview; "
-           "leave its unit empty.\n\n"
-           "## Uniforms of the map\n\n"
-           "Set every line of `strata_relief.uniforms` as written (`ivec2[%d]` is an array of "
-           "%d ivec2).\nThe ones that are not data:\n\n"
-           "- `u_view`: 0 shades the relief; 1 is a heat map of search iterations (scaled by "
-           "`u_iter_scale`), 2 the\n  paper pyramid's inversions (needs `u_inv`), 3 the layer "
-           "count, 4 the height of surface `u_layer`;\n"
-           "- `u_cursor` (x, y, height, radius in texels; radius 0: none) and `u_cursor_rgb`: "
-           "strata's brush ring;\n"
-           "- `u_shadows`: 1 casts a second search toward the light from every hit, 0 does "
-           "not;\n"
-           "- `u_method` and `u_cap`: the exact Max-Min search, and a bound on its iterations "
-           "that a correct pyramid\n  never reaches (it only stops a damaged one from "
-           "looping).\n\n"
-           "## Map space\n\n"
-           "The shader works in map space: texel (x, y) covers [x, x+1] x [y, y+1] (x along a "
-           "row, y down the rows,\nas the image reads), and height h is at z = h * u_depth, so "
-           "the relief fills the box [0, W] x [0, H] x\n[0, u_depth] with W, H = `u_map` (this "
-           "map: %d x %d x %.9g). The frame is left-handed as an image is:\nseen from +z, x "
-           "runs right and y runs down. To put the relief on a quad or a mesh, bring the\n"
-           "camera into map space with the inverse of the transform that places that box in "
-           "the world (a\nmirror in y, if the world is right-handed).\n\n"
-           "## Uniforms of the frame\n\n"
-           "- `u_size` (vertex shader) and `u_res`: the viewport's width and height in pixels;\n"
-           "- `u_origin`: the viewport's lower-left corner in window pixels (`gl_FragCoord` is "
-           "measured from it);\n"
-           "- `u_cam`: the eye in map space; `u_fwd`, `u_right`, `u_up`: its unit forward, right "
-           "and up vectors. strata\n  uses right = normalize(cross((0,0,1), fwd)) and up = "
-           "cross(fwd, right), so that up leans to +z;\n"
-           "- `u_tan`: the tangent of half the vertical field of view (strata's view is %g "
-           "degrees high: tan(%g));\n"
-           "- `u_light`: the unit vector toward the light, in map space.\n\n"
-           "`strata render --camera YAW,PITCH,DIST` puts the eye at c + DIST * max(W, H) * "
-           "(cos PITCH cos YAW,\ncos PITCH sin YAW, sin PITCH), looking at c = (W/2, H/2, "
-           "0.35 u_depth); `--light AZ,EL` is\n(cos EL cos AZ, cos EL sin AZ, sin EL). Set "
-           "these to compare an engine's image with strata's.\n\n"
-           "## Drawing\n\n"
-           "Draw two triangles covering the viewport: attribute 0 (`a_pos`, vec2) runs over "
-           "(0,0) .. (width,height)\nin pixels. The output `o` is colour already encoded for "
-           "sRGB display: draw into a plain (not sRGB)\ntarget, or with GL_FRAMEBUFFER_SRGB "
-           "disabled. Its alpha is 1 on the relief, 0.5 on the floor (h = 0\ninside the map) "
-           "and 0 where the ray leaves the volume, for the engine to blend or discard. The\n"
-           "shader writes no depth.\n",
-        ST_LEVELS, ST_LEVELS, m->w, m->h, m->depth, 2.0 * ST_CAMERA_HALF_FOV_DEG,
-        (double)ST_CAMERA_HALF_FOV_DEG);
+        st_text_add(t, "  The column model's normals are computed where a ray hits, from level 0 "
+                       "of the\n"
+                       "  atlas: no normal maps to bind.\n");
+    st_text_add(t,
+                "- `strata_relief.uniforms`: every uniform that belongs to the map, with its "
+                "value.\n\n"
+                "## Textures\n\n"
+                "Load each EXR as a float texture with as many channels as the file has (R32F, "
+                "RG32F or RGBA32F),\nnearest filtering, no mipmaps. **Take the channels by name**: "
+                "R into red, G into green,\nB into blue, A into alpha (EXR files list them "
+                "alphabetically, so A, B, G, R by position).\n**Upload the rows in file "
+                "order, without a vertical flip**: the\nfile's first row is texel row 0 "
+                "(`texelFetch(t, ivec2(x, 0), 0)`). Bind each to the unit its\nuniform line names "
+                "and set the sampler uniform to that unit. `u_inv` is read only by a debug\nview; "
+                "leave its unit empty.\n\n"
+                "## Uniforms of the map\n\n"
+                "Set every line of `strata_relief.uniforms` as written (`ivec2[%d]` is an array of "
+                "%d ivec2).\nThe ones that are not data:\n\n"
+                "- `u_view`: 0 shades the relief; 1 is a heat map of search iterations (scaled by "
+                "`u_iter_scale`), 2 the\n  paper pyramid's inversions (needs `u_inv`), 3 the layer "
+                "count, 4 the height of surface `u_layer`;\n"
+                "- `u_cursor` (x, y, height, radius in texels; radius 0: none) and `u_cursor_rgb`: "
+                "strata's brush ring;\n"
+                "- `u_shadows`: 1 casts a second search toward the light from every hit, 0 does "
+                "not;\n"
+                "- `u_method` and `u_cap`: the exact Max-Min search, and a bound on its iterations "
+                "that a correct pyramid\n  never reaches (it only stops a damaged one from "
+                "looping).\n\n"
+                "## Map space\n\n"
+                "The shader works in map space: texel (x, y) covers [x, x+1] x [y, y+1] (x along a "
+                "row, y down the rows,\nas the image reads), and height h is at z = h * u_depth, "
+                "so "
+                "the relief fills the box [0, W] x [0, H] x\n[0, u_depth] with W, H = `u_map` "
+                "(this "
+                "map: %d x %d x %.9g). The frame is left-handed as an image is:\nseen from +z, x "
+                "runs right and y runs down. To put the relief on a quad or a mesh, bring the\n"
+                "camera into map space with the inverse of the transform that places that box in "
+                "the world (a\nmirror in y, if the world is right-handed).\n\n"
+                "## Uniforms of the frame\n\n"
+                "- `u_size` (vertex shader) and `u_res`: the viewport's width and height in "
+                "pixels;\n"
+                "- `u_origin`: the viewport's lower-left corner in window pixels (`gl_FragCoord` "
+                "is "
+                "measured from it);\n"
+                "- `u_cam`: the eye in map space; `u_fwd`, `u_right`, `u_up`: its unit forward, "
+                "right "
+                "and up vectors. strata\n  uses right = normalize(cross((0,0,1), fwd)) and up = "
+                "cross(fwd, right), so that up leans to +z;\n"
+                "- `u_tan`: the tangent of half the vertical field of view (strata's view is %g "
+                "degrees high: tan(%g));\n"
+                "- `u_light`: the unit vector toward the light, in map space.\n\n"
+                "`strata render --camera YAW,PITCH,DIST` puts the eye at c + DIST * max(W, H) * "
+                "(cos PITCH cos YAW,\ncos PITCH sin YAW, sin PITCH), looking at c = (W/2, H/2, "
+                "0.35 u_depth); `--light AZ,EL` is\n(cos EL cos AZ, cos EL sin AZ, sin EL). Set "
+                "these to compare an engine's image with strata's.\n\n"
+                "## Drawing\n\n"
+                "Draw two triangles covering the viewport: attribute 0 (`a_pos`, vec2) runs over "
+                "(0,0) .. (width,height)\nin pixels. The output `o` is colour already encoded for "
+                "sRGB display: draw into a plain (not sRGB)\ntarget, or with GL_FRAMEBUFFER_SRGB "
+                "disabled. Its alpha is 1 on the relief, 0.5 on the floor (h = 0\ninside the map) "
+                "and 0 where the ray leaves the volume, for the engine to blend or discard. The\n"
+                "shader writes no depth.\n",
+                ST_LEVELS, ST_LEVELS, m->w, m->h, m->depth, 2.0 * ST_CAMERA_HALF_FOV_DEG,
+                (double)ST_CAMERA_HALF_FOV_DEG);
 }
 
 const char *const st_gpu_export_glsl_files[] = {
@@ -231,7 +211,7 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     bool smooth = surface == ST_SURFACE_SMOOTH;
     st_gpu_pyramid *p = NULL;
     char *vert = NULL, *frag = NULL, file[4096], defines[256];
-    text uni = {0}, doc = {0};
+    st_text uni = {0}, doc = {0};
     int rc = st_gpu_pyramid_create(
         g, m, &(st_gpu_pyramid_desc){.surface = surface, .reduce = ST_REDUCE_GAP, .display = true},
         &p);
@@ -297,9 +277,9 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     /* the names the exports own here, so that the next may replace them
      * (strata_leaf.exr too, which a columns export leaves as it was) */
     if (!rc) {
-        text list = {0};
+        st_text list = {0};
         for (int i = 0; st_gpu_export_glsl_files[i + 1]; i++)
-            say(&list, "%s\n", st_gpu_export_glsl_files[i]);
+            st_text_add(&list, "%s\n", st_gpu_export_glsl_files[i]);
         snprintf(file, sizeof file, "%s/%s", dir, ST_EXPORT_MANIFEST);
         rc = list.failed ? st_fail(ST_ERR_NOMEM, "out of memory") : st_text_write(file, list.s);
         free(list.s);
