@@ -28,6 +28,7 @@ struct st_doc {
     /* stroke in progress */
     bool in_stroke;
     int stroke_rc; /* the first error of the stroke in progress */
+    int step_rc;   /* why the last undo or redo was refused, or ST_OK */
     st_brush brush;
     int layer;
     st_stroke_path path;
@@ -504,29 +505,63 @@ int st_doc_stroke(st_doc *d, const st_brush *b, int layer, const float *pts, int
     return st_doc_stroke_end(d, NULL);
 }
 
-bool st_doc_undo(st_doc *d)
+/* One undo or redo. The map widens first where the images it pastes need
+ * more channels than it stores, and narrows after to the channels its
+ * texels need where it may now need fewer: an undo that takes away the last
+ * second block gives back what it cost. */
+static bool step(st_doc *d, bool undo)
 {
     if (d->in_stroke)
         st_doc_stroke_end(d, NULL);
-    /* before the map changes; with nothing to undo, the texels may stay away */
-    if (!st_history_undo_count(d->hist) || all_here(d))
+    /* before the map changes; with nothing to step over, the texels may stay
+     * away */
+    int count = undo ? st_history_undo_count(d->hist) : st_history_redo_count(d->hist);
+    d->step_rc = ST_OK;
+    if (!count)
         return false;
-    bool done = st_history_undo(d->hist, d->map, &d->dirty);
-    d->stats.undos += done;
+    int rc = all_here(d);
+    if (rc) {
+        d->step_rc = rc;
+        return false;
+    }
+    int least, most;
+    st_history_next_channels(d->hist, undo, &least, &most);
+    if (most > d->map->ch) {
+        for (int i = 0; i < ST_PYR_KINDS && !rc; i++)
+            if (d->pyr[i])
+                rc = st_pyramid_widen(d->pyr[i], most);
+        if (!rc)
+            rc = st_map_fit(d->map, most);
+        point_level0(d);
+        if (rc) { /* nothing changed but the room made */
+            char why[256];
+            snprintf(why, sizeof why, "%s", st_error_detail());
+            d->step_rc = st_fail(rc, "the %s was refused and nothing changed: %s",
+                                 undo ? "undo" : "redo", why);
+            return false;
+        }
+    }
+    bool done = undo ? st_history_undo(d->hist, d->map, &d->dirty)
+                     : st_history_redo(d->hist, d->map, &d->dirty);
+    if (done && least < d->map->ch) {
+        /* the pyramids narrow after the next rebuild (st_doc_rebuild): until
+         * then their old values are what tells the rebuild which levels
+         * changed, for the GPU's twins too */
+        st_map_narrow(d->map);
+        point_level0(d);
+    }
+    if (undo)
+        d->stats.undos += done;
+    else
+        d->stats.redos += done;
     return done;
 }
 
-bool st_doc_redo(st_doc *d)
-{
-    if (d->in_stroke)
-        st_doc_stroke_end(d, NULL);
-    /* before the map changes; with nothing to redo, the texels may stay away */
-    if (!st_history_redo_count(d->hist) || all_here(d))
-        return false;
-    bool done = st_history_redo(d->hist, d->map, &d->dirty);
-    d->stats.redos += done;
-    return done;
-}
+bool st_doc_undo(st_doc *d) { return step(d, true); }
+
+bool st_doc_redo(st_doc *d) { return step(d, false); }
+
+int st_doc_step_error(const st_doc *d) { return d->step_rc; }
 
 int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
 {
@@ -571,6 +606,11 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
         d->stats.dirty_tiles += d->dirty.count;
         d->stats.texels_reduced += total.texels_reduced;
         st_tiles_clear(&d->dirty);
+        /* a map an undo or redo narrowed: the pyramids, whole again, hold
+         * +0 in the channels it no longer needs, and give them back */
+        for (int k = 0; k < ST_PYR_KINDS; k++)
+            if (d->pyr[k])
+                st_pyramid_narrow(d->pyr[k], d->map->ch);
     }
     if (info)
         *info = total;
@@ -585,7 +625,7 @@ int st_doc_apply(st_doc *d, const st_script_cmd *c)
         st_doc_undo(d);
     else
         st_doc_redo(d);
-    return ST_OK;
+    return d->step_rc;
 }
 
 int st_doc_run_script(st_doc *d, const st_script *s, bool check)

@@ -197,8 +197,17 @@ int st_doc_stroke_end(st_doc *d, size_t *dropped);
 /* The whole stroke at once; errors as st_doc_stroke_end. */
 int st_doc_stroke(st_doc *d, const st_brush *b, int layer, const float *pts, int npts);
 
+/* One step back or forth in the history: true when the map changed. An
+ * undo or redo that must widen the map first (it pastes texels the map
+ * once stored in more channels) can be refused for memory, and one whose
+ * texels are on the GPU alone when they cannot come back: nothing changed,
+ * and st_doc_step_error says why. After one, the map is narrowed to the
+ * channels its texels need where it may need fewer. */
 bool st_doc_undo(st_doc *d);
 bool st_doc_redo(st_doc *d);
+/* Why the last undo or redo was refused (the error, its detail set then),
+ * or ST_OK. */
+int st_doc_step_error(const st_doc *d);
 
 /* Updates the kept pyramids over the dirty tiles, tells the listener, and
  * clears the tiles. Errors: ST_ERR_NOMEM, or the listener's error (the tiles
@@ -206,7 +215,8 @@ bool st_doc_redo(st_doc *d);
 int st_doc_rebuild(st_doc *d, st_rebuild_info *info);
 
 /* Applies one script command: a stroke (its result is st_doc_stroke's), an
- * undo or a redo (nothing when there is none). Does not rebuild. */
+ * undo or a redo (nothing when there is none; st_doc_step_error's error
+ * when it was refused). Does not rebuild. */
 int st_doc_apply(st_doc *d, const st_script_cmd *c);
 
 /* Runs a parsed script command by command, rebuilding after each. When

@@ -8,7 +8,9 @@
 
 /* A tile's images before and after a stroke, each in the channels the map
  * stored when it was taken (map.h): the map only widens while it has a
- * history (st_map_fit), so every image fits the map it is pasted back into. */
+ * history (st_map_fit), and narrows only after an undo or redo, which widens
+ * it first where the images it pastes need more (st_history_next_channels),
+ * so every image fits the map it is pasted back into. */
 typedef struct tile_image {
     int tile; /* index in the tile grid */
     float *before, *after;
@@ -275,6 +277,22 @@ static void apply(st_history *h, const step *s, st_map *m, st_tiles *dirty, bool
         paste_tile(&h->grid, tile, m, undo ? t->before : t->after, undo ? t->ch_before : t->ch_after);
         if (dirty)
             st_tiles_mark(dirty, st_tiles_rect(&h->grid, tile % h->grid.tw, tile / h->grid.tw));
+    }
+}
+
+void st_history_next_channels(const st_history *h, bool undo, int *least, int *most)
+{
+    *least = 4;
+    *most = 1;
+    if (h->recording || (undo ? h->done == 0 : h->done == h->count)) {
+        *least = *most = 0;
+        return;
+    }
+    const step *s = &h->steps[undo ? h->done - 1 : h->done];
+    for (int i = 0; i < s->n; i++) {
+        int ch = undo ? s->tiles[i].ch_before : s->tiles[i].ch_after;
+        *least = ch < *least ? ch : *least;
+        *most = ch > *most ? ch : *most;
     }
 }
 

@@ -48,6 +48,13 @@ void st_history_abort(st_history *h, st_map *m, st_tiles *dirty);
 
 /* Restore the previous / next step into the map, marking its tiles in `dirty`.
  * Return true when there was a step. */
+/* The fewest and the most channels a texel of the images the next undo
+ * (or redo) pastes is stored in: the map must store `most` before it (the
+ * paste keeps only the channels the map stores), and may need fewer than
+ * it stores after it only where `least` is below them. 0 and 0 when there
+ * is nothing to undo (redo). */
+void st_history_next_channels(const st_history *h, bool undo, int *least, int *most);
+
 bool st_history_undo(st_history *h, st_map *m, st_tiles *dirty);
 bool st_history_redo(st_history *h, st_map *m, st_tiles *dirty);
 

@@ -177,6 +177,24 @@ int st_pyramid_widen(st_pyramid *p, int map_ch)
     return ST_OK;
 }
 
+void st_pyramid_narrow(st_pyramid *p, int map_ch)
+{
+    int ch = st_pyramid_channels_for(map_ch);
+    if (p->surface == ST_SURFACE_SMOOTH && p->lv[0].ch > ch)
+        p->lv[0].ch = ch;
+    for (int k = 1; k < p->levels; k++) {
+        st_level *l = &p->lv[k];
+        if (l->ch <= ch)
+            continue;
+        size_t n = (size_t)l->w * (size_t)l->h;
+        st_texels_convert(l->px, n, l->ch, ch);
+        float *px = realloc(l->px, n * (size_t)ch * sizeof(float));
+        if (px)
+            l->px = px; /* a failed shrink keeps the larger block */
+        l->ch = ch;
+    }
+}
+
 void st_pyramid_repoint(st_pyramid *p, const st_map *m)
 {
     if (p->surface == ST_SURFACE_COLUMNS) {

@@ -24,7 +24,8 @@
  * Channels: the levels a pyramid owns store 1 channel over a map that stores
  * 1 (a height field's every bound and reduction is [0,h] again), else 4 (two
  * one-block children can reduce to two blocks). A map that widens needs
- * st_pyramid_widen first and st_pyramid_repoint after.
+ * st_pyramid_widen first and st_pyramid_repoint after; one that narrows,
+ * st_pyramid_repoint, and st_pyramid_narrow once rebuilt over it.
  */
 #ifndef ST_PYRAMID_H
 #define ST_PYRAMID_H
@@ -98,6 +99,12 @@ size_t st_pyramid_bytes_for(int w, int h, int map_ch);
  * already wide enough are left). Errors: ST_ERR_NOMEM; the levels widened
  * so far stay wider, which costs memory only. */
 int st_pyramid_widen(st_pyramid *p, int map_ch);
+
+/* The other way, once a pyramid over a map narrowed to map_ch channels is
+ * whole again (rebuilt over it): the owned levels keep
+ * st_pyramid_channels_for(map_ch) of theirs and drop the rest, which then
+ * hold +0. Nothing for levels already that narrow. Cannot fail. */
+void st_pyramid_narrow(st_pyramid *p, int map_ch);
 
 /* Points a column pyramid's level 0 at the map's texels again (after they
  * moved or widened); nothing for a smooth one. */

@@ -399,6 +399,8 @@ static void on_key(GLFWwindow *w, int key, int scancode, int action, int mods)
     } else if (ctrl && key == GLFW_KEY_Z) {
         if (shift ? st_doc_redo(e->s.doc) : st_doc_undo(e->s.doc))
             st_session_note_changes(&e->s);
+        else if (st_doc_step_error(e->s.doc))
+            st_session_message(&e->s, "", st_error_detail());
     } else if (ctrl && key == GLFW_KEY_S) {
         st_session_save(&e->s, e->s.save_path);
     } else if (key == GLFW_KEY_LEFT_BRACKET) {

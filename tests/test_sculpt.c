@@ -129,7 +129,9 @@ static void test_random_strokes_with_undo(void **state)
  * sculpts exactly as the same map in four: random strokes, undos and redos
  * leave the same texels and the same pyramids, bit for bit, on both. The
  * narrow map widens when a stroke needs it (a block added, a bottom
- * lifted), and never narrows under its history. */
+ * lifted), and an undo or redo that pastes narrower texels narrows it again
+ * to what they need: undoing every stroke gives the channels it began
+ * with. */
 static void test_narrow_maps_sculpt_as_wide_ones(void **state)
 {
     (void)state;
@@ -138,7 +140,7 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
     rng r = {2024};
     unsigned all = ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
                    ST_DOC_SMOOTH_PAPER;
-    int widened[5] = {0};
+    int widened[5] = {0}, narrowed = 0;
     for (int trial = 0; trial < 12; trial++) {
         int w = rng_int(&r, 1, 70), h = rng_int(&r, 1, 50), kind = trial % 2; /* hf, one block */
         st_map *m = random_map(&r, w, h, 1), *wide = NULL;
@@ -153,9 +155,11 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
         assert_int_equal(st_doc_create(wide, all, (size_t)64 << 20, &dw), ST_OK);
         int most = st_doc_map(d)->ch, first = most;
         for (int step = 0; step < 25; step++) {
-            int op = rng_int(&r, 0, 9);
+            int op = rng_int(&r, 0, 9), before = st_doc_map(d)->ch;
             if (op == 0) {
                 assert_true(st_doc_undo(d) == st_doc_undo(dw));
+                if (!st_history_undo_count(st_doc_history(d)))
+                    assert_int_equal(st_doc_map(d)->ch, first); /* all undone */
             } else if (op == 1) {
                 assert_true(st_doc_redo(d) == st_doc_redo(dw));
             } else {
@@ -174,13 +178,16 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
                 assert_int_equal(st_doc_stroke(d, &b, layer, pts, n), ST_OK);
                 assert_int_equal(st_doc_stroke(dw, &b, layer, pts, n), ST_OK);
             }
-            /* wide enough, never narrower than before, and widened by
-             * strokes only (a later dab of a stroke may take back what an
-             * earlier one needed the channels for) */
-            assert_true(st_doc_map(d)->ch >= st_map_channels_needed(st_doc_map(d)));
-            assert_true(st_doc_map(d)->ch >= most);
-            assert_true(st_doc_map(d)->ch == most || op > 1);
-            most = st_doc_map(d)->ch;
+            /* wide enough, never narrower after a stroke (a later dab of a
+             * stroke may take back what an earlier one needed the channels
+             * for), and narrower after an undo or redo only as its texels
+             * need */
+            int now = st_doc_map(d)->ch;
+            assert_true(now >= st_map_channels_needed(st_doc_map(d)));
+            assert_true(op <= 1 || now >= before);
+            assert_true(now >= before || now == st_map_channels_needed(st_doc_map(d)));
+            narrowed += now < before;
+            most = now > most ? now : most;
             assert_int_equal(st_doc_map(dw)->ch, 4);
             if (!tu_same_texels(st_doc_map(d), st_doc_map(dw)))
                 fail_msg("trial %d step %d: the %d-channel map differs from the 4-channel one",
@@ -205,8 +212,9 @@ static void test_narrow_maps_sculpt_as_wide_ones(void **state)
         st_doc_destroy(&d);
         st_doc_destroy(&dw);
     }
-    /* the strokes did widen maps of both kinds */
+    /* the strokes did widen maps of both kinds, and undos narrowed some */
     assert_true(widened[1] > 0 && widened[2] > 0);
+    assert_true(narrowed > 0);
     /* each way a stroke widens a height field, on its own: a surface brush
      * that lifts the bottom (layer 1) makes it one block, a volume brush
      * that adds a block above makes it two */
@@ -607,12 +615,19 @@ static void test_history_cap_and_redo(void **state)
     assert_true(st_doc_undo(d)); /* back into the widened map, exactly */
     st_map_get(st_doc_map(d), 32, 32, t);
     assert_true(t[ST_G] == 0.0f && t[ST_R] > 0.3f);
+    /* the undo took away the only lifted bottom: a height field again, in
+     * one channel */
+    assert_int_equal(st_doc_map(d)->ch, 1);
     assert_true(st_doc_undo(d));
     st_map_get(st_doc_map(d), 32, 32, t);
     assert_true(t[ST_G] == 0.0f && t[ST_R] == 0.3f);
-    assert_true(st_doc_redo(d) && st_doc_redo(d));
+    assert_int_equal(st_doc_map(d)->ch, 1);
+    assert_true(st_doc_redo(d) && st_doc_redo(d)); /* widened again for the redo */
+    assert_int_equal(st_doc_map(d)->ch, 2);
     st_map_get(st_doc_map(d), 32, 32, t);
     assert_true(t[ST_G] > 0.0f);
+    assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+    assert_int_equal(st_pyramid_check(st_doc_pyramid(d, ST_PYR_COLUMNS_GAP), st_doc_map(d)), ST_OK);
     st_doc_destroy(&d);
 }
 
