@@ -14,6 +14,7 @@
 #include "progress.h"
 #include "scenes.h"
 #include "stroke.h"
+#include "tiles.h"
 
 /* Dabs per second, undo bytes per stroke and the CPU rebuild per stroke, for
  * each required preset at each radius, on the default scene. */
@@ -154,8 +155,35 @@ static int bench_close(bench_env *b, int rc)
     return rc;
 }
 
+/* The same dab's update of the GPU pyramid again, every level above its
+ * dirty tiles reduced: what the GPU costs alone, with no CPU pyramid to say
+ * which levels did not change. The tiles are those of the dab's square
+ * (with the smooth model's one-texel border), as the document marks them. */
+static int update_all_levels(st_gpu_pyramid *p, const st_map *m, float x, float y, float radius,
+                             st_gpu_rebuild_info *gi)
+{
+    st_tiles t;
+    int rc = st_tiles_init(&t, m->w, m->h, m->tile_size);
+    if (rc)
+        return rc;
+    t.grow = 1;
+    int r = (int)ceilf(radius) + 1;
+    st_tiles_mark(&t, (st_rect){(int)floorf(x) - r, (int)floorf(y) - r, (int)floorf(x) + r + 1,
+                                (int)floorf(y) + r + 1});
+    static st_level_rects rects[ST_MAX_LEVELS];
+    int levels = st_pyramid_level_count(m->w, m->h);
+    rc = st_tiles_level_rects(&t, levels, rects);
+    if (!rc)
+        rc = st_gpu_pyramid_update(p, m, rects, levels - 1, gi);
+    st_tiles_free(&t);
+    return rc;
+}
+
 /* Full against incremental GPU rebuilds of the pyramid, by map size and dab
- * radius: DIR/rebuild.csv. */
+ * radius: DIR/rebuild.csv. Beside them, what residency costs: the CPU
+ * pyramid's own update (a CPU-only document given the same strokes) and the
+ * GPU update of every level above the dirty tiles, which the GPU would do
+ * with no CPU pyramid beside it. */
 int st_bench_rebuild(int argc, char **argv)
 {
     const char *cmd = "bench rebuild";
@@ -168,19 +196,25 @@ int st_bench_rebuild(int argc, char **argv)
     FILE *csv = be.csv;
     const st_brush *raise = be.raise;
     if (!rc) {
-        fprintf(csv, "size,radius,full_ms,incremental_ms,dirty_tiles,texels,passes,ratio,timer\n");
+        fprintf(csv, "size,radius,full_ms,incremental_ms,dirty_tiles,texels,passes,ratio,timer,"
+                     "cpu_update_ms,all_levels_ms,all_levels_passes\n");
         printf("# %s; GPU times %s; each incremental figure is the mean of 8 one-dab strokes\n",
                st_gpu_get_info(g)->renderer,
                st_gpu_get_info(g)->timer_queries ? "from timer queries" : "from glFinish");
-        printf("%6s %6s %10s %14s %11s %9s %7s %8s\n", "size", "radius", "full_ms",
-               "incremental_ms", "dirty_tiles", "texels", "passes", "ratio");
+        printf("%6s %6s %10s %14s %11s %9s %7s %8s %13s %13s %9s\n", "size", "radius", "full_ms",
+               "incremental_ms", "dirty_tiles", "texels", "passes", "ratio", "cpu_update_ms",
+               "all_levels_ms", "all_pass");
     }
     for (int si = 0; si < ns && !rc; si++) {
-        st_map *m = NULL;
-        st_doc *d = NULL;
+        st_map *m = NULL, *m2 = NULL;
+        st_doc *d = NULL, *d2 = NULL; /* d2: the CPU pyramid alone */
         rc = st_scene_create("default", sizes[si], sizes[si], &m);
         if (!rc)
             rc = st_doc_create(m, ST_DOC_SMOOTH_GAP, ST_HISTORY_DEFAULT_CAP, &d);
+        if (!rc)
+            rc = st_scene_create("default", sizes[si], sizes[si], &m2);
+        if (!rc) /* takes m2, also on failure */
+            rc = st_doc_create(m2, ST_DOC_SMOOTH_GAP, ST_HISTORY_DEFAULT_CAP, &d2);
         st_gpu_doc *gd = NULL;
         if (!rc)
             rc = st_gpu_doc_create(g, d, &gd);
@@ -195,8 +229,8 @@ int st_bench_rebuild(int argc, char **argv)
         for (int ri = 0; ri < nr && !rc; ri++) {
             st_brush b = *raise;
             b.radius = (float)radii[ri];
-            double inc = 0.0;
-            size_t tiles = 0, texels = 0, passes = 0;
+            double inc = 0.0, cpu = 0.0, all = 0.0;
+            size_t tiles = 0, texels = 0, passes = 0, all_passes = 0;
             for (int k = 0; k < 8 && !rc; k++) {
                 seed = seed * 1664525u + 1013904223u;
                 float pt[2] = {(float)(seed >> 8) / 16777216.0f * sizes[si],
@@ -211,18 +245,32 @@ int st_bench_rebuild(int argc, char **argv)
                 tiles += info.tiles;
                 texels += info.texels_reduced;
                 passes += st_gpu_doc_passes(gd) - passes0;
+                st_gpu_rebuild_info gi = {0};
+                if (!rc)
+                    rc = update_all_levels(st_gpu_doc_pyramid(gd, ST_PYR_SMOOTH_GAP), st_doc_map(d),
+                                           pt[0], pt[1], b.radius, &gi);
+                all += gi.gpu_ms / 8.0;
+                all_passes += (size_t)gi.passes;
+                if (!rc)
+                    rc = st_doc_stroke(d2, &b, 0, pt, 1);
+                double t0 = st_seconds();
+                if (!rc)
+                    rc = st_doc_rebuild(d2, NULL);
+                cpu += (st_seconds() - t0) * 1e3 / 8.0;
             }
             if (rc)
                 break;
-            fprintf(csv, "%d,%d,%.4f,%.4f,%.1f,%.1f,%.1f,%.1f,%d\n", sizes[si], radii[ri], full, inc,
-                    tiles / 8.0, texels / 8.0, passes / 8.0, full / inc,
-                    st_gpu_get_info(g)->timer_queries);
-            printf("%6d %6d %10.3f %14.4f %11.1f %9.1f %7.1f %8.1f\n", sizes[si], radii[ri], full,
-                   inc, tiles / 8.0, texels / 8.0, passes / 8.0, full / inc);
+            fprintf(csv, "%d,%d,%.4f,%.4f,%.1f,%.1f,%.1f,%.1f,%d,%.4f,%.4f,%.1f\n", sizes[si],
+                    radii[ri], full, inc, tiles / 8.0, texels / 8.0, passes / 8.0, full / inc,
+                    st_gpu_get_info(g)->timer_queries, cpu, all, all_passes / 8.0);
+            printf("%6d %6d %10.3f %14.4f %11.1f %9.1f %7.1f %8.1f %13.4f %13.4f %9.1f\n",
+                   sizes[si], radii[ri], full, inc, tiles / 8.0, texels / 8.0, passes / 8.0,
+                   full / inc, cpu, all, all_passes / 8.0);
             fflush(stdout);
         }
         st_gpu_doc_destroy(&gd);
         st_doc_destroy(&d);
+        st_doc_destroy(&d2);
     }
     rc = bench_close(&be, rc);
     return rc ? st_cmd_error(cmd) : 0;

@@ -87,7 +87,9 @@ static const st_cmd_doc docs[] = {
      "incremental against full GPU pyramid rebuilds",
      "Times full against incremental GPU rebuilds of the smooth model's gap pyramid, by map size "
      "and dab radius, on the default scene: each incremental figure is the mean of 8 one-dab "
-     "strokes. Writes DIR/rebuild.csv."},
+     "strokes. Beside them, the CPU pyramid's own update for the same strokes and the GPU "
+     "update of every level above the dirty tiles (with no CPU pyramid to stop it early). "
+     "Writes DIR/rebuild.csv."},
     {"bench methods", "strata bench methods [--size N] [-o DIR]",
      "trace and render time per method",
      "Trace and render time of every method on both surface models on the GPU, beside its "

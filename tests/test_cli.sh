@@ -798,6 +798,9 @@ ok "$S" bench rebuild --size 64,100 --radius 4,20 -o rb
 check '[[ $(head -1 rb/rebuild.csv) == size,radius,full_ms,incremental_ms,dirty_tiles,texels* ]]'
 check '[[ $(wc -l <rb/rebuild.csv) -eq 5 ]]'
 check 'awk -F, "NR > 1 && (\$3 <= 0 || \$4 <= 0 || \$5 < 1) { exit 1 }" rb/rebuild.csv'
+# what residency costs: the CPU update, and the GPU's every level above
+check '[[ $(head -1 rb/rebuild.csv) == *,cpu_update_ms,all_levels_ms,all_levels_passes ]]'
+check 'awk -F, "NR > 1 && (\$10 <= 0 || \$11 <= 0 || \$12 < \$7) { exit 1 }" rb/rebuild.csv'
 ok "$S" bench methods --size 32 -o bm
 # 4 scenes x 2 surface models x 6 methods, the 1- and 4-channel rows, level 0
 # in one piece and in pages, a header
