@@ -108,7 +108,7 @@ int st_cmd_export(int argc, char **argv)
     const char *cmd = "export", *path = NULL, *hfile = NULL, *nxfile = NULL, *nyfile = NULL,
                *prefix = NULL;
     bool half = false;
-    int conv = ST_NORMALS_GL, units = 0, surface = ST_SURFACE_SMOOTH, tiff = -1;
+    int conv = ST_NORMALS_GL, units = 0, surface = ST_SURFACE_SMOOTH, tiff = 0;
     const char *shader = NULL, *shader_dir = NULL, *backend = NULL;
     static const char *const unit_names[] = {"heights", "source", NULL};
     static const char *const tiff_names[] = {"float32", "uint16", NULL};
@@ -142,13 +142,14 @@ int st_cmd_export(int argc, char **argv)
                        "(a warning says the rounding step); the textures of --shader stay "
                        "float32."),
         ST_OPT("--tiff", ST_OPT_CHOICE, &tiff, .choices = tiff_names,
-               .help = "The samples of the TIFF files written: float32 (the default; exact, "
-                       "and source units stay as they are) or uint16 (heights in 0..1 as codes "
-                       "0..65535, or the original integer codes with --units source)."),
+               .help = "The samples of the TIFF files written: float32 (heights as they are, "
+                       "source units as floats) or uint16 (heights in 0..1 as codes 0..65535, "
+                       "or whole source units with --units source)."),
         ST_OPT("--units", ST_OPT_CHOICE, &units, .choices = unit_names,
                .help = "The values of the height files: heights (in 0..1) or source (a map "
-                       "imported with --normalize in the file's own values: metres into EXR, "
-                       "the original integer codes into PNG16 or RAW16)."),
+                       "imported with --normalize in the file's own values: metres into EXR or "
+                       "float32 TIFF, the original integer codes into 16-bit TIFF, PNG16 or "
+                       "RAW16)."),
         ST_OPT("--shader", ST_OPT_FN, NULL, .fn = shader_in_table, .arg = "glsl DIR",
                .help = "Writes what an engine needs to draw the relief as strata does into "
                        "DIR, made when missing: the renderer's GLSL 330 core vertex and fragment "
@@ -180,7 +181,10 @@ int st_cmd_export(int argc, char **argv)
         any_exr |= !strcmp(ext, "exr");
         any_tiff |= !strcmp(ext, "tif") || !strcmp(ext, "tiff");
     }
-    if (tiff >= 0 && !any_tiff) {
+    bool tiff_given = false;
+    for (int i = 1; i < argc; i++)
+        tiff_given |= !strcmp(argv[i], "--tiff") || !strncmp(argv[i], "--tiff=", 7);
+    if (tiff_given && !any_tiff) {
         st_fail(ST_ERR_ARG, "--tiff applies to the height and normal maps written as .tif, and "
                             "this export writes none");
         return st_cmd_error(cmd);
@@ -269,7 +273,7 @@ int st_cmd_export(int argc, char **argv)
                 st_cmd_note(cmd, "warning",
                             "'%s' stores whole source units: values were "
                             "rounded by up to %.3g (an .exr or a float32 .tif keeps "
-                            "them exact)",
+                            "them as floats)",
                             hfile, rounded);
             char eb[8];
             const char *ext = st_path_ext(hfile, eb);
@@ -300,6 +304,12 @@ int st_cmd_export(int argc, char **argv)
         rc = make_prefix_dir(prefix);
         if (!rc)
             rc = st_export_layers(prefix, m, nx, ny, surfaces, units == 1);
+        double rounded = !rc && units == 1 ? st_units_rounding(m, "layer.png", 0) : 0.0;
+        if (rounded > 0.0)
+            st_cmd_note(cmd, "warning",
+                        "'%s_layerN.png' store whole source units: values were rounded by up "
+                        "to %.3g (--height FILE.exr keeps them as floats)",
+                        prefix, rounded);
         if (!rc && surfaces == 0)
             printf("the map is empty: no layer files\n");
         else if (!rc)

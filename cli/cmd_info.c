@@ -44,7 +44,8 @@ int st_cmd_info(int argc, char **argv)
             printf("%s %.*s", line == m->geo ? "" : ",", (int)(eq - line), line);
             line = nl + 1;
         }
-        printf(" (kept from the file it was imported from, and written into TIFF exports)\n");
+        printf(" (kept from the file it was imported from, and written into its TIFF and EXR "
+               "exports)\n");
     }
     printf("texels: 0-layer %zu, 2-layer %zu, 4-layer %zu\n", s.layers0, s.layers2, s.layers4);
     printf("blocks: %d%s\n", s.blocks, s.heightfield && s.blocks ? " (a classic height field)" : "");

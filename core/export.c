@@ -85,7 +85,11 @@ double st_units_rounding(const st_map *m, const char *path, int tiff_bits)
             worst = fmax(worst, fabs(u - round(u)));
         }
     }
-    return worst;
+    /* what float32 itself brings (the codes read in as floats, the heights
+     * made of them: a whole code comes back a little off, and rounds back
+     * to itself) is not a rounding */
+    double scale = fmax(fabs(span), fmax(fabs(m->units.at0), fabs(m->units.at1)));
+    return worst > scale * 0x1p-21 ? worst : 0.0;
 }
 
 int st_export_height(const char *path, const st_map *m, const st_height_opts *o, size_t *dropped)
@@ -130,7 +134,9 @@ int st_export_height(const char *path, const st_map *m, const st_height_opts *o,
         img.depth = m->depth;
         img.units = m->units; /* with source units, what the values are in */
         img.source_values = source_units;
+        img.geo = m->geo; /* borrowed, for the write only */
         rc = st_exr_write(path, &img, o->half ? ST_EXR_HALF : ST_EXR_FLOAT);
+        img.geo = NULL;
     } else if (!rc && tiff) {
         img.geo = m->geo; /* borrowed, for the write only */
         rc = st_tiff_write(path, &img, o->tiff_bits == 16 ? 16 : 32);

@@ -35,7 +35,9 @@ int st_units_from_heights(const st_map *m, const char *path, int tiff_bits, floa
 /* How far a height file at `path` in source units rounds them: the largest
  * distance of a texel's value in source units (every channel, and the
  * floor's) from the whole code an integer format stores; 0 for EXR, float32
- * TIFF and a map that keeps no units. */
+ * TIFF and a map that keeps no units, and 0 where that distance is within
+ * what float32 itself brings (2^-21 of the largest of the range and its
+ * ends: whole codes read in come back to themselves). */
 double st_units_rounding(const st_map *m, const char *path, int tiff_bits);
 
 /* Writes one of st_export_normals' maps (4 channels a texel, in -1..1) by

@@ -73,8 +73,8 @@ static int write_rgba(const char *path, const st_map *m, st_exr_type type,
         img.units = m->units;
         img.need = st_map_channels_needed(m); /* by the texels, not by how they are stored */
         img.origin = origin;
-        img.geo = m->geo; /* borrowed: img is not freed */
     }
+    img.geo = m->geo; /* where the map is placed, in every EXR of it; borrowed: img is not freed */
     st_image_name_rgba(&img); /* the EXR stores them alphabetically */
     return st_exr_write_with(path, &img, type, compression);
 }

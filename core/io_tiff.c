@@ -461,8 +461,8 @@ bool st_geo_valid(const char *geo) { return geo && geo_walk(geo, NULL); }
 static void note_tags(TIFF *tif, st_image *img, const char *names)
 {
     if (names[0])
-        snprintf(img->note, sizeof img->note,
-                 "GeoTIFF tags %s kept for TIFF exports, not interpreted", names);
+        snprintf(img->note, sizeof img->note, "GeoTIFF tags %s kept with the map, not interpreted",
+                 names);
     tdir_t dirs = TIFFNumberOfDirectories(tif);
     if (dirs > 1) {
         size_t len = strlen(img->note);
@@ -582,7 +582,9 @@ static int write_tiff(TIFF *tif, const st_image *img, int bits, unsigned char *r
                  (uint16_t)(grey ? PHOTOMETRIC_MINISBLACK : PHOTOMETRIC_RGB));
     TIFFSetField(tif, TIFFTAG_PLANARCONFIG, (uint16_t)PLANARCONFIG_CONTIG);
     if (img->nch == 2 || img->nch == 4) {
-        uint16_t extra = EXTRASAMPLE_UNASSALPHA;
+        /* strata's channels past grey or RGB are layers or normals, not an
+         * alpha a viewer should apply */
+        uint16_t extra = EXTRASAMPLE_UNSPECIFIED;
         TIFFSetField(tif, TIFFTAG_EXTRASAMPLES, (uint16_t)1, &extra);
     }
     if (TIFFIsCODECConfigured(COMPRESSION_ADOBE_DEFLATE)) {

@@ -202,7 +202,8 @@ static void replay_line(editor *e, loop *L)
     else
         st_session_note_changes(&e->s);
     if (L->next_cmd == L->script->n) {
-        printf("strata edit: replay done (%d lines)\n", L->script->n);
+        printf("strata edit: replay done (%d line%s)\n", L->script->n,
+               L->script->n == 1 ? "" : "s");
         fflush(stdout);
     }
 }

@@ -318,6 +318,11 @@ ok "$X" near back-m.exr R back-m2.exr R 0.0002
 ok "$X" metres dem-f.exr 40 30 100.3 600.7
 ok "$S" export dem-f.exr --normalize --units source --height dem-f.png
 errhas "'dem-f.png' stores whole source units: values were rounded by up to 0\.[0-9]+"
+# whole codes in, whole codes out: nothing rounded, nothing said
+ok "$S" export dem-f.png --normalize --units source --height dem-f-back.tif --tiff uint16
+check '! grep -q "rounded" err.txt'
+ok "$S" export dem-f.exr --normalize --units source --layers lay-f
+errhas "'lay-f_layerN.png' store whole source units: values were rounded by up to 0\.[0-9]+"
 ok "$S" export dem-f.exr --normalize --units source --height dem-f16.exr
 check '! grep -q "rounded" err.txt'
 ok "$X" near dem-f.exr Y dem-f16.exr R 0.0001
@@ -329,7 +334,7 @@ cp out.txt tags-in.txt
 check '[[ $(wc -l <tags-in.txt) -eq 3 ]]'
 ok "$S" info dem-geo.tif --normalize
 has '^GeoTIFF tags: ModelTiepoint, ModelPixelScale, GeoKeyDirectory \(kept'
-errhas 'GeoTIFF tags ModelTiepoint, ModelPixelScale, GeoKeyDirectory kept for TIFF exports'
+errhas 'GeoTIFF tags ModelTiepoint, ModelPixelScale, GeoKeyDirectory kept with the map'
 ok "$S" sculpt dem-geo.tif --normalize --script nothing.txt -o dem-geo.exr
 ok "$X" geotags dem-geo.exr
 check 'cmp -s out.txt tags-in.txt'

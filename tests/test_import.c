@@ -515,7 +515,7 @@ static void test_tiff_layouts(void **state)
         assert_true(info.single_channel);
         if (s->geo)
             assert_non_null(strstr(info.how, "GeoTIFF tags ModelTiepoint, ModelPixelScale, "
-                                             "GeoKeyDirectory kept for TIFF exports, not "
+                                             "GeoKeyDirectory kept with the map, not "
                                              "interpreted"));
         expect_heights(m, want, s->bits == 32 && !fp ? 1e-7f : 0.0f);
         st_map_destroy(&m);
@@ -779,6 +779,10 @@ static void test_normalize_and_source_units(void **state)
                                       &(st_height_opts){.half = false, .source_units = true},
                                       &dropped),
                      ST_OK);
+    /* whole codes come back whole: no rounding to speak of, into any 16-bit format */
+    assert_true(st_units_rounding(m, path("dem.r16"), 0) == 0.0);
+    assert_true(st_units_rounding(m, path("dem.tif"), 16) == 0.0);
+    assert_true(st_units_rounding(m, path("dem.png"), 0) == 0.0);
     unsigned char *b;
     assert_int_equal(read_bytes(path("dem.r16"), &b), (size_t)w * h * 2);
     for (int i = 0; i < w * h; i++)
@@ -999,6 +1003,12 @@ static void test_geotiff_out(void **state)
                 fail_msg("texel %d: %.9g m came back as %.9g", i, dem[i], v[i]);
         free(v);
         assert_true(st_units_rounding(copy, path("out.tif"), 32) == 0.0);
+        /* an EXR height export carries them too, and reads back with them */
+        assert_int_equal(st_export_height(path("h.exr"), copy, &ho, &dropped), ST_OK);
+        st_map *hm = load(path("h.exr"), NULL, NULL);
+        assert_non_null(hm->geo);
+        assert_string_equal(hm->geo, m->geo);
+        st_map_destroy(&hm);
         /* 16-bit heights: the codes of the heights, with the tags */
         ho = (st_height_opts){.tiff_bits = 16};
         assert_int_equal(st_export_height(path("out16.tiff"), copy, &ho, &dropped), ST_OK);
@@ -1023,6 +1033,13 @@ static void test_geotiff_out(void **state)
             ho = (st_height_opts){.tiff_bits = b};
             assert_int_equal(st_export_normal_map(path("nx.tif"), copy, nx, &ho), ST_OK);
             expect_geo_tags(path("nx.tif"));
+            /* the fourth channel is a surface's normal, not an alpha */
+            TIFF *nt = TIFFOpen(path("nx.tif"), "r");
+            uint16_t extras = 0, *kinds = NULL;
+            assert_true(TIFFGetField(nt, TIFFTAG_EXTRASAMPLES, &extras, &kinds));
+            assert_int_equal(extras, 1);
+            assert_int_equal(kinds[0], EXTRASAMPLE_UNSPECIFIED);
+            TIFFClose(nt);
             st_image back;
             assert_int_equal(st_tiff_read(path("nx.tif"), &back), ST_OK);
             assert_int_equal(back.nch, 4);
