@@ -12,6 +12,7 @@ struct st_doc {
     st_map *map;
     st_pyramid *pyr[ST_PYR_KINDS]; /* NULL when not kept */
     unsigned unbuilt;      /* ST_DOC_PYR bits of pyramids allocated but not built yet */
+    unsigned mirrored;     /* ST_DOC_PYR bits kept by the listener alone (ST_DOC_MIRRORED) */
     st_tiles dirty;        /* tiles changed since the last rebuild (with the border
                             * the smooth bounds need, when smooth pyramids are kept) */
     st_history *hist;
@@ -311,11 +312,13 @@ void st_doc_destroy(st_doc **dp)
 
 unsigned st_doc_pyramids(const st_doc *d)
 {
-    unsigned mask = 0;
+    unsigned mask = d->mirrored;
     for (int k = 0; k < ST_PYR_KINDS; k++)
         mask |= d->pyr[k] ? ST_DOC_BIT(k) : 0u;
     return mask;
 }
+
+unsigned st_doc_mirrored(const st_doc *d) { return d->mirrored; }
 
 /* ST_OK when the pyramids `pyramids` adds fit in free memory, with what
  * their mirror takes and what is allocated but not filled yet (pyramids
@@ -327,12 +330,14 @@ static int memory_for(const st_doc *d, unsigned pyramids)
     if (st_doc_texels_away(d))
         need += map_bytes - (size_t)d->back_rows * (size_t)d->map->w * (size_t)d->map->ch *
                                 sizeof(float);
-    size_t level_bytes = st_pyramid_bytes_for(d->map->w, d->map->h, d->map->ch);
+    /* kept by the mirror alone, a pyramid takes only what the mirror takes */
+    bool mirrored = (pyramids & ST_DOC_MIRRORED) != 0;
+    size_t level_bytes = mirrored ? 0 : st_pyramid_bytes_for(d->map->w, d->map->h, d->map->ch);
     unsigned adding = 0;
     int adds = 0, last = 0;
     for (int k = 0; k < ST_PYR_KINDS; k++) {
         unsigned bit = ST_DOC_BIT(k);
-        if ((pyramids & bit) && !d->pyr[k]) {
+        if ((pyramids & bit) && !(st_doc_pyramids(d) & bit)) {
             need += level_bytes;
             adding |= bit;
             adds++;
@@ -360,10 +365,10 @@ int st_doc_want(st_doc *d, unsigned pyramids)
      * nothing, when a pyramid is added (built now, or made by the mirror
      * from the texels) or when none is left (the mirror's last copy of them
      * would go with it); dropping some of several needs none of them. */
-    bool adding = false, kept = false;
+    bool adding = false, kept = false, mirrored = (pyramids & ST_DOC_MIRRORED) != 0;
     for (int k = 0; k < ST_PYR_KINDS; k++) {
         bool wanted = (pyramids & ST_DOC_BIT(k)) != 0;
-        adding |= wanted && !d->pyr[k];
+        adding |= wanted && !(st_doc_pyramids(d) & ST_DOC_BIT(k));
         kept |= wanted;
     }
     int rc = adding ? memory_for(d, pyramids) : ST_OK;
@@ -371,6 +376,21 @@ int st_doc_want(st_doc *d, unsigned pyramids)
         rc = st_doc_texels(d);
     if (rc)
         return rc;
+    if (mirrored) {
+        /* none on the CPU: the listener makes and follows them */
+        for (int k = 0; k < ST_PYR_KINDS; k++) {
+            if ((pyramids & ST_DOC_BIT(k)) && !(d->mirrored & ST_DOC_BIT(k)))
+                d->unheard[k] = -1;
+            st_pyramid_destroy(&d->pyr[k]);
+        }
+        d->unbuilt = 0;
+        d->mirrored = pyramids & ((1u << ST_PYR_KINDS) - 1u);
+        d->dirty.grow = (pyramids & (ST_DOC_SMOOTH_GAP | ST_DOC_SMOOTH_PAPER)) ? 1 : 0;
+        return ST_OK;
+    }
+    /* on the CPU: what the mirror alone kept is built here now */
+    unsigned was_mirrored = d->mirrored;
+    d->mirrored = 0;
     for (int k = 0; k < ST_PYR_KINDS; k++)
         if ((pyramids & ST_DOC_BIT(k)) && !d->pyr[k]) {
             st_surface s = st_pyr_surface((st_pyr)k);
@@ -380,6 +400,7 @@ int st_doc_want(st_doc *d, unsigned pyramids)
             if (rc) {
                 for (int j = 0; j < ST_PYR_KINDS; j++)
                     st_pyramid_destroy(&made[j]);
+                d->mirrored = was_mirrored;
                 return rc;
             }
         }
@@ -582,6 +603,8 @@ int st_doc_rebuild(st_doc *d, st_rebuild_info *info)
                                          d->rects[0].r[i]);
         for (int k = 0; k < ST_PYR_KINDS; k++) {
             st_pyramid *p = d->pyr[k];
+            if (d->mirrored & ST_DOC_BIT(k))
+                u.levels_changed[k] = levels - 1; /* every level above the dirty tiles */
             if (!p)
                 continue;
             st_rebuild_info one;
@@ -645,12 +668,13 @@ int st_doc_run_script(st_doc *d, const st_script *s, bool check)
             rc = all_here(d); /* a script may not have built them; the full rebuilds read the map */
         for (int k = 0; k < ST_PYR_KINDS && check && !rc; k++) {
             const st_pyramid *p = d->pyr[k];
-            if (!p)
+            if (!p && !(d->mirrored & ST_DOC_BIT(k)))
                 continue;
             /* one full rebuild is the reference for the CPU and the mirror */
             st_pyramid *full = NULL;
-            rc = st_pyramid_create_for(d->map, p->surface, p->reduce, &full);
-            if (!rc)
+            rc = st_pyramid_create_for(d->map, st_pyr_surface((st_pyr)k), st_pyr_reduce((st_pyr)k),
+                                       &full);
+            if (!rc && p)
                 rc = st_pyramid_compare(p, full);
             if (!rc && d->listener.check)
                 rc = d->listener.check(d->listener.user, d, full);

@@ -63,6 +63,15 @@ typedef struct st_sculpt_stats {
  * for a caller with idle time. */
 #define ST_DOC_UNBUILT (1u << 4)
 
+/* With st_doc_create or st_doc_want: the pyramids are kept by the listener
+ * alone (the GPU mirror), never on the CPU: st_doc_pyramid gives NULL for
+ * them, st_doc_pyramids names them, and every rebuild tells the listener
+ * that every level above the dirty tiles changed (no CPU pyramid says which
+ * did not). What the editor asks for: the GPU reduces every level in about
+ * what it takes to reduce those that changed (BENCHMARKS.md, "What
+ * residency costs"), and the CPU keeps no pyramid memory and no update. */
+#define ST_DOC_MIRRORED (1u << 6)
+
 typedef struct st_doc st_doc;
 
 /* What one rebuild changed. */
@@ -178,8 +187,11 @@ int st_doc_texels(st_doc *d);
  * then do the rest, when asked). Reports no progress. */
 bool st_doc_fill_some(st_doc *d, size_t budget);
 
-/* The ST_DOC_PYR bits of the pyramids kept. */
+/* The ST_DOC_PYR bits of the pyramids kept, on the CPU or by the listener
+ * alone (ST_DOC_MIRRORED). */
 unsigned st_doc_pyramids(const st_doc *d);
+/* The ST_DOC_PYR bits of those the listener alone keeps. */
+unsigned st_doc_mirrored(const st_doc *d);
 
 /* Sets the listener (NULL: none). It must stay valid while it is set. */
 void st_doc_listen(st_doc *d, const st_doc_listener *l);

@@ -219,11 +219,9 @@ static void follow_view(editor *e)
     st_session *s = &e->s;
     unsigned want = editor_wanted_pyramids(e);
     if (want != st_doc_pyramids(s->doc)) {
-        int rc = st_doc_want(s->doc, want | ST_DOC_UNBUILT); /* filled by the GPU */
+        int rc = st_doc_want(s->doc, want | ST_DOC_MIRRORED); /* kept on the GPU alone */
         if (!rc)
-            rc = st_gpu_doc_sync(s->gdoc); /* what it did not make, the CPU builds */
-        if (!rc)
-            e->filled = false; /* the new pyramids come back between frames too */
+            rc = st_gpu_doc_sync(s->gdoc);
         if (rc) {
             fprintf(stderr, "strata edit: %s\n", st_error_detail());
             st_session_message(s, "", st_error_detail());
@@ -660,8 +658,8 @@ int st_cmd_edit(int argc, char **argv)
     }
     st_cmd_notes_flush(!rc); /* the import's line now */
     if (!rc)
-        rc = st_doc_create(m, ST_DOC_PYR(surface, ST_REDUCE_GAP) | (display ? ST_DOC_UNBUILT : 0),
-                           ST_HISTORY_DEFAULT_CAP, &s->doc);
+        rc = st_doc_create(m, ST_DOC_PYR(surface, ST_REDUCE_GAP) | ST_DOC_MIRRORED,
+                           ST_HISTORY_DEFAULT_CAP, &s->doc); /* its pyramids on the GPU alone */
     else
         st_map_destroy(&m);
     if (rc) {

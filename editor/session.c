@@ -331,8 +331,10 @@ static bool adopt(st_session *s, st_map *m, unsigned pyramids, const char *faile
 {
     st_doc *d = NULL;
     st_gpu_doc *gd = NULL;
-    if (st_doc_create(m, pyramids | ST_DOC_UNBUILT, ST_HISTORY_DEFAULT_CAP, &d) ||
-        st_gpu_doc_create_releasing(s->gpu, d, &gd)) { /* built on the GPU, read back when needed */
+    /* the pyramids on the GPU alone, and the texels there too until they
+     * are needed */
+    if (st_doc_create(m, pyramids | ST_DOC_MIRRORED, ST_HISTORY_DEFAULT_CAP, &d) ||
+        st_gpu_doc_create_releasing(s->gpu, d, &gd)) {
         st_session_message(s, failed, st_error_detail());
         st_doc_destroy(&d);
         return false;

@@ -256,53 +256,69 @@ static void test_incremental_rebuild_after_every_stroke(void **state)
     (void)state;
     static const char *const kinds[] = {"raise", "lower", "smooth", "flatten", "set",
                                         "noise", "add",   "carve",  "add-box", "carve-box"};
-    rng r = {4242};
     const int sizes[][2] = {{5, 3}, {45, 77}, {128, 96}, {201, 131}};
-    size_t strokes = 0, passes = 0;
-    for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++) {
-        int w = sizes[si][0], h = sizes[si][1];
-        st_map *m = NULL;
-        if (si == 2)
-            assert_int_equal(st_scene_create("seams", w, h, &m), ST_OK);
-        else
-            m = random_map(&r, w, h, 2);
-        st_doc *d = NULL;
-        assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
-                                              ST_DOC_SMOOTH_PAPER,
-                                       (size_t)64 << 20, &d),
-                         ST_OK);
-        st_gpu_doc *gd = NULL;
-        assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
-        for (int step = 0; step < 30; step++) {
-            int op = rng_int(&r, 0, 7);
-            if (op == 0) {
-                st_doc_undo(d);
-            } else if (op == 1) {
-                st_doc_redo(d);
-            } else {
-                st_brush b = *st_presets_find(&presets, kinds[rng_int(&r, 0, 9)]);
-                b.radius = 1.0f + rng_f(&r) * 0.25f * (float)(w > h ? w : h);
-                b.height = b.kind == ST_BRUSH_CARVE ? 0.05f + 0.3f * rng_f(&r) : rng_f(&r);
-                float pts[6];
-                int n = rng_int(&r, 1, 3);
-                for (int i = 0; i < 2 * n; i++)
-                    pts[i] = rng_f(&r) * (float)(i % 2 ? h : w);
-                assert_int_equal(st_doc_stroke(d, &b, rng_int(&r, 0, 3), pts, n), ST_OK);
-                strokes++;
+    const unsigned all = ST_DOC_COLUMNS_GAP | ST_DOC_COLUMNS_PAPER | ST_DOC_SMOOTH_GAP |
+                         ST_DOC_SMOOTH_PAPER;
+    size_t passes[2] = {0, 0};
+    /* beside CPU pyramids, which say which levels changed; then with none
+     * (ST_DOC_MIRRORED, as the editor keeps them), every level above the
+     * dirty tiles reduced: the same strokes, the same pyramids */
+    for (int mirror = 0; mirror < 2; mirror++) {
+        rng r = {4242};
+        size_t strokes = 0;
+        for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++) {
+            int w = sizes[si][0], h = sizes[si][1];
+            st_map *m = NULL;
+            if (si == 2)
+                assert_int_equal(st_scene_create("seams", w, h, &m), ST_OK);
+            else
+                m = random_map(&r, w, h, 2);
+            st_doc *d = NULL;
+            assert_int_equal(st_doc_create(m, all | (mirror ? ST_DOC_MIRRORED : 0),
+                                           (size_t)64 << 20, &d),
+                             ST_OK);
+            assert_int_equal(st_doc_pyramids(d), all);
+            assert_int_equal(st_doc_mirrored(d), mirror ? all : 0);
+            st_gpu_doc *gd = NULL;
+            assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
+            for (int step = 0; step < 30; step++) {
+                int op = rng_int(&r, 0, 7);
+                if (op == 0) {
+                    st_doc_undo(d);
+                } else if (op == 1) {
+                    st_doc_redo(d);
+                } else {
+                    st_brush b = *st_presets_find(&presets, kinds[rng_int(&r, 0, 9)]);
+                    b.radius = 1.0f + rng_f(&r) * 0.25f * (float)(w > h ? w : h);
+                    b.height = b.kind == ST_BRUSH_CARVE ? 0.05f + 0.3f * rng_f(&r) : rng_f(&r);
+                    float pts[6];
+                    int n = rng_int(&r, 1, 3);
+                    for (int i = 0; i < 2 * n; i++)
+                        pts[i] = rng_f(&r) * (float)(i % 2 ? h : w);
+                    assert_int_equal(st_doc_stroke(d, &b, rng_int(&r, 0, 3), pts, n), ST_OK);
+                    strokes++;
+                }
+                assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
+                for (int k = 0; k < ST_PYR_KINDS; k++) {
+                    assert_true(mirror ? st_doc_pyramid(d, k) == NULL
+                                       : st_doc_pyramid(d, k) != NULL);
+                    if (st_gpu_pyramid_check(gd->pyr[k], st_doc_map(d)))
+                        fail_msg("%s %dx%d step %d: %s", mirror ? "mirrored" : "beside the CPU", w,
+                                 h, step, st_error_detail());
+                }
+                if (step % 5 == 4)
+                    check_normals(d, gd);
             }
-            assert_int_equal(st_doc_rebuild(d, NULL), ST_OK);
-            for (int k = 0; k < ST_PYR_KINDS; k++)
-                if (st_gpu_pyramid_check(gd->pyr[k], st_doc_map(d)))
-                    fail_msg("%dx%d step %d: %s", w, h, step, st_error_detail());
-            if (step % 5 == 4)
-                check_normals(d, gd);
+            passes[mirror] += gd->passes;
+            st_gpu_doc_destroy(&gd);
+            st_doc_destroy(&d);
         }
-        passes += gd->passes;
-        st_gpu_doc_destroy(&gd);
-        st_doc_destroy(&d);
+        print_message("%s: %zu strokes, %zu GPU reduce passes, every one bit-exact\n",
+                      mirror ? "GPU pyramids alone" : "beside CPU pyramids", strokes,
+                      passes[mirror]);
     }
-    print_message("%zu strokes, %zu GPU reduce passes, every one bit-exact\n", strokes, passes);
-    assert_true(passes > 0);
+    /* every level, where the CPU stopped the GPU early */
+    assert_true(passes[0] > 0 && passes[1] > passes[0]);
 }
 
 /* How many of n GPU hits (the trace grid's floats) agree with the CPU's;

@@ -140,11 +140,15 @@ static int sync(st_gpu_doc *gd, bool release)
     st_doc *d = gd->doc;
     if (gd->fill) /* its target may go now */
         st_gpu_read_drop(&gd->fill->read);
+    /* the document's pyramids: on the CPU beside their twins, or the
+     * twins alone (ST_DOC_MIRRORED) */
+    unsigned kept = st_doc_pyramids(d);
     int making = 0;
     bool staying = false;
     for (int k = 0; k < ST_PYR_KINDS; k++) {
-        making += st_doc_pyramid(d, k) && !gd->pyr[k];
-        staying |= st_doc_pyramid(d, k) && gd->pyr[k];
+        bool wanted = (kept & ST_DOC_BIT(k)) != 0;
+        making += wanted && !gd->pyr[k];
+        staying |= wanted && gd->pyr[k];
     }
     /* texels that live only in the twins come back before a new twin is
      * made of them, and before the last twin that holds them goes; when
@@ -157,10 +161,10 @@ static int sync(st_gpu_doc *gd, bool release)
      * fails below must not leave one, unfollowed, for a pyramid asked for
      * again later */
     for (int k = 0; k < ST_PYR_KINDS; k++)
-        if (!st_doc_pyramid(d, k))
+        if (!(kept & ST_DOC_BIT(k)))
             st_gpu_pyramid_destroy(&gd->pyr[k]);
     for (int k = 0; k < ST_PYR_KINDS && !rc; k++) {
-        if (!st_doc_pyramid(d, k) || gd->pyr[k])
+        if (!(kept & ST_DOC_BIT(k)) || gd->pyr[k])
             continue;
         st_gpu_pyramid_desc desc = twin_desc(gd, (st_pyr)k);
         rc = release && --making == 0 /* the last one made */
