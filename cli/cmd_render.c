@@ -64,6 +64,7 @@ int st_cmd_render(int argc, char **argv)
         ST_OPT("--size", ST_OPT_SIZE, size, .lo = 1, .hi = 8192,
                .help = "The image's width and height, in pixels."),
         ST_OPT("--camera", ST_OPT_VEC3, cam, .given = &have_camera, .form = "YAW,PITCH,DIST",
+               .dflt = "35,35, centred on the map from the distance that frames it whole",
                .help = "Orbits the point looked at (--look-at): yaw and pitch in degrees, the "
                        "pitch in -89..89.9 (below 0: from below, looking up), and the distance "
                        "in map sizes (the larger side), in 0.05..100. Yaw 90 looks from the "
@@ -169,6 +170,13 @@ int st_cmd_render(int argc, char **argv)
         return st_cmd_error(cmd);
     if (have_look) /* the point orbited, from the volume's centre at 0.35 of its height */
         st_render_look_at(m, &rp, look);
+    if (!have_camera && !have_look) { /* the whole map, centred in the picture */
+        st_render_params def = st_render_default_for(m, rp.width, rp.height);
+        rp.dist = def.dist;
+        memcpy(rp.pan, def.pan, sizeof rp.pan);
+    } else if (!have_camera) { /* every corner of the map in the picture */
+        rp.dist = st_render_fit_dist(m, &rp, ST_RENDER_FRAME_MARGIN);
+    }
     /* an eye inside the solid sees nothing but it: said, not refused */
     float eye[3], right[3], up[3], fwd[3];
     st_camera_basis(m, &rp, eye, right, up, fwd);

@@ -27,6 +27,80 @@ st_render_params st_render_default(int width, int height)
                                        .binary = ST_RELIEF_DEFAULT_BINARY}};
 }
 
+/* Where the volume's corners project from view rp: the extent of their
+ * x and y over the depth (in the tangent of the angle off the line of
+ * sight), false when one is behind the eye. */
+static bool corner_extent(const st_map *m, const st_render_params *rp, float ext[4])
+{
+    float cam[3], right[3], up[3], fwd[3];
+    st_camera_basis(m, rp, cam, right, up, fwd);
+    ext[0] = ext[2] = INFINITY;
+    ext[1] = ext[3] = -INFINITY;
+    for (int c = 0; c < 8; c++) {
+        float p[3] = {c & 1 ? (float)m->w : 0.0f, c & 2 ? (float)m->h : 0.0f,
+                      c & 4 ? m->depth : 0.0f};
+        float v[3] = {p[0] - cam[0], p[1] - cam[1], p[2] - cam[2]};
+        float z = v[0] * fwd[0] + v[1] * fwd[1] + v[2] * fwd[2];
+        if (z <= 0.0f)
+            return false;
+        float x = (v[0] * right[0] + v[1] * right[1] + v[2] * right[2]) / z;
+        float y = (v[0] * up[0] + v[1] * up[1] + v[2] * up[2]) / z;
+        ext[0] = fminf(ext[0], x);
+        ext[1] = fmaxf(ext[1], x);
+        ext[2] = fminf(ext[2], y);
+        ext[3] = fmaxf(ext[3], y);
+    }
+    return true;
+}
+
+/* Whether every corner of the volume projects inside the image, `margin`
+ * of the half-image in from its edges, from distance `dist`. */
+static bool frames(const st_map *m, st_render_params rp, float dist, float margin)
+{
+    rp.dist = dist;
+    float t = tanf(ST_CAMERA_HALF_FOV_DEG * 3.14159265f / 180.0f) * (1.0f - margin);
+    float aspect = (float)rp.width / (float)(rp.height > 0 ? rp.height : 1), e[4];
+    return corner_extent(m, &rp, e) && -e[0] <= t * aspect && e[1] <= t * aspect && -e[2] <= t &&
+           e[3] <= t;
+}
+
+float st_render_fit_dist(const st_map *m, const st_render_params *rp, float margin)
+{
+    float lo = 0.05f, hi = 100.0f;
+    if (frames(m, *rp, lo, margin))
+        return lo;
+    if (!frames(m, *rp, hi, margin))
+        return hi;
+    while (hi - lo > 1e-4f) {
+        float mid = 0.5f * (lo + hi);
+        if (frames(m, *rp, mid, margin))
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return hi;
+}
+
+st_render_params st_render_default_for(const st_map *m, int width, int height)
+{
+    st_render_params rp = st_render_default(width, height);
+    /* the orbit centre moved across the line of sight until the volume's
+     * picture is centred, then the distance that frames it */
+    for (int i = 0; i < 3; i++) {
+        rp.dist = st_render_fit_dist(m, &rp, ST_RENDER_FRAME_MARGIN);
+        float cam[3], right[3], up[3], fwd[3], e[4];
+        st_camera_basis(m, &rp, cam, right, up, fwd);
+        if (!corner_extent(m, &rp, e))
+            break;
+        float size = (float)(m->w > m->h ? m->w : m->h), z = rp.dist * size;
+        float cx = 0.5f * (e[0] + e[1]) * z, cy = 0.5f * (e[2] + e[3]) * z;
+        for (int k = 0; k < 3; k++)
+            rp.pan[k] += cx * right[k] + cy * up[k];
+    }
+    rp.dist = st_render_fit_dist(m, &rp, ST_RENDER_FRAME_MARGIN);
+    return rp;
+}
+
 void st_render_look_at(const st_map *m, st_render_params *rp, const float at[3])
 {
     rp->pan[0] = at[0] - 0.5f * (float)m->w;

@@ -52,6 +52,19 @@ typedef struct st_render_params {
  * inversions view at level 1. */
 st_render_params st_render_default(int width, int height);
 
+/* The distance, in map sizes, from which view `rp` (its yaw, pitch, orbit
+ * centre and image size) frames the whole volume [0,W] x [0,H] x [0,depth]:
+ * every corner in front of the eye and at least `margin` (a fraction of the
+ * half-image, 0..0.5) inside the image's edges. The least such distance in
+ * 0.05..100, found by bisection to 1e-4; 100 where none frames it. */
+float st_render_fit_dist(const st_map *m, const st_render_params *rp, float margin);
+/* The default view of map m in a width x height image: st_render_default's
+ * yaw and pitch, its orbit centre moved across the line of sight so that
+ * the volume's picture is centred, from the distance that frames the whole
+ * volume with a 4% margin: no corner of the map is cut off, whatever its
+ * shape, its depth or the image's. */
+st_render_params st_render_default_for(const st_map *m, int width, int height);
+#define ST_RENDER_FRAME_MARGIN 0.04f
 /* Points the camera at `at` (x and y in texels, h in 0..1 of the volume's
  * height): the orbit centre, which is otherwise the volume's centre at 0.35
  * of its height. With a short distance the eye is inside the volume. */

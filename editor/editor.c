@@ -99,7 +99,7 @@ static int headless_view(const char *cmd, st_doc *d, st_surface surface, const c
     st_gpu *g = NULL;
     st_gpu_pyramid *p = NULL;
     unsigned char *px = st_malloc(1024 * 768 * 4);
-    st_render_params rp = st_render_default(1024, 768);
+    st_render_params rp = st_render_default_for(st_doc_map(d), 1024, 768);
     rp.opts.surface = surface;
     int rc = px ? st_cmd_gpu_open(NULL, &ctx, &g) : st_fail(ST_ERR_NOMEM, "out of memory");
     if (!rc)
@@ -509,6 +509,7 @@ static int start_session(editor *e, st_surface surface, float autosave_s)
         rc = st_frame_create(e->gpu, &e->frame);
     e->rp = st_render_default(0, 0);
     e->rp.opts.surface = surface;
+    editor_frame_map(e); /* the whole map in the view */
     if (!rc) {
         /* the view's program and its uniforms, while the window still says
          * what is being opened: the first frame then asks GL nothing */

@@ -77,11 +77,17 @@ static bool pick(editor *e, double mx, double my, bool asked, float out[3], int 
 
 void editor_frame_map(editor *e)
 {
-    st_render_params def = st_render_default(0, 0);
+    /* the whole map, centred in the view beside the panel */
+    int fw = 0, fh = 0;
+    if (e->win)
+        glfwGetFramebufferSize(e->win, &fw, &fh);
+    st_render_params def = fw - PANEL_W > 8 && fh > 8
+                               ? st_render_default_for(st_doc_map(e->s.doc), fw - PANEL_W, fh)
+                               : st_render_default(0, 0);
     e->rp.yaw = def.yaw;
     e->rp.pitch = def.pitch;
     e->rp.dist = def.dist;
-    e->rp.pan[0] = e->rp.pan[1] = e->rp.pan[2] = 0.0f;
+    memcpy(e->rp.pan, def.pan, sizeof e->rp.pan);
 }
 
 /* The pyramids the view needs: the gap pyramid of the surface model shown,

@@ -111,7 +111,7 @@ about --depth 'Range: 0\.001\.\.1000000\. Default: the larger side / 8\. $'
 about -o 'an \.exr file \(required\)\. $' # no default for an unset string
 ok "$S" render --help
 about --size 'W and H in 1\.\.8192\. Default: 512x512\.'
-about --camera 'Default: 35,35,1\.4\.'
+about --camera 'Default: 35,35, centred on the map from the distance that frames it whole\.'
 about --light 'Default: 160,35\.'
 about --method 'One of: maxmin, maxmin-paper, maxmin-naive, relief\. Default: maxmin\.'
 about --level 'Range: 0\.\.15\. Default: 1\.'
