@@ -79,7 +79,8 @@ static void scene_default(column *c, int x, int y, int w, int h)
     float du = (u - 0.5f) / 0.36f, dv = (v - 0.74f) / 0.16f;
     float r2 = du * du + dv * dv;
     if (r2 < 1.0f) {
-        float mound = g + 0.45f * (1.0f - r2) * (1.0f - r2) + 0.05f;
+        /* flat where it meets the ground (r = 1): a rim that blends in */
+        float mound = g + 0.45f * (1.0f - r2) * (1.0f - r2);
         col_add(c, 0.0f, mound);
         float tv = (v - 0.74f) / 0.055f;
         if (fabsf(tv) < 1.0f)

@@ -207,8 +207,14 @@ void main()
     if (s < 0)
         albedo *= 0.85;
     if (on_floor) { // slate ground with a faint texel grid
+        // that fades as a pixel covers more of a texel, before the lines
+        // could alias: a pixel's footprint on the floor, stretched by the
+        // grazing angle, in texels (full at a tenth of a texel, gone at half)
+        float reach = length(vec3(q.xy, 0.0) - u_cam) * 2.0 * u_tan / u_res.y;
+        float footprint = reach / max(abs(rd.z), 1e-3);
+        float fade = clamp((0.5 - footprint) / 0.4, 0.0, 1.0);
         vec2 g = abs(fract(q.xy) - 0.5);
-        float line = max(g.x, g.y) > 0.47 && u_map.x <= 1024 ? 0.92 : 1.0;
+        float line = max(g.x, g.y) > 0.47 ? 1.0 - 0.08 * fade : 1.0;
         albedo = vec3(0.34, 0.37, 0.42) * line;
     }
     float diffuse = max(dot(N, u_light), 0.0);
