@@ -422,6 +422,10 @@ static bool done(editor *e, loop *L, int *rc)
                     ST_OK)
                 fprintf(stderr, "strata edit: the changes are in the recovery file %s\n",
                         s->recovery);
+        } else if (!L->save_to && s->dirty) {
+            /* scripted, so not asked: said, and the changes go */
+            fprintf(stderr, "strata edit: note: --quit without --save: the replay's changes "
+                            "are not saved\n");
         }
         return true;
     }
@@ -584,7 +588,8 @@ int st_cmd_edit(int argc, char **argv)
                        "the changes in the recovery file, if that save fails)."),
         ST_OPT("--quit", ST_OPT_FLAG, &quit,
                .help = "Exits once the replay is done and a full frame is on screen, after "
-                       "--screenshot and --save."),
+                       "--screenshot and --save, without asking: without --save, a note says "
+                       "the replay's changes are not saved."),
         ST_OPT("--recover", ST_OPT_FLAG, &recover,
                .help = "Opens the newest recovery file of an earlier session without asking, "
                        "unsaved; it saves to the map the file records, or to MAP or --save."),

@@ -52,10 +52,13 @@ printf '%s\nundo\nundo\nundo\n' "$(cat r.strokes)" >ru.strokes
 check 'run "$S" d.exr --screenshot a0.png --quit'
 check 'run "$S" edit d.exr --replay r.strokes --screenshot a1.png --quit'
 check 'grep -q "replay done (3 lines)" out.txt'
+# scripted, not asked: a --quit without --save says the changes go
+check 'grep -q "note: --quit without --save: the replay.s changes are not saved" err.txt'
 check '[[ $("$X" pngdiff a0.png a1.png $PANEL) -gt 1000 ]]'
 # undo after the replay gives back the first image
 check 'run "$S" d.exr --replay ru.strokes --screenshot a2.png --quit'
 check '[[ $("$X" pngdiff a0.png a2.png $PANEL) -eq 0 ]]'
+check '! grep -q "not saved" err.txt' # undone: nothing to lose
 
 # bench scale measures the editor too where there is a display: a row per
 # kind, opening to the finished first frame
