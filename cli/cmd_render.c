@@ -1,3 +1,4 @@
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,12 +32,84 @@ bad:
     return st_fail(ST_ERR_ARG, "%s: '%s' is not AZ,EL with 0 < EL <= 90 degrees", opt, v);
 }
 
+/* Element i (from 1) of the Halton sequence of base b, in [0,1). */
+static float halton(int i, int b)
+{
+    float f = 1.0f, r = 0.0f;
+    for (; i > 0; i /= b) {
+        f /= (float)b;
+        r += f * (float)(i % b);
+    }
+    return r;
+}
+
+static float srgb_to_linear(float c)
+{
+    return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f);
+}
+
+static float linear_to_srgb(float c)
+{
+    return c <= 0.0031308f ? 12.92f * c : 1.055f * powf(c, 1.0f / 2.4f) - 0.055f;
+}
+
+/* The pixels of an image on solid (alpha 255) and on the floor (128). */
+static void count_hits(const unsigned char *px, size_t pixels, double *solid, double *floor)
+{
+    for (size_t i = 0; i < pixels; i++) {
+        *solid += px[4 * i + 3] == 255;
+        *floor += px[4 * i + 3] > 0 && px[4 * i + 3] < 255;
+    }
+}
+
+/* n renders, each ray of each moved within its pixel by the Halton (2, 3)
+ * points, averaged in linear light (alpha as it is) into px; *ms sums
+ * their GPU time, *solid and *floor the pixels on solid and floor over the
+ * samples, over n. */
+static int render_samples(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                          const st_render_params *rp0, int n, unsigned char *px, double *ms,
+                          double *solid, double *floor)
+{
+    size_t count = (size_t)rp0->width * (size_t)rp0->height * 4;
+    float *sum = st_calloc(count, sizeof(float));
+    if (!sum)
+        return st_fail(ST_ERR_NOMEM, "out of memory for %d samples", n);
+    float to_linear[256];
+    for (int i = 0; i < 256; i++)
+        to_linear[i] = srgb_to_linear((float)i / 255.0f);
+    st_render_params rp = *rp0;
+    int rc = ST_OK;
+    *ms = 0.0;
+    for (int s = 0; s < n && !rc; s++) {
+        rp.jitter[0] = halton(s + 1, 2) - 0.5f;
+        rp.jitter[1] = halton(s + 1, 3) - 0.5f;
+        double one = 0.0;
+        rc = st_gpu_render(g, m, p, paper, &rp, px, &one);
+        *ms += one;
+        if (!rc)
+            count_hits(px, count / 4, solid, floor);
+        for (size_t i = 0; !rc && i < count; i++)
+            sum[i] += i % 4 == 3 ? (float)px[i] : to_linear[px[i]];
+        st_progress_step((double)(s + 1) / n);
+    }
+    for (size_t i = 0; !rc && i < count; i++) {
+        float v = sum[i] / (float)n;
+        v = i % 4 == 3 ? v : 255.0f * linear_to_srgb(v);
+        px[i] = (unsigned char)lrintf(fminf(fmaxf(v, 0.0f), 255.0f));
+    }
+    free(sum);
+    *solid /= n;
+    *floor /= n;
+    return rc;
+}
+
 int st_cmd_render(int argc, char **argv)
 {
     const char *cmd = "render", *path = NULL, *outp = NULL, *backend = NULL;
     bool full = false, no_shadows = false, have_camera = false, have_light = false,
          have_level = false, have_layer = false, have_look = false, cost = false;
-    int size[2] = {512, 512}, method = ST_METHOD_MAXMIN, view = ST_VIEW_SHADED;
+    int size[2] = {512, 512}, method = ST_METHOD_MAXMIN, view = ST_VIEW_SHADED,
+        samples = ST_RENDER_SAMPLES_DEFAULT;
     int surface = ST_SURFACE_SMOOTH;
     st_render_params rp = st_render_default(512, 512);
     rp.opts.linear = rp.opts.binary = 0; /* set only by --linear and --binary */
@@ -74,6 +147,13 @@ int st_cmd_render(int argc, char **argv)
                .help = "The point the camera orbits and looks at: X and Y in texels, H a height "
                        "of the volume in 0..1. With a short distance the eye is inside the "
                        "volume, between features, as a player's is."),
+        ST_OPT("--samples", ST_OPT_INT, &samples, .lo = 1, .hi = 64, .arg = "N",
+               .help = "Rays a pixel, each an exact search, spread over the pixel (a Halton "
+                       "pattern) and averaged in linear light, the alpha too (then a coverage): "
+                       "edges, rims and thin walls lose their jaggies at N times the cost; 4 "
+                       "is where the speckles of a close-up stop falling. 1 sends one ray "
+                       "through the pixel's centre, the image `trace` and the engine export "
+                       "match pixel for pixel."),
         ST_OPT("--cost", ST_OPT_FLAG, &cost,
                .help = "Also prints what the view cost: iterations per pixel (camera and shadow "
                        "rays apart), the most of one pixel and of one camera ray, texels fetched "
@@ -221,26 +301,24 @@ int st_cmd_render(int argc, char **argv)
     st_gpu_pyramid_info pi = {0};
     if (!rc)
         st_gpu_pyramid_get_info(p, &pi);
-    double ms = 0.0;
+    double ms = 0.0, hits = 0.0, floor = 0.0; /* alpha 255 on solid, 128 on the floor */
     if (!rc) {
         st_progress_begin("rendering");
-        rc = st_gpu_render(g, m, p, paper, &rp, px, &ms);
+        rc = samples > 1 ? render_samples(g, m, p, paper, &rp, samples, px, &ms, &hits, &floor)
+                         : st_gpu_render(g, m, p, paper, &rp, px, &ms);
+        if (!rc && samples == 1)
+            count_hits(px, (size_t)rp.width * rp.height, &hits, &floor);
         st_progress_end(!rc);
     }
     if (!rc)
         rc = st_png_write_rgba8(outp, rp.width, rp.height, px, false);
     if (!rc) {
-        size_t hits = 0, floor = 0; /* alpha 255 on solid, 128 on the floor */
-        for (size_t i = 0; i < (size_t)rp.width * rp.height; i++) {
-            hits += px[4 * i + 3] == 255;
-            floor += px[4 * i + 3] > 0 && px[4 * i + 3] < 255;
-        }
         double all = (double)rp.width * rp.height;
         printf("wrote %s: %dx%d, method %s, %s surface, %.1f%% of pixels on solid, %.1f%% on the "
-               "floor, %d-channel search, %.2f ms on %s\n",
+               "floor, %d-channel search, %d sample%s a pixel, %.2f ms on %s\n",
                outp, rp.width, rp.height, st_method_name(rp.opts.method),
-               st_surface_name(rp.opts.surface), 100.0 * (double)hits / all,
-               100.0 * (double)floor / all, pi.channels, ms, st_gpu_get_info(g)->renderer);
+               st_surface_name(rp.opts.surface), 100.0 * hits / all, 100.0 * floor / all,
+               pi.channels, samples, samples == 1 ? "" : "s", ms, st_gpu_get_info(g)->renderer);
     }
     if (!rc && (cost || rp.view == ST_VIEW_ITERATIONS)) {
         st_render_cost c;

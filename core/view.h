@@ -40,6 +40,10 @@ typedef struct st_render_params {
     float cursor_rgb[3];     /* its colour (black: the default yellow) */
     int layer;               /* surface shown by ST_VIEW_HEIGHT */
     st_rect region;          /* the pixels to draw (GL's bottom-left origin); empty: all */
+    /* where in its pixel each camera ray goes, from the pixel's centre, in
+     * pixels (-0.5..0.5, GL's axes): the sub-pixel samples of
+     * render --samples; 0, 0 for one sample */
+    float jitter[2];
 } st_render_params;
 
 /* Half the camera's vertical field of view, in degrees: the one place it
@@ -65,6 +69,8 @@ float st_render_fit_dist(const st_map *m, const st_render_params *rp, float marg
  * shape, its depth or the image's. */
 st_render_params st_render_default_for(const st_map *m, int width, int height);
 #define ST_RENDER_FRAME_MARGIN 0.04f
+/* render's rays a pixel when --samples is not given */
+#define ST_RENDER_SAMPLES_DEFAULT 1
 /* Points the camera at `at` (x and y in texels, h in 0..1 of the volume's
  * height): the orbit centre, which is otherwise the volume's centre at 0.35
  * of its height. With a short distance the eye is inside the volume. */

@@ -7,6 +7,9 @@
  *   exrtool pngcolors PNG X0   distinct colours in columns X0 and right
  *   exrtool pngdiff A B X0     pixels that differ in columns X0 and right
  *   exrtool pngcount PNG X0 X1 R G B  pixels in columns [X0,X1) within 24 of R,G,B
+ *   exrtool pngisolated PNG    the pixels unlike all 8 neighbours (some channel
+ *                              of R, G, B more than 24 of 255 apart from each)
+ *                              among those with 8, and how many those are
  *   exrtool random OUT W H SEED a random canonical map (testutil's random_map)
  *   exrtool metres OUT W H LO HI a DEM in [LO, HI] units: an EXR, or a
  *                              float32 GeoTIFF with tags when OUT ends .tif
@@ -160,6 +163,37 @@ static int geotags(const char *p)
     return 0;
 }
 
+/* Speckles: pixels unlike each of their 8 neighbours. */
+static int isolated(const char *path)
+{
+    st_image a;
+    if (st_stb_read(path, &a))
+        return fprintf(stderr, "exrtool: %s\n", st_error_detail()), 2;
+    size_t count = 0, all = 0;
+    int rgb = a.nch < 3 ? 1 : 3;
+    for (int y = 1; y + 1 < a.h; y++)
+        for (int x = 1; x + 1 < a.w; x++) {
+            const float *p = a.px + ((size_t)y * a.w + x) * a.nch;
+            bool alone = true;
+            for (int dy = -1; dy <= 1 && alone; dy++)
+                for (int dx = -1; dx <= 1 && alone; dx++) {
+                    if (!dx && !dy)
+                        continue;
+                    const float *q = a.px + ((size_t)(y + dy) * a.w + (x + dx)) * a.nch;
+                    bool apart = false;
+                    for (int c = 0; c < rgb; c++)
+                        apart |= fabsf(p[c] - q[c]) > 24.5f / 255.0f;
+                    alone = apart;
+                }
+            count += alone;
+            all++;
+        }
+    printf("%zu of %zu pixels isolated (%.4f%%)\n", count, all,
+           all ? 100.0 * (double)count / (double)all : 0.0);
+    st_image_free(&a);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc == 7 && !strcmp(argv[1], "near"))
@@ -224,6 +258,8 @@ int main(int argc, char **argv)
             return 1;
         return strcmp(argv[1], "huge") ? 0 : patch_huge(argv[2]);
     }
+    if (argc == 3 && !strcmp(argv[1], "pngisolated"))
+        return isolated(argv[2]);
     if ((argc == 4 && !strcmp(argv[1], "pngcolors")) || (argc == 5 && !strcmp(argv[1], "pngdiff"))) {
         bool diff = argv[1][3] == 'd';
         st_image a, b;

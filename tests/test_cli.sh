@@ -54,7 +54,7 @@ declare -A opts=(
     [trace]="--dir --start-height --grid --method --linear --binary --max-iter --compare --surface -o $load --size --gpu --backend"
     [export]="--height --normals-x --normals-y --layers --normals --half --tiff --units --shader $load --size --surface --backend"
     [sculpt]="--script --reduce --check --surface -o --pyramid-out --brushes --undo-cap $load --size --gpu --backend"
-    [render]="-o --method --size --camera --look-at --cost --light --view --surface --layer --level --linear --binary --four-channels --no-shadows $load --backend"
+    [render]="-o --method --size --camera --look-at --samples --cost --light --view --surface --layer --level --linear --binary --four-channels --no-shadows $load --backend"
     [bench]="--quick -o --backend"
     [bench rebuild]="--size --radius -o --backend"
     [bench methods]="--size -o --backend"
@@ -660,6 +660,15 @@ has "$(awk -v s="$a_solid" -v f="$a_floor" 'BEGIN { printf "%.1f%% of pixels on 
 ok "$S" render doc.exr -o shot.png --size 64x48
 has 'wrote shot.png: 64x48, method maxmin'
 check '[[ $(head -c 8 shot.png | od -An -tx1 | tr -d " ") == 89504e470d0a1a0a ]]'
+# samples: one is the render through the pixels' centres; more average
+# exact rays spread over each pixel, and say so
+ok "$S" render doc.exr -o shot1.png --size 64x48 --samples 1
+check '[[ $("$X" pngdiff shot.png shot1.png 0) -eq 0 ]]'
+ok "$S" render doc.exr -o shot4.png --size 64x48 --samples 4
+has ', 4 samples a pixel, '
+check '[[ $("$X" pngdiff shot.png shot4.png 0) -gt 0 ]]'
+bad "$S" render doc.exr -o never.png --samples 0
+bad "$S" render doc.exr -o never.png --samples 65
 for v in shaded iterations inversions layers height; do
     ok "$S" render seams.exr -o v-$v.png --size 40x40 --view $v --method maxmin-paper --camera 10,60,1.5
 done

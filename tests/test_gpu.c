@@ -794,6 +794,52 @@ static void test_floor_is_ground(void **state)
     st_map_destroy(&m);
 }
 
+/* A sample off the pixel's centre (render --samples) is the exact ray
+ * through that point: a W x H render whose rays all go a quarter pixel
+ * toward the lower left equals, pixel for pixel and bit for bit, every
+ * other pixel of the 2W x 2H render through the centres (GL's pixel (2i,
+ * 2j)), on both surface models, from random cameras. */
+static void test_jittered_rays_are_the_rays_through_their_points(void **state)
+{
+    (void)state;
+    rng r = {77};
+    const char *scenes[] = {"default", "single", "arches"};
+    for (int t = 0; t < 6; t++) {
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(scenes[t % 3], 57, 43, &m), ST_OK);
+        st_render_params big = st_render_default(2 * 41, 2 * 29), small = big;
+        big.yaw = small.yaw = rng_f(&r) * 360.0f;
+        big.pitch = small.pitch = 15.0f + rng_f(&r) * 60.0f;
+        big.dist = small.dist = 0.8f + rng_f(&r);
+        big.opts.surface = small.opts.surface = (st_surface)(t % 2);
+        small.width = 41;
+        small.height = 29;
+        small.jitter[0] = small.jitter[1] = -0.25f;
+        unsigned char *a = render(m, ST_METHOD_MAXMIN, small),
+                      *b = render(m, ST_METHOD_MAXMIN, big);
+        size_t differ = 0, solid = 0;
+        for (int j = 0; j < 29; j++) /* rows top first: GL row 28 - j is big's 2 (28 - j) */
+            for (int i = 0; i < 41; i++) {
+                const unsigned char *pa = a + ((size_t)j * 41 + i) * 4;
+                const unsigned char *pb = b + ((size_t)(2 * j + 1) * 82 + 2 * i) * 4;
+                differ += memcmp(pa, pb, 4) != 0;
+                solid += pa[3] == 255;
+            }
+        if (differ)
+            fail_msg("%s, %s: %zu of %d pixels differ", scenes[t % 3],
+                     st_surface_name(big.opts.surface), differ, 41 * 29);
+        assert_true(solid > 100);
+        /* and the quarter pixel moved the image: the centred render differs */
+        small.jitter[0] = small.jitter[1] = 0.0f;
+        unsigned char *c = render(m, ST_METHOD_MAXMIN, small);
+        assert_true(memcmp(a, c, (size_t)41 * 29 * 4) != 0);
+        free(a);
+        free(b);
+        free(c);
+        st_map_destroy(&m);
+    }
+}
+
 /* Seen from above (the top view), the map reads as its image does, not
  * mirrored: a block at the image's top-left is at the render's top-left,
  * one at its bottom-left at the render's bottom-left. And from the front
@@ -2053,6 +2099,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_gl_state_survives_every_call),
         cmocka_unit_test(test_gl_rest_state_after_every_call),
         cmocka_unit_test(test_tilted_plane_is_smooth),
+        cmocka_unit_test(test_jittered_rays_are_the_rays_through_their_points),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -71,7 +71,9 @@ static int render_draw(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
      * its pixels from the viewport's corner */
     glUniform2f(st_gpu_uniform(g, prog, "u_size"), (float)rp->width, (float)rp->height);
     glUniform2f(st_gpu_uniform(g, prog, "u_res"), (float)rp->width, (float)rp->height);
-    glUniform2f(st_gpu_uniform(g, prog, "u_origin"), (float)vx, (float)vy);
+    /* a sample off the pixel's centre: the image moved under the pixels */
+    glUniform2f(st_gpu_uniform(g, prog, "u_origin"), (float)vx - rp->jitter[0],
+                (float)vy - rp->jitter[1]);
     float cam[3], right[3], up[3], fwd[3];
     st_camera_basis(m, rp, cam, right, up, fwd);
     const float deg = 3.14159265f / 180.0f;
