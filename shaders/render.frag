@@ -24,7 +24,13 @@ uniform vec3 u_cursor_rgb; // the brush ring's colour (it tells the target layer
 uniform float u_iter_scale;
 layout(location = 0) out vec4 o;
 
+#ifdef ST_SMOOTH
+// the map's texels, which the shading normals' differences read (level 0 of
+// the smooth model's pyramid holds footprint bounds)
+vec4 level0_texel(ivec2 p) { return leaf_texel(p); }
+#else
 vec4 level0_texel(ivec2 p) { return fetch(0, p); }
+#endif
 
 // The normal of a wall hit at q: the box's own faces first (rays enter the
 // volume there), else the face of the nearest grid line (texel edges, or
@@ -39,10 +45,19 @@ vec3 wall_normal(vec3 q, vec3 d, float cells)
 }
 
 #ifdef ST_SMOOTH
+// The unit normal of surface s of the map's texel t at p, facing up on a
+// top and down on a bottom (normals.glsl's, with its z).
+vec3 tap_normal(ivec2 p, vec4 t, int s)
+{
+    vec2 n = texel_normal(p, t, s, u_map, u_depth);
+    float z = sqrt(max(0.0, 1.0 - dot(n, n)));
+    return vec3(n, s % 2 == 0 ? z : -z);
+}
+
 // The shading of a hit on the smooth model: the normal of the surface hit
-// (a patch's own normal, flat on a column's top or bottom, or a wall where
-// the solid jumps), in world space (heights scaled by u_depth), and the block
-// it belongs to.
+// (on a patch, the blend of its taps' normals; flat on a column's top or
+// bottom; a wall where the solid jumps), in world space (heights scaled by
+// u_depth), and the block it belongs to.
 vec3 smooth_normal(vec3 q, vec3 d, out int block, out int surf)
 {
     vec2 p = clamp(q.xy + d.xy * 1e-4, vec2(0.0), vec2(u_map) - 1e-4);
@@ -70,9 +85,14 @@ vec3 smooth_normal(vec3 q, vec3 d, out int block, out int surf)
         return wall_normal(q, d, 2.0);
     if (!same_count)
         return vec3(0.0, 0.0, surf % 2 == 0 ? 1.0 : -1.0);
-    float du = pb[surf] + pe[surf] * v, dv = pc[surf] + pe[surf] * u;
-    return surf % 2 == 0 ? normalize(vec3(-u_depth * du, -u_depth * dv, 1.0))
-                         : normalize(vec3(u_depth * du, u_depth * dv, -1.0));
+    // the shading normal: the bilinear blend of the four taps' own normals
+    // (central differences of the same surface, as the exported normal maps
+    // have them), so the patches' creases do not show; the hit stays the
+    // patch's. A tap off the map is the texel at the border, as leaf_texel.
+    ivec2 lo = ivec2(0), hi = u_map - 1;
+    vec3 n00 = tap_normal(clamp(c0, lo, hi), t00, surf), n10 = tap_normal(clamp(c0 + ivec2(1, 0), lo, hi), t10, surf);
+    vec3 n01 = tap_normal(clamp(c0 + ivec2(0, 1), lo, hi), t01, surf), n11 = tap_normal(clamp(c0 + ivec2(1, 1), lo, hi), t11, surf);
+    return normalize(mix(mix(n00, n10, u), mix(n01, n11, u), v));
 }
 #endif
 

@@ -1859,6 +1859,47 @@ static void test_tilted_plane_is_smooth(void **state)
     assert_true(smooth < 0.002);
 }
 
+/* Shading on the smooth model blends the taps' own normals: rough ground
+ * seen close shades without the bilinear patches' creases. Counted as
+ * kinks, pixels whose shading's second difference across or down exceeds
+ * 3 levels (among solid pixels with solid neighbours): on the `single`
+ * scene at 48 x 48 from (40, 35, 0.9), 29.9 % of the pixels with the
+ * patches' own normals, 2.5 % blended. */
+static void test_smooth_shading_has_no_creases(void **state)
+{
+    (void)state;
+    st_map *m = NULL;
+    assert_int_equal(st_scene_create("single", 48, 48, &m), ST_OK);
+    st_render_params rp = st_render_default(400, 300);
+    rp.yaw = 40.0f;
+    rp.pitch = 35.0f;
+    rp.dist = 0.9f;
+    rp.shadows = false;
+    rp.opts.surface = ST_SURFACE_SMOOTH;
+    unsigned char *px = render(m, ST_METHOD_MAXMIN, rp);
+    size_t kinks = 0, n = 0;
+    for (int y = 1; y < 299; y++)
+        for (int x = 1; x < 399; x++) {
+            const unsigned char *c = px + ((size_t)y * 400 + x) * 4;
+            const int dx = 4, dy = 400 * 4;
+            if (c[3] != 255 || c[dx + 3] != 255 || c[-dx + 3] != 255 || c[dy + 3] != 255 ||
+                c[-dy + 3] != 255)
+                continue;
+            bool kink = false;
+            for (int k = 0; k < 3; k++)
+                kink |= abs(c[dx + k] - 2 * c[k] + c[-dx + k]) > 3 ||
+                        abs(c[dy + k] - 2 * c[k] + c[-dy + k]) > 3;
+            kinks += kink;
+            n++;
+        }
+    print_message("smooth shading of rough ground, close: %.2f%% of %zu pixels kink\n",
+                  100.0 * (double)kinks / (double)n, n);
+    assert_true(n > 50000);
+    assert_true(kinks < n * 6 / 100);
+    free(px);
+    st_map_destroy(&m);
+}
+
 /* The GL state a caller has set up, as gpu.h's contract lists it. */
 typedef struct gl_state {
     GLint draw_fb, read_fb, program, active, viewport[4], vao, array_buffer, pack, unpack;
@@ -2099,6 +2140,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_gl_state_survives_every_call),
         cmocka_unit_test(test_gl_rest_state_after_every_call),
         cmocka_unit_test(test_tilted_plane_is_smooth),
+        cmocka_unit_test(test_smooth_shading_has_no_creases),
         cmocka_unit_test(test_jittered_rays_are_the_rays_through_their_points),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
