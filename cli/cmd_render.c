@@ -63,7 +63,9 @@ static void count_hits(const unsigned char *px, size_t pixels, double *solid, do
 }
 
 /* n renders, each ray of each moved within its pixel by the Halton (2, 3)
- * points, averaged in linear light (alpha as it is) into px; *ms sums
+ * points, into px with straight alpha: the colour the mean in linear light
+ * of the samples that hit relief or floor (of the sky's where none did),
+ * the alpha the samples' mean; *ms sums
  * their GPU time, *solid and *floor the pixels on solid and floor over the
  * samples, over n. */
 static int render_samples(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
@@ -71,9 +73,14 @@ static int render_samples(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_
                           double *solid, double *floor)
 {
     size_t count = (size_t)rp0->width * (size_t)rp0->height * 4;
-    float *sum = st_calloc(count, sizeof(float));
-    if (!sum)
+    float *sum = st_calloc(count, sizeof(float)), *sky = st_calloc(count, sizeof(float));
+    int *hits = st_calloc(count / 4, sizeof(int));
+    if (!sum || !sky || !hits) {
+        free(sum);
+        free(sky);
+        free(hits);
         return st_fail(ST_ERR_NOMEM, "out of memory for %d samples", n);
+    }
     float to_linear[256];
     for (int i = 0; i < 256; i++)
         to_linear[i] = srgb_to_linear((float)i / 255.0f);
@@ -88,16 +95,29 @@ static int render_samples(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_
         *ms += one;
         if (!rc)
             count_hits(px, count / 4, solid, floor);
-        for (size_t i = 0; !rc && i < count; i++)
-            sum[i] += i % 4 == 3 ? (float)px[i] : to_linear[px[i]];
+        /* straight alpha: the colour of what the samples hit (relief or
+         * floor), apart from the sky's; the alpha their coverage */
+        for (size_t i = 0; !rc && i < count; i += 4) {
+            bool hit = px[i + 3] > 0;
+            for (int c = 0; c < 3; c++)
+                (hit ? sum : sky)[i + (size_t)c] += to_linear[px[i + (size_t)c]];
+            sum[i + 3] += (float)px[i + 3];
+            hits[i / 4] += hit;
+        }
         st_progress_step((double)(s + 1) / n);
     }
-    for (size_t i = 0; !rc && i < count; i++) {
-        float v = sum[i] / (float)n;
-        v = i % 4 == 3 ? v : 255.0f * linear_to_srgb(v);
-        px[i] = (unsigned char)lrintf(fminf(fmaxf(v, 0.0f), 255.0f));
+    for (size_t i = 0; !rc && i < count; i += 4) {
+        int k = hits[i / 4];
+        for (int c = 0; c < 3; c++) {
+            float v = k ? sum[i + (size_t)c] / (float)k : sky[i + (size_t)c] / (float)n;
+            px[i + (size_t)c] = (unsigned char)lrintf(fminf(fmaxf(255.0f * linear_to_srgb(v), 0.0f),
+                                                            255.0f));
+        }
+        px[i + 3] = (unsigned char)lrintf(fminf(fmaxf(sum[i + 3] / (float)n, 0.0f), 255.0f));
     }
     free(sum);
+    free(sky);
+    free(hits);
     *solid /= n;
     *floor /= n;
     return rc;
@@ -149,11 +169,12 @@ int st_cmd_render(int argc, char **argv)
                        "volume, between features, as a player's is."),
         ST_OPT("--samples", ST_OPT_INT, &samples, .lo = 1, .hi = 64, .arg = "N",
                .help = "Rays a pixel, each an exact search, spread over the pixel (a Halton "
-                       "pattern) and averaged in linear light, the alpha too (then a coverage): "
-                       "edges, rims and thin walls lose their jaggies at N times the cost; 4 "
-                       "is where the speckles of a close-up stop falling. 1 sends one ray "
-                       "through the pixel's centre, the image `trace` and the engine export "
-                       "match pixel for pixel."),
+                       "pattern): the colour is the mean, in linear light, of what they hit, "
+                       "the alpha their coverage (straight alpha; 128 is then no longer only "
+                       "the floor). Edges, rims and thin walls lose their jaggies at N times "
+                       "the cost; 4 is where the speckles of a close-up stop falling. 1 sends "
+                       "one ray through the pixel's centre: the image trace and the engine "
+                       "export match pixel for pixel."),
         ST_OPT("--cost", ST_OPT_FLAG, &cost,
                .help = "Also prints what the view cost: iterations per pixel (camera and shadow "
                        "rays apart), the most of one pixel and of one camera ray, texels fetched "

@@ -131,6 +131,11 @@ int st_cmd_sculpt(int argc, char **argv)
         if (s->dropped_steps)
             printf(" (the %d MiB cap dropped the %zu oldest)", cap_mib, s->dropped_steps);
         printf("\n");
+        /* what the map costs now: a stroke widens it, an undo that takes the
+         * channels away again narrows it */
+        const st_map *dm = st_doc_map(d);
+        printf("map: %d channel%s a texel, %.2f MiB\n", dm->ch, dm->ch == 1 ? "" : "s",
+               (double)dm->w * dm->h * dm->ch * sizeof(float) / (1 << 20));
         if (s->idle_lines)
             st_cmd_note(cmd, "warning", "%zu undo or redo line%s had nothing to undo or redo "
                         "(the first: line %d)%s", s->idle_lines, s->idle_lines == 1 ? "" : "s",

@@ -71,7 +71,7 @@ static const st_cmd_doc docs[] = {
      "    [--camera YAW,PITCH,DIST] [--look-at X,Y,H] [--light AZ,EL]\n"
      "    [--view shaded|iterations|inversions|layers|height]\n"
      "    [--level K] [--layer S] [--surface smooth|columns]\n"
-     "    [--no-shadows] [--linear N --binary K] [--cost]",
+     "    [--no-shadows] [--samples N] [--linear N --binary K] [--cost]",
      "a perspective view, rendered on the GPU",
      "Renders a perspective view of the relief volume on the GPU, without a window, to a PNG: the "
      "volume drawn as a box over a sky, lit by a directional light with a shadow ray toward it, "

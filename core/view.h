@@ -65,7 +65,7 @@ float st_render_fit_dist(const st_map *m, const st_render_params *rp, float marg
 /* The default view of map m in a width x height image: st_render_default's
  * yaw and pitch, its orbit centre moved across the line of sight so that
  * the volume's picture is centred, from the distance that frames the whole
- * volume with a 4% margin: no corner of the map is cut off, whatever its
+ * volume 4% of the half-image in from the edges: no corner of the map is cut off, whatever its
  * shape, its depth or the image's. */
 st_render_params st_render_default_for(const st_map *m, int width, int height);
 #define ST_RENDER_FRAME_MARGIN 0.04f

@@ -61,7 +61,7 @@ static int parse_value(const st_opt *o, const char *v)
         return ST_OK;
     case ST_OPT_INT:
         if (!st_parse_int_in(v, (long)o->lo, (long)o->hi, &l))
-            return st_fail(ST_ERR_ARG, "%s: '%s' is not an integer in %ld..%ld", o->name, v,
+            return st_fail(ST_ERR_ARG, "%s: '%s' must be an integer in %ld..%ld", o->name, v,
                            (long)o->lo, (long)o->hi);
         *(int *)o->out = (int)l;
         return ST_OK;
@@ -97,7 +97,7 @@ static int parse_value(const st_opt *o, const char *v)
             if (st_parse_int_in(fields[i], (long)o->lo, (long)o->hi, &l))
                 ((int *)o->out)[i] = (int)l;
             else
-                rc = st_fail(ST_ERR_ARG, "%s: '%s' is not an integer in %ld..%ld", o->name,
+                rc = st_fail(ST_ERR_ARG, "%s: '%s' must be an integer in %ld..%ld", o->name,
                              fields[i], (long)o->lo, (long)o->hi);
         }
         free(fields);

@@ -775,6 +775,19 @@ errhas "no brush preset named 'nosuch'"
 printf 'stroke add radius=100 : 100,100 150,150\nundo\nundo\nredo\n' >idle.strokes
 ok "$S" sculpt seams.exr --script idle.strokes --undo-cap 0 -o idle.exr
 errhas "3 undo or redo lines had nothing to undo or redo \\(the first: line 2\\); the undo cap dropped"
+# a stroke that lifts a height field's bottom widens it to one block, and
+# its undo narrows it again; the redo widens it back
+ok "$S" new --scene single --size 40x30 -o hf.exr
+printf 'stroke raise layer=1 radius=5 height=0.9 : 20,15\n' >lift.strokes
+ok "$S" sculpt hf.exr --script lift.strokes -o lifted.exr
+has '^map: 2 channels a texel, '
+printf 'stroke raise layer=1 radius=5 height=0.9 : 20,15\nundo\n' >lift-undo.strokes
+ok "$S" sculpt hf.exr --script lift-undo.strokes -o unlifted.exr
+has '^map: 1 channel a texel, '
+printf 'stroke raise layer=1 radius=5 height=0.9 : 20,15\nundo\nredo\n' >lift-redo.strokes
+ok "$S" sculpt hf.exr --script lift-redo.strokes -o relifted.exr
+has '^map: 2 channels a texel, '
+check '"$X" same lifted.exr relifted.exr'
 printf 'stroke raise : 10,10\nundo\n' >redoable.strokes
 ok "$S" sculpt seams.exr --script redoable.strokes -o redoable.exr
 has "undo history: 0 steps and 1 to redo"
