@@ -43,15 +43,13 @@ static float halton(int i, int b)
     return r;
 }
 
-static float srgb_to_linear(float c)
-{
-    return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f);
-}
+/* The renderer's colour encoding, both ways: render.frag's finish() writes
+ * pow(linear, 1 / 2.2). */
+#define RENDER_GAMMA 2.2f
 
-static float linear_to_srgb(float c)
-{
-    return c <= 0.0031308f ? 12.92f * c : 1.055f * powf(c, 1.0f / 2.4f) - 0.055f;
-}
+static float to_linear(float c) { return powf(c, RENDER_GAMMA); }
+
+static float from_linear(float c) { return powf(c, 1.0f / RENDER_GAMMA); }
 
 /* The pixels of an image on solid (alpha 255) and on the floor (128). */
 static void count_hits(const unsigned char *px, size_t pixels, double *solid, double *floor)
@@ -81,9 +79,9 @@ static int render_samples(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_
         free(hits);
         return st_fail(ST_ERR_NOMEM, "out of memory for %d samples", n);
     }
-    float to_linear[256];
+    float linear[256];
     for (int i = 0; i < 256; i++)
-        to_linear[i] = srgb_to_linear((float)i / 255.0f);
+        linear[i] = to_linear((float)i / 255.0f);
     st_render_params rp = *rp0;
     int rc = ST_OK;
     *ms = 0.0;
@@ -100,7 +98,7 @@ static int render_samples(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_
         for (size_t i = 0; !rc && i < count; i += 4) {
             bool hit = px[i + 3] > 0;
             for (int c = 0; c < 3; c++)
-                (hit ? sum : sky)[i + (size_t)c] += to_linear[px[i + (size_t)c]];
+                (hit ? sum : sky)[i + (size_t)c] += linear[px[i + (size_t)c]];
             sum[i + 3] += (float)px[i + 3];
             hits[i / 4] += hit;
         }
@@ -110,7 +108,7 @@ static int render_samples(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_
         int k = hits[i / 4];
         for (int c = 0; c < 3; c++) {
             float v = k ? sum[i + (size_t)c] / (float)k : sky[i + (size_t)c] / (float)n;
-            px[i + (size_t)c] = (unsigned char)lrintf(fminf(fmaxf(255.0f * linear_to_srgb(v), 0.0f),
+            px[i + (size_t)c] = (unsigned char)lrintf(fminf(fmaxf(255.0f * from_linear(v), 0.0f),
                                                             255.0f));
         }
         px[i + 3] = (unsigned char)lrintf(fminf(fmaxf(sum[i + 3] / (float)n, 0.0f), 255.0f));

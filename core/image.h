@@ -10,6 +10,7 @@
 #define ST_IMAGE_H
 
 #include <stdbool.h>
+#include <stdint.h>
 
 #include "map.h"
 
@@ -55,6 +56,15 @@ typedef struct st_image {
 } st_image;
 
 void st_image_free(st_image *img);
+
+/* The 16-bit code every integer writer (PNG16, RAW16, 16-bit TIFF) stores
+ * for a value: clamped to [0,1] (NaN to 0), times 65535, rounded half up. */
+static inline uint16_t st_code16(float v)
+{
+    v = v > 0.0f ? v : 0.0f;
+    v = v < 1.0f ? v : 1.0f;
+    return (uint16_t)(v * 65535.0f + 0.5f);
+}
 
 /* The index of the channel called `name`, or -1. */
 int st_image_channel(const st_image *img, const char *name);

@@ -197,7 +197,7 @@ static void png_make_row(const st_image *img, int y, int bits, unsigned char *ro
     for (size_t i = 0; i < (size_t)img->w * (size_t)img->nch; i++) {
         float v = clamp01(src[i]);
         if (bits == 16) {
-            unsigned q = (unsigned)(v * 65535.0f + 0.5f);
+            unsigned q = st_code16(v);
             row[2 * i] = (unsigned char)(q >> 8);
             row[2 * i + 1] = (unsigned char)(q & 0xff);
         } else {

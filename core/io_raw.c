@@ -77,18 +77,12 @@ int st_raw16_read(const char *path, int w, int h, st_image *out)
     return rc;
 }
 
-static uint16_t raw_code(float v)
-{
-    v = v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v);
-    return (uint16_t)(v * 65535.0f + 0.5f);
-}
-
 /* Row y as stored. */
 static void raw_row(const st_image *img, int y, unsigned char *row)
 {
     const float *src = img->px + (size_t)y * (size_t)img->w;
     for (int x = 0; x < img->w; x++) {
-        uint16_t q = raw_code(src[x]);
+        uint16_t q = st_code16(src[x]);
         row[2 * x] = (unsigned char)(q & 0xff);
         row[2 * x + 1] = (unsigned char)(q >> 8);
     }

@@ -532,15 +532,6 @@ typedef struct tiff_check {
     int bits;
 } tiff_check;
 
-/* Sample i of img as the file stores it: a 16-bit code of the clamped
- * value, or the float. */
-static uint16_t code16(float v)
-{
-    v = v > 0.0f ? v : 0.0f; /* NaN too */
-    v = v < 1.0f ? v : 1.0f;
-    return (uint16_t)lrintf(v * 65535.0f);
-}
-
 /* Reads the written file back through st_tiff_read and compares its layout,
  * every sample and the GeoTIFF tags with what was meant. */
 static int tiff_check_file(const char *tmp, void *user)
@@ -555,7 +546,7 @@ static int tiff_check_file(const char *tmp, void *user)
         rc = st_fail(ST_ERR_IO, "the file read back has another size or layout");
     size_t n = (size_t)img->w * (size_t)img->h * (size_t)img->nch;
     for (size_t i = 0; !rc && i < n; i++) {
-        float want = c->bits == 16 ? (float)code16(img->px[i]) / 65535.0f : img->px[i];
+        float want = c->bits == 16 ? (float)st_code16(img->px[i]) / 65535.0f : img->px[i];
         if (memcmp(&want, &back.px[i], sizeof want))
             rc = st_fail(ST_ERR_IO,
                          "the file read back differs from what was written (texel "
@@ -601,7 +592,7 @@ static int write_tiff(TIFF *tif, const st_image *img, int bits, unsigned char *r
         const float *src = img->px + (size_t)y * per_row;
         for (size_t i = 0; i < per_row; i++) {
             if (bits == 16) {
-                uint16_t v = code16(src[i]);
+                uint16_t v = st_code16(src[i]);
                 memcpy(row + 2 * i, &v, 2);
             } else {
                 memcpy(row + 4 * i, &src[i], 4);

@@ -137,6 +137,7 @@ void finish(vec3 col, int what, int iters, int shadow_iters)
     }
     if (u_view == 1) // iterations of all the pixel's rays, hits and misses alike
         col = heat(float(iters + shadow_iters) / u_iter_scale);
+    // gamma 2.2: render --samples averages after undoing it (cmd_render.c)
     o = vec4(pow(col, vec3(1.0 / 2.2)), what == 1 ? 1.0 : what == 2 ? 0.5 : 0.0);
 }
 

@@ -1019,7 +1019,7 @@ static void test_geotiff_out(void **state)
         for (int i = 0; i < w * h; i++) {
             float tx[4];
             st_map_get(copy, i % w, i / w, tx);
-            assert_true(v[i] == (double)lrintf(tx[ST_R] * 65535.0f));
+            assert_true(v[i] == (double)st_code16(tx[ST_R]));
         }
         free(v);
         /* metres in 16-bit codes: rounded to whole metres, and said so */
@@ -1044,8 +1044,7 @@ static void test_geotiff_out(void **state)
             assert_int_equal(st_tiff_read(path("nx.tif"), &back), ST_OK);
             assert_int_equal(back.nch, 4);
             for (int i = 0; i < w * h * 4; i++) {
-                float want = b == 32 ? nx[i]
-                                     : (float)lrintf((0.5f + 0.5f * nx[i]) * 65535.0f) / 65535.0f;
+                float want = b == 32 ? nx[i] : (float)st_code16(0.5f + 0.5f * nx[i]) / 65535.0f;
                 assert_true(back.px[i] == want);
             }
             st_image_free(&back);
