@@ -97,7 +97,7 @@ int st_export_height(const char *path, const st_map *m, const st_height_opts *o,
     char eb[8];
     const char *ext = st_path_ext(path, eb);
     bool raw = !strcmp(ext, "r16") || !strcmp(ext, "raw"), exr = !strcmp(ext, "exr");
-    bool tiff = is_tiff(ext), source_units = o->source_units;
+    bool source_units = o->source_units;
     /* a classic height field is one grey channel in the image formats: the
      * image a viewer or a terrain tool expects (and what import reads back
      * as one height field) */
@@ -137,14 +137,10 @@ int st_export_height(const char *path, const st_map *m, const st_height_opts *o,
         img.geo = m->geo; /* borrowed, for the write only */
         rc = st_exr_write(path, &img, o->half ? ST_EXR_HALF : ST_EXR_FLOAT);
         img.geo = NULL;
-    } else if (!rc && tiff) {
-        img.geo = m->geo; /* borrowed, for the write only */
-        rc = st_tiff_write(path, &img, o->tiff_bits == 16 ? 16 : 32);
-        img.geo = NULL;
     } else if (!rc) {
         static const char *const grey[1] = {"Y"};
-        rc = st_write_by_extension(path, m->w, m->h, nch, v, nch == 1 ? grey : rgba_names, o->half,
-                                   false);
+        rc = st_write_image(path, m->w, m->h, nch, v, nch == 1 ? grey : rgba_names,
+                            &(st_write_opts){.tiff_bits = o->tiff_bits, .geo = m->geo});
     }
     st_image_free(&img);
     return rc;
@@ -152,25 +148,11 @@ int st_export_height(const char *path, const st_map *m, const st_height_opts *o,
 
 int st_export_normal_map(const char *path, const st_map *m, const float *n, const st_height_opts *o)
 {
-    char eb[8];
-    if (!is_tiff(st_path_ext(path, eb)))
-        return st_write_by_extension(path, m->w, m->h, 4, n, rgba_names, o->half, true);
-    st_image img = {.w = m->w, .h = m->h, .nch = 4, .px = (float *)n, .geo = m->geo};
-    bool codes = o->tiff_bits == 16;
-    if (codes) { /* -1..1 as 0..1, in a copy */
-        int rc = st_image_alloc(&img, m->w, m->h, 4);
-        if (rc)
-            return rc;
-        size_t count = (size_t)m->w * (size_t)m->h * 4;
-        for (size_t i = 0; i < count; i++)
-            img.px[i] = 0.5f + 0.5f * n[i];
-        img.geo = m->geo;
-    }
-    int rc = st_tiff_write(path, &img, codes ? 16 : 32);
-    img.geo = NULL; /* borrowed */
-    if (codes)
-        st_image_free(&img);
-    return rc;
+    return st_write_image(path, m->w, m->h, 4, n, rgba_names,
+                          &(st_write_opts){.half = o->half,
+                                           .tiff_bits = o->tiff_bits,
+                                           .encode_signed = true,
+                                           .geo = m->geo});
 }
 
 int st_export_surfaces(const st_map *m)

@@ -82,27 +82,35 @@ static int write_rgba(const char *path, const st_map *m, st_exr_type type,
 int st_write_by_extension(const char *path, int w, int h, int n, const float *px,
                           const char *const *names, bool half, bool encode_signed)
 {
+    return st_write_image(path, w, h, n, px, names,
+                          &(st_write_opts){.half = half, .encode_signed = encode_signed});
+}
+
+int st_write_image(const char *path, int w, int h, int n, const float *px, const char *const *names,
+                   const st_write_opts *o)
+{
     char eb[8];
     const char *ext = st_path_ext(path, eb);
     if (!strcmp(ext, "exr")) {
         st_image img = {.w = w, .h = h, .nch = n, .px = (float *)px};
         for (int c = 0; c < n; c++)
             snprintf(img.names[c], sizeof img.names[c], "%s", names[c]);
-        return st_exr_write(path, &img, half ? ST_EXR_HALF : ST_EXR_FLOAT);
+        return st_exr_write(path, &img, o->half ? ST_EXR_HALF : ST_EXR_FLOAT);
     }
-    if (!strcmp(ext, "tif") || !strcmp(ext, "tiff")) /* float32, as EXR */
-        return st_tiff_write(path, &(st_image){.w = w, .h = h, .nch = n, .px = (float *)px}, 32);
+    bool tiff = !strcmp(ext, "tif") || !strcmp(ext, "tiff"), codes16 = tiff && o->tiff_bits == 16;
     bool png = !strcmp(ext, "png"), raw = !strcmp(ext, "r16") || !strcmp(ext, "raw");
-    if (!png && !raw && strcmp(ext, "tga"))
+    if (!tiff && !png && !raw && strcmp(ext, "tga"))
         return st_fail(ST_ERR_ARG,
                        "cannot write '%s': unknown file type (expected .exr, .tif, "
-                       ".png, .tga, .r16 or .raw)",
+                       ".tiff, .png, .tga, .r16 or .raw)",
                        path);
     if (raw && n != 1)
         return st_fail(ST_ERR_ARG, "cannot write '%s': RAW16 holds one channel, not %d", path, n);
-    /* the values as they are, or signed ones moved into [0,1] in a copy */
+    /* the values as they are (floats), or signed ones moved into [0,1] in a
+     * copy for the formats of codes */
     st_image img = {.w = w, .h = h, .nch = n, .px = (float *)px};
-    if (encode_signed) {
+    bool copy = o->encode_signed && (!tiff || codes16);
+    if (copy) {
         int rc = st_image_alloc(&img, w, h, n);
         if (rc)
             return rc;
@@ -110,9 +118,13 @@ int st_write_by_extension(const char *path, int w, int h, int n, const float *px
         for (size_t i = 0; i < count; i++)
             img.px[i] = 0.5f + 0.5f * px[i];
     }
-    int rc = png ? st_png_write(path, &img, 16) : raw ? st_raw16_write(path, &img)
-                                                : st_tga_write(path, &img);
-    if (encode_signed)
+    img.geo = (char *)o->geo; /* borrowed, for the write only */
+    int rc = tiff  ? st_tiff_write(path, &img, codes16 ? 16 : 32)
+             : png ? st_png_write(path, &img, 16)
+             : raw ? st_raw16_write(path, &img)
+                   : st_tga_write(path, &img);
+    img.geo = NULL;
+    if (copy)
         st_image_free(&img);
     return rc;
 }

@@ -230,6 +230,17 @@ int st_map_write_rgba(const char *path, const st_map *m, st_exr_type type,
 int st_write_by_extension(const char *path, int w, int h, int n, const float *px,
                           const char *const *names, bool half, bool encode_signed);
 
+/* How st_write_image writes. */
+typedef struct st_write_opts {
+    bool half;          /* an EXR in half floats */
+    int tiff_bits;      /* a TIFF in 16-bit codes (16) or float32 (32, or 0) */
+    bool encode_signed; /* -1..1 as 0..1 in the formats of codes (16-bit TIFF too) */
+    const char *geo;    /* GeoTIFF tags for a TIFF (st_geo_valid's form), or NULL */
+} st_write_opts;
+/* st_write_by_extension with the TIFF's samples and tags. */
+int st_write_image(const char *path, int w, int h, int n, const float *px, const char *const *names,
+                   const st_write_opts *o);
+
 struct st_pyramid;
 
 /* Writes DIR/level_00.exr .. one RGBA float32 EXR per level of p, a
