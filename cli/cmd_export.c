@@ -152,10 +152,13 @@ int st_cmd_export(int argc, char **argv)
                        "RAW16)."),
         ST_OPT("--shader", ST_OPT_FN, NULL, .fn = shader_in_table, .arg = "glsl DIR",
                .help = "Writes what an engine needs to draw the relief as strata does into "
-                       "DIR, made when missing: the renderer's GLSL 330 core vertex and fragment "
-                       "shaders, the textures they read as float32 EXR, the map's uniforms "
-                       "(strata_relief.uniforms) and a README on binding them. Runs on the GPU "
-                       "(--backend); the atlas texture has to fit the GPU in one piece."),
+                       "DIR, made when missing: the renderer as a GLSL 330 core material on a "
+                       "mesh (strata_material.vert and .frag: model, view and projection "
+                       "matrices, the hit's depth written, a miss discarded) and as a "
+                       "full-screen pass (strata_relief.vert and .frag), the textures they read "
+                       "as float32 EXR, the map's uniforms (strata_relief.uniforms) and a README "
+                       "on drawing them. Runs on the GPU (--backend); the atlas texture has to "
+                       "fit the GPU in one piece."),
         ST_OPTS_LOAD(&lo),
         ST_OPT_RAW_SIZE(&lo),
         ST_OPTS_SURFACE(&surface),
@@ -252,9 +255,9 @@ int st_cmd_export(int argc, char **argv)
         while (len > 1 && shader_dir[len - 1] == '/')
             len--; /* engine/ says engine/, not engine// */
         if (!rc)
-            printf("wrote the %s relief shader, its textures and uniforms to %.*s/ (README.md "
-                   "says how to bind them)\n", st_surface_name((st_surface)surface), (int)len,
-                   shader_dir);
+            printf("wrote the %s relief material, its textures and uniforms to %.*s/ "
+                   "(README.md says how to draw it)\n",
+                   st_surface_name((st_surface)surface), (int)len, shader_dir);
     }
     float *nx = NULL, *ny = NULL; /* only when a file takes them */
     if (!rc && (nxfile || nyfile || prefix))

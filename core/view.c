@@ -158,6 +158,11 @@ bool st_camera_entry(const st_map *m, const st_render_params *rp, float px, floa
 {
     float ro[3], rd[3];
     st_camera_ray(m, rp, px, py, ro, rd);
+    return st_ray_entry(m, ro, rd, org, dir);
+}
+
+bool st_ray_entry(const st_map *m, const float ro[3], const float rd[3], float org[3], float dir[3])
+{
     /* as render.frag: the box [0,W] x [0,H] x [0,D] in world space */
     const float hi[3] = {(float)m->w, (float)m->h, m->depth};
     float t0 = -INFINITY, t1 = INFINITY;

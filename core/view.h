@@ -88,6 +88,9 @@ void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float 
  * when the ray misses the volume. */
 bool st_camera_entry(const st_map *m, const st_render_params *rp, float px, float py,
                      float org[3], float dir[3]);
+/* The same for any world-space ray ro + t rd (rd a unit vector, t >= 0). */
+bool st_ray_entry(const st_map *m, const float ro[3], const float rd[3], float org[3],
+                  float dir[3]);
 
 /* The texels one pixel of view `rp` spans at its orbit centre, across the
  * line of sight: what a brush there of radius r is wide on screen is

@@ -13,10 +13,20 @@
 // the floor, plus 4 when a ray was capped. Alpha is 1 where a ray hit solid.
 uniform sampler2D u_inv;      // one level of the paper pyramid (view 2)
 uniform int u_inv_shift;     // its level; -1: level 0 in pages, which never inverts
-uniform vec2 u_res, u_origin;
+uniform vec2 u_res; // the viewport's width and height in pixels
 uniform vec4 u_cursor; // brush cursor: x, y, h (texture space), radius in texels (0: none)
+uniform float u_depth;
+#ifdef ST_MESH
+// The material on a mesh (mesh.vert): the camera is the engine's matrices.
+uniform mat4 u_model, u_view_matrix, u_projection;
+uniform int u_floor; // 1: the floor (h = 0 where no block is) is drawn, 0: it is discarded
+in vec3 v_map;       // the fragment's point on the mesh, in map space
+flat in vec4 v_eye;  // the eye in map space (w = 1), or toward it (w = 0, orthographic)
+#else
+uniform vec2 u_origin;
 uniform vec3 u_cam, u_right, u_up, u_fwd; // the eye and its unit axes, in map space
-uniform float u_tan, u_depth;
+uniform float u_tan;
+#endif
 uniform vec3 u_light; // toward the light, in map space (x, y in texels, z = height * u_depth), normalized
 uniform int u_view, u_shadows;
 uniform int u_layer;       // view 4: the surface whose height is shown
@@ -141,18 +151,22 @@ void finish(vec3 col, int what, int iters, int shadow_iters)
     o = vec4(pow(col, vec3(1.0 / 2.2)), what == 1 ? 1.0 : what == 2 ? 0.5 : 0.0);
 }
 
-void main()
+vec3 g_hit; // where the camera ray ended, in map space (heights scaled by u_depth)
+
+// Shades the ray from `cam` along the unit `rd` (map space), through a
+// pixel `pix` radians high (the floor's grid fades with its footprint), and
+// writes the pixel. Returns what the ray met: 1 solid, 2 the floor, 0
+// nothing (it left the volume, or never entered it), with the point in g_hit.
+int shade(vec3 cam, vec3 rd, float pix)
 {
-    vec2 uv = (gl_FragCoord.xy - u_origin) / u_res * 2.0 - 1.0;
-    vec3 rd = normalize(u_fwd + uv.x * u_tan * (u_res.x / u_res.y) * u_right + uv.y * u_tan * u_up);
     vec3 hi = vec3(float(u_map.x), float(u_map.y), u_depth);
-    vec2 tb = box(u_cam, rd, vec3(0.0), hi);
+    vec2 tb = box(cam, rd, vec3(0.0), hi);
     vec3 bg = sky(rd);
     if (tb.y < max(tb.x, 0.0)) {
         finish(bg, 0, 0, 0);
-        return;
+        return 0;
     }
-    vec3 pw = u_cam + rd * max(tb.x, 0.0);
+    vec3 pw = cam + rd * max(tb.x, 0.0);
     vec3 p = vec3(pw.xy, pw.z / u_depth);
     vec3 d = vec3(rd.xy, rd.z / u_depth);
     p += d * (1e-4 / max(length(d.xy), 1e-3)); // step inside the box
@@ -172,7 +186,7 @@ void main()
     }
     if (t < 0.0) {
         finish(bg * 0.93, 0, iters, 0); // out through a side
-        return;
+        return 0;
     }
     vec3 q = p + t * d;
     ivec2 c = clamp(ivec2(floor(q.xy + d.xy * 1e-3)), ivec2(0), u_map - 1);
@@ -231,13 +245,14 @@ void main()
         // that fades as a pixel covers more of a texel, before the lines
         // could alias: a pixel's footprint on the floor, stretched by the
         // grazing angle, in texels (full at a tenth of a texel, gone at half)
-        float reach = length(vec3(q.xy, 0.0) - u_cam) * 2.0 * u_tan / u_res.y;
+        float reach = length(vec3(q.xy, 0.0) - cam) * pix;
         float footprint = reach / max(abs(rd.z), 1e-3);
         float fade = clamp((0.5 - footprint) / 0.4, 0.0, 1.0);
         vec2 g = abs(fract(q.xy) - 0.5);
         float line = max(g.x, g.y) > 0.47 ? 1.0 - 0.08 * fade : 1.0;
         albedo = vec3(0.34, 0.37, 0.42) * line;
     }
+    g_hit = vec3(q.xy, q.z * u_depth);
     float diffuse = max(dot(N, u_light), 0.0);
     if (u_shadows != 0 && diffuse > 0.0) {
         vec3 lt = vec3(u_light.xy, u_light.z / u_depth);
@@ -289,4 +304,44 @@ void main()
             col = mix(col, vec3(1.0, 0.95, 0.6), 0.15);
     }
     finish(col, on_floor ? 2 : 1, iters, shadow_iters);
+    return on_floor ? 2 : 1;
 }
+
+#ifdef ST_MESH
+// The material: the eye's ray through the fragment, from where it enters
+// the box (the fragment itself on the box's faces toward the eye; the eye
+// when it is inside), its hit's depth written for the depth test, and a
+// discard where the ray meets nothing.
+void main()
+{
+    vec3 cam, rd;
+    if (v_eye.w != 0.0) {
+        cam = v_eye.xyz / v_eye.w;
+        rd = normalize(v_map - cam);
+    } else { // orthographic: parallel rays, from before the box
+        rd = -normalize(v_eye.xyz);
+        cam = v_map - rd * 2.0 * length(vec3(vec2(u_map), u_depth));
+    }
+    int what = shade(cam, rd, 2.0 / (u_projection[1][1] * u_res.y));
+    if (what == 0 || (what == 2 && u_floor == 0))
+        discard;
+    // the hit in view space, as its offset from the eye where there is one
+    // (the eye is view space's origin): no large translations cancel, so
+    // the depth is as exact near the eye as far from it
+    vec4 eye_off = v_eye.w != 0.0 ? vec4(g_hit - cam, 0.0) : vec4(g_hit, 1.0);
+    vec4 view = u_view_matrix * (u_model * eye_off);
+    vec4 clip = u_projection * (v_eye.w != 0.0 ? vec4(view.xyz, 1.0) : view);
+    float ndc = clip.z / clip.w;
+    if (abs(ndc) > 1.0) // nearer than the near plane or past the far one: clipped, as a mesh is
+        discard;
+    gl_FragDepth = 0.5 * (gl_DepthRange.diff * ndc + gl_DepthRange.near + gl_DepthRange.far);
+}
+#else
+// The full-screen pass: the ray of strata's own camera through the pixel.
+void main()
+{
+    vec2 uv = (gl_FragCoord.xy - u_origin) / u_res * 2.0 - 1.0;
+    vec3 rd = normalize(u_fwd + uv.x * u_tan * (u_res.x / u_res.y) * u_right + uv.y * u_tan * u_up);
+    shade(u_cam, rd, 2.0 * u_tan / u_res.y);
+}
+#endif

@@ -589,8 +589,8 @@ ok "$S" export one.exr --height one.r16
 check '! grep -q "raw-size" err.txt'
 # the engine export: shader, textures, uniforms, README
 ok "$S" export doc.exr --shader glsl eng
-has 'wrote the smooth relief shader'
-check '[[ -s eng/strata_relief.frag && -s eng/strata_relief.vert && -s eng/strata_atlas.exr && -s eng/strata_leaf.exr && -s eng/README.md ]]'
+has 'wrote the smooth relief material'
+check '[[ -s eng/strata_material.frag && -s eng/strata_material.vert && -s eng/strata_relief.frag && -s eng/strata_relief.vert && -s eng/strata_atlas.exr && -s eng/strata_leaf.exr && -s eng/README.md ]]'
 check 'grep -q "^#version 330 core$" eng/strata_relief.frag && grep -q "^int u_levels 8$" eng/strata_relief.uniforms'
 ok "$S" export doc.exr --shader glsl engc --surface columns --height engc-h.exr
 # the column model computes its normals where rays hit: no normal maps to bind

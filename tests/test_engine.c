@@ -19,9 +19,12 @@
 #include "gpu/gpu.h"
 #include "headless.h"
 #include "io.h"
+#include "pyramid.h"
 #include "result.h"
 #include "scenes.h"
 #include "testutil.h"
+#include "trace.h"
+#include "view.h"
 
 static st_gl_context ctx;
 static st_gpu *gpu;
@@ -42,21 +45,27 @@ static char *slurp(const char *path)
     return s;
 }
 
-static GLuint compile(GLenum type, const char *path)
+/* A shader of `src` (named `what` in a failure). */
+static GLuint compile_text(GLenum type, const char *src, const char *what)
 {
-    char *src = slurp(path);
     GLuint sh = glCreateShader(type);
-    const char *parts[1] = {src};
-    glShaderSource(sh, 1, parts, NULL);
+    glShaderSource(sh, 1, &src, NULL);
     glCompileShader(sh);
-    free(src);
     GLint ok = 0;
     glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
     if (!ok) {
         char log[2048];
         glGetShaderInfoLog(sh, sizeof log, NULL, log);
-        fail_msg("%s does not compile: %s", path, log);
+        fail_msg("%s does not compile: %s", what, log);
     }
+    return sh;
+}
+
+static GLuint compile(GLenum type, const char *path)
+{
+    char *src = slurp(path);
+    GLuint sh = compile_text(type, src, path);
+    free(src);
     return sh;
 }
 
@@ -154,6 +163,19 @@ static int set_map_uniforms(GLuint prog, GLuint tex[8])
     return ntex;
 }
 
+/* A vertex array with one buffer of `bytes` of vertices as attribute 0, of
+ * `n` floats each, bound. */
+static void vertices(const float *v, size_t bytes, int n, GLuint *vao, GLuint *vbo)
+{
+    glGenVertexArrays(1, vao);
+    glBindVertexArray(*vao);
+    glGenBuffers(1, vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, *vbo);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)bytes, v, GL_STATIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, n, GL_FLOAT, GL_FALSE, 0, NULL);
+}
+
 /* Draws the exported shader as an engine would, into w x h RGBA8 (top row
  * first, like st_gpu_render). */
 static unsigned char *engine_draw(const st_map *m, const st_render_params *rp)
@@ -199,13 +221,7 @@ static unsigned char *engine_draw(const st_map *m, const st_render_params *rp)
     assert_int_equal(glCheckFramebufferStatus(GL_FRAMEBUFFER), GL_FRAMEBUFFER_COMPLETE);
     float W = (float)rp->width, H = (float)rp->height;
     const float quad[12] = {0, 0, W, 0, W, H, 0, 0, W, H, 0, H};
-    glGenVertexArrays(1, &vao);
-    glBindVertexArray(vao);
-    glGenBuffers(1, &vbo);
-    glBindBuffer(GL_ARRAY_BUFFER, vbo);
-    glBufferData(GL_ARRAY_BUFFER, sizeof quad, quad, GL_STATIC_DRAW);
-    glEnableVertexAttribArray(0);
-    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, NULL);
+    vertices(quad, sizeof quad, 2, &vao, &vbo);
     glViewport(0, 0, rp->width, rp->height);
     glDrawArrays(GL_TRIANGLES, 0, 6);
     size_t row = (size_t)rp->width * 4;
@@ -230,6 +246,19 @@ static unsigned char *engine_draw(const st_map *m, const st_render_params *rp)
     return out;
 }
 
+/* strata render's image of view rp (RGBA8, top row first), on the gap
+ * pyramid of rp's surface model. */
+static unsigned char *strata_render(const st_map *m, const st_render_params *rp)
+{
+    st_gpu_pyramid *p = NULL;
+    st_gpu_pyramid_desc d = {.surface = rp->opts.surface, .reduce = ST_REDUCE_GAP, .display = true};
+    assert_int_equal(st_gpu_pyramid_create(gpu, m, &d, &p), ST_OK);
+    unsigned char *px = malloc((size_t)rp->width * rp->height * 4);
+    assert_int_equal(st_gpu_render(gpu, m, p, NULL, rp, px, NULL), ST_OK);
+    st_gpu_pyramid_destroy(&p);
+    return px;
+}
+
 static void test_exported_shader_draws_what_strata_renders(void **state)
 {
     (void)state;
@@ -246,17 +275,8 @@ static void test_exported_shader_draws_what_strata_renders(void **state)
         rp.yaw = 20.0f + 40.0f * (float)k;
         rp.pitch = 25.0f + 5.0f * (float)(k % 3);
         rp.opts.surface = surface;
-        st_gpu_pyramid *p = NULL;
-        assert_int_equal(st_gpu_pyramid_create(gpu, m,
-                                               &(st_gpu_pyramid_desc){.surface = surface,
-                                                                      .reduce = ST_REDUCE_GAP,
-                                                                      .display = true},
-                                               &p),
-                         ST_OK);
         size_t n = (size_t)rp.width * rp.height;
-        unsigned char *want = malloc(n * 4);
-        assert_int_equal(st_gpu_render(gpu, m, p, NULL, &rp, want, NULL), ST_OK);
-        st_gpu_pyramid_destroy(&p);
+        unsigned char *want = strata_render(m, &rp);
         unsigned char *got = engine_draw(m, &rp);
         size_t off = 0, solid = 0, differ = 0;
         for (size_t i = 0; i < n; i++) {
@@ -279,6 +299,372 @@ static void test_exported_shader_draws_what_strata_renders(void **state)
         free(got);
         st_map_destroy(&m);
     }
+}
+
+/* A program from two sources. */
+static GLuint link_program(GLuint vs, GLuint fs)
+{
+    GLuint prog = glCreateProgram();
+    glAttachShader(prog, vs);
+    glAttachShader(prog, fs);
+    glLinkProgram(prog);
+    GLint ok = 0;
+    glGetProgramiv(prog, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[2048];
+        glGetProgramInfoLog(prog, sizeof log, NULL, log);
+        fail_msg("link: %s", log);
+    }
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    return prog;
+}
+
+/* a = b c, 4 x 4, column-major */
+static void mat_mul(float a[16], const float b[16], const float c[16])
+{
+    float r[16];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            double sum = 0.0;
+            for (int k = 0; k < 4; k++)
+                sum += (double)b[k * 4 + i] * c[j * 4 + k];
+            r[j * 4 + i] = (float)sum;
+        }
+    memcpy(a, r, sizeof r);
+}
+
+/* The matrices an engine would give the material for strata's camera of
+ * `rp`: the map in the world as it is, the view of st_camera_basis, and a
+ * perspective of strata's field of view from `near` to `far`. */
+static void camera_matrices(const st_map *m, const st_render_params *rp, float near, float far,
+                            float view[16], float proj[16])
+{
+    float cam[3], right[3], up[3], fwd[3];
+    st_camera_basis(m, rp, cam, right, up, fwd);
+    const float *rows[3] = {right, up, fwd};
+    memset(view, 0, 16 * sizeof *view);
+    for (int r = 0; r < 3; r++) {
+        float sgn = r == 2 ? -1.0f : 1.0f, dot = 0.0f;
+        for (int c = 0; c < 3; c++) {
+            view[c * 4 + r] = sgn * rows[r][c];
+            dot += sgn * rows[r][c] * cam[c];
+        }
+        view[12 + r] = -dot;
+    }
+    view[15] = 1.0f;
+    float f = 1.0f / tanf(ST_CAMERA_HALF_FOV_DEG * 3.14159265f / 180.0f);
+    float aspect = (float)rp->width / (float)rp->height;
+    memset(proj, 0, 16 * sizeof *proj);
+    proj[0] = f / aspect;
+    proj[5] = f;
+    proj[10] = (far + near) / (near - far);
+    proj[11] = -1.0f;
+    proj[14] = 2.0f * far * near / (near - far);
+}
+
+/* The window depth (glDepthRange 0..1) of world point p under clip = mvp p. */
+static double window_depth(const float mvp[16], const double p[3])
+{
+    double clip[4];
+    for (int i = 0; i < 4; i++)
+        clip[i] = mvp[i] * p[0] + mvp[4 + i] * p[1] + mvp[8 + i] * p[2] + mvp[12 + i];
+    return 0.5 * (clip[2] / clip[3]) + 0.5;
+}
+
+/* Where the ray ro + t rd (t > 0) enters the box [lo, hi] grown by `grow`
+ * on every side; -1 where it misses. */
+static double ray_box(const float ro[3], const float rd[3], const float lo[3], const float hi[3],
+                      double grow)
+{
+    double t0 = 0.0, t1 = 1e30;
+    for (int k = 0; k < 3; k++) {
+        double a = (lo[k] - grow - ro[k]) / rd[k], b = (hi[k] + grow - ro[k]) / rd[k];
+        t0 = fmax(t0, fmin(a, b));
+        t1 = fmin(t1, fmax(a, b));
+    }
+    return t0 <= t1 ? t0 : -1.0;
+}
+
+static const char cube_vs[] = "#version 330 core\n"
+                              "layout(location = 0) in vec3 a_pos;\n"
+                              "uniform mat4 u_mvp;\n"
+                              "void main() { gl_Position = u_mvp * vec4(a_pos, 1.0); }\n";
+static const char cube_fs[] = "#version 330 core\n"
+                              "out vec4 o;\n"
+                              "void main() { o = vec4(1.0, 0.0, 1.0, 0.2); }\n";
+
+/* The material on its box, as an engine draws it, with a cube cutting
+ * through the relief: every pixel's depth is that of what strata's own
+ * search of the pixel's ray hits (st_camera_entry, st_trace_ray on the
+ * CPU), the relief, the floor or the cube, whichever is nearest, to 1e-5
+ * of the depth range, and the cube shows exactly where it is nearer. The
+ * relief's colour is strata render's within 1 LSB. From outside, with both
+ * sides of the box drawn, and with the eye inside the volume between
+ * features, drawing only the faces away from it; with the map in the world
+ * as it is, and mirrored into a right-handed world; with a perspective and
+ * an orthographic projection. */
+static void test_material_meets_the_scene_by_depth(void **state)
+{
+    (void)state;
+    const char *scenes[] = {"arches", "default", "seams", "weave"};
+    char out[512], vp[600], fp[600];
+    snprintf(out, sizeof out, "%s/out", dir);
+    snprintf(vp, sizeof vp, "%s/strata_material.vert", out);
+    snprintf(fp, sizeof fp, "%s/strata_material.frag", out);
+    size_t judged = 0, clipped = 0, cube_px = 0, relief_px = 0, floor_px = 0, tied = 0,
+           worst_lsb_off = 0;
+    double worst = 0.0;
+    for (int k = 0; k < 10; k++) {
+        st_surface surface = (st_surface)(k % 2);
+        bool inside = k == 6 || k == 7, ortho = k >= 8;
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(scenes[k / 2 % 4], 89 + 6 * k, 73, &m), ST_OK);
+        if (st_gpu_export_glsl(gpu, m, surface, out))
+            fail_msg("export: %s", st_error_detail());
+        st_render_params rp = st_render_default(160, 120);
+        rp.yaw = 25.0f + 50.0f * (float)k;
+        rp.pitch = 20.0f + 7.0f * (float)(k % 3);
+        rp.opts.surface = surface;
+        float size = (float)(m->w > m->h ? m->w : m->h), near = 0.05f * size, far = 4.0f * size;
+        if (inside) { /* the eye a little over the ground, near the middle */
+            const float at[3] = {0.45f * (float)m->w, 0.55f * (float)m->h, 0.3f};
+            rp.pitch = 8.0f;
+            rp.dist = 0.05f;
+            st_render_look_at(m, &rp, at);
+            near = 0.002f * size;
+        }
+        /* strata's own image of the same camera */
+        size_t n = (size_t)rp.width * rp.height;
+        unsigned char *want = strata_render(m, &rp);
+
+        /* the engine's frame: colour and a float depth buffer */
+        GLuint fbo, rb[2], vao, vbo;
+        glGenFramebuffers(1, &fbo);
+        glGenRenderbuffers(2, rb);
+        glBindRenderbuffer(GL_RENDERBUFFER, rb[0]);
+        glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, rp.width, rp.height);
+        glBindRenderbuffer(GL_RENDERBUFFER, rb[1]);
+        glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, rp.width, rp.height);
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[0]);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb[1]);
+        assert_int_equal(glCheckFramebufferStatus(GL_FRAMEBUFFER), GL_FRAMEBUFFER_COMPLETE);
+        glViewport(0, 0, rp.width, rp.height);
+        glClearColor(0, 0, 0, 0);
+        glClearDepth(1.0);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_LESS);
+
+        float view[16], proj[16], mvp[16];
+        camera_matrices(m, &rp, near, far, view, proj);
+        /* orthographic: a view `half` texels high at the orbit centre */
+        float half = 0.45f * size, aspect = (float)rp.width / (float)rp.height;
+        if (ortho) {
+            memset(proj, 0, sizeof proj);
+            proj[0] = 1.0f / (half * aspect);
+            proj[5] = 1.0f / half;
+            proj[10] = -2.0f / (far - near);
+            proj[14] = -(far + near) / (far - near);
+            proj[15] = 1.0f;
+        }
+        mat_mul(mvp, proj, view);
+        /* the cube: a third of the map wide, through the middle, out of its top
+         * (inside: beside the eye, across its view) */
+        float lo[3] = {0.35f * (float)m->w, 0.3f * (float)m->h, -1.0f},
+              hi[3] = {0.65f * (float)m->w, 0.62f * (float)m->h, 1.3f * m->depth};
+        if (inside) {
+            float cam[3], right[3], up[3], fwd[3];
+            st_camera_basis(m, &rp, cam, right, up, fwd);
+            for (int c = 0; c < 2; c++) {
+                float centre = cam[c] + 12.0f * fwd[c] + 4.0f * right[c];
+                lo[c] = centre - 3.0f;
+                hi[c] = centre + 3.0f;
+            }
+        }
+        float cube[36 * 3];
+        for (int f = 0; f < 6; f++) { /* two triangles a face */
+            static const int quad[6][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+            int axis = f / 2, a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+            for (int v = 0; v < 6; v++) {
+                float *pt = cube + (f * 6 + v) * 3;
+                pt[axis] = f % 2 ? hi[axis] : lo[axis];
+                pt[a1] = quad[v][0] ? hi[a1] : lo[a1];
+                pt[a2] = quad[v][1] ? hi[a2] : lo[a2];
+            }
+        }
+        GLuint cprog = link_program(compile_text(GL_VERTEX_SHADER, cube_vs, "the cube"),
+                                    compile_text(GL_FRAGMENT_SHADER, cube_fs, "the cube"));
+        glUseProgram(cprog);
+        glUniformMatrix4fv(glGetUniformLocation(cprog, "u_mvp"), 1, GL_FALSE, mvp);
+        vertices(cube, sizeof cube, 3, &vao, &vbo);
+        glDrawArrays(GL_TRIANGLES, 0, 36);
+        glDisableVertexAttribArray(0);
+
+        /* the material on the map's own box */
+        GLuint prog = link_program(compile(GL_VERTEX_SHADER, vp), compile(GL_FRAGMENT_SHADER, fp));
+        glUseProgram(prog);
+        GLuint tex[8];
+        int ntex = set_map_uniforms(prog, tex);
+        /* the map in the world as it is, or (every other case) mirrored in
+         * y into a right-handed world, a hundredth of the size and moved,
+         * with the world's view of the same camera: the same picture */
+        float model[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, wview[16];
+        memcpy(wview, view, sizeof wview);
+        if (k % 2) {
+            const float s = 0.01f, move[3] = {3.0f, -2.0f, 0.5f};
+            const float inv[16] = {
+                1 / s,        0, 0, 0, 0, -1 / s, 0, 0, 0, 0, 1 / s, 0, -move[0] / s, move[1] / s,
+                -move[2] / s, 1};
+            memset(model, 0, sizeof model);
+            model[0] = s, model[5] = -s, model[10] = s, model[15] = 1;
+            memcpy(model + 12, move, sizeof move);
+            mat_mul(wview, view, inv);
+        }
+        const float deg = 3.14159265f / 180.0f;
+        glUniformMatrix4fv(glGetUniformLocation(prog, "u_model"), 1, GL_FALSE, model);
+        glUniformMatrix4fv(glGetUniformLocation(prog, "u_view_matrix"), 1, GL_FALSE, wview);
+        glUniformMatrix4fv(glGetUniformLocation(prog, "u_projection"), 1, GL_FALSE, proj);
+        glUniform3f(glGetUniformLocation(prog, "u_light"),
+                    cosf(rp.light_el * deg) * cosf(rp.light_az * deg),
+                    cosf(rp.light_el * deg) * sinf(rp.light_az * deg), sinf(rp.light_el * deg));
+        glUniform2f(glGetUniformLocation(prog, "u_res"), (float)rp.width, (float)rp.height);
+        glUniform1i(glGetUniformLocation(prog, "u_box"), 1);
+        glUniform1i(glGetUniformLocation(prog, "u_floor"), 1);
+        if (inside) { /* the view mirrors map space: the faces away from the eye are GL's front */
+            glEnable(GL_CULL_FACE);
+            glCullFace(GL_BACK);
+        }
+        glDrawArrays(GL_TRIANGLES, 0, 36);
+        glDisable(GL_CULL_FACE);
+        unsigned char *rgba = malloc(n * 4);
+        float *depth = malloc(n * sizeof *depth);
+        glPixelStorei(GL_PACK_ALIGNMENT, 1);
+        glReadPixels(0, 0, rp.width, rp.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+        glReadPixels(0, 0, rp.width, rp.height, GL_DEPTH_COMPONENT, GL_FLOAT, depth);
+        assert_int_equal(glGetError(), GL_NO_ERROR);
+        glDisable(GL_DEPTH_TEST);
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glBindVertexArray(0);
+        glDeleteBuffers(1, &vbo);
+        glDeleteVertexArrays(1, &vao);
+        glDeleteFramebuffers(1, &fbo);
+        glDeleteRenderbuffers(2, rb);
+        glDeleteTextures(ntex, tex);
+        glDeleteProgram(prog);
+        glDeleteProgram(cprog);
+        glActiveTexture(GL_TEXTURE0);
+
+        /* strata's own search of every pixel's ray, on the CPU */
+        st_pyramid *cp = NULL;
+        assert_int_equal(st_pyramid_create_for(m, surface, ST_REDUCE_GAP, &cp), ST_OK);
+        size_t cubes = 0, reliefs = 0, floors = 0, lsb_off = 0;
+        for (int y = 0; y < rp.height; y++)
+            for (int x = 0; x < rp.width; x++) {
+                size_t i = (size_t)y * rp.width + x;
+                float px = (float)x + 0.5f, py = (float)rp.height - 0.5f - (float)y;
+                float ro[3], rd[3], o[3], d[3];
+                st_camera_ray(m, &rp, px, py, ro, rd);
+                if (ortho) { /* parallel rays from the image plane through the eye */
+                    float cam[3], right[3], up[3];
+                    st_camera_basis(m, &rp, cam, right, up, rd);
+                    float u = (px / (float)rp.width * 2.0f - 1.0f) * half * aspect,
+                          v = (1.0f - py / (float)rp.height * 2.0f) * half;
+                    for (int c = 0; c < 3; c++)
+                        ro[c] = cam[c] + u * right[c] + v * up[c];
+                }
+                /* the relief: what the search hits, else the floor */
+                double rz = 2.0, pt[3];
+                st_hit h = {0};
+                bool entered = st_ray_entry(m, ro, rd, o, d);
+                if (entered)
+                    st_trace_ray(m, cp, &rp.opts, o, d, &h);
+                int what = 0;
+                if (h.hit) {
+                    pt[0] = h.x, pt[1] = h.y, pt[2] = (double)h.h * m->depth;
+                    what = 1;
+                } else if (entered && d[2] < 0.0f) {
+                    double tf = (double)o[2] / -d[2];
+                    pt[0] = o[0] + tf * d[0], pt[1] = o[1] + tf * d[1], pt[2] = 0.0;
+                    if (pt[0] >= 0 && pt[1] >= 0 && pt[0] <= m->w && pt[1] <= m->h)
+                        what = 2;
+                }
+                if (what)
+                    rz = window_depth(mvp, pt);
+                /* the cube, and whether its outline runs through the pixel's centre */
+                double tc = ray_box(ro, rd, lo, hi, 0.0), cz = 2.0;
+                bool edge = (ray_box(ro, rd, lo, hi, 1e-3) < 0.0) !=
+                            (ray_box(ro, rd, lo, hi, -1e-3) < 0.0);
+                /* where the box's own outline runs through the pixel's
+                 * centre, GL's coverage of the box decides, not the search */
+                const float box_lo[3] = {0, 0, 0}, box_hi[3] = {(float)m->w, (float)m->h, m->depth};
+                edge = edge || (ray_box(ro, rd, box_lo, box_hi, 1e-3) < 0.0) !=
+                                   (ray_box(ro, rd, box_lo, box_hi, -1e-3) < 0.0);
+                if (tc > 0.0) {
+                    double q[3] = {ro[0] + tc * rd[0], ro[1] + tc * rd[1], ro[2] + tc * rd[2]};
+                    cz = window_depth(mvp, q);
+                }
+                if (what && (rz < 0.0 || rz > 1.0)) { /* clipped: the material discards it */
+                    clipped++;
+                    continue;
+                }
+                bool cube_near = cz < rz;
+                double want_z = fmin(fmin(rz, cz), 1.0);
+                const unsigned char *c = rgba + i * 4;
+                bool got_cube = c[0] == 255 && c[1] == 0 && c[2] == 255 && c[3] == 51;
+                if (edge || (rz <= 1.0 && fabs(rz - cz) < 1e-5)) {
+                    tied++;
+                    continue;
+                }
+                judged++;
+                double err = fabs((double)depth[i] - want_z);
+                if (err > worst)
+                    worst = err;
+                if (err > 1e-5 || got_cube != (cube_near && cz <= 1.0))
+                    fail_msg("%s %s%s pixel (%d, %d): depth %.7f, strata's %.7f (relief %.7f, "
+                             "what %d; cube %.7f); %s",
+                             scenes[k / 2 % 4], st_surface_name(surface),
+                             inside  ? " inside"
+                             : ortho ? " orthographic"
+                                     : "",
+                             x, y, depth[i], want_z, rz, what, cz,
+                             got_cube ? "the cube shows" : "the cube does not show");
+                if (cube_near && cz <= 1.0) {
+                    cubes++;
+                    continue;
+                }
+                if (!what) {
+                    assert_int_equal(c[3], 0); /* nothing drawn */
+                    continue;
+                }
+                reliefs += what == 1;
+                floors += what == 2;
+                if (ortho) /* strata render has no orthographic camera */
+                    continue;
+                /* strata render's colour: GL's row y is its row height - 1 - y */
+                const unsigned char *w = want + ((size_t)(rp.height - 1 - y) * rp.width + x) * 4;
+                int off = 0;
+                for (int ch = 0; ch < 4; ch++)
+                    off = abs((int)c[ch] - (int)w[ch]) > off ? abs((int)c[ch] - (int)w[ch]) : off;
+                lsb_off += off > 1;
+            }
+        print_message("%s %s%s%s: %zu relief, %zu floor, %zu cube pixels; %zu relief pixels off "
+                      "strata render by more than 1 LSB\n",
+                      scenes[k / 2 % 4], st_surface_name(surface), inside ? " inside" : "",
+                      ortho ? " orthographic" : "", reliefs, floors, cubes, lsb_off);
+        assert_true(cubes > n / 50 && reliefs > n / 20);
+        assert_true(lsb_off * 1000 <= reliefs + floors);
+        cube_px += cubes, relief_px += reliefs, floor_px += floors, worst_lsb_off += lsb_off;
+        st_pyramid_destroy(&cp);
+        free(rgba);
+        free(depth);
+        free(want);
+        st_map_destroy(&m);
+    }
+    print_message("%zu pixels judged (%zu relief, %zu floor, %zu cube), %zu on a tie or an "
+                  "outline, %zu nearer than the near plane; worst depth error %.3g\n",
+                  judged, relief_px, floor_px, cube_px, tied, clipped, worst);
 }
 
 /* What the folder holds, and what it says. */
@@ -338,6 +724,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exported_shader_draws_what_strata_renders),
+        cmocka_unit_test(test_material_meets_the_scene_by_depth),
         cmocka_unit_test(test_export_folder),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

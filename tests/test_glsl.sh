@@ -58,7 +58,9 @@ echo "$ran sources compiled by the commands, $missing not in the list"
 # the engine export's shaders, as an engine would compile them
 for sf in smooth columns; do
     check '"$S" export d.exr --shader glsl eng-$sf --surface $sf >/dev/null'
-    check 'glslangValidator eng-$sf/strata_relief.vert >log.txt 2>&1 && glslangValidator eng-$sf/strata_relief.frag >log.txt 2>&1'
+    for f in strata_relief.vert strata_relief.frag strata_material.vert strata_material.frag; do
+        check 'glslangValidator eng-$sf/$f >log.txt 2>&1'
+    done
 done
 
 echo "$pass passed, $failed failed"

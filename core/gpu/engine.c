@@ -1,6 +1,9 @@
 /* engine.c: the relief for an engine's own renderer (strata export --shader
- * glsl). It writes the renderer's own fragment shader as one self-contained
- * GLSL 330 file, the textures it reads exactly as the renderer binds them
+ * glsl). It writes the renderer's own fragment shader, self-contained GLSL
+ * 330, twice from the one source: as a material on a mesh that encloses the
+ * relief (mesh.vert, render.frag with ST_MESH: the engine's matrices, the
+ * hit's depth, a discard on a miss) and as the full-screen pass strata draws.
+ * Beside them, the textures they read exactly as the renderer binds them
  * (read back from the GPU, stored as float32 EXR), a list of the uniforms
  * that belong to the map, and a README on binding them. An engine that
  * follows it draws what `strata render` draws. */
@@ -91,9 +94,19 @@ static void readme(st_text *t, const st_gpu_pyramid *p, const st_map *m, bool sm
                 m->w, m->h, smooth ? "smooth" : "columns", p->levels, p->channels,
                 p->channels == 1 ? "" : "s");
     st_text_add(t,
-                "- `strata_relief.vert`, `strata_relief.frag`: GLSL 330 core, self-contained. The\n"
-                "  fragment shader is strata's own renderer: the exact Max-Min search on the gap\n"
-                "  pyramid, shading, shadows and the floor.\n"
+                "- `strata_material.vert`, `strata_material.frag`: the relief as a material on a "
+                "mesh, GLSL 330\n"
+                "  core, self-contained. The fragment shader is strata's own renderer (the exact "
+                "Max-Min search\n"
+                "  on the gap pyramid, shading, shadows and the floor) for the eye's ray through "
+                "each fragment;\n"
+                "  it writes the depth of what the ray hits and discards a ray that meets "
+                "nothing.\n"
+                "- `strata_relief.vert`, `strata_relief.frag`: the same renderer as a full-screen "
+                "pass with\n"
+                "  strata's own camera (for post-processing, or to check an engine's image "
+                "against\n"
+                "  `strata render`). It writes no depth.\n"
                 "- `strata_atlas.exr`: every level of the gap pyramid in one float texture, level "
                 "k\n"
                 "  at offset `u_off[k]`.\n");
@@ -138,7 +151,42 @@ static void readme(st_text *t, const st_gpu_pyramid *p, const st_map *m, bool sm
                 "runs right and y runs down. To put the relief on a quad or a mesh, bring the\n"
                 "camera into map space with the inverse of the transform that places that box in "
                 "the world (a\nmirror in y, if the world is right-handed).\n\n"
-                "## Uniforms of the frame\n\n"
+                "## The material on a mesh\n\n"
+                "Draw any closed mesh that encloses the box [0, W] x [0, H] x [0, u_depth] of map "
+                "space: the box\nitself by default. Attribute 0 (`a_pos`, vec3) is the vertex in "
+                "map space. To draw the map's own\nbox, set `u_box` to 1 and draw 36 vertices "
+                "(`glDrawArrays(GL_TRIANGLES, 0, 36)`) with no attribute\narray: the vertex "
+                "shader makes them, counter-clockwise seen from outside in map space's x, y,\nz. "
+                "Uniforms of the frame:\n\n"
+                "- `u_model`, `u_view_matrix`, `u_projection` (mat4, column-major as GL takes "
+                "them): map space to\n  world, world to view, view to clip. The eye is the "
+                "centre of the projection, so perspective and\n  orthographic projections both "
+                "work;\n"
+                "- `u_res`: the viewport's width and height in pixels (the floor's grid fades "
+                "with a pixel's\n  footprint);\n"
+                "- `u_light`: the unit vector toward the light, in map space;\n"
+                "- `u_box`: 1 draws the map's box from the vertex index, 0 reads `a_pos`;\n"
+                "- `u_floor`: 1 draws the floor (h = 0 where no block is) as strata does, 0 "
+                "discards it.\n\n"
+                "Each fragment's ray is the eye's ray through it, from where it enters the box: "
+                "at the fragment on\nthe faces toward the eye, at the eye itself when the eye is "
+                "inside the volume. Any face of the\nmesh gives the same ray, so both sides may "
+                "be drawn; drawing one side only halves the cost. With\nthe eye inside the "
+                "volume only the faces away from it are there: cull the faces toward the eye\n"
+                "(`glCullFace(GL_FRONT)` with the box's winding, when u_projection * "
+                "u_view_matrix * u_model does\nnot mirror; `GL_BACK` when it does, as the mirror "
+                "in y into a right-handed world does, and as\nthe full-screen pass's camera below "
+                "does in map space, which is left-handed), or cull nothing.\n\n"
+                "State: depth test on (`GL_LESS` or `GL_LEQUAL`), depth writes on, no blending. "
+                "The shader writes\n`gl_FragDepth` (the hit's depth for `gl_DepthRange`), so the "
+                "relief and the rest of the scene meet\nby the depth test, and discards a ray "
+                "that leaves the volume without a hit (and a hit\nnearer than the near plane or "
+                "past the far one, as GL clips geometry there). The colour `o`\nis already "
+                "encoded for sRGB display: draw into a plain (not sRGB) target, or with\n"
+                "GL_FRAMEBUFFER_SRGB disabled. Its alpha is 1 on the relief and 0.5 on the "
+                "floor.\n\n"
+                "## The full-screen pass\n\n"
+                "Uniforms of the frame:\n\n"
                 "- `u_size` (vertex shader) and `u_res`: the viewport's width and height in "
                 "pixels;\n"
                 "- `u_origin`: the viewport's lower-left corner in window pixels (`gl_FragCoord` "
@@ -154,21 +202,40 @@ static void readme(st_text *t, const st_gpu_pyramid *p, const st_map *m, bool sm
                 "`strata render --camera YAW,PITCH,DIST` puts the eye at c + DIST * max(W, H) * "
                 "(cos PITCH cos YAW,\ncos PITCH sin YAW, sin PITCH), looking at c = (W/2, H/2, "
                 "0.35 u_depth); `--light AZ,EL` is\n(cos EL cos AZ, cos EL sin AZ, sin EL). Set "
-                "these to compare an engine's image with strata's.\n\n"
-                "## Drawing\n\n"
+                "these to compare an engine's image with strata's. The\nmaterial draws the same "
+                "image with u_model the identity, u_view_matrix the rows (right, -right.eye),\n"
+                "(up, -up.eye), (-fwd, fwd.eye), (0, 0, 0, 1), and a perspective of the same "
+                "field of view and\naspect.\n\n"
                 "Draw two triangles covering the viewport: attribute 0 (`a_pos`, vec2) runs over "
                 "(0,0) .. (width,height)\nin pixels. The output `o` is colour already encoded for "
-                "sRGB display: draw into a plain (not sRGB)\ntarget, or with GL_FRAMEBUFFER_SRGB "
-                "disabled. Its alpha is 1 on the relief, 0.5 on the floor (h = 0\ninside the map) "
-                "and 0 where the ray leaves the volume, for the engine to blend or discard. The\n"
-                "shader writes no depth.\n",
+                "sRGB display. Its alpha is 1 on the relief, 0.5 on the floor (h = 0\ninside the "
+                "map) and 0 where the ray leaves the volume, for the engine to blend or discard.\n",
                 ST_LEVELS, ST_LEVELS, m->w, m->h, m->depth, 2.0 * ST_CAMERA_HALF_FOV_DEG,
                 (double)ST_CAMERA_HALF_FOV_DEG);
 }
 
-const char *const st_gpu_export_glsl_files[] = {
-    "strata_atlas.exr",       "strata_leaf.exr", "strata_relief.vert", "strata_relief.frag",
-    "strata_relief.uniforms", "README.md",       ST_EXPORT_MANIFEST,   NULL};
+/* `src` after a line that says where it comes from and what it is. */
+static int frame_source(const char *what, const char *src, char **out)
+{
+    st_text t = {0};
+    st_text_add(&t,
+                "// The strata relief shader (strata export --shader glsl), %s: the renderer's "
+                "own search\n// and shading, self-contained GLSL 330 core. README.md beside it "
+                "says how to bind its textures\n// and uniforms.\n%s",
+                what, src);
+    if (t.failed) {
+        free(t.s);
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    }
+    *out = t.s;
+    return ST_OK;
+}
+
+const char *const st_gpu_export_glsl_files[] = {"strata_atlas.exr",       "strata_leaf.exr",
+                                                "strata_material.vert",   "strata_material.frag",
+                                                "strata_relief.vert",     "strata_relief.frag",
+                                                "strata_relief.uniforms", "README.md",
+                                                ST_EXPORT_MANIFEST,       NULL};
 
 /* Whether DIR/name was written by an export before: DIR's manifest (the
  * files an export wrote, a line each) names it. */
@@ -210,7 +277,8 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
 {
     bool smooth = surface == ST_SURFACE_SMOOTH;
     st_gpu_pyramid *p = NULL;
-    char *vert = NULL, *frag = NULL, file[4096], defines[256];
+    char *vert = NULL, *frag = NULL, *mvert = NULL, *mfrag = NULL, file[4096], defines[256],
+         mdefines[300];
     st_text uni = {0}, doc = {0};
     int rc = st_gpu_pyramid_create(
         g, m, &(st_gpu_pyramid_desc){.surface = surface, .reduce = ST_REDUCE_GAP, .display = true},
@@ -246,31 +314,30 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
         rc = st_shader_source("rect.vert", NULL, &vert);
     }
     if (!rc)
-        rc = st_shader_source("search.glsl+normals.glsl+render.frag", defines, &frag);
+        rc = st_shader_source(ST_FRAG_ENGINE, defines, &frag);
+    if (!rc) {
+        snprintf(mdefines, sizeof mdefines, "%s%s", defines, ST_DEFINE_MESH);
+        rc = st_shader_source("mesh.vert", NULL, &mvert);
+    }
+    if (!rc)
+        rc = st_shader_source(ST_FRAG_ENGINE, mdefines, &mfrag);
     if (!rc) {
         uniform_list(&uni, p, m, smooth);
         readme(&doc, p, m, smooth);
         if (uni.failed || doc.failed)
             rc = st_fail(ST_ERR_NOMEM, "out of memory");
     }
-    const char *names[4] = {"strata_relief.vert", "strata_relief.frag", "strata_relief.uniforms",
-                            "README.md"};
-    /* the fragment shader says where it comes from (comments may precede
+    const char *names[6] = {"strata_material.vert", "strata_material.frag",   "strata_relief.vert",
+                            "strata_relief.frag",   "strata_relief.uniforms", "README.md"};
+    /* the fragment shaders say where they come from (comments may precede
      * the #version line) */
-    char *framed = NULL;
-    if (!rc) {
-        static const char head[] = "// The strata relief shader (strata export --shader glsl): the "
-                                   "renderer's own search and shading,\n// self-contained GLSL 330 "
-                                   "core. README.md beside it says how to bind its textures and "
-                                   "uniforms.\n";
-        framed = st_malloc(sizeof head + strlen(frag));
-        if (!framed)
-            rc = st_fail(ST_ERR_NOMEM, "out of memory");
-        else
-            snprintf(framed, sizeof head + strlen(frag), "%s%s", head, frag);
-    }
-    const char *texts[4] = {vert, framed, uni.s, doc.s};
-    for (int i = 0; i < 4 && !rc; i++) {
+    char *framed = NULL, *mframed = NULL;
+    if (!rc)
+        rc = frame_source("the material on a mesh", mfrag, &mframed);
+    if (!rc)
+        rc = frame_source("the full-screen pass", frag, &framed);
+    const char *texts[6] = {mvert, mframed, vert, framed, uni.s, doc.s};
+    for (int i = 0; i < 6 && !rc; i++) {
         snprintf(file, sizeof file, "%s/%s", dir, names[i]);
         rc = st_text_write(file, texts[i]);
     }
@@ -294,6 +361,9 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     free(vert);
     free(frag);
     free(framed);
+    free(mvert);
+    free(mfrag);
+    free(mframed);
     free(uni.s);
     free(doc.s);
     st_gpu_pyramid_destroy(&p);

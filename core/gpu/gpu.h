@@ -405,13 +405,14 @@ bool st_frame_cost_running(const st_frame *f);
 int st_frame_prepare(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                      const st_render_params *rp);
 
-
-/* The relief for an engine's own renderer: writes DIR/strata_relief.vert and
- * .frag (the renderer's own shaders, one self-contained GLSL 330 file each),
+/* The relief for an engine's own renderer: writes DIR/strata_material.vert
+ * and .frag (the renderer as a material on a mesh that encloses the relief,
+ * writing the hit's depth) and DIR/strata_relief.vert and .frag (the same
+ * renderer as a full-screen pass), one self-contained GLSL 330 file each,
  * the textures they read as float32 EXR (the gap pyramid's atlas; the leaf
- * texels for the smooth model, the normal maps for the columns), the
- * uniforms of the map (strata_relief.uniforms) and a README on binding
- * them; DIR is created when missing. Errors: ST_ERR_IO, ST_ERR_LIMIT (no
+ * texels for the smooth model), the uniforms of the map
+ * (strata_relief.uniforms) and a README on drawing them; DIR is created
+ * when missing. Errors: ST_ERR_IO, ST_ERR_LIMIT (no
  * atlas fits this GPU), ST_ERR_NOMEM, ST_ERR_UNSUPPORTED. */
 int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir);
 /* The names of the files st_gpu_export_glsl may write in DIR, NULL last.

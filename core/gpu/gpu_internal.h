@@ -26,9 +26,15 @@ _Static_assert(ST_LEVELS <= ST_MAX_LEVELS && (1 << (ST_LEVELS - 1)) == ST_MAX_DI
 #define ST_FRAG_ATLAS "atlas.frag"
 #define ST_FRAG_TRACE "pages.glsl+search.glsl+raysearch.frag"
 #define ST_FRAG_RENDER "pages.glsl+search.glsl+normals.glsl+render.frag"
+/* the engine export's shaders: render.frag without pages.glsl (an export
+ * reads one texture of texels), as a full-screen pass or, with
+ * ST_DEFINE_MESH, a material */
+#define ST_FRAG_ENGINE "search.glsl+normals.glsl+render.frag"
 #define ST_DEFINE_SRC_PAGES "#define ST_SRC_PAGES 1\n"
 #define ST_DEFINE_OWN_OUTPUTS "#define ST_OWN_OUTPUTS 1\n"
 #define ST_DEFINE_ATLAS_ALL "#define ST_ATLAS_ALL 1\n"
+/* render.frag as a material on a mesh (mesh.vert): the engine export's */
+#define ST_DEFINE_MESH "#define ST_MESH 1\n"
 
 /* Units of a paged texture's pages after its first: level 0's and the map
  * copy's for the search (after the pyramid, the leaf, the normals and the

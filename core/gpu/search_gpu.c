@@ -3,6 +3,7 @@
 #include <glad/gl.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "gpu/gpu_internal.h"
 #include "gpu/shader.h"
@@ -39,9 +40,13 @@ void st_gpu_each_program(void (*fn)(const char *vert, const char *frag, const ch
     fn("rect.vert", ST_FRAG_ATLAS, NULL, user);
     fn("rect.vert", ST_FRAG_ATLAS, ST_DEFINE_ATLAS_ALL, user);
     for (int v = 0; v < ST_SEARCH_VARIANTS; v++) {
-        st_gpu_search_variant_defines(v, def, sizeof def);
+        st_gpu_search_variant_defines(v, def, sizeof def - sizeof ST_DEFINE_MESH);
         fn("rect.vert", ST_FRAG_TRACE, def, user);
         fn("rect.vert", ST_FRAG_RENDER, def, user);
+        /* the renderer as the engine export's material on a mesh (the
+         * export itself leaves pages.glsl out: it reads no pages) */
+        strcat(def, ST_DEFINE_MESH);
+        fn("mesh.vert", ST_FRAG_RENDER, def, user);
     }
 }
 
