@@ -11,9 +11,9 @@ void main()
     ivec2 ij = ivec2(gl_FragCoord.xy);
     vec3 org = vec3((float(ij.x) + 0.5) * float(u_map.x) / float(u_grid.x),
                     (float(ij.y) + 0.5) * float(u_map.y) / float(u_grid.y), u_start);
-    int iters = 0;
+    int iters = 0, fetches = 0;
     bool capped = false;
-    float t = search(org, u_dir, iters, capped);
+    float t = search(org, u_dir, INF, iters, capped, fetches);
     if (t < 0.0)
         o = vec4(-1.0, -1.0, -1.0, capped ? -float(iters) : float(iters));
     else

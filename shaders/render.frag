@@ -115,13 +115,13 @@ vec2 box(vec3 ro, vec3 rd, vec3 lo, vec3 hi)
     return vec2(max(max(mn.x, mn.y), mn.z), min(min(mx.x, mx.y), mx.z));
 }
 
-bool g_capped = false; // a ray of this pixel stopped at the iteration cap
-
-float trace_any(vec3 p, vec3 d, out int iters)
+// search() for a ray of the pixel: `capped` turns true when it stopped at
+// the iteration cap, and `fetches` counts the texels all of them read.
+float trace_any(vec3 p, vec3 d, float tmax, out int iters, inout bool capped, inout int fetches)
 {
-    bool capped;
-    float t = search(p, d, iters, capped);
-    g_capped = g_capped || capped;
+    bool c;
+    float t = search(p, d, tmax, iters, c, fetches);
+    capped = capped || c;
     return t;
 }
 
@@ -136,34 +136,32 @@ vec3 heat(float x)
     return clamp(vec3(1.5 * x - 0.2, 1.2 - abs(2.0 * x - 0.9) * 1.4, 1.0 - 2.0 * x), 0.0, 1.0);
 }
 
-// Writes the pixel: `col` (linear) for the views of colour, else the cost
-// of the pixel's rays; `what` is 1 for solid, 2 for the floor, 0 for none.
-void finish(vec3 col, int what, int iters, int shadow_iters)
+// The pixel: `col` (linear) for the views of colour, else the cost of the
+// pixel's rays (their iterations, texels read, and whether one was capped);
+// `what` is 1 for solid, 2 for the floor, 0 for none.
+vec4 finish(vec3 col, int what, int iters, int shadow_iters, int fetches, bool capped)
 {
-    if (u_view == 5) {
-        o = vec4(float(iters), float(shadow_iters), float(g_fetches),
-                 float(what + (g_capped ? 4 : 0)));
-        return;
-    }
+    if (u_view == 5)
+        return vec4(float(iters), float(shadow_iters), float(fetches), float(what + (capped ? 4 : 0)));
     if (u_view == 1) // iterations of all the pixel's rays, hits and misses alike
         col = heat(float(iters + shadow_iters) / u_iter_scale);
     // gamma 2.2: render --samples averages after undoing it (cmd_render.c)
-    o = vec4(pow(col, vec3(1.0 / 2.2)), what == 1 ? 1.0 : what == 2 ? 0.5 : 0.0);
+    return vec4(pow(col, vec3(1.0 / 2.2)), what == 1 ? 1.0 : what == 2 ? 0.5 : 0.0);
 }
 
-vec3 g_hit; // where the camera ray ended, in map space (heights scaled by u_depth)
-
 // Shades the ray from `cam` along the unit `rd` (map space), through a
-// pixel `pix` radians high (the floor's grid fades with its footprint), and
-// writes the pixel. Returns what the ray met: 1 solid, 2 the floor, 0
-// nothing (it left the volume, or never entered it), with the point in g_hit.
-int shade(vec3 cam, vec3 rd, float pix)
+// pixel `pix` radians high (the floor's grid fades with its footprint):
+// the pixel, and where the ray ended (`hit`, in map space, heights scaled
+// by u_depth). Returns what the ray met: 1 solid, 2 the floor, 0 nothing
+// (it left the volume, or never entered it).
+int shade(vec3 cam, vec3 rd, float pix, out vec4 pixel, out vec3 hit)
 {
     vec3 hi = vec3(float(u_map.x), float(u_map.y), u_depth);
     vec2 tb = box(cam, rd, vec3(0.0), hi);
     vec3 bg = sky(rd);
+    hit = cam;
     if (tb.y < max(tb.x, 0.0)) {
-        finish(bg, 0, 0, 0);
+        pixel = finish(bg, 0, 0, 0, 0, false);
         return 0;
     }
     vec3 pw = cam + rd * max(tb.x, 0.0);
@@ -171,8 +169,9 @@ int shade(vec3 cam, vec3 rd, float pix)
     vec3 d = vec3(rd.xy, rd.z / u_depth);
     p += d * (1e-4 / max(length(d.xy), 1e-3)); // step inside the box
     p = vec3(clamp(p.xy, vec2(0.0), vec2(u_map) - 1e-3), clamp(p.z, 0.0, 1.0));
-    int iters, shadow_iters = 0;
-    float t = trace_any(p, d, iters);
+    int iters, shadow_iters = 0, fetches = 0;
+    bool capped = false;
+    float t = trace_any(p, d, INF, iters, capped, fetches);
     // The floor: a descending ray that meets nothing reaches h = 0, inside
     // the map or out of a side of the volume.
     bool on_floor = false;
@@ -185,7 +184,7 @@ int shade(vec3 cam, vec3 rd, float pix)
         }
     }
     if (t < 0.0) {
-        finish(bg * 0.93, 0, iters, 0); // out through a side
+        pixel = finish(bg * 0.93, 0, iters, 0, fetches, capped); // out through a side
         return 0;
     }
     vec3 q = p + t * d;
@@ -252,7 +251,7 @@ int shade(vec3 cam, vec3 rd, float pix)
         float line = max(g.x, g.y) > 0.47 ? 1.0 - 0.08 * fade : 1.0;
         albedo = vec3(0.34, 0.37, 0.42) * line;
     }
-    g_hit = vec3(q.xy, q.z * u_depth);
+    hit = vec3(q.xy, q.z * u_depth);
     float diffuse = max(dot(N, u_light), 0.0);
     if (u_shadows != 0 && diffuse > 0.0) {
         vec3 lt = vec3(u_light.xy, u_light.z / u_depth);
@@ -276,9 +275,8 @@ int shade(vec3 cam, vec3 rd, float pix)
         float se = min(min(sx, sy), sz) * (1.0 - 1e-5);
         if (se > 1e-3 && lt.z > 0.0) {
             vec3 e = q + lt * se;
-            g_tmax = se * (1.0 - 2e-3) - 2e-3; /* what lies before q, and only that */
-            float ts = trace_any(e, -lt, shadow_iters);
-            g_tmax = INF;
+            /* what lies before q, and only that */
+            float ts = trace_any(e, -lt, se * (1.0 - 2e-3) - 2e-3, shadow_iters, capped, fetches);
             if (ts >= 0.0)
                 diffuse = 0.0;
         }
@@ -303,7 +301,7 @@ int shade(vec3 cam, vec3 rd, float pix)
         else if (dist < u_cursor.w)
             col = mix(col, vec3(1.0, 0.95, 0.6), 0.15);
     }
-    finish(col, on_floor ? 2 : 1, iters, shadow_iters);
+    pixel = finish(col, on_floor ? 2 : 1, iters, shadow_iters, fetches, capped);
     return on_floor ? 2 : 1;
 }
 
@@ -322,13 +320,14 @@ void main()
         rd = -normalize(v_eye.xyz);
         cam = v_map - rd * 2.0 * length(vec3(vec2(u_map), u_depth));
     }
-    int what = shade(cam, rd, 2.0 / (u_projection[1][1] * u_res.y));
+    vec3 hit;
+    int what = shade(cam, rd, 2.0 / (u_projection[1][1] * u_res.y), o, hit);
     if (what == 0 || (what == 2 && u_floor == 0))
         discard;
     // the hit in view space, as its offset from the eye where there is one
     // (the eye is view space's origin): no large translations cancel, so
     // the depth is as exact near the eye as far from it
-    vec4 eye_off = v_eye.w != 0.0 ? vec4(g_hit - cam, 0.0) : vec4(g_hit, 1.0);
+    vec4 eye_off = v_eye.w != 0.0 ? vec4(hit - cam, 0.0) : vec4(hit, 1.0);
     vec4 view = u_view_matrix * (u_model * eye_off);
     vec4 clip = u_projection * (v_eye.w != 0.0 ? vec4(view.xyz, 1.0) : view);
     float ndc = clip.z / clip.w;
@@ -342,6 +341,7 @@ void main()
 {
     vec2 uv = (gl_FragCoord.xy - u_origin) / u_res * 2.0 - 1.0;
     vec3 rd = normalize(u_fwd + uv.x * u_tan * (u_res.x / u_res.y) * u_right + uv.y * u_tan * u_up);
-    shade(u_cam, rd, 2.0 * u_tan / u_res.y);
+    vec3 hit;
+    shade(u_cam, rd, 2.0 * u_tan / u_res.y, o, hit);
 }
 #endif

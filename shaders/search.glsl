@@ -6,7 +6,7 @@
 //   u_method: ST_METHOD_MAXMIN (gap pyramid), ST_METHOD_MAXMIN_PAPER,
 //   ST_METHOD_MAXMIN_NAIVE (paper pyramid), ST_METHOD_RELIEF (level 0 only);
 //   the loader defines these and ST_LEVELS from the C code.
-// A ray starts at height g_h0 anywhere in the volume, in any direction but
+// A ray starts at height org.z anywhere in the volume, in any direction but
 // (0, 0, 0): it may descend, rise or stay level.
 // With ST_SMOOTH the pyramid is the smooth model's (footprint bounds), and a
 // leaf of the search tests the ray against the texel's quarters themselves,
@@ -31,14 +31,10 @@ uniform int u_cap;
 uniform int u_linear;
 uniform int u_binary;
 
-float INF = uintBitsToFloat(0x7f800000u);
-float g_h0 = 1.0;
-// Where the search ends, as a miss, if it has found nothing before: a shadow
-// ray needs to know only whether something lies before the point it lights.
-// INF for every other ray, which is what core/trace.c searches (it has no
-// such end).
-float g_tmax = INF;
-int g_fetches = 0; // texels read by the searches so far (st_hit.fetches)
+// No variables outside functions, only constants and uniforms (so that
+// the engine export can turn this into a Godot shader, which has none).
+// GLSL 330 takes no call in a constant's value: INF is a macro.
+#define INF uintBitsToFloat(0x7f800000u)
 
 vec4 fetch(int k, ivec2 p)
 {
@@ -111,7 +107,7 @@ int child_of(float o, float d, float t, int n, float cs)
     return t >= tm ? lo : hi;
 }
 
-float t_at_height(float v, float dz) { return (g_h0 - v) / -dz; }
+float t_at_height(float h0, float v, float dz) { return (h0 - v) / -dz; }
 
 float vertical_exit(float h0, float dz)
 {
@@ -122,22 +118,22 @@ float vertical_exit(float h0, float dz)
     return INF;
 }
 
-float enter_interval(float lo, float hi, float h, float t, float dz)
+float enter_interval(float h0, float lo, float hi, float h, float t, float dz)
 {
     if (h > hi)
-        return dz < 0.0 ? t_at_height(hi, dz) : INF;
+        return dz < 0.0 ? t_at_height(h0, hi, dz) : INF;
     if (h >= lo)
         return t;
-    return dz > 0.0 ? t_at_height(lo, dz) : INF;
+    return dz > 0.0 ? t_at_height(h0, lo, dz) : INF;
 }
 
-float interval_candidate(vec4 n, float h, float t, float dz)
+float interval_candidate(float h0, vec4 n, float h, float t, float dz)
 {
     float c = INF;
     if (n.x > n.y)
-        c = enter_interval(n.y, n.x, h, t, dz);
+        c = enter_interval(h0, n.y, n.x, h, t, dz);
     if (n.z > n.w) {
-        float c2 = enter_interval(n.w, n.z, h, t, dz);
+        float c2 = enter_interval(h0, n.w, n.z, h, t, dz);
         c = c2 < c ? c2 : c;
     }
     return c;
@@ -150,21 +146,21 @@ bool parity_inside(vec4 n, float h)
     return (c & 1) != 0;
 }
 
-float nearest_ahead(vec4 n, float h, float dz)
+float nearest_ahead(float h0, vec4 n, float h, float dz)
 {
     if (dz < 0.0) {
         float best = 0.0;
         for (int i = 0; i < 4; i++)
             if (n[i] < h && n[i] > best)
                 best = n[i];
-        return best > 0.0 ? t_at_height(best, dz) : INF;
+        return best > 0.0 ? t_at_height(h0, best, dz) : INF;
     }
     if (dz > 0.0) {
         float best = INF;
         for (int i = 0; i < 4; i++)
             if (n[i] > h && n[i] < best)
                 best = n[i];
-        return best < INF ? t_at_height(best, dz) : INF;
+        return best < INF ? t_at_height(h0, best, dz) : INF;
     }
     return INF;
 }
@@ -173,8 +169,6 @@ bool inside(vec4 t, float h)
 {
     return (t.x > t.y && h <= t.x && h >= t.y) || (t.z > t.w && h <= t.z && h >= t.w);
 }
-
-int g_surf = -1; // the surface the smooth leaf hit: 0..3 as R, G, B, A; -1 a wall
 
 #ifdef ST_SMOOTH
 uniform sampler2D u_leaf; // the map's texels
@@ -334,6 +328,7 @@ float smooth_leaf(int i, int j, vec3 o, vec3 d, float h0, float ta, float tb)
             cy = t;
     }
     float c1 = min(cx, cy), c2 = max(cx, cy), p0 = ta;
+    int surf; // the surface hit: 0..3 as R, G, B, A; -1 a wall
     for (int k = 0; k < 3; k++) {
         float p1 = k == 0 ? min(c1, tb) : k == 1 ? min(c2, tb) : tb;
         float tm = 0.5 * (p0 + p1);
@@ -344,7 +339,7 @@ float smooth_leaf(int i, int j, vec3 o, vec3 d, float h0, float ta, float tb)
         // the texel itself is the tap at (1 - qx, 1 - qy)
         vec4 own = qx == 1 ? (qy == 1 ? t00 : t01) : (qy == 1 ? t10 : t11);
         float u0 = o.x + p0 * d.x - (float(c0.x) + 0.5), v0 = o.y + p0 * d.y - (float(c0.y) + 0.5);
-        float s = patch_first(t00, t10, t01, t11, own, u0, v0, h0 + p0 * d.z, d, p1 - p0, g_surf);
+        float s = patch_first(t00, t10, t01, t11, own, u0, v0, h0 + p0 * d.z, d, p1 - p0, surf);
         if (s >= 0.0)
             return p0 + s;
         if (p1 >= tb)
@@ -375,11 +370,13 @@ bool relief_inside(float x, float y, float h)
 }
 #endif
 
-// Returns t of the hit (or -1) and writes the iterations; any direction.
-float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
+// Returns t of the hit (or -1) and writes the iterations, and adds the
+// texels read to `fetches`; any direction. The search ends at tmax (see
+// search()).
+float trace_pyramid(vec3 org, vec3 d, float tmax, out int iters, out bool capped, inout int fetches)
 {
-    float ox = org.x, oy = org.y, dx = d.x, dy = d.y, dz = d.z;
-    float tvert = min(vertical_exit(g_h0, dz), g_tmax);
+    float ox = org.x, oy = org.y, dx = d.x, dy = d.y, dz = d.z, h0 = org.z;
+    float tvert = min(vertical_exit(h0, dz), tmax);
     float tend = min(tvert, min(map_exit(ox, dx, u_map.x), map_exit(oy, dy, u_map.y)));
     int sx = dx > 0.0 ? 1 : -1, sy = dy > 0.0 ? 1 : -1;
     int top = u_levels - 1;
@@ -407,17 +404,18 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
         it++;
         ivec2 c = ivec2(int(floor(ox)), int(floor(oy)));
 #ifdef ST_SMOOTH
-        g_fetches += 4;
+        fetches += 4;
         int qx = ox - float(c.x) >= 0.5 ? 1 : 0, qy = oy - float(c.y) >= 0.5 ? 1 : 0;
         ivec2 c0 = ivec2(c.x + qx - 1, c.y + qy - 1);
         vec4 t00 = leaf_texel(c0), t10 = leaf_texel(c0 + ivec2(1, 0));
         vec4 t01 = leaf_texel(c0 + ivec2(0, 1)), t11 = leaf_texel(c0 + ivec2(1, 1));
         vec4 own = qx == 1 ? (qy == 1 ? t00 : t01) : (qy == 1 ? t10 : t11);
         float u0 = ox - (float(c0.x) + 0.5), v0 = oy - (float(c0.y) + 0.5);
-        bool in_start = patch_first(t00, t10, t01, t11, own, u0, v0, g_h0, d, 0.0, g_surf) >= 0.0;
+        int surf;
+        bool in_start = patch_first(t00, t10, t01, t11, own, u0, v0, h0, d, 0.0, surf) >= 0.0;
 #else
-        g_fetches += 1;
-        bool in_start = inside(fetch(0, c), g_h0);
+        fetches += 1;
+        bool in_start = inside(fetch(0, c), h0);
 #endif
         if (in_start) {
             iters = it;
@@ -436,22 +434,22 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
         done = true;
         while (it < u_cap) {
             it++;
-            g_fetches++;
+            fetches++;
             vec4 n = fetch(k, ivec2(nx, ny));
             float s = float(1 << k);
             float tx = axis_exit(ox, dx, nx, s), ty = axis_exit(oy, dy, ny, s);
             float tcell = min(tx, ty);
             float tlim = min(tcell, tend);
-            float h = g_h0 + t * dz;
+            float h = h0 + t * dz;
             float tc;
             if (u_method == ST_METHOD_MAXMIN)
-                tc = interval_candidate(n, h, t, dz);
+                tc = interval_candidate(h0, n, h, t, dz);
             else if (parity_inside(n, h))
                 tc = t;
             else if (u_method == ST_METHOD_MAXMIN_PAPER && n.z > n.y)
                 tc = t;
             else
-                tc = nearest_ahead(n, h, dz);
+                tc = nearest_ahead(h0, n, h, dz);
 #ifdef ST_SMOOTH
             if (tc <= tlim && k > 0) {
 #else
@@ -496,8 +494,8 @@ float trace_pyramid(vec3 org, vec3 d, out int iters, out bool capped)
         }
 #ifdef ST_SMOOTH
         if (leaf) {
-            g_fetches += 9;
-            float th = smooth_leaf(nx, ny, org, d, g_h0, tl0, tl1);
+            fetches += 9;
+            float th = smooth_leaf(nx, ny, org, d, h0, tl0, tl1);
             if (th >= 0.0) {
                 iters = it;
                 return th;
@@ -532,22 +530,23 @@ const int RELIEF_TAPS = 4; // texels a relief sample reads
 const int RELIEF_TAPS = 1;
 #endif
 
-float trace_relief(vec3 org, vec3 d, out int iters)
+float trace_relief(vec3 org, vec3 d, float tmax, out int iters, inout int fetches)
 {
-    float span = vertical_exit(g_h0, d.z);
+    float h0 = org.z;
+    float span = vertical_exit(h0, d.z);
     if (d.z == 0.0)
         span = min(map_exit(org.x, d.x, u_map.x), map_exit(org.y, d.y, u_map.y));
-    span = min(span, g_tmax);
+    span = min(span, tmax);
     float dt = span / float(u_linear);
     float tprev = 0.0, tin = -1.0;
     int it = 0;
     for (int i = 1; i <= u_linear; i++) {
         float ti = float(i) * dt;
-        float x = org.x + ti * d.x, y = org.y + ti * d.y, h = g_h0 + ti * d.z;
+        float x = org.x + ti * d.x, y = org.y + ti * d.y, h = h0 + ti * d.z;
         if (!(x >= 0.0 && x < float(u_map.x) && y >= 0.0 && y < float(u_map.y)))
             break;
         it++;
-        g_fetches += RELIEF_TAPS;
+        fetches += RELIEF_TAPS;
         if (relief_inside(x, y, h)) {
             tin = ti;
             break;
@@ -560,9 +559,9 @@ float trace_relief(vec3 org, vec3 d, out int iters)
     float lo = tprev, hi = tin;
     for (int i = 0; i < u_binary; i++) {
         float mid = 0.5 * (lo + hi);
-        float x = org.x + mid * d.x, y = org.y + mid * d.y, h = g_h0 + mid * d.z;
+        float x = org.x + mid * d.x, y = org.y + mid * d.y, h = h0 + mid * d.z;
         it++;
-        g_fetches += RELIEF_TAPS;
+        fetches += RELIEF_TAPS;
         if (relief_inside(x, y, h))
             hi = mid;
         else
@@ -572,10 +571,15 @@ float trace_relief(vec3 org, vec3 d, out int iters)
     return hi;
 }
 
-// Either method family.
-float search(vec3 org, vec3 d, out int iters, out bool capped)
+// Either method family, for the ray from org (its height org.z) along d.
+// The search ends at tmax, as a miss, if it has found nothing before: a
+// shadow ray needs to know only whether something lies before the point it
+// lights. INF for every other ray, which is what core/trace.c searches (it
+// has no such end). The texels read are added to `fetches`
+// (st_hit.fetches).
+float search(vec3 org, vec3 d, float tmax, out int iters, out bool capped, inout int fetches)
 {
-    g_h0 = org.z;
     capped = false;
-    return u_method == ST_METHOD_RELIEF ? trace_relief(org, d, iters) : trace_pyramid(org, d, iters, capped);
+    return u_method == ST_METHOD_RELIEF ? trace_relief(org, d, tmax, iters, fetches)
+                                        : trace_pyramid(org, d, tmax, iters, capped, fetches);
 }
