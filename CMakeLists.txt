@@ -121,6 +121,7 @@ add_library(strata_gpu STATIC
   core/gpu/search_gpu.c
   core/gpu/render.c
   core/gpu/engine.c
+  core/gpu/godot.c
   core/gpu/frame.c
   core/gpu/normals_gpu.c
   core/gpu/gpu_doc.c

@@ -42,7 +42,8 @@ static int take_shader(int *argc, char **argv, const char **kind, const char **d
         if (*kind)
             return st_fail(ST_ERR_ARG, "--shader is given twice");
         if (i + 2 >= *argc || argv[i + 1][0] == '-' || argv[i + 2][0] == '-')
-            return st_fail(ST_ERR_ARG, "--shader takes a kind and a folder: --shader glsl DIR");
+            return st_fail(ST_ERR_ARG, "--shader takes a kind and a folder: --shader glsl|godot "
+                                       "DIR");
         *kind = argv[i + 1];
         *dir = argv[i + 2];
         for (int k = i; k + 3 < *argc; k++)
@@ -50,8 +51,8 @@ static int take_shader(int *argc, char **argv, const char **kind, const char **d
         *argc -= 3;
         i--;
     }
-    if (*kind && strcmp(*kind, "glsl"))
-        return st_fail(ST_ERR_ARG, "--shader: unknown kind '%s' (expected glsl)", *kind);
+    if (*kind && strcmp(*kind, "glsl") && strcmp(*kind, "godot"))
+        return st_fail(ST_ERR_ARG, "--shader: unknown kind '%s' (expected glsl or godot)", *kind);
     return ST_OK;
 }
 
@@ -61,7 +62,7 @@ static int shader_in_table(const char *opt, const char *value, void *out)
 {
     (void)value;
     (void)out;
-    return st_fail(ST_ERR_ARG, "%s takes a kind and a folder: --shader glsl DIR", opt);
+    return st_fail(ST_ERR_ARG, "%s takes a kind and a folder: --shader glsl|godot DIR", opt);
 }
 
 /* The folder of a --layers PREFIX (out/ of out/default), made when it is
@@ -150,15 +151,18 @@ int st_cmd_export(int argc, char **argv)
                        "imported with --normalize in the file's own values: metres into EXR or "
                        "float32 TIFF, the original integer codes into 16-bit TIFF, PNG16 or "
                        "RAW16)."),
-        ST_OPT("--shader", ST_OPT_FN, NULL, .fn = shader_in_table, .arg = "glsl DIR",
+        ST_OPT("--shader", ST_OPT_FN, NULL, .fn = shader_in_table, .arg = "glsl|godot DIR",
                .help = "Writes what an engine needs to draw the relief as strata does into "
                        "DIR, made when missing: the renderer as a GLSL 330 core material on a "
                        "mesh (strata_material.vert and .frag: model, view and projection "
                        "matrices, the hit's depth written, a miss discarded) and as a "
                        "full-screen pass (strata_relief.vert and .frag), the textures they read "
                        "as float32 EXR, the map's uniforms (strata_relief.uniforms) and a README "
-                       "on drawing them. Runs on the GPU (--backend); the atlas texture has to "
-                       "fit the GPU in one piece."),
+                       "on drawing them. godot: a Godot 3 project folder that runs as it is "
+                       "(godot3 --path DIR): the relief on a box with strata's default camera "
+                       "and a light, its spatial shader made from the same source, and a "
+                       "script that loads the textures as float32. Runs on the GPU "
+                       "(--backend); the atlas texture has to fit the GPU in one piece."),
         ST_OPTS_LOAD(&lo),
         ST_OPT_RAW_SIZE(&lo),
         ST_OPTS_SURFACE(&surface),
@@ -168,7 +172,7 @@ int st_cmd_export(int argc, char **argv)
         return st_cmd_error(cmd);
     if (!path || (!hfile && !nxfile && !nyfile && !prefix && !shader)) {
         st_fail(ST_ERR_ARG, "needs a MAP and at least one of --height, --normals-x, --normals-y, "
-                "--layers, --shader glsl DIR");
+                            "--layers, --shader glsl|godot DIR");
         return st_cmd_error(cmd);
     }
     if (prefix && (!prefix[0] || prefix[strlen(prefix) - 1] == '/')) {
@@ -217,12 +221,14 @@ int st_cmd_export(int argc, char **argv)
     if (shader && shader_dir_usable(shader_dir))
         return st_cmd_error(cmd);
     /* nor over the files of --shader, nor over the map with them */
-    for (int k = 0; shader && st_gpu_export_glsl_files[k]; k++) {
+    st_engine engine = shader && !strcmp(shader, "godot") ? ST_ENGINE_GODOT : ST_ENGINE_GLSL;
+    const char *const *shader_files = st_gpu_export_files(engine);
+    for (int k = 0; shader && shader_files[k]; k++) {
         char f[4200];
         size_t len = strlen(shader_dir);
         while (len > 1 && shader_dir[len - 1] == '/')
             len--;
-        snprintf(f, sizeof f, "%.*s/%s", (int)len, shader_dir, st_gpu_export_glsl_files[k]);
+        snprintf(f, sizeof f, "%.*s/%s", (int)len, shader_dir, shader_files[k]);
         for (int i = 0; i < 3; i++)
             if (files[i] && st_cmd_same_file(files[i], f)) {
                 st_fail(ST_ERR_ARG, "%s '%s' is a file --shader writes", names[i], files[i]);
@@ -248,13 +254,18 @@ int st_cmd_export(int argc, char **argv)
         st_gpu *g = NULL;
         rc = st_cmd_gpu_open(backend, &ctx, &g);
         if (!rc) {
-            rc = st_gpu_export_glsl(g, m, (st_surface)surface, shader_dir);
+            rc = st_gpu_export_shader(g, m, (st_surface)surface, engine, shader_dir);
             st_cmd_gpu_close(&ctx, &g);
         }
         size_t len = strlen(shader_dir);
         while (len > 1 && shader_dir[len - 1] == '/')
             len--; /* engine/ says engine/, not engine// */
-        if (!rc)
+        if (!rc && engine == ST_ENGINE_GODOT)
+            printf("wrote a Godot 3 project of the %s relief to %.*s/ (run it with godot3 "
+                   "--path %.*s; README.md says how to use it in your own)\n",
+                   st_surface_name((st_surface)surface), (int)len, shader_dir, (int)len,
+                   shader_dir);
+        else if (!rc)
             printf("wrote the %s relief material, its textures and uniforms to %.*s/ "
                    "(README.md says how to draw it)\n",
                    st_surface_name((st_surface)surface), (int)len, shader_dir);

@@ -51,7 +51,7 @@ static const st_cmd_doc docs[] = {
     {"export",
      "strata export MAP [--height FILE] [--normals-x FILE] [--normals-y FILE]\n"
      "    [--layers PREFIX] [--normals gl|dx] [--half] [--tiff float32|uint16]\n"
-     "    [--units heights|source] [--shader glsl DIR] [--surface smooth|columns]",
+     "    [--units heights|source] [--shader glsl|godot DIR] [--surface smooth|columns]",
      "height, normal and layer maps and the relief shader, for engines",
      "Writes what engines use, each file in the format its extension names: the height map, the "
      "paper's two normal maps, a height and a normal PNG per surface, and the relief shader with "

@@ -159,10 +159,14 @@ int st_pyramid_save_dir(const st_pyramid *p, const st_map *m, const float *bound
     return rc;
 }
 
-static int text_check(const char *tmp, void *user)
+typedef struct bytes {
+    const void *buf;
+    size_t n;
+} bytes;
+
+static int bytes_check(const char *tmp, void *user)
 {
-    const char *text = user;
-    size_t n = strlen(text);
+    const bytes *want = user;
     FILE *f = fopen(tmp, "rb");
     if (!f)
         return st_fail(ST_ERR_IO, "the file cannot be read back");
@@ -170,25 +174,31 @@ static int text_check(const char *tmp, void *user)
     size_t at = 0, got;
     int rc = ST_OK;
     while (!rc && (got = fread(buf, 1, sizeof buf, f)) > 0) {
-        if (at + got > n || memcmp(buf, text + at, got))
+        if (at + got > want->n || memcmp(buf, (const char *)want->buf + at, got))
             rc = st_fail(ST_ERR_IO, "the file read back differs from what was written");
         at += got;
     }
     fclose(f);
-    if (!rc && at != n)
+    if (!rc && at != want->n)
         rc = st_fail(ST_ERR_IO, "the file read back is shorter than what was written");
     return rc;
 }
 
-int st_text_write(const char *path, const char *text)
+int st_bytes_write(const char *path, const void *buf, size_t n)
 {
     st_afile f;
     int rc = st_afile_open(&f, path);
     if (!rc)
-        rc = st_afile_write(&f, text, strlen(text));
+        rc = st_afile_write(&f, buf, n);
     if (rc) {
         st_afile_abort(&f);
         return rc;
     }
-    return st_afile_commit_checked(&f, text_check, (void *)text);
+    bytes want = {buf, n};
+    return st_afile_commit_checked(&f, bytes_check, &want);
+}
+
+int st_text_write(const char *path, const char *text)
+{
+    return st_bytes_write(path, text, strlen(text));
 }

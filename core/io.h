@@ -254,6 +254,8 @@ int st_pyramid_save_dir(const struct st_pyramid *p, const st_map *m, const float
 /* Writes a text file atomically, read back and compared before it replaces
  * the target. Errors: ST_ERR_IO, ST_ERR_NOMEM. */
 int st_text_write(const char *path, const char *text);
+/* The same for n bytes of any kind. */
+int st_bytes_write(const char *path, const void *buf, size_t n);
 
 /* Lower-case extension of `path` without the dot, or "" when none. */
 const char *st_path_ext(const char *path, char buf[8]);

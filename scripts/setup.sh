@@ -9,6 +9,7 @@ packages=(
   libglfw3-dev libosmesa6-dev libegl-dev libgl-dev libgles-dev python3-glad  # GL
   xvfb xauth xdotool libx11-dev            # editor tests: a virtual display, real key presses, drops
   apitrace glslang-tools                   # tests: GL calls per frame, strict GLSL
+  godot3                                   # tests: the Godot export in the real engine
   gnuplot-nox                              # benchmark charts
   clang libclang-rt-14-dev                 # fuzzers and sanitizers
   clang-format                             # the format check (scripts/check-format.sh)

@@ -17,11 +17,14 @@ uniform vec2 u_res; // the viewport's width and height in pixels
 uniform vec4 u_cursor; // brush cursor: x, y, h (texture space), radius in texels (0: none)
 uniform float u_depth;
 #ifdef ST_MESH
-// The material on a mesh (mesh.vert): the camera is the engine's matrices.
-uniform mat4 u_model, u_view_matrix, u_projection;
+// The material on a mesh (mesh.vert): the camera is the engine's matrices
+// (with ST_GODOT, the engine's own built-ins: godot.glsl).
 uniform int u_floor; // 1: the floor (h = 0 where no block is) is drawn, 0: it is discarded
+#ifndef ST_GODOT
+uniform mat4 u_model, u_view_matrix, u_projection;
 in vec3 v_map;       // the fragment's point on the mesh, in map space
 flat in vec4 v_eye;  // the eye in map space (w = 1), or toward it (w = 0, orthographic)
+#endif
 #else
 uniform vec2 u_origin;
 uniform vec3 u_cam, u_right, u_up, u_fwd; // the eye and its unit axes, in map space
@@ -32,7 +35,9 @@ uniform int u_view, u_shadows;
 uniform int u_layer;       // view 4: the surface whose height is shown
 uniform vec3 u_cursor_rgb; // the brush ring's colour (it tells the target layer)
 uniform float u_iter_scale;
+#ifndef ST_GODOT
 layout(location = 0) out vec4 o;
+#endif
 
 #ifdef ST_SMOOTH
 // the map's texels, which the shading normals' differences read (level 0 of
@@ -146,20 +151,24 @@ vec4 finish(vec3 col, int what, int iters, int shadow_iters, int fetches, bool c
     if (u_view == 1) // iterations of all the pixel's rays, hits and misses alike
         col = heat(float(iters + shadow_iters) / u_iter_scale);
     // gamma 2.2: render --samples averages after undoing it (cmd_render.c)
-    return vec4(pow(col, vec3(1.0 / 2.2)), what == 1 ? 1.0 : what == 2 ? 0.5 : 0.0);
+    return vec4(pow(col, vec3(1.0 / 2.2)), what == 1 ? 1.0 : (what == 2 ? 0.5 : 0.0));
 }
 
 // Shades the ray from `cam` along the unit `rd` (map space), through a
 // pixel `pix` radians high (the floor's grid fades with its footprint):
-// the pixel, and where the ray ended (`hit`, in map space, heights scaled
-// by u_depth). Returns what the ray met: 1 solid, 2 the floor, 0 nothing
-// (it left the volume, or never entered it).
-int shade(vec3 cam, vec3 rd, float pix, out vec4 pixel, out vec3 hit)
+// the pixel, where the ray ended (`hit`, in map space, heights scaled by
+// u_depth), and the surface's unit normal there (map space) and albedo
+// (linear), for an engine's own lights. Returns what the ray met: 1 solid,
+// 2 the floor, 0 nothing (it left the volume, or never entered it).
+int shade(vec3 cam, vec3 rd, float pix, out vec4 pixel, out vec3 hit, out vec3 normal,
+          out vec3 surface_albedo)
 {
     vec3 hi = vec3(float(u_map.x), float(u_map.y), u_depth);
     vec2 tb = box(cam, rd, vec3(0.0), hi);
     vec3 bg = sky(rd);
     hit = cam;
+    normal = vec3(0.0, 0.0, 1.0);
+    surface_albedo = bg;
     if (tb.y < max(tb.x, 0.0)) {
         pixel = finish(bg, 0, 0, 0, 0, false);
         return 0;
@@ -252,6 +261,8 @@ int shade(vec3 cam, vec3 rd, float pix, out vec4 pixel, out vec3 hit)
         albedo = vec3(0.34, 0.37, 0.42) * line;
     }
     hit = vec3(q.xy, q.z * u_depth);
+    normal = N;
+    surface_albedo = albedo;
     float diffuse = max(dot(N, u_light), 0.0);
     if (u_shadows != 0 && diffuse > 0.0) {
         vec3 lt = vec3(u_light.xy, u_light.z / u_depth);
@@ -269,8 +280,8 @@ int shade(vec3 cam, vec3 rd, float pix, out vec4 pixel, out vec3 hit)
             q.z = min(q.z + 1.5 / u_depth, 1.0);
 #endif
         // where the light ray from q enters the volume: the top, or a side
-        float sx = lt.x > 0.0 ? (float(u_map.x) - q.x) / lt.x : lt.x < 0.0 ? -q.x / lt.x : INF;
-        float sy = lt.y > 0.0 ? (float(u_map.y) - q.y) / lt.y : lt.y < 0.0 ? -q.y / lt.y : INF;
+        float sx = lt.x > 0.0 ? (float(u_map.x) - q.x) / lt.x : (lt.x < 0.0 ? -q.x / lt.x : INF);
+        float sy = lt.y > 0.0 ? (float(u_map.y) - q.y) / lt.y : (lt.y < 0.0 ? -q.y / lt.y : INF);
         float sz = lt.z > 0.0 ? (1.0 - q.z) / lt.z : INF;
         float se = min(min(sx, sy), sz) * (1.0 - 1e-5);
         if (se > 1e-3 && lt.z > 0.0) {
@@ -306,42 +317,58 @@ int shade(vec3 cam, vec3 rd, float pix, out vec4 pixel, out vec3 hit)
 }
 
 #ifdef ST_MESH
-// The material: the eye's ray through the fragment, from where it enters
-// the box (the fragment itself on the box's faces toward the eye; the eye
-// when it is inside), its hit's depth written for the depth test, and a
-// discard where the ray meets nothing.
-void main()
+// The material's fragment: the ray of the eye through the mesh's point `at`
+// (map space), from where it enters the box (`at` itself on the box's faces
+// toward the eye; the eye when it is inside). `eye` is the eye in map space
+// (w = 1), or the way toward it (w = 0: an orthographic projection); `mv`
+// takes map space to view space and `proj` view space to clip space; a
+// pixel is `pix` radians high. Returns what shade() returns, or 0 where the
+// hit is clipped (nearer than the near plane or past the far one, as GL
+// clips a mesh), with the pixel, the hit (map space), its depth (0..1 from
+// the near plane to the far one) and its normal and albedo.
+int material(vec3 at, vec4 eye, mat4 mv, mat4 proj, float pix, out vec4 pixel, out vec3 hit,
+             out float depth, out vec3 normal, out vec3 albedo)
 {
     vec3 cam, rd;
-    if (v_eye.w != 0.0) {
-        cam = v_eye.xyz / v_eye.w;
-        rd = normalize(v_map - cam);
+    if (eye.w != 0.0) {
+        cam = eye.xyz / eye.w;
+        rd = normalize(at - cam);
     } else { // orthographic: parallel rays, from before the box
-        rd = -normalize(v_eye.xyz);
-        cam = v_map - rd * 2.0 * length(vec3(vec2(u_map), u_depth));
+        rd = -normalize(eye.xyz);
+        cam = at - rd * 2.0 * length(vec3(vec2(u_map), u_depth));
     }
-    vec3 hit;
-    int what = shade(cam, rd, 2.0 / (u_projection[1][1] * u_res.y), o, hit);
-    if (what == 0 || (what == 2 && u_floor == 0))
-        discard;
+    int what = shade(cam, rd, pix, pixel, hit, normal, albedo);
     // the hit in view space, as its offset from the eye where there is one
     // (the eye is view space's origin): no large translations cancel, so
     // the depth is as exact near the eye as far from it
-    vec4 eye_off = v_eye.w != 0.0 ? vec4(hit - cam, 0.0) : vec4(hit, 1.0);
-    vec4 view = u_view_matrix * (u_model * eye_off);
-    vec4 clip = u_projection * (v_eye.w != 0.0 ? vec4(view.xyz, 1.0) : view);
+    vec4 view = mv * (eye.w != 0.0 ? vec4(hit - cam, 0.0) : vec4(hit, 1.0));
+    vec4 clip = proj * (eye.w != 0.0 ? vec4(view.xyz, 1.0) : view);
     float ndc = clip.z / clip.w;
-    if (abs(ndc) > 1.0) // nearer than the near plane or past the far one: clipped, as a mesh is
-        discard;
-    gl_FragDepth = 0.5 * (gl_DepthRange.diff * ndc + gl_DepthRange.near + gl_DepthRange.far);
+    depth = 0.5 * ndc + 0.5;
+    return abs(ndc) > 1.0 ? 0 : what;
 }
+
+#ifndef ST_GODOT
+// The GL material: its depth written for the depth test, and a discard
+// where the ray meets nothing.
+void main()
+{
+    float depth;
+    vec3 hit, normal, albedo;
+    int what = material(v_map, v_eye, u_view_matrix * u_model, u_projection,
+                        2.0 / (u_projection[1][1] * u_res.y), o, hit, depth, normal, albedo);
+    if (what == 0 || (what == 2 && u_floor == 0))
+        discard;
+    gl_FragDepth = gl_DepthRange.near + gl_DepthRange.diff * depth;
+}
+#endif
 #else
 // The full-screen pass: the ray of strata's own camera through the pixel.
 void main()
 {
     vec2 uv = (gl_FragCoord.xy - u_origin) / u_res * 2.0 - 1.0;
     vec3 rd = normalize(u_fwd + uv.x * u_tan * (u_res.x / u_res.y) * u_right + uv.y * u_tan * u_up);
-    vec3 hit;
-    shade(u_cam, rd, 2.0 * u_tan / u_res.y, o, hit);
+    vec3 hit, normal, albedo;
+    shade(u_cam, rd, 2.0 * u_tan / u_res.y, o, hit, normal, albedo);
 }
 #endif

@@ -330,7 +330,7 @@ float smooth_leaf(int i, int j, vec3 o, vec3 d, float h0, float ta, float tb)
     float c1 = min(cx, cy), c2 = max(cx, cy), p0 = ta;
     int surf; // the surface hit: 0..3 as R, G, B, A; -1 a wall
     for (int k = 0; k < 3; k++) {
-        float p1 = k == 0 ? min(c1, tb) : k == 1 ? min(c2, tb) : tb;
+        float p1 = k == 0 ? min(c1, tb) : (k == 1 ? min(c2, tb) : tb);
         float tm = 0.5 * (p0 + p1);
         int qx = o.x + tm * d.x >= mx ? 1 : 0, qy = o.y + tm * d.y >= my ? 1 : 0;
         ivec2 c0 = ivec2(i + qx - 1, j + qy - 1);

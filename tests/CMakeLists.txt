@@ -104,6 +104,13 @@ add_test(NAME test_editor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_editor.s
 set_tests_properties(test_editor PROPERTIES TIMEOUT 600
   ENVIRONMENT "EXRTOOL=$<TARGET_FILE:exrtool>;XDND_DROP=$<TARGET_FILE:xdnd_drop>;ASAN_OPTIONS=detect_leaks=0")
 
+# The Godot export in the real engine (godot3 under Xvfb).
+add_executable(godot_check godot_check.c testutil.c)
+target_link_libraries(godot_check PRIVATE strata_core)
+add_test(NAME test_godot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_godot.sh $<TARGET_FILE:strata>
+         $<TARGET_FILE:godot_check>)
+set_tests_properties(test_godot PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
 # Every shader, in every variant, through the strict reference compiler.
 add_executable(glsl_sources glsl_sources.c)
 target_link_libraries(glsl_sources PRIVATE strata_gpu)

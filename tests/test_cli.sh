@@ -606,6 +606,14 @@ ok "$S" export doc.exr --shader glsl eng --surface columns
 ok "$S" export doc.exr --shader glsl eng
 check 'grep -qx "README.md" eng/strata_export.list'
 bad "$S" export doc.exr --shader hlsl eng
+errhas "unknown kind 'hlsl' .expected glsl or godot."
+# the Godot project: its files, and none of another output's over them
+ok "$S" export doc.exr --shader godot engg
+has 'wrote a Godot 3 project of the smooth relief to engg/'
+check '[[ -s engg/project.godot && -s engg/strata_relief.tscn && -s engg/strata_relief.gd && -s engg/strata_relief.shader && -s engg/strata_atlas.f32 && -s engg/strata_leaf.f32 ]]'
+check 'grep -q "^shader_type spatial;" engg/strata_relief.shader && ! grep -q "^#" engg/strata_relief.shader'
+bad "$S" export doc.exr --shader godot engg --height engg/strata_atlas.f32
+errhas "is a file --shader writes"
 bad "$S" export doc.exr --shader glsl
 bad "$S" export doc.exr --shader glsl eng --shader glsl eng2
 bad "$S" export doc.exr --shader glsl afile/sub

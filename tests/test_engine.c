@@ -372,20 +372,6 @@ static double window_depth(const float mvp[16], const double p[3])
     return 0.5 * (clip[2] / clip[3]) + 0.5;
 }
 
-/* Where the ray ro + t rd (t > 0) enters the box [lo, hi] grown by `grow`
- * on every side; -1 where it misses. */
-static double ray_box(const float ro[3], const float rd[3], const float lo[3], const float hi[3],
-                      double grow)
-{
-    double t0 = 0.0, t1 = 1e30;
-    for (int k = 0; k < 3; k++) {
-        double a = (lo[k] - grow - ro[k]) / rd[k], b = (hi[k] + grow - ro[k]) / rd[k];
-        t0 = fmax(t0, fmin(a, b));
-        t1 = fmin(t1, fmax(a, b));
-    }
-    return t0 <= t1 ? t0 : -1.0;
-}
-
 static const char cube_vs[] = "#version 330 core\n"
                               "layout(location = 0) in vec3 a_pos;\n"
                               "uniform mat4 u_mvp;\n"
@@ -472,8 +458,9 @@ static void test_material_meets_the_scene_by_depth(void **state)
         mat_mul(mvp, proj, view);
         /* the cube: a third of the map wide, through the middle, out of its top
          * (inside: beside the eye, across its view) */
-        float lo[3] = {0.35f * (float)m->w, 0.3f * (float)m->h, -1.0f},
-              hi[3] = {0.65f * (float)m->w, 0.62f * (float)m->h, 1.3f * m->depth};
+        /* (float values: the cube's vertices are floats) */
+        double lo[3] = {(float)(0.35 * m->w), (float)(0.3 * m->h), -1.0},
+               hi[3] = {(float)(0.65 * m->w), (float)(0.62 * m->h), (float)(1.3 * m->depth)};
         if (inside) {
             float cam[3], right[3], up[3], fwd[3];
             st_camera_basis(m, &rp, cam, right, up, fwd);
@@ -489,9 +476,9 @@ static void test_material_meets_the_scene_by_depth(void **state)
             int axis = f / 2, a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
             for (int v = 0; v < 6; v++) {
                 float *pt = cube + (f * 6 + v) * 3;
-                pt[axis] = f % 2 ? hi[axis] : lo[axis];
-                pt[a1] = quad[v][0] ? hi[a1] : lo[a1];
-                pt[a2] = quad[v][1] ? hi[a2] : lo[a2];
+                pt[axis] = (float)(f % 2 ? hi[axis] : lo[axis]);
+                pt[a1] = (float)(quad[v][0] ? hi[a1] : lo[a1]);
+                pt[a2] = (float)(quad[v][1] ? hi[a2] : lo[a2]);
             }
         }
         GLuint cprog = link_program(compile_text(GL_VERTEX_SHADER, cube_vs, "the cube"),
@@ -593,14 +580,14 @@ static void test_material_meets_the_scene_by_depth(void **state)
                 if (what)
                     rz = window_depth(mvp, pt);
                 /* the cube, and whether its outline runs through the pixel's centre */
-                double tc = ray_box(ro, rd, lo, hi, 0.0), cz = 2.0;
-                bool edge = (ray_box(ro, rd, lo, hi, 1e-3) < 0.0) !=
-                            (ray_box(ro, rd, lo, hi, -1e-3) < 0.0);
+                double tc = tu_ray_box(ro, rd, lo, hi, 0.0), cz = 2.0;
+                bool edge = (tu_ray_box(ro, rd, lo, hi, 1e-3) < 0.0) !=
+                            (tu_ray_box(ro, rd, lo, hi, -1e-3) < 0.0);
                 /* where the box's own outline runs through the pixel's
                  * centre, GL's coverage of the box decides, not the search */
-                const float box_lo[3] = {0, 0, 0}, box_hi[3] = {(float)m->w, (float)m->h, m->depth};
-                edge = edge || (ray_box(ro, rd, box_lo, box_hi, 1e-3) < 0.0) !=
-                                   (ray_box(ro, rd, box_lo, box_hi, -1e-3) < 0.0);
+                const double box_lo[3] = {0, 0, 0}, box_hi[3] = {m->w, m->h, m->depth};
+                edge = edge || (tu_ray_box(ro, rd, box_lo, box_hi, 1e-3) < 0.0) !=
+                                   (tu_ray_box(ro, rd, box_lo, box_hi, -1e-3) < 0.0);
                 if (tc > 0.0) {
                     double q[3] = {ro[0] + tc * rd[0], ro[1] + tc * rd[1], ro[2] + tc * rd[2]};
                     cz = window_depth(mvp, q);

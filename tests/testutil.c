@@ -211,3 +211,15 @@ void tu_keep_channels(st_map *m, int keep)
             m->px[4 * i + (size_t)c] = 0.0f;
     st_map_canonicalize(m);
 }
+
+double tu_ray_box(const float ro[3], const float rd[3], const double lo[3], const double hi[3],
+                  double grow)
+{
+    double t0 = 0.0, t1 = 1e30;
+    for (int k = 0; k < 3; k++) {
+        double a = (lo[k] - grow - ro[k]) / rd[k], b = (hi[k] + grow - ro[k]) / rd[k];
+        t0 = fmax(t0, fmin(a, b));
+        t1 = fmin(t1, fmax(a, b));
+    }
+    return t0 <= t1 ? t0 : -1.0;
+}

@@ -94,6 +94,11 @@ unsigned char *test_read_bytes(const char *path, size_t *n);
 /* Removes DIR and everything below it (a teardown); 0 on success. */
 int test_rmtree(const char *dir);
 
+/* Where the ray ro + t rd (t >= 0) enters the box [lo, hi] grown by `grow`
+ * on every side (shrunk where it is negative); -1 where it misses. */
+double tu_ray_box(const float ro[3], const float rd[3], const double lo[3], const double hi[3],
+                  double grow);
+
 #ifdef cmocka_unit_test
 /* In cmocka tests: the same, failing the test on an error. */
 static inline void write_bytes(const char *path, const void *data, size_t n)

@@ -57,9 +57,7 @@ static void say_ivec2s(st_text *t, const char *name, const int *x, const int *y)
     st_text_add(t, "\n");
 }
 
-/* The uniforms that belong to the map and the look; one per line:
- * TYPE NAME VALUE... (a sampler's value is its unit and its file). */
-static void uniform_list(st_text *t, const st_gpu_pyramid *p, const st_map *m, bool smooth)
+void st_engine_uniforms(st_text *t, const st_gpu_pyramid *p, const st_map *m, bool smooth)
 {
     int ox[ST_LEVELS], oy[ST_LEVELS], lw[ST_LEVELS], lh[ST_LEVELS];
     for (int k = 0; k < ST_LEVELS; k++) {
@@ -237,6 +235,11 @@ const char *const st_gpu_export_glsl_files[] = {"strata_atlas.exr",       "strat
                                                 "strata_relief.uniforms", "README.md",
                                                 ST_EXPORT_MANIFEST,       NULL};
 
+const char *const *st_gpu_export_files(st_engine engine)
+{
+    return engine == ST_ENGINE_GODOT ? st_godot_files : st_gpu_export_glsl_files;
+}
+
 /* Whether DIR/name was written by an export before: DIR's manifest (the
  * files an export wrote, a line each) names it. */
 static bool exported_before(const char *dir, const char *name)
@@ -257,10 +260,10 @@ static bool exported_before(const char *dir, const char *name)
 
 /* Refuses a folder that holds a file of an export's name that no export
  * wrote (a README.md of the user's, say): nothing of it is replaced. */
-static int dir_free_for_export(const char *dir)
+static int dir_free_for_export(const char *dir, const char *const *files)
 {
-    for (int i = 0; st_gpu_export_glsl_files[i]; i++) {
-        const char *name = st_gpu_export_glsl_files[i];
+    for (int i = 0; files[i]; i++) {
+        const char *name = files[i];
         char path[4200];
         struct stat sb;
         snprintf(path, sizeof path, "%s/%s", dir, name);
@@ -273,38 +276,16 @@ static int dir_free_for_export(const char *dir)
     return ST_OK;
 }
 
-int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir)
+/* The GLSL export's files, into DIR: the textures as float32 EXR, the
+ * material's and the full-screen pass's shaders, the uniforms and the
+ * README. */
+static int write_glsl(st_gpu_pyramid *p, const st_map *m, bool smooth, const char *dir)
 {
-    bool smooth = surface == ST_SURFACE_SMOOTH;
-    st_gpu_pyramid *p = NULL;
     char *vert = NULL, *frag = NULL, *mvert = NULL, *mfrag = NULL, file[4096], defines[256],
          mdefines[300];
     st_text uni = {0}, doc = {0};
-    int rc = st_gpu_pyramid_create(
-        g, m, &(st_gpu_pyramid_desc){.surface = surface, .reduce = ST_REDUCE_GAP, .display = true},
-        &p);
-    /* the engine's shader reads one atlas and one texture of texels, as
-     * they are written: a map copy in pages would need the search's paged
-     * variant */
-    if (!rc && !p->atlas)
-        rc = st_fail(ST_ERR_LIMIT, "%s %dx%d map does not fit one atlas texture on this GPU",
-                     st_a(m->w), m->w, m->h);
-    if (!rc && p->map && p->map->pages > 1)
-        rc = st_fail(ST_ERR_LIMIT, "%s %dx%d map's texels do not fit one texture on this GPU",
-                     st_a(m->w), m->w, m->h);
-    /* the folder is made once the textures are known to fit, and goes
-     * again, with what was written in it, when the export fails */
-    bool made_dir = false;
-    if (!rc)
-        rc = dir_free_for_export(dir);
-    if (!rc && mkdir(dir, 0777) == 0)
-        made_dir = true;
-    else if (!rc && errno != EEXIST)
-        rc = st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
-    if (!rc) {
-        snprintf(file, sizeof file, "%s/strata_atlas.exr", dir);
-        rc = write_target(p->atlas, 0, file);
-    }
+    snprintf(file, sizeof file, "%s/strata_atlas.exr", dir);
+    int rc = write_target(p->atlas, 0, file);
     if (!rc && smooth) {
         snprintf(file, sizeof file, "%s/strata_leaf.exr", dir);
         rc = write_target(p->map, 0, file);
@@ -322,7 +303,7 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     if (!rc)
         rc = st_shader_source(ST_FRAG_ENGINE, mdefines, &mfrag);
     if (!rc) {
-        uniform_list(&uni, p, m, smooth);
+        st_engine_uniforms(&uni, p, m, smooth);
         readme(&doc, p, m, smooth);
         if (uni.failed || doc.failed)
             rc = st_fail(ST_ERR_NOMEM, "out of memory");
@@ -341,23 +322,6 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
         snprintf(file, sizeof file, "%s/%s", dir, names[i]);
         rc = st_text_write(file, texts[i]);
     }
-    /* the names the exports own here, so that the next may replace them
-     * (strata_leaf.exr too, which a columns export leaves as it was) */
-    if (!rc) {
-        st_text list = {0};
-        for (int i = 0; st_gpu_export_glsl_files[i + 1]; i++)
-            st_text_add(&list, "%s\n", st_gpu_export_glsl_files[i]);
-        snprintf(file, sizeof file, "%s/%s", dir, ST_EXPORT_MANIFEST);
-        rc = list.failed ? st_fail(ST_ERR_NOMEM, "out of memory") : st_text_write(file, list.s);
-        free(list.s);
-    }
-    if (rc && made_dir) {
-        for (int i = 0; st_gpu_export_glsl_files[i]; i++) {
-            snprintf(file, sizeof file, "%s/%s", dir, st_gpu_export_glsl_files[i]);
-            remove(file);
-        }
-        rmdir(dir);
-    }
     free(vert);
     free(frag);
     free(framed);
@@ -366,6 +330,64 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
     free(mframed);
     free(uni.s);
     free(doc.s);
+    return rc;
+}
+
+int st_gpu_export_shader(st_gpu *g, const st_map *m, st_surface surface, st_engine engine,
+                         const char *dir)
+{
+    bool smooth = surface == ST_SURFACE_SMOOTH;
+    const char *const *files = st_gpu_export_files(engine);
+    st_gpu_pyramid *p = NULL;
+    char file[4096];
+    int rc = st_gpu_pyramid_create(g, m,
+                                   &(st_gpu_pyramid_desc){.surface = surface,
+                                                          .reduce = ST_REDUCE_GAP,
+                                                          .display = true},
+                                   &p);
+    /* the engine's shader reads one atlas and one texture of texels, as
+     * they are written: a map copy in pages would need the search's paged
+     * variant */
+    if (!rc && !p->atlas)
+        rc = st_fail(ST_ERR_LIMIT, "%s %dx%d map does not fit one atlas texture on this GPU",
+                     st_a(m->w), m->w, m->h);
+    if (!rc && p->map && p->map->pages > 1)
+        rc = st_fail(ST_ERR_LIMIT, "%s %dx%d map's texels do not fit one texture on this GPU",
+                     st_a(m->w), m->w, m->h);
+    /* the folder is made once the textures are known to fit, and goes
+     * again, with what was written in it, when the export fails */
+    bool made_dir = false;
+    if (!rc)
+        rc = dir_free_for_export(dir, files);
+    if (!rc && mkdir(dir, 0777) == 0)
+        made_dir = true;
+    else if (!rc && errno != EEXIST)
+        rc = st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
+    if (!rc)
+        rc = engine == ST_ENGINE_GODOT ? st_godot_write(p, m, smooth, dir)
+                                       : write_glsl(p, m, smooth, dir);
+    /* the names the exports own here, so that the next may replace them
+     * (the leaf's texture too, which a columns export leaves as it was) */
+    if (!rc) {
+        st_text list = {0};
+        for (int i = 0; files[i + 1]; i++)
+            st_text_add(&list, "%s\n", files[i]);
+        snprintf(file, sizeof file, "%s/%s", dir, ST_EXPORT_MANIFEST);
+        rc = list.failed ? st_fail(ST_ERR_NOMEM, "out of memory") : st_text_write(file, list.s);
+        free(list.s);
+    }
+    if (rc && made_dir) {
+        for (int i = 0; files[i]; i++) {
+            snprintf(file, sizeof file, "%s/%s", dir, files[i]);
+            remove(file);
+        }
+        rmdir(dir);
+    }
     st_gpu_pyramid_destroy(&p);
     return rc;
+}
+
+int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir)
+{
+    return st_gpu_export_shader(g, m, surface, ST_ENGINE_GLSL, dir);
 }

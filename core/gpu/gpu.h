@@ -415,6 +415,17 @@ int st_frame_prepare(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyr
  * when missing. Errors: ST_ERR_IO, ST_ERR_LIMIT (no
  * atlas fits this GPU), ST_ERR_NOMEM, ST_ERR_UNSUPPORTED. */
 int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const char *dir);
+/* The engines an export writes for: GLSL 330 (st_gpu_export_glsl), or a
+ * Godot 3 project folder that opens and runs as it is: project.godot, a
+ * scene with the relief on its box, a camera at strata's default view and
+ * a light, the relief's spatial shader (made from the renderer's own
+ * source), and a script that loads the textures as float32 (from raw
+ * files: Godot 3's EXR loader rounds them to half floats). */
+typedef enum { ST_ENGINE_GLSL, ST_ENGINE_GODOT } st_engine;
+int st_gpu_export_shader(st_gpu *g, const st_map *m, st_surface surface, st_engine engine,
+                         const char *dir);
+/* The names of the files an export for `engine` may write, NULL last. */
+const char *const *st_gpu_export_files(st_engine engine);
 /* The names of the files st_gpu_export_glsl may write in DIR, NULL last.
  * It writes DIR/ST_EXPORT_MANIFEST too, the names it wrote, and never
  * replaces a file of those names that no export wrote (ST_ERR_IO). */

@@ -35,6 +35,18 @@ _Static_assert(ST_LEVELS <= ST_MAX_LEVELS && (1 << (ST_LEVELS - 1)) == ST_MAX_DI
 #define ST_DEFINE_ATLAS_ALL "#define ST_ATLAS_ALL 1\n"
 /* render.frag as a material on a mesh (mesh.vert): the engine export's */
 #define ST_DEFINE_MESH "#define ST_MESH 1\n"
+/* ... and in Godot's shading language, with godot.glsl after it */
+#define ST_DEFINE_GODOT "#define ST_GODOT 1\n"
+
+/* The uniforms of the engine export that belong to the map and the look,
+ * one per line: TYPE NAME VALUE... (a sampler's value is its unit and its
+ * file). engine.c */
+struct st_text;
+void st_engine_uniforms(struct st_text *t, const st_gpu_pyramid *p, const st_map *m, bool smooth);
+/* The Godot project's files into DIR, for pyramid p of map m (godot.c);
+ * their names, NULL last. */
+int st_godot_write(st_gpu_pyramid *p, const st_map *m, bool smooth, const char *dir);
+extern const char *const st_godot_files[];
 
 /* Units of a paged texture's pages after its first: level 0's and the map
  * copy's for the search (after the pyramid, the leaf, the normals and the

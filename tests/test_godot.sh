@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The Godot export in the real engine (Debian's godot3, Godot 3.2, under
+# Xvfb on llvmpipe): a project from a fresh `strata export --shader godot`
+# runs as it is; with strata shading on, its window equals `strata render`
+# of the same camera within 2 LSB on 99% of the relief's pixels, and a cube
+# through the relief occludes it exactly where it is nearer (judged against
+# strata's own search of each pixel's ray). The default scene, and a
+# sculpted one with a floating tube (an overhang) and a trench.
+set -u
+S=${1:?usage: test_godot.sh path/to/strata path/to/godot_check}
+CHECK=${2:?usage: test_godot.sh path/to/strata path/to/godot_check}
+HERE=$(cd "$(dirname "$0")" && pwd)
+T=$(mktemp -d /tmp/strata-godot-XXXXXX)
+pass=0
+failed=0
+check() { if eval "$1"; then pass=$((pass + 1)); else echo "FAIL: $1"; failed=$((failed + 1)); fi; }
+command -v godot3 >/dev/null || { echo "FAIL: godot3 is missing (scripts/setup.sh installs it)"; exit 1; }
+DISPLAY_NUM=$((200 + $$ % 500))
+Xvfb :$DISPLAY_NUM -screen 0 1024x768x24 -ac -nolisten tcp >/dev/null 2>&1 &
+XPID=$!
+trap 'kill $XPID 2>/dev/null; rm -rf "$T"' EXIT
+export DISPLAY=:$DISPLAY_NUM
+sleep 1
+cd "$T" || exit 2
+
+# runs the project in folder $1 with shot.tscn, writing $2; the rest of the
+# arguments are the environment it runs in
+shot() {
+    local dir=$1 out=$2
+    shift 2
+    cp "$HERE/godot/shot.gd" "$HERE/godot/shot.tscn" "$dir/"
+    env "$@" STRATA_SHOT="$T/$out" timeout 120 godot3 --path "$dir" --audio-driver Dummy \
+        res://shot.tscn >"$T/$out.log" 2>&1
+    ! grep -E "SHADER ERROR|SCRIPT ERROR|Parse Error" "$T/$out.log" && [[ -s "$T/$out" ]]
+}
+
+"$S" new --scene default --size 150x130 -o default.exr >/dev/null
+"$S" new --scene single --size 160x128 -o single.exr >/dev/null
+cat >edits.strokes <<'STROKES'
+stroke add radius=9 height=0.55 : 25,30 135,95
+stroke carve radius=6 height=0.2 : 90,8 70,120
+STROKES
+check '"$S" sculpt single.exr --script edits.strokes -o sculpted.exr >/dev/null'
+for map in default sculpted; do
+    check '"$S" export $map.exr --shader godot $map-godot >export.txt'
+    check 'grep -q "wrote a Godot 3 project" export.txt'
+    check '[[ -s $map-godot/project.godot && -s $map-godot/strata_relief.shader && -s $map-godot/strata_atlas.f32 ]]'
+    check '"$S" render $map.exr -o $map-want.png --size 512x384 >/dev/null'
+    # as the folder is: Godot's own lights, no error
+    check 'shot $map-godot $map-lit.png'
+    # strata shading: strata render's image
+    check 'shot $map-godot $map-strata.png STRATA_SHADING=1'
+    check '"$CHECK" near $map-strata.png $map-want.png 2'
+    # a cube through the middle of the relief, out of its top
+    box=$(awk 'BEGIN { print 0.3*150, 0.32*130, -2, 0.55*150, 0.6*130, 30 }')
+    check 'shot $map-godot $map-cube.png STRATA_SHADING=1 STRATA_CUBE="$box"'
+    check '"$CHECK" occlusion $map.exr $map-cube.png $box'
+done
+# the Godot folder's names: one export replaces another's, never a file of the user's
+check '"$S" export default.exr --shader godot default-godot >/dev/null'
+mkdir mine && echo "my notes" >mine/README.md
+check '! "$S" export default.exr --shader godot mine >/dev/null 2>err.txt'
+check 'grep -q "no export wrote it" err.txt && [[ $(cat mine/README.md) == "my notes" ]]'
+
+echo "$pass passed, $failed failed"
+[[ $failed -eq 0 ]]
