@@ -311,11 +311,12 @@ static float neighbourhood_mean(const float *snap, st_rect sr, int x, int y, int
     return n ? sum / (float)n : v;
 }
 
-/* What one dab needs to decide a texel's new value. */
+/* What one dab needs to decide a texel's new value. A volume brush's dab
+ * sweeps its shape from (ax, ay) to (cx, cy). */
 typedef struct dab {
     const st_brush *b;
     int layer;
-    float cx, cy, depth, noise_freq, noise_z;
+    float ax, ay, cx, cy, depth, noise_freq, noise_z;
     const float *snap; /* the texels of sr before the dab (smoothing) */
     st_rect sr;
 } dab;
@@ -329,6 +330,7 @@ static bool dab_texel(const dab *d, int x, int y, float t[4], int *closed)
     st_interval iv[4];
     int n = st_texel_blocks(t, iv);
     if (st_brush_is_volume(b->kind)) {
+        st_sweep_offset(b, d->ax, d->ay, d->cx, d->cy, (float)x + 0.5f, (float)y + 0.5f, &dx, &dy);
         float e = volume_extent(b, dx, dy, d->depth);
         if (e <= 0.0f)
             return false;
@@ -388,17 +390,65 @@ static bool dab_texel(const dab *d, int x, int y, float t[4], int *closed)
     return true;
 }
 
+void st_sweep_offset(const st_brush *b, float ax, float ay, float cx, float cy, float px, float py,
+                     float *dx, float *dy)
+{
+    float ux = cx - ax, uy = cy - ay, len2 = ux * ux + uy * uy, t = 1.0f;
+    if (len2 > 0.0f && b->shape == ST_SHAPE_BOX) {
+        /* the square slid along the segment: where on it the point is
+         * inside the square on both axes (the middle of that span), else
+         * the nearer end */
+        float lo = 0.0f, hi = 1.0f, r = b->radius;
+        float o[2] = {px - ax, py - ay}, u[2] = {ux, uy};
+        for (int k = 0; k < 2; k++) {
+            if (u[k] == 0.0f) {
+                if (fabsf(o[k]) >= r)
+                    lo = 1.0f, hi = 0.0f;
+                continue;
+            }
+            float t0 = (o[k] - r) / u[k], t1 = (o[k] + r) / u[k];
+            lo = fmaxf(lo, fminf(t0, t1));
+            hi = fminf(hi, fmaxf(t0, t1));
+        }
+        t = lo <= hi                                          ? 0.5f * (lo + hi)
+            : ((px - ax) * ux + (py - ay) * uy) / len2 > 0.5f ? 1.0f
+                                                              : 0.0f;
+    } else if (len2 > 0.0f) { /* the nearest point of the segment */
+        t = ((px - ax) * ux + (py - ay) * uy) / len2;
+        t = t < 0.0f ? 0.0f : t > 1.0f ? 1.0f : t;
+    }
+    *dx = px - (ax + t * ux);
+    *dy = py - (ay + t * uy);
+}
+
 int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, unsigned seed,
                  int (*before)(void *user, st_rect r, int ch), void *user, st_dab_result *out)
 {
+    return st_brush_sweep(m, b, layer, cx, cy, cx, cy, seed, before, user, out);
+}
+
+int st_brush_sweep(st_map *m, const st_brush *b, int layer, float ax, float ay, float cx, float cy,
+                   unsigned seed, int (*before)(void *user, st_rect r, int ch), void *user,
+                   st_dab_result *out)
+{
     memset(out, 0, sizeof *out);
     float r = b->radius;
-    st_rect rect = st_rect_clip((st_rect){(int)floorf(cx - r), (int)floorf(cy - r),
-                                          (int)ceilf(cx + r) + 1, (int)ceilf(cy + r) + 1},
+    if (!st_brush_is_volume(b->kind))
+        ax = cx, ay = cy; /* a surface brush's dab is where it is */
+    st_rect rect = st_rect_clip((st_rect){(int)floorf(fminf(ax, cx) - r),
+                                          (int)floorf(fminf(ay, cy) - r),
+                                          (int)ceilf(fmaxf(ax, cx) + r) + 1,
+                                          (int)ceilf(fmaxf(ay, cy) + r) + 1},
                                 m->w, m->h);
     if (st_rect_empty(rect))
         return ST_OK;
-    dab d = {.b = b, .layer = layer, .cx = cx, .cy = cy, .depth = m->depth,
+    dab d = {.b = b,
+             .layer = layer,
+             .ax = ax,
+             .ay = ay,
+             .cx = cx,
+             .cy = cy,
+             .depth = m->depth,
              .noise_freq = 1.0f / fmaxf(2.0f, r * 0.35f),
              .noise_z = (float)(seed % 4096u) * 0.618f,
              .sr = st_rect_grow(rect, 1, m->w, m->h)};

@@ -118,4 +118,21 @@ typedef struct st_dab_result {
 int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, unsigned seed,
                  int (*before)(void *user, st_rect r, int ch), void *user, st_dab_result *out);
 
+/* A dab of a volume brush (add, carve) that sweeps its shape along the
+ * segment from (ax, ay) to (cx, cy): the sphere becomes the capsule between
+ * the two centres (at the brush's height), the box the square slid along
+ * it. A stroke sweeps each dab from the one before, so that it adds or
+ * carves the union of those capsules: a tube with a smooth underside, not
+ * a row of spheres. A surface brush's sweep is its dab at (cx, cy). The
+ * rest as st_brush_dab, which is the sweep from (cx, cy) to itself. */
+int st_brush_sweep(st_map *m, const st_brush *b, int layer, float ax, float ay, float cx, float cy,
+                   unsigned seed, int (*before)(void *user, st_rect r, int ch), void *user,
+                   st_dab_result *out);
+/* The offset (dx, dy) of point (px, py) from the place on the sweep from
+ * (ax, ay) to (cx, cy) that decides its extent: the segment's nearest point
+ * for a sphere; for a box, the middle of the stretch of centres whose
+ * square holds the point (or the nearer end, where none does). */
+void st_sweep_offset(const st_brush *b, float ax, float ay, float cx, float cy, float px, float py,
+                     float *dx, float *dy);
+
 #endif

@@ -28,6 +28,8 @@ struct st_doc {
     int unheard[ST_PYR_KINDS]; /* highest changed level the listener has not taken */
     /* stroke in progress */
     bool in_stroke;
+    bool swept;           /* the stroke has placed a dab: the next sweeps from it */
+    float last_x, last_y; /* where that dab was */
     int stroke_rc; /* the first error of the stroke in progress */
     int step_rc;   /* why the last undo or redo was refused, or ST_OK */
     st_brush brush;
@@ -454,6 +456,7 @@ int st_doc_stroke_begin(st_doc *d, const st_brush *b, int layer)
     st_stroke_path_begin(&d->path, st_brush_spacing_texels(b));
     st_history_begin(d->hist);
     d->in_stroke = true;
+    d->swept = false;
     d->stroke_rc = ST_OK;
     d->stats.strokes++;
     return ST_OK;
@@ -477,8 +480,13 @@ static void place_dab(void *user, float x, float y)
     if (d->stroke_rc)
         return; /* the stroke is refused already: no more dabs */
     st_dab_result res;
-    d->stroke_rc = st_brush_dab(d->map, &d->brush, d->layer, x, y, (unsigned)d->stats.dabs,
-                                save_before, d, &res);
+    /* a volume brush sweeps its shape from the stroke's last dab */
+    float ax = d->swept ? d->last_x : x, ay = d->swept ? d->last_y : y;
+    d->stroke_rc = st_brush_sweep(d->map, &d->brush, d->layer, ax, ay, x, y,
+                                  (unsigned)d->stats.dabs, save_before, d, &res);
+    d->swept = true;
+    d->last_x = x;
+    d->last_y = y;
     point_level0(d); /* a dab that widened the map moved its texels */
     d->stats.dabs++;
     d->stats.gaps_closed += res.gaps_closed;

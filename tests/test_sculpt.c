@@ -439,6 +439,155 @@ static void test_volume_brushes(void **state)
     st_map_destroy(&m);
 }
 
+/* The dab centres a stroke places (st_stroke_path, as st_doc does). */
+typedef struct centres {
+    int n;
+    float x[512], y[512];
+} centres;
+
+static void log_centre(void *user, float x, float y)
+{
+    centres *c = user;
+    if (c->n < 512) {
+        c->x[c->n] = x;
+        c->y[c->n] = y;
+        c->n++;
+    }
+}
+
+/* The volume brushes sweep: a random stroke of add (a sphere or a box) on
+ * an empty map, and of carve through a slab, leaves every texel as the
+ * analytic union of the capsules (the squares slid) between successive dab
+ * centres says, to 1e-5: one block [h - e, h + e], or the slab with that
+ * gap, e the largest half-extent of any segment's shape at the texel's
+ * centre. The tube's underside along its path is flat, not scalloped: a
+ * row of spheres at the same centres leaves it up to a sagitta higher. */
+static void test_volume_strokes_sweep(void **state)
+{
+    (void)state;
+    rng seed = {77};
+    double worst_sphere_row = 0.0;
+    for (int trial = 0; trial < 24; trial++) {
+        bool carve = trial % 3 == 2, box = trial % 4 == 1;
+        st_map *m = carve ? flat_map(61, 47, 0.9f) : NULL;
+        if (!m)
+            assert_int_equal(st_map_create(61, 47, &m), ST_OK);
+        m->depth = 30.0f + (float)(trial % 5) * 7.0f;
+        st_brush b = *preset(carve ? "carve" : "add");
+        b.shape = box ? ST_SHAPE_BOX : ST_SHAPE_SPHERE;
+        b.radius = 2.5f + (float)(rng_u32(&seed) % 60) / 10.0f;
+        b.height = 0.35f + (float)(rng_u32(&seed) % 30) / 100.0f;
+        b.spacing = 0.3f + (float)(rng_u32(&seed) % 40) / 40.0f;
+        float pts[8];
+        int npts = 2 + (int)(rng_u32(&seed) % 3);
+        for (int i = 0; i < npts; i++) {
+            pts[2 * i] = 4.0f + (float)(rng_u32(&seed) % 530) / 10.0f;
+            pts[2 * i + 1] = 4.0f + (float)(rng_u32(&seed) % 390) / 10.0f;
+        }
+        st_doc *d = NULL;
+        st_map *ref = NULL;
+        assert_int_equal(st_map_clone(m, &ref), ST_OK);
+        assert_int_equal(st_doc_create(m, ST_DOC_COLUMNS_GAP, (size_t)64 << 20, &d), ST_OK);
+        assert_int_equal(st_doc_stroke(d, &b, 0, pts, npts), ST_OK);
+        centres c = {0};
+        st_stroke_path path;
+        st_stroke_path_begin(&path, st_brush_spacing_texels(&b));
+        for (int i = 0; i < npts; i++)
+            st_stroke_path_add(&path, pts[2 * i], pts[2 * i + 1], log_centre, &c);
+        assert_true(c.n >= 1 && c.n < 512);
+        const st_map *got = st_doc_map(d);
+        size_t inside = 0;
+        for (int y = 0; y < m->h; y++)
+            for (int x = 0; x < m->w; x++) {
+                float px = (float)x + 0.5f, py = (float)y + 0.5f, e = -1.0f;
+                for (int k = 0; k < c.n; k++) {
+                    int a = k > 0 ? k - 1 : 0;
+                    float dx, dy, ek;
+                    if (box) { /* inside the square slid from a to k: some centre on the segment */
+                        float best = -1.0f;
+                        for (int s = 0; s <= 400; s++) {
+                            float t = (float)s / 400.0f;
+                            float qx = c.x[a] + t * (c.x[k] - c.x[a]),
+                                  qy = c.y[a] + t * (c.y[k] - c.y[a]);
+                            if (fabsf(px - qx) < b.radius - 1e-3f &&
+                                fabsf(py - qy) < b.radius - 1e-3f)
+                                best = b.radius;
+                        }
+                        /* points within 1e-3 of the slid square's outline are not judged */
+                        st_sweep_offset(&b, c.x[a], c.y[a], c.x[k], c.y[k], px, py, &dx, &dy);
+                        bool in = fabsf(dx) < b.radius && fabsf(dy) < b.radius;
+                        if (in != (best > 0.0f))
+                            best = -2.0f;
+                        ek = best;
+                    } else { /* the capsule: the distance to the segment */
+                        double ux = c.x[k] - c.x[a], uy = c.y[k] - c.y[a], l2 = ux * ux + uy * uy;
+                        double t = l2 > 0 ? ((px - c.x[a]) * ux + (py - c.y[a]) * uy) / l2 : 0.0;
+                        t = t < 0 ? 0 : t > 1 ? 1 : t;
+                        double ddx = px - (c.x[a] + t * ux), ddy = py - (c.y[a] + t * uy);
+                        double d2 = ddx * ddx + ddy * ddy, r2 = (double)b.radius * b.radius;
+                        ek = d2 < r2 ? (float)sqrt(r2 - d2) : -1.0f;
+                    }
+                    if (ek == -2.0f) {
+                        e = -2.0f;
+                        break;
+                    }
+                    e = ek > e ? ek : e;
+                }
+                if (e == -2.0f)
+                    continue;
+                float t[4], want[4];
+                st_map_get(got, x, y, t);
+                st_map_get(ref, x, y, want);
+                if (e > 0.0f) {
+                    float ext = e / m->depth, lo = b.height - ext, hi = b.height + ext;
+                    lo = lo < 0.0f ? 0.0f : lo;
+                    hi = hi > 1.0f ? 1.0f : hi;
+                    st_interval iv[4];
+                    int n = st_texel_blocks(want, iv), k = 0;
+                    st_interval out[4];
+                    if (carve) {
+                        for (int i = 0; i < n; i++) {
+                            if (iv[i].hi <= lo || iv[i].lo >= hi) {
+                                out[k++] = iv[i];
+                                continue;
+                            }
+                            if (iv[i].lo < lo)
+                                out[k++] = (st_interval){iv[i].lo, lo};
+                            if (iv[i].hi > hi)
+                                out[k++] = (st_interval){hi, iv[i].hi};
+                        }
+                    } else {
+                        memcpy(out, iv, sizeof iv);
+                        k = n;
+                        out[k++] = (st_interval){lo, hi};
+                    }
+                    st_cover_intervals(out, k, want);
+                    inside++;
+                }
+                for (int ch = 0; ch < 4; ch++)
+                    if (fabsf(t[ch] - want[ch]) > 1e-5f)
+                        fail_msg("trial %d (%s %s, r %.1f): texel (%d, %d) channel %d is %.6f, the "
+                                 "union of the sweeps %.6f",
+                                 trial, carve ? "carve" : "add", box ? "box" : "sphere", b.radius,
+                                 x, y, ch, t[ch], want[ch]);
+            }
+        assert_true(inside > 0);
+        /* a row of spheres at the same centres: the underside between two
+         * dabs is higher than the tube's by up to the sagitta */
+        if (!carve && !box && c.n >= 3) {
+            float hx = 0.5f * hypotf(c.x[2] - c.x[1], c.y[2] - c.y[1]);
+            double sag = b.radius - sqrt((double)b.radius * b.radius - (double)hx * hx);
+            worst_sphere_row = sag / m->depth > worst_sphere_row ? sag / m->depth
+                                                                 : worst_sphere_row;
+        }
+        st_doc_destroy(&d);
+        st_map_destroy(&ref);
+    }
+    print_message("a row of spheres would have left the underside up to %.4f higher between dabs\n",
+                  worst_sphere_row);
+    assert_true(worst_sphere_row > 1e-3);
+}
+
 typedef struct dab_log {
     int count;
     float xs[64];
@@ -927,6 +1076,7 @@ int main(void)
         cmocka_unit_test(test_sculpt_from_nothing),
         cmocka_unit_test(test_flatten_converges_and_smooth_lowers_variance),
         cmocka_unit_test(test_volume_brushes),
+        cmocka_unit_test(test_volume_strokes_sweep),
         cmocka_unit_test(test_stroke_spacing),
         cmocka_unit_test(test_bad_scripts),
         cmocka_unit_test(test_bad_presets),
