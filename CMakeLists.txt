@@ -122,6 +122,7 @@ add_library(strata_gpu STATIC
   core/gpu/render.c
   core/gpu/engine.c
   core/gpu/godot.c
+  core/gpu/godot_shader.c
   core/gpu/frame.c
   core/gpu/normals_gpu.c
   core/gpu/gpu_doc.c

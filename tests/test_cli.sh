@@ -604,13 +604,26 @@ errhas "engu/README.md' is there and no export wrote it"
 check '[[ $(cat engu/README.md) == "my notes" && ! -e engu/strata_atlas.exr && ! -e engu-h.exr ]]'
 ok "$S" export doc.exr --shader glsl eng --surface columns
 ok "$S" export doc.exr --shader glsl eng
-check 'grep -qx "README.md" eng/strata_export.list'
+check 'grep -q "^README.md [0-9a-f]\{16\}$" eng/strata_export.list'
 bad "$S" export doc.exr --shader hlsl eng
 errhas "unknown kind 'hlsl' .expected glsl or godot."
 # the Godot project: its files, and none of another output's over them
 ok "$S" export doc.exr --shader godot engg
 has 'wrote a Godot 3 project of the smooth relief to engg/'
-check '[[ -s engg/project.godot && -s engg/strata_relief.tscn && -s engg/strata_relief.gd && -s engg/strata_relief.shader && -s engg/strata_atlas.f32 && -s engg/strata_leaf.f32 ]]'
+check '[[ -s engg/project.godot && -s engg/strata_relief.tscn && -s engg/strata_relief.gd && -s engg/strata_view.tscn && -s engg/strata_view.gd && -s engg/strata_relief.shader && -s engg/strata_atlas.f32 && -s engg/strata_leaf.f32 ]]'
+# a GLSL export into the same folder leaves the Godot files the exports' own
+ok "$S" export doc.exr --shader glsl engg
+ok "$S" export doc.exr --shader godot engg
+# a file the user changed since an export wrote it is never replaced; a
+# project.godot there stays as it is
+echo "# mine" >>engg/strata_view.tscn
+echo "; mine" >>engg/project.godot
+bad "$S" export doc.exr --shader godot engg
+errhas "engg/strata_view.tscn' has changed since an export wrote it"
+check 'grep -q "^# mine" engg/strata_view.tscn'
+head -n -1 engg/strata_view.tscn >engg/v && mv engg/v engg/strata_view.tscn
+ok "$S" export doc.exr --shader godot engg
+check 'grep -q "^; mine" engg/project.godot'
 check 'grep -q "^shader_type spatial;" engg/strata_relief.shader && ! grep -q "^#" engg/strata_relief.shader'
 bad "$S" export doc.exr --shader godot engg --height engg/strata_atlas.f32
 errhas "is a file --shader writes"

@@ -56,6 +56,39 @@ for map in default sculpted; do
     check 'shot $map-godot $map-cube.png STRATA_SHADING=1 STRATA_CUBE="$box"'
     check '"$CHECK" occlusion $map.exr $map-cube.png $box'
 done
+# into a project of one's own: the relief's four files (and the view's
+# script) in a folder of it, instanced in a scene of its own with a camera
+# placed by strata_view.gd: the textures load from that folder, and the
+# image is strata's again
+mkdir -p game/relief
+printf 'config_version=4\n\n[application]\nrun/main_scene="res://main.tscn"\n\n[display]\nwindow/size/width=512\nwindow/size/height=384\n' >game/project.godot
+for f in strata_relief.tscn strata_relief.gd strata_relief.shader strata_atlas.f32 strata_leaf.f32 strata_view.gd; do
+    cp default-godot/$f game/relief/
+done
+cat >game/main.tscn <<'SCENE'
+[gd_scene load_steps=4 format=2]
+
+[ext_resource path="res://shot.gd" type="Script" id=1]
+[ext_resource path="res://relief/strata_relief.tscn" type="PackedScene" id=2]
+[ext_resource path="res://relief/strata_view.gd" type="Script" id=3]
+
+[node name="Shot" type="Node"]
+script = ExtResource( 1 )
+
+[node name="Strata" type="Spatial" parent="."]
+script = ExtResource( 3 )
+
+[node name="Relief" parent="Strata" instance=ExtResource( 2 )]
+
+[node name="Camera" type="Camera" parent="Strata"]
+fov = 45.0
+near = 0.1
+far = 100.0
+SCENE
+cp "$HERE/godot/shot.gd" game/
+check 'env STRATA_SHADING=1 STRATA_SHOT="$T/game.png" timeout 120 godot3 --path game --audio-driver Dummy >game.log 2>&1; ! grep -E "SHADER ERROR|SCRIPT ERROR" game.log'
+check '"$CHECK" near game.png default-want.png 2'
+
 # the Godot folder's names: one export replaces another's, never a file of the user's
 check '"$S" export default.exr --shader godot default-godot >/dev/null'
 mkdir mine && echo "my notes" >mine/README.md

@@ -13,6 +13,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -153,28 +154,34 @@ static void readme(st_text *t, const st_gpu_pyramid *p, const st_map *m, bool sm
                 "Draw any closed mesh that encloses the box [0, W] x [0, H] x [0, u_depth] of map "
                 "space: the box\nitself by default. Attribute 0 (`a_pos`, vec3) is the vertex in "
                 "map space. To draw the map's own\nbox, set `u_box` to 1 and draw 36 vertices "
-                "(`glDrawArrays(GL_TRIANGLES, 0, 36)`) with no attribute\narray: the vertex "
-                "shader makes them, counter-clockwise seen from outside in map space's x, y,\nz. "
-                "Uniforms of the frame:\n\n"
+                "(`glDrawArrays(GL_TRIANGLES, 0, 36)`) with no attribute\narray (a core profile "
+                "still needs a vertex array object bound): the vertex shader makes them,\n"
+                "counter-clockwise seen from outside in map space's x, y, z. Uniforms of the "
+                "frame:\n\n"
                 "- `u_model`, `u_view_matrix`, `u_projection` (mat4, column-major as GL takes "
                 "them): map space to\n  world, world to view, view to clip. The eye is the "
                 "centre of the projection, so perspective and\n  orthographic projections both "
-                "work;\n"
+                "work. (`u_view` is not the view matrix: it picks the debug view,\n  below.) "
+                "Map space has z up and y down the rows; into a y-up world with the box centred "
+                "on\n  the origin, a texel a unit, u_model is the columns (1, 0, 0, 0), (0, 0, 1, "
+                "0), (0, 1, 0, 0),\n  (-W/2, -u_depth/2, -H/2, 1), times the object's own "
+                "transform on the left (this mirrors: see\n  the culling below);\n"
                 "- `u_res`: the viewport's width and height in pixels (the floor's grid fades "
                 "with a pixel's\n  footprint);\n"
-                "- `u_light`: the unit vector toward the light, in map space;\n"
+                "- `u_light`: the unit vector toward the light, in map space: a world direction L "
+                "is\n  normalize(mat3(inverse(u_model)) * L);\n"
                 "- `u_box`: 1 draws the map's box from the vertex index, 0 reads `a_pos`;\n"
                 "- `u_floor`: 1 draws the floor (h = 0 where no block is) as strata does, 0 "
                 "discards it.\n\n"
                 "Each fragment's ray is the eye's ray through it, from where it enters the box: "
                 "at the fragment on\nthe faces toward the eye, at the eye itself when the eye is "
-                "inside the volume. Any face of the\nmesh gives the same ray, so both sides may "
-                "be drawn; drawing one side only halves the cost. With\nthe eye inside the "
-                "volume only the faces away from it are there: cull the faces toward the eye\n"
-                "(`glCullFace(GL_FRONT)` with the box's winding, when u_projection * "
-                "u_view_matrix * u_model does\nnot mirror; `GL_BACK` when it does, as the mirror "
-                "in y into a right-handed world does, and as\nthe full-screen pass's camera below "
-                "does in map space, which is left-handed), or cull nothing.\n\n"
+                "inside the volume. Culling: the\nsimplest right choice is to cull nothing, since "
+                "every face gives the same ray and depth. To halve\nthe cost, draw only the faces "
+                "away from the eye, which also works with the eye inside the volume:\n"
+                "`glCullFace(GL_FRONT)` where the 3x3 part of u_view_matrix * u_model has a "
+                "positive determinant\n(it keeps the box's winding), `glCullFace(GL_BACK)` where "
+                "it is negative (it mirrors, as the map\nspace into a y-up world above does, and "
+                "the full-screen pass's camera below).\n\n"
                 "State: depth test on (`GL_LESS` or `GL_LEQUAL`), depth writes on, no blending. "
                 "The shader writes\n`gl_FragDepth` (the hit's depth for `gl_DepthRange`), so the "
                 "relief and the rest of the scene meet\nby the depth test, and discards a ray "
@@ -183,6 +190,10 @@ static void readme(st_text *t, const st_gpu_pyramid *p, const st_map *m, bool sm
                 "encoded for sRGB display: draw into a plain (not sRGB) target, or with\n"
                 "GL_FRAMEBUFFER_SRGB disabled. Its alpha is 1 on the relief and 0.5 on the "
                 "floor.\n\n"
+                "The colour is strata's own shading: its light, its shadow ray and its sky. For "
+                "an engine's own\nlighting, `material()` in the fragment shader also returns "
+                "the hit's normal and albedo (map\nspace, linear) to write into the engine's "
+                "buffers instead; `strata export --shader godot` does so\nfor Godot.\n\n"
                 "## The full-screen pass\n\n"
                 "Uniforms of the frame:\n\n"
                 "- `u_size` (vertex shader) and `u_res`: the viewport's width and height in "
@@ -240,40 +251,137 @@ const char *const *st_gpu_export_files(st_engine engine)
     return engine == ST_ENGINE_GODOT ? st_godot_files : st_gpu_export_glsl_files;
 }
 
-/* Whether DIR/name was written by an export before: DIR's manifest (the
- * files an export wrote, a line each) names it. */
-static bool exported_before(const char *dir, const char *name)
+/* DIR's manifest: the files the exports wrote there, a line each, NAME and,
+ * for a text file (one a user may edit), the FNV-1a hash of what was
+ * written. Godot's project.godot is never replaced once there (Godot's
+ * editor rewrites it), so it is neither checked nor hashed. */
+enum { MAX_OWNED = 32 };
+
+typedef struct owned {
+    char name[64];
+    bool hashed;
+    uint64_t hash;
+} owned;
+
+static bool kept(const char *name) { return !strcmp(name, "project.godot"); }
+
+static bool text_file(const char *name)
+{
+    const char *dot = strrchr(name, '.');
+    return !kept(name) && !(dot && (!strcmp(dot, ".exr") || !strcmp(dot, ".f32")));
+}
+
+/* The FNV-1a hash of a file's bytes; false when it cannot be read. */
+static bool file_hash(const char *path, uint64_t *out)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return false;
+    uint64_t h = 14695981039346656037ull;
+    unsigned char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+        for (size_t i = 0; i < n; i++)
+            h = (h ^ buf[i]) * 1099511628211ull;
+    bool ok = !ferror(f);
+    fclose(f);
+    *out = h;
+    return ok;
+}
+
+static int read_owned(const char *dir, owned *o)
 {
     char path[4200], line[256];
     snprintf(path, sizeof path, "%s/%s", dir, ST_EXPORT_MANIFEST);
     FILE *f = fopen(path, "r");
-    if (!f)
-        return false;
-    bool found = false;
-    while (!found && fgets(line, sizeof line, f)) {
-        line[strcspn(line, "\n")] = '\0';
-        found = !strcmp(line, name);
+    int n = 0;
+    while (f && n < MAX_OWNED && fgets(line, sizeof line, f)) {
+        char hash[32] = "";
+        if (sscanf(line, "%63s %31s", o[n].name, hash) < 1)
+            continue;
+        o[n].hashed = hash[0] != '\0';
+        o[n].hash = o[n].hashed ? strtoull(hash, NULL, 16) : 0;
+        n++;
     }
-    fclose(f);
-    return found;
+    if (f)
+        fclose(f);
+    return n;
+}
+
+static const owned *owner(const owned *o, int n, const char *name)
+{
+    for (int i = 0; i < n; i++)
+        if (!strcmp(o[i].name, name))
+            return &o[i];
+    return NULL;
 }
 
 /* Refuses a folder that holds a file of an export's name that no export
- * wrote (a README.md of the user's, say): nothing of it is replaced. */
+ * wrote (a README.md of the user's, say), or one an export wrote and the
+ * user has changed since: nothing of it is replaced. */
 static int dir_free_for_export(const char *dir, const char *const *files)
 {
+    owned o[MAX_OWNED];
+    int n = read_owned(dir, o);
     for (int i = 0; files[i]; i++) {
         const char *name = files[i];
         char path[4200];
         struct stat sb;
         snprintf(path, sizeof path, "%s/%s", dir, name);
-        if (strcmp(name, ST_EXPORT_MANIFEST) && stat(path, &sb) == 0 && !exported_before(dir, name))
+        if (!strcmp(name, ST_EXPORT_MANIFEST) || kept(name) || stat(path, &sb) != 0)
+            continue;
+        const owned *w = owner(o, n, name);
+        uint64_t h;
+        if (!w)
             return st_fail(ST_ERR_IO,
                            "'%s' is there and no export wrote it: export into "
                            "another folder, or move it",
                            path);
+        if (w->hashed && text_file(name) && (!file_hash(path, &h) || h != w->hash))
+            return st_fail(ST_ERR_IO,
+                           "'%s' has changed since an export wrote it: export into "
+                           "another folder, or move it",
+                           path);
     }
     return ST_OK;
+}
+
+/* The manifest after an export of `files`: what the exports before wrote
+ * and this one did not (another engine's files), then this one's names
+ * that are there, text files with their hashes. */
+static int write_owned(const char *dir, const char *const *files)
+{
+    owned o[MAX_OWNED];
+    int n = read_owned(dir, o);
+    st_text list = {0};
+    for (int i = 0; i < n; i++) {
+        bool ours = false;
+        for (int k = 0; files[k]; k++)
+            ours |= !strcmp(files[k], o[i].name);
+        if (ours || !strcmp(o[i].name, ST_EXPORT_MANIFEST))
+            continue;
+        if (o[i].hashed)
+            st_text_add(&list, "%s %016llx\n", o[i].name, (unsigned long long)o[i].hash);
+        else
+            st_text_add(&list, "%s\n", o[i].name);
+    }
+    for (int k = 0; files[k]; k++) {
+        char path[4200];
+        struct stat sb;
+        uint64_t h;
+        snprintf(path, sizeof path, "%s/%s", dir, files[k]);
+        if (!strcmp(files[k], ST_EXPORT_MANIFEST) || stat(path, &sb) != 0)
+            continue;
+        if (text_file(files[k]) && file_hash(path, &h))
+            st_text_add(&list, "%s %016llx\n", files[k], (unsigned long long)h);
+        else
+            st_text_add(&list, "%s\n", files[k]);
+    }
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", dir, ST_EXPORT_MANIFEST);
+    int rc = list.failed ? st_fail(ST_ERR_NOMEM, "out of memory") : st_text_write(path, list.s);
+    free(list.s);
+    return rc;
 }
 
 /* The GLSL export's files, into DIR: the textures as float32 EXR, the
@@ -368,14 +476,8 @@ int st_gpu_export_shader(st_gpu *g, const st_map *m, st_surface surface, st_engi
                                        : write_glsl(p, m, smooth, dir);
     /* the names the exports own here, so that the next may replace them
      * (the leaf's texture too, which a columns export leaves as it was) */
-    if (!rc) {
-        st_text list = {0};
-        for (int i = 0; files[i + 1]; i++)
-            st_text_add(&list, "%s\n", files[i]);
-        snprintf(file, sizeof file, "%s/%s", dir, ST_EXPORT_MANIFEST);
-        rc = list.failed ? st_fail(ST_ERR_NOMEM, "out of memory") : st_text_write(file, list.s);
-        free(list.s);
-    }
+    if (!rc)
+        rc = write_owned(dir, files);
     if (rc && made_dir) {
         for (int i = 0; files[i]; i++) {
             snprintf(file, sizeof file, "%s/%s", dir, files[i]);

@@ -46,6 +46,9 @@ void st_engine_uniforms(struct st_text *t, const st_gpu_pyramid *p, const st_map
 /* The Godot project's files into DIR, for pyramid p of map m (godot.c);
  * their names, NULL last. */
 int st_godot_write(st_gpu_pyramid *p, const st_map *m, bool smooth, const char *dir);
+/* The relief's spatial shader for pyramid p of map m, in Godot 3's shading
+ * language (godot_shader.c). Errors: ST_ERR_FORMAT, ST_ERR_NOMEM. */
+int st_godot_shader(st_gpu_pyramid *p, const st_map *m, bool smooth, struct st_text *out);
 extern const char *const st_godot_files[];
 
 /* Units of a paged texture's pages after its first: level 0's and the map

@@ -1,4 +1,4 @@
-# test_godot.sh's window on an exported strata project: strata_relief.tscn
+# test_godot.sh's window on an exported strata project: strata_view.tscn
 # with the material's switch set, a magenta cube through the relief where
 # $STRATA_CUBE gives one (x0 y0 z0 x1 y1 z1 in map space, heights scaled by
 # the depth), and a screenshot into $STRATA_SHOT after a few frames.
@@ -7,7 +7,7 @@ extends Node
 var frames = 0
 
 func _ready():
-	var relief = $Strata/Relief
+	var relief = $Strata/Relief/Box
 	relief.get_surface_material(0).set_shader_param("u_strata_shading", OS.get_environment("STRATA_SHADING") == "1")
 	var box = OS.get_environment("STRATA_CUBE").split(" ", false)
 	if box.size() == 6:
