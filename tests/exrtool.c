@@ -10,6 +10,7 @@
  *   exrtool pngisolated PNG    the pixels unlike all 8 neighbours (some channel
  *                              of R, G, B more than 24 of 255 apart from each)
  *                              among those with 8, and how many those are
+ *                              ($EXRTOOL_LIST: each one on stderr)
  *   exrtool random OUT W H SEED a random canonical map (testutil's random_map)
  *   exrtool metres OUT W H LO HI a DEM in [LO, HI] units: an EXR, or a
  *                              float32 GeoTIFF with tags when OUT ends .tif
@@ -185,6 +186,9 @@ static int isolated(const char *path)
                         apart |= fabsf(p[c] - q[c]) > 24.5f / 255.0f;
                     alone = apart;
                 }
+            if (alone && getenv("EXRTOOL_LIST"))
+                fprintf(stderr, "isolated %d %d: %.0f %.0f %.0f\n", x, y, p[0] * 255.0f,
+                        p[rgb - 1 > 0 ? 1 : 0] * 255.0f, p[rgb - 1] * 255.0f);
             count += alone;
             all++;
         }

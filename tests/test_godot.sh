@@ -5,7 +5,9 @@
 # of the same camera within 2 LSB on 99% of the relief's pixels, and a cube
 # through the relief occludes it exactly where it is nearer (judged against
 # strata's own search of each pixel's ray). The default scene, and a
-# sculpted one with a floating tube (an overhang) and a trench.
+# sculpted one with a floating tube (an overhang) and a trench, also seen
+# from inside the volume under the tube; and the relief instanced from a
+# folder of another project.
 set -u
 S=${1:?usage: test_godot.sh path/to/strata path/to/godot_check}
 CHECK=${2:?usage: test_godot.sh path/to/strata path/to/godot_check}
@@ -56,6 +58,12 @@ for map in default sculpted; do
     check 'shot $map-godot $map-cube.png STRATA_SHADING=1 STRATA_CUBE="$box"'
     check '"$CHECK" occlusion $map.exr $map-cube.png $box'
 done
+# first person: the eye inside the volume, under the sculpted tube (the
+# material draws the box's far faces, and the rays start at the eye)
+check '"$S" render sculpted.exr -o inside-want.png --size 512x384 --camera 120,3,0.15 --look-at 80,62,0.45 >/dev/null'
+check 'shot sculpted-godot inside.png STRATA_SHADING=1 STRATA_CAMERA="120 3 0.15 80 62 0.45"'
+check '"$CHECK" near inside.png inside-want.png 2'
+
 # into a project of one's own: the relief's four files (and the view's
 # script) in a folder of it, instanced in a scene of its own with a camera
 # placed by strata_view.gd: the textures load from that folder, and the
