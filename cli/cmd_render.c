@@ -32,17 +32,6 @@ bad:
     return st_fail(ST_ERR_ARG, "%s: '%s' is not AZ,EL with 0 < EL <= 90 degrees", opt, v);
 }
 
-/* Element i (from 1) of the Halton sequence of base b, in [0,1). */
-static float halton(int i, int b)
-{
-    float f = 1.0f, r = 0.0f;
-    for (; i > 0; i /= b) {
-        f /= (float)b;
-        r += f * (float)(i % b);
-    }
-    return r;
-}
-
 /* The renderer's colour encoding, both ways: render.frag's finish() writes
  * pow(linear, 1 / 2.2). */
 #define RENDER_GAMMA 2.2f
@@ -86,8 +75,8 @@ static int render_samples(st_gpu *g, const st_map *m, st_gpu_pyramid *p, st_gpu_
     int rc = ST_OK;
     *ms = 0.0;
     for (int s = 0; s < n && !rc; s++) {
-        rp.jitter[0] = halton(s + 1, 2) - 0.5f;
-        rp.jitter[1] = halton(s + 1, 3) - 0.5f;
+        rp.jitter[0] = st_halton(s + 1, 2) - 0.5f;
+        rp.jitter[1] = st_halton(s + 1, 3) - 0.5f;
         double one = 0.0;
         rc = st_gpu_render(g, m, p, paper, &rp, px, &one);
         *ms += one;

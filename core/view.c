@@ -132,6 +132,16 @@ void st_camera_basis(const st_map *m, const st_render_params *rp, float cam[3], 
     cross3(fwd, right, up);
 }
 
+float st_halton(int i, int b)
+{
+    float f = 1.0f, r = 0.0f;
+    for (; i > 0; i /= b) {
+        f /= (float)b;
+        r += f * (float)(i % b);
+    }
+    return r;
+}
+
 void st_camera_ray(const st_map *m, const st_render_params *rp, float px, float py, float ro[3],
                    float rd[3])
 {

@@ -46,6 +46,10 @@ typedef struct st_render_params {
     float jitter[2];
 } st_render_params;
 
+/* Element i (from 1) of the Halton sequence of base b, in [0,1): where in
+ * its pixel sample i of a still view goes (bases 2 and 3, less a half). */
+float st_halton(int i, int b);
+
 /* Half the camera's vertical field of view, in degrees: the one place it
  * is written down (the view is 45 degrees high). */
 #define ST_CAMERA_HALF_FOV_DEG 22.5f

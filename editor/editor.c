@@ -292,7 +292,7 @@ static void title(editor *e)
 static int draw_view(editor *e, loop *L)
 {
     int vw = L->fw - PANEL_W, vh = L->fh;
-    L->fi = (st_frame_info){.complete = true};
+    L->fi = (st_frame_info){.complete = true, .settled = true};
     if (vw <= 8 || vh <= 8)
         return ST_OK;
     st_render_params rp = e->rp;
@@ -313,6 +313,10 @@ static int draw_view(editor *e, loop *L)
         return ST_OK;
     double budget_ms = e->shown || !e->previewed ? 12.0 : 1e9;
     int rc = st_frame_update(e->frame, st_doc_map(d), p, paper, &rp, budget_ms, &L->fi);
+    if (L->fi.samples != e->samples) {
+        e->samples = L->fi.samples;
+        e->redraw = true; /* the panel says it */
+    }
     if (rc) {
         fprintf(stderr, "strata edit: %s\n", st_error_detail());
         return rc;
@@ -362,7 +366,7 @@ static int present(editor *e, loop *L)
 {
     bool replay_done = L->next_cmd >= L->script->n;
     bool shown = L->fi.drawn || e->redraw || (L->shot && replay_done && L->fi.complete);
-    L->idle = !shown && L->fi.complete && replay_done && !e->painting && e->filled &&
+    L->idle = !shown && L->fi.settled && replay_done && !e->painting && e->filled &&
               !st_frame_cost_running(e->frame);
     if (!shown)
         return ST_OK;

@@ -48,6 +48,7 @@ typedef struct editor {
     char title[4200];     /* the window's title, as set last */
     st_rebuild_info last_rebuild;
     double fps;
+    int samples; /* the samples a pixel the view shown has (1: the exact one; 0: not full yet) */
     /* what the view costs, from its cost view a frame or more later
      * (st_frame_cost_begin), for this document */
     st_render_cost cost;

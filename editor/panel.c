@@ -152,7 +152,10 @@ void editor_draw_panel(editor *e, int fw, int fh)
         editor_ask_for_file(e, false);
     y += 28;
     const st_sculpt_stats *s = st_doc_stats(e->s.doc);
-    snprintf(line, sizeof line, "%.1f fps", e->fps);
+    if (e->samples > 1)
+        snprintf(line, sizeof line, "%.1f fps, %d samples/pixel", e->fps, e->samples);
+    else
+        snprintf(line, sizeof line, "%.1f fps", e->fps);
     st_ui_text(e->ui, 10, y, line, fg);
     y += 16;
     snprintf(line, sizeof line, "rebuild: %zu tiles, %.2f ms", e->last_rebuild.tiles,

@@ -279,6 +279,8 @@ ZEN
     "$S" new --scene seams --size 96x96 -o other.exr >/dev/null
     # waits up to 20 s for a line in a file
     wait_for() { for _ in $(seq 200); do grep -q "$1" "$2" 2>/dev/null && return 0; sleep 0.1; done; return 1; }
+    # until FILE has N lines with PATTERN (20 s at most)
+    wait_count() { for _ in $(seq 200); do [[ $(grep -c "$1" "$2" 2>/dev/null) -ge $3 ]] && return 0; sleep 0.1; done; return 1; }
     # the editor's window once it is mapped, focused (a window found before
     # it is viewable refuses the focus, so this tries again for up to 20 s)
     focus_editor() {
@@ -508,7 +510,7 @@ ZEN
     sleep 0.3
     xdotool type --delay 5 "$T/other.exr"
     xdotool key Return
-    check '[[ $(grep -c "asked before opening $T/other.exr" ed.txt) -eq 2 ]]'
+    check 'wait_count "asked before opening $T/other.exr" ed.txt 2 && [[ $(grep -c "asked before opening $T/other.exr" ed.txt) -eq 2 ]]'
     # a stroke after the question voids it: Enter then opens nothing
     paint
     sleep 0.5
@@ -517,7 +519,7 @@ ZEN
     check '! grep -q "opened" ed.txt && title_ends "ask.exr \*$"'
     # a dropped file, asked about; Enter opens it without the changes
     check '"$D" "$wid" 700 400 "$T/other.exr"'
-    check '[[ $(grep -c "asked before opening $T/other.exr" ed.txt) -eq 3 ]]'
+    check 'wait_count "asked before opening $T/other.exr" ed.txt 3 && [[ $(grep -c "asked before opening $T/other.exr" ed.txt) -eq 3 ]]'
     sleep 0.3
     xdotool key Return
     check 'wait_for "opened $T/other.exr" ed.txt && title_ends "other.exr$"'

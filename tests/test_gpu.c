@@ -903,6 +903,7 @@ static void test_frame_follows_changes(void **state)
         assert_int_equal(st_gpu_doc_create(gpu, d, &gd), ST_OK);
         st_frame *f = NULL;
         assert_int_equal(st_frame_create(gpu, &f), ST_OK);
+        st_frame_set_samples(f, 1); /* the exact image only: test_still_view_gathers_samples */
         st_render_params rp = st_render_default(120, 90);
         rp.opts.surface = surface;
         rp.yaw = 20.0f + 70.0f * (float)trial;
@@ -970,6 +971,103 @@ static void test_frame_follows_changes(void **state)
                   "their views\n", checks, regions, 100.0 * (double)region_px / (double)(all_px ? all_px : 1));
     assert_true(regions > 10);
     assert_true(region_px * 2 < all_px); /* a dab's redraw is well under half the view */
+}
+
+/* A still view gathers samples: once complete, its updates add one sample a
+ * pixel at a time, each an exact search of rays moved within the pixel by
+ * the Halton (2, 3) points, until ST_FRAME_SAMPLES, and then draw nothing.
+ * The image is the mean in linear light of st_gpu_render's images of the
+ * same jitters (the first at the pixels' centres), within 1 LSB; a change
+ * (the cursor) shows the exact image again, pixel for pixel, and gathers
+ * anew. */
+static void test_still_view_gathers_samples(void **state)
+{
+    (void)state;
+    const char *scenes[] = {"default", "arches"};
+    size_t pixels = 0, close = 0, smoothed = 0;
+    for (int k = 0; k < 4; k++) {
+        st_surface surface = (st_surface)(k % 2);
+        st_map *m = NULL;
+        assert_int_equal(st_scene_create(scenes[k / 2], 97, 71, &m), ST_OK);
+        st_gpu_pyramid *p = make_pyramid(m, surface, ST_REDUCE_GAP);
+        st_frame *f = NULL;
+        assert_int_equal(st_frame_create(gpu, &f), ST_OK);
+        st_render_params rp = st_render_default(120, 90);
+        rp.opts.surface = surface;
+        rp.yaw = 30.0f + 80.0f * (float)k;
+        size_t n = (size_t)rp.width * rp.height;
+        st_frame_info fi;
+        int updates = 0, finished = 0, last = 0;
+        do {
+            assert_int_equal(st_frame_update(f, m, p, NULL, &rp, 5.0, &fi), ST_OK);
+            /* the samples count up, one at a time */
+            if (fi.complete) {
+                assert_true(fi.samples == last || fi.samples == last + 1 || last == 0);
+                finished += fi.samples > last && last > 0;
+                last = fi.samples;
+            }
+            updates++;
+        } while (!fi.settled && updates < 2000);
+        assert_true(fi.settled);
+        assert_int_equal(fi.samples, ST_FRAME_SAMPLES);
+        assert_int_equal(finished, ST_FRAME_SAMPLES - 1);
+        assert_int_equal(st_frame_update(f, m, p, NULL, &rp, 5.0, &fi), ST_OK);
+        assert_false(fi.drawn); /* settled: nothing more */
+        unsigned char *got = malloc(n * 4), *one = malloc(n * 4);
+        double *sum = calloc(n * 4, sizeof *sum);
+        assert_int_equal(st_frame_read(f, got), ST_OK);
+        unsigned char *exact = malloc(n * 4);
+        for (int s = 0; s < ST_FRAME_SAMPLES; s++) {
+            st_render_params r = rp;
+            r.jitter[0] = s ? st_halton(s, 2) - 0.5f : 0.0f;
+            r.jitter[1] = s ? st_halton(s, 3) - 0.5f : 0.0f;
+            assert_int_equal(st_gpu_render(gpu, m, p, NULL, &r, one, NULL), ST_OK);
+            if (s == 0)
+                memcpy(exact, one, n * 4);
+            for (size_t i = 0; i < n * 4; i++)
+                sum[i] += i % 4 == 3 ? one[i] / 255.0 : pow(one[i] / 255.0, 2.2);
+        }
+        for (int y = 0; y < rp.height; y++)
+            for (int x = 0; x < rp.width; x++) {
+                /* st_frame_read is bottom row first, st_gpu_render top row first */
+                size_t g = ((size_t)y * rp.width + x) * 4,
+                       w = ((size_t)(rp.height - 1 - y) * rp.width + x) * 4;
+                int off = 0;
+                for (int c = 0; c < 4; c++) {
+                    double mean = sum[w + c] / ST_FRAME_SAMPLES;
+                    double want = 255.0 * (c == 3 ? mean : pow(mean, 1.0 / 2.2));
+                    int d = abs((int)lround(want) - (int)got[g + c]);
+                    off = d > off ? d : off;
+                }
+                close += off <= 1;
+                smoothed += memcmp(got + g, exact + w, 4) != 0;
+                pixels++;
+            }
+        /* a change shows the exact image again, and gathers anew */
+        rp.cursor[0] = 40.0f, rp.cursor[1] = 30.0f, rp.cursor[3] = 6.0f;
+        assert_int_equal(st_frame_update(f, m, p, NULL, &rp, 5.0, &fi), ST_OK);
+        assert_true(fi.drawn && fi.complete && fi.samples == 1);
+        assert_int_equal(st_frame_read(f, got), ST_OK);
+        assert_int_equal(st_gpu_render(gpu, m, p, NULL, &rp, exact, NULL), ST_OK);
+        for (int y = 0; y < rp.height; y++)
+            assert_memory_equal(got + (size_t)y * rp.width * 4,
+                                exact + (size_t)(rp.height - 1 - y) * rp.width * 4,
+                                (size_t)rp.width * 4);
+        assert_int_equal(st_frame_update(f, m, p, NULL, &rp, 1e9, &fi), ST_OK);
+        assert_true(fi.samples == 2 && !fi.settled);
+        free(got);
+        free(one);
+        free(exact);
+        free(sum);
+        st_frame_destroy(&f);
+        st_gpu_pyramid_destroy(&p);
+        st_map_destroy(&m);
+    }
+    print_message("still views: %zu of %zu pixels within 1 LSB of the mean of %d renders; %zu "
+                  "differ from the one exact sample\n",
+                  close, pixels, ST_FRAME_SAMPLES, smoothed);
+    assert_true(close * 1000 >= pixels * 999);
+    assert_true(smoothed * 100 > pixels); /* the edges are smoothed */
 }
 
 static void test_render_hits_solid_and_background(void **state)
@@ -2136,6 +2234,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_render_is_not_mirrored),
         cmocka_unit_test(test_render_counts_every_ray),
         cmocka_unit_test(test_frame_follows_changes),
+        cmocka_unit_test(test_still_view_gathers_samples),
         cmocka_unit_test(test_render_shows_naive_holes),
         cmocka_unit_test(test_gl_state_survives_every_call),
         cmocka_unit_test(test_gl_rest_state_after_every_call),

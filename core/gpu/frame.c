@@ -11,7 +11,11 @@
  * of the changed columns (grown by the texels whose surface or normal reads
  * them) and of their shadow volume toward the light; the search is exact, so
  * no other pixel can change. A moved cursor redraws its old and new rings.
- * Nothing changed: nothing is drawn.
+ * Nothing changed, once the full resolution is done: the still view
+ * gathers samples, one an update, each ray moved within its pixel (the
+ * Halton points, as render --samples moves them), up to ST_FRAME_SAMPLES,
+ * and shows their mean in linear light; any change starts again from the
+ * one exact sample at the pixels' centres. Then nothing is drawn.
  *
  * Nothing here waits for the GPU: what a pixel costs is measured by timer
  * queries read a frame or more later (laps), and the budget of an update is
@@ -24,6 +28,7 @@
 
 #include "alloc.h"
 #include "gpu/gpu_internal.h"
+#include "gpu/shader.h"
 #include "progress.h"
 #include "result.h"
 
@@ -31,6 +36,7 @@
 #define BAND 32          /* full-resolution rows drawn at a time while refining */
 #define MOTION_MS 10.0   /* what a new view may take on the GPU, drawn at once */
 #define GUESS_NS 200.0   /* a pixel's cost before any is measured (llvmpipe's, about) */
+#define ACCUM_FRAG "accum.frag"
 
 struct st_frame {
     st_gpu *gpu;
@@ -43,6 +49,13 @@ struct st_frame {
     double ns_per_px; /* what a pixel costs to draw, lately (0: not known yet) */
     st_rect pending; /* texels changed since the last update (empty: none) */
     st_gpu_laps laps; /* the GPU time of the updates' draws, weighed by their pixels */
+    /* the still view's samples: their sum in linear light (two float
+     * targets, each update adding one sample to the other's sum), the
+     * sample being drawn, and their mean shown; `samples` of them so far
+     * (0: none gathered, img[0] is shown) */
+    int samples, max_samples, sum_at, sample_row; /* rows of the sample being drawn done */
+    st_gpu_target *sum[2], *one, *mean;
+    unsigned prog_accum;
     /* the cost view being read back (st_frame_cost_begin) */
     st_gpu_target *cost;
     unsigned cost_pbo;
@@ -57,6 +70,7 @@ int st_frame_create(st_gpu *g, st_frame **out)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     f->gpu = g;
     f->shown = -1;
+    f->max_samples = ST_FRAME_SAMPLES;
     *out = f;
     return ST_OK;
 }
@@ -68,6 +82,12 @@ void st_frame_destroy(st_frame **fp)
     st_frame *f = *fp;
     for (int l = 0; l < FRAME_LEVELS; l++)
         st_gpu_target_destroy(&f->img[l]);
+    for (int i = 0; i < 2; i++)
+        st_gpu_target_destroy(&f->sum[i]);
+    st_gpu_target_destroy(&f->one);
+    st_gpu_target_destroy(&f->mean);
+    if (f->prog_accum)
+        glDeleteProgram(f->prog_accum);
     st_gpu_laps_free(&f->laps);
     st_gpu_target_destroy(&f->cost);
     if (f->cost_fence)
@@ -191,6 +211,88 @@ static double spent_ms(st_frame *f, double px, double t0)
     return ms;
 }
 
+/* One pass of accum.frag over the full view into `dst`: mode 0 adds
+ * `src` to the sum in `acc` (none: the first), mode 1 writes the mean of
+ * n samples of the sum `src`. */
+static int accum_pass(st_frame *f, int mode, st_gpu_target *src, st_gpu_target *acc,
+                      st_gpu_target *dst, int n)
+{
+    st_gpu *g = f->gpu;
+    if (!f->prog_accum) {
+        int rc = st_shader_program("rect.vert", ACCUM_FRAG, NULL, &f->prog_accum);
+        if (rc)
+            return rc;
+    }
+    glUseProgram(f->prog_accum);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, src->tex[0]);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, acc ? acc->tex[0] : src->tex[0]);
+    glActiveTexture(GL_TEXTURE0);
+    glUniform1i(st_gpu_uniform(g, f->prog_accum, "u_src"), 0);
+    glUniform1i(st_gpu_uniform(g, f->prog_accum, "u_acc"), 1);
+    glUniform1i(st_gpu_uniform(g, f->prog_accum, "u_mode"), mode);
+    glUniform1i(st_gpu_uniform(g, f->prog_accum, "u_first"), acc == NULL);
+    glUniform1f(st_gpu_uniform(g, f->prog_accum, "u_n"), (float)n);
+    glUniform2f(st_gpu_uniform(g, f->prog_accum, "u_size"), (float)dst->w, (float)dst->h);
+    glBindFramebuffer(GL_FRAMEBUFFER, dst->fbo[0]);
+    glViewport(0, 0, dst->w, dst->h);
+    return st_gpu_draw_region(g, (st_rect){0, 0, dst->w, dst->h}, NULL);
+}
+
+/* The still view's samples, while the budget lasts: sample k (from 1),
+ * each ray moved within its pixel by the Halton (2, 3) point k, drawn band
+ * by band, then added to the sum (which sample 0, the exact image at the
+ * pixels' centres, starts) and the mean made. True in *shown when a
+ * sample was finished, and the image shown changed. */
+static int gather_samples(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
+                          const st_render_params *rp, double budget_ms, double t0, double *px,
+                          bool *shown)
+{
+    int w = f->w[0], h = f->h[0], rc = ST_OK;
+    st_gpu_target **t[4] = {&f->sum[0], &f->sum[1], &f->one, &f->mean};
+    for (int i = 0; i < 4 && !rc; i++)
+        if (!*t[i] || (*t[i])->w != w || (*t[i])->h != h) {
+            st_gpu_target_destroy(t[i]);
+            st_gpu_target_desc d = {
+                .width = w, .height = h, .format = i < 2 ? ST_GPU_RGBA32F : ST_GPU_RGBA8};
+            rc = st_gpu_target_create(f->gpu, &d, t[i]);
+        }
+    if (!rc && f->samples == 0) { /* the exact image starts the sum */
+        rc = accum_pass(f, 0, f->img[0], NULL, f->sum[0], 0);
+        f->sum_at = 0;
+        f->samples = 1;
+        f->sample_row = 0;
+    }
+    st_render_params r = *rp;
+    r.jitter[0] = st_halton(f->samples, 2) - 0.5f;
+    r.jitter[1] = st_halton(f->samples, 3) - 0.5f;
+    bool drew = false;
+    while (!rc && f->sample_row < h) {
+        if (drew && spent_ms(f, *px, t0) >= budget_ms)
+            return ST_OK;
+        r.region = (st_rect){0, f->sample_row, w, f->sample_row + BAND};
+        if (!f->laps.running)
+            st_gpu_lap_begin(f->gpu, &f->laps);
+        *px += (double)w * BAND;
+        rc = st_gpu_render_draw_unsaved(f->gpu, m, p, paper, &r, f->one, 0, 0, NULL);
+        f->sample_row += BAND;
+        drew = true;
+    }
+    if (!rc)
+        rc = accum_pass(f, 0, f->one, f->sum[f->sum_at], f->sum[1 - f->sum_at], 0);
+    if (!rc) {
+        f->sum_at = 1 - f->sum_at;
+        f->samples++;
+        f->sample_row = 0;
+        rc = accum_pass(f, 1, f->sum[f->sum_at], NULL, f->mean, f->samples);
+        *shown = true;
+    }
+    if (rc)
+        f->samples = 0;
+    return rc;
+}
+
 static int frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                         const st_render_params *rp, double budget_ms, st_frame_info *info)
 {
@@ -252,9 +354,17 @@ static int frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_
             refining = false;
         }
     }
+    /* anything drawn above changed the image: its samples start again; a
+     * still, finished view gathers its next one */
+    if (info->drawn)
+        f->samples = 0;
+    else if (!rc && f->shown == 0 && f->max_samples > 1 && f->samples < f->max_samples)
+        rc = gather_samples(f, m, p, paper, rp, budget_ms, t0, &px, &info->drawn);
     st_gpu_lap_end(&f->laps, px); /* where one began */
     info->level = f->shown;
     info->complete = f->shown == 0;
+    info->samples = f->shown == 0 ? (f->samples > 1 ? f->samples : 1) : 0;
+    info->settled = info->complete && info->samples >= (f->max_samples > 1 ? f->max_samples : 1);
     return rc;
 }
 
@@ -274,10 +384,21 @@ int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyra
     return rc;
 }
 
+void st_frame_set_samples(st_frame *f, int n)
+{
+    f->max_samples = n < 1 ? 1 : n > ST_FRAME_SAMPLES ? ST_FRAME_SAMPLES : n;
+    if (f->samples > f->max_samples)
+        f->samples = 0;
+}
+
 void st_frame_present(st_frame *f, int x, int y)
 {
     if (f->shown < 0)
         return;
+    if (f->shown == 0 && f->samples > 1) { /* the still view's mean */
+        st_gpu_target_blit(f->mean, x, y, f->rp.width, f->rp.height);
+        return;
+    }
     st_gpu_target_blit(f->img[f->shown], x, y, f->rp.width, f->rp.height);
     if (f->shown > 0 && f->next_row > 0) /* the full-resolution bands done so far */
         st_gpu_target_blit_part(f->img[0], (st_rect){0, 0, f->w[0], f->next_row}, x, y);
@@ -287,7 +408,7 @@ int st_frame_read(st_frame *f, unsigned char *rgba)
 {
     if (f->shown != 0)
         return st_fail(ST_ERR_ARG, "the frame is not at full resolution yet");
-    return st_gpu_target_read(f->img[0], 0, rgba);
+    return st_gpu_target_read(f->samples > 1 ? f->mean : f->img[0], 0, rgba);
 }
 
 /* Draws the cost view of `rp` at w x h pixels into f->cost (made to fit),

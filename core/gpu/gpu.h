@@ -354,7 +354,12 @@ typedef struct st_frame_info {
     int level;      /* the resolution shown: 0 full, 1 half, 2 quarter, 3 eighth (-1: none yet) */
     st_rect pixels; /* the last region rendered, in that level's pixels (GL origin) */
     bool complete;  /* full resolution, nothing left to refine or redraw */
+    int samples;    /* at full resolution, the samples a pixel its image has (1: the exact one) */
+    bool settled;   /* complete, and every sample gathered: nothing left to draw */
 } st_frame_info;
+
+/* The samples a pixel a still view gathers at most (st_frame_set_samples). */
+#define ST_FRAME_SAMPLES 16
 
 int st_frame_create(st_gpu *g, st_frame **out);
 void st_frame_destroy(st_frame **f);
@@ -372,7 +377,10 @@ void st_frame_map_changed(st_frame *f, st_rect texels);
  * each later update draws the full resolution band by band while
  * `budget_ms` lasts by that cost (the bands done are shown over the reduced
  * image). A changed map or cursor redraws only the pixels it can reach
- * (st_frame_reach). Nothing changed and nothing to refine: nothing is
+ * (st_frame_reach). Nothing changed and nothing to refine: the still view
+ * gathers one more sample a pixel (up to st_frame_set_samples), each ray
+ * moved within its pixel by a Halton point, and shows their mean in linear
+ * light; any change starts from the exact one again. Then nothing is
  * drawn. The cost of a pixel comes from timer queries read a frame or more
  * later: no update waits for the GPU (where the driver has no timer
  * queries, the wall time up to glFinish stands in). `p` and `paper` as for
@@ -380,12 +388,16 @@ void st_frame_map_changed(st_frame *f, st_rect texels);
 int st_frame_update(st_frame *f, const st_map *m, st_gpu_pyramid *p, st_gpu_pyramid *paper,
                     const st_render_params *rp, double budget_ms, st_frame_info *info);
 
+/* How many samples a pixel a still view gathers, 1 .. ST_FRAME_SAMPLES (1:
+ * none but the exact one; ST_FRAME_SAMPLES by default). */
+void st_frame_set_samples(st_frame *f, int n);
+
 /* Copies the image shown onto the bound draw framebuffer at (x, y), scaled
  * to the view's size. */
 void st_frame_present(st_frame *f, int x, int y);
 
-/* Reads the full-resolution image (bottom row first); ST_ERR_ARG until the
- * frame has one. */
+/* Reads the full-resolution image shown, the samples' mean once there are
+ * several (bottom row first); ST_ERR_ARG until the frame has one. */
 int st_frame_read(st_frame *f, unsigned char *rgba);
 /* Starts measuring what view `rp` costs: its cost view (ST_VIEW_COST) at
  * most ST_FRAME_COST_SIDE pixels a side (the same camera), read back

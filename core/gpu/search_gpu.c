@@ -39,6 +39,7 @@ void st_gpu_each_program(void (*fn)(const char *vert, const char *frag, const ch
         }
     fn("rect.vert", ST_FRAG_ATLAS, NULL, user);
     fn("rect.vert", ST_FRAG_ATLAS, ST_DEFINE_ATLAS_ALL, user);
+    fn("rect.vert", "accum.frag", NULL, user); /* the still view's samples (frame.c) */
     for (int v = 0; v < ST_SEARCH_VARIANTS; v++) {
         st_gpu_search_variant_defines(v, def, sizeof def - sizeof ST_DEFINE_MESH);
         fn("rect.vert", ST_FRAG_TRACE, def, user);
