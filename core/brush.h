@@ -123,8 +123,11 @@ int st_brush_dab(st_map *m, const st_brush *b, int layer, float cx, float cy, un
  * the two centres (at the brush's height), the box the square slid along
  * it. A stroke sweeps each dab from the one before, so that it adds or
  * carves the union of those capsules: a tube with a smooth underside, not
- * a row of spheres. A surface brush's sweep is its dab at (cx, cy). The
- * rest as st_brush_dab, which is the sweep from (cx, cy) to itself. */
+ * a row of spheres. A tip image is read at the offset st_sweep_offset
+ * gives (the nearest point of the segment), not at its best along the
+ * segment: a tipped sweep is close to the union of tipped dabs, not that
+ * union. A surface brush's sweep is its dab at (cx, cy). The rest as
+ * st_brush_dab, which is the sweep from (cx, cy) to itself. */
 int st_brush_sweep(st_map *m, const st_brush *b, int layer, float ax, float ay, float cx, float cy,
                    unsigned seed, int (*before)(void *user, st_rect r, int ch), void *user,
                    st_dab_result *out);

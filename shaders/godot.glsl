@@ -27,9 +27,8 @@ void fragment()
     vec4 pixel;
     float depth;
     vec3 hit, normal, albedo; // hit: Godot 3's fragment() cannot move VERTEX there
-    int what = material(v_map, inverse(mv) * centre, mv, PROJECTION_MATRIX,
-                        2.0 / (PROJECTION_MATRIX[1][1] * VIEWPORT_SIZE.y), pixel, hit, depth, normal,
-                        albedo);
+    int what = material(v_map, inverse(mv) * centre, mv, PROJECTION_MATRIX, VIEWPORT_SIZE.y, pixel,
+                        hit, depth, normal, albedo);
     if (what == 0 || (what == 2 && u_floor == 0))
         discard;
     DEPTH = depth;

@@ -155,12 +155,13 @@ vec4 finish(vec3 col, int what, int iters, int shadow_iters, int fetches, bool c
 }
 
 // Shades the ray from `cam` along the unit `rd` (map space), through a
-// pixel `pix` radians high (the floor's grid fades with its footprint):
+// pixel foot.x + foot.y * distance texels high (the floor's grid fades with
+// its footprint):
 // the pixel, where the ray ended (`hit`, in map space, heights scaled by
 // u_depth), and the surface's unit normal there (map space) and albedo
 // (linear), for an engine's own lights. Returns what the ray met: 1 solid,
 // 2 the floor, 0 nothing (it left the volume, or never entered it).
-int shade(vec3 cam, vec3 rd, float pix, out vec4 pixel, out vec3 hit, out vec3 normal,
+int shade(vec3 cam, vec3 rd, vec2 foot, out vec4 pixel, out vec3 hit, out vec3 normal,
           out vec3 surface_albedo)
 {
     vec3 hi = vec3(float(u_map.x), float(u_map.y), u_depth);
@@ -253,7 +254,7 @@ int shade(vec3 cam, vec3 rd, float pix, out vec4 pixel, out vec3 hit, out vec3 n
         // that fades as a pixel covers more of a texel, before the lines
         // could alias: a pixel's footprint on the floor, stretched by the
         // grazing angle, in texels (full at a tenth of a texel, gone at half)
-        float reach = length(vec3(q.xy, 0.0) - cam) * pix;
+        float reach = foot.x + length(vec3(q.xy, 0.0) - cam) * foot.y;
         float footprint = reach / max(abs(rd.z), 1e-3);
         float fade = clamp((0.5 - footprint) / 0.4, 0.0, 1.0);
         vec2 g = abs(fract(q.xy) - 0.5);
@@ -321,23 +322,29 @@ int shade(vec3 cam, vec3 rd, float pix, out vec4 pixel, out vec3 hit, out vec3 n
 // (map space), from where it enters the box (`at` itself on the box's faces
 // toward the eye; the eye when it is inside). `eye` is the eye in map space
 // (w = 1), or the way toward it (w = 0: an orthographic projection); `mv`
-// takes map space to view space and `proj` view space to clip space; a
-// pixel is `pix` radians high. Returns what shade() returns, or 0 where the
+// takes map space to view space and `proj` view space to clip space, for a
+// viewport `res_y` pixels high. Returns what shade() returns, or 0 where the
 // hit is clipped (nearer than the near plane or past the far one, as GL
 // clips a mesh), with the pixel, the hit (map space), its depth (0..1 from
 // the near plane to the far one) and its normal and albedo.
-int material(vec3 at, vec4 eye, mat4 mv, mat4 proj, float pix, out vec4 pixel, out vec3 hit,
+int material(vec3 at, vec4 eye, mat4 mv, mat4 proj, float res_y, out vec4 pixel, out vec3 hit,
              out float depth, out vec3 normal, out vec3 albedo)
 {
     vec3 cam, rd;
+    // a pixel's height in view space: at unit distance (perspective), or
+    // everywhere (orthographic; in map space, over its scale in view space)
+    float pix = 2.0 / (proj[1][1] * res_y);
+    vec2 foot = vec2(0.0, pix);
     if (eye.w != 0.0) {
         cam = eye.xyz / eye.w;
         rd = normalize(at - cam);
-    } else { // orthographic: parallel rays, from before the box
+    } else { // orthographic: parallel rays, from before the box wherever `at` is
         rd = -normalize(eye.xyz);
-        cam = at - rd * 2.0 * length(vec3(vec2(u_map), u_depth));
+        vec3 box_centre = 0.5 * vec3(vec2(u_map), u_depth);
+        cam = at - rd * (dot(at - box_centre, rd) + length(vec3(vec2(u_map), u_depth)));
+        foot = vec2(pix / length(mv[0].xyz), 0.0);
     }
-    int what = shade(cam, rd, pix, pixel, hit, normal, albedo);
+    int what = shade(cam, rd, foot, pixel, hit, normal, albedo);
     // the hit in view space, as its offset from the eye where there is one
     // (the eye is view space's origin): no large translations cancel, so
     // the depth is as exact near the eye as far from it
@@ -355,8 +362,8 @@ void main()
 {
     float depth;
     vec3 hit, normal, albedo;
-    int what = material(v_map, v_eye, u_view_matrix * u_model, u_projection,
-                        2.0 / (u_projection[1][1] * u_res.y), o, hit, depth, normal, albedo);
+    int what = material(v_map, v_eye, u_view_matrix * u_model, u_projection, u_res.y, o, hit,
+                        depth, normal, albedo);
     if (what == 0 || (what == 2 && u_floor == 0))
         discard;
     gl_FragDepth = gl_DepthRange.near + gl_DepthRange.diff * depth;
@@ -369,6 +376,6 @@ void main()
     vec2 uv = (gl_FragCoord.xy - u_origin) / u_res * 2.0 - 1.0;
     vec3 rd = normalize(u_fwd + uv.x * u_tan * (u_res.x / u_res.y) * u_right + uv.y * u_tan * u_up);
     vec3 hit, normal, albedo;
-    shade(u_cam, rd, 2.0 * u_tan / u_res.y, o, hit, normal, albedo);
+    shade(u_cam, rd, vec2(0.0, 2.0 * u_tan / u_res.y), o, hit, normal, albedo);
 }
 #endif

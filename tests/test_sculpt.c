@@ -502,23 +502,29 @@ static void test_volume_strokes_sweep(void **state)
                 float px = (float)x + 0.5f, py = (float)y + 0.5f, e = -1.0f;
                 for (int k = 0; k < c.n; k++) {
                     int a = k > 0 ? k - 1 : 0;
-                    float dx, dy, ek;
-                    if (box) { /* inside the square slid from a to k: some centre on the segment */
-                        float best = -1.0f;
-                        for (int s = 0; s <= 400; s++) {
-                            float t = (float)s / 400.0f;
-                            float qx = c.x[a] + t * (c.x[k] - c.x[a]),
-                                  qy = c.y[a] + t * (c.y[k] - c.y[a]);
-                            if (fabsf(px - qx) < b.radius - 1e-3f &&
-                                fabsf(py - qy) < b.radius - 1e-3f)
-                                best = b.radius;
+                    float ek;
+                    if (box) {
+                        /* inside the square slid from a to k: some centre on
+                         * the segment within r on both axes, in double; a
+                         * texel within 1e-3 of the outline is not judged */
+                        double ux = c.x[k] - c.x[a], uy = c.y[k] - c.y[a];
+                        int in[2];
+                        for (int g = 0; g < 2; g++) {
+                            double r = b.radius + (g ? 1e-3 : -1e-3), lo = 0.0, hi = 1.0;
+                            double o[2] = {px - c.x[a], py - c.y[a]}, u[2] = {ux, uy};
+                            for (int q = 0; q < 2; q++) {
+                                if (u[q] == 0.0) {
+                                    if (fabs(o[q]) >= r)
+                                        lo = 1.0, hi = 0.0;
+                                    continue;
+                                }
+                                double t0 = (o[q] - r) / u[q], t1 = (o[q] + r) / u[q];
+                                lo = fmax(lo, fmin(t0, t1));
+                                hi = fmin(hi, fmax(t0, t1));
+                            }
+                            in[g] = lo < hi;
                         }
-                        /* points within 1e-3 of the slid square's outline are not judged */
-                        st_sweep_offset(&b, c.x[a], c.y[a], c.x[k], c.y[k], px, py, &dx, &dy);
-                        bool in = fabsf(dx) < b.radius && fabsf(dy) < b.radius;
-                        if (in != (best > 0.0f))
-                            best = -2.0f;
-                        ek = best;
+                        ek = in[0] != in[1] ? -2.0f : in[0] ? b.radius : -1.0f;
                     } else { /* the capsule: the distance to the segment */
                         double ux = c.x[k] - c.x[a], uy = c.y[k] - c.y[a], l2 = ux * ux + uy * uy;
                         double t = l2 > 0 ? ((px - c.x[a]) * ux + (py - c.y[a]) * uy) / l2 : 0.0;
@@ -572,18 +578,34 @@ static void test_volume_strokes_sweep(void **state)
                                  x, y, ch, t[ch], want[ch]);
             }
         assert_true(inside > 0);
-        /* a row of spheres at the same centres: the underside between two
-         * dabs is higher than the tube's by up to the sagitta */
-        if (!carve && !box && c.n >= 3) {
-            float hx = 0.5f * hypotf(c.x[2] - c.x[1], c.y[2] - c.y[1]);
-            double sag = b.radius - sqrt((double)b.radius * b.radius - (double)hx * hx);
-            worst_sphere_row = sag / m->depth > worst_sphere_row ? sag / m->depth
-                                                                 : worst_sphere_row;
+        /* a row of spheres at the same centres would leave the underside
+         * higher between dabs: somewhere the tube's bottom is lower than
+         * any of the spheres' by more than 1e-3 */
+        if (!carve && !box) {
+            for (int y = 0; y < m->h; y++)
+                for (int x = 0; x < m->w; x++) {
+                    float t[4], px = (float)x + 0.5f, py = (float)y + 0.5f;
+                    st_map_get(got, x, y, t);
+                    if (t[ST_R] <= t[ST_G])
+                        continue;
+                    double es = -1.0;
+                    for (int k = 0; k < c.n; k++) {
+                        double dx = px - c.x[k], dy = py - c.y[k];
+                        double d2 = dx * dx + dy * dy, r2 = (double)b.radius * b.radius;
+                        es = d2 < r2 && sqrt(r2 - d2) > es ? sqrt(r2 - d2) : es;
+                    }
+                    if (es <= 0.0 || b.height - es / m->depth <= 0.0)
+                        continue; /* no sphere's, or one down to the floor */
+                    double sphere_bottom = b.height - es / m->depth;
+                    if (sphere_bottom - t[ST_G] > worst_sphere_row)
+                        worst_sphere_row = sphere_bottom - t[ST_G];
+                }
         }
         st_doc_destroy(&d);
         st_map_destroy(&ref);
     }
-    print_message("a row of spheres would have left the underside up to %.4f higher between dabs\n",
+    print_message("the tubes' undersides lie up to %.4f below a row of spheres' at the same "
+                  "centres\n",
                   worst_sphere_row);
     assert_true(worst_sphere_row > 1e-3);
 }

@@ -358,7 +358,11 @@ static int write_owned(const char *dir, const char *const *files)
         bool ours = false;
         for (int k = 0; files[k]; k++)
             ours |= !strcmp(files[k], o[i].name);
-        if (ours || !strcmp(o[i].name, ST_EXPORT_MANIFEST))
+        char path[4200];
+        struct stat sb;
+        snprintf(path, sizeof path, "%s/%s", dir, o[i].name);
+        /* this export's names come below; a file that has gone is no one's */
+        if (ours || !strcmp(o[i].name, ST_EXPORT_MANIFEST) || stat(path, &sb) != 0)
             continue;
         if (o[i].hashed)
             st_text_add(&list, "%s %016llx\n", o[i].name, (unsigned long long)o[i].hash);
@@ -379,7 +383,8 @@ static int write_owned(const char *dir, const char *const *files)
     }
     char path[4200];
     snprintf(path, sizeof path, "%s/%s", dir, ST_EXPORT_MANIFEST);
-    int rc = list.failed ? st_fail(ST_ERR_NOMEM, "out of memory") : st_text_write(path, list.s);
+    int rc = list.failed ? st_fail(ST_ERR_NOMEM, "out of memory")
+                         : st_text_write(path, list.s ? list.s : "");
     free(list.s);
     return rc;
 }
@@ -465,19 +470,33 @@ int st_gpu_export_shader(st_gpu *g, const st_map *m, st_surface surface, st_engi
     /* the folder is made once the textures are known to fit, and goes
      * again, with what was written in it, when the export fails */
     bool made_dir = false;
+    struct stat sb;
     if (!rc)
         rc = dir_free_for_export(dir, files);
     if (!rc && mkdir(dir, 0777) == 0)
         made_dir = true;
     else if (!rc && errno != EEXIST)
         rc = st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
-    if (!rc)
+    bool wrote = false; /* the writing began: files of these names may be new */
+    if (!rc) {
+        wrote = true;
         rc = engine == ST_ENGINE_GODOT ? st_godot_write(p, m, smooth, dir)
                                        : write_glsl(p, m, smooth, dir);
+    }
     /* the names the exports own here, so that the next may replace them
      * (the leaf's texture too, which a columns export leaves as it was) */
-    if (!rc)
+    if (!rc) {
         rc = write_owned(dir, files);
+    } else if (wrote && !made_dir && stat(dir, &sb) == 0 && S_ISDIR(sb.st_mode)) {
+        /* a folder that was there keeps a manifest of what is in it now:
+         * what this export wrote before it failed is the exports' own (any
+         * file of these names was, or was not there), and a next export may
+         * replace it */
+        char why[1024];
+        snprintf(why, sizeof why, "%s", st_error_detail());
+        write_owned(dir, files);
+        st_fail(rc, "%s", why);
+    }
     if (rc && made_dir) {
         for (int i = 0; files[i]; i++) {
             snprintf(file, sizeof file, "%s/%s", dir, files[i]);

@@ -11,6 +11,7 @@
  * definition it names, and hexadecimal and unsigned literals uint() casts. */
 #define _POSIX_C_SOURCE 200809L
 #include <ctype.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -42,9 +43,11 @@ static const char *macro_of(const macros *ms, const char *name, size_t len)
 static bool ident_start(char c) { return isalpha((unsigned char)c) || c == '_'; }
 static bool ident_char(char c) { return isalnum((unsigned char)c) || c == '_'; }
 
-/* `s` with its macros expanded (nested ones too), and its hexadecimal and
- * unsigned integer literals written as uint(N): Godot 3 reads neither. */
-static void expand(st_text *out, const macros *ms, const char *s, size_t n, int depth)
+/* `s` with its macros expanded (nested ones too), and its integer
+ * literals in decimal: unsigned ones as uint(N), hexadecimal ones as the
+ * int of their bits, octal ones by their value (Godot 3 reads none of
+ * those). *bad turns true where a literal is too long to read. */
+static void expand(st_text *out, const macros *ms, const char *s, size_t n, int depth, bool *bad)
 {
     for (size_t i = 0; i < n;) {
         if (ident_start(s[i])) {
@@ -53,7 +56,7 @@ static void expand(st_text *out, const macros *ms, const char *s, size_t n, int 
                 j++;
             const char *v = depth < 4 ? macro_of(ms, s + i, j - i) : NULL;
             if (v)
-                expand(out, ms, v, strlen(v), depth + 1);
+                expand(out, ms, v, strlen(v), depth + 1, bad);
             else
                 st_text_add(out, "%.*s", (int)(j - i), s + i);
             i = j;
@@ -65,12 +68,22 @@ static void expand(st_text *out, const macros *ms, const char *s, size_t n, int 
                      !(s[i] == '0' && (s[i + 1] == 'x' || s[i + 1] == 'X')))))
                 j++;
             char lit[64];
+            if (j - i >= sizeof lit) {
+                *bad = true;
+                return;
+            }
             snprintf(lit, sizeof lit, "%.*s", (int)(j - i), s + i);
             size_t len = strlen(lit);
             bool hex = len > 2 && lit[0] == '0' && (lit[1] == 'x' || lit[1] == 'X');
             bool uns = len > 1 && (lit[len - 1] == 'u' || lit[len - 1] == 'U');
-            if (hex || (uns && !strpbrk(lit, ".eE")))
-                st_text_add(out, uns ? "uint(%lu)" : "%lu", strtoul(lit, NULL, hex ? 16 : 10));
+            bool integer = hex || !strpbrk(lit, ".eEfF");
+            unsigned long v = integer ? strtoul(lit, NULL, 0) : 0; /* 0x, 0 (octal) or decimal */
+            if (integer && uns)
+                st_text_add(out, "uint(%lu)", v);
+            else if (integer && hex) /* an int of those 32 bits */
+                st_text_add(out, "(%d)", (int)(int32_t)(uint32_t)v);
+            else if (integer && len > 1 && lit[0] == '0')
+                st_text_add(out, "%lu", v);
             else
                 st_text_add(out, "%s", lit);
             i = j;
@@ -81,7 +94,8 @@ static void expand(st_text *out, const macros *ms, const char *s, size_t n, int 
 }
 
 /* #if's expressions: integers, macros, defined, ! ( ) and the comparisons
- * and logic of C. */
+ * and logic of C (no arithmetic: an expression with any is refused, as
+ * anything left over is). */
 typedef struct expr {
     const char *s;
     const macros *ms;
@@ -229,6 +243,11 @@ static int preprocess(const char *src, st_text *out)
         return st_fail(ST_ERR_NOMEM, "out of memory");
     }
     macros *ms = st_calloc(1, sizeof *ms);
+    if (!ms) {
+        free(clean.s);
+        return st_fail(ST_ERR_NOMEM, "out of memory");
+    }
+    bool bad_literal = false;
     struct {
         bool active, taken;
     } stack[MAX_DEPTH];
@@ -243,8 +262,12 @@ static int preprocess(const char *src, st_text *out)
             s++;
         if (s == line + n || *s != '#') {
             if (active && s < line + n) {
-                expand(out, ms, line, n, 0);
+                expand(out, ms, line, n, 0, &bad_literal);
                 st_text_add(out, "\n");
+            }
+            if (bad_literal) {
+                rc = st_fail(ST_ERR_FORMAT, "shader: a literal too long to read");
+                break;
             }
             continue;
         }
@@ -253,8 +276,13 @@ static int preprocess(const char *src, st_text *out)
         int k = 0;
         while (ident_char(*s) && k < 15)
             dir[k++] = *s++;
+        bool long_name = ident_char(*s);
         while (*s == ' ' || *s == '\t')
             s++;
+        if (line + n - s >= (long)sizeof rest || long_name) {
+            rc = st_fail(ST_ERR_FORMAT, "shader: a directive too long to read");
+            break;
+        }
         snprintf(rest, sizeof rest, "%.*s", (int)(line + n - s), s);
         if (!strcmp(dir, "if") || !strcmp(dir, "ifdef") || !strcmp(dir, "ifndef")) {
             if (depth == MAX_DEPTH) {
@@ -265,7 +293,8 @@ static int preprocess(const char *src, st_text *out)
             if (dir[2] == '\0') {
                 expr e = {rest, ms, false};
                 v = expr_or(&e) != 0;
-                if (e.bad)
+                skip_space(&e);
+                if (e.bad || *e.s)
                     rc = st_fail(ST_ERR_FORMAT, "shader: cannot read '#if %s'", rest);
             } else {
                 size_t len = 0;
@@ -286,7 +315,8 @@ static int preprocess(const char *src, st_text *out)
             if (dir[1] == 'l' && dir[2] == 'i') {
                 expr e = {rest, ms, false};
                 v = expr_or(&e) != 0;
-                if (e.bad)
+                skip_space(&e);
+                if (e.bad || *e.s)
                     rc = st_fail(ST_ERR_FORMAT, "shader: cannot read '#elif %s'", rest);
             }
             active = stack[depth - 1].active && !stack[depth - 1].taken && v;
@@ -311,6 +341,10 @@ static int preprocess(const char *src, st_text *out)
             const char *v = rest + len;
             while (*v == ' ' || *v == '\t')
                 v++;
+            if (strlen(v) >= sizeof ms->value[0]) {
+                rc = st_fail(ST_ERR_FORMAT, "shader: '#define %.*s' is too long", (int)len, rest);
+                break;
+            }
             snprintf(ms->value[ms->n], sizeof ms->value[0], "%s", v);
             ms->n++;
         } else if (!strcmp(dir, "error")) {
@@ -321,7 +355,7 @@ static int preprocess(const char *src, st_text *out)
     }
     if (!rc && depth)
         rc = st_fail(ST_ERR_FORMAT, "shader: #if without #endif");
-    if (!rc && (out->failed || !ms))
+    if (!rc && out->failed)
         rc = st_fail(ST_ERR_NOMEM, "out of memory");
     free(ms);
     free(clean.s);
@@ -438,7 +472,8 @@ static void godot_rewrite_line(st_text *out, const char *line, size_t n, char ar
             st_text_add(out, "%.*s_at(%.*s)", (int)(j - i), line + i, ilen, index);
         else if (literal)
             st_text_add(out, "%.*s[%.*s]", (int)(j - i), line + i, ilen, index);
-        else /* Godot 3 indexes a vector by constants only: a component by its index */
+        else /* Godot 3 indexes a vector by constants only: a component by its
+              * index (the sources index only finite vec4 values so) */
             st_text_add(out, "dot(%.*s, vec4(equal(ivec4(%.*s), ivec4(0, 1, 2, 3))))", (int)(j - i),
                         line + i, ilen, index);
         i = k + 1;
@@ -452,18 +487,23 @@ static void godot_rewrite(st_text *out, const char *src, const char *list)
 {
     char arrays[4][32];
     int narrays = 0;
-    const char *moved = NULL, *moved_end = NULL; /* a definition moved up to its prototype */
+    /* definitions moved up to their prototypes, skipped where they were */
+    const char *moved[8], *moved_end[8];
+    int nmoved = 0;
     for (const char *line = src, *next; line && *line; line = next) {
         next = strchr(line, '\n');
         size_t n = next ? (size_t)(next - line) : strlen(line);
         next = next ? next + 1 : NULL;
-        if (moved && line >= moved && line < moved_end)
+        bool skip = false;
+        for (int k = 0; k < nmoved; k++)
+            skip |= line >= moved[k] && line < moved_end[k];
+        if (skip)
             continue;
         /* a prototype (Godot 3 has none): the function's definition, found
          * further on, goes here instead */
         if (ident_start(line[0]) && n > 2 && !strncmp(line + n - 2, ");", 2) &&
             memchr(line, '(', n) && !memchr(line, '=', n) && strncmp(line, "uniform ", 8) &&
-            strncmp(line, "const ", 6) && !moved) {
+            strncmp(line, "const ", 6) && nmoved < 8 && n < 250) {
             char sig[256];
             snprintf(sig, sizeof sig, "\n%.*s", (int)(n - 1), line);
             const char *def = strstr(line + n, sig);
@@ -476,10 +516,13 @@ static void godot_rewrite(st_text *out, const char *src, const char *list)
                     if (!level)
                         break;
                 }
-                moved = def + 1;
-                moved_end = *e ? e + 1 : e;
+                moved[nmoved] = def + 1;
+                moved_end[nmoved] = *e ? e + 1 : e;
                 /* the definition is rewritten where it lands, as the rest is */
-                godot_rewrite_line(out, moved, (size_t)(moved_end - moved), arrays, narrays);
+                godot_rewrite_line(out, moved[nmoved], (size_t)(moved_end[nmoved] - moved[nmoved]),
+                                   arrays, narrays);
+                st_text_add(out, "\n");
+                nmoved++;
                 continue;
             }
         }
