@@ -6,8 +6,8 @@
 # through the relief occludes it exactly where it is nearer (judged against
 # strata's own search of each pixel's ray). The default scene, and a
 # sculpted one with a floating tube (an overhang) and a trench, also seen
-# from inside the volume under the tube; and the relief instanced from a
-# folder of another project.
+# from inside the volume under the tube; the column model's material; and
+# the relief instanced from a folder of another project.
 set -u
 S=${1:?usage: test_godot.sh path/to/strata path/to/godot_check}
 CHECK=${2:?usage: test_godot.sh path/to/strata path/to/godot_check}
@@ -58,6 +58,12 @@ for map in default sculpted; do
     check 'shot $map-godot $map-cube.png STRATA_SHADING=1 STRATA_CUBE="$box"'
     check '"$CHECK" occlusion $map.exr $map-cube.png $box'
 done
+# the column model's material too
+check '"$S" export default.exr --shader godot columns-godot --surface columns >/dev/null'
+check '"$S" render default.exr -o columns-want.png --size 512x384 --surface columns >/dev/null'
+check 'shot columns-godot columns-strata.png STRATA_SHADING=1'
+check '"$CHECK" near columns-strata.png columns-want.png 2'
+
 # first person: the eye inside the volume, under the sculpted tube (the
 # material draws the box's far faces, and the rays start at the eye)
 check '"$S" render sculpted.exr -o inside-want.png --size 512x384 --camera 120,3,0.15 --look-at 80,62,0.45 >/dev/null'
