@@ -153,7 +153,8 @@ int st_cmd_export(int argc, char **argv)
                        "RAW16)."),
         ST_OPT("--shader", ST_OPT_FN, NULL, .fn = shader_in_table, .arg = "glsl|godot DIR",
                .help = "Writes what an engine needs to draw the relief as strata does into "
-                       "DIR, made when missing: the renderer as a GLSL 330 core material on a "
+                       "DIR, made when missing. glsl: the renderer as a GLSL 330 core material on "
+                       "a "
                        "mesh (strata_material.vert and .frag: model, view and projection "
                        "matrices, the hit's depth written, a miss discarded) and as a "
                        "full-screen pass (strata_relief.vert and .frag), the textures they read "
