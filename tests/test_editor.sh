@@ -334,13 +334,18 @@ ZEN
     check 'wait_for "saved fresh.exr" ed.txt'
     kill -TERM $ed_pid; wait $ed_pid
     check 'cmp -s typed.exr other.exr && cmp -s fresh.exr other.exr'
-    # an idle editor costs nothing: once the view is complete it waits for
-    # input (CPU seconds over 3 idle seconds, from /proc)
+    # an idle editor costs nothing: once the view is complete and its
+    # samples gathered (16 a pixel, which takes a few seconds on a busy
+    # llvmpipe) it waits for input (CPU seconds over 3 idle seconds, from
+    # /proc; tried for up to 30 s)
     check 'session d.exr STRATA_DIALOG=none'
     sleep 4
     cpu() { awk '{ print $14 + $15 }' /proc/$ed_pid/stat; }
-    c0=$(cpu); sleep 3; c1=$(cpu)
     ticks=$(getconf CLK_TCK)
+    for _ in $(seq 10); do
+        c0=$(cpu); sleep 3; c1=$(cpu)
+        [[ -n $c0 && -n $c1 && $(( (c1 - c0) * 100 / ticks )) -lt 30 ]] && break
+    done
     # the editor is still there, and under 0.3 s of CPU in 3 s
     check "kill -0 $ed_pid && [[ -n \$c0 && -n \$c1 ]]"
     check "[[ \$(( (c1 - c0) * 100 / ticks )) -lt 30 ]]"
