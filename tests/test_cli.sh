@@ -625,6 +625,22 @@ head -n -1 engg/strata_view.tscn >engg/v && mv engg/v engg/strata_view.tscn
 ok "$S" export doc.exr --shader godot engg
 check 'grep -q "^; mine" engg/project.godot'
 check 'grep -q "^shader_type spatial;" engg/strata_relief.shader && ! grep -q "^#" engg/strata_relief.shader'
+# a disk that fills half-way through an export into a folder that is
+# there: one error line, and a folder the next export (given room) writes
+# again (a small tmpfs; root may mount one)
+mkdir -p fullx
+if [[ $(id -u) -eq 0 ]] && mount -t tmpfs -o size=300k tmpfs fullx 2>/dev/null; then
+    mkdir fullx/eng
+    bad "$S" export doc.exr --shader godot fullx/eng
+    errhas "^strata export: cannot write 'fullx/eng/strata_.*': No space left on device$"
+    check '[[ $(wc -l <err.txt) -eq 1 ]]'
+    mount -o remount,size=16m fullx
+    ok "$S" export doc.exr --shader godot fullx/eng
+    check '[[ -s fullx/eng/strata_leaf.f32 && -s fullx/eng/strata_relief.shader ]]'
+    umount fullx
+else
+    echo "note: skipped the full-disk export: no tmpfs could be mounted here"
+fi
 bad "$S" export doc.exr --shader godot engg --height engg/strata_atlas.f32
 errhas "is a file --shader writes"
 bad "$S" export doc.exr --shader glsl

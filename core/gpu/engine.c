@@ -348,8 +348,9 @@ static int dir_free_for_export(const char *dir, const char *const *files)
 
 /* The manifest after an export of `files`: what the exports before wrote
  * and this one did not (another engine's files), then this one's names
- * that are there, text files with their hashes. */
-static int write_owned(const char *dir, const char *const *files)
+ * that are there, text files with their hashes; with `claim`, before the
+ * export writes them, every one of its names, without hashes. */
+static int write_owned(const char *dir, const char *const *files, bool claim)
 {
     owned o[MAX_OWNED];
     int n = read_owned(dir, o);
@@ -374,9 +375,9 @@ static int write_owned(const char *dir, const char *const *files)
         struct stat sb;
         uint64_t h;
         snprintf(path, sizeof path, "%s/%s", dir, files[k]);
-        if (!strcmp(files[k], ST_EXPORT_MANIFEST) || stat(path, &sb) != 0)
+        if (!strcmp(files[k], ST_EXPORT_MANIFEST) || (!claim && stat(path, &sb) != 0))
             continue;
-        if (text_file(files[k]) && file_hash(path, &h))
+        if (!claim && text_file(files[k]) && file_hash(path, &h))
             st_text_add(&list, "%s %016llx\n", files[k], (unsigned long long)h);
         else
             st_text_add(&list, "%s\n", files[k]);
@@ -470,31 +471,31 @@ int st_gpu_export_shader(st_gpu *g, const st_map *m, st_surface surface, st_engi
     /* the folder is made once the textures are known to fit, and goes
      * again, with what was written in it, when the export fails */
     bool made_dir = false;
-    struct stat sb;
     if (!rc)
         rc = dir_free_for_export(dir, files);
     if (!rc && mkdir(dir, 0777) == 0)
         made_dir = true;
     else if (!rc && errno != EEXIST)
         rc = st_fail(ST_ERR_IO, "cannot create directory '%s': %s", dir, strerror(errno));
-    bool wrote = false; /* the writing began: files of these names may be new */
-    if (!rc) {
-        wrote = true;
+    /* before any file: the manifest claims every name this export may write
+     * (unhashed), so that an export that fails half-way, even on a full
+     * disk, leaves a folder the next export may write again */
+    bool claimed = false;
+    if (!rc)
+        claimed = !(rc = write_owned(dir, files, true));
+    if (!rc)
         rc = engine == ST_ENGINE_GODOT ? st_godot_write(p, m, smooth, dir)
                                        : write_glsl(p, m, smooth, dir);
-    }
     /* the names the exports own here, so that the next may replace them
      * (the leaf's texture too, which a columns export leaves as it was) */
     if (!rc) {
-        rc = write_owned(dir, files);
-    } else if (wrote && !made_dir && stat(dir, &sb) == 0 && S_ISDIR(sb.st_mode)) {
-        /* a folder that was there keeps a manifest of what is in it now:
-         * what this export wrote before it failed is the exports' own (any
-         * file of these names was, or was not there), and a next export may
-         * replace it */
+        rc = write_owned(dir, files, false);
+    } else if (claimed && !made_dir) {
+        /* where there is room, the manifest says what is there now (the
+         * claim stands where there is none) */
         char why[1024];
         snprintf(why, sizeof why, "%s", st_error_detail());
-        write_owned(dir, files);
+        write_owned(dir, files, false);
         st_fail(rc, "%s", why);
     }
     if (rc && made_dir) {
