@@ -654,6 +654,63 @@ static void test_material_meets_the_scene_by_depth(void **state)
                   judged, relief_px, floor_px, cube_px, tied, clipped, worst);
 }
 
+/* The Godot export's raw textures hold what the GLSL export's EXR textures
+ * hold, bit for bit, and the sizes its script says: random maps of odd
+ * sizes and random contents, both surface models. */
+static void test_godot_textures_are_the_exr_ones(void **state)
+{
+    (void)state;
+    rng r = {913};
+    char ga[512], gg[512], path[700];
+    snprintf(ga, sizeof ga, "%s/ga", dir);
+    snprintf(gg, sizeof gg, "%s/gg", dir);
+    size_t texels = 0;
+    for (int k = 0; k < 4; k++) {
+        st_surface surface = (st_surface)(k % 2);
+        st_map *m = random_map(&r, 37 + 14 * k, 23 + 9 * k, k % 3);
+        assert_int_equal(st_gpu_export_shader(gpu, m, surface, ST_ENGINE_GLSL, ga), ST_OK);
+        assert_int_equal(st_gpu_export_shader(gpu, m, surface, ST_ENGINE_GODOT, gg), ST_OK);
+        snprintf(path, sizeof path, "%s/strata_relief.gd", gg);
+        char *script = slurp(path);
+        const char *names[2] = {"atlas", "leaf"};
+        for (int t = 0; t < (surface == ST_SURFACE_SMOOTH ? 2 : 1); t++) {
+            st_image img;
+            snprintf(path, sizeof path, "%s/strata_%s.exr", ga, names[t]);
+            assert_int_equal(st_exr_read(path, &img), ST_OK);
+            /* the script's line for it: file, width, height, channels */
+            char key[64];
+            int w = 0, h = 0, nch = 0;
+            snprintf(key, sizeof key, "\"strata_%s.f32\", ", names[t]);
+            const char *line = strstr(script, key);
+            assert_non_null(line);
+            assert_int_equal(sscanf(line + strlen(key), "%d, %d, %d", &w, &h, &nch), 3);
+            assert_true(w == img.w && h == img.h && nch == img.nch);
+            snprintf(path, sizeof path, "%s/strata_%s.f32", gg, names[t]);
+            size_t bytes = 0;
+            unsigned char *raw = test_read_bytes(path, &bytes);
+            assert_int_equal(bytes, (size_t)w * h * nch * sizeof(float));
+            static const char *const order[4] = {"R", "G", "B", "A"};
+            for (int c = 0; c < nch; c++) {
+                int e = -1;
+                for (int q = 0; q < img.nch; q++)
+                    if (!strcmp(img.names[q], order[c]))
+                        e = q;
+                assert_true(e >= 0);
+                for (size_t i = 0; i < (size_t)w * h; i++)
+                    assert_memory_equal(raw + (i * nch + c) * sizeof(float),
+                                        &img.px[i * img.nch + e], sizeof(float));
+            }
+            texels += (size_t)w * h;
+            free(raw);
+            st_image_free(&img);
+        }
+        free(script);
+        st_map_destroy(&m);
+    }
+    print_message("%zu texels of the Godot export's raw textures, bit for bit as the EXR ones\n",
+                  texels);
+}
+
 /* What the folder holds, and what it says. */
 static void test_export_folder(void **state)
 {
@@ -712,6 +769,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exported_shader_draws_what_strata_renders),
         cmocka_unit_test(test_material_meets_the_scene_by_depth),
+        cmocka_unit_test(test_godot_textures_are_the_exr_ones),
         cmocka_unit_test(test_export_folder),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
