@@ -240,15 +240,15 @@ static int frame_source(const char *what, const char *src, char **out)
     return ST_OK;
 }
 
-const char *const st_gpu_export_glsl_files[] = {"strata_atlas.exr",       "strata_leaf.exr",
-                                                "strata_material.vert",   "strata_material.frag",
-                                                "strata_relief.vert",     "strata_relief.frag",
-                                                "strata_relief.uniforms", "README.md",
-                                                ST_EXPORT_MANIFEST,       NULL};
+static const char *const glsl_files[] = {"strata_atlas.exr",       "strata_leaf.exr",
+                                         "strata_material.vert",   "strata_material.frag",
+                                         "strata_relief.vert",     "strata_relief.frag",
+                                         "strata_relief.uniforms", "README.md",
+                                         ST_EXPORT_MANIFEST,       NULL};
 
 const char *const *st_gpu_export_files(st_engine engine)
 {
-    return engine == ST_ENGINE_GODOT ? st_godot_files : st_gpu_export_glsl_files;
+    return engine == ST_ENGINE_GODOT ? st_godot_files : glsl_files;
 }
 
 /* DIR's manifest: the files the exports wrote there, a line each, NAME and,

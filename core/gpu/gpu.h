@@ -436,12 +436,11 @@ int st_gpu_export_glsl(st_gpu *g, const st_map *m, st_surface surface, const cha
 typedef enum { ST_ENGINE_GLSL, ST_ENGINE_GODOT } st_engine;
 int st_gpu_export_shader(st_gpu *g, const st_map *m, st_surface surface, st_engine engine,
                          const char *dir);
-/* The names of the files an export for `engine` may write, NULL last. */
+/* The names of the files an export for `engine` may write, NULL last.
+ * Each export writes DIR/ST_EXPORT_MANIFEST too, the names the exports
+ * wrote (with text files' hashes), and never replaces a file of those names
+ * that no export wrote, or that changed since (ST_ERR_IO). */
 const char *const *st_gpu_export_files(st_engine engine);
-/* The names of the files st_gpu_export_glsl may write in DIR, NULL last.
- * It writes DIR/ST_EXPORT_MANIFEST too, the names it wrote, and never
- * replaces a file of those names that no export wrote (ST_ERR_IO). */
 #define ST_EXPORT_MANIFEST "strata_export.list"
-extern const char *const st_gpu_export_glsl_files[];
 
 #endif
